@@ -1,0 +1,170 @@
+#!/usr/bin/env python3
+"""Writes the glTF scenes in this folder (standard library only): python3 scenes/generate.py
+
+cornell-box.gltf  The Cornell box from the Cornell University Program of Computer Graphics'
+                  measured data (geometry in mm, scaled to metres), lit by its ceiling area light.
+furnace.gltf      A closed sphere seen from its centre; albedo 0.5, emission 0.5 on both faces.
+                  Analytic answer: every pixel converges to L = Le / (1 - albedo) = 1.
+"""
+import base64, json, math, os, struct
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+
+
+def gltf_document(meshes, materials, camera=None, extensions_used=()):
+    """meshes: list of (name, material index, positions [(x,y,z)], normals, indices)."""
+    blob = bytearray()
+    accessors, views, gl_meshes, nodes = [], [], [], []
+
+    def add_view(data, target):
+        while len(blob) % 4:
+            blob.append(0)
+        views.append({"buffer": 0, "byteOffset": len(blob), "byteLength": len(data), "target": target})
+        blob.extend(data)
+        return len(views) - 1
+
+    for name, material, positions, normals, indices in meshes:
+        pos_view = add_view(b"".join(struct.pack("<3f", *p) for p in positions), 34962)
+        lo = [min(p[i] for p in positions) for i in range(3)]
+        hi = [max(p[i] for p in positions) for i in range(3)]
+        accessors.append({"bufferView": pos_view, "componentType": 5126, "count": len(positions),
+                          "type": "VEC3", "min": lo, "max": hi})
+        nrm_view = add_view(b"".join(struct.pack("<3f", *n) for n in normals), 34962)
+        accessors.append({"bufferView": nrm_view, "componentType": 5126, "count": len(normals), "type": "VEC3"})
+        idx_view = add_view(b"".join(struct.pack("<H", i) for i in indices), 34963)
+        accessors.append({"bufferView": idx_view, "componentType": 5123, "count": len(indices), "type": "SCALAR"})
+        a = len(accessors)
+        gl_meshes.append({"name": name, "primitives": [{"attributes": {"POSITION": a - 3, "NORMAL": a - 2},
+                                                        "indices": a - 1, "material": material}]})
+        nodes.append({"name": name, "mesh": len(gl_meshes) - 1})
+
+    doc = {"asset": {"version": "2.0", "generator": "strata scenes/generate.py"},
+           "scene": 0, "meshes": gl_meshes, "materials": materials, "accessors": accessors,
+           "bufferViews": views,
+           "buffers": [{"byteLength": len(blob),
+                        "uri": "data:application/octet-stream;base64," + base64.b64encode(bytes(blob)).decode()}]}
+    if camera:
+        doc["cameras"] = [camera["camera"]]
+        nodes.append(camera["node"])
+    doc["nodes"] = nodes
+    doc["scenes"] = [{"nodes": list(range(len(nodes)))}]
+    if extensions_used:
+        doc["extensionsUsed"] = list(extensions_used)
+    return doc
+
+
+def sub(a, b): return [a[i] - b[i] for i in range(3)]
+def cross(a, b): return [a[1]*b[2] - a[2]*b[1], a[2]*b[0] - a[0]*b[2], a[0]*b[1] - a[1]*b[0]]
+def dot(a, b): return sum(a[i] * b[i] for i in range(3))
+def normalize(a):
+    l = math.sqrt(dot(a, a)); return [x / l for x in a]
+
+
+def quads_mesh(name, material, quads, facing):
+    """Flat-shaded quads, each wound so its normal points along facing(quad centre)."""
+    positions, normals, indices = [], [], []
+    for q in quads:
+        q = [[c * 0.01 for c in p] for p in q]  # mm -> m
+        n = normalize(cross(sub(q[1], q[0]), sub(q[2], q[0])))
+        centre = [sum(p[i] for p in q) / 4 for i in range(3)]
+        if dot(n, facing(centre)) < 0:
+            q = q[::-1]
+            n = [-x for x in n]
+        base = len(positions)
+        positions += [tuple(p) for p in q]
+        normals += [tuple(n)] * 4
+        indices += [base, base + 1, base + 2, base, base + 2, base + 3]
+    return (name, material, positions, normals, indices)
+
+
+def cornell_box():
+    box_centre = [278.0 * 0.01, 274.4 * 0.01, 279.6 * 0.01]
+    inward = lambda c: sub(box_centre, c)
+    def outward_from(points):
+        centre = [sum(p[i] for p in points) / len(points) * 0.01 for i in range(3)]
+        return lambda c: sub(c, centre)
+
+    floor = [[552.8, 0, 0], [0, 0, 0], [0, 0, 559.2], [549.6, 0, 559.2]]
+    ceiling = [[556, 548.8, 0], [556, 548.8, 559.2], [0, 548.8, 559.2], [0, 548.8, 0]]
+    back = [[549.6, 0, 559.2], [0, 0, 559.2], [0, 548.8, 559.2], [556, 548.8, 559.2]]
+    green = [[0, 0, 559.2], [0, 0, 0], [0, 548.8, 0], [0, 548.8, 559.2]]
+    red = [[552.8, 0, 0], [549.6, 0, 559.2], [556, 548.8, 559.2], [556, 548.8, 0]]
+    light = [[343, 548.7, 227], [343, 548.7, 332], [213, 548.7, 332], [213, 548.7, 227]]
+    short_block = [
+        [[130, 165, 65], [82, 165, 225], [240, 165, 272], [290, 165, 114]],
+        [[290, 0, 114], [290, 165, 114], [240, 165, 272], [240, 0, 272]],
+        [[130, 0, 65], [130, 165, 65], [290, 165, 114], [290, 0, 114]],
+        [[82, 0, 225], [82, 165, 225], [130, 165, 65], [130, 0, 65]],
+        [[240, 0, 272], [240, 165, 272], [82, 165, 225], [82, 0, 225]]]
+    tall_block = [
+        [[423, 330, 247], [265, 330, 296], [314, 330, 456], [472, 330, 406]],
+        [[423, 0, 247], [423, 330, 247], [472, 330, 406], [472, 0, 406]],
+        [[472, 0, 406], [472, 330, 406], [314, 330, 456], [314, 0, 456]],
+        [[314, 0, 456], [314, 330, 456], [265, 330, 296], [265, 0, 296]],
+        [[265, 0, 296], [265, 330, 296], [423, 330, 247], [423, 0, 247]]]
+    # Reflectances and light radiance as in pbrt's and Mitsuba's versions of the scene.
+    materials = [
+        {"name": "white", "pbrMetallicRoughness": {"baseColorFactor": [0.725, 0.71, 0.68, 1], "metallicFactor": 0}},
+        {"name": "red", "pbrMetallicRoughness": {"baseColorFactor": [0.63, 0.065, 0.05, 1], "metallicFactor": 0}},
+        {"name": "green", "pbrMetallicRoughness": {"baseColorFactor": [0.14, 0.45, 0.091, 1], "metallicFactor": 0}},
+        {"name": "light", "pbrMetallicRoughness": {"baseColorFactor": [0.78, 0.78, 0.78, 1], "metallicFactor": 0},
+         "emissiveFactor": [1.0, 12 / 17, 4 / 17],
+         "extensions": {"KHR_materials_emissive_strength": {"emissiveStrength": 17.0}}},
+    ]
+    meshes = [
+        quads_mesh("floor", 0, [floor], inward),
+        quads_mesh("ceiling", 0, [ceiling], inward),
+        quads_mesh("back wall", 0, [back], inward),
+        quads_mesh("red wall", 1, [red], inward),
+        quads_mesh("green wall", 2, [green], inward),
+        quads_mesh("light", 3, [light], lambda c: [0, -1, 0]),
+        quads_mesh("short block", 0, short_block, outward_from([p for q in short_block for p in q])),
+        quads_mesh("tall block", 0, tall_block, outward_from([p for q in tall_block for p in q])),
+    ]
+    # Camera at (278, 273, -800) mm looking along +z; glTF cameras look along their local -z,
+    # so the node turns half a turn about y.
+    camera = {"camera": {"name": "cornell camera", "type": "perspective",
+                         "perspective": {"yfov": math.radians(39.3077), "aspectRatio": 1.0, "znear": 0.01}},
+              "node": {"name": "camera", "camera": 0, "translation": [2.78, 2.73, -8.0], "rotation": [0, 1, 0, 0]}}
+    return gltf_document(meshes, materials, camera, ["KHR_materials_emissive_strength"])
+
+
+def icosphere(subdivisions):
+    t = (1 + math.sqrt(5)) / 2
+    verts = [normalize(v) for v in [[-1, t, 0], [1, t, 0], [-1, -t, 0], [1, -t, 0], [0, -1, t], [0, 1, t],
+                                    [0, -1, -t], [0, 1, -t], [t, 0, -1], [t, 0, 1], [-t, 0, -1], [-t, 0, 1]]]
+    faces = [[0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11], [1, 5, 9], [5, 11, 4], [11, 10, 2],
+             [10, 7, 6], [7, 1, 8], [3, 9, 4], [3, 4, 2], [3, 2, 6], [3, 6, 8], [3, 8, 9], [4, 9, 5],
+             [2, 4, 11], [6, 2, 10], [8, 6, 7], [9, 8, 1]]
+    for _ in range(subdivisions):
+        midpoint = {}
+        def mid(a, b):
+            key = (min(a, b), max(a, b))
+            if key not in midpoint:
+                verts.append(normalize([(verts[a][i] + verts[b][i]) / 2 for i in range(3)]))
+                midpoint[key] = len(verts) - 1
+            return midpoint[key]
+        faces = [f for a, b, c in faces
+                 for f in ([a, mid(a, b), mid(c, a)], [b, mid(b, c), mid(a, b)], [c, mid(c, a), mid(b, c)],
+                           [mid(a, b), mid(b, c), mid(c, a)])]
+    return verts, faces
+
+
+def furnace():
+    verts, faces = icosphere(3)
+    # Wound so the front faces point inward, toward the camera at the centre.
+    indices = [i for a, b, c in faces for i in (a, c, b)]
+    normals = [tuple(-x for x in v) for v in verts]
+    materials = [{"name": "grey emitter", "doubleSided": True,
+                  "pbrMetallicRoughness": {"baseColorFactor": [0.5, 0.5, 0.5, 1], "metallicFactor": 0},
+                  "emissiveFactor": [0.5, 0.5, 0.5]}]
+    camera = {"camera": {"name": "centre", "type": "perspective",
+                         "perspective": {"yfov": math.radians(90), "aspectRatio": 1.0, "znear": 0.01}},
+              "node": {"name": "camera", "camera": 0}}
+    return gltf_document([("sphere", 0, [tuple(v) for v in verts], normals, indices)], materials, camera)
+
+
+for name, doc in [("cornell-box", cornell_box()), ("furnace", furnace())]:
+    with open(os.path.join(HERE, name + ".gltf"), "w") as f:
+        json.dump(doc, f, indent=1)
+        f.write("\n")

@@ -1,0 +1,88 @@
+// BVH traversal: closest hit for path rays, any hit for shadow rays. The tree is built on the host
+// (src/bvh/) and flattened depth-first: an interior node's first child follows it.
+// Rust twin: src/cpu/bvh.rs.
+#import "lib/scene.wgsl"
+#import "lib/intersect.wgsl"
+
+// The host builder never makes a tree deeper than this (src/bvh/mod.rs: MAX_DEPTH), and the
+// traversal pushes at most one node per level.
+const BVH_STACK_SIZE: u32 = 64u;
+
+struct ClosestHit {
+    t: f32,
+    b1: f32,
+    b2: f32,
+    triangle: u32,
+}
+
+// Near child first; the far child goes on the stack only if its box is hit before the current
+// closest hit. With any_hit, returns at the first hit closer than t_max.
+fn traverse_bvh(origin: vec3f, direction: vec3f, t_max: f32, any_hit: bool) -> ClosestHit {
+    var closest = ClosestHit(t_max, 0.0, 0.0, NO_HIT);
+    if scene.triangle_count == 0u {
+        return closest;
+    }
+    let ray = prepare_watertight_ray(origin, direction);
+    let inverse_direction = safe_inverse(direction);
+    var stack: array<u32, BVH_STACK_SIZE>;
+    var stack_size = 0u;
+    // The current node is carried along, so each node is fetched once when its box is tested.
+    var node_index = 0u;
+    var node = load_bvh_node(0u);
+    if intersect_aabb(origin, inverse_direction, node.bounds_min, node.bounds_max, t_max) == F32_MAX {
+        return closest;
+    }
+    loop {
+        if node.count > 0u {
+            for (var i = node.left_first; i < node.left_first + node.count; i++) {
+                let h = intersect_triangle(ray, triangle_vertex(i, 0u), triangle_vertex(i, 1u),
+                                           triangle_vertex(i, 2u), closest.t);
+                if h.hit {
+                    closest = ClosestHit(h.t, h.b1, h.b2, i);
+                    if any_hit {
+                        return closest;
+                    }
+                }
+            }
+        } else {
+            let first = node_index + 1u;
+            let second = node.left_first;
+            let a = load_bvh_node(first);
+            let b = load_bvh_node(second);
+            let t_first = intersect_aabb(origin, inverse_direction, a.bounds_min, a.bounds_max, closest.t);
+            let t_second = intersect_aabb(origin, inverse_direction, b.bounds_min, b.bounds_max, closest.t);
+            let hit_first = t_first != F32_MAX;
+            let hit_second = t_second != F32_MAX;
+            if hit_first && hit_second {
+                let near_is_first = t_first <= t_second;
+                stack[stack_size] = select(first, second, near_is_first);
+                stack_size++;
+            }
+            if hit_first && (!hit_second || t_first <= t_second) {
+                node_index = first;
+                node = a;
+                continue;
+            }
+            if hit_second {
+                node_index = second;
+                node = b;
+                continue;
+            }
+        }
+        if stack_size == 0u {
+            break;
+        }
+        stack_size--;
+        node_index = stack[stack_size];
+        node = load_bvh_node(node_index);
+    }
+    return closest;
+}
+
+fn trace_closest(origin: vec3f, direction: vec3f) -> ClosestHit {
+    return traverse_bvh(origin, direction, F32_MAX, false);
+}
+
+fn trace_occluded(origin: vec3f, direction: vec3f, t_max: f32) -> bool {
+    return traverse_bvh(origin, direction, t_max, true).triangle != NO_HIT;
+}

@@ -1,0 +1,126 @@
+// Ray-primitive tests and the ray-origin offset that keeps spawned rays off their own surface.
+// Rust twin: src/cpu/intersect.rs.
+
+const NO_HIT: u32 = 0xffffffffu;
+const F32_MAX: f32 = 3.40282346638528859812e38;
+
+// A ray prepared for the watertight test of Woop, Benthin and Wald (JCGT 2013): the axis where the
+// direction is largest becomes z, and a shear maps the direction onto +z.
+struct WatertightRay {
+    origin: vec3f,
+    axes: vec3u,   // kx, ky, kz
+    shear: vec3f,  // Sx, Sy, Sz
+}
+
+fn largest_axis(v: vec3f) -> u32 {
+    let a = abs(v);
+    if a.x > a.y && a.x > a.z {
+        return 0u;
+    }
+    if a.y > a.z {
+        return 1u;
+    }
+    return 2u;
+}
+
+fn prepare_watertight_ray(origin: vec3f, direction: vec3f) -> WatertightRay {
+    let kz = largest_axis(direction);
+    var kx = (kz + 1u) % 3u;
+    var ky = (kx + 1u) % 3u;
+    // Keep the winding: swapping x and y mirrors the projection when the ray points down z.
+    if direction[kz] < 0.0 {
+        let swap = kx;
+        kx = ky;
+        ky = swap;
+    }
+    let sz = 1.0 / direction[kz];
+    return WatertightRay(origin, vec3u(kx, ky, kz), vec3f(direction[kx] * sz, direction[ky] * sz, sz));
+}
+
+struct TriangleHit {
+    hit: bool,
+    t: f32,
+    b1: f32,
+    b2: f32,
+}
+
+// Edge functions are evaluated in the ray's sheared space, identically for the two triangles that
+// share an edge, so a ray through an edge hits at least one of them (no cracks). WGSL has no f64, so
+// the paper's double-precision fallback for exact zeros is not taken: zeros count as inside, which
+// may hit both triangles of an edge but never neither.
+fn intersect_triangle(ray: WatertightRay, p0: vec3f, p1: vec3f, p2: vec3f, t_max: f32) -> TriangleHit {
+    let miss = TriangleHit(false, 0.0, 0.0, 0.0);
+    let a = p0 - ray.origin;
+    let b = p1 - ray.origin;
+    let c = p2 - ray.origin;
+    let kx = ray.axes.x;
+    let ky = ray.axes.y;
+    let kz = ray.axes.z;
+    let ax = a[kx] - ray.shear.x * a[kz];
+    let ay = a[ky] - ray.shear.y * a[kz];
+    let bx = b[kx] - ray.shear.x * b[kz];
+    let by = b[ky] - ray.shear.y * b[kz];
+    let cx = c[kx] - ray.shear.x * c[kz];
+    let cy = c[ky] - ray.shear.y * c[kz];
+    let u = cx * by - cy * bx;
+    let v = ax * cy - ay * cx;
+    let w = bx * ay - by * ax;
+    if (u < 0.0 || v < 0.0 || w < 0.0) && (u > 0.0 || v > 0.0 || w > 0.0) {
+        return miss;
+    }
+    let det = u + v + w;
+    if det == 0.0 {
+        return miss;
+    }
+    let az = ray.shear.z * a[kz];
+    let bz = ray.shear.z * b[kz];
+    let cz = ray.shear.z * c[kz];
+    let t_scaled = u * az + v * bz + w * cz;
+    // t = t_scaled / det must lie in (0, t_max): compare without dividing, signs taken from det.
+    if det < 0.0 {
+        if t_scaled >= 0.0 || t_scaled <= t_max * det {
+            return miss;
+        }
+    } else if t_scaled <= 0.0 || t_scaled >= t_max * det {
+        return miss;
+    }
+    let inv_det = 1.0 / det;
+    // u weights p0, v weights p1, w weights p2.
+    return TriangleHit(true, t_scaled * inv_det, v * inv_det, w * inv_det);
+}
+
+// Slab test. The caller clamps zero direction components (safe_inverse) so that 0 * inf never
+// makes a NaN; t_far is widened by 1 + 2 gamma(3) so rounding never culls a box that the ray
+// touches (Ize, "Robust BVH Ray Traversal", JCGT 2013). Returns the entry distance, or F32_MAX.
+fn intersect_aabb(origin: vec3f, inverse_direction: vec3f, bounds_min: vec3f, bounds_max: vec3f, t_max: f32) -> f32 {
+    let t0 = (bounds_min - origin) * inverse_direction;
+    let t1 = (bounds_max - origin) * inverse_direction;
+    let t_near3 = min(t0, t1);
+    let t_far3 = max(t0, t1);
+    let t_near = max(max(t_near3.x, t_near3.y), max(t_near3.z, 0.0));
+    let t_far = min(min(t_far3.x, t_far3.y), min(t_far3.z, t_max)) * 1.0000003576278687;
+    if t_near <= t_far {
+        return t_near;
+    }
+    return F32_MAX;
+}
+
+// 1 / d with zero components replaced by a tiny signed value, keeping the inverse finite.
+fn safe_inverse(d: vec3f) -> vec3f {
+    let tiny = 1e-30;
+    let safe = select(d, select(vec3f(-tiny), vec3f(tiny), d >= vec3f(0.0)), abs(d) < vec3f(tiny));
+    return 1.0 / safe;
+}
+
+// Wächter and Binder, "A Fast and Robust Method for Avoiding Self-Intersection" (Ray Tracing Gems,
+// 2019): move the point along the normal by a few ulps of its own magnitude (integer steps on the
+// float bits), with a small absolute step near the origin where ulps vanish.
+fn offset_ray_origin(p: vec3f, n: vec3f) -> vec3f {
+    let origin = 1.0 / 32.0;
+    let float_scale = 1.0 / 65536.0;
+    let int_scale = 256.0;
+    let offset_int = vec3i(int_scale * n);
+    let bits = bitcast<vec3i>(p) + select(offset_int, -offset_int, p < vec3f(0.0));
+    let p_int = bitcast<vec3f>(bits);
+    return select(p_int, p + float_scale * n, abs(p) < vec3f(origin));
+}

@@ -1,0 +1,118 @@
+// Light selection by a discrete CDF over emitted power, and sampling of the chosen light.
+// Rust twin: src/cpu/light.rs.
+#import "lib/scene.wgsl"
+#import "lib/sampling.wgsl"
+
+const LIGHT_TRIANGLE: u32 = 0u;
+const LIGHT_POINT: u32 = 1u;
+const LIGHT_SPOT: u32 = 2u;
+const LIGHT_DIRECTIONAL: u32 = 3u;
+
+// The largest i with cdf[i] <= u, so a light with zero power (an empty interval) is never chosen.
+fn select_light(u: f32) -> u32 {
+    var lo = 0u;
+    var hi = scene.light_count; // invariant: cdf[lo] <= u < cdf[hi]
+    while hi - lo > 1u {
+        let mid = (lo + hi) / 2u;
+        if light_cdf[mid] <= u {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    return lo;
+}
+
+fn light_selection_pdf(light: u32) -> f32 {
+    return light_cdf[light + 1u] - light_cdf[light];
+}
+
+struct LightSample {
+    // Incident radiance for area lights, intensity / distance^2 (or irradiance) for delta lights.
+    radiance: vec3f,
+    // Solid-angle density times the selection probability; the selection probability alone for
+    // delta lights. Zero means no contribution.
+    pdf: f32,
+    // Unit direction toward the light.
+    wi: vec3f,
+    is_delta: bool,
+    // The point on the light (for directional lights: far outside the scene along wi).
+    position: vec3f,
+    // Normal at the sampled point (area lights; zero for delta lights), for the shadow-ray offset.
+    normal: vec3f,
+}
+
+// glTF KHR_lights_punctual's spot cone: a smooth step of cos(angle) between the outer and inner
+// cones, squared.
+fn spot_falloff(light: Light, wi: vec3f) -> f32 {
+    let cd = dot(light.direction, -wi);
+    let scale = 1.0 / max(0.001, light.cos_inner - light.cos_outer);
+    let a = clamp((cd - light.cos_outer) * scale, 0.0, 1.0);
+    return a * a;
+}
+
+fn sample_light(p: vec3f, u_choice: f32, u_position: vec2f) -> LightSample {
+    var s: LightSample;
+    s.pdf = 0.0;
+    if scene.light_count == 0u {
+        return s;
+    }
+    let index = select_light(u_choice);
+    let light = lights[index];
+    let p_select = light_selection_pdf(index);
+    if light.kind == LIGHT_TRIANGLE {
+        let p0 = triangle_vertex(light.triangle, 0u);
+        let p1 = triangle_vertex(light.triangle, 1u);
+        let p2 = triangle_vertex(light.triangle, 2u);
+        let b = sample_uniform_triangle(u_position);
+        let x = b.x * p0 + b.y * p1 + b.z * p2;
+        let c = cross(p1 - p0, p2 - p0);
+        let area = 0.5 * length(c);
+        let n = normalize(c);
+        let d = x - p;
+        let distance_squared = dot(d, d);
+        if distance_squared == 0.0 || area == 0.0 {
+            return s;
+        }
+        let wi = d / sqrt(distance_squared);
+        let cos_light = dot(n, -wi);
+        if cos_light == 0.0 || (cos_light < 0.0 && light.two_sided == 0u) {
+            return s;
+        }
+        s.radiance = light.intensity;
+        s.pdf = p_select * distance_squared / (abs(cos_light) * area);
+        s.wi = wi;
+        s.is_delta = false;
+        s.position = x;
+        s.normal = select(-n, n, cos_light > 0.0);
+        return s;
+    }
+    s.is_delta = true;
+    s.normal = vec3f(0.0);
+    if light.kind == LIGHT_DIRECTIONAL {
+        s.wi = -light.direction;
+        s.radiance = light.intensity;
+        s.pdf = p_select;
+        s.position = p + s.wi * (2.0 * scene.scene_radius);
+        return s;
+    }
+    let d = light.position - p;
+    let distance_squared = dot(d, d);
+    if distance_squared == 0.0 {
+        return s;
+    }
+    s.wi = d / sqrt(distance_squared);
+    s.radiance = light.intensity / distance_squared;
+    if light.kind == LIGHT_SPOT {
+        s.radiance *= spot_falloff(light, s.wi);
+    }
+    s.pdf = p_select;
+    s.position = light.position;
+    return s;
+}
+
+// Density of sample_light producing the point on emitting triangle `light` seen at distance
+// `distance` along a unit direction making cosine `cos_light` with the triangle's normal.
+fn triangle_light_pdf(light: u32, distance: f32, cos_light: f32, area: f32) -> f32 {
+    return light_selection_pdf(light) * distance * distance / (abs(cos_light) * area);
+}

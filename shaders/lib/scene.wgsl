@@ -1,0 +1,91 @@
+// The scene as the GPU sees it: bind group 0, read-only, built once on the host
+// (src/render/scene_data.rs; struct mirrors in src/gpu/layouts.rs).
+
+struct SceneParams {
+    camera_position: vec3f,
+    light_count: u32,
+    camera_forward: vec3f,
+    triangle_count: u32,
+    camera_horizontal: vec3f,
+    camera_vertical: vec3f,
+    environment: vec3f,
+    scene_radius: f32,
+}
+
+struct BvhNode {
+    bounds_min: vec3f,
+    left_first: u32,
+    bounds_max: vec3f,
+    count: u32,
+}
+
+struct TriangleShading {
+    normal0: vec3f,
+    material: u32,
+    normal1: vec3f,
+    light: u32,
+    normal2: vec3f,
+    uv0: vec2f,
+    uv1: vec2f,
+    uv2: vec2f,
+}
+
+struct Material {
+    base_color: vec3f,
+    base_color_texture: u32,
+    emission: vec3f,
+    double_sided: u32,
+}
+
+struct Light {
+    position: vec3f,
+    kind: u32,
+    intensity: vec3f,
+    triangle: u32,
+    direction: vec3f,
+    cos_outer: f32,
+    cos_inner: f32,
+    two_sided: u32,
+}
+
+struct TextureInfo {
+    offset: u32,
+    width: u32,
+    height: u32,
+    wrap: u32,
+}
+
+const NO_LIGHT: u32 = 0xffffffffu;
+const NO_TEXTURE: u32 = 0xffffffffu;
+
+@group(0) @binding(0) var<uniform> scene: SceneParams;
+// What traversal reads at every step lives in textures, as raw 32-bit words: lavapipe fetches
+// texels about seven times faster than it loads storage buffers (measured here: 2.6 against 17 ns
+// per vec4 and lane). Element i is texel (i % 4096, i / 4096).
+// Two texels per node: (bounds_min, left_first), (bounds_max, count).
+@group(0) @binding(1) var bvh_nodes: texture_2d<u32>;
+// Three texels per triangle, one per vertex (xyz; w unused), in BVH order.
+@group(0) @binding(2) var triangle_vertices: texture_2d<u32>;
+@group(0) @binding(3) var<storage, read> triangle_shading: array<TriangleShading>;
+@group(0) @binding(4) var<storage, read> materials: array<Material>;
+@group(0) @binding(5) var<storage, read> lights: array<Light>;
+// light_count + 1 entries: 0, ..., 1. Light i is chosen with probability cdf[i+1] - cdf[i].
+@group(0) @binding(6) var<storage, read> light_cdf: array<f32>;
+@group(0) @binding(7) var<storage, read> textures: array<TextureInfo>;
+@group(0) @binding(8) var<storage, read> texels: array<vec4f>;
+
+const TEXELS_PER_ROW_LOG2: u32 = 12u;
+
+fn texel_coordinate(i: u32) -> vec2u {
+    return vec2u(i & ((1u << TEXELS_PER_ROW_LOG2) - 1u), i >> TEXELS_PER_ROW_LOG2);
+}
+
+fn load_bvh_node(i: u32) -> BvhNode {
+    let a = textureLoad(bvh_nodes, texel_coordinate(2u * i), 0);
+    let b = textureLoad(bvh_nodes, texel_coordinate(2u * i + 1u), 0);
+    return BvhNode(bitcast<vec3f>(a.xyz), a.w, bitcast<vec3f>(b.xyz), b.w);
+}
+
+fn triangle_vertex(triangle: u32, corner: u32) -> vec3f {
+    return bitcast<vec3f>(textureLoad(triangle_vertices, texel_coordinate(3u * triangle + corner), 0).xyz);
+}

@@ -1,0 +1,87 @@
+// Stage 4: at each hit, add emission (MIS-weighted against light sampling), sample a light for
+// next-event estimation (a shadow ray), sample the BSDF for the continuation, play Russian roulette.
+#import "wavefront/state.wgsl"
+#import "lib/surface.wgsl"
+#import "lib/light.wgsl"
+#import "lib/bsdf.wgsl"
+#import "lib/intersect.wgsl"
+
+// A shadow ray stops this fraction short of its target, which lies offset off the light.
+const SHADOW_RAY_END: f32 = 0.9999;
+
+@compute @workgroup_size(WORKGROUP_SIZE)
+fn shade(@builtin(global_invocation_id) id: vec3u) {
+    if id.x >= atomicLoad(&queues.hit_count) {
+        return;
+    }
+    let ray_index = hit_queue[id.x];
+    let ray = rays[current_queue_offset() + ray_index];
+    let hit = hits[ray_index];
+    let depth = queues.depth;
+    var path = paths[ray.path];
+    let s = surface_at(hit.triangle, hit.b1, hit.b2, ray.direction);
+
+    // Emission seen by this ray.
+    if any(s.emission != vec3f(0.0)) {
+        var weight = 1.0;
+        if ray.bsdf_pdf > 0.0 && s.light != NO_LIGHT {
+            let cos_light = dot(s.geometric_normal, ray.direction);
+            weight = power_heuristic(ray.bsdf_pdf, triangle_light_pdf(s.light, hit.t, cos_light, s.area));
+        }
+        path.radiance += path.throughput * s.emission * weight;
+    }
+    if depth >= pass_params.max_depth || all(s.albedo == vec3f(0.0)) {
+        paths[ray.path] = path;
+        return;
+    }
+    let key = path_sample_key(ray.path);
+    let f = lambert_f(s.albedo);
+
+    // Next-event estimation: one light sample, MIS-weighted against BSDF sampling.
+    if scene.light_count > 0u {
+        let ls = sample_light(s.position, sample_1d(key, bounce_dimension(depth, BOUNCE_LIGHT_CHOICE)),
+                              sample_2d(key, bounce_dimension(depth, BOUNCE_LIGHT_POSITION)));
+        let cos_surface = dot(ls.wi, s.shading_normal);
+        if ls.pdf > 0.0 && cos_surface > 0.0 && dot(ls.wi, s.geometric_normal) > 0.0 && any(ls.radiance != vec3f(0.0)) {
+            var weight = 1.0;
+            if !ls.is_delta {
+                weight = power_heuristic(ls.pdf, lambert_pdf(s.shading_normal, ls.wi));
+            }
+            let contribution = path.throughput * f * ls.radiance * (cos_surface * weight / ls.pdf);
+            let origin = offset_ray_origin(s.position, s.geometric_normal);
+            var target_point = ls.position;
+            if !ls.is_delta {
+                target_point = offset_ray_origin(ls.position, ls.normal);
+            }
+            shadow_rays[atomicAdd(&queues.shadow_count, 1u)] =
+                ShadowRayWorkItem(origin, ray.path, target_point - origin, SHADOW_RAY_END, contribution);
+        }
+    }
+
+    // Continue the path by sampling the BSDF.
+    let wi = sample_lambert(s.shading_normal, sample_2d(key, bounce_dimension(depth, BOUNCE_BSDF)));
+    let bsdf_pdf = lambert_pdf(s.shading_normal, wi);
+    // A direction below the geometric surface would leak light through it.
+    if bsdf_pdf == 0.0 || dot(wi, s.geometric_normal) <= 0.0 {
+        paths[ray.path] = path;
+        return;
+    }
+    path.throughput *= s.albedo; // f cos / pdf for a cosine-sampled Lambertian
+    // Russian roulette from the second bounce on (pbrt-v4's rule): survive with probability
+    // equal to the largest throughput component, and reweight the survivors.
+    if depth >= 1u {
+        let m = max(path.throughput.x, max(path.throughput.y, path.throughput.z));
+        if m < 1.0 {
+            let q = max(0.0, 1.0 - m);
+            if sample_1d(key, bounce_dimension(depth, BOUNCE_ROULETTE)) < q {
+                paths[ray.path] = path;
+                return;
+            }
+            path.throughput /= 1.0 - q;
+        }
+    }
+    paths[ray.path] = path;
+    let origin = offset_ray_origin(s.position, s.geometric_normal);
+    rays[next_queue_offset() + atomicAdd(&queues.ray_count[(depth + 1u) & 1u], 1u)] =
+        RayWorkItem(origin, ray.path, wi, bsdf_pdf);
+}

@@ -1,0 +1,88 @@
+// The wavefront's state between stages: bind group 1, written by the stages themselves
+// (struct mirrors in src/gpu/layouts.rs; the stages are listed in src/render/wavefront.rs).
+#import "lib/film.wgsl"
+#import "lib/sampler.wgsl"
+
+const WORKGROUP_SIZE: u32 = 64u;
+
+struct PassParams {
+    width: u32,
+    height: u32,
+    max_depth: u32,
+    seed: u32,
+    first_sample: u32,
+    samples_per_pixel: u32,
+    first_pixel: u32,
+    pixel_count: u32,
+    path_count: u32,
+    queue_capacity: u32,
+}
+
+struct RayWorkItem {
+    origin: vec3f,
+    path: u32,
+    direction: vec3f,
+    bsdf_pdf: f32,
+}
+
+struct Hit {
+    t: f32,
+    b1: f32,
+    b2: f32,
+    triangle: u32,
+}
+
+struct ShadowRayWorkItem {
+    origin: vec3f,
+    path: u32,
+    direction: vec3f,
+    t_max: f32,
+    contribution: vec3f,
+}
+
+struct PathState {
+    throughput: vec3f,
+    radiance: vec3f,
+}
+
+struct QueueCounters {
+    depth: u32,
+    ray_count: array<atomic<u32>, 2>,
+    hit_count: atomic<u32>,
+    escaped_count: atomic<u32>,
+    shadow_count: atomic<u32>,
+    non_finite_samples: atomic<u32>,
+    extension_rays: vec2u,
+    shadow_rays: vec2u,
+}
+
+@group(1) @binding(0) var<uniform> pass_params: PassParams;
+@group(1) @binding(1) var<storage, read_write> queues: QueueCounters;
+// Two ray queues back to back: rays of depth d are in queue d % 2, their continuations go to the other.
+@group(1) @binding(2) var<storage, read_write> rays: array<RayWorkItem>;
+// Indexed like the ray queue being traced.
+@group(1) @binding(3) var<storage, read_write> hits: array<Hit>;
+// Indices into the ray queue of rays that hit something, and of rays that escaped.
+@group(1) @binding(4) var<storage, read_write> hit_queue: array<u32>;
+@group(1) @binding(5) var<storage, read_write> escaped_queue: array<u32>;
+@group(1) @binding(6) var<storage, read_write> shadow_rays: array<ShadowRayWorkItem>;
+@group(1) @binding(7) var<storage, read_write> paths: array<PathState>;
+@group(1) @binding(8) var<storage, read_write> film: array<FilmPixel>;
+
+// Workgroups are laid out in 2D when a stage needs more than 65535 of them.
+fn thread_index(id: vec3u, workgroups: vec3u) -> u32 {
+    return id.x + id.y * workgroups.x * WORKGROUP_SIZE;
+}
+
+fn current_queue_offset() -> u32 {
+    return (queues.depth & 1u) * pass_params.queue_capacity;
+}
+
+fn next_queue_offset() -> u32 {
+    return ((queues.depth + 1u) & 1u) * pass_params.queue_capacity;
+}
+
+fn path_sample_key(path: u32) -> SampleKey {
+    let pixel = pass_params.first_pixel + path % pass_params.pixel_count;
+    return SampleKey(pixel, pass_params.first_sample + path / pass_params.pixel_count, pass_params.seed);
+}

@@ -1,0 +1,14 @@
+// Stage 5: a shadow ray that reaches its light adds its contribution to the path.
+#import "wavefront/state.wgsl"
+#import "lib/bvh.wgsl"
+
+@compute @workgroup_size(WORKGROUP_SIZE)
+fn trace_shadow_rays(@builtin(global_invocation_id) id: vec3u) {
+    if id.x >= atomicLoad(&queues.shadow_count) {
+        return;
+    }
+    let shadow = shadow_rays[id.x];
+    if !trace_occluded(shadow.origin, shadow.direction, shadow.t_max) {
+        paths[shadow.path].radiance += shadow.contribution;
+    }
+}

@@ -1,0 +1,199 @@
+//! Bounding volume hierarchy, built on the host with binned SAH (Wald, "On fast Construction of
+//! SAH-based Bounding Volume Hierarchies", 2007) and flattened depth-first into 32-byte nodes
+//! (`gpu::layouts::BvhNode`) with the triangles reordered to match. Traversed by
+//! `shaders/lib/bvh.wgsl` and its twin `cpu::bvh`.
+
+use crate::gpu::layouts::BvhNode;
+use glam::Vec3;
+
+/// The traversal stack in WGSL holds this many entries (`BVH_STACK_SIZE`), one per level.
+pub const MAX_DEPTH: usize = 64;
+const BIN_COUNT: usize = 16;
+/// SAH costs relative to one triangle test.
+const TRAVERSAL_COST: f32 = 1.0;
+const MAX_LEAF_SIZE: usize = 8;
+
+pub struct Bvh {
+    pub nodes: Vec<BvhNode>,
+    /// For each triangle slot in BVH order, the index of the input triangle it holds.
+    pub triangle_order: Vec<u32>,
+    pub depth: usize,
+}
+
+#[derive(Clone, Copy)]
+struct Aabb {
+    min: Vec3,
+    max: Vec3,
+}
+
+impl Aabb {
+    const EMPTY: Aabb = Aabb { min: Vec3::splat(f32::INFINITY), max: Vec3::splat(f32::NEG_INFINITY) };
+    fn grow(&mut self, other: &Aabb) {
+        self.min = self.min.min(other.min);
+        self.max = self.max.max(other.max);
+    }
+    fn grow_point(&mut self, p: Vec3) {
+        self.min = self.min.min(p);
+        self.max = self.max.max(p);
+    }
+    fn half_area(&self) -> f32 {
+        let e = (self.max - self.min).max(Vec3::ZERO);
+        e.x * e.y + e.y * e.z + e.z * e.x
+    }
+}
+
+struct Builder<'a> {
+    bounds: Vec<Aabb>,
+    centroids: Vec<Vec3>,
+    order: &'a mut Vec<u32>,
+    nodes: Vec<BvhNode>,
+    depth: usize,
+}
+
+impl Bvh {
+    /// Builds over triangles given by their three vertices.
+    pub fn build(triangles: &[[Vec3; 3]]) -> Bvh {
+        let mut order: Vec<u32> = (0..triangles.len() as u32).collect();
+        if triangles.is_empty() {
+            return Bvh { nodes: vec![BvhNode::default()], triangle_order: order, depth: 0 };
+        }
+        let bounds: Vec<Aabb> = triangles
+            .iter()
+            .map(|t| {
+                let mut b = Aabb::EMPTY;
+                t.iter().for_each(|&p| b.grow_point(p));
+                b
+            })
+            .collect();
+        let centroids = bounds.iter().map(|b| (b.min + b.max) * 0.5).collect();
+        let mut builder = Builder { bounds, centroids, order: &mut order, nodes: Vec::new(), depth: 0 };
+        builder.build_node(0, triangles.len(), 1);
+        let Builder { nodes, depth, .. } = builder;
+        Bvh { nodes, triangle_order: order, depth }
+    }
+}
+
+impl Builder<'_> {
+    fn range_bounds(&self, start: usize, end: usize) -> (Aabb, Aabb) {
+        let mut bounds = Aabb::EMPTY;
+        let mut centroid_bounds = Aabb::EMPTY;
+        for &i in &self.order[start..end] {
+            bounds.grow(&self.bounds[i as usize]);
+            centroid_bounds.grow_point(self.centroids[i as usize]);
+        }
+        (bounds, centroid_bounds)
+    }
+
+    /// Appends the node for order[start..end] and its subtree (depth first); returns its index.
+    fn build_node(&mut self, start: usize, end: usize, depth: usize) -> u32 {
+        self.depth = self.depth.max(depth);
+        let (bounds, centroid_bounds) = self.range_bounds(start, end);
+        let index = self.nodes.len() as u32;
+        self.nodes.push(BvhNode {
+            bounds_min: bounds.min.to_array(),
+            left_first: start as u32,
+            bounds_max: bounds.max.to_array(),
+            count: (end - start) as u32,
+        });
+        let count = end - start;
+        if count <= 1 || depth >= MAX_DEPTH {
+            return index;
+        }
+        let split = match self.find_split(start, end, &bounds, &centroid_bounds) {
+            Some(mid) => mid,
+            // SAH prefers a leaf, but the leaf would be large: split at the median instead.
+            None if count > MAX_LEAF_SIZE => self.median_split(start, end, &centroid_bounds),
+            None => return index,
+        };
+        self.build_node(start, split, depth + 1);
+        let second = self.build_node(split, end, depth + 1);
+        let node = &mut self.nodes[index as usize];
+        node.left_first = second;
+        node.count = 0;
+        index
+    }
+
+    /// Binned SAH over all three axes; partitions `order` and returns the split point, or None
+    /// when a leaf is cheaper.
+    fn find_split(&mut self, start: usize, end: usize, bounds: &Aabb, centroid_bounds: &Aabb) -> Option<usize> {
+        let extent = centroid_bounds.max - centroid_bounds.min;
+        let mut best: Option<(f32, usize, usize)> = None; // (cost, axis, bins left of the split)
+        for axis in 0..3 {
+            if extent[axis] <= 0.0 {
+                continue;
+            }
+            let scale = BIN_COUNT as f32 / extent[axis];
+            let mut bins = [(Aabb::EMPTY, 0usize); BIN_COUNT];
+            for &i in &self.order[start..end] {
+                let b = bin_index(self.centroids[i as usize][axis], centroid_bounds.min[axis], scale);
+                bins[b].0.grow(&self.bounds[i as usize]);
+                bins[b].1 += 1;
+            }
+            // Sweep from the right to get the right-side areas, then from the left.
+            let mut right_area = [0.0f32; BIN_COUNT];
+            let mut right_count = [0usize; BIN_COUNT];
+            let mut acc = Aabb::EMPTY;
+            let mut n = 0;
+            for b in (1..BIN_COUNT).rev() {
+                acc.grow(&bins[b].0);
+                n += bins[b].1;
+                right_area[b] = acc.half_area();
+                right_count[b] = n;
+            }
+            let mut acc = Aabb::EMPTY;
+            let mut n = 0;
+            for b in 0..BIN_COUNT - 1 {
+                acc.grow(&bins[b].0);
+                n += bins[b].1;
+                if n == 0 || right_count[b + 1] == 0 {
+                    continue;
+                }
+                let cost = acc.half_area() * n as f32 + right_area[b + 1] * right_count[b + 1] as f32;
+                if best.is_none_or(|(c, _, _)| cost < c) {
+                    best = Some((cost, axis, b + 1));
+                }
+            }
+        }
+        let (cost, axis, left_bins) = best?;
+        let parent_area = bounds.half_area();
+        let count = end - start;
+        let split_cost = TRAVERSAL_COST + if parent_area > 0.0 { cost / parent_area } else { count as f32 };
+        if split_cost >= count as f32 && count <= MAX_LEAF_SIZE {
+            return None;
+        }
+        let min = centroid_bounds.min[axis];
+        let scale = BIN_COUNT as f32 / extent[axis];
+        let centroids = &self.centroids;
+        let mid = partition(&mut self.order[start..end], |&i| {
+            bin_index(centroids[i as usize][axis], min, scale) < left_bins
+        });
+        Some(start + mid)
+    }
+
+    fn median_split(&mut self, start: usize, end: usize, centroid_bounds: &Aabb) -> usize {
+        let extent = centroid_bounds.max - centroid_bounds.min;
+        let axis = if extent.x >= extent.y && extent.x >= extent.z { 0 } else if extent.y >= extent.z { 1 } else { 2 };
+        let mid = (end - start) / 2;
+        let centroids = &self.centroids;
+        self.order[start..end].select_nth_unstable_by(mid, |&a, &b| {
+            centroids[a as usize][axis].total_cmp(&centroids[b as usize][axis])
+        });
+        start + mid
+    }
+}
+
+fn bin_index(centroid: f32, min: f32, scale: f32) -> usize {
+    (((centroid - min) * scale) as usize).min(BIN_COUNT - 1)
+}
+
+/// Moves the elements satisfying `left` to the front; returns how many there are.
+fn partition(items: &mut [u32], left: impl Fn(&u32) -> bool) -> usize {
+    let mut first_right = 0;
+    for i in 0..items.len() {
+        if left(&items[i]) {
+            items.swap(i, first_right);
+            first_right += 1;
+        }
+    }
+    first_right
+}

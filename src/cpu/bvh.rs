@@ -1,0 +1,92 @@
+//! Twin of `shaders/lib/bvh.wgsl`: the same traversal order over the same flat nodes.
+
+use super::intersect::{NO_HIT, intersect_aabb, intersect_triangle, prepare_watertight_ray, safe_inverse};
+use crate::gpu::layouts::BvhNode;
+use crate::render::scene_data::SceneData;
+use glam::Vec3;
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ClosestHit {
+    pub t: f32,
+    pub b1: f32,
+    pub b2: f32,
+    pub triangle: u32,
+}
+
+pub fn triangle_vertex(scene: &SceneData, triangle: u32, corner: u32) -> Vec3 {
+    Vec3::from_slice(&scene.triangle_vertices[(3 * triangle + corner) as usize][..3])
+}
+
+pub fn traverse_bvh(scene: &SceneData, origin: Vec3, direction: Vec3, t_max: f32, any_hit: bool) -> ClosestHit {
+    let mut closest = ClosestHit { t: t_max, b1: 0.0, b2: 0.0, triangle: NO_HIT };
+    if scene.params.triangle_count == 0 {
+        return closest;
+    }
+    let ray = prepare_watertight_ray(origin, direction);
+    let inverse_direction = safe_inverse(direction);
+    let nodes = &scene.nodes;
+    let bounds = |n: &BvhNode| (Vec3::from(n.bounds_min), Vec3::from(n.bounds_max));
+    let mut stack = [0u32; crate::bvh::MAX_DEPTH];
+    let mut stack_size = 0;
+    let mut node_index = 0u32;
+    let mut node = nodes[0];
+    let (lo, hi) = bounds(&node);
+    if intersect_aabb(origin, inverse_direction, lo, hi, t_max) == f32::MAX {
+        return closest;
+    }
+    loop {
+        if node.count > 0 {
+            for i in node.left_first..node.left_first + node.count {
+                let h = intersect_triangle(
+                    &ray,
+                    triangle_vertex(scene, i, 0),
+                    triangle_vertex(scene, i, 1),
+                    triangle_vertex(scene, i, 2),
+                    closest.t,
+                );
+                if h.hit {
+                    closest = ClosestHit { t: h.t, b1: h.b1, b2: h.b2, triangle: i };
+                    if any_hit {
+                        return closest;
+                    }
+                }
+            }
+        } else {
+            let first = node_index + 1;
+            let second = node.left_first;
+            let (a, b) = (nodes[first as usize], nodes[second as usize]);
+            let (a_lo, a_hi) = bounds(&a);
+            let (b_lo, b_hi) = bounds(&b);
+            let t_first = intersect_aabb(origin, inverse_direction, a_lo, a_hi, closest.t);
+            let t_second = intersect_aabb(origin, inverse_direction, b_lo, b_hi, closest.t);
+            let (hit_first, hit_second) = (t_first != f32::MAX, t_second != f32::MAX);
+            if hit_first && hit_second {
+                stack[stack_size] = if t_first <= t_second { second } else { first };
+                stack_size += 1;
+            }
+            if hit_first && (!hit_second || t_first <= t_second) {
+                (node_index, node) = (first, a);
+                continue;
+            }
+            if hit_second {
+                (node_index, node) = (second, b);
+                continue;
+            }
+        }
+        if stack_size == 0 {
+            break;
+        }
+        stack_size -= 1;
+        node_index = stack[stack_size];
+        node = nodes[node_index as usize];
+    }
+    closest
+}
+
+pub fn trace_closest(scene: &SceneData, origin: Vec3, direction: Vec3) -> ClosestHit {
+    traverse_bvh(scene, origin, direction, f32::MAX, false)
+}
+
+pub fn trace_occluded(scene: &SceneData, origin: Vec3, direction: Vec3, t_max: f32) -> bool {
+    traverse_bvh(scene, origin, direction, t_max, true).triangle != NO_HIT
+}

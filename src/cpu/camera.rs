@@ -1,0 +1,17 @@
+//! Twin of `shaders/lib/camera.wgsl`: the pinhole camera.
+
+use crate::render::scene_data::SceneData;
+use glam::{Vec2, Vec3};
+
+pub struct CameraRay {
+    pub origin: Vec3,
+    pub direction: Vec3,
+}
+
+pub fn generate_camera_ray(scene: &SceneData, film_position: Vec2, width: u32, height: u32) -> CameraRay {
+    let x = 2.0 * film_position.x / width as f32 - 1.0;
+    let y = 1.0 - 2.0 * film_position.y / height as f32;
+    let p = &scene.params;
+    let d = Vec3::from(p.camera_forward) + x * Vec3::from(p.camera_horizontal) + y * Vec3::from(p.camera_vertical);
+    CameraRay { origin: Vec3::from(p.camera_position), direction: d.normalize() }
+}

@@ -1,0 +1,105 @@
+//! Twin of `shaders/lib/light.wgsl`: light selection by a discrete CDF and light sampling.
+
+use super::bvh::triangle_vertex;
+use super::sampling::sample_uniform_triangle;
+use crate::gpu::layouts::{LIGHT_DIRECTIONAL, LIGHT_SPOT, LIGHT_TRIANGLE, Light};
+use crate::render::scene_data::SceneData;
+use glam::Vec3;
+
+/// The largest i with cdf[i] <= u.
+pub fn select_light(scene: &SceneData, u: f32) -> u32 {
+    let (mut lo, mut hi) = (0u32, scene.params.light_count);
+    while hi - lo > 1 {
+        let mid = (lo + hi) / 2;
+        if scene.light_cdf[mid as usize] <= u {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    lo
+}
+
+pub fn light_selection_pdf(scene: &SceneData, light: u32) -> f32 {
+    scene.light_cdf[light as usize + 1] - scene.light_cdf[light as usize]
+}
+
+#[derive(Clone, Copy, Debug, Default)]
+pub struct LightSample {
+    pub radiance: Vec3,
+    pub pdf: f32,
+    pub wi: Vec3,
+    pub is_delta: bool,
+    pub position: Vec3,
+    pub normal: Vec3,
+}
+
+pub fn spot_falloff(light: &Light, wi: Vec3) -> f32 {
+    let cd = Vec3::from(light.direction).dot(-wi);
+    let scale = 1.0 / (light.cos_inner - light.cos_outer).max(0.001);
+    let a = ((cd - light.cos_outer) * scale).clamp(0.0, 1.0);
+    a * a
+}
+
+pub fn sample_light(scene: &SceneData, p: Vec3, u_choice: f32, u_position: [f32; 2]) -> LightSample {
+    let mut s = LightSample::default();
+    if scene.params.light_count == 0 {
+        return s;
+    }
+    let index = select_light(scene, u_choice);
+    let light = &scene.lights[index as usize];
+    let p_select = light_selection_pdf(scene, index);
+    if light.kind == LIGHT_TRIANGLE {
+        let p0 = triangle_vertex(scene, light.triangle, 0);
+        let p1 = triangle_vertex(scene, light.triangle, 1);
+        let p2 = triangle_vertex(scene, light.triangle, 2);
+        let b = sample_uniform_triangle(u_position);
+        let x = b.x * p0 + b.y * p1 + b.z * p2;
+        let c = (p1 - p0).cross(p2 - p0);
+        let area = 0.5 * c.length();
+        let n = c.normalize();
+        let d = x - p;
+        let distance_squared = d.dot(d);
+        if distance_squared == 0.0 || area == 0.0 {
+            return s;
+        }
+        let wi = d / distance_squared.sqrt();
+        let cos_light = n.dot(-wi);
+        if cos_light == 0.0 || (cos_light < 0.0 && light.two_sided == 0) {
+            return s;
+        }
+        s.radiance = Vec3::from(light.intensity);
+        s.pdf = p_select * distance_squared / (cos_light.abs() * area);
+        s.wi = wi;
+        s.is_delta = false;
+        s.position = x;
+        s.normal = if cos_light > 0.0 { n } else { -n };
+        return s;
+    }
+    s.is_delta = true;
+    s.normal = Vec3::ZERO;
+    if light.kind == LIGHT_DIRECTIONAL {
+        s.wi = -Vec3::from(light.direction);
+        s.radiance = Vec3::from(light.intensity);
+        s.pdf = p_select;
+        s.position = p + s.wi * (2.0 * scene.params.scene_radius);
+        return s;
+    }
+    let d = Vec3::from(light.position) - p;
+    let distance_squared = d.dot(d);
+    if distance_squared == 0.0 {
+        return s;
+    }
+    s.wi = d / distance_squared.sqrt();
+    s.radiance = Vec3::from(light.intensity) / distance_squared;
+    if light.kind == LIGHT_SPOT {
+        s.radiance *= spot_falloff(light, s.wi);
+    }
+    s.pdf = p_select;
+    s.position = Vec3::from(light.position);
+    s
+}
+
+pub fn triangle_light_pdf(scene: &SceneData, light: u32, distance: f32, cos_light: f32, area: f32) -> f32 {
+    light_selection_pdf(scene, light) * distance * distance / (cos_light.abs() * area)
+}

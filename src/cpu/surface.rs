@@ -1,0 +1,57 @@
+//! Twin of `shaders/lib/surface.wgsl`: the shading point at a hit.
+
+use super::bvh::triangle_vertex;
+use super::texture::sample_texture;
+use crate::gpu::layouts::NO_TEXTURE;
+use crate::render::scene_data::SceneData;
+use glam::{Vec2, Vec3};
+
+#[derive(Clone, Copy, Debug)]
+pub struct Surface {
+    pub position: Vec3,
+    pub geometric_normal: Vec3,
+    pub shading_normal: Vec3,
+    pub area: f32,
+    pub front_face: bool,
+    pub albedo: Vec3,
+    pub emission: Vec3,
+    pub light: u32,
+}
+
+pub fn surface_at(scene: &SceneData, triangle: u32, b1: f32, b2: f32, direction: Vec3) -> Surface {
+    let p0 = triangle_vertex(scene, triangle, 0);
+    let p1 = triangle_vertex(scene, triangle, 1);
+    let p2 = triangle_vertex(scene, triangle, 2);
+    let attributes = &scene.triangle_shading[triangle as usize];
+    let material = &scene.materials[attributes.material as usize];
+    let b0 = 1.0 - b1 - b2;
+    let position = b0 * p0 + b1 * p1 + b2 * p2;
+    let c = (p1 - p0).cross(p2 - p0);
+    let area = 0.5 * c.length();
+    let n = c.normalize();
+    let front_face = n.dot(direction) < 0.0;
+    let side = if front_face { 1.0 } else { -1.0 };
+    let geometric_normal = side * n;
+    let interpolated =
+        b0 * Vec3::from(attributes.normal0) + b1 * Vec3::from(attributes.normal1) + b2 * Vec3::from(attributes.normal2);
+    let mut shading_normal = side * interpolated.normalize();
+    if !(shading_normal.dot(-direction) > 0.0) {
+        shading_normal = geometric_normal;
+    }
+    let mut albedo = Vec3::from(material.base_color);
+    if material.base_color_texture != NO_TEXTURE {
+        let uv = b0 * Vec2::from(attributes.uv0) + b1 * Vec2::from(attributes.uv1) + b2 * Vec2::from(attributes.uv2);
+        albedo *= sample_texture(scene, material.base_color_texture, uv).truncate();
+    }
+    let emits = front_face || material.double_sided != 0;
+    Surface {
+        position,
+        geometric_normal,
+        shading_normal,
+        area,
+        front_face,
+        albedo,
+        emission: if emits { Vec3::from(material.emission) } else { Vec3::ZERO },
+        light: attributes.light,
+    }
+}

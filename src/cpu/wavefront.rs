@@ -1,0 +1,189 @@
+//! Twin of `shaders/wavefront/*.wgsl`: each stage as a function of one work item, with the names
+//! of the WGSL entry points. `trace_path` runs them in the order the GPU dispatches them, so a
+//! path's radiance is summed in the same order on both devices.
+
+use super::bsdf::{lambert_f, lambert_pdf, sample_lambert};
+use super::bvh::{trace_closest, trace_occluded};
+use super::camera::generate_camera_ray;
+use super::film::{batch_mean_add, film_merge, is_finite_vec3};
+use super::intersect::{NO_HIT, offset_ray_origin};
+use super::light::{sample_light, triangle_light_pdf};
+use super::sampler::*;
+use super::sampling::power_heuristic;
+use super::surface::surface_at;
+use crate::gpu::layouts::{FilmPixel, Hit, NO_LIGHT, PassParams, PathState, RayWorkItem, ShadowRayWorkItem};
+use crate::render::scene_data::SceneData;
+use glam::{Vec2, Vec3};
+
+/// `shaders/wavefront/shade.wgsl`'s SHADOW_RAY_END.
+pub const SHADOW_RAY_END: f32 = 0.9999;
+
+pub fn path_sample_key(pass: &PassParams, path: u32) -> SampleKey {
+    let pixel = pass.first_pixel + path % pass.pixel_count;
+    SampleKey { pixel, index: pass.first_sample + path / pass.pixel_count, seed: pass.seed }
+}
+
+pub fn generate_camera_rays(scene: &SceneData, pass: &PassParams, path: u32) -> (RayWorkItem, PathState) {
+    let key = path_sample_key(pass, path);
+    let pixel = (key.pixel % pass.width, key.pixel / pass.width);
+    let film_position = Vec2::new(pixel.0 as f32, pixel.1 as f32) + Vec2::from(sample_2d(key, DIM_PIXEL));
+    let ray = generate_camera_ray(scene, film_position, pass.width, pass.height);
+    (
+        RayWorkItem { origin: ray.origin.to_array(), path, direction: ray.direction.to_array(), bsdf_pdf: 0.0 },
+        PathState { throughput: [1.0; 3], radiance: [0.0; 3], ..Default::default() },
+    )
+}
+
+pub fn intersect_closest(scene: &SceneData, ray: &RayWorkItem) -> Option<Hit> {
+    let closest = trace_closest(scene, ray.origin.into(), ray.direction.into());
+    (closest.triangle != NO_HIT).then_some(Hit { t: closest.t, b1: closest.b1, b2: closest.b2, triangle: closest.triangle })
+}
+
+pub fn handle_escaped_rays(scene: &SceneData, path: &mut PathState) {
+    let radiance = Vec3::from(path.radiance) + Vec3::from(path.throughput) * Vec3::from(scene.params.environment);
+    path.radiance = radiance.to_array();
+}
+
+/// What shading one hit produces besides the path update.
+#[derive(Default)]
+pub struct Shaded {
+    pub shadow_ray: Option<ShadowRayWorkItem>,
+    pub continuation: Option<RayWorkItem>,
+}
+
+pub fn shade(scene: &SceneData, pass: &PassParams, depth: u32, ray: &RayWorkItem, hit: &Hit, path: &mut PathState) -> Shaded {
+    let mut out = Shaded::default();
+    let direction = Vec3::from(ray.direction);
+    let s = surface_at(scene, hit.triangle, hit.b1, hit.b2, direction);
+    let mut throughput = Vec3::from(path.throughput);
+    let mut radiance = Vec3::from(path.radiance);
+
+    if s.emission != Vec3::ZERO {
+        let mut weight = 1.0;
+        if ray.bsdf_pdf > 0.0 && s.light != NO_LIGHT {
+            let cos_light = s.geometric_normal.dot(direction);
+            weight = power_heuristic(ray.bsdf_pdf, triangle_light_pdf(scene, s.light, hit.t, cos_light, s.area));
+        }
+        radiance += throughput * s.emission * weight;
+    }
+    path.radiance = radiance.to_array();
+    if depth >= pass.max_depth || s.albedo == Vec3::ZERO {
+        return out;
+    }
+    let key = path_sample_key(pass, ray.path);
+    let f = lambert_f(s.albedo);
+
+    if scene.params.light_count > 0 {
+        let ls = sample_light(
+            scene,
+            s.position,
+            sample_1d(key, bounce_dimension(depth, BOUNCE_LIGHT_CHOICE)),
+            sample_2d(key, bounce_dimension(depth, BOUNCE_LIGHT_POSITION)),
+        );
+        let cos_surface = ls.wi.dot(s.shading_normal);
+        if ls.pdf > 0.0 && cos_surface > 0.0 && ls.wi.dot(s.geometric_normal) > 0.0 && ls.radiance != Vec3::ZERO {
+            let weight = if ls.is_delta { 1.0 } else { power_heuristic(ls.pdf, lambert_pdf(s.shading_normal, ls.wi)) };
+            let contribution = throughput * f * ls.radiance * (cos_surface * weight / ls.pdf);
+            let origin = offset_ray_origin(s.position, s.geometric_normal);
+            let target = if ls.is_delta { ls.position } else { offset_ray_origin(ls.position, ls.normal) };
+            out.shadow_ray = Some(ShadowRayWorkItem {
+                origin: origin.to_array(),
+                path: ray.path,
+                direction: (target - origin).to_array(),
+                t_max: SHADOW_RAY_END,
+                contribution: contribution.to_array(),
+                ..Default::default()
+            });
+        }
+    }
+
+    let wi = sample_lambert(s.shading_normal, sample_2d(key, bounce_dimension(depth, BOUNCE_BSDF)));
+    let bsdf_pdf = lambert_pdf(s.shading_normal, wi);
+    if bsdf_pdf == 0.0 || wi.dot(s.geometric_normal) <= 0.0 {
+        return out;
+    }
+    throughput *= s.albedo;
+    if depth >= 1 {
+        let m = throughput.max_element();
+        if m < 1.0 {
+            let q = (1.0 - m).max(0.0);
+            if sample_1d(key, bounce_dimension(depth, BOUNCE_ROULETTE)) < q {
+                path.throughput = throughput.to_array();
+                return out;
+            }
+            throughput /= 1.0 - q;
+        }
+    }
+    path.throughput = throughput.to_array();
+    let origin = offset_ray_origin(s.position, s.geometric_normal);
+    out.continuation = Some(RayWorkItem { origin: origin.to_array(), path: ray.path, direction: wi.to_array(), bsdf_pdf });
+    out
+}
+
+pub fn trace_shadow_rays(scene: &SceneData, shadow: &ShadowRayWorkItem, path: &mut PathState) -> bool {
+    let occluded = trace_occluded(scene, shadow.origin.into(), shadow.direction.into(), shadow.t_max);
+    if !occluded {
+        path.radiance = (Vec3::from(path.radiance) + Vec3::from(shadow.contribution)).to_array();
+    }
+    !occluded
+}
+
+/// Rays one path traced, by kind.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct RayCounts {
+    pub camera: u64,
+    pub extension: u64,
+    pub shadow: u64,
+}
+
+impl std::ops::AddAssign for RayCounts {
+    fn add_assign(&mut self, o: RayCounts) {
+        self.camera += o.camera;
+        self.extension += o.extension;
+        self.shadow += o.shadow;
+    }
+}
+
+/// One whole path through every stage, in the GPU's order.
+pub fn trace_path(scene: &SceneData, pass: &PassParams, path_index: u32) -> (PathState, RayCounts) {
+    let (mut ray, mut path) = generate_camera_rays(scene, pass, path_index);
+    let mut counts = RayCounts { camera: 1, ..Default::default() };
+    let environment_lit = Vec3::from(scene.params.environment) != Vec3::ZERO;
+    for depth in 0..=pass.max_depth {
+        let Some(hit) = intersect_closest(scene, &ray) else {
+            if environment_lit {
+                handle_escaped_rays(scene, &mut path);
+            }
+            break;
+        };
+        let shaded = shade(scene, pass, depth, &ray, &hit, &mut path);
+        if let Some(shadow) = shaded.shadow_ray {
+            counts.shadow += 1;
+            trace_shadow_rays(scene, &shadow, &mut path);
+        }
+        match shaded.continuation {
+            Some(next) => {
+                counts.extension += 1;
+                ray = next;
+            }
+            None => break,
+        }
+    }
+    (path, counts)
+}
+
+/// `shaders/wavefront/accumulate.wgsl` for one pixel: the batch mean of its samples in sample
+/// order, merged into the film. Returns the number of non-finite samples replaced by zero.
+pub fn accumulate(pixel: &mut FilmPixel, samples: impl Iterator<Item = Vec3>, batch_count: u32) -> u32 {
+    let mut batch_mean = Vec3::ZERO;
+    let mut non_finite = 0;
+    for (s, mut x) in samples.enumerate() {
+        if !is_finite_vec3(x) {
+            x = Vec3::ZERO;
+            non_finite += 1;
+        }
+        batch_mean = batch_mean_add(batch_mean, s as u32 + 1, x);
+    }
+    *pixel = film_merge(*pixel, batch_mean, batch_count);
+    non_finite
+}

@@ -1,0 +1,38 @@
+//! Runs one WGSL test entry point (`shaders/test/*.wgsl`) over an input buffer and returns its
+//! output buffer, so single shader functions can be checked against their Rust twins. The test
+//! shader binds `inputs` at @group(0) @binding(0) and `outputs` at @group(0) @binding(1).
+
+use super::shader::ShaderFiles;
+use super::{BindingKind, GpuContext, GpuError, bind_group, bind_group_layout, storage_buffer};
+
+/// Output elements are pre-filled with `sentinel`, so an element the shader never wrote shows up.
+pub fn run_test_kernel<I: bytemuck::Pod, O: bytemuck::Pod>(
+    context: &GpuContext,
+    entry_file: &str,
+    entry_point: &str,
+    inputs: &[I],
+    output_count: usize,
+    sentinel: O,
+) -> Result<Vec<O>, GpuError> {
+    let device = &context.device;
+    let layout = bind_group_layout(device, "test", &[BindingKind::ReadOnly, BindingKind::ReadWrite]);
+    let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some("test"),
+        bind_group_layouts: &[Some(&layout)],
+        immediate_size: 0,
+    });
+    let pipeline = context.create_pipeline(&ShaderFiles::Embedded, entry_file, entry_point, &pipeline_layout)?;
+    let input = storage_buffer(device, "test inputs", inputs, wgpu::BufferUsages::empty());
+    let output = storage_buffer(device, "test outputs", &vec![sentinel; output_count], wgpu::BufferUsages::COPY_SRC);
+    let group = bind_group(device, "test", &layout, &[input.as_entire_binding(), output.as_entire_binding()]);
+    let mut encoder = device.create_command_encoder(&Default::default());
+    {
+        let mut pass = encoder.begin_compute_pass(&Default::default());
+        pass.set_pipeline(&pipeline);
+        pass.set_bind_group(0, &group, &[]);
+        pass.dispatch_workgroups((inputs.len() as u32).div_ceil(64).max(1), 1, 1);
+    }
+    context.queue.submit([encoder.finish()]);
+    context.wait()?;
+    context.read_buffer(&output, output_count)
+}

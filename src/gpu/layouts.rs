@@ -1,0 +1,206 @@
+//! Structs shared by host and shaders: `#[repr(C)]` + Pod mirrors of the WGSL structs of the same
+//! name. `tests/cpu/layouts.rs` checks every size and member offset against naga's reflection of
+//! the WGSL, so a mismatch is a test failure, not a garbled image. Fields named `pad*` exist only
+//! on the Rust side, where WGSL's alignment leaves a gap.
+
+use bytemuck::{Pod, Zeroable};
+
+/// `shaders/lib/bvh.wgsl`: a flat BVH node (32 bytes). Interior nodes (`count == 0`) have their first
+/// child right after them and their second child at `left_first`; leaves hold `count` triangles
+/// starting at `left_first`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct BvhNode {
+    pub bounds_min: [f32; 3],
+    pub left_first: u32,
+    pub bounds_max: [f32; 3],
+    pub count: u32,
+}
+
+/// `shaders/lib/scene.wgsl`: per-triangle shading attributes, in BVH order.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct TriangleShading {
+    pub normal0: [f32; 3],
+    pub material: u32,
+    pub normal1: [f32; 3],
+    /// Index into the light list when the triangle emits, `NO_LIGHT` otherwise.
+    pub light: u32,
+    pub normal2: [f32; 3],
+    pub pad0: u32,
+    pub uv0: [f32; 2],
+    pub uv1: [f32; 2],
+    pub uv2: [f32; 2],
+    pub pad1: [u32; 2],
+}
+
+pub const NO_LIGHT: u32 = u32::MAX;
+pub const NO_TEXTURE: u32 = u32::MAX;
+
+/// `shaders/lib/scene.wgsl`: a Lambertian material with emission.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct Material {
+    pub base_color: [f32; 3],
+    pub base_color_texture: u32,
+    pub emission: [f32; 3],
+    pub double_sided: u32,
+}
+
+pub const LIGHT_TRIANGLE: u32 = 0;
+pub const LIGHT_POINT: u32 = 1;
+pub const LIGHT_SPOT: u32 = 2;
+pub const LIGHT_DIRECTIONAL: u32 = 3;
+
+/// `shaders/lib/light.wgsl`: one light of any kind (`kind` is one of the `LIGHT_*` constants).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct Light {
+    pub position: [f32; 3],
+    pub kind: u32,
+    /// Radiance for triangles, intensity for point and spot lights, irradiance for directional.
+    pub intensity: [f32; 3],
+    pub triangle: u32,
+    pub direction: [f32; 3],
+    pub cos_outer: f32,
+    pub cos_inner: f32,
+    pub two_sided: u32,
+    pub pad0: [u32; 2],
+}
+
+/// `shaders/lib/texture.wgsl`: where a texture's linear RGBA texels start, its size, its wrap modes.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct TextureInfo {
+    pub offset: u32,
+    pub width: u32,
+    pub height: u32,
+    /// wrap_s | wrap_t << 8, each one of the `WRAP_*` constants.
+    pub wrap: u32,
+}
+
+pub const WRAP_REPEAT: u32 = 0;
+pub const WRAP_CLAMP: u32 = 1;
+pub const WRAP_MIRROR: u32 = 2;
+
+/// `shaders/lib/scene.wgsl`: scene-wide constants (uniform).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct SceneParams {
+    pub camera_position: [f32; 3],
+    pub light_count: u32,
+    pub camera_forward: [f32; 3],
+    pub triangle_count: u32,
+    /// Camera right vector scaled by tan(yfov / 2) * aspect: x in [-1, 1] maps across the image.
+    pub camera_horizontal: [f32; 3],
+    pub pad0: u32,
+    /// Camera up vector scaled by tan(yfov / 2).
+    pub camera_vertical: [f32; 3],
+    pub pad1: u32,
+    pub environment: [f32; 3],
+    /// Radius of a sphere about the world origin holding the whole scene: a shadow ray toward a
+    /// directional light ends twice this far away, outside it.
+    pub scene_radius: f32,
+}
+
+/// `shaders/wavefront/state.wgsl`: what one batch of paths does (uniform). A progressive pass adds
+/// `samples_per_pixel` samples to every pixel, in one batch or, for large images, in several
+/// batches over ranges of pixels.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct PassParams {
+    pub width: u32,
+    pub height: u32,
+    pub max_depth: u32,
+    pub seed: u32,
+    /// Sample index of this pass's first sample in every pixel.
+    pub first_sample: u32,
+    pub samples_per_pixel: u32,
+    /// The batch covers pixels first_pixel .. first_pixel + pixel_count (row-major indices).
+    pub first_pixel: u32,
+    pub pixel_count: u32,
+    /// pixel_count * samples_per_pixel; path i is pixel first_pixel + i % pixel_count, sample
+    /// first_sample + i / pixel_count.
+    pub path_count: u32,
+    /// Capacity of each queue; the two ray queues sit back to back in `rays`.
+    pub queue_capacity: u32,
+}
+
+/// `shaders/wavefront/state.wgsl`: a ray to trace for a path (camera ray or BSDF continuation).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct RayWorkItem {
+    pub origin: [f32; 3],
+    pub path: u32,
+    pub direction: [f32; 3],
+    /// Solid-angle pdf of the BSDF sample that made this ray; 0 for camera rays (no MIS).
+    pub bsdf_pdf: f32,
+}
+
+/// `shaders/wavefront/state.wgsl`: the closest hit of a ray (triangle in BVH order, barycentrics).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct Hit {
+    pub t: f32,
+    pub b1: f32,
+    pub b2: f32,
+    pub triangle: u32,
+}
+
+/// `shaders/wavefront/state.wgsl`: a shadow ray with the contribution it adds if unoccluded.
+/// The direction is unnormalized; the segment is origin + t * direction for t in [0, t_max).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct ShadowRayWorkItem {
+    pub origin: [f32; 3],
+    pub path: u32,
+    pub direction: [f32; 3],
+    pub t_max: f32,
+    pub contribution: [f32; 3],
+    pub pad0: u32,
+}
+
+/// `shaders/wavefront/state.wgsl`: one path's state between stages.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct PathState {
+    pub throughput: [f32; 3],
+    pub pad0: u32,
+    pub radiance: [f32; 3],
+    pub pad1: u32,
+}
+
+/// `shaders/lib/film.wgsl`: a pixel's running mean and the samples it holds.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct FilmPixel {
+    pub mean: [f32; 3],
+    pub sample_count: u32,
+}
+
+/// `shaders/wavefront/state.wgsl`: queue counters and the running ray statistics (storage).
+/// Counters are atomics in WGSL; 64-bit statistics are (low, high) pairs of u32.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct QueueCounters {
+    pub depth: u32,
+    pub ray_count: [u32; 2],
+    pub hit_count: u32,
+    pub escaped_count: u32,
+    pub shadow_count: u32,
+    pub non_finite_samples: u32,
+    pub pad0: u32,
+    pub extension_rays: [u32; 2],
+    pub shadow_rays: [u32; 2],
+}
+
+/// Byte offsets into the indirect dispatch buffer (`shaders/wavefront/dispatch.wgsl`), three u32
+/// (x, y, z) per queue-driven stage.
+pub const DISPATCH_INTERSECT: u64 = 0;
+pub const DISPATCH_ESCAPED: u64 = 12;
+pub const DISPATCH_SHADE: u64 = 24;
+pub const DISPATCH_SHADOW: u64 = 36;
+pub const DISPATCH_ARGS_SIZE: u64 = 48;
+
+/// Threads per workgroup of every wavefront stage (`WORKGROUP_SIZE` in `shaders/wavefront/state.wgsl`).
+pub const WORKGROUP_SIZE: u32 = 64;

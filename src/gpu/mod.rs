@@ -1,0 +1,257 @@
+//! The GPU side: adapter and device (`GpuContext`), the WGSL composer (`shader`), host/shader
+//! struct mirrors (`layouts`) and a harness that runs single WGSL functions for tests (`harness`).
+
+pub mod harness;
+pub mod layouts;
+pub mod shader;
+
+use std::sync::{Arc, Mutex};
+
+#[derive(Debug, thiserror::Error)]
+pub enum GpuError {
+    #[error(
+        "no GPU adapter found (Vulkan). Either install a Vulkan driver, for example Mesa's software \
+         driver lavapipe: `sudo apt-get install -y mesa-vulkan-drivers` (or run `cargo xtask render`, \
+         which installs it), or render on the CPU with `--device cpu`"
+    )]
+    NoAdapter,
+    #[error("could not open the GPU device on {adapter}: {message}")]
+    RequestDevice { adapter: String, message: String },
+    #[error(transparent)]
+    Shader(#[from] shader::ShaderError),
+    #[error("GPU error: {0}")]
+    Device(String),
+}
+
+const TIMESTAMPS: wgpu::Features = wgpu::Features::TIMESTAMP_QUERY.union(wgpu::Features::TIMESTAMP_QUERY_INSIDE_PASSES);
+
+/// An open device and queue, with errors captured instead of wgpu's default panic.
+pub struct GpuContext {
+    pub device: wgpu::Device,
+    pub queue: wgpu::Queue,
+    pub adapter_info: wgpu::AdapterInfo,
+    errors: Arc<Mutex<Vec<String>>>,
+}
+
+impl GpuContext {
+    pub fn new() -> Result<GpuContext, GpuError> {
+        let mut descriptor = wgpu::InstanceDescriptor::new_without_display_handle();
+        descriptor.backends = wgpu::Backends::VULKAN | wgpu::Backends::METAL | wgpu::Backends::DX12;
+        // Queue-driven stages compute their own dispatch sizes, always within limits; wgpu's
+        // validation of them costs an extra dispatch each.
+        descriptor.flags = wgpu::InstanceFlags::from_build_config().with_env() - wgpu::InstanceFlags::VALIDATION_INDIRECT_CALL;
+        let instance = wgpu::Instance::new(descriptor);
+        let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+            power_preference: wgpu::PowerPreference::HighPerformance,
+            ..Default::default()
+        }))
+        .map_err(|_| GpuError::NoAdapter)?;
+        let adapter_info = adapter.get_info();
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("strata"),
+            // Per-stage GPU timing where the adapter has it (lavapipe does).
+            required_features: adapter.features() & TIMESTAMPS,
+            // The defaults are small (8 storage buffers per stage); every adapter Strata targets
+            // offers more.
+            required_limits: adapter.limits(),
+            ..Default::default()
+        }))
+        .map_err(|e| GpuError::RequestDevice { adapter: adapter_info.name.clone(), message: e.to_string() })?;
+        let errors = Arc::new(Mutex::new(Vec::new()));
+        let sink = errors.clone();
+        device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| sink.lock().unwrap().push(e.to_string())));
+        Ok(GpuContext { device, queue, adapter_info, errors })
+    }
+
+    /// True when timestamps can be written between dispatches of a compute pass.
+    pub fn has_timestamps(&self) -> bool {
+        self.device.features().contains(TIMESTAMPS)
+    }
+
+    /// Errors the device reported since the last call, as one error.
+    pub fn take_error(&self) -> Result<(), GpuError> {
+        let mut errors = self.errors.lock().unwrap();
+        if errors.is_empty() {
+            return Ok(());
+        }
+        let message = errors.join("; ");
+        errors.clear();
+        Err(GpuError::Device(message))
+    }
+
+    pub fn wait(&self) -> Result<(), GpuError> {
+        self.device
+            .poll(wgpu::PollType::Wait { submission_index: None, timeout: None })
+            .map_err(|e| GpuError::Device(e.to_string()))?;
+        self.take_error()
+    }
+
+    /// Composes, validates on the host (errors point into shaders/), and creates a pipeline.
+    pub fn create_pipeline(
+        &self,
+        files: &shader::ShaderFiles,
+        entry_file: &str,
+        entry_point: &str,
+        layout: &wgpu::PipelineLayout,
+    ) -> Result<wgpu::ComputePipeline, GpuError> {
+        let composed = shader::compose(files, entry_file)?;
+        composed.validate()?;
+        let module = self.device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some(entry_file),
+            source: wgpu::ShaderSource::Wgsl(composed.source.into()),
+        });
+        let pipeline = self.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some(entry_point),
+            layout: Some(layout),
+            module: &module,
+            entry_point: Some(entry_point),
+            compilation_options: Default::default(),
+            cache: None,
+        });
+        self.take_error()?;
+        Ok(pipeline)
+    }
+
+    /// Copies a buffer back to the host (the buffer needs COPY_SRC).
+    pub fn read_buffer<T: bytemuck::Pod>(&self, buffer: &wgpu::Buffer, count: usize) -> Result<Vec<T>, GpuError> {
+        let size = (count * size_of::<T>()) as u64;
+        if size == 0 {
+            return Ok(Vec::new());
+        }
+        let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback"),
+            size,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let mut encoder = self.device.create_command_encoder(&Default::default());
+        encoder.copy_buffer_to_buffer(buffer, 0, &staging, 0, size);
+        self.queue.submit([encoder.finish()]);
+        let slice = staging.slice(..);
+        let (sender, receiver) = std::sync::mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |r| {
+            let _ = sender.send(r);
+        });
+        self.wait()?;
+        receiver
+            .recv()
+            .map_err(|e| GpuError::Device(e.to_string()))?
+            .map_err(|e| GpuError::Device(format!("mapping a buffer for readback failed: {e}")))?;
+        let view = slice.get_mapped_range().map_err(|e| GpuError::Device(e.to_string()))?;
+        let data = bytemuck::pod_collect_to_vec(&view);
+        drop(view);
+        staging.unmap();
+        Ok(data)
+    }
+}
+
+/// Storage buffer initialized from a slice (padded to one element: empty bindings are invalid).
+pub fn storage_buffer<T: bytemuck::Pod>(
+    device: &wgpu::Device,
+    label: &str,
+    data: &[T],
+    extra_usage: wgpu::BufferUsages,
+) -> wgpu::Buffer {
+    use wgpu::util::DeviceExt;
+    let zero = [T::zeroed()];
+    let contents: &[u8] = if data.is_empty() { bytemuck::cast_slice(&zero) } else { bytemuck::cast_slice(data) };
+    device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some(label),
+        contents,
+        usage: wgpu::BufferUsages::STORAGE | extra_usage,
+    })
+}
+
+pub fn uniform_buffer<T: bytemuck::Pod>(device: &wgpu::Device, label: &str, value: &T) -> wgpu::Buffer {
+    use wgpu::util::DeviceExt;
+    device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some(label),
+        contents: bytemuck::bytes_of(value),
+        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+    })
+}
+
+/// A bind group layout with one entry per binding, in binding order.
+pub fn bind_group_layout(device: &wgpu::Device, label: &str, bindings: &[BindingKind]) -> wgpu::BindGroupLayout {
+    let buffer = |ty| wgpu::BindingType::Buffer { ty, has_dynamic_offset: false, min_binding_size: None };
+    let entries: Vec<_> = bindings
+        .iter()
+        .enumerate()
+        .map(|(i, kind)| wgpu::BindGroupLayoutEntry {
+            binding: i as u32,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: match kind {
+                BindingKind::Uniform => buffer(wgpu::BufferBindingType::Uniform),
+                BindingKind::ReadOnly => buffer(wgpu::BufferBindingType::Storage { read_only: true }),
+                BindingKind::ReadWrite => buffer(wgpu::BufferBindingType::Storage { read_only: false }),
+                BindingKind::UintTexture => wgpu::BindingType::Texture {
+                    sample_type: wgpu::TextureSampleType::Uint,
+                    view_dimension: wgpu::TextureViewDimension::D2,
+                    multisampled: false,
+                },
+            },
+            count: None,
+        })
+        .collect();
+    device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some(label), entries: &entries })
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BindingKind {
+    Uniform,
+    ReadOnly,
+    ReadWrite,
+    /// `texture_2d<u32>`, read with textureLoad.
+    UintTexture,
+}
+
+pub fn bind_group(device: &wgpu::Device, label: &str, layout: &wgpu::BindGroupLayout, resources: &[wgpu::BindingResource]) -> wgpu::BindGroup {
+    let entries: Vec<_> = resources
+        .iter()
+        .enumerate()
+        .map(|(i, r)| wgpu::BindGroupEntry { binding: i as u32, resource: r.clone() })
+        .collect();
+    device.create_bind_group(&wgpu::BindGroupDescriptor { label: Some(label), layout, entries: &entries })
+}
+
+/// Texels per row of a `word_texture`: element i is at (i % width, i / width)
+/// (`TEXELS_PER_ROW_LOG2` in `shaders/lib/scene.wgsl`).
+pub const TEXELS_PER_ROW: usize = 4096;
+
+/// An Rgba32Uint texture holding `elements` of four 32-bit words each, row-major (see
+/// `TEXELS_PER_ROW`); one zeroed texel when empty.
+pub fn word_texture(context: &GpuContext, label: &str, elements: &[[u32; 4]]) -> Result<wgpu::Texture, GpuError> {
+    use wgpu::util::DeviceExt;
+    let width = elements.len().clamp(1, TEXELS_PER_ROW);
+    let height = elements.len().div_ceil(TEXELS_PER_ROW).max(1);
+    let limit = context.device.limits().max_texture_dimension_2d as usize;
+    if height > limit {
+        return Err(GpuError::Device(format!(
+            "{label}: {} elements need a {width}x{height} texture, more than this adapter's limit of {limit}",
+            elements.len()
+        )));
+    }
+    let mut data = vec![[0u32; 4]; width * height];
+    data[..elements.len()].copy_from_slice(elements);
+    Ok(context.device.create_texture_with_data(
+        &context.queue,
+        &wgpu::TextureDescriptor {
+            label: Some(label),
+            size: wgpu::Extent3d { width: width as u32, height: height as u32, depth_or_array_layers: 1 },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::Rgba32Uint,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+        },
+        wgpu::util::TextureDataOrder::LayerMajor,
+        bytemuck::cast_slice(&data),
+    ))
+}
+
+/// Workgroup counts for `threads` threads, in 2D when one dimension's 65535 limit is too few.
+pub fn workgroup_grid(threads: u32) -> (u32, u32) {
+    let groups = threads.div_ceil(layouts::WORKGROUP_SIZE).max(1);
+    if groups <= 65535 { (groups, 1) } else { (65535, groups.div_ceil(65535)) }
+}

@@ -1,0 +1,175 @@
+//! WGSL has no includes: this composer expands `#import "lib/x.wgsl"` lines (each file once per
+//! composition, imports first) and keeps a line map, so an error in the composed source is
+//! reported at `shaders/lib/x.wgsl:42`, not at line 1800 of a blob. Sources are embedded in
+//! the binary; `ShaderFiles::from_dir` reads them from disk instead.
+
+use std::borrow::Cow;
+use std::collections::HashSet;
+use std::path::{Path, PathBuf};
+
+macro_rules! embed {
+    ($($path:literal),* $(,)?) => {
+        &[$(($path, include_str!(concat!("../../shaders/", $path)))),*]
+    };
+}
+
+/// Every shader file, by its path under `shaders/`.
+pub static EMBEDDED: &[(&str, &str)] = embed![
+    "lib/bsdf.wgsl",
+    "lib/bvh.wgsl",
+    "lib/camera.wgsl",
+    "lib/film.wgsl",
+    "lib/intersect.wgsl",
+    "lib/light.wgsl",
+    "lib/rng.wgsl",
+    "lib/sampler.wgsl",
+    "lib/sampling.wgsl",
+    "lib/scene.wgsl",
+    "lib/surface.wgsl",
+    "lib/texture.wgsl",
+    "wavefront/accumulate.wgsl",
+    "wavefront/dispatch.wgsl",
+    "wavefront/generate_camera_rays.wgsl",
+    "wavefront/handle_escaped_rays.wgsl",
+    "wavefront/intersect_closest.wgsl",
+    "wavefront/prepare_shading.wgsl",
+    "wavefront/prepare_tracing.wgsl",
+    "wavefront/shade.wgsl",
+    "wavefront/state.wgsl",
+    "wavefront/trace_shadow_rays.wgsl",
+    "test/sampler_test.wgsl",
+];
+
+/// Where shader sources come from.
+#[derive(Clone, Debug)]
+pub enum ShaderFiles {
+    Embedded,
+    Directory(PathBuf),
+}
+
+impl ShaderFiles {
+    pub fn from_dir(dir: impl Into<PathBuf>) -> Self {
+        ShaderFiles::Directory(dir.into())
+    }
+
+    pub fn read(&self, path: &str) -> Option<Cow<'static, str>> {
+        match self {
+            ShaderFiles::Embedded => EMBEDDED.iter().find(|(p, _)| *p == path).map(|(_, s)| Cow::Borrowed(*s)),
+            ShaderFiles::Directory(dir) => std::fs::read_to_string(dir.join(path)).ok().map(Cow::Owned),
+        }
+    }
+}
+
+/// A composed shader: one WGSL source and, per line, the file and line it came from.
+#[derive(Clone, Debug)]
+pub struct Composed {
+    pub source: String,
+    pub line_origins: Vec<(String, u32)>,
+    /// Every file that went into it (for hot reload: which pipelines a file change touches).
+    pub files: Vec<String>,
+}
+
+/// A shader that could not be composed or does not validate, located in its own file.
+#[derive(Debug, thiserror::Error)]
+#[error("shaders/{file}:{line}:{column}: {message}")]
+pub struct ShaderError {
+    pub file: String,
+    pub line: u32,
+    pub column: u32,
+    pub message: String,
+}
+
+pub fn compose(files: &ShaderFiles, entry: &str) -> Result<Composed, ShaderError> {
+    let mut composed = Composed { source: String::new(), line_origins: Vec::new(), files: Vec::new() };
+    let mut seen = HashSet::new();
+    append(files, entry, None, &mut seen, &mut composed)?;
+    Ok(composed)
+}
+
+fn append(
+    files: &ShaderFiles,
+    path: &str,
+    imported_at: Option<(&str, u32)>,
+    seen: &mut HashSet<String>,
+    out: &mut Composed,
+) -> Result<(), ShaderError> {
+    if !seen.insert(path.to_string()) {
+        return Ok(());
+    }
+    let Some(text) = files.read(path) else {
+        let (file, line) = imported_at.unwrap_or((path, 0));
+        return Err(ShaderError { file: file.into(), line, column: 1, message: format!("cannot read shaders/{path}") });
+    };
+    out.files.push(path.to_string());
+    for (i, line) in text.lines().enumerate() {
+        let number = i as u32 + 1;
+        let trimmed = line.trim();
+        if let Some(rest) = trimmed.strip_prefix("#import") {
+            let target = rest.trim().trim_matches('"');
+            append(files, target, Some((path, number)), seen, out)?;
+            continue;
+        }
+        out.source.push_str(line);
+        out.source.push('\n');
+        out.line_origins.push((path.to_string(), number));
+    }
+    Ok(())
+}
+
+impl Composed {
+    /// Maps a 1-based line of the composed source back to its file and line.
+    fn locate(&self, location: Option<naga::SourceLocation>, message: String) -> ShaderError {
+        let (line, column) = location.map_or((0, 0), |l| (l.line_number, l.line_position));
+        match self.line_origins.get(line.wrapping_sub(1) as usize) {
+            Some((file, original)) => ShaderError { file: file.clone(), line: *original, column, message },
+            None => ShaderError { file: "<composed>".into(), line, column, message },
+        }
+    }
+
+    /// Parses and validates with naga on the host, so errors come with file and line.
+    pub fn validate(&self) -> Result<naga::Module, ShaderError> {
+        let module = naga::front::wgsl::parse_str(&self.source)
+            .map_err(|e| self.locate(e.location(&self.source), e.message().to_string()))?;
+        let mut validator =
+            naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::all());
+        validator.validate(&module).map_err(|e| {
+            let mut message = e.as_inner().to_string();
+            let mut source: Option<&dyn std::error::Error> = std::error::Error::source(e.as_inner());
+            while let Some(s) = source {
+                message.push_str(": ");
+                message.push_str(&s.to_string());
+                source = s.source();
+            }
+            self.locate(e.location(&self.source), message)
+        })?;
+        Ok(module)
+    }
+}
+
+/// The entry-point files: one per wavefront stage, and the WGSL test harnesses.
+pub fn entry_files(files: &ShaderFiles) -> Vec<String> {
+    let mut entries: Vec<String> = match files {
+        ShaderFiles::Embedded => EMBEDDED.iter().map(|(p, _)| p.to_string()).collect(),
+        ShaderFiles::Directory(dir) => list_wgsl(dir),
+    };
+    entries.retain(|p| {
+        files.read(p).is_some_and(|s| s.contains("@compute"))
+    });
+    entries.sort();
+    entries
+}
+
+fn list_wgsl(dir: &Path) -> Vec<String> {
+    let mut out = Vec::new();
+    for sub in ["lib", "wavefront", "test"] {
+        if let Ok(read) = std::fs::read_dir(dir.join(sub)) {
+            for entry in read.flatten() {
+                let name = entry.file_name().to_string_lossy().to_string();
+                if name.ends_with(".wgsl") {
+                    out.push(format!("{sub}/{name}"));
+                }
+            }
+        }
+    }
+    out
+}

@@ -1,0 +1,100 @@
+//! Output: EXR with linear RGB in f32, and a PNG preview (sRGB, clamped). Files are written to a
+//! temporary name and renamed, so an interrupted write never leaves half an image behind.
+
+use crate::gpu::layouts::FilmPixel;
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, thiserror::Error)]
+#[error("{}: {message}", path.display())]
+pub struct ImageError {
+    pub path: PathBuf,
+    pub message: String,
+}
+
+/// Linear RGB, row-major from the top-left pixel.
+pub struct RgbImage {
+    pub width: u32,
+    pub height: u32,
+    pub pixels: Vec<[f32; 3]>,
+}
+
+impl RgbImage {
+    pub fn from_film(width: u32, height: u32, film: &[FilmPixel]) -> RgbImage {
+        RgbImage { width, height, pixels: film.iter().map(|p| p.mean).collect() }
+    }
+
+    pub fn mean(&self) -> [f64; 3] {
+        let mut sum = [0.0f64; 3];
+        for p in &self.pixels {
+            for c in 0..3 {
+                sum[c] += p[c] as f64;
+            }
+        }
+        sum.map(|s| s / self.pixels.len().max(1) as f64)
+    }
+}
+
+fn temporary_path(path: &Path) -> PathBuf {
+    let mut name = path.file_name().unwrap_or_default().to_os_string();
+    name.push(".partial");
+    path.with_file_name(name)
+}
+
+fn write_atomically(path: &Path, write: impl FnOnce(&Path) -> Result<(), String>) -> Result<(), ImageError> {
+    let error = |message: String| ImageError { path: path.to_path_buf(), message };
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| error(format!("cannot create the folder: {e}")))?;
+    }
+    let temporary = temporary_path(path);
+    write(&temporary).map_err(error)?;
+    std::fs::rename(&temporary, path).map_err(|e| error(format!("cannot move the finished file into place: {e}")))
+}
+
+pub fn write_exr(path: &Path, image: &RgbImage) -> Result<(), ImageError> {
+    write_atomically(path, |temporary| {
+        let w = image.width as usize;
+        exr::prelude::write_rgb_file(temporary, w, image.height as usize, |x, y| {
+            let p = image.pixels[y * w + x];
+            (p[0], p[1], p[2])
+        })
+        .map_err(|e| e.to_string())
+    })
+}
+
+pub fn read_exr(path: &Path) -> Result<RgbImage, ImageError> {
+    use exr::prelude::*;
+    let image = read_first_rgba_layer_from_file(
+        path,
+        |resolution, _| (resolution.width(), vec![[0.0f32; 3]; resolution.width() * resolution.height()]),
+        |(width, pixels), position, (r, g, b, _a): (f32, f32, f32, f32)| {
+            pixels[position.y() * *width + position.x()] = [r, g, b];
+        },
+    )
+    .map_err(|e| ImageError { path: path.to_path_buf(), message: e.to_string() })?;
+    let size = image.layer_data.size;
+    Ok(RgbImage { width: size.width() as u32, height: size.height() as u32, pixels: image.layer_data.channel_data.pixels.1 })
+}
+
+/// The sRGB transfer function (IEC 61966-2-1) of a linear value clamped to [0, 1].
+pub fn linear_to_srgb(x: f32) -> f32 {
+    let x = if x.is_nan() { 0.0 } else { x.clamp(0.0, 1.0) };
+    if x <= 0.003_130_8 { 12.92 * x } else { 1.055 * x.powf(1.0 / 2.4) - 0.055 }
+}
+
+pub fn write_png(path: &Path, image: &RgbImage) -> Result<(), ImageError> {
+    write_atomically(path, |temporary| {
+        let file = std::fs::File::create(temporary).map_err(|e| e.to_string())?;
+        let mut encoder = png::Encoder::new(std::io::BufWriter::new(file), image.width, image.height);
+        encoder.set_color(png::ColorType::Rgb);
+        encoder.set_depth(png::BitDepth::Eight);
+        encoder.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
+        let bytes: Vec<u8> = image
+            .pixels
+            .iter()
+            .flat_map(|p| p.map(|c| (linear_to_srgb(c) * 255.0 + 0.5) as u8))
+            .collect();
+        let mut writer = encoder.write_header().map_err(|e| e.to_string())?;
+        writer.write_image_data(&bytes).map_err(|e| e.to_string())?;
+        writer.finish().map_err(|e| e.to_string())
+    })
+}

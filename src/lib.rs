@@ -1,0 +1,26 @@
+//! Strata: a progressive Monte Carlo path tracer. The renderer is WGSL compute shaders on wgpu
+//! (any Vulkan, Metal or DX12 GPU, or Mesa's lavapipe without one); a CPU reference kernel in Rust
+//! computes the same estimator on the same sample stream, and the tests hold the two together.
+//!
+//! | module | what | shader twin |
+//! |---|---|---|
+//! | [`scene`] | format-agnostic scene; glTF 2.0 import | |
+//! | [`bvh`] | binned-SAH build, flat 32-byte nodes | `shaders/lib/bvh.wgsl` (traversal) |
+//! | [`gpu`] | device, `#import` composer with source map, struct layouts, test harness | |
+//! | [`render`] | progressive driver; `render::wavefront`, one fn per stage; scene arrays | `shaders/wavefront/*.wgsl` |
+//! | [`cpu`] | reference kernel, one module per shader file | `shaders/lib/*.wgsl` |
+//! | [`image`] | EXR and PNG output | |
+//!
+//! `cpu::rng` ⇔ `lib/rng.wgsl`, `cpu::sampler` ⇔ `lib/sampler.wgsl`, `cpu::sampling` ⇔
+//! `lib/sampling.wgsl`, `cpu::intersect` ⇔ `lib/intersect.wgsl`, `cpu::bvh` ⇔ `lib/bvh.wgsl`,
+//! `cpu::texture` ⇔ `lib/texture.wgsl`, `cpu::surface` ⇔ `lib/surface.wgsl`, `cpu::bsdf` ⇔
+//! `lib/bsdf.wgsl`, `cpu::light` ⇔ `lib/light.wgsl`, `cpu::camera` ⇔ `lib/camera.wgsl`,
+//! `cpu::film` ⇔ `lib/film.wgsl`, `cpu::wavefront::{generate_camera_rays, intersect_closest,
+//! handle_escaped_rays, shade, trace_shadow_rays, accumulate}` ⇔ `shaders/wavefront/<name>.wgsl`.
+
+pub mod bvh;
+pub mod cpu;
+pub mod gpu;
+pub mod image;
+pub mod render;
+pub mod scene;

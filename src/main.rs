@@ -1,0 +1,237 @@
+//! The `strata` command line: render, bench, validate-shaders.
+
+use clap::{Args, Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
+use strata::gpu::GpuContext;
+use strata::image::{RgbImage, write_exr, write_png};
+use strata::render::scene_data::SceneData;
+use strata::render::{self, Device, RenderOutput, RenderSettings};
+use strata::scene::{self, LoadedScene};
+
+#[derive(Parser)]
+#[command(name = "strata", version, about = "A progressive Monte Carlo path tracer: WGSL on wgpu, with a CPU reference twin")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Render a scene progressively to EXR (linear f32 RGB) and a PNG preview beside it.
+    Render(RenderArgs),
+    /// Measure samples and rays per second on the GPU path and the CPU reference.
+    Bench(BenchArgs),
+    /// Compose and validate every WGSL entry point with naga (errors point into shaders/).
+    ValidateShaders,
+}
+
+#[derive(Args)]
+struct RenderArgs {
+    /// A .gltf or .glb file; the built-in Cornell box when omitted.
+    scene: Option<PathBuf>,
+    /// Samples per pixel to reach.
+    #[arg(long, default_value_t = 64)]
+    spp: u32,
+    /// Stop after this many seconds, even before --spp is reached (the image so far is written).
+    #[arg(long, value_name = "SECONDS")]
+    time_limit: Option<f64>,
+    /// Image width in pixels.
+    #[arg(long, default_value_t = 512)]
+    width: u32,
+    /// Image height in pixels (default: from the camera's aspect ratio, else the width).
+    #[arg(long)]
+    height: Option<u32>,
+    /// Longest path, in bounces (0: emitters seen directly; 1: direct lighting).
+    #[arg(long, default_value_t = 8)]
+    max_depth: u32,
+    /// Seed of the sample stream: the same seed gives the same image, bit for bit.
+    #[arg(long, default_value_t = 0)]
+    seed: u32,
+    /// gpu: the WGSL wavefront (any Vulkan GPU, or lavapipe); cpu: the Rust reference kernel.
+    #[arg(long, value_enum, default_value_t = Device::Gpu)]
+    device: Device,
+    /// The glTF camera to render through, by camera or node name (default: the first).
+    #[arg(long)]
+    camera: Option<String>,
+    /// Output EXR; the PNG preview goes beside it (default: out/<scene name>.exr).
+    #[arg(short, long, value_name = "OUT.exr")]
+    output: Option<PathBuf>,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+#[derive(Args)]
+struct BenchArgs {
+    /// Scene (default: the built-in Cornell box).
+    scene: Option<PathBuf>,
+    #[arg(long, default_value_t = 256)]
+    width: u32,
+    #[arg(long, default_value_t = 256)]
+    height: u32,
+    #[arg(long, default_value_t = 8)]
+    max_depth: u32,
+    /// Samples per pixel of each timed GPU render.
+    #[arg(long, default_value_t = 64)]
+    spp: u32,
+    /// Samples per pixel of the CPU reference render.
+    #[arg(long, default_value_t = 8)]
+    cpu_spp: u32,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Render(args) => run_render(args),
+        Command::Bench(args) => run_bench(args),
+        Command::ValidateShaders => validate_shaders(),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(message) => {
+            eprintln!("error: {message}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn load_scene(path: Option<&Path>, camera: Option<&str>) -> Result<LoadedScene, String> {
+    let loaded = match path {
+        Some(p) => scene::load(p, camera),
+        None => scene::load_default(camera),
+    }
+    .map_err(|e| e.to_string())?;
+    for w in &loaded.warnings {
+        eprintln!("warning: {}: {w}", path.map_or("scenes/cornell-box.gltf".into(), |p| p.display().to_string()));
+    }
+    Ok(loaded)
+}
+
+fn gpu_context(device: Device) -> Result<Option<GpuContext>, String> {
+    match device {
+        Device::Gpu => GpuContext::new().map(Some).map_err(|e| e.to_string()),
+        Device::Cpu => Ok(None),
+    }
+}
+
+fn run_render(args: RenderArgs) -> Result<(), String> {
+    let start = Instant::now();
+    let loaded = load_scene(args.scene.as_deref(), args.camera.as_deref())?;
+    let scene = &loaded.scene;
+    let height = args.height.unwrap_or_else(|| match scene.camera.aspect_ratio {
+        Some(a) if a > 0.0 => ((args.width as f32 / a).round() as u32).max(1),
+        _ => args.width,
+    });
+    let settings = RenderSettings {
+        width: args.width,
+        height,
+        spp: args.spp,
+        time_limit: args.time_limit.map(Duration::from_secs_f64),
+        max_depth: args.max_depth,
+        seed: args.seed,
+        ..Default::default()
+    };
+    settings.check().map_err(|e| e.to_string())?;
+    let output = args.output.clone().unwrap_or_else(|| PathBuf::from("out").join(format!("{}.exr", scene.name)));
+    let png_path = output.with_extension("png");
+    let context = gpu_context(args.device)?;
+    let data = SceneData::new(scene, settings.width, settings.height);
+    let bar = if args.quiet { ProgressBar::hidden() } else { ProgressBar::new(settings.spp as u64) };
+    bar.set_style(
+        ProgressStyle::with_template("{bar:30} {pos}/{len} spp  pass {msg}  ETA {eta}")
+            .expect("progress template is valid"),
+    );
+    let pixels = (settings.width * settings.height) as f64;
+    let result = render::render(&data, &settings, args.device, context.as_ref(), |p| {
+        bar.set_position(p.spp as u64);
+        let rate = p.spp as f64 * pixels / p.elapsed.as_secs_f64().max(1e-9);
+        bar.set_message(format!("{}  {:.2} M samples/s", p.passes, rate / 1e6));
+    })
+    .map_err(|e| e.to_string())?;
+    bar.finish_and_clear();
+    write_outputs(&result, &output, &png_path)?;
+    eprintln!(
+        "wrote {} and {} ({}x{}, {} spp in {} passes on {}) in {:.2} s",
+        output.display(),
+        png_path.display(),
+        result.width,
+        result.height,
+        result.spp,
+        result.passes,
+        result.device_name,
+        start.elapsed().as_secs_f64()
+    );
+    if result.non_finite_samples > 0 {
+        eprintln!("warning: {} samples were NaN or infinite and were counted as zero", result.non_finite_samples);
+    }
+    Ok(())
+}
+
+fn write_outputs(result: &RenderOutput, exr: &Path, png: &Path) -> Result<(), String> {
+    let image = RgbImage::from_film(result.width, result.height, &result.film);
+    write_exr(exr, &image).map_err(|e| e.to_string())?;
+    write_png(png, &image).map_err(|e| e.to_string())
+}
+
+fn run_bench(args: BenchArgs) -> Result<(), String> {
+    let start = Instant::now();
+    let loaded = load_scene(args.scene.as_deref(), None)?;
+    let settings = RenderSettings { width: args.width, height: args.height, max_depth: args.max_depth, spp: args.spp, ..Default::default() };
+    let data = SceneData::new(&loaded.scene, settings.width, settings.height);
+    let context = GpuContext::new().map_err(|e| e.to_string())?;
+    let setup = start.elapsed();
+    // Cold: device, pipelines and the first pass, as a user's first render sees them.
+    let cold = render::render(&data, &RenderSettings { spp: settings.samples_per_pass(), ..settings.clone() }, Device::Gpu, Some(&context), |_| {})
+        .map_err(|e| e.to_string())?;
+    let gpu = render::render(&data, &settings, Device::Gpu, Some(&context), |_| {}).map_err(|e| e.to_string())?;
+    let cpu_settings = RenderSettings { spp: args.cpu_spp, ..settings.clone() };
+    let cpu = render::render(&data, &cpu_settings, Device::Cpu, None, |_| {}).map_err(|e| e.to_string())?;
+    let report = |name: &str, r: &RenderOutput| {
+        let seconds = r.elapsed.as_secs_f64();
+        let samples = r.spp as f64 * (r.width * r.height) as f64;
+        let rays = (r.rays.camera + r.rays.extension + r.rays.shadow) as f64;
+        println!(
+            "{name:4} {:>9.3} M samples/s {:>9.3} M rays/s  ({:.2} rays/sample: camera {}, extension {}, shadow {}; {} spp in {:.2} s) on {}",
+            samples / seconds / 1e6,
+            rays / seconds / 1e6,
+            rays / samples,
+            r.rays.camera,
+            r.rays.extension,
+            r.rays.shadow,
+            r.spp,
+            seconds,
+            r.device_name
+        );
+        (samples / seconds, rays / seconds)
+    };
+    println!("scene {} at {}x{}, max depth {}", loaded.scene.name, settings.width, settings.height, settings.max_depth);
+    let (gpu_samples, gpu_rays) = report("gpu", &gpu);
+    let (cpu_samples, cpu_rays) = report("cpu", &cpu);
+    println!("gpu/cpu ratio: {:.2}x samples/s, {:.2}x rays/s", gpu_samples / cpu_samples, gpu_rays / cpu_rays);
+    println!(
+        "time to first finished pass: {:.3} s (device {:.3} s + pipelines and first pass {:.3} s)",
+        (setup + cold.time_to_first_pass).as_secs_f64(),
+        setup.as_secs_f64(),
+        cold.time_to_first_pass.as_secs_f64()
+    );
+    Ok(())
+}
+
+fn validate_shaders() -> Result<(), String> {
+    use strata::gpu::shader::{ShaderFiles, compose, entry_files};
+    let files = ShaderFiles::Embedded;
+    let mut failures = 0;
+    for entry in entry_files(&files) {
+        match compose(&files, &entry).and_then(|c| c.validate().map(|_| c)) {
+            Ok(c) => println!("ok    shaders/{entry} ({} files, {} lines)", c.files.len(), c.line_origins.len()),
+            Err(e) => {
+                failures += 1;
+                println!("error {e}");
+            }
+        }
+    }
+    if failures > 0 { Err(format!("{failures} shader(s) failed to validate")) } else { Ok(()) }
+}

@@ -1,0 +1,287 @@
+//! The GPU wavefront path tracer: one compute dispatch per stage, over queues in storage buffers.
+//! Reading `record_batch` tells the whole story of a batch; each stage is the WGSL file of the
+//! same name in `shaders/wavefront/` and the function of the same name in `cpu::wavefront`.
+
+use crate::gpu::layouts::*;
+use crate::gpu::shader::ShaderFiles;
+use crate::gpu::{BindingKind, GpuContext, GpuError, bind_group, bind_group_layout, storage_buffer, uniform_buffer, word_texture, workgroup_grid};
+use crate::render::scene_data::SceneData;
+
+/// Stage names, in dispatch order, for timing reports.
+pub const STAGE_NAMES: [&str; 8] = [
+    "generate_camera_rays",
+    "intersect_closest",
+    "prepare_shading",
+    "handle_escaped_rays",
+    "shade",
+    "prepare_tracing",
+    "trace_shadow_rays",
+    "accumulate",
+];
+
+struct Stages {
+    generate_camera_rays: wgpu::ComputePipeline,
+    intersect_closest: wgpu::ComputePipeline,
+    prepare_shading: wgpu::ComputePipeline,
+    handle_escaped_rays: wgpu::ComputePipeline,
+    shade: wgpu::ComputePipeline,
+    prepare_tracing: wgpu::ComputePipeline,
+    trace_shadow_rays: wgpu::ComputePipeline,
+    accumulate: wgpu::ComputePipeline,
+}
+
+enum Dispatch {
+    Threads(u32),
+    Single,
+    Indirect(u64),
+}
+
+pub struct Wavefront {
+    stages: Stages,
+    scene_group: wgpu::BindGroup,
+    state_group: wgpu::BindGroup,
+    dispatch_group: wgpu::BindGroup,
+    pass_params: wgpu::Buffer,
+    queues: wgpu::Buffer,
+    paths: wgpu::Buffer,
+    film: wgpu::Buffer,
+    dispatch_args: wgpu::Buffer,
+    /// Paths one batch can hold.
+    pub queue_capacity: u32,
+    pixel_count: u32,
+    /// Stages a scene does not need are not dispatched.
+    environment_lit: bool,
+    has_lights: bool,
+    profiler: Option<Profiler>,
+}
+
+/// GPU time per stage from timestamp queries written around every dispatch.
+struct Profiler {
+    queries: wgpu::QuerySet,
+    resolved: wgpu::Buffer,
+    capacity: u32,
+    /// Stage (index into STAGE_NAMES) of each dispatch recorded in the last batch.
+    dispatches: std::cell::RefCell<Vec<usize>>,
+    nanoseconds: std::cell::RefCell<[f64; 8]>,
+}
+
+impl Wavefront {
+    pub fn new(context: &GpuContext, scene: &SceneData, width: u32, height: u32, queue_capacity: u32) -> Result<Wavefront, GpuError> {
+        let device = &context.device;
+        use BindingKind::*;
+        let scene_layout = bind_group_layout(device, "scene", &[Uniform, UintTexture, UintTexture, ReadOnly, ReadOnly, ReadOnly, ReadOnly, ReadOnly, ReadOnly]);
+        let state_layout = bind_group_layout(device, "wavefront state", &[Uniform, ReadWrite, ReadWrite, ReadWrite, ReadWrite, ReadWrite, ReadWrite, ReadWrite, ReadWrite]);
+        let dispatch_layout = bind_group_layout(device, "dispatch arguments", &[ReadWrite]);
+        let stage_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("stage"),
+            bind_group_layouts: &[Some(&scene_layout), Some(&state_layout)],
+            immediate_size: 0,
+        });
+        let prepare_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("prepare"),
+            bind_group_layouts: &[Some(&scene_layout), Some(&state_layout), Some(&dispatch_layout)],
+            immediate_size: 0,
+        });
+        let files = ShaderFiles::Embedded;
+        let stage = |name: &str, layout: &wgpu::PipelineLayout| {
+            context.create_pipeline(&files, &format!("wavefront/{name}.wgsl"), name, layout)
+        };
+        let stages = Stages {
+            generate_camera_rays: stage("generate_camera_rays", &stage_layout)?,
+            intersect_closest: stage("intersect_closest", &stage_layout)?,
+            prepare_shading: stage("prepare_shading", &prepare_layout)?,
+            handle_escaped_rays: stage("handle_escaped_rays", &stage_layout)?,
+            shade: stage("shade", &stage_layout)?,
+            prepare_tracing: stage("prepare_tracing", &prepare_layout)?,
+            trace_shadow_rays: stage("trace_shadow_rays", &stage_layout)?,
+            accumulate: stage("accumulate", &stage_layout)?,
+        };
+
+        let none = wgpu::BufferUsages::empty();
+        let scene_params = uniform_buffer(device, "scene params", &scene.params);
+        let nodes = word_texture(context, "bvh nodes", bytemuck::cast_slice(&scene.nodes))?;
+        let vertices = word_texture(context, "triangle vertices", bytemuck::cast_slice(&scene.triangle_vertices))?;
+        let (nodes, vertices) = (nodes.create_view(&Default::default()), vertices.create_view(&Default::default()));
+        let shading = storage_buffer(device, "triangle shading", &scene.triangle_shading, none);
+        let materials = storage_buffer(device, "materials", &scene.materials, none);
+        let lights = storage_buffer(device, "lights", &scene.lights, none);
+        let light_cdf = storage_buffer(device, "light cdf", &scene.light_cdf, none);
+        let textures = storage_buffer(device, "textures", &scene.textures, none);
+        let texels = storage_buffer(device, "texels", &scene.texels, none);
+        let texture = wgpu::BindingResource::TextureView;
+        let scene_group = bind_group(device, "scene", &scene_layout, &[
+            scene_params.as_entire_binding(), texture(&nodes), texture(&vertices), shading.as_entire_binding(),
+            materials.as_entire_binding(), lights.as_entire_binding(), light_cdf.as_entire_binding(),
+            textures.as_entire_binding(), texels.as_entire_binding(),
+        ]);
+
+        let zeroed = |label: &str, size: u64, usage: wgpu::BufferUsages| {
+            device.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size, usage: wgpu::BufferUsages::STORAGE | usage, mapped_at_creation: false })
+        };
+        let capacity = queue_capacity as u64;
+        let copy = wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST;
+        let pixel_count = width * height;
+        let pass_params = uniform_buffer(device, "pass params", &PassParams::default());
+        let queues = zeroed("queue counters", size_of::<QueueCounters>() as u64, copy);
+        let rays = zeroed("rays", 2 * capacity * size_of::<RayWorkItem>() as u64, none);
+        let hits = zeroed("hits", capacity * size_of::<Hit>() as u64, none);
+        let hit_queue = zeroed("hit queue", capacity * 4, none);
+        let escaped_queue = zeroed("escaped queue", capacity * 4, none);
+        let shadow_rays = zeroed("shadow rays", capacity * size_of::<ShadowRayWorkItem>() as u64, none);
+        let paths = zeroed("paths", capacity * size_of::<PathState>() as u64, copy);
+        let film = zeroed("film", pixel_count as u64 * size_of::<FilmPixel>() as u64, copy);
+        let dispatch_args = zeroed("dispatch arguments", DISPATCH_ARGS_SIZE, wgpu::BufferUsages::INDIRECT | copy);
+        let state = [&pass_params, &queues, &rays, &hits, &hit_queue, &escaped_queue, &shadow_rays, &paths, &film];
+        let state_group = bind_group(device, "wavefront state", &state_layout, &state.map(|b| b.as_entire_binding()));
+        let dispatch_group = bind_group(device, "dispatch arguments", &dispatch_layout, &[dispatch_args.as_entire_binding()]);
+        context.take_error()?;
+        Ok(Wavefront {
+            stages,
+            scene_group,
+            state_group,
+            dispatch_group,
+            pass_params,
+            queues,
+            paths,
+            film,
+            dispatch_args,
+            queue_capacity,
+            pixel_count,
+            environment_lit: scene.params.environment != [0.0; 3],
+            has_lights: scene.params.light_count > 0,
+            profiler: None,
+        })
+    }
+
+    /// Queues one batch of paths (at most `queue_capacity`) on the GPU; `wait` to finish it.
+    pub fn submit_batch(&self, context: &GpuContext, pass: &PassParams) -> Result<(), GpuError> {
+        assert!(pass.path_count <= self.queue_capacity && pass.first_pixel + pass.pixel_count <= self.pixel_count);
+        let queue = &context.queue;
+        queue.write_buffer(&self.pass_params, 0, bytemuck::bytes_of(pass));
+        // Reset the per-batch counters; the ray statistics after them keep accumulating.
+        let counters = [0u32, pass.path_count, 0, 0, 0, 0];
+        queue.write_buffer(&self.queues, 0, bytemuck::cast_slice(&counters));
+        let mut args = [0u32; (DISPATCH_ARGS_SIZE / 4) as usize];
+        args[(DISPATCH_INTERSECT / 4) as usize..][..3].copy_from_slice(&[workgroup_grid(pass.path_count).0, 1, 1]);
+        queue.write_buffer(&self.dispatch_args, 0, bytemuck::cast_slice(&args));
+        let mut encoder = context.device.create_command_encoder(&Default::default());
+        self.record_batch(&mut encoder, pass);
+        queue.submit([encoder.finish()]);
+        if self.profiler.is_some() {
+            self.collect_timestamps(context)?;
+        }
+        Ok(())
+    }
+
+    /// From now on, time every dispatch (for batches up to `max_depth`); see `stage_times`.
+    pub fn enable_profiling(&mut self, context: &GpuContext, max_depth: u32) -> Result<(), GpuError> {
+        if !context.has_timestamps() {
+            return Err(GpuError::Device(format!("{} has no timestamp queries", context.adapter_info.name)));
+        }
+        let capacity = 2 * (2 + 6 * (max_depth + 1));
+        self.profiler = Some(Profiler {
+            queries: context.device.create_query_set(&wgpu::QuerySetDescriptor {
+                label: Some("stage timestamps"),
+                ty: wgpu::QueryType::Timestamp,
+                count: capacity,
+            }),
+            resolved: context.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("resolved timestamps"),
+                size: capacity as u64 * 8,
+                usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+                mapped_at_creation: false,
+            }),
+            capacity,
+            dispatches: Default::default(),
+            nanoseconds: Default::default(),
+        });
+        context.take_error()
+    }
+
+    fn record_batch(&self, encoder: &mut wgpu::CommandEncoder, pass: &PassParams) {
+        let s = &self.stages;
+        let mut cp = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("batch"), timestamp_writes: None });
+        cp.set_bind_group(0, &self.scene_group, &[]);
+        cp.set_bind_group(1, &self.state_group, &[]);
+        cp.set_bind_group(2, &self.dispatch_group, &[]);
+        let mut dispatches = Vec::new();
+        let mut run = |cp: &mut wgpu::ComputePass, stage: usize, pipeline: &wgpu::ComputePipeline, size: Dispatch| {
+            let query = 2 * dispatches.len() as u32;
+            let profiler = self.profiler.as_ref().filter(|p| query + 2 <= p.capacity);
+            if let Some(p) = profiler {
+                cp.write_timestamp(&p.queries, query);
+            }
+            cp.set_pipeline(pipeline);
+            match size {
+                Dispatch::Threads(n) => {
+                    let (x, y) = workgroup_grid(n);
+                    cp.dispatch_workgroups(x, y, 1);
+                }
+                Dispatch::Single => cp.dispatch_workgroups(1, 1, 1),
+                Dispatch::Indirect(offset) => cp.dispatch_workgroups_indirect(&self.dispatch_args, offset),
+            }
+            if let Some(p) = profiler {
+                cp.write_timestamp(&p.queries, query + 1);
+                dispatches.push(stage);
+            }
+        };
+        use Dispatch::*;
+        run(&mut cp, 0, &s.generate_camera_rays, Threads(pass.path_count));
+        for depth in 0..=pass.max_depth {
+            run(&mut cp, 1, &s.intersect_closest, Indirect(DISPATCH_INTERSECT));
+            run(&mut cp, 2, &s.prepare_shading, Single);
+            if self.environment_lit {
+                run(&mut cp, 3, &s.handle_escaped_rays, Indirect(DISPATCH_ESCAPED));
+            }
+            run(&mut cp, 4, &s.shade, Indirect(DISPATCH_SHADE));
+            if depth == pass.max_depth {
+                break; // the last depth only adds emission
+            }
+            run(&mut cp, 5, &s.prepare_tracing, Single);
+            if self.has_lights {
+                run(&mut cp, 6, &s.trace_shadow_rays, Indirect(DISPATCH_SHADOW));
+            }
+        }
+        run(&mut cp, 7, &s.accumulate, Threads(pass.pixel_count));
+        drop(cp);
+        if let Some(p) = &self.profiler {
+            let count = 2 * dispatches.len() as u32;
+            if count > 0 {
+                encoder.resolve_query_set(&p.queries, 0..count, &p.resolved, 0);
+            }
+            *p.dispatches.borrow_mut() = dispatches;
+        }
+    }
+
+    /// Adds the last batch's timestamps to the per-stage totals (waits for the GPU).
+    fn collect_timestamps(&self, context: &GpuContext) -> Result<(), GpuError> {
+        let Some(p) = &self.profiler else { return Ok(()) };
+        let dispatches = p.dispatches.borrow();
+        let ticks: Vec<u64> = context.read_buffer(&p.resolved, 2 * dispatches.len())?;
+        let period = context.queue.get_timestamp_period() as f64;
+        let mut totals = p.nanoseconds.borrow_mut();
+        for (i, &stage) in dispatches.iter().enumerate() {
+            totals[stage] += ticks[2 * i + 1].saturating_sub(ticks[2 * i]) as f64 * period;
+        }
+        Ok(())
+    }
+
+    /// GPU time per stage (STAGE_NAMES order) since profiling was enabled.
+    pub fn stage_times(&self) -> Option<[std::time::Duration; 8]> {
+        let p = self.profiler.as_ref()?;
+        Some(p.nanoseconds.borrow().map(|ns| std::time::Duration::from_nanos(ns as u64)))
+    }
+
+    pub fn read_film(&self, context: &GpuContext) -> Result<Vec<FilmPixel>, GpuError> {
+        context.read_buffer(&self.film, self.pixel_count as usize)
+    }
+
+    /// Every path of the last batch, in path order (for GPU-vs-CPU comparisons of single paths).
+    pub fn read_paths(&self, context: &GpuContext, count: u32) -> Result<Vec<PathState>, GpuError> {
+        context.read_buffer(&self.paths, count as usize)
+    }
+
+    pub fn read_counters(&self, context: &GpuContext) -> Result<QueueCounters, GpuError> {
+        Ok(context.read_buffer::<QueueCounters>(&self.queues, 1)?[0])
+    }
+}

@@ -1,0 +1,202 @@
+//! The format-agnostic scene: what the renderer needs, whatever file it came from.
+//!
+//! Every importer (today: glTF 2.0 in [`gltf`]) produces a [`Scene`]; the BVH builder and both
+//! renderers (GPU wavefront and CPU reference) consume it and nothing else.
+
+pub mod gltf;
+
+use glam::{Vec2, Vec3};
+use std::path::{Path, PathBuf};
+
+/// The default scene, shipped in `scenes/` and embedded so `strata render` works anywhere.
+pub const DEFAULT_SCENE_NAME: &str = "cornell-box";
+pub const DEFAULT_SCENE_GLTF: &[u8] = include_bytes!("../../scenes/cornell-box.gltf");
+
+/// A triangle with everything shading needs, in world space.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Triangle {
+    pub positions: [Vec3; 3],
+    /// Shading normals (unit length); the geometric normal where the file has none.
+    pub normals: [Vec3; 3],
+    /// The texture coordinates of the set the material's base colour texture reads (zero if none).
+    pub uvs: [Vec2; 3],
+    pub material: u32,
+}
+
+impl Triangle {
+    /// Unnormalized geometric normal, (p1 - p0) x (p2 - p0): its length is twice the area.
+    pub fn cross(&self) -> Vec3 {
+        (self.positions[1] - self.positions[0]).cross(self.positions[2] - self.positions[0])
+    }
+    pub fn area(&self) -> f32 {
+        0.5 * self.cross().length()
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Wrap {
+    Repeat,
+    ClampToEdge,
+    MirroredRepeat,
+}
+
+/// A texture decoded to linear RGBA (sRGB colour textures are decoded on import).
+#[derive(Clone, Debug)]
+pub struct Texture {
+    pub name: String,
+    pub width: u32,
+    pub height: u32,
+    /// Row-major from the top-left texel, linear RGBA.
+    pub texels: Vec<[f32; 4]>,
+    pub wrap_s: Wrap,
+    pub wrap_t: Wrap,
+}
+
+/// Lambertian material with optional emission.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Material {
+    pub name: String,
+    /// Linear albedo; multiplied by the texture where there is one.
+    pub base_color: Vec3,
+    pub base_color_texture: Option<u32>,
+    /// Emitted radiance (emissiveFactor times KHR_materials_emissive_strength).
+    pub emission: Vec3,
+    /// Emits from both faces when true, from the front face (counter-clockwise winding) only otherwise.
+    pub double_sided: bool,
+}
+
+impl Default for Material {
+    fn default() -> Self {
+        // glTF's default material: white, not emissive, single-sided.
+        Material {
+            name: "default".into(),
+            base_color: Vec3::ONE,
+            base_color_texture: None,
+            emission: Vec3::ZERO,
+            double_sided: false,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum PunctualLightKind {
+    Point,
+    /// Cone angles in radians, measured from the axis; glTF's smooth falloff between them.
+    Spot { inner_cone_angle: f32, outer_cone_angle: f32 },
+    /// Light travelling along `direction`, from infinitely far away.
+    Directional,
+}
+
+/// KHR_lights_punctual: a delta light. `intensity` is colour times intensity (W/sr for point and
+/// spot, irradiance W/m^2 for directional, in Strata's unitless RGB).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PunctualLight {
+    pub name: String,
+    pub kind: PunctualLightKind,
+    pub position: Vec3,
+    /// The direction the light points (spot axis, directional travel), unit length.
+    pub direction: Vec3,
+    pub intensity: Vec3,
+}
+
+/// A pinhole perspective camera. Looks along `forward`; `up` and `right` complete the frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Camera {
+    pub name: String,
+    pub position: Vec3,
+    pub forward: Vec3,
+    pub up: Vec3,
+    pub right: Vec3,
+    /// Vertical field of view in radians.
+    pub yfov: f32,
+    /// Width over height, where the file gives one.
+    pub aspect_ratio: Option<f32>,
+}
+
+impl Camera {
+    /// A camera that frames an axis-aligned box from its +z side, as glTF viewers do.
+    pub fn framing(bounds_min: Vec3, bounds_max: Vec3) -> Camera {
+        let (center, radius) = if bounds_min.cmple(bounds_max).all() {
+            ((bounds_min + bounds_max) * 0.5, ((bounds_max - bounds_min).length() * 0.5).max(1e-3))
+        } else {
+            (Vec3::ZERO, 1.0)
+        };
+        let yfov = 45f32.to_radians();
+        let distance = radius / (yfov * 0.5).sin() * 1.1;
+        Camera::look_at("framing", center + Vec3::Z * distance, center, Vec3::Y, yfov)
+    }
+
+    pub fn look_at(name: &str, eye: Vec3, target: Vec3, up: Vec3, yfov: f32) -> Camera {
+        let forward = (target - eye).normalize();
+        let right = forward.cross(up).normalize();
+        let up = right.cross(forward);
+        Camera { name: name.into(), position: eye, forward, up, right, yfov, aspect_ratio: None }
+    }
+}
+
+/// Everything a render needs.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    pub name: String,
+    pub triangles: Vec<Triangle>,
+    pub materials: Vec<Material>,
+    pub textures: Vec<Texture>,
+    pub lights: Vec<PunctualLight>,
+    pub camera: Camera,
+    /// Radiance of a uniform environment seen by rays that leave the scene (black if none).
+    pub environment: Vec3,
+}
+
+impl Scene {
+    pub fn bounds(&self) -> (Vec3, Vec3) {
+        let mut lo = Vec3::splat(f32::INFINITY);
+        let mut hi = Vec3::splat(f32::NEG_INFINITY);
+        for t in &self.triangles {
+            for p in t.positions {
+                lo = lo.min(p);
+                hi = hi.max(p);
+            }
+        }
+        (lo, hi)
+    }
+
+    /// True when something emits: an emissive material on some triangle, or a punctual light.
+    pub fn has_lights(&self) -> bool {
+        !self.lights.is_empty()
+            || self.triangles.iter().any(|t| self.materials[t.material as usize].emission != Vec3::ZERO)
+    }
+}
+
+/// A scene and what the importer wants the user to know (skipped primitives, the fallback light).
+#[derive(Debug)]
+pub struct LoadedScene {
+    pub scene: Scene,
+    pub warnings: Vec<String>,
+}
+
+/// Why a scene could not be loaded; always names the file.
+#[derive(Debug, thiserror::Error)]
+#[error("{}: {message}", path.display())]
+pub struct SceneError {
+    pub path: PathBuf,
+    pub message: String,
+}
+
+impl SceneError {
+    pub fn new(path: &Path, message: impl Into<String>) -> Self {
+        SceneError { path: path.to_path_buf(), message: message.into() }
+    }
+}
+
+/// Loads a scene file by extension (.gltf or .glb).
+pub fn load(path: &Path, camera: Option<&str>) -> Result<LoadedScene, SceneError> {
+    match path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).as_deref() {
+        Some("gltf") | Some("glb") => gltf::load_file(path, camera),
+        _ => Err(SceneError::new(path, "unknown scene format: expected a .gltf or .glb file")),
+    }
+}
+
+/// The embedded default scene (the Cornell box).
+pub fn load_default(camera: Option<&str>) -> Result<LoadedScene, SceneError> {
+    gltf::load_slice(DEFAULT_SCENE_GLTF, Path::new("scenes/cornell-box.gltf"), camera)
+}

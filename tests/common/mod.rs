@@ -1,0 +1,80 @@
+//! Helpers shared by the cpu and gpu test binaries.
+#![allow(dead_code)]
+
+use glam::Vec3;
+use std::path::PathBuf;
+use strata::cpu::wavefront::trace_path;
+use strata::gpu::layouts::PassParams;
+use strata::render::scene_data::SceneData;
+use strata::scene::Scene;
+
+pub fn repo_path(relative: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(relative)
+}
+
+pub fn load_scene(relative: &str) -> Scene {
+    strata::scene::load(&repo_path(relative), None).unwrap().scene
+}
+
+/// The furnace: inside a closed sphere with albedo 0.5 emitting 0.5 on both sides, L = 1.
+pub fn furnace() -> Scene {
+    load_scene("scenes/furnace.gltf")
+}
+
+/// One batch covering every pixel with `spp` samples from sample index `first_sample`.
+pub fn whole_image_pass(width: u32, height: u32, spp: u32, first_sample: u32, max_depth: u32, seed: u32) -> PassParams {
+    let pixel_count = width * height;
+    PassParams {
+        width,
+        height,
+        max_depth,
+        seed,
+        first_sample,
+        samples_per_pixel: spp,
+        first_pixel: 0,
+        pixel_count,
+        path_count: pixel_count * spp,
+        queue_capacity: pixel_count * spp,
+        ..Default::default()
+    }
+}
+
+/// Radiance of every path of a batch on the CPU reference, in path order.
+pub fn cpu_path_radiance(scene: &SceneData, pass: &PassParams) -> Vec<Vec3> {
+    use rayon::prelude::*;
+    (0..pass.path_count).into_par_iter().map(|i| Vec3::from(trace_path(scene, pass, i).0.radiance)).collect()
+}
+
+/// Mean and standard error of the mean, per channel, in f64.
+pub struct MeanEstimate {
+    pub mean: [f64; 3],
+    pub standard_error: [f64; 3],
+}
+
+pub fn estimate(samples: &[Vec3]) -> MeanEstimate {
+    let n = samples.len() as f64;
+    let mut mean = [0.0; 3];
+    for s in samples {
+        for c in 0..3 {
+            mean[c] += s[c] as f64 / n;
+        }
+    }
+    let mut variance = [0.0; 3];
+    for s in samples {
+        for c in 0..3 {
+            variance[c] += (s[c] as f64 - mean[c]).powi(2) / (n - 1.0);
+        }
+    }
+    MeanEstimate { mean, standard_error: variance.map(|v| (v / n).sqrt()) }
+}
+
+/// Luminance-free channel mean of a film.
+pub fn film_mean(film: &[strata::gpu::layouts::FilmPixel]) -> [f64; 3] {
+    let mut sum = [0.0f64; 3];
+    for p in film {
+        for c in 0..3 {
+            sum[c] += p.mean[c] as f64;
+        }
+    }
+    sum.map(|s| s / film.len() as f64)
+}

@@ -1,0 +1,114 @@
+//! The host-built BVH: every triangle exactly once, boxes that hold their contents, bounded
+//! depth, and a traversal that finds the same closest hit as testing every triangle.
+
+use glam::Vec3;
+use rand::{RngExt, SeedableRng};
+use rand_pcg::Pcg32;
+use strata::bvh::{Bvh, MAX_DEPTH};
+use strata::cpu::bvh::{trace_closest, trace_occluded};
+use strata::cpu::intersect::{NO_HIT, intersect_triangle, prepare_watertight_ray};
+use strata::render::scene_data::SceneData;
+use strata::scene::{Camera, Material, Scene, Triangle};
+
+fn random_triangles(rng: &mut Pcg32, n: usize) -> Vec<[Vec3; 3]> {
+    (0..n)
+        .map(|_| {
+            let c = Vec3::new(rng.random(), rng.random(), rng.random()) * 10.0;
+            let mut corner = || c + Vec3::new(rng.random(), rng.random(), rng.random()) - Vec3::splat(0.5);
+            [corner(), corner(), corner()]
+        })
+        .collect()
+}
+
+fn check_structure(bvh: &Bvh, triangles: &[[Vec3; 3]]) {
+    let mut seen = vec![false; triangles.len()];
+    for &t in &bvh.triangle_order {
+        assert!(!seen[t as usize], "triangle {t} appears twice");
+        seen[t as usize] = true;
+    }
+    assert!(seen.iter().all(|&s| s), "a triangle is missing");
+    assert!(bvh.depth <= MAX_DEPTH);
+    // Walk the tree: children inside parents, leaf triangles inside leaves, every slot covered once.
+    let mut covered = vec![0u32; triangles.len()];
+    let mut stack = vec![(0usize, 1usize)];
+    while let Some((i, depth)) = stack.pop() {
+        assert!(depth <= MAX_DEPTH);
+        let node = bvh.nodes[i];
+        let (lo, hi) = (Vec3::from(node.bounds_min), Vec3::from(node.bounds_max));
+        let inside = |p: Vec3| p.cmpge(lo).all() && p.cmple(hi).all();
+        if node.count > 0 {
+            for slot in node.left_first..node.left_first + node.count {
+                covered[slot as usize] += 1;
+                let t = &triangles[bvh.triangle_order[slot as usize] as usize];
+                assert!(t.iter().all(|&p| inside(p)), "triangle outside its leaf");
+            }
+        } else {
+            for child in [i + 1, node.left_first as usize] {
+                let c = bvh.nodes[child];
+                assert!(inside(Vec3::from(c.bounds_min)) && inside(Vec3::from(c.bounds_max)), "child outside parent");
+                stack.push((child, depth + 1));
+            }
+        }
+    }
+    assert!(covered.iter().all(|&c| c == 1), "every triangle slot is in exactly one leaf");
+}
+
+#[test]
+fn build_holds_every_triangle_once_inside_its_boxes() {
+    let mut rng = Pcg32::seed_from_u64(1);
+    for n in [1, 2, 3, 7, 100, 5000] {
+        let triangles = random_triangles(&mut rng, n);
+        check_structure(&Bvh::build(&triangles), &triangles);
+    }
+}
+
+#[test]
+fn identical_triangles_do_not_recurse_forever() {
+    // Centroids all equal: no SAH split exists; the builder must still terminate within MAX_DEPTH.
+    let t = [Vec3::ZERO, Vec3::X, Vec3::Y];
+    let triangles = vec![t; 1000];
+    let bvh = Bvh::build(&triangles);
+    check_structure(&bvh, &triangles);
+}
+
+fn scene_of(triangles: &[[Vec3; 3]]) -> Scene {
+    Scene {
+        name: "random".into(),
+        triangles: triangles
+            .iter()
+            .map(|&positions| Triangle { positions, normals: [Vec3::Z; 3], uvs: Default::default(), material: 0 })
+            .collect(),
+        materials: vec![Material::default()],
+        textures: vec![],
+        lights: vec![],
+        camera: Camera::framing(Vec3::ZERO, Vec3::ONE),
+        environment: Vec3::ONE,
+    }
+}
+
+#[test]
+fn traversal_finds_the_same_closest_hit_as_brute_force() {
+    let mut rng = Pcg32::seed_from_u64(2);
+    let triangles = random_triangles(&mut rng, 2000);
+    let data = SceneData::new(&scene_of(&triangles), 16, 16);
+    let mut hits = 0;
+    for _ in 0..20_000 {
+        let origin = Vec3::new(rng.random(), rng.random(), rng.random()) * 14.0 - Vec3::splat(2.0);
+        let direction = (Vec3::new(rng.random(), rng.random(), rng.random()) * 2.0 - Vec3::ONE).normalize();
+        let closest = trace_closest(&data, origin, direction);
+        // Brute force over the BVH-ordered triangles with the same watertight test.
+        let ray = prepare_watertight_ray(origin, direction);
+        let mut best = (f32::MAX, NO_HIT);
+        for i in 0..triangles.len() as u32 {
+            let v = |c: u32| Vec3::from_slice(&data.triangle_vertices[(3 * i + c) as usize][..3]);
+            let h = intersect_triangle(&ray, v(0), v(1), v(2), best.0);
+            if h.hit {
+                best = (h.t, i);
+            }
+        }
+        assert_eq!((closest.t, closest.triangle), best, "ray from {origin} along {direction}");
+        assert_eq!(trace_occluded(&data, origin, direction, f32::MAX), best.1 != NO_HIT);
+        hits += (best.1 != NO_HIT) as u32;
+    }
+    assert!(hits > 5000, "the test rays should hit often ({hits})");
+}

@@ -1,0 +1,69 @@
+//! Every `#[repr(C)]` mirror in `gpu::layouts` has the size and member offsets that naga's
+//! reflection gives for the WGSL struct of the same name.
+
+use std::mem::{offset_of, size_of};
+use strata::gpu::layouts::*;
+use strata::gpu::shader::{ShaderFiles, compose};
+
+macro_rules! layout {
+    ($ty:ident { $($field:ident),* $(,)? }) => {
+        (stringify!($ty), size_of::<$ty>(), vec![$((stringify!($field), offset_of!($ty, $field))),*])
+    };
+}
+
+/// Members named in Rust and WGSL alike; Rust-only pad fields are left out.
+fn rust_layouts() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> {
+    vec![
+        layout!(BvhNode { bounds_min, left_first, bounds_max, count }),
+        layout!(TriangleShading { normal0, material, normal1, light, normal2, uv0, uv1, uv2 }),
+        layout!(Material { base_color, base_color_texture, emission, double_sided }),
+        layout!(Light { position, kind, intensity, triangle, direction, cos_outer, cos_inner, two_sided }),
+        layout!(TextureInfo { offset, width, height, wrap }),
+        layout!(SceneParams { camera_position, light_count, camera_forward, triangle_count, camera_horizontal, camera_vertical, environment, scene_radius }),
+        layout!(PassParams { width, height, max_depth, seed, first_sample, samples_per_pixel, first_pixel, pixel_count, path_count, queue_capacity }),
+        layout!(RayWorkItem { origin, path, direction, bsdf_pdf }),
+        layout!(Hit { t, b1, b2, triangle }),
+        layout!(ShadowRayWorkItem { origin, path, direction, t_max, contribution }),
+        layout!(PathState { throughput, radiance }),
+        layout!(FilmPixel { mean, sample_count }),
+        layout!(QueueCounters { depth, ray_count, hit_count, escaped_count, shadow_count, non_finite_samples, extension_rays, shadow_rays }),
+    ]
+}
+
+#[test]
+fn host_structs_match_naga_reflection_of_the_wgsl() {
+    // The shade stage imports every struct but the queue counters' users; take the union.
+    let files = ShaderFiles::Embedded;
+    let mut structs = std::collections::HashMap::new();
+    for entry in ["wavefront/shade.wgsl", "wavefront/accumulate.wgsl"] {
+        let module = compose(&files, entry).unwrap().validate().unwrap();
+        for (_, ty) in module.types.iter() {
+            if let (Some(name), naga::TypeInner::Struct { members, span }) = (&ty.name, &ty.inner) {
+                let members: Vec<(String, u32)> = members.iter().map(|m| (m.name.clone().unwrap(), m.offset)).collect();
+                structs.insert(name.clone(), (*span, members));
+            }
+        }
+    }
+    for (name, size, fields) in rust_layouts() {
+        let (span, members) = structs.get(name).unwrap_or_else(|| panic!("WGSL has no struct {name}"));
+        assert_eq!(*span as usize, size, "size of {name}: WGSL {span}, Rust {size}");
+        let wgsl: Vec<(&str, usize)> = members.iter().map(|(n, o)| (n.as_str(), *o as usize)).collect();
+        assert_eq!(wgsl, fields, "members and offsets of {name} (WGSL left, Rust right)");
+    }
+}
+
+#[test]
+fn dispatch_offsets_match_the_wgsl_constants() {
+    let source = compose(&ShaderFiles::Embedded, "wavefront/dispatch.wgsl").unwrap().source;
+    for (name, bytes) in [
+        ("DISPATCH_INTERSECT", DISPATCH_INTERSECT),
+        ("DISPATCH_ESCAPED", DISPATCH_ESCAPED),
+        ("DISPATCH_SHADE", DISPATCH_SHADE),
+        ("DISPATCH_SHADOW", DISPATCH_SHADOW),
+    ] {
+        let declaration = format!("const {name}: u32 = {}u;", bytes / 4);
+        assert!(source.contains(&declaration), "expected `{declaration}` in shaders/wavefront/dispatch.wgsl");
+    }
+    let workgroup = format!("const WORKGROUP_SIZE: u32 = {WORKGROUP_SIZE}u;");
+    assert!(source.contains(&workgroup), "expected `{workgroup}` in shaders/wavefront/state.wgsl");
+}

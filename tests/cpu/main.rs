@@ -1,0 +1,11 @@
+//! CPU-only tests: run anywhere, no GPU adapter needed.
+
+#[path = "../common/mod.rs"]
+mod common;
+
+mod bvh;
+mod cli;
+mod layouts;
+mod render;
+mod rng;
+mod shader;

@@ -1,0 +1,100 @@
+//! The CPU reference renderer against analytic answers.
+
+use crate::common::*;
+use glam::Vec3;
+use strata::cpu::film::{batch_mean_add, film_merge};
+use strata::gpu::layouts::FilmPixel;
+use strata::render::scene_data::SceneData;
+use strata::render::{Device, RenderSettings, render};
+
+#[test]
+fn furnace_converges_to_one_on_the_cpu() {
+    // Albedo 0.5 and emission 0.5 everywhere: L = 0.5 + 0.5 L, so L = 1. With max depth 64 the
+    // truncated series misses 0.5^65, far below the statistical bound.
+    let data = SceneData::new(&furnace(), 16, 16);
+    let pass = whole_image_pass(16, 16, 256, 0, 64, 1);
+    let samples = cpu_path_radiance(&data, &pass);
+    let e = estimate(&samples);
+    for c in 0..3 {
+        let z = (e.mean[c] - 1.0) / e.standard_error[c];
+        assert!(z.abs() < 5.0, "channel {c}: mean {} +- {} (z = {z:.2})", e.mean[c], e.standard_error[c]);
+        assert!(e.standard_error[c] < 0.01, "the test must be able to fail: standard error {}", e.standard_error[c]);
+    }
+}
+
+#[test]
+fn furnace_without_emission_seen_directly_is_one_half_per_bounce() {
+    // max_depth 0: only the emission the camera ray sees, exactly 0.5 for every path.
+    let data = SceneData::new(&furnace(), 8, 8);
+    let pass = whole_image_pass(8, 8, 4, 0, 0, 0);
+    for radiance in cpu_path_radiance(&data, &pass) {
+        assert_eq!(radiance, Vec3::splat(0.5));
+    }
+}
+
+#[test]
+fn film_running_mean_does_not_drift() {
+    // A constant sample must stay exactly constant after 10^7 samples (the failure of Mitsuba 2
+    // issue #82: float sums drift). Batches of 64 merged 156250 times.
+    let x = Vec3::splat(0.3) + Vec3::new(0.0, 1e-3, 7.77);
+    let mut pixel = FilmPixel::default();
+    for _ in 0..156_250 {
+        let mut batch = Vec3::ZERO;
+        for s in 1..=64 {
+            batch = batch_mean_add(batch, s, x);
+        }
+        pixel = film_merge(pixel, batch, 64);
+    }
+    assert_eq!(pixel.sample_count, 10_000_000);
+    assert_eq!(Vec3::from(pixel.mean), x);
+}
+
+#[test]
+fn film_mean_equals_the_mean_of_its_samples() {
+    // Merging batches of unequal sizes weights them by their counts.
+    let mut pixel = FilmPixel::default();
+    let mut all = Vec::new();
+    for (batch, size) in [(1.0f32, 1u32), (4.0, 3), (-2.0, 4)] {
+        let mut mean = Vec3::ZERO;
+        for s in 1..=size {
+            mean = batch_mean_add(mean, s, Vec3::splat(batch));
+            all.push(batch);
+        }
+        pixel = film_merge(pixel, mean, size);
+    }
+    let expected = all.iter().sum::<f32>() / all.len() as f32;
+    assert!((pixel.mean[0] - expected).abs() < 1e-6, "{} vs {expected}", pixel.mean[0]);
+}
+
+#[test]
+fn cornell_box_on_the_cpu_is_finite_and_every_pixel_written() {
+    let scene = strata::scene::load_default(None).unwrap().scene;
+    let settings = RenderSettings { width: 32, height: 32, spp: 8, ..Default::default() };
+    let data = SceneData::new(&scene, 32, 32);
+    let out = render(&data, &settings, Device::Cpu, None, |_| {}).unwrap();
+    assert_eq!(out.spp, 8);
+    assert_eq!(out.non_finite_samples, 0);
+    for p in &out.film {
+        assert_eq!(p.sample_count, 8);
+        assert!(p.mean.iter().all(|c| c.is_finite() && *c >= 0.0), "{p:?}");
+    }
+    let mean = film_mean(&out.film);
+    assert!(mean.iter().all(|&m| m > 0.01), "the box is lit: mean {mean:?}");
+}
+
+#[test]
+fn progressive_passes_equal_one_big_pass() {
+    // The sample stream depends on the sample index only, so 8 spp in passes of 2 and 8 spp in one
+    // pass sum the same samples (in a different merge order: equal within rounding).
+    let scene = strata::scene::load_default(None).unwrap().scene;
+    let data = SceneData::new(&scene, 16, 16);
+    let base = RenderSettings { width: 16, height: 16, spp: 8, ..Default::default() };
+    let small = render(&data, &RenderSettings { paths_per_batch: 2 * 256, ..base.clone() }, Device::Cpu, None, |_| {}).unwrap();
+    let large = render(&data, &base, Device::Cpu, None, |_| {}).unwrap();
+    assert!(small.passes > large.passes, "{} vs {} passes", small.passes, large.passes);
+    for (a, b) in small.film.iter().zip(&large.film) {
+        for c in 0..3 {
+            assert!((a.mean[c] - b.mean[c]).abs() <= 1e-5 * b.mean[c].abs().max(1.0), "{a:?} vs {b:?}");
+        }
+    }
+}

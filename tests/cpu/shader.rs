@@ -1,0 +1,73 @@
+//! The `#import` composer: include-once, imports first, and errors located in the file and line
+//! they come from.
+
+use strata::gpu::shader::{ShaderFiles, compose, entry_files};
+
+fn temp_shaders(name: &str, files: &[(&str, &str)]) -> ShaderFiles {
+    let dir = std::env::temp_dir().join(format!("strata-shader-test-{name}-{}", std::process::id()));
+    for (path, text) in files {
+        let p = dir.join(path);
+        std::fs::create_dir_all(p.parent().unwrap()).unwrap();
+        std::fs::write(p, text).unwrap();
+    }
+    ShaderFiles::from_dir(dir)
+}
+
+#[test]
+fn every_entry_point_composes_and_validates() {
+    let entries = entry_files(&ShaderFiles::Embedded);
+    assert!(entries.len() >= 9, "expected every wavefront stage, found {entries:?}");
+    for entry in entries {
+        let composed = compose(&ShaderFiles::Embedded, &entry).unwrap();
+        if let Err(e) = composed.validate() {
+            panic!("{e}");
+        }
+    }
+}
+
+#[test]
+fn imports_are_included_once_before_their_users() {
+    let files = temp_shaders("once", &[
+        ("lib/a.wgsl", "fn a() -> f32 { return 1.0; }\n"),
+        ("lib/b.wgsl", "#import \"lib/a.wgsl\"\nfn b() -> f32 { return a(); }\n"),
+        ("main.wgsl", "#import \"lib/a.wgsl\"\n#import \"lib/b.wgsl\"\n@compute @workgroup_size(1) fn main() { let x = b(); }\n"),
+    ]);
+    let composed = compose(&files, "main.wgsl").unwrap();
+    assert_eq!(composed.source.matches("fn a()").count(), 1);
+    assert!(composed.source.find("fn a()").unwrap() < composed.source.find("fn b()").unwrap());
+    assert_eq!(composed.files, ["main.wgsl", "lib/a.wgsl", "lib/b.wgsl"]);
+    composed.validate().unwrap();
+}
+
+#[test]
+fn an_error_in_an_imported_file_names_that_file_and_line() {
+    let files = temp_shaders("error", &[
+        ("lib/good.wgsl", "fn good() -> f32 {\n    return 1.0;\n}\n"),
+        ("lib/bad.wgsl", "fn fine() -> f32 { return 2.0; }\n\nfn broken() -> f32 {\n    return undefined_name;\n}\n"),
+        ("main.wgsl", "#import \"lib/good.wgsl\"\n#import \"lib/bad.wgsl\"\n@compute @workgroup_size(1) fn main() {}\n"),
+    ]);
+    let error = compose(&files, "main.wgsl").unwrap().validate().unwrap_err();
+    assert_eq!((error.file.as_str(), error.line), ("lib/bad.wgsl", 4), "{error}");
+    assert!(error.to_string().starts_with("shaders/lib/bad.wgsl:4:"), "{error}");
+}
+
+#[test]
+fn a_missing_import_is_an_error_at_the_import_line() {
+    let files = temp_shaders("missing", &[("main.wgsl", "\n#import \"lib/nowhere.wgsl\"\n")]);
+    let error = compose(&files, "main.wgsl").unwrap_err();
+    assert_eq!((error.file.as_str(), error.line), ("main.wgsl", 2), "{error}");
+}
+
+#[test]
+fn embedded_sources_match_the_shader_folder() {
+    // Every .wgsl file on disk is embedded (a new file must be added to the list), byte for byte.
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("shaders");
+    let disk = ShaderFiles::from_dir(&dir);
+    for sub in ["lib", "wavefront", "test"] {
+        for entry in std::fs::read_dir(dir.join(sub)).unwrap() {
+            let path = format!("{sub}/{}", entry.unwrap().file_name().to_string_lossy());
+            let embedded = ShaderFiles::Embedded.read(&path).unwrap_or_else(|| panic!("shaders/{path} is not embedded"));
+            assert_eq!(embedded, disk.read(&path).unwrap(), "shaders/{path}");
+        }
+    }
+}

@@ -1,0 +1,87 @@
+//! GPU and CPU compute the same thing: bit-identical sample streams, per-path radiance within a
+//! relative tolerance, images equal in mean within a statistical bound.
+
+use crate::common::*;
+use crate::context;
+use glam::Vec3;
+use strata::cpu::rng::pcg4d;
+use strata::cpu::sampler::{SampleKey, sample_1d};
+use strata::gpu::harness::run_test_kernel;
+use strata::render::scene_data::SceneData;
+use strata::render::wavefront::Wavefront;
+use strata::render::{Device, RenderSettings, render};
+
+#[test]
+fn sample_stream_is_bit_identical_on_gpu_and_cpu() {
+    let Some(gpu) = context() else { return };
+    let mut inputs: Vec<[u32; 4]> = Vec::new();
+    for pixel in [0u32, 1, 255, 65535, 1 << 20, u32::MAX] {
+        for index in [0u32, 1, 2, 1000, u32::MAX - 1, u32::MAX] {
+            for dimension in [0u32, 1, 5, 13, 77, u32::MAX] {
+                for seed in [0u32, 1, 0xdeadbeef] {
+                    inputs.push([pixel, index, dimension, seed]);
+                }
+            }
+        }
+    }
+    // And a dense block of consecutive values, as a render consumes them.
+    inputs.extend((0..4096u32).map(|i| [i % 64, i / 64, 5 + i % 13, 7]));
+    let outputs: Vec<[u32; 2]> = run_test_kernel(&gpu, "test/sampler_test.wgsl", "sampler_test", &inputs, inputs.len(), [u32::MAX; 2]).unwrap();
+    for (i, o) in inputs.iter().zip(&outputs) {
+        let key = SampleKey { pixel: i[0], index: i[1], seed: i[3] };
+        let expected = [pcg4d(*i)[0], sample_1d(key, i[2]).to_bits()];
+        assert_eq!(*o, expected, "input {i:?}");
+    }
+}
+
+/// Relative difference of two radiance values, with a floor so near-black paths compare absolutely.
+fn relative_difference(a: Vec3, b: Vec3) -> f32 {
+    ((a - b).abs() / (a.abs().max(b.abs()).max(Vec3::splat(1e-3)))).max_element()
+}
+
+#[test]
+fn per_path_radiance_matches_the_cpu_reference() {
+    let Some(gpu) = context() else { return };
+    let scene = strata::scene::load_default(None).unwrap().scene;
+    let (width, height, spp) = (64, 64, 8);
+    let data = SceneData::new(&scene, width, height);
+    let pass = whole_image_pass(width, height, spp, 0, 8, 3);
+    let wavefront = Wavefront::new(&gpu, &data, width, height, pass.path_count).unwrap();
+    wavefront.submit_batch(&gpu, &pass).unwrap();
+    gpu.wait().unwrap();
+    let gpu_paths = wavefront.read_paths(&gpu, pass.path_count).unwrap();
+    let cpu_paths = cpu_path_radiance(&data, &pass);
+    // The same samples drive the same decisions; f32 rounding differs between devices (and
+    // transcendentals), so a path may rarely take another branch (a roulette threshold, a grazing
+    // hit) and diverge altogether. Close paths agree to 1e-3; divergent ones must be rare.
+    let divergent = gpu_paths
+        .iter()
+        .zip(&cpu_paths)
+        .filter(|(g, c)| relative_difference(Vec3::from(g.radiance), **c) > 1e-3)
+        .count();
+    let fraction = divergent as f64 / cpu_paths.len() as f64;
+    eprintln!("{divergent} of {} paths diverge ({:.4}%)", cpu_paths.len(), 100.0 * fraction);
+    assert!(fraction < 1e-3, "{divergent} of {} paths diverge", cpu_paths.len());
+    let lit = cpu_paths.iter().filter(|c| c.max_element() > 0.0).count();
+    assert!(lit > cpu_paths.len() / 2, "the comparison must see light ({lit} lit paths)");
+}
+
+#[test]
+fn cornell_box_images_agree_in_mean_between_devices() {
+    // Different seeds, so the two images are independent estimates; their channel means must
+    // differ by less than 5 standard errors. The standard error uses the variance of single
+    // samples across the whole image, which bounds the per-pixel variances from above.
+    let Some(gpu) = context() else { return };
+    let scene = strata::scene::load_default(None).unwrap().scene;
+    let (width, height, spp) = (48, 48, 16);
+    let data = SceneData::new(&scene, width, height);
+    let settings = RenderSettings { width, height, spp, seed: 11, ..Default::default() };
+    let on_gpu = render(&data, &settings, Device::Gpu, Some(&gpu), |_| {}).unwrap();
+    let on_cpu = render(&data, &RenderSettings { seed: 12, ..settings.clone() }, Device::Cpu, None, |_| {}).unwrap();
+    let spread = estimate(&cpu_path_radiance(&data, &whole_image_pass(width, height, spp, 0, 8, 12)));
+    let (g, c) = (film_mean(&on_gpu.film), film_mean(&on_cpu.film));
+    for ch in 0..3 {
+        let z = (g[ch] - c[ch]) / (spread.standard_error[ch] * 2f64.sqrt());
+        assert!(z.abs() < 5.0, "channel {ch}: gpu {} cpu {} (z = {z:.2})", g[ch], c[ch]);
+    }
+}

@@ -1,0 +1,99 @@
+//! Whole renders on the GPU: analytic answers, a film that does not drift, determinism, and the
+//! command line end to end.
+
+use crate::common::*;
+use crate::context;
+use glam::Vec3;
+use std::process::Command;
+use strata::render::scene_data::SceneData;
+use strata::render::{Device, RenderSettings, render};
+use strata::scene::Material;
+
+#[test]
+fn furnace_converges_to_one_on_the_gpu() {
+    let Some(gpu) = context() else { return };
+    let (width, height, spp) = (16, 16, 256);
+    let data = SceneData::new(&furnace(), width, height);
+    let settings = RenderSettings { width, height, spp, max_depth: 64, seed: 5, ..Default::default() };
+    let out = render(&data, &settings, Device::Gpu, Some(&gpu), |_| {}).unwrap();
+    // Spread of single samples, from the CPU reference on another seed.
+    let spread = estimate(&cpu_path_radiance(&data, &whole_image_pass(width, height, spp, 0, 64, 6)));
+    let mean = film_mean(&out.film);
+    for c in 0..3 {
+        let z = (mean[c] - 1.0) / spread.standard_error[c];
+        assert!(z.abs() < 5.0, "channel {c}: image mean {} (z = {z:.2})", mean[c]);
+    }
+    // Each pixel alone, at 6 standard errors of a 256-sample mean.
+    let pixel_error = spread.standard_error.map(|e| e * ((width * height) as f64).sqrt());
+    for p in &out.film {
+        for c in 0..3 {
+            assert!(((p.mean[c] as f64) - 1.0).abs() < 6.0 * pixel_error[c], "pixel {p:?}");
+        }
+    }
+}
+
+#[test]
+fn constant_radiance_stays_exactly_constant_after_ten_million_samples() {
+    // Inside a black sphere emitting 0.3 (not a binary fraction), every sample is exactly 0.3f;
+    // a film that summed samples in f32 would drift (Mitsuba 2 issue #82). One pixel, 10^7 samples.
+    let Some(gpu) = context() else { return };
+    let mut scene = furnace();
+    scene.materials = vec![Material { base_color: Vec3::ZERO, emission: Vec3::splat(0.3), double_sided: true, ..Default::default() }];
+    let data = SceneData::new(&scene, 1, 1);
+    let settings = RenderSettings { width: 1, height: 1, spp: 10_000_000, paths_per_batch: 1 << 18, ..Default::default() };
+    let out = render(&data, &settings, Device::Gpu, Some(&gpu), |_| {}).unwrap();
+    assert_eq!(out.film[0].sample_count, 10_000_000);
+    assert_eq!(out.film[0].mean, [0.3f32; 3]);
+}
+
+#[test]
+fn cornell_box_is_finite_with_every_pixel_written_and_deterministic() {
+    let Some(gpu) = context() else { return };
+    let scene = strata::scene::load_default(None).unwrap().scene;
+    let data = SceneData::new(&scene, 40, 30);
+    let settings = RenderSettings { width: 40, height: 30, spp: 12, ..Default::default() };
+    let first = render(&data, &settings, Device::Gpu, Some(&gpu), |_| {}).unwrap();
+    assert_eq!(first.non_finite_samples, 0);
+    for p in &first.film {
+        assert_eq!(p.sample_count, 12, "every pixel receives every sample");
+        assert!(p.mean.iter().all(|c| c.is_finite() && *c >= 0.0), "{p:?}");
+    }
+    // Atomic queue order differs from run to run; the image must not.
+    let second = render(&data, &settings, Device::Gpu, Some(&gpu), |_| {}).unwrap();
+    assert!(first.film == second.film, "two renders with the same seed differ");
+    // Rays are counted: one camera ray per sample, and extension and shadow rays besides.
+    assert_eq!(first.rays.camera, 40 * 30 * 12);
+    assert!(first.rays.extension > first.rays.camera / 2 && first.rays.shadow > first.rays.camera / 2, "{:?}", first.rays);
+}
+
+#[test]
+fn large_images_render_in_several_batches_per_pass() {
+    // One pass over more pixels than a batch holds gives the image a single batch would.
+    let Some(gpu) = context() else { return };
+    let scene = strata::scene::load_default(None).unwrap().scene;
+    let data = SceneData::new(&scene, 32, 32);
+    let settings = RenderSettings { width: 32, height: 32, spp: 2, ..Default::default() };
+    let whole = render(&data, &settings, Device::Gpu, Some(&gpu), |_| {}).unwrap();
+    let split = render(&data, &RenderSettings { paths_per_batch: 300, ..settings }, Device::Gpu, Some(&gpu), |_| {}).unwrap();
+    assert!(whole.film == split.film);
+}
+
+#[test]
+fn render_command_writes_the_default_scene() {
+    if context().is_none() {
+        return;
+    }
+    let dir = std::env::temp_dir().join(format!("strata-gpu-cli-{}", std::process::id()));
+    let exr = dir.join("cornell.exr");
+    let out = Command::new(env!("CARGO_BIN_EXE_strata"))
+        .args(["render", "--spp", "4", "--width", "32", "--quiet", "-o", exr.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(stderr.contains("cornell.exr") && stderr.contains(" s"), "prints where the files went and the time: {stderr}");
+    let image = strata::image::read_exr(&exr).unwrap();
+    assert_eq!((image.width, image.height), (32, 32), "the Cornell camera's aspect ratio is 1");
+    assert!(image.mean().iter().all(|&m| m > 0.0));
+    assert!(dir.join("cornell.png").exists());
+}

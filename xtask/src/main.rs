@@ -1,0 +1,168 @@
+//! Strata's developer tasks: `cargo xtask <command>`. Standard library only, so it builds in seconds.
+//!
+//! Every command that needs the GPU first runs the driver check (`driver`): with no Vulkan driver on a
+//! Debian machine it installs Mesa's (lavapipe, software Vulkan) when it may, or prints the command.
+
+mod driver;
+mod interop;
+mod proc;
+mod render_args;
+
+use std::process::{ExitCode, Stdio};
+use std::time::Instant;
+
+use proc::{Failure, Workspace};
+
+const HELP: &str = "\
+Strata developer tasks
+
+USAGE:
+    cargo xtask <COMMAND> [ARGS...]
+
+COMMANDS:
+    render [ARGS...]     Driver check, `cargo build --release --bin strata`, then
+                         `strata render -o out/<scene>.exr [ARGS...]`. ARGS pass through; the default
+                         output is out/<stem>.exr for the scene argument (the first *.gltf / *.glb),
+                         out/cornell-box.exr without one, and is not added when ARGS name -o/--output.
+                         Paths are relative to the workspace root, where strata runs. Prints the total
+                         time including the build.
+                           cargo xtask render
+                           cargo xtask render scenes/furnace.gltf --spp 256
+    test [ARGS...]       Driver check, then the whole suite in release mode:
+                         `cargo nextest run --release --workspace [ARGS...]` (or `cargo test` where
+                         cargo-nextest is missing), with STRATA_REQUIRE_GPU=1 so GPU tests fail rather
+                         than skip without an adapter. Then the EXR interoperability check: renders
+                         scenes/cornell-box.gltf at 64x48, 4 spp, and reads the EXR with the reference
+                         OpenEXR library (PyPI `OpenEXR` + numpy, in a venv at target/xtask/venv) via
+                         xtask/exr_check.py, holding it against the PNG written beside it.
+    bench [ARGS...]      Driver check, release build, then `strata bench [ARGS...]`.
+    validate-shaders     Release build, then `strata validate-shaders` (naga validates every
+                         WGSL entry point; needs no GPU).
+    help                 This text.
+
+DRIVER CHECK:
+    Looks for a Vulkan ICD manifest (*.json) in /usr/share/vulkan/icd.d, /etc/vulkan/icd.d,
+    /usr/local/share/vulkan/icd.d, $XDG_DATA_DIRS/vulkan/icd.d, $XDG_CONFIG_DIRS/vulkan/icd.d and
+    $XDG_DATA_HOME/vulkan/icd.d, or named by VK_DRIVER_FILES / VK_ICD_FILENAMES / VK_ADD_DRIVER_FILES,
+    whose library exists, and (on Linux) for the Vulkan loader libvulkan.so.1. If none is found: as root
+    with apt-get, runs `apt-get update` and `apt-get install -y mesa-vulkan-drivers`; otherwise prints
+    `sudo apt-get install -y mesa-vulkan-drivers` and exits non-zero.
+
+ENVIRONMENT:
+    STRATA_SKIP_EXR_CHECK=1    `test`: skip the EXR interoperability check (e.g. with no network to PyPI)
+    STRATA_PYTHON=PATH         `test`: the Python that creates the venv (default python3 on PATH)
+    STRATA_NO_AUTO_INSTALL=1   driver check: never run apt-get, print the command instead
+    STRATA_ICD_SEARCH_DIRS=D:D driver check: search only these directories (for testing the
+                               not-found path, e.g. STRATA_ICD_SEARCH_DIRS=/nonexistent)
+    CARGO_TARGET_DIR           where the build goes and where xtask looks for target/release/strata
+    XDG_RUNTIME_DIR            set to a private temp dir for child processes when unset (lavapipe
+                               warns without one)
+
+A failing step ends xtask with a one-line message naming the step, and with the step's exit code.
+";
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let Some((cmd, rest)) = args.split_first() else {
+        print!("{HELP}");
+        eprintln!("xtask: error: no command given");
+        return ExitCode::from(2);
+    };
+    let ws = Workspace::from_env();
+    let result = match cmd.as_str() {
+        "help" | "-h" | "--help" => {
+            print!("{HELP}");
+            Ok(())
+        }
+        "render" => render(&ws, rest),
+        "test" => test(&ws, rest),
+        "bench" => bench(&ws, rest),
+        "validate-shaders" => validate_shaders(&ws, rest),
+        other => Err(Failure::new(
+            format!("unknown command `{other}` (see `cargo xtask help`)"),
+            2,
+        )),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(f) => {
+            eprintln!("xtask: error: {}", f.message);
+            ExitCode::from(u8::try_from(f.code).ok().filter(|&c| c != 0).unwrap_or(1))
+        }
+    }
+}
+
+fn render(ws: &Workspace, user: &[String]) -> Result<(), Failure> {
+    let start = Instant::now();
+    driver::ensure()?;
+    ws.build_strata()?;
+    let built = start.elapsed();
+    let (args, default_out) = render_args::strata_render_args(user);
+    if let Some(out) = default_out.as_ref().and_then(|o| o.parent()) {
+        let dir = ws.root.join(out);
+        std::fs::create_dir_all(&dir)
+            .map_err(|e| Failure::new(format!("cannot create {}: {e}", dir.display()), 1))?;
+    }
+    proc::run_step("strata render", ws.strata().args(&args))?;
+    let total = start.elapsed();
+    println!(
+        "xtask: render done in {:.1} s in all (build and driver check {:.1} s, strata {:.1} s)",
+        total.as_secs_f64(),
+        built.as_secs_f64(),
+        (total - built).as_secs_f64()
+    );
+    Ok(())
+}
+
+fn nextest_available(ws: &Workspace) -> bool {
+    ws.cargo()
+        .args(["nextest", "--version"])
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success())
+}
+
+fn test(ws: &Workspace, user: &[String]) -> Result<(), Failure> {
+    let start = Instant::now();
+    driver::ensure()?;
+    let mut suite = ws.cargo();
+    suite.env("STRATA_REQUIRE_GPU", "1");
+    let step = if nextest_available(ws) {
+        suite.args(["nextest", "run", "--release", "--workspace"]);
+        "cargo nextest run --release --workspace"
+    } else {
+        println!("xtask: cargo-nextest not found (cargo install cargo-nextest); using cargo test");
+        suite.args(["test", "--release", "--workspace"]);
+        "cargo test --release --workspace"
+    };
+    suite.args(user);
+    proc::run_step(step, &mut suite)?;
+    ws.build_strata()?;
+    interop::run(ws)?;
+    let exr = if interop::skip_requested() {
+        "EXR interoperability check skipped"
+    } else {
+        "EXR interoperability check passed"
+    };
+    println!(
+        "xtask: test: the suite passed, {exr}; {:.1} s in all",
+        start.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
+
+fn bench(ws: &Workspace, user: &[String]) -> Result<(), Failure> {
+    driver::ensure()?;
+    ws.build_strata()?;
+    proc::run_step("strata bench", ws.strata().arg("bench").args(user))
+}
+
+fn validate_shaders(ws: &Workspace, user: &[String]) -> Result<(), Failure> {
+    ws.build_strata()?;
+    proc::run_step(
+        "strata validate-shaders",
+        ws.strata().arg("validate-shaders").args(user),
+    )
+}
