@@ -66,8 +66,9 @@ const NO_TEXTURE: u32 = 0xffffffffu;
 @group(0) @binding(1) var bvh_nodes: texture_2d<u32>;
 // Three texels per triangle, one per vertex (xyz; w unused), in BVH order.
 @group(0) @binding(2) var triangle_vertices: texture_2d<u32>;
-@group(0) @binding(3) var<storage, read> triangle_shading: array<TriangleShading>;
-@group(0) @binding(4) var<storage, read> materials: array<Material>;
+// Five texels per triangle (TriangleShading), two per material (Material).
+@group(0) @binding(3) var triangle_shading: texture_2d<u32>;
+@group(0) @binding(4) var materials: texture_2d<u32>;
 @group(0) @binding(5) var<storage, read> lights: array<Light>;
 // light_count + 1 entries: 0, ..., 1. Light i is chosen with probability cdf[i+1] - cdf[i].
 @group(0) @binding(6) var<storage, read> light_cdf: array<f32>;
@@ -84,6 +85,22 @@ fn load_bvh_node(i: u32) -> BvhNode {
     let a = textureLoad(bvh_nodes, texel_coordinate(2u * i), 0);
     let b = textureLoad(bvh_nodes, texel_coordinate(2u * i + 1u), 0);
     return BvhNode(bitcast<vec3f>(a.xyz), a.w, bitcast<vec3f>(b.xyz), b.w);
+}
+
+fn load_triangle_shading(triangle: u32) -> TriangleShading {
+    let base = 5u * triangle;
+    let a = textureLoad(triangle_shading, texel_coordinate(base), 0);
+    let b = textureLoad(triangle_shading, texel_coordinate(base + 1u), 0);
+    let c = textureLoad(triangle_shading, texel_coordinate(base + 2u), 0);
+    let d = bitcast<vec4f>(textureLoad(triangle_shading, texel_coordinate(base + 3u), 0));
+    let e = bitcast<vec4f>(textureLoad(triangle_shading, texel_coordinate(base + 4u), 0));
+    return TriangleShading(bitcast<vec3f>(a.xyz), a.w, bitcast<vec3f>(b.xyz), b.w, bitcast<vec3f>(c.xyz), d.xy, d.zw, e.xy);
+}
+
+fn load_material(material: u32) -> Material {
+    let a = textureLoad(materials, texel_coordinate(2u * material), 0);
+    let b = textureLoad(materials, texel_coordinate(2u * material + 1u), 0);
+    return Material(bitcast<vec3f>(a.xyz), a.w, bitcast<vec3f>(b.xyz), b.w);
 }
 
 fn triangle_vertex(triangle: u32, corner: u32) -> vec3f {

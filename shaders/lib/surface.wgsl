@@ -24,8 +24,8 @@ fn surface_at(triangle: u32, b1: f32, b2: f32, direction: vec3f) -> Surface {
     let p0 = triangle_vertex(triangle, 0u);
     let p1 = triangle_vertex(triangle, 1u);
     let p2 = triangle_vertex(triangle, 2u);
-    let attributes = triangle_shading[triangle];
-    let material = materials[attributes.material];
+    let attributes = load_triangle_shading(triangle);
+    let material = load_material(attributes.material);
     let b0 = 1.0 - b1 - b2;
     var s: Surface;
     s.position = b0 * p0 + b1 * p1 + b2 * p2;

@@ -9,8 +9,10 @@ use glam::Vec3;
 /// The traversal stack in WGSL holds this many entries (`BVH_STACK_SIZE`), one per level.
 pub const MAX_DEPTH: usize = 64;
 const BIN_COUNT: usize = 16;
-/// SAH costs relative to one triangle test.
-const TRAVERSAL_COST: f32 = 1.0;
+/// SAH cost of visiting a node relative to one triangle test: a node visit fetches and tests two
+/// child boxes, about twice a triangle test on lavapipe (on the Cornell box, leaves grow from 1-2
+/// to 2-4 triangles and intersection gets 5% faster).
+const TRAVERSAL_COST: f32 = 2.0;
 const MAX_LEAF_SIZE: usize = 8;
 
 pub struct Bvh {

@@ -5,6 +5,7 @@ mod common;
 
 mod bvh;
 mod cli;
+mod gltf_import;
 mod layouts;
 mod render;
 mod rng;

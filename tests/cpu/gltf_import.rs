@@ -1,0 +1,1220 @@
+//! glTF import: every shared sample loads (or fails as documented), specific samples give known
+//! answers, and broken files give errors that name the file and the cause, never a panic.
+
+use glam::{Quat, Vec2, Vec3};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use strata::scene::gltf::{load_file, load_slice};
+use strata::scene::{LoadedScene, PunctualLightKind, Scene, Wrap};
+
+// ---------------------------------------------------------------------------------------------
+// Helpers
+// ---------------------------------------------------------------------------------------------
+
+fn samples_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/gltf-samples")
+}
+
+fn sample(relative: &str) -> PathBuf {
+    samples_dir().join(relative)
+}
+
+fn load_sample(relative: &str) -> LoadedScene {
+    let path = sample(relative);
+    load_file(&path, None).unwrap_or_else(|e| panic!("{relative} should load: {e}"))
+}
+
+fn close(a: Vec3, b: Vec3, tolerance: f32) -> bool {
+    (a - b).abs().max_element() <= tolerance
+}
+
+fn assert_close(a: Vec3, b: Vec3, tolerance: f32, what: &str) {
+    assert!(close(a, b, tolerance), "{what}: got {a}, expected {b} (tolerance {tolerance})");
+}
+
+/// Does any triangle of the scene have a corner at `p`?
+fn has_vertex(scene: &Scene, p: Vec3) -> bool {
+    scene.triangles.iter().any(|t| t.positions.iter().any(|&q| close(q, p, 1e-5)))
+}
+
+/// A folder under the system temp dir, unique to this test run, removed when dropped.
+struct TempDir(PathBuf);
+
+impl TempDir {
+    fn new(tag: &str) -> TempDir {
+        static COUNTER: AtomicUsize = AtomicUsize::new(0);
+        let nanos = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos());
+        let unique = COUNTER.fetch_add(1, Ordering::Relaxed);
+        let dir = std::env::temp_dir().join(format!("strata-gltf-{tag}-{}-{nanos}-{unique}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("create temp dir");
+        TempDir(dir)
+    }
+
+    fn write(&self, name: &str, bytes: impl AsRef<[u8]>) -> PathBuf {
+        let path = self.0.join(name);
+        std::fs::write(&path, bytes).expect("write temp file");
+        path
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+fn base64(bytes: &[u8]) -> String {
+    const ALPHABET: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut out = String::new();
+    for chunk in bytes.chunks(3) {
+        let b = [chunk[0], *chunk.get(1).unwrap_or(&0), *chunk.get(2).unwrap_or(&0)];
+        let n = (b[0] as u32) << 16 | (b[1] as u32) << 8 | b[2] as u32;
+        for k in 0..4 {
+            if k <= chunk.len() {
+                out.push(ALPHABET[(n >> (18 - 6 * k) & 63) as usize] as char);
+            } else {
+                out.push('=');
+            }
+        }
+    }
+    out
+}
+
+/// The binary buffer of one indexed mesh: u16 indices padded to 4 bytes, then f32 positions.
+fn mesh_buffer(positions: &[[f32; 3]], indices: &[u16]) -> Vec<u8> {
+    let mut blob: Vec<u8> = indices.iter().flat_map(|i| i.to_le_bytes()).collect();
+    while !blob.len().is_multiple_of(4) {
+        blob.push(0);
+    }
+    blob.extend(positions.iter().flatten().flat_map(|c| c.to_le_bytes()));
+    blob
+}
+
+/// The JSON members (no braces) of one mesh "tri": meshes, buffers, bufferViews, accessors.
+/// `uri` is `None` for an embedded data URI. Tests corrupt the result by text replacement, so
+/// the layout is fixed: `"byteLength":N` of the buffer comes first.
+fn mesh_members(positions: &[[f32; 3]], indices: &[u16], uri: Option<&str>) -> String {
+    let blob = mesh_buffer(positions, indices);
+    let index_bytes = indices.len() * 2;
+    let position_offset = index_bytes.div_ceil(4) * 4;
+    let uri = match uri {
+        Some(uri) => uri.to_string(),
+        None => format!("data:application/octet-stream;base64,{}", base64(&blob)),
+    };
+    format!(
+        r#""buffers":[{{"byteLength":{len},"uri":"{uri}"}}],
+"bufferViews":[{{"buffer":0,"byteOffset":0,"byteLength":{index_bytes}}},{{"buffer":0,"byteOffset":{position_offset},"byteLength":{position_bytes}}}],
+"accessors":[{{"bufferView":0,"componentType":5123,"count":{index_count},"type":"SCALAR"}},{{"bufferView":1,"componentType":5126,"count":{vertex_count},"type":"VEC3","min":[0,0,0],"max":[1,1,1]}}],
+"meshes":[{{"name":"tri","primitives":[{{"attributes":{{"POSITION":1}},"indices":0}}]}}]"#,
+        len = blob.len(),
+        position_bytes = positions.len() * 12,
+        index_count = indices.len(),
+        vertex_count = positions.len(),
+    )
+}
+
+const TRIANGLE: [[f32; 3]; 3] = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+
+/// A complete document: the mesh of `mesh_members`, one node using it, one scene.
+fn triangle_document(positions: &[[f32; 3]], indices: &[u16]) -> String {
+    format!(
+        r#"{{"asset":{{"version":"2.0"}},"scene":0,"scenes":[{{"nodes":[0]}}],"nodes":[{{"mesh":0}}],
+{}}}"#,
+        mesh_members(positions, indices, None)
+    )
+}
+
+/// Replaces exactly one occurrence of `from` (so a test cannot silently corrupt nothing).
+fn replace_once(text: &str, from: &str, to: &str) -> String {
+    assert_eq!(text.matches(from).count(), 1, "{from:?} should occur once in the test document");
+    text.replacen(from, to, 1)
+}
+
+/// Writes `document` as `name` into a fresh temp dir and loads it; the error must name the file
+/// and contain `cause`.
+fn expect_error(name: &str, document: impl AsRef<[u8]>, cause: &str) -> String {
+    let dir = TempDir::new("bad");
+    let path = dir.write(name, document);
+    expect_error_at(&path, cause)
+}
+
+fn expect_error_at(path: &Path, cause: &str) -> String {
+    let message = match load_file(path, None) {
+        Ok(_) => panic!("{} should fail to load ({cause})", path.display()),
+        Err(e) => e.to_string(),
+    };
+    let file_name = path.file_name().unwrap().to_string_lossy();
+    assert!(message.contains(file_name.as_ref()), "error should name the file {file_name}: {message}");
+    assert!(message.contains(cause), "error should say {cause:?}: {message}");
+    message
+}
+
+/// Structural sanity every imported scene must satisfy.
+fn check_scene_invariants(scene: &Scene, what: &str) {
+    assert!(!scene.triangles.is_empty(), "{what}: no triangles");
+    for (i, t) in scene.triangles.iter().enumerate() {
+        assert!(t.positions.iter().all(|p| p.is_finite()), "{what}: triangle {i} has non-finite positions");
+        assert!(t.area() > 0.0, "{what}: triangle {i} is degenerate");
+        for n in t.normals {
+            assert!((n.length() - 1.0).abs() < 1e-4, "{what}: triangle {i} has a non-unit normal {n}");
+        }
+        assert!(t.uvs.iter().all(|uv| uv.is_finite()), "{what}: triangle {i} has non-finite uvs");
+        assert!((t.material as usize) < scene.materials.len(), "{what}: triangle {i} material out of range");
+    }
+    for m in &scene.materials {
+        if let Some(t) = m.base_color_texture {
+            assert!((t as usize) < scene.textures.len(), "{what}: material {} texture out of range", m.name);
+        }
+    }
+    for t in &scene.textures {
+        assert_eq!(t.texels.len(), (t.width * t.height) as usize, "{what}: texture {} size", t.name);
+    }
+    let c = &scene.camera;
+    for (name, v) in [("forward", c.forward), ("up", c.up), ("right", c.right)] {
+        assert!((v.length() - 1.0).abs() < 1e-4, "{what}: camera {name} is not unit length: {v}");
+    }
+    assert!(c.forward.dot(c.up).abs() < 1e-4 && c.forward.dot(c.right).abs() < 1e-4 && c.up.dot(c.right).abs() < 1e-4);
+    assert!(c.yfov > 0.0 && c.yfov < std::f32::consts::PI, "{what}: yfov {}", c.yfov);
+    assert!(scene.environment == Vec3::ZERO || scene.environment == Vec3::ONE);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The shared samples
+// ---------------------------------------------------------------------------------------------
+
+/// Samples that must fail, with a word of the expected message. valid_full.gltf is the
+/// KHR_lights_punctual test file of glTF-Validator: one spot light and no geometry.
+const EXPECTED_FAILURES: &[(&str, &str)] = &[("valid_full.gltf", "nothing to render")];
+
+#[test]
+fn every_sample_loads_or_fails_as_documented() {
+    let mut files = Vec::new();
+    let mut folders: Vec<PathBuf> = std::fs::read_dir(samples_dir())
+        .expect("the shared glTF samples folder")
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.is_dir())
+        .collect();
+    folders.sort();
+    for folder in &folders {
+        let mut found: Vec<PathBuf> = std::fs::read_dir(folder)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.extension().is_some_and(|e| e == "gltf" || e == "glb"))
+            .collect();
+        assert!(!found.is_empty(), "{} holds no .gltf or .glb file", folder.display());
+        found.sort();
+        files.extend(found);
+    }
+    assert!(files.len() >= 20, "expected the 20 shared samples, found {}", files.len());
+
+    let mut failed_as_expected = Vec::new();
+    for file in &files {
+        let name = file.file_name().unwrap().to_string_lossy().into_owned();
+        let expected = EXPECTED_FAILURES.iter().find(|(n, _)| *n == name);
+        match (load_file(file, None), expected) {
+            (Ok(loaded), None) => {
+                check_scene_invariants(&loaded.scene, &name);
+                assert_eq!(loaded.scene.name, file.file_stem().unwrap().to_string_lossy());
+                check_normals_face_their_triangles(&loaded.scene, &name);
+            }
+            (Err(e), Some((_, cause))) => {
+                let message = e.to_string();
+                assert!(message.contains(&name) && message.contains(cause), "{name}: unexpected error {message}");
+                failed_as_expected.push(name);
+            }
+            (Ok(_), Some((_, cause))) => {
+                panic!("{name} loaded, but is listed as failing with {cause:?}")
+            }
+            (Err(e), None) => panic!("{name} failed to load: {e}"),
+        }
+    }
+    assert_eq!(failed_as_expected.len(), EXPECTED_FAILURES.len(), "every expected failure should be met");
+}
+
+/// Shading normals (file normals through the inverse transpose) should mostly agree with the
+/// winding (geometric normal), whatever the node transforms: a sign error in either shows up here.
+fn check_normals_face_their_triangles(scene: &Scene, what: &str) {
+    let agreeing =
+        scene.triangles.iter().filter(|t| (t.normals[0] + t.normals[1] + t.normals[2]).dot(t.cross()) > 0.0).count();
+    assert!(
+        agreeing as f64 >= 0.95 * scene.triangles.len() as f64,
+        "{what}: only {agreeing} of {} triangles have normals on their front side",
+        scene.triangles.len()
+    );
+}
+
+#[test]
+fn the_glb_and_gltf_containers_both_load() {
+    let glb = load_sample("InterpolationTest/InterpolationTest.glb");
+    assert_eq!(glb.scene.triangles.len(), 110);
+    // Its texture is a JPEG stored in a bufferView of the GLB binary chunk.
+    assert_eq!(glb.scene.textures.len(), 1);
+    assert_eq!((glb.scene.textures[0].width, glb.scene.textures[0].height), (1000, 100));
+    // load_slice reads external files relative to the path it is given.
+    let path = sample("Cube/Cube.gltf");
+    let bytes = std::fs::read(&path).unwrap();
+    let cube = load_slice(&bytes, &path, None).unwrap();
+    assert_eq!(cube.scene.triangles.len(), 12);
+    assert_eq!(cube.scene.textures[0].name, "Cube_BaseColor.png");
+}
+
+#[test]
+fn box_has_twelve_triangles_with_flat_normals() {
+    for file in ["Box/Box.gltf", "BoxInterleaved/BoxInterleaved.gltf"] {
+        let scene = load_sample(file).scene;
+        assert_eq!(scene.triangles.len(), 12, "{file}");
+        let (lo, hi) = scene.bounds();
+        assert_close(lo, Vec3::splat(-0.5), 1e-6, file);
+        assert_close(hi, Vec3::splat(0.5), 1e-6, file);
+        // The parent node's matrix rotates the box; each face's normals must stay its normal.
+        for t in &scene.triangles {
+            let geometric = t.cross().normalize();
+            for n in t.normals {
+                assert_close(n, geometric, 1e-5, file);
+            }
+        }
+        assert_eq!(scene.materials.len(), 1);
+        assert_close(scene.materials[0].base_color, Vec3::new(0.8, 0.0, 0.0), 1e-6, file);
+    }
+}
+
+#[test]
+fn triangle_without_indices_gets_its_geometric_normal() {
+    let scene = load_sample("TriangleWithoutIndices/TriangleWithoutIndices.gltf").scene;
+    assert_eq!(scene.triangles.len(), 1);
+    let t = &scene.triangles[0];
+    assert_eq!(t.positions, [Vec3::ZERO, Vec3::X, Vec3::Y]);
+    assert_eq!(t.normals, [Vec3::Z; 3]);
+    assert_eq!(t.uvs, [Vec2::ZERO; 3]);
+    // No material in the file: one shared default material.
+    assert_eq!(scene.materials.len(), 1);
+    assert_eq!(scene.materials[0], strata::scene::Material::default());
+    assert_eq!(load_sample("Triangle/Triangle.gltf").scene.triangles.len(), 1);
+}
+
+#[test]
+fn mesh_primitive_modes_imports_triangles_and_warns_about_points_and_lines() {
+    let loaded = load_sample("MeshPrimitiveModes/MeshPrimitiveModes.gltf");
+    let scene = &loaded.scene;
+    // TRIANGLES (18 indices) -> 6, TRIANGLE_STRIP (6) -> 4, TRIANGLE_FAN (8) -> 6. The three
+    // meshes sit on the row y = -3, at x = -2, 0 and 2.
+    assert_eq!(scene.triangles.len(), 16);
+    let count_near = |x: f32| {
+        scene
+            .triangles
+            .iter()
+            .filter(|t| t.positions.iter().all(|p| (p.x - x).abs() <= 1.0 && (p.y + 3.0).abs() <= 1.0))
+            .count()
+    };
+    assert_eq!((count_near(-2.0), count_near(0.0), count_near(2.0)), (6, 4, 6));
+    // None of the primitives has a material: they share one default material.
+    assert_eq!(scene.materials, vec![strata::scene::Material::default()]);
+    // Every triangle of every mode faces +z: strips alternate their winding correctly.
+    for t in &scene.triangles {
+        assert!(t.cross().z > 0.0, "triangle {:?} faces away", t.positions);
+    }
+    for mode in ["POINTS", "LINES", "LINE_LOOP", "LINE_STRIP"] {
+        let warning = loaded.warnings.iter().find(|w| w.contains(&format!("mode {mode} ")));
+        let warning = warning.unwrap_or_else(|| panic!("no warning for {mode}: {:?}", loaded.warnings));
+        assert!(warning.contains(&format!("\"mesh with {mode}\"")), "the warning should name the mesh: {warning}");
+    }
+}
+
+#[test]
+fn sparse_accessor_values_replace_the_base_positions() {
+    let scene = load_sample("SimpleSparseAccessor/SimpleSparseAccessor.gltf").scene;
+    assert_eq!(scene.triangles.len(), 12);
+    // Sparse indices 8, 10, 12 move (1, 1, 0), (3, 1, 0), (5, 1, 0) to y = 2, 3 and 4.
+    for (moved, base) in [
+        (Vec3::new(1.0, 2.0, 0.0), Vec3::new(1.0, 1.0, 0.0)),
+        (Vec3::new(3.0, 3.0, 0.0), Vec3::new(3.0, 1.0, 0.0)),
+        (Vec3::new(5.0, 4.0, 0.0), Vec3::new(5.0, 1.0, 0.0)),
+    ] {
+        assert!(has_vertex(&scene, moved), "displaced vertex {moved} missing");
+        assert!(!has_vertex(&scene, base), "base vertex {base} should have been replaced");
+    }
+    // Untouched vertices stay where they were.
+    assert!(has_vertex(&scene, Vec3::new(2.0, 1.0, 0.0)));
+    assert_close(scene.bounds().1, Vec3::new(6.0, 4.0, 0.0), 0.0, "bounds");
+}
+
+#[test]
+fn node_transforms_move_vertices() {
+    // SimpleMeshes: one mesh, instanced at the origin and translated by (1, 0, 0).
+    let scene = load_sample("SimpleMeshes/SimpleMeshes.gltf").scene;
+    assert_eq!(scene.triangles.len(), 2);
+    assert!(has_vertex(&scene, Vec3::new(2.0, 0.0, 0.0)) && has_vertex(&scene, Vec3::new(1.0, 1.0, 0.0)));
+    assert!(has_vertex(&scene, Vec3::ZERO));
+
+    // Cameras: the quad is rotated by about -45 degrees around x, so (0, 1, 0) goes to
+    // (0, cos 45, -sin 45) and the normal of the quad tilts with it.
+    let scene = load_sample("Cameras/Cameras.gltf").scene;
+    let s = std::f32::consts::FRAC_1_SQRT_2;
+    assert!(has_vertex_within(&scene, Vec3::new(0.0, s, -s), 1e-3));
+    assert!(has_vertex_within(&scene, Vec3::new(1.0, s, -s), 1e-3));
+    for t in &scene.triangles {
+        assert_close(t.normals[0], Vec3::new(0.0, s, s), 1e-3, "rotated geometric normal");
+    }
+
+    // OrientationTest pairs TRS nodes with matrix nodes; the arrows it rotates all load with
+    // their normals on the front side (checked for every sample), and its 13 nodes place
+    // geometry on all six sides of the base cube.
+    let scene = load_sample("OrientationTest/OrientationTest.gltf").scene;
+    assert_eq!(scene.triangles.len(), 524);
+    let (lo, hi) = scene.bounds();
+    assert!(lo.min_element() < -5.0 && hi.max_element() > 5.0, "bounds {lo} {hi}");
+}
+
+#[test]
+fn rotation_quaternions_are_normalized() {
+    // glTF asks for unit quaternions; exporters round. A quaternion of length 2 is the same
+    // rotation, not a scale of 4.
+    let document = triangle_document(&TRIANGLE, &[0, 1, 2]);
+    let q = Quat::from_rotation_z(std::f32::consts::FRAC_PI_2) * 2.0;
+    let node = format!(r#""nodes":[{{"mesh":0,"rotation":[{},{},{},{}]}}]"#, q.x, q.y, q.z, q.w);
+    let rotated = replace_once(&document, r#""nodes":[{"mesh":0}]"#, &node);
+    let scene = load_slice(rotated.as_bytes(), Path::new("rotated.gltf"), None).unwrap().scene;
+    assert!(has_vertex_within(&scene, Vec3::Y, 1e-6), "(1, 0, 0) rotates to (0, 1, 0)");
+    assert!(has_vertex_within(&scene, -Vec3::X, 1e-6), "(0, 1, 0) rotates to (-1, 0, 0)");
+}
+
+#[test]
+fn the_default_scene_is_used_else_the_first() {
+    let members = mesh_members(&TRIANGLE, &[0, 1, 2], None);
+    let two_scenes = |scene: &str| {
+        format!(
+            r#"{{"asset":{{"version":"2.0"}},{scene}"scenes":[{{"nodes":[0]}},{{"nodes":[1]}}],
+"nodes":[{{"mesh":0}},{{"mesh":0,"translation":[10,0,0]}}],{members}}}"#
+        )
+    };
+    let load = |text: String| load_slice(text.as_bytes(), Path::new("scenes.gltf"), None).unwrap().scene;
+    assert!(has_vertex(&load(two_scenes(r#""scene":1,"#)), Vec3::new(10.0, 0.0, 0.0)));
+    let first = load(two_scenes(""));
+    assert!(has_vertex(&first, Vec3::ZERO) && !has_vertex(&first, Vec3::new(10.0, 0.0, 0.0)));
+}
+
+#[test]
+fn every_index_width_and_triangle_mode_reads_correctly() {
+    // A quad (0, 1, 2, 3 counter-clockwise) as two triangles, for each index component type,
+    // and as a strip and a fan; all four corners must appear and every triangle face +z.
+    let quad = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]];
+    let cases: [(u32, usize, &[u32], u32); 5] = [
+        (5121, 1, &[0, 1, 2, 0, 2, 3], 4),
+        (5123, 2, &[0, 1, 2, 0, 2, 3], 4),
+        (5125, 4, &[0, 1, 2, 0, 2, 3], 4),
+        (5125, 4, &[0, 1, 3, 2], 5), // TRIANGLE_STRIP
+        (5121, 1, &[0, 1, 2, 3], 6), // TRIANGLE_FAN
+    ];
+    for (component_type, width, indices, mode) in cases {
+        let mut blob: Vec<u8> = indices.iter().flat_map(|&i| i.to_le_bytes()[..width].to_vec()).collect();
+        while !blob.len().is_multiple_of(4) {
+            blob.push(0);
+        }
+        let offset = blob.len();
+        blob.extend(quad.iter().flatten().flat_map(|c: &f32| c.to_le_bytes()));
+        let document = format!(
+            r#"{{"asset":{{"version":"2.0"}},"scenes":[{{"nodes":[0]}}],"nodes":[{{"mesh":0}}],
+"buffers":[{{"byteLength":{},"uri":"data:application/octet-stream;base64,{}"}}],
+"bufferViews":[{{"buffer":0,"byteLength":{}}},{{"buffer":0,"byteOffset":{offset},"byteLength":48}}],
+"accessors":[{{"bufferView":0,"componentType":{component_type},"count":{},"type":"SCALAR"}},
+  {{"bufferView":1,"componentType":5126,"count":4,"type":"VEC3","min":[0,0,0],"max":[1,1,0]}}],
+"meshes":[{{"primitives":[{{"attributes":{{"POSITION":1}},"indices":0,"mode":{mode}}}]}}]}}"#,
+            blob.len(),
+            base64(&blob),
+            indices.len() * width,
+            indices.len()
+        );
+        let what = format!("componentType {component_type}, mode {mode}");
+        let scene = load_slice(document.as_bytes(), Path::new("quad.gltf"), None).unwrap().scene;
+        assert_eq!(scene.triangles.len(), 2, "{what}");
+        for corner in quad {
+            assert!(has_vertex(&scene, Vec3::from(corner)), "{what}: corner {corner:?} missing");
+        }
+        for t in &scene.triangles {
+            assert!(t.cross().z > 0.0, "{what}: triangle {:?} faces away", t.positions);
+        }
+        assert!((scene.triangles.iter().map(|t| t.area()).sum::<f32>() - 1.0).abs() < 1e-6, "{what}: area");
+    }
+}
+
+fn has_vertex_within(scene: &Scene, p: Vec3, tolerance: f32) -> bool {
+    scene.triangles.iter().any(|t| t.positions.iter().any(|&q| close(q, p, tolerance)))
+}
+
+/// One triangle in the xy plane with file normals `normal`, on a node with `scale`.
+fn triangle_with_normals(normal: [f32; 3], scale: &str) -> String {
+    let mut blob = mesh_buffer(&TRIANGLE, &[0, 1, 2]);
+    blob.extend([normal; 3].iter().flatten().flat_map(|c| c.to_le_bytes()));
+    format!(
+        r#"{{"asset":{{"version":"2.0"}},"scenes":[{{"nodes":[0]}}],"nodes":[{{"mesh":0,"scale":{scale}}}],
+"buffers":[{{"byteLength":{},"uri":"data:application/octet-stream;base64,{}"}}],
+"bufferViews":[{{"buffer":0,"byteLength":6}},{{"buffer":0,"byteOffset":8,"byteLength":36}},{{"buffer":0,"byteOffset":44,"byteLength":36}}],
+"accessors":[{{"bufferView":0,"componentType":5123,"count":3,"type":"SCALAR"}},
+  {{"bufferView":1,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]}},
+  {{"bufferView":2,"componentType":5126,"count":3,"type":"VEC3"}}],
+"meshes":[{{"primitives":[{{"attributes":{{"POSITION":1,"NORMAL":2}},"indices":0}}]}}]}}"#,
+        blob.len(),
+        base64(&blob)
+    )
+}
+
+#[test]
+fn a_mirroring_node_keeps_the_front_face_in_front() {
+    // The triangle faces +z. Scale -1 in x mirrors it; the importer must swap its winding so
+    // that the front face stays the front face (the geometric normal agrees with the shading
+    // normal, which transforms by the inverse transpose).
+    for (scale, moved_x_axis) in [("[-1,1,1]", -Vec3::X), ("[1,1,1]", Vec3::X), ("[-1,-1,1]", -Vec3::X)] {
+        let document = replace_once(
+            &triangle_document(&TRIANGLE, &[0, 1, 2]),
+            r#""nodes":[{"mesh":0}]"#,
+            &format!(r#""nodes":[{{"mesh":0,"scale":{scale}}}]"#),
+        );
+        let scene = load_slice(document.as_bytes(), Path::new("mirror.gltf"), None).unwrap().scene;
+        let t = &scene.triangles[0];
+        assert!(t.cross().z > 0.0, "scale {scale}: the triangle should still face +z, cross {}", t.cross());
+        assert!(has_vertex(&scene, moved_x_axis), "scale {scale}: vertex {moved_x_axis} missing");
+        assert_eq!(t.normals, [Vec3::Z; 3], "scale {scale}: the geometric normal");
+    }
+    // With file normals: a mirror in x leaves a +z normal +z; a mirror in z turns both the
+    // triangle and its normal to -z; a uniform scale changes neither (normals are renormalized).
+    for (scale, expected) in [("[-1,1,1]", Vec3::Z), ("[1,1,-1]", -Vec3::Z), ("[2,2,2]", Vec3::Z), ("[1,3,1]", Vec3::Z)]
+    {
+        let document = triangle_with_normals([0.0, 0.0, 1.0], scale);
+        let scene = load_slice(document.as_bytes(), Path::new("normals.gltf"), None).unwrap().scene;
+        let t = &scene.triangles[0];
+        assert_eq!(t.normals, [expected; 3], "scale {scale}");
+        assert!(t.cross().dot(expected) > 0.0, "scale {scale}: winding disagrees with the normal");
+    }
+    // A sheared normal goes through the inverse transpose: scaling x by 2 turns the normal
+    // (1, 0, 1)/sqrt 2 of a plane x + z = c into (1/2, 0, 1), normalized.
+    let document =
+        triangle_with_normals([std::f32::consts::FRAC_1_SQRT_2, 0.0, std::f32::consts::FRAC_1_SQRT_2], "[2,1,1]");
+    let scene = load_slice(document.as_bytes(), Path::new("shear.gltf"), None).unwrap().scene;
+    assert_close(scene.triangles[0].normals[0], Vec3::new(0.5, 0.0, 1.0).normalize(), 1e-6, "inverse transpose");
+    // Degenerate file normals fall back to the geometric normal, with a warning.
+    for bad in [[0.0, 0.0, 0.0], [f32::NAN, 0.0, 1.0]] {
+        let document = triangle_with_normals(bad, "[1,1,1]");
+        let loaded = load_slice(document.as_bytes(), Path::new("bad-normals.gltf"), None).unwrap();
+        assert_eq!(loaded.scene.triangles[0].normals, [Vec3::Z; 3]);
+        assert!(loaded.warnings.iter().any(|w| w.contains("normals are zero or not finite")), "{:?}", loaded.warnings);
+    }
+}
+
+#[test]
+fn emissive_strength_multiplies_the_emissive_factor() {
+    let loaded = load_sample("EmissiveStrengthTest/EmissiveStrengthTest.gltf");
+    let scene = &loaded.scene;
+    let emission = |name: &str| {
+        scene.materials.iter().find(|m| m.name == name).unwrap_or_else(|| panic!("material {name}")).emission
+    };
+    let unit = emission("Emit1");
+    assert_close(unit, Vec3::new(0.1, 0.5, 0.9), 1e-6, "Emit1");
+    for strength in [2.0, 4.0, 8.0, 16.0] {
+        let name = format!("Emit{strength}");
+        assert_close(emission(&name), unit * strength, 1e-5, &name);
+    }
+    // Emissive surfaces light the scene: no white environment.
+    assert_eq!(scene.environment, Vec3::ZERO);
+    assert!(!loaded.warnings.iter().any(|w| w.contains("no lights")), "{:?}", loaded.warnings);
+}
+
+#[test]
+fn the_default_cornell_box_has_its_camera_and_light() {
+    let loaded = strata::scene::load_default(None).expect("the embedded Cornell box");
+    let scene = &loaded.scene;
+    assert_eq!(scene.name, "cornell-box");
+    assert_close(scene.camera.position, Vec3::new(2.78, 2.73, -8.0), 1e-6, "camera position");
+    assert_close(scene.camera.forward, Vec3::Z, 1e-6, "camera forward");
+    assert_close(scene.camera.up, Vec3::Y, 1e-6, "camera up");
+    let light = scene.materials.iter().find(|m| m.name == "light").expect("the light material");
+    assert_close(light.emission, Vec3::new(17.0, 12.0, 4.0), 1e-4, "light emission");
+    assert!(scene.triangles.iter().any(|t| scene.materials[t.material as usize].name == "light"));
+    assert_eq!(scene.environment, Vec3::ZERO);
+    assert!(loaded.warnings.is_empty(), "{:?}", loaded.warnings);
+    check_scene_invariants(scene, "cornell-box");
+}
+
+#[test]
+fn a_scene_without_lights_gets_a_white_environment_and_a_warning() {
+    let loaded = load_sample("Box/Box.gltf");
+    assert_eq!(loaded.scene.environment, Vec3::ONE);
+    assert!(!loaded.scene.has_lights());
+    let warning = loaded.warnings.iter().find(|w| w.contains("no lights"));
+    assert!(warning.is_some_and(|w| w.contains("uniform white environment")), "{:?}", loaded.warnings);
+    // An emissive material that no triangle uses does not count as a light.
+    let document = triangle_document(&TRIANGLE, &[0, 1, 2]);
+    let document =
+        replace_once(&document, r#""meshes":"#, r#""materials":[{"name":"lamp","emissiveFactor":[1,1,1]}],"meshes":"#);
+    let loaded = load_slice(document.as_bytes(), Path::new("unused-lamp.gltf"), None).unwrap();
+    assert_eq!(loaded.scene.environment, Vec3::ONE);
+    // The same material on the triangle lights the scene.
+    let lit = replace_once(&document, r#""indices":0}"#, r#""indices":0,"material":0}"#);
+    let loaded = load_slice(lit.as_bytes(), Path::new("lamp.gltf"), None).unwrap();
+    assert_eq!(loaded.scene.environment, Vec3::ZERO);
+    assert_eq!(loaded.scene.materials.len(), 1, "no default material when every primitive has one");
+}
+
+// ---------------------------------------------------------------------------------------------
+// Lights and cameras
+// ---------------------------------------------------------------------------------------------
+
+#[test]
+fn khr_lights_punctual_valid_full_gives_its_spot_light() {
+    // As shipped the file has no geometry (an expected failure); with a triangle added to its
+    // node it must give the spot light it describes.
+    let path = sample("KHR_lights_punctual_valid_full/valid_full.gltf");
+    expect_error_at(&path, "nothing to render");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let text = replace_once(
+        &text,
+        r#""extensions": {
+                "KHR_lights_punctual": {
+                    "light": 0"#,
+        r#""mesh": 0, "extensions": {
+                "KHR_lights_punctual": {
+                    "light": 0"#,
+    );
+    let text = replace_once(
+        &text,
+        "{\n    \"asset\"",
+        &format!("{{\n{},\n    \"asset\"", mesh_members(&TRIANGLE, &[0, 1, 2], None)),
+    );
+    let loaded = load_slice(text.as_bytes(), &path, None).unwrap();
+    let lights = &loaded.scene.lights;
+    assert_eq!(lights.len(), 1);
+    let light = &lights[0];
+    assert_eq!(light.kind, PunctualLightKind::Spot { inner_cone_angle: 0.2, outer_cone_angle: 1.0 });
+    assert_close(light.intensity, Vec3::new(0.75, 0.3, 1.0) * 2.45, 1e-6, "colour times intensity");
+    assert_eq!(light.position, Vec3::ZERO);
+    assert_eq!(light.direction, -Vec3::Z);
+    assert_eq!(loaded.scene.environment, Vec3::ZERO, "a punctual light lights the scene");
+}
+
+#[test]
+fn punctual_lights_take_their_kind_and_frame_from_their_nodes() {
+    let h = std::f32::consts::FRAC_1_SQRT_2;
+    let document = format!(
+        r#"{{"asset":{{"version":"2.0"}},"extensionsUsed":["KHR_lights_punctual"],
+"extensions":{{"KHR_lights_punctual":{{"lights":[
+  {{"name":"bulb","type":"point","color":[1,0.5,0.25],"intensity":4,"range":2}},
+  {{"name":"cone","type":"spot","spot":{{"innerConeAngle":0.1,"outerConeAngle":0.5}}}},
+  {{"name":"sun","type":"directional","intensity":3}}]}}}},
+"scene":0,"scenes":[{{"nodes":[0,1,2,3]}}],
+"nodes":[{{"mesh":0}},
+  {{"translation":[1,2,3],"extensions":{{"KHR_lights_punctual":{{"light":0}}}}}},
+  {{"rotation":[{h},0,0,{h}],"translation":[0,1,0],"extensions":{{"KHR_lights_punctual":{{"light":1}}}}}},
+  {{"rotation":[0,{h},0,{h}],"scale":[5,5,5],"extensions":{{"KHR_lights_punctual":{{"light":2}}}}}}],
+{}}}"#,
+        mesh_members(&TRIANGLE, &[0, 1, 2], None)
+    );
+    let scene = load_slice(document.as_bytes(), Path::new("lights.gltf"), None).unwrap().scene;
+    let [bulb, cone, sun] = &scene.lights[..] else { panic!("three lights expected: {:?}", scene.lights) };
+    assert_eq!((bulb.name.as_str(), bulb.kind), ("bulb", PunctualLightKind::Point));
+    assert_eq!(bulb.position, Vec3::new(1.0, 2.0, 3.0));
+    assert_close(bulb.intensity, Vec3::new(4.0, 2.0, 1.0), 1e-6, "point intensity");
+    assert_eq!(cone.kind, PunctualLightKind::Spot { inner_cone_angle: 0.1, outer_cone_angle: 0.5 });
+    // +90 degrees about x turns the local -z axis to +y.
+    assert_close(cone.direction, Vec3::Y, 1e-6, "spot direction");
+    assert_close(cone.position, Vec3::Y, 1e-6, "spot position");
+    assert_close(cone.intensity, Vec3::ONE, 0.0, "default colour and intensity");
+    assert_eq!(sun.kind, PunctualLightKind::Directional);
+    // +90 degrees about y turns -z to -x; the node's scale does not scale the direction.
+    assert_close(sun.direction, -Vec3::X, 1e-6, "directional direction");
+    assert_close(sun.intensity, Vec3::splat(3.0), 0.0, "directional intensity");
+}
+
+#[test]
+fn the_cameras_sample_gives_its_perspective_camera() {
+    let loaded = load_sample("Cameras/Cameras.gltf");
+    let camera = &loaded.scene.camera;
+    assert_close(camera.position, Vec3::new(0.5, 0.5, 3.0), 1e-6, "camera position");
+    assert_close(camera.forward, -Vec3::Z, 1e-6, "camera forward");
+    assert_close(camera.up, Vec3::Y, 1e-6, "camera up");
+    assert_close(camera.right, Vec3::X, 1e-6, "camera right");
+    assert_eq!(camera.yfov, 0.7);
+    assert_eq!(camera.aspect_ratio, Some(1.0));
+    // The orthographic camera comes after it and is simply not chosen.
+    assert!(!loaded.warnings.iter().any(|w| w.contains("orthographic")), "{:?}", loaded.warnings);
+    // A scene without cameras is framed from +z.
+    let framed = load_sample("Box/Box.gltf").scene.camera;
+    assert_eq!(framed.name, "framing");
+    assert_close(framed.forward, -Vec3::Z, 1e-6, "framing camera");
+}
+
+/// Nodes, in traversal order: the mesh; "side" with the orthographic camera "Ortho"; "front" with
+/// "Wide" (scaled by 2); "top", unnamed camera looking down.
+fn cameras_document() -> String {
+    let h = std::f32::consts::FRAC_1_SQRT_2;
+    format!(
+        r#"{{"asset":{{"version":"2.0"}},"scene":0,"scenes":[{{"nodes":[0,2,1,3]}}],
+"cameras":[{{"name":"Wide","type":"perspective","perspective":{{"yfov":1.0,"znear":0.1}}}},
+  {{"name":"Ortho","type":"orthographic","orthographic":{{"xmag":1,"ymag":1,"znear":0.1,"zfar":10}}}},
+  {{"type":"perspective","perspective":{{"yfov":0.5,"aspectRatio":2.0,"znear":0.1}}}}],
+"nodes":[{{"mesh":0}},
+  {{"name":"front","camera":0,"translation":[0,0,5],"scale":[2,2,2]}},
+  {{"name":"side","camera":1,"translation":[5,0,0]}},
+  {{"name":"top","camera":2,"translation":[0,5,0],"rotation":[{},0,0,{h}]}}],
+{}}}"#,
+        -h,
+        mesh_members(&TRIANGLE, &[0, 1, 2], None)
+    )
+}
+
+#[test]
+fn cameras_are_selected_by_camera_or_node_name() {
+    let document = cameras_document();
+    let load = |name: Option<&str>| load_slice(document.as_bytes(), Path::new("cameras.gltf"), name);
+
+    // Default: the first perspective camera in traversal order; the orthographic one is skipped.
+    let loaded = load(None).unwrap();
+    let camera = &loaded.scene.camera;
+    assert_eq!(camera.name, "Wide");
+    assert_eq!(camera.yfov, 1.0);
+    assert_eq!(camera.aspect_ratio, None);
+    assert_close(camera.position, Vec3::new(0.0, 0.0, 5.0), 0.0, "Wide position");
+    assert_close(camera.forward, -Vec3::Z, 1e-6, "the node's scale is removed from the frame");
+    assert!(loaded.warnings.iter().any(|w| w.contains("orthographic")), "{:?}", loaded.warnings);
+
+    // By camera name and by node name.
+    assert_eq!(load(Some("Wide")).unwrap().scene.camera.position, Vec3::new(0.0, 0.0, 5.0));
+    let top = load(Some("top")).unwrap().scene.camera;
+    assert_eq!((top.yfov, top.aspect_ratio), (0.5, Some(2.0)));
+    assert_close(top.position, Vec3::new(0.0, 5.0, 0.0), 1e-6, "top position");
+    assert_close(top.forward, -Vec3::Y, 1e-6, "top looks down");
+    assert_close(top.up, -Vec3::Z, 1e-6, "top up");
+    assert_close(top.right, Vec3::X, 1e-6, "top right");
+
+    // The orthographic camera is an error only when chosen.
+    let message = load(Some("Ortho")).unwrap_err().to_string();
+    assert!(message.contains("cameras.gltf") && message.contains("orthographic"), "{message}");
+    let message = load(Some("side")).unwrap_err().to_string();
+    assert!(message.contains("orthographic"), "{message}");
+
+    // An unknown name lists what there is.
+    let message = load(Some("nope")).unwrap_err().to_string();
+    for expected in ["cameras.gltf", "\"nope\"", "\"Wide\"", "\"Ortho\"", "\"top\""] {
+        assert!(message.contains(expected), "{expected} missing from: {message}");
+    }
+    // And a file without cameras says so.
+    let plain = triangle_document(&TRIANGLE, &[0, 1, 2]);
+    let message = load_slice(plain.as_bytes(), Path::new("plain.gltf"), Some("main")).unwrap_err().to_string();
+    assert!(message.contains("no camera"), "{message}");
+}
+
+// ---------------------------------------------------------------------------------------------
+// Textures
+// ---------------------------------------------------------------------------------------------
+
+fn srgb_to_linear(c: f64) -> f32 {
+    (if c <= 0.04045 { c / 12.92 } else { ((c + 0.055) / 1.055).powf(2.4) }) as f32
+}
+
+#[test]
+fn box_textured_decodes_its_srgb_texture() {
+    let scene = load_sample("BoxTextured/BoxTextured.gltf").scene;
+    let material = &scene.materials[0];
+    let texture = &scene.textures[material.base_color_texture.expect("a base colour texture") as usize];
+    assert_eq!((texture.width, texture.height), (256, 256));
+    assert_eq!((texture.wrap_s, texture.wrap_t), (Wrap::Repeat, Wrap::Repeat));
+    // Every colour value is the sRGB decoding of some 8-bit value (raw k/255 values would not
+    // be), and alpha stays linear (1 for this opaque PNG).
+    let lut: Vec<f32> = (0..256).map(|k| srgb_to_linear(k as f64 / 255.0)).collect();
+    let mut mid_tones = 0;
+    for texel in &texture.texels {
+        for &c in &texel[..3] {
+            assert!(lut.iter().any(|&v| (v - c).abs() <= 1e-6), "{c} is not an sRGB-decoded 8-bit value");
+            mid_tones += (c > 0.05 && c < 0.95) as usize;
+        }
+        assert_eq!(texel[3], 1.0);
+    }
+    assert!(mid_tones > 100, "the logo should have anti-aliased edges");
+    // Its texture coordinates repeat the logo: u reaches 6.
+    let max_u = scene.triangles.iter().flat_map(|t| t.uvs).map(|uv| uv.x).fold(f32::MIN, f32::max);
+    assert!((max_u - 6.0).abs() < 1e-4, "max u {max_u}");
+}
+
+#[test]
+fn the_texcoord_set_of_the_base_colour_texture_is_honoured() {
+    // MultiUVTest has TEXCOORD_0 (accessor 4) and TEXCOORD_1 (accessor 5); its base colour
+    // texture reads set 0. Reading set 1 must give the same UVs as swapping the two accessors.
+    let path = sample("MultiUVTest/MultiUVTest.gltf");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let uvs = |text: &str| -> Vec<[Vec2; 3]> {
+        load_slice(text.as_bytes(), &path, None).unwrap().scene.triangles.iter().map(|t| t.uvs).collect()
+    };
+    let set0 = uvs(&text);
+    let set1_text = replace_once(&text, r#""baseColorTexture" : {"#, r#""baseColorTexture" : { "texCoord" : 1,"#);
+    let set1 = uvs(&set1_text);
+    let swapped = replace_once(&text, r#""TEXCOORD_0" : 4"#, r#""TEXCOORD_0" : 9"#);
+    let swapped = replace_once(&swapped, r#""TEXCOORD_1" : 5"#, r#""TEXCOORD_1" : 4"#);
+    let swapped = replace_once(&swapped, r#""TEXCOORD_0" : 9"#, r#""TEXCOORD_0" : 5"#);
+    assert_ne!(set0, set1, "the two UV sets of MultiUVTest differ");
+    assert_eq!(set1, uvs(&swapped));
+    // A set the primitive lacks gives zero UVs and a warning.
+    let absent = replace_once(&text, r#""baseColorTexture" : {"#, r#""baseColorTexture" : { "texCoord" : 3,"#);
+    let loaded = load_slice(absent.as_bytes(), &path, None).unwrap();
+    assert!(loaded.scene.triangles.iter().all(|t| t.uvs == [Vec2::ZERO; 3]));
+    assert!(loaded.warnings.iter().any(|w| w.contains("TEXCOORD_3")), "{:?}", loaded.warnings);
+}
+
+#[test]
+fn sampler_wrap_modes_are_converted() {
+    let path = sample("BoxTextured/BoxTextured.gltf");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let text = replace_once(&text, r#""wrapS": 10497"#, r#""wrapS": 33071"#);
+    let text = replace_once(&text, r#""wrapT": 10497"#, r#""wrapT": 33648"#);
+    let scene = load_slice(text.as_bytes(), &path, None).unwrap().scene;
+    assert_eq!((scene.textures[0].wrap_s, scene.textures[0].wrap_t), (Wrap::ClampToEdge, Wrap::MirroredRepeat));
+}
+
+/// A minimal PNG encoder (stored, uncompressed deflate blocks), so the tests can make images
+/// of any PNG colour type and bit depth without an image crate.
+fn png(width: u32, height: u32, bit_depth: u8, colour_type: u8, rows: &[Vec<u8>]) -> Vec<u8> {
+    fn crc32(bytes: &[u8]) -> u32 {
+        let mut crc = !0u32;
+        for &b in bytes {
+            crc ^= b as u32;
+            for _ in 0..8 {
+                crc = if crc & 1 != 0 { (crc >> 1) ^ 0xEDB8_8320 } else { crc >> 1 };
+            }
+        }
+        !crc
+    }
+    fn chunk(out: &mut Vec<u8>, kind: &[u8; 4], data: &[u8]) {
+        out.extend((data.len() as u32).to_be_bytes());
+        let mut body = kind.to_vec();
+        body.extend(data);
+        out.extend(&body);
+        out.extend(crc32(&body).to_be_bytes());
+    }
+    let raw: Vec<u8> = rows.iter().flat_map(|row| std::iter::once(0u8).chain(row.iter().copied())).collect();
+    let (mut a, mut b) = (1u32, 0u32);
+    for &byte in &raw {
+        a = (a + byte as u32) % 65521;
+        b = (b + a) % 65521;
+    }
+    let mut zlib = vec![0x78, 0x01, 0x01];
+    zlib.extend((raw.len() as u16).to_le_bytes());
+    zlib.extend((!(raw.len() as u16)).to_le_bytes());
+    zlib.extend(&raw);
+    zlib.extend((b << 16 | a).to_be_bytes());
+    let mut header = Vec::new();
+    header.extend(width.to_be_bytes());
+    header.extend(height.to_be_bytes());
+    header.extend([bit_depth, colour_type, 0, 0, 0]);
+    let mut out = vec![0x89, b'P', b'N', b'G', 0x0D, 0x0A, 0x1A, 0x0A];
+    chunk(&mut out, b"IHDR", &header);
+    chunk(&mut out, b"IDAT", &zlib);
+    chunk(&mut out, b"IEND", &[]);
+    out
+}
+
+/// The texels the importer decodes from `png_bytes` used as a base colour texture.
+fn import_texture(png_bytes: &[u8]) -> (u32, u32, Vec<[f32; 4]>) {
+    let document = triangle_document(&TRIANGLE, &[0, 1, 2]);
+    let document = replace_once(
+        &document,
+        r#""meshes":"#,
+        &format!(
+            r#""images":[{{"uri":"data:image/png;base64,{}"}}],"textures":[{{"source":0}}],
+"materials":[{{"pbrMetallicRoughness":{{"baseColorTexture":{{"index":0}}}}}}],"meshes":"#,
+            base64(png_bytes)
+        ),
+    );
+    let document = replace_once(&document, r#""indices":0}"#, r#""indices":0,"material":0}"#);
+    let scene = load_slice(document.as_bytes(), Path::new("texture.gltf"), None).unwrap().scene;
+    let texture = &scene.textures[scene.materials[0].base_color_texture.unwrap() as usize];
+    (texture.width, texture.height, texture.texels.clone())
+}
+
+#[test]
+fn every_png_pixel_format_decodes_to_linear_rgba() {
+    let s = |v: f64| srgb_to_linear(v);
+    // Grey, 8 bit: luminance to all three channels, opaque.
+    let (w, h, texels) = import_texture(&png(2, 1, 8, 0, &[vec![0, 128]]));
+    assert_eq!((w, h), (2, 1));
+    assert_eq!(texels, vec![[0.0, 0.0, 0.0, 1.0], [s(128.0 / 255.0), s(128.0 / 255.0), s(128.0 / 255.0), 1.0]]);
+    // Grey and alpha, 8 bit: alpha stays linear.
+    let (_, _, texels) = import_texture(&png(1, 1, 8, 4, &[vec![255, 64]]));
+    assert_eq!(texels, vec![[1.0, 1.0, 1.0, 64.0 / 255.0]]);
+    // RGB and RGBA, 8 bit, two rows: row-major from the top-left texel.
+    let (w, h, texels) = import_texture(&png(1, 2, 8, 2, &[vec![255, 0, 10], vec![0, 200, 0]]));
+    assert_eq!((w, h), (1, 2));
+    assert_eq!(texels, vec![[1.0, 0.0, s(10.0 / 255.0), 1.0], [0.0, s(200.0 / 255.0), 0.0, 1.0]]);
+    let (_, _, texels) = import_texture(&png(1, 1, 8, 6, &[vec![30, 60, 90, 128]]));
+    assert_eq!(texels, vec![[s(30.0 / 255.0), s(60.0 / 255.0), s(90.0 / 255.0), 128.0 / 255.0]]);
+    // 16 bit grey and RGBA (PNG stores 16-bit samples big-endian).
+    let (_, _, texels) = import_texture(&png(1, 1, 16, 0, &[vec![0x80, 0x00]]));
+    let grey = s(32768.0 / 65535.0);
+    assert_eq!(texels, vec![[grey, grey, grey, 1.0]]);
+    let (_, _, texels) = import_texture(&png(1, 1, 16, 6, &[vec![0xFF, 0xFF, 0, 0, 0x40, 0x00, 0x80, 0x00]]));
+    assert_eq!(texels, vec![[1.0, 0.0, s(16384.0 / 65535.0), (32768.0 / 65535.0) as f32]]);
+    // The sRGB curve itself: linear below 0.04045, and 50% grey is about 21% linear.
+    assert_eq!(s(0.04), (0.04 / 12.92) as f32);
+    assert!((s(0.5) - 0.21404).abs() < 1e-5);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Broken files
+// ---------------------------------------------------------------------------------------------
+
+#[test]
+fn a_missing_file_is_an_error() {
+    let dir = TempDir::new("missing");
+    expect_error_at(&dir.0.join("missing.gltf"), "cannot read");
+    expect_error_at(&dir.0.join("missing.glb"), "cannot read");
+}
+
+#[test]
+fn invalid_json_is_an_error() {
+    expect_error("broken.gltf", "{ \"asset\": { \"version\": \"2.0\" }, ", "invalid glTF JSON");
+    expect_error("empty.gltf", "", "invalid glTF JSON");
+    expect_error("not-gltf.gltf", r#"{"asset": 3}"#, "invalid glTF JSON");
+    expect_error("text.glb", "hello", "not a binary glTF");
+}
+
+#[test]
+fn a_truncated_or_missing_buffer_is_an_error() {
+    let document = triangle_document(&TRIANGLE, &[0, 1, 2]);
+    // byteLength 44; claim more (also by a non-multiple of four, which padding would hide).
+    for claimed in [48, 46] {
+        let truncated = replace_once(&document, r#""byteLength":44"#, &format!(r#""byteLength":{claimed}"#));
+        expect_error("truncated.gltf", truncated, "truncated");
+    }
+    // External .bin files: missing, and shorter than byteLength.
+    let blob = mesh_buffer(&TRIANGLE, &[0, 1, 2]);
+    let external = format!(
+        r#"{{"asset":{{"version":"2.0"}},"scenes":[{{"nodes":[0]}}],"nodes":[{{"mesh":0}}],{}}}"#,
+        mesh_members(&TRIANGLE, &[0, 1, 2], Some("tri%20data.bin"))
+    );
+    let dir = TempDir::new("external");
+    let path = dir.write("external.gltf", &external);
+    let message = expect_error_at(&path, "cannot read");
+    assert!(message.contains("tri data.bin"), "the missing file should be named: {message}");
+    dir.write("tri data.bin", &blob[..blob.len() - 8]);
+    expect_error_at(&path, "truncated");
+    dir.write("tri data.bin", &blob);
+    assert_eq!(load_file(&path, None).unwrap().scene.triangles.len(), 1, "with its .bin the file loads");
+    // Malformed data URIs and unsupported schemes.
+    let bad_base64 = replace_once(&document, "base64,", "base64,*");
+    expect_error("bad-base64.gltf", bad_base64, "malformed base64");
+    let http = external.replace("tri%20data.bin", "https://example.com/tri.bin");
+    expect_error("http.gltf", http, "unsupported URI scheme");
+    // "%FF" decodes to a byte that is not UTF-8: the gltf crate unwraps that decoding.
+    let bad_escape = external.replace("tri%20data.bin", "tri%FF.bin");
+    expect_error("bad-escape.gltf", bad_escape, "UTF-8");
+}
+
+#[test]
+fn data_reaching_past_its_buffer_is_an_error() {
+    let document = triangle_document(&TRIANGLE, &[0, 1, 2]);
+    let long_view = replace_once(&document, r#""byteOffset":8,"byteLength":36"#, r#""byteOffset":8,"byteLength":40"#);
+    expect_error("long-view.gltf", long_view, "reaches past the end of buffer 0");
+    let far_view = replace_once(
+        &document,
+        r#""byteOffset":8,"byteLength":36"#,
+        r#""byteOffset":18446744073709551615,"byteLength":36"#,
+    );
+    expect_error("far-view.gltf", far_view, "reaches past the end of buffer 0");
+    let long_accessor = replace_once(&document, r#""count":3,"type":"VEC3""#, r#""count":4,"type":"VEC3""#);
+    expect_error("long-accessor.gltf", long_accessor, "bufferView 1 holds 36");
+    let offset_accessor = replace_once(&document, r#""bufferView":1,"#, r#""bufferView":1,"byteOffset":4,"#);
+    expect_error("offset-accessor.gltf", offset_accessor, "bufferView 1 holds 36");
+    let empty_accessor = replace_once(&document, r#""count":3,"type":"VEC3""#, r#""count":0,"type":"VEC3""#);
+    expect_error("empty-accessor.gltf", empty_accessor, "count is zero");
+    // A stride shorter than the element: the gltf crate's reader would assert.
+    let short_stride = replace_once(&document, r#""byteLength":36}"#, r#""byteLength":36,"byteStride":4}"#);
+    expect_error("short-stride.gltf", short_stride, "less than its 12-byte elements");
+    // Indices of a float type: the gltf crate's reader would reach unreachable!().
+    let float_indices = replace_once(&document, r#""componentType":5123"#, r#""componentType":5126"#);
+    expect_error("float-indices.gltf", float_indices, "is not allowed here");
+    let vec2_positions = replace_once(&document, r#""type":"VEC3""#, r#""type":"VEC2""#);
+    expect_error("vec2-positions.gltf", vec2_positions, "POSITION");
+}
+
+#[test]
+fn an_index_out_of_range_is_an_error() {
+    let document = triangle_document(&TRIANGLE, &[0, 1, 7]);
+    let message = expect_error("bad-index.gltf", document, "out of range");
+    assert!(message.contains("index 7") && message.contains("3 vertices"), "{message}");
+}
+
+#[test]
+fn non_finite_positions_are_an_error_naming_the_mesh() {
+    for bad in [f32::NAN, f32::INFINITY] {
+        let document = triangle_document(&[[0.0, 0.0, 0.0], [1.0, bad, 0.0], [0.0, 1.0, 0.0]], &[0, 1, 2]);
+        let message = expect_error("nan.gltf", document, "non-finite position");
+        assert!(message.contains("mesh 0 \"tri\""), "{message}");
+    }
+}
+
+#[test]
+fn an_unsupported_required_extension_is_an_error() {
+    let document = triangle_document(&TRIANGLE, &[0, 1, 2]);
+    let required = replace_once(
+        &document,
+        r#""scene":0"#,
+        r#""extensionsUsed":["KHR_draco_mesh_compression"],"extensionsRequired":["KHR_draco_mesh_compression"],"scene":0"#,
+    );
+    let message = expect_error("draco.gltf", required, "KHR_draco_mesh_compression");
+    assert!(message.contains("does not support"), "{message}");
+    // Merely used, it is a warning.
+    let used = replace_once(&document, r#""scene":0"#, r#""extensionsUsed":["KHR_texture_transform"],"scene":0"#);
+    let loaded = load_slice(used.as_bytes(), Path::new("used.gltf"), None).unwrap();
+    assert!(loaded.warnings.iter().any(|w| w.contains("KHR_texture_transform")), "{:?}", loaded.warnings);
+    // Required supported extensions are fine.
+    let supported = replace_once(
+        &document,
+        r#""scene":0"#,
+        r#""extensionsUsed":["KHR_materials_emissive_strength"],"extensionsRequired":["KHR_materials_emissive_strength"],"scene":0"#,
+    );
+    assert!(load_slice(supported.as_bytes(), Path::new("supported.gltf"), None).is_ok());
+}
+
+#[test]
+fn malformed_structure_is_an_error_not_a_panic() {
+    let document = triangle_document(&TRIANGLE, &[0, 1, 2]);
+    // Nothing to render: no mesh on the node, or no scene at all.
+    expect_error(
+        "no-mesh.gltf",
+        replace_once(&document, r#""nodes":[{"mesh":0}]"#, r#""nodes":[{}]"#),
+        "nothing to render",
+    );
+    expect_error("no-scene.gltf", replace_once(&document, r#""scene":0,"scenes":[{"nodes":[0]}],"#, ""), "no scene");
+    // Only points.
+    expect_error(
+        "points.gltf",
+        replace_once(&document, r#""indices":0}"#, r#""indices":0,"mode":0}"#),
+        "nothing to render",
+    );
+    // A primitive without POSITION, and one whose POSITION accessor does not exist (the gltf
+    // crate's validation would index out of bounds).
+    expect_error("no-position.gltf", replace_once(&document, r#""POSITION":1"#, r#""NORMAL":1"#), "no POSITION");
+    expect_error(
+        "bad-position.gltf",
+        replace_once(&document, r#""POSITION":1"#, r#""POSITION":9"#),
+        "POSITION refers to accessor 9",
+    );
+    // Indices the gltf crate validates itself.
+    expect_error(
+        "bad-node-mesh.gltf",
+        replace_once(&document, r#""nodes":[{"mesh":0}]"#, r#""nodes":[{"mesh":5}]"#),
+        "invalid glTF",
+    );
+    // A node that is its own child.
+    expect_error(
+        "cycle.gltf",
+        replace_once(&document, r#""nodes":[{"mesh":0}]"#, r#""nodes":[{"mesh":0,"children":[0]}]"#),
+        "reached twice",
+    );
+    // A projective node matrix and a zero quaternion.
+    let projective = r#""nodes":[{"mesh":0,"matrix":[1,0,0,0,0,1,0,0,0,0,1,1,0,0,0,1]}]"#;
+    expect_error("projective.gltf", replace_once(&document, r#""nodes":[{"mesh":0}]"#, projective), "projective");
+    let zero_rotation = r#""nodes":[{"mesh":0,"rotation":[0,0,0,0]}]"#;
+    expect_error("zero-rotation.gltf", replace_once(&document, r#""nodes":[{"mesh":0}]"#, zero_rotation), "quaternion");
+    // A camera whose type names parameters it lacks (Camera::projection would unwrap None).
+    let camera = r#""cameras":[{"type":"perspective","orthographic":{"xmag":1,"ymag":1,"znear":0.1,"zfar":10}}],"nodes":[{"mesh":0},{"camera":0}]"#;
+    let document2 = replace_once(&document, r#""scenes":[{"nodes":[0]}]"#, r#""scenes":[{"nodes":[0,1]}]"#);
+    expect_error(
+        "camera-type.gltf",
+        replace_once(&document2, r#""nodes":[{"mesh":0}]"#, camera),
+        "no perspective parameters",
+    );
+    // An image in a bufferView without mimeType (Image::source would unwrap None).
+    let textured = replace_once(
+        &document,
+        r#""meshes":"#,
+        r#""images":[{"bufferView":0}],"textures":[{"source":0}],"materials":[{"pbrMetallicRoughness":{"baseColorTexture":{"index":0}}}],"meshes":"#,
+    );
+    let textured = replace_once(&textured, r#""indices":0}"#, r#""indices":0,"material":0}"#);
+    expect_error("image-mime.gltf", &textured, "no mimeType");
+    // The same image with a mimeType: the bytes are not a PNG.
+    let not_png = replace_once(&textured, r#"{"bufferView":0}"#, r#"{"bufferView":0,"mimeType":"image/png"}"#);
+    expect_error("not-png.gltf", not_png, "cannot decode");
+    // An external image that is missing.
+    let missing_image = replace_once(&textured, r#"{"bufferView":0}"#, r#"{"uri":"nowhere.png"}"#);
+    expect_error("missing-image.gltf", missing_image, "nowhere.png");
+    // An image URI whose %-escape is not UTF-8 (the gltf crate's image loader unwraps that).
+    let bad_escape = replace_once(&textured, r#"{"bufferView":0}"#, r#"{"uri":"bad%FF.png"}"#);
+    expect_error("image-escape.gltf", bad_escape, "UTF-8");
+}
+
+/// Builds a GLB container: 12-byte header, JSON chunk (padded with spaces), BIN chunk.
+fn glb(json: &str, bin: &[u8]) -> Vec<u8> {
+    let mut json = json.as_bytes().to_vec();
+    while !json.len().is_multiple_of(4) {
+        json.push(b' ');
+    }
+    let mut bin = bin.to_vec();
+    while !bin.len().is_multiple_of(4) {
+        bin.push(0);
+    }
+    let total = 12 + 8 + json.len() + 8 + bin.len();
+    let mut out = Vec::new();
+    out.extend(b"glTF");
+    out.extend(2u32.to_le_bytes());
+    out.extend((total as u32).to_le_bytes());
+    out.extend((json.len() as u32).to_le_bytes());
+    out.extend(b"JSON");
+    out.extend(json);
+    out.extend((bin.len() as u32).to_le_bytes());
+    out.extend(b"BIN\0");
+    out.extend(bin);
+    out
+}
+
+fn triangle_glb() -> Vec<u8> {
+    let blob = mesh_buffer(&TRIANGLE, &[0, 1, 2]);
+    let members = mesh_members(&TRIANGLE, &[0, 1, 2], None);
+    let members =
+        members.replace(&members[members.find(r#","uri""#).unwrap()..members.find("}],\n\"bufferViews").unwrap()], "");
+    let json =
+        format!(r#"{{"asset":{{"version":"2.0"}},"scenes":[{{"nodes":[0]}}],"nodes":[{{"mesh":0}}],{members}}}"#);
+    glb(&json, &blob)
+}
+
+#[test]
+fn broken_glb_containers_are_errors() {
+    let good = triangle_glb();
+    let dir = TempDir::new("glb");
+    let path = dir.write("good.glb", &good);
+    assert_eq!(load_file(&path, None).unwrap().scene.triangles.len(), 1);
+    // A header length below 12 (Glb::from_slice would subtract 12 from it unchecked).
+    let mut small = good.clone();
+    small[8..12].copy_from_slice(&4u32.to_le_bytes());
+    expect_error("small.glb", small, "invalid GLB header");
+    expect_error("truncated.glb", &good[..good.len() - 8], "truncated GLB");
+    expect_error("header-only.glb", &good[..10], "truncated GLB header");
+    let mut bad_chunk = good.clone();
+    bad_chunk[12..16].copy_from_slice(&u32::MAX.to_le_bytes());
+    expect_error("bad-chunk.glb", bad_chunk, "invalid GLB container");
+    // No BIN chunk for a buffer without uri.
+    let json_only = {
+        let mut g = good.clone();
+        let json_length = u32::from_le_bytes(g[12..16].try_into().unwrap()) as usize;
+        g.truncate(20 + json_length);
+        let total = g.len() as u32;
+        g[8..12].copy_from_slice(&total.to_le_bytes());
+        g
+    };
+    expect_error("json-only.glb", json_only, "no GLB binary chunk");
+}
+
+#[test]
+fn more_triangles_than_u32_can_address_is_an_error() {
+    // 200 nodes instance a mesh of 2^26 vertices (a sparse accessor over zeros, so the file is
+    // tiny): 200 * 2^26 / 3 triangles, more than u32::MAX. The count is checked before anything
+    // is built.
+    let blob: Vec<u8> = [0u8; 4].into_iter().chain([1.0f32, 0.0, 0.0].iter().flat_map(|c| c.to_le_bytes())).collect();
+    let nodes: Vec<String> = (0..200).map(|_| r#"{"mesh":0}"#.to_string()).collect();
+    let document = format!(
+        r#"{{"asset":{{"version":"2.0"}},"scenes":[{{"nodes":[{}]}}],"nodes":[{}],
+"buffers":[{{"byteLength":16,"uri":"data:application/octet-stream;base64,{}"}}],
+"bufferViews":[{{"buffer":0,"byteLength":2}},{{"buffer":0,"byteOffset":4,"byteLength":12}}],
+"accessors":[{{"componentType":5126,"count":67108864,"type":"VEC3","min":[0,0,0],"max":[1,0,0],
+  "sparse":{{"count":1,"indices":{{"bufferView":0,"componentType":5123}},"values":{{"bufferView":1}}}}}}],
+"meshes":[{{"primitives":[{{"attributes":{{"POSITION":0}}}}]}}]}}"#,
+        (0..200).map(|i| i.to_string()).collect::<Vec<_>>().join(","),
+        nodes.join(","),
+        base64(&blob)
+    );
+    expect_error("bomb.gltf", document, "more than Strata's limit");
+}
+
+// ---------------------------------------------------------------------------------------------
+// Robustness: systematic corruption must give Ok or Err, never a panic
+// ---------------------------------------------------------------------------------------------
+
+/// Byte ranges of the JSON numbers outside strings.
+fn json_numbers(text: &str) -> Vec<std::ops::Range<usize>> {
+    let bytes = text.as_bytes();
+    let (mut ranges, mut i, mut in_string) = (Vec::new(), 0, false);
+    while i < bytes.len() {
+        let c = bytes[i];
+        if in_string {
+            if c == b'\\' {
+                i += 1;
+            } else if c == b'"' {
+                in_string = false;
+            }
+            i += 1;
+        } else if c == b'"' {
+            in_string = true;
+            i += 1;
+        } else if c == b'-' || c.is_ascii_digit() {
+            let start = i;
+            while i < bytes.len() && (bytes[i].is_ascii_digit() || b"+-.eE".contains(&bytes[i])) {
+                i += 1;
+            }
+            ranges.push(start..i);
+        } else {
+            i += 1;
+        }
+    }
+    ranges
+}
+
+#[test]
+fn corrupted_numbers_and_types_never_panic() {
+    const NUMBERS: &[&str] =
+        &["0", "1", "2", "3", "-1", "7", "4.5", "255", "65535", "4294967295", "18446744073709551615", "1e39"];
+    const TYPES: &[&str] = &["\"SCALAR\"", "\"VEC2\"", "\"VEC3\"", "\"VEC4\"", "\"MAT4\""];
+    let mut loads = 0;
+    for file in [
+        "Box/Box.gltf",
+        "SimpleSparseAccessor/SimpleSparseAccessor.gltf",
+        "Cameras/Cameras.gltf",
+        "MeshPrimitiveModes/MeshPrimitiveModes.gltf",
+        "KHR_lights_punctual_valid_full/valid_full.gltf",
+        "BoxTextured/BoxTextured.gltf",
+    ] {
+        let path = sample(file);
+        let text = std::fs::read_to_string(&path).unwrap();
+        let mut variants = Vec::new();
+        for range in json_numbers(&text) {
+            for n in NUMBERS {
+                variants.push(format!("{}{n}{}", &text[..range.start], &text[range.end..]));
+            }
+        }
+        for ty in TYPES {
+            for (at, found) in text.match_indices(ty) {
+                for other in TYPES {
+                    variants.push(format!("{}{other}{}", &text[..at], &text[at + found.len()..]));
+                }
+            }
+        }
+        for variant in variants {
+            // Ok and Err are both fine. catch_unwind only lets the failure name the variant that
+            // panicked; a panic fails the test either way.
+            let outcome = std::panic::catch_unwind(|| {
+                let _ = load_slice(variant.as_bytes(), &path, None);
+            });
+            assert!(outcome.is_ok(), "{file}: a corrupted variant panicked:\n{variant}");
+            loads += 1;
+        }
+    }
+    assert!(loads > 1000, "only {loads} variants tried");
+
+    // GLB: every header and chunk-header field, and truncation at many points.
+    let path = sample("InterpolationTest/InterpolationTest.glb");
+    let glb = std::fs::read(&path).unwrap();
+    let json_length = u32::from_le_bytes(glb[12..16].try_into().unwrap()) as usize;
+    let bin_header = 20 + json_length;
+    let mut variants = Vec::new();
+    for field in [4, 8, 12, bin_header] {
+        for value in [0u32, 1, 11, 12, 13, 20, (glb.len() - 1) as u32, glb.len() as u32 + 1, u32::MAX] {
+            let mut v = glb.clone();
+            v[field..field + 4].copy_from_slice(&value.to_le_bytes());
+            variants.push(v);
+        }
+    }
+    for cut in (0..glb.len()).step_by(glb.len() / 97) {
+        variants.push(glb[..cut].to_vec());
+    }
+    for variant in variants {
+        let outcome = std::panic::catch_unwind(|| {
+            let _ = load_slice(&variant, &path, None);
+        });
+        assert!(outcome.is_ok(), "a corrupted GLB of {} bytes panicked", variant.len());
+    }
+}
