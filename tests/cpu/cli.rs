@@ -80,3 +80,35 @@ fn cpu_render_writes_exr_and_png() {
     assert!(dir.join("box.png").exists());
     assert!(!dir.join("box.exr.partial").exists(), "no temporary file left behind");
 }
+
+#[test]
+fn no_gpu_adapter_names_both_fixes() {
+    // Point the Vulkan loader at a driver list that does not exist: no adapter.
+    let out = Command::new(env!("CARGO_BIN_EXE_strata"))
+        .args(["render", "--spp", "1", "--width", "8", "-o", temp_dir("noadapter").join("x.exr").to_str().unwrap()])
+        .env("VK_ICD_FILENAMES", "/nonexistent/icd.json")
+        .env("VK_DRIVER_FILES", "/nonexistent/icd.json")
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    for fix in ["no GPU adapter", "mesa-vulkan-drivers", "--device cpu"] {
+        assert!(stderr.contains(fix), "the error should say {fix:?}: {stderr}");
+    }
+}
+
+#[test]
+fn time_limit_stops_early_and_keeps_the_image() {
+    // 10^6 spp cannot finish in a quarter second; the render stops and writes what it has.
+    let dir = temp_dir("timelimit");
+    let exr = dir.join("limited.exr");
+    let started = std::time::Instant::now();
+    let (ok, stderr) = strata(&["render", "--device", "cpu", "--spp", "1000000", "--time-limit", "0.25", "--width", "16", "--quiet", "-o", exr.to_str().unwrap()]);
+    assert!(ok, "{stderr}");
+    assert!(started.elapsed().as_secs_f64() < 60.0, "the time limit was ignored");
+    let spp: u32 = stderr.split(" spp").next().and_then(|s| s.rsplit(' ').next()).and_then(|s| s.parse().ok()).unwrap_or(0);
+    assert!(spp > 0 && spp < 1_000_000, "stopped early with some samples: {stderr}");
+    let image = strata::image::read_exr(&exr).unwrap();
+    assert!(image.mean().iter().all(|&m| m > 0.0));
+}
