@@ -14,7 +14,7 @@ fn select_light(u: f32) -> u32 {
     var hi = scene.light_count; // invariant: cdf[lo] <= u < cdf[hi]
     while hi - lo > 1u {
         let mid = (lo + hi) / 2u;
-        if light_cdf[mid] <= u {
+        if light_cdf_at(mid) <= u {
             lo = mid;
         } else {
             hi = mid;
@@ -24,7 +24,7 @@ fn select_light(u: f32) -> u32 {
 }
 
 fn light_selection_pdf(light: u32) -> f32 {
-    return light_cdf[light + 1u] - light_cdf[light];
+    return light_cdf_at(light + 1u) - light_cdf_at(light);
 }
 
 struct LightSample {
@@ -58,7 +58,7 @@ fn sample_light(p: vec3f, u_choice: f32, u_position: vec2f) -> LightSample {
         return s;
     }
     let index = select_light(u_choice);
-    let light = lights[index];
+    let light = load_light(index);
     let p_select = light_selection_pdf(index);
     if light.kind == LIGHT_TRIANGLE {
         let p0 = triangle_vertex(light.triangle, 0u);

@@ -69,9 +69,11 @@ const NO_TEXTURE: u32 = 0xffffffffu;
 // Five texels per triangle (TriangleShading), two per material (Material).
 @group(0) @binding(3) var triangle_shading: texture_2d<u32>;
 @group(0) @binding(4) var materials: texture_2d<u32>;
-@group(0) @binding(5) var<storage, read> lights: array<Light>;
-// light_count + 1 entries: 0, ..., 1. Light i is chosen with probability cdf[i+1] - cdf[i].
-@group(0) @binding(6) var<storage, read> light_cdf: array<f32>;
+// Four texels per light (Light).
+@group(0) @binding(5) var lights: texture_2d<u32>;
+// light_count + 1 values from 0 to 1, four per texel. Light i is chosen with probability
+// cdf[i+1] - cdf[i].
+@group(0) @binding(6) var light_cdf: texture_2d<u32>;
 @group(0) @binding(7) var<storage, read> textures: array<TextureInfo>;
 @group(0) @binding(8) var<storage, read> texels: array<vec4f>;
 
@@ -101,6 +103,18 @@ fn load_material(material: u32) -> Material {
     let a = textureLoad(materials, texel_coordinate(2u * material), 0);
     let b = textureLoad(materials, texel_coordinate(2u * material + 1u), 0);
     return Material(bitcast<vec3f>(a.xyz), a.w, bitcast<vec3f>(b.xyz), b.w);
+}
+
+fn load_light(light: u32) -> Light {
+    let a = textureLoad(lights, texel_coordinate(4u * light), 0);
+    let b = textureLoad(lights, texel_coordinate(4u * light + 1u), 0);
+    let c = textureLoad(lights, texel_coordinate(4u * light + 2u), 0);
+    let d = textureLoad(lights, texel_coordinate(4u * light + 3u), 0);
+    return Light(bitcast<vec3f>(a.xyz), a.w, bitcast<vec3f>(b.xyz), b.w, bitcast<vec3f>(c.xyz), bitcast<f32>(c.w), bitcast<f32>(d.x), d.y);
+}
+
+fn light_cdf_at(i: u32) -> f32 {
+    return bitcast<f32>(textureLoad(light_cdf, texel_coordinate(i / 4u), 0)[i % 4u]);
 }
 
 fn triangle_vertex(triangle: u32, corner: u32) -> vec3f {

@@ -8,8 +8,6 @@ fn handle_escaped_rays(@builtin(global_invocation_id) id: vec3u) {
     if id.x >= atomicLoad(&queues.escaped_count) {
         return;
     }
-    let ray = rays[current_queue_offset() + escaped_queue[id.x]];
-    var path = paths[ray.path];
-    path.radiance += path.throughput * scene.environment;
-    paths[ray.path] = path;
+    let path = rays[current_queue_offset() + escaped_queue[id.x]].path;
+    paths[path].radiance += paths[path].throughput * scene.environment;
 }

@@ -8,8 +8,8 @@ fn intersect_closest(@builtin(global_invocation_id) id: vec3u) {
     if index >= atomicLoad(&queues.ray_count[queues.depth & 1u]) {
         return;
     }
-    let ray = rays[current_queue_offset() + index];
-    let closest = trace_closest(ray.origin, ray.direction);
+    let slot = current_queue_offset() + index;
+    let closest = trace_closest(rays[slot].origin, rays[slot].direction);
     if closest.triangle == NO_HIT {
         escaped_queue[atomicAdd(&queues.escaped_count, 1u)] = index;
     } else {

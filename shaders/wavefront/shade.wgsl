@@ -9,13 +9,21 @@
 // A shadow ray stops this fraction short of its target, which lies offset off the light.
 const SHADOW_RAY_END: f32 = 0.9999;
 
+struct ShadedRay {
+    path: u32,
+    direction: vec3f,
+    bsdf_pdf: f32,
+}
+
 @compute @workgroup_size(WORKGROUP_SIZE)
 fn shade(@builtin(global_invocation_id) id: vec3u) {
     if id.x >= atomicLoad(&queues.hit_count) {
         return;
     }
     let ray_index = hit_queue[id.x];
-    let ray = rays[current_queue_offset() + ray_index];
+    // Member by member: shading needs no ray origin (the hit point comes from the triangle).
+    let slot = current_queue_offset() + ray_index;
+    let ray = ShadedRay(rays[slot].path, rays[slot].direction, rays[slot].bsdf_pdf);
     let hit = hits[ray_index];
     let depth = queues.depth;
     var path = paths[ray.path];

@@ -218,21 +218,21 @@ pub fn bind_group(device: &wgpu::Device, label: &str, layout: &wgpu::BindGroupLa
 /// (`TEXELS_PER_ROW_LOG2` in `shaders/lib/scene.wgsl`).
 pub const TEXELS_PER_ROW: usize = 4096;
 
-/// An Rgba32Uint texture holding `elements` of four 32-bit words each, row-major (see
-/// `TEXELS_PER_ROW`); one zeroed texel when empty.
-pub fn word_texture(context: &GpuContext, label: &str, elements: &[[u32; 4]]) -> Result<wgpu::Texture, GpuError> {
+/// An Rgba32Uint texture holding `bytes` as 16-byte texels (four 32-bit words each), row-major
+/// (see `TEXELS_PER_ROW`), zero-padded to whole texels and rows; one zeroed texel when empty.
+pub fn word_texture(context: &GpuContext, label: &str, bytes: &[u8]) -> Result<wgpu::Texture, GpuError> {
     use wgpu::util::DeviceExt;
-    let width = elements.len().clamp(1, TEXELS_PER_ROW);
-    let height = elements.len().div_ceil(TEXELS_PER_ROW).max(1);
+    let elements = bytes.len().div_ceil(16);
+    let width = elements.clamp(1, TEXELS_PER_ROW);
+    let height = elements.div_ceil(TEXELS_PER_ROW).max(1);
     let limit = context.device.limits().max_texture_dimension_2d as usize;
     if height > limit {
         return Err(GpuError::Device(format!(
-            "{label}: {} elements need a {width}x{height} texture, more than this adapter's limit of {limit}",
-            elements.len()
+            "{label}: {elements} texels need a {width}x{height} texture, more than this adapter's limit of {limit}"
         )));
     }
-    let mut data = vec![[0u32; 4]; width * height];
-    data[..elements.len()].copy_from_slice(elements);
+    let mut data = vec![0u8; 16 * width * height];
+    data[..bytes.len()].copy_from_slice(bytes);
     Ok(context.device.create_texture_with_data(
         &context.queue,
         &wgpu::TextureDescriptor {
@@ -246,7 +246,7 @@ pub fn word_texture(context: &GpuContext, label: &str, elements: &[[u32; 4]]) ->
             view_formats: &[],
         },
         wgpu::util::TextureDataOrder::LayerMajor,
-        bytemuck::cast_slice(&data),
+        &data,
     ))
 }
 

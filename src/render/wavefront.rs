@@ -69,7 +69,7 @@ impl Wavefront {
     pub fn new(context: &GpuContext, scene: &SceneData, width: u32, height: u32, queue_capacity: u32) -> Result<Wavefront, GpuError> {
         let device = &context.device;
         use BindingKind::*;
-        let scene_layout = bind_group_layout(device, "scene", &[Uniform, UintTexture, UintTexture, UintTexture, UintTexture, ReadOnly, ReadOnly, ReadOnly, ReadOnly]);
+        let scene_layout = bind_group_layout(device, "scene", &[Uniform, UintTexture, UintTexture, UintTexture, UintTexture, UintTexture, UintTexture, ReadOnly, ReadOnly]);
         let state_layout = bind_group_layout(device, "wavefront state", &[Uniform, ReadWrite, ReadWrite, ReadWrite, ReadWrite, ReadWrite, ReadWrite, ReadWrite, ReadWrite]);
         let dispatch_layout = bind_group_layout(device, "dispatch arguments", &[ReadWrite]);
         let stage_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -99,19 +99,23 @@ impl Wavefront {
 
         let none = wgpu::BufferUsages::empty();
         let scene_params = uniform_buffer(device, "scene params", &scene.params);
-        let nodes = word_texture(context, "bvh nodes", bytemuck::cast_slice(&scene.nodes))?;
-        let vertices = word_texture(context, "triangle vertices", bytemuck::cast_slice(&scene.triangle_vertices))?;
-        let shading = word_texture(context, "triangle shading", bytemuck::cast_slice(&scene.triangle_shading))?;
-        let materials = word_texture(context, "materials", bytemuck::cast_slice(&scene.materials))?;
-        let [nodes, vertices, shading, materials] = [nodes, vertices, shading, materials].map(|t| t.create_view(&Default::default()));
-        let lights = storage_buffer(device, "lights", &scene.lights, none);
-        let light_cdf = storage_buffer(device, "light cdf", &scene.light_cdf, none);
+        let word_textures = [
+            ("bvh nodes", bytemuck::cast_slice(&scene.nodes)),
+            ("triangle vertices", bytemuck::cast_slice(&scene.triangle_vertices)),
+            ("triangle shading", bytemuck::cast_slice(&scene.triangle_shading)),
+            ("materials", bytemuck::cast_slice(&scene.materials)),
+            ("lights", bytemuck::cast_slice(&scene.lights)),
+            ("light cdf", bytemuck::cast_slice(&scene.light_cdf)),
+        ]
+        .map(|(label, bytes)| word_texture(context, label, bytes).map(|t| t.create_view(&Default::default())));
+        let [nodes, vertices, shading, materials, lights, light_cdf] = word_textures;
+        let (nodes, vertices, shading, materials, lights, light_cdf) = (nodes?, vertices?, shading?, materials?, lights?, light_cdf?);
         let textures = storage_buffer(device, "textures", &scene.textures, none);
         let texels = storage_buffer(device, "texels", &scene.texels, none);
         let texture = wgpu::BindingResource::TextureView;
         let scene_group = bind_group(device, "scene", &scene_layout, &[
             scene_params.as_entire_binding(), texture(&nodes), texture(&vertices), texture(&shading),
-            texture(&materials), lights.as_entire_binding(), light_cdf.as_entire_binding(),
+            texture(&materials), texture(&lights), texture(&light_cdf),
             textures.as_entire_binding(), texels.as_entire_binding(),
         ]);
 
