@@ -78,3 +78,33 @@ pub fn film_mean(film: &[strata::gpu::layouts::FilmPixel]) -> [f64; 3] {
     }
     sum.map(|s| s / film.len() as f64)
 }
+
+/// A 20 x 20 diffuse square in the z = 0 plane (albedo 0.5, facing +z), seen from straight above,
+/// lit by one punctual light of `kind` at height `h` above the origin pointing down (or, for a
+/// directional light, shining straight down).
+pub fn lit_plane(kind: strata::scene::PunctualLightKind, h: f32, intensity: f32) -> Scene {
+    use strata::scene::{Camera, Material, PunctualLight, Triangle};
+    let corner = |x: f32, y: f32| Vec3::new(x, y, 0.0);
+    let quad = [corner(-10.0, -10.0), corner(10.0, -10.0), corner(10.0, 10.0), corner(-10.0, 10.0)];
+    let triangle = |a: usize, b: usize, c: usize| Triangle {
+        positions: [quad[a], quad[b], quad[c]],
+        normals: [Vec3::Z; 3],
+        uvs: Default::default(),
+        material: 0,
+    };
+    Scene {
+        name: "lit plane".into(),
+        triangles: vec![triangle(0, 1, 2), triangle(0, 2, 3)],
+        materials: vec![Material { base_color: Vec3::splat(0.5), ..Default::default() }],
+        textures: vec![],
+        lights: vec![PunctualLight {
+            name: "light".into(),
+            kind,
+            position: Vec3::new(0.0, 0.0, h),
+            direction: -Vec3::Z,
+            intensity: Vec3::splat(intensity),
+        }],
+        camera: Camera::look_at("above", Vec3::new(0.0, 0.0, 5.0), Vec3::ZERO, Vec3::Y, 1e-4),
+        environment: Vec3::ZERO,
+    }
+}

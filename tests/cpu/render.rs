@@ -98,3 +98,26 @@ fn progressive_passes_equal_one_big_pass() {
         }
     }
 }
+
+#[test]
+fn punctual_lights_give_the_analytic_radiance() {
+    // Direct lighting only (max depth 1) of a Lambertian plane seen along its normal, at the point
+    // under the light: L = albedo / pi * E with E = I / h^2 (point, and spot inside its inner cone)
+    // or E = irradiance (directional). The camera's field of view is tiny, so every sample sees the
+    // same point to within 4e-4 of a unit (a relative change of 1e-7 in the answer).
+    use strata::scene::PunctualLightKind::*;
+    let cases = [
+        (Point, 2.0f32, 8.0f32, 0.5 / std::f32::consts::PI * 8.0 / 4.0),
+        (Spot { inner_cone_angle: 0.3, outer_cone_angle: 0.5 }, 3.0, 9.0, 0.5 / std::f32::consts::PI * 9.0 / 9.0),
+        (Directional, 1.0, 2.0, 0.5 / std::f32::consts::PI * 2.0),
+    ];
+    for (kind, h, intensity, expected) in cases {
+        let data = SceneData::new(&crate::common::lit_plane(kind, h, intensity), 4, 4);
+        let pass = whole_image_pass(4, 4, 8, 0, 1, 0);
+        for radiance in cpu_path_radiance(&data, &pass) {
+            for c in 0..3 {
+                assert!((radiance[c] - expected).abs() < 1e-5 * expected, "{kind:?}: {radiance} vs {expected}");
+            }
+        }
+    }
+}

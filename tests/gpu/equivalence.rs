@@ -85,3 +85,38 @@ fn cornell_box_images_agree_in_mean_between_devices() {
         assert!(z.abs() < 5.0, "channel {ch}: gpu {} cpu {} (z = {z:.2})", g[ch], c[ch]);
     }
 }
+
+#[test]
+fn punctual_lights_and_textures_match_the_cpu_reference_path_by_path() {
+    // Point, spot and directional lights, and a textured model lit by the white environment
+    // (BoxTextured): every path on both devices, as in the Cornell box test.
+    use strata::scene::PunctualLightKind::*;
+    let Some(gpu) = context() else { return };
+    let textured = strata::scene::load(&repo_path("../shared/gltf-samples/BoxTextured/BoxTextured.gltf"), None).unwrap().scene;
+    assert!(!textured.textures.is_empty() && textured.environment == Vec3::ONE);
+    let scenes = [
+        lit_plane(Point, 2.0, 8.0),
+        lit_plane(Spot { inner_cone_angle: 0.3, outer_cone_angle: 1.1 }, 3.0, 9.0),
+        lit_plane(Directional, 1.0, 2.0),
+        textured,
+    ];
+    for mut scene in scenes {
+        if let Some(light) = scene.lights.first() {
+            scene.name = format!("{:?}", light.kind);
+            // A wide view over the plane, so the spot's cone edge is in the picture.
+            scene.camera = strata::scene::Camera::look_at("wide", Vec3::new(0.0, -6.0, 6.0), Vec3::ZERO, Vec3::Z, 1.2);
+        }
+        let (width, height, spp) = (32, 32, 4);
+        let data = SceneData::new(&scene, width, height);
+        let pass = whole_image_pass(width, height, spp, 0, 4, 9);
+        let wavefront = Wavefront::new(&gpu, &data, width, height, pass.path_count).unwrap();
+        wavefront.submit_batch(&gpu, &pass).unwrap();
+        gpu.wait().unwrap();
+        let gpu_paths = wavefront.read_paths(&gpu, pass.path_count).unwrap();
+        let cpu_paths = cpu_path_radiance(&data, &pass);
+        let divergent = gpu_paths.iter().zip(&cpu_paths).filter(|(g, c)| relative_difference(Vec3::from(g.radiance), **c) > 1e-3).count();
+        assert!(divergent * 1000 < cpu_paths.len(), "{}: {divergent} of {} paths diverge", scene.name, cpu_paths.len());
+        let lit = cpu_paths.iter().filter(|c| c.max_element() > 0.0).count();
+        assert!(lit > cpu_paths.len() / 10, "{}: only {lit} lit paths", scene.name);
+    }
+}
