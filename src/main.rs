@@ -217,6 +217,18 @@ fn run_bench(args: BenchArgs) -> Result<(), String> {
         setup.as_secs_f64(),
         cold.time_to_first_pass.as_secs_f64()
     );
+    // Where the GPU time goes, from timestamp queries around every dispatch (a separate render:
+    // the readback after every batch would slow the timed one).
+    if context.has_timestamps() {
+        let profiled = render::render(&data, &RenderSettings { profile_stages: true, ..settings }, Device::Gpu, Some(&context), |_| {})
+            .map_err(|e| e.to_string())?;
+        let times = profiled.stage_times.expect("profiling was enabled");
+        let total: f64 = times.iter().map(|t| t.as_secs_f64()).sum();
+        println!("gpu time by stage ({} spp, {:.2} s of GPU time):", profiled.spp, total);
+        for (name, t) in render::wavefront::STAGE_NAMES.iter().zip(times) {
+            println!("  {name:22} {:8.3} s {:5.1}%", t.as_secs_f64(), 100.0 * t.as_secs_f64() / total);
+        }
+    }
     Ok(())
 }
 

@@ -27,6 +27,8 @@ pub struct RenderSettings {
     pub seed: u32,
     /// Paths traced per GPU batch; a pass adds max(1, this / pixels) samples to every pixel.
     pub paths_per_batch: u32,
+    /// Time every GPU stage with timestamp queries (costs a readback per batch).
+    pub profile_stages: bool,
 }
 
 /// Large enough to amortize the ~40 dispatches of a batch, small enough for 128 MiB bindings.
@@ -44,6 +46,7 @@ impl Default for RenderSettings {
             max_depth: 8,
             seed: 0,
             paths_per_batch: DEFAULT_PATHS_PER_BATCH,
+            profile_stages: false,
         }
     }
 }
@@ -71,6 +74,8 @@ pub struct RenderOutput {
     pub rays: RayCounts,
     pub non_finite_samples: u64,
     pub device_name: String,
+    /// GPU time per stage (`wavefront::STAGE_NAMES`), where `profile_stages` asked for it.
+    pub stage_times: Option<[Duration; 8]>,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -133,7 +138,10 @@ pub fn render(
         Device::Gpu => {
             let context = gpu.ok_or(GpuError::NoAdapter)?;
             let capacity = (batch_pixels * per_pass).max(1);
-            let wavefront = wavefront::Wavefront::new(context, scene, settings.width, settings.height, capacity)?;
+            let mut wavefront = wavefront::Wavefront::new(context, scene, settings.width, settings.height, capacity)?;
+            if settings.profile_stages {
+                wavefront.enable_profiling(context, settings.max_depth)?;
+            }
             (Backend::Gpu { context, wavefront }, format!("{} ({:?})", context.adapter_info.name, context.adapter_info.backend))
         }
         Device::Cpu => (
@@ -197,14 +205,14 @@ pub fn render(
         }
         progress(&Progress { passes, spp, target_spp: settings.spp, elapsed: start.elapsed() });
     }
-    let (film, rays, non_finite_samples) = match backend {
+    let (film, rays, non_finite_samples, stage_times) = match backend {
         Backend::Gpu { context, wavefront } => {
             let counters = wavefront.read_counters(context)?;
             let join = |v: [u32; 2]| v[0] as u64 | (v[1] as u64) << 32;
             let rays = RayCounts { camera: camera_rays, extension: join(counters.extension_rays), shadow: join(counters.shadow_rays) };
-            (wavefront.read_film(context)?, rays, counters.non_finite_samples as u64)
+            (wavefront.read_film(context)?, rays, counters.non_finite_samples as u64, wavefront.stage_times())
         }
-        Backend::Cpu { film, rays, non_finite } => (film, rays, non_finite),
+        Backend::Cpu { film, rays, non_finite } => (film, rays, non_finite, None),
     };
     Ok(RenderOutput {
         width: settings.width,
@@ -217,5 +225,6 @@ pub fn render(
         rays,
         non_finite_samples,
         device_name,
+        stage_times,
     })
 }
