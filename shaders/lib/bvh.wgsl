@@ -3,10 +3,44 @@
 // Rust twin: src/cpu/bvh.rs.
 #import "lib/scene.wgsl"
 #import "lib/intersect.wgsl"
+#import "lib/workgroup.wgsl"
 
 // The host builder never makes a tree deeper than this (src/bvh/mod.rs: MAX_DEPTH), and the
 // traversal pushes at most one node per level.
 const BVH_STACK_SIZE: u32 = 64u;
+
+// The traversal stack: its top eight entries live in registers (two vec4u, shifted on push and
+// pop), the rest in workgroup memory, one row per invocation. A function-scope array would be
+// zero-filled at every call and indexed lane by lane, which on lavapipe cost more than the
+// traversal itself.
+const BVH_REGISTER_ENTRIES: u32 = 8u;
+var<workgroup> bvh_stack_spill: array<array<u32, BVH_STACK_SIZE - BVH_REGISTER_ENTRIES>, WORKGROUP_SIZE>;
+
+struct TraversalStack {
+    top: vec4u,   // entries size-1 .. size-4
+    below: vec4u, // entries size-5 .. size-8
+    size: u32,
+}
+
+fn stack_push(stack: ptr<function, TraversalStack>, lane: u32, node: u32) {
+    if (*stack).size >= BVH_REGISTER_ENTRIES {
+        bvh_stack_spill[lane][(*stack).size - BVH_REGISTER_ENTRIES] = (*stack).below.w;
+    }
+    (*stack).below = vec4u((*stack).top.w, (*stack).below.xyz);
+    (*stack).top = vec4u(node, (*stack).top.xyz);
+    (*stack).size++;
+}
+
+fn stack_pop(stack: ptr<function, TraversalStack>, lane: u32) -> u32 {
+    let node = (*stack).top.x;
+    (*stack).top = vec4u((*stack).top.yzw, (*stack).below.x);
+    (*stack).below = vec4u((*stack).below.yzw, 0u);
+    (*stack).size--;
+    if (*stack).size >= BVH_REGISTER_ENTRIES {
+        (*stack).below.w = bvh_stack_spill[lane][(*stack).size - BVH_REGISTER_ENTRIES];
+    }
+    return node;
+}
 
 struct ClosestHit {
     t: f32,
@@ -17,15 +51,14 @@ struct ClosestHit {
 
 // Near child first; the far child goes on the stack only if its box is hit before the current
 // closest hit. With any_hit, returns at the first hit closer than t_max.
-fn traverse_bvh(origin: vec3f, direction: vec3f, t_max: f32, any_hit: bool) -> ClosestHit {
+fn traverse_bvh(lane: u32, origin: vec3f, direction: vec3f, t_max: f32, any_hit: bool) -> ClosestHit {
     var closest = ClosestHit(t_max, 0.0, 0.0, NO_HIT);
     if scene.triangle_count == 0u {
         return closest;
     }
     let ray = prepare_watertight_ray(origin, direction);
     let inverse_direction = safe_inverse(direction);
-    var stack: array<u32, BVH_STACK_SIZE>;
-    var stack_size = 0u;
+    var stack = TraversalStack(vec4u(0u), vec4u(0u), 0u);
     // The current node is carried along, so each node is fetched once when its box is tested.
     var node_index = 0u;
     var node = load_bvh_node(0u);
@@ -55,8 +88,7 @@ fn traverse_bvh(origin: vec3f, direction: vec3f, t_max: f32, any_hit: bool) -> C
             let hit_second = t_second != F32_MAX;
             if hit_first && hit_second {
                 let near_is_first = t_first <= t_second;
-                stack[stack_size] = select(first, second, near_is_first);
-                stack_size++;
+                stack_push(&stack, lane, select(first, second, near_is_first));
             }
             if hit_first && (!hit_second || t_first <= t_second) {
                 node_index = first;
@@ -69,20 +101,20 @@ fn traverse_bvh(origin: vec3f, direction: vec3f, t_max: f32, any_hit: bool) -> C
                 continue;
             }
         }
-        if stack_size == 0u {
+        if stack.size == 0u {
             break;
         }
-        stack_size--;
-        node_index = stack[stack_size];
+        node_index = stack_pop(&stack, lane);
         node = load_bvh_node(node_index);
     }
     return closest;
 }
 
-fn trace_closest(origin: vec3f, direction: vec3f) -> ClosestHit {
-    return traverse_bvh(origin, direction, F32_MAX, false);
+// `lane` is the invocation's local_invocation_index (workgroups of WORKGROUP_SIZE).
+fn trace_closest(lane: u32, origin: vec3f, direction: vec3f) -> ClosestHit {
+    return traverse_bvh(lane, origin, direction, F32_MAX, false);
 }
 
-fn trace_occluded(origin: vec3f, direction: vec3f, t_max: f32) -> bool {
-    return traverse_bvh(origin, direction, t_max, true).triangle != NO_HIT;
+fn trace_occluded(lane: u32, origin: vec3f, direction: vec3f, t_max: f32) -> bool {
+    return traverse_bvh(lane, origin, direction, t_max, true).triangle != NO_HIT;
 }

@@ -3,13 +3,13 @@
 #import "lib/bvh.wgsl"
 
 @compute @workgroup_size(WORKGROUP_SIZE)
-fn intersect_closest(@builtin(global_invocation_id) id: vec3u) {
+fn intersect_closest(@builtin(global_invocation_id) id: vec3u, @builtin(local_invocation_index) lane: u32) {
     let index = id.x;
     if index >= atomicLoad(&queues.ray_count[queues.depth & 1u]) {
         return;
     }
     let slot = current_queue_offset() + index;
-    let closest = trace_closest(rays[slot].origin, rays[slot].direction);
+    let closest = trace_closest(lane, rays[slot].origin, rays[slot].direction);
     if closest.triangle == NO_HIT {
         escaped_queue[atomicAdd(&queues.escaped_count, 1u)] = index;
     } else {

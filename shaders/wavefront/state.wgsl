@@ -2,8 +2,7 @@
 // (struct mirrors in src/gpu/layouts.rs; the stages are listed in src/render/wavefront.rs).
 #import "lib/film.wgsl"
 #import "lib/sampler.wgsl"
-
-const WORKGROUP_SIZE: u32 = 64u;
+#import "lib/workgroup.wgsl"
 
 struct PassParams {
     width: u32,

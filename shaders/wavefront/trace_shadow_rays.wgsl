@@ -3,12 +3,12 @@
 #import "lib/bvh.wgsl"
 
 @compute @workgroup_size(WORKGROUP_SIZE)
-fn trace_shadow_rays(@builtin(global_invocation_id) id: vec3u) {
+fn trace_shadow_rays(@builtin(global_invocation_id) id: vec3u, @builtin(local_invocation_index) lane: u32) {
     if id.x >= atomicLoad(&queues.shadow_count) {
         return;
     }
     let shadow = shadow_rays[id.x];
-    if !trace_occluded(shadow.origin, shadow.direction, shadow.t_max) {
+    if !trace_occluded(lane, shadow.origin, shadow.direction, shadow.t_max) {
         paths[shadow.path].radiance += shadow.contribution;
     }
 }

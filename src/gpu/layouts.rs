@@ -202,5 +202,5 @@ pub const DISPATCH_SHADE: u64 = 24;
 pub const DISPATCH_SHADOW: u64 = 36;
 pub const DISPATCH_ARGS_SIZE: u64 = 48;
 
-/// Threads per workgroup of every wavefront stage (`WORKGROUP_SIZE` in `shaders/wavefront/state.wgsl`).
+/// Threads per workgroup of every wavefront stage (`WORKGROUP_SIZE` in `shaders/lib/workgroup.wgsl`).
 pub const WORKGROUP_SIZE: u32 = 64;

@@ -105,7 +105,8 @@ impl GpuContext {
             layout: Some(layout),
             module: &module,
             entry_point: Some(entry_point),
-            compilation_options: Default::default(),
+            // Workgroup memory (the traversal stack's spill rows) is written before it is read.
+            compilation_options: wgpu::PipelineCompilationOptions { zero_initialize_workgroup_memory: false, ..Default::default() },
             cache: None,
         });
         self.take_error()?;

@@ -27,6 +27,7 @@ pub static EMBEDDED: &[(&str, &str)] = embed![
     "lib/scene.wgsl",
     "lib/surface.wgsl",
     "lib/texture.wgsl",
+    "lib/workgroup.wgsl",
     "wavefront/accumulate.wgsl",
     "wavefront/dispatch.wgsl",
     "wavefront/generate_camera_rays.wgsl",

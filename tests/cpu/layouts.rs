@@ -65,5 +65,5 @@ fn dispatch_offsets_match_the_wgsl_constants() {
         assert!(source.contains(&declaration), "expected `{declaration}` in shaders/wavefront/dispatch.wgsl");
     }
     let workgroup = format!("const WORKGROUP_SIZE: u32 = {WORKGROUP_SIZE}u;");
-    assert!(source.contains(&workgroup), "expected `{workgroup}` in shaders/wavefront/state.wgsl");
+    assert!(source.contains(&workgroup), "expected `{workgroup}` in shaders/lib/workgroup.wgsl");
 }

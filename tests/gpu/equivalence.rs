@@ -120,3 +120,44 @@ fn punctual_lights_and_textures_match_the_cpu_reference_path_by_path() {
         assert!(lit > cpu_paths.len() / 10, "{}: only {lit} lit paths", scene.name);
     }
 }
+
+#[test]
+fn deep_traversal_stacks_match_the_cpu_reference() {
+    // A row of 16384 tilted triangles along x whose boxes all contain the x axis but which the
+    // axis never crosses (each lies in a plane y - z = 0.5), then a wall at the far end. A ray
+    // along the axis descends the whole tree pushing every far child, so the traversal stack grows
+    // past the eight entries kept in registers and spills to workgroup memory; the only hit is in
+    // the last node popped. Every path must match the CPU reference.
+    let Some(gpu) = context() else { return };
+    let mut scene = lit_plane(strata::scene::PunctualLightKind::Point, 1.0, 1.0);
+    scene.lights.clear();
+    scene.environment = Vec3::ONE;
+    let triangle = |positions: [Vec3; 3]| {
+        let n = (positions[1] - positions[0]).cross(positions[2] - positions[0]).normalize();
+        strata::scene::Triangle { positions, normals: [n; 3], uvs: Default::default(), material: 0 }
+    };
+    let count = 16384;
+    scene.triangles = (0..count)
+        .map(|i| {
+            let x = i as f32;
+            triangle([Vec3::new(x, 1.5, 1.0), Vec3::new(x + 0.5, -0.5, -1.0), Vec3::new(x, -0.5, -1.0)])
+        })
+        .collect();
+    let far = count as f32 + 1.0;
+    scene.triangles.push(triangle([Vec3::new(far, -5.0, -5.0), Vec3::new(far, 5.0, -5.0), Vec3::new(far, 0.0, 5.0)]));
+    scene.camera = strata::scene::Camera::look_at("along the row", Vec3::new(-1.0, 0.0, 0.0), Vec3::new(far, 0.0, 0.0), Vec3::Z, 1e-6);
+    let (width, height, spp) = (8, 8, 4);
+    let data = SceneData::new(&scene, width, height);
+    assert!(data.bvh_depth > 12, "the tree should be deep ({})", data.bvh_depth);
+    let pass = whole_image_pass(width, height, spp, 0, 1, 4);
+    let wavefront = Wavefront::new(&gpu, &data, width, height, pass.path_count).unwrap();
+    wavefront.submit_batch(&gpu, &pass).unwrap();
+    gpu.wait().unwrap();
+    let gpu_paths = wavefront.read_paths(&gpu, pass.path_count).unwrap();
+    let cpu_paths = cpu_path_radiance(&data, &pass);
+    // Camera rays reach the wall (whose lighting is the environment seen over the hemisphere,
+    // albedo 0.5, below 1), never the environment directly.
+    assert!(cpu_paths.iter().all(|c| c.max_element() < 0.9), "the camera rays must hit the far wall");
+    let divergent = gpu_paths.iter().zip(&cpu_paths).filter(|(g, c)| relative_difference(Vec3::from(g.radiance), **c) > 1e-3).count();
+    assert_eq!(divergent, 0, "{divergent} of {} paths diverge", cpu_paths.len());
+}
