@@ -225,8 +225,8 @@ fn run_bench(args: BenchArgs) -> Result<(), String> {
         let times = profiled.stage_times.expect("profiling was enabled");
         let total: f64 = times.iter().map(|t| t.as_secs_f64()).sum();
         println!("gpu time by stage ({} spp, {:.2} s of GPU time):", profiled.spp, total);
-        for (name, t) in render::wavefront::STAGE_NAMES.iter().zip(times) {
-            println!("  {name:22} {:8.3} s {:5.1}%", t.as_secs_f64(), 100.0 * t.as_secs_f64() / total);
+        for (stage, t) in render::wavefront::STAGES.iter().zip(times) {
+            println!("  {:22} {:8.3} s {:5.1}%", stage.name(), t.as_secs_f64(), 100.0 * t.as_secs_f64() / total);
         }
     }
     Ok(())

@@ -74,7 +74,7 @@ pub struct RenderOutput {
     pub rays: RayCounts,
     pub non_finite_samples: u64,
     pub device_name: String,
-    /// GPU time per stage (`wavefront::STAGE_NAMES`), where `profile_stages` asked for it.
+    /// GPU time per stage (in `wavefront::STAGES` order), where `profile_stages` asked for it.
     pub stage_times: Option<[Duration; 8]>,
 }
 

@@ -7,27 +7,49 @@ use crate::gpu::shader::ShaderFiles;
 use crate::gpu::{BindingKind, GpuContext, GpuError, bind_group, bind_group_layout, storage_buffer, uniform_buffer, word_texture, workgroup_grid};
 use crate::render::scene_data::SceneData;
 
-/// Stage names, in dispatch order, for timing reports.
-pub const STAGE_NAMES: [&str; 8] = [
-    "generate_camera_rays",
-    "intersect_closest",
-    "prepare_shading",
-    "handle_escaped_rays",
-    "shade",
-    "prepare_tracing",
-    "trace_shadow_rays",
-    "accumulate",
+/// The stages, in dispatch order. Each is `shaders/wavefront/<name>.wgsl` with an entry point of
+/// that name, and `cpu::wavefront::<name>` on the CPU.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Stage {
+    GenerateCameraRays,
+    IntersectClosest,
+    PrepareShading,
+    HandleEscapedRays,
+    Shade,
+    PrepareTracing,
+    TraceShadowRays,
+    Accumulate,
+}
+
+pub const STAGES: [Stage; 8] = [
+    Stage::GenerateCameraRays,
+    Stage::IntersectClosest,
+    Stage::PrepareShading,
+    Stage::HandleEscapedRays,
+    Stage::Shade,
+    Stage::PrepareTracing,
+    Stage::TraceShadowRays,
+    Stage::Accumulate,
 ];
 
-struct Stages {
-    generate_camera_rays: wgpu::ComputePipeline,
-    intersect_closest: wgpu::ComputePipeline,
-    prepare_shading: wgpu::ComputePipeline,
-    handle_escaped_rays: wgpu::ComputePipeline,
-    shade: wgpu::ComputePipeline,
-    prepare_tracing: wgpu::ComputePipeline,
-    trace_shadow_rays: wgpu::ComputePipeline,
-    accumulate: wgpu::ComputePipeline,
+impl Stage {
+    pub fn name(self) -> &'static str {
+        match self {
+            Stage::GenerateCameraRays => "generate_camera_rays",
+            Stage::IntersectClosest => "intersect_closest",
+            Stage::PrepareShading => "prepare_shading",
+            Stage::HandleEscapedRays => "handle_escaped_rays",
+            Stage::Shade => "shade",
+            Stage::PrepareTracing => "prepare_tracing",
+            Stage::TraceShadowRays => "trace_shadow_rays",
+            Stage::Accumulate => "accumulate",
+        }
+    }
+
+    /// The prepare stages write the indirect dispatch arguments (bind group 2).
+    fn writes_dispatch_arguments(self) -> bool {
+        matches!(self, Stage::PrepareShading | Stage::PrepareTracing)
+    }
 }
 
 enum Dispatch {
@@ -37,7 +59,8 @@ enum Dispatch {
 }
 
 pub struct Wavefront {
-    stages: Stages,
+    /// One pipeline per stage, indexed by `Stage as usize`.
+    pipelines: Vec<wgpu::ComputePipeline>,
     scene_group: wgpu::BindGroup,
     state_group: wgpu::BindGroup,
     dispatch_group: wgpu::BindGroup,
@@ -60,9 +83,9 @@ struct Profiler {
     queries: wgpu::QuerySet,
     resolved: wgpu::Buffer,
     capacity: u32,
-    /// Stage (index into STAGE_NAMES) of each dispatch recorded in the last batch.
-    dispatches: std::cell::RefCell<Vec<usize>>,
-    nanoseconds: std::cell::RefCell<[f64; 8]>,
+    /// The stage of each dispatch recorded in the last batch.
+    dispatches: Vec<Stage>,
+    nanoseconds: [f64; 8],
 }
 
 impl Wavefront {
@@ -82,20 +105,14 @@ impl Wavefront {
             bind_group_layouts: &[Some(&scene_layout), Some(&state_layout), Some(&dispatch_layout)],
             immediate_size: 0,
         });
-        let files = ShaderFiles::Embedded;
-        let stage = |name: &str, layout: &wgpu::PipelineLayout| {
-            context.create_pipeline(&files, &format!("wavefront/{name}.wgsl"), name, layout)
-        };
-        let stages = Stages {
-            generate_camera_rays: stage("generate_camera_rays", &stage_layout)?,
-            intersect_closest: stage("intersect_closest", &stage_layout)?,
-            prepare_shading: stage("prepare_shading", &prepare_layout)?,
-            handle_escaped_rays: stage("handle_escaped_rays", &stage_layout)?,
-            shade: stage("shade", &stage_layout)?,
-            prepare_tracing: stage("prepare_tracing", &prepare_layout)?,
-            trace_shadow_rays: stage("trace_shadow_rays", &stage_layout)?,
-            accumulate: stage("accumulate", &stage_layout)?,
-        };
+        let pipelines = STAGES
+            .iter()
+            .map(|stage| {
+                let layout = if stage.writes_dispatch_arguments() { &prepare_layout } else { &stage_layout };
+                let name = stage.name();
+                context.create_pipeline(&ShaderFiles::Embedded, &format!("wavefront/{name}.wgsl"), name, layout)
+            })
+            .collect::<Result<Vec<_>, _>>()?;
 
         let none = wgpu::BufferUsages::empty();
         let scene_params = uniform_buffer(device, "scene params", &scene.params);
@@ -140,7 +157,7 @@ impl Wavefront {
         let dispatch_group = bind_group(device, "dispatch arguments", &dispatch_layout, &[dispatch_args.as_entire_binding()]);
         context.take_error()?;
         Ok(Wavefront {
-            stages,
+            pipelines,
             scene_group,
             state_group,
             dispatch_group,
@@ -158,7 +175,7 @@ impl Wavefront {
     }
 
     /// Queues one batch of paths (at most `queue_capacity`) on the GPU; `wait` to finish it.
-    pub fn submit_batch(&self, context: &GpuContext, pass: &PassParams) -> Result<(), GpuError> {
+    pub fn submit_batch(&mut self, context: &GpuContext, pass: &PassParams) -> Result<(), GpuError> {
         assert!(pass.path_count <= self.queue_capacity && pass.first_pixel + pass.pixel_count <= self.pixel_count);
         let queue = &context.queue;
         queue.write_buffer(&self.pass_params, 0, bytemuck::bytes_of(pass));
@@ -202,20 +219,19 @@ impl Wavefront {
         context.take_error()
     }
 
-    fn record_batch(&self, encoder: &mut wgpu::CommandEncoder, pass: &PassParams) {
-        let s = &self.stages;
+    fn record_batch(&mut self, encoder: &mut wgpu::CommandEncoder, pass: &PassParams) {
         let mut cp = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("batch"), timestamp_writes: None });
         cp.set_bind_group(0, &self.scene_group, &[]);
         cp.set_bind_group(1, &self.state_group, &[]);
         cp.set_bind_group(2, &self.dispatch_group, &[]);
         let mut dispatches = Vec::new();
-        let mut run = |cp: &mut wgpu::ComputePass, stage: usize, pipeline: &wgpu::ComputePipeline, size: Dispatch| {
+        let mut run = |cp: &mut wgpu::ComputePass, stage: Stage, size: Dispatch| {
             let query = 2 * dispatches.len() as u32;
             let profiler = self.profiler.as_ref().filter(|p| query + 2 <= p.capacity);
             if let Some(p) = profiler {
                 cp.write_timestamp(&p.queries, query);
             }
-            cp.set_pipeline(pipeline);
+            cp.set_pipeline(&self.pipelines[stage as usize]);
             match size {
                 Dispatch::Threads(n) => {
                     let (x, y) = workgroup_grid(n);
@@ -230,50 +246,48 @@ impl Wavefront {
             }
         };
         use Dispatch::*;
-        run(&mut cp, 0, &s.generate_camera_rays, Threads(pass.path_count));
+        run(&mut cp, Stage::GenerateCameraRays, Threads(pass.path_count));
         for depth in 0..=pass.max_depth {
-            run(&mut cp, 1, &s.intersect_closest, Indirect(DISPATCH_INTERSECT));
-            run(&mut cp, 2, &s.prepare_shading, Single);
+            run(&mut cp, Stage::IntersectClosest, Indirect(DISPATCH_INTERSECT));
+            run(&mut cp, Stage::PrepareShading, Single);
             if self.environment_lit {
-                run(&mut cp, 3, &s.handle_escaped_rays, Indirect(DISPATCH_ESCAPED));
+                run(&mut cp, Stage::HandleEscapedRays, Indirect(DISPATCH_ESCAPED));
             }
-            run(&mut cp, 4, &s.shade, Indirect(DISPATCH_SHADE));
+            run(&mut cp, Stage::Shade, Indirect(DISPATCH_SHADE));
             if depth == pass.max_depth {
                 break; // the last depth only adds emission
             }
-            run(&mut cp, 5, &s.prepare_tracing, Single);
+            run(&mut cp, Stage::PrepareTracing, Single);
             if self.has_lights {
-                run(&mut cp, 6, &s.trace_shadow_rays, Indirect(DISPATCH_SHADOW));
+                run(&mut cp, Stage::TraceShadowRays, Indirect(DISPATCH_SHADOW));
             }
         }
-        run(&mut cp, 7, &s.accumulate, Threads(pass.pixel_count));
+        run(&mut cp, Stage::Accumulate, Threads(pass.pixel_count));
         drop(cp);
-        if let Some(p) = &self.profiler {
+        if let Some(p) = &mut self.profiler {
             let count = 2 * dispatches.len() as u32;
             if count > 0 {
                 encoder.resolve_query_set(&p.queries, 0..count, &p.resolved, 0);
             }
-            *p.dispatches.borrow_mut() = dispatches;
+            p.dispatches = dispatches;
         }
     }
 
     /// Adds the last batch's timestamps to the per-stage totals (waits for the GPU).
-    fn collect_timestamps(&self, context: &GpuContext) -> Result<(), GpuError> {
-        let Some(p) = &self.profiler else { return Ok(()) };
-        let dispatches = p.dispatches.borrow();
-        let ticks: Vec<u64> = context.read_buffer(&p.resolved, 2 * dispatches.len())?;
+    fn collect_timestamps(&mut self, context: &GpuContext) -> Result<(), GpuError> {
+        let Some(p) = &mut self.profiler else { return Ok(()) };
+        let ticks: Vec<u64> = context.read_buffer(&p.resolved, 2 * p.dispatches.len())?;
         let period = context.queue.get_timestamp_period() as f64;
-        let mut totals = p.nanoseconds.borrow_mut();
-        for (i, &stage) in dispatches.iter().enumerate() {
-            totals[stage] += ticks[2 * i + 1].saturating_sub(ticks[2 * i]) as f64 * period;
+        for (i, &stage) in p.dispatches.iter().enumerate() {
+            p.nanoseconds[stage as usize] += ticks[2 * i + 1].saturating_sub(ticks[2 * i]) as f64 * period;
         }
         Ok(())
     }
 
-    /// GPU time per stage (STAGE_NAMES order) since profiling was enabled.
+    /// GPU time per stage (in `STAGES` order) since profiling was enabled.
     pub fn stage_times(&self) -> Option<[std::time::Duration; 8]> {
         let p = self.profiler.as_ref()?;
-        Some(p.nanoseconds.borrow().map(|ns| std::time::Duration::from_nanos(ns as u64)))
+        Some(p.nanoseconds.map(|ns| std::time::Duration::from_nanos(ns as u64)))
     }
 
     pub fn read_film(&self, context: &GpuContext) -> Result<Vec<FilmPixel>, GpuError> {

@@ -1,4 +1,4 @@
-//! glTF import: every shared sample loads (or fails as documented), specific samples give known
+//! glTF import: every sample of tests/data/gltf-samples loads (or fails as documented), specific samples give known
 //! answers, and broken files give errors that name the file and the cause, never a panic.
 
 use glam::{Quat, Vec2, Vec3};
@@ -11,8 +11,10 @@ use strata::scene::{LoadedScene, PunctualLightKind, Scene, Wrap};
 // Helpers
 // ---------------------------------------------------------------------------------------------
 
+/// The Khronos samples, copied unchanged from ../shared/gltf-samples (licenses and attributions in
+/// its README.md) so the tests run from any clone.
 fn samples_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/gltf-samples")
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/gltf-samples")
 }
 
 fn sample(relative: &str) -> PathBuf {
@@ -1216,5 +1218,32 @@ fn corrupted_numbers_and_types_never_panic() {
             let _ = load_slice(&variant, &path, None);
         });
         assert!(outcome.is_ok(), "a corrupted GLB of {} bytes panicked", variant.len());
+    }
+}
+
+#[test]
+fn vendored_samples_match_the_shared_folder_where_it_exists() {
+    // tests/data/gltf-samples is a copy of ../shared/gltf-samples; where the shared folder is
+    // present (the development machines), the two must hold the same files byte for byte.
+    let shared = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/gltf-samples");
+    if !shared.is_dir() {
+        return;
+    }
+    fn files(root: &Path) -> Vec<PathBuf> {
+        let mut out = Vec::new();
+        let mut dirs = vec![root.to_path_buf()];
+        while let Some(dir) = dirs.pop() {
+            for entry in std::fs::read_dir(&dir).unwrap() {
+                let path = entry.unwrap().path();
+                if path.is_dir() { dirs.push(path) } else { out.push(path.strip_prefix(root).unwrap().to_path_buf()) }
+            }
+        }
+        out.sort();
+        out
+    }
+    let (ours, theirs) = (files(&samples_dir()), files(&shared));
+    assert_eq!(ours, theirs, "file lists differ");
+    for f in ours {
+        assert!(std::fs::read(samples_dir().join(&f)).unwrap() == std::fs::read(shared.join(&f)).unwrap(), "{} differs", f.display());
     }
 }

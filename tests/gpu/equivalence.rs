@@ -34,9 +34,19 @@ fn sample_stream_is_bit_identical_on_gpu_and_cpu() {
     }
 }
 
-/// Relative difference of two radiance values, with a floor so near-black paths compare absolutely.
-fn relative_difference(a: Vec3, b: Vec3) -> f32 {
-    ((a - b).abs() / (a.abs().max(b.abs()).max(Vec3::splat(1e-3)))).max_element()
+/// Radiance of every path of one batch on the GPU, in path order.
+fn gpu_path_radiance(gpu: &strata::gpu::GpuContext, data: &SceneData, pass: &strata::gpu::layouts::PassParams) -> Vec<Vec3> {
+    let mut wavefront = Wavefront::new(gpu, data, pass.width, pass.height, pass.path_count).unwrap();
+    wavefront.submit_batch(gpu, pass).unwrap();
+    gpu.wait().unwrap();
+    wavefront.read_paths(gpu, pass.path_count).unwrap().iter().map(|p| Vec3::from(p.radiance)).collect()
+}
+
+/// Paths whose radiance differs by more than 1e-3 relative (with a floor of 1e-3, so near-black
+/// paths compare absolutely).
+fn count_divergent(gpu: &[Vec3], cpu: &[Vec3]) -> usize {
+    let relative_difference = |a: Vec3, b: Vec3| ((a - b).abs() / (a.abs().max(b.abs()).max(Vec3::splat(1e-3)))).max_element();
+    gpu.iter().zip(cpu).filter(|(g, c)| relative_difference(**g, **c) > 1e-3).count()
 }
 
 #[test]
@@ -46,19 +56,12 @@ fn per_path_radiance_matches_the_cpu_reference() {
     let (width, height, spp) = (64, 64, 8);
     let data = SceneData::new(&scene, width, height);
     let pass = whole_image_pass(width, height, spp, 0, 8, 3);
-    let wavefront = Wavefront::new(&gpu, &data, width, height, pass.path_count).unwrap();
-    wavefront.submit_batch(&gpu, &pass).unwrap();
-    gpu.wait().unwrap();
-    let gpu_paths = wavefront.read_paths(&gpu, pass.path_count).unwrap();
+    let gpu_paths = gpu_path_radiance(&gpu, &data, &pass);
     let cpu_paths = cpu_path_radiance(&data, &pass);
     // The same samples drive the same decisions; f32 rounding differs between devices (and
     // transcendentals), so a path may rarely take another branch (a roulette threshold, a grazing
     // hit) and diverge altogether. Close paths agree to 1e-3; divergent ones must be rare.
-    let divergent = gpu_paths
-        .iter()
-        .zip(&cpu_paths)
-        .filter(|(g, c)| relative_difference(Vec3::from(g.radiance), **c) > 1e-3)
-        .count();
+    let divergent = count_divergent(&gpu_paths, &cpu_paths);
     let fraction = divergent as f64 / cpu_paths.len() as f64;
     eprintln!("{divergent} of {} paths diverge ({:.4}%)", cpu_paths.len(), 100.0 * fraction);
     assert!(fraction < 1e-3, "{divergent} of {} paths diverge", cpu_paths.len());
@@ -92,7 +95,7 @@ fn punctual_lights_and_textures_match_the_cpu_reference_path_by_path() {
     // (BoxTextured): every path on both devices, as in the Cornell box test.
     use strata::scene::PunctualLightKind::*;
     let Some(gpu) = context() else { return };
-    let textured = strata::scene::load(&repo_path("../shared/gltf-samples/BoxTextured/BoxTextured.gltf"), None).unwrap().scene;
+    let textured = strata::scene::load(&repo_path("tests/data/gltf-samples/BoxTextured/BoxTextured.gltf"), None).unwrap().scene;
     assert!(!textured.textures.is_empty() && textured.environment == Vec3::ONE);
     let scenes = [
         lit_plane(Point, 2.0, 8.0),
@@ -109,12 +112,9 @@ fn punctual_lights_and_textures_match_the_cpu_reference_path_by_path() {
         let (width, height, spp) = (32, 32, 4);
         let data = SceneData::new(&scene, width, height);
         let pass = whole_image_pass(width, height, spp, 0, 4, 9);
-        let wavefront = Wavefront::new(&gpu, &data, width, height, pass.path_count).unwrap();
-        wavefront.submit_batch(&gpu, &pass).unwrap();
-        gpu.wait().unwrap();
-        let gpu_paths = wavefront.read_paths(&gpu, pass.path_count).unwrap();
+        let gpu_paths = gpu_path_radiance(&gpu, &data, &pass);
         let cpu_paths = cpu_path_radiance(&data, &pass);
-        let divergent = gpu_paths.iter().zip(&cpu_paths).filter(|(g, c)| relative_difference(Vec3::from(g.radiance), **c) > 1e-3).count();
+        let divergent = count_divergent(&gpu_paths, &cpu_paths);
         assert!(divergent * 1000 < cpu_paths.len(), "{}: {divergent} of {} paths diverge", scene.name, cpu_paths.len());
         let lit = cpu_paths.iter().filter(|c| c.max_element() > 0.0).count();
         assert!(lit > cpu_paths.len() / 10, "{}: only {lit} lit paths", scene.name);
@@ -150,14 +150,11 @@ fn deep_traversal_stacks_match_the_cpu_reference() {
     let data = SceneData::new(&scene, width, height);
     assert!(data.bvh_depth > 12, "the tree should be deep ({})", data.bvh_depth);
     let pass = whole_image_pass(width, height, spp, 0, 1, 4);
-    let wavefront = Wavefront::new(&gpu, &data, width, height, pass.path_count).unwrap();
-    wavefront.submit_batch(&gpu, &pass).unwrap();
-    gpu.wait().unwrap();
-    let gpu_paths = wavefront.read_paths(&gpu, pass.path_count).unwrap();
+    let gpu_paths = gpu_path_radiance(&gpu, &data, &pass);
     let cpu_paths = cpu_path_radiance(&data, &pass);
     // Camera rays reach the wall (whose lighting is the environment seen over the hemisphere,
     // albedo 0.5, below 1), never the environment directly.
     assert!(cpu_paths.iter().all(|c| c.max_element() < 0.9), "the camera rays must hit the far wall");
-    let divergent = gpu_paths.iter().zip(&cpu_paths).filter(|(g, c)| relative_difference(Vec3::from(g.radiance), **c) > 1e-3).count();
+    let divergent = count_divergent(&gpu_paths, &cpu_paths);
     assert_eq!(divergent, 0, "{divergent} of {} paths diverge", cpu_paths.len());
 }
