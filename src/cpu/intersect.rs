@@ -89,7 +89,7 @@ pub fn intersect_aabb(origin: Vec3, inverse_direction: Vec3, bounds_min: Vec3, b
     let t_near3 = t0.min(t1);
     let t_far3 = t0.max(t1);
     let t_near = t_near3.x.max(t_near3.y).max(t_near3.z.max(0.0));
-    let t_far = t_far3.x.min(t_far3.y).min(t_far3.z.min(t_max)) * 1.000_000_357_627_868_7;
+    let t_far = t_far3.x.min(t_far3.y).min(t_far3.z.min(t_max)) * (1.0 + 3.0 * f32::EPSILON); // 1 + 2 gamma(3), as the f32 just above it
     if t_near <= t_far { t_near } else { f32::MAX }
 }
 

@@ -35,6 +35,7 @@ pub fn surface_at(scene: &SceneData, triangle: u32, b1: f32, b2: f32, direction:
     let interpolated =
         b0 * Vec3::from(attributes.normal0) + b1 * Vec3::from(attributes.normal1) + b2 * Vec3::from(attributes.normal2);
     let mut shading_normal = side * interpolated.normalize();
+    #[allow(clippy::neg_cmp_op_on_partial_ord)] // a NaN normal must take this branch too
     if !(shading_normal.dot(-direction) > 0.0) {
         shading_normal = geometric_normal;
     }

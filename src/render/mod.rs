@@ -87,7 +87,7 @@ pub enum RenderError {
 }
 
 enum Backend<'a> {
-    Gpu { context: &'a GpuContext, wavefront: wavefront::Wavefront },
+    Gpu { context: &'a GpuContext, wavefront: Box<wavefront::Wavefront> },
     Cpu { film: Vec<FilmPixel>, rays: RayCounts, non_finite: u64 },
 }
 
@@ -142,7 +142,7 @@ pub fn render(
             if settings.profile_stages {
                 wavefront.enable_profiling(context, settings.max_depth)?;
             }
-            (Backend::Gpu { context, wavefront }, format!("{} ({:?})", context.adapter_info.name, context.adapter_info.backend))
+            (Backend::Gpu { context, wavefront: Box::new(wavefront) }, format!("{} ({:?})", context.adapter_info.name, context.adapter_info.backend))
         }
         Device::Cpu => (
             Backend::Cpu { film: vec![FilmPixel::default(); pixel_count as usize], rays: RayCounts::default(), non_finite: 0 },
@@ -181,7 +181,6 @@ pub fn render(
                     Backend::Gpu { wavefront, .. } => wavefront.queue_capacity,
                     Backend::Cpu { .. } => count * samples,
                 },
-                ..Default::default()
             };
             match &mut backend {
                 Backend::Gpu { context, wavefront } => wavefront.submit_batch(context, &pass)?,

@@ -163,7 +163,7 @@ impl SceneData {
 /// weights sum to zero.
 pub fn discrete_cdf(weights: &[f32]) -> Vec<f32> {
     let total: f64 = weights.iter().map(|&w| w.max(0.0) as f64).sum();
-    if !(total > 0.0) || !total.is_finite() {
+    if !(total.is_finite() && total > 0.0) {
         return Vec::new();
     }
     let mut cdf = Vec::with_capacity(weights.len() + 1);
