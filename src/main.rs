@@ -7,6 +7,7 @@ use std::process::ExitCode;
 use std::time::{Duration, Instant};
 use strata::gpu::GpuContext;
 use strata::image::{RgbImage, write_exr, write_png};
+use strata::render::sampler_data::{SamplerData, SamplerKind};
 use strata::render::scene_data::SceneData;
 use strata::render::{self, Device, RenderOutput, RenderSettings};
 use strata::scene::{self, LoadedScene};
@@ -53,6 +54,10 @@ struct RenderArgs {
     /// gpu: the WGSL wavefront (any Vulkan GPU, or lavapipe); cpu: the Rust reference kernel.
     #[arg(long, value_enum, default_value_t = Device::Gpu)]
     device: Device,
+    /// Where the sample values come from: every dimension of every path (pixel position, light
+    /// choice and position, BSDF direction, roulette) draws on it.
+    #[arg(long, value_enum, default_value_t = SamplerKind::Independent)]
+    sampler: SamplerKind,
     /// The glTF camera to render through, by camera or node name (default: the first).
     #[arg(long)]
     camera: Option<String>,
@@ -138,7 +143,12 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
     let output = args.output.clone().unwrap_or_else(|| PathBuf::from("out").join(format!("{}.exr", scene.name)));
     let png_path = output.with_extension("png");
     let context = gpu_context(args.device)?;
-    let data = SceneData::new(scene, settings.width, settings.height);
+    let mut data = SceneData::new(scene, settings.width, settings.height);
+    let (sampler, note) = SamplerData::new(args.sampler, settings.spp, settings.seed);
+    if let Some(note) = note {
+        eprintln!("note: {note}");
+    }
+    data.sampler = sampler;
     let bar = if args.quiet { ProgressBar::hidden() } else { ProgressBar::new(settings.spp as u64) };
     bar.set_style(
         ProgressStyle::with_template("{bar:30} {pos}/{len} spp  pass {msg}  ETA {eta}")
@@ -154,12 +164,13 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
     bar.finish_and_clear();
     write_outputs(&result, &output, &png_path)?;
     eprintln!(
-        "wrote {} and {} ({}x{}, {} spp in {} passes on {}) in {:.2} s",
+        "wrote {} and {} ({}x{}, {} spp ({} sampler) in {} passes on {}) in {:.2} s",
         output.display(),
         png_path.display(),
         result.width,
         result.height,
         result.spp,
+        args.sampler.name(),
         result.passes,
         result.device_name,
         start.elapsed().as_secs_f64()

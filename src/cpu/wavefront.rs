@@ -26,7 +26,7 @@ pub fn path_sample_key(pass: &PassParams, path: u32) -> SampleKey {
 pub fn generate_camera_rays(scene: &SceneData, pass: &PassParams, path: u32) -> (RayWorkItem, PathState) {
     let key = path_sample_key(pass, path);
     let pixel = (key.pixel % pass.width, key.pixel / pass.width);
-    let film_position = Vec2::new(pixel.0 as f32, pixel.1 as f32) + Vec2::from(sample_2d(key, DIM_PIXEL));
+    let film_position = Vec2::new(pixel.0 as f32, pixel.1 as f32) + Vec2::from(sample_2d(&scene.sampler, key, DIM_PIXEL));
     let ray = generate_camera_ray(scene, film_position, pass.width, pass.height);
     (
         RayWorkItem { origin: ray.origin.to_array(), path, direction: ray.direction.to_array(), bsdf_pdf: 0.0 },
@@ -77,8 +77,8 @@ pub fn shade(scene: &SceneData, pass: &PassParams, depth: u32, ray: &RayWorkItem
         let ls = sample_light(
             scene,
             s.position,
-            sample_1d(key, bounce_dimension(depth, BOUNCE_LIGHT_CHOICE)),
-            sample_2d(key, bounce_dimension(depth, BOUNCE_LIGHT_POSITION)),
+            sample_1d(&scene.sampler, key, bounce_dimension(depth, BOUNCE_LIGHT_CHOICE)),
+            sample_2d(&scene.sampler, key, bounce_dimension(depth, BOUNCE_LIGHT_POSITION)),
         );
         let cos_surface = ls.wi.dot(s.shading_normal);
         if ls.pdf > 0.0 && cos_surface > 0.0 && ls.wi.dot(s.geometric_normal) > 0.0 && ls.radiance != Vec3::ZERO {
@@ -97,7 +97,7 @@ pub fn shade(scene: &SceneData, pass: &PassParams, depth: u32, ray: &RayWorkItem
         }
     }
 
-    let wi = sample_lambert(s.shading_normal, sample_2d(key, bounce_dimension(depth, BOUNCE_BSDF)));
+    let wi = sample_lambert(s.shading_normal, sample_2d(&scene.sampler, key, bounce_dimension(depth, BOUNCE_BSDF)));
     let bsdf_pdf = lambert_pdf(s.shading_normal, wi);
     if bsdf_pdf == 0.0 || wi.dot(s.geometric_normal) <= 0.0 {
         return out;
@@ -107,7 +107,7 @@ pub fn shade(scene: &SceneData, pass: &PassParams, depth: u32, ray: &RayWorkItem
         let m = throughput.max_element();
         if m < 1.0 {
             let q = (1.0 - m).max(0.0);
-            if sample_1d(key, bounce_dimension(depth, BOUNCE_ROULETTE)) < q {
+            if sample_1d(&scene.sampler, key, bounce_dimension(depth, BOUNCE_ROULETTE)) < q {
                 path.throughput = throughput.to_array();
                 return out;
             }

@@ -1,9 +1,14 @@
 //! Runs one WGSL test entry point (`shaders/test/*.wgsl`) over an input buffer and returns its
 //! output buffer, so single shader functions can be checked against their Rust twins. The test
-//! shader binds `inputs` at @group(0) @binding(0) and `outputs` at @group(0) @binding(1).
+//! shader binds `inputs` at @group(0) @binding(0) and `outputs` at @group(0) @binding(1); shaders
+//! that import `lib/sampler.wgsl` also get the sampler's pattern and override constants.
 
 use super::shader::ShaderFiles;
-use super::{BindingKind, GpuContext, GpuError, bind_group, bind_group_layout, storage_buffer};
+use super::{
+    BindingKind, GpuContext, GpuError, SAMPLE_PATTERN_BINDING, bind_group_at, bind_group_layout_at, sampler_constants,
+    storage_buffer, uniform_buffer,
+};
+use crate::render::sampler_data::SamplerData;
 
 /// Output elements are pre-filled with `sentinel`, so an element the shader never wrote shows up.
 pub fn run_test_kernel<I: bytemuck::Pod, O: bytemuck::Pod>(
@@ -13,18 +18,30 @@ pub fn run_test_kernel<I: bytemuck::Pod, O: bytemuck::Pod>(
     inputs: &[I],
     output_count: usize,
     sentinel: O,
+    sampler: &SamplerData,
 ) -> Result<Vec<O>, GpuError> {
     let device = &context.device;
-    let layout = bind_group_layout(device, "test", &[BindingKind::ReadOnly, BindingKind::ReadWrite]);
+    let layout = bind_group_layout_at(
+        device,
+        "test",
+        &[(0, BindingKind::ReadOnly), (1, BindingKind::ReadWrite), (SAMPLE_PATTERN_BINDING, BindingKind::Uniform)],
+    );
     let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
         label: Some("test"),
         bind_group_layouts: &[Some(&layout)],
         immediate_size: 0,
     });
-    let pipeline = context.create_pipeline(&ShaderFiles::Embedded, entry_file, entry_point, &pipeline_layout)?;
+    let pipeline =
+        context.create_pipeline(&ShaderFiles::Embedded, entry_file, entry_point, &pipeline_layout, &sampler_constants(sampler))?;
     let input = storage_buffer(device, "test inputs", inputs, wgpu::BufferUsages::empty());
     let output = storage_buffer(device, "test outputs", &vec![sentinel; output_count], wgpu::BufferUsages::COPY_SRC);
-    let group = bind_group(device, "test", &layout, &[input.as_entire_binding(), output.as_entire_binding()]);
+    let pattern = uniform_buffer(device, "sample pattern", bytemuck::cast_slice(&sampler.pattern_uniform()));
+    let group = bind_group_at(
+        device,
+        "test",
+        &layout,
+        &[(0, input.as_entire_binding()), (1, output.as_entire_binding()), (SAMPLE_PATTERN_BINDING, pattern.as_entire_binding())],
+    );
     let mut encoder = device.create_command_encoder(&Default::default());
     {
         let mut pass = encoder.begin_compute_pass(&Default::default());

@@ -86,16 +86,23 @@ impl GpuContext {
         self.take_error()
     }
 
-    /// Composes, validates on the host (errors point into shaders/), and creates a pipeline.
+    /// Composes, validates on the host (errors point into shaders/), and creates a pipeline with
+    /// those of the given override constants that the shader declares (wgpu rejects the others).
     pub fn create_pipeline(
         &self,
         files: &shader::ShaderFiles,
         entry_file: &str,
         entry_point: &str,
         layout: &wgpu::PipelineLayout,
+        constants: &[(&str, f64)],
     ) -> Result<wgpu::ComputePipeline, GpuError> {
         let composed = shader::compose(files, entry_file)?;
-        composed.validate()?;
+        let declared = composed.validate()?.overrides;
+        let constants: Vec<(&str, f64)> = constants
+            .iter()
+            .copied()
+            .filter(|(name, _)| declared.iter().any(|(_, o)| o.name.as_deref() == Some(*name)))
+            .collect();
         let module = self.device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some(entry_file),
             source: wgpu::ShaderSource::Wgsl(composed.source.into()),
@@ -106,7 +113,7 @@ impl GpuContext {
             module: &module,
             entry_point: Some(entry_point),
             // Workgroup memory (the traversal stack's spill rows) is written before it is read.
-            compilation_options: wgpu::PipelineCompilationOptions { zero_initialize_workgroup_memory: false, ..Default::default() },
+            compilation_options: wgpu::PipelineCompilationOptions { constants: &constants, zero_initialize_workgroup_memory: false },
             cache: None,
         });
         self.take_error()?;
@@ -163,23 +170,28 @@ pub fn storage_buffer<T: bytemuck::Pod>(
     })
 }
 
-pub fn uniform_buffer<T: bytemuck::Pod>(device: &wgpu::Device, label: &str, value: &T) -> wgpu::Buffer {
+pub fn uniform_buffer(device: &wgpu::Device, label: &str, contents: &[u8]) -> wgpu::Buffer {
     use wgpu::util::DeviceExt;
     device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
         label: Some(label),
-        contents: bytemuck::bytes_of(value),
+        contents,
         usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
     })
 }
 
-/// A bind group layout with one entry per binding, in binding order.
+/// A bind group layout with one entry per binding, numbered from 0.
 pub fn bind_group_layout(device: &wgpu::Device, label: &str, bindings: &[BindingKind]) -> wgpu::BindGroupLayout {
+    let numbered: Vec<(u32, BindingKind)> = bindings.iter().enumerate().map(|(i, k)| (i as u32, *k)).collect();
+    bind_group_layout_at(device, label, &numbered)
+}
+
+/// A bind group layout with the given binding numbers.
+pub fn bind_group_layout_at(device: &wgpu::Device, label: &str, bindings: &[(u32, BindingKind)]) -> wgpu::BindGroupLayout {
     let buffer = |ty| wgpu::BindingType::Buffer { ty, has_dynamic_offset: false, min_binding_size: None };
     let entries: Vec<_> = bindings
         .iter()
-        .enumerate()
-        .map(|(i, kind)| wgpu::BindGroupLayoutEntry {
-            binding: i as u32,
+        .map(|&(binding, kind)| wgpu::BindGroupLayoutEntry {
+            binding,
             visibility: wgpu::ShaderStages::COMPUTE,
             ty: match kind {
                 BindingKind::Uniform => buffer(wgpu::BufferBindingType::Uniform),
@@ -206,13 +218,31 @@ pub enum BindingKind {
     UintTexture,
 }
 
+/// A bind group with one resource per binding, numbered from 0.
 pub fn bind_group(device: &wgpu::Device, label: &str, layout: &wgpu::BindGroupLayout, resources: &[wgpu::BindingResource]) -> wgpu::BindGroup {
+    let numbered: Vec<_> = resources.iter().enumerate().map(|(i, r)| (i as u32, r.clone())).collect();
+    bind_group_at(device, label, layout, &numbered)
+}
+
+pub fn bind_group_at(device: &wgpu::Device, label: &str, layout: &wgpu::BindGroupLayout, resources: &[(u32, wgpu::BindingResource)]) -> wgpu::BindGroup {
     let entries: Vec<_> = resources
         .iter()
-        .enumerate()
-        .map(|(i, r)| wgpu::BindGroupEntry { binding: i as u32, resource: r.clone() })
+        .map(|(binding, resource)| wgpu::BindGroupEntry { binding: *binding, resource: resource.clone() })
         .collect();
     device.create_bind_group(&wgpu::BindGroupDescriptor { label: Some(label), layout, entries: &entries })
+}
+
+/// The sampler's inputs (the Poisson pattern) sit at this binding of group 0, after the scene's
+/// (`sample_pattern` in `shaders/lib/sampler.wgsl`).
+pub const SAMPLE_PATTERN_BINDING: u32 = 9;
+
+/// The override constants that specialize every shader importing `lib/sampler.wgsl`.
+pub fn sampler_constants(sampler: &crate::render::sampler_data::SamplerData) -> [(&'static str, f64); 3] {
+    [
+        ("SAMPLER", sampler.kind.code() as f64),
+        ("STRATA", sampler.strata as f64),
+        ("POISSON_POINTS", sampler.pattern.len() as f64),
+    ]
 }
 
 /// Texels per row of a `word_texture`: element i is at (i % width, i / width)

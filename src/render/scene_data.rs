@@ -2,6 +2,7 @@
 //! (`shaders/lib/scene.wgsl`), the CPU reference reads the very same arrays.
 
 use crate::bvh::Bvh;
+use crate::render::sampler_data::SamplerData;
 use crate::gpu::layouts::{self, BvhNode, Light, SceneParams, TextureInfo, TriangleShading};
 use crate::scene::{PunctualLightKind, Scene, Wrap};
 use glam::Vec3;
@@ -20,6 +21,8 @@ pub struct SceneData {
     pub textures: Vec<TextureInfo>,
     pub texels: Vec<[f32; 4]>,
     pub bvh_depth: usize,
+    /// The sampler the render draws its samples from (independent unless set).
+    pub sampler: SamplerData,
 }
 
 fn wrap_code(w: Wrap) -> u32 {
@@ -155,6 +158,7 @@ impl SceneData {
             textures,
             texels,
             bvh_depth: bvh.depth,
+            sampler: SamplerData::default(),
         }
     }
 }

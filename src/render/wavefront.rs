@@ -4,7 +4,10 @@
 
 use crate::gpu::layouts::*;
 use crate::gpu::shader::ShaderFiles;
-use crate::gpu::{BindingKind, GpuContext, GpuError, bind_group, bind_group_layout, storage_buffer, uniform_buffer, word_texture, workgroup_grid};
+use crate::gpu::{
+    BindingKind, GpuContext, GpuError, bind_group, bind_group_layout, sampler_constants, storage_buffer, uniform_buffer, word_texture,
+    workgroup_grid,
+};
 use crate::render::scene_data::SceneData;
 
 /// The stages, in dispatch order. Each is `shaders/wavefront/<name>.wgsl` with an entry point of
@@ -92,7 +95,7 @@ impl Wavefront {
     pub fn new(context: &GpuContext, scene: &SceneData, width: u32, height: u32, queue_capacity: u32) -> Result<Wavefront, GpuError> {
         let device = &context.device;
         use BindingKind::*;
-        let scene_layout = bind_group_layout(device, "scene", &[Uniform, UintTexture, UintTexture, UintTexture, UintTexture, UintTexture, UintTexture, ReadOnly, ReadOnly]);
+        let scene_layout = bind_group_layout(device, "scene", &[Uniform, UintTexture, UintTexture, UintTexture, UintTexture, UintTexture, UintTexture, ReadOnly, ReadOnly, Uniform]);
         let state_layout = bind_group_layout(device, "wavefront state", &[Uniform, ReadWrite, ReadWrite, ReadWrite, ReadWrite, ReadWrite, ReadWrite, ReadWrite, ReadWrite]);
         let dispatch_layout = bind_group_layout(device, "dispatch arguments", &[ReadWrite]);
         let stage_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -105,17 +108,18 @@ impl Wavefront {
             bind_group_layouts: &[Some(&scene_layout), Some(&state_layout), Some(&dispatch_layout)],
             immediate_size: 0,
         });
+        let constants = sampler_constants(&scene.sampler);
         let pipelines = STAGES
             .iter()
             .map(|stage| {
                 let layout = if stage.writes_dispatch_arguments() { &prepare_layout } else { &stage_layout };
                 let name = stage.name();
-                context.create_pipeline(&ShaderFiles::Embedded, &format!("wavefront/{name}.wgsl"), name, layout)
+                context.create_pipeline(&ShaderFiles::Embedded, &format!("wavefront/{name}.wgsl"), name, layout, &constants)
             })
             .collect::<Result<Vec<_>, _>>()?;
 
         let none = wgpu::BufferUsages::empty();
-        let scene_params = uniform_buffer(device, "scene params", &scene.params);
+        let scene_params = uniform_buffer(device, "scene params", bytemuck::bytes_of(&scene.params));
         let word_textures = [
             ("bvh nodes", bytemuck::cast_slice(&scene.nodes)),
             ("triangle vertices", bytemuck::cast_slice(&scene.triangle_vertices)),
@@ -129,11 +133,12 @@ impl Wavefront {
         let (nodes, vertices, shading, materials, lights, light_cdf) = (nodes?, vertices?, shading?, materials?, lights?, light_cdf?);
         let textures = storage_buffer(device, "textures", &scene.textures, none);
         let texels = storage_buffer(device, "texels", &scene.texels, none);
+        let pattern = uniform_buffer(device, "sample pattern", bytemuck::cast_slice(&scene.sampler.pattern_uniform()));
         let texture = wgpu::BindingResource::TextureView;
         let scene_group = bind_group(device, "scene", &scene_layout, &[
             scene_params.as_entire_binding(), texture(&nodes), texture(&vertices), texture(&shading),
             texture(&materials), texture(&lights), texture(&light_cdf),
-            textures.as_entire_binding(), texels.as_entire_binding(),
+            textures.as_entire_binding(), texels.as_entire_binding(), pattern.as_entire_binding(),
         ]);
 
         let zeroed = |label: &str, size: u64, usage: wgpu::BufferUsages| {
@@ -142,7 +147,7 @@ impl Wavefront {
         let capacity = queue_capacity as u64;
         let copy = wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST;
         let pixel_count = width * height;
-        let pass_params = uniform_buffer(device, "pass params", &PassParams::default());
+        let pass_params = uniform_buffer(device, "pass params", bytemuck::bytes_of(&PassParams::default()));
         let queues = zeroed("queue counters", size_of::<QueueCounters>() as u64, copy);
         let rays = zeroed("rays", 2 * capacity * size_of::<RayWorkItem>() as u64, none);
         let hits = zeroed("hits", capacity * size_of::<Hit>() as u64, none);

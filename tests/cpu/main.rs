@@ -9,4 +9,5 @@ mod gltf_import;
 mod layouts;
 mod render;
 mod rng;
+mod sampler;
 mod shader;

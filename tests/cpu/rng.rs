@@ -2,7 +2,7 @@
 //! at its edges.
 
 use strata::cpu::rng::{pcg4d, u32_to_unit_float};
-use strata::cpu::sampler::{SampleKey, sample_1d, sample_2d};
+use strata::cpu::sampler::{SampleKey, independent_1d};
 
 #[test]
 fn pcg4d_matches_reference_vectors() {
@@ -36,14 +36,13 @@ fn unit_float_is_in_the_half_open_interval_and_exact() {
 #[test]
 fn sample_stream_is_a_pure_function_of_its_inputs() {
     let key = SampleKey { pixel: 17, index: 4, seed: 9 };
-    assert_eq!(sample_1d(key, 3), sample_1d(key, 3));
-    assert_eq!(sample_2d(key, 3), [sample_1d(key, 3), sample_1d(key, 4)]);
+    assert_eq!(independent_1d(key, 3), independent_1d(key, 3));
     // Changing any one input changes the value.
-    let base = sample_1d(key, 3);
-    assert_ne!(base, sample_1d(SampleKey { pixel: 18, ..key }, 3));
-    assert_ne!(base, sample_1d(SampleKey { index: 5, ..key }, 3));
-    assert_ne!(base, sample_1d(SampleKey { seed: 10, ..key }, 3));
-    assert_ne!(base, sample_1d(key, 4));
+    let base = independent_1d(key, 3);
+    assert_ne!(base, independent_1d(SampleKey { pixel: 18, ..key }, 3));
+    assert_ne!(base, independent_1d(SampleKey { index: 5, ..key }, 3));
+    assert_ne!(base, independent_1d(SampleKey { seed: 10, ..key }, 3));
+    assert_ne!(base, independent_1d(key, 4));
 }
 
 #[test]
@@ -54,7 +53,7 @@ fn sample_stream_is_uniform_by_chi_squared() {
     let n = 1_000_000u32;
     let mut counts = vec![0u32; bins];
     for index in 0..n {
-        let u = sample_1d(SampleKey { pixel: 7, index, seed: 1 }, 11);
+        let u = independent_1d(SampleKey { pixel: 7, index, seed: 1 }, 11);
         counts[(u * bins as f32) as usize] += 1;
     }
     let expected = n as f64 / bins as f64;

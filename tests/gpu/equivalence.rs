@@ -5,19 +5,22 @@ use crate::common::*;
 use crate::context;
 use glam::Vec3;
 use strata::cpu::rng::pcg4d;
-use strata::cpu::sampler::{SampleKey, sample_1d};
+use strata::cpu::sampler::{SampleKey, sample_1d, sample_2d};
+use strata::render::sampler_data::{SamplerData, SamplerKind};
 use strata::gpu::harness::run_test_kernel;
 use strata::render::scene_data::SceneData;
 use strata::render::wavefront::Wavefront;
 use strata::render::{Device, RenderSettings, render};
 
 #[test]
-fn sample_stream_is_bit_identical_on_gpu_and_cpu() {
+fn sample_streams_are_bit_identical_on_gpu_and_cpu() {
+    // Every sampler: only integer arithmetic, the exact u32 -> float conversion, and divisions and
+    // additions of exactly representable values, so the bits must agree.
     let Some(gpu) = context() else { return };
     let mut inputs: Vec<[u32; 4]> = Vec::new();
     for pixel in [0u32, 1, 255, 65535, 1 << 20, u32::MAX] {
-        for index in [0u32, 1, 2, 1000, u32::MAX - 1, u32::MAX] {
-            for dimension in [0u32, 1, 5, 13, 77, u32::MAX] {
+        for index in [0u32, 1, 2, 15, 16, 17, 1000, u32::MAX - 1, u32::MAX] {
+            for dimension in [0u32, 1, 5, 13, 77, u32::MAX - 1] {
                 for seed in [0u32, 1, 0xdeadbeef] {
                     inputs.push([pixel, index, dimension, seed]);
                 }
@@ -26,11 +29,18 @@ fn sample_stream_is_bit_identical_on_gpu_and_cpu() {
     }
     // And a dense block of consecutive values, as a render consumes them.
     inputs.extend((0..4096u32).map(|i| [i % 64, i / 64, 5 + i % 13, 7]));
-    let outputs: Vec<[u32; 2]> = run_test_kernel(&gpu, "test/sampler_test.wgsl", "sampler_test", &inputs, inputs.len(), [u32::MAX; 2]).unwrap();
-    for (i, o) in inputs.iter().zip(&outputs) {
-        let key = SampleKey { pixel: i[0], index: i[1], seed: i[3] };
-        let expected = [pcg4d(*i)[0], sample_1d(key, i[2]).to_bits()];
-        assert_eq!(*o, expected, "input {i:?}");
+    for kind in [SamplerKind::Independent, SamplerKind::Stratified, SamplerKind::Poisson, SamplerKind::Sobol] {
+        for spp in [16u32, 27] {
+            let (sampler, _) = SamplerData::new(kind, spp, 3);
+            let outputs: Vec<[u32; 4]> =
+                run_test_kernel(&gpu, "test/sampler_test.wgsl", "sampler_test", &inputs, inputs.len(), [u32::MAX; 4], &sampler).unwrap();
+            for (i, o) in inputs.iter().zip(&outputs) {
+                let key = SampleKey { pixel: i[0], index: i[1], seed: i[3] };
+                let pair = sample_2d(&sampler, key, i[2]);
+                let expected = [pcg4d(*i)[0], sample_1d(&sampler, key, i[2]).to_bits(), pair[0].to_bits(), pair[1].to_bits()];
+                assert_eq!(*o, expected, "{kind:?} with {spp} spp, input {i:?}");
+            }
+        }
     }
 }
 
@@ -67,6 +77,22 @@ fn per_path_radiance_matches_the_cpu_reference() {
     assert!(fraction < 1e-3, "{divergent} of {} paths diverge", cpu_paths.len());
     let lit = cpu_paths.iter().filter(|c| c.max_element() > 0.0).count();
     assert!(lit > cpu_paths.len() / 2, "the comparison must see light ({lit} lit paths)");
+}
+
+#[test]
+fn every_sampler_drives_the_same_paths_on_gpu_and_cpu() {
+    // The pipelines specialized for each sampler (override constants) against the CPU twin.
+    let Some(gpu) = context() else { return };
+    let scene = strata::scene::load_default(None).unwrap().scene;
+    let (width, height, spp) = (32, 32, 8);
+    for kind in [SamplerKind::Stratified, SamplerKind::Poisson, SamplerKind::Sobol] {
+        let mut data = SceneData::new(&scene, width, height);
+        data.sampler = SamplerData::new(kind, spp, 2).0;
+        let pass = whole_image_pass(width, height, spp, 0, 8, 2);
+        let (gpu_paths, cpu_paths) = (gpu_path_radiance(&gpu, &data, &pass), cpu_path_radiance(&data, &pass));
+        let divergent = count_divergent(&gpu_paths, &cpu_paths);
+        assert!(divergent * 1000 < cpu_paths.len(), "{kind:?}: {divergent} of {} paths diverge", cpu_paths.len());
+    }
 }
 
 #[test]
