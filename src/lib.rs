@@ -15,7 +15,7 @@
 //! `lib/sampling.wgsl`, `cpu::intersect` ⇔ `lib/intersect.wgsl`, `cpu::bvh` ⇔ `lib/bvh.wgsl`,
 //! `cpu::texture` ⇔ `lib/texture.wgsl`, `cpu::surface` ⇔ `lib/surface.wgsl`, `cpu::bsdf` ⇔
 //! `lib/bsdf.wgsl`, `cpu::light` ⇔ `lib/light.wgsl`, `cpu::camera` ⇔ `lib/camera.wgsl`,
-//! `cpu::film` ⇔ `lib/film.wgsl`, `cpu::wavefront::{generate_camera_rays, intersect_closest,
+//! `cpu::film` ⇔ `lib/film.wgsl`, `cpu::distribution` ⇔ `lib/distribution.wgsl`, `cpu::wavefront::{generate_camera_rays, intersect_closest,
 //! handle_escaped_rays, shade, trace_shadow_rays, accumulate}` ⇔ `shaders/wavefront/<name>.wgsl`.
 
 pub mod bvh;

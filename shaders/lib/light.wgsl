@@ -2,29 +2,22 @@
 // Rust twin: src/cpu/light.rs.
 #import "lib/scene.wgsl"
 #import "lib/sampling.wgsl"
+#import "lib/distribution.wgsl"
 
 const LIGHT_TRIANGLE: u32 = 0u;
 const LIGHT_POINT: u32 = 1u;
 const LIGHT_SPOT: u32 = 2u;
 const LIGHT_DIRECTIONAL: u32 = 3u;
 
-// The largest i with cdf[i] <= u, so a light with zero power (an empty interval) is never chosen.
+// The light CDF (by emitted power) is the first table in `distributions`.
+const LIGHT_DISTRIBUTION: u32 = 0u;
+
 fn select_light(u: f32) -> u32 {
-    var lo = 0u;
-    var hi = scene.light_count; // invariant: cdf[lo] <= u < cdf[hi]
-    while hi - lo > 1u {
-        let mid = (lo + hi) / 2u;
-        if light_cdf_at(mid) <= u {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    return lo;
+    return sample_discrete(LIGHT_DISTRIBUTION, u).index;
 }
 
 fn light_selection_pdf(light: u32) -> f32 {
-    return light_cdf_at(light + 1u) - light_cdf_at(light);
+    return discrete_probability(LIGHT_DISTRIBUTION, light);
 }
 
 struct LightSample {
@@ -76,11 +69,11 @@ fn sample_light(p: vec3f, u_choice: f32, u_position: vec2f) -> LightSample {
         }
         let wi = d / sqrt(distance_squared);
         let cos_light = dot(n, -wi);
-        if cos_light == 0.0 || (cos_light < 0.0 && light.two_sided == 0u) {
+        if cos_light < 0.0 && light.two_sided == 0u {
             return s;
         }
         s.radiance = light.intensity;
-        s.pdf = p_select * distance_squared / (abs(cos_light) * area);
+        s.pdf = p_select * area_to_solid_angle_pdf(1.0 / area, distance_squared, cos_light);
         s.wi = wi;
         s.is_delta = false;
         s.position = x;
@@ -114,5 +107,5 @@ fn sample_light(p: vec3f, u_choice: f32, u_position: vec2f) -> LightSample {
 // Density of sample_light producing the point on emitting triangle `light` seen at distance
 // `distance` along a unit direction making cosine `cos_light` with the triangle's normal.
 fn triangle_light_pdf(light: u32, distance: f32, cos_light: f32, area: f32) -> f32 {
-    return light_selection_pdf(light) * distance * distance / (abs(cos_light) * area);
+    return light_selection_pdf(light) * area_to_solid_angle_pdf(1.0 / area, distance * distance, cos_light);
 }

@@ -17,6 +17,9 @@ fn pcg4d(input: vec4u) -> vec4u {
     return v;
 }
 
+// The largest f32 below 1.
+const ONE_MINUS_EPSILON: f32 = 0.99999994;
+
 // The top 24 bits as a float in [0, 1): every value exact, and never 1.0.
 fn u32_to_unit_float(x: u32) -> f32 {
     return f32(x >> 8u) * 5.9604644775390625e-8; // 2^-24

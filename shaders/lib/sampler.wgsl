@@ -28,8 +28,6 @@ override STRATA: u32 = 1u;
 // Poisson disk: points in the tileable pattern.
 override POISSON_POINTS: u32 = 1u;
 
-const ONE_MINUS_EPSILON: f32 = 0.99999994; // the largest f32 below 1
-
 // The Poisson-disk pattern, two points per element (x0, y0, x1, y1), in [0, 1)^2.
 struct SamplePattern {
     points: array<vec4f, 2048>,

@@ -71,9 +71,7 @@ const NO_TEXTURE: u32 = 0xffffffffu;
 @group(0) @binding(4) var materials: texture_2d<u32>;
 // Four texels per light (Light).
 @group(0) @binding(5) var lights: texture_2d<u32>;
-// light_count + 1 values from 0 to 1, four per texel. Light i is chosen with probability
-// cdf[i+1] - cdf[i].
-@group(0) @binding(6) var light_cdf: texture_2d<u32>;
+// Binding 6: the distribution tables (the light CDF first), declared in lib/distribution.wgsl.
 @group(0) @binding(7) var<storage, read> textures: array<TextureInfo>;
 @group(0) @binding(8) var<storage, read> texels: array<vec4f>;
 
@@ -111,10 +109,6 @@ fn load_light(light: u32) -> Light {
     let c = textureLoad(lights, texel_coordinate(4u * light + 2u), 0);
     let d = textureLoad(lights, texel_coordinate(4u * light + 3u), 0);
     return Light(bitcast<vec3f>(a.xyz), a.w, bitcast<vec3f>(b.xyz), b.w, bitcast<vec3f>(c.xyz), bitcast<f32>(c.w), bitcast<f32>(d.x), d.y);
-}
-
-fn light_cdf_at(i: u32) -> f32 {
-    return bitcast<f32>(textureLoad(light_cdf, texel_coordinate(i / 4u), 0)[i % 4u]);
 }
 
 fn triangle_vertex(triangle: u32, corner: u32) -> vec3f {

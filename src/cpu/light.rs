@@ -1,27 +1,21 @@
 //! Twin of `shaders/lib/light.wgsl`: light selection by a discrete CDF and light sampling.
 
 use super::bvh::triangle_vertex;
-use super::sampling::sample_uniform_triangle;
+use super::distribution::{discrete_probability, sample_discrete};
+use super::sampling::{area_to_solid_angle_pdf, sample_uniform_triangle};
 use crate::gpu::layouts::{LIGHT_DIRECTIONAL, LIGHT_SPOT, LIGHT_TRIANGLE, Light};
 use crate::render::scene_data::SceneData;
 use glam::Vec3;
 
-/// The largest i with cdf[i] <= u.
+/// `shaders/lib/light.wgsl`'s LIGHT_DISTRIBUTION: the light CDF is the first table.
+pub const LIGHT_DISTRIBUTION: u32 = 0;
+
 pub fn select_light(scene: &SceneData, u: f32) -> u32 {
-    let (mut lo, mut hi) = (0u32, scene.params.light_count);
-    while hi - lo > 1 {
-        let mid = (lo + hi) / 2;
-        if scene.light_cdf[mid as usize] <= u {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    lo
+    sample_discrete(&scene.distributions, LIGHT_DISTRIBUTION, u).index
 }
 
 pub fn light_selection_pdf(scene: &SceneData, light: u32) -> f32 {
-    scene.light_cdf[light as usize + 1] - scene.light_cdf[light as usize]
+    discrete_probability(&scene.distributions, LIGHT_DISTRIBUTION, light)
 }
 
 #[derive(Clone, Copy, Debug, Default)]
@@ -65,11 +59,11 @@ pub fn sample_light(scene: &SceneData, p: Vec3, u_choice: f32, u_position: [f32;
         }
         let wi = d / distance_squared.sqrt();
         let cos_light = n.dot(-wi);
-        if cos_light == 0.0 || (cos_light < 0.0 && light.two_sided == 0) {
+        if cos_light < 0.0 && light.two_sided == 0 {
             return s;
         }
         s.radiance = Vec3::from(light.intensity);
-        s.pdf = p_select * distance_squared / (cos_light.abs() * area);
+        s.pdf = p_select * area_to_solid_angle_pdf(1.0 / area, distance_squared, cos_light);
         s.wi = wi;
         s.is_delta = false;
         s.position = x;
@@ -101,5 +95,5 @@ pub fn sample_light(scene: &SceneData, p: Vec3, u_choice: f32, u_position: [f32;
 }
 
 pub fn triangle_light_pdf(scene: &SceneData, light: u32, distance: f32, cos_light: f32, area: f32) -> f32 {
-    light_selection_pdf(scene, light) * distance * distance / (cos_light.abs() * area)
+    light_selection_pdf(scene, light) * area_to_solid_angle_pdf(1.0 / area, distance * distance, cos_light)
 }

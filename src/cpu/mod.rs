@@ -5,6 +5,7 @@
 pub mod bsdf;
 pub mod bvh;
 pub mod camera;
+pub mod distribution;
 pub mod film;
 pub mod intersect;
 pub mod light;

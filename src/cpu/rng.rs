@@ -15,6 +15,9 @@ pub fn pcg4d(input: [u32; 4]) -> [u32; 4] {
     v
 }
 
+/// The largest f32 below 1.
+pub const ONE_MINUS_EPSILON: f32 = 1.0 - f32::EPSILON / 2.0;
+
 /// The top 24 bits as a float in [0, 1): every value exact, and never 1.0.
 pub fn u32_to_unit_float(x: u32) -> f32 {
     (x >> 8) as f32 * (1.0 / 16777216.0)

@@ -1,7 +1,7 @@
 //! Twin of `shaders/lib/sampler.wgsl`: the sample stream as a pure function of
 //! (pixel, sample index, dimension, seed), for every sampler, bit for bit.
 
-use super::rng::{pcg4d, u32_to_unit_float};
+use super::rng::{ONE_MINUS_EPSILON, pcg4d, u32_to_unit_float};
 use crate::render::sampler_data::{SamplerData, SamplerKind};
 
 pub const DIM_PIXEL: u32 = 0;
@@ -13,9 +13,6 @@ pub const BOUNCE_LIGHT_CHOICE: u32 = 0;
 pub const BOUNCE_LIGHT_POSITION: u32 = 1;
 pub const BOUNCE_BSDF: u32 = 3;
 pub const BOUNCE_ROULETTE: u32 = 5;
-
-/// The largest f32 below 1.
-pub const ONE_MINUS_EPSILON: f32 = 1.0 - f32::EPSILON / 2.0;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct SampleKey {

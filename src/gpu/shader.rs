@@ -18,6 +18,7 @@ pub static EMBEDDED: &[(&str, &str)] = embed![
     "lib/bsdf.wgsl",
     "lib/bvh.wgsl",
     "lib/camera.wgsl",
+    "lib/distribution.wgsl",
     "lib/film.wgsl",
     "lib/intersect.wgsl",
     "lib/light.wgsl",

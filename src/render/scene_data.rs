@@ -2,6 +2,7 @@
 //! (`shaders/lib/scene.wgsl`), the CPU reference reads the very same arrays.
 
 use crate::bvh::Bvh;
+use crate::render::distributions::discrete_cdf_words;
 use crate::render::sampler_data::SamplerData;
 use crate::gpu::layouts::{self, BvhNode, Light, SceneParams, TextureInfo, TriangleShading};
 use crate::scene::{PunctualLightKind, Scene, Wrap};
@@ -16,8 +17,8 @@ pub struct SceneData {
     pub triangle_shading: Vec<TriangleShading>,
     pub materials: Vec<layouts::Material>,
     pub lights: Vec<Light>,
-    /// lights.len() + 1 entries from 0 to exactly 1.
-    pub light_cdf: Vec<f32>,
+    /// Distribution tables (`render::distributions`), the light CDF by emitted power first.
+    pub distributions: Vec<u32>,
     pub textures: Vec<TextureInfo>,
     pub texels: Vec<[f32; 4]>,
     pub bvh_depth: usize,
@@ -107,9 +108,10 @@ impl SceneData {
             });
             powers.push(power);
         }
-        let light_cdf = discrete_cdf(&powers);
+        let powers: Vec<f64> = powers.iter().map(|&p| p as f64).collect();
+        let light_distribution = discrete_cdf_words(&powers);
         // Lights that cannot emit anything are not lights at all.
-        let light_count = if light_cdf.is_empty() { 0 } else { lights.len() as u32 };
+        let light_count = if light_distribution.is_some() { lights.len() as u32 } else { 0 };
 
         let mut textures = Vec::new();
         let mut texels = Vec::new();
@@ -154,29 +156,11 @@ impl SceneData {
             triangle_shading,
             materials,
             lights,
-            light_cdf: if light_cdf.is_empty() { vec![0.0] } else { light_cdf },
+            distributions: light_distribution.unwrap_or_else(|| vec![0, 0]),
             textures,
             texels,
             bvh_depth: bvh.depth,
             sampler: SamplerData::default(),
         }
     }
-}
-
-/// Normalized running sums of `weights` (summed in f64), ending at exactly 1; empty when the
-/// weights sum to zero.
-pub fn discrete_cdf(weights: &[f32]) -> Vec<f32> {
-    let total: f64 = weights.iter().map(|&w| w.max(0.0) as f64).sum();
-    if !(total.is_finite() && total > 0.0) {
-        return Vec::new();
-    }
-    let mut cdf = Vec::with_capacity(weights.len() + 1);
-    let mut sum = 0.0f64;
-    cdf.push(0.0);
-    for &w in weights {
-        sum += w.max(0.0) as f64;
-        cdf.push((sum / total) as f32);
-    }
-    *cdf.last_mut().unwrap() = 1.0;
-    cdf
 }

@@ -95,7 +95,7 @@ impl Wavefront {
     pub fn new(context: &GpuContext, scene: &SceneData, width: u32, height: u32, queue_capacity: u32) -> Result<Wavefront, GpuError> {
         let device = &context.device;
         use BindingKind::*;
-        let scene_layout = bind_group_layout(device, "scene", &[Uniform, UintTexture, UintTexture, UintTexture, UintTexture, UintTexture, UintTexture, ReadOnly, ReadOnly, Uniform]);
+        let scene_layout = bind_group_layout(device, "scene", &[Uniform, UintTexture, UintTexture, UintTexture, UintTexture, UintTexture, ReadOnly, ReadOnly, ReadOnly, Uniform]);
         let state_layout = bind_group_layout(device, "wavefront state", &[Uniform, ReadWrite, ReadWrite, ReadWrite, ReadWrite, ReadWrite, ReadWrite, ReadWrite, ReadWrite]);
         let dispatch_layout = bind_group_layout(device, "dispatch arguments", &[ReadWrite]);
         let stage_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -126,18 +126,18 @@ impl Wavefront {
             ("triangle shading", bytemuck::cast_slice(&scene.triangle_shading)),
             ("materials", bytemuck::cast_slice(&scene.materials)),
             ("lights", bytemuck::cast_slice(&scene.lights)),
-            ("light cdf", bytemuck::cast_slice(&scene.light_cdf)),
         ]
         .map(|(label, bytes)| word_texture(context, label, bytes).map(|t| t.create_view(&Default::default())));
-        let [nodes, vertices, shading, materials, lights, light_cdf] = word_textures;
-        let (nodes, vertices, shading, materials, lights, light_cdf) = (nodes?, vertices?, shading?, materials?, lights?, light_cdf?);
+        let [nodes, vertices, shading, materials, lights] = word_textures;
+        let (nodes, vertices, shading, materials, lights) = (nodes?, vertices?, shading?, materials?, lights?);
+        let distributions = storage_buffer(device, "distributions", &scene.distributions, none);
         let textures = storage_buffer(device, "textures", &scene.textures, none);
         let texels = storage_buffer(device, "texels", &scene.texels, none);
         let pattern = uniform_buffer(device, "sample pattern", bytemuck::cast_slice(&scene.sampler.pattern_uniform()));
         let texture = wgpu::BindingResource::TextureView;
         let scene_group = bind_group(device, "scene", &scene_layout, &[
             scene_params.as_entire_binding(), texture(&nodes), texture(&vertices), texture(&shading),
-            texture(&materials), texture(&lights), texture(&light_cdf),
+            texture(&materials), texture(&lights), distributions.as_entire_binding(),
             textures.as_entire_binding(), texels.as_entire_binding(), pattern.as_entire_binding(),
         ]);
 

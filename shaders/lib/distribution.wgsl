@@ -1,0 +1,97 @@
+// Discrete and piecewise-constant distributions, read from tables of 32-bit words built on the
+// host in f64 (layouts in src/render/distributions.rs). Rust twin: src/cpu/distribution.rs.
+#import "lib/rng.wgsl"
+
+// Bind group 0: every table the scene needs (the light CDF first), back to back.
+@group(0) @binding(6) var<storage, read> distributions: array<u32>;
+
+fn distribution_f32(i: u32) -> f32 {
+    return bitcast<f32>(distributions[i]);
+}
+
+// The largest i with cdf[i] <= u, where the n + 1 CDF values start at `cdf`. An entry of zero
+// weight is an empty interval and is never returned; u < 1 always finds an entry.
+fn search_cdf(cdf: u32, n: u32, u: f32) -> u32 {
+    var lo = 0u;
+    var hi = n; // invariant: cdf[lo] <= u < cdf[hi]
+    while hi - lo > 1u {
+        let mid = (lo + hi) / 2u;
+        if distribution_f32(cdf + mid) <= u {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    return lo;
+}
+
+struct DiscreteSample {
+    index: u32,
+    probability: f32,
+}
+
+// Discrete CDF table at `table`: n, then cdf[0..=n].
+fn sample_discrete(table: u32, u: f32) -> DiscreteSample {
+    let n = distributions[table];
+    let i = search_cdf(table + 1u, n, u);
+    return DiscreteSample(i, discrete_probability(table, i));
+}
+
+fn discrete_probability(table: u32, i: u32) -> f32 {
+    return distribution_f32(table + 2u + i) - distribution_f32(table + 1u + i);
+}
+
+// Alias table at `table`: n, then (threshold, alias, probability) per entry. u.x picks the entry,
+// u.y (a separate dimension) decides between it and its alias.
+fn sample_alias(table: u32, u: vec2f) -> DiscreteSample {
+    let n = distributions[table];
+    let i = min(u32(u.x * f32(n)), n - 1u);
+    let entry = table + 1u + 3u * i;
+    var chosen = i;
+    if !(u.y < distribution_f32(entry)) {
+        chosen = distributions[entry + 1u];
+    }
+    return DiscreteSample(chosen, distribution_f32(table + 3u + 3u * chosen));
+}
+
+// Piecewise-constant density on [0, 1) at `table`: n, integral, func[n], cdf[n + 1].
+struct PiecewiseSample {
+    x: f32,
+    pdf: f32,
+    piece: u32,
+}
+
+fn sample_piecewise_constant(table: u32, u: f32) -> PiecewiseSample {
+    let n = distributions[table];
+    let func = table + 2u;
+    let cdf = func + n;
+    let i = search_cdf(cdf, n, u);
+    let lo = distribution_f32(cdf + i);
+    let width = distribution_f32(cdf + i + 1u) - lo;
+    var du = u - lo;
+    if width > 0.0 {
+        du /= width;
+    }
+    let integral = distribution_f32(table + 1u);
+    let pdf = select(1.0, distribution_f32(func + i) / integral, integral > 0.0);
+    return PiecewiseSample(min((f32(i) + du) / f32(n), ONE_MINUS_EPSILON), pdf, i);
+}
+
+fn piecewise_constant_pdf(table: u32, x: f32) -> f32 {
+    let n = distributions[table];
+    if !(x >= 0.0 && x < 1.0) {
+        return 0.0;
+    }
+    let integral = distribution_f32(table + 1u);
+    let i = min(u32(x * f32(n)), n - 1u);
+    return select(1.0, distribution_f32(table + 2u + i) / integral, integral > 0.0);
+}
+
+fn invert_piecewise_constant(table: u32, x: f32) -> f32 {
+    let n = distributions[table];
+    let cdf = table + 2u + n;
+    let i = min(u32(x * f32(n)), n - 1u);
+    let lo = distribution_f32(cdf + i);
+    let width = distribution_f32(cdf + i + 1u) - lo;
+    return lo + (x * f32(n) - f32(i)) * width;
+}

@@ -1,0 +1,88 @@
+//! Twin of `shaders/lib/distribution.wgsl`: sampling the tables of `render::distributions`, read
+//! from the same words.
+
+use super::rng::ONE_MINUS_EPSILON;
+
+fn word_f32(words: &[u32], i: u32) -> f32 {
+    f32::from_bits(words[i as usize])
+}
+
+pub fn search_cdf(words: &[u32], cdf: u32, n: u32, u: f32) -> u32 {
+    let (mut lo, mut hi) = (0u32, n);
+    while hi - lo > 1 {
+        let mid = (lo + hi) / 2;
+        if word_f32(words, cdf + mid) <= u {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    lo
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DiscreteSample {
+    pub index: u32,
+    pub probability: f32,
+}
+
+pub fn sample_discrete(words: &[u32], table: u32, u: f32) -> DiscreteSample {
+    let n = words[table as usize];
+    let i = search_cdf(words, table + 1, n, u);
+    DiscreteSample { index: i, probability: discrete_probability(words, table, i) }
+}
+
+pub fn discrete_probability(words: &[u32], table: u32, i: u32) -> f32 {
+    word_f32(words, table + 2 + i) - word_f32(words, table + 1 + i)
+}
+
+pub fn sample_alias(words: &[u32], table: u32, u: [f32; 2]) -> DiscreteSample {
+    let n = words[table as usize];
+    let i = ((u[0] * n as f32) as u32).min(n - 1);
+    let entry = table + 1 + 3 * i;
+    #[allow(clippy::neg_cmp_op_on_partial_ord)] // as in the shader: a NaN threshold takes the alias
+    let chosen = if !(u[1] < word_f32(words, entry)) { words[entry as usize + 1] } else { i };
+    DiscreteSample { index: chosen, probability: word_f32(words, table + 3 + 3 * chosen) }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PiecewiseSample {
+    pub x: f32,
+    pub pdf: f32,
+    pub piece: u32,
+}
+
+pub fn sample_piecewise_constant(words: &[u32], table: u32, u: f32) -> PiecewiseSample {
+    let n = words[table as usize];
+    let func = table + 2;
+    let cdf = func + n;
+    let i = search_cdf(words, cdf, n, u);
+    let lo = word_f32(words, cdf + i);
+    let width = word_f32(words, cdf + i + 1) - lo;
+    let mut du = u - lo;
+    if width > 0.0 {
+        du /= width;
+    }
+    let integral = word_f32(words, table + 1);
+    let pdf = if integral > 0.0 { word_f32(words, func + i) / integral } else { 1.0 };
+    PiecewiseSample { x: ((i as f32 + du) / n as f32).min(ONE_MINUS_EPSILON), pdf, piece: i }
+}
+
+pub fn piecewise_constant_pdf(words: &[u32], table: u32, x: f32) -> f32 {
+    let n = words[table as usize];
+    if !(0.0..1.0).contains(&x) {
+        return 0.0;
+    }
+    let integral = word_f32(words, table + 1);
+    let i = ((x * n as f32) as u32).min(n - 1);
+    if integral > 0.0 { word_f32(words, table + 2 + i) / integral } else { 1.0 }
+}
+
+pub fn invert_piecewise_constant(words: &[u32], table: u32, x: f32) -> f32 {
+    let n = words[table as usize];
+    let cdf = table + 2 + n;
+    let i = ((x * n as f32) as u32).min(n - 1);
+    let lo = word_f32(words, cdf + i);
+    let width = word_f32(words, cdf + i + 1) - lo;
+    lo + (x * n as f32 - i as f32) * width
+}

@@ -1,0 +1,85 @@
+//! Discrete and piecewise-constant distributions, built on the host in f64 and flattened into
+//! 32-bit words that `shaders/lib/distribution.wgsl` and its twin `cpu::distribution` read (the
+//! same words on both devices). Layouts, from a table's first word:
+//! - discrete CDF: n, then n + 1 CDF values (f32) from 0 to exactly 1;
+//! - alias table: n, then n triples (threshold f32, alias u32, probability f32);
+//! - piecewise-constant 1D on [0, 1): n, integral (f32), n function values, n + 1 CDF values.
+
+/// Running sums of the weights (negative and non-finite weights count as zero), in f64, divided
+/// by their total and stored as f32 ending at exactly 1. None when the weights sum to zero.
+pub fn normalized_cdf(weights: &[f64]) -> Option<Vec<f32>> {
+    let clean = |w: f64| if w.is_finite() && w > 0.0 { w } else { 0.0 };
+    let total: f64 = weights.iter().map(|&w| clean(w)).sum();
+    if !(total.is_finite() && total > 0.0) {
+        return None;
+    }
+    let mut cdf = Vec::with_capacity(weights.len() + 1);
+    let mut sum = 0.0f64;
+    cdf.push(0.0);
+    for &w in weights {
+        sum += clean(w);
+        cdf.push((sum / total) as f32);
+    }
+    *cdf.last_mut().unwrap() = 1.0;
+    Some(cdf)
+}
+
+/// A discrete distribution sampled by binary search in its CDF.
+pub fn discrete_cdf_words(weights: &[f64]) -> Option<Vec<u32>> {
+    let cdf = normalized_cdf(weights)?;
+    Some(std::iter::once(weights.len() as u32).chain(cdf.iter().map(|c| c.to_bits())).collect())
+}
+
+/// Walker's alias method with Vose's construction ("A Linear Algorithm for Generating Random
+/// Numbers with a Given Distribution", 1991), in f64: one uniform picks an entry, a second
+/// decides between it and its alias. Entries of zero weight are never returned.
+pub fn alias_table_words(weights: &[f64]) -> Option<Vec<u32>> {
+    let n = weights.len();
+    let clean: Vec<f64> = weights.iter().map(|&w| if w.is_finite() && w > 0.0 { w } else { 0.0 }).collect();
+    let total: f64 = clean.iter().sum();
+    if !(total.is_finite() && total > 0.0) {
+        return None;
+    }
+    let mut scaled: Vec<f64> = clean.iter().map(|w| w * n as f64 / total).collect();
+    let mut threshold = vec![1.0f64; n];
+    let mut alias: Vec<u32> = (0..n as u32).collect();
+    let (mut small, mut large): (Vec<usize>, Vec<usize>) = (0..n).partition(|&i| scaled[i] < 1.0);
+    while let (Some(&s), Some(&l)) = (small.last(), large.last()) {
+        small.pop();
+        large.pop();
+        threshold[s] = scaled[s];
+        alias[s] = l as u32;
+        scaled[l] = (scaled[l] + scaled[s]) - 1.0;
+        if scaled[l] < 1.0 { small.push(l) } else { large.push(l) }
+    }
+    // What is left has scaled weight 1 up to rounding, except that a zero weight must never be
+    // kept: send it to an entry that has weight.
+    let some_weighted = clean.iter().position(|&w| w > 0.0).unwrap() as u32;
+    for i in small.into_iter().chain(large) {
+        threshold[i] = 1.0;
+        if clean[i] == 0.0 {
+            threshold[i] = 0.0;
+            alias[i] = some_weighted;
+        }
+    }
+    let mut words = vec![n as u32];
+    for i in 0..n {
+        words.extend([(threshold[i] as f32).to_bits(), alias[i], ((clean[i] / total) as f32).to_bits()]);
+    }
+    Some(words)
+}
+
+/// A piecewise-constant density on [0, 1) with `values.len()` equal pieces, proportional to the
+/// values (pbrt's PiecewiseConstant1D). The CDF is summed in f64, so a million tiny values next
+/// to large ones still get their share (as far as f32 can hold it: a piece narrower than f32's
+/// spacing of the CDF near its value has zero width).
+pub fn piecewise_constant_words(values: &[f64]) -> Vec<u32> {
+    let n = values.len().max(1);
+    let func: Vec<f64> = values.iter().map(|&v| if v.is_finite() { v.abs() } else { 0.0 }).collect();
+    let integral: f64 = func.iter().sum::<f64>() / n as f64;
+    let cdf = normalized_cdf(&func).unwrap_or_else(|| (0..=n).map(|i| i as f32 / n as f32).collect());
+    let mut words = vec![n as u32, (integral as f32).to_bits()];
+    words.extend((0..n).map(|i| (func.get(i).copied().unwrap_or(0.0) as f32).to_bits()));
+    words.extend(cdf.iter().map(|c| c.to_bits()));
+    words
+}
