@@ -45,9 +45,10 @@ fn invert_disk_polar(p: vec2f) -> vec2f {
     return vec2f(dot(p, p), turns(p));
 }
 
-// Density of every uniform disk warp.
+// Density of every uniform disk warp (on the closed disk, with room for points the warps round
+// onto or a few ulps past the rim).
 fn uniform_disk_pdf(p: vec2f) -> f32 {
-    return select(0.0, INV_PI, dot(p, p) < 1.0);
+    return select(0.0, INV_PI, dot(p, p) <= 1.000001);
 }
 
 // Rejection: candidates uniform in the square, kept when inside the disk. The first candidate

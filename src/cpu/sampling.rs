@@ -40,7 +40,7 @@ pub fn invert_disk_polar(p: Vec2) -> [f32; 2] {
 }
 
 pub fn uniform_disk_pdf(p: Vec2) -> f32 {
-    if p.dot(p) < 1.0 { FRAC_1_PI } else { 0.0 }
+    if p.dot(p) <= 1.000_001 { FRAC_1_PI } else { 0.0 }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]

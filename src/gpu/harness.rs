@@ -1,14 +1,29 @@
 //! Runs one WGSL test entry point (`shaders/test/*.wgsl`) over an input buffer and returns its
 //! output buffer, so single shader functions can be checked against their Rust twins. The test
 //! shader binds `inputs` at @group(0) @binding(0) and `outputs` at @group(0) @binding(1); shaders
-//! that import `lib/sampler.wgsl` also get the sampler's pattern and override constants.
+//! that import `lib/sampler.wgsl` also get the sampler's pattern and override constants, and
+//! those that import `lib/distribution.wgsl` the distribution tables.
 
 use super::shader::ShaderFiles;
 use super::{
-    BindingKind, GpuContext, GpuError, SAMPLE_PATTERN_BINDING, bind_group_at, bind_group_layout_at, sampler_constants,
+    BindingKind, DISTRIBUTIONS_BINDING, GpuContext, GpuError, SAMPLE_PATTERN_BINDING, bind_group_at, bind_group_layout_at, sampler_constants,
     storage_buffer, uniform_buffer,
 };
 use crate::render::sampler_data::SamplerData;
+
+/// What a test kernel reads besides its inputs.
+#[derive(Clone, Debug)]
+pub struct KernelData {
+    pub sampler: SamplerData,
+    /// Distribution tables (`render::distributions`), at binding 6.
+    pub distributions: Vec<u32>,
+}
+
+impl Default for KernelData {
+    fn default() -> Self {
+        KernelData { sampler: SamplerData::default(), distributions: vec![0, 0] }
+    }
+}
 
 /// Output elements are pre-filled with `sentinel`, so an element the shader never wrote shows up.
 pub fn run_test_kernel<I: bytemuck::Pod, O: bytemuck::Pod>(
@@ -18,13 +33,19 @@ pub fn run_test_kernel<I: bytemuck::Pod, O: bytemuck::Pod>(
     inputs: &[I],
     output_count: usize,
     sentinel: O,
-    sampler: &SamplerData,
+    data: &KernelData,
 ) -> Result<Vec<O>, GpuError> {
+    let sampler = &data.sampler;
     let device = &context.device;
     let layout = bind_group_layout_at(
         device,
         "test",
-        &[(0, BindingKind::ReadOnly), (1, BindingKind::ReadWrite), (SAMPLE_PATTERN_BINDING, BindingKind::Uniform)],
+        &[
+            (0, BindingKind::ReadOnly),
+            (1, BindingKind::ReadWrite),
+            (DISTRIBUTIONS_BINDING, BindingKind::ReadOnly),
+            (SAMPLE_PATTERN_BINDING, BindingKind::Uniform),
+        ],
     );
     let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
         label: Some("test"),
@@ -36,11 +57,17 @@ pub fn run_test_kernel<I: bytemuck::Pod, O: bytemuck::Pod>(
     let input = storage_buffer(device, "test inputs", inputs, wgpu::BufferUsages::empty());
     let output = storage_buffer(device, "test outputs", &vec![sentinel; output_count], wgpu::BufferUsages::COPY_SRC);
     let pattern = uniform_buffer(device, "sample pattern", bytemuck::cast_slice(&sampler.pattern_uniform()));
+    let distributions = storage_buffer(device, "distributions", &data.distributions, wgpu::BufferUsages::empty());
     let group = bind_group_at(
         device,
         "test",
         &layout,
-        &[(0, input.as_entire_binding()), (1, output.as_entire_binding()), (SAMPLE_PATTERN_BINDING, pattern.as_entire_binding())],
+        &[
+            (0, input.as_entire_binding()),
+            (1, output.as_entire_binding()),
+            (DISTRIBUTIONS_BINDING, distributions.as_entire_binding()),
+            (SAMPLE_PATTERN_BINDING, pattern.as_entire_binding()),
+        ],
     );
     let mut encoder = device.create_command_encoder(&Default::default());
     {

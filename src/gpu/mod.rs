@@ -235,6 +235,8 @@ pub fn bind_group_at(device: &wgpu::Device, label: &str, layout: &wgpu::BindGrou
 /// The sampler's inputs (the Poisson pattern) sit at this binding of group 0, after the scene's
 /// (`sample_pattern` in `shaders/lib/sampler.wgsl`).
 pub const SAMPLE_PATTERN_BINDING: u32 = 9;
+/// The distribution tables' binding in group 0 (`distributions` in `shaders/lib/distribution.wgsl`).
+pub const DISTRIBUTIONS_BINDING: u32 = 6;
 
 /// The override constants that specialize every shader importing `lib/sampler.wgsl`.
 pub fn sampler_constants(sampler: &crate::render::sampler_data::SamplerData) -> [(&'static str, f64); 3] {

@@ -40,6 +40,7 @@ pub static EMBEDDED: &[(&str, &str)] = embed![
     "wavefront/state.wgsl",
     "wavefront/trace_shadow_rays.wgsl",
     "test/sampler_test.wgsl",
+    "test/sampling_test.wgsl",
 ];
 
 /// Where shader sources come from.

@@ -1,6 +1,9 @@
 //! Helpers shared by the cpu and gpu test binaries.
 #![allow(dead_code)]
 
+pub mod chi2;
+pub mod warps;
+
 use glam::Vec3;
 use std::path::PathBuf;
 use strata::cpu::wavefront::trace_path;

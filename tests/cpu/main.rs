@@ -11,3 +11,4 @@ mod render;
 mod rng;
 mod sampler;
 mod shader;
+mod warps;

@@ -7,7 +7,7 @@ use glam::Vec3;
 use strata::cpu::rng::pcg4d;
 use strata::cpu::sampler::{SampleKey, sample_1d, sample_2d};
 use strata::render::sampler_data::{SamplerData, SamplerKind};
-use strata::gpu::harness::run_test_kernel;
+use strata::gpu::harness::{KernelData, run_test_kernel};
 use strata::render::scene_data::SceneData;
 use strata::render::wavefront::Wavefront;
 use strata::render::{Device, RenderSettings, render};
@@ -32,8 +32,9 @@ fn sample_streams_are_bit_identical_on_gpu_and_cpu() {
     for kind in [SamplerKind::Independent, SamplerKind::Stratified, SamplerKind::Poisson, SamplerKind::Sobol] {
         for spp in [16u32, 27] {
             let (sampler, _) = SamplerData::new(kind, spp, 3);
+            let data = KernelData { sampler: sampler.clone(), ..Default::default() };
             let outputs: Vec<[u32; 4]> =
-                run_test_kernel(&gpu, "test/sampler_test.wgsl", "sampler_test", &inputs, inputs.len(), [u32::MAX; 4], &sampler).unwrap();
+                run_test_kernel(&gpu, "test/sampler_test.wgsl", "sampler_test", &inputs, inputs.len(), [u32::MAX; 4], &data).unwrap();
             for (i, o) in inputs.iter().zip(&outputs) {
                 let key = SampleKey { pixel: i[0], index: i[1], seed: i[3] };
                 let pair = sample_2d(&sampler, key, i[2]);

@@ -7,6 +7,7 @@ mod common;
 
 mod equivalence;
 mod render;
+mod warps;
 
 use strata::gpu::GpuContext;
 
