@@ -22,5 +22,6 @@ pub mod bvh;
 pub mod cpu;
 pub mod gpu;
 pub mod image;
+pub mod pictures;
 pub mod render;
 pub mod scene;

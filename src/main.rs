@@ -7,6 +7,7 @@ use std::process::ExitCode;
 use std::time::{Duration, Instant};
 use strata::gpu::GpuContext;
 use strata::image::{RgbImage, write_exr, write_png};
+use strata::pictures::{self, WarpKind};
 use strata::render::sampler_data::{SamplerData, SamplerKind};
 use strata::render::scene_data::SceneData;
 use strata::render::{self, Device, RenderOutput, RenderSettings};
@@ -27,6 +28,42 @@ enum Command {
     Bench(BenchArgs),
     /// Compose and validate every WGSL entry point with naga (errors point into shaders/).
     ValidateShaders,
+    /// Draw a sampler's point set (or its periodogram), or a warp applied to a stratified grid.
+    Samples(SamplesArgs),
+    /// One sheet with every sampler (points and spectrum) and every warp side by side.
+    Gallery(GalleryArgs),
+}
+
+#[derive(Args)]
+struct SamplesArgs {
+    /// The sampler whose first COUNT 2D samples of one pixel are drawn.
+    #[arg(long, value_enum, conflicts_with = "warp")]
+    sampler: Option<SamplerKind>,
+    /// The warp to draw, applied to COUNT stratified samples coloured by stratum.
+    #[arg(long, value_enum)]
+    warp: Option<WarpKind>,
+    #[arg(long, default_value_t = 256)]
+    count: u32,
+    /// With --sampler: the periodogram (Fourier power spectrum) averaged over 64 pixels instead.
+    #[arg(long, requires = "sampler")]
+    spectrum: bool,
+    /// The pixel whose samples are drawn.
+    #[arg(long, default_value_t = 0)]
+    pixel: u32,
+    /// Picture size in pixels.
+    #[arg(long, default_value_t = 512)]
+    size: usize,
+    #[arg(short, long, value_name = "OUT.png")]
+    output: PathBuf,
+}
+
+#[derive(Args)]
+struct GalleryArgs {
+    /// Tile size in pixels.
+    #[arg(long, default_value_t = 256)]
+    tile: usize,
+    #[arg(short, long, value_name = "OUT.png", default_value = "out/gallery.png")]
+    output: PathBuf,
 }
 
 #[derive(Args)]
@@ -93,6 +130,11 @@ fn main() -> ExitCode {
         Command::Render(args) => run_render(args),
         Command::Bench(args) => run_bench(args),
         Command::ValidateShaders => validate_shaders(),
+        Command::Samples(args) => run_samples(args),
+        Command::Gallery(args) => {
+            let sheet = pictures::gallery(args.tile);
+            sheet.write_png(&args.output).map_err(|e| e.to_string()).map(|()| eprintln!("wrote {}", args.output.display()))
+        }
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -240,6 +282,38 @@ fn run_bench(args: BenchArgs) -> Result<(), String> {
             println!("  {:22} {:8.3} s {:5.1}%", stage.name(), t.as_secs_f64(), 100.0 * t.as_secs_f64() / total);
         }
     }
+    Ok(())
+}
+
+fn run_samples(args: SamplesArgs) -> Result<(), String> {
+    if args.count == 0 || args.size < 16 {
+        return Err("--count must be at least 1 and --size at least 16".into());
+    }
+    let canvas = match (args.sampler, args.warp) {
+        (Some(kind), _) if args.spectrum => {
+            println!("{}: periodogram of {} points, averaged over 64 pixels", kind.name(), args.count);
+            pictures::draw_spectrum(&pictures::periodogram(kind, args.count, 64, 1, 32), args.size)
+        }
+        (Some(kind), _) => {
+            let (points, sampler, note) = pictures::sampler_points(kind, args.count, args.pixel, 1);
+            println!("{}: {} points of pixel {}", kind.name(), points.len(), args.pixel);
+            if let Some(note) = note {
+                println!("{note}");
+            }
+            if kind == SamplerKind::Poisson {
+                println!("minimum toroidal distance {:.4}", sampler.min_distance);
+            }
+            pictures::draw_points(&points, args.size)
+        }
+        (None, Some(warp)) => {
+            let (canvas, summary) = pictures::draw_warp(warp, args.count, args.size);
+            println!("{}: {} stratified inputs{}{}", warp.label(), args.count, if summary.is_empty() { "" } else { "; " }, summary);
+            canvas
+        }
+        (None, None) => return Err("give --sampler NAME or --warp NAME".into()),
+    };
+    canvas.write_png(&args.output).map_err(|e| e.to_string())?;
+    eprintln!("wrote {}", args.output.display());
     Ok(())
 }
 

@@ -1,6 +1,8 @@
 //! Output: EXR with linear RGB in f32, and a PNG preview (sRGB, clamped). Files are written to a
 //! temporary name and renamed, so an interrupted write never leaves half an image behind.
 
+pub mod plot;
+
 use crate::gpu::layouts::FilmPixel;
 use std::path::{Path, PathBuf};
 
@@ -81,20 +83,22 @@ pub fn linear_to_srgb(x: f32) -> f32 {
     if x <= 0.003_130_8 { 12.92 * x } else { 1.055 * x.powf(1.0 / 2.4) - 0.055 }
 }
 
+/// The PNG preview: linear values clamped to [0, 1] and sRGB-encoded.
 pub fn write_png(path: &Path, image: &RgbImage) -> Result<(), ImageError> {
+    let bytes: Vec<u8> = image.pixels.iter().flat_map(|p| p.map(|c| (linear_to_srgb(c) * 255.0 + 0.5) as u8)).collect();
+    write_png_bytes(path, image.width, image.height, &bytes)
+}
+
+/// An 8-bit sRGB RGB PNG from its bytes, row-major from the top-left.
+pub fn write_png_bytes(path: &Path, width: u32, height: u32, bytes: &[u8]) -> Result<(), ImageError> {
     write_atomically(path, |temporary| {
         let file = std::fs::File::create(temporary).map_err(|e| e.to_string())?;
-        let mut encoder = png::Encoder::new(std::io::BufWriter::new(file), image.width, image.height);
+        let mut encoder = png::Encoder::new(std::io::BufWriter::new(file), width, height);
         encoder.set_color(png::ColorType::Rgb);
         encoder.set_depth(png::BitDepth::Eight);
         encoder.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
-        let bytes: Vec<u8> = image
-            .pixels
-            .iter()
-            .flat_map(|p| p.map(|c| (linear_to_srgb(c) * 255.0 + 0.5) as u8))
-            .collect();
         let mut writer = encoder.write_header().map_err(|e| e.to_string())?;
-        writer.write_image_data(&bytes).map_err(|e| e.to_string())?;
+        writer.write_image_data(bytes).map_err(|e| e.to_string())?;
         writer.finish().map_err(|e| e.to_string())
     })
 }

@@ -169,10 +169,11 @@ pub fn poisson_disk_pattern(target: usize, seed: u32) -> (Vec<[f32; 2]>, f32) {
     if target == 1 {
         return (vec![[rng.random(), rng.random()]], 1.0);
     }
-    // A maximal set has about 0.7 / r^2 points: these radii give far more and far fewer.
-    let (mut lo, mut hi) = (0.2 / (target as f32).sqrt(), 2.0 / (target as f32).sqrt());
+    // A maximal set has about 0.7 / r^2 points: these radii give about 3 times more and half as
+    // many.
+    let (mut lo, mut hi) = (0.5 / (target as f32).sqrt(), 1.2 / (target as f32).sqrt());
     let mut best = bridson(lo, &mut rng);
-    for _ in 0..20 {
+    for _ in 0..16 {
         let radius = 0.5 * (lo + hi);
         let points = bridson(radius, &mut rng);
         if points.len() >= target {

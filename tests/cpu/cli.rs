@@ -112,3 +112,33 @@ fn time_limit_stops_early_and_keeps_the_image() {
     let image = strata::image::read_exr(&exr).unwrap();
     assert!(image.mean().iter().all(|&m| m > 0.0));
 }
+
+#[test]
+fn samples_and_gallery_pictures() {
+    let dir = temp_dir("pictures");
+    let png_size = |path: &Path| {
+        let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
+        let info = decoder.read_info().unwrap().info().clone();
+        (info.width, info.height)
+    };
+    for args in [
+        vec!["--sampler", "sobol"],
+        vec!["--sampler", "poisson", "--spectrum"],
+        vec!["--warp", "concentric"],
+        vec!["--warp", "alias"],
+        vec!["--warp", "sphere"],
+    ] {
+        let out = dir.join(format!("{}.png", args.join("-")));
+        let mut all = vec!["samples", "--count", "64", "--size", "96", "-o", out.to_str().unwrap()];
+        all.extend(&args);
+        let (ok, stderr) = strata(&all);
+        assert!(ok, "{args:?}: {stderr}");
+        assert_eq!(png_size(&out), (96, 96));
+    }
+    expect_error(&["samples", "-o", dir.join("none.png").to_str().unwrap()], &["--sampler", "--warp"]);
+    let sheet = dir.join("gallery.png");
+    let (ok, stderr) = strata(&["gallery", "--tile", "64", "-o", sheet.to_str().unwrap()]);
+    assert!(ok, "{stderr}");
+    let (w, h) = png_size(&sheet);
+    assert!(w > 4 * 64 && h > 5 * 64, "every tile is on the sheet: {w}x{h}");
+}

@@ -179,3 +179,30 @@ fn structured_samplers_converge_faster_than_independent() {
     }
     eprint!("{report}");
 }
+
+#[test]
+fn periodograms_show_white_and_blue_noise() {
+    // For independent uniform points the expected periodogram at every non-zero integer
+    // frequency is exactly 1; jittered and Poisson-disk sets remove power at low frequencies.
+    use strata::pictures::periodogram;
+    let half = 8i64;
+    let side = (2 * half + 1) as usize;
+    let ring_mean = |p: &[f64], lo: f64, hi: f64| {
+        let values: Vec<f64> = (0..side * side)
+            .filter_map(|i| {
+                let (fx, fy) = ((i % side) as f64 - half as f64, (i / side) as f64 - half as f64);
+                let r = fx.hypot(fy);
+                (r >= lo && r <= hi && r > 0.0).then_some(p[i])
+            })
+            .collect();
+        values.iter().sum::<f64>() / values.len() as f64
+    };
+    let white = periodogram(SamplerKind::Independent, 256, 64, 1, half);
+    let all = ring_mean(&white, 0.0, 100.0);
+    assert!((all - 1.0).abs() < 0.05, "independent: mean power {all} (expected 1)");
+    for kind in [SamplerKind::Stratified, SamplerKind::Poisson] {
+        let p = periodogram(kind, 256, 64, 1, half);
+        let low = ring_mean(&p, 0.0, 3.0);
+        assert!(low < 0.3, "{kind:?}: power {low} below frequency 3 (white noise has 1)");
+    }
+}

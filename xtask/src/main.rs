@@ -38,6 +38,8 @@ COMMANDS:
     bench [ARGS...]      Driver check, release build, then `strata bench [ARGS...]`.
     validate-shaders     Release build, then `strata validate-shaders` (naga validates every
                          WGSL entry point; needs no GPU).
+    gallery [ARGS...]    Release build, then `strata gallery -o out/gallery.png`: one sheet with
+                         every sampler (points and periodogram) and every warp side by side.
     help                 This text.
 
 DRIVER CHECK:
@@ -78,6 +80,7 @@ fn main() -> ExitCode {
         "test" => test(&ws, rest),
         "bench" => bench(&ws, rest),
         "validate-shaders" => validate_shaders(&ws, rest),
+        "gallery" => gallery(&ws, rest),
         other => Err(Failure::new(
             format!("unknown command `{other}` (see `cargo xtask help`)"),
             2,
@@ -157,6 +160,13 @@ fn bench(ws: &Workspace, user: &[String]) -> Result<(), Failure> {
     driver::ensure()?;
     ws.build_strata()?;
     proc::run_step("strata bench", ws.strata().arg("bench").args(user))
+}
+
+fn gallery(ws: &Workspace, user: &[String]) -> Result<(), Failure> {
+    ws.build_strata()?;
+    let dir = ws.root.join("out");
+    std::fs::create_dir_all(&dir).map_err(|e| Failure::new(format!("cannot create {}: {e}", dir.display()), 1))?;
+    proc::run_step("strata gallery", ws.strata().args(["gallery", "-o", "out/gallery.png"]).args(user))
 }
 
 fn validate_shaders(ws: &Workspace, user: &[String]) -> Result<(), Failure> {
