@@ -4,6 +4,7 @@ use clap::{Args, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use rayon::prelude::*;
 use std::time::{Duration, Instant};
 use strata::gpu::GpuContext;
 use strata::image::{RgbImage, write_exr, write_png};
@@ -270,6 +271,7 @@ fn run_bench(args: BenchArgs) -> Result<(), String> {
         setup.as_secs_f64(),
         cold.time_to_first_pass.as_secs_f64()
     );
+    bench_samplers(&context, &settings)?;
     // Where the GPU time goes, from timestamp queries around every dispatch (a separate render:
     // the readback after every batch would slow the timed one).
     if context.has_timestamps() {
@@ -314,6 +316,39 @@ fn run_samples(args: SamplesArgs) -> Result<(), String> {
     };
     canvas.write_png(&args.output).map_err(|e| e.to_string())?;
     eprintln!("wrote {}", args.output.display());
+    Ok(())
+}
+
+/// What each sampler costs per 2D sample, on the GPU (`shaders/test/sampler_bench.wgsl`) and on
+/// the CPU twin, for the render's sample count (stratified strata and the Poisson pattern depend
+/// on it).
+fn bench_samplers(context: &GpuContext, settings: &RenderSettings) -> Result<(), String> {
+    use strata::cpu::sampler::{SampleKey, sample_2d};
+    use strata::gpu::harness::{KernelData, time_test_kernel};
+    let threads = 1u32 << 20;
+    let per_thread = 16u64;
+    println!("sampler cost ({} spp settings, {} 2D samples per run):", settings.spp, threads as u64 * per_thread);
+    for kind in [SamplerKind::Independent, SamplerKind::Stratified, SamplerKind::Poisson, SamplerKind::Sobol] {
+        let (sampler, _) = SamplerData::new(kind, settings.spp, 1);
+        let data = KernelData { sampler: sampler.clone(), ..Default::default() };
+        let repeats = 4;
+        let gpu = time_test_kernel(context, "test/sampler_bench.wgsl", "sampler_bench", &[0], threads, repeats, &data)
+            .map_err(|e| e.to_string())?;
+        let gpu_rate = (threads as u64 * per_thread * repeats as u64) as f64 / gpu.as_secs_f64();
+        let start = Instant::now();
+        let checksum: u32 = (0..threads)
+            .into_par_iter()
+            .map(|i| {
+                let key = SampleKey { pixel: i % 65536, index: i / 65536, seed: 7 };
+                (0..per_thread as u32).fold(0u32, |c, d| {
+                    let u = sample_2d(&sampler, key, 2 * d);
+                    c ^ u[0].to_bits() ^ (u[1].to_bits() << 1)
+                })
+            })
+            .reduce(|| 0, |a, b| a ^ b);
+        let cpu_rate = (threads as u64 * per_thread) as f64 / start.elapsed().as_secs_f64();
+        println!("  {:12} gpu {:8.1} M samples/s   cpu {:8.1} M samples/s (checksum {checksum:08x})", kind.name(), gpu_rate / 1e6, cpu_rate / 1e6);
+    }
     Ok(())
 }
 

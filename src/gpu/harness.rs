@@ -80,3 +80,67 @@ pub fn run_test_kernel<I: bytemuck::Pod, O: bytemuck::Pod>(
     context.wait()?;
     context.read_buffer(&output, output_count)
 }
+
+/// GPU time of `repeats` dispatches of a test kernel over `threads` invocations (after one
+/// untimed dispatch that compiles it), for benchmarks: inputs are `inputs`, outputs `threads` u32.
+pub fn time_test_kernel(
+    context: &GpuContext,
+    entry_file: &str,
+    entry_point: &str,
+    inputs: &[u32],
+    threads: u32,
+    repeats: u32,
+    data: &KernelData,
+) -> Result<std::time::Duration, GpuError> {
+    let device = &context.device;
+    let layout = bind_group_layout_at(
+        device,
+        "bench",
+        &[
+            (0, BindingKind::ReadOnly),
+            (1, BindingKind::ReadWrite),
+            (DISTRIBUTIONS_BINDING, BindingKind::ReadOnly),
+            (SAMPLE_PATTERN_BINDING, BindingKind::Uniform),
+        ],
+    );
+    let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some("bench"),
+        bind_group_layouts: &[Some(&layout)],
+        immediate_size: 0,
+    });
+    let pipeline =
+        context.create_pipeline(&ShaderFiles::Embedded, entry_file, entry_point, &pipeline_layout, &sampler_constants(&data.sampler))?;
+    let input = storage_buffer(device, "bench inputs", inputs, wgpu::BufferUsages::empty());
+    let output = storage_buffer(device, "bench outputs", &vec![0u32; threads as usize], wgpu::BufferUsages::empty());
+    let pattern = uniform_buffer(device, "sample pattern", bytemuck::cast_slice(&data.sampler.pattern_uniform()));
+    let distributions = storage_buffer(device, "distributions", &data.distributions, wgpu::BufferUsages::empty());
+    let group = bind_group_at(
+        device,
+        "bench",
+        &layout,
+        &[
+            (0, input.as_entire_binding()),
+            (1, output.as_entire_binding()),
+            (DISTRIBUTIONS_BINDING, distributions.as_entire_binding()),
+            (SAMPLE_PATTERN_BINDING, pattern.as_entire_binding()),
+        ],
+    );
+    let dispatch = |count: u32| {
+        let mut encoder = device.create_command_encoder(&Default::default());
+        {
+            let mut pass = encoder.begin_compute_pass(&Default::default());
+            pass.set_pipeline(&pipeline);
+            pass.set_bind_group(0, &group, &[]);
+            let (x, y) = super::workgroup_grid(threads);
+            for _ in 0..count {
+                pass.dispatch_workgroups(x, y, 1);
+            }
+        }
+        context.queue.submit([encoder.finish()]);
+        context.wait()
+    };
+    dispatch(1)?;
+    let start = std::time::Instant::now();
+    dispatch(repeats)?;
+    Ok(start.elapsed())
+}

@@ -39,6 +39,7 @@ pub static EMBEDDED: &[(&str, &str)] = embed![
     "wavefront/shade.wgsl",
     "wavefront/state.wgsl",
     "wavefront/trace_shadow_rays.wgsl",
+    "test/sampler_bench.wgsl",
     "test/sampler_test.wgsl",
     "test/sampling_test.wgsl",
 ];

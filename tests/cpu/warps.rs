@@ -118,3 +118,59 @@ fn tiny_cones_keep_their_precision() {
         assert!((inverse[0] - u0).abs() < 1e-3, "the inverse recovers u0 ({} vs {u0})", inverse[0]);
     }
 }
+
+#[test]
+fn discrete_sampling_never_returns_a_zero_weight_entry() {
+    // Zero weights at both ends and inside; u from 0 to the largest float below 1.
+    use strata::cpu::distribution::{sample_alias, sample_discrete};
+    use strata::render::distributions::{alias_table_words, discrete_cdf_words};
+    let weights = [0.0, 0.0, 1.0, 0.0, 2.0, 0.0, 3.0, 0.0, 0.0];
+    let cdf = discrete_cdf_words(&weights).unwrap();
+    let alias = alias_table_words(&weights).unwrap();
+    let last = 1.0 - 2f32.powi(-24);
+    let mut us: Vec<f32> = (0..=10_000).map(|i| i as f32 / 10_000.0 * last).collect();
+    us.extend([0.0, last, 1.0 / 6.0, 0.5]);
+    for &u in &us {
+        let d = sample_discrete(&cdf, 0, u);
+        assert!(weights[d.index as usize] > 0.0 && d.probability > 0.0, "cdf: u {u} chose {d:?}");
+        for &v in &[0.0, 0.5, last] {
+            let a = sample_alias(&alias, 0, [u, v]);
+            assert!(weights[a.index as usize] > 0.0 && a.probability > 0.0, "alias: u ({u}, {v}) chose {a:?}");
+        }
+    }
+    assert!(discrete_cdf_words(&[0.0, 0.0]).is_none() && alias_table_words(&[]).is_none(), "no weight, no distribution");
+}
+
+#[test]
+fn a_million_tiny_weights_keep_their_share() {
+    // One weight of 1, then 10^6 weights of 1e-10: 1e-4 of the mass. Summed in f32 the running
+    // total stays at 1 and the tiny weights vanish; summed in f64 their share survives (stored in
+    // f32, it lands on the pieces where the CDF steps by an ulp, but its total is kept).
+    use strata::cpu::distribution::sample_piecewise_constant;
+    use strata::render::distributions::piecewise_constant_words;
+    let mut values = vec![1.0f64];
+    values.extend(std::iter::repeat_n(1e-10, 1_000_000));
+    let table = piecewise_constant_words(&values);
+    let expected = 1e-4 / (1.0 + 1e-4);
+    let cdf_after_first = f32::from_bits(table[2 + values.len() + 1]);
+    assert!(((1.0 - cdf_after_first as f64) - expected).abs() < 1e-3 * expected, "mass left after the first piece {}, expected {expected}", 1.0 - cdf_after_first);
+    // Sampling lands there at that rate, spread over the tiny pieces (not piled on the last one,
+    // as an f32 running sum would leave it): 10^6 stratified u, 100 in the tiny part, 50 of them
+    // in its first half.
+    let pieces: Vec<u32> = (0..1_000_000).map(|i| sample_piecewise_constant(&table, 0, (i as f32 + 0.5) / 1e6).piece).collect();
+    let tiny = pieces.iter().filter(|&&p| p > 0).count();
+    let first_half = pieces.iter().filter(|&&p| p > 0 && p <= 500_000).count();
+    assert!((tiny as f64 - 1e6 * expected).abs() <= 2.0, "{tiny} samples in the tiny part, expected {:.1}", 1e6 * expected);
+    assert!((first_half as f64 - 0.5e6 * expected).abs() <= 3.0, "{first_half} samples in the first half of the tiny part, expected {:.1}", 0.5e6 * expected);
+}
+
+#[test]
+fn area_to_solid_angle_rejects_singular_configurations() {
+    use strata::cpu::sampling::area_to_solid_angle_pdf;
+    assert_eq!(area_to_solid_angle_pdf(2.0, 9.0, 0.5), 36.0);
+    assert_eq!(area_to_solid_angle_pdf(2.0, 9.0, -0.5), 36.0, "either side of the surface");
+    for (pdf, d2, cos) in [(1.0, 1.0, 0.0), (1.0, 1.0, 1e-9), (1.0, 0.0, 1.0), (1.0, -1.0, 1.0), (1e30, 1e30, 1e-6)] {
+        let p = area_to_solid_angle_pdf(pdf, d2, cos);
+        assert_eq!(p, 0.0, "({pdf}, {d2}, {cos}) gave {p}: singular or overflowing densities are rejected, never infinite");
+    }
+}
