@@ -215,19 +215,13 @@ pub fn draw_warp(warp: WarpKind, count: u32, size: usize) -> (Canvas, String) {
                     WarpKind::CosineHemisphere => (sample_cosine_hemisphere(*u), std::f32::consts::SQRT_2),
                     _ => (sample_uniform_cone(*u, one_minus_cos), (2.0 * one_minus_cos).sqrt()),
                 };
-                // The sphere's lower half projects about -z (the outer ring of the disk).
-                let p = if w.z < 0.0 && warp == WarpKind::Sphere {
-                    let q = project(-w, 1.0);
-                    q * (2.0 - q.length()) / q.length().max(1e-12) / 2.0
-                } else {
-                    project(w, scale)
-                };
-                let (x, y) = disk(p);
+                // Lambert's projection maps the whole sphere onto a disk of radius 2, equal-area.
+                let (x, y) = disk(project(w, scale));
                 c.dot(x, y, radius, *color);
             }
             if warp == WarpKind::Sphere {
-                c.circle((s * 0.5, s * 0.5), 0.45 * s * 0.5, GREY);
-                summary = "equal-area: upper half inside the inner circle, lower half outside".into();
+                c.circle((s * 0.5, s * 0.5), 0.45 * s * std::f64::consts::FRAC_1_SQRT_2, GREY);
+                summary = "equal-area projection: the upper half inside the inner circle, the lower half outside".into();
             }
         }
         WarpKind::Power | WarpKind::PiecewiseConstant => {
