@@ -218,8 +218,11 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
         result.device_name,
         start.elapsed().as_secs_f64()
     );
-    if result.non_finite_samples > 0 {
-        eprintln!("warning: {} samples were NaN or infinite and were counted as zero", result.non_finite_samples);
+    if result.dropped_samples > 0 {
+        eprintln!(
+            "warning: {} samples were NaN, infinite or above 2^62 and were left out of the image",
+            result.dropped_samples
+        );
     }
     Ok(())
 }

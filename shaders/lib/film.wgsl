@@ -1,26 +1,52 @@
-// The film: a running mean per pixel, merged one pass at a time.
-// Rust twin: src/cpu/film.rs.
+// The film: per pixel, the running mean and the sum of squared deviations (Welford's M2) of its
+// samples, merged one batch at a time. Rust twin: src/cpu/film.rs.
+//
+// Running statistics never add a sample to a large sum, so they do not drift as sample counts
+// grow, and a constant input keeps its mean exactly and its M2 at exactly zero (x - mean is
+// exactly 0). Welford (1962) within a batch; Chan, Golub and LeVeque (1979) to merge batches.
 
 struct FilmPixel {
     mean: vec3f,
     sample_count: u32,
+    // Sum of squared deviations from the mean: the variance is m2 / (sample_count - 1).
+    m2: vec3f,
+    // Samples of this pixel left out: NaN, infinite, or too large to square.
+    dropped: u32,
 }
 
-// Running means never add a sample to a large sum, so they do not drift as sample counts grow, and
-// a constant input stays exactly constant: x - mean is exactly zero (Welford 1962; Chan, Golub
-// and LeVeque 1979 for merging a batch).
-fn batch_mean_add(mean: vec3f, count_after: u32, x: vec3f) -> vec3f {
-    return mean + (x - mean) / f32(count_after);
+struct SampleBatch {
+    mean: vec3f,
+    m2: vec3f,
+    count: u32,
 }
 
-fn film_merge(pixel: FilmPixel, batch_mean: vec3f, batch_count: u32) -> FilmPixel {
-    let count = pixel.sample_count + batch_count;
-    let weight = f32(batch_count) / f32(count);
-    return FilmPixel(pixel.mean + (batch_mean - pixel.mean) * weight, count);
+// A sample is kept when every component is finite (by bit pattern: comparisons with NaN may be
+// folded away) and below 2^62 in magnitude, so squares and their sums stay finite.
+const MAX_SAMPLE_MAGNITUDE: f32 = 4.611686e18;
+
+fn is_accumulable(x: vec3f) -> bool {
+    let exponent = bitcast<vec3u>(x) & vec3u(0x7f800000u);
+    return all(exponent != vec3u(0x7f800000u)) && all(abs(x) < vec3f(MAX_SAMPLE_MAGNITUDE));
 }
 
-// NaN and infinities by bit pattern: an all-ones exponent (comparisons with NaN may be folded away).
-fn is_finite_vec3(v: vec3f) -> bool {
-    let exponent = bitcast<vec3u>(v) & vec3u(0x7f800000u);
-    return all(exponent != vec3u(0x7f800000u));
+fn batch_add(batch: SampleBatch, x: vec3f) -> SampleBatch {
+    let count = batch.count + 1u;
+    let delta = x - batch.mean;
+    let mean = batch.mean + delta / f32(count);
+    return SampleBatch(mean, batch.m2 + delta * (x - mean), count);
+}
+
+fn film_merge(pixel: FilmPixel, batch: SampleBatch, dropped: u32) -> FilmPixel {
+    var out = pixel;
+    out.dropped += dropped;
+    if batch.count == 0u {
+        return out;
+    }
+    let count = pixel.sample_count + batch.count;
+    let delta = batch.mean - pixel.mean;
+    let weight = f32(batch.count) / f32(count);
+    out.mean = pixel.mean + delta * weight;
+    out.m2 = pixel.m2 + batch.m2 + delta * delta * (f32(pixel.sample_count) * weight);
+    out.sample_count = count;
+    return out;
 }

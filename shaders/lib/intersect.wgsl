@@ -45,9 +45,16 @@ struct TriangleHit {
 }
 
 // Edge functions are evaluated in the ray's sheared space, identically for the two triangles that
-// share an edge, so a ray through an edge hits at least one of them (no cracks). WGSL has no f64, so
-// the paper's double-precision fallback for exact zeros is not taken: zeros count as inside, which
-// may hit both triangles of an edge but never neither.
+// share an edge, so a ray through an edge hits at least one of them (no cracks). Where an edge
+// function is exactly zero (the ray passes through the edge itself) rasterization's top-left rule
+// decides: the edge belongs to the triangle that sees it rising (or flat and pointing left) in
+// that space, directed as its front face winds, so a consistently wound mesh counts it exactly
+// once (WGSL has no f64 for the paper's exact fallback; ties need no more precision than this).
+fn owns_edge(direction: vec2f, back_facing: bool) -> bool {
+    let d = select(direction, -direction, back_facing);
+    return d.y > 0.0 || (d.y == 0.0 && d.x < 0.0);
+}
+
 fn intersect_triangle(ray: WatertightRay, p0: vec3f, p1: vec3f, p2: vec3f, t_max: f32) -> TriangleHit {
     let miss = TriangleHit(false, 0.0, 0.0, 0.0);
     let a = p0 - ray.origin;
@@ -70,6 +77,12 @@ fn intersect_triangle(ray: WatertightRay, p0: vec3f, p1: vec3f, p2: vec3f, t_max
     }
     let det = u + v + w;
     if det == 0.0 {
+        return miss;
+    }
+    let back_facing = det < 0.0;
+    if (u == 0.0 && !owns_edge(vec2f(cx - bx, cy - by), back_facing))
+        || (v == 0.0 && !owns_edge(vec2f(ax - cx, ay - cy), back_facing))
+        || (w == 0.0 && !owns_edge(vec2f(bx - ax, by - ay), back_facing)) {
         return miss;
     }
     let az = ray.shear.z * a[kz];

@@ -234,14 +234,26 @@ fn area_to_solid_angle_pdf(pdf_area: f32, distance_squared: f32, cos_surface: f3
     return select(pdf, 0.0, exponent == 0x7f800000u);
 }
 
-// Veach's power heuristic (beta = 2) for one sample from each of two strategies.
+// Veach's power heuristic (beta = 2) for one sample from each of two strategies:
+// a^2 / (a^2 + b^2), from the ratio of the smaller to the larger pdf so that pdfs up to f32's
+// largest (and infinity) never overflow the squares. A pdf of 0 (or NaN) gets weight 0.
 fn power_heuristic(pdf_a: f32, pdf_b: f32) -> f32 {
-    let a = pdf_a * pdf_a;
-    let b = pdf_b * pdf_b;
-    if a + b == 0.0 {
+    if !(pdf_a > 0.0) {
         return 0.0;
     }
-    return a / (a + b);
+    if !(pdf_b > 0.0) {
+        return 1.0;
+    }
+    if pdf_a == pdf_b {
+        return 0.5;
+    }
+    if pdf_a > pdf_b {
+        let r = pdf_b / pdf_a;
+        return 1.0 / (1.0 + r * r);
+    }
+    let r = pdf_a / pdf_b;
+    let r2 = r * r;
+    return r2 / (1.0 + r2);
 }
 
 // An orthonormal basis around a unit normal without branches on its direction: Duff et al.,

@@ -50,7 +50,6 @@ struct QueueCounters {
     hit_count: atomic<u32>,
     escaped_count: atomic<u32>,
     shadow_count: atomic<u32>,
-    non_finite_samples: atomic<u32>,
     extension_rays: vec2u,
     shadow_rays: vec2u,
 }

@@ -1,20 +1,46 @@
-//! Twin of `shaders/lib/film.wgsl`: running means, merged one batch at a time.
+//! Twin of `shaders/lib/film.wgsl`: running means and M2, merged one batch at a time.
 
 use crate::gpu::layouts::FilmPixel;
 use glam::Vec3;
 
-pub fn batch_mean_add(mean: Vec3, count_after: u32, x: Vec3) -> Vec3 {
-    mean + (x - mean) / count_after as f32
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SampleBatch {
+    pub mean: Vec3,
+    pub m2: Vec3,
+    pub count: u32,
 }
 
-pub fn film_merge(pixel: FilmPixel, batch_mean: Vec3, batch_count: u32) -> FilmPixel {
-    let count = pixel.sample_count + batch_count;
-    let weight = batch_count as f32 / count as f32;
-    let mean = Vec3::from(pixel.mean);
-    FilmPixel { mean: (mean + (batch_mean - mean) * weight).to_array(), sample_count: count }
+/// 2^62: a sample is kept when below this in magnitude and finite.
+pub const MAX_SAMPLE_MAGNITUDE: f32 = 4.611_686e18;
+
+pub fn is_accumulable(x: Vec3) -> bool {
+    x.to_array().iter().all(|c| c.to_bits() & 0x7f80_0000 != 0x7f80_0000 && c.abs() < MAX_SAMPLE_MAGNITUDE)
 }
 
-/// NaN and infinities by bit pattern, as the shader does.
-pub fn is_finite_vec3(v: Vec3) -> bool {
-    v.to_array().iter().all(|x| x.to_bits() & 0x7f80_0000 != 0x7f80_0000)
+pub fn batch_add(batch: SampleBatch, x: Vec3) -> SampleBatch {
+    let count = batch.count + 1;
+    let delta = x - batch.mean;
+    let mean = batch.mean + delta / count as f32;
+    SampleBatch { mean, m2: batch.m2 + delta * (x - mean), count }
+}
+
+pub fn film_merge(pixel: FilmPixel, batch: SampleBatch, dropped: u32) -> FilmPixel {
+    let mut out = pixel;
+    out.dropped += dropped;
+    if batch.count == 0 {
+        return out;
+    }
+    let count = pixel.sample_count + batch.count;
+    let (mean, m2) = (Vec3::from(pixel.mean), Vec3::from(pixel.m2));
+    let delta = batch.mean - mean;
+    let weight = batch.count as f32 / count as f32;
+    out.mean = (mean + delta * weight).to_array();
+    out.m2 = (m2 + batch.m2 + delta * delta * (pixel.sample_count as f32 * weight)).to_array();
+    out.sample_count = count;
+    out
+}
+
+/// Per-channel sample variance of a pixel (0 with fewer than two samples).
+pub fn pixel_variance(pixel: &FilmPixel) -> Vec3 {
+    if pixel.sample_count < 2 { Vec3::ZERO } else { Vec3::from(pixel.m2) / (pixel.sample_count - 1) as f32 }
 }

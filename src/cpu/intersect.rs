@@ -1,6 +1,6 @@
 //! Twin of `shaders/lib/intersect.wgsl`: watertight ray/triangle, slab test, ray-origin offset.
 
-use glam::{IVec3, UVec3, Vec3};
+use glam::{IVec3, UVec3, Vec2, Vec3};
 
 pub const NO_HIT: u32 = u32::MAX;
 
@@ -45,6 +45,12 @@ pub struct TriangleHit {
     pub b2: f32,
 }
 
+/// Rasterization's top-left rule for an edge function that is exactly zero.
+pub fn owns_edge(direction: Vec2, back_facing: bool) -> bool {
+    let d = if back_facing { -direction } else { direction };
+    d.y > 0.0 || (d.y == 0.0 && d.x < 0.0)
+}
+
 pub fn intersect_triangle(ray: &WatertightRay, p0: Vec3, p1: Vec3, p2: Vec3, t_max: f32) -> TriangleHit {
     let miss = TriangleHit { hit: false, t: 0.0, b1: 0.0, b2: 0.0 };
     let a = p0 - ray.origin;
@@ -65,6 +71,13 @@ pub fn intersect_triangle(ray: &WatertightRay, p0: Vec3, p1: Vec3, p2: Vec3, t_m
     }
     let det = u + v + w;
     if det == 0.0 {
+        return miss;
+    }
+    let back_facing = det < 0.0;
+    if (u == 0.0 && !owns_edge(Vec2::new(cx - bx, cy - by), back_facing))
+        || (v == 0.0 && !owns_edge(Vec2::new(ax - cx, ay - cy), back_facing))
+        || (w == 0.0 && !owns_edge(Vec2::new(bx - ax, by - ay), back_facing))
+    {
         return miss;
     }
     let az = ray.shear.z * a[kz];

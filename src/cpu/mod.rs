@@ -22,11 +22,10 @@ use glam::Vec3;
 use rayon::prelude::*;
 use wavefront::{RayCounts, accumulate, trace_path};
 
-/// What a pass traced and how many samples had to be dropped.
+/// What a pass traced.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct PassStatistics {
     pub rays: RayCounts,
-    pub non_finite_samples: u64,
 }
 
 /// Renders one batch into `film` (one entry per pixel of the whole image, row-major).
@@ -42,13 +41,11 @@ pub fn render_pass(scene: &SceneData, pass: &PassParams, film: &mut [FilmPixel])
                 stats.rays += counts;
                 Vec3::from(path.radiance)
             });
-            let non_finite = accumulate(pixel, samples, pass.samples_per_pixel);
-            stats.non_finite_samples += non_finite as u64;
+            accumulate(pixel, samples);
             stats
         })
         .reduce(PassStatistics::default, |mut a, b| {
             a.rays += b.rays;
-            a.non_finite_samples += b.non_finite_samples;
             a
         })
 }

@@ -204,10 +204,25 @@ pub fn area_to_solid_angle_pdf(pdf_area: f32, distance_squared: f32, cos_surface
     if pdf.to_bits() & 0x7f80_0000 == 0x7f80_0000 { 0.0 } else { pdf }
 }
 
+/// Veach's power heuristic from the ratio of the pdfs (no overflow for huge pdfs).
+#[allow(clippy::neg_cmp_op_on_partial_ord)] // NaN pdfs take the zero-weight branches
 pub fn power_heuristic(pdf_a: f32, pdf_b: f32) -> f32 {
-    let a = pdf_a * pdf_a;
-    let b = pdf_b * pdf_b;
-    if a + b == 0.0 { 0.0 } else { a / (a + b) }
+    if !(pdf_a > 0.0) {
+        return 0.0;
+    }
+    if !(pdf_b > 0.0) {
+        return 1.0;
+    }
+    if pdf_a == pdf_b {
+        return 0.5;
+    }
+    if pdf_a > pdf_b {
+        let r = pdf_b / pdf_a;
+        return 1.0 / (1.0 + r * r);
+    }
+    let r = pdf_a / pdf_b;
+    let r2 = r * r;
+    r2 / (1.0 + r2)
 }
 
 #[derive(Clone, Copy, Debug)]

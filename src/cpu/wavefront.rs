@@ -5,7 +5,7 @@
 use super::bsdf::{lambert_f, lambert_pdf, sample_lambert};
 use super::bvh::{trace_closest, trace_occluded};
 use super::camera::generate_camera_ray;
-use super::film::{batch_mean_add, film_merge, is_finite_vec3};
+use super::film::{SampleBatch, batch_add, film_merge, is_accumulable};
 use super::intersect::{NO_HIT, offset_ray_origin};
 use super::light::{sample_light, triangle_light_pdf};
 use super::sampler::*;
@@ -172,18 +172,17 @@ pub fn trace_path(scene: &SceneData, pass: &PassParams, path_index: u32) -> (Pat
     (path, counts)
 }
 
-/// `shaders/wavefront/accumulate.wgsl` for one pixel: the batch mean of its samples in sample
-/// order, merged into the film. Returns the number of non-finite samples replaced by zero.
-pub fn accumulate(pixel: &mut FilmPixel, samples: impl Iterator<Item = Vec3>, batch_count: u32) -> u32 {
-    let mut batch_mean = Vec3::ZERO;
-    let mut non_finite = 0;
-    for (s, mut x) in samples.enumerate() {
-        if !is_finite_vec3(x) {
-            x = Vec3::ZERO;
-            non_finite += 1;
+/// `shaders/wavefront/accumulate.wgsl` for one pixel: its samples gathered in sample order and
+/// merged into the film; NaN, infinite or absurdly large samples are left out and counted.
+pub fn accumulate(pixel: &mut FilmPixel, samples: impl Iterator<Item = Vec3>) {
+    let mut batch = SampleBatch::default();
+    let mut dropped = 0;
+    for x in samples {
+        if is_accumulable(x) {
+            batch = batch_add(batch, x);
+        } else {
+            dropped += 1;
         }
-        batch_mean = batch_mean_add(batch_mean, s as u32 + 1, x);
     }
-    *pixel = film_merge(*pixel, batch_mean, batch_count);
-    non_finite
+    *pixel = film_merge(*pixel, batch, dropped);
 }

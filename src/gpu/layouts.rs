@@ -170,12 +170,15 @@ pub struct PathState {
     pub pad1: u32,
 }
 
-/// `shaders/lib/film.wgsl`: a pixel's running mean and the samples it holds.
+/// `shaders/lib/film.wgsl`: a pixel's running mean, sum of squared deviations (M2), the samples
+/// it holds and those it left out.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct FilmPixel {
     pub mean: [f32; 3],
     pub sample_count: u32,
+    pub m2: [f32; 3],
+    pub dropped: u32,
 }
 
 /// `shaders/wavefront/state.wgsl`: queue counters and the running ray statistics (storage).
@@ -188,8 +191,6 @@ pub struct QueueCounters {
     pub hit_count: u32,
     pub escaped_count: u32,
     pub shadow_count: u32,
-    pub non_finite_samples: u32,
-    pub pad0: u32,
     pub extension_rays: [u32; 2],
     pub shadow_rays: [u32; 2],
 }

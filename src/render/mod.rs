@@ -37,6 +37,10 @@ pub struct RenderSettings {
 pub const DEFAULT_PATHS_PER_BATCH: u32 = 1 << 20;
 /// Keeps every queue-driven dispatch under 65535 workgroups of 64 threads.
 pub const MAX_PATHS_PER_BATCH: u32 = 1 << 21;
+/// The accumulate stage loops over a pixel's samples of a pass, and lavapipe (llvmpipe) stops any
+/// shader loop after 65535 iterations (measured by the platform probes in the gpu tests): passes
+/// stay far below that.
+pub const MAX_SAMPLES_PER_PASS: u32 = 4096;
 
 impl Default for RenderSettings {
     fn default() -> Self {
@@ -74,7 +78,8 @@ pub struct RenderOutput {
     /// the first pass.
     pub time_to_first_pass: Duration,
     pub rays: RayCounts,
-    pub non_finite_samples: u64,
+    /// Samples left out of the image because they were NaN, infinite or above 2^62.
+    pub dropped_samples: u64,
     pub device_name: String,
     /// GPU time per stage (in `wavefront::STAGES` order), where `profile_stages` asked for it.
     pub stage_times: Option<[Duration; 8]>,
@@ -90,7 +95,7 @@ pub enum RenderError {
 
 enum Backend<'a> {
     Gpu { context: &'a GpuContext, wavefront: Box<wavefront::Wavefront> },
-    Cpu { film: Vec<FilmPixel>, rays: RayCounts, non_finite: u64 },
+    Cpu { film: Vec<FilmPixel>, rays: RayCounts },
 }
 
 impl RenderSettings {
@@ -117,7 +122,7 @@ impl RenderSettings {
     /// Samples per pixel in one pass.
     pub fn samples_per_pass(&self) -> u32 {
         let pixels = self.width as u64 * self.height as u64;
-        ((self.paths_per_batch as u64 / pixels).max(1) as u32).min(self.spp)
+        ((self.paths_per_batch as u64 / pixels).max(1) as u32).min(self.spp).min(MAX_SAMPLES_PER_PASS)
     }
 }
 
@@ -147,7 +152,7 @@ pub fn render(
             (Backend::Gpu { context, wavefront: Box::new(wavefront) }, format!("{} ({:?})", context.adapter_info.name, context.adapter_info.backend))
         }
         Device::Cpu => (
-            Backend::Cpu { film: vec![FilmPixel::default(); pixel_count as usize], rays: RayCounts::default(), non_finite: 0 },
+            Backend::Cpu { film: vec![FilmPixel::default(); pixel_count as usize], rays: RayCounts::default() },
             format!("CPU reference, {} threads", rayon::current_num_threads()),
         ),
     };
@@ -186,11 +191,7 @@ pub fn render(
             };
             match &mut backend {
                 Backend::Gpu { context, wavefront } => wavefront.submit_batch(context, &pass)?,
-                Backend::Cpu { film, rays, non_finite } => {
-                    let stats = cpu::render_pass(scene, &pass, film);
-                    *rays += stats.rays;
-                    *non_finite += stats.non_finite_samples;
-                }
+                Backend::Cpu { film, rays } => *rays += cpu::render_pass(scene, &pass, film).rays,
             }
             camera_rays += pass.path_count as u64;
             first_pixel += count;
@@ -206,15 +207,16 @@ pub fn render(
         }
         progress(&Progress { passes, spp, target_spp: settings.spp, elapsed: start.elapsed() });
     }
-    let (film, rays, non_finite_samples, stage_times) = match backend {
+    let (film, rays, stage_times) = match backend {
         Backend::Gpu { context, wavefront } => {
             let counters = wavefront.read_counters(context)?;
             let join = |v: [u32; 2]| v[0] as u64 | (v[1] as u64) << 32;
             let rays = RayCounts { camera: camera_rays, extension: join(counters.extension_rays), shadow: join(counters.shadow_rays) };
-            (wavefront.read_film(context)?, rays, counters.non_finite_samples as u64, wavefront.stage_times())
+            (wavefront.read_film(context)?, rays, wavefront.stage_times())
         }
-        Backend::Cpu { film, rays, non_finite } => (film, rays, non_finite, None),
+        Backend::Cpu { film, rays } => (film, rays, None),
     };
+    let dropped_samples = film.iter().map(|p| p.dropped as u64).sum();
     Ok(RenderOutput {
         width: settings.width,
         height: settings.height,
@@ -224,7 +226,7 @@ pub fn render(
         elapsed: start.elapsed(),
         time_to_first_pass,
         rays,
-        non_finite_samples,
+        dropped_samples,
         device_name,
         stage_times,
     })

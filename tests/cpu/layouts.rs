@@ -25,8 +25,8 @@ fn rust_layouts() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> {
         layout!(Hit { t, b1, b2, triangle }),
         layout!(ShadowRayWorkItem { origin, path, direction, t_max, contribution }),
         layout!(PathState { throughput, radiance }),
-        layout!(FilmPixel { mean, sample_count }),
-        layout!(QueueCounters { depth, ray_count, hit_count, escaped_count, shadow_count, non_finite_samples, extension_rays, shadow_rays }),
+        layout!(FilmPixel { mean, sample_count, m2, dropped }),
+        layout!(QueueCounters { depth, ray_count, hit_count, escaped_count, shadow_count, extension_rays, shadow_rays }),
     ]
 }
 

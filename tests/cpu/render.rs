@@ -2,8 +2,6 @@
 
 use crate::common::*;
 use glam::Vec3;
-use strata::cpu::film::{batch_mean_add, film_merge};
-use strata::gpu::layouts::FilmPixel;
 use strata::render::scene_data::SceneData;
 use strata::render::{Device, RenderSettings, render};
 
@@ -33,47 +31,13 @@ fn furnace_without_emission_seen_directly_is_one_half_per_bounce() {
 }
 
 #[test]
-fn film_running_mean_does_not_drift() {
-    // A constant sample must stay exactly constant after 10^7 samples (the failure of Mitsuba 2
-    // issue #82: float sums drift). Batches of 64 merged 156250 times.
-    let x = Vec3::splat(0.3) + Vec3::new(0.0, 1e-3, 7.77);
-    let mut pixel = FilmPixel::default();
-    for _ in 0..156_250 {
-        let mut batch = Vec3::ZERO;
-        for s in 1..=64 {
-            batch = batch_mean_add(batch, s, x);
-        }
-        pixel = film_merge(pixel, batch, 64);
-    }
-    assert_eq!(pixel.sample_count, 10_000_000);
-    assert_eq!(Vec3::from(pixel.mean), x);
-}
-
-#[test]
-fn film_mean_equals_the_mean_of_its_samples() {
-    // Merging batches of unequal sizes weights them by their counts.
-    let mut pixel = FilmPixel::default();
-    let mut all = Vec::new();
-    for (batch, size) in [(1.0f32, 1u32), (4.0, 3), (-2.0, 4)] {
-        let mut mean = Vec3::ZERO;
-        for s in 1..=size {
-            mean = batch_mean_add(mean, s, Vec3::splat(batch));
-            all.push(batch);
-        }
-        pixel = film_merge(pixel, mean, size);
-    }
-    let expected = all.iter().sum::<f32>() / all.len() as f32;
-    assert!((pixel.mean[0] - expected).abs() < 1e-6, "{} vs {expected}", pixel.mean[0]);
-}
-
-#[test]
 fn cornell_box_on_the_cpu_is_finite_and_every_pixel_written() {
     let scene = strata::scene::load_default(None).unwrap().scene;
     let settings = RenderSettings { width: 32, height: 32, spp: 8, ..Default::default() };
     let data = SceneData::new(&scene, 32, 32);
     let out = render(&data, &settings, Device::Cpu, None, |_| {}).unwrap();
     assert_eq!(out.spp, 8);
-    assert_eq!(out.non_finite_samples, 0);
+    assert_eq!(out.dropped_samples, 0);
     for p in &out.film {
         assert_eq!(p.sample_count, 8);
         assert!(p.mean.iter().all(|c| c.is_finite() && *c >= 0.0), "{p:?}");

@@ -53,7 +53,7 @@ fn cornell_box_is_finite_with_every_pixel_written_and_deterministic() {
     let data = SceneData::new(&scene, 40, 30);
     let settings = RenderSettings { width: 40, height: 30, spp: 12, ..Default::default() };
     let first = render(&data, &settings, Device::Gpu, Some(&gpu), |_| {}).unwrap();
-    assert_eq!(first.non_finite_samples, 0);
+    assert_eq!(first.dropped_samples, 0);
     for p in &first.film {
         assert_eq!(p.sample_count, 12, "every pixel receives every sample");
         assert!(p.mean.iter().all(|c| c.is_finite() && *c >= 0.0), "{p:?}");
