@@ -144,3 +144,41 @@ pub fn time_test_kernel(
     dispatch(repeats)?;
     Ok(start.elapsed())
 }
+
+/// Runs a test entry point with the scene bound as bind group 0 (as the renderer binds it) and
+/// `inputs` / `outputs` at @group(1) @binding(0) and @binding(1): for kernels that trace rays.
+pub fn run_scene_kernel<I: bytemuck::Pod, O: bytemuck::Pod>(
+    context: &GpuContext,
+    scene: &crate::render::scene_data::SceneData,
+    entry_file: &str,
+    entry_point: &str,
+    inputs: &[I],
+    output_count: usize,
+    sentinel: O,
+) -> Result<Vec<O>, GpuError> {
+    let device = &context.device;
+    let (scene_layout, scene_group) = crate::render::wavefront::scene_bind_group(context, scene)?;
+    let io_layout = bind_group_layout_at(device, "test", &[(0, BindingKind::ReadOnly), (1, BindingKind::ReadWrite)]);
+    let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some("scene test"),
+        bind_group_layouts: &[Some(&scene_layout), Some(&io_layout)],
+        immediate_size: 0,
+    });
+    let pipeline =
+        context.create_pipeline(&ShaderFiles::Embedded, entry_file, entry_point, &pipeline_layout, &sampler_constants(&scene.sampler))?;
+    let input = storage_buffer(device, "test inputs", inputs, wgpu::BufferUsages::empty());
+    let output = storage_buffer(device, "test outputs", &vec![sentinel; output_count], wgpu::BufferUsages::COPY_SRC);
+    let io_group = bind_group_at(device, "test", &io_layout, &[(0, input.as_entire_binding()), (1, output.as_entire_binding())]);
+    let mut encoder = device.create_command_encoder(&Default::default());
+    {
+        let mut pass = encoder.begin_compute_pass(&Default::default());
+        pass.set_pipeline(&pipeline);
+        pass.set_bind_group(0, &scene_group, &[]);
+        pass.set_bind_group(1, &io_group, &[]);
+        let (x, y) = super::workgroup_grid(inputs.len() as u32);
+        pass.dispatch_workgroups(x, y, 1);
+    }
+    context.queue.submit([encoder.finish()]);
+    context.wait()?;
+    context.read_buffer(&output, output_count)
+}

@@ -42,6 +42,7 @@ pub static EMBEDDED: &[(&str, &str)] = embed![
     "test/sampler_bench.wgsl",
     "test/sampler_test.wgsl",
     "test/sampling_test.wgsl",
+    "test/trace_test.wgsl",
 ];
 
 /// Where shader sources come from.

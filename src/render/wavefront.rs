@@ -55,6 +55,53 @@ impl Stage {
     }
 }
 
+/// Bind group 0 (`shaders/lib/scene.wgsl`, `lib/distribution.wgsl`, `lib/sampler.wgsl`): the scene
+/// and the sampler's pattern, read-only, uploaded once. Test kernels that trace rays bind it too.
+pub fn scene_bind_group(context: &GpuContext, scene: &SceneData) -> Result<(wgpu::BindGroupLayout, wgpu::BindGroup), GpuError> {
+    use BindingKind::*;
+    let device = &context.device;
+    let layout = bind_group_layout(
+        device,
+        "scene",
+        &[Uniform, UintTexture, UintTexture, UintTexture, UintTexture, UintTexture, ReadOnly, ReadOnly, ReadOnly, Uniform],
+    );
+    let none = wgpu::BufferUsages::empty();
+    let scene_params = uniform_buffer(device, "scene params", bytemuck::bytes_of(&scene.params));
+    let word_textures = [
+        ("bvh nodes", bytemuck::cast_slice(&scene.nodes)),
+        ("triangle vertices", bytemuck::cast_slice(&scene.triangle_vertices)),
+        ("triangle shading", bytemuck::cast_slice(&scene.triangle_shading)),
+        ("materials", bytemuck::cast_slice(&scene.materials)),
+        ("lights", bytemuck::cast_slice(&scene.lights)),
+    ]
+    .map(|(label, bytes)| word_texture(context, label, bytes).map(|t| t.create_view(&Default::default())));
+    let [nodes, vertices, shading, materials, lights] = word_textures;
+    let (nodes, vertices, shading, materials, lights) = (nodes?, vertices?, shading?, materials?, lights?);
+    let distributions = storage_buffer(device, "distributions", &scene.distributions, none);
+    let textures = storage_buffer(device, "textures", &scene.textures, none);
+    let texels = storage_buffer(device, "texels", &scene.texels, none);
+    let pattern = uniform_buffer(device, "sample pattern", bytemuck::cast_slice(&scene.sampler.pattern_uniform()));
+    let texture = wgpu::BindingResource::TextureView;
+    let group = bind_group(
+        device,
+        "scene",
+        &layout,
+        &[
+            scene_params.as_entire_binding(),
+            texture(&nodes),
+            texture(&vertices),
+            texture(&shading),
+            texture(&materials),
+            texture(&lights),
+            distributions.as_entire_binding(),
+            textures.as_entire_binding(),
+            texels.as_entire_binding(),
+            pattern.as_entire_binding(),
+        ],
+    );
+    Ok((layout, group))
+}
+
 enum Dispatch {
     Threads(u32),
     Single,
@@ -95,7 +142,7 @@ impl Wavefront {
     pub fn new(context: &GpuContext, scene: &SceneData, width: u32, height: u32, queue_capacity: u32) -> Result<Wavefront, GpuError> {
         let device = &context.device;
         use BindingKind::*;
-        let scene_layout = bind_group_layout(device, "scene", &[Uniform, UintTexture, UintTexture, UintTexture, UintTexture, UintTexture, ReadOnly, ReadOnly, ReadOnly, Uniform]);
+        let (scene_layout, scene_group) = scene_bind_group(context, scene)?;
         let state_layout = bind_group_layout(device, "wavefront state", &[Uniform, ReadWrite, ReadWrite, ReadWrite, ReadWrite, ReadWrite, ReadWrite, ReadWrite, ReadWrite]);
         let dispatch_layout = bind_group_layout(device, "dispatch arguments", &[ReadWrite]);
         let stage_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -119,28 +166,6 @@ impl Wavefront {
             .collect::<Result<Vec<_>, _>>()?;
 
         let none = wgpu::BufferUsages::empty();
-        let scene_params = uniform_buffer(device, "scene params", bytemuck::bytes_of(&scene.params));
-        let word_textures = [
-            ("bvh nodes", bytemuck::cast_slice(&scene.nodes)),
-            ("triangle vertices", bytemuck::cast_slice(&scene.triangle_vertices)),
-            ("triangle shading", bytemuck::cast_slice(&scene.triangle_shading)),
-            ("materials", bytemuck::cast_slice(&scene.materials)),
-            ("lights", bytemuck::cast_slice(&scene.lights)),
-        ]
-        .map(|(label, bytes)| word_texture(context, label, bytes).map(|t| t.create_view(&Default::default())));
-        let [nodes, vertices, shading, materials, lights] = word_textures;
-        let (nodes, vertices, shading, materials, lights) = (nodes?, vertices?, shading?, materials?, lights?);
-        let distributions = storage_buffer(device, "distributions", &scene.distributions, none);
-        let textures = storage_buffer(device, "textures", &scene.textures, none);
-        let texels = storage_buffer(device, "texels", &scene.texels, none);
-        let pattern = uniform_buffer(device, "sample pattern", bytemuck::cast_slice(&scene.sampler.pattern_uniform()));
-        let texture = wgpu::BindingResource::TextureView;
-        let scene_group = bind_group(device, "scene", &scene_layout, &[
-            scene_params.as_entire_binding(), texture(&nodes), texture(&vertices), texture(&shading),
-            texture(&materials), texture(&lights), distributions.as_entire_binding(),
-            textures.as_entire_binding(), texels.as_entire_binding(), pattern.as_entire_binding(),
-        ]);
-
         let zeroed = |label: &str, size: u64, usage: wgpu::BufferUsages| {
             device.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size, usage: wgpu::BufferUsages::STORAGE | usage, mapped_at_creation: false })
         };
