@@ -5,6 +5,10 @@ cornell-box.gltf  The Cornell box from the Cornell University Program of Compute
                   measured data (geometry in mm, scaled to metres), lit by its ceiling area light.
 furnace.gltf      A closed sphere seen from its centre; albedo 0.5, emission 0.5 on both faces.
                   Analytic answer: every pixel converges to L = Le / (1 - albedo) = 1.
+hard/cornell-tiny.gltf   The Cornell box 1e-4 times as large (0.55 mm across), at the origin.
+hard/cornell-huge.gltf   The Cornell box 1e5 times as large (550 km across), moved 1e5 away.
+                  Both must render like cornell-box.gltf: no acne, no light leaking into contact
+                  shadows (docs/hard-cases.md).
 """
 import base64, json, math, os, struct
 
@@ -60,11 +64,11 @@ def normalize(a):
     l = math.sqrt(dot(a, a)); return [x / l for x in a]
 
 
-def quads_mesh(name, material, quads, facing):
+def quads_mesh(name, material, quads, facing, scale=0.01, offset=(0, 0, 0)):
     """Flat-shaded quads, each wound so its normal points along facing(quad centre)."""
     positions, normals, indices = [], [], []
     for q in quads:
-        q = [[c * 0.01 for c in p] for p in q]  # mm -> m
+        q = [[c * scale + offset[i] for i, c in enumerate(p)] for p in q]  # mm -> m by default
         n = normalize(cross(sub(q[1], q[0]), sub(q[2], q[0])))
         centre = [sum(p[i] for p in q) / 4 for i in range(3)]
         if dot(n, facing(centre)) < 0:
@@ -77,11 +81,12 @@ def quads_mesh(name, material, quads, facing):
     return (name, material, positions, normals, indices)
 
 
-def cornell_box():
-    box_centre = [278.0 * 0.01, 274.4 * 0.01, 279.6 * 0.01]
+def cornell_box(scale=0.01, offset=(0, 0, 0)):
+    """The box in metres by default; other scales and offsets make the hard cases."""
+    box_centre = [c * scale + offset[i] for i, c in enumerate([278.0, 274.4, 279.6])]
     inward = lambda c: sub(box_centre, c)
     def outward_from(points):
-        centre = [sum(p[i] for p in points) / len(points) * 0.01 for i in range(3)]
+        centre = [sum(p[i] for p in points) / len(points) * scale + offset[i] for i in range(3)]
         return lambda c: sub(c, centre)
 
     floor = [[552.8, 0, 0], [0, 0, 0], [0, 0, 559.2], [549.6, 0, 559.2]]
@@ -111,21 +116,23 @@ def cornell_box():
          "emissiveFactor": [1.0, 12 / 17, 4 / 17],
          "extensions": {"KHR_materials_emissive_strength": {"emissiveStrength": 17.0}}},
     ]
+    mesh = lambda name, material, quads, facing: quads_mesh(name, material, quads, facing, scale, offset)
     meshes = [
-        quads_mesh("floor", 0, [floor], inward),
-        quads_mesh("ceiling", 0, [ceiling], inward),
-        quads_mesh("back wall", 0, [back], inward),
-        quads_mesh("red wall", 1, [red], inward),
-        quads_mesh("green wall", 2, [green], inward),
-        quads_mesh("light", 3, [light], lambda c: [0, -1, 0]),
-        quads_mesh("short block", 0, short_block, outward_from([p for q in short_block for p in q])),
-        quads_mesh("tall block", 0, tall_block, outward_from([p for q in tall_block for p in q])),
+        mesh("floor", 0, [floor], inward),
+        mesh("ceiling", 0, [ceiling], inward),
+        mesh("back wall", 0, [back], inward),
+        mesh("red wall", 1, [red], inward),
+        mesh("green wall", 2, [green], inward),
+        mesh("light", 3, [light], lambda c: [0, -1, 0]),
+        mesh("short block", 0, short_block, outward_from([p for q in short_block for p in q])),
+        mesh("tall block", 0, tall_block, outward_from([p for q in tall_block for p in q])),
     ]
     # Camera at (278, 273, -800) mm looking along +z; glTF cameras look along their local -z,
     # so the node turns half a turn about y.
     camera = {"camera": {"name": "cornell camera", "type": "perspective",
-                         "perspective": {"yfov": math.radians(39.3077), "aspectRatio": 1.0, "znear": 0.01}},
-              "node": {"name": "camera", "camera": 0, "translation": [2.78, 2.73, -8.0], "rotation": [0, 1, 0, 0]}}
+                         "perspective": {"yfov": math.radians(39.3077), "aspectRatio": 1.0, "znear": scale}},
+              "node": {"name": "camera", "camera": 0, "rotation": [0, 1, 0, 0],
+                       "translation": [c * scale + offset[i] for i, c in enumerate([278.0, 273.0, -800.0])]}}
     return gltf_document(meshes, materials, camera, ["KHR_materials_emissive_strength"])
 
 
@@ -164,7 +171,10 @@ def furnace():
     return gltf_document([("sphere", 0, [tuple(v) for v in verts], normals, indices)], materials, camera)
 
 
-for name, doc in [("cornell-box", cornell_box()), ("furnace", furnace())]:
+os.makedirs(os.path.join(HERE, "hard"), exist_ok=True)
+for name, doc in [("cornell-box", cornell_box()), ("furnace", furnace()),
+                  ("hard/cornell-tiny", cornell_box(scale=1e-6)),
+                  ("hard/cornell-huge", cornell_box(scale=1e3, offset=(1e5, 1e5, 1e5)))]:
     with open(os.path.join(HERE, name + ".gltf"), "w") as f:
         json.dump(doc, f, indent=1)
         f.write("\n")

@@ -125,15 +125,65 @@ fn safe_inverse(d: vec3f) -> vec3f {
     return 1.0 / safe;
 }
 
-// Wächter and Binder, "A Fast and Robust Method for Avoiding Self-Intersection" (Ray Tracing Gems,
-// 2019): move the point along the normal by a few ulps of its own magnitude (integer steps on the
-// float bits), with a small absolute step near the origin where ulps vanish.
-fn offset_ray_origin(p: vec3f, n: vec3f) -> vec3f {
-    let origin = 1.0 / 32.0;
-    let float_scale = 1.0 / 65536.0;
-    let int_scale = 256.0;
-    let offset_int = vec3i(int_scale * n);
-    let bits = bitcast<vec3i>(p) + select(offset_int, -offset_int, p < vec3f(0.0));
-    let p_int = bitcast<vec3f>(bits);
-    return select(p_int, p + float_scale * n, abs(p) < vec3f(origin));
+// gamma(7) = 7 u / (1 - 7 u) with u = 2^-24: the relative error bound of a 7-operation f32 result.
+const GAMMA_7: f32 = 4.1723269e-7;
+
+// Bound on the rounding error of a point interpolated from a triangle's vertices with
+// barycentrics b (pbrt-v4 bounds b0 p0 + b1 p1 + b2 p2 by gamma(7) sum |b_i p_i|), taken with each
+// vertex's largest coordinate in every component: the intersection test mixes all coordinates,
+// and a wall at x = 0 must still move off its plane. It scales with the vertices' magnitudes, so
+// it is as right for a triangle 1e-8 across at the origin as for one at 1e8.
+fn max_component(v: vec3f) -> f32 {
+    return max(max(abs(v.x), abs(v.y)), abs(v.z));
+}
+
+fn interpolation_error(b: vec3f, p0: vec3f, p1: vec3f, p2: vec3f) -> vec3f {
+    let magnitude = abs(b.x) * max_component(p0) + abs(b.y) * max_component(p1) + abs(b.z) * max_component(p2);
+    return vec3f(GAMMA_7 * magnitude);
+}
+
+fn next_float_up(x: f32) -> f32 {
+    let bits = bitcast<u32>(x);
+    if bits == 0x7f800000u {
+        return x;
+    }
+    if bits == 0x80000000u {
+        return 0.0;
+    }
+    return bitcast<f32>(select(bits - 1u, bits + 1u, x >= 0.0));
+}
+
+fn next_float_down(x: f32) -> f32 {
+    let bits = bitcast<u32>(x);
+    if bits == 0xff800000u {
+        return x;
+    }
+    if bits == 0u {
+        return -0.0;
+    }
+    return bitcast<f32>(select(bits + 1u, bits - 1u, x > 0.0));
+}
+
+// The intersection test's own t is a few ulps off too (pbrt-v4 bounds it per hit and requires t
+// above the bound); instead the origin moves this many error bounds: one was enough for every
+// case of the self-intersection tests (triangles from 1e-8 to 1e8, walls in coordinate planes),
+// four leave a margin.
+const OFFSET_SAFETY: f32 = 4.0;
+
+// A ray origin off the surface at p (coordinates within `error` of the true point) on the side
+// of n facing w: moved along n by the error bound projected on n (times OFFSET_SAFETY), then one
+// more ulp away (pbrt-v4's OffsetRayOrigin). The offset scales with the triangle's coordinates,
+// where a fixed epsilon would be lost in the rounding of large ones and jump over nearby
+// geometry at small ones.
+fn offset_ray_origin(p: vec3f, error: vec3f, n: vec3f, w: vec3f) -> vec3f {
+    let d = OFFSET_SAFETY * dot(abs(n), error);
+    var offset = d * n;
+    if dot(w, n) < 0.0 {
+        offset = -offset;
+    }
+    var po = p + offset;
+    po.x = select(select(po.x, next_float_down(po.x), offset.x < 0.0), next_float_up(po.x), offset.x > 0.0);
+    po.y = select(select(po.y, next_float_down(po.y), offset.y < 0.0), next_float_up(po.y), offset.y > 0.0);
+    po.z = select(select(po.z, next_float_down(po.z), offset.z < 0.0), next_float_up(po.z), offset.z > 0.0);
+    return po;
 }

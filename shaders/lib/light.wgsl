@@ -3,6 +3,7 @@
 #import "lib/scene.wgsl"
 #import "lib/sampling.wgsl"
 #import "lib/distribution.wgsl"
+#import "lib/intersect.wgsl"
 
 const LIGHT_TRIANGLE: u32 = 0u;
 const LIGHT_POINT: u32 = 1u;
@@ -33,6 +34,8 @@ struct LightSample {
     position: vec3f,
     // Normal at the sampled point (area lights; zero for delta lights), for the shadow-ray offset.
     normal: vec3f,
+    // Bound on the rounding error of `position` (area lights).
+    position_error: vec3f,
 }
 
 // glTF KHR_lights_punctual's spot cone: a smooth step of cos(angle) between the outer and inner
@@ -78,6 +81,7 @@ fn sample_light(p: vec3f, u_choice: f32, u_position: vec2f) -> LightSample {
         s.is_delta = false;
         s.position = x;
         s.normal = select(-n, n, cos_light > 0.0);
+        s.position_error = interpolation_error(b, p0, p1, p2);
         return s;
     }
     s.is_delta = true;

@@ -2,9 +2,12 @@
 // Rust twin: src/cpu/surface.rs.
 #import "lib/scene.wgsl"
 #import "lib/texture.wgsl"
+#import "lib/intersect.wgsl"
 
 struct Surface {
     position: vec3f,
+    // Bound on the rounding error of `position` (for ray offsets).
+    position_error: vec3f,
     // Geometric normal, flipped to the side the ray came from.
     geometric_normal: vec3f,
     // Interpolated shading normal on the same side as geometric_normal.
@@ -29,6 +32,7 @@ fn surface_at(triangle: u32, b1: f32, b2: f32, direction: vec3f) -> Surface {
     let b0 = 1.0 - b1 - b2;
     var s: Surface;
     s.position = b0 * p0 + b1 * p1 + b2 * p2;
+    s.position_error = interpolation_error(vec3f(b0, b1, b2), p0, p1, p2);
     let c = cross(p1 - p0, p2 - p0);
     s.area = 0.5 * length(c);
     let n = normalize(c);

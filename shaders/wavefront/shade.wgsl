@@ -56,10 +56,10 @@ fn shade(@builtin(global_invocation_id) id: vec3u) {
                 weight = power_heuristic(ls.pdf, lambert_pdf(s.shading_normal, ls.wi));
             }
             let contribution = path.throughput * f * ls.radiance * (cos_surface * weight / ls.pdf);
-            let origin = offset_ray_origin(s.position, s.geometric_normal);
+            let origin = offset_ray_origin(s.position, s.position_error, s.geometric_normal, ls.wi);
             var target_point = ls.position;
             if !ls.is_delta {
-                target_point = offset_ray_origin(ls.position, ls.normal);
+                target_point = offset_ray_origin(ls.position, ls.position_error, ls.normal, -ls.wi);
             }
             shadow_rays[atomicAdd(&queues.shadow_count, 1u)] =
                 ShadowRayWorkItem(origin, ray.path, target_point - origin, SHADOW_RAY_END, contribution);
@@ -89,7 +89,7 @@ fn shade(@builtin(global_invocation_id) id: vec3u) {
         }
     }
     paths[ray.path] = path;
-    let origin = offset_ray_origin(s.position, s.geometric_normal);
+    let origin = offset_ray_origin(s.position, s.position_error, s.geometric_normal, wi);
     rays[next_queue_offset() + atomicAdd(&queues.ray_count[(depth + 1u) & 1u], 1u)] =
         RayWorkItem(origin, ray.path, wi, bsdf_pdf);
 }

@@ -1,6 +1,6 @@
 //! Twin of `shaders/lib/intersect.wgsl`: watertight ray/triangle, slab test, ray-origin offset.
 
-use glam::{IVec3, UVec3, Vec2, Vec3};
+use glam::{UVec3, Vec2, Vec3};
 
 pub const NO_HIT: u32 = u32::MAX;
 
@@ -112,19 +112,50 @@ pub fn safe_inverse(d: Vec3) -> Vec3 {
     Vec3::ONE / Vec3::new(fix(d.x), fix(d.y), fix(d.z))
 }
 
-/// Wächter and Binder, "A Fast and Robust Method for Avoiding Self-Intersection" (2019).
-pub fn offset_ray_origin(p: Vec3, n: Vec3) -> Vec3 {
-    const ORIGIN: f32 = 1.0 / 32.0;
-    const FLOAT_SCALE: f32 = 1.0 / 65536.0;
-    const INT_SCALE: f32 = 256.0;
-    let offset_int = IVec3::new((INT_SCALE * n.x) as i32, (INT_SCALE * n.y) as i32, (INT_SCALE * n.z) as i32);
-    let step = |p: f32, o: i32, n: f32| {
-        if p.abs() < ORIGIN {
-            p + FLOAT_SCALE * n
-        } else {
-            let o = if p < 0.0 { o.wrapping_neg() } else { o };
-            f32::from_bits((p.to_bits() as i32).wrapping_add(o) as u32)
-        }
-    };
-    Vec3::new(step(p.x, offset_int.x, n.x), step(p.y, offset_int.y, n.y), step(p.z, offset_int.z, n.z))
+/// gamma(7) for f32.
+pub const GAMMA_7: f32 = 4.172_326_9e-7;
+
+/// pbrt-v4's error bound of a point interpolated from a triangle's vertices, with each vertex's
+/// largest coordinate in every component.
+pub fn interpolation_error(b: Vec3, p0: Vec3, p1: Vec3, p2: Vec3) -> Vec3 {
+    let magnitude = b.x.abs() * p0.abs().max_element() + b.y.abs() * p1.abs().max_element() + b.z.abs() * p2.abs().max_element();
+    Vec3::splat(GAMMA_7 * magnitude)
+}
+
+pub fn next_float_up(x: f32) -> f32 {
+    let bits = x.to_bits();
+    if bits == 0x7f80_0000 {
+        return x;
+    }
+    if bits == 0x8000_0000 {
+        return 0.0;
+    }
+    f32::from_bits(if x >= 0.0 { bits + 1 } else { bits - 1 })
+}
+
+pub fn next_float_down(x: f32) -> f32 {
+    let bits = x.to_bits();
+    if bits == 0xff80_0000 {
+        return x;
+    }
+    if bits == 0 {
+        return -0.0;
+    }
+    f32::from_bits(if x > 0.0 { bits - 1 } else { bits + 1 })
+}
+
+/// `shaders/lib/intersect.wgsl`'s OFFSET_SAFETY: error bounds the origin moves off the surface.
+pub const OFFSET_SAFETY: f32 = 4.0;
+
+/// pbrt-v4's OffsetRayOrigin: off the surface by the error bound projected on n (times
+/// OFFSET_SAFETY), on w's side.
+pub fn offset_ray_origin(p: Vec3, error: Vec3, n: Vec3, w: Vec3) -> Vec3 {
+    let d = OFFSET_SAFETY * n.abs().dot(error);
+    let mut offset = d * n;
+    if w.dot(n) < 0.0 {
+        offset = -offset;
+    }
+    let po = p + offset;
+    let round = |x: f32, o: f32| if o > 0.0 { next_float_up(x) } else if o < 0.0 { next_float_down(x) } else { x };
+    Vec3::new(round(po.x, offset.x), round(po.y, offset.y), round(po.z, offset.z))
 }

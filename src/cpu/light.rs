@@ -1,6 +1,7 @@
 //! Twin of `shaders/lib/light.wgsl`: light selection by a discrete CDF and light sampling.
 
 use super::bvh::triangle_vertex;
+use super::intersect::interpolation_error;
 use super::distribution::{discrete_probability, sample_discrete};
 use super::sampling::{area_to_solid_angle_pdf, sample_uniform_triangle};
 use crate::gpu::layouts::{LIGHT_DIRECTIONAL, LIGHT_SPOT, LIGHT_TRIANGLE, Light};
@@ -26,6 +27,7 @@ pub struct LightSample {
     pub is_delta: bool,
     pub position: Vec3,
     pub normal: Vec3,
+    pub position_error: Vec3,
 }
 
 pub fn spot_falloff(light: &Light, wi: Vec3) -> f32 {
@@ -68,6 +70,7 @@ pub fn sample_light(scene: &SceneData, p: Vec3, u_choice: f32, u_position: [f32;
         s.is_delta = false;
         s.position = x;
         s.normal = if cos_light > 0.0 { n } else { -n };
+        s.position_error = interpolation_error(b, p0, p1, p2);
         return s;
     }
     s.is_delta = true;

@@ -1,6 +1,7 @@
 //! Twin of `shaders/lib/surface.wgsl`: the shading point at a hit.
 
 use super::bvh::triangle_vertex;
+use super::intersect::interpolation_error;
 use super::texture::sample_texture;
 use crate::gpu::layouts::NO_TEXTURE;
 use crate::render::scene_data::SceneData;
@@ -9,6 +10,7 @@ use glam::{Vec2, Vec3};
 #[derive(Clone, Copy, Debug)]
 pub struct Surface {
     pub position: Vec3,
+    pub position_error: Vec3,
     pub geometric_normal: Vec3,
     pub shading_normal: Vec3,
     pub area: f32,
@@ -47,6 +49,7 @@ pub fn surface_at(scene: &SceneData, triangle: u32, b1: f32, b2: f32, direction:
     let emits = front_face || material.double_sided != 0;
     Surface {
         position,
+        position_error: interpolation_error(Vec3::new(b0, b1, b2), p0, p1, p2),
         geometric_normal,
         shading_normal,
         area,

@@ -84,8 +84,8 @@ pub fn shade(scene: &SceneData, pass: &PassParams, depth: u32, ray: &RayWorkItem
         if ls.pdf > 0.0 && cos_surface > 0.0 && ls.wi.dot(s.geometric_normal) > 0.0 && ls.radiance != Vec3::ZERO {
             let weight = if ls.is_delta { 1.0 } else { power_heuristic(ls.pdf, lambert_pdf(s.shading_normal, ls.wi)) };
             let contribution = throughput * f * ls.radiance * (cos_surface * weight / ls.pdf);
-            let origin = offset_ray_origin(s.position, s.geometric_normal);
-            let target = if ls.is_delta { ls.position } else { offset_ray_origin(ls.position, ls.normal) };
+            let origin = offset_ray_origin(s.position, s.position_error, s.geometric_normal, ls.wi);
+            let target = if ls.is_delta { ls.position } else { offset_ray_origin(ls.position, ls.position_error, ls.normal, -ls.wi) };
             out.shadow_ray = Some(ShadowRayWorkItem {
                 origin: origin.to_array(),
                 path: ray.path,
@@ -115,7 +115,7 @@ pub fn shade(scene: &SceneData, pass: &PassParams, depth: u32, ray: &RayWorkItem
         }
     }
     path.throughput = throughput.to_array();
-    let origin = offset_ray_origin(s.position, s.geometric_normal);
+    let origin = offset_ray_origin(s.position, s.position_error, s.geometric_normal, wi);
     out.continuation = Some(RayWorkItem { origin: origin.to_array(), path: ray.path, direction: wi.to_array(), bsdf_pdf });
     out
 }

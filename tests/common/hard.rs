@@ -306,3 +306,102 @@ pub fn check_slab_edge_cases(trace: Tracer) {
         assert_eq!(hit_triangle(&r) != NO_HIT, *expected, "origin {o} direction {d}: {r:?}");
     }
 }
+
+/// Rays spawned from hit points on triangles whose coordinates range from 1e-8 to 1e8 (and tiny
+/// triangles far from the origin) never hit their own triangle again: primary rays hit the
+/// triangle, the hit point is rebuilt from barycentrics with its error bound, and secondary rays
+/// leave from the offset origin, in random directions on the normal's side (reflection) and on
+/// the other side (transmission). `spawn` answers (hit triangle of the primary, of the secondary).
+pub type Spawner<'a> = &'a dyn Fn(&SceneData, &[TraceQuery]) -> Vec<[f32; 4]>;
+
+pub fn self_intersection_cases() -> Vec<(String, [Vec3; 3])> {
+    // Walls in coordinate planes (a coordinate exactly 0 everywhere, as the Cornell box has): the
+    // offset must still leave the plane.
+    let mut cases = vec![
+        ("the plane x = 0".to_string(), [Vec3::new(0.0, 0.0, 0.0), Vec3::new(0.0, 5.0, 0.3), Vec3::new(0.0, 1.0, 5.0)]),
+        ("the plane z = 0 far out".to_string(), [Vec3::new(1e5, 2e5, 0.0), Vec3::new(1e5 + 10.0, 2e5, 0.0), Vec3::new(1e5, 2e5 + 10.0, 0.0)]),
+    ];
+    for scale in [1e-8f32, 1e-4, 1.0, 1e4, 1e8] {
+        cases.push((format!("size {scale:e} at the origin"), [Vec3::ZERO, Vec3::new(scale, 0.1 * scale, 0.0), Vec3::new(0.3 * scale, scale, 0.2 * scale)]));
+        let far = Vec3::new(scale, -0.7 * scale, 0.4 * scale);
+        let size = (scale * 1e-3).max(1e-8);
+        cases.push((format!("size {size:e} at {scale:e}"), [far, far + Vec3::new(size, 0.0, 0.3 * size), far + Vec3::new(0.1 * size, size, -0.2 * size)]));
+    }
+    cases
+}
+
+pub fn check_self_intersection(spawn: Spawner) {
+    let mut rng = Pcg32::seed_from_u64(16);
+    for (name, triangle) in self_intersection_cases() {
+        let data = SceneData::new(&triangle_scene(&[triangle]), 4, 4);
+        let normal = (triangle[1] - triangle[0]).cross(triangle[2] - triangle[0]).normalize();
+        let size = (triangle[1] - triangle[0]).length();
+        let mut queries = Vec::new();
+        for _ in 0..4000 {
+            let (b1, b2) = (rng.random::<f32>(), rng.random::<f32>());
+            let (b1, b2) = if b1 + b2 > 1.0 { (1.0 - b1, 1.0 - b2) } else { (b1, b2) };
+            let target = triangle[0] + (triangle[1] - triangle[0]) * b1 + (triangle[2] - triangle[0]) * b2;
+            let side = if rng.random::<bool>() { normal } else { -normal };
+            let origin = target + (side + (Vec3::new(rng.random(), rng.random(), rng.random()) - Vec3::splat(0.5))).normalize() * size;
+            queries.push(query(origin, (target - origin).normalize(), f32::MAX, CLOSEST));
+        }
+        let results = spawn(&data, &queries);
+        let primaries = results.iter().filter(|r| r[0].to_bits() != NO_HIT).count();
+        let rehits = results.iter().filter(|r| r[0].to_bits() != NO_HIT && r[1].to_bits() != NO_HIT).count();
+        assert!(primaries > 3000, "{name}: only {primaries} primary rays hit");
+        assert_eq!(rehits, 0, "{name}: {rehits} of {primaries} spawned rays hit their own triangle again");
+    }
+}
+
+/// The CPU twin of `spawn_test` in `shaders/test/trace_test.wgsl`.
+pub fn cpu_spawn(data: &SceneData, queries: &[TraceQuery]) -> Vec<[f32; 4]> {
+    use strata::cpu::bsdf::sample_lambert;
+    use strata::cpu::bvh::trace_closest;
+    use strata::cpu::intersect::offset_ray_origin;
+    use strata::cpu::rng::{pcg4d, u32_to_unit_float};
+    use strata::cpu::surface::surface_at;
+    let none = f32::from_bits(NO_HIT);
+    queries
+        .iter()
+        .enumerate()
+        .map(|(i, q)| {
+            let direction = Vec3::from(q.direction);
+            let primary = trace_closest(data, q.origin.into(), direction);
+            if primary.triangle == NO_HIT {
+                return [none, none, 0.0, 0.0];
+            }
+            let s = surface_at(data, primary.triangle, primary.b1, primary.b2, direction);
+            let h = pcg4d([i as u32, 0x5a5a, 0, 0]);
+            let side = if i % 2 == 0 { 1.0 } else { -1.0 };
+            let wi = sample_lambert(side * s.geometric_normal, [u32_to_unit_float(h[0]), u32_to_unit_float(h[1])]);
+            let origin = offset_ray_origin(s.position, s.position_error, s.geometric_normal, wi);
+            let secondary = trace_closest(data, origin, wi);
+            [f32::from_bits(primary.triangle), f32::from_bits(secondary.triangle), secondary.t, 0.0]
+        })
+        .collect()
+}
+
+/// The Cornell box at 1e-4 (at the origin) and at 1e5 (moved 1e5 away) renders like the
+/// unscaled one, on the same sample stream: no acne (dark speckles where rays re-hit their own
+/// surface), no light leaking into the contact shadows of the blocks. Images agree in mean within
+/// 3 standard errors, and pixel by pixel.
+pub fn check_scaled_scenes_render_alike(render: &dyn Fn(&SceneData, u32, u32, u32) -> Vec<strata::gpu::layouts::FilmPixel>) {
+    use super::{cpu_path_radiance, estimate, film_mean, load_scene, whole_image_pass};
+    let (width, height, spp) = (48, 48, 16);
+    let reference_data = SceneData::new(&load_scene("scenes/cornell-box.gltf"), width, height);
+    let reference = render(&reference_data, width, height, spp);
+    let spread = estimate(&cpu_path_radiance(&reference_data, &whole_image_pass(width, height, spp, 0, 8, 0)));
+    let reference_mean = film_mean(&reference);
+    for file in ["scenes/hard/cornell-tiny.gltf", "scenes/hard/cornell-huge.gltf"] {
+        let data = SceneData::new(&load_scene(file), width, height);
+        let film = render(&data, width, height, spp);
+        let mean = film_mean(&film);
+        for c in 0..3 {
+            let z = (mean[c] - reference_mean[c]) / spread.standard_error[c];
+            assert!(z.abs() < 3.0, "{file}: channel {c} mean {} against {} (z = {z:.2})", mean[c], reference_mean[c]);
+        }
+        // Same samples, same paths, except where rounding sends one elsewhere.
+        let differing = film.iter().zip(&reference).filter(|(a, b)| (0..3).any(|c| (a.mean[c] - b.mean[c]).abs() > 0.02 * b.mean[c].max(0.05))).count();
+        assert!(differing * 100 < film.len(), "{file}: {differing} of {} pixels differ by more than 2% from the unscaled box", film.len());
+    }
+}

@@ -6,6 +6,7 @@ mod common;
 mod bvh;
 mod cli;
 mod gltf_import;
+mod hard_self_intersection;
 mod hard_triangles;
 mod layouts;
 mod render;

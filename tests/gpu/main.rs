@@ -6,6 +6,7 @@
 mod common;
 
 mod equivalence;
+mod hard_self_intersection;
 mod hard_triangles;
 mod render;
 mod warps;
