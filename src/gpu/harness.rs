@@ -17,11 +17,14 @@ pub struct KernelData {
     pub sampler: SamplerData,
     /// Distribution tables (`render::distributions`), at binding 6.
     pub distributions: Vec<u32>,
+    /// Invocations to run (workgroups of 64, laid out in 2D past 65535 of them); one per input
+    /// element when None.
+    pub threads: Option<u32>,
 }
 
 impl Default for KernelData {
     fn default() -> Self {
-        KernelData { sampler: SamplerData::default(), distributions: vec![0, 0] }
+        KernelData { sampler: SamplerData::default(), distributions: vec![0, 0], threads: None }
     }
 }
 
@@ -74,7 +77,8 @@ pub fn run_test_kernel<I: bytemuck::Pod, O: bytemuck::Pod>(
         let mut pass = encoder.begin_compute_pass(&Default::default());
         pass.set_pipeline(&pipeline);
         pass.set_bind_group(0, &group, &[]);
-        pass.dispatch_workgroups((inputs.len() as u32).div_ceil(64).max(1), 1, 1);
+        let (x, y) = super::workgroup_grid(data.threads.unwrap_or(inputs.len() as u32));
+        pass.dispatch_workgroups(x, y, 1);
     }
     context.queue.submit([encoder.finish()]);
     context.wait()?;

@@ -39,6 +39,8 @@ pub static EMBEDDED: &[(&str, &str)] = embed![
     "wavefront/shade.wgsl",
     "wavefront/state.wgsl",
     "wavefront/trace_shadow_rays.wgsl",
+    "test/distribution_test.wgsl",
+    "test/platform_probe.wgsl",
     "test/sampler_bench.wgsl",
     "test/sampler_test.wgsl",
     "test/sampling_test.wgsl",

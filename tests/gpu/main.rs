@@ -6,6 +6,8 @@
 mod common;
 
 mod equivalence;
+mod hard_distributions;
+mod hard_platform;
 mod hard_self_intersection;
 mod hard_triangles;
 mod render;
