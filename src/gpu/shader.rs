@@ -40,6 +40,7 @@ pub static EMBEDDED: &[(&str, &str)] = embed![
     "wavefront/state.wgsl",
     "wavefront/trace_shadow_rays.wgsl",
     "test/distribution_test.wgsl",
+    "test/film_test.wgsl",
     "test/platform_probe.wgsl",
     "test/sampler_bench.wgsl",
     "test/sampler_test.wgsl",

@@ -111,3 +111,30 @@ pub fn lit_plane(kind: strata::scene::PunctualLightKind, h: f32, intensity: f32)
         environment: Vec3::ZERO,
     }
 }
+
+/// The black furnace: inside a closed sphere that emits `radiance` and reflects nothing, every
+/// path has exactly that value: zero variance.
+pub fn black_furnace(radiance: f32) -> Scene {
+    let mut scene = furnace();
+    scene.materials = vec![strata::scene::Material { base_color: Vec3::ZERO, emission: Vec3::splat(radiance), double_sided: true, ..Default::default() }];
+    scene
+}
+
+/// The furnace with three triangles that reflect 1e30 times what they receive: paths that bounce
+/// off them carry samples around 1e30 to the film (finite arithmetic all the way, so both devices
+/// compute the same ones); the others do not.
+pub fn poisoned_furnace() -> Scene {
+    let mut scene = furnace();
+    let base = scene.materials[0].clone();
+    scene.materials.push(strata::scene::Material { base_color: Vec3::splat(1e30), ..base.clone() });
+    // Three triangles in front of the camera (which looks along -z from the centre).
+    let mut in_front: Vec<usize> = (0..scene.triangles.len()).collect();
+    in_front.sort_by(|&a, &b| {
+        let z = |i: usize| scene.triangles[i].positions.iter().map(|p| p.z).sum::<f32>();
+        z(a).total_cmp(&z(b))
+    });
+    for &t in in_front.iter().take(3) {
+        scene.triangles[t].material = 1;
+    }
+    scene
+}

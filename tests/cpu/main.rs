@@ -6,6 +6,7 @@ mod common;
 mod bvh;
 mod cli;
 mod gltf_import;
+mod hard_accumulation;
 mod hard_distributions;
 mod hard_self_intersection;
 mod hard_triangles;

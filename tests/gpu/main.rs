@@ -6,6 +6,7 @@
 mod common;
 
 mod equivalence;
+mod hard_accumulation;
 mod hard_distributions;
 mod hard_platform;
 mod hard_self_intersection;

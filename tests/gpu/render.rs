@@ -3,11 +3,9 @@
 
 use crate::common::*;
 use crate::context;
-use glam::Vec3;
 use std::process::Command;
 use strata::render::scene_data::SceneData;
 use strata::render::{Device, RenderSettings, render};
-use strata::scene::Material;
 
 #[test]
 fn furnace_converges_to_one_on_the_gpu() {
@@ -30,20 +28,6 @@ fn furnace_converges_to_one_on_the_gpu() {
             assert!(((p.mean[c] as f64) - 1.0).abs() < 6.0 * pixel_error[c], "pixel {p:?}");
         }
     }
-}
-
-#[test]
-fn constant_radiance_stays_exactly_constant_after_ten_million_samples() {
-    // Inside a black sphere emitting 0.3 (not a binary fraction), every sample is exactly 0.3f;
-    // a film that summed samples in f32 would drift (Mitsuba 2 issue #82). One pixel, 10^7 samples.
-    let Some(gpu) = context() else { return };
-    let mut scene = furnace();
-    scene.materials = vec![Material { base_color: Vec3::ZERO, emission: Vec3::splat(0.3), double_sided: true, ..Default::default() }];
-    let data = SceneData::new(&scene, 1, 1);
-    let settings = RenderSettings { width: 1, height: 1, spp: 10_000_000, paths_per_batch: 1 << 18, ..Default::default() };
-    let out = render(&data, &settings, Device::Gpu, Some(&gpu), |_| {}).unwrap();
-    assert_eq!(out.film[0].sample_count, 10_000_000);
-    assert_eq!(out.film[0].mean, [0.3f32; 3]);
 }
 
 #[test]
