@@ -3,8 +3,11 @@
 // 0 fma(a, b, c) for a = b = 1 + 2^-23, c = -(1 + 2^-22): 2^-46 if fused, 0 if not
 // 1 (big + small) - big for big = 2^24, small = 1.5: 2 when evaluated as written, 1.5 if reassociated
 // 2 a subnormal (2^-140) times 1: itself, or 0 if subnormals are flushed
-// 3 0 / 0 as bits, 4 1 / 0 as bits, 5 whether the film's bit-pattern test rejects 0 / 0 and 1 / 0
-// 6 whether x != x holds for 0 / 0 (a test the renderer never relies on)
+// 3 0 / 0 as bits, 4 1 / 0 as bits (arithmetic that makes them is undefined under fast math:
+//   the compiler may assume it never happens, so only values loaded from memory are tested next)
+// 5 whether the film's bit-pattern test rejects a NaN and an infinity loaded from memory
+//   (inputs[7], inputs[8]) and keeps 1
+// 6 whether x != x holds for the loaded NaN (a test the renderer never relies on)
 // 7 iterations a loop of `inputs[6]` iterations runs
 #import "lib/film.wgsl"
 
@@ -25,8 +28,10 @@ fn platform_probe() {
     let inf = inputs[5] / zero;
     outputs[3] = bitcast<u32>(nan);
     outputs[4] = bitcast<u32>(inf);
-    outputs[5] = select(0u, 1u, !is_accumulable(vec3f(nan)) && !is_accumulable(vec3f(inf)) && is_accumulable(vec3f(inputs[5])));
-    outputs[6] = select(0u, 1u, nan != nan);
+    let loaded_nan = inputs[7];
+    let loaded_inf = inputs[8];
+    outputs[5] = select(0u, 1u, !is_accumulable(vec3f(loaded_nan)) && !is_accumulable(vec3f(loaded_inf)) && is_accumulable(vec3f(inputs[5])));
+    outputs[6] = select(0u, 1u, loaded_nan != loaded_nan);
     var count = 0u;
     let limit = u32(inputs[6]);
     for (var i = 0u; i < limit; i++) {
