@@ -9,14 +9,17 @@
 //! | [`gpu`] | device, `#import` composer with source map, struct layouts, test harness | |
 //! | [`render`] | progressive driver; `render::wavefront`, one fn per stage; scene arrays | `shaders/wavefront/*.wgsl` |
 //! | [`cpu`] | reference kernel, one module per shader file | `shaders/lib/*.wgsl` |
-//! | [`image`] | EXR and PNG output | |
+//! | [`image`] | EXR and PNG output, a small canvas for pictures | |
 //!
-//! `cpu::rng` ⇔ `lib/rng.wgsl`, `cpu::sampler` ⇔ `lib/sampler.wgsl`, `cpu::sampling` ⇔
-//! `lib/sampling.wgsl`, `cpu::intersect` ⇔ `lib/intersect.wgsl`, `cpu::bvh` ⇔ `lib/bvh.wgsl`,
-//! `cpu::texture` ⇔ `lib/texture.wgsl`, `cpu::surface` ⇔ `lib/surface.wgsl`, `cpu::bsdf` ⇔
-//! `lib/bsdf.wgsl`, `cpu::light` ⇔ `lib/light.wgsl`, `cpu::camera` ⇔ `lib/camera.wgsl`,
-//! `cpu::film` ⇔ `lib/film.wgsl`, `cpu::distribution` ⇔ `lib/distribution.wgsl`, `cpu::wavefront::{generate_camera_rays, intersect_closest,
-//! handle_escaped_rays, shade, trace_shadow_rays, accumulate}` ⇔ `shaders/wavefront/<name>.wgsl`.
+//! Twins: `cpu::rng` ⇔ `lib/rng.wgsl`, `cpu::sampler` ⇔ `lib/sampler.wgsl`, `cpu::sampling` ⇔
+//! `lib/sampling.wgsl`, `cpu::distribution` ⇔ `lib/distribution.wgsl`, `cpu::intersect` ⇔
+//! `lib/intersect.wgsl`, `cpu::bvh` ⇔ `lib/bvh.wgsl`, `cpu::texture` ⇔ `lib/texture.wgsl`,
+//! `cpu::surface` ⇔ `lib/surface.wgsl`, `cpu::bsdf` ⇔ `lib/bsdf.wgsl`, `cpu::light` ⇔
+//! `lib/light.wgsl`, `cpu::camera` ⇔ `lib/camera.wgsl`, `cpu::film` ⇔ `lib/film.wgsl`, and
+//! `cpu::wavefront::{generate_camera_rays, intersect_closest, handle_escaped_rays, shade,
+//! trace_shadow_rays, accumulate}` ⇔ `shaders/wavefront/<name>.wgsl`. Host-side data for the
+//! samplers and distributions is built in `render::sampler_data` and `render::distributions`;
+//! [`pictures`] draws point sets, spectra and warps.
 
 pub mod bvh;
 pub mod cpu;

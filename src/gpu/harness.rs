@@ -28,6 +28,78 @@ impl Default for KernelData {
     }
 }
 
+/// A test kernel's pipeline and bind group 0: inputs, outputs, the distribution tables and the
+/// sample pattern.
+struct TestKernel {
+    pipeline: wgpu::ComputePipeline,
+    group: wgpu::BindGroup,
+    output: wgpu::Buffer,
+}
+
+impl TestKernel {
+    fn new<I: bytemuck::Pod, O: bytemuck::Pod>(
+        context: &GpuContext,
+        entry_file: &str,
+        entry_point: &str,
+        inputs: &[I],
+        outputs: &[O],
+        data: &KernelData,
+    ) -> Result<TestKernel, GpuError> {
+        let device = &context.device;
+        let layout = bind_group_layout_at(
+            device,
+            "test",
+            &[
+                (0, BindingKind::ReadOnly),
+                (1, BindingKind::ReadWrite),
+                (DISTRIBUTIONS_BINDING, BindingKind::ReadOnly),
+                (SAMPLE_PATTERN_BINDING, BindingKind::Uniform),
+            ],
+        );
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("test"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let constants = sampler_constants(&data.sampler);
+        let pipeline = context.create_pipeline(&ShaderFiles::Embedded, entry_file, entry_point, &pipeline_layout, &constants)?;
+        let input = storage_buffer(device, "test inputs", inputs, wgpu::BufferUsages::empty());
+        let output = storage_buffer(device, "test outputs", outputs, wgpu::BufferUsages::COPY_SRC);
+        let pattern = uniform_buffer(device, "sample pattern", bytemuck::cast_slice(&data.sampler.pattern_uniform()));
+        let distributions = storage_buffer(device, "distributions", &data.distributions, wgpu::BufferUsages::empty());
+        let group = bind_group_at(
+            device,
+            "test",
+            &layout,
+            &[
+                (0, input.as_entire_binding()),
+                (1, output.as_entire_binding()),
+                (DISTRIBUTIONS_BINDING, distributions.as_entire_binding()),
+                (SAMPLE_PATTERN_BINDING, pattern.as_entire_binding()),
+            ],
+        );
+        Ok(TestKernel { pipeline, group, output })
+    }
+}
+
+/// `repeats` dispatches of `threads` invocations in one submission, waited for.
+fn dispatch(context: &GpuContext, pipeline: &wgpu::ComputePipeline, groups: &[&wgpu::BindGroup], threads: u32, repeats: u32) -> Result<(), GpuError> {
+    let mut encoder = context.device.create_command_encoder(&Default::default());
+    {
+        let mut pass = encoder.begin_compute_pass(&Default::default());
+        pass.set_pipeline(pipeline);
+        for (i, group) in groups.iter().enumerate() {
+            pass.set_bind_group(i as u32, *group, &[]);
+        }
+        let (x, y) = super::workgroup_grid(threads);
+        for _ in 0..repeats {
+            pass.dispatch_workgroups(x, y, 1);
+        }
+    }
+    context.queue.submit([encoder.finish()]);
+    context.wait()
+}
+
 /// Output elements are pre-filled with `sentinel`, so an element the shader never wrote shows up.
 pub fn run_test_kernel<I: bytemuck::Pod, O: bytemuck::Pod>(
     context: &GpuContext,
@@ -38,55 +110,13 @@ pub fn run_test_kernel<I: bytemuck::Pod, O: bytemuck::Pod>(
     sentinel: O,
     data: &KernelData,
 ) -> Result<Vec<O>, GpuError> {
-    let sampler = &data.sampler;
-    let device = &context.device;
-    let layout = bind_group_layout_at(
-        device,
-        "test",
-        &[
-            (0, BindingKind::ReadOnly),
-            (1, BindingKind::ReadWrite),
-            (DISTRIBUTIONS_BINDING, BindingKind::ReadOnly),
-            (SAMPLE_PATTERN_BINDING, BindingKind::Uniform),
-        ],
-    );
-    let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-        label: Some("test"),
-        bind_group_layouts: &[Some(&layout)],
-        immediate_size: 0,
-    });
-    let pipeline =
-        context.create_pipeline(&ShaderFiles::Embedded, entry_file, entry_point, &pipeline_layout, &sampler_constants(sampler))?;
-    let input = storage_buffer(device, "test inputs", inputs, wgpu::BufferUsages::empty());
-    let output = storage_buffer(device, "test outputs", &vec![sentinel; output_count], wgpu::BufferUsages::COPY_SRC);
-    let pattern = uniform_buffer(device, "sample pattern", bytemuck::cast_slice(&sampler.pattern_uniform()));
-    let distributions = storage_buffer(device, "distributions", &data.distributions, wgpu::BufferUsages::empty());
-    let group = bind_group_at(
-        device,
-        "test",
-        &layout,
-        &[
-            (0, input.as_entire_binding()),
-            (1, output.as_entire_binding()),
-            (DISTRIBUTIONS_BINDING, distributions.as_entire_binding()),
-            (SAMPLE_PATTERN_BINDING, pattern.as_entire_binding()),
-        ],
-    );
-    let mut encoder = device.create_command_encoder(&Default::default());
-    {
-        let mut pass = encoder.begin_compute_pass(&Default::default());
-        pass.set_pipeline(&pipeline);
-        pass.set_bind_group(0, &group, &[]);
-        let (x, y) = super::workgroup_grid(data.threads.unwrap_or(inputs.len() as u32));
-        pass.dispatch_workgroups(x, y, 1);
-    }
-    context.queue.submit([encoder.finish()]);
-    context.wait()?;
-    context.read_buffer(&output, output_count)
+    let kernel = TestKernel::new(context, entry_file, entry_point, inputs, &vec![sentinel; output_count], data)?;
+    dispatch(context, &kernel.pipeline, &[&kernel.group], data.threads.unwrap_or(inputs.len() as u32), 1)?;
+    context.read_buffer(&kernel.output, output_count)
 }
 
-/// GPU time of `repeats` dispatches of a test kernel over `threads` invocations (after one
-/// untimed dispatch that compiles it), for benchmarks: inputs are `inputs`, outputs `threads` u32.
+/// Wall time of `repeats` dispatches of a test kernel over `threads` invocations (after one
+/// untimed dispatch that compiles it), for benchmarks: outputs are `threads` u32.
 pub fn time_test_kernel(
     context: &GpuContext,
     entry_file: &str,
@@ -96,56 +126,10 @@ pub fn time_test_kernel(
     repeats: u32,
     data: &KernelData,
 ) -> Result<std::time::Duration, GpuError> {
-    let device = &context.device;
-    let layout = bind_group_layout_at(
-        device,
-        "bench",
-        &[
-            (0, BindingKind::ReadOnly),
-            (1, BindingKind::ReadWrite),
-            (DISTRIBUTIONS_BINDING, BindingKind::ReadOnly),
-            (SAMPLE_PATTERN_BINDING, BindingKind::Uniform),
-        ],
-    );
-    let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-        label: Some("bench"),
-        bind_group_layouts: &[Some(&layout)],
-        immediate_size: 0,
-    });
-    let pipeline =
-        context.create_pipeline(&ShaderFiles::Embedded, entry_file, entry_point, &pipeline_layout, &sampler_constants(&data.sampler))?;
-    let input = storage_buffer(device, "bench inputs", inputs, wgpu::BufferUsages::empty());
-    let output = storage_buffer(device, "bench outputs", &vec![0u32; threads as usize], wgpu::BufferUsages::empty());
-    let pattern = uniform_buffer(device, "sample pattern", bytemuck::cast_slice(&data.sampler.pattern_uniform()));
-    let distributions = storage_buffer(device, "distributions", &data.distributions, wgpu::BufferUsages::empty());
-    let group = bind_group_at(
-        device,
-        "bench",
-        &layout,
-        &[
-            (0, input.as_entire_binding()),
-            (1, output.as_entire_binding()),
-            (DISTRIBUTIONS_BINDING, distributions.as_entire_binding()),
-            (SAMPLE_PATTERN_BINDING, pattern.as_entire_binding()),
-        ],
-    );
-    let dispatch = |count: u32| {
-        let mut encoder = device.create_command_encoder(&Default::default());
-        {
-            let mut pass = encoder.begin_compute_pass(&Default::default());
-            pass.set_pipeline(&pipeline);
-            pass.set_bind_group(0, &group, &[]);
-            let (x, y) = super::workgroup_grid(threads);
-            for _ in 0..count {
-                pass.dispatch_workgroups(x, y, 1);
-            }
-        }
-        context.queue.submit([encoder.finish()]);
-        context.wait()
-    };
-    dispatch(1)?;
+    let kernel = TestKernel::new(context, entry_file, entry_point, inputs, &vec![0u32; threads as usize], data)?;
+    dispatch(context, &kernel.pipeline, &[&kernel.group], threads, 1)?;
     let start = std::time::Instant::now();
-    dispatch(repeats)?;
+    dispatch(context, &kernel.pipeline, &[&kernel.group], threads, repeats)?;
     Ok(start.elapsed())
 }
 
@@ -173,16 +157,6 @@ pub fn run_scene_kernel<I: bytemuck::Pod, O: bytemuck::Pod>(
     let input = storage_buffer(device, "test inputs", inputs, wgpu::BufferUsages::empty());
     let output = storage_buffer(device, "test outputs", &vec![sentinel; output_count], wgpu::BufferUsages::COPY_SRC);
     let io_group = bind_group_at(device, "test", &io_layout, &[(0, input.as_entire_binding()), (1, output.as_entire_binding())]);
-    let mut encoder = device.create_command_encoder(&Default::default());
-    {
-        let mut pass = encoder.begin_compute_pass(&Default::default());
-        pass.set_pipeline(&pipeline);
-        pass.set_bind_group(0, &scene_group, &[]);
-        pass.set_bind_group(1, &io_group, &[]);
-        let (x, y) = super::workgroup_grid(inputs.len() as u32);
-        pass.dispatch_workgroups(x, y, 1);
-    }
-    context.queue.submit([encoder.finish()]);
-    context.wait()?;
+    dispatch(context, &pipeline, &[&scene_group, &io_group], inputs.len() as u32, 1)?;
     context.read_buffer(&output, output_count)
 }
