@@ -13,11 +13,20 @@ const LIGHT_DIRECTIONAL: u32 = 3u;
 // The light CDF (by emitted power) is the first table in `distributions`.
 const LIGHT_DISTRIBUTION: u32 = 0u;
 
+const LIGHT_SELECTION_UNIFORM: u32 = 1u;
+
+// By emitted power (the discrete CDF) or, where the scene settings ask, uniformly.
 fn select_light(u: f32) -> u32 {
+    if scene.light_selection == LIGHT_SELECTION_UNIFORM {
+        return min(u32(u * f32(scene.light_count)), scene.light_count - 1u);
+    }
     return sample_discrete(LIGHT_DISTRIBUTION, u).index;
 }
 
 fn light_selection_pdf(light: u32) -> f32 {
+    if scene.light_selection == LIGHT_SELECTION_UNIFORM {
+        return 1.0 / f32(scene.light_count);
+    }
     return discrete_probability(LIGHT_DISTRIBUTION, light);
 }
 

@@ -7,9 +7,15 @@ struct SceneParams {
     camera_forward: vec3f,
     triangle_count: u32,
     camera_horizontal: vec3f,
+    lens_radius: f32,
     camera_vertical: vec3f,
+    focus_distance: f32,
     environment: vec3f,
     scene_radius: f32,
+    camera_right: vec3f,
+    filter_table: u32,
+    camera_up: vec3f,
+    light_selection: u32,
 }
 
 struct BvhNode {

@@ -13,7 +13,8 @@ fn accumulate(@builtin(global_invocation_id) id: vec3u, @builtin(num_workgroups)
     var batch = SampleBatch(vec3f(0.0), vec3f(0.0), 0u);
     var dropped = 0u;
     for (var s = 0u; s < pass_params.samples_per_pixel; s++) {
-        let x = paths[local + s * pixel_count].radiance;
+        let path = local + s * pixel_count;
+        let x = paths[path].radiance * paths[path].filter_weight;
         // A NaN, infinite or absurdly large sample would poison the pixel for good: it is left
         // out and counted.
         if is_accumulable(x) {

@@ -1,6 +1,8 @@
-// Stage 1: one camera ray per path of the pass, into ray queue 0.
+// Stage 1: one camera ray per path of the pass, into ray queue 0: a pixel filter sample about
+// the pixel centre, a lens sample where the camera has a lens.
 #import "wavefront/state.wgsl"
 #import "lib/camera.wgsl"
+#import "lib/filter.wgsl"
 
 @compute @workgroup_size(WORKGROUP_SIZE)
 fn generate_camera_rays(@builtin(global_invocation_id) id: vec3u, @builtin(num_workgroups) workgroups: vec3u) {
@@ -10,8 +12,13 @@ fn generate_camera_rays(@builtin(global_invocation_id) id: vec3u, @builtin(num_w
     }
     let key = path_sample_key(path);
     let pixel = vec2u(key.pixel % pass_params.width, key.pixel / pass_params.width);
-    let film_position = vec2f(pixel) + sample_2d(key, DIM_PIXEL);
-    let ray = generate_camera_ray(film_position, pass_params.width, pass_params.height);
+    let pixel_filter = sample_filter(sample_2d(key, DIM_PIXEL));
+    let film_position = vec2f(pixel) + vec2f(0.5) + pixel_filter.offset;
+    var u_lens = vec2f(0.5);
+    if LENS {
+        u_lens = sample_2d(key, DIM_LENS);
+    }
+    let ray = generate_camera_ray(film_position, pass_params.width, pass_params.height, u_lens);
     rays[path] = RayWorkItem(ray.origin, path, ray.direction, 0.0);
-    paths[path] = PathState(vec3f(1.0), vec3f(0.0));
+    paths[path] = PathState(vec3f(1.0), pixel_filter.weight, vec3f(0.0));
 }

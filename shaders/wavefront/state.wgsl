@@ -41,6 +41,8 @@ struct ShadowRayWorkItem {
 
 struct PathState {
     throughput: vec3f,
+    // The pixel filter's weight, applied when the radiance reaches the film.
+    filter_weight: f32,
     radiance: vec3f,
 }
 

@@ -1,5 +1,6 @@
-//! Twin of `shaders/lib/camera.wgsl`: the pinhole camera.
+//! Twin of `shaders/lib/camera.wgsl`: the pinhole and thin-lens camera.
 
+use super::sampling::sample_concentric_disk;
 use crate::render::scene_data::SceneData;
 use glam::{Vec2, Vec3};
 
@@ -8,10 +9,16 @@ pub struct CameraRay {
     pub direction: Vec3,
 }
 
-pub fn generate_camera_ray(scene: &SceneData, film_position: Vec2, width: u32, height: u32) -> CameraRay {
+pub fn generate_camera_ray(scene: &SceneData, film_position: Vec2, width: u32, height: u32, u_lens: [f32; 2]) -> CameraRay {
     let x = 2.0 * film_position.x / width as f32 - 1.0;
     let y = 1.0 - 2.0 * film_position.y / height as f32;
     let p = &scene.params;
     let d = Vec3::from(p.camera_forward) + x * Vec3::from(p.camera_horizontal) + y * Vec3::from(p.camera_vertical);
+    if scene.has_lens() {
+        let lens = p.lens_radius * sample_concentric_disk(u_lens);
+        let focus = Vec3::from(p.camera_position) + p.focus_distance * d;
+        let origin = Vec3::from(p.camera_position) + lens.x * Vec3::from(p.camera_right) + lens.y * Vec3::from(p.camera_up);
+        return CameraRay { origin, direction: (focus - origin).normalize() };
+    }
     CameraRay { origin: Vec3::from(p.camera_position), direction: d.normalize() }
 }

@@ -4,7 +4,7 @@ use super::bvh::triangle_vertex;
 use super::intersect::interpolation_error;
 use super::distribution::{discrete_probability, sample_discrete};
 use super::sampling::{area_to_solid_angle_pdf, sample_uniform_triangle};
-use crate::gpu::layouts::{LIGHT_DIRECTIONAL, LIGHT_SPOT, LIGHT_TRIANGLE, Light};
+use crate::gpu::layouts::{LIGHT_DIRECTIONAL, LIGHT_SELECTION_UNIFORM, LIGHT_SPOT, LIGHT_TRIANGLE, Light};
 use crate::render::scene_data::SceneData;
 use glam::Vec3;
 
@@ -12,10 +12,16 @@ use glam::Vec3;
 pub const LIGHT_DISTRIBUTION: u32 = 0;
 
 pub fn select_light(scene: &SceneData, u: f32) -> u32 {
+    if scene.params.light_selection == LIGHT_SELECTION_UNIFORM {
+        return ((u * scene.params.light_count as f32) as u32).min(scene.params.light_count - 1);
+    }
     sample_discrete(&scene.distributions, LIGHT_DISTRIBUTION, u).index
 }
 
 pub fn light_selection_pdf(scene: &SceneData, light: u32) -> f32 {
+    if scene.params.light_selection == LIGHT_SELECTION_UNIFORM {
+        return 1.0 / scene.params.light_count as f32;
+    }
     discrete_probability(&scene.distributions, LIGHT_DISTRIBUTION, light)
 }
 

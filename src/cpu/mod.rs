@@ -7,6 +7,7 @@ pub mod bvh;
 pub mod camera;
 pub mod distribution;
 pub mod film;
+pub mod filter;
 pub mod intersect;
 pub mod light;
 pub mod rng;
@@ -39,7 +40,7 @@ pub fn render_pass(scene: &SceneData, pass: &PassParams, film: &mut [FilmPixel])
             let samples = (0..pass.samples_per_pixel).map(|s| {
                 let (path, counts) = trace_path(scene, pass, local as u32 + s * pass.pixel_count);
                 stats.rays += counts;
-                Vec3::from(path.radiance)
+                Vec3::from(path.radiance) * path.filter_weight
             });
             accumulate(pixel, samples);
             stats

@@ -6,6 +6,7 @@ use super::bsdf::{lambert_f, lambert_pdf, sample_lambert};
 use super::bvh::{trace_closest, trace_occluded};
 use super::camera::generate_camera_ray;
 use super::film::{SampleBatch, batch_add, film_merge, is_accumulable};
+use super::filter::sample_filter;
 use super::intersect::{NO_HIT, offset_ray_origin};
 use super::light::{sample_light, triangle_light_pdf};
 use super::sampler::*;
@@ -26,11 +27,13 @@ pub fn path_sample_key(pass: &PassParams, path: u32) -> SampleKey {
 pub fn generate_camera_rays(scene: &SceneData, pass: &PassParams, path: u32) -> (RayWorkItem, PathState) {
     let key = path_sample_key(pass, path);
     let pixel = (key.pixel % pass.width, key.pixel / pass.width);
-    let film_position = Vec2::new(pixel.0 as f32, pixel.1 as f32) + Vec2::from(sample_2d(&scene.sampler, key, DIM_PIXEL));
-    let ray = generate_camera_ray(scene, film_position, pass.width, pass.height);
+    let filter = sample_filter(scene, sample_2d(&scene.sampler, key, DIM_PIXEL));
+    let film_position = Vec2::new(pixel.0 as f32, pixel.1 as f32) + Vec2::splat(0.5) + filter.offset;
+    let u_lens = if scene.has_lens() { sample_2d(&scene.sampler, key, DIM_LENS) } else { [0.5, 0.5] };
+    let ray = generate_camera_ray(scene, film_position, pass.width, pass.height, u_lens);
     (
         RayWorkItem { origin: ray.origin.to_array(), path, direction: ray.direction.to_array(), bsdf_pdf: 0.0 },
-        PathState { throughput: [1.0; 3], radiance: [0.0; 3], ..Default::default() },
+        PathState { throughput: [1.0; 3], filter_weight: filter.weight, radiance: [0.0; 3], ..Default::default() },
     )
 }
 

@@ -83,25 +83,38 @@ pub const WRAP_REPEAT: u32 = 0;
 pub const WRAP_CLAMP: u32 = 1;
 pub const WRAP_MIRROR: u32 = 2;
 
-/// `shaders/lib/scene.wgsl`: scene-wide constants (uniform).
+/// `shaders/lib/scene.wgsl`: scene-wide constants (uniform): camera, lens, filter, lights.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct SceneParams {
     pub camera_position: [f32; 3],
     pub light_count: u32,
+    /// Unit vector along the view axis.
     pub camera_forward: [f32; 3],
     pub triangle_count: u32,
     /// Camera right vector scaled by tan(yfov / 2) * aspect: x in [-1, 1] maps across the image.
     pub camera_horizontal: [f32; 3],
-    pub pad0: u32,
+    /// Thin lens radius (0: a pinhole).
+    pub lens_radius: f32,
     /// Camera up vector scaled by tan(yfov / 2).
     pub camera_vertical: [f32; 3],
-    pub pad1: u32,
+    /// Distance along the view axis of the plane in focus.
+    pub focus_distance: f32,
     pub environment: [f32; 3],
     /// Radius of a sphere about the world origin holding the whole scene: a shadow ray toward a
     /// directional light ends twice this far away, outside it.
     pub scene_radius: f32,
+    /// Unit right and up vectors of the camera (the lens plane).
+    pub camera_right: [f32; 3],
+    /// Word offset of the pixel filter's table in the distribution tables.
+    pub filter_table: u32,
+    pub camera_up: [f32; 3],
+    /// LIGHT_SELECTION_POWER or LIGHT_SELECTION_UNIFORM.
+    pub light_selection: u32,
 }
+
+pub const LIGHT_SELECTION_POWER: u32 = 0;
+pub const LIGHT_SELECTION_UNIFORM: u32 = 1;
 
 /// `shaders/wavefront/state.wgsl`: what one batch of paths does (uniform). A progressive pass adds
 /// `samples_per_pixel` samples to every pixel, in one batch or, for large images, in several
@@ -160,14 +173,16 @@ pub struct ShadowRayWorkItem {
     pub pad0: u32,
 }
 
-/// `shaders/wavefront/state.wgsl`: one path's state between stages.
+/// `shaders/wavefront/state.wgsl`: one path's state between stages. The pixel filter's weight
+/// (negative in a filter's negative lobes) multiplies the radiance only when it reaches the film,
+/// so Russian roulette sees the throughput alone.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct PathState {
     pub throughput: [f32; 3],
-    pub pad0: u32,
+    pub filter_weight: f32,
     pub radiance: [f32; 3],
-    pub pad1: u32,
+    pub pad0: u32,
 }
 
 /// `shaders/lib/film.wgsl`: a pixel's running mean, sum of squared deviations (M2), the samples

@@ -247,6 +247,15 @@ pub fn sampler_constants(sampler: &crate::render::sampler_data::SamplerData) -> 
     ]
 }
 
+/// Every override constant a scene's pipelines are specialized with (each shader takes those it
+/// declares): the sampler, the pixel filter, the lens.
+pub fn scene_constants(scene: &crate::render::scene_data::SceneData) -> Vec<(&'static str, f64)> {
+    let mut constants = sampler_constants(&scene.sampler).to_vec();
+    constants.push(("FILTER", scene.filter.code() as f64));
+    constants.push(("LENS", if scene.has_lens() { 1.0 } else { 0.0 }));
+    constants
+}
+
 /// Texels per row of a `word_texture`: element i is at (i % width, i / width)
 /// (`TEXELS_PER_ROW_LOG2` in `shaders/lib/scene.wgsl`).
 pub const TEXELS_PER_ROW: usize = 4096;

@@ -20,6 +20,7 @@ pub static EMBEDDED: &[(&str, &str)] = embed![
     "lib/camera.wgsl",
     "lib/distribution.wgsl",
     "lib/film.wgsl",
+    "lib/filter.wgsl",
     "lib/intersect.wgsl",
     "lib/light.wgsl",
     "lib/rng.wgsl",

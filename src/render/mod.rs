@@ -2,6 +2,7 @@
 //! on the GPU wavefront (`wavefront`) or the CPU reference (`crate::cpu`), into the same film.
 
 pub mod distributions;
+pub mod filters;
 pub mod sampler_data;
 pub mod scene_data;
 pub mod wavefront;

@@ -5,8 +5,10 @@
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg32;
 
-/// The sampler names on the command line and in `SAMPLER` (`shaders/lib/sampler.wgsl`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+/// The sampler names on the command line, in the settings file, and in `SAMPLER`
+/// (`shaders/lib/sampler.wgsl`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum SamplerKind {
     /// Uniform random numbers (the baseline).
     #[default]

@@ -3,6 +3,8 @@
 
 use crate::bvh::Bvh;
 use crate::render::distributions::discrete_cdf_words;
+use crate::render::filters::{FILTER_TABULATED, FilterKind, filter_table_words};
+use crate::scene::settings::LightSelection;
 use crate::render::sampler_data::SamplerData;
 use crate::gpu::layouts::{self, BvhNode, Light, SceneParams, TextureInfo, TriangleShading};
 use crate::scene::{PunctualLightKind, Scene, Wrap};
@@ -24,6 +26,10 @@ pub struct SceneData {
     pub bvh_depth: usize,
     /// The sampler the render draws its samples from (independent unless set).
     pub sampler: SamplerData,
+    /// The pixel filter (its table follows the light tables in `distributions`).
+    pub filter: FilterKind,
+    /// Words of `distributions` before the filter's table.
+    light_words: usize,
 }
 
 fn wrap_code(w: Wrap) -> u32 {
@@ -144,23 +150,63 @@ impl SceneData {
             camera_forward: camera.forward.to_array(),
             triangle_count: scene.triangles.len() as u32,
             camera_horizontal: (camera.right * tan_half * aspect).to_array(),
+            lens_radius: 0.0,
             camera_vertical: (camera.up * tan_half).to_array(),
+            focus_distance: 1.0,
             environment: scene.environment.to_array(),
             scene_radius,
-            ..Default::default()
+            camera_right: camera.right.to_array(),
+            filter_table: 0,
+            camera_up: camera.up.to_array(),
+            light_selection: layouts::LIGHT_SELECTION_POWER,
         };
-        SceneData {
+        let distributions = light_distribution.unwrap_or_else(|| vec![0, 0]);
+        let mut data = SceneData {
             params,
             nodes: bvh.nodes,
             triangle_vertices,
             triangle_shading,
             materials,
             lights,
-            distributions: light_distribution.unwrap_or_else(|| vec![0, 0]),
+            light_words: distributions.len(),
+            distributions,
             textures,
             texels,
             bvh_depth: bvh.depth,
             sampler: SamplerData::default(),
+            filter: FilterKind::Box,
+        };
+        data.set_filter(FilterKind::Box, FilterKind::Box.default_radius());
+        data
+    }
+
+    /// The pixel filter and its radius in pixels.
+    pub fn set_filter(&mut self, kind: FilterKind, radius: f32) {
+        self.distributions.truncate(self.light_words);
+        self.params.filter_table = self.distributions.len() as u32;
+        if kind.code() == FILTER_TABULATED {
+            self.distributions.extend(filter_table_words(kind, radius));
+        } else {
+            self.distributions.extend([radius.to_bits(), 1f32.to_bits()]);
         }
+        self.filter = kind;
+    }
+
+    /// A thin lens of `radius` focused at `focus_distance` along the view axis (radius 0: pinhole).
+    pub fn set_lens(&mut self, radius: f32, focus_distance: f32) {
+        self.params.lens_radius = radius;
+        self.params.focus_distance = focus_distance;
+    }
+
+    pub fn set_light_selection(&mut self, selection: LightSelection) {
+        self.params.light_selection = match selection {
+            LightSelection::Power => layouts::LIGHT_SELECTION_POWER,
+            LightSelection::Uniform => layouts::LIGHT_SELECTION_UNIFORM,
+        };
+    }
+
+    /// Whether the camera samples a lens (`LENS` in `shaders/lib/camera.wgsl`).
+    pub fn has_lens(&self) -> bool {
+        self.params.lens_radius > 0.0
     }
 }

@@ -5,7 +5,7 @@
 use crate::gpu::layouts::*;
 use crate::gpu::shader::ShaderFiles;
 use crate::gpu::{
-    BindingKind, GpuContext, GpuError, bind_group, bind_group_layout, sampler_constants, storage_buffer, uniform_buffer, word_texture,
+    BindingKind, GpuContext, GpuError, bind_group, bind_group_layout, scene_constants, storage_buffer, uniform_buffer, word_texture,
     workgroup_grid,
 };
 use crate::render::scene_data::SceneData;
@@ -155,7 +155,7 @@ impl Wavefront {
             bind_group_layouts: &[Some(&scene_layout), Some(&state_layout), Some(&dispatch_layout)],
             immediate_size: 0,
         });
-        let constants = sampler_constants(&scene.sampler);
+        let constants = scene_constants(scene);
         let pipelines = STAGES
             .iter()
             .map(|stage| {

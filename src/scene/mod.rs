@@ -4,6 +4,7 @@
 //! renderers (GPU wavefront and CPU reference) consume it and nothing else.
 
 pub mod gltf;
+pub mod settings;
 
 use glam::{Vec2, Vec3};
 use std::path::{Path, PathBuf};

@@ -1,0 +1,160 @@
+//! The render settings file: what glTF cannot say (aperture, shutter, filter, sampler,
+//! integrator, effect switches), in TOML beside the scene it names. `strata render dof.toml`
+//! renders the glTF file it names with these settings; flags on the command line override them.
+//! Every key is known: a misspelt one is an error naming it and the file, never a silently
+//! different image.
+//!
+//! ```toml
+//! scene = "cornell-box.gltf"   # relative to this file
+//! [camera]
+//! name = "main"                # the glTF camera (by camera or node name)
+//! aperture_radius = 0.05       # thin lens; or f_number = 2.8 (with the camera's focal length)
+//! focus_distance = 8.0
+//! [shutter]
+//! open = 0.0
+//! close = 0.5
+//! [film]
+//! width = 512
+//! height = 512
+//! spp = 64
+//! seed = 0
+//! sampler = "sobol"            # independent | stratified | poisson | sobol
+//! filter = "mitchell"          # box | tent | gaussian | mitchell | lanczos
+//! filter_radius = 2.0          # in pixels
+//! time_limit = 30.0            # seconds
+//! [integrator]
+//! max_depth = 8
+//! russian_roulette = true
+//! [lights]
+//! selection = "power"          # power | uniform
+//! [effects]
+//! depth_of_field = true        # false renders a pinhole image whatever the aperture
+//! motion_blur = true
+//! ```
+
+use super::SceneError;
+use crate::render::filters::FilterKind;
+use crate::render::sampler_data::SamplerKind;
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Settings {
+    /// The glTF file, relative to the settings file.
+    pub scene: Option<PathBuf>,
+    #[serde(default)]
+    pub camera: CameraSettings,
+    #[serde(default)]
+    pub shutter: ShutterSettings,
+    #[serde(default)]
+    pub film: FilmSettings,
+    #[serde(default)]
+    pub integrator: IntegratorSettings,
+    #[serde(default)]
+    pub lights: LightSettings,
+    #[serde(default)]
+    pub effects: EffectSettings,
+}
+
+#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CameraSettings {
+    pub name: Option<String>,
+    pub aperture_radius: Option<f32>,
+    pub f_number: Option<f32>,
+    pub focus_distance: Option<f32>,
+}
+
+#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShutterSettings {
+    pub open: Option<f32>,
+    pub close: Option<f32>,
+}
+
+#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FilmSettings {
+    pub width: Option<u32>,
+    pub height: Option<u32>,
+    pub spp: Option<u32>,
+    pub seed: Option<u32>,
+    pub sampler: Option<SamplerKind>,
+    pub filter: Option<FilterKind>,
+    pub filter_radius: Option<f32>,
+    pub time_limit: Option<f64>,
+}
+
+#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct IntegratorSettings {
+    pub max_depth: Option<u32>,
+    pub russian_roulette: Option<bool>,
+}
+
+/// How next-event estimation picks a light.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum LightSelection {
+    /// In proportion to emitted power (a discrete CDF).
+    #[default]
+    Power,
+    /// Every light alike.
+    Uniform,
+}
+
+#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LightSettings {
+    pub selection: Option<LightSelection>,
+}
+
+#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EffectSettings {
+    pub depth_of_field: Option<bool>,
+    pub motion_blur: Option<bool>,
+}
+
+impl Settings {
+    /// Parses a settings file; the scene path it names is made relative to the file's folder.
+    pub fn load(path: &Path) -> Result<Settings, SceneError> {
+        let text = std::fs::read_to_string(path).map_err(|e| SceneError::new(path, format!("cannot read the settings file: {e}")))?;
+        Settings::parse(&text, path)
+    }
+
+    pub fn parse(text: &str, path: &Path) -> Result<Settings, SceneError> {
+        let mut settings: Settings = toml::from_str(text).map_err(|e| SceneError::new(path, format!("invalid settings: {}", e.to_string().trim_end())))?;
+        if let Some(scene) = &settings.scene {
+            settings.scene = Some(path.parent().unwrap_or(Path::new("")).join(scene));
+        }
+        settings.check(path)?;
+        Ok(settings)
+    }
+
+    fn check(&self, path: &Path) -> Result<(), SceneError> {
+        let error = |m: String| Err(SceneError::new(path, m));
+        let positive = |name: &str, v: Option<f32>| match v {
+            Some(x) if !(x.is_finite() && x > 0.0) => Err(SceneError::new(path, format!("{name} must be a positive number, not {x}"))),
+            _ => Ok(()),
+        };
+        positive("camera.f_number", self.camera.f_number)?;
+        positive("camera.focus_distance", self.camera.focus_distance)?;
+        positive("film.filter_radius", self.film.filter_radius)?;
+        if let Some(r) = self.camera.aperture_radius
+            && !(r.is_finite() && r >= 0.0)
+        {
+            return error(format!("camera.aperture_radius must be 0 or more, not {r}"));
+        }
+        if self.camera.aperture_radius.is_some() && self.camera.f_number.is_some() {
+            return error("give camera.aperture_radius or camera.f_number, not both".into());
+        }
+        if let (Some(open), Some(close)) = (self.shutter.open, self.shutter.close)
+            && !(open.is_finite() && close.is_finite() && open <= close)
+        {
+            return error(format!("shutter.open ({open}) must not be after shutter.close ({close})"));
+        }
+        Ok(())
+    }
+}
