@@ -5,13 +5,16 @@ use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use rayon::prelude::*;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 use strata::gpu::GpuContext;
 use strata::image::{RgbImage, write_exr, write_png};
 use strata::pictures::{self, WarpKind};
 use strata::render::sampler_data::{SamplerData, SamplerKind};
 use strata::render::scene_data::SceneData;
+use strata::render::filters::FilterKind;
+use strata::render::job::{Job, Overrides};
 use strata::render::{self, Device, RenderOutput, RenderSettings};
+use strata::scene::settings::LightSelection;
 use strata::scene::{self, LoadedScene};
 
 #[derive(Parser)]
@@ -69,33 +72,49 @@ struct GalleryArgs {
 
 #[derive(Args)]
 struct RenderArgs {
-    /// A .gltf or .glb file; the built-in Cornell box when omitted.
+    /// A .gltf or .glb scene, or a .toml settings file naming one (see scenes/*.toml); the
+    /// built-in Cornell box when omitted. Flags override the settings file.
     scene: Option<PathBuf>,
-    /// Samples per pixel to reach.
-    #[arg(long, default_value_t = 64)]
-    spp: u32,
+    /// Samples per pixel to reach [default: 64].
+    #[arg(long)]
+    spp: Option<u32>,
     /// Stop after this many seconds, even before --spp is reached (the image so far is written).
     #[arg(long, value_name = "SECONDS")]
     time_limit: Option<f64>,
-    /// Image width in pixels.
-    #[arg(long, default_value_t = 512)]
-    width: u32,
-    /// Image height in pixels (default: from the camera's aspect ratio, else the width).
+    /// Image width in pixels [default: 512].
+    #[arg(long)]
+    width: Option<u32>,
+    /// Image height in pixels [default: from the camera's aspect ratio, else the width].
     #[arg(long)]
     height: Option<u32>,
-    /// Longest path, in bounces (0: emitters seen directly; 1: direct lighting).
-    #[arg(long, default_value_t = 8)]
-    max_depth: u32,
-    /// Seed of the sample stream: the same seed gives the same image, bit for bit.
-    #[arg(long, default_value_t = 0)]
-    seed: u32,
+    /// Longest path, in bounces (0: emitters seen directly; 1: direct lighting) [default: 8].
+    #[arg(long)]
+    max_depth: Option<u32>,
+    /// Seed of the sample stream: the same seed gives the same image, bit for bit [default: 0].
+    #[arg(long)]
+    seed: Option<u32>,
     /// gpu: the WGSL wavefront (any Vulkan GPU, or lavapipe); cpu: the Rust reference kernel.
     #[arg(long, value_enum, default_value_t = Device::Gpu)]
     device: Device,
-    /// Where the sample values come from: every dimension of every path (pixel position, light
-    /// choice and position, BSDF direction, roulette) draws on it.
-    #[arg(long, value_enum, default_value_t = SamplerKind::Independent)]
-    sampler: SamplerKind,
+    /// Where the sample values come from: every dimension of every path (pixel position, lens,
+    /// light choice and position, BSDF direction, roulette) draws on it [default: independent].
+    #[arg(long, value_enum)]
+    sampler: Option<SamplerKind>,
+    /// The pixel reconstruction filter, sampled by importance [default: box].
+    #[arg(long, value_enum)]
+    filter: Option<FilterKind>,
+    /// The filter's radius in pixels [default: box 0.5, tent 1, gaussian 1.5, mitchell 2, lanczos 3].
+    #[arg(long)]
+    filter_radius: Option<f32>,
+    /// Thin-lens radius in scene units (0: a pinhole) [default: 0].
+    #[arg(long)]
+    aperture: Option<f32>,
+    /// Distance along the view axis that is in focus [default: what the image centre sees].
+    #[arg(long)]
+    focus_distance: Option<f32>,
+    /// How next-event estimation picks a light [default: power].
+    #[arg(long, value_enum)]
+    light_selection: Option<LightSelection>,
     /// The glTF camera to render through, by camera or node name (default: the first).
     #[arg(long)]
     camera: Option<String>,
@@ -167,38 +186,40 @@ fn gpu_context(device: Device) -> Result<Option<GpuContext>, String> {
 
 fn run_render(args: RenderArgs) -> Result<(), String> {
     let start = Instant::now();
-    let loaded = load_scene(args.scene.as_deref(), args.camera.as_deref())?;
-    let scene = &loaded.scene;
-    let height = args.height.unwrap_or_else(|| match scene.camera.aspect_ratio {
-        Some(a) if a > 0.0 => ((args.width as f32 / a).round() as u32).max(1),
-        _ => args.width,
-    });
-    let settings = RenderSettings {
-        width: args.width,
-        height,
+    let overrides = Overrides {
         spp: args.spp,
-        time_limit: args.time_limit.map(Duration::from_secs_f64),
+        time_limit: args.time_limit,
+        width: args.width,
+        height: args.height,
         max_depth: args.max_depth,
         seed: args.seed,
-        ..Default::default()
+        sampler: args.sampler,
+        filter: args.filter,
+        filter_radius: args.filter_radius,
+        camera: args.camera.clone(),
+        aperture_radius: args.aperture,
+        focus_distance: args.focus_distance,
+        light_selection: args.light_selection,
     };
-    settings.check().map_err(|e| e.to_string())?;
-    let output = args.output.clone().unwrap_or_else(|| PathBuf::from("out").join(format!("{}.exr", scene.name)));
+    let job = Job::prepare(args.scene.as_deref(), &overrides).map_err(|e| e.to_string())?;
+    let source = job.scene_path.as_ref().map_or("scenes/cornell-box.gltf".into(), |p| p.display().to_string());
+    for w in &job.warnings {
+        eprintln!("warning: {source}: {w}");
+    }
+    for n in &job.notes {
+        eprintln!("note: {n}");
+    }
+    let settings = &job.settings;
+    let output = args.output.clone().unwrap_or_else(|| PathBuf::from("out").join(format!("{}.exr", scene_file_stem(args.scene.as_deref(), &job))));
     let png_path = output.with_extension("png");
     let context = gpu_context(args.device)?;
-    let mut data = SceneData::new(scene, settings.width, settings.height);
-    let (sampler, note) = SamplerData::new(args.sampler, settings.spp, settings.seed);
-    if let Some(note) = note {
-        eprintln!("note: {note}");
-    }
-    data.sampler = sampler;
     let bar = if args.quiet { ProgressBar::hidden() } else { ProgressBar::new(settings.spp as u64) };
     bar.set_style(
         ProgressStyle::with_template("{bar:30} {pos}/{len} spp  pass {msg}  ETA {eta}")
             .expect("progress template is valid"),
     );
     let pixels = (settings.width * settings.height) as f64;
-    let result = render::render(&data, &settings, args.device, context.as_ref(), |p| {
+    let result = render::render(&job.data, settings, args.device, context.as_ref(), |p| {
         bar.set_position(p.spp as u64);
         let rate = p.spp as f64 * pixels / p.elapsed.as_secs_f64().max(1e-9);
         bar.set_message(format!("{}  {:.2} M samples/s", p.passes, rate / 1e6));
@@ -207,13 +228,14 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
     bar.finish_and_clear();
     write_outputs(&result, &output, &png_path)?;
     eprintln!(
-        "wrote {} and {} ({}x{}, {} spp ({} sampler) in {} passes on {}) in {:.2} s",
+        "wrote {} and {} ({}x{}, {} spp, {} sampler, {} filter, in {} passes on {}) in {:.2} s",
         output.display(),
         png_path.display(),
         result.width,
         result.height,
         result.spp,
-        args.sampler.name(),
+        job.data.sampler.kind.name(),
+        job.data.filter.name(),
         result.passes,
         result.device_name,
         start.elapsed().as_secs_f64()
@@ -225,6 +247,11 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
         );
     }
     Ok(())
+}
+
+/// The default output's name: the settings file's stem when one was given, else the scene's.
+fn scene_file_stem(argument: Option<&Path>, job: &Job) -> String {
+    argument.and_then(|p| p.file_stem()).map_or(job.scene.name.clone(), |s| s.to_string_lossy().into_owned())
 }
 
 fn write_outputs(result: &RenderOutput, exr: &Path, png: &Path) -> Result<(), String> {

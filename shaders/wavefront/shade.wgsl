@@ -9,6 +9,9 @@
 // A shadow ray stops this fraction short of its target, which lies offset off the light.
 const SHADOW_RAY_END: f32 = 0.9999;
 
+// Russian roulette, unless the scene settings switch it off (paths then run to max depth).
+override ROULETTE: bool = true;
+
 struct ShadedRay {
     path: u32,
     direction: vec3f,
@@ -77,7 +80,7 @@ fn shade(@builtin(global_invocation_id) id: vec3u) {
     path.throughput *= s.albedo; // f cos / pdf for a cosine-sampled Lambertian
     // Russian roulette from the second bounce on (pbrt-v4's rule): survive with probability
     // equal to the largest throughput component, and reweight the survivors.
-    if depth >= 1u {
+    if ROULETTE && depth >= 1u {
         let m = max(path.throughput.x, max(path.throughput.y, path.throughput.z));
         if m < 1.0 {
             let q = max(0.0, 1.0 - m);

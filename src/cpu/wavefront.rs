@@ -106,7 +106,7 @@ pub fn shade(scene: &SceneData, pass: &PassParams, depth: u32, ray: &RayWorkItem
         return out;
     }
     throughput *= s.albedo;
-    if depth >= 1 {
+    if scene.russian_roulette && depth >= 1 {
         let m = throughput.max_element();
         if m < 1.0 {
             let q = (1.0 - m).max(0.0);

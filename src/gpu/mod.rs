@@ -253,6 +253,7 @@ pub fn scene_constants(scene: &crate::render::scene_data::SceneData) -> Vec<(&'s
     let mut constants = sampler_constants(&scene.sampler).to_vec();
     constants.push(("FILTER", scene.filter.code() as f64));
     constants.push(("LENS", if scene.has_lens() { 1.0 } else { 0.0 }));
+    constants.push(("ROULETTE", if scene.russian_roulette { 1.0 } else { 0.0 }));
     constants
 }
 

@@ -3,6 +3,7 @@
 
 pub mod distributions;
 pub mod filters;
+pub mod job;
 pub mod sampler_data;
 pub mod scene_data;
 pub mod wavefront;

@@ -30,6 +30,8 @@ pub struct SceneData {
     pub filter: FilterKind,
     /// Words of `distributions` before the filter's table.
     light_words: usize,
+    /// Russian roulette ends paths of low throughput (`ROULETTE` in `shaders/wavefront/shade.wgsl`).
+    pub russian_roulette: bool,
 }
 
 fn wrap_code(w: Wrap) -> u32 {
@@ -175,6 +177,7 @@ impl SceneData {
             bvh_depth: bvh.depth,
             sampler: SamplerData::default(),
             filter: FilterKind::Box,
+            russian_roulette: true,
         };
         data.set_filter(FilterKind::Box, FilterKind::Box.default_radius());
         data
@@ -208,5 +211,13 @@ impl SceneData {
     /// Whether the camera samples a lens (`LENS` in `shaders/lib/camera.wgsl`).
     pub fn has_lens(&self) -> bool {
         self.params.lens_radius > 0.0
+    }
+
+    /// Distance along the view axis to what the image centre's pinhole ray hits first.
+    pub fn autofocus_distance(&self) -> Option<f32> {
+        let origin = glam::Vec3::from(self.params.camera_position);
+        let forward = glam::Vec3::from(self.params.camera_forward);
+        let hit = crate::cpu::bvh::trace_closest(self, origin, forward);
+        (hit.triangle != crate::cpu::intersect::NO_HIT).then_some(hit.t)
     }
 }

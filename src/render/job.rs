@@ -1,0 +1,126 @@
+//! What to render and how: a scene file (glTF, or a settings file naming one) and the command
+//! line's flags resolved into one job. Flags override the settings file, which overrides the
+//! defaults.
+
+use super::filters::FilterKind;
+use super::sampler_data::{SamplerData, SamplerKind};
+use super::scene_data::SceneData;
+use super::RenderSettings;
+use crate::scene::settings::{LightSelection, Settings};
+use crate::scene::{self, Scene, SceneError};
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+/// Settings from the command line; None leaves the settings file's value (or the default).
+#[derive(Clone, Debug, Default)]
+pub struct Overrides {
+    pub spp: Option<u32>,
+    pub time_limit: Option<f64>,
+    pub width: Option<u32>,
+    pub height: Option<u32>,
+    pub max_depth: Option<u32>,
+    pub seed: Option<u32>,
+    pub sampler: Option<SamplerKind>,
+    pub filter: Option<FilterKind>,
+    pub filter_radius: Option<f32>,
+    pub camera: Option<String>,
+    pub aperture_radius: Option<f32>,
+    pub focus_distance: Option<f32>,
+    pub light_selection: Option<LightSelection>,
+}
+
+pub struct Job {
+    /// The scene file rendered (the glTF file, also when a settings file named it).
+    pub scene_path: Option<PathBuf>,
+    pub scene: Scene,
+    pub settings: RenderSettings,
+    /// The scene as both devices read it, with its sampler, filter and lens.
+    pub data: SceneData,
+    /// What the importer and the settings want the user to know.
+    pub warnings: Vec<String>,
+    pub notes: Vec<String>,
+}
+
+pub const DEFAULT_SPP: u32 = 64;
+pub const DEFAULT_WIDTH: u32 = 512;
+pub const DEFAULT_MAX_DEPTH: u32 = 8;
+
+/// The 35 mm film frame's height: with a camera's vertical field of view it gives the focal
+/// length an f-number refers to.
+const SENSOR_HEIGHT: f32 = 0.024;
+
+impl Job {
+    /// `path` is a .gltf/.glb scene, a .toml settings file, or None for the built-in Cornell box.
+    pub fn prepare(path: Option<&Path>, overrides: &Overrides) -> Result<Job, SceneError> {
+        let settings_path = path.filter(|p| p.extension().is_some_and(|e| e.eq_ignore_ascii_case("toml")));
+        let settings = match settings_path {
+            Some(p) => Settings::load(p)?,
+            None => Settings::default(),
+        };
+        let scene_path = match settings_path {
+            Some(p) => Some(settings.scene.clone().ok_or_else(|| SceneError::new(p, "the settings file names no scene (scene = \"file.gltf\")"))?),
+            None => path.map(Path::to_path_buf),
+        };
+        let error_path = settings_path.map(Path::to_path_buf).or_else(|| scene_path.clone()).unwrap_or_else(|| PathBuf::from("scenes/cornell-box.gltf"));
+        let unsupported = |what: &str| Err(SceneError::new(&error_path, format!("{what}: motion blur is not supported yet")));
+        if settings.effects.motion_blur == Some(true) {
+            return unsupported("effects.motion_blur");
+        }
+        if let (Some(open), Some(close)) = (settings.shutter.open, settings.shutter.close)
+            && close > open
+        {
+            return unsupported("shutter");
+        }
+
+        let camera = overrides.camera.clone().or(settings.camera.name.clone());
+        let loaded = match &scene_path {
+            Some(p) => scene::load(p, camera.as_deref())?,
+            None => scene::load_default(camera.as_deref())?,
+        };
+        let scene = loaded.scene;
+        let film = &settings.film;
+        let width = overrides.width.or(film.width).unwrap_or(DEFAULT_WIDTH);
+        let height = overrides.height.or(film.height).unwrap_or_else(|| match scene.camera.aspect_ratio {
+            Some(a) if a > 0.0 => ((width as f32 / a).round() as u32).max(1),
+            _ => width,
+        });
+        let render_settings = RenderSettings {
+            width,
+            height,
+            spp: overrides.spp.or(film.spp).unwrap_or(DEFAULT_SPP),
+            time_limit: overrides.time_limit.or(film.time_limit).map(Duration::from_secs_f64),
+            max_depth: overrides.max_depth.or(settings.integrator.max_depth).unwrap_or(DEFAULT_MAX_DEPTH),
+            seed: overrides.seed.or(film.seed).unwrap_or(0),
+            ..Default::default()
+        };
+        render_settings.check().map_err(|e| SceneError::new(&error_path, e.to_string()))?;
+
+        let mut notes = Vec::new();
+        let mut data = SceneData::new(&scene, width, height);
+        let (sampler, note) = SamplerData::new(overrides.sampler.or(film.sampler).unwrap_or_default(), render_settings.spp, render_settings.seed);
+        notes.extend(note);
+        data.sampler = sampler;
+        let filter = overrides.filter.or(film.filter).unwrap_or_default();
+        data.set_filter(filter, overrides.filter_radius.or(film.filter_radius).unwrap_or(filter.default_radius()));
+        data.set_light_selection(overrides.light_selection.or(settings.lights.selection).unwrap_or_default());
+        data.russian_roulette = settings.integrator.russian_roulette.unwrap_or(true);
+
+        // The lens: a radius, or an f-number of the camera's focal length on a 35 mm frame.
+        let focal_length = 0.5 * SENSOR_HEIGHT / (0.5 * scene.camera.yfov).tan();
+        let aperture = overrides.aperture_radius.or(settings.camera.aperture_radius).or(settings.camera.f_number.map(|n| focal_length / (2.0 * n))).unwrap_or(0.0);
+        if aperture > 0.0 && settings.effects.depth_of_field != Some(false) {
+            let focus = match overrides.focus_distance.or(settings.camera.focus_distance) {
+                Some(f) => f,
+                None => {
+                    let f = data.autofocus_distance().ok_or_else(|| {
+                        SceneError::new(&error_path, "the image centre sees nothing to focus on: give camera.focus_distance")
+                    })?;
+                    notes.push(format!("depth of field: focused at {f:.4} (what the image centre sees)"));
+                    f
+                }
+            };
+            data.set_lens(aperture, focus);
+        }
+        Ok(Job { scene_path, scene, settings: render_settings, data, warnings: loaded.warnings, notes })
+    }
+}
