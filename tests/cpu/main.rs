@@ -5,6 +5,7 @@ mod common;
 
 mod bvh;
 mod cli;
+mod effects;
 mod gltf_import;
 mod hard_accumulation;
 mod hard_distributions;
@@ -15,5 +16,6 @@ mod layouts;
 mod render;
 mod rng;
 mod sampler;
+mod settings;
 mod shader;
 mod warps;

@@ -46,7 +46,7 @@ fn sample_streams_are_bit_identical_on_gpu_and_cpu() {
 }
 
 /// Radiance of every path of one batch on the GPU, in path order.
-fn gpu_path_radiance(gpu: &strata::gpu::GpuContext, data: &SceneData, pass: &strata::gpu::layouts::PassParams) -> Vec<Vec3> {
+pub fn gpu_path_radiance(gpu: &strata::gpu::GpuContext, data: &SceneData, pass: &strata::gpu::layouts::PassParams) -> Vec<Vec3> {
     let mut wavefront = Wavefront::new(gpu, data, pass.width, pass.height, pass.path_count).unwrap();
     wavefront.submit_batch(gpu, pass).unwrap();
     gpu.wait().unwrap();
@@ -55,7 +55,7 @@ fn gpu_path_radiance(gpu: &strata::gpu::GpuContext, data: &SceneData, pass: &str
 
 /// Paths whose radiance differs by more than 1e-3 relative (with a floor of 1e-3, so near-black
 /// paths compare absolutely).
-fn count_divergent(gpu: &[Vec3], cpu: &[Vec3]) -> usize {
+pub fn count_divergent(gpu: &[Vec3], cpu: &[Vec3]) -> usize {
     let relative_difference = |a: Vec3, b: Vec3| ((a - b).abs() / (a.abs().max(b.abs()).max(Vec3::splat(1e-3)))).max_element();
     gpu.iter().zip(cpu).filter(|(g, c)| relative_difference(**g, **c) > 1e-3).count()
 }

@@ -1,0 +1,284 @@
+//! The effect checks of the effects tests (docs/hard-cases.md has the numerics), written once
+//! against a `Renderer` so both binaries run them: the cpu binary on the CPU reference, the gpu
+//! binary on the WGSL wavefront.
+
+use glam::Vec3;
+use strata::gpu::layouts::FilmPixel;
+use strata::render::RenderSettings;
+use strata::render::scene_data::SceneData;
+use strata::scene::{Camera, Material, Scene, Triangle};
+
+/// Renders a scene's data with the given settings, returning the film.
+pub type Renderer<'a> = &'a dyn Fn(&SceneData, &RenderSettings) -> Vec<FilmPixel>;
+
+fn quad(centre: Vec3, u: Vec3, v: Vec3, material: u32) -> [Triangle; 2] {
+    let n = u.cross(v).normalize();
+    let p = [centre - u - v, centre + u - v, centre + u + v, centre - u + v];
+    let t = |a: usize, b: usize, c: usize| Triangle { positions: [p[a], p[b], p[c]], normals: [n; 3], uvs: Default::default(), material };
+    [t(0, 1, 2), t(0, 2, 3)]
+}
+
+/// A small emitting square (half-size `half`, radiance 1, facing the camera) on the view axis at
+/// distance `distance`, seen from the origin looking along +z with a vertical field of `yfov`.
+pub fn point_emitter(distance: f32, half: f32, yfov: f32) -> Scene {
+    Scene {
+        name: "point".into(),
+        triangles: quad(Vec3::new(0.0, 0.0, distance), Vec3::X * half, Vec3::Y * half, 0).to_vec(),
+        materials: vec![Material { base_color: Vec3::ZERO, emission: Vec3::ONE, double_sided: true, ..Default::default() }],
+        textures: vec![],
+        lights: vec![],
+        camera: Camera::look_at("axis", Vec3::ZERO, Vec3::Z, Vec3::Y, yfov),
+        environment: Vec3::ZERO,
+    }
+}
+
+/// The light's second moment about its centroid, E[r^2] in pixels^2, with its standard error
+/// from each pixel's sample variance (the delta method; the film's Welford sums give it).
+pub fn second_moment(film: &[FilmPixel], width: u32) -> (f64, f64) {
+    let position = |i: usize| ((i as u32 % width) as f64 + 0.5, (i as u32 / width) as f64 + 0.5);
+    let mass = |p: &FilmPixel| p.mean[0] as f64;
+    let sum: f64 = film.iter().map(mass).sum();
+    let (cx, cy) = film.iter().enumerate().fold((0.0, 0.0), |(x, y), (i, p)| (x + mass(p) * position(i).0, y + mass(p) * position(i).1));
+    let (cx, cy) = (cx / sum, cy / sum);
+    let q = |i: usize| (position(i).0 - cx).powi(2) + (position(i).1 - cy).powi(2);
+    let r2 = film.iter().enumerate().map(|(i, p)| mass(p) * q(i)).sum::<f64>() / sum;
+    let variance = film
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let n = p.sample_count as f64;
+            p.m2[0] as f64 / (n * (n - 1.0)) * ((q(i) - r2) / sum).powi(2)
+        })
+        .sum::<f64>();
+    (r2, variance.sqrt())
+}
+
+/// Depth of field, by the thin lens: every ray through a film point meets the focus plane where
+/// the pinhole ray does, so a flat emitter in that plane renders as through a pinhole; one at
+/// distance d blurs into a uniform disc of radius R |F - d| / d on the focus plane (the rays from
+/// all lens points through one point), whose image has E[r^2] = rho^2 / 2 plus the emitter's own
+/// s^2 / 6 (a square of side s pixels; variances of a convolution add).
+pub fn check_depth_of_field(render: Renderer) {
+    use strata::render::sampler_data::{SamplerData, SamplerKind};
+    let (size, yfov, lens, focus) = (129u32, 0.5f32, 1.2f32, 10.0f32);
+    let spp = 256;
+    let settings = RenderSettings { width: size, height: size, spp, max_depth: 0, ..Default::default() };
+    let pixels_per_unit_at = |d: f32| size as f64 / (2.0 * d as f64 * (yfov as f64 / 2.0).tan());
+    let side = 4.0; // pixels: large enough for thousands of rays to find it through the lens
+    let scene = |d: f32| {
+        let mut data = SceneData::new(&point_emitter(d, (side / 2.0 / pixels_per_unit_at(d)) as f32, yfov), size, size);
+        data.sampler = SamplerData::new(SamplerKind::Sobol, spp, 0).0;
+        data
+    };
+    // In focus: the pinhole's image. Only samples within rounding of the square's edge may differ.
+    let pinhole = render(&scene(focus), &settings);
+    let mut in_focus = scene(focus);
+    in_focus.set_lens(lens, focus);
+    let lens_film = render(&in_focus, &settings);
+    let total: f64 = pinhole.iter().map(|p| p.mean[0] as f64).sum();
+    let difference: f64 = pinhole.iter().zip(&lens_film).map(|(a, b)| (a.mean[0] as f64 - b.mean[0] as f64).abs()).sum();
+    assert!(difference < 1e-3 * total, "in focus, the lens image differs from the pinhole's by {:.4} of the light", difference / total);
+    for distance in [5.0f32, 20.0] {
+        let mut data = scene(distance);
+        data.set_lens(lens, focus);
+        let (r2, error) = second_moment(&render(&data, &settings), size);
+        let rho = lens as f64 * (focus - distance).abs() as f64 / distance as f64 * pixels_per_unit_at(focus);
+        // Pixels place light at their centres: +-1/12 px^2 per axis at most, by how the disc's
+        // edge crosses them (Sheppard's correction for smooth edges, minus it for sharp ones).
+        let predicted = rho * rho / 2.0 + side * side / 6.0;
+        let bound = 5.0 * error + 2.0 / 12.0;
+        assert!((r2 - predicted).abs() < bound, "at distance {distance}: E[r^2] = {r2:.3} px^2 (+- {error:.3}), predicted {predicted:.3} for a blur radius of {rho:.2} px");
+    }
+}
+
+/// Each pixel filter renders a slanted edge as the edge convolved with the filter, at pixel
+/// centres: a half-plane of radiance 1 (its edge 5 degrees off the vertical) on the plane z = 10,
+/// which the camera maps to the film affinely, so inside(p) is a . p + c >= 0 and the convolution
+/// is a 1D integral of f(dx) times the filter's tail beyond the edge in dy. Every pixel must
+/// agree within its standard error, chi-squared over all pixels. The variance is the exact one,
+/// not the sample's (which is zero where all 1024 samples happened to land inside): a sample
+/// weighs +-s^2 (s the integral of |f| over that of f, per axis) where it lands inside, and
+/// lands by |f|, so E[X^2] = s^4 (|f| * coverage) / (integral of |f|)^2.
+pub fn check_filtered_edge(render: Renderer) {
+    use strata::render::filters::FilterKind;
+    use strata::render::sampler_data::{SamplerData, SamplerKind};
+    let (size, spp) = (24u32, 1024u32);
+    let angle = 5f32.to_radians();
+    let across = Vec3::new(angle.cos(), angle.sin(), 0.0); // the edge's normal
+    let along = Vec3::new(-angle.sin(), angle.cos(), 0.0);
+    let offset = 0.03; // of the edge from the view axis, in plane units (the film sees [-1, 1]^2)
+    let (far, centre) = (100.0, Vec3::new(0.0, 0.0, 10.0));
+    let scene = Scene {
+        name: "slanted edge".into(),
+        triangles: quad(centre + across * (offset + far / 2.0), along * far, across * (far / 2.0), 0).to_vec(),
+        materials: vec![Material { base_color: Vec3::ZERO, emission: Vec3::ONE, double_sided: true, ..Default::default() }],
+        textures: vec![],
+        lights: vec![],
+        camera: Camera::look_at("head-on", Vec3::ZERO, Vec3::Z, Vec3::Y, 2.0 * 0.1f32.atan()),
+        environment: Vec3::ZERO,
+    };
+    // The affine edge function on the film, from the camera's own rays.
+    let probe = SceneData::new(&scene, size, size);
+    let edge = |x: f32, y: f32| {
+        let ray = strata::cpu::camera::generate_camera_ray(&probe, glam::Vec2::new(x, y), size, size, [0.5, 0.5]);
+        ((ray.origin + ray.direction * (10.0 / ray.direction.z)).dot(across) - offset) as f64
+    };
+    let (c, ax, ay) = (edge(0.0, 0.0), edge(1.0, 0.0) - edge(0.0, 0.0), edge(0.0, 1.0) - edge(0.0, 0.0));
+    for kind in [FilterKind::Box, FilterKind::Tent, FilterKind::Gaussian, FilterKind::Mitchell, FilterKind::Lanczos] {
+        let r = kind.default_radius() as f64;
+        let (signed, absolute) = (|x: f64| kind.evaluate(x, r), |x: f64| kind.evaluate(x, r).abs());
+        let (signed, absolute) = (EdgeConvolution::new(&signed, r), EdgeConvolution::new(&absolute, r));
+        let (integral, absolute_integral) = (kind.integral(r), kind.absolute_integral(r));
+        let mut data = SceneData::new(&scene, size, size);
+        data.set_filter(kind, r as f32);
+        data.sampler = SamplerData::new(SamplerKind::Independent, spp, 0).0;
+        let film = render(&data, &RenderSettings { width: size, height: size, spp, max_depth: 0, seed: 11, ..Default::default() });
+        let (mut chi2, mut dof) = (0.0, 0usize);
+        for (i, p) in film.iter().enumerate() {
+            let (px, py) = ((i as u32 % size) as f64 + 0.5, (i as u32 / size) as f64 + 0.5);
+            let mean = signed.at([ax, ay, c], [px, py]) / (integral * integral);
+            let square = absolute.at([ax, ay, c], [px, py]) * absolute_integral.powi(2) / integral.powi(4);
+            let variance = (square - mean * mean).max(0.0) / p.sample_count as f64;
+            let difference = p.mean[0] as f64 - mean;
+            if variance > 1e-9 {
+                chi2 += difference * difference / variance;
+                dof += 1;
+            } else {
+                assert!(difference.abs() < 1e-4, "{kind:?}: pixel {i} is {}, the convolution {mean}, and can be nothing else", p.mean[0]);
+            }
+        }
+        // Chi-squared with one degree of freedom per pixel that can vary: mean k, deviation sqrt(2 k).
+        let k = dof as f64;
+        let limit = k + 5.0 * (2.0 * k).sqrt();
+        assert!(dof > 0 && chi2 < limit, "{kind:?}: chi-squared {chi2:.1} over {dof} pixels (limit {limit:.1})");
+    }
+}
+
+/// The integral of f(dx) f(dy) over the offsets d in [-r, r]^2 with a . (p + d) + c >= 0: for
+/// each dx (midpoint rule), the tail of f beyond the edge in dy.
+struct EdgeConvolution<'a> {
+    f: &'a dyn Fn(f64) -> f64,
+    r: f64,
+    /// f's running integral from -r at 2^14 equal steps (trapezoids), interpolated between.
+    running: Vec<f64>,
+}
+
+impl<'a> EdgeConvolution<'a> {
+    fn new(f: &'a dyn Fn(f64) -> f64, r: f64) -> Self {
+        let steps = 1 << 14;
+        let h = 2.0 * r / steps as f64;
+        let mut running = vec![0.0; steps + 1];
+        for i in 0..steps {
+            let x = -r + h * i as f64;
+            running[i + 1] = running[i] + 0.5 * h * (f(x) + f(x + h));
+        }
+        EdgeConvolution { f, r, running }
+    }
+
+    fn below(&self, t: f64) -> f64 {
+        let steps = self.running.len() - 1;
+        let u = ((t + self.r) / (2.0 * self.r) * steps as f64).clamp(0.0, steps as f64);
+        let i = (u as usize).min(steps - 1);
+        self.running[i] + (self.running[i + 1] - self.running[i]) * (u - i as f64)
+    }
+
+    fn at(&self, [ax, ay, c]: [f64; 3], [px, py]: [f64; 2]) -> f64 {
+        let (steps, r) = (2048, self.r);
+        let h = 2.0 * r / steps as f64;
+        let total = *self.running.last().unwrap();
+        (0..steps)
+            .map(|k| {
+                let dx = -r + h * (k as f64 + 0.5);
+                let t = -(ax * (px + dx) + ay * py + c) / ay; // the edge crosses dy = t
+                (self.f)(dx) * if ay > 0.0 { total - self.below(t) } else { self.below(t) }
+            })
+            .sum::<f64>()
+            * h
+    }
+}
+
+/// Light transport by bounce: in the furnace (albedo a = 1/2, emission 1/2, L = 1), paths of at
+/// most k bounces see L_k = sum_{j <= k} a^j Le = 1 - 2^-(k+1), with next-event estimation, MIS
+/// and Russian roulette all in play.
+pub fn check_transport_series(render: Renderer) {
+    use super::{estimate, film_mean, furnace};
+    let (size, spp) = (16u32, 256u32);
+    let data = SceneData::new(&furnace(), size, size);
+    for k in 0..=5u32 {
+        let settings = RenderSettings { width: size, height: size, spp, max_depth: k, seed: 3 + k, ..Default::default() };
+        let mean = film_mean(&render(&data, &settings))[0];
+        let expected = 1.0 - 0.5f64.powi(k as i32 + 1);
+        // The spread of single samples, from the CPU reference (same estimator).
+        let spread = estimate(&super::cpu_path_radiance(&data, &super::whole_image_pass(size, size, spp, 0, k, 100 + k)));
+        let z = (mean - expected) / spread.standard_error[0].max(1e-9);
+        assert!(z.abs() < 5.0 || (mean - expected).abs() < 1e-6, "max depth {k}: mean {mean}, expected {expected} (z = {z:.2})");
+    }
+}
+
+/// A rectangle light of radiance 1 (2a x 2b, at height h, facing down) above a Lambertian floor
+/// of albedo 1/2: directly below its centre the irradiance is the closed form
+/// E = 4 [x / sqrt(1 + x^2) atan(y / sqrt(1 + x^2)) + y / sqrt(1 + y^2) atan(x / sqrt(1 + y^2))] / 2
+/// with x = a / h, y = b / h (the view factor of a parallel rectangle, times pi), and the floor
+/// there has radiance E / (2 pi). Direct lighting only, seen through a narrow camera.
+pub fn check_rectangle_light_irradiance(render: Renderer) {
+    let (a, b, h) = (0.5f32, 1.2f32, 0.8f32);
+    let mut triangles = quad(Vec3::ZERO, Vec3::X * 20.0, Vec3::Y * 20.0, 0).to_vec();
+    triangles.extend(quad(Vec3::new(0.0, 0.0, h), Vec3::Y * b, Vec3::X * a, 1)); // normal -z
+    let scene = Scene {
+        name: "rectangle light".into(),
+        triangles,
+        materials: vec![
+            Material { base_color: Vec3::splat(0.5), ..Default::default() },
+            Material { base_color: Vec3::ZERO, emission: Vec3::ONE, ..Default::default() },
+        ],
+        textures: vec![],
+        lights: vec![],
+        // Looking straight down through a gap beside the light would hide nothing: the camera
+        // sits below the light's plane, a tiny field around the point under the centre.
+        camera: Camera::look_at("down", Vec3::new(0.0, 0.0, 0.5), Vec3::ZERO, Vec3::Y, 1e-4),
+        environment: Vec3::ZERO,
+    };
+    let data = SceneData::new(&scene, 4, 4);
+    let film = render(&data, &RenderSettings { width: 4, height: 4, spp: 4096, max_depth: 1, ..Default::default() });
+    let (x, y) = ((a / h) as f64, (b / h) as f64);
+    let e = 2.0 * (x / (1.0 + x * x).sqrt() * (y / (1.0 + x * x).sqrt()).atan() + y / (1.0 + y * y).sqrt() * (x / (1.0 + y * y).sqrt()).atan());
+    let expected = e * 0.5 / std::f64::consts::PI;
+    let mean = super::film_mean(&film)[0];
+    assert!((mean - expected).abs() < 0.01 * expected, "radiance under the rectangle light {mean}, closed form {expected}");
+}
+
+/// Choosing lights uniformly or by power estimates the same image: two lights, one 20 times the
+/// other's power, seen on a floor; image means agree within the statistical bound.
+pub fn check_light_selection_is_unbiased(render: Renderer) {
+    use strata::scene::settings::LightSelection;
+    let mut triangles = quad(Vec3::ZERO, Vec3::X * 3.0, Vec3::Y * 3.0, 0).to_vec();
+    triangles.extend(quad(Vec3::new(-1.0, 0.0, 1.0), Vec3::Y * 0.3, Vec3::X * 0.3, 1));
+    triangles.extend(quad(Vec3::new(1.5, 0.5, 1.5), Vec3::Y * 0.2, Vec3::X * 0.2, 2));
+    let scene = Scene {
+        name: "two lights".into(),
+        triangles,
+        materials: vec![
+            Material { base_color: Vec3::splat(0.6), ..Default::default() },
+            Material { base_color: Vec3::ZERO, emission: Vec3::splat(20.0), ..Default::default() },
+            Material { base_color: Vec3::ZERO, emission: Vec3::splat(2.0), ..Default::default() },
+        ],
+        textures: vec![],
+        lights: vec![],
+        camera: Camera::look_at("above", Vec3::new(0.0, -4.0, 3.0), Vec3::ZERO, Vec3::Z, 1.0),
+        environment: Vec3::ZERO,
+    };
+    let (size, spp) = (24u32, 64u32);
+    let settings = RenderSettings { width: size, height: size, spp, max_depth: 3, ..Default::default() };
+    let mut means = Vec::new();
+    for selection in [LightSelection::Power, LightSelection::Uniform] {
+        let mut data = SceneData::new(&scene, size, size);
+        data.set_light_selection(selection);
+        let mut spread_data = SceneData::new(&scene, size, size);
+        spread_data.set_light_selection(selection);
+        let spread = super::estimate(&super::cpu_path_radiance(&spread_data, &super::whole_image_pass(size, size, spp, 0, 3, 77)));
+        means.push((super::film_mean(&render(&data, &settings))[0], spread.standard_error[0]));
+    }
+    let ((a, sa), (b, sb)) = (means[0], means[1]);
+    let z = (a - b) / (sa * sa + sb * sb).sqrt();
+    assert!(z.abs() < 5.0, "power selection {a}, uniform {b} (z = {z:.2})");
+}

@@ -1,0 +1,94 @@
+//! Cameras, lights and effects against their answers, on the CPU reference (the gpu binary runs
+//! the same checks on the wavefront), and the filters' own properties.
+
+use crate::common::effects::*;
+use strata::gpu::layouts::FilmPixel;
+use strata::render::filters::FilterKind;
+use strata::render::scene_data::SceneData;
+use strata::render::{Device, RenderSettings, render};
+
+fn cpu(data: &SceneData, settings: &RenderSettings) -> Vec<FilmPixel> {
+    render(data, settings, Device::Cpu, None, |_| {}).unwrap().film
+}
+
+const FILTERS: [FilterKind; 5] = [FilterKind::Box, FilterKind::Tent, FilterKind::Gaussian, FilterKind::Mitchell, FilterKind::Lanczos];
+
+#[test]
+fn filter_profiles_have_their_support_and_shape() {
+    for kind in FILTERS {
+        let r = kind.default_radius() as f64;
+        assert_eq!(kind.evaluate(r * 1.0001, r), 0.0, "{kind:?} outside its support");
+        assert!(kind.evaluate(0.0, r) > 0.0 && kind.integral(r) > 0.0, "{kind:?}");
+        let negative = (0..1000).any(|i| kind.evaluate(r * i as f64 / 1000.0, r) < 0.0);
+        assert_eq!(negative, matches!(kind, FilterKind::Mitchell | FilterKind::Lanczos), "{kind:?}: negative lobes");
+    }
+    // Mitchell-Netravali with B = C = 1/3 over [-2, 2] integrates to exactly 1 (its normalization).
+    assert!((FilterKind::Mitchell.integral(2.0) - 1.0).abs() < 1e-9);
+}
+
+#[test]
+fn filter_importance_sampling_reproduces_each_filter() {
+    // The weighted offsets must have the filter as their density: per 1D bin, the mean weight of
+    // the samples falling there equals the filter's integral over the bin over its total integral
+    // (the 256-piece table differs from the profile by its midpoint averaging only, and the bins
+    // hold whole pieces). Offsets stay within the support. The inputs are an n x n grid, so the
+    // only error is the grid's: per axis, the count of points in a run of pieces of one sign is
+    // within 1 of n times its probability, so the mean weight is off by at most scale * runs / n.
+    use strata::cpu::filter::sample_filter;
+    for kind in FILTERS {
+        let radius = kind.default_radius();
+        let r = radius as f64;
+        let mut data = SceneData::new(&crate::common::load_scene("scenes/cornell-box.gltf"), 4, 4);
+        data.set_filter(kind, radius);
+        let bins = 16usize;
+        let mut weight_per_bin = vec![0.0f64; bins];
+        let n = 1024usize;
+        for i in 0..n {
+            for j in 0..n {
+                let s = sample_filter(&data, [(i as f32 + 0.5) / n as f32, (j as f32 + 0.5) / n as f32]);
+                assert!(s.offset.abs().max_element() <= radius * (1.0 + 1e-6), "{kind:?}: offset {}", s.offset);
+                let bin = (((s.offset.x + radius) / (2.0 * radius) * bins as f32) as usize).min(bins - 1);
+                weight_per_bin[bin] += s.weight as f64 / (n * n) as f64;
+            }
+        }
+        let profile = |x: f64| kind.evaluate(x, r);
+        let signs: Vec<bool> = (0..4096).map(|k| profile(-r + 2.0 * r * (k as f64 + 0.5) / 4096.0) >= 0.0).collect();
+        let runs = 1 + signs.windows(2).filter(|w| w[0] != w[1]).count();
+        let scale = kind.absolute_integral(r) / kind.integral(r);
+        let per_axis = scale * runs as f64 / n as f64;
+        let total: f64 = weight_per_bin.iter().sum();
+        assert!((total - 1.0).abs() < 2.0 * per_axis + per_axis * per_axis, "{kind:?}: the mean weight is {total}, not 1 (+- {per_axis:.1e} per axis)");
+        for (b, w) in weight_per_bin.iter().enumerate() {
+            let (x0, x1) = (-r + 2.0 * r * b as f64 / bins as f64, -r + 2.0 * r * (b + 1) as f64 / bins as f64);
+            let expected = (0..400).map(|k| profile(x0 + (x1 - x0) * (k as f64 + 0.5) / 400.0)).sum::<f64>() / 400.0 * (x1 - x0) / kind.integral(r);
+            // The bin's own edges and sign changes, each within one grid point, and the other axis.
+            let bound = scale * scale * (2.0 + runs as f64) / n as f64 + expected.abs() * per_axis;
+            assert!((w - expected).abs() < bound, "{kind:?}: bin {b} holds {w:.5}, the filter {expected:.5} (+- {bound:.1e})");
+        }
+    }
+}
+
+#[test]
+fn each_filter_renders_the_edge_convolved_with_it() {
+    check_filtered_edge(&cpu);
+}
+
+#[test]
+fn depth_of_field_keeps_focus_and_blurs_as_predicted() {
+    check_depth_of_field(&cpu);
+}
+
+#[test]
+fn each_bounce_adds_its_term_of_the_furnace_series() {
+    check_transport_series(&cpu);
+}
+
+#[test]
+fn a_rectangle_light_gives_its_closed_form_irradiance() {
+    check_rectangle_light_irradiance(&cpu);
+}
+
+#[test]
+fn uniform_and_power_light_selection_agree() {
+    check_light_selection_is_unbiased(&cpu);
+}

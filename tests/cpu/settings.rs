@@ -1,0 +1,138 @@
+//! The settings file and how a render job resolves it: known keys only (a typo is an error naming
+//! the key and the file), paths relative to the file, flags over the file over the defaults.
+
+use std::path::{Path, PathBuf};
+use strata::render::filters::FilterKind;
+use strata::render::job::{Job, Overrides};
+use strata::render::sampler_data::SamplerKind;
+use strata::scene::settings::{LightSelection, Settings};
+
+fn temp_file(name: &str, text: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("strata-settings-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn scenes() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes")
+}
+
+#[test]
+fn every_key_parses() {
+    let text = r#"
+        scene = "box.gltf"
+        [camera]
+        name = "main"
+        f_number = 2.8
+        focus_distance = 3.0
+        [shutter]
+        open = 0.0
+        close = 0.0
+        [film]
+        width = 320
+        height = 200
+        spp = 16
+        seed = 7
+        sampler = "sobol"
+        filter = "mitchell"
+        filter_radius = 2.5
+        time_limit = 10.0
+        [integrator]
+        max_depth = 5
+        russian_roulette = false
+        [lights]
+        selection = "uniform"
+        [effects]
+        depth_of_field = true
+        motion_blur = false
+    "#;
+    let s = Settings::parse(text, Path::new("/some/dir/scene.toml")).unwrap();
+    assert_eq!(s.scene, Some(PathBuf::from("/some/dir/box.gltf")), "relative to the settings file");
+    assert_eq!((s.film.width, s.film.height, s.film.spp, s.film.seed), (Some(320), Some(200), Some(16), Some(7)));
+    assert_eq!((s.film.sampler, s.film.filter, s.film.filter_radius), (Some(SamplerKind::Sobol), Some(FilterKind::Mitchell), Some(2.5)));
+    assert_eq!((s.integrator.max_depth, s.integrator.russian_roulette), (Some(5), Some(false)));
+    assert_eq!(s.lights.selection, Some(LightSelection::Uniform));
+    assert_eq!((s.camera.f_number, s.camera.focus_distance), (Some(2.8), Some(3.0)));
+}
+
+#[test]
+fn unknown_keys_and_bad_values_are_errors_naming_the_key_and_the_file() {
+    for (text, mentions) in [
+        ("[film]\nsampel = \"sobol\"\n", vec!["sampel"]),
+        ("[flim]\nspp = 4\n", vec!["flim"]),
+        ("spp = 4\n", vec!["spp"]),
+        ("[film]\nsampler = \"halton\"\n", vec!["halton"]),
+        ("[film]\nspp = \"many\"\n", vec!["spp"]),
+        ("[camera]\naperture_radius = 0.1\nf_number = 2.0\n", vec!["aperture_radius", "f_number"]),
+        ("[camera]\nfocus_distance = -1.0\n", vec!["focus_distance"]),
+        ("[shutter]\nopen = 1.0\nclose = 0.5\n", vec!["shutter.open"]),
+        ("[film\n", vec![]),
+    ] {
+        let path = temp_file("bad.toml", text);
+        let error = Settings::load(&path).unwrap_err().to_string();
+        assert!(error.contains("bad.toml"), "the error names the file: {error}");
+        for m in mentions {
+            assert!(error.contains(m), "the error for {text:?} names {m:?}: {error}");
+        }
+    }
+}
+
+#[test]
+fn flags_override_the_file_which_overrides_the_defaults() {
+    let path = temp_file("cornell.toml", &format!(
+        "scene = \"{}\"\n[film]\nwidth = 40\nheight = 30\nspp = 8\nsampler = \"stratified\"\nfilter = \"tent\"\n[integrator]\nmax_depth = 3\n",
+        scenes().join("cornell-box.gltf").display()
+    ));
+    let job = Job::prepare(Some(&path), &Overrides::default()).unwrap();
+    assert_eq!((job.settings.width, job.settings.height, job.settings.spp, job.settings.max_depth), (40, 30, 8, 3));
+    assert_eq!((job.data.sampler.kind, job.data.filter), (SamplerKind::Stratified, FilterKind::Tent));
+    let job = Job::prepare(Some(&path), &Overrides { spp: Some(2), sampler: Some(SamplerKind::Sobol), width: Some(20), ..Default::default() }).unwrap();
+    assert_eq!((job.settings.width, job.settings.height, job.settings.spp), (20, 30, 2));
+    assert_eq!(job.data.sampler.kind, SamplerKind::Sobol);
+    // A glTF file alone: the defaults.
+    let job = Job::prepare(Some(&scenes().join("cornell-box.gltf")), &Overrides::default()).unwrap();
+    assert_eq!((job.settings.width, job.settings.spp, job.settings.max_depth), (512, 64, 8));
+    assert_eq!((job.data.sampler.kind, job.data.filter, job.data.has_lens()), (SamplerKind::Independent, FilterKind::Box, false));
+}
+
+#[test]
+fn the_lens_comes_from_a_radius_or_an_f_number_and_focuses_by_itself() {
+    let cornell = scenes().join("cornell-box.gltf");
+    let path = temp_file("fnumber.toml", &format!("scene = \"{}\"\n[camera]\nf_number = 2.0\n", cornell.display()));
+    let job = Job::prepare(Some(&path), &Overrides::default()).unwrap();
+    // The Cornell camera's 39.3 degree field on a 24 mm frame: f = 12 mm / tan(19.65 deg) = 33.6 mm.
+    let focal = 0.012 / (39.3077f32.to_radians() / 2.0).tan();
+    assert!((job.data.params.lens_radius - focal / 4.0).abs() < 1e-5, "radius {} for f/2", job.data.params.lens_radius);
+    // No focus distance given: what the image centre sees, the tall block's front face, which
+    // crosses x = 278 mm at z = 247 + (423 - 278) / (423 - 265) * 49 = 291.97 mm: 10.9197 m away.
+    assert!((job.data.params.focus_distance - 10.9197).abs() < 1e-3, "autofocus at {}", job.data.params.focus_distance);
+    assert!(job.notes.iter().any(|n| n.contains("focused")));
+    // Switched off, the same aperture renders a pinhole image.
+    let off = temp_file("off.toml", &format!("scene = \"{}\"\n[camera]\naperture_radius = 0.1\n[effects]\ndepth_of_field = false\n", cornell.display()));
+    assert!(!Job::prepare(Some(&off), &Overrides::default()).unwrap().data.has_lens());
+}
+
+#[test]
+fn what_is_not_supported_yet_is_refused_not_ignored() {
+    let cornell = scenes().join("cornell-box.gltf");
+    for text in ["[effects]\nmotion_blur = true\n", "[shutter]\nopen = 0.0\nclose = 0.5\n"] {
+        let path = temp_file("motion.toml", &format!("scene = \"{}\"\n{text}", cornell.display()));
+        let error = Job::prepare(Some(&path), &Overrides::default()).err().unwrap().to_string();
+        assert!(error.contains("motion.toml") && error.contains("not supported"), "{error}");
+    }
+    let path = temp_file("noscene.toml", "[film]\nspp = 4\n");
+    let error = Job::prepare(Some(&path), &Overrides::default()).err().unwrap().to_string();
+    assert!(error.contains("noscene.toml") && error.contains("scene"), "{error}");
+}
+
+#[test]
+fn every_shipped_settings_file_prepares() {
+    for entry in std::fs::read_dir(scenes()).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "toml") {
+            Job::prepare(Some(&path), &Overrides::default()).unwrap_or_else(|e| panic!("{e}"));
+        }
+    }
+}

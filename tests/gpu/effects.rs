@@ -1,0 +1,71 @@
+//! Cameras, lights and effects against their answers on the WGSL wavefront (the cpu binary runs
+//! the same checks on the reference), and every effect together, path by path, against the CPU.
+
+use crate::common::effects::*;
+use crate::common::{cpu_path_radiance, whole_image_pass};
+use crate::context;
+use crate::equivalence::{count_divergent, gpu_path_radiance};
+use strata::gpu::GpuContext;
+use strata::gpu::layouts::FilmPixel;
+use strata::render::filters::FilterKind;
+use strata::render::sampler_data::{SamplerData, SamplerKind};
+use strata::render::scene_data::SceneData;
+use strata::render::{Device, RenderSettings, render};
+use strata::scene::settings::LightSelection;
+
+fn on(gpu: &GpuContext) -> impl Fn(&SceneData, &RenderSettings) -> Vec<FilmPixel> + '_ {
+    move |data, settings| render(data, settings, Device::Gpu, Some(gpu), |_| {}).unwrap().film
+}
+
+#[test]
+fn each_filter_renders_the_edge_convolved_with_it() {
+    let Some(gpu) = context() else { return };
+    check_filtered_edge(&on(&gpu));
+}
+
+#[test]
+fn depth_of_field_keeps_focus_and_blurs_as_predicted() {
+    let Some(gpu) = context() else { return };
+    check_depth_of_field(&on(&gpu));
+}
+
+#[test]
+fn each_bounce_adds_its_term_of_the_furnace_series() {
+    let Some(gpu) = context() else { return };
+    check_transport_series(&on(&gpu));
+}
+
+#[test]
+fn a_rectangle_light_gives_its_closed_form_irradiance() {
+    let Some(gpu) = context() else { return };
+    check_rectangle_light_irradiance(&on(&gpu));
+}
+
+#[test]
+fn uniform_and_power_light_selection_agree() {
+    let Some(gpu) = context() else { return };
+    check_light_selection_is_unbiased(&on(&gpu));
+}
+
+#[test]
+fn every_effect_together_matches_the_cpu_reference_path_by_path() {
+    // The pipelines specialized for a tabulated filter, a thin lens, Sobol points, uniform light
+    // selection and no Russian roulette, against the CPU twin, path by path.
+    let Some(gpu) = context() else { return };
+    let scene = strata::scene::load_default(None).unwrap().scene;
+    let (width, height, spp) = (32, 32, 8);
+    for (filter, roulette) in [(FilterKind::Mitchell, false), (FilterKind::Lanczos, true)] {
+        let mut data = SceneData::new(&scene, width, height);
+        data.sampler = SamplerData::new(SamplerKind::Sobol, spp, 5).0;
+        data.set_filter(filter, filter.default_radius());
+        data.set_lens(0.2, data.autofocus_distance().unwrap());
+        data.set_light_selection(LightSelection::Uniform);
+        data.russian_roulette = roulette;
+        let pass = whole_image_pass(width, height, spp, 0, 8, 5);
+        let (gpu_paths, cpu_paths) = (gpu_path_radiance(&gpu, &data, &pass), cpu_path_radiance(&data, &pass));
+        let divergent = count_divergent(&gpu_paths, &cpu_paths);
+        assert!(divergent * 1000 < cpu_paths.len(), "{filter:?}: {divergent} of {} paths diverge", cpu_paths.len());
+        let lit = cpu_paths.iter().filter(|c| c.max_element() > 0.0).count();
+        assert!(lit > cpu_paths.len() / 2, "{filter:?}: only {lit} lit paths");
+    }
+}
