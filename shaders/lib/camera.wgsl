@@ -14,16 +14,17 @@ struct CameraRay {
 // film_position in pixels, (0, 0) at the top-left corner of the image. A thin lens of radius R
 // focused at distance F: the ray leaves a point on the lens (the concentric disk scaled by R, in
 // the camera's right and up directions) toward where the pinhole ray meets the plane in focus,
-// so points at distance F stay sharp and others blur into discs.
+// so points at distance F stay sharp and others blur into discs. From lens offset o that point,
+// camera_position + F d, lies along F d - o, that is along d - o / F: a lens of radius 0 gives
+// the pinhole's ray bit for bit.
 fn generate_camera_ray(film_position: vec2f, width: u32, height: u32, u_lens: vec2f) -> CameraRay {
     let x = 2.0 * film_position.x / f32(width) - 1.0;
     let y = 1.0 - 2.0 * film_position.y / f32(height);
     let d = scene.camera_forward + x * scene.camera_horizontal + y * scene.camera_vertical;
     if LENS {
         let lens = scene.lens_radius * sample_concentric_disk(u_lens);
-        let focus = scene.camera_position + scene.focus_distance * d;
-        let origin = scene.camera_position + lens.x * scene.camera_right + lens.y * scene.camera_up;
-        return CameraRay(origin, normalize(focus - origin));
+        let offset = lens.x * scene.camera_right + lens.y * scene.camera_up;
+        return CameraRay(scene.camera_position + offset, normalize(d - offset / scene.focus_distance));
     }
     return CameraRay(scene.camera_position, normalize(d));
 }

@@ -10,6 +10,9 @@ const LIGHT_POINT: u32 = 1u;
 const LIGHT_SPOT: u32 = 2u;
 const LIGHT_DIRECTIONAL: u32 = 3u;
 
+// Specialization: a scene whose lights are all emitting triangles compiles no punctual lights.
+override PUNCTUAL_LIGHTS: bool = true;
+
 // The light CDF (by emitted power) is the first table in `distributions`.
 const LIGHT_DISTRIBUTION: u32 = 0u;
 
@@ -91,6 +94,9 @@ fn sample_light(p: vec3f, u_choice: f32, u_position: vec2f) -> LightSample {
         s.position = x;
         s.normal = select(-n, n, cos_light > 0.0);
         s.position_error = interpolation_error(b, p0, p1, p2);
+        return s;
+    }
+    if !PUNCTUAL_LIGHTS {
         return s;
     }
     s.is_delta = true;

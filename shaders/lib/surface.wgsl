@@ -2,6 +2,9 @@
 // Rust twin: src/cpu/surface.rs.
 #import "lib/scene.wgsl"
 #import "lib/texture.wgsl"
+
+// Specialization: a scene without textures compiles no texture lookups.
+override TEXTURES: bool = true;
 #import "lib/intersect.wgsl"
 
 struct Surface {
@@ -47,7 +50,7 @@ fn surface_at(triangle: u32, b1: f32, b2: f32, direction: vec3f) -> Surface {
     }
     s.shading_normal = ns;
     s.albedo = material.base_color;
-    if material.base_color_texture != NO_TEXTURE {
+    if TEXTURES && material.base_color_texture != NO_TEXTURE {
         let uv = b0 * attributes.uv0 + b1 * attributes.uv1 + b2 * attributes.uv2;
         s.albedo *= sample_texture(material.base_color_texture, uv).xyz;
     }

@@ -16,9 +16,8 @@ pub fn generate_camera_ray(scene: &SceneData, film_position: Vec2, width: u32, h
     let d = Vec3::from(p.camera_forward) + x * Vec3::from(p.camera_horizontal) + y * Vec3::from(p.camera_vertical);
     if scene.has_lens() {
         let lens = p.lens_radius * sample_concentric_disk(u_lens);
-        let focus = Vec3::from(p.camera_position) + p.focus_distance * d;
-        let origin = Vec3::from(p.camera_position) + lens.x * Vec3::from(p.camera_right) + lens.y * Vec3::from(p.camera_up);
-        return CameraRay { origin, direction: (focus - origin).normalize() };
+        let offset = lens.x * Vec3::from(p.camera_right) + lens.y * Vec3::from(p.camera_up);
+        return CameraRay { origin: Vec3::from(p.camera_position) + offset, direction: (d - offset / p.focus_distance).normalize() };
     }
     CameraRay { origin: Vec3::from(p.camera_position), direction: d.normalize() }
 }

@@ -153,7 +153,7 @@ pub fn run_scene_kernel<I: bytemuck::Pod, O: bytemuck::Pod>(
         immediate_size: 0,
     });
     let pipeline =
-        context.create_pipeline(&ShaderFiles::Embedded, entry_file, entry_point, &pipeline_layout, &super::scene_constants(scene))?;
+        context.create_pipeline(&ShaderFiles::Embedded, entry_file, entry_point, &pipeline_layout, &super::scene_constants(scene, crate::render::features::Features::of(scene)))?;
     let input = storage_buffer(device, "test inputs", inputs, wgpu::BufferUsages::empty());
     let output = storage_buffer(device, "test outputs", &vec![sentinel; output_count], wgpu::BufferUsages::COPY_SRC);
     let io_group = bind_group_at(device, "test", &io_layout, &[(0, input.as_entire_binding()), (1, output.as_entire_binding())]);

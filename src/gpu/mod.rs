@@ -248,12 +248,12 @@ pub fn sampler_constants(sampler: &crate::render::sampler_data::SamplerData) -> 
 }
 
 /// Every override constant a scene's pipelines are specialized with (each shader takes those it
-/// declares): the sampler, the pixel filter, the lens.
-pub fn scene_constants(scene: &crate::render::scene_data::SceneData) -> Vec<(&'static str, f64)> {
+/// declares): the sampler, the pixel filter, Russian roulette and the scene's features.
+pub fn scene_constants(scene: &crate::render::scene_data::SceneData, features: crate::render::features::Features) -> Vec<(&'static str, f64)> {
     let mut constants = sampler_constants(&scene.sampler).to_vec();
     constants.push(("FILTER", scene.filter.code() as f64));
-    constants.push(("LENS", if scene.has_lens() { 1.0 } else { 0.0 }));
     constants.push(("ROULETTE", if scene.russian_roulette { 1.0 } else { 0.0 }));
+    constants.extend(features.constants());
     constants
 }
 

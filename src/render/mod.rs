@@ -2,6 +2,7 @@
 //! on the GPU wavefront (`wavefront`) or the CPU reference (`crate::cpu`), into the same film.
 
 pub mod distributions;
+pub mod features;
 pub mod filters;
 pub mod job;
 pub mod sampler_data;

@@ -4,6 +4,7 @@
 
 use crate::gpu::layouts::*;
 use crate::gpu::shader::ShaderFiles;
+use crate::render::features::Features;
 use crate::gpu::{
     BindingKind, GpuContext, GpuError, bind_group, bind_group_layout, scene_constants, storage_buffer, uniform_buffer, word_texture,
     workgroup_grid,
@@ -123,8 +124,7 @@ pub struct Wavefront {
     pub queue_capacity: u32,
     pixel_count: u32,
     /// Stages a scene does not need are not dispatched.
-    environment_lit: bool,
-    has_lights: bool,
+    features: Features,
     profiler: Option<Profiler>,
 }
 
@@ -140,6 +140,20 @@ struct Profiler {
 
 impl Wavefront {
     pub fn new(context: &GpuContext, scene: &SceneData, width: u32, height: u32, queue_capacity: u32) -> Result<Wavefront, GpuError> {
+        Self::with_features(context, scene, Features::of(scene), width, height, queue_capacity)
+    }
+
+    /// With the code and stages of `features` as well as the scene's own (which render the same,
+    /// bit for bit: the extra code finds nothing to do).
+    pub fn with_features(
+        context: &GpuContext,
+        scene: &SceneData,
+        features: Features,
+        width: u32,
+        height: u32,
+        queue_capacity: u32,
+    ) -> Result<Wavefront, GpuError> {
+        let features = features.union(Features::of(scene));
         let device = &context.device;
         use BindingKind::*;
         let (scene_layout, scene_group) = scene_bind_group(context, scene)?;
@@ -155,7 +169,7 @@ impl Wavefront {
             bind_group_layouts: &[Some(&scene_layout), Some(&state_layout), Some(&dispatch_layout)],
             immediate_size: 0,
         });
-        let constants = scene_constants(scene);
+        let constants = scene_constants(scene, features);
         let pipelines = STAGES
             .iter()
             .map(|stage| {
@@ -198,8 +212,7 @@ impl Wavefront {
             dispatch_args,
             queue_capacity,
             pixel_count,
-            environment_lit: scene.params.environment != [0.0; 3],
-            has_lights: scene.params.light_count > 0,
+            features,
             profiler: None,
         })
     }
@@ -280,7 +293,7 @@ impl Wavefront {
         for depth in 0..=pass.max_depth {
             run(&mut cp, Stage::IntersectClosest, Indirect(DISPATCH_INTERSECT));
             run(&mut cp, Stage::PrepareShading, Single);
-            if self.environment_lit {
+            if self.features.environment {
                 run(&mut cp, Stage::HandleEscapedRays, Indirect(DISPATCH_ESCAPED));
             }
             run(&mut cp, Stage::Shade, Indirect(DISPATCH_SHADE));
@@ -288,7 +301,7 @@ impl Wavefront {
                 break; // the last depth only adds emission
             }
             run(&mut cp, Stage::PrepareTracing, Single);
-            if self.has_lights {
+            if self.features.light_sampling {
                 run(&mut cp, Stage::TraceShadowRays, Indirect(DISPATCH_SHADOW));
             }
         }

@@ -136,3 +136,22 @@ fn every_shipped_settings_file_prepares() {
         }
     }
 }
+
+#[test]
+fn effects_switched_off_in_the_settings_take_the_fast_path() {
+    // The feature set the pipelines are specialized on: the depth-of-field scene with its lens,
+    // then with `depth_of_field = false` written in a copy of its settings, which must compile no
+    // lens code; the plain Cornell box needs shadow rays and nothing else.
+    use strata::render::features::Features;
+    let dof = Job::prepare(Some(&scenes().join("cornell-dof.toml")), &Overrides::default()).unwrap();
+    let plain = Features { lens: false, textures: false, punctual_lights: false, light_sampling: true, environment: false };
+    assert_eq!(Features::of(&dof.data), Features { lens: true, ..plain });
+    let text = std::fs::read_to_string(scenes().join("cornell-dof.toml")).unwrap();
+    let scene = scenes().join("cornell-box.gltf");
+    let text = text.replace("scene = \"cornell-box.gltf\"", &format!("scene = {:?}", scene.to_str().unwrap()));
+    let off = temp_file("dof-off.toml", &format!("{text}\n[effects]\ndepth_of_field = false\n"));
+    let job = Job::prepare(Some(&off), &Overrides::default()).unwrap();
+    assert_eq!(Features::of(&job.data), plain);
+    let cornell = Job::prepare(Some(&scene), &Overrides::default()).unwrap();
+    assert_eq!(Features::of(&cornell.data), plain);
+}

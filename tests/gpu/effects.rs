@@ -69,3 +69,36 @@ fn every_effect_together_matches_the_cpu_reference_path_by_path() {
         assert!(lit > cpu_paths.len() / 2, "{filter:?}: only {lit} lit paths");
     }
 }
+
+#[test]
+fn plain_scenes_render_bit_identically_with_every_effect_compiled_in() {
+    // A static pinhole scene on pipelines specialized for it, and on pipelines with the lens,
+    // textures, punctual lights, shadow and environment stages all compiled and dispatched: every
+    // path's radiance, and the film, bit for bit. The Cornell box (emitting triangles, black
+    // environment) and BoxTextured (a texture under the white environment, no lights).
+    use strata::render::features::Features;
+    use strata::render::wavefront::Wavefront;
+    let Some(gpu) = context() else { return };
+    let textured = strata::scene::load(&crate::common::repo_path("tests/data/gltf-samples/BoxTextured/BoxTextured.gltf"), None).unwrap().scene;
+    let cornell = strata::scene::load_default(None).unwrap().scene;
+    let (width, height, spp) = (32, 32, 4);
+    for scene in [cornell, textured] {
+        let data = SceneData::new(&scene, width, height);
+        assert_ne!(Features::of(&data), Features::ALL, "{}: the comparison needs effects the scene lacks", scene.name);
+        let pass = whole_image_pass(width, height, spp, 0, 4, 21);
+        let run = |features: Features| {
+            let mut wavefront = Wavefront::with_features(&gpu, &data, features, width, height, pass.path_count).unwrap();
+            wavefront.submit_batch(&gpu, &pass).unwrap();
+            gpu.wait().unwrap();
+            let paths: Vec<[u32; 3]> = wavefront.read_paths(&gpu, pass.path_count).unwrap().iter().map(|p| p.radiance.map(f32::to_bits)).collect();
+            let film: Vec<[u32; 3]> = wavefront.read_film(&gpu).unwrap().iter().map(|p| p.mean.map(f32::to_bits)).collect();
+            (paths, film)
+        };
+        let (specialized, everything) = (run(Features::of(&data)), run(Features::ALL));
+        let lit = specialized.0.iter().filter(|r| r.iter().any(|&b| f32::from_bits(b) > 0.0)).count();
+        assert!(lit > specialized.0.len() / 2, "{}: only {lit} lit paths", scene.name);
+        let differing = specialized.0.iter().zip(&everything.0).filter(|(a, b)| a != b).count();
+        assert_eq!(differing, 0, "{}: {differing} paths differ", scene.name);
+        assert!(specialized.1 == everything.1, "{}: the films differ", scene.name);
+    }
+}

@@ -1,0 +1,52 @@
+//! What a scene's render needs beyond the plain estimator, derived on the host. Pipelines are
+//! specialized on it (WGSL override constants compile the unneeded code out) and stages it does
+//! not need are not dispatched, so a scene pays only for the effects it uses. Sample dimensions
+//! do not depend on it: each effect reads its own fixed dimensions (`shaders/lib/sampler.wgsl`).
+
+use crate::gpu::layouts::LIGHT_TRIANGLE;
+use crate::render::scene_data::SceneData;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Features {
+    /// A thin lens (`LENS`): the lens dimensions are read and the lens code compiled.
+    pub lens: bool,
+    /// Texture lookups in materials (`TEXTURES`).
+    pub textures: bool,
+    /// Point, spot or directional lights beside emitting triangles (`PUNCTUAL_LIGHTS`).
+    pub punctual_lights: bool,
+    /// Lights to sample by next-event estimation: the shadow-ray stage.
+    pub light_sampling: bool,
+    /// An environment that is not black: the stage for rays that leave the scene.
+    pub environment: bool,
+}
+
+impl Features {
+    /// Every effect's code and stage, whether or not the scene uses it.
+    pub const ALL: Features = Features { lens: true, textures: true, punctual_lights: true, light_sampling: true, environment: true };
+
+    pub fn of(scene: &SceneData) -> Features {
+        Features {
+            lens: scene.has_lens(),
+            textures: !scene.textures.is_empty(),
+            punctual_lights: scene.lights.iter().any(|l| l.kind != LIGHT_TRIANGLE),
+            light_sampling: !scene.lights.is_empty(),
+            environment: scene.params.environment != [0.0; 3],
+        }
+    }
+
+    pub fn union(self, other: Features) -> Features {
+        Features {
+            lens: self.lens || other.lens,
+            textures: self.textures || other.textures,
+            punctual_lights: self.punctual_lights || other.punctual_lights,
+            light_sampling: self.light_sampling || other.light_sampling,
+            environment: self.environment || other.environment,
+        }
+    }
+
+    /// The override constants these features set (each shader takes those it declares).
+    pub fn constants(self) -> [(&'static str, f64); 3] {
+        let flag = |on: bool| if on { 1.0 } else { 0.0 };
+        [("LENS", flag(self.lens)), ("TEXTURES", flag(self.textures)), ("PUNCTUAL_LIGHTS", flag(self.punctual_lights))]
+    }
+}
