@@ -302,6 +302,7 @@ fn run_bench(args: BenchArgs) -> Result<(), String> {
         cold.time_to_first_pass.as_secs_f64()
     );
     bench_samplers(&context, &settings)?;
+    bench_effects(&context, &loaded.scene, &settings)?;
     // Where the GPU time goes, from timestamp queries around every dispatch (a separate render:
     // the readback after every batch would slow the timed one).
     if context.has_timestamps() {
@@ -380,6 +381,78 @@ fn bench_samplers(context: &GpuContext, settings: &RenderSettings) -> Result<(),
         println!("  {:12} gpu {:8.1} M samples/s   cpu {:8.1} M samples/s (checksum {checksum:08x})", kind.name(), gpu_rate / 1e6, cpu_rate / 1e6);
     }
     Ok(())
+}
+
+/// What each effect costs: GPU time per sample relative to the plain scene (pinhole, box
+/// filter, the scene's lights, the bench's depth), each a render of its own in this run. The
+/// plain scene is timed first and last, so the table shows the run-to-run spread too.
+fn bench_effects(context: &GpuContext, scene: &scene::Scene, settings: &RenderSettings) -> Result<(), String> {
+    let settings = RenderSettings { spp: 16, ..settings.clone() };
+    let (width, height, depth) = (settings.width, settings.height, settings.max_depth);
+    let plain = || SceneData::new(scene, width, height);
+    let mut variants: Vec<(String, SceneData, u32)> = vec![(format!("plain (depth {depth})"), plain(), depth)];
+    let mut lens = plain();
+    let focus = lens.autofocus_distance().unwrap_or(1.0);
+    lens.set_lens(0.03 * lens.params.scene_radius, focus);
+    variants.push(("depth of field".into(), lens, depth));
+    for kind in [FilterKind::Tent, FilterKind::Gaussian, FilterKind::Mitchell, FilterKind::Lanczos] {
+        let mut data = plain();
+        data.set_filter(kind, kind.default_radius());
+        variants.push((format!("{} filter", kind.name()), data, depth));
+    }
+    let lights = plain().lights.len();
+    let split = SceneData::new(&split_emitters(scene, 3), width, height);
+    variants.push((format!("{} lights in place of {lights}", split.lights.len()), split, depth));
+    for k in 1..depth {
+        variants.push((format!("depth {k}"), plain(), k));
+    }
+    variants.push((format!("plain (depth {depth}), again"), plain(), depth));
+    println!("effect cost ({width}x{height}, {} spp each, time after the first pass):", settings.spp);
+    println!("  | effect | ns per sample | relative to plain |");
+    println!("  |---|---:|---:|");
+    let mut plain_time = None;
+    for (name, data, max_depth) in &variants {
+        let run = RenderSettings { max_depth: *max_depth, ..settings.clone() };
+        let out = render::render(data, &run, Device::Gpu, Some(context), |_| {}).map_err(|e| e.to_string())?;
+        let samples = (out.spp - 1) as f64 * (width * height) as f64;
+        let per_sample = (out.elapsed - out.time_to_first_pass).as_secs_f64() / samples;
+        let plain = *plain_time.get_or_insert(per_sample);
+        println!("  | {name} | {:.0} | {:.2}x |", per_sample * 1e9, per_sample / plain);
+    }
+    println!("  motion blur: not supported yet");
+    Ok(())
+}
+
+/// The scene with every emitting triangle split into 4^levels (midpoint subdivision): the same
+/// light, from many more lights to choose among.
+fn split_emitters(scene: &scene::Scene, levels: u32) -> scene::Scene {
+    let mut out = scene.clone();
+    out.triangles.clear();
+    for t in &scene.triangles {
+        let mut pieces = vec![t.clone()];
+        if scene.materials[t.material as usize].emission != glam::Vec3::ZERO {
+            for _ in 0..levels {
+                pieces = pieces.iter().flat_map(split_triangle).collect();
+            }
+        }
+        out.triangles.extend(pieces);
+    }
+    out
+}
+
+fn split_triangle(t: &scene::Triangle) -> [scene::Triangle; 4] {
+    let mid = |a: usize, b: usize| {
+        ((t.positions[a] + t.positions[b]) / 2.0, ((t.normals[a] + t.normals[b]) / 2.0).normalize_or_zero(), (t.uvs[a] + t.uvs[b]) / 2.0)
+    };
+    let corner = |a: usize| (t.positions[a], t.normals[a], t.uvs[a]);
+    let make = |v: [(glam::Vec3, glam::Vec3, glam::Vec2); 3]| scene::Triangle {
+        positions: v.map(|x| x.0),
+        normals: v.map(|x| x.1),
+        uvs: v.map(|x| x.2),
+        material: t.material,
+    };
+    let (m01, m12, m20) = (mid(0, 1), mid(1, 2), mid(2, 0));
+    [make([corner(0), m01, m20]), make([m01, corner(1), m12]), make([m20, m12, corner(2)]), make([m01, m12, m20])]
 }
 
 fn validate_shaders() -> Result<(), String> {

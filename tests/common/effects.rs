@@ -247,6 +247,97 @@ pub fn check_rectangle_light_irradiance(render: Renderer) {
     assert!((mean - expected).abs() < 0.01 * expected, "radiance under the rectangle light {mean}, closed form {expected}");
 }
 
+/// A point light's inverse-square law, with the cosine at the receiver: a Lambertian floor of
+/// albedo 1/2 under a light of intensity I at height h has radiance I cos(theta) / d^2 / (2 pi)
+/// at horizontal offset x (d^2 = h^2 + x^2, cos(theta) = h / d). Direct light only; one delta
+/// light, so every sample is the same: the answer to 1e-5.
+pub fn check_inverse_square_falloff(render: Renderer) {
+    use strata::scene::PunctualLightKind;
+    for (h, x) in [(1.0f32, 0.0f32), (2.0, 0.0), (4.0, 0.0), (8.0, 0.0), (2.0, 2.0), (2.0, 6.0)] {
+        let intensity = 10.0;
+        let mut scene = super::lit_plane(PunctualLightKind::Point, h, intensity);
+        scene.camera = Camera::look_at("above", Vec3::new(x, 0.0, 0.5), Vec3::new(x, 0.0, 0.0), Vec3::Y, 1e-4);
+        let data = SceneData::new(&scene, 4, 4);
+        let film = render(&data, &RenderSettings { width: 4, height: 4, spp: 4, max_depth: 1, ..Default::default() });
+        let d2 = (h * h + x * x) as f64;
+        let expected = intensity as f64 * (h as f64 / d2.sqrt()) / d2 * 0.5 / std::f64::consts::PI;
+        let mean = super::film_mean(&film)[0];
+        assert!((mean - expected).abs() < 1e-5 * expected, "light at height {h}, offset {x}: {mean}, expected {expected}");
+    }
+}
+
+/// Soft shadows: a square light (side 2a, at height H, facing down) over a floor, and an opaque
+/// plate at height h covering x < e. A floor point at x sees all of the light for
+/// x >= (e H + a h) / (H - h), none of it for x < (e H - a h) / (H - h): a penumbra 2 a h / (H - h)
+/// wide. Direct light only. Pixels safely in the umbra are exactly black; in the lit region they
+/// equal the render without the plate (the same samples, nothing blocked); inside the penumbra
+/// they lie strictly between.
+pub fn check_penumbra_width(render: Renderer) {
+    let (a, big_h, h, e) = (0.5f32, 4.0f32, 1.0f32, 0.0f32);
+    let (umbra_end, lit_start) = ((e * big_h - a * h) / (big_h - h), (e * big_h + a * h) / (big_h - h));
+    let width = lit_start - umbra_end;
+    let mut triangles = quad(Vec3::ZERO, Vec3::X * 20.0, Vec3::Y * 20.0, 0).to_vec();
+    triangles.extend(quad(Vec3::new(0.0, 0.0, big_h), Vec3::Y * a, Vec3::X * a, 1)); // normal -z
+    let open = Scene {
+        name: "penumbra".into(),
+        triangles,
+        materials: vec![
+            Material { base_color: Vec3::splat(0.5), ..Default::default() },
+            Material { base_color: Vec3::ZERO, emission: Vec3::splat(4.0), ..Default::default() },
+            Material { base_color: Vec3::ZERO, double_sided: true, ..Default::default() },
+        ],
+        textures: vec![],
+        lights: vec![],
+        camera: Camera::look_at("placeholder", Vec3::Z, Vec3::ZERO, Vec3::Y, 1.0),
+        environment: Vec3::ZERO,
+    };
+    let mut shadowed = open.clone();
+    shadowed.triangles.extend(quad(Vec3::new(e - 10.0, 0.0, h), Vec3::X * 10.0, Vec3::Y * 10.0, 2));
+    let (width_px, height_px) = (256u32, 2u32);
+    let span = 3.0 * width; // of floor the image covers across x, centred on the penumbra
+    let centre = (umbra_end + lit_start) / 2.0;
+    let camera_height = 0.5;
+    let yfov = 2.0 * (span / 2.0 * height_px as f32 / width_px as f32 / camera_height).atan();
+    let settings = RenderSettings { width: width_px, height: height_px, spp: 2048, max_depth: 1, seed: 5, ..Default::default() };
+    // Below the plate, looking down on the strip around the penumbra.
+    let [open, shadowed] = [open, shadowed].map(|mut scene| {
+        scene.camera = Camera::look_at("down", Vec3::new(centre, 0.0, camera_height), Vec3::new(centre, 0.0, 0.0), Vec3::Y, yfov);
+        SceneData::new(&scene, width_px, height_px)
+    });
+    let films = [render(&open, &settings), render(&shadowed, &settings)];
+    // The floor x of each pixel column, from the camera's own rays; a pixel's filter footprint
+    // spans one column.
+    let probe = &open;
+    let floor_x = |column: f32| {
+        let ray = strata::cpu::camera::generate_camera_ray(probe, glam::Vec2::new(column, height_px as f32 / 2.0), width_px, height_px, [0.5, 0.5]);
+        (ray.origin + ray.direction * (-ray.origin.z / ray.direction.z)).x
+    };
+    // Within 1% of the penumbra's edges, 1% of the light is seen (or hidden): 2048 samples miss
+    // that with probability 0.99^2048 < 1e-8. So the edges are checked to 1% of the width, plus
+    // a pixel (a width predicted 8% too wide or 5% too narrow fails).
+    let margin = 0.01 * width;
+    let mut seen = [0usize; 3];
+    for column in 0..width_px {
+        let (x0, x1) = (floor_x(column as f32).min(floor_x(column as f32 + 1.0)), floor_x(column as f32).max(floor_x(column as f32 + 1.0)));
+        for row in 0..height_px {
+            let i = (row * width_px + column) as usize;
+            let (lit, shadow) = (films[0][i].mean[0] as f64, films[1][i].mean[0] as f64);
+            assert!(lit > 0.0, "column {column}: the open floor must be lit");
+            if x1 < umbra_end - margin {
+                assert_eq!(shadow, 0.0, "column {column} (x in [{x0:.3}, {x1:.3}]) is in the umbra, which ends at {umbra_end:.3}");
+                seen[0] += 1;
+            } else if x0 > lit_start + margin {
+                assert!((shadow - lit).abs() <= 1e-5 * lit, "column {column} (x in [{x0:.3}, {x1:.3}]) sees all the light from {lit_start:.3}: {shadow} vs {lit}");
+                seen[2] += 1;
+            } else if x0 > umbra_end + margin && x1 < lit_start - margin {
+                assert!(shadow > 0.0 && shadow < lit, "column {column} (x in [{x0:.3}, {x1:.3}]) is in the penumbra [{umbra_end:.3}, {lit_start:.3}]: {shadow} of {lit}");
+                seen[1] += 1;
+            }
+        }
+    }
+    assert!(seen.iter().all(|&n| n >= 4 * height_px as usize), "umbra, penumbra and lit pixels checked: {seen:?}");
+}
+
 /// Choosing lights uniformly or by power estimates the same image: two lights, one 20 times the
 /// other's power, seen on a floor; image means agree within the statistical bound.
 pub fn check_light_selection_is_unbiased(render: Renderer) {

@@ -92,3 +92,13 @@ fn a_rectangle_light_gives_its_closed_form_irradiance() {
 fn uniform_and_power_light_selection_agree() {
     check_light_selection_is_unbiased(&cpu);
 }
+
+#[test]
+fn a_point_light_falls_off_as_the_inverse_square() {
+    check_inverse_square_falloff(&cpu);
+}
+
+#[test]
+fn an_area_light_casts_the_penumbra_geometry_predicts() {
+    check_penumbra_width(&cpu);
+}

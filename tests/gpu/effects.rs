@@ -102,3 +102,15 @@ fn plain_scenes_render_bit_identically_with_every_effect_compiled_in() {
         assert!(specialized.1 == everything.1, "{}: the films differ", scene.name);
     }
 }
+
+#[test]
+fn a_point_light_falls_off_as_the_inverse_square() {
+    let Some(gpu) = context() else { return };
+    check_inverse_square_falloff(&on(&gpu));
+}
+
+#[test]
+fn an_area_light_casts_the_penumbra_geometry_predicts() {
+    let Some(gpu) = context() else { return };
+    check_penumbra_width(&on(&gpu));
+}
