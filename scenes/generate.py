@@ -5,6 +5,12 @@ cornell-box.gltf  The Cornell box from the Cornell University Program of Compute
                   measured data (geometry in mm, scaled to metres), lit by its ceiling area light.
 furnace.gltf      A closed sphere seen from its centre; albedo 0.5, emission 0.5 on both faces.
                   Analytic answer: every pixel converges to L = Le / (1 - albedo) = 1.
+soft-shadows.gltf A box held 1 m above a floor under a 1.5 m square light 4 m up: umbra and
+                  penumbra (tests/*/effects.rs check penumbra widths against geometry).
+punctual-lights.gltf  A point light and a spot light (KHR_lights_punctual) over a floor and a
+                  wall: inverse-square falloff and the spot's cone.
+slanted-edge.gltf An emitting half-plane, its edge 5 degrees off the vertical, seen head-on: the
+                  edge response of each pixel filter.
 hard/cornell-tiny.gltf   The Cornell box 1e-4 times as large (0.55 mm across), at the origin.
 hard/cornell-huge.gltf   The Cornell box 1e5 times as large (550 km across), moved 1e5 away.
                   Both must render like cornell-box.gltf: no acne, no light leaking into contact
@@ -15,8 +21,9 @@ import base64, json, math, os, struct
 HERE = os.path.dirname(os.path.abspath(__file__))
 
 
-def gltf_document(meshes, materials, camera=None, extensions_used=()):
-    """meshes: list of (name, material index, positions [(x,y,z)], normals, indices)."""
+def gltf_document(meshes, materials, camera=None, extensions_used=(), lights=()):
+    """meshes: list of (name, material index, positions [(x,y,z)], normals, indices);
+    lights: list of (KHR_lights_punctual light, node without the extension)."""
     blob = bytearray()
     accessors, views, gl_meshes, nodes = [], [], [], []
 
@@ -50,6 +57,11 @@ def gltf_document(meshes, materials, camera=None, extensions_used=()):
     if camera:
         doc["cameras"] = [camera["camera"]]
         nodes.append(camera["node"])
+    if lights:
+        doc["extensions"] = {"KHR_lights_punctual": {"lights": [light for light, _ in lights]}}
+        for i, (_, node) in enumerate(lights):
+            nodes.append(dict(node, extensions={"KHR_lights_punctual": {"light": i}}))
+        extensions_used = list(extensions_used) + ["KHR_lights_punctual"]
     doc["nodes"] = nodes
     doc["scenes"] = [{"nodes": list(range(len(nodes)))}]
     if extensions_used:
@@ -171,8 +183,85 @@ def furnace():
     return gltf_document([("sphere", 0, [tuple(v) for v in verts], normals, indices)], materials, camera)
 
 
+def look_from(name, eye, target, yfov_degrees, aspect=1.0):
+    """A glTF camera node at eye looking at target, y up (cameras look along local -z)."""
+    back = normalize(sub(eye, target))
+    right = normalize(cross([0, 1, 0], back))
+    up = cross(back, right)
+    # Rotation matrix columns right, up, back -> quaternion (x, y, z, w).
+    m = [[right[0], up[0], back[0]], [right[1], up[1], back[1]], [right[2], up[2], back[2]]]
+    w = math.sqrt(max(0.0, 1 + m[0][0] + m[1][1] + m[2][2])) / 2
+    q = [(m[2][1] - m[1][2]) / (4 * w), (m[0][2] - m[2][0]) / (4 * w), (m[1][0] - m[0][1]) / (4 * w), w]
+    return {"camera": {"name": name, "type": "perspective",
+                       "perspective": {"yfov": math.radians(yfov_degrees), "aspectRatio": aspect, "znear": 0.01}},
+            "node": {"name": "camera", "camera": 0, "rotation": q, "translation": list(eye)}}
+
+
+def grey(name, value, emission=None, strength=None, double_sided=False):
+    m = {"name": name, "pbrMetallicRoughness": {"baseColorFactor": [value, value, value, 1], "metallicFactor": 0}}
+    if emission:
+        m["emissiveFactor"] = emission
+    if strength:
+        m["extensions"] = {"KHR_materials_emissive_strength": {"emissiveStrength": strength}}
+    if double_sided:
+        m["doubleSided"] = True
+    return m
+
+
+def box_quads(lo, hi):
+    (x0, y0, z0), (x1, y1, z1) = lo, hi
+    return [[[x0, y0, z0], [x1, y0, z0], [x1, y0, z1], [x0, y0, z1]], [[x0, y1, z0], [x0, y1, z1], [x1, y1, z1], [x1, y1, z0]],
+            [[x0, y0, z0], [x0, y1, z0], [x1, y1, z0], [x1, y0, z0]], [[x0, y0, z1], [x1, y0, z1], [x1, y1, z1], [x0, y1, z1]],
+            [[x0, y0, z0], [x0, y0, z1], [x0, y1, z1], [x0, y1, z0]], [[x1, y0, z0], [x1, y1, z0], [x1, y1, z1], [x1, y0, z1]]]
+
+
+def soft_shadows():
+    """A box held 1 m above a floor under a 1.5 m square light 4 m up: umbra and penumbra."""
+    up = lambda c: [0, 1, 0]
+    floor = [[-6, 0, -6], [6, 0, -6], [6, 0, 6], [-6, 0, 6]]
+    light = [[-0.75, 4, -0.75], [0.75, 4, -0.75], [0.75, 4, 0.75], [-0.75, 4, 0.75]]
+    box_centre = [0, 1.4, 0]
+    meshes = [quads_mesh("floor", 0, [floor], up, scale=1),
+              quads_mesh("light", 1, [light], lambda c: [0, -1, 0], scale=1),
+              quads_mesh("box", 0, box_quads([-0.4, 1.0, -0.4], [0.4, 1.8, 0.4]), lambda c: sub(c, box_centre), scale=1)]
+    materials = [grey("grey", 0.5), grey("light", 0.8, [1, 1, 1], 40.0)]
+    camera = look_from("oblique", [0, 4.5, 6.5], [0, 0.3, 0], 45)
+    return gltf_document(meshes, materials, camera, ["KHR_materials_emissive_strength"])
+
+
+def punctual_lights():
+    """A floor and a back wall lit by a point light (left) and a spot light (right)."""
+    floor = [[-4, 0, -3], [4, 0, -3], [4, 0, 3], [-4, 0, 3]]
+    wall = [[-4, 0, -3], [-4, 4, -3], [4, 4, -3], [4, 0, -3]]
+    meshes = [quads_mesh("floor", 0, [floor], lambda c: [0, 1, 0], scale=1),
+              quads_mesh("back wall", 0, [wall], lambda c: [0, 0, 1], scale=1)]
+    point = ({"name": "point", "type": "point", "color": [1, 0.85, 0.7], "intensity": 8},
+             {"name": "point light", "translation": [-1.8, 1.0, -1.0]})
+    spot = ({"name": "spot", "type": "spot", "color": [0.7, 0.85, 1], "intensity": 40,
+             "spot": {"innerConeAngle": 0.25, "outerConeAngle": 0.45}},
+            {"name": "spot light", "translation": [1.8, 3.0, -0.5], "rotation": [-math.sqrt(0.5), 0, 0, math.sqrt(0.5)]})
+    camera = look_from("front", [0, 2.2, 6], [0, 1.0, -1], 50)
+    return gltf_document(meshes, [grey("grey", 0.6)], camera, lights=[point, spot])
+
+
+def slanted_edge():
+    """An emitting half-plane whose edge is 5 degrees off the vertical, seen head-on against black:
+    the standard target for measuring a filter's edge response and its aliasing."""
+    a = math.radians(5)
+    across, along = [math.cos(a), math.sin(a), 0], [-math.sin(a), math.cos(a), 0]
+    point = lambda s, t: [s * along[i] + t * across[i] + (0, 0, -10)[i] for i in range(3)]
+    plane = [point(-100, 0.03), point(100, 0.03), point(100, 100), point(-100, 100)]
+    meshes = [quads_mesh("half-plane", 0, [plane], lambda c: [0, 0, 1], scale=1)]
+    camera = {"camera": {"name": "head-on", "type": "perspective",
+                         "perspective": {"yfov": 2 * math.atan(0.1), "aspectRatio": 1.0, "znear": 0.01}},
+              "node": {"name": "camera", "camera": 0}}
+    return gltf_document(meshes, [grey("emitter", 0, [1, 1, 1])], camera)
+
+
 os.makedirs(os.path.join(HERE, "hard"), exist_ok=True)
 for name, doc in [("cornell-box", cornell_box()), ("furnace", furnace()),
+                  ("soft-shadows", soft_shadows()), ("punctual-lights", punctual_lights()),
+                  ("slanted-edge", slanted_edge()),
                   ("hard/cornell-tiny", cornell_box(scale=1e-6)),
                   ("hard/cornell-huge", cornell_box(scale=1e3, offset=(1e5, 1e5, 1e5)))]:
     with open(os.path.join(HERE, name + ".gltf"), "w") as f:

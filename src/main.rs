@@ -84,7 +84,7 @@ struct RenderArgs {
     /// Image width in pixels [default: 512].
     #[arg(long)]
     width: Option<u32>,
-    /// Image height in pixels [default: from the camera's aspect ratio, else the width].
+    /// Image height in pixels [default: the settings file's height, or with --width its shape; else from the camera's aspect ratio, else the width].
     #[arg(long)]
     height: Option<u32>,
     /// Longest path, in bounces (0: emitters seen directly; 1: direct lighting) [default: 8].

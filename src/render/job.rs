@@ -80,10 +80,16 @@ impl Job {
         let scene = loaded.scene;
         let film = &settings.film;
         let width = overrides.width.or(film.width).unwrap_or(DEFAULT_WIDTH);
-        let height = overrides.height.or(film.height).unwrap_or_else(|| match scene.camera.aspect_ratio {
+        let from_aspect = |aspect: Option<f32>| match aspect {
             Some(a) if a > 0.0 => ((width as f32 / a).round() as u32).max(1),
             _ => width,
-        });
+        };
+        let height = match (overrides.height, overrides.width) {
+            (Some(height), _) => height,
+            // A width given alone keeps the picture's shape: the file's, else the camera's.
+            (None, Some(_)) => from_aspect(film.width.zip(film.height).map(|(w, h)| w as f32 / h as f32).or(scene.camera.aspect_ratio)),
+            (None, None) => film.height.unwrap_or_else(|| from_aspect(scene.camera.aspect_ratio)),
+        };
         let render_settings = RenderSettings {
             width,
             height,

@@ -89,8 +89,11 @@ fn flags_override_the_file_which_overrides_the_defaults() {
     assert_eq!((job.settings.width, job.settings.height, job.settings.spp, job.settings.max_depth), (40, 30, 8, 3));
     assert_eq!((job.data.sampler.kind, job.data.filter), (SamplerKind::Stratified, FilterKind::Tent));
     let job = Job::prepare(Some(&path), &Overrides { spp: Some(2), sampler: Some(SamplerKind::Sobol), width: Some(20), ..Default::default() }).unwrap();
-    assert_eq!((job.settings.width, job.settings.height, job.settings.spp), (20, 30, 2));
+    // A width alone keeps the file's 4:3 shape; both flags set both.
+    assert_eq!((job.settings.width, job.settings.height, job.settings.spp), (20, 15, 2));
     assert_eq!(job.data.sampler.kind, SamplerKind::Sobol);
+    let job = Job::prepare(Some(&path), &Overrides { width: Some(20), height: Some(20), ..Default::default() }).unwrap();
+    assert_eq!((job.settings.width, job.settings.height), (20, 20));
     // A glTF file alone: the defaults.
     let job = Job::prepare(Some(&scenes().join("cornell-box.gltf")), &Overrides::default()).unwrap();
     assert_eq!((job.settings.width, job.settings.spp, job.settings.max_depth), (512, 64, 8));
