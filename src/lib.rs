@@ -12,7 +12,8 @@
 //! | [`image`] | EXR and PNG output, a small canvas for pictures | |
 //!
 //! Twins: `cpu::rng` ⇔ `lib/rng.wgsl`, `cpu::sampler` ⇔ `lib/sampler.wgsl`, `cpu::sampling` ⇔
-//! `lib/sampling.wgsl`, `cpu::distribution` ⇔ `lib/distribution.wgsl`, `cpu::intersect` ⇔
+//! `lib/sampling.wgsl`, `cpu::distribution` ⇔ `lib/distribution.wgsl`, `cpu::environment` ⇔
+//! `lib/environment.wgsl`, `cpu::intersect` ⇔
 //! `lib/intersect.wgsl`, `cpu::bvh` ⇔ `lib/bvh.wgsl`, `cpu::texture` ⇔ `lib/texture.wgsl`,
 //! `cpu::surface` ⇔ `lib/surface.wgsl`, `cpu::bsdf` ⇔ `lib/bsdf.wgsl`, `cpu::light` ⇔
 //! `lib/light.wgsl`, `cpu::camera` ⇔ `lib/camera.wgsl`, `cpu::film` ⇔ `lib/film.wgsl`, and

@@ -115,6 +115,13 @@ struct RenderArgs {
     /// How next-event estimation picks a light [default: power].
     #[arg(long, value_enum)]
     light_selection: Option<LightSelection>,
+    /// A latitude-longitude EXR map of the environment's radiance (+y up, the centre along -z),
+    /// sampled as a light
+    #[arg(long, value_name = "MAP.exr")]
+    environment: Option<PathBuf>,
+    /// A factor on the environment map's radiance [default: 1]
+    #[arg(long)]
+    environment_scale: Option<f32>,
     /// The glTF camera to render through, by camera or node name (default: the first).
     #[arg(long)]
     camera: Option<String>,
@@ -200,6 +207,8 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
         aperture_radius: args.aperture,
         focus_distance: args.focus_distance,
         light_selection: args.light_selection,
+        environment: args.environment,
+        environment_scale: args.environment_scale,
     };
     let job = Job::prepare(args.scene.as_deref(), &overrides).map_err(|e| e.to_string())?;
     let source = job.scene_path.as_ref().map_or("scenes/cornell-box.gltf".into(), |p| p.display().to_string());

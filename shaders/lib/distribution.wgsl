@@ -95,3 +95,32 @@ fn invert_piecewise_constant(table: u32, x: f32) -> f32 {
     let width = distribution_f32(cdf + i + 1u) - lo;
     return lo + (x * f32(n) - f32(i)) * width;
 }
+
+// Piecewise-constant density on [0, 1)^2 at `table`: width, height, the marginal table of v,
+// then one conditional table of u per row, 2 width + 3 words each.
+struct Piecewise2dSample {
+    uv: vec2f,
+    pdf: f32,
+    texel: vec2u,
+}
+
+fn piecewise_2d_conditional(table: u32, row: u32) -> u32 {
+    let width = distributions[table];
+    let height = distributions[table + 1u];
+    return table + 2u + (2u * height + 3u) + row * (2u * width + 3u);
+}
+
+fn sample_piecewise_constant_2d(table: u32, u: vec2f) -> Piecewise2dSample {
+    let row = sample_piecewise_constant(table + 2u, u.y);
+    let column = sample_piecewise_constant(piecewise_2d_conditional(table, row.piece), u.x);
+    return Piecewise2dSample(vec2f(column.x, row.x), row.pdf * column.pdf, vec2u(column.piece, row.piece));
+}
+
+fn piecewise_constant_2d_pdf(table: u32, uv: vec2f) -> f32 {
+    let height = distributions[table + 1u];
+    if !(uv.y >= 0.0 && uv.y < 1.0) {
+        return 0.0;
+    }
+    let row = min(u32(uv.y * f32(height)), height - 1u);
+    return piecewise_constant_pdf(table + 2u, uv.y) * piecewise_constant_pdf(piecewise_2d_conditional(table, row), uv.x);
+}

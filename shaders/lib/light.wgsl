@@ -4,11 +4,13 @@
 #import "lib/sampling.wgsl"
 #import "lib/distribution.wgsl"
 #import "lib/intersect.wgsl"
+#import "lib/environment.wgsl"
 
 const LIGHT_TRIANGLE: u32 = 0u;
 const LIGHT_POINT: u32 = 1u;
 const LIGHT_SPOT: u32 = 2u;
 const LIGHT_DIRECTIONAL: u32 = 3u;
+const LIGHT_ENVIRONMENT: u32 = 4u;
 
 // Specialization: a scene whose lights are all emitting triangles compiles no punctual lights.
 override PUNCTUAL_LIGHTS: bool = true;
@@ -96,6 +98,21 @@ fn sample_light(p: vec3f, u_choice: f32, u_position: vec2f) -> LightSample {
         s.position_error = interpolation_error(b, p0, p1, p2);
         return s;
     }
+    // Lights at infinity: the shadow ray ends 4 scene radii away, past all geometry (which lies
+    // within one radius of the origin, as p does).
+    if ENVIRONMENT_MAP && light.kind == LIGHT_ENVIRONMENT {
+        let e = sample_environment(u_position);
+        if e.pdf > 0.0 {
+            s.radiance = e.radiance;
+            s.pdf = p_select * e.pdf;
+            s.wi = e.wi;
+            s.is_delta = false;
+            s.position = p + e.wi * (4.0 * scene.scene_radius);
+            s.normal = -e.wi;
+            s.position_error = vec3f(0.0);
+        }
+        return s;
+    }
     if !PUNCTUAL_LIGHTS {
         return s;
     }
@@ -105,7 +122,7 @@ fn sample_light(p: vec3f, u_choice: f32, u_position: vec2f) -> LightSample {
         s.wi = -light.direction;
         s.radiance = light.intensity;
         s.pdf = p_select;
-        s.position = p + s.wi * (2.0 * scene.scene_radius);
+        s.position = p + s.wi * (4.0 * scene.scene_radius);
         return s;
     }
     let d = light.position - p;
@@ -125,6 +142,11 @@ fn sample_light(p: vec3f, u_choice: f32, u_position: vec2f) -> LightSample {
 
 // Density of sample_light producing the point on emitting triangle `light` seen at distance
 // `distance` along a unit direction making cosine `cos_light` with the triangle's normal.
+// Density of sample_light producing direction d from the environment map.
+fn environment_light_pdf(d: vec3f) -> f32 {
+    return light_selection_pdf(scene.environment_light) * environment_pdf(d);
+}
+
 fn triangle_light_pdf(light: u32, distance: f32, cos_light: f32, area: f32) -> f32 {
     return light_selection_pdf(light) * area_to_solid_angle_pdf(1.0 / area, distance * distance, cos_light);
 }

@@ -16,6 +16,10 @@ struct SceneParams {
     filter_table: u32,
     camera_up: vec3f,
     light_selection: u32,
+    environment_texture: u32,
+    environment_light: u32,
+    environment_table: u32,
+    pad0: u32,
 }
 
 struct BvhNode {

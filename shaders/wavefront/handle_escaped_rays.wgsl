@@ -1,13 +1,24 @@
-// Stage 3: rays that left the scene see the uniform environment. It is not light-sampled, so a
-// BSDF-sampled ray carries its full weight (no MIS). Not dispatched when the environment is black.
+// Stage 3: rays that left the scene see the environment. A uniform one is not light-sampled, so
+// a BSDF-sampled ray carries its full weight; a map is, so the ray's weight is MIS'd against the
+// light sample that could have found the same direction. Not dispatched when the environment is black.
 #import "wavefront/state.wgsl"
-#import "lib/scene.wgsl"
+#import "lib/light.wgsl"
 
 @compute @workgroup_size(WORKGROUP_SIZE)
 fn handle_escaped_rays(@builtin(global_invocation_id) id: vec3u) {
     if id.x >= atomicLoad(&queues.escaped_count) {
         return;
     }
-    let path = rays[current_queue_offset() + escaped_queue[id.x]].path;
-    paths[path].radiance += paths[path].throughput * scene.environment;
+    let slot = current_queue_offset() + escaped_queue[id.x];
+    let path = rays[slot].path;
+    var radiance = scene.environment;
+    if has_environment_map() {
+        let direction = rays[slot].direction;
+        let bsdf_pdf = rays[slot].bsdf_pdf;
+        radiance = environment_radiance(direction);
+        if bsdf_pdf > 0.0 && scene.environment_light != NO_LIGHT {
+            radiance *= power_heuristic(bsdf_pdf, environment_light_pdf(direction));
+        }
+    }
+    paths[path].radiance += paths[path].throughput * radiance;
 }

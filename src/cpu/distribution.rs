@@ -86,3 +86,30 @@ pub fn invert_piecewise_constant(words: &[u32], table: u32, x: f32) -> f32 {
     let width = word_f32(words, cdf + i + 1) - lo;
     lo + (x * n as f32 - i as f32) * width
 }
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Piecewise2dSample {
+    pub uv: [f32; 2],
+    pub pdf: f32,
+    pub texel: [u32; 2],
+}
+
+pub fn piecewise_2d_conditional(words: &[u32], table: u32, row: u32) -> u32 {
+    let (width, height) = (words[table as usize], words[table as usize + 1]);
+    table + 2 + (2 * height + 3) + row * (2 * width + 3)
+}
+
+pub fn sample_piecewise_constant_2d(words: &[u32], table: u32, u: [f32; 2]) -> Piecewise2dSample {
+    let row = sample_piecewise_constant(words, table + 2, u[1]);
+    let column = sample_piecewise_constant(words, piecewise_2d_conditional(words, table, row.piece), u[0]);
+    Piecewise2dSample { uv: [column.x, row.x], pdf: row.pdf * column.pdf, texel: [column.piece, row.piece] }
+}
+
+pub fn piecewise_constant_2d_pdf(words: &[u32], table: u32, uv: [f32; 2]) -> f32 {
+    let height = words[table as usize + 1];
+    if !(0.0..1.0).contains(&uv[1]) {
+        return 0.0;
+    }
+    let row = ((uv[1] * height as f32) as u32).min(height - 1);
+    piecewise_constant_pdf(words, table + 2, uv[1]) * piecewise_constant_pdf(words, piecewise_2d_conditional(words, table, row), uv[0])
+}

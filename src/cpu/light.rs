@@ -4,7 +4,8 @@ use super::bvh::triangle_vertex;
 use super::intersect::interpolation_error;
 use super::distribution::{discrete_probability, sample_discrete};
 use super::sampling::{area_to_solid_angle_pdf, sample_uniform_triangle};
-use crate::gpu::layouts::{LIGHT_DIRECTIONAL, LIGHT_SELECTION_UNIFORM, LIGHT_SPOT, LIGHT_TRIANGLE, Light};
+use super::environment::{environment_pdf, sample_environment};
+use crate::gpu::layouts::{LIGHT_DIRECTIONAL, LIGHT_ENVIRONMENT, LIGHT_SELECTION_UNIFORM, LIGHT_SPOT, LIGHT_TRIANGLE, Light};
 use crate::render::scene_data::SceneData;
 use glam::Vec3;
 
@@ -79,13 +80,27 @@ pub fn sample_light(scene: &SceneData, p: Vec3, u_choice: f32, u_position: [f32;
         s.position_error = interpolation_error(b, p0, p1, p2);
         return s;
     }
+    // Lights at infinity: the shadow ray ends 4 scene radii away, past all geometry.
+    if light.kind == LIGHT_ENVIRONMENT {
+        let e = sample_environment(scene, u_position);
+        if e.pdf > 0.0 {
+            s.radiance = e.radiance;
+            s.pdf = p_select * e.pdf;
+            s.wi = e.wi;
+            s.is_delta = false;
+            s.position = p + e.wi * (4.0 * scene.params.scene_radius);
+            s.normal = -e.wi;
+            s.position_error = Vec3::ZERO;
+        }
+        return s;
+    }
     s.is_delta = true;
     s.normal = Vec3::ZERO;
     if light.kind == LIGHT_DIRECTIONAL {
         s.wi = -Vec3::from(light.direction);
         s.radiance = Vec3::from(light.intensity);
         s.pdf = p_select;
-        s.position = p + s.wi * (2.0 * scene.params.scene_radius);
+        s.position = p + s.wi * (4.0 * scene.params.scene_radius);
         return s;
     }
     let d = Vec3::from(light.position) - p;
@@ -101,6 +116,11 @@ pub fn sample_light(scene: &SceneData, p: Vec3, u_choice: f32, u_position: [f32;
     s.pdf = p_select;
     s.position = Vec3::from(light.position);
     s
+}
+
+/// Density of sample_light producing direction d from the environment map.
+pub fn environment_light_pdf(scene: &SceneData, d: Vec3) -> f32 {
+    light_selection_pdf(scene, scene.params.environment_light) * environment_pdf(scene, d)
 }
 
 pub fn triangle_light_pdf(scene: &SceneData, light: u32, distance: f32, cos_light: f32, area: f32) -> f32 {

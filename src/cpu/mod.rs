@@ -6,6 +6,7 @@ pub mod bsdf;
 pub mod bvh;
 pub mod camera;
 pub mod distribution;
+pub mod environment;
 pub mod film;
 pub mod filter;
 pub mod intersect;

@@ -8,7 +8,8 @@ use super::camera::generate_camera_ray;
 use super::film::{SampleBatch, batch_add, film_merge, is_accumulable};
 use super::filter::sample_filter;
 use super::intersect::{NO_HIT, offset_ray_origin};
-use super::light::{sample_light, triangle_light_pdf};
+use super::environment::environment_radiance;
+use super::light::{environment_light_pdf, sample_light, triangle_light_pdf};
 use super::sampler::*;
 use super::sampling::power_heuristic;
 use super::surface::surface_at;
@@ -42,9 +43,16 @@ pub fn intersect_closest(scene: &SceneData, ray: &RayWorkItem) -> Option<Hit> {
     (closest.triangle != NO_HIT).then_some(Hit { t: closest.t, b1: closest.b1, b2: closest.b2, triangle: closest.triangle })
 }
 
-pub fn handle_escaped_rays(scene: &SceneData, path: &mut PathState) {
-    let radiance = Vec3::from(path.radiance) + Vec3::from(path.throughput) * Vec3::from(scene.params.environment);
-    path.radiance = radiance.to_array();
+pub fn handle_escaped_rays(scene: &SceneData, ray: &RayWorkItem, path: &mut PathState) {
+    let mut radiance = Vec3::from(scene.params.environment);
+    if scene.has_environment_map() {
+        let direction = Vec3::from(ray.direction);
+        radiance = environment_radiance(scene, direction);
+        if ray.bsdf_pdf > 0.0 && scene.params.environment_light != NO_LIGHT {
+            radiance *= power_heuristic(ray.bsdf_pdf, environment_light_pdf(scene, direction));
+        }
+    }
+    path.radiance = (Vec3::from(path.radiance) + Vec3::from(path.throughput) * radiance).to_array();
 }
 
 /// What shading one hit produces besides the path update.
@@ -155,7 +163,7 @@ pub fn trace_path(scene: &SceneData, pass: &PassParams, path_index: u32) -> (Pat
     for depth in 0..=pass.max_depth {
         let Some(hit) = intersect_closest(scene, &ray) else {
             if environment_lit {
-                handle_escaped_rays(scene, &mut path);
+                handle_escaped_rays(scene, &ray, &mut path);
             }
             break;
         };

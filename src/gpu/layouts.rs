@@ -51,6 +51,7 @@ pub const LIGHT_TRIANGLE: u32 = 0;
 pub const LIGHT_POINT: u32 = 1;
 pub const LIGHT_SPOT: u32 = 2;
 pub const LIGHT_DIRECTIONAL: u32 = 3;
+pub const LIGHT_ENVIRONMENT: u32 = 4;
 
 /// `shaders/lib/light.wgsl`: one light of any kind (`kind` is one of the `LIGHT_*` constants).
 #[repr(C)]
@@ -111,6 +112,14 @@ pub struct SceneParams {
     pub camera_up: [f32; 3],
     /// LIGHT_SELECTION_POWER or LIGHT_SELECTION_UNIFORM.
     pub light_selection: u32,
+    /// The environment map's texture (NO_TEXTURE: the environment is uniform); its radiance is
+    /// scaled by `environment`.
+    pub environment_texture: u32,
+    /// The environment map's entry in the light list (NO_LIGHT: not light-sampled).
+    pub environment_light: u32,
+    /// Word offset of the environment map's 2D sampling table in the distribution tables.
+    pub environment_table: u32,
+    pub pad0: u32,
 }
 
 pub const LIGHT_SELECTION_POWER: u32 = 0;

@@ -19,6 +19,7 @@ pub static EMBEDDED: &[(&str, &str)] = embed![
     "lib/bvh.wgsl",
     "lib/camera.wgsl",
     "lib/distribution.wgsl",
+    "lib/environment.wgsl",
     "lib/film.wgsl",
     "lib/filter.wgsl",
     "lib/intersect.wgsl",

@@ -83,3 +83,18 @@ pub fn piecewise_constant_words(values: &[f64]) -> Vec<u32> {
     words.extend(cdf.iter().map(|c| c.to_bits()));
     words
 }
+
+/// A piecewise-constant density on [0, 1)^2 over a width x height grid of values, row-major,
+/// row y covering v in [y / height, (y + 1) / height) (pbrt's PiecewiseConstant2D): width,
+/// height, the marginal density of v (a `piecewise_constant_words` table of the rows' means),
+/// then each row's conditional density of u (tables of 2 width + 3 words, back to back).
+pub fn piecewise_constant_2d_words(values: &[f64], width: usize, height: usize) -> Vec<u32> {
+    let rows: Vec<&[f64]> = values.chunks(width).take(height).collect();
+    let means: Vec<f64> = rows.iter().map(|r| r.iter().map(|v| if v.is_finite() { v.abs() } else { 0.0 }).sum::<f64>() / width as f64).collect();
+    let mut words = vec![width as u32, height as u32];
+    words.extend(piecewise_constant_words(&means));
+    for row in rows {
+        words.extend(piecewise_constant_words(row));
+    }
+    words
+}

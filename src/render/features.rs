@@ -3,7 +3,7 @@
 //! not need are not dispatched, so a scene pays only for the effects it uses. Sample dimensions
 //! do not depend on it: each effect reads its own fixed dimensions (`shaders/lib/sampler.wgsl`).
 
-use crate::gpu::layouts::LIGHT_TRIANGLE;
+use crate::gpu::layouts::{LIGHT_ENVIRONMENT, LIGHT_TRIANGLE, NO_TEXTURE};
 use crate::render::scene_data::SceneData;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -18,19 +18,23 @@ pub struct Features {
     pub light_sampling: bool,
     /// An environment that is not black: the stage for rays that leave the scene.
     pub environment: bool,
+    /// An environment map (`ENVIRONMENT_MAP`): map lookups, and its sampling as a light.
+    pub environment_map: bool,
 }
 
 impl Features {
     /// Every effect's code and stage, whether or not the scene uses it.
-    pub const ALL: Features = Features { lens: true, textures: true, punctual_lights: true, light_sampling: true, environment: true };
+    pub const ALL: Features =
+        Features { lens: true, textures: true, punctual_lights: true, light_sampling: true, environment: true, environment_map: true };
 
     pub fn of(scene: &SceneData) -> Features {
         Features {
             lens: scene.has_lens(),
-            textures: !scene.textures.is_empty(),
-            punctual_lights: scene.lights.iter().any(|l| l.kind != LIGHT_TRIANGLE),
-            light_sampling: !scene.lights.is_empty(),
+            textures: scene.materials.iter().any(|m| m.base_color_texture != NO_TEXTURE),
+            punctual_lights: scene.lights.iter().any(|l| ![LIGHT_TRIANGLE, LIGHT_ENVIRONMENT].contains(&l.kind)),
+            light_sampling: scene.params.light_count > 0,
             environment: scene.params.environment != [0.0; 3],
+            environment_map: scene.has_environment_map(),
         }
     }
 
@@ -41,12 +45,18 @@ impl Features {
             punctual_lights: self.punctual_lights || other.punctual_lights,
             light_sampling: self.light_sampling || other.light_sampling,
             environment: self.environment || other.environment,
+            environment_map: self.environment_map || other.environment_map,
         }
     }
 
     /// The override constants these features set (each shader takes those it declares).
-    pub fn constants(self) -> [(&'static str, f64); 3] {
+    pub fn constants(self) -> [(&'static str, f64); 4] {
         let flag = |on: bool| if on { 1.0 } else { 0.0 };
-        [("LENS", flag(self.lens)), ("TEXTURES", flag(self.textures)), ("PUNCTUAL_LIGHTS", flag(self.punctual_lights))]
+        [
+            ("LENS", flag(self.lens)),
+            ("TEXTURES", flag(self.textures)),
+            ("PUNCTUAL_LIGHTS", flag(self.punctual_lights)),
+            ("ENVIRONMENT_MAP", flag(self.environment_map)),
+        ]
     }
 }

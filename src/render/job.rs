@@ -7,6 +7,7 @@ use super::sampler_data::{SamplerData, SamplerKind};
 use super::scene_data::SceneData;
 use super::RenderSettings;
 use crate::scene::settings::{LightSelection, Settings};
+use crate::scene::environment::EnvironmentMap;
 use crate::scene::{self, Scene, SceneError};
 use std::path::{Path, PathBuf};
 use std::time::Duration;
@@ -27,6 +28,8 @@ pub struct Overrides {
     pub aperture_radius: Option<f32>,
     pub focus_distance: Option<f32>,
     pub light_selection: Option<LightSelection>,
+    pub environment: Option<PathBuf>,
+    pub environment_scale: Option<f32>,
 }
 
 pub struct Job {
@@ -110,6 +113,18 @@ impl Job {
         data.set_filter(filter, overrides.filter_radius.or(film.filter_radius).unwrap_or(filter.default_radius()));
         data.set_light_selection(overrides.light_selection.or(settings.lights.selection).unwrap_or_default());
         data.russian_roulette = settings.integrator.russian_roulette.unwrap_or(true);
+        let mut warnings = loaded.warnings;
+        if let Some(path) = overrides.environment.as_ref().or(settings.lights.environment.as_ref()) {
+            let map = EnvironmentMap::load(path)?;
+            let scale = overrides.environment_scale.or(settings.lights.environment_scale).unwrap_or(1.0);
+            if !(scale.is_finite() && scale >= 0.0) {
+                return Err(SceneError::new(path, format!("the environment scale must be 0 or more, not {scale}")));
+            }
+            data.set_environment_map(&map, glam::Vec3::splat(scale));
+            // The map lights the scene: the importer's stand-in white environment is gone.
+            warnings.retain(|w| !w.contains("uniform white environment"));
+            notes.push(format!("environment: {} ({}x{}, scale {scale})", path.display(), map.width, map.height));
+        }
 
         // The lens: a radius, or an f-number of the camera's focal length on a 35 mm frame.
         let focal_length = 0.5 * SENSOR_HEIGHT / (0.5 * scene.camera.yfov).tan();
@@ -127,6 +142,6 @@ impl Job {
             };
             data.set_lens(aperture, focus);
         }
-        Ok(Job { scene_path, scene, settings: render_settings, data, warnings: loaded.warnings, notes })
+        Ok(Job { scene_path, scene, settings: render_settings, data, warnings, notes })
     }
 }

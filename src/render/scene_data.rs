@@ -2,11 +2,12 @@
 //! (`shaders/lib/scene.wgsl`), the CPU reference reads the very same arrays.
 
 use crate::bvh::Bvh;
-use crate::render::distributions::discrete_cdf_words;
+use crate::render::distributions::{discrete_cdf_words, piecewise_constant_2d_words};
 use crate::render::filters::{FILTER_TABULATED, FilterKind, filter_table_words};
 use crate::scene::settings::LightSelection;
 use crate::render::sampler_data::SamplerData;
 use crate::gpu::layouts::{self, BvhNode, Light, SceneParams, TextureInfo, TriangleShading};
+use crate::scene::environment::EnvironmentMap;
 use crate::scene::{PunctualLightKind, Scene, Wrap};
 use glam::Vec3;
 use std::f32::consts::PI;
@@ -28,8 +29,12 @@ pub struct SceneData {
     pub sampler: SamplerData,
     /// The pixel filter (its table follows the light tables in `distributions`).
     pub filter: FilterKind,
-    /// Words of `distributions` before the filter's table.
-    light_words: usize,
+    /// Emitted power of each light, for the light CDF (the first table of `distributions`).
+    light_powers: Vec<f64>,
+    /// The environment map's sampling table (after the light CDF), empty without a map.
+    environment_words: Vec<u32>,
+    /// The pixel filter's radius (its table comes last in `distributions`).
+    filter_radius: f32,
     /// Russian roulette ends paths of low throughput (`ROULETTE` in `shaders/wavefront/shade.wgsl`).
     pub russian_roulette: bool,
 }
@@ -116,10 +121,7 @@ impl SceneData {
             });
             powers.push(power);
         }
-        let powers: Vec<f64> = powers.iter().map(|&p| p as f64).collect();
-        let light_distribution = discrete_cdf_words(&powers);
-        // Lights that cannot emit anything are not lights at all.
-        let light_count = if light_distribution.is_some() { lights.len() as u32 } else { 0 };
+        let light_powers: Vec<f64> = powers.iter().map(|&p| p as f64).collect();
 
         let mut textures = Vec::new();
         let mut texels = Vec::new();
@@ -148,7 +150,7 @@ impl SceneData {
         let aspect = width as f32 / height as f32;
         let params = SceneParams {
             camera_position: camera.position.to_array(),
-            light_count,
+            light_count: 0,
             camera_forward: camera.forward.to_array(),
             triangle_count: scene.triangles.len() as u32,
             camera_horizontal: (camera.right * tan_half * aspect).to_array(),
@@ -161,8 +163,11 @@ impl SceneData {
             filter_table: 0,
             camera_up: camera.up.to_array(),
             light_selection: layouts::LIGHT_SELECTION_POWER,
+            environment_texture: layouts::NO_TEXTURE,
+            environment_light: layouts::NO_LIGHT,
+            environment_table: 0,
+            pad0: 0,
         };
-        let distributions = light_distribution.unwrap_or_else(|| vec![0, 0]);
         let mut data = SceneData {
             params,
             nodes: bvh.nodes,
@@ -170,8 +175,10 @@ impl SceneData {
             triangle_shading,
             materials,
             lights,
-            light_words: distributions.len(),
-            distributions,
+            light_powers,
+            environment_words: Vec::new(),
+            filter_radius: FilterKind::Box.default_radius(),
+            distributions: Vec::new(),
             textures,
             texels,
             bvh_depth: bvh.depth,
@@ -179,20 +186,73 @@ impl SceneData {
             filter: FilterKind::Box,
             russian_roulette: true,
         };
-        data.set_filter(FilterKind::Box, FilterKind::Box.default_radius());
+        data.build_distributions();
         data
+    }
+
+    /// The distribution tables, back to back: the light CDF, the environment map's table, the
+    /// pixel filter's table. Lights that cannot emit anything are not lights at all.
+    fn build_distributions(&mut self) {
+        let light_cdf = discrete_cdf_words(&self.light_powers);
+        self.params.light_count = if light_cdf.is_some() { self.lights.len() as u32 } else { 0 };
+        self.distributions = light_cdf.unwrap_or_else(|| vec![0, 0]);
+        self.params.environment_table = self.distributions.len() as u32;
+        self.distributions.extend_from_slice(&self.environment_words);
+        self.params.filter_table = self.distributions.len() as u32;
+        if self.filter.code() == FILTER_TABULATED {
+            self.distributions.extend(filter_table_words(self.filter, self.filter_radius));
+        } else {
+            self.distributions.extend([self.filter_radius.to_bits(), 1f32.to_bits()]);
+        }
     }
 
     /// The pixel filter and its radius in pixels.
     pub fn set_filter(&mut self, kind: FilterKind, radius: f32) {
-        self.distributions.truncate(self.light_words);
-        self.params.filter_table = self.distributions.len() as u32;
-        if kind.code() == FILTER_TABULATED {
-            self.distributions.extend(filter_table_words(kind, radius));
-        } else {
-            self.distributions.extend([radius.to_bits(), 1f32.to_bits()]);
+        (self.filter, self.filter_radius) = (kind, radius);
+        self.build_distributions();
+    }
+
+    /// Lights the scene with an environment map, its radiance times `scale`, in place of the
+    /// uniform environment; it joins the light list (sampled by luminance times sin(theta))
+    /// unless it is black.
+    pub fn set_environment_map(&mut self, map: &EnvironmentMap, scale: Vec3) {
+        self.params.environment_texture = self.textures.len() as u32;
+        self.textures.push(TextureInfo { offset: self.texels.len() as u32, width: map.width, height: map.height, wrap: 0 });
+        self.texels.extend_from_slice(&map.texels);
+        self.params.environment = scale.to_array();
+        let (w, h) = (map.width as usize, map.height as usize);
+        let luminance = |t: &[f32; 4]| average(Vec3::from_slice(&t[..3]) * scale) as f64;
+        let weights: Vec<f64> = map
+            .texels
+            .iter()
+            .enumerate()
+            .map(|(i, t)| luminance(t) * (std::f64::consts::PI * ((i / w) as f64 + 0.5) / h as f64).sin())
+            .collect();
+        // Power as pbrt estimates an infinite light's: pi R^2 times the radiance integrated over
+        // the sphere (each texel's solid angle exactly, 2 pi / w (cos theta0 - cos theta1)).
+        let integral: f64 = map
+            .texels
+            .iter()
+            .enumerate()
+            .map(|(i, t)| {
+                let (t0, t1) = (std::f64::consts::PI * (i / w) as f64 / h as f64, std::f64::consts::PI * (i / w + 1) as f64 / h as f64);
+                luminance(t) * 2.0 * std::f64::consts::PI / w as f64 * (t0.cos() - t1.cos())
+            })
+            .sum();
+        let radius = self.params.scene_radius as f64;
+        if integral > 0.0 {
+            self.params.environment_light = self.lights.len() as u32;
+            self.lights.push(Light { kind: layouts::LIGHT_ENVIRONMENT, intensity: scale.to_array(), ..Default::default() });
+            self.light_powers.push(PI as f64 * radius * radius * integral);
         }
-        self.filter = kind;
+        self.environment_words = piecewise_constant_2d_words(&weights, w, h);
+        self.build_distributions();
+    }
+
+    /// Whether rays that leave the scene look up a map (`ENVIRONMENT_MAP` in
+    /// `shaders/lib/environment.wgsl`).
+    pub fn has_environment_map(&self) -> bool {
+        self.params.environment_texture != layouts::NO_TEXTURE
     }
 
     /// A thin lens of `radius` focused at `focus_distance` along the view axis (radius 0: pinhole).

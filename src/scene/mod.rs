@@ -3,6 +3,7 @@
 //! Every importer (today: glTF 2.0 in [`gltf`]) produces a [`Scene`]; the BVH builder and both
 //! renderers (GPU wavefront and CPU reference) consume it and nothing else.
 
+pub mod environment;
 pub mod gltf;
 pub mod settings;
 

@@ -108,6 +108,10 @@ pub enum LightSelection {
 #[serde(deny_unknown_fields)]
 pub struct LightSettings {
     pub selection: Option<LightSelection>,
+    /// A latitude-longitude EXR environment map, relative to the settings file.
+    pub environment: Option<PathBuf>,
+    /// A factor on the environment map's radiance.
+    pub environment_scale: Option<f32>,
 }
 
 #[derive(Clone, Debug, Default, PartialEq, Deserialize)]
@@ -118,7 +122,7 @@ pub struct EffectSettings {
 }
 
 impl Settings {
-    /// Parses a settings file; the scene path it names is made relative to the file's folder.
+    /// Parses a settings file; the paths it names are made relative to the file's folder.
     pub fn load(path: &Path) -> Result<Settings, SceneError> {
         let text = std::fs::read_to_string(path).map_err(|e| SceneError::new(path, format!("cannot read the settings file: {e}")))?;
         Settings::parse(&text, path)
@@ -126,9 +130,9 @@ impl Settings {
 
     pub fn parse(text: &str, path: &Path) -> Result<Settings, SceneError> {
         let mut settings: Settings = toml::from_str(text).map_err(|e| SceneError::new(path, format!("invalid settings: {}", e.to_string().trim_end())))?;
-        if let Some(scene) = &settings.scene {
-            settings.scene = Some(path.parent().unwrap_or(Path::new("")).join(scene));
-        }
+        let folder = path.parent().unwrap_or(Path::new(""));
+        settings.scene = settings.scene.map(|p| folder.join(p));
+        settings.lights.environment = settings.lights.environment.map(|p| folder.join(p));
         settings.check(path)?;
         Ok(settings)
     }
@@ -142,6 +146,11 @@ impl Settings {
         positive("camera.f_number", self.camera.f_number)?;
         positive("camera.focus_distance", self.camera.focus_distance)?;
         positive("film.filter_radius", self.film.filter_radius)?;
+        if let Some(x) = self.lights.environment_scale
+            && !(x.is_finite() && x >= 0.0)
+        {
+            return error(format!("lights.environment_scale must be 0 or more, not {x}"));
+        }
         if let Some(r) = self.camera.aperture_radius
             && !(r.is_finite() && r >= 0.0)
         {

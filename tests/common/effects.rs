@@ -6,6 +6,7 @@ use glam::Vec3;
 use strata::gpu::layouts::FilmPixel;
 use strata::render::RenderSettings;
 use strata::render::scene_data::SceneData;
+use strata::scene::environment::EnvironmentMap;
 use strata::scene::{Camera, Material, Scene, Triangle};
 
 /// Renders a scene's data with the given settings, returning the film.
@@ -336,6 +337,100 @@ pub fn check_penumbra_width(render: Renderer) {
         }
     }
     assert!(seen.iter().all(|&n| n >= 4 * height_px as usize), "umbra, penumbra and lit pixels checked: {seen:?}");
+}
+
+/// A sky for the environment tests: w x h texels, a colour gradient over the upper hemisphere, a
+/// dim ground, and a sun of 2 x 2 texels 500 times brighter than the sky, at an elevation of
+/// about 35 degrees toward -z+x; every texel distinct, so a wrong orientation shows.
+pub fn sky_map(width: u32, height: u32) -> EnvironmentMap {
+    let texels = (0..width * height)
+        .map(|i| {
+            let (x, y) = (i % width, i / width);
+            let v = (y as f32 + 0.5) / height as f32;
+            let u = (x as f32 + 0.5) / width as f32;
+            let sun = (y == height / 5 || y == height / 5 + 1) && (x == width * 5 / 8 || x == width * 5 / 8 + 1);
+            let sky = if v < 0.5 { [0.3 + 0.5 * v, 0.5 + 0.3 * u, 1.0 - v] } else { [0.05, 0.04 + 0.02 * u, 0.03] };
+            let scale = if sun { 500.0 } else { 1.0 };
+            [sky[0] * scale, sky[1] * scale, sky[2] * scale, 0.0]
+        })
+        .collect();
+    EnvironmentMap { source: "sky (generated)".into(), width, height, texels }
+}
+
+fn floor_under_the_sky() -> Scene {
+    let floor = |p: [f32; 2]| Vec3::new(p[0], 0.0, p[1]);
+    let corners = [floor([-20.0, -20.0]), floor([20.0, -20.0]), floor([20.0, 20.0]), floor([-20.0, 20.0])];
+    let n = Vec3::Y;
+    let t = |a: usize, b: usize, c: usize| Triangle { positions: [corners[a], corners[b], corners[c]], normals: [n; 3], uvs: Default::default(), material: 0 };
+    Scene {
+        name: "floor under the sky".into(),
+        triangles: vec![t(0, 2, 1), t(0, 3, 2)],
+        materials: vec![Material { base_color: Vec3::splat(0.5), ..Default::default() }],
+        textures: vec![],
+        lights: vec![],
+        camera: Camera::look_at("down", Vec3::new(0.0, 0.5, 0.0), Vec3::ZERO, Vec3::Z, 1e-4),
+        environment: Vec3::ZERO,
+    }
+}
+
+/// The environment map seen directly: a camera ray along d sees the texel the latitude-longitude
+/// convention puts there (+y up, the centre along -z, u toward +x), times the scale, exactly.
+pub fn check_environment_map_seen_directly(render: Renderer) {
+    let map = sky_map(64, 32);
+    let scale = 1.5;
+    // Directions at texel centres: the zenith row, the sun, the horizon along +x and -x, the ground.
+    for (x, y) in [(0u32, 0u32), (40, 6), (40, 7), (48, 15), (16, 15), (32, 20), (63, 31)] {
+        let (u, v) = ((x as f32 + 0.5) / 64.0, (y as f32 + 0.5) / 32.0);
+        let (theta, phi) = (std::f32::consts::PI * v, 2.0 * std::f32::consts::PI * (u - 0.5));
+        let d = Vec3::new(theta.sin() * phi.sin(), theta.cos(), -theta.sin() * phi.cos());
+        let up = if d.y.abs() > 0.9 { Vec3::X } else { Vec3::Y };
+        let mut scene = floor_under_the_sky();
+        scene.triangles.clear();
+        scene.camera = Camera::look_at("along d", Vec3::ZERO, d, up, 1e-5);
+        let mut data = SceneData::new(&scene, 2, 2);
+        data.set_environment_map(&map, Vec3::splat(scale));
+        let film = render(&data, &RenderSettings { width: 2, height: 2, spp: 4, max_depth: 2, ..Default::default() });
+        let texel = map.texels[(y * 64 + x) as usize];
+        for p in &film {
+            for c in 0..3 {
+                let expected = scale * texel[c];
+                assert!((p.mean[c] - expected).abs() <= 1e-6 * expected, "texel ({x}, {y}), channel {c}: {} seen, {expected} expected", p.mean[c]);
+            }
+        }
+    }
+}
+
+/// A Lambertian floor of albedo 1/2 under the sky map, direct light only: its radiance is
+/// albedo / pi times the irradiance, which for a map constant over each texel is exactly
+/// sum over texels above the horizon of L (2 pi / w) (sin^2 theta1 - sin^2 theta0) / 2.
+/// Light samples of the map and BSDF rays escaping to it, weighted by MIS, must add up to it.
+pub fn check_environment_map_irradiance(render: Renderer) {
+    let (w, h) = (64u32, 32u32);
+    let map = sky_map(w, h);
+    let mut data = SceneData::new(&floor_under_the_sky(), 4, 4);
+    data.set_environment_map(&map, Vec3::ONE);
+    let film = render(&data, &RenderSettings { width: 4, height: 4, spp: 1024, max_depth: 1, seed: 9, ..Default::default() });
+    for c in 0..3 {
+        let mut irradiance = 0.0f64;
+        for y in 0..h / 2 {
+            let (t0, t1) = (std::f64::consts::PI * y as f64 / h as f64, std::f64::consts::PI * (y + 1) as f64 / h as f64);
+            for x in 0..w {
+                let l = map.texels[(y * w + x) as usize][c] as f64;
+                irradiance += l * 2.0 * std::f64::consts::PI / w as f64 * (t1.sin().powi(2) - t0.sin().powi(2)) / 2.0;
+            }
+        }
+        let expected = 0.5 / std::f64::consts::PI * irradiance;
+        let (mean, error) = film_mean_and_error(&film, c);
+        assert!((mean - expected).abs() < 5.0 * error + 1e-5 * expected, "channel {c}: floor radiance {mean} +- {error}, expected {expected}");
+    }
+}
+
+/// The image's mean in one channel and its standard error, from each pixel's sample variance.
+pub fn film_mean_and_error(film: &[FilmPixel], channel: usize) -> (f64, f64) {
+    let n = film.len() as f64;
+    let mean = film.iter().map(|p| p.mean[channel] as f64).sum::<f64>() / n;
+    let variance = film.iter().map(|p| p.m2[channel] as f64 / (p.sample_count as f64 * (p.sample_count as f64 - 1.0))).sum::<f64>() / (n * n);
+    (mean, variance.sqrt())
 }
 
 /// Choosing lights uniformly or by power estimates the same image: two lights, one 20 times the

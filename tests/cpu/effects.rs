@@ -102,3 +102,13 @@ fn a_point_light_falls_off_as_the_inverse_square() {
 fn an_area_light_casts_the_penumbra_geometry_predicts() {
     check_penumbra_width(&cpu);
 }
+
+#[test]
+fn the_environment_map_is_seen_where_its_convention_puts_it() {
+    check_environment_map_seen_directly(&cpu);
+}
+
+#[test]
+fn the_environment_map_lights_a_floor_with_its_exact_irradiance() {
+    check_environment_map_irradiance(&cpu);
+}

@@ -114,3 +114,15 @@ fn an_area_light_casts_the_penumbra_geometry_predicts() {
     let Some(gpu) = context() else { return };
     check_penumbra_width(&on(&gpu));
 }
+
+#[test]
+fn the_environment_map_is_seen_where_its_convention_puts_it() {
+    let Some(gpu) = context() else { return };
+    check_environment_map_seen_directly(&on(&gpu));
+}
+
+#[test]
+fn the_environment_map_lights_a_floor_with_its_exact_irradiance() {
+    let Some(gpu) = context() else { return };
+    check_environment_map_irradiance(&on(&gpu));
+}
