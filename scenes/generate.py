@@ -9,6 +9,8 @@ soft-shadows.gltf A box held 1 m above a floor under a 1.5 m square light 4 m up
                   penumbra (tests/*/effects.rs check penumbra widths against geometry).
 punctual-lights.gltf  A point light and a spot light (KHR_lights_punctual) over a floor and a
                   wall: inverse-square falloff and the spot's cone.
+environment.gltf  A sphere and a box on a floor, lit by sky.exr (environment.toml).
+sky.exr           A 256 x 128 latitude-longitude sky: gradient, dim ground, a small bright sun.
 slanted-edge.gltf An emitting half-plane, its edge 5 degrees off the vertical, seen head-on: the
                   edge response of each pixel filter.
 hard/cornell-tiny.gltf   The Cornell box 1e-4 times as large (0.55 mm across), at the origin.
@@ -258,10 +260,78 @@ def slanted_edge():
     return gltf_document(meshes, [grey("emitter", 0, [1, 1, 1])], camera)
 
 
+def exr_zip(data):
+    """OpenEXR's ZIP compression of one block: bytes split into even and odd halves, deltas
+    (mod 256, offset by 128), then zlib."""
+    import zlib
+    t = bytearray(data[0::2] + data[1::2])
+    for i in range(len(t) - 1, 0, -1):
+        t[i] = (t[i] - t[i - 1] + 128) % 256
+    return zlib.compress(bytes(t), 9)
+
+
+def write_exr(path, width, height, pixel):
+    """A scanline OpenEXR file of 32-bit float R, G, B, ZIPS-compressed (one line per block);
+    pixel(x, y) -> (r, g, b), row 0 at the top."""
+    def attribute(name, kind, data):
+        return name.encode() + b"\0" + kind.encode() + b"\0" + struct.pack("<i", len(data)) + data
+    channels = b"".join(c + b"\0" + struct.pack("<iB3xii", 2, 0, 1, 1) for c in (b"B", b"G", b"R")) + b"\0"
+    window = struct.pack("<4i", 0, 0, width - 1, height - 1)
+    header = (b"\x76\x2f\x31\x01" + struct.pack("<i", 2)
+              + attribute("channels", "chlist", channels) + attribute("compression", "compression", b"\2")
+              + attribute("dataWindow", "box2i", window) + attribute("displayWindow", "box2i", window)
+              + attribute("lineOrder", "lineOrder", b"\0") + attribute("pixelAspectRatio", "float", struct.pack("<f", 1))
+              + attribute("screenWindowCenter", "v2f", struct.pack("<2f", 0, 0))
+              + attribute("screenWindowWidth", "float", struct.pack("<f", 1)) + b"\0")
+    lines = []
+    for y in range(height):
+        row = [pixel(x, y) for x in range(width)]
+        data = b"".join(struct.pack("<%df" % width, *[p[c] for p in row]) for c in (2, 1, 0))
+        packed = exr_zip(data)
+        if len(packed) >= len(data):
+            packed = data  # a block that does not shrink is stored as it is
+        lines.append(struct.pack("<ii", y, len(packed)) + packed)
+    offsets, position = [], len(header) + 8 * height
+    for line in lines:
+        offsets.append(struct.pack("<Q", position))
+        position += len(line)
+    with open(path, "wb") as f:
+        f.write(header + b"".join(offsets) + b"".join(lines))
+
+
+def sky(x, y, width=256, height=128):
+    """A clear sky: blue at the zenith whitening to the horizon, a dim ground, and a sun 35 degrees
+    up toward -z and +x, 2.5 degrees in radius, 800 times the sky's radiance."""
+    theta, phi = math.pi * (y + 0.5) / height, 2 * math.pi * ((x + 0.5) / width - 0.5)
+    d = [math.sin(theta) * math.sin(phi), math.cos(theta), -math.sin(theta) * math.cos(phi)]
+    sun = normalize([math.sin(math.radians(40)), math.tan(math.radians(35)), -math.cos(math.radians(40))])
+    if dot(d, sun) > math.cos(math.radians(2.5)):
+        return (800.0, 760.0, 680.0)
+    if d[1] < 0:
+        return (0.12, 0.1, 0.08)
+    t = 1 - d[1]
+    return (0.25 + 0.55 * t * t, 0.4 + 0.45 * t * t, 0.9 + 0.1 * t)
+
+
+def environment_scene():
+    """A sphere and a box on a floor, for the sky map: sun shadows and sky light."""
+    verts, faces = icosphere(3)
+    r, c = 0.6, [-0.8, 0.6, 0]
+    sphere = ("sphere", 0, [tuple(c[i] + r * v[i] for i in range(3)) for v in verts], [tuple(v) for v in verts],
+              [i for f in faces for i in f])
+    box_centre = [0.9, 0.4, 0.3]
+    meshes = [quads_mesh("floor", 0, [[[-8, 0, -8], [8, 0, -8], [8, 0, 8], [-8, 0, 8]]], lambda p: [0, 1, 0], scale=1),
+              sphere,
+              quads_mesh("box", 1, box_quads([0.5, 0, -0.1], [1.3, 0.8, 0.7]), lambda p: sub(p, box_centre), scale=1)]
+    materials = [grey("grey", 0.6), grey("light grey", 0.8)]
+    return gltf_document(meshes, materials, look_from("front", [0, 1.6, 4.5], [0, 0.5, 0], 40))
+
+
 os.makedirs(os.path.join(HERE, "hard"), exist_ok=True)
+write_exr(os.path.join(HERE, "sky.exr"), 256, 128, sky)
 for name, doc in [("cornell-box", cornell_box()), ("furnace", furnace()),
                   ("soft-shadows", soft_shadows()), ("punctual-lights", punctual_lights()),
-                  ("slanted-edge", slanted_edge()),
+                  ("slanted-edge", slanted_edge()), ("environment", environment_scene()),
                   ("hard/cornell-tiny", cornell_box(scale=1e-6)),
                   ("hard/cornell-huge", cornell_box(scale=1e3, offset=(1e5, 1e5, 1e5)))]:
     with open(os.path.join(HERE, name + ".gltf"), "w") as f:

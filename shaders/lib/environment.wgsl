@@ -66,8 +66,10 @@ fn sample_environment(u: vec2f) -> EnvironmentSample {
     return EnvironmentSample(environment_direction(s.uv), environment_texel(s.texel), s.pdf / (TWO_PI_SQUARED * sin_theta));
 }
 
+// sin(theta) as the length of d's horizontal part: no cancellation near the poles, where
+// 1 - d.y^2 would lose every digit.
 fn environment_pdf(d: vec3f) -> f32 {
-    let sin_theta = sqrt(max(0.0, 1.0 - d.y * d.y));
+    let sin_theta = length(d.xz);
     if !(sin_theta > 0.0) {
         return 0.0;
     }

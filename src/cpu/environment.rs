@@ -62,8 +62,9 @@ pub fn sample_environment(scene: &SceneData, u: [f32; 2]) -> EnvironmentSample {
     }
 }
 
+/// sin(theta) as the length of d's horizontal part: no cancellation near the poles.
 pub fn environment_pdf(scene: &SceneData, d: Vec3) -> f32 {
-    let sin_theta = (1.0 - d.y * d.y).max(0.0).sqrt();
+    let sin_theta = Vec2::new(d.x, d.z).length();
     if !(sin_theta > 0.0) {
         return 0.0;
     }

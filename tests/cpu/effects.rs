@@ -112,3 +112,55 @@ fn the_environment_map_is_seen_where_its_convention_puts_it() {
 fn the_environment_map_lights_a_floor_with_its_exact_irradiance() {
     check_environment_map_irradiance(&cpu);
 }
+
+#[test]
+fn environment_sampling_follows_its_density() {
+    // Directions from sample_environment, binned by the texel they fall in, against the texels'
+    // probabilities (luminance times sin(theta) of the row, normalized): chi-squared. And each
+    // sample's density equals environment_pdf of its direction, which integrates to 1 over the
+    // sphere (texel by texel: the pdf times the texel's solid angle summed).
+    use strata::cpu::environment::{environment_pdf, environment_uv, sample_environment};
+    let (w, h) = (32u32, 16u32);
+    let map = sky_map(w, h);
+    let mut data = SceneData::new(&crate::common::furnace(), 4, 4);
+    data.set_environment_map(&map, glam::Vec3::ONE);
+    let weights: Vec<f64> = map
+        .texels
+        .iter()
+        .enumerate()
+        .map(|(i, t)| (t[0] + t[1] + t[2]) as f64 / 3.0 * (std::f64::consts::PI * ((i as u32 / w) as f64 + 0.5) / h as f64).sin())
+        .collect();
+    let total: f64 = weights.iter().sum();
+    let probabilities: Vec<f64> = weights.iter().map(|x| x / total).collect();
+    let n = 1u32 << 20;
+    let mut counts = vec![0.0f64; (w * h) as usize];
+    for i in 0..n {
+        let u = strata::cpu::rng::pcg4d([i, 7, 0, 0]);
+        let s = sample_environment(&data, [strata::cpu::rng::u32_to_unit_float(u[0]), strata::cpu::rng::u32_to_unit_float(u[1])]);
+        assert!(s.pdf > 0.0 && (s.wi.length() - 1.0).abs() < 1e-5, "sample {i}: {s:?}");
+        let uv = environment_uv(s.wi);
+        let (x, y) = (((uv.x * w as f32) as u32).min(w - 1), ((uv.y * h as f32) as u32).min(h - 1));
+        counts[(y * w + x) as usize] += 1.0;
+        // Away from texel edges (where rounding of uv -> direction -> uv may cross into the
+        // neighbour, whose density differs), the evaluated density is the sampled one.
+        let edge = |x: f32, n: u32| ((x * n as f32).fract() - 0.5).abs() > 0.5 - 1e-3;
+        let pdf = environment_pdf(&data, s.wi);
+        assert!(edge(uv.x, w) || edge(uv.y, h) || (pdf - s.pdf).abs() <= 1e-3 * s.pdf, "sample {i}: density {} sampled, {pdf} evaluated", s.pdf);
+    }
+    crate::common::chi2::chi2_test("environment map", &counts, &probabilities, 1e-4).unwrap();
+    // The density integrates to 1: per texel, by a 16 x 16 midpoint rule in (u, v).
+    let mut integral = 0.0f64;
+    for y in 0..h {
+        for x in 0..w {
+            for j in 0..16 {
+                for k in 0..16 {
+                    let uv = glam::Vec2::new((x as f32 + (k as f32 + 0.5) / 16.0) / w as f32, (y as f32 + (j as f32 + 0.5) / 16.0) / h as f32);
+                    let d = strata::cpu::environment::environment_direction(uv);
+                    let jacobian = 2.0 * std::f64::consts::PI.powi(2) * (std::f64::consts::PI * uv.y as f64).sin();
+                    integral += environment_pdf(&data, d) as f64 * jacobian / (w * h * 256) as f64;
+                }
+            }
+        }
+    }
+    assert!((integral - 1.0).abs() < 1e-3, "the environment density integrates to {integral}");
+}

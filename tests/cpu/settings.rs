@@ -44,6 +44,8 @@ fn every_key_parses() {
         russian_roulette = false
         [lights]
         selection = "uniform"
+        environment = "sky.exr"
+        environment_scale = 0.5
         [effects]
         depth_of_field = true
         motion_blur = false
@@ -54,6 +56,7 @@ fn every_key_parses() {
     assert_eq!((s.film.sampler, s.film.filter, s.film.filter_radius), (Some(SamplerKind::Sobol), Some(FilterKind::Mitchell), Some(2.5)));
     assert_eq!((s.integrator.max_depth, s.integrator.russian_roulette), (Some(5), Some(false)));
     assert_eq!(s.lights.selection, Some(LightSelection::Uniform));
+    assert_eq!((s.lights.environment, s.lights.environment_scale), (Some(PathBuf::from("/some/dir/sky.exr")), Some(0.5)));
     assert_eq!((s.camera.f_number, s.camera.focus_distance), (Some(2.8), Some(3.0)));
 }
 
@@ -68,6 +71,7 @@ fn unknown_keys_and_bad_values_are_errors_naming_the_key_and_the_file() {
         ("[camera]\naperture_radius = 0.1\nf_number = 2.0\n", vec!["aperture_radius", "f_number"]),
         ("[camera]\nfocus_distance = -1.0\n", vec!["focus_distance"]),
         ("[shutter]\nopen = 1.0\nclose = 0.5\n", vec!["shutter.open"]),
+        ("[lights]\nenvironment_scale = -2.0\n", vec!["environment_scale"]),
         ("[film\n", vec![]),
     ] {
         let path = temp_file("bad.toml", text);
@@ -157,4 +161,49 @@ fn effects_switched_off_in_the_settings_take_the_fast_path() {
     assert_eq!(Features::of(&job.data), plain);
     let cornell = Job::prepare(Some(&scene), &Overrides::default()).unwrap();
     assert_eq!(Features::of(&cornell.data), plain);
+}
+
+#[test]
+fn a_bad_environment_map_is_an_error_naming_it() {
+    // Missing, not an EXR, and an EXR holding a negative and a NaN radiance: each an error naming
+    // the map's file and the problem, never a render.
+    use strata::image::{RgbImage, write_exr};
+    let cornell = scenes().join("cornell-box.gltf");
+    let dir = temp_file("placeholder", "").parent().unwrap().to_path_buf();
+    let not_exr = temp_file("not-an-image.exr", "hello");
+    let mut negative = RgbImage { width: 4, height: 2, pixels: vec![[1.0; 3]; 8] };
+    negative.pixels[5] = [0.5, -1.0, 0.5];
+    let mut nan = RgbImage { width: 4, height: 2, pixels: negative.pixels.clone() };
+    nan.pixels[5] = [f32::NAN, 0.0, 0.0];
+    let (negative_path, nan_path) = (dir.join("negative.exr"), dir.join("nan.exr"));
+    write_exr(&negative_path, &negative).unwrap();
+    write_exr(&nan_path, &nan).unwrap();
+    for (map, mentions) in [
+        (dir.join("missing.exr"), "missing.exr"),
+        (not_exr, "not-an-image.exr"),
+        (negative_path, "texel (1, 1)"),
+        (nan_path, "texel (1, 1)"),
+    ] {
+        let error = Job::prepare(Some(&cornell), &Overrides { environment: Some(map.clone()), ..Default::default() }).err().unwrap().to_string();
+        assert!(error.contains(map.file_name().unwrap().to_str().unwrap()) && error.contains(mentions), "{}: {error}", map.display());
+    }
+}
+
+#[test]
+fn an_environment_map_lights_the_scene_in_place_of_the_white_stand_in() {
+    // BoxTextured has no lights, so the importer lights it with a white environment and says so;
+    // with a map that note goes, the map is a light, and the pipelines compile its code.
+    use strata::image::{RgbImage, write_exr};
+    use strata::render::features::Features;
+    let dir = temp_file("placeholder", "").parent().unwrap().to_path_buf();
+    let map = dir.join("grey.exr");
+    write_exr(&map, &RgbImage { width: 8, height: 4, pixels: vec![[0.5; 3]; 32] }).unwrap();
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/gltf-samples/BoxTextured/BoxTextured.gltf");
+    let plain = Job::prepare(Some(&scene), &Overrides::default()).unwrap();
+    assert!(plain.warnings.iter().any(|w| w.contains("white environment")));
+    let lit = Job::prepare(Some(&scene), &Overrides { environment: Some(map), environment_scale: Some(2.0), ..Default::default() }).unwrap();
+    assert!(!lit.warnings.iter().any(|w| w.contains("white environment")), "{:?}", lit.warnings);
+    assert_eq!((lit.data.params.light_count, lit.data.params.environment), (1, [2.0; 3]));
+    let features = Features::of(&lit.data);
+    assert!(features.environment_map && features.light_sampling && features.environment && features.textures, "{features:?}");
 }

@@ -71,6 +71,26 @@ fn every_effect_together_matches_the_cpu_reference_path_by_path() {
 }
 
 #[test]
+fn an_environment_map_matches_the_cpu_reference_path_by_path() {
+    // The Cornell box opened to a sky (its camera sees out of the front; light comes in there)
+    // and a textured box under the same sky: light samples of the map, escaping rays with MIS.
+    let Some(gpu) = context() else { return };
+    let textured = strata::scene::load(&crate::common::repo_path("tests/data/gltf-samples/BoxTextured/BoxTextured.gltf"), None).unwrap().scene;
+    let cornell = strata::scene::load_default(None).unwrap().scene;
+    let (width, height, spp) = (32, 32, 8);
+    for scene in [cornell, textured] {
+        let mut data = SceneData::new(&scene, width, height);
+        data.set_environment_map(&sky_map(64, 32), glam::Vec3::splat(0.7));
+        let pass = whole_image_pass(width, height, spp, 0, 6, 13);
+        let (gpu_paths, cpu_paths) = (gpu_path_radiance(&gpu, &data, &pass), cpu_path_radiance(&data, &pass));
+        let divergent = count_divergent(&gpu_paths, &cpu_paths);
+        assert!(divergent * 1000 < cpu_paths.len(), "{}: {divergent} of {} paths diverge", scene.name, cpu_paths.len());
+        let lit = cpu_paths.iter().filter(|c| c.max_element() > 0.0).count();
+        assert!(lit > cpu_paths.len() / 2, "{}: only {lit} lit paths", scene.name);
+    }
+}
+
+#[test]
 fn plain_scenes_render_bit_identically_with_every_effect_compiled_in() {
     // A static pinhole scene on pipelines specialized for it, and on pipelines with the lens,
     // textures, punctual lights, shadow and environment stages all compiled and dispatched: every
