@@ -11,6 +11,9 @@ punctual-lights.gltf  A point light and a spot light (KHR_lights_punctual) over 
                   wall: inverse-square falloff and the spot's cone.
 environment.gltf  A sphere and a box on a floor, lit by sky.exr (environment.toml).
 sky.exr           A 256 x 128 latitude-longitude sky: gradient, dim ground, a small bright sun.
+motion-blur.gltf  A box sliding sideways and a bar spinning a quarter turn (glTF node
+                  animations, 0 to 1 s) beside a still sphere, under an area light: motion-blur.toml
+                  opens the shutter for the first half second.
 slanted-edge.gltf An emitting half-plane, its edge 5 degrees off the vertical, seen head-on: the
                   edge response of each pixel filter.
 hard/cornell-tiny.gltf   The Cornell box 1e-4 times as large (0.55 mm across), at the origin.
@@ -313,6 +316,56 @@ def sky(x, y, width=256, height=128):
     return (0.25 + 0.55 * t * t, 0.4 + 0.45 * t * t, 0.9 + 0.1 * t)
 
 
+def add_animation(doc, channels):
+    """Appends one animation to a document: channels of (node, path, times, values, interpolation),
+    values flat (3 floats a key for translation and scale, 4 for rotation)."""
+    buffer = doc["buffers"][0]
+    blob = bytearray(base64.b64decode(buffer["uri"].split(",", 1)[1]))
+    samplers, gl_channels = [], []
+    for node, path, times, values, interpolation in channels:
+        kind = "VEC4" if path == "rotation" else "VEC3"
+        inputs = len(doc["accessors"])
+        for data, type_, extra in [(times, "SCALAR", {"min": [min(times)], "max": [max(times)]}), (values, kind, {})]:
+            while len(blob) % 4:
+                blob.append(0)
+            doc["bufferViews"].append({"buffer": 0, "byteOffset": len(blob), "byteLength": 4 * len(data)})
+            blob.extend(struct.pack("<%df" % len(data), *data))
+            count = len(times) if type_ == "SCALAR" else len(data) // (4 if kind == "VEC4" else 3)
+            doc["accessors"].append(dict({"bufferView": len(doc["bufferViews"]) - 1, "componentType": 5126,
+                                          "count": count, "type": type_}, **extra))
+        samplers.append({"input": inputs, "output": inputs + 1, "interpolation": interpolation})
+        gl_channels.append({"sampler": len(samplers) - 1, "target": {"node": node, "path": path}})
+    doc.setdefault("animations", []).append({"samplers": samplers, "channels": gl_channels})
+    buffer["byteLength"] = len(blob)
+    buffer["uri"] = "data:application/octet-stream;base64," + base64.b64encode(bytes(blob)).decode()
+
+
+def motion_blur():
+    """A box sliding 1.2 m to the right in the first second (LINEAR translation) and a bar
+    spinning a quarter turn about the vertical (LINEAR rotation: slerp), beside a still sphere."""
+    verts, faces = icosphere(3)
+    sphere = ("still sphere", 1, [tuple(0.45 * v[i] + (0, 0.45, -0.6)[i] for i in range(3)) for v in verts],
+              [tuple(v) for v in verts], [i for f in faces for i in f])
+    outward = lambda p: p
+    meshes = [quads_mesh("floor", 0, [[[-6, 0, -6], [6, 0, -6], [6, 0, 6], [-6, 0, 6]]], lambda p: [0, 1, 0], scale=1),
+              quads_mesh("back wall", 0, [[[-6, 0, -2], [-6, 4, -2], [6, 4, -2], [6, 0, -2]]], lambda p: [0, 0, 1], scale=1),
+              quads_mesh("light", 2, [[[-1, 3.5, -0.5], [1, 3.5, -0.5], [1, 3.5, 1.0], [-1, 3.5, 1.0]]], lambda p: [0, -1, 0], scale=1),
+              sphere,
+              quads_mesh("sliding box", 3, box_quads([-0.3, 0, -0.3], [0.3, 0.6, 0.3]), outward, scale=1),
+              quads_mesh("spinning bar", 4, box_quads([-0.8, -0.08, -0.12], [0.8, 0.08, 0.12]), outward, scale=1)]
+    materials = [grey("grey", 0.6), grey("white", 0.8), grey("light", 0.8, [1, 1, 1], 12.0),
+                 {"name": "red", "pbrMetallicRoughness": {"baseColorFactor": [0.75, 0.15, 0.1, 1], "metallicFactor": 0}},
+                 {"name": "blue", "pbrMetallicRoughness": {"baseColorFactor": [0.15, 0.3, 0.75, 1], "metallicFactor": 0}}]
+    doc = gltf_document(meshes, materials, look_from("front", [0, 1.8, 5], [0, 0.6, 0], 40), ["KHR_materials_emissive_strength"])
+    box, bar = 4, 5
+    doc["nodes"][box]["translation"] = [-1.7, 0, 0.5]
+    doc["nodes"][bar]["translation"] = [1.3, 1.0, 0.4]
+    s = math.sqrt(0.5)
+    add_animation(doc, [(box, "translation", [0, 1], [-1.7, 0, 0.5, -0.5, 0, 0.5], "LINEAR"),
+                        (bar, "rotation", [0, 1], [0, 0, 0, 1, 0, s, 0, s], "LINEAR")])
+    return doc
+
+
 def environment_scene():
     """A sphere and a box on a floor, for the sky map: sun shadows and sky light."""
     verts, faces = icosphere(3)
@@ -332,6 +385,7 @@ write_exr(os.path.join(HERE, "sky.exr"), 256, 128, sky)
 for name, doc in [("cornell-box", cornell_box()), ("furnace", furnace()),
                   ("soft-shadows", soft_shadows()), ("punctual-lights", punctual_lights()),
                   ("slanted-edge", slanted_edge()), ("environment", environment_scene()),
+                  ("motion-blur", motion_blur()),
                   ("hard/cornell-tiny", cornell_box(scale=1e-6)),
                   ("hard/cornell-huge", cornell_box(scale=1e3, offset=(1e5, 1e5, 1e5)))]:
     with open(os.path.join(HERE, name + ".gltf"), "w") as f:

@@ -122,6 +122,14 @@ struct RenderArgs {
     /// A factor on the environment map's radiance [default: 1]
     #[arg(long)]
     environment_scale: Option<f32>,
+    /// When the shutter opens, in seconds of the glTF animation timeline: the scene is posed at
+    /// this instant [default: the settings file's; without a shutter, the rest pose].
+    #[arg(long, value_name = "SECONDS")]
+    shutter_open: Option<f32>,
+    /// When the shutter closes: what the animations move in between is motion-blurred
+    /// [default: the settings file's, else the opening instant].
+    #[arg(long, value_name = "SECONDS")]
+    shutter_close: Option<f32>,
     /// The glTF camera to render through, by camera or node name (default: the first).
     #[arg(long)]
     camera: Option<String>,
@@ -174,7 +182,7 @@ fn main() -> ExitCode {
 
 fn load_scene(path: Option<&Path>, camera: Option<&str>) -> Result<LoadedScene, String> {
     let loaded = match path {
-        Some(p) => scene::load(p, camera),
+        Some(p) => scene::load(p, camera, None),
         None => scene::load_default(camera),
     }
     .map_err(|e| e.to_string())?;
@@ -209,6 +217,8 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
         light_selection: args.light_selection,
         environment: args.environment,
         environment_scale: args.environment_scale,
+        shutter_open: args.shutter_open,
+        shutter_close: args.shutter_close,
     };
     let job = Job::prepare(args.scene.as_deref(), &overrides).map_err(|e| e.to_string())?;
     let source = job.scene_path.as_ref().map_or("scenes/cornell-box.gltf".into(), |p| p.display().to_string());
@@ -459,6 +469,7 @@ fn split_triangle(t: &scene::Triangle) -> [scene::Triangle; 4] {
         normals: v.map(|x| x.1),
         uvs: v.map(|x| x.2),
         material: t.material,
+        motion: Vec::new(),
     };
     let (m01, m12, m20) = (mid(0, 1), mid(1, 2), mid(2, 0));
     [make([corner(0), m01, m20]), make([m01, corner(1), m12]), make([m20, m12, corner(2)]), make([m01, m12, m20])]

@@ -3,6 +3,7 @@
 // Rust twin: src/cpu/bvh.rs.
 #import "lib/scene.wgsl"
 #import "lib/intersect.wgsl"
+#import "lib/motion.wgsl"
 #import "lib/workgroup.wgsl"
 
 // The host builder never makes a tree deeper than this (src/bvh/mod.rs: MAX_DEPTH), and the
@@ -50,8 +51,9 @@ struct ClosestHit {
 }
 
 // Near child first; the far child goes on the stack only if its box is hit before the current
-// closest hit. With any_hit, returns at the first hit closer than t_max.
-fn traverse_bvh(lane: u32, origin: vec3f, direction: vec3f, t_max: f32, any_hit: bool) -> ClosestHit {
+// closest hit. With any_hit, returns at the first hit closer than t_max. `time` (in [0, 1)
+// across the shutter) places moving triangles; their boxes hold them at every instant.
+fn traverse_bvh(lane: u32, origin: vec3f, direction: vec3f, t_max: f32, any_hit: bool, time: f32) -> ClosestHit {
     var closest = ClosestHit(t_max, 0.0, 0.0, NO_HIT);
     if scene.triangle_count == 0u {
         return closest;
@@ -68,8 +70,8 @@ fn traverse_bvh(lane: u32, origin: vec3f, direction: vec3f, t_max: f32, any_hit:
     loop {
         if node.count > 0u {
             for (var i = node.left_first; i < node.left_first + node.count; i++) {
-                let h = intersect_triangle(ray, triangle_vertex(i, 0u), triangle_vertex(i, 1u),
-                                           triangle_vertex(i, 2u), closest.t);
+                let p = triangle_positions(i, time);
+                let h = intersect_triangle(ray, p.v0, p.v1, p.v2, closest.t);
                 if h.hit {
                     closest = ClosestHit(h.t, h.b1, h.b2, i);
                     if any_hit {
@@ -111,10 +113,10 @@ fn traverse_bvh(lane: u32, origin: vec3f, direction: vec3f, t_max: f32, any_hit:
 }
 
 // `lane` is the invocation's local_invocation_index (workgroups of WORKGROUP_SIZE).
-fn trace_closest(lane: u32, origin: vec3f, direction: vec3f) -> ClosestHit {
-    return traverse_bvh(lane, origin, direction, F32_MAX, false);
+fn trace_closest(lane: u32, origin: vec3f, direction: vec3f, time: f32) -> ClosestHit {
+    return traverse_bvh(lane, origin, direction, F32_MAX, false, time);
 }
 
-fn trace_occluded(lane: u32, origin: vec3f, direction: vec3f, t_max: f32) -> bool {
-    return traverse_bvh(lane, origin, direction, t_max, true).triangle != NO_HIT;
+fn trace_occluded(lane: u32, origin: vec3f, direction: vec3f, t_max: f32, time: f32) -> bool {
+    return traverse_bvh(lane, origin, direction, t_max, true, time).triangle != NO_HIT;
 }

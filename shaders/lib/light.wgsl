@@ -5,6 +5,7 @@
 #import "lib/distribution.wgsl"
 #import "lib/intersect.wgsl"
 #import "lib/environment.wgsl"
+#import "lib/motion.wgsl"
 
 const LIGHT_TRIANGLE: u32 = 0u;
 const LIGHT_POINT: u32 = 1u;
@@ -61,7 +62,8 @@ fn spot_falloff(light: Light, wi: vec3f) -> f32 {
     return a * a;
 }
 
-fn sample_light(p: vec3f, u_choice: f32, u_position: vec2f) -> LightSample {
+// `time` places a moving emitter.
+fn sample_light(p: vec3f, u_choice: f32, u_position: vec2f, time: f32) -> LightSample {
     var s: LightSample;
     s.pdf = 0.0;
     if scene.light_count == 0u {
@@ -71,9 +73,10 @@ fn sample_light(p: vec3f, u_choice: f32, u_position: vec2f) -> LightSample {
     let light = load_light(index);
     let p_select = light_selection_pdf(index);
     if light.kind == LIGHT_TRIANGLE {
-        let p0 = triangle_vertex(light.triangle, 0u);
-        let p1 = triangle_vertex(light.triangle, 1u);
-        let p2 = triangle_vertex(light.triangle, 2u);
+        let corners = triangle_positions(light.triangle, time);
+        let p0 = corners.v0;
+        let p1 = corners.v1;
+        let p2 = corners.v2;
         let b = sample_uniform_triangle(u_position);
         let x = b.x * p0 + b.y * p1 + b.z * p2;
         let c = cross(p1 - p0, p2 - p0);

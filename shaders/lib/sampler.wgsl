@@ -5,8 +5,8 @@
 
 // Dimensions in a fixed order, so switching an effect on does not reshuffle the others.
 const DIM_PIXEL: u32 = 0u;          // 2D: position inside the pixel
-const DIM_TIME: u32 = 2u;           // 1D: shutter time (reserved)
-const DIM_LENS: u32 = 3u;           // 2D: lens position (reserved)
+const DIM_TIME: u32 = 2u;           // 1D: shutter time (moving scenes)
+const DIM_LENS: u32 = 3u;           // 2D: lens position (thin lens)
 const DIM_FIRST_BOUNCE: u32 = 5u;
 const DIMS_PER_BOUNCE: u32 = 8u;
 // Offsets inside a bounce's block of dimensions.

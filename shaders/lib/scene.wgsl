@@ -74,7 +74,8 @@ const NO_TEXTURE: u32 = 0xffffffffu;
 // per vec4 and lane). Element i is texel (i % 4096, i / 4096).
 // Two texels per node: (bounds_min, left_first), (bounds_max, count).
 @group(0) @binding(1) var bvh_nodes: texture_2d<u32>;
-// Three texels per triangle, one per vertex (xyz; w unused), in BVH order.
+// Three texels per triangle, one per vertex (xyz), in BVH order; then the keys of moving
+// triangles (lib/motion.wgsl).
 @group(0) @binding(2) var triangle_vertices: texture_2d<u32>;
 // Five texels per triangle (TriangleShading), two per material (Material).
 @group(0) @binding(3) var triangle_shading: texture_2d<u32>;
@@ -119,8 +120,4 @@ fn load_light(light: u32) -> Light {
     let c = textureLoad(lights, texel_coordinate(4u * light + 2u), 0);
     let d = textureLoad(lights, texel_coordinate(4u * light + 3u), 0);
     return Light(bitcast<vec3f>(a.xyz), a.w, bitcast<vec3f>(b.xyz), b.w, bitcast<vec3f>(c.xyz), bitcast<f32>(c.w), bitcast<f32>(d.x), d.y);
-}
-
-fn triangle_vertex(triangle: u32, corner: u32) -> vec3f {
-    return bitcast<vec3f>(textureLoad(triangle_vertices, texel_coordinate(3u * triangle + corner), 0).xyz);
 }

@@ -6,6 +6,7 @@
 // Specialization: a scene without textures compiles no texture lookups.
 override TEXTURES: bool = true;
 #import "lib/intersect.wgsl"
+#import "lib/motion.wgsl"
 
 struct Surface {
     position: vec3f,
@@ -25,12 +26,15 @@ struct Surface {
 }
 
 // The position is interpolated from the vertices rather than origin + t * direction: it lies on
-// the triangle to within rounding of its own coordinates, whatever the ray's length.
-fn surface_at(triangle: u32, b1: f32, b2: f32, direction: vec3f) -> Surface {
-    let p0 = triangle_vertex(triangle, 0u);
-    let p1 = triangle_vertex(triangle, 1u);
-    let p2 = triangle_vertex(triangle, 2u);
+// the triangle to within rounding of its own coordinates, whatever the ray's length. `time`
+// places a moving triangle.
+fn surface_at(triangle: u32, b1: f32, b2: f32, direction: vec3f, time: f32) -> Surface {
+    let corners = triangle_positions(triangle, time);
+    let p0 = corners.v0;
+    let p1 = corners.v1;
+    let p2 = corners.v2;
     let attributes = load_triangle_shading(triangle);
+    let normals = triangle_normals(triangle, time, TriangleCorners(attributes.normal0, attributes.normal1, attributes.normal2));
     let material = load_material(attributes.material);
     let b0 = 1.0 - b1 - b2;
     var s: Surface;
@@ -42,7 +46,7 @@ fn surface_at(triangle: u32, b1: f32, b2: f32, direction: vec3f) -> Surface {
     s.front_face = dot(n, direction) < 0.0;
     let side = select(-1.0, 1.0, s.front_face);
     s.geometric_normal = side * n;
-    var ns = side * normalize(b0 * attributes.normal0 + b1 * attributes.normal1 + b2 * attributes.normal2);
+    var ns = side * normalize(b0 * normals.v0 + b1 * normals.v1 + b2 * normals.v2);
     // A shading normal that faces away from the viewer (or is not finite) would let light through:
     // fall back to the geometric normal.
     if !(dot(ns, -direction) > 0.0) {

@@ -26,14 +26,15 @@ fn trace_test(@builtin(global_invocation_id) id: vec3u, @builtin(num_workgroups)
         let ray = prepare_watertight_ray(q.origin, q.direction);
         var count = 0u;
         for (var t = 0u; t < scene.triangle_count; t++) {
-            if intersect_triangle(ray, triangle_vertex(t, 0u), triangle_vertex(t, 1u), triangle_vertex(t, 2u), q.t_max).hit {
+            let p = triangle_positions(t, 0.0);
+            if intersect_triangle(ray, p.v0, p.v1, p.v2, q.t_max).hit {
                 count++;
             }
         }
         results[i] = vec4f(0.0, 0.0, 0.0, bitcast<f32>(count));
         return;
     }
-    let hit = traverse_bvh(lane, q.origin, q.direction, q.t_max, q.mode == 1u);
+    let hit = traverse_bvh(lane, q.origin, q.direction, q.t_max, q.mode == 1u, 0.0);
     results[i] = vec4f(hit.t, hit.b1, hit.b2, bitcast<f32>(hit.triangle));
 }
 
@@ -48,16 +49,16 @@ fn spawn_test(@builtin(global_invocation_id) id: vec3u, @builtin(num_workgroups)
         return;
     }
     let q = queries[i];
-    let primary = trace_closest(lane, q.origin, q.direction);
+    let primary = trace_closest(lane, q.origin, q.direction, 0.0);
     if primary.triangle == NO_HIT {
         results[i] = vec4f(bitcast<f32>(NO_HIT), bitcast<f32>(NO_HIT), 0.0, 0.0);
         return;
     }
-    let s = surface_at(primary.triangle, primary.b1, primary.b2, q.direction);
+    let s = surface_at(primary.triangle, primary.b1, primary.b2, q.direction, 0.0);
     let h = pcg4d(vec4u(i, 0x5a5au, 0u, 0u));
     let side = select(-1.0, 1.0, i % 2u == 0u);
     let wi = sample_lambert(side * s.geometric_normal, vec2f(u32_to_unit_float(h.x), u32_to_unit_float(h.y)));
     let origin = offset_ray_origin(s.position, s.position_error, s.geometric_normal, wi);
-    let secondary = trace_closest(lane, origin, wi);
+    let secondary = trace_closest(lane, origin, wi, 0.0);
     results[i] = vec4f(bitcast<f32>(primary.triangle), bitcast<f32>(secondary.triangle), secondary.t, 0.0);
 }

@@ -1,5 +1,6 @@
 // Stage 1: one camera ray per path of the pass, into ray queue 0: a pixel filter sample about
-// the pixel centre, a lens sample where the camera has a lens.
+// the pixel centre, a lens sample where the camera has a lens, an instant of the shutter where
+// something moves.
 #import "wavefront/state.wgsl"
 #import "lib/camera.wgsl"
 #import "lib/filter.wgsl"
@@ -18,7 +19,11 @@ fn generate_camera_rays(@builtin(global_invocation_id) id: vec3u, @builtin(num_w
     if LENS {
         u_lens = sample_2d(key, DIM_LENS);
     }
+    var time = 0.0;
+    if MOTION {
+        time = sample_1d(key, DIM_TIME);
+    }
     let ray = generate_camera_ray(film_position, pass_params.width, pass_params.height, u_lens);
     rays[path] = RayWorkItem(ray.origin, path, ray.direction, 0.0);
-    paths[path] = PathState(vec3f(1.0), pixel_filter.weight, vec3f(0.0));
+    paths[path] = PathState(vec3f(1.0), pixel_filter.weight, vec3f(0.0), time);
 }

@@ -9,7 +9,7 @@ fn intersect_closest(@builtin(global_invocation_id) id: vec3u, @builtin(local_in
         return;
     }
     let slot = current_queue_offset() + index;
-    let closest = trace_closest(lane, rays[slot].origin, rays[slot].direction);
+    let closest = trace_closest(lane, rays[slot].origin, rays[slot].direction, path_time(rays[slot].path));
     if closest.triangle == NO_HIT {
         escaped_queue[atomicAdd(&queues.escaped_count, 1u)] = index;
     } else {

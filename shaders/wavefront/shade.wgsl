@@ -30,7 +30,7 @@ fn shade(@builtin(global_invocation_id) id: vec3u) {
     let hit = hits[ray_index];
     let depth = queues.depth;
     var path = paths[ray.path];
-    let s = surface_at(hit.triangle, hit.b1, hit.b2, ray.direction);
+    let s = surface_at(hit.triangle, hit.b1, hit.b2, ray.direction, path.time);
 
     // Emission seen by this ray.
     if any(s.emission != vec3f(0.0)) {
@@ -51,7 +51,7 @@ fn shade(@builtin(global_invocation_id) id: vec3u) {
     // Next-event estimation: one light sample, MIS-weighted against BSDF sampling.
     if scene.light_count > 0u {
         let ls = sample_light(s.position, sample_1d(key, bounce_dimension(depth, BOUNCE_LIGHT_CHOICE)),
-                              sample_2d(key, bounce_dimension(depth, BOUNCE_LIGHT_POSITION)));
+                              sample_2d(key, bounce_dimension(depth, BOUNCE_LIGHT_POSITION)), path.time);
         let cos_surface = dot(ls.wi, s.shading_normal);
         if ls.pdf > 0.0 && cos_surface > 0.0 && dot(ls.wi, s.geometric_normal) > 0.0 && any(ls.radiance != vec3f(0.0)) {
             var weight = 1.0;

@@ -3,6 +3,7 @@
 #import "lib/film.wgsl"
 #import "lib/sampler.wgsl"
 #import "lib/workgroup.wgsl"
+#import "lib/motion.wgsl"
 
 struct PassParams {
     width: u32,
@@ -44,6 +45,8 @@ struct PathState {
     // The pixel filter's weight, applied when the radiance reaches the film.
     filter_weight: f32,
     radiance: vec3f,
+    // When the path's rays are traced, in [0, 1) across the shutter (MOTION only).
+    time: f32,
 }
 
 struct QueueCounters {
@@ -80,6 +83,13 @@ fn current_queue_offset() -> u32 {
 
 fn next_queue_offset() -> u32 {
     return ((queues.depth + 1u) & 1u) * pass_params.queue_capacity;
+}
+
+fn path_time(path: u32) -> f32 {
+    if MOTION {
+        return paths[path].time;
+    }
+    return 0.0;
 }
 
 fn path_sample_key(path: u32) -> SampleKey {

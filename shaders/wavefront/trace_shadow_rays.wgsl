@@ -8,7 +8,7 @@ fn trace_shadow_rays(@builtin(global_invocation_id) id: vec3u, @builtin(local_in
         return;
     }
     let shadow = shadow_rays[id.x];
-    if !trace_occluded(lane, shadow.origin, shadow.direction, shadow.t_max) {
+    if !trace_occluded(lane, shadow.origin, shadow.direction, shadow.t_max, path_time(shadow.path)) {
         paths[shadow.path].radiance += shadow.contribution;
     }
 }

@@ -55,21 +55,24 @@ struct Builder<'a> {
 impl Bvh {
     /// Builds over triangles given by their three vertices.
     pub fn build(triangles: &[[Vec3; 3]]) -> Bvh {
-        let mut order: Vec<u32> = (0..triangles.len() as u32).collect();
-        if triangles.is_empty() {
+        let boxes: Vec<(Vec3, Vec3)> = triangles
+            .iter()
+            .map(|t| t.iter().fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(lo, hi), &p| (lo.min(p), hi.max(p))))
+            .collect();
+        Bvh::build_over_boxes(&boxes)
+    }
+
+    /// Builds over primitives given by their bounding boxes (min, max): for a moving triangle,
+    /// the box of everywhere it goes while the shutter is open.
+    pub fn build_over_boxes(boxes: &[(Vec3, Vec3)]) -> Bvh {
+        let mut order: Vec<u32> = (0..boxes.len() as u32).collect();
+        if boxes.is_empty() {
             return Bvh { nodes: vec![BvhNode::default()], triangle_order: order, depth: 0 };
         }
-        let bounds: Vec<Aabb> = triangles
-            .iter()
-            .map(|t| {
-                let mut b = Aabb::EMPTY;
-                t.iter().for_each(|&p| b.grow_point(p));
-                b
-            })
-            .collect();
+        let bounds: Vec<Aabb> = boxes.iter().map(|&(min, max)| Aabb { min, max }).collect();
         let centroids = bounds.iter().map(|b| (b.min + b.max) * 0.5).collect();
         let mut builder = Builder { bounds, centroids, order: &mut order, nodes: Vec::new(), depth: 0 };
-        builder.build_node(0, triangles.len(), 1);
+        builder.build_node(0, boxes.len(), 1);
         let Builder { nodes, depth, .. } = builder;
         Bvh { nodes, triangle_order: order, depth }
     }

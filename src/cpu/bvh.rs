@@ -1,5 +1,6 @@
 //! Twin of `shaders/lib/bvh.wgsl`: the same traversal order over the same flat nodes.
 
+use super::motion::triangle_positions;
 use super::intersect::{NO_HIT, intersect_aabb, intersect_triangle, prepare_watertight_ray, safe_inverse};
 use crate::gpu::layouts::BvhNode;
 use crate::render::scene_data::SceneData;
@@ -13,11 +14,7 @@ pub struct ClosestHit {
     pub triangle: u32,
 }
 
-pub fn triangle_vertex(scene: &SceneData, triangle: u32, corner: u32) -> Vec3 {
-    Vec3::from_slice(&scene.triangle_vertices[(3 * triangle + corner) as usize][..3])
-}
-
-pub fn traverse_bvh(scene: &SceneData, origin: Vec3, direction: Vec3, t_max: f32, any_hit: bool) -> ClosestHit {
+pub fn traverse_bvh(scene: &SceneData, origin: Vec3, direction: Vec3, t_max: f32, any_hit: bool, time: f32) -> ClosestHit {
     let mut closest = ClosestHit { t: t_max, b1: 0.0, b2: 0.0, triangle: NO_HIT };
     if scene.params.triangle_count == 0 {
         return closest;
@@ -37,13 +34,8 @@ pub fn traverse_bvh(scene: &SceneData, origin: Vec3, direction: Vec3, t_max: f32
     loop {
         if node.count > 0 {
             for i in node.left_first..node.left_first + node.count {
-                let h = intersect_triangle(
-                    &ray,
-                    triangle_vertex(scene, i, 0),
-                    triangle_vertex(scene, i, 1),
-                    triangle_vertex(scene, i, 2),
-                    closest.t,
-                );
+                let [p0, p1, p2] = triangle_positions(scene, i, time);
+                let h = intersect_triangle(&ray, p0, p1, p2, closest.t);
                 if h.hit {
                     closest = ClosestHit { t: h.t, b1: h.b1, b2: h.b2, triangle: i };
                     if any_hit {
@@ -83,10 +75,10 @@ pub fn traverse_bvh(scene: &SceneData, origin: Vec3, direction: Vec3, t_max: f32
     closest
 }
 
-pub fn trace_closest(scene: &SceneData, origin: Vec3, direction: Vec3) -> ClosestHit {
-    traverse_bvh(scene, origin, direction, f32::MAX, false)
+pub fn trace_closest(scene: &SceneData, origin: Vec3, direction: Vec3, time: f32) -> ClosestHit {
+    traverse_bvh(scene, origin, direction, f32::MAX, false, time)
 }
 
-pub fn trace_occluded(scene: &SceneData, origin: Vec3, direction: Vec3, t_max: f32) -> bool {
-    traverse_bvh(scene, origin, direction, t_max, true).triangle != NO_HIT
+pub fn trace_occluded(scene: &SceneData, origin: Vec3, direction: Vec3, t_max: f32, time: f32) -> bool {
+    traverse_bvh(scene, origin, direction, t_max, true, time).triangle != NO_HIT
 }

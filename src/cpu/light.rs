@@ -1,6 +1,6 @@
 //! Twin of `shaders/lib/light.wgsl`: light selection by a discrete CDF and light sampling.
 
-use super::bvh::triangle_vertex;
+use super::motion::triangle_positions;
 use super::intersect::interpolation_error;
 use super::distribution::{discrete_probability, sample_discrete};
 use super::sampling::{area_to_solid_angle_pdf, sample_uniform_triangle};
@@ -44,7 +44,8 @@ pub fn spot_falloff(light: &Light, wi: Vec3) -> f32 {
     a * a
 }
 
-pub fn sample_light(scene: &SceneData, p: Vec3, u_choice: f32, u_position: [f32; 2]) -> LightSample {
+/// `time` places a moving emitter.
+pub fn sample_light(scene: &SceneData, p: Vec3, u_choice: f32, u_position: [f32; 2], time: f32) -> LightSample {
     let mut s = LightSample::default();
     if scene.params.light_count == 0 {
         return s;
@@ -53,9 +54,7 @@ pub fn sample_light(scene: &SceneData, p: Vec3, u_choice: f32, u_position: [f32;
     let light = &scene.lights[index as usize];
     let p_select = light_selection_pdf(scene, index);
     if light.kind == LIGHT_TRIANGLE {
-        let p0 = triangle_vertex(scene, light.triangle, 0);
-        let p1 = triangle_vertex(scene, light.triangle, 1);
-        let p2 = triangle_vertex(scene, light.triangle, 2);
+        let [p0, p1, p2] = triangle_positions(scene, light.triangle, time);
         let b = sample_uniform_triangle(u_position);
         let x = b.x * p0 + b.y * p1 + b.z * p2;
         let c = (p1 - p0).cross(p2 - p0);

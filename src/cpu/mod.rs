@@ -11,6 +11,7 @@ pub mod film;
 pub mod filter;
 pub mod intersect;
 pub mod light;
+pub mod motion;
 pub mod rng;
 pub mod sampler;
 pub mod sampling;

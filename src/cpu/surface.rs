@@ -1,6 +1,6 @@
 //! Twin of `shaders/lib/surface.wgsl`: the shading point at a hit.
 
-use super::bvh::triangle_vertex;
+use super::motion::{triangle_normals, triangle_positions};
 use super::intersect::interpolation_error;
 use super::texture::sample_texture;
 use crate::gpu::layouts::NO_TEXTURE;
@@ -20,11 +20,15 @@ pub struct Surface {
     pub light: u32,
 }
 
-pub fn surface_at(scene: &SceneData, triangle: u32, b1: f32, b2: f32, direction: Vec3) -> Surface {
-    let p0 = triangle_vertex(scene, triangle, 0);
-    let p1 = triangle_vertex(scene, triangle, 1);
-    let p2 = triangle_vertex(scene, triangle, 2);
+pub fn surface_at(scene: &SceneData, triangle: u32, b1: f32, b2: f32, direction: Vec3, time: f32) -> Surface {
+    let [p0, p1, p2] = triangle_positions(scene, triangle, time);
     let attributes = &scene.triangle_shading[triangle as usize];
+    let [n0, n1, n2] = triangle_normals(
+        scene,
+        triangle,
+        time,
+        [attributes.normal0, attributes.normal1, attributes.normal2].map(Vec3::from),
+    );
     let material = &scene.materials[attributes.material as usize];
     let b0 = 1.0 - b1 - b2;
     let position = b0 * p0 + b1 * p1 + b2 * p2;
@@ -34,8 +38,7 @@ pub fn surface_at(scene: &SceneData, triangle: u32, b1: f32, b2: f32, direction:
     let front_face = n.dot(direction) < 0.0;
     let side = if front_face { 1.0 } else { -1.0 };
     let geometric_normal = side * n;
-    let interpolated =
-        b0 * Vec3::from(attributes.normal0) + b1 * Vec3::from(attributes.normal1) + b2 * Vec3::from(attributes.normal2);
+    let interpolated = b0 * n0 + b1 * n1 + b2 * n2;
     let mut shading_normal = side * interpolated.normalize();
     #[allow(clippy::neg_cmp_op_on_partial_ord)] // a NaN normal must take this branch too
     if !(shading_normal.dot(-direction) > 0.0) {

@@ -31,15 +31,16 @@ pub fn generate_camera_rays(scene: &SceneData, pass: &PassParams, path: u32) -> 
     let filter = sample_filter(scene, sample_2d(&scene.sampler, key, DIM_PIXEL));
     let film_position = Vec2::new(pixel.0 as f32, pixel.1 as f32) + Vec2::splat(0.5) + filter.offset;
     let u_lens = if scene.has_lens() { sample_2d(&scene.sampler, key, DIM_LENS) } else { [0.5, 0.5] };
+    let time = if scene.has_motion() { sample_1d(&scene.sampler, key, DIM_TIME) } else { 0.0 };
     let ray = generate_camera_ray(scene, film_position, pass.width, pass.height, u_lens);
     (
         RayWorkItem { origin: ray.origin.to_array(), path, direction: ray.direction.to_array(), bsdf_pdf: 0.0 },
-        PathState { throughput: [1.0; 3], filter_weight: filter.weight, radiance: [0.0; 3], ..Default::default() },
+        PathState { throughput: [1.0; 3], filter_weight: filter.weight, radiance: [0.0; 3], time },
     )
 }
 
-pub fn intersect_closest(scene: &SceneData, ray: &RayWorkItem) -> Option<Hit> {
-    let closest = trace_closest(scene, ray.origin.into(), ray.direction.into());
+pub fn intersect_closest(scene: &SceneData, ray: &RayWorkItem, time: f32) -> Option<Hit> {
+    let closest = trace_closest(scene, ray.origin.into(), ray.direction.into(), time);
     (closest.triangle != NO_HIT).then_some(Hit { t: closest.t, b1: closest.b1, b2: closest.b2, triangle: closest.triangle })
 }
 
@@ -65,7 +66,7 @@ pub struct Shaded {
 pub fn shade(scene: &SceneData, pass: &PassParams, depth: u32, ray: &RayWorkItem, hit: &Hit, path: &mut PathState) -> Shaded {
     let mut out = Shaded::default();
     let direction = Vec3::from(ray.direction);
-    let s = surface_at(scene, hit.triangle, hit.b1, hit.b2, direction);
+    let s = surface_at(scene, hit.triangle, hit.b1, hit.b2, direction, path.time);
     let mut throughput = Vec3::from(path.throughput);
     let mut radiance = Vec3::from(path.radiance);
 
@@ -90,6 +91,7 @@ pub fn shade(scene: &SceneData, pass: &PassParams, depth: u32, ray: &RayWorkItem
             s.position,
             sample_1d(&scene.sampler, key, bounce_dimension(depth, BOUNCE_LIGHT_CHOICE)),
             sample_2d(&scene.sampler, key, bounce_dimension(depth, BOUNCE_LIGHT_POSITION)),
+            path.time,
         );
         let cos_surface = ls.wi.dot(s.shading_normal);
         if ls.pdf > 0.0 && cos_surface > 0.0 && ls.wi.dot(s.geometric_normal) > 0.0 && ls.radiance != Vec3::ZERO {
@@ -132,7 +134,7 @@ pub fn shade(scene: &SceneData, pass: &PassParams, depth: u32, ray: &RayWorkItem
 }
 
 pub fn trace_shadow_rays(scene: &SceneData, shadow: &ShadowRayWorkItem, path: &mut PathState) -> bool {
-    let occluded = trace_occluded(scene, shadow.origin.into(), shadow.direction.into(), shadow.t_max);
+    let occluded = trace_occluded(scene, shadow.origin.into(), shadow.direction.into(), shadow.t_max, path.time);
     if !occluded {
         path.radiance = (Vec3::from(path.radiance) + Vec3::from(shadow.contribution)).to_array();
     }
@@ -161,7 +163,7 @@ pub fn trace_path(scene: &SceneData, pass: &PassParams, path_index: u32) -> (Pat
     let mut counts = RayCounts { camera: 1, ..Default::default() };
     let environment_lit = Vec3::from(scene.params.environment) != Vec3::ZERO;
     for depth in 0..=pass.max_depth {
-        let Some(hit) = intersect_closest(scene, &ray) else {
+        let Some(hit) = intersect_closest(scene, &ray, path.time) else {
             if environment_lit {
                 handle_escaped_rays(scene, &ray, &mut path);
             }

@@ -191,7 +191,7 @@ pub struct PathState {
     pub throughput: [f32; 3],
     pub filter_weight: f32,
     pub radiance: [f32; 3],
-    pub pad0: u32,
+    pub time: f32,
 }
 
 /// `shaders/lib/film.wgsl`: a pixel's running mean, sum of squared deviations (M2), the samples

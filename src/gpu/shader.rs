@@ -24,6 +24,7 @@ pub static EMBEDDED: &[(&str, &str)] = embed![
     "lib/filter.wgsl",
     "lib/intersect.wgsl",
     "lib/light.wgsl",
+    "lib/motion.wgsl",
     "lib/rng.wgsl",
     "lib/sampler.wgsl",
     "lib/sampling.wgsl",

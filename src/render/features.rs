@@ -20,12 +20,23 @@ pub struct Features {
     pub environment: bool,
     /// An environment map (`ENVIRONMENT_MAP`): map lookups, and its sampling as a light.
     pub environment_map: bool,
+    /// Triangles that move while the shutter is open (`MOTION`): the time dimension is read and
+    /// moving triangles are placed at each path's instant.
+    pub motion: bool,
 }
 
 impl Features {
     /// Every effect's code and stage, whether or not the scene uses it.
     pub const ALL: Features =
-        Features { lens: true, textures: true, punctual_lights: true, light_sampling: true, environment: true, environment_map: true };
+        Features {
+            lens: true,
+            textures: true,
+            punctual_lights: true,
+            light_sampling: true,
+            environment: true,
+            environment_map: true,
+            motion: true,
+        };
 
     pub fn of(scene: &SceneData) -> Features {
         Features {
@@ -35,6 +46,7 @@ impl Features {
             light_sampling: scene.params.light_count > 0,
             environment: scene.params.environment != [0.0; 3],
             environment_map: scene.has_environment_map(),
+            motion: scene.has_motion(),
         }
     }
 
@@ -46,17 +58,19 @@ impl Features {
             light_sampling: self.light_sampling || other.light_sampling,
             environment: self.environment || other.environment,
             environment_map: self.environment_map || other.environment_map,
+            motion: self.motion || other.motion,
         }
     }
 
     /// The override constants these features set (each shader takes those it declares).
-    pub fn constants(self) -> [(&'static str, f64); 4] {
+    pub fn constants(self) -> [(&'static str, f64); 5] {
         let flag = |on: bool| if on { 1.0 } else { 0.0 };
         [
             ("LENS", flag(self.lens)),
             ("TEXTURES", flag(self.textures)),
             ("PUNCTUAL_LIGHTS", flag(self.punctual_lights)),
             ("ENVIRONMENT_MAP", flag(self.environment_map)),
+            ("MOTION", flag(self.motion)),
         ]
     }
 }

@@ -30,6 +30,8 @@ pub struct Overrides {
     pub light_selection: Option<LightSelection>,
     pub environment: Option<PathBuf>,
     pub environment_scale: Option<f32>,
+    pub shutter_open: Option<f32>,
+    pub shutter_close: Option<f32>,
 }
 
 pub struct Job {
@@ -65,19 +67,11 @@ impl Job {
             None => path.map(Path::to_path_buf),
         };
         let error_path = settings_path.map(Path::to_path_buf).or_else(|| scene_path.clone()).unwrap_or_else(|| PathBuf::from("scenes/cornell-box.gltf"));
-        let unsupported = |what: &str| Err(SceneError::new(&error_path, format!("{what}: motion blur is not supported yet")));
-        if settings.effects.motion_blur == Some(true) {
-            return unsupported("effects.motion_blur");
-        }
-        if let (Some(open), Some(close)) = (settings.shutter.open, settings.shutter.close)
-            && close > open
-        {
-            return unsupported("shutter");
-        }
+        let shutter = job_shutter(&settings, overrides).map_err(|e| SceneError::new(&error_path, e))?;
 
         let camera = overrides.camera.clone().or(settings.camera.name.clone());
         let loaded = match &scene_path {
-            Some(p) => scene::load(p, camera.as_deref())?,
+            Some(p) => scene::load(p, camera.as_deref(), shutter)?,
             None => scene::load_default(camera.as_deref())?,
         };
         let scene = loaded.scene;
@@ -105,6 +99,14 @@ impl Job {
         render_settings.check().map_err(|e| SceneError::new(&error_path, e.to_string()))?;
 
         let mut notes = Vec::new();
+        if let Some(s) = shutter {
+            let moving = scene.triangles.iter().filter(|t| !t.motion.is_empty()).count();
+            notes.push(match (moving, s.close > s.open) {
+                (0, true) => format!("shutter open from {} s to {} s: nothing moves", s.open, s.close),
+                (_, true) => format!("motion blur: {moving} of {} triangles move while the shutter is open ({} s to {} s)", scene.triangles.len(), s.open, s.close),
+                _ => format!("posed at {} s, without motion blur", s.open),
+            });
+        }
         let mut data = SceneData::new(&scene, width, height);
         let (sampler, note) = SamplerData::new(overrides.sampler.or(film.sampler).unwrap_or_default(), render_settings.spp, render_settings.seed);
         notes.extend(note);
@@ -144,4 +146,25 @@ impl Job {
         }
         Ok(Job { scene_path, scene, settings: render_settings, data, warnings, notes })
     }
+}
+
+/// The shutter the scene is posed and blurred with: none (the rest pose) unless the settings or
+/// flags give one; closed at its opening instant where motion blur is switched off.
+fn job_shutter(settings: &Settings, overrides: &Overrides) -> Result<Option<scene::Shutter>, String> {
+    let open = overrides.shutter_open.or(settings.shutter.open);
+    let close = overrides.shutter_close.or(settings.shutter.close);
+    if open.is_none() && close.is_none() {
+        if settings.effects.motion_blur == Some(true) {
+            return Err("effects.motion_blur needs a shutter interval: give [shutter] open and close".into());
+        }
+        return Ok(None);
+    }
+    let open = open.unwrap_or(0.0);
+    let close = close.unwrap_or(open);
+    if !(open.is_finite() && close.is_finite() && open <= close) {
+        return Err(format!("the shutter must open before it closes (open {open}, close {close})"));
+    }
+    let blur = settings.effects.motion_blur != Some(false);
+    let segments = settings.shutter.segments.unwrap_or(scene::Shutter::DEFAULT_SEGMENTS);
+    Ok(Some(scene::Shutter { open, close: if blur { close } else { open }, segments }))
 }

@@ -15,7 +15,8 @@ use std::f32::consts::PI;
 pub struct SceneData {
     pub params: SceneParams,
     pub nodes: Vec<BvhNode>,
-    /// Three vertices per triangle (w unused), in BVH order.
+    /// Three vertices per triangle, in BVH order; then the keys of the moving ones
+    /// (`shaders/lib/motion.wgsl` says how the w components point at them).
     pub triangle_vertices: Vec<[f32; 4]>,
     pub triangle_shading: Vec<TriangleShading>,
     pub materials: Vec<layouts::Material>,
@@ -54,23 +55,38 @@ fn average(v: Vec3) -> f32 {
 impl SceneData {
     /// Builds the BVH and the light list for rendering `scene` at width x height.
     pub fn new(scene: &Scene, width: u32, height: u32) -> SceneData {
-        let corners: Vec<[Vec3; 3]> = scene.triangles.iter().map(|t| t.positions).collect();
-        let bvh = Bvh::build(&corners);
+        // A moving triangle's box holds it at every key, so it holds it at every instant between.
+        let boxes: Vec<(Vec3, Vec3)> = scene
+            .triangles
+            .iter()
+            .map(|t| t.swept_positions().fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(lo, hi), p| (lo.min(p), hi.max(p))))
+            .collect();
+        let bvh = Bvh::build_over_boxes(&boxes);
         let scene_radius = scene
             .triangles
             .iter()
-            .flat_map(|t| t.positions)
+            .flat_map(|t| t.swept_positions())
             .chain(scene.lights.iter().filter(|l| l.kind != PunctualLightKind::Directional).map(|l| l.position))
             .map(|p| p.length())
             .fold(1.0f32, f32::max);
 
         let mut triangle_vertices = Vec::with_capacity(3 * bvh.triangle_order.len());
+        let mut motion_keys = Vec::new();
         let mut triangle_shading = Vec::with_capacity(bvh.triangle_order.len());
         let mut lights = Vec::new();
         let mut powers = Vec::new();
         for (slot, &original) in bvh.triangle_order.iter().enumerate() {
             let t = &scene.triangles[original as usize];
-            triangle_vertices.extend(t.positions.map(|p| p.extend(0.0).to_array()));
+            let mut vertices = t.positions.map(|p| p.extend(0.0).to_array());
+            if !t.motion.is_empty() {
+                let first_key = (3 * scene.triangles.len() + motion_keys.len()) as u32;
+                vertices[0][3] = f32::from_bits(first_key);
+                vertices[1][3] = f32::from_bits(t.motion.len() as u32 - 1);
+                for key in &t.motion {
+                    motion_keys.extend(key.positions.iter().chain(&key.normals).map(|p| p.extend(0.0).to_array()));
+                }
+            }
+            triangle_vertices.extend(vertices);
             let material = &scene.materials[t.material as usize];
             let mut light = layouts::NO_LIGHT;
             if material.emission != Vec3::ZERO {
@@ -97,6 +113,7 @@ impl SceneData {
                 ..Default::default()
             });
         }
+        triangle_vertices.extend(motion_keys);
         for l in &scene.lights {
             let (kind, cos_inner, cos_outer, power) = match l.kind {
                 PunctualLightKind::Point => (layouts::LIGHT_POINT, 1.0, -1.0, 4.0 * PI * average(l.intensity)),
@@ -268,6 +285,12 @@ impl SceneData {
         };
     }
 
+    /// Whether some triangle moves while the shutter is open (`MOTION` in
+    /// `shaders/lib/motion.wgsl`): their keys follow the triangles' vertices.
+    pub fn has_motion(&self) -> bool {
+        self.triangle_vertices.len() > 3 * self.params.triangle_count as usize
+    }
+
     /// Whether the camera samples a lens (`LENS` in `shaders/lib/camera.wgsl`).
     pub fn has_lens(&self) -> bool {
         self.params.lens_radius > 0.0
@@ -277,7 +300,7 @@ impl SceneData {
     pub fn autofocus_distance(&self) -> Option<f32> {
         let origin = glam::Vec3::from(self.params.camera_position);
         let forward = glam::Vec3::from(self.params.camera_forward);
-        let hit = crate::cpu::bvh::trace_closest(self, origin, forward);
+        let hit = crate::cpu::bvh::trace_closest(self, origin, forward, 0.0);
         (hit.triangle != crate::cpu::intersect::NO_HIT).then_some(hit.t)
     }
 }

@@ -26,8 +26,10 @@
 //! missing, and a buffer a few bytes short of its `byteLength` is caught (the crate pads every
 //! buffer to a multiple of four bytes before it compares the lengths).
 
+use super::animation::{Interpolation, NodeAnimation, Track};
 use super::{
-    Camera, LoadedScene, Material, PunctualLight, PunctualLightKind, Scene, SceneError, Texture, Triangle, Wrap,
+    Camera, LoadedScene, Material, PunctualLight, PunctualLightKind, Scene, SceneError, Shutter, Texture, Triangle,
+    TriangleKey, Wrap,
 };
 use glam::{Affine3A, Mat3A, Mat4, Quat, Vec2, Vec3, Vec3A};
 use gltf::accessor::{DataType, Dimensions};
@@ -54,18 +56,29 @@ const MAX_LISTED_ERRORS: usize = 8;
 type Result<T> = std::result::Result<T, String>;
 
 /// Loads a .gltf or .glb file; external buffers and images are read relative to its folder.
-pub fn load_file(path: &Path, camera: Option<&str>) -> std::result::Result<LoadedScene, SceneError> {
+pub fn load_file(
+    path: &Path,
+    camera: Option<&str>,
+    shutter: Option<Shutter>,
+) -> std::result::Result<LoadedScene, SceneError> {
     let bytes = std::fs::read(path).map_err(|e| SceneError::new(path, format!("cannot read the file: {e}")))?;
-    load_slice(&bytes, path, camera)
+    load_slice(&bytes, path, camera, shutter)
 }
 
 /// Loads a .gltf or .glb held in memory. `path` names the file in messages and its folder is the
-/// base for relative URIs. `camera` selects a camera by its name or its node's name.
-pub fn load_slice(bytes: &[u8], path: &Path, camera: Option<&str>) -> std::result::Result<LoadedScene, SceneError> {
-    import(bytes, path, camera).map_err(|message| SceneError::new(path, message))
+/// base for relative URIs. `camera` selects a camera by its name or its node's name. Without a
+/// shutter the animations are ignored (the rest pose); with one, the scene is posed at shutter
+/// open and what the animations move while it is open is keyed for motion blur.
+pub fn load_slice(
+    bytes: &[u8],
+    path: &Path,
+    camera: Option<&str>,
+    shutter: Option<Shutter>,
+) -> std::result::Result<LoadedScene, SceneError> {
+    import(bytes, path, camera, shutter).map_err(|message| SceneError::new(path, message))
 }
 
-fn import(bytes: &[u8], path: &Path, camera_name: Option<&str>) -> Result<LoadedScene> {
+fn import(bytes: &[u8], path: &Path, camera_name: Option<&str>, shutter: Option<Shutter>) -> Result<LoadedScene> {
     let mut warnings = Vec::new();
     let (document, blob) = parse_document(bytes, path)?;
     warn_about_used_extensions(&document, &mut warnings);
@@ -80,7 +93,14 @@ fn import(bytes: &[u8], path: &Path, camera_name: Option<&str>) -> Result<Loaded
         .default_scene()
         .or_else(|| document.scenes().next())
         .ok_or("the file defines no scene: nothing to render")?;
-    let graph = traverse(&gltf_scene, &document)?;
+    let animation_count = document.animations().len();
+    let (animations, times) = match shutter {
+        Some(shutter) if animation_count > 0 => {
+            (read_animations(&document, &buffers, &mut warnings)?, (0..=shutter.segments).map(|k| shutter.key_time(k)).collect())
+        }
+        _ => (HashMap::new(), vec![]),
+    };
+    let graph = traverse(&gltf_scene, &document, &animations, &times, &mut warnings)?;
     check_triangle_limit(&graph, &document)?;
 
     let mut builder = Builder {
@@ -140,10 +160,10 @@ fn import(bytes: &[u8], path: &Path, camera_name: Option<&str>) -> Result<Loaded
                 .into(),
         );
     }
-    if document.animations().len() > 0 {
+    if animation_count > 0 && shutter.is_none() {
         warnings.push(format!(
-            "{} animations are ignored: the scene is imported in its rest pose",
-            document.animations().len()
+            "{animation_count} animations are ignored: the scene is imported in its rest pose (a [shutter] in \
+             the settings poses it at shutter open and blurs what moves while the shutter is open)"
         ));
     }
     Ok(LoadedScene { scene, warnings })
@@ -488,7 +508,9 @@ fn collect_exact<T, U>(
 
 struct MeshInstance {
     mesh: usize,
-    world: Affine3A,
+    /// The world transform at shutter open, then at each later key while it moves (one entry
+    /// for an instance that stays put).
+    world: Vec<Affine3A>,
 }
 
 struct CameraInstance {
@@ -548,13 +570,50 @@ fn local_transform(node: &gltf::Node) -> Result<Affine3A> {
     Ok(Affine3A::from_mat4(matrix))
 }
 
-/// Walks the scene's node trees depth-first, accumulating world transforms. The walk is
-/// iterative (a deep hierarchy cannot overflow the stack) and visits each node once: glTF
-/// requires the hierarchy to be disjoint trees, and a cycle would otherwise never end.
-fn traverse(scene: &gltf::Scene, document: &gltf::Document) -> Result<SceneGraph> {
+/// The node's local transform at each of `times` (its rest pose, once, where it has no
+/// animation or there are no times).
+fn local_transforms(node: &gltf::Node, animation: Option<&NodeAnimation>, times: &[f32]) -> Result<Vec<Affine3A>> {
+    let Some(animation) = animation.filter(|_| !times.is_empty()) else {
+        return Ok(vec![local_transform(node)?]);
+    };
+    let gltf::scene::Transform::Decomposed { translation, rotation, scale } = node.transform() else {
+        return Err(format!("{} is animated but has a matrix: glTF animates translation, rotation and scale only", node_label(node)));
+    };
+    local_transform(node)?; // checks the rest pose
+    let rotation = Quat::from_array(rotation).normalize();
+    let transforms: Vec<Affine3A> =
+        times.iter().map(|&t| animation.transform_at(t, translation.into(), rotation, scale.into())).collect();
+    if !transforms.iter().all(|m| m.is_finite()) {
+        return Err(format!("{}: its animated transform is not finite", node_label(node)));
+    }
+    Ok(transforms)
+}
+
+/// The transforms of a child: the parent's at each key times the child's own (a single entry
+/// on either side holds at every key).
+fn compose(parent: &[Affine3A], local: &[Affine3A]) -> Vec<Affine3A> {
+    let keys = parent.len().max(local.len());
+    let at = |m: &[Affine3A], k: usize| m[if m.len() == 1 { 0 } else { k }];
+    let world: Vec<Affine3A> = (0..keys).map(|k| at(parent, k) * at(local, k)).collect();
+    // A transform that does not change over the shutter is kept once: its instance stays put.
+    if world.iter().all(|m| *m == world[0]) { vec![world[0]] } else { world }
+}
+
+/// Walks the scene's node trees depth-first, accumulating world transforms (at each key time
+/// of the shutter, for what the animations move). The walk is iterative (a deep hierarchy
+/// cannot overflow the stack) and visits each node once: glTF requires the hierarchy to be
+/// disjoint trees, and a cycle would otherwise never end. Cameras and lights are posed at
+/// shutter open; their own motion is not simulated.
+fn traverse(
+    scene: &gltf::Scene,
+    document: &gltf::Document,
+    animations: &HashMap<usize, NodeAnimation>,
+    times: &[f32],
+    warnings: &mut Vec<String>,
+) -> Result<SceneGraph> {
     let mut graph = SceneGraph { instances: Vec::new(), cameras: Vec::new(), lights: Vec::new() };
     let mut visited = vec![false; document.nodes().len()];
-    let mut stack: Vec<(gltf::Node, Affine3A)> = scene.nodes().map(|n| (n, Affine3A::IDENTITY)).collect();
+    let mut stack: Vec<(gltf::Node, Vec<Affine3A>)> = scene.nodes().map(|n| (n, vec![Affine3A::IDENTITY])).collect();
     stack.reverse();
     while let Some((node, parent)) = stack.pop() {
         if std::mem::replace(&mut visited[node.index()], true) {
@@ -564,21 +623,136 @@ fn traverse(scene: &gltf::Scene, document: &gltf::Document) -> Result<SceneGraph
                 node_label(&node)
             ));
         }
-        let world = parent * local_transform(&node)?;
+        let world = compose(&parent, &local_transforms(&node, animations.get(&node.index()), times)?);
         if let Some(mesh) = node.mesh() {
-            graph.instances.push(MeshInstance { mesh: mesh.index(), world });
+            graph.instances.push(MeshInstance { mesh: mesh.index(), world: world.clone() });
         }
+        let moving = world.len() > 1;
         if let Some(camera) = node.camera() {
-            graph.cameras.push(CameraInstance { camera: camera.index(), node: node.index(), world });
+            if moving {
+                warnings.push(format!("{} moves while the shutter is open: camera motion is not simulated (it stays where it is at shutter open)", node_label(&node)));
+            }
+            graph.cameras.push(CameraInstance { camera: camera.index(), node: node.index(), world: world[0] });
         }
         if let Some(light) = node.light() {
-            graph.lights.push(convert_light(&light, &node, &world)?);
+            if moving {
+                warnings.push(format!("{} moves while the shutter is open: light motion is not simulated (it stays where it is at shutter open)", node_label(&node)));
+            }
+            graph.lights.push(convert_light(&light, &node, &world[0])?);
         }
         let first_child = stack.len();
-        stack.extend(node.children().map(|child| (child, world)));
+        stack.extend(node.children().map(|child| (child, world.clone())));
         stack[first_child..].reverse();
     }
     Ok(graph)
+}
+
+/// The transforms a moving instance is keyed at: every key, or only the first and last where
+/// the transform moves linearly (then its vertices do too, and one segment is exact).
+fn motion_keys(world: &[Affine3A]) -> Vec<Affine3A> {
+    let last = world.len() - 1;
+    if last == 0 {
+        return world.to_vec();
+    }
+    let (first, end) = (Mat4::from(world[0]), Mat4::from(world[last]));
+    let scale = first.abs().to_cols_array().into_iter().chain(end.abs().to_cols_array()).fold(1.0f32, f32::max);
+    let linear = world.iter().enumerate().all(|(k, m)| {
+        let s = k as f32 / last as f32;
+        let expected = first * (1.0 - s) + end * s;
+        (Mat4::from(*m) - expected).abs().to_cols_array().into_iter().all(|d| d <= 1e-6 * scale)
+    });
+    if linear { vec![world[0], world[last]] } else { world.to_vec() }
+}
+
+const ANIMATION_INPUT: &[(DataType, Dimensions)] = &[(DataType::F32, Dimensions::Scalar)];
+const ROTATION_TYPES: &[(DataType, Dimensions)] = &[
+    (DataType::F32, Dimensions::Vec4),
+    (DataType::I8, Dimensions::Vec4),
+    (DataType::U8, Dimensions::Vec4),
+    (DataType::I16, Dimensions::Vec4),
+    (DataType::U16, Dimensions::Vec4),
+];
+
+/// The file's node animations, all played together on one timeline (glTF viewers that play
+/// every animation at once show the same). Morph target weights are ignored.
+fn read_animations(
+    document: &gltf::Document,
+    buffers: &[gltf::buffer::Data],
+    warnings: &mut Vec<String>,
+) -> Result<HashMap<usize, NodeAnimation>> {
+    let mut animations: HashMap<usize, NodeAnimation> = HashMap::new();
+    let mut morphs = 0;
+    for animation in document.animations() {
+        for channel in animation.channels() {
+            let label = format!("animation {} channel {}", animation.index(), channel.index());
+            let property = channel.target().property();
+            if property == gltf::animation::Property::MorphTargetWeights {
+                morphs += 1;
+                continue;
+            }
+            let sampler = channel.sampler();
+            let (input, output) = (sampler.input(), sampler.output());
+            check_accessor(&input, buffers, &format!("{label} input"), ANIMATION_INPUT)?;
+            let output_types = if property == gltf::animation::Property::Rotation { ROTATION_TYPES } else { FLOAT_VEC3 };
+            check_accessor(&output, buffers, &format!("{label} output"), output_types)?;
+            if output.data_type() != DataType::F32 && !output.normalized() {
+                return Err(format!("{label} output: integer rotations must be normalized"));
+            }
+            let interpolation = match sampler.interpolation() {
+                gltf::animation::Interpolation::Step => Interpolation::Step,
+                gltf::animation::Interpolation::Linear => Interpolation::Linear,
+                gltf::animation::Interpolation::CubicSpline => Interpolation::CubicSpline,
+            };
+            let per_key = if interpolation == Interpolation::CubicSpline { 3 } else { 1 };
+            let reader = channel.reader(|buffer| buffers.get(buffer.index()).map(|data| data.0.as_slice()));
+            let times = collect_exact(reader.read_inputs(), input.count(), &format!("{label} input"), |t| t)?;
+            if !times.iter().all(|t| t.is_finite()) || !times.windows(2).all(|w| w[0] < w[1]) {
+                return Err(format!("{label}: key times must be finite and strictly increasing"));
+            }
+            if output.count() != per_key * times.len() {
+                return Err(format!(
+                    "{label}: {} output values for {} keys ({per_key} per key expected)",
+                    output.count(),
+                    times.len()
+                ));
+            }
+            let what = format!("{label} output");
+            let entry = animations.entry(channel.target().node().index()).or_default();
+            use gltf::animation::util::ReadOutputs;
+            let finite = |ok: bool| if ok { Ok(()) } else { Err(format!("{what}: values must be finite")) };
+            match reader.read_outputs() {
+                Some(ReadOutputs::Translations(values)) => {
+                    let values = collect_exact(Some(values), output.count(), &what, Vec3::from)?;
+                    finite(values.iter().all(|v| v.is_finite()))?;
+                    entry.translation = Some(Track { times, values, interpolation });
+                }
+                Some(ReadOutputs::Scales(values)) => {
+                    let values = collect_exact(Some(values), output.count(), &what, Vec3::from)?;
+                    finite(values.iter().all(|v| v.is_finite()))?;
+                    entry.scale = Some(Track { times, values, interpolation });
+                }
+                Some(ReadOutputs::Rotations(values)) => {
+                    let mut values = collect_exact(Some(values.into_f32()), output.count(), &what, Quat::from_array)?;
+                    finite(values.iter().all(|q| q.is_finite()))?;
+                    // Unit quaternions, as glTF asks (exporters round): slerp between
+                    // unnormalized keys turns at the wrong rate. Spline tangents stay as given.
+                    for (i, q) in values.iter_mut().enumerate() {
+                        if per_key == 1 || i % 3 == 1 {
+                            let v = glam::Vec4::from(*q).try_normalize();
+                            let v = v.ok_or_else(|| format!("{what}: rotation key {} is a zero quaternion", i / per_key))?;
+                            *q = Quat::from_vec4(v);
+                        }
+                    }
+                    entry.rotation = Some(Track { times, values, interpolation });
+                }
+                _ => return Err(format!("{what}: the accessor data cannot be read")),
+            }
+        }
+    }
+    if morphs > 0 {
+        warnings.push(format!("{morphs} animation channels of morph target weights are ignored"));
+    }
+    Ok(animations)
 }
 
 fn triangle_count(mode: Mode, elements: usize) -> usize {
@@ -1048,43 +1222,57 @@ const INDEX_TYPES: &[(DataType, Dimensions)] =
     &[(DataType::U8, Dimensions::Scalar), (DataType::U16, Dimensions::Scalar), (DataType::U32, Dimensions::Scalar)];
 
 impl Builder<'_> {
-    /// Adds the world-space triangles of one mesh instance.
+    /// Adds the world-space triangles of one mesh instance: posed at shutter open, and keyed
+    /// through the shutter interval where the instance moves.
     fn instantiate(&mut self, instance: &MeshInstance) -> Result<()> {
         if !self.meshes.contains_key(&instance.mesh) {
             let mesh = self.document.meshes().nth(instance.mesh).ok_or("a node refers to a missing mesh")?;
             let prepared = self.prepare_mesh(&mesh)?;
             self.meshes.insert(instance.mesh, prepared);
         }
-        let world = instance.world;
-        let linear = world.matrix3;
-        let determinant = linear.determinant();
+        let keys = motion_keys(&instance.world);
         // Normals transform by the inverse transpose. A mirroring transform (negative
         // determinant) turns counter-clockwise triangles clockwise: swapping two vertices keeps
-        // the front face in front.
-        let normal_matrix = if determinant != 0.0 { linear.inverse().transpose() } else { Mat3A::ZERO };
-        let flip = determinant < 0.0;
+        // the front face in front (the sign at shutter open decides for the whole shutter).
+        let normal_matrix = |m: &Affine3A| {
+            let linear = m.matrix3;
+            if linear.determinant() != 0.0 { linear.inverse().transpose() } else { Mat3A::ZERO }
+        };
+        let normal_matrices: Vec<Mat3A> = keys.iter().map(normal_matrix).collect();
+        let flip = keys[0].matrix3.determinant() < 0.0;
         for primitive in &self.meshes[&instance.mesh] {
             for &[a, b, c] in &primitive.triangles {
                 let corners = if flip { [a, c, b] } else { [a, b, c] };
-                let positions =
-                    corners.map(|i| Vec3::from(world.transform_point3a(primitive.positions[i as usize].into())));
-                if !positions.iter().all(|p| p.is_finite()) {
-                    return Err(format!("{}: a transformed position is not finite (overflow)", primitive.label));
+                let mut pose = Vec::with_capacity(keys.len());
+                let mut seen_area = false;
+                for (world, normal_matrix) in keys.iter().zip(&normal_matrices) {
+                    let positions =
+                        corners.map(|i| Vec3::from(world.transform_point3a(primitive.positions[i as usize].into())));
+                    if !positions.iter().all(|p| p.is_finite()) {
+                        return Err(format!("{}: a transformed position is not finite (overflow)", primitive.label));
+                    }
+                    // A key where the triangle has no area (scaled to nothing) keeps a unit
+                    // normal; the triangle is skipped only if it never has an area.
+                    let geometric = (positions[1] - positions[0]).cross(positions[2] - positions[0]).try_normalize();
+                    seen_area |= geometric.is_some();
+                    let geometric = geometric.unwrap_or(Vec3::Z);
+                    let normals = corners.map(|i| {
+                        primitive
+                            .normals
+                            .as_ref()
+                            .and_then(|n| Vec3::from(*normal_matrix * Vec3A::from(n[i as usize])).try_normalize())
+                            .unwrap_or(geometric)
+                    });
+                    pose.push(TriangleKey { positions, normals });
                 }
-                let Some(geometric) = (positions[1] - positions[0]).cross(positions[2] - positions[0]).try_normalize()
-                else {
+                if !seen_area {
                     self.degenerate_triangles += 1;
                     continue;
-                };
-                let normals = corners.map(|i| {
-                    primitive
-                        .normals
-                        .as_ref()
-                        .and_then(|n| Vec3::from(normal_matrix * Vec3A::from(n[i as usize])).try_normalize())
-                        .unwrap_or(geometric)
-                });
+                }
                 let uvs = corners.map(|i| primitive.uvs.as_ref().map_or(Vec2::ZERO, |uv| uv[i as usize]));
-                self.triangles.push(Triangle { positions, normals, uvs, material: primitive.material });
+                let TriangleKey { positions, normals } = pose[0];
+                let motion = if pose.len() > 1 { pose } else { Vec::new() };
+                self.triangles.push(Triangle { positions, normals, uvs, material: primitive.material, motion });
             }
         }
         Ok(())

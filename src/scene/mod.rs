@@ -3,6 +3,7 @@
 //! Every importer (today: glTF 2.0 in [`gltf`]) produces a [`Scene`]; the BVH builder and both
 //! renderers (GPU wavefront and CPU reference) consume it and nothing else.
 
+pub mod animation;
 pub mod environment;
 pub mod gltf;
 pub mod settings;
@@ -23,6 +24,17 @@ pub struct Triangle {
     /// The texture coordinates of the set the material's base colour texture reads (zero if none).
     pub uvs: [Vec2; 3],
     pub material: u32,
+    /// Empty for a triangle that stays put. For one that moves while the shutter is open: its
+    /// corners and normals at evenly spaced instants from shutter open (the first key, equal to
+    /// `positions` and `normals`) to shutter close, linear in between.
+    pub motion: Vec<TriangleKey>,
+}
+
+/// A moving triangle at one instant of the shutter interval.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TriangleKey {
+    pub positions: [Vec3; 3],
+    pub normals: [Vec3; 3],
 }
 
 impl Triangle {
@@ -32,6 +44,34 @@ impl Triangle {
     }
     pub fn area(&self) -> f32 {
         0.5 * self.cross().length()
+    }
+
+    /// Every corner it takes while the shutter is open (just `positions` when it stays put).
+    pub fn swept_positions(&self) -> impl Iterator<Item = Vec3> + '_ {
+        self.positions.into_iter().chain(self.motion.iter().flat_map(|k| k.positions))
+    }
+}
+
+/// When the camera's shutter is open, in seconds of the scene's animation timeline. Geometry
+/// that moves in that interval is blurred; it is keyed at `segments + 1` evenly spaced instants
+/// (or two where its motion is linear) and moves linearly between keys.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Shutter {
+    pub open: f32,
+    pub close: f32,
+    pub segments: u32,
+}
+
+impl Shutter {
+    pub const DEFAULT_SEGMENTS: u32 = 8;
+    pub const MAX_SEGMENTS: u32 = 64;
+
+    /// The instant of key `k` (of `segments + 1`).
+    pub fn key_time(&self, k: u32) -> f32 {
+        if k == self.segments {
+            return self.close;
+        }
+        self.open + (self.close - self.open) * (k as f32 / self.segments as f32)
     }
 }
 
@@ -154,7 +194,7 @@ impl Scene {
         let mut lo = Vec3::splat(f32::INFINITY);
         let mut hi = Vec3::splat(f32::NEG_INFINITY);
         for t in &self.triangles {
-            for p in t.positions {
+            for p in t.swept_positions() {
                 lo = lo.min(p);
                 hi = hi.max(p);
             }
@@ -166,6 +206,11 @@ impl Scene {
     pub fn has_lights(&self) -> bool {
         !self.lights.is_empty()
             || self.triangles.iter().any(|t| self.materials[t.material as usize].emission != Vec3::ZERO)
+    }
+
+    /// True when some triangle moves while the shutter is open.
+    pub fn has_motion(&self) -> bool {
+        self.triangles.iter().any(|t| !t.motion.is_empty())
     }
 }
 
@@ -190,15 +235,16 @@ impl SceneError {
     }
 }
 
-/// Loads a scene file by extension (.gltf or .glb).
-pub fn load(path: &Path, camera: Option<&str>) -> Result<LoadedScene, SceneError> {
+/// Loads a scene file by extension (.gltf or .glb), posed at shutter open (in its rest pose
+/// without a shutter) and with what moves while the shutter is open keyed for motion blur.
+pub fn load(path: &Path, camera: Option<&str>, shutter: Option<Shutter>) -> Result<LoadedScene, SceneError> {
     match path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).as_deref() {
-        Some("gltf") | Some("glb") => gltf::load_file(path, camera),
+        Some("gltf") | Some("glb") => gltf::load_file(path, camera, shutter),
         _ => Err(SceneError::new(path, "unknown scene format: expected a .gltf or .glb file")),
     }
 }
 
 /// The embedded default scene (the Cornell box).
 pub fn load_default(camera: Option<&str>) -> Result<LoadedScene, SceneError> {
-    gltf::load_slice(DEFAULT_SCENE_GLTF, Path::new("scenes/cornell-box.gltf"), camera)
+    gltf::load_slice(DEFAULT_SCENE_GLTF, Path::new("scenes/cornell-box.gltf"), camera, None)
 }

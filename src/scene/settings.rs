@@ -10,9 +10,10 @@
 //! name = "main"                # the glTF camera (by camera or node name)
 //! aperture_radius = 0.05       # thin lens; or f_number = 2.8 (with the camera's focal length)
 //! focus_distance = 8.0
-//! [shutter]
+//! [shutter]                    # seconds of the glTF animation timeline
 //! open = 0.0
 //! close = 0.5
+//! segments = 8                 # keys of moving geometry (linear motion needs one segment)
 //! [film]
 //! width = 512
 //! height = 512
@@ -71,6 +72,7 @@ pub struct CameraSettings {
 pub struct ShutterSettings {
     pub open: Option<f32>,
     pub close: Option<f32>,
+    pub segments: Option<u32>,
 }
 
 #[derive(Clone, Debug, Default, PartialEq, Deserialize)]
@@ -163,6 +165,11 @@ impl Settings {
             && !(open.is_finite() && close.is_finite() && open <= close)
         {
             return error(format!("shutter.open ({open}) must not be after shutter.close ({close})"));
+        }
+        if let Some(n) = self.shutter.segments
+            && !(1..=crate::scene::Shutter::MAX_SEGMENTS).contains(&n)
+        {
+            return error(format!("shutter.segments must lie in 1..={}, not {n}", crate::scene::Shutter::MAX_SEGMENTS));
         }
         Ok(())
     }

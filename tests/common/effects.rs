@@ -15,7 +15,7 @@ pub type Renderer<'a> = &'a dyn Fn(&SceneData, &RenderSettings) -> Vec<FilmPixel
 fn quad(centre: Vec3, u: Vec3, v: Vec3, material: u32) -> [Triangle; 2] {
     let n = u.cross(v).normalize();
     let p = [centre - u - v, centre + u - v, centre + u + v, centre - u + v];
-    let t = |a: usize, b: usize, c: usize| Triangle { positions: [p[a], p[b], p[c]], normals: [n; 3], uvs: Default::default(), material };
+    let t = |a: usize, b: usize, c: usize| Triangle { positions: [p[a], p[b], p[c]], normals: [n; 3], uvs: Default::default(), material, motion: Vec::new() };
     [t(0, 1, 2), t(0, 2, 3)]
 }
 
@@ -361,7 +361,7 @@ fn floor_under_the_sky() -> Scene {
     let floor = |p: [f32; 2]| Vec3::new(p[0], 0.0, p[1]);
     let corners = [floor([-20.0, -20.0]), floor([20.0, -20.0]), floor([20.0, 20.0]), floor([-20.0, 20.0])];
     let n = Vec3::Y;
-    let t = |a: usize, b: usize, c: usize| Triangle { positions: [corners[a], corners[b], corners[c]], normals: [n; 3], uvs: Default::default(), material: 0 };
+    let t = |a: usize, b: usize, c: usize| Triangle { positions: [corners[a], corners[b], corners[c]], normals: [n; 3], uvs: Default::default(), material: 0, motion: Vec::new() };
     Scene {
         name: "floor under the sky".into(),
         triangles: vec![t(0, 2, 1), t(0, 3, 2)],
@@ -467,4 +467,124 @@ pub fn check_light_selection_is_unbiased(render: Renderer) {
     let ((a, sa), (b, sb)) = (means[0], means[1]);
     let z = (a - b) / (sa * sa + sb * sb).sqrt();
     assert!(z.abs() < 5.0, "power selection {a}, uniform {b} (z = {z:.2})");
+}
+
+/// `t` with its corners moved by `offset(corner position)` at shutter close: keyed linearly from
+/// where it is at shutter open.
+pub fn moving(t: Triangle, offset: impl Fn(Vec3) -> Vec3) -> Triangle {
+    use strata::scene::TriangleKey;
+    let open = TriangleKey { positions: t.positions, normals: t.normals };
+    let close = TriangleKey { positions: t.positions.map(|p| p + offset(p)), normals: t.normals };
+    Triangle { motion: vec![open, close], ..t }
+}
+
+/// Motion blur, seen directly: an emitting strip W wide (radiance 1, on the plane z = 10, the
+/// film seeing x in [-1, 1] across 64 columns) moves D > W along +x while the shutter is open.
+/// A film point x is covered for the part of the shutter that its edges take to pass it: the
+/// coverage ramps linearly from 0 to W / D over W, holds, and ramps down, a trapezoid. A sample
+/// is 1 where the strip covers its (pixel position, instant) and 0 elsewhere, so each pixel is
+/// Bernoulli with p its trapezoid averaged over the pixel, variance p (1 - p) exactly:
+/// chi-squared over every pixel that can vary; the others must be exact.
+pub fn check_motion_blur_ramp(render: Renderer) {
+    use strata::render::sampler_data::{SamplerData, SamplerKind};
+    let (width, height, spp) = (64u32, 4u32, 1024u32);
+    let (left, strip, travel) = (-0.6f64, 0.25f64, 1.0f64);
+    let centre = Vec3::new((left + strip / 2.0) as f32, 0.0, 10.0);
+    let square = quad(centre, Vec3::X * (strip / 2.0) as f32, Vec3::Y * 2.0, 0).map(|t| moving(t, |_| Vec3::X * travel as f32));
+    let scene = Scene {
+        name: "moving strip".into(),
+        triangles: square.to_vec(),
+        materials: vec![Material { base_color: Vec3::ZERO, emission: Vec3::ONE, double_sided: true, ..Default::default() }],
+        textures: vec![],
+        lights: vec![],
+        // The film sees x in [-1, 1] at z = 10: tan(yfov / 2) * aspect (16) = 1 / 10.
+        camera: Camera::look_at("head-on", Vec3::ZERO, Vec3::Z, Vec3::Y, 2.0 * (0.1f32 / 16.0).atan()),
+        environment: Vec3::ZERO,
+    };
+    let mut data = SceneData::new(&scene, width, height);
+    assert!(data.has_motion());
+    data.sampler = SamplerData::new(SamplerKind::Independent, spp, 0).0;
+    let film = render(&data, &RenderSettings { width, height, spp, max_depth: 0, seed: 7, ..Default::default() });
+    // The plane x of a film column, from the camera's own rays.
+    let plane_x = |column: f64| {
+        let ray = strata::cpu::camera::generate_camera_ray(&data, glam::Vec2::new(column as f32, height as f32 / 2.0), width, height, [0.5, 0.5]);
+        (ray.origin + ray.direction * (10.0 / ray.direction.z)).x as f64
+    };
+    // The fraction of the shutter that covers x: the instants in [0, 1] with the strip's left
+    // edge, left + travel * t, within [x - strip, x].
+    let coverage = |x: f64| (((x - left) / travel).min(1.0) - ((x - left - strip) / travel).max(0.0)).max(0.0);
+    let (mut chi2, mut dof, mut ramp) = (0.0, 0usize, 0usize);
+    for column in 0..width {
+        let (x0, x1) = (plane_x(column as f64), plane_x(column as f64 + 1.0));
+        // Piecewise linear: the midpoint rule is exact but for the steps that hold a kink.
+        let steps = 4096;
+        let p = (0..steps).map(|k| coverage(x0 + (x1 - x0) * (k as f64 + 0.5) / steps as f64)).sum::<f64>() / steps as f64;
+        if p > 0.0 && p < 0.999 * strip / travel {
+            ramp += 1;
+        }
+        for row in 0..height {
+            let pixel = &film[(row * width + column) as usize];
+            let difference = pixel.mean[0] as f64 - p;
+            let variance = p * (1.0 - p) / pixel.sample_count as f64;
+            if variance > 0.0 {
+                chi2 += difference * difference / variance;
+                dof += 1;
+            } else {
+                assert_eq!(pixel.mean[0] as f64, p, "column {column} (x in [{x0:.4}, {x1:.4}]) is never covered");
+            }
+        }
+    }
+    let k = dof as f64;
+    let limit = k + 5.0 * (2.0 * k).sqrt();
+    assert!(ramp >= 12, "the ramps span {ramp} columns");
+    assert!(chi2 < limit, "chi-squared {chi2:.1} over {dof} pixels (limit {limit:.1})");
+}
+
+/// A moving light: a rectangle light of radiance 1 at height h, its centre sliding from x = -s
+/// to +s and its half-width growing from a0 to a1 while the shutter is open (its corners move
+/// linearly: one segment is exact), over a floor of albedo 1/2. The floor's radiance under the
+/// origin is the time average of the closed form for the rectangle at each instant,
+/// E = (H(x1, y1) - H(x0, y1) - H(x1, y0) + H(x0, y0)) / 2 with the rectangle's extents over h and
+/// H(x, y) = x / sqrt(1 + x^2) atan(y / sqrt(1 + x^2)) + y / sqrt(1 + y^2) atan(x / sqrt(1 + y^2))
+/// (the corner view factor, superposed). The light's area changes, so light sampling and the MIS
+/// weight of emission hit by BSDF rays must both take the area at the path's instant.
+pub fn check_moving_light_irradiance(render: Renderer) {
+    let (a0, a1, b, h, s) = (0.3f64, 0.6f64, 0.5f64, 0.8f64, 0.7f64);
+    let mut triangles = quad(Vec3::ZERO, Vec3::X * 20.0, Vec3::Y * 20.0, 0).to_vec();
+    let light = quad(Vec3::new(-s as f32, 0.0, h as f32), Vec3::Y * b as f32, Vec3::X * a0 as f32, 1); // normal -z
+    triangles.extend(light.map(|t| {
+        moving(t, |p| {
+            let across = (p.x as f64 + s) / a0; // -1 or +1: which side of the rectangle
+            Vec3::X * (2.0 * s + across * (a1 - a0)) as f32
+        })
+    }));
+    let scene = Scene {
+        name: "moving rectangle light".into(),
+        triangles,
+        materials: vec![
+            Material { base_color: Vec3::splat(0.5), ..Default::default() },
+            Material { base_color: Vec3::ZERO, emission: Vec3::ONE, ..Default::default() },
+        ],
+        textures: vec![],
+        lights: vec![],
+        camera: Camera::look_at("down", Vec3::new(0.0, 0.0, 0.5), Vec3::ZERO, Vec3::Y, 1e-4),
+        environment: Vec3::ZERO,
+    };
+    let data = SceneData::new(&scene, 4, 4);
+    let film = render(&data, &RenderSettings { width: 4, height: 4, spp: 4096, max_depth: 1, seed: 2, ..Default::default() });
+    let big_h = |x: f64, y: f64| x / (1.0 + x * x).sqrt() * (y / (1.0 + x * x).sqrt()).atan() + y / (1.0 + y * y).sqrt() * (x / (1.0 + y * y).sqrt()).atan();
+    let steps = 20000;
+    let irradiance = (0..steps)
+        .map(|k| {
+            let t = (k as f64 + 0.5) / steps as f64;
+            let (c, a) = (-s + 2.0 * s * t, a0 + (a1 - a0) * t);
+            let (x0, x1, y0, y1) = ((c - a) / h, (c + a) / h, -b / h, b / h);
+            0.5 * (big_h(x1, y1) - big_h(x0, y1) - big_h(x1, y0) + big_h(x0, y0))
+        })
+        .sum::<f64>()
+        / steps as f64;
+    let expected = irradiance * 0.5 / std::f64::consts::PI;
+    let (mean, error) = film_mean_and_error(&film, 0);
+    let z = (mean - expected) / error;
+    assert!(z.abs() < 5.0, "radiance under the moving light {mean} +- {error}, the time-averaged closed form {expected} (z = {z:.2})");
 }

@@ -43,7 +43,7 @@ pub fn cpu_trace(data: &SceneData, queries: &[TraceQuery]) -> Vec<[f32; 4]> {
                 let count = (0..data.params.triangle_count).filter(|&t| intersect_triangle(&ray, v(t, 0), v(t, 1), v(t, 2), q.t_max).hit).count();
                 return [0.0, 0.0, 0.0, f32::from_bits(count as u32)];
             }
-            let h = traverse_bvh(data, o, d, q.t_max, q.mode == ANY);
+            let h = traverse_bvh(data, o, d, q.t_max, q.mode == ANY, 0.0);
             [h.t, h.b1, h.b2, f32::from_bits(h.triangle)]
         })
         .collect()
@@ -61,7 +61,7 @@ pub fn triangle_scene(triangles: &[[Vec3; 3]]) -> Scene {
             .iter()
             .map(|&positions| {
                 let n = (positions[1] - positions[0]).cross(positions[2] - positions[0]).normalize_or(Vec3::Z);
-                Triangle { positions, normals: [n; 3], uvs: Default::default(), material: 0 }
+                Triangle { positions, normals: [n; 3], uvs: Default::default(), material: 0, motion: Vec::new() }
             })
             .collect(),
         materials: vec![Material::default()],
@@ -366,16 +366,16 @@ pub fn cpu_spawn(data: &SceneData, queries: &[TraceQuery]) -> Vec<[f32; 4]> {
         .enumerate()
         .map(|(i, q)| {
             let direction = Vec3::from(q.direction);
-            let primary = trace_closest(data, q.origin.into(), direction);
+            let primary = trace_closest(data, q.origin.into(), direction, 0.0);
             if primary.triangle == NO_HIT {
                 return [none, none, 0.0, 0.0];
             }
-            let s = surface_at(data, primary.triangle, primary.b1, primary.b2, direction);
+            let s = surface_at(data, primary.triangle, primary.b1, primary.b2, direction, 0.0);
             let h = pcg4d([i as u32, 0x5a5a, 0, 0]);
             let side = if i % 2 == 0 { 1.0 } else { -1.0 };
             let wi = sample_lambert(side * s.geometric_normal, [u32_to_unit_float(h[0]), u32_to_unit_float(h[1])]);
             let origin = offset_ray_origin(s.position, s.position_error, s.geometric_normal, wi);
-            let secondary = trace_closest(data, origin, wi);
+            let secondary = trace_closest(data, origin, wi, 0.0);
             [f32::from_bits(primary.triangle), f32::from_bits(secondary.triangle), secondary.t, 0.0]
         })
         .collect()

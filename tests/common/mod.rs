@@ -18,7 +18,7 @@ pub fn repo_path(relative: &str) -> PathBuf {
 }
 
 pub fn load_scene(relative: &str) -> Scene {
-    strata::scene::load(&repo_path(relative), None).unwrap().scene
+    strata::scene::load(&repo_path(relative), None, None).unwrap().scene
 }
 
 /// The furnace: inside a closed sphere with albedo 0.5 emitting 0.5 on both sides, L = 1.
@@ -95,6 +95,7 @@ pub fn lit_plane(kind: strata::scene::PunctualLightKind, h: f32, intensity: f32)
         normals: [Vec3::Z; 3],
         uvs: Default::default(),
         material: 0,
+        motion: Vec::new(),
     };
     Scene {
         name: "lit plane".into(),

@@ -76,7 +76,7 @@ fn scene_of(triangles: &[[Vec3; 3]]) -> Scene {
         name: "random".into(),
         triangles: triangles
             .iter()
-            .map(|&positions| Triangle { positions, normals: [Vec3::Z; 3], uvs: Default::default(), material: 0 })
+            .map(|&positions| Triangle { positions, normals: [Vec3::Z; 3], uvs: Default::default(), material: 0, motion: Vec::new() })
             .collect(),
         materials: vec![Material::default()],
         textures: vec![],
@@ -95,7 +95,7 @@ fn traversal_finds_the_same_closest_hit_as_brute_force() {
     for _ in 0..20_000 {
         let origin = Vec3::new(rng.random(), rng.random(), rng.random()) * 14.0 - Vec3::splat(2.0);
         let direction = (Vec3::new(rng.random(), rng.random(), rng.random()) * 2.0 - Vec3::ONE).normalize();
-        let closest = trace_closest(&data, origin, direction);
+        let closest = trace_closest(&data, origin, direction, 0.0);
         // Brute force over the BVH-ordered triangles with the same watertight test.
         let ray = prepare_watertight_ray(origin, direction);
         let mut best = (f32::MAX, NO_HIT);
@@ -107,8 +107,59 @@ fn traversal_finds_the_same_closest_hit_as_brute_force() {
             }
         }
         assert_eq!((closest.t, closest.triangle), best, "ray from {origin} along {direction}");
-        assert_eq!(trace_occluded(&data, origin, direction, f32::MAX), best.1 != NO_HIT);
+        assert_eq!(trace_occluded(&data, origin, direction, f32::MAX, 0.0), best.1 != NO_HIT);
         hits += (best.1 != NO_HIT) as u32;
     }
     assert!(hits > 5000, "the test rays should hit often ({hits})");
+}
+
+#[test]
+fn traversal_finds_moving_triangles_wherever_they_are_in_the_shutter() {
+    // Half the triangles move: three keys each, every corner on a path of its own (up to 3
+    // units per segment, several triangle sizes), so their boxes must hold the whole sweep. At
+    // random instants, the traversal must find what testing every triangle at that instant does.
+    use strata::cpu::motion::triangle_positions;
+    use strata::scene::TriangleKey;
+    let mut rng = Pcg32::seed_from_u64(3);
+    let mut scene = scene_of(&random_triangles(&mut rng, 2000));
+    for t in scene.triangles.iter_mut().step_by(2) {
+        let mut keys = vec![TriangleKey { positions: t.positions, normals: t.normals }];
+        for _ in 0..2 {
+            let last = keys.last().unwrap().positions;
+            let positions = last.map(|p| p + (Vec3::new(rng.random(), rng.random(), rng.random()) * 2.0 - Vec3::ONE) * 3.0);
+            keys.push(TriangleKey { positions, normals: t.normals });
+        }
+        t.motion = keys;
+    }
+    let data = SceneData::new(&scene, 16, 16);
+    assert!(data.has_motion());
+    let count = scene.triangles.len() as u32;
+    let mut hits = 0;
+    for _ in 0..20_000 {
+        let origin = Vec3::new(rng.random(), rng.random(), rng.random()) * 14.0 - Vec3::splat(2.0);
+        let direction = (Vec3::new(rng.random(), rng.random(), rng.random()) * 2.0 - Vec3::ONE).normalize();
+        let time: f32 = rng.random();
+        let closest = trace_closest(&data, origin, direction, time);
+        let ray = prepare_watertight_ray(origin, direction);
+        let mut best = (f32::MAX, NO_HIT);
+        for i in 0..count {
+            let [p0, p1, p2] = triangle_positions(&data, i, time);
+            let h = intersect_triangle(&ray, p0, p1, p2, best.0);
+            if h.hit {
+                best = (h.t, i);
+            }
+        }
+        assert_eq!((closest.t, closest.triangle), best, "ray from {origin} along {direction} at {time}");
+        assert_eq!(trace_occluded(&data, origin, direction, f32::MAX, time), best.1 != NO_HIT);
+        hits += (best.1 != NO_HIT) as u32;
+    }
+    assert!(hits > 5000, "the test rays should hit often ({hits})");
+    // The keys: at the instant of each key the triangle is exactly there, halfway between keys
+    // halfway between them.
+    let moving = (0..count).find(|&i| data.triangle_vertices[3 * i as usize][3].to_bits() != 0).unwrap();
+    let [a, b, c] = [0.0, 0.25, 0.5].map(|t| triangle_positions(&data, moving, t));
+    for corner in 0..3 {
+        assert!((b[corner] - (a[corner] + c[corner]) / 2.0).length() < 1e-5);
+        assert_eq!(a[corner], Vec3::from_slice(&data.triangle_vertices[3 * moving as usize + corner][..3]));
+    }
 }

@@ -94,6 +94,16 @@ fn uniform_and_power_light_selection_agree() {
 }
 
 #[test]
+fn a_square_moving_sideways_blurs_into_the_linear_ramp_of_its_coverage() {
+    check_motion_blur_ramp(&cpu);
+}
+
+#[test]
+fn a_moving_light_gives_the_time_average_of_its_closed_form() {
+    check_moving_light_irradiance(&cpu);
+}
+
+#[test]
 fn a_point_light_falls_off_as_the_inverse_square() {
     check_inverse_square_falloff(&cpu);
 }

@@ -23,7 +23,7 @@ fn sample(relative: &str) -> PathBuf {
 
 fn load_sample(relative: &str) -> LoadedScene {
     let path = sample(relative);
-    load_file(&path, None).unwrap_or_else(|e| panic!("{relative} should load: {e}"))
+    load_file(&path, None, None).unwrap_or_else(|e| panic!("{relative} should load: {e}"))
 }
 
 fn close(a: Vec3, b: Vec3, tolerance: f32) -> bool {
@@ -141,7 +141,7 @@ fn expect_error(name: &str, document: impl AsRef<[u8]>, cause: &str) -> String {
 }
 
 fn expect_error_at(path: &Path, cause: &str) -> String {
-    let message = match load_file(path, None) {
+    let message = match load_file(path, None, None) {
         Ok(_) => panic!("{} should fail to load ({cause})", path.display()),
         Err(e) => e.to_string(),
     };
@@ -213,7 +213,7 @@ fn every_sample_loads_or_fails_as_documented() {
     for file in &files {
         let name = file.file_name().unwrap().to_string_lossy().into_owned();
         let expected = EXPECTED_FAILURES.iter().find(|(n, _)| *n == name);
-        match (load_file(file, None), expected) {
+        match (load_file(file, None, None), expected) {
             (Ok(loaded), None) => {
                 check_scene_invariants(&loaded.scene, &name);
                 assert_eq!(loaded.scene.name, file.file_stem().unwrap().to_string_lossy());
@@ -255,7 +255,7 @@ fn the_glb_and_gltf_containers_both_load() {
     // load_slice reads external files relative to the path it is given.
     let path = sample("Cube/Cube.gltf");
     let bytes = std::fs::read(&path).unwrap();
-    let cube = load_slice(&bytes, &path, None).unwrap();
+    let cube = load_slice(&bytes, &path, None, None).unwrap();
     assert_eq!(cube.scene.triangles.len(), 12);
     assert_eq!(cube.scene.textures[0].name, "Cube_BaseColor.png");
 }
@@ -375,7 +375,7 @@ fn rotation_quaternions_are_normalized() {
     let q = Quat::from_rotation_z(std::f32::consts::FRAC_PI_2) * 2.0;
     let node = format!(r#""nodes":[{{"mesh":0,"rotation":[{},{},{},{}]}}]"#, q.x, q.y, q.z, q.w);
     let rotated = replace_once(&document, r#""nodes":[{"mesh":0}]"#, &node);
-    let scene = load_slice(rotated.as_bytes(), Path::new("rotated.gltf"), None).unwrap().scene;
+    let scene = load_slice(rotated.as_bytes(), Path::new("rotated.gltf"), None, None).unwrap().scene;
     assert!(has_vertex_within(&scene, Vec3::Y, 1e-6), "(1, 0, 0) rotates to (0, 1, 0)");
     assert!(has_vertex_within(&scene, -Vec3::X, 1e-6), "(0, 1, 0) rotates to (-1, 0, 0)");
 }
@@ -389,7 +389,7 @@ fn the_default_scene_is_used_else_the_first() {
 "nodes":[{{"mesh":0}},{{"mesh":0,"translation":[10,0,0]}}],{members}}}"#
         )
     };
-    let load = |text: String| load_slice(text.as_bytes(), Path::new("scenes.gltf"), None).unwrap().scene;
+    let load = |text: String| load_slice(text.as_bytes(), Path::new("scenes.gltf"), None, None).unwrap().scene;
     assert!(has_vertex(&load(two_scenes(r#""scene":1,"#)), Vec3::new(10.0, 0.0, 0.0)));
     let first = load(two_scenes(""));
     assert!(has_vertex(&first, Vec3::ZERO) && !has_vertex(&first, Vec3::new(10.0, 0.0, 0.0)));
@@ -427,7 +427,7 @@ fn every_index_width_and_triangle_mode_reads_correctly() {
             indices.len()
         );
         let what = format!("componentType {component_type}, mode {mode}");
-        let scene = load_slice(document.as_bytes(), Path::new("quad.gltf"), None).unwrap().scene;
+        let scene = load_slice(document.as_bytes(), Path::new("quad.gltf"), None, None).unwrap().scene;
         assert_eq!(scene.triangles.len(), 2, "{what}");
         for corner in quad {
             assert!(has_vertex(&scene, Vec3::from(corner)), "{what}: corner {corner:?} missing");
@@ -471,7 +471,7 @@ fn a_mirroring_node_keeps_the_front_face_in_front() {
             r#""nodes":[{"mesh":0}]"#,
             &format!(r#""nodes":[{{"mesh":0,"scale":{scale}}}]"#),
         );
-        let scene = load_slice(document.as_bytes(), Path::new("mirror.gltf"), None).unwrap().scene;
+        let scene = load_slice(document.as_bytes(), Path::new("mirror.gltf"), None, None).unwrap().scene;
         let t = &scene.triangles[0];
         assert!(t.cross().z > 0.0, "scale {scale}: the triangle should still face +z, cross {}", t.cross());
         assert!(has_vertex(&scene, moved_x_axis), "scale {scale}: vertex {moved_x_axis} missing");
@@ -482,7 +482,7 @@ fn a_mirroring_node_keeps_the_front_face_in_front() {
     for (scale, expected) in [("[-1,1,1]", Vec3::Z), ("[1,1,-1]", -Vec3::Z), ("[2,2,2]", Vec3::Z), ("[1,3,1]", Vec3::Z)]
     {
         let document = triangle_with_normals([0.0, 0.0, 1.0], scale);
-        let scene = load_slice(document.as_bytes(), Path::new("normals.gltf"), None).unwrap().scene;
+        let scene = load_slice(document.as_bytes(), Path::new("normals.gltf"), None, None).unwrap().scene;
         let t = &scene.triangles[0];
         assert_eq!(t.normals, [expected; 3], "scale {scale}");
         assert!(t.cross().dot(expected) > 0.0, "scale {scale}: winding disagrees with the normal");
@@ -491,12 +491,12 @@ fn a_mirroring_node_keeps_the_front_face_in_front() {
     // (1, 0, 1)/sqrt 2 of a plane x + z = c into (1/2, 0, 1), normalized.
     let document =
         triangle_with_normals([std::f32::consts::FRAC_1_SQRT_2, 0.0, std::f32::consts::FRAC_1_SQRT_2], "[2,1,1]");
-    let scene = load_slice(document.as_bytes(), Path::new("shear.gltf"), None).unwrap().scene;
+    let scene = load_slice(document.as_bytes(), Path::new("shear.gltf"), None, None).unwrap().scene;
     assert_close(scene.triangles[0].normals[0], Vec3::new(0.5, 0.0, 1.0).normalize(), 1e-6, "inverse transpose");
     // Degenerate file normals fall back to the geometric normal, with a warning.
     for bad in [[0.0, 0.0, 0.0], [f32::NAN, 0.0, 1.0]] {
         let document = triangle_with_normals(bad, "[1,1,1]");
-        let loaded = load_slice(document.as_bytes(), Path::new("bad-normals.gltf"), None).unwrap();
+        let loaded = load_slice(document.as_bytes(), Path::new("bad-normals.gltf"), None, None).unwrap();
         assert_eq!(loaded.scene.triangles[0].normals, [Vec3::Z; 3]);
         assert!(loaded.warnings.iter().any(|w| w.contains("normals are zero or not finite")), "{:?}", loaded.warnings);
     }
@@ -547,11 +547,11 @@ fn a_scene_without_lights_gets_a_white_environment_and_a_warning() {
     let document = triangle_document(&TRIANGLE, &[0, 1, 2]);
     let document =
         replace_once(&document, r#""meshes":"#, r#""materials":[{"name":"lamp","emissiveFactor":[1,1,1]}],"meshes":"#);
-    let loaded = load_slice(document.as_bytes(), Path::new("unused-lamp.gltf"), None).unwrap();
+    let loaded = load_slice(document.as_bytes(), Path::new("unused-lamp.gltf"), None, None).unwrap();
     assert_eq!(loaded.scene.environment, Vec3::ONE);
     // The same material on the triangle lights the scene.
     let lit = replace_once(&document, r#""indices":0}"#, r#""indices":0,"material":0}"#);
-    let loaded = load_slice(lit.as_bytes(), Path::new("lamp.gltf"), None).unwrap();
+    let loaded = load_slice(lit.as_bytes(), Path::new("lamp.gltf"), None, None).unwrap();
     assert_eq!(loaded.scene.environment, Vec3::ZERO);
     assert_eq!(loaded.scene.materials.len(), 1, "no default material when every primitive has one");
 }
@@ -581,7 +581,7 @@ fn khr_lights_punctual_valid_full_gives_its_spot_light() {
         "{\n    \"asset\"",
         &format!("{{\n{},\n    \"asset\"", mesh_members(&TRIANGLE, &[0, 1, 2], None)),
     );
-    let loaded = load_slice(text.as_bytes(), &path, None).unwrap();
+    let loaded = load_slice(text.as_bytes(), &path, None, None).unwrap();
     let lights = &loaded.scene.lights;
     assert_eq!(lights.len(), 1);
     let light = &lights[0];
@@ -609,7 +609,7 @@ fn punctual_lights_take_their_kind_and_frame_from_their_nodes() {
 {}}}"#,
         mesh_members(&TRIANGLE, &[0, 1, 2], None)
     );
-    let scene = load_slice(document.as_bytes(), Path::new("lights.gltf"), None).unwrap().scene;
+    let scene = load_slice(document.as_bytes(), Path::new("lights.gltf"), None, None).unwrap().scene;
     let [bulb, cone, sun] = &scene.lights[..] else { panic!("three lights expected: {:?}", scene.lights) };
     assert_eq!((bulb.name.as_str(), bulb.kind), ("bulb", PunctualLightKind::Point));
     assert_eq!(bulb.position, Vec3::new(1.0, 2.0, 3.0));
@@ -665,7 +665,7 @@ fn cameras_document() -> String {
 #[test]
 fn cameras_are_selected_by_camera_or_node_name() {
     let document = cameras_document();
-    let load = |name: Option<&str>| load_slice(document.as_bytes(), Path::new("cameras.gltf"), name);
+    let load = |name: Option<&str>| load_slice(document.as_bytes(), Path::new("cameras.gltf"), name, None);
 
     // Default: the first perspective camera in traversal order; the orthographic one is skipped.
     let loaded = load(None).unwrap();
@@ -699,7 +699,7 @@ fn cameras_are_selected_by_camera_or_node_name() {
     }
     // And a file without cameras says so.
     let plain = triangle_document(&TRIANGLE, &[0, 1, 2]);
-    let message = load_slice(plain.as_bytes(), Path::new("plain.gltf"), Some("main")).unwrap_err().to_string();
+    let message = load_slice(plain.as_bytes(), Path::new("plain.gltf"), Some("main"), None).unwrap_err().to_string();
     assert!(message.contains("no camera"), "{message}");
 }
 
@@ -742,7 +742,7 @@ fn the_texcoord_set_of_the_base_colour_texture_is_honoured() {
     let path = sample("MultiUVTest/MultiUVTest.gltf");
     let text = std::fs::read_to_string(&path).unwrap();
     let uvs = |text: &str| -> Vec<[Vec2; 3]> {
-        load_slice(text.as_bytes(), &path, None).unwrap().scene.triangles.iter().map(|t| t.uvs).collect()
+        load_slice(text.as_bytes(), &path, None, None).unwrap().scene.triangles.iter().map(|t| t.uvs).collect()
     };
     let set0 = uvs(&text);
     let set1_text = replace_once(&text, r#""baseColorTexture" : {"#, r#""baseColorTexture" : { "texCoord" : 1,"#);
@@ -754,7 +754,7 @@ fn the_texcoord_set_of_the_base_colour_texture_is_honoured() {
     assert_eq!(set1, uvs(&swapped));
     // A set the primitive lacks gives zero UVs and a warning.
     let absent = replace_once(&text, r#""baseColorTexture" : {"#, r#""baseColorTexture" : { "texCoord" : 3,"#);
-    let loaded = load_slice(absent.as_bytes(), &path, None).unwrap();
+    let loaded = load_slice(absent.as_bytes(), &path, None, None).unwrap();
     assert!(loaded.scene.triangles.iter().all(|t| t.uvs == [Vec2::ZERO; 3]));
     assert!(loaded.warnings.iter().any(|w| w.contains("TEXCOORD_3")), "{:?}", loaded.warnings);
 }
@@ -765,7 +765,7 @@ fn sampler_wrap_modes_are_converted() {
     let text = std::fs::read_to_string(&path).unwrap();
     let text = replace_once(&text, r#""wrapS": 10497"#, r#""wrapS": 33071"#);
     let text = replace_once(&text, r#""wrapT": 10497"#, r#""wrapT": 33648"#);
-    let scene = load_slice(text.as_bytes(), &path, None).unwrap().scene;
+    let scene = load_slice(text.as_bytes(), &path, None, None).unwrap().scene;
     assert_eq!((scene.textures[0].wrap_s, scene.textures[0].wrap_t), (Wrap::ClampToEdge, Wrap::MirroredRepeat));
 }
 
@@ -824,7 +824,7 @@ fn import_texture(png_bytes: &[u8]) -> (u32, u32, Vec<[f32; 4]>) {
         ),
     );
     let document = replace_once(&document, r#""indices":0}"#, r#""indices":0,"material":0}"#);
-    let scene = load_slice(document.as_bytes(), Path::new("texture.gltf"), None).unwrap().scene;
+    let scene = load_slice(document.as_bytes(), Path::new("texture.gltf"), None, None).unwrap().scene;
     let texture = &scene.textures[scene.materials[0].base_color_texture.unwrap() as usize];
     (texture.width, texture.height, texture.texels.clone())
 }
@@ -896,7 +896,7 @@ fn a_truncated_or_missing_buffer_is_an_error() {
     dir.write("tri data.bin", &blob[..blob.len() - 8]);
     expect_error_at(&path, "truncated");
     dir.write("tri data.bin", &blob);
-    assert_eq!(load_file(&path, None).unwrap().scene.triangles.len(), 1, "with its .bin the file loads");
+    assert_eq!(load_file(&path, None, None).unwrap().scene.triangles.len(), 1, "with its .bin the file loads");
     // Malformed data URIs and unsupported schemes.
     let bad_base64 = replace_once(&document, "base64,", "base64,*");
     expect_error("bad-base64.gltf", bad_base64, "malformed base64");
@@ -962,7 +962,7 @@ fn an_unsupported_required_extension_is_an_error() {
     assert!(message.contains("does not support"), "{message}");
     // Merely used, it is a warning.
     let used = replace_once(&document, r#""scene":0"#, r#""extensionsUsed":["KHR_texture_transform"],"scene":0"#);
-    let loaded = load_slice(used.as_bytes(), Path::new("used.gltf"), None).unwrap();
+    let loaded = load_slice(used.as_bytes(), Path::new("used.gltf"), None, None).unwrap();
     assert!(loaded.warnings.iter().any(|w| w.contains("KHR_texture_transform")), "{:?}", loaded.warnings);
     // Required supported extensions are fine.
     let supported = replace_once(
@@ -970,7 +970,7 @@ fn an_unsupported_required_extension_is_an_error() {
         r#""scene":0"#,
         r#""extensionsUsed":["KHR_materials_emissive_strength"],"extensionsRequired":["KHR_materials_emissive_strength"],"scene":0"#,
     );
-    assert!(load_slice(supported.as_bytes(), Path::new("supported.gltf"), None).is_ok());
+    assert!(load_slice(supported.as_bytes(), Path::new("supported.gltf"), None, None).is_ok());
 }
 
 #[test]
@@ -1080,7 +1080,7 @@ fn broken_glb_containers_are_errors() {
     let good = triangle_glb();
     let dir = TempDir::new("glb");
     let path = dir.write("good.glb", &good);
-    assert_eq!(load_file(&path, None).unwrap().scene.triangles.len(), 1);
+    assert_eq!(load_file(&path, None, None).unwrap().scene.triangles.len(), 1);
     // A header length below 12 (Glb::from_slice would subtract 12 from it unchecked).
     let mut small = good.clone();
     small[8..12].copy_from_slice(&4u32.to_le_bytes());
@@ -1189,7 +1189,7 @@ fn corrupted_numbers_and_types_never_panic() {
             // Ok and Err are both fine. catch_unwind only lets the failure name the variant that
             // panicked; a panic fails the test either way.
             let outcome = std::panic::catch_unwind(|| {
-                let _ = load_slice(variant.as_bytes(), &path, None);
+                let _ = load_slice(variant.as_bytes(), &path, None, None);
             });
             assert!(outcome.is_ok(), "{file}: a corrupted variant panicked:\n{variant}");
             loads += 1;
@@ -1215,7 +1215,7 @@ fn corrupted_numbers_and_types_never_panic() {
     }
     for variant in variants {
         let outcome = std::panic::catch_unwind(|| {
-            let _ = load_slice(&variant, &path, None);
+            let _ = load_slice(&variant, &path, None, None);
         });
         assert!(outcome.is_ok(), "a corrupted GLB of {} bytes panicked", variant.len());
     }
@@ -1245,5 +1245,164 @@ fn vendored_samples_match_the_shared_folder_where_it_exists() {
     assert_eq!(ours, theirs, "file lists differ");
     for f in ours {
         assert!(std::fs::read(samples_dir().join(&f)).unwrap() == std::fs::read(shared.join(&f)).unwrap(), "{} differs", f.display());
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Animation: posing at shutter open, keying what moves while the shutter is open
+// ---------------------------------------------------------------------------------------------
+
+use strata::scene::Shutter;
+use strata::scene::animation::{Interpolation, Track};
+
+fn shutter(open: f32, close: f32, segments: u32) -> Option<Shutter> {
+    Some(Shutter { open, close, segments })
+}
+
+#[test]
+fn keyframe_tracks_interpolate_as_gltf_defines() {
+    let times = vec![1.0, 2.0, 4.0];
+    let values = vec![Vec3::ZERO, Vec3::X, Vec3::new(1.0, 2.0, 0.0)];
+    let step = Track { times: times.clone(), values: values.clone(), interpolation: Interpolation::Step };
+    let linear = Track { times: times.clone(), values: values.clone(), interpolation: Interpolation::Linear };
+    // Held before the first key and after the last.
+    for track in [&step, &linear] {
+        assert_eq!(track.sample(0.0), Vec3::ZERO);
+        assert_eq!(track.sample(9.0), Vec3::new(1.0, 2.0, 0.0));
+    }
+    assert_eq!(step.sample(1.99), Vec3::ZERO);
+    assert_eq!(step.sample(2.0), Vec3::X);
+    assert!(close(linear.sample(1.25), Vec3::X * 0.25, 1e-6));
+    assert!(close(linear.sample(3.0), Vec3::new(1.0, 1.0, 0.0), 1e-6));
+    // A cubic spline through 0 and 1 with zero tangents: the smoothstep 3 s^2 - 2 s^3; with the
+    // tangents of a line (value per second times the key spacing) it is the line itself.
+    let spline = |tangent: f32| Track {
+        times: vec![0.0, 2.0],
+        values: vec![Vec3::X * tangent, Vec3::ZERO, Vec3::X * tangent, Vec3::X * tangent, Vec3::X, Vec3::X * tangent],
+        interpolation: Interpolation::CubicSpline,
+    };
+    for s in [0.0f32, 0.25, 0.5, 0.9, 1.0] {
+        assert!(close(spline(0.0).sample(2.0 * s), Vec3::X * (3.0 * s * s - 2.0 * s * s * s), 1e-6), "smoothstep at {s}");
+        assert!(close(spline(0.5).sample(2.0 * s), Vec3::X * s, 1e-6), "line at {s}");
+    }
+    // Rotations: slerp at a constant angular rate, the spline's result renormalized.
+    let quarter = Quat::from_rotation_z(std::f32::consts::FRAC_PI_2);
+    let turn = Track { times: vec![0.0, 1.0], values: vec![Quat::IDENTITY, quarter], interpolation: Interpolation::Linear };
+    let third = turn.sample(1.0 / 3.0);
+    assert!(close(third * Vec3::X, Quat::from_rotation_z(std::f32::consts::FRAC_PI_6) * Vec3::X, 1e-6), "{third}");
+    let smooth = Track {
+        times: vec![0.0, 1.0],
+        values: vec![Quat::IDENTITY, Quat::IDENTITY, Quat::IDENTITY, quarter, quarter, quarter],
+        interpolation: Interpolation::CubicSpline,
+    };
+    assert!((smooth.sample(0.3).length() - 1.0).abs() < 1e-6);
+}
+
+#[test]
+fn an_animated_rotation_is_keyed_through_the_shutter() {
+    // AnimatedTriangle turns about +z at one revolution per second (quaternion keys every
+    // quarter second, LINEAR: slerp). Shutter open from 0.1 s to 0.2 s, four segments: the keys
+    // are the rest triangle turned by 36, 45, 54, 63 and 72 degrees, and the pose is the first.
+    let path = sample("AnimatedTriangle/AnimatedTriangle.gltf");
+    let rest = load_file(&path, None, None).unwrap();
+    assert!(rest.warnings.iter().any(|w| w.contains("animations are ignored")), "{:?}", rest.warnings);
+    assert!(!rest.scene.has_motion());
+    let moving = load_file(&path, None, shutter(0.1, 0.2, 4)).unwrap();
+    assert!(!moving.warnings.iter().any(|w| w.contains("animations")), "{:?}", moving.warnings);
+    let (before, after) = (&rest.scene.triangles[0], &moving.scene.triangles[0]);
+    assert_eq!(after.motion.len(), 5);
+    for (k, key) in after.motion.iter().enumerate() {
+        let turn = Quat::from_rotation_z((36.0 + 9.0 * k as f32).to_radians());
+        for corner in 0..3 {
+            let expected = turn * before.positions[corner];
+            assert!(close(key.positions[corner], expected, 1e-5), "key {k} corner {corner}: {} vs {expected}", key.positions[corner]);
+            assert!(close(key.normals[corner], turn * before.normals[corner], 1e-5), "key {k} normal {corner}");
+        }
+    }
+    assert_eq!(after.positions, after.motion[0].positions);
+    // A shutter that opens and closes at once poses the scene without motion.
+    let posed = load_file(&path, None, shutter(0.125, 0.125, 4)).unwrap().scene;
+    assert!(!posed.has_motion());
+    let turn = Quat::from_rotation_z(45f32.to_radians());
+    assert!(close(posed.triangles[0].positions[1], turn * before.positions[1], 1e-5));
+}
+
+/// One triangle instanced by three nodes: node 0 slides along +x (LINEAR, 2 units per second),
+/// node 1 (at z = 5) jumps 3 units in +y at 0.5 s (STEP), node 2 stays put. `extra` is spliced into node 0.
+fn animated_document(extra: &str, times: [f32; 2]) -> String {
+    let mut blob = mesh_buffer(&TRIANGLE, &[0, 1, 2]);
+    let animation_offset = blob.len();
+    let floats = [times[0], times[1], 0.0, 0.5, 0.0, 0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 0.0, 5.0, 0.0, 3.0, 5.0];
+    blob.extend(floats.iter().flat_map(|f| f.to_le_bytes()));
+    let (view, len) = (animation_offset, blob.len());
+    format!(
+        r#"{{"asset":{{"version":"2.0"}},"scene":0,"scenes":[{{"nodes":[0,1,2]}}],
+"nodes":[{{"mesh":0{extra}}},{{"mesh":0,"translation":[0,0,5]}},{{"mesh":0,"translation":[0,0,-5]}}],
+"buffers":[{{"byteLength":{len},"uri":"data:application/octet-stream;base64,{}"}}],
+"bufferViews":[{{"buffer":0,"byteOffset":0,"byteLength":6}},{{"buffer":0,"byteOffset":8,"byteLength":36}},
+  {{"buffer":0,"byteOffset":{view},"byteLength":8}},{{"buffer":0,"byteOffset":{v1},"byteLength":24}},{{"buffer":0,"byteOffset":{v2},"byteLength":24}},
+  {{"buffer":0,"byteOffset":{v3},"byteLength":8}}],
+"accessors":[{{"bufferView":0,"componentType":5123,"count":3,"type":"SCALAR"}},
+  {{"bufferView":1,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]}},
+  {{"bufferView":2,"componentType":5126,"count":2,"type":"SCALAR","min":[{t0}],"max":[{t1}]}},
+  {{"bufferView":3,"componentType":5126,"count":2,"type":"VEC3"}},
+  {{"bufferView":4,"componentType":5126,"count":2,"type":"VEC3"}},
+  {{"bufferView":5,"componentType":5126,"count":2,"type":"SCALAR","min":[0],"max":[0.5]}}],
+"meshes":[{{"primitives":[{{"attributes":{{"POSITION":1}},"indices":0}}]}}],
+"animations":[{{"samplers":[{{"input":2,"output":3,"interpolation":"LINEAR"}},{{"input":5,"output":4,"interpolation":"STEP"}}],
+  "channels":[{{"sampler":0,"target":{{"node":0,"path":"translation"}}}},{{"sampler":1,"target":{{"node":1,"path":"translation"}}}}]}}]}}"#,
+        base64(&blob),
+        v1 = view + 16,
+        v2 = view + 40,
+        v3 = view + 8,
+        t0 = times[0],
+        t1 = times[1],
+    )
+}
+
+#[test]
+fn linear_motion_takes_two_keys_a_step_takes_every_key_and_the_rest_stays_put() {
+    let text = animated_document("", [0.0, 1.0]);
+    let scene = load_slice(text.as_bytes(), Path::new("animated.gltf"), None, shutter(0.25, 0.75, 2)).unwrap().scene;
+    let by_z = |z: f32| scene.triangles.iter().find(|t| t.positions[0].z == z).unwrap();
+    // Sliding: 0.5 units along x at shutter open, 1.5 at close, exactly linear: two keys.
+    let slide = by_z(0.0);
+    assert_eq!(slide.motion.len(), 2);
+    assert!(close(slide.motion[0].positions[0], Vec3::new(0.5, 0.0, 0.0), 1e-6));
+    assert!(close(slide.motion[1].positions[0], Vec3::new(1.5, 0.0, 0.0), 1e-6));
+    // The step at 0.5 s: keys at 0.25, 0.5 and 0.75 s hold y = 0, 3, 3.
+    let jump = by_z(5.0);
+    let ys: Vec<f32> = jump.motion.iter().map(|k| k.positions[0].y).collect();
+    assert_eq!(ys, [0.0, 3.0, 3.0]);
+    assert!(by_z(-5.0).motion.is_empty());
+    // The scene's bounds hold the triangle wherever it goes.
+    assert!(scene.bounds().1.x >= 2.5 && scene.bounds().1.y >= 4.0, "{:?}", scene.bounds());
+}
+
+#[test]
+fn broken_animations_are_errors_that_name_the_channel() {
+    let expect = |text: String, needle: &str| {
+        let message = load_slice(text.as_bytes(), Path::new("animated.gltf"), None, shutter(0.0, 1.0, 2)).unwrap_err().to_string();
+        assert!(message.contains("animated.gltf") && message.contains(needle), "{message}");
+    };
+    expect(animated_document("", [1.0, 0.5]), "strictly increasing");
+    expect(animated_document("", [0.0, f32::NAN]).replace("NaN", "1"), "strictly increasing");
+    expect(animated_document(r#","matrix":[1,0,0,0,0,1,0,0,0,0,1,0,0,0,0,1]"#, [0.0, 1.0]), "is animated but has a matrix");
+}
+
+#[test]
+fn animated_samples_load_with_a_shutter() {
+    // Real exporters' animations: BoxAnimated (translation and rotation through a three-level
+    // hierarchy) and InterpolationTest (STEP, LINEAR and CUBICSPLINE for each of T, R and S).
+    for (file, open, close) in [("BoxAnimated/BoxAnimated.gltf", 1.0, 1.5), ("InterpolationTest/InterpolationTest.glb", 0.5, 1.5)] {
+        let loaded = load_file(&sample(file), None, shutter(open, close, 8)).unwrap_or_else(|e| panic!("{e}"));
+        let scene = &loaded.scene;
+        let moving = scene.triangles.iter().filter(|t| !t.motion.is_empty()).count();
+        assert!(moving > 0 && moving < scene.triangles.len(), "{file}: {moving} of {} triangles move", scene.triangles.len());
+        for t in &scene.triangles {
+            assert!(t.swept_positions().all(|p| p.is_finite()), "{file}");
+            assert!(t.motion.iter().all(|k| k.normals.iter().all(|n| (n.length() - 1.0).abs() < 1e-4)), "{file}: unit normals");
+            assert!(t.motion.is_empty() || t.motion.len() == 2 || t.motion.len() == 9, "{file}: {} keys", t.motion.len());
+        }
     }
 }

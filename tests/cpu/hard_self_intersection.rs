@@ -24,7 +24,7 @@ fn a_fixed_epsilon_fails_where_the_scaled_offset_passes() {
         let p = triangle[0] * (1.0 - b) * 0.5 + triangle[1] * b * 0.5 + triangle[2] * 0.5;
         let origin = p + normal * 1e-4;
         let direction = (normal + Vec3::new(0.3, -0.2, 0.1) * b).normalize();
-        if trace_closest(&data, origin, direction).triangle != NO_HIT {
+        if trace_closest(&data, origin, direction, 0.0).triangle != NO_HIT {
             rehits += 1;
         }
     }

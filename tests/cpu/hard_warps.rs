@@ -127,7 +127,7 @@ fn triangle_light_sampling_for_tiny_and_huge_solid_angles() {
             .abs();
         let scene = Scene {
             name: name.into(),
-            triangles: vec![Triangle { positions: vertices, normals: [Vec3::Z; 3], uvs: Default::default(), material: 0 }],
+            triangles: vec![Triangle { positions: vertices, normals: [Vec3::Z; 3], uvs: Default::default(), material: 0, motion: Vec::new() }],
             materials: vec![Material { base_color: Vec3::ZERO, emission: Vec3::ONE, double_sided: true, ..Default::default() }],
             textures: vec![],
             lights: vec![],
@@ -140,7 +140,7 @@ fn triangle_light_sampling_for_tiny_and_huge_solid_angles() {
         for i in 0..n {
             for j in 0..n {
                 let u = [(i as f32 + 0.5) / n as f32, (j as f32 + 0.5) / n as f32];
-                let s = sample_light(&data, Vec3::ZERO, 0.5, u);
+                let s = sample_light(&data, Vec3::ZERO, 0.5, u, 0.0);
                 let value = if s.pdf > 0.0 { (s.radiance.x * s.wi.z.max(0.0) / s.pdf) as f64 } else { 0.0 };
                 assert!(value.is_finite(), "{name}: a non-finite estimate at u {u:?}: {s:?}");
                 sum += value;

@@ -24,7 +24,7 @@ fn rust_layouts() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> {
         layout!(RayWorkItem { origin, path, direction, bsdf_pdf }),
         layout!(Hit { t, b1, b2, triangle }),
         layout!(ShadowRayWorkItem { origin, path, direction, t_max, contribution }),
-        layout!(PathState { throughput, filter_weight, radiance }),
+        layout!(PathState { throughput, filter_weight, radiance, time }),
         layout!(FilmPixel { mean, sample_count, m2, dropped }),
         layout!(QueueCounters { depth, ray_count, hit_count, escaped_count, shadow_count, extension_rays, shadow_rays }),
     ]

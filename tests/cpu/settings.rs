@@ -30,6 +30,7 @@ fn every_key_parses() {
         [shutter]
         open = 0.0
         close = 0.0
+        segments = 4
         [film]
         width = 320
         height = 200
@@ -71,6 +72,8 @@ fn unknown_keys_and_bad_values_are_errors_naming_the_key_and_the_file() {
         ("[camera]\naperture_radius = 0.1\nf_number = 2.0\n", vec!["aperture_radius", "f_number"]),
         ("[camera]\nfocus_distance = -1.0\n", vec!["focus_distance"]),
         ("[shutter]\nopen = 1.0\nclose = 0.5\n", vec!["shutter.open"]),
+        ("[shutter]\nsegments = 0\n", vec!["shutter.segments"]),
+        ("[shutter]\nsegments = 65\n", vec!["shutter.segments"]),
         ("[lights]\nenvironment_scale = -2.0\n", vec!["environment_scale"]),
         ("[film\n", vec![]),
     ] {
@@ -122,13 +125,17 @@ fn the_lens_comes_from_a_radius_or_an_f_number_and_focuses_by_itself() {
 }
 
 #[test]
-fn what_is_not_supported_yet_is_refused_not_ignored() {
+fn motion_blur_needs_a_shutter_and_a_settings_file_needs_a_scene() {
     let cornell = scenes().join("cornell-box.gltf");
-    for text in ["[effects]\nmotion_blur = true\n", "[shutter]\nopen = 0.0\nclose = 0.5\n"] {
-        let path = temp_file("motion.toml", &format!("scene = \"{}\"\n{text}", cornell.display()));
-        let error = Job::prepare(Some(&path), &Overrides::default()).err().unwrap().to_string();
-        assert!(error.contains("motion.toml") && error.contains("not supported"), "{error}");
-    }
+    let path = temp_file("motion.toml", &format!("scene = \"{}\"\n[effects]\nmotion_blur = true\n", cornell.display()));
+    let error = Job::prepare(Some(&path), &Overrides::default()).err().unwrap().to_string();
+    assert!(error.contains("motion.toml") && error.contains("shutter"), "{error}");
+    let backwards = Overrides { shutter_open: Some(1.0), shutter_close: Some(0.5), ..Default::default() };
+    let error = Job::prepare(Some(&cornell), &backwards).err().unwrap().to_string();
+    assert!(error.contains("cornell-box.gltf") && error.contains("shutter"), "{error}");
+    // A shutter over a scene where nothing moves is no error, and says so.
+    let still = Job::prepare(Some(&cornell), &Overrides { shutter_open: Some(0.0), shutter_close: Some(1.0), ..Default::default() }).unwrap();
+    assert!(still.notes.iter().any(|n| n.contains("nothing moves")) && !still.data.has_motion(), "{:?}", still.notes);
     let path = temp_file("noscene.toml", "[film]\nspp = 4\n");
     let error = Job::prepare(Some(&path), &Overrides::default()).err().unwrap().to_string();
     assert!(error.contains("noscene.toml") && error.contains("scene"), "{error}");
@@ -151,7 +158,7 @@ fn effects_switched_off_in_the_settings_take_the_fast_path() {
     // lens code; the plain Cornell box needs shadow rays and nothing else.
     use strata::render::features::Features;
     let dof = Job::prepare(Some(&scenes().join("cornell-dof.toml")), &Overrides::default()).unwrap();
-    let plain = Features { lens: false, textures: false, punctual_lights: false, light_sampling: true, environment: false, environment_map: false };
+    let plain = Features { lens: false, textures: false, punctual_lights: false, light_sampling: true, environment: false, environment_map: false, motion: false };
     assert_eq!(Features::of(&dof.data), Features { lens: true, ..plain });
     let text = std::fs::read_to_string(scenes().join("cornell-dof.toml")).unwrap();
     let scene = scenes().join("cornell-box.gltf");
@@ -161,6 +168,19 @@ fn effects_switched_off_in_the_settings_take_the_fast_path() {
     assert_eq!(Features::of(&job.data), plain);
     let cornell = Job::prepare(Some(&scene), &Overrides::default()).unwrap();
     assert_eq!(Features::of(&cornell.data), plain);
+    // The motion-blur scene with `motion_blur = false`: posed at shutter open, nothing keyed.
+    let blurred = Job::prepare(Some(&scenes().join("motion-blur.toml")), &Overrides::default()).unwrap();
+    assert_eq!(Features::of(&blurred.data), Features { motion: true, ..plain });
+    let text = std::fs::read_to_string(scenes().join("motion-blur.toml")).unwrap();
+    let scene = scenes().join("motion-blur.gltf");
+    let text = text.replace("scene = \"motion-blur.gltf\"", &format!("scene = {:?}", scene.to_str().unwrap()));
+    let off = temp_file("motion-off.toml", &format!("{text}\n[effects]\nmotion_blur = false\n"));
+    let job = Job::prepare(Some(&off), &Overrides::default()).unwrap();
+    assert_eq!(Features::of(&job.data), plain);
+    assert!(job.notes.iter().any(|n| n.contains("without motion blur")), "{:?}", job.notes);
+    // Both posed where the animations have the scene at shutter open.
+    let poses = |j: &Job| j.scene.triangles.iter().map(|t| t.positions).collect::<Vec<_>>();
+    assert_eq!(poses(&job), poses(&blurred));
 }
 
 #[test]

@@ -75,7 +75,7 @@ fn an_environment_map_matches_the_cpu_reference_path_by_path() {
     // The Cornell box opened to a sky (its camera sees out of the front; light comes in there)
     // and a textured box under the same sky: light samples of the map, escaping rays with MIS.
     let Some(gpu) = context() else { return };
-    let textured = strata::scene::load(&crate::common::repo_path("tests/data/gltf-samples/BoxTextured/BoxTextured.gltf"), None).unwrap().scene;
+    let textured = strata::scene::load(&crate::common::repo_path("tests/data/gltf-samples/BoxTextured/BoxTextured.gltf"), None, None).unwrap().scene;
     let cornell = strata::scene::load_default(None).unwrap().scene;
     let (width, height, spp) = (32, 32, 8);
     for scene in [cornell, textured] {
@@ -91,15 +91,36 @@ fn an_environment_map_matches_the_cpu_reference_path_by_path() {
 }
 
 #[test]
+fn motion_blur_matches_the_cpu_reference_path_by_path() {
+    // scenes/motion-blur.toml: glTF animations keyed through the shutter (a linear slide, a
+    // rotation in eight segments), moving shadows and moving geometry seen by bounce rays, every
+    // path against the CPU twin at its own instant; and the same scene with the shutter closed
+    // at its opening instant, which must take the static fast path.
+    use strata::render::job::{Job, Overrides};
+    let Some(gpu) = context() else { return };
+    let settings = crate::common::repo_path("scenes/motion-blur.toml");
+    let job = Job::prepare(Some(&settings), &Overrides { width: Some(48), height: Some(36), ..Default::default() }).unwrap();
+    assert!(job.data.has_motion() && strata::render::features::Features::of(&job.data).motion);
+    let pass = whole_image_pass(48, 36, 8, 0, 6, 29);
+    let (gpu_paths, cpu_paths) = (gpu_path_radiance(&gpu, &job.data, &pass), cpu_path_radiance(&job.data, &pass));
+    let divergent = count_divergent(&gpu_paths, &cpu_paths);
+    assert!(divergent * 1000 < cpu_paths.len(), "{divergent} of {} paths diverge", cpu_paths.len());
+    let lit = cpu_paths.iter().filter(|c| c.max_element() > 0.0).count();
+    assert!(lit > cpu_paths.len() / 2, "only {lit} lit paths");
+    let closed = Job::prepare(Some(&settings), &Overrides { shutter_close: Some(0.0), width: Some(48), ..Default::default() }).unwrap();
+    assert!(!closed.data.has_motion());
+}
+
+#[test]
 fn plain_scenes_render_bit_identically_with_every_effect_compiled_in() {
     // A static pinhole scene on pipelines specialized for it, and on pipelines with the lens,
-    // textures, punctual lights, shadow and environment stages all compiled and dispatched: every
+    // textures, punctual lights, motion, shadow and environment stages all compiled and dispatched: every
     // path's radiance, and the film, bit for bit. The Cornell box (emitting triangles, black
     // environment) and BoxTextured (a texture under the white environment, no lights).
     use strata::render::features::Features;
     use strata::render::wavefront::Wavefront;
     let Some(gpu) = context() else { return };
-    let textured = strata::scene::load(&crate::common::repo_path("tests/data/gltf-samples/BoxTextured/BoxTextured.gltf"), None).unwrap().scene;
+    let textured = strata::scene::load(&crate::common::repo_path("tests/data/gltf-samples/BoxTextured/BoxTextured.gltf"), None, None).unwrap().scene;
     let cornell = strata::scene::load_default(None).unwrap().scene;
     let (width, height, spp) = (32, 32, 4);
     for scene in [cornell, textured] {
@@ -121,6 +142,18 @@ fn plain_scenes_render_bit_identically_with_every_effect_compiled_in() {
         assert_eq!(differing, 0, "{}: {differing} paths differ", scene.name);
         assert!(specialized.1 == everything.1, "{}: the films differ", scene.name);
     }
+}
+
+#[test]
+fn a_square_moving_sideways_blurs_into_the_linear_ramp_of_its_coverage() {
+    let Some(gpu) = context() else { return };
+    check_motion_blur_ramp(&on(&gpu));
+}
+
+#[test]
+fn a_moving_light_gives_the_time_average_of_its_closed_form() {
+    let Some(gpu) = context() else { return };
+    check_moving_light_irradiance(&on(&gpu));
 }
 
 #[test]

@@ -122,7 +122,7 @@ fn punctual_lights_and_textures_match_the_cpu_reference_path_by_path() {
     // (BoxTextured): every path on both devices, as in the Cornell box test.
     use strata::scene::PunctualLightKind::*;
     let Some(gpu) = context() else { return };
-    let textured = strata::scene::load(&repo_path("tests/data/gltf-samples/BoxTextured/BoxTextured.gltf"), None).unwrap().scene;
+    let textured = strata::scene::load(&repo_path("tests/data/gltf-samples/BoxTextured/BoxTextured.gltf"), None, None).unwrap().scene;
     assert!(!textured.textures.is_empty() && textured.environment == Vec3::ONE);
     let scenes = [
         lit_plane(Point, 2.0, 8.0),
@@ -161,7 +161,7 @@ fn deep_traversal_stacks_match_the_cpu_reference() {
     scene.environment = Vec3::ONE;
     let triangle = |positions: [Vec3; 3]| {
         let n = (positions[1] - positions[0]).cross(positions[2] - positions[0]).normalize();
-        strata::scene::Triangle { positions, normals: [n; 3], uvs: Default::default(), material: 0 }
+        strata::scene::Triangle { positions, normals: [n; 3], uvs: Default::default(), material: 0, motion: Vec::new() }
     };
     let count = 16384;
     scene.triangles = (0..count)
