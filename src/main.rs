@@ -422,6 +422,18 @@ fn bench_effects(context: &GpuContext, scene: &scene::Scene, settings: &RenderSe
     let lights = plain().lights.len();
     let split = SceneData::new(&split_emitters(scene, 3), width, height);
     variants.push((format!("{} lights in place of {lights}", split.lights.len()), split, depth));
+    let (lo, hi) = scene.bounds();
+    let slide = glam::Vec3::X * 0.05 * (hi - lo).max_element();
+    // What stands inside the room (off its walls, below its ceiling and light): the blocks.
+    let margin = (hi - lo) * 0.01;
+    let inside = |p: glam::Vec3| {
+        p.x > lo.x + margin.x && p.x < hi.x - margin.x && p.z > lo.z + margin.z && p.z < hi.z - margin.z && p.y < hi.y - margin.y
+    };
+    let blocks = with_motion(scene, slide, |t| t.positions.iter().all(|&p| inside(p)));
+    let moving = blocks.triangles.iter().filter(|t| !t.motion.is_empty()).count();
+    variants.push((format!("motion blur ({moving} triangles slide)"), SceneData::new(&blocks, width, height), depth));
+    let everything = with_motion(scene, slide, |_| true);
+    variants.push((format!("motion blur (all {} triangles slide)", everything.triangles.len()), SceneData::new(&everything, width, height), depth));
     for k in 1..depth {
         variants.push((format!("depth {k}"), plain(), k));
     }
@@ -438,8 +450,18 @@ fn bench_effects(context: &GpuContext, scene: &scene::Scene, settings: &RenderSe
         let plain = *plain_time.get_or_insert(per_sample);
         println!("  | {name} | {:.0} | {:.2}x |", per_sample * 1e9, per_sample / plain);
     }
-    println!("  motion blur: not supported yet");
     Ok(())
+}
+
+/// The scene with the triangles `select` picks moving by `offset` while the shutter is open
+/// (linearly: two keys).
+fn with_motion(scene: &scene::Scene, offset: glam::Vec3, select: impl Fn(&scene::Triangle) -> bool) -> scene::Scene {
+    let mut out = scene.clone();
+    for t in out.triangles.iter_mut().filter(|t| select(t)) {
+        let open = scene::TriangleKey { positions: t.positions, normals: t.normals };
+        t.motion = vec![open, scene::TriangleKey { positions: t.positions.map(|p| p + offset), ..open }];
+    }
+    out
 }
 
 /// The scene with every emitting triangle split into 4^levels (midpoint subdivision): the same

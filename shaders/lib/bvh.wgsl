@@ -50,27 +50,29 @@ struct ClosestHit {
     triangle: u32,
 }
 
-// Near child first; the far child goes on the stack only if its box is hit before the current
-// closest hit. With any_hit, returns at the first hit closer than t_max. `time` (in [0, 1)
-// across the shutter) places moving triangles; their boxes hold them at every instant.
-fn traverse_bvh(lane: u32, origin: vec3f, direction: vec3f, t_max: f32, any_hit: bool, time: f32) -> ClosestHit {
-    var closest = ClosestHit(t_max, 0.0, 0.0, NO_HIT);
-    if scene.triangle_count == 0u {
-        return closest;
-    }
-    let ray = prepare_watertight_ray(origin, direction);
-    let inverse_direction = safe_inverse(direction);
+// One tree: near child first; the far child goes on the stack only if its box is hit before the
+// current closest hit. With any_hit, returns at the first hit closer than the current one.
+// `moving` is a constant at both call sites, so each compiles only its own triangle test.
+fn traverse_tree(lane: u32, ray: WatertightRay, inverse_direction: vec3f, root: u32, found: ClosestHit,
+                 any_hit: bool, time: f32, moving: bool) -> ClosestHit {
+    var closest = found;
+    let origin = ray.origin;
     var stack = TraversalStack(vec4u(0u), vec4u(0u), 0u);
     // The current node is carried along, so each node is fetched once when its box is tested.
-    var node_index = 0u;
-    var node = load_bvh_node(0u);
-    if intersect_aabb(origin, inverse_direction, node.bounds_min, node.bounds_max, t_max) == F32_MAX {
+    var node_index = root;
+    var node = load_bvh_node(root);
+    if intersect_aabb(origin, inverse_direction, node.bounds_min, node.bounds_max, closest.t) == F32_MAX {
         return closest;
     }
     loop {
         if node.count > 0u {
             for (var i = node.left_first; i < node.left_first + node.count; i++) {
-                let p = triangle_positions(i, time);
+                var p: TriangleCorners;
+                if moving {
+                    p = moving_positions(i, time);
+                } else {
+                    p = still_positions(i);
+                }
                 let h = intersect_triangle(ray, p.v0, p.v1, p.v2, closest.t);
                 if h.hit {
                     closest = ClosestHit(h.t, h.b1, h.b2, i);
@@ -108,6 +110,25 @@ fn traverse_bvh(lane: u32, origin: vec3f, direction: vec3f, t_max: f32, any_hit:
         }
         node_index = stack_pop(&stack, lane);
         node = load_bvh_node(node_index);
+    }
+    return closest;
+}
+
+// The tree of triangles that stay put (from node 0, unless everything moves), then the tree of
+// moving ones (lib/motion.wgsl; src/bvh/ builds both) up to the closest hit so far. `time` (in
+// [0, 1) across the shutter) places moving triangles; their boxes hold them at every instant.
+fn traverse_bvh(lane: u32, origin: vec3f, direction: vec3f, t_max: f32, any_hit: bool, time: f32) -> ClosestHit {
+    var closest = ClosestHit(t_max, 0.0, 0.0, NO_HIT);
+    if scene.triangle_count == 0u {
+        return closest;
+    }
+    let ray = prepare_watertight_ray(origin, direction);
+    let inverse_direction = safe_inverse(direction);
+    if scene.moving_root != 0u {
+        closest = traverse_tree(lane, ray, inverse_direction, 0u, closest, any_hit, time, false);
+    }
+    if MOTION && scene.moving_root != NO_NODE && !(any_hit && closest.triangle != NO_HIT) {
+        closest = traverse_tree(lane, ray, inverse_direction, scene.moving_root, closest, any_hit, time, true);
     }
     return closest;
 }

@@ -38,27 +38,40 @@ fn keyed_vector(key: MotionKey, i: u32) -> vec3f {
     return (1.0 - key.fraction) * a + key.fraction * b;
 }
 
-// The triangle's corners at `time`.
-fn triangle_positions(triangle: u32, time: f32) -> TriangleCorners {
+fn still_positions(triangle: u32) -> TriangleCorners {
     let a = textureLoad(triangle_vertices, texel_coordinate(3u * triangle), 0);
     let b = textureLoad(triangle_vertices, texel_coordinate(3u * triangle + 1u), 0);
     let c = textureLoad(triangle_vertices, texel_coordinate(3u * triangle + 2u), 0);
-    if MOTION && a.w != 0u {
-        let key = motion_key(a.w, b.w, time);
-        return TriangleCorners(keyed_vector(key, 0u), keyed_vector(key, 1u), keyed_vector(key, 2u));
-    }
     return TriangleCorners(bitcast<vec3f>(a.xyz), bitcast<vec3f>(b.xyz), bitcast<vec3f>(c.xyz));
+}
+
+// A moving triangle's corners at `time`.
+fn moving_positions(triangle: u32, time: f32) -> TriangleCorners {
+    let first_key = textureLoad(triangle_vertices, texel_coordinate(3u * triangle), 0).w;
+    let segments = textureLoad(triangle_vertices, texel_coordinate(3u * triangle + 1u), 0).w;
+    let key = motion_key(first_key, segments, time);
+    return TriangleCorners(keyed_vector(key, 0u), keyed_vector(key, 1u), keyed_vector(key, 2u));
+}
+
+fn is_moving(triangle: u32) -> bool {
+    return MOTION && textureLoad(triangle_vertices, texel_coordinate(3u * triangle), 0).w != 0u;
+}
+
+// Any triangle's corners at `time`.
+fn triangle_positions(triangle: u32, time: f32) -> TriangleCorners {
+    if is_moving(triangle) {
+        return moving_positions(triangle, time);
+    }
+    return still_positions(triangle);
 }
 
 // The triangle's shading normals at `time`; `normals` are those it has if it stays put.
 fn triangle_normals(triangle: u32, time: f32, normals: TriangleCorners) -> TriangleCorners {
-    if MOTION {
+    if is_moving(triangle) {
         let first_key = textureLoad(triangle_vertices, texel_coordinate(3u * triangle), 0).w;
-        if first_key != 0u {
-            let segments = textureLoad(triangle_vertices, texel_coordinate(3u * triangle + 1u), 0).w;
-            let key = motion_key(first_key, segments, time);
-            return TriangleCorners(keyed_vector(key, 3u), keyed_vector(key, 4u), keyed_vector(key, 5u));
-        }
+        let segments = textureLoad(triangle_vertices, texel_coordinate(3u * triangle + 1u), 0).w;
+        let key = motion_key(first_key, segments, time);
+        return TriangleCorners(keyed_vector(key, 3u), keyed_vector(key, 4u), keyed_vector(key, 5u));
     }
     return normals;
 }

@@ -19,7 +19,8 @@ struct SceneParams {
     environment_texture: u32,
     environment_light: u32,
     environment_table: u32,
-    pad0: u32,
+    // The tree over moving triangles (lib/bvh.wgsl), NO_NODE if none.
+    moving_root: u32,
 }
 
 struct BvhNode {
@@ -67,6 +68,7 @@ struct TextureInfo {
 
 const NO_LIGHT: u32 = 0xffffffffu;
 const NO_TEXTURE: u32 = 0xffffffffu;
+const NO_NODE: u32 = 0xffffffffu;
 
 @group(0) @binding(0) var<uniform> scene: SceneParams;
 // What traversal reads at every step lives in textures, as raw 32-bit words: lavapipe fetches

@@ -22,6 +22,44 @@ pub struct Bvh {
     pub depth: usize,
 }
 
+/// Two trees in one node array: one over the triangles that stay put, from node 0, then one
+/// over those that move while the shutter is open, from `moving_root` (`NO_NODE` if none; 0
+/// where nothing stays put), their triangle slots after the first tree's. Traversal runs the
+/// moving triangles' interpolation in the second tree only: on lavapipe both sides of a branch
+/// run whatever the lanes take, so one tree holding both kinds would pay it at every test.
+pub struct SplitBvh {
+    pub bvh: Bvh,
+    pub moving_root: u32,
+}
+
+pub const NO_NODE: u32 = u32::MAX;
+
+impl SplitBvh {
+    /// `boxes` bound each triangle over the whole shutter; `moving[i]` says whether it moves.
+    pub fn build(boxes: &[(Vec3, Vec3)], moving: &[bool]) -> SplitBvh {
+        let (moved, still): (Vec<u32>, Vec<u32>) = (0..boxes.len() as u32).partition(|&i| moving[i as usize]);
+        let tree = |set: &[u32]| {
+            let mut bvh = Bvh::build_over_boxes(&set.iter().map(|&i| boxes[i as usize]).collect::<Vec<_>>());
+            bvh.triangle_order.iter_mut().for_each(|slot| *slot = set[*slot as usize]);
+            bvh
+        };
+        if moved.is_empty() || still.is_empty() {
+            let moving_root = if moved.is_empty() { NO_NODE } else { 0 };
+            return SplitBvh { bvh: tree(if moved.is_empty() { &still } else { &moved }), moving_root };
+        }
+        let (mut first, second) = (tree(&still), tree(&moved));
+        let (node_offset, slot_offset) = (first.nodes.len() as u32, first.triangle_order.len() as u32);
+        first.nodes.extend(second.nodes.iter().map(|n| BvhNode {
+            // An interior node's left_first is its second child; a leaf's, its first triangle slot.
+            left_first: n.left_first + if n.count > 0 { slot_offset } else { node_offset },
+            ..*n
+        }));
+        first.triangle_order.extend(second.triangle_order);
+        first.depth = first.depth.max(second.depth);
+        SplitBvh { bvh: first, moving_root: node_offset }
+    }
+}
+
 #[derive(Clone, Copy)]
 struct Aabb {
     min: Vec3,

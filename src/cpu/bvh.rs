@@ -1,7 +1,8 @@
 //! Twin of `shaders/lib/bvh.wgsl`: the same traversal order over the same flat nodes.
 
-use super::motion::triangle_positions;
-use super::intersect::{NO_HIT, intersect_aabb, intersect_triangle, prepare_watertight_ray, safe_inverse};
+use super::intersect::{NO_HIT, WatertightRay, intersect_aabb, intersect_triangle, prepare_watertight_ray, safe_inverse};
+use super::motion::{moving_positions, still_positions};
+use crate::bvh::NO_NODE;
 use crate::gpu::layouts::BvhNode;
 use crate::render::scene_data::SceneData;
 use glam::Vec3;
@@ -14,28 +15,35 @@ pub struct ClosestHit {
     pub triangle: u32,
 }
 
-pub fn traverse_bvh(scene: &SceneData, origin: Vec3, direction: Vec3, t_max: f32, any_hit: bool, time: f32) -> ClosestHit {
-    let mut closest = ClosestHit { t: t_max, b1: 0.0, b2: 0.0, triangle: NO_HIT };
-    if scene.params.triangle_count == 0 {
-        return closest;
-    }
-    let ray = prepare_watertight_ray(origin, direction);
-    let inverse_direction = safe_inverse(direction);
+/// One tree from `root`, from the closest hit `found` so far.
+#[allow(clippy::too_many_arguments)] // the WGSL twin's parameters
+pub fn traverse_tree(
+    scene: &SceneData,
+    ray: &WatertightRay,
+    inverse_direction: Vec3,
+    root: u32,
+    found: ClosestHit,
+    any_hit: bool,
+    time: f32,
+    moving: bool,
+) -> ClosestHit {
+    let mut closest = found;
+    let origin = ray.origin;
     let nodes = &scene.nodes;
     let bounds = |n: &BvhNode| (Vec3::from(n.bounds_min), Vec3::from(n.bounds_max));
     let mut stack = [0u32; crate::bvh::MAX_DEPTH];
     let mut stack_size = 0;
-    let mut node_index = 0u32;
-    let mut node = nodes[0];
+    let mut node_index = root;
+    let mut node = nodes[root as usize];
     let (lo, hi) = bounds(&node);
-    if intersect_aabb(origin, inverse_direction, lo, hi, t_max) == f32::MAX {
+    if intersect_aabb(origin, inverse_direction, lo, hi, closest.t) == f32::MAX {
         return closest;
     }
     loop {
         if node.count > 0 {
             for i in node.left_first..node.left_first + node.count {
-                let [p0, p1, p2] = triangle_positions(scene, i, time);
-                let h = intersect_triangle(&ray, p0, p1, p2, closest.t);
+                let [p0, p1, p2] = if moving { moving_positions(scene, i, time) } else { still_positions(scene, i) };
+                let h = intersect_triangle(ray, p0, p1, p2, closest.t);
                 if h.hit {
                     closest = ClosestHit { t: h.t, b1: h.b1, b2: h.b2, triangle: i };
                     if any_hit {
@@ -71,6 +79,24 @@ pub fn traverse_bvh(scene: &SceneData, origin: Vec3, direction: Vec3, t_max: f32
         stack_size -= 1;
         node_index = stack[stack_size];
         node = nodes[node_index as usize];
+    }
+    closest
+}
+
+/// The tree of triangles that stay put, then the tree of moving ones (`bvh::SplitBvh`).
+pub fn traverse_bvh(scene: &SceneData, origin: Vec3, direction: Vec3, t_max: f32, any_hit: bool, time: f32) -> ClosestHit {
+    let mut closest = ClosestHit { t: t_max, b1: 0.0, b2: 0.0, triangle: NO_HIT };
+    if scene.params.triangle_count == 0 {
+        return closest;
+    }
+    let ray = prepare_watertight_ray(origin, direction);
+    let inverse_direction = safe_inverse(direction);
+    let moving_root = scene.params.moving_root;
+    if moving_root != 0 {
+        closest = traverse_tree(scene, &ray, inverse_direction, 0, closest, any_hit, time, false);
+    }
+    if moving_root != NO_NODE && !(any_hit && closest.triangle != NO_HIT) {
+        closest = traverse_tree(scene, &ray, inverse_direction, moving_root, closest, any_hit, time, true);
     }
     closest
 }

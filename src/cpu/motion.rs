@@ -36,15 +36,21 @@ fn triangle_keys(scene: &SceneData, triangle: u32) -> Option<(u32, u32)> {
     (first_key != 0).then(|| (first_key, texel(scene, 3 * triangle + 1)[3].to_bits()))
 }
 
-/// The triangle's corners at `time`.
+pub fn still_positions(scene: &SceneData, triangle: u32) -> [Vec3; 3] {
+    [0, 1, 2].map(|c| Vec3::from_slice(&texel(scene, 3 * triangle + c)[..3]))
+}
+
+/// A moving triangle's corners at `time`.
+pub fn moving_positions(scene: &SceneData, triangle: u32, time: f32) -> [Vec3; 3] {
+    let first_key = texel(scene, 3 * triangle)[3].to_bits();
+    let segments = texel(scene, 3 * triangle + 1)[3].to_bits();
+    let key = motion_key(first_key, segments, time);
+    [0, 1, 2].map(|i| keyed_vector(scene, key, i))
+}
+
+/// Any triangle's corners at `time`.
 pub fn triangle_positions(scene: &SceneData, triangle: u32, time: f32) -> [Vec3; 3] {
-    match triangle_keys(scene, triangle) {
-        Some((first_key, segments)) => {
-            let key = motion_key(first_key, segments, time);
-            [0, 1, 2].map(|i| keyed_vector(scene, key, i))
-        }
-        None => [0, 1, 2].map(|c| Vec3::from_slice(&texel(scene, 3 * triangle + c)[..3])),
-    }
+    if triangle_keys(scene, triangle).is_some() { moving_positions(scene, triangle, time) } else { still_positions(scene, triangle) }
 }
 
 /// The triangle's shading normals at `time`; `normals` are those it has if it stays put.

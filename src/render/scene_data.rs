@@ -1,7 +1,7 @@
 //! The scene flattened into the arrays both renderers read: the GPU uploads them as bind group 0
 //! (`shaders/lib/scene.wgsl`), the CPU reference reads the very same arrays.
 
-use crate::bvh::Bvh;
+use crate::bvh::{NO_NODE, SplitBvh};
 use crate::render::distributions::{discrete_cdf_words, piecewise_constant_2d_words};
 use crate::render::filters::{FILTER_TABULATED, FilterKind, filter_table_words};
 use crate::scene::settings::LightSelection;
@@ -61,7 +61,8 @@ impl SceneData {
             .iter()
             .map(|t| t.swept_positions().fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(lo, hi), p| (lo.min(p), hi.max(p))))
             .collect();
-        let bvh = Bvh::build_over_boxes(&boxes);
+        let moving: Vec<bool> = scene.triangles.iter().map(|t| !t.motion.is_empty()).collect();
+        let SplitBvh { bvh, moving_root } = SplitBvh::build(&boxes, &moving);
         let scene_radius = scene
             .triangles
             .iter()
@@ -183,7 +184,7 @@ impl SceneData {
             environment_texture: layouts::NO_TEXTURE,
             environment_light: layouts::NO_LIGHT,
             environment_table: 0,
-            pad0: 0,
+            moving_root,
         };
         let mut data = SceneData {
             params,
@@ -286,9 +287,10 @@ impl SceneData {
     }
 
     /// Whether some triangle moves while the shutter is open (`MOTION` in
-    /// `shaders/lib/motion.wgsl`): their keys follow the triangles' vertices.
+    /// `shaders/lib/motion.wgsl`): they have a tree of their own, their keys follow the
+    /// triangles' vertices.
     pub fn has_motion(&self) -> bool {
-        self.triangle_vertices.len() > 3 * self.params.triangle_count as usize
+        self.params.moving_root != NO_NODE
     }
 
     /// Whether the camera samples a lens (`LENS` in `shaders/lib/camera.wgsl`).

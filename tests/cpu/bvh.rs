@@ -115,14 +115,21 @@ fn traversal_finds_the_same_closest_hit_as_brute_force() {
 
 #[test]
 fn traversal_finds_moving_triangles_wherever_they_are_in_the_shutter() {
-    // Half the triangles move: three keys each, every corner on a path of its own (up to 3
-    // units per segment, several triangle sizes), so their boxes must hold the whole sweep. At
-    // random instants, the traversal must find what testing every triangle at that instant does.
+    // Half the triangles move, then all of them: three keys each, every corner on a path of its
+    // own (up to 3 units per segment), so their boxes must hold the whole sweep, in a tree of
+    // their own after the still triangles' (from the root when nothing stays put). At random
+    // instants, the traversal must find what testing every triangle at that instant does.
+    for stride in [2, 1] {
+        check_moving_traversal(stride);
+    }
+}
+
+fn check_moving_traversal(stride: usize) {
     use strata::cpu::motion::triangle_positions;
     use strata::scene::TriangleKey;
     let mut rng = Pcg32::seed_from_u64(3);
     let mut scene = scene_of(&random_triangles(&mut rng, 2000));
-    for t in scene.triangles.iter_mut().step_by(2) {
+    for t in scene.triangles.iter_mut().step_by(stride) {
         let mut keys = vec![TriangleKey { positions: t.positions, normals: t.normals }];
         for _ in 0..2 {
             let last = keys.last().unwrap().positions;
@@ -132,8 +139,31 @@ fn traversal_finds_moving_triangles_wherever_they_are_in_the_shutter() {
         t.motion = keys;
     }
     let data = SceneData::new(&scene, 16, 16);
-    assert!(data.has_motion());
     let count = scene.triangles.len() as u32;
+    let moving_slots = (0..count).filter(|&i| data.triangle_vertices[3 * i as usize][3].to_bits() != 0).count() as u32;
+    assert_eq!(moving_slots, count / stride as u32);
+    assert!((count - moving_slots..count).all(|i| data.triangle_vertices[3 * i as usize][3].to_bits() != 0), "moving triangles come last");
+    // Each tree's leaves hold its own kind only, every slot once.
+    let slots_under = |root: u32| {
+        let (mut stack, mut slots) = (vec![root], Vec::new());
+        while let Some(i) = stack.pop() {
+            let n = data.nodes[i as usize];
+            if n.count > 0 {
+                slots.extend(n.left_first..n.left_first + n.count);
+            } else {
+                stack.extend([i + 1, n.left_first]);
+            }
+        }
+        slots.sort();
+        slots
+    };
+    let still = count - moving_slots;
+    assert_eq!(slots_under(data.params.moving_root), (still..count).collect::<Vec<_>>());
+    if still > 0 {
+        assert_eq!(slots_under(0), (0..still).collect::<Vec<_>>());
+    } else {
+        assert_eq!(data.params.moving_root, 0);
+    }
     let mut hits = 0;
     for _ in 0..20_000 {
         let origin = Vec3::new(rng.random(), rng.random(), rng.random()) * 14.0 - Vec3::splat(2.0);
