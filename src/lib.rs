@@ -4,8 +4,8 @@
 //!
 //! | module | what | shader twin |
 //! |---|---|---|
-//! | [`scene`] | format-agnostic scene; glTF 2.0 import | |
-//! | [`bvh`] | binned-SAH build, flat 32-byte nodes | `shaders/lib/bvh.wgsl` (traversal) |
+//! | [`scene`] | format-agnostic scene; glTF 2.0 import and animation | |
+//! | [`bvh`] | binned-SAH build, flat 32-byte nodes, still and moving trees | `shaders/lib/bvh.wgsl` (traversal) |
 //! | [`gpu`] | device, `#import` composer with source map, struct layouts, test harness | |
 //! | [`render`] | progressive driver; `render::wavefront`, one fn per stage; scene arrays | `shaders/wavefront/*.wgsl` |
 //! | [`cpu`] | reference kernel, one module per shader file | `shaders/lib/*.wgsl` |
@@ -13,8 +13,8 @@
 //!
 //! Twins: `cpu::rng` ⇔ `lib/rng.wgsl`, `cpu::sampler` ⇔ `lib/sampler.wgsl`, `cpu::sampling` ⇔
 //! `lib/sampling.wgsl`, `cpu::distribution` ⇔ `lib/distribution.wgsl`, `cpu::environment` ⇔
-//! `lib/environment.wgsl`, `cpu::intersect` ⇔
-//! `lib/intersect.wgsl`, `cpu::bvh` ⇔ `lib/bvh.wgsl`, `cpu::texture` ⇔ `lib/texture.wgsl`,
+//! `lib/environment.wgsl`, `cpu::intersect` ⇔ `lib/intersect.wgsl`, `cpu::motion` ⇔
+//! `lib/motion.wgsl`, `cpu::bvh` ⇔ `lib/bvh.wgsl`, `cpu::texture` ⇔ `lib/texture.wgsl`,
 //! `cpu::surface` ⇔ `lib/surface.wgsl`, `cpu::bsdf` ⇔ `lib/bsdf.wgsl`, `cpu::light` ⇔
 //! `lib/light.wgsl`, `cpu::camera` ⇔ `lib/camera.wgsl`, `cpu::film` ⇔ `lib/film.wgsl`, and
 //! `cpu::wavefront::{generate_camera_rays, intersect_closest, handle_escaped_rays, shade,

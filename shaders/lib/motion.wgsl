@@ -38,6 +38,17 @@ fn keyed_vector(key: MotionKey, i: u32) -> vec3f {
     return (1.0 - key.fraction) * a + key.fraction * b;
 }
 
+// The key at or before `time` of a moving triangle.
+fn triangle_key(triangle: u32, time: f32) -> MotionKey {
+    let first_key = textureLoad(triangle_vertices, texel_coordinate(3u * triangle), 0).w;
+    let segments = textureLoad(triangle_vertices, texel_coordinate(3u * triangle + 1u), 0).w;
+    return motion_key(first_key, segments, time);
+}
+
+fn is_moving(triangle: u32) -> bool {
+    return MOTION && textureLoad(triangle_vertices, texel_coordinate(3u * triangle), 0).w != 0u;
+}
+
 fn still_positions(triangle: u32) -> TriangleCorners {
     let a = textureLoad(triangle_vertices, texel_coordinate(3u * triangle), 0);
     let b = textureLoad(triangle_vertices, texel_coordinate(3u * triangle + 1u), 0);
@@ -47,14 +58,8 @@ fn still_positions(triangle: u32) -> TriangleCorners {
 
 // A moving triangle's corners at `time`.
 fn moving_positions(triangle: u32, time: f32) -> TriangleCorners {
-    let first_key = textureLoad(triangle_vertices, texel_coordinate(3u * triangle), 0).w;
-    let segments = textureLoad(triangle_vertices, texel_coordinate(3u * triangle + 1u), 0).w;
-    let key = motion_key(first_key, segments, time);
+    let key = triangle_key(triangle, time);
     return TriangleCorners(keyed_vector(key, 0u), keyed_vector(key, 1u), keyed_vector(key, 2u));
-}
-
-fn is_moving(triangle: u32) -> bool {
-    return MOTION && textureLoad(triangle_vertices, texel_coordinate(3u * triangle), 0).w != 0u;
 }
 
 // Any triangle's corners at `time`.
@@ -67,11 +72,9 @@ fn triangle_positions(triangle: u32, time: f32) -> TriangleCorners {
 
 // The triangle's shading normals at `time`; `normals` are those it has if it stays put.
 fn triangle_normals(triangle: u32, time: f32, normals: TriangleCorners) -> TriangleCorners {
-    if is_moving(triangle) {
-        let first_key = textureLoad(triangle_vertices, texel_coordinate(3u * triangle), 0).w;
-        let segments = textureLoad(triangle_vertices, texel_coordinate(3u * triangle + 1u), 0).w;
-        let key = motion_key(first_key, segments, time);
-        return TriangleCorners(keyed_vector(key, 3u), keyed_vector(key, 4u), keyed_vector(key, 5u));
+    if !is_moving(triangle) {
+        return normals;
     }
-    return normals;
+    let key = triangle_key(triangle, time);
+    return TriangleCorners(keyed_vector(key, 3u), keyed_vector(key, 4u), keyed_vector(key, 5u));
 }

@@ -30,10 +30,15 @@ fn keyed_vector(scene: &SceneData, key: MotionKey, i: u32) -> Vec3 {
     (1.0 - key.fraction) * a + key.fraction * b
 }
 
-/// Where the triangle's keys start, and how many segments they span (None: it stays put).
-fn triangle_keys(scene: &SceneData, triangle: u32) -> Option<(u32, u32)> {
+/// The key at or before `time` of a moving triangle.
+fn triangle_key(scene: &SceneData, triangle: u32, time: f32) -> MotionKey {
     let first_key = texel(scene, 3 * triangle)[3].to_bits();
-    (first_key != 0).then(|| (first_key, texel(scene, 3 * triangle + 1)[3].to_bits()))
+    let segments = texel(scene, 3 * triangle + 1)[3].to_bits();
+    motion_key(first_key, segments, time)
+}
+
+pub fn is_moving(scene: &SceneData, triangle: u32) -> bool {
+    texel(scene, 3 * triangle)[3].to_bits() != 0
 }
 
 pub fn still_positions(scene: &SceneData, triangle: u32) -> [Vec3; 3] {
@@ -42,24 +47,20 @@ pub fn still_positions(scene: &SceneData, triangle: u32) -> [Vec3; 3] {
 
 /// A moving triangle's corners at `time`.
 pub fn moving_positions(scene: &SceneData, triangle: u32, time: f32) -> [Vec3; 3] {
-    let first_key = texel(scene, 3 * triangle)[3].to_bits();
-    let segments = texel(scene, 3 * triangle + 1)[3].to_bits();
-    let key = motion_key(first_key, segments, time);
+    let key = triangle_key(scene, triangle, time);
     [0, 1, 2].map(|i| keyed_vector(scene, key, i))
 }
 
 /// Any triangle's corners at `time`.
 pub fn triangle_positions(scene: &SceneData, triangle: u32, time: f32) -> [Vec3; 3] {
-    if triangle_keys(scene, triangle).is_some() { moving_positions(scene, triangle, time) } else { still_positions(scene, triangle) }
+    if is_moving(scene, triangle) { moving_positions(scene, triangle, time) } else { still_positions(scene, triangle) }
 }
 
 /// The triangle's shading normals at `time`; `normals` are those it has if it stays put.
 pub fn triangle_normals(scene: &SceneData, triangle: u32, time: f32, normals: [Vec3; 3]) -> [Vec3; 3] {
-    match triangle_keys(scene, triangle) {
-        Some((first_key, segments)) => {
-            let key = motion_key(first_key, segments, time);
-            [3, 4, 5].map(|i| keyed_vector(scene, key, i))
-        }
-        None => normals,
+    if !is_moving(scene, triangle) {
+        return normals;
     }
+    let key = triangle_key(scene, triangle, time);
+    [3, 4, 5].map(|i| keyed_vector(scene, key, i))
 }

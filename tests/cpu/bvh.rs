@@ -125,7 +125,7 @@ fn traversal_finds_moving_triangles_wherever_they_are_in_the_shutter() {
 }
 
 fn check_moving_traversal(stride: usize) {
-    use strata::cpu::motion::triangle_positions;
+    use strata::cpu::motion::{is_moving, triangle_positions};
     use strata::scene::TriangleKey;
     let mut rng = Pcg32::seed_from_u64(3);
     let mut scene = scene_of(&random_triangles(&mut rng, 2000));
@@ -140,9 +140,9 @@ fn check_moving_traversal(stride: usize) {
     }
     let data = SceneData::new(&scene, 16, 16);
     let count = scene.triangles.len() as u32;
-    let moving_slots = (0..count).filter(|&i| data.triangle_vertices[3 * i as usize][3].to_bits() != 0).count() as u32;
+    let moving_slots = (0..count).filter(|&i| is_moving(&data, i)).count() as u32;
     assert_eq!(moving_slots, count / stride as u32);
-    assert!((count - moving_slots..count).all(|i| data.triangle_vertices[3 * i as usize][3].to_bits() != 0), "moving triangles come last");
+    assert!((count - moving_slots..count).all(|i| is_moving(&data, i)), "moving triangles come last");
     // Each tree's leaves hold its own kind only, every slot once.
     let slots_under = |root: u32| {
         let (mut stack, mut slots) = (vec![root], Vec::new());
@@ -186,7 +186,7 @@ fn check_moving_traversal(stride: usize) {
     assert!(hits > 5000, "the test rays should hit often ({hits})");
     // The keys: at the instant of each key the triangle is exactly there, halfway between keys
     // halfway between them.
-    let moving = (0..count).find(|&i| data.triangle_vertices[3 * i as usize][3].to_bits() != 0).unwrap();
+    let moving = (0..count).find(|&i| is_moving(&data, i)).unwrap();
     let [a, b, c] = [0.0, 0.25, 0.5].map(|t| triangle_positions(&data, moving, t));
     for corner in 0..3 {
         assert!((b[corner] - (a[corner] + c[corner]) / 2.0).length() < 1e-5);

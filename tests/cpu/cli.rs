@@ -68,6 +68,21 @@ fn bad_settings_are_errors() {
 }
 
 #[test]
+fn shutter_flags_blur_an_animated_file() {
+    // BoxAnimated's inner box turns and rises between 1 and 1.5 s: blurred, and said so; a shutter
+    // that closes before it opens is an error naming the file.
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/gltf-samples/BoxAnimated/BoxAnimated.gltf");
+    let exr = temp_dir("shutter").join("box.exr");
+    let (scene, out) = (scene.to_str().unwrap(), exr.to_str().unwrap());
+    let common = ["--device", "cpu", "--spp", "2", "--width", "16", "-o", out];
+    let (ok, stderr) = strata(&[&["render", scene, "--shutter-open", "1", "--shutter-close", "1.5"][..], &common].concat());
+    assert!(ok && stderr.contains("motion blur: 62 of 254 triangles move"), "{stderr}");
+    let (ok, stderr) = strata(&[&["render", scene], &common[..]].concat());
+    assert!(ok && stderr.contains("animations are ignored"), "{stderr}");
+    expect_error(&[&["render", scene, "--shutter-open", "2", "--shutter-close", "1"], &common[..]].concat(), &["BoxAnimated.gltf", "shutter"]);
+}
+
+#[test]
 fn cpu_render_writes_exr_and_png() {
     let dir = temp_dir("render");
     let exr = dir.join("box.exr");
