@@ -28,7 +28,12 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 
 def gltf_document(meshes, materials, camera=None, extensions_used=(), lights=()):
     """meshes: list of (name, material index, positions [(x,y,z)], normals, indices);
-    lights: list of (KHR_lights_punctual light, node without the extension)."""
+    lights: list of (KHR_lights_punctual light, node without the extension). Materials are
+    Lambertian (KHR_materials_specular with factor 0: no specular coat) unless marked glossy."""
+    for m in materials:
+        if not m.pop("glossy", False):
+            m.setdefault("extensions", {})["KHR_materials_specular"] = {"specularFactor": 0}
+            extensions_used = sorted(set(extensions_used) | {"KHR_materials_specular"})
     blob = bytearray()
     accessors, views, gl_meshes, nodes = [], [], [], []
 

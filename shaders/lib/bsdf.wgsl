@@ -1,6 +1,11 @@
-// The Lambertian BSDF, evaluated and sampled in the shading frame.
+// The BSDFs, evaluated and sampled about the shading normal: the Lambertian one (test harnesses),
+// and the glTF material's.
 // Rust twin: src/cpu/bsdf.rs.
 #import "lib/sampling.wgsl"
+
+// Specialization: a scene of Lambertian surfaces alone (no metal, no specular coat) compiles no
+// microfacet code; its BSDF is then exactly what the full one computes for such surfaces.
+override GLOSSY: bool = true;
 
 fn lambert_f(albedo: vec3f) -> vec3f {
     return albedo * INV_PI;
@@ -13,4 +18,153 @@ fn sample_lambert(normal: vec3f, u: vec2f) -> vec3f {
 
 fn lambert_pdf(normal: vec3f, wi: vec3f) -> f32 {
     return cosine_hemisphere_pdf(max(dot(normal, wi), 0.0));
+}
+
+// glTF 2.0's metallic-roughness BSDF (the specification's appendix B): a Lambertian base under a
+// dielectric GGX coat (F0 = 0.04, times KHR_materials_specular's factor), mixed by `metallic`
+// with a GGX conductor tinted by the base colour, both with Schlick's Fresnel and the separable
+// Smith masking-shadowing. Directions point away from the surface; n is the shading normal on
+// the side of wo.
+struct Bsdf {
+    base_color: vec3f,
+    metallic: f32,
+    roughness: f32,
+    specular: f32,
+}
+
+// GGX's alpha = roughness^2, kept off 0: the lobe of a perfect mirror is a delta that neither
+// sampling nor evaluation in f32 can hold (at alpha = 1e-3 the peak of D is 3e5).
+const MIN_ALPHA: f32 = 1e-3;
+
+fn ggx_alpha(roughness: f32) -> f32 {
+    return max(roughness * roughness, MIN_ALPHA);
+}
+
+fn ggx_d(alpha: f32, n_h: f32) -> f32 {
+    if n_h <= 0.0 {
+        return 0.0;
+    }
+    let a2 = alpha * alpha;
+    let t = n_h * n_h * (a2 - 1.0) + 1.0;
+    return a2 / (PI * t * t);
+}
+
+// Smith's G1 for GGX over 2 n.x, so that the visibility term V = G1(l) G1(v) / (4 n.l n.v) is
+// the product of this factor at n.l and at n.v.
+fn ggx_visibility_factor(alpha: f32, n_x: f32) -> f32 {
+    let a2 = alpha * alpha;
+    return 1.0 / (n_x + sqrt(a2 + (1.0 - a2) * n_x * n_x));
+}
+
+fn ggx_g1(alpha: f32, n_x: f32) -> f32 {
+    return 2.0 * n_x * ggx_visibility_factor(alpha, n_x);
+}
+
+fn schlick_weight(v_h: f32) -> f32 {
+    let m = clamp(1.0 - v_h, 0.0, 1.0);
+    let m2 = m * m;
+    return m2 * m2 * m;
+}
+
+fn luminance(c: vec3f) -> f32 {
+    return dot(c, vec3f(0.2126, 0.7152, 0.0722));
+}
+
+fn bsdf_f(m: Bsdf, n: vec3f, wo: vec3f, wi: vec3f) -> vec3f {
+    let n_o = dot(n, wo);
+    let n_i = dot(n, wi);
+    if n_o <= 0.0 || n_i <= 0.0 {
+        return vec3f(0.0);
+    }
+    if !GLOSSY {
+        return m.base_color * INV_PI;
+    }
+    let h = normalize(wo + wi);
+    let v_h = dot(wo, h);
+    let alpha = ggx_alpha(m.roughness);
+    let specular = ggx_d(alpha, dot(n, h)) * ggx_visibility_factor(alpha, n_i) * ggx_visibility_factor(alpha, n_o);
+    let w = schlick_weight(v_h);
+    let f_dielectric = m.specular * (0.04 + 0.96 * w);
+    let dielectric = (1.0 - f_dielectric) * m.base_color * INV_PI + vec3f(f_dielectric * specular);
+    let metal = (m.base_color + (vec3f(1.0) - m.base_color) * w) * specular;
+    return (1.0 - m.metallic) * dielectric + m.metallic * metal;
+}
+
+// Whether the surface reflects anything at all.
+fn reflects(m: Bsdf) -> bool {
+    return any(m.base_color != vec3f(0.0)) || m.metallic > 0.0 || m.specular > 0.0;
+}
+
+// The probability of sampling the specular lobe, from wo alone: each lobe's reflectance
+// estimated with the Fresnel term at n.wo.
+fn specular_probability(m: Bsdf, n_o: f32) -> f32 {
+    if !GLOSSY {
+        return 0.0;
+    }
+    let w = schlick_weight(n_o);
+    let f_dielectric = m.specular * (0.04 + 0.96 * w);
+    let specular = (1.0 - m.metallic) * f_dielectric + m.metallic * luminance(m.base_color + (vec3f(1.0) - m.base_color) * w);
+    let diffuse = (1.0 - m.metallic) * (1.0 - f_dielectric) * luminance(m.base_color);
+    if specular + diffuse <= 0.0 {
+        return 0.0;
+    }
+    return specular / (specular + diffuse);
+}
+
+// GGX's distribution of visible normals, sampled as Heitz ("Sampling the GGX Distribution of
+// Visible Normals", JCGT 2018) does: wo in the shading frame, stretched to the hemisphere
+// configuration, a point on the projected disk, back to the ellipsoid.
+fn sample_ggx_visible_normal(alpha: f32, wo: vec3f, u: vec2f) -> vec3f {
+    let vh = normalize(vec3f(alpha * wo.x, alpha * wo.y, wo.z));
+    let lensq = vh.x * vh.x + vh.y * vh.y;
+    var t1 = vec3f(1.0, 0.0, 0.0);
+    if lensq > 0.0 {
+        t1 = vec3f(-vh.y, vh.x, 0.0) / sqrt(lensq);
+    }
+    let t2 = cross(vh, t1);
+    let r = sqrt(u.x);
+    let phi = 2.0 * PI * u.y;
+    let p1 = r * cos(phi);
+    let s = 0.5 * (1.0 + vh.z);
+    let p2 = (1.0 - s) * sqrt(max(0.0, 1.0 - p1 * p1)) + s * r * sin(phi);
+    let nh = p1 * t1 + p2 * t2 + sqrt(max(0.0, 1.0 - p1 * p1 - p2 * p2)) * vh;
+    return normalize(vec3f(alpha * nh.x, alpha * nh.y, max(0.0, nh.z)));
+}
+
+// The density of wi: the lobes' mixture, the specular one by visible normals,
+// D_wo(h) / (4 wo.h) = G1(wo) D(h) / (4 n.wo).
+fn bsdf_pdf(m: Bsdf, n: vec3f, wo: vec3f, wi: vec3f) -> f32 {
+    let n_o = dot(n, wo);
+    let n_i = dot(n, wi);
+    if n_o <= 0.0 || n_i <= 0.0 {
+        return 0.0;
+    }
+    if !GLOSSY {
+        return cosine_hemisphere_pdf(n_i);
+    }
+    let p_specular = specular_probability(m, n_o);
+    let alpha = ggx_alpha(m.roughness);
+    let h = normalize(wo + wi);
+    let specular = ggx_g1(alpha, n_o) * ggx_d(alpha, dot(n, h)) / (4.0 * n_o);
+    return p_specular * specular + (1.0 - p_specular) * cosine_hemisphere_pdf(n_i);
+}
+
+// A direction by the lobes' mixture: `u_lobe` picks the lobe, `u` places the direction in it.
+// Zero where it would go below the surface (the specular lobe's reflection of a grazing wo).
+fn sample_bsdf(m: Bsdf, n: vec3f, wo: vec3f, u_lobe: f32, u: vec2f) -> vec3f {
+    let frame = frame_from_normal(n);
+    let n_o = dot(n, wo);
+    if n_o <= 0.0 {
+        return vec3f(0.0);
+    }
+    if GLOSSY && u_lobe < specular_probability(m, n_o) {
+        let local_wo = vec3f(dot(frame.tangent, wo), dot(frame.bitangent, wo), n_o);
+        let h = frame_to_world(frame, sample_ggx_visible_normal(ggx_alpha(m.roughness), local_wo, u));
+        let wi = 2.0 * dot(wo, h) * h - wo;
+        if dot(n, wi) <= 0.0 {
+            return vec3f(0.0);
+        }
+        return wi;
+    }
+    return frame_to_world(frame, sample_cosine_hemisphere(u));
 }

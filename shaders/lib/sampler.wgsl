@@ -13,7 +13,8 @@ const DIMS_PER_BOUNCE: u32 = 8u;
 const BOUNCE_LIGHT_CHOICE: u32 = 0u;   // 1D
 const BOUNCE_LIGHT_POSITION: u32 = 1u; // 2D
 const BOUNCE_BSDF: u32 = 3u;           // 2D
-const BOUNCE_ROULETTE: u32 = 5u;       // 1D; 6 and 7 reserved
+const BOUNCE_ROULETTE: u32 = 5u;       // 1D
+const BOUNCE_LOBE: u32 = 6u;           // 1D: which BSDF lobe; 7 reserved
 
 const SAMPLER_INDEPENDENT: u32 = 0u;
 const SAMPLER_STRATIFIED: u32 = 1u;

@@ -46,6 +46,9 @@ struct Material {
     base_color_texture: u32,
     emission: vec3f,
     double_sided: u32,
+    metallic: f32,
+    roughness: f32,
+    specular: f32,
 }
 
 struct Light {
@@ -79,7 +82,7 @@ const NO_NODE: u32 = 0xffffffffu;
 // Three texels per triangle, one per vertex (xyz), in BVH order; then the keys of moving
 // triangles (lib/motion.wgsl).
 @group(0) @binding(2) var triangle_vertices: texture_2d<u32>;
-// Five texels per triangle (TriangleShading), two per material (Material).
+// Five texels per triangle (TriangleShading), three per material (Material).
 @group(0) @binding(3) var triangle_shading: texture_2d<u32>;
 @group(0) @binding(4) var materials: texture_2d<u32>;
 // Four texels per light (Light).
@@ -111,9 +114,10 @@ fn load_triangle_shading(triangle: u32) -> TriangleShading {
 }
 
 fn load_material(material: u32) -> Material {
-    let a = textureLoad(materials, texel_coordinate(2u * material), 0);
-    let b = textureLoad(materials, texel_coordinate(2u * material + 1u), 0);
-    return Material(bitcast<vec3f>(a.xyz), a.w, bitcast<vec3f>(b.xyz), b.w);
+    let a = textureLoad(materials, texel_coordinate(3u * material), 0);
+    let b = textureLoad(materials, texel_coordinate(3u * material + 1u), 0);
+    let c = bitcast<vec3f>(textureLoad(materials, texel_coordinate(3u * material + 2u), 0).xyz);
+    return Material(bitcast<vec3f>(a.xyz), a.w, bitcast<vec3f>(b.xyz), b.w, c.x, c.y, c.z);
 }
 
 fn load_light(light: u32) -> Light {

@@ -7,6 +7,7 @@
 override TEXTURES: bool = true;
 #import "lib/intersect.wgsl"
 #import "lib/motion.wgsl"
+#import "lib/bsdf.wgsl"
 
 struct Surface {
     position: vec3f,
@@ -19,7 +20,8 @@ struct Surface {
     // Twice the triangle's area times the unflipped unit normal: cross(p1 - p0, p2 - p0).
     area: f32,
     front_face: bool,
-    albedo: vec3f,
+    // The material there (its base colour textured).
+    bsdf: Bsdf,
     // Radiance emitted toward the ray (zero from the back of a single-sided emitter).
     emission: vec3f,
     light: u32,
@@ -53,11 +55,12 @@ fn surface_at(triangle: u32, b1: f32, b2: f32, direction: vec3f, time: f32) -> S
         ns = s.geometric_normal;
     }
     s.shading_normal = ns;
-    s.albedo = material.base_color;
+    var base_color = material.base_color;
     if TEXTURES && material.base_color_texture != NO_TEXTURE {
         let uv = b0 * attributes.uv0 + b1 * attributes.uv1 + b2 * attributes.uv2;
-        s.albedo *= sample_texture(material.base_color_texture, uv).xyz;
+        base_color *= sample_texture(material.base_color_texture, uv).xyz;
     }
+    s.bsdf = Bsdf(base_color, material.metallic, material.roughness, material.specular);
     let emits = s.front_face || material.double_sided != 0u;
     s.emission = select(vec3f(0.0), material.emission, emits);
     s.light = attributes.light;

@@ -41,12 +41,12 @@ fn shade(@builtin(global_invocation_id) id: vec3u) {
         }
         path.radiance += path.throughput * s.emission * weight;
     }
-    if depth >= pass_params.max_depth || all(s.albedo == vec3f(0.0)) {
+    if depth >= pass_params.max_depth || !reflects(s.bsdf) {
         paths[ray.path] = path;
         return;
     }
     let key = path_sample_key(ray.path);
-    let f = lambert_f(s.albedo);
+    let wo = -ray.direction;
 
     // Next-event estimation: one light sample, MIS-weighted against BSDF sampling.
     if scene.light_count > 0u {
@@ -54,9 +54,10 @@ fn shade(@builtin(global_invocation_id) id: vec3u) {
                               sample_2d(key, bounce_dimension(depth, BOUNCE_LIGHT_POSITION)), path.time);
         let cos_surface = dot(ls.wi, s.shading_normal);
         if ls.pdf > 0.0 && cos_surface > 0.0 && dot(ls.wi, s.geometric_normal) > 0.0 && any(ls.radiance != vec3f(0.0)) {
+            let f = bsdf_f(s.bsdf, s.shading_normal, wo, ls.wi);
             var weight = 1.0;
             if !ls.is_delta {
-                weight = power_heuristic(ls.pdf, lambert_pdf(s.shading_normal, ls.wi));
+                weight = power_heuristic(ls.pdf, bsdf_pdf(s.bsdf, s.shading_normal, wo, ls.wi));
             }
             let contribution = path.throughput * f * ls.radiance * (cos_surface * weight / ls.pdf);
             let origin = offset_ray_origin(s.position, s.position_error, s.geometric_normal, ls.wi);
@@ -70,14 +71,15 @@ fn shade(@builtin(global_invocation_id) id: vec3u) {
     }
 
     // Continue the path by sampling the BSDF.
-    let wi = sample_lambert(s.shading_normal, sample_2d(key, bounce_dimension(depth, BOUNCE_BSDF)));
-    let bsdf_pdf = lambert_pdf(s.shading_normal, wi);
+    let wi = sample_bsdf(s.bsdf, s.shading_normal, wo, sample_1d(key, bounce_dimension(depth, BOUNCE_LOBE)),
+                         sample_2d(key, bounce_dimension(depth, BOUNCE_BSDF)));
+    let pdf = bsdf_pdf(s.bsdf, s.shading_normal, wo, wi);
     // A direction below the geometric surface would leak light through it.
-    if bsdf_pdf == 0.0 || dot(wi, s.geometric_normal) <= 0.0 {
+    if pdf == 0.0 || dot(wi, s.geometric_normal) <= 0.0 {
         paths[ray.path] = path;
         return;
     }
-    path.throughput *= s.albedo; // f cos / pdf for a cosine-sampled Lambertian
+    path.throughput *= bsdf_f(s.bsdf, s.shading_normal, wo, wi) * (dot(wi, s.shading_normal) / pdf);
     // Russian roulette from the second bounce on (pbrt-v4's rule): survive with probability
     // equal to the largest throughput component, and reweight the survivors.
     if ROULETTE && depth >= 1u {
@@ -94,5 +96,5 @@ fn shade(@builtin(global_invocation_id) id: vec3u) {
     paths[ray.path] = path;
     let origin = offset_ray_origin(s.position, s.position_error, s.geometric_normal, wi);
     rays[next_queue_offset() + atomicAdd(&queues.ray_count[(depth + 1u) & 1u], 1u)] =
-        RayWorkItem(origin, ray.path, wi, bsdf_pdf);
+        RayWorkItem(origin, ray.path, wi, pdf);
 }

@@ -13,6 +13,7 @@ pub const BOUNCE_LIGHT_CHOICE: u32 = 0;
 pub const BOUNCE_LIGHT_POSITION: u32 = 1;
 pub const BOUNCE_BSDF: u32 = 3;
 pub const BOUNCE_ROULETTE: u32 = 5;
+pub const BOUNCE_LOBE: u32 = 6;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct SampleKey {

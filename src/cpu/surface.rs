@@ -1,5 +1,6 @@
 //! Twin of `shaders/lib/surface.wgsl`: the shading point at a hit.
 
+use super::bsdf::Bsdf;
 use super::motion::{triangle_normals, triangle_positions};
 use super::intersect::interpolation_error;
 use super::texture::sample_texture;
@@ -15,7 +16,8 @@ pub struct Surface {
     pub shading_normal: Vec3,
     pub area: f32,
     pub front_face: bool,
-    pub albedo: Vec3,
+    /// The material there (its base colour textured).
+    pub bsdf: Bsdf,
     pub emission: Vec3,
     pub light: u32,
 }
@@ -44,11 +46,12 @@ pub fn surface_at(scene: &SceneData, triangle: u32, b1: f32, b2: f32, direction:
     if !(shading_normal.dot(-direction) > 0.0) {
         shading_normal = geometric_normal;
     }
-    let mut albedo = Vec3::from(material.base_color);
+    let mut base_color = Vec3::from(material.base_color);
     if material.base_color_texture != NO_TEXTURE {
         let uv = b0 * Vec2::from(attributes.uv0) + b1 * Vec2::from(attributes.uv1) + b2 * Vec2::from(attributes.uv2);
-        albedo *= sample_texture(scene, material.base_color_texture, uv).truncate();
+        base_color *= sample_texture(scene, material.base_color_texture, uv).truncate();
     }
+    let bsdf = Bsdf { base_color, metallic: material.metallic, roughness: material.roughness, specular: material.specular };
     let emits = front_face || material.double_sided != 0;
     Surface {
         position,
@@ -57,7 +60,7 @@ pub fn surface_at(scene: &SceneData, triangle: u32, b1: f32, b2: f32, direction:
         shading_normal,
         area,
         front_face,
-        albedo,
+        bsdf,
         emission: if emits { Vec3::from(material.emission) } else { Vec3::ZERO },
         light: attributes.light,
     }

@@ -2,7 +2,7 @@
 //! of the WGSL entry points. `trace_path` runs them in the order the GPU dispatches them, so a
 //! path's radiance is summed in the same order on both devices.
 
-use super::bsdf::{lambert_f, lambert_pdf, sample_lambert};
+use super::bsdf::{bsdf_f, bsdf_pdf, reflects, sample_bsdf};
 use super::bvh::{trace_closest, trace_occluded};
 use super::camera::generate_camera_ray;
 use super::film::{SampleBatch, batch_add, film_merge, is_accumulable};
@@ -79,11 +79,11 @@ pub fn shade(scene: &SceneData, pass: &PassParams, depth: u32, ray: &RayWorkItem
         radiance += throughput * s.emission * weight;
     }
     path.radiance = radiance.to_array();
-    if depth >= pass.max_depth || s.albedo == Vec3::ZERO {
+    if depth >= pass.max_depth || !reflects(&s.bsdf) {
         return out;
     }
     let key = path_sample_key(pass, ray.path);
-    let f = lambert_f(s.albedo);
+    let wo = -direction;
 
     if scene.params.light_count > 0 {
         let ls = sample_light(
@@ -95,7 +95,8 @@ pub fn shade(scene: &SceneData, pass: &PassParams, depth: u32, ray: &RayWorkItem
         );
         let cos_surface = ls.wi.dot(s.shading_normal);
         if ls.pdf > 0.0 && cos_surface > 0.0 && ls.wi.dot(s.geometric_normal) > 0.0 && ls.radiance != Vec3::ZERO {
-            let weight = if ls.is_delta { 1.0 } else { power_heuristic(ls.pdf, lambert_pdf(s.shading_normal, ls.wi)) };
+            let f = bsdf_f(&s.bsdf, s.shading_normal, wo, ls.wi);
+            let weight = if ls.is_delta { 1.0 } else { power_heuristic(ls.pdf, bsdf_pdf(&s.bsdf, s.shading_normal, wo, ls.wi)) };
             let contribution = throughput * f * ls.radiance * (cos_surface * weight / ls.pdf);
             let origin = offset_ray_origin(s.position, s.position_error, s.geometric_normal, ls.wi);
             let target = if ls.is_delta { ls.position } else { offset_ray_origin(ls.position, ls.position_error, ls.normal, -ls.wi) };
@@ -110,12 +111,18 @@ pub fn shade(scene: &SceneData, pass: &PassParams, depth: u32, ray: &RayWorkItem
         }
     }
 
-    let wi = sample_lambert(s.shading_normal, sample_2d(&scene.sampler, key, bounce_dimension(depth, BOUNCE_BSDF)));
-    let bsdf_pdf = lambert_pdf(s.shading_normal, wi);
-    if bsdf_pdf == 0.0 || wi.dot(s.geometric_normal) <= 0.0 {
+    let wi = sample_bsdf(
+        &s.bsdf,
+        s.shading_normal,
+        wo,
+        sample_1d(&scene.sampler, key, bounce_dimension(depth, BOUNCE_LOBE)),
+        sample_2d(&scene.sampler, key, bounce_dimension(depth, BOUNCE_BSDF)),
+    );
+    let pdf = bsdf_pdf(&s.bsdf, s.shading_normal, wo, wi);
+    if pdf == 0.0 || wi.dot(s.geometric_normal) <= 0.0 {
         return out;
     }
-    throughput *= s.albedo;
+    throughput *= bsdf_f(&s.bsdf, s.shading_normal, wo, wi) * (wi.dot(s.shading_normal) / pdf);
     if scene.russian_roulette && depth >= 1 {
         let m = throughput.max_element();
         if m < 1.0 {
@@ -129,7 +136,7 @@ pub fn shade(scene: &SceneData, pass: &PassParams, depth: u32, ray: &RayWorkItem
     }
     path.throughput = throughput.to_array();
     let origin = offset_ray_origin(s.position, s.position_error, s.geometric_normal, wi);
-    out.continuation = Some(RayWorkItem { origin: origin.to_array(), path: ray.path, direction: wi.to_array(), bsdf_pdf });
+    out.continuation = Some(RayWorkItem { origin: origin.to_array(), path: ray.path, direction: wi.to_array(), bsdf_pdf: pdf });
     out
 }
 

@@ -45,6 +45,10 @@ pub struct Material {
     pub base_color_texture: u32,
     pub emission: [f32; 3],
     pub double_sided: u32,
+    pub metallic: f32,
+    pub roughness: f32,
+    pub specular: f32,
+    pub pad0: u32,
 }
 
 pub const LIGHT_TRIANGLE: u32 = 0;

@@ -42,6 +42,7 @@ pub static EMBEDDED: &[(&str, &str)] = embed![
     "wavefront/shade.wgsl",
     "wavefront/state.wgsl",
     "wavefront/trace_shadow_rays.wgsl",
+    "test/bsdf_test.wgsl",
     "test/distribution_test.wgsl",
     "test/film_test.wgsl",
     "test/platform_probe.wgsl",

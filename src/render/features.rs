@@ -20,6 +20,8 @@ pub struct Features {
     pub environment: bool,
     /// An environment map (`ENVIRONMENT_MAP`): map lookups, and its sampling as a light.
     pub environment_map: bool,
+    /// Metals or specular coats (`GLOSSY`): the microfacet lobes of the BSDF.
+    pub glossy: bool,
     /// Triangles that move while the shutter is open (`MOTION`): the time dimension is read and
     /// moving triangles are placed at each path's instant.
     pub motion: bool,
@@ -35,6 +37,7 @@ impl Features {
             light_sampling: true,
             environment: true,
             environment_map: true,
+            glossy: true,
             motion: true,
         };
 
@@ -46,6 +49,7 @@ impl Features {
             light_sampling: scene.params.light_count > 0,
             environment: scene.params.environment != [0.0; 3],
             environment_map: scene.has_environment_map(),
+            glossy: scene.materials.iter().any(|m| m.metallic > 0.0 || m.specular > 0.0),
             motion: scene.has_motion(),
         }
     }
@@ -58,18 +62,20 @@ impl Features {
             light_sampling: self.light_sampling || other.light_sampling,
             environment: self.environment || other.environment,
             environment_map: self.environment_map || other.environment_map,
+            glossy: self.glossy || other.glossy,
             motion: self.motion || other.motion,
         }
     }
 
     /// The override constants these features set (each shader takes those it declares).
-    pub fn constants(self) -> [(&'static str, f64); 5] {
+    pub fn constants(self) -> [(&'static str, f64); 6] {
         let flag = |on: bool| if on { 1.0 } else { 0.0 };
         [
             ("LENS", flag(self.lens)),
             ("TEXTURES", flag(self.textures)),
             ("PUNCTUAL_LIGHTS", flag(self.punctual_lights)),
             ("ENVIRONMENT_MAP", flag(self.environment_map)),
+            ("GLOSSY", flag(self.glossy)),
             ("MOTION", flag(self.motion)),
         ]
     }

@@ -160,6 +160,10 @@ impl SceneData {
                 base_color_texture: m.base_color_texture.unwrap_or(layouts::NO_TEXTURE),
                 emission: m.emission.to_array(),
                 double_sided: m.double_sided as u32,
+                metallic: m.metallic,
+                roughness: m.roughness,
+                specular: m.specular,
+                pad0: 0,
             })
             .collect();
 

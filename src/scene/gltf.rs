@@ -40,7 +40,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 /// Extensions Strata implements; a file that requires any other one is refused.
-const SUPPORTED_EXTENSIONS: &[&str] = &["KHR_lights_punctual", "KHR_materials_emissive_strength"];
+const SUPPORTED_EXTENSIONS: &[&str] = &["KHR_lights_punctual", "KHR_materials_emissive_strength", "KHR_materials_specular"];
 
 /// Triangles are addressed by u32 on the GPU.
 const MAX_TRIANGLES: u64 = u32::MAX as u64;
@@ -988,7 +988,7 @@ impl Builder<'_> {
             return Ok(ids);
         }
         let (converted, uv_set) = match material.index() {
-            None => (Material::default(), None),
+            None => (Material::gltf_default(), None),
             Some(index) => self.convert_material(&material, index)?,
         };
         let id = self.materials.len() as u32;
@@ -1022,6 +1022,21 @@ impl Builder<'_> {
             self.warnings
                 .push(format!("{label}: emissiveTexture is not supported; the surface emits emissiveFactor uniformly"));
         }
+        let unit = |name: &str, x: f32| {
+            if x.is_finite() && (0.0..=1.0).contains(&x) { Ok(x) } else { Err(format!("{label}: {name} {x} must lie in [0, 1]")) }
+        };
+        let metallic = unit("metallicFactor", pbr.metallic_factor())?;
+        let roughness = unit("roughnessFactor", pbr.roughness_factor())?;
+        // KHR_materials_specular's strength only (its colour and textures are not read).
+        let specular = match material.specular() {
+            Some(s) => unit("KHR_materials_specular specularFactor", s.specular_factor())?,
+            None => 1.0,
+        };
+        if pbr.metallic_roughness_texture().is_some() {
+            self.warnings.push(format!(
+                "{label}: metallicRoughnessTexture is not supported yet; metallicFactor and roughnessFactor apply uniformly"
+            ));
+        }
         let (base_color_texture, uv_set) = match pbr.base_color_texture() {
             Some(info) => (Some(self.texture(&info.texture())?), Some(info.tex_coord())),
             None => (None, None),
@@ -1030,6 +1045,9 @@ impl Builder<'_> {
             name: material.name().map_or_else(|| format!("material {index}"), str::to_owned),
             base_color: clamped,
             base_color_texture,
+            metallic,
+            roughness,
+            specular,
             emission,
             double_sided: material.double_sided(),
         };

@@ -94,13 +94,22 @@ pub struct Texture {
     pub wrap_t: Wrap,
 }
 
-/// Lambertian material with optional emission.
+/// glTF's metallic-roughness material (the BSDF of `shaders/lib/bsdf.wgsl`) with optional
+/// emission.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Material {
     pub name: String,
-    /// Linear albedo; multiplied by the texture where there is one.
+    /// Linear albedo (of the diffuse base, or a metal's reflectance); multiplied by the texture
+    /// where there is one.
     pub base_color: Vec3,
     pub base_color_texture: Option<u32>,
+    /// 0: a dielectric (a diffuse base under a specular coat), 1: a metal.
+    pub metallic: f32,
+    /// Perceptual roughness; GGX's alpha is its square.
+    pub roughness: f32,
+    /// The dielectric coat's strength (KHR_materials_specular; 1 in core glTF, 0: the diffuse
+    /// base alone, a Lambertian surface).
+    pub specular: f32,
     /// Emitted radiance (emissiveFactor times KHR_materials_emissive_strength).
     pub emission: Vec3,
     /// Emits from both faces when true, from the front face (counter-clockwise winding) only otherwise.
@@ -108,15 +117,26 @@ pub struct Material {
 }
 
 impl Default for Material {
+    /// A white Lambertian surface (no specular coat), not emissive, single-sided: what the
+    /// analytic tests assume.
     fn default() -> Self {
-        // glTF's default material: white, not emissive, single-sided.
         Material {
             name: "default".into(),
             base_color: Vec3::ONE,
             base_color_texture: None,
+            metallic: 0.0,
+            roughness: 1.0,
+            specular: 0.0,
             emission: Vec3::ZERO,
             double_sided: false,
         }
+    }
+}
+
+impl Material {
+    /// glTF's default material: white, fully metallic and rough (the specification's defaults).
+    pub fn gltf_default() -> Material {
+        Material { metallic: 1.0, specular: 1.0, ..Material::default() }
     }
 }
 

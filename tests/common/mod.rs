@@ -1,6 +1,7 @@
 //! Helpers shared by the cpu and gpu test binaries.
 #![allow(dead_code)]
 
+pub mod bsdf;
 pub mod chi2;
 pub mod effects;
 pub mod hard;

@@ -288,9 +288,9 @@ fn triangle_without_indices_gets_its_geometric_normal() {
     assert_eq!(t.positions, [Vec3::ZERO, Vec3::X, Vec3::Y]);
     assert_eq!(t.normals, [Vec3::Z; 3]);
     assert_eq!(t.uvs, [Vec2::ZERO; 3]);
-    // No material in the file: one shared default material.
+    // No material in the file: one shared default material, glTF's (white, metallic 1, roughness 1).
     assert_eq!(scene.materials.len(), 1);
-    assert_eq!(scene.materials[0], strata::scene::Material::default());
+    assert_eq!(scene.materials[0], strata::scene::Material::gltf_default());
     assert_eq!(load_sample("Triangle/Triangle.gltf").scene.triangles.len(), 1);
 }
 
@@ -310,7 +310,7 @@ fn mesh_primitive_modes_imports_triangles_and_warns_about_points_and_lines() {
     };
     assert_eq!((count_near(-2.0), count_near(0.0), count_near(2.0)), (6, 4, 6));
     // None of the primitives has a material: they share one default material.
-    assert_eq!(scene.materials, vec![strata::scene::Material::default()]);
+    assert_eq!(scene.materials, vec![strata::scene::Material::gltf_default()]);
     // Every triangle of every mode faces +z: strips alternate their winding correctly.
     for t in &scene.triangles {
         assert!(t.cross().z > 0.0, "triangle {:?} faces away", t.positions);

@@ -3,6 +3,7 @@
 #[path = "../common/mod.rs"]
 mod common;
 
+mod bsdf;
 mod bvh;
 mod cli;
 mod effects;

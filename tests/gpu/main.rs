@@ -5,6 +5,7 @@
 #[path = "../common/mod.rs"]
 mod common;
 
+mod bsdf;
 mod effects;
 mod equivalence;
 mod hard_accumulation;

@@ -1,0 +1,29 @@
+// Test harness: glTF's metallic-roughness BSDF of lib/bsdf.wgsl about the normal +z. Output two
+// vec4f per query: (the sampled wi, its pdf) and (f(wo, wi), 0); wi is zero for a sample lost
+// below the surface.
+#import "lib/bsdf.wgsl"
+
+struct BsdfQuery {
+    base_color: vec3f,
+    metallic: f32,
+    wo: vec3f,
+    roughness: f32,
+    u: vec3f, // lobe choice, then the 2D sample
+    specular: f32,
+}
+
+@group(0) @binding(0) var<storage, read> queries: array<BsdfQuery>;
+@group(0) @binding(1) var<storage, read_write> outputs: array<vec4f>;
+
+@compute @workgroup_size(64)
+fn bsdf_test(@builtin(global_invocation_id) id: vec3u) {
+    if id.x >= arrayLength(&queries) {
+        return;
+    }
+    let q = queries[id.x];
+    let m = Bsdf(q.base_color, q.metallic, q.roughness, q.specular);
+    let n = vec3f(0.0, 0.0, 1.0);
+    let wi = sample_bsdf(m, n, q.wo, q.u.x, q.u.yz);
+    outputs[2u * id.x] = vec4f(wi, bsdf_pdf(m, n, q.wo, wi));
+    outputs[2u * id.x + 1u] = vec4f(bsdf_f(m, n, q.wo, wi), 0.0);
+}

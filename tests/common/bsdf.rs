@@ -1,0 +1,120 @@
+//! The checks of glTF's metallic-roughness BSDF, written once against a sampler of it, so the cpu
+//! binary runs them on the CPU twin and the gpu binary on the WGSL (`shaders/test/bsdf_test.wgsl`).
+
+use super::chi2::{chi2_test, corrected_significance};
+use super::warps::{Binning, cell_probabilities};
+use glam::Vec3;
+use strata::cpu::bsdf::{Bsdf, bsdf_pdf};
+
+/// One BSDF sample per input (u_lobe, u0, u1) for the material `m` about the normal +z and the
+/// outgoing direction `wo`: (wi, pdf) and (f, 0) as the sampler computes them; wi is zero where
+/// the sample is lost below the surface.
+pub type BsdfSampler<'a> = &'a dyn Fn(&Bsdf, Vec3, &[[f32; 3]]) -> Vec<[[f32; 4]; 2]>;
+
+/// The materials and directions tested: a diffuse-heavy plastic, half-metal, full metal, at
+/// three roughnesses and three angles of incidence (normal, 45 degrees, grazing at 80 degrees).
+pub fn cases() -> Vec<(String, Bsdf, Vec3)> {
+    let mut out = Vec::new();
+    for metallic in [0.0, 0.5, 1.0] {
+        for roughness in [0.3, 0.6, 1.0] {
+            for degrees in [0.0f32, 45.0, 80.0] {
+                let t = degrees.to_radians();
+                let bsdf = Bsdf { base_color: Vec3::new(0.8, 0.5, 0.2), metallic, roughness, specular: 1.0 };
+                out.push((format!("metallic {metallic}, roughness {roughness}, wo at {degrees} degrees"), bsdf, Vec3::new(t.sin(), 0.0, t.cos())));
+            }
+        }
+    }
+    out
+}
+
+pub fn uniform_inputs(count: usize, seed: u64) -> Vec<[f32; 3]> {
+    use rand::{RngExt, SeedableRng};
+    let mut rng = rand_pcg::Pcg32::seed_from_u64(seed);
+    (0..count).map(|_| [rng.random(), rng.random(), rng.random()]).collect()
+}
+
+/// Sampled directions binned over the hemisphere in (cos theta, phi), against each cell's
+/// probability from `bsdf_pdf` (the CPU twin's), plus a cell for the samples lost below the
+/// surface, expected with the probability the pdf leaves over the hemisphere: the density must
+/// be the sampler's and integrate to what it keeps. Each sample's own pdf must agree with it.
+pub fn check_sampling_follows_the_pdf(sample: BsdfSampler) {
+    let cases = cases();
+    let significance = corrected_significance(cases.len() as u32);
+    for (k, (name, m, wo)) in cases.iter().enumerate() {
+        let outputs = sample(m, *wo, &uniform_inputs(200_000, 7000 + k as u64));
+        let (m, wo) = (*m, *wo);
+        let binning = Binning {
+            nx: 16,
+            ny: 32,
+            a_range: (0.0, 1.0),
+            b_range: (0.0, std::f64::consts::TAU),
+            cell_of: |s| {
+                let w = Vec3::new(s[0], s[1], s[2]);
+                ((w.length() - 1.0).abs() < 1e-4).then(|| (w.z as f64, (w.y.atan2(w.x) as f64).rem_euclid(std::f64::consts::TAU)))
+            },
+            density: Box::new(move |z, phi| {
+                let s = (1.0 - z * z).max(0.0).sqrt();
+                let wi = Vec3::new((s * phi.cos()) as f32, (s * phi.sin()) as f32, z as f32);
+                bsdf_pdf(&m, Vec3::Z, wo, wi) as f64
+            }),
+        };
+        let mut probabilities = cell_probabilities(&binning);
+        let kept: f64 = probabilities.iter().sum();
+        assert!(kept <= 1.0 + 1e-3, "{name}: the pdf integrates to {kept} over the hemisphere");
+        probabilities.push((1.0 - kept).max(0.0));
+        let mut counts = vec![0.0; probabilities.len()];
+        for [s, _] in &outputs {
+            let wi = Vec3::new(s[0], s[1], s[2]);
+            if wi == Vec3::ZERO {
+                *counts.last_mut().unwrap() += 1.0;
+                continue;
+            }
+            let pdf = bsdf_pdf(&m, Vec3::Z, wo, wi);
+            assert!((s[3] - pdf).abs() <= 1e-3 * pdf.max(1.0), "{name}: a sample's pdf {} against {pdf} for {wi}", s[3]);
+            let (z, phi) = (binning.cell_of)(s).unwrap_or_else(|| panic!("{name}: {wi} is not a unit vector"));
+            let i = ((z * 16.0) as usize).min(15);
+            let j = ((phi / std::f64::consts::TAU * 32.0) as usize).min(31);
+            counts[j * 16 + i] += 1.0;
+        }
+        chi2_test(name, &counts, &probabilities, significance).unwrap_or_else(|e| panic!("{e}"));
+    }
+}
+
+/// The white furnace: a white metal reflects at most what it receives, E[f cos / pdf] <= 1 at
+/// every angle (single-scattering GGX loses what would scatter twice between microfacets: the
+/// cpu binary prints the figures), and a smooth white metal reflects all of it. Returns the
+/// albedos (roughness, degrees, metal, plastic).
+pub fn check_white_furnace(sample: BsdfSampler) -> Vec<(f32, f32, f64, f64)> {
+    let mut table = Vec::new();
+    for roughness in [0.0f32, 0.25, 0.5, 0.75, 1.0] {
+        for degrees in [0.0f32, 45.0, 80.0] {
+            let t = degrees.to_radians();
+            let wo = Vec3::new(t.sin(), 0.0, t.cos());
+            let albedo = |metallic: f32| {
+                let m = Bsdf { base_color: Vec3::ONE, metallic, roughness, specular: 1.0 };
+                let outputs = sample(&m, wo, &uniform_inputs(100_000, 9000 + (roughness * 8.0) as u64 + degrees as u64));
+                let weights: Vec<f64> = outputs
+                    .iter()
+                    .map(|[s, f]| if s[3] > 0.0 { f[1] as f64 * s[2] as f64 / s[3] as f64 } else { 0.0 })
+                    .collect();
+                let n = weights.len() as f64;
+                let mean = weights.iter().sum::<f64>() / n;
+                let variance = weights.iter().map(|w| (w - mean).powi(2)).sum::<f64>() / (n - 1.0);
+                let error = (variance / n).sqrt();
+                // The dielectric's diffuse base is weighted by 1 - F(v.h), as glTF's appendix B
+                // writes it, which at oblique incidence gives back more than the coat took (up to
+                // 35% at 80 degrees for a smooth white plastic): checked at normal incidence only.
+                if metallic == 1.0 || degrees == 0.0 {
+                    assert!(mean <= 1.0 + 5.0 * error + 1e-6, "metallic {metallic}, roughness {roughness}, {degrees} degrees: albedo {mean} +- {error} exceeds 1");
+                }
+                mean
+            };
+            let (metal, plastic) = (albedo(1.0), albedo(0.0));
+            if roughness == 0.0 {
+                assert!((metal - 1.0).abs() < 2e-3, "a smooth white metal at {degrees} degrees reflects {metal}");
+            }
+            table.push((roughness, degrees, metal, plastic));
+        }
+    }
+    table
+}

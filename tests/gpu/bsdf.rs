@@ -1,0 +1,101 @@
+//! glTF's metallic-roughness BSDF on the GPU (`shaders/test/bsdf_test.wgsl`): its sampling
+//! against the density, and the white furnace, as the cpu binary checks its twin; and every
+//! sample against the CPU twin's.
+
+use crate::common::bsdf::*;
+use crate::context;
+use glam::Vec3;
+use strata::cpu::bsdf::{Bsdf, bsdf_f, bsdf_pdf, sample_bsdf};
+use strata::gpu::GpuContext;
+use strata::gpu::harness::{KernelData, run_test_kernel};
+
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct BsdfQuery {
+    base_color: [f32; 3],
+    metallic: f32,
+    wo: [f32; 3],
+    roughness: f32,
+    u: [f32; 3],
+    specular: f32,
+}
+
+fn on(gpu: &GpuContext) -> impl Fn(&Bsdf, Vec3, &[[f32; 3]]) -> Vec<[[f32; 4]; 2]> + '_ {
+    move |m, wo, inputs| {
+        let queries: Vec<BsdfQuery> = inputs
+            .iter()
+            .map(|&u| BsdfQuery { base_color: m.base_color.to_array(), metallic: m.metallic, wo: wo.to_array(), roughness: m.roughness, u, specular: m.specular })
+            .collect();
+        let out: Vec<[f32; 4]> = run_test_kernel(gpu, "test/bsdf_test.wgsl", "bsdf_test", &queries, 2 * queries.len(), [f32::NAN; 4], &KernelData::default()).unwrap();
+        out.chunks(2).map(|c| [c[0], c[1]]).collect()
+    }
+}
+
+#[test]
+fn sampling_follows_the_pdf_for_every_lobe_mix() {
+    let Some(gpu) = context() else { return };
+    check_sampling_follows_the_pdf(&on(&gpu));
+}
+
+#[test]
+fn a_white_material_reflects_at_most_what_it_receives() {
+    let Some(gpu) = context() else { return };
+    check_white_furnace(&on(&gpu));
+}
+
+#[test]
+fn every_sample_matches_the_cpu_twin() {
+    // Directions, densities and values of the same samples, to within f32 rounding of the
+    // operations (sqrt, trigonometry and normalize round differently on the two devices).
+    let Some(gpu) = context() else { return };
+    let sample = on(&gpu);
+    for (name, m, wo) in cases() {
+        let inputs = uniform_inputs(2000, 11);
+        for (u, [s, f]) in inputs.iter().zip(sample(&m, wo, &inputs)) {
+            let wi = sample_bsdf(&m, Vec3::Z, wo, u[0], [u[1], u[2]]);
+            let gpu_wi = Vec3::new(s[0], s[1], s[2]);
+            assert!((gpu_wi - wi).abs().max_element() < 1e-4 || (wi == Vec3::ZERO) == (gpu_wi == Vec3::ZERO) && wi.z.abs() < 1e-3, "{name}, u {u:?}: gpu {gpu_wi}, cpu {wi}");
+            if wi != Vec3::ZERO && gpu_wi != Vec3::ZERO {
+                let (pdf, value) = (bsdf_pdf(&m, Vec3::Z, wo, gpu_wi), bsdf_f(&m, Vec3::Z, wo, gpu_wi));
+                assert!((s[3] - pdf).abs() <= 1e-3 * pdf.max(1.0), "{name}: pdf gpu {} cpu {pdf}", s[3]);
+                assert!((Vec3::new(f[0], f[1], f[2]) - value).abs().max_element() <= 1e-3 * value.max_element().max(1.0), "{name}: f gpu {f:?} cpu {value}");
+            }
+        }
+    }
+}
+
+#[test]
+fn glossy_and_textured_scenes_match_the_cpu_reference_path_by_path() {
+    // The Cornell box with its white a glossy plastic, its red wall a rough metal and its green
+    // wall a nearly smooth one; BoxTextured as a textured half-metal: light sampling, BSDF
+    // sampling of both lobes and MIS between them, path by path against the CPU twin.
+    use crate::common::{cpu_path_radiance, whole_image_pass};
+    use crate::equivalence::{count_divergent, gpu_path_radiance};
+    use strata::render::features::Features;
+    use strata::render::scene_data::SceneData;
+    let Some(gpu) = context() else { return };
+    let mut cornell = strata::scene::load_default(None).unwrap().scene;
+    for m in &mut cornell.materials {
+        (m.metallic, m.roughness, m.specular) = match m.name.as_str() {
+            "white" => (0.0, 0.4, 1.0),
+            "red" => (1.0, 0.3, 1.0),
+            "green" => (1.0, 0.05, 1.0),
+            _ => (m.metallic, m.roughness, m.specular),
+        };
+    }
+    let mut textured = strata::scene::load(&crate::common::repo_path("tests/data/gltf-samples/BoxTextured/BoxTextured.gltf"), None, None).unwrap().scene;
+    for m in &mut textured.materials {
+        (m.metallic, m.roughness, m.specular) = (0.5, 0.5, 1.0);
+    }
+    let (width, height, spp) = (32, 32, 8);
+    for scene in [cornell, textured] {
+        let data = SceneData::new(&scene, width, height);
+        assert!(Features::of(&data).glossy, "{}", scene.name);
+        let pass = whole_image_pass(width, height, spp, 0, 6, 17);
+        let (gpu_paths, cpu_paths) = (gpu_path_radiance(&gpu, &data, &pass), cpu_path_radiance(&data, &pass));
+        let divergent = count_divergent(&gpu_paths, &cpu_paths);
+        assert!(divergent * 1000 < cpu_paths.len(), "{}: {divergent} of {} paths diverge", scene.name, cpu_paths.len());
+        let lit = cpu_paths.iter().filter(|c| c.max_element() > 0.0).count();
+        assert!(lit > cpu_paths.len() / 2, "{}: only {lit} lit paths", scene.name);
+    }
+}
