@@ -14,6 +14,9 @@ sky.exr           A 256 x 128 latitude-longitude sky: gradient, dim ground, a sm
 motion-blur.gltf  A box sliding sideways and a bar spinning a quarter turn (glTF node
                   animations, 0 to 1 s) beside a still sphere, under an area light: motion-blur.toml
                   opens the shutter for the first half second.
+materials.gltf    Two rows of spheres on a floor, roughness 0.05 to 1 from left to right: gold-coloured
+                  metal at the back, red plastic (a diffuse base under a specular coat) in front;
+                  lit by sky.exr (materials.toml).
 slanted-edge.gltf An emitting half-plane, its edge 5 degrees off the vertical, seen head-on: the
                   edge response of each pixel filter.
 hard/cornell-tiny.gltf   The Cornell box 1e-4 times as large (0.55 mm across), at the origin.
@@ -371,6 +374,26 @@ def motion_blur():
     return doc
 
 
+def materials_scene():
+    """Metal (back row) and plastic (front row) spheres, roughness growing to the right."""
+    verts, faces = icosphere(4)
+    roughnesses = [0.05, 0.25, 0.5, 0.75, 1.0]
+    meshes = [quads_mesh("floor", 0, [[[-8, 0, -8], [8, 0, -8], [8, 0, 8], [-8, 0, 8]]], lambda p: [0, 1, 0], scale=1)]
+    materials = [grey("grey", 0.5)]
+    r = 0.4
+    for row, (kind, z) in enumerate([("metal", -0.6), ("plastic", 0.45)]):
+        for i, roughness in enumerate(roughnesses):
+            c = [(i - 2) * 1.0, r, z]
+            if kind == "metal":
+                pbr = {"baseColorFactor": [1.0, 0.78, 0.34, 1], "metallicFactor": 1, "roughnessFactor": roughness}
+            else:
+                pbr = {"baseColorFactor": [0.7, 0.06, 0.04, 1], "metallicFactor": 0, "roughnessFactor": roughness}
+            materials.append({"name": f"{kind} {roughness}", "pbrMetallicRoughness": pbr, "glossy": True})
+            meshes.append((f"{kind} {roughness}", len(materials) - 1, [tuple(c[k] + r * v[k] for k in range(3)) for v in verts],
+                           [tuple(v) for v in verts], [k for f in faces for k in f]))
+    return gltf_document(meshes, materials, look_from("front", [0, 3.0, 4.2], [0, 0.2, -0.1], 38, aspect=2.0))
+
+
 def environment_scene():
     """A sphere and a box on a floor, for the sky map: sun shadows and sky light."""
     verts, faces = icosphere(3)
@@ -390,7 +413,7 @@ write_exr(os.path.join(HERE, "sky.exr"), 256, 128, sky)
 for name, doc in [("cornell-box", cornell_box()), ("furnace", furnace()),
                   ("soft-shadows", soft_shadows()), ("punctual-lights", punctual_lights()),
                   ("slanted-edge", slanted_edge()), ("environment", environment_scene()),
-                  ("motion-blur", motion_blur()),
+                  ("motion-blur", motion_blur()), ("materials", materials_scene()),
                   ("hard/cornell-tiny", cornell_box(scale=1e-6)),
                   ("hard/cornell-huge", cornell_box(scale=1e3, offset=(1e5, 1e5, 1e5)))]:
     with open(os.path.join(HERE, name + ".gltf"), "w") as f:

@@ -434,6 +434,11 @@ fn bench_effects(context: &GpuContext, scene: &scene::Scene, settings: &RenderSe
     variants.push((format!("motion blur ({moving} triangles slide)"), SceneData::new(&blocks, width, height), depth));
     let everything = with_motion(scene, slide, |_| true);
     variants.push((format!("motion blur (all {} triangles slide)", everything.triangles.len()), SceneData::new(&everything, width, height), depth));
+    let mut glossy = scene.clone();
+    for m in glossy.materials.iter_mut().filter(|m| m.emission == glam::Vec3::ZERO) {
+        (m.metallic, m.roughness, m.specular) = (0.5, 0.3, 1.0);
+    }
+    variants.push(("glossy: every surface a half-metal of roughness 0.3".into(), SceneData::new(&glossy, width, height), depth));
     for k in 1..depth {
         variants.push((format!("depth {k}"), plain(), k));
     }
