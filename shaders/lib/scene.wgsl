@@ -49,6 +49,7 @@ struct Material {
     metallic: f32,
     roughness: f32,
     specular: f32,
+    metallic_roughness_texture: u32,
 }
 
 struct Light {
@@ -116,8 +117,9 @@ fn load_triangle_shading(triangle: u32) -> TriangleShading {
 fn load_material(material: u32) -> Material {
     let a = textureLoad(materials, texel_coordinate(3u * material), 0);
     let b = textureLoad(materials, texel_coordinate(3u * material + 1u), 0);
-    let c = bitcast<vec3f>(textureLoad(materials, texel_coordinate(3u * material + 2u), 0).xyz);
-    return Material(bitcast<vec3f>(a.xyz), a.w, bitcast<vec3f>(b.xyz), b.w, c.x, c.y, c.z);
+    let c = textureLoad(materials, texel_coordinate(3u * material + 2u), 0);
+    let factors = bitcast<vec3f>(c.xyz);
+    return Material(bitcast<vec3f>(a.xyz), a.w, bitcast<vec3f>(b.xyz), b.w, factors.x, factors.y, factors.z, c.w);
 }
 
 fn load_light(light: u32) -> Light {

@@ -55,12 +55,18 @@ fn surface_at(triangle: u32, b1: f32, b2: f32, direction: vec3f, time: f32) -> S
         ns = s.geometric_normal;
     }
     s.shading_normal = ns;
-    var base_color = material.base_color;
-    if TEXTURES && material.base_color_texture != NO_TEXTURE {
+    s.bsdf = Bsdf(material.base_color, material.metallic, material.roughness, material.specular);
+    if TEXTURES {
         let uv = b0 * attributes.uv0 + b1 * attributes.uv1 + b2 * attributes.uv2;
-        base_color *= sample_texture(material.base_color_texture, uv).xyz;
+        if material.base_color_texture != NO_TEXTURE {
+            s.bsdf.base_color *= sample_texture(material.base_color_texture, uv).xyz;
+        }
+        if material.metallic_roughness_texture != NO_TEXTURE {
+            let t = sample_texture(material.metallic_roughness_texture, uv);
+            s.bsdf.metallic *= t.z;
+            s.bsdf.roughness *= t.y;
+        }
     }
-    s.bsdf = Bsdf(base_color, material.metallic, material.roughness, material.specular);
     let emits = s.front_face || material.double_sided != 0u;
     s.emission = select(vec3f(0.0), material.emission, emits);
     s.light = attributes.light;

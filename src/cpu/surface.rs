@@ -46,12 +46,21 @@ pub fn surface_at(scene: &SceneData, triangle: u32, b1: f32, b2: f32, direction:
     if !(shading_normal.dot(-direction) > 0.0) {
         shading_normal = geometric_normal;
     }
-    let mut base_color = Vec3::from(material.base_color);
+    let mut bsdf = Bsdf {
+        base_color: Vec3::from(material.base_color),
+        metallic: material.metallic,
+        roughness: material.roughness,
+        specular: material.specular,
+    };
+    let uv = b0 * Vec2::from(attributes.uv0) + b1 * Vec2::from(attributes.uv1) + b2 * Vec2::from(attributes.uv2);
     if material.base_color_texture != NO_TEXTURE {
-        let uv = b0 * Vec2::from(attributes.uv0) + b1 * Vec2::from(attributes.uv1) + b2 * Vec2::from(attributes.uv2);
-        base_color *= sample_texture(scene, material.base_color_texture, uv).truncate();
+        bsdf.base_color *= sample_texture(scene, material.base_color_texture, uv).truncate();
     }
-    let bsdf = Bsdf { base_color, metallic: material.metallic, roughness: material.roughness, specular: material.specular };
+    if material.metallic_roughness_texture != NO_TEXTURE {
+        let t = sample_texture(scene, material.metallic_roughness_texture, uv);
+        bsdf.metallic *= t.z;
+        bsdf.roughness *= t.y;
+    }
     let emits = front_face || material.double_sided != 0;
     Surface {
         position,

@@ -48,7 +48,7 @@ pub struct Material {
     pub metallic: f32,
     pub roughness: f32,
     pub specular: f32,
-    pub pad0: u32,
+    pub metallic_roughness_texture: u32,
 }
 
 pub const LIGHT_TRIANGLE: u32 = 0;

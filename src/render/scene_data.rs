@@ -163,7 +163,7 @@ impl SceneData {
                 metallic: m.metallic,
                 roughness: m.roughness,
                 specular: m.specular,
-                pad0: 0,
+                metallic_roughness_texture: m.metallic_roughness_texture.unwrap_or(layouts::NO_TEXTURE),
             })
             .collect();
 

@@ -973,8 +973,8 @@ struct Builder<'a> {
     /// glTF material index (`None`: the default material) -> (Scene material, UV set it reads).
     material_ids: HashMap<Option<usize>, (u32, Option<u32>)>,
     textures: Vec<Texture>,
-    /// glTF texture index -> Scene texture.
-    texture_ids: HashMap<usize, u32>,
+    /// (glTF texture index, whether it holds sRGB colour) -> Scene texture.
+    texture_ids: HashMap<(usize, bool), u32>,
     meshes: HashMap<usize, Vec<PreparedPrimitive>>,
     triangles: Vec<Triangle>,
     degenerate_triangles: usize,
@@ -1032,20 +1032,30 @@ impl Builder<'_> {
             Some(s) => unit("KHR_materials_specular specularFactor", s.specular_factor())?,
             None => 1.0,
         };
-        if pbr.metallic_roughness_texture().is_some() {
-            self.warnings.push(format!(
-                "{label}: metallicRoughnessTexture is not supported yet; metallicFactor and roughnessFactor apply uniformly"
-            ));
-        }
-        let (base_color_texture, uv_set) = match pbr.base_color_texture() {
-            Some(info) => (Some(self.texture(&info.texture())?), Some(info.tex_coord())),
+        let (base_color_texture, base_uv_set) = match pbr.base_color_texture() {
+            Some(info) => (Some(self.texture(&info.texture(), true)?), Some(info.tex_coord())),
             None => (None, None),
         };
+        // Metalness in B, roughness in G, linear.
+        let (metallic_roughness_texture, metal_uv_set) = match pbr.metallic_roughness_texture() {
+            Some(info) => (Some(self.texture(&info.texture(), false)?), Some(info.tex_coord())),
+            None => (None, None),
+        };
+        // Triangles carry one set of texture coordinates.
+        let uv_set = base_uv_set.or(metal_uv_set);
+        if let (Some(a), Some(b)) = (base_uv_set, metal_uv_set)
+            && a != b
+        {
+            self.warnings.push(format!(
+                "{label}: metallicRoughnessTexture reads TEXCOORD_{b}, baseColorTexture TEXCOORD_{a}; both read TEXCOORD_{a}"
+            ));
+        }
         let converted = Material {
             name: material.name().map_or_else(|| format!("material {index}"), str::to_owned),
             base_color: clamped,
             base_color_texture,
             metallic,
+            metallic_roughness_texture,
             roughness,
             specular,
             emission,
@@ -1054,13 +1064,15 @@ impl Builder<'_> {
         Ok((converted, uv_set))
     }
 
-    fn texture(&mut self, texture: &gltf::Texture) -> Result<u32> {
-        if let Some(&id) = self.texture_ids.get(&texture.index()) {
+    /// A texture decoded to linear values: from sRGB where it holds colour (base colour), as
+    /// stored where it holds data (metallic and roughness).
+    fn texture(&mut self, texture: &gltf::Texture, srgb: bool) -> Result<u32> {
+        if let Some(&id) = self.texture_ids.get(&(texture.index(), srgb)) {
             return Ok(id);
         }
         let image = texture.source();
         let data = load_image(&image, self.document, self.base, self.buffers)?;
-        let texels = decode_texels(&data).map_err(|e| format!("image {}: {e}", image.index()))?;
+        let texels = decode_texels(&data, srgb).map_err(|e| format!("image {}: {e}", image.index()))?;
         let sampler = texture.sampler();
         let uri = match image.source() {
             gltf::image::Source::Uri { uri, .. } if !uri.starts_with("data:") => Some(uri),
@@ -1080,7 +1092,7 @@ impl Builder<'_> {
             wrap_s: convert_wrap(sampler.wrap_s()),
             wrap_t: convert_wrap(sampler.wrap_t()),
         });
-        self.texture_ids.insert(texture.index(), id);
+        self.texture_ids.insert((texture.index(), srgb), id);
         Ok(id)
     }
 }
@@ -1153,7 +1165,7 @@ fn srgb_to_linear(c: f64) -> f32 {
 /// Converts decoded pixels to linear RGBA: colour channels through the sRGB EOTF (glTF base
 /// colour textures are sRGB), alpha unchanged. One channel is luminance, two are luminance and
 /// alpha (what the image decoder produces for grey PNGs). Float images are taken as linear.
-fn decode_texels(image: &gltf::image::Data) -> Result<Vec<[f32; 4]>> {
+fn decode_texels(image: &gltf::image::Data, srgb: bool) -> Result<Vec<[f32; 4]>> {
     use gltf::image::Format;
     let (channels, bytes_per_channel) = match image.format {
         Format::R8 => (1, 1),
@@ -1191,6 +1203,7 @@ fn decode_texels(image: &gltf::image::Data) -> Result<Vec<[f32; 4]>> {
     };
     let colour = |bytes: &[u8]| -> f32 {
         match read(bytes) {
+            (value, _) if !srgb => value as f32,
             (_, Some(byte)) => lut[byte as usize],
             (value, None) if is_float => value as f32,
             (value, None) => srgb_to_linear(value),

@@ -105,6 +105,8 @@ pub struct Material {
     pub base_color_texture: Option<u32>,
     /// 0: a dielectric (a diffuse base under a specular coat), 1: a metal.
     pub metallic: f32,
+    /// Multiplies metallic by its blue channel and roughness by its green (linear).
+    pub metallic_roughness_texture: Option<u32>,
     /// Perceptual roughness; GGX's alpha is its square.
     pub roughness: f32,
     /// The dielectric coat's strength (KHR_materials_specular; 1 in core glTF, 0: the diffuse
@@ -125,6 +127,7 @@ impl Default for Material {
             base_color: Vec3::ONE,
             base_color_texture: None,
             metallic: 0.0,
+            metallic_roughness_texture: None,
             roughness: 1.0,
             specular: 0.0,
             emission: Vec3::ZERO,

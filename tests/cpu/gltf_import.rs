@@ -1406,3 +1406,31 @@ fn animated_samples_load_with_a_shutter() {
         }
     }
 }
+
+#[test]
+fn a_metallic_roughness_texture_is_read_linear_and_scales_the_factors() {
+    // One PNG as the base colour texture (sRGB) and as the metallic-roughness texture (linear:
+    // metalness in B, roughness in G): two textures, the colour one decoded from sRGB; the
+    // shading point takes metallic = factor x B and roughness = factor x G.
+    use strata::render::scene_data::SceneData;
+    let document = triangle_document(&TRIANGLE, &[0, 1, 2]);
+    let document = replace_once(
+        &document,
+        r#""meshes":"#,
+        &format!(
+            r#""images":[{{"uri":"data:image/png;base64,{}"}}],"textures":[{{"source":0}}],
+"materials":[{{"pbrMetallicRoughness":{{"baseColorTexture":{{"index":0}},"metallicRoughnessTexture":{{"index":0}},"metallicFactor":0.5,"roughnessFactor":0.8}}}}],"meshes":"#,
+            base64(&png(1, 1, 8, 2, &[vec![10, 128, 204]]))
+        ),
+    );
+    let document = replace_once(&document, r#""indices":0}"#, r#""indices":0,"material":0}"#);
+    let scene = load_slice(document.as_bytes(), Path::new("metal.gltf"), None, None).unwrap().scene;
+    let m = &scene.materials[0];
+    let (colour, data) = (&scene.textures[m.base_color_texture.unwrap() as usize], &scene.textures[m.metallic_roughness_texture.unwrap() as usize]);
+    assert_eq!(data.texels, vec![[10.0 / 255.0, 128.0 / 255.0, 204.0 / 255.0, 1.0]]);
+    assert_eq!(colour.texels[0][1], srgb_to_linear(128.0 / 255.0));
+    let data = SceneData::new(&scene, 4, 4);
+    let s = strata::cpu::surface::surface_at(&data, 0, 0.2, 0.2, -Vec3::Z, 0.0);
+    assert!((s.bsdf.metallic - 0.5 * 204.0 / 255.0).abs() < 1e-6 && (s.bsdf.roughness - 0.8 * 128.0 / 255.0).abs() < 1e-6, "{:?}", s.bsdf);
+    assert!(strata::render::features::Features::of(&data).textures && strata::render::features::Features::of(&data).glossy);
+}

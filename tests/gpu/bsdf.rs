@@ -67,8 +67,9 @@ fn every_sample_matches_the_cpu_twin() {
 #[test]
 fn glossy_and_textured_scenes_match_the_cpu_reference_path_by_path() {
     // The Cornell box with its white a glossy plastic, its red wall a rough metal and its green
-    // wall a nearly smooth one; BoxTextured as a textured half-metal: light sampling, BSDF
-    // sampling of both lobes and MIS between them, path by path against the CPU twin.
+    // wall a nearly smooth one; BoxTextured as a textured half-metal; Cube as its file has it
+    // (metalness and roughness from a texture): light sampling, BSDF sampling of both lobes and
+    // MIS between them, path by path against the CPU twin.
     use crate::common::{cpu_path_radiance, whole_image_pass};
     use crate::equivalence::{count_divergent, gpu_path_radiance};
     use strata::render::features::Features;
@@ -87,8 +88,11 @@ fn glossy_and_textured_scenes_match_the_cpu_reference_path_by_path() {
     for m in &mut textured.materials {
         (m.metallic, m.roughness, m.specular) = (0.5, 0.5, 1.0);
     }
+    // Cube's own material: textured base colour and metallic-roughness texture.
+    let cube = strata::scene::load(&crate::common::repo_path("tests/data/gltf-samples/Cube/Cube.gltf"), None, None).unwrap().scene;
+    assert!(cube.materials[0].metallic_roughness_texture.is_some());
     let (width, height, spp) = (32, 32, 8);
-    for scene in [cornell, textured] {
+    for scene in [cornell, textured, cube] {
         let data = SceneData::new(&scene, width, height);
         assert!(Features::of(&data).glossy, "{}", scene.name);
         let pass = whole_image_pass(width, height, spp, 0, 6, 17);
