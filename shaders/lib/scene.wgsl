@@ -50,6 +50,9 @@ struct Material {
     roughness: f32,
     specular: f32,
     metallic_roughness_texture: u32,
+    normal_texture: u32,
+    normal_scale: f32,
+    emissive_texture: u32,
 }
 
 struct Light {
@@ -83,7 +86,7 @@ const NO_NODE: u32 = 0xffffffffu;
 // Three texels per triangle, one per vertex (xyz), in BVH order; then the keys of moving
 // triangles (lib/motion.wgsl).
 @group(0) @binding(2) var triangle_vertices: texture_2d<u32>;
-// Five texels per triangle (TriangleShading), three per material (Material).
+// Five texels per triangle (TriangleShading), four per material (Material).
 @group(0) @binding(3) var triangle_shading: texture_2d<u32>;
 @group(0) @binding(4) var materials: texture_2d<u32>;
 // Four texels per light (Light).
@@ -115,11 +118,13 @@ fn load_triangle_shading(triangle: u32) -> TriangleShading {
 }
 
 fn load_material(material: u32) -> Material {
-    let a = textureLoad(materials, texel_coordinate(3u * material), 0);
-    let b = textureLoad(materials, texel_coordinate(3u * material + 1u), 0);
-    let c = textureLoad(materials, texel_coordinate(3u * material + 2u), 0);
+    let a = textureLoad(materials, texel_coordinate(4u * material), 0);
+    let b = textureLoad(materials, texel_coordinate(4u * material + 1u), 0);
+    let c = textureLoad(materials, texel_coordinate(4u * material + 2u), 0);
+    let d = textureLoad(materials, texel_coordinate(4u * material + 3u), 0);
     let factors = bitcast<vec3f>(c.xyz);
-    return Material(bitcast<vec3f>(a.xyz), a.w, bitcast<vec3f>(b.xyz), b.w, factors.x, factors.y, factors.z, c.w);
+    return Material(bitcast<vec3f>(a.xyz), a.w, bitcast<vec3f>(b.xyz), b.w, factors.x, factors.y, factors.z, c.w,
+                    d.x, bitcast<f32>(d.y), d.z);
 }
 
 fn load_light(light: u32) -> Light {

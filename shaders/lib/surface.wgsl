@@ -3,8 +3,6 @@
 #import "lib/scene.wgsl"
 #import "lib/texture.wgsl"
 
-// Specialization: a scene without textures compiles no texture lookups.
-override TEXTURES: bool = true;
 #import "lib/intersect.wgsl"
 #import "lib/motion.wgsl"
 #import "lib/bsdf.wgsl"
@@ -25,6 +23,33 @@ struct Surface {
     // Radiance emitted toward the ray (zero from the back of a single-sided emitter).
     emission: vec3f,
     light: u32,
+}
+
+// A tangent-space normal (x along the tangent, y along the bitangent, z along n) in world
+// space. The frame is the triangle's own, from how its texture coordinates run across it (the
+// tangent along +u), made orthonormal about the interpolated normal n; a file's TANGENT
+// attribute is not read. Where the coordinates are degenerate, n is kept.
+fn apply_normal_map(n: vec3f, p: TriangleCorners, uv0: vec2f, uv1: vec2f, uv2: vec2f, local: vec3f) -> vec3f {
+    let dp1 = p.v1 - p.v0;
+    let dp2 = p.v2 - p.v0;
+    let duv1 = uv1 - uv0;
+    let duv2 = uv2 - uv0;
+    let r = duv1.x * duv2.y - duv1.y * duv2.x;
+    let tangent = dp1 * duv2.y - dp2 * duv1.y;
+    let bitangent = dp2 * duv1.x - dp1 * duv2.x;
+    let t = tangent - n * dot(n, tangent);
+    if r == 0.0 || !(dot(t, t) > 0.0) {
+        return n;
+    }
+    let tu = normalize(t) * sign(r);
+    // glTF's texture coordinates run down the image (v = 0 at the top) and a normal map's +y
+    // points up it, along -dp/dv: the bitangent is n x t unless the coordinates are mirrored.
+    let b = cross(n, tu) * select(1.0, -1.0, dot(cross(n, tu), bitangent) * sign(r) > 0.0);
+    let mapped = normalize(local.x * tu + local.y * b + local.z * n);
+    if !(dot(mapped, mapped) > 0.0) {
+        return n;
+    }
+    return mapped;
 }
 
 // The position is interpolated from the vertices rather than origin + t * direction: it lies on
@@ -48,14 +73,9 @@ fn surface_at(triangle: u32, b1: f32, b2: f32, direction: vec3f, time: f32) -> S
     s.front_face = dot(n, direction) < 0.0;
     let side = select(-1.0, 1.0, s.front_face);
     s.geometric_normal = side * n;
-    var ns = side * normalize(b0 * normals.v0 + b1 * normals.v1 + b2 * normals.v2);
-    // A shading normal that faces away from the viewer (or is not finite) would let light through:
-    // fall back to the geometric normal.
-    if !(dot(ns, -direction) > 0.0) {
-        ns = s.geometric_normal;
-    }
-    s.shading_normal = ns;
+    var interpolated = normalize(b0 * normals.v0 + b1 * normals.v1 + b2 * normals.v2);
     s.bsdf = Bsdf(material.base_color, material.metallic, material.roughness, material.specular);
+    var emission = material.emission;
     if TEXTURES {
         let uv = b0 * attributes.uv0 + b1 * attributes.uv1 + b2 * attributes.uv2;
         if material.base_color_texture != NO_TEXTURE {
@@ -66,9 +86,24 @@ fn surface_at(triangle: u32, b1: f32, b2: f32, direction: vec3f, time: f32) -> S
             s.bsdf.metallic *= t.z;
             s.bsdf.roughness *= t.y;
         }
+        if material.normal_texture != NO_TEXTURE {
+            let t = sample_texture(material.normal_texture, uv).xyz * 2.0 - vec3f(1.0);
+            interpolated = apply_normal_map(interpolated, TriangleCorners(p0, p1, p2), attributes.uv0, attributes.uv1,
+                                            attributes.uv2, vec3f(t.xy * material.normal_scale, t.z));
+        }
+        if material.emissive_texture != NO_TEXTURE {
+            emission *= sample_texture(material.emissive_texture, uv).xyz;
+        }
     }
+    var ns = side * interpolated;
+    // A shading normal that faces away from the viewer (or is not finite) would let light through:
+    // fall back to the geometric normal.
+    if !(dot(ns, -direction) > 0.0) {
+        ns = s.geometric_normal;
+    }
+    s.shading_normal = ns;
     let emits = s.front_face || material.double_sided != 0u;
-    s.emission = select(vec3f(0.0), material.emission, emits);
+    s.emission = select(vec3f(0.0), emission, emits);
     s.light = attributes.light;
     return s;
 }

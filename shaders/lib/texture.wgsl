@@ -2,6 +2,9 @@
 // Rust twin: src/cpu/texture.rs.
 #import "lib/scene.wgsl"
 
+// Specialization: a scene without textures compiles no texture lookups.
+override TEXTURES: bool = true;
+
 const WRAP_REPEAT: u32 = 0u;
 const WRAP_CLAMP: u32 = 1u;
 const WRAP_MIRROR: u32 = 2u;

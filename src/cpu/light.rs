@@ -7,7 +7,9 @@ use super::sampling::{area_to_solid_angle_pdf, sample_uniform_triangle};
 use super::environment::{environment_pdf, sample_environment};
 use crate::gpu::layouts::{LIGHT_DIRECTIONAL, LIGHT_ENVIRONMENT, LIGHT_SELECTION_UNIFORM, LIGHT_SPOT, LIGHT_TRIANGLE, Light};
 use crate::render::scene_data::SceneData;
-use glam::Vec3;
+use super::texture::sample_texture;
+use crate::gpu::layouts::NO_TEXTURE;
+use glam::{Vec2, Vec3};
 
 /// `shaders/lib/light.wgsl`'s LIGHT_DISTRIBUTION: the light CDF is the first table.
 pub const LIGHT_DISTRIBUTION: u32 = 0;
@@ -71,6 +73,12 @@ pub fn sample_light(scene: &SceneData, p: Vec3, u_choice: f32, u_position: [f32;
             return s;
         }
         s.radiance = Vec3::from(light.intensity);
+        let attributes = &scene.triangle_shading[light.triangle as usize];
+        let emissive_texture = scene.materials[attributes.material as usize].emissive_texture;
+        if emissive_texture != NO_TEXTURE {
+            let uv = b.x * Vec2::from(attributes.uv0) + b.y * Vec2::from(attributes.uv1) + b.z * Vec2::from(attributes.uv2);
+            s.radiance *= sample_texture(scene, emissive_texture, uv).truncate();
+        }
         s.pdf = p_select * area_to_solid_angle_pdf(1.0 / area, distance_squared, cos_light);
         s.wi = wi;
         s.is_delta = false;

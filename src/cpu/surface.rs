@@ -22,6 +22,28 @@ pub struct Surface {
     pub light: u32,
 }
 
+/// A tangent-space normal in world space, in the triangle's frame from its texture coordinates.
+pub fn apply_normal_map(n: Vec3, p: [Vec3; 3], uv: [Vec2; 3], local: Vec3) -> Vec3 {
+    let (dp1, dp2) = (p[1] - p[0], p[2] - p[0]);
+    let (duv1, duv2) = (uv[1] - uv[0], uv[2] - uv[0]);
+    let r = duv1.x * duv2.y - duv1.y * duv2.x;
+    let tangent = dp1 * duv2.y - dp2 * duv1.y;
+    let bitangent = dp2 * duv1.x - dp1 * duv2.x;
+    let t = tangent - n * n.dot(tangent);
+    #[allow(clippy::neg_cmp_op_on_partial_ord)] // NaN must keep n
+    if r == 0.0 || !(t.dot(t) > 0.0) {
+        return n;
+    }
+    let tu = t.normalize() * r.signum();
+    let b = n.cross(tu) * if n.cross(tu).dot(bitangent) * r.signum() > 0.0 { -1.0 } else { 1.0 };
+    let mapped = (local.x * tu + local.y * b + local.z * n).normalize();
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+    if !(mapped.dot(mapped) > 0.0) {
+        return n;
+    }
+    mapped
+}
+
 pub fn surface_at(scene: &SceneData, triangle: u32, b1: f32, b2: f32, direction: Vec3, time: f32) -> Surface {
     let [p0, p1, p2] = triangle_positions(scene, triangle, time);
     let attributes = &scene.triangle_shading[triangle as usize];
@@ -40,19 +62,16 @@ pub fn surface_at(scene: &SceneData, triangle: u32, b1: f32, b2: f32, direction:
     let front_face = n.dot(direction) < 0.0;
     let side = if front_face { 1.0 } else { -1.0 };
     let geometric_normal = side * n;
-    let interpolated = b0 * n0 + b1 * n1 + b2 * n2;
-    let mut shading_normal = side * interpolated.normalize();
-    #[allow(clippy::neg_cmp_op_on_partial_ord)] // a NaN normal must take this branch too
-    if !(shading_normal.dot(-direction) > 0.0) {
-        shading_normal = geometric_normal;
-    }
+    let mut interpolated = (b0 * n0 + b1 * n1 + b2 * n2).normalize();
     let mut bsdf = Bsdf {
         base_color: Vec3::from(material.base_color),
         metallic: material.metallic,
         roughness: material.roughness,
         specular: material.specular,
     };
-    let uv = b0 * Vec2::from(attributes.uv0) + b1 * Vec2::from(attributes.uv1) + b2 * Vec2::from(attributes.uv2);
+    let mut emission = Vec3::from(material.emission);
+    let (uv0, uv1, uv2) = (Vec2::from(attributes.uv0), Vec2::from(attributes.uv1), Vec2::from(attributes.uv2));
+    let uv = b0 * uv0 + b1 * uv1 + b2 * uv2;
     if material.base_color_texture != NO_TEXTURE {
         bsdf.base_color *= sample_texture(scene, material.base_color_texture, uv).truncate();
     }
@@ -60,6 +79,19 @@ pub fn surface_at(scene: &SceneData, triangle: u32, b1: f32, b2: f32, direction:
         let t = sample_texture(scene, material.metallic_roughness_texture, uv);
         bsdf.metallic *= t.z;
         bsdf.roughness *= t.y;
+    }
+    if material.normal_texture != NO_TEXTURE {
+        let t = sample_texture(scene, material.normal_texture, uv).truncate() * 2.0 - Vec3::ONE;
+        let local = Vec3::new(t.x * material.normal_scale, t.y * material.normal_scale, t.z);
+        interpolated = apply_normal_map(interpolated, [p0, p1, p2], [uv0, uv1, uv2], local);
+    }
+    if material.emissive_texture != NO_TEXTURE {
+        emission *= sample_texture(scene, material.emissive_texture, uv).truncate();
+    }
+    let mut shading_normal = side * interpolated;
+    #[allow(clippy::neg_cmp_op_on_partial_ord)] // a NaN normal must take this branch too
+    if !(shading_normal.dot(-direction) > 0.0) {
+        shading_normal = geometric_normal;
     }
     let emits = front_face || material.double_sided != 0;
     Surface {
@@ -70,7 +102,7 @@ pub fn surface_at(scene: &SceneData, triangle: u32, b1: f32, b2: f32, direction:
         area,
         front_face,
         bsdf,
-        emission: if emits { Vec3::from(material.emission) } else { Vec3::ZERO },
+        emission: if emits { emission } else { Vec3::ZERO },
         light: attributes.light,
     }
 }

@@ -49,6 +49,10 @@ pub struct Material {
     pub roughness: f32,
     pub specular: f32,
     pub metallic_roughness_texture: u32,
+    pub normal_texture: u32,
+    pub normal_scale: f32,
+    pub emissive_texture: u32,
+    pub pad0: u32,
 }
 
 pub const LIGHT_TRIANGLE: u32 = 0;

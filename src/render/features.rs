@@ -44,7 +44,9 @@ impl Features {
     pub fn of(scene: &SceneData) -> Features {
         Features {
             lens: scene.has_lens(),
-            textures: scene.materials.iter().any(|m| m.base_color_texture != NO_TEXTURE || m.metallic_roughness_texture != NO_TEXTURE),
+            textures: scene.materials.iter().any(|m| {
+                [m.base_color_texture, m.metallic_roughness_texture, m.normal_texture, m.emissive_texture].iter().any(|&t| t != NO_TEXTURE)
+            }),
             punctual_lights: scene.lights.iter().any(|l| ![LIGHT_TRIANGLE, LIGHT_ENVIRONMENT].contains(&l.kind)),
             light_sampling: scene.params.light_count > 0,
             environment: scene.params.environment != [0.0; 3],

@@ -100,7 +100,12 @@ impl SceneData {
                     ..Default::default()
                 });
                 let sides = if material.double_sided { 2.0 } else { 1.0 };
-                powers.push(sides * PI * t.area() * average(material.emission));
+                // A texture scales the emission by its mean (only the CDF's proportions use it).
+                let texture_mean = material.emissive_texture.map_or(1.0, |i| {
+                    let texels = &scene.textures[i as usize].texels;
+                    texels.iter().map(|t| average(Vec3::from_slice(&t[..3]))).sum::<f32>() / texels.len() as f32
+                });
+                powers.push(sides * PI * t.area() * average(material.emission) * texture_mean);
             }
             triangle_shading.push(TriangleShading {
                 normal0: t.normals[0].to_array(),
@@ -164,6 +169,10 @@ impl SceneData {
                 roughness: m.roughness,
                 specular: m.specular,
                 metallic_roughness_texture: m.metallic_roughness_texture.unwrap_or(layouts::NO_TEXTURE),
+                normal_texture: m.normal_texture.unwrap_or(layouts::NO_TEXTURE),
+                normal_scale: m.normal_scale,
+                emissive_texture: m.emissive_texture.unwrap_or(layouts::NO_TEXTURE),
+                pad0: 0,
             })
             .collect();
 

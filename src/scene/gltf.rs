@@ -1018,10 +1018,6 @@ impl Builder<'_> {
         if !emission.is_finite() || emission.min_element() < 0.0 {
             return Err(format!("{label}: emissiveFactor times emissiveStrength must be finite and non-negative"));
         }
-        if material.emissive_texture().is_some() && emission != Vec3::ZERO {
-            self.warnings
-                .push(format!("{label}: emissiveTexture is not supported; the surface emits emissiveFactor uniformly"));
-        }
         let unit = |name: &str, x: f32| {
             if x.is_finite() && (0.0..=1.0).contains(&x) { Ok(x) } else { Err(format!("{label}: {name} {x} must lie in [0, 1]")) }
         };
@@ -1041,14 +1037,27 @@ impl Builder<'_> {
             Some(info) => (Some(self.texture(&info.texture(), false)?), Some(info.tex_coord())),
             None => (None, None),
         };
-        // Triangles carry one set of texture coordinates.
-        let uv_set = base_uv_set.or(metal_uv_set);
-        if let (Some(a), Some(b)) = (base_uv_set, metal_uv_set)
-            && a != b
-        {
-            self.warnings.push(format!(
-                "{label}: metallicRoughnessTexture reads TEXCOORD_{b}, baseColorTexture TEXCOORD_{a}; both read TEXCOORD_{a}"
-            ));
+        let (normal_texture, normal_scale, normal_uv_set) = match material.normal_texture() {
+            Some(info) if info.scale().is_finite() => (Some(self.texture(&info.texture(), false)?), info.scale(), Some(info.tex_coord())),
+            Some(info) => return Err(format!("{label}: normalTexture scale {} is not finite", info.scale())),
+            None => (None, 1.0, None),
+        };
+        // An emissive texture matters only where the factor is not black.
+        let (emissive_texture, emissive_uv_set) = match material.emissive_texture() {
+            Some(info) if emission != Vec3::ZERO => (Some(self.texture(&info.texture(), true)?), Some(info.tex_coord())),
+            _ => (None, None),
+        };
+        // Triangles carry one set of texture coordinates: the first texture's, in this order.
+        let sets = [("baseColorTexture", base_uv_set), ("metallicRoughnessTexture", metal_uv_set), ("normalTexture", normal_uv_set), ("emissiveTexture", emissive_uv_set)];
+        let used: Vec<(&str, u32)> = sets.iter().filter_map(|&(name, set)| set.map(|s| (name, s))).collect();
+        let uv_set = used.first().map(|&(_, s)| s);
+        for &(name, set) in used.iter().skip(1) {
+            if Some(set) != uv_set {
+                self.warnings.push(format!(
+                    "{label}: {name} reads TEXCOORD_{set}, {} TEXCOORD_{}; it reads TEXCOORD_{} too (one set per triangle)",
+                    used[0].0, used[0].1, used[0].1
+                ));
+            }
         }
         let converted = Material {
             name: material.name().map_or_else(|| format!("material {index}"), str::to_owned),
@@ -1059,6 +1068,9 @@ impl Builder<'_> {
             roughness,
             specular,
             emission,
+            emissive_texture,
+            normal_texture,
+            normal_scale,
             double_sided: material.double_sided(),
         };
         Ok((converted, uv_set))

@@ -114,6 +114,11 @@ pub struct Material {
     pub specular: f32,
     /// Emitted radiance (emissiveFactor times KHR_materials_emissive_strength).
     pub emission: Vec3,
+    /// Multiplies the emission (sRGB colour).
+    pub emissive_texture: Option<u32>,
+    /// A tangent-space normal map (linear), its x and y scaled by `normal_scale`.
+    pub normal_texture: Option<u32>,
+    pub normal_scale: f32,
     /// Emits from both faces when true, from the front face (counter-clockwise winding) only otherwise.
     pub double_sided: bool,
 }
@@ -131,6 +136,9 @@ impl Default for Material {
             roughness: 1.0,
             specular: 0.0,
             emission: Vec3::ZERO,
+            emissive_texture: None,
+            normal_texture: None,
+            normal_scale: 1.0,
             double_sided: false,
         }
     }

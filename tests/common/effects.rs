@@ -216,6 +216,16 @@ pub fn check_transport_series(render: Renderer) {
     }
 }
 
+/// The irradiance at the origin of a floor under a parallel rectangle of radiance 1 spanning
+/// [x0, x1] x [y0, y1] at height h: (H(x1, y1) - H(x0, y1) - H(x1, y0) + H(x0, y0)) / 2 over the
+/// extents divided by h, with H(x, y) = x / sqrt(1 + x^2) atan(y / sqrt(1 + x^2)) + (x <-> y),
+/// pi times the view factor of a rectangle with a corner above the point, superposed.
+pub fn rectangle_irradiance(x0: f64, x1: f64, y0: f64, y1: f64, h: f64) -> f64 {
+    let big_h = |x: f64, y: f64| x / (1.0 + x * x).sqrt() * (y / (1.0 + x * x).sqrt()).atan() + y / (1.0 + y * y).sqrt() * (x / (1.0 + y * y).sqrt()).atan();
+    let (x0, x1, y0, y1) = (x0 / h, x1 / h, y0 / h, y1 / h);
+    0.5 * (big_h(x1, y1) - big_h(x0, y1) - big_h(x1, y0) + big_h(x0, y0))
+}
+
 /// A rectangle light of radiance 1 (2a x 2b, at height h, facing down) above a Lambertian floor
 /// of albedo 1/2: directly below its centre the irradiance is the closed form
 /// E = 4 [x / sqrt(1 + x^2) atan(y / sqrt(1 + x^2)) + y / sqrt(1 + y^2) atan(x / sqrt(1 + y^2))] / 2
@@ -241,9 +251,8 @@ pub fn check_rectangle_light_irradiance(render: Renderer) {
     };
     let data = SceneData::new(&scene, 4, 4);
     let film = render(&data, &RenderSettings { width: 4, height: 4, spp: 4096, max_depth: 1, ..Default::default() });
-    let (x, y) = ((a / h) as f64, (b / h) as f64);
-    let e = 2.0 * (x / (1.0 + x * x).sqrt() * (y / (1.0 + x * x).sqrt()).atan() + y / (1.0 + y * y).sqrt() * (x / (1.0 + y * y).sqrt()).atan());
-    let expected = e * 0.5 / std::f64::consts::PI;
+    let (a, b, h) = (a as f64, b as f64, h as f64);
+    let expected = rectangle_irradiance(-a, a, -b, b, h) * 0.5 / std::f64::consts::PI;
     let mean = super::film_mean(&film)[0];
     assert!((mean - expected).abs() < 0.01 * expected, "radiance under the rectangle light {mean}, closed form {expected}");
 }
@@ -543,10 +552,8 @@ pub fn check_motion_blur_ramp(render: Renderer) {
 /// A moving light: a rectangle light of radiance 1 at height h, its centre sliding from x = -s
 /// to +s and its half-width growing from a0 to a1 while the shutter is open (its corners move
 /// linearly: one segment is exact), over a floor of albedo 1/2. The floor's radiance under the
-/// origin is the time average of the closed form for the rectangle at each instant,
-/// E = (H(x1, y1) - H(x0, y1) - H(x1, y0) + H(x0, y0)) / 2 with the rectangle's extents over h and
-/// H(x, y) = x / sqrt(1 + x^2) atan(y / sqrt(1 + x^2)) + y / sqrt(1 + y^2) atan(x / sqrt(1 + y^2))
-/// (the corner view factor, superposed). The light's area changes, so light sampling and the MIS
+/// origin is the time average of the closed form (`rectangle_irradiance`) for the rectangle at
+/// each instant. The light's area changes, so light sampling and the MIS
 /// weight of emission hit by BSDF rays must both take the area at the path's instant.
 pub fn check_moving_light_irradiance(render: Renderer) {
     let (a0, a1, b, h, s) = (0.3f64, 0.6f64, 0.5f64, 0.8f64, 0.7f64);
@@ -572,14 +579,12 @@ pub fn check_moving_light_irradiance(render: Renderer) {
     };
     let data = SceneData::new(&scene, 4, 4);
     let film = render(&data, &RenderSettings { width: 4, height: 4, spp: 4096, max_depth: 1, seed: 2, ..Default::default() });
-    let big_h = |x: f64, y: f64| x / (1.0 + x * x).sqrt() * (y / (1.0 + x * x).sqrt()).atan() + y / (1.0 + y * y).sqrt() * (x / (1.0 + y * y).sqrt()).atan();
     let steps = 20000;
     let irradiance = (0..steps)
         .map(|k| {
             let t = (k as f64 + 0.5) / steps as f64;
             let (c, a) = (-s + 2.0 * s * t, a0 + (a1 - a0) * t);
-            let (x0, x1, y0, y1) = ((c - a) / h, (c + a) / h, -b / h, b / h);
-            0.5 * (big_h(x1, y1) - big_h(x0, y1) - big_h(x1, y0) + big_h(x0, y0))
+            rectangle_irradiance(c - a, c + a, -b, b, h)
         })
         .sum::<f64>()
         / steps as f64;
@@ -587,4 +592,100 @@ pub fn check_moving_light_irradiance(render: Renderer) {
     let (mean, error) = film_mean_and_error(&film, 0);
     let z = (mean - expected) / error;
     assert!(z.abs() < 5.0, "radiance under the moving light {mean} +- {error}, the time-averaged closed form {expected} (z = {z:.2})");
+}
+
+/// A textured quad: `texture` (linear texels, w x h, clamped at its edges) mapped with u along
+/// +x and v along -y (glTF's convention: v runs down the image), centred at `centre` in a plane
+/// facing +z, half-size `half`.
+fn textured_quad(centre: Vec3, half: f32, material: u32) -> [Triangle; 2] {
+    let p = [centre + Vec3::new(-half, -half, 0.0), centre + Vec3::new(half, -half, 0.0), centre + Vec3::new(half, half, 0.0), centre + Vec3::new(-half, half, 0.0)];
+    let uv = [glam::Vec2::new(0.0, 1.0), glam::Vec2::new(1.0, 1.0), glam::Vec2::new(1.0, 0.0), glam::Vec2::new(0.0, 0.0)];
+    let t = |a: usize, b: usize, c: usize| Triangle { positions: [p[a], p[b], p[c]], normals: [Vec3::Z; 3], uvs: [uv[a], uv[b], uv[c]], material, motion: Vec::new() };
+    [t(0, 1, 2), t(0, 2, 3)]
+}
+
+fn texture(width: u32, height: u32, texels: Vec<[f32; 4]>) -> strata::scene::Texture {
+    use strata::scene::Wrap;
+    strata::scene::Texture { name: "test".into(), width, height, texels, wrap_s: Wrap::ClampToEdge, wrap_t: Wrap::ClampToEdge }
+}
+
+/// Normal maps, lit by a directional light of irradiance E = 1 arriving from wi (off the vertical
+/// toward +x and +y): a Lambertian floor of albedo a whose map gives the tangent-space normal m
+/// (x along the tangent, +u; y up the image, glTF's +y, which is -v) has radiance
+/// a E (n . wi) / pi with n = (s m.x, s m.y, m.z) normalized (s the normal scale), exactly (a
+/// delta light: every sample is the same).
+pub fn check_normal_map(render: Renderer) {
+    use strata::scene::{PunctualLight, PunctualLightKind};
+    let wi = Vec3::new(0.48, 0.36, 0.8);
+    for (x, y, scale) in [(0.6f32, 0.0f32, 1.0f32), (-0.6, 0.0, 1.0), (0.0, 0.6, 1.0), (0.0, -0.6, 1.0), (0.3, 0.4, 0.5)] {
+        let z = (1.0 - x * x - y * y).sqrt();
+        let encoded = [(x + 1.0) / 2.0, (y + 1.0) / 2.0, (z + 1.0) / 2.0, 1.0];
+        let scene = Scene {
+            name: "normal map".into(),
+            triangles: textured_quad(Vec3::ZERO, 10.0, 0).to_vec(),
+            materials: vec![Material { base_color: Vec3::splat(0.5), normal_texture: Some(0), normal_scale: scale, ..Default::default() }],
+            textures: vec![texture(1, 1, vec![encoded])],
+            lights: vec![PunctualLight { name: "sun".into(), kind: PunctualLightKind::Directional, position: Vec3::ZERO, direction: -wi, intensity: Vec3::ONE }],
+            camera: Camera::look_at("down", Vec3::new(0.0, 0.0, 1.0), Vec3::ZERO, Vec3::Y, 1e-3),
+            environment: Vec3::ZERO,
+        };
+        let data = SceneData::new(&scene, 4, 4);
+        let film = render(&data, &RenderSettings { width: 4, height: 4, spp: 4, max_depth: 1, ..Default::default() });
+        // The normal the texel encodes (decoding is exact for these values), scaled in x and y.
+        let n = Vec3::new(2.0 * encoded[0] - 1.0, 2.0 * encoded[1] - 1.0, 2.0 * encoded[2] - 1.0);
+        let n = Vec3::new(n.x * scale, n.y * scale, n.z).normalize();
+        let expected = 0.5 * n.dot(wi) as f64 / std::f64::consts::PI;
+        let mean = super::film_mean(&film)[0];
+        assert!((mean - expected).abs() < 1e-5, "map ({x}, {y}) scale {scale}: {mean}, expected {expected}");
+    }
+}
+
+/// Emissive textures, seen and sampled: a light of emissiveFactor 1 whose texture is a uniform
+/// grey g lights a floor with g times the closed form of the untextured light (light sampling
+/// and emission seen by BSDF rays both read the texture); a 2 x 1 texture, white and dark,
+/// seen head-on, shows each texel's value beyond the texel centres.
+pub fn check_emissive_texture(render: Renderer) {
+    let (half, h, grey) = (0.5f32, 0.8f32, 0.3f32);
+    let mut triangles = quad(Vec3::ZERO, Vec3::X * 20.0, Vec3::Y * 20.0, 0).to_vec();
+    let mut light = textured_quad(Vec3::new(0.0, 0.0, h), half, 1);
+    for t in &mut light {
+        t.positions.swap(1, 2); // face down
+        t.uvs.swap(1, 2);
+        t.normals = [-Vec3::Z; 3];
+    }
+    triangles.extend(light);
+    let scene = Scene {
+        name: "textured light".into(),
+        triangles,
+        materials: vec![
+            Material { base_color: Vec3::splat(0.5), ..Default::default() },
+            Material { base_color: Vec3::ZERO, emission: Vec3::ONE, emissive_texture: Some(0), ..Default::default() },
+        ],
+        textures: vec![texture(1, 1, vec![[grey, grey, grey, 1.0]])],
+        lights: vec![],
+        camera: Camera::look_at("down", Vec3::new(0.0, 0.0, 0.5), Vec3::ZERO, Vec3::Y, 1e-4),
+        environment: Vec3::ZERO,
+    };
+    let data = SceneData::new(&scene, 4, 4);
+    let film = render(&data, &RenderSettings { width: 4, height: 4, spp: 4096, max_depth: 1, seed: 4, ..Default::default() });
+    let (half, h) = (half as f64, h as f64);
+    let expected = grey as f64 * rectangle_irradiance(-half, half, -half, half, h) * 0.5 / std::f64::consts::PI;
+    let (mean, error) = film_mean_and_error(&film, 0);
+    let z = (mean - expected) / error;
+    assert!(z.abs() < 5.0, "under the textured light: {mean} +- {error}, expected {expected} (z = {z:.2})");
+    // Seen directly: the left half white, the right half 0.2 (texel centres at u = 1/4 and 3/4;
+    // bilinear filtering blends only between them).
+    let mut seen = scene.clone();
+    seen.triangles = textured_quad(Vec3::new(0.0, 0.0, 10.0), 1.0, 0).to_vec();
+    seen.materials = vec![Material { base_color: Vec3::ZERO, emission: Vec3::ONE, emissive_texture: Some(0), double_sided: true, ..Default::default() }];
+    seen.textures = vec![texture(2, 1, vec![[1.0; 4], [0.2, 0.2, 0.2, 1.0]])];
+    seen.camera = Camera::look_at("head-on", Vec3::ZERO, Vec3::Z, Vec3::Y, 2.0 * 0.1f32.atan());
+    let data = SceneData::new(&seen, 4, 4);
+    let film = render(&data, &RenderSettings { width: 4, height: 4, spp: 16, max_depth: 0, ..Default::default() });
+    // Looking along +z with +y up, +x (u = 1, the dark texel) is on the left of the image; the
+    // outer columns see u in [0.75, 1] and [0, 0.25], beyond the texel centres.
+    for row in 0..4usize {
+        let (left, right) = (film[row * 4].mean[0], film[row * 4 + 3].mean[0]);
+        assert!((left - 0.2).abs() < 1e-5 && (right - 1.0).abs() < 1e-5, "row {row}: {left} and {right}");
+    }
 }

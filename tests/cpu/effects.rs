@@ -104,6 +104,16 @@ fn a_moving_light_gives_the_time_average_of_its_closed_form() {
 }
 
 #[test]
+fn a_normal_map_tilts_the_shading_normal_as_glTF_defines() {
+    check_normal_map(&cpu);
+}
+
+#[test]
+fn an_emissive_texture_shapes_what_a_light_emits() {
+    check_emissive_texture(&cpu);
+}
+
+#[test]
 fn a_point_light_falls_off_as_the_inverse_square() {
     check_inverse_square_falloff(&cpu);
 }

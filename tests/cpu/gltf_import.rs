@@ -1408,10 +1408,10 @@ fn animated_samples_load_with_a_shutter() {
 }
 
 #[test]
-fn a_metallic_roughness_texture_is_read_linear_and_scales_the_factors() {
-    // One PNG as the base colour texture (sRGB) and as the metallic-roughness texture (linear:
-    // metalness in B, roughness in G): two textures, the colour one decoded from sRGB; the
-    // shading point takes metallic = factor x B and roughness = factor x G.
+fn material_textures_are_decoded_as_colour_or_data_and_scale_the_factors() {
+    // One PNG as every texture of a material: the base colour and emissive textures decode it
+    // from sRGB, the metallic-roughness (metalness in B, roughness in G) and normal textures
+    // read it linear; the shading point takes metallic = factor x B and roughness = factor x G.
     use strata::render::scene_data::SceneData;
     let document = triangle_document(&TRIANGLE, &[0, 1, 2]);
     let document = replace_once(
@@ -1419,7 +1419,8 @@ fn a_metallic_roughness_texture_is_read_linear_and_scales_the_factors() {
         r#""meshes":"#,
         &format!(
             r#""images":[{{"uri":"data:image/png;base64,{}"}}],"textures":[{{"source":0}}],
-"materials":[{{"pbrMetallicRoughness":{{"baseColorTexture":{{"index":0}},"metallicRoughnessTexture":{{"index":0}},"metallicFactor":0.5,"roughnessFactor":0.8}}}}],"meshes":"#,
+"materials":[{{"pbrMetallicRoughness":{{"baseColorTexture":{{"index":0}},"metallicRoughnessTexture":{{"index":0}},"metallicFactor":0.5,"roughnessFactor":0.8}},
+  "normalTexture":{{"index":0,"scale":0.5}},"emissiveTexture":{{"index":0}},"emissiveFactor":[1,1,1]}}],"meshes":"#,
             base64(&png(1, 1, 8, 2, &[vec![10, 128, 204]]))
         ),
     );
@@ -1429,6 +1430,9 @@ fn a_metallic_roughness_texture_is_read_linear_and_scales_the_factors() {
     let (colour, data) = (&scene.textures[m.base_color_texture.unwrap() as usize], &scene.textures[m.metallic_roughness_texture.unwrap() as usize]);
     assert_eq!(data.texels, vec![[10.0 / 255.0, 128.0 / 255.0, 204.0 / 255.0, 1.0]]);
     assert_eq!(colour.texels[0][1], srgb_to_linear(128.0 / 255.0));
+    // The normal map is data (linear), the emissive texture colour (sRGB): the same two textures.
+    assert_eq!((m.normal_texture, m.normal_scale, m.emissive_texture), (m.metallic_roughness_texture, 0.5, m.base_color_texture));
+    assert_eq!(scene.textures.len(), 2);
     let data = SceneData::new(&scene, 4, 4);
     let s = strata::cpu::surface::surface_at(&data, 0, 0.2, 0.2, -Vec3::Z, 0.0);
     assert!((s.bsdf.metallic - 0.5 * 204.0 / 255.0).abs() < 1e-6 && (s.bsdf.roughness - 0.8 * 128.0 / 255.0).abs() < 1e-6, "{:?}", s.bsdf);

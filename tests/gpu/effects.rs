@@ -157,6 +157,18 @@ fn a_moving_light_gives_the_time_average_of_its_closed_form() {
 }
 
 #[test]
+fn a_normal_map_tilts_the_shading_normal_as_glTF_defines() {
+    let Some(gpu) = context() else { return };
+    check_normal_map(&on(&gpu));
+}
+
+#[test]
+fn an_emissive_texture_shapes_what_a_light_emits() {
+    let Some(gpu) = context() else { return };
+    check_emissive_texture(&on(&gpu));
+}
+
+#[test]
 fn a_point_light_falls_off_as_the_inverse_square() {
     let Some(gpu) = context() else { return };
     check_inverse_square_falloff(&on(&gpu));
