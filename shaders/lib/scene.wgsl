@@ -71,6 +71,9 @@ struct TextureInfo {
     width: u32,
     height: u32,
     wrap: u32,
+    // KHR_texture_transform, row by row: (u', v') = (dot(transform_u, (u, v, 1)), ...).
+    transform_u: vec3f,
+    transform_v: vec3f,
 }
 
 const NO_LIGHT: u32 = 0xffffffffu;

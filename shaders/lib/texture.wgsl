@@ -43,8 +43,9 @@ fn texel_at(info: TextureInfo, x: i32, y: i32) -> vec4f {
 
 fn sample_texture(texture: u32, uv: vec2f) -> vec4f {
     let info = textures[texture];
-    let u = reduce_texture_coordinate(uv.x, info.wrap & 0xffu);
-    let v = reduce_texture_coordinate(uv.y, info.wrap >> 8u);
+    let st = vec3f(uv, 1.0);
+    let u = reduce_texture_coordinate(dot(info.transform_u, st), info.wrap & 0xffu);
+    let v = reduce_texture_coordinate(dot(info.transform_v, st), info.wrap >> 8u);
     let x = u * f32(info.width) - 0.5;
     let y = v * f32(info.height) - 0.5;
     let x0 = floor(x);

@@ -2,7 +2,7 @@
 
 use crate::gpu::layouts::{TextureInfo, WRAP_CLAMP, WRAP_MIRROR};
 use crate::render::scene_data::SceneData;
-use glam::{Vec2, Vec4};
+use glam::{Vec2, Vec3, Vec4};
 
 pub fn wrap_texel_index(i: i32, n: i32, mode: u32) -> i32 {
     if mode == WRAP_CLAMP {
@@ -34,8 +34,9 @@ fn texel_at(scene: &SceneData, info: &TextureInfo, x: i32, y: i32) -> Vec4 {
 
 pub fn sample_texture(scene: &SceneData, texture: u32, uv: Vec2) -> Vec4 {
     let info = &scene.textures[texture as usize];
-    let u = reduce_texture_coordinate(uv.x, info.wrap & 0xff);
-    let v = reduce_texture_coordinate(uv.y, info.wrap >> 8);
+    let st = uv.extend(1.0);
+    let u = reduce_texture_coordinate(Vec3::from(info.transform_u).dot(st), info.wrap & 0xff);
+    let v = reduce_texture_coordinate(Vec3::from(info.transform_v).dot(st), info.wrap >> 8);
     let x = u * info.width as f32 - 0.5;
     let y = v * info.height as f32 - 0.5;
     let (x0, y0) = (x.floor(), y.floor());

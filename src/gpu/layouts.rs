@@ -86,6 +86,11 @@ pub struct TextureInfo {
     pub height: u32,
     /// wrap_s | wrap_t << 8, each one of the `WRAP_*` constants.
     pub wrap: u32,
+    /// The texture coordinates' transform (`scene::Texture::transform`), row by row.
+    pub transform_u: [f32; 3],
+    pub pad0: u32,
+    pub transform_v: [f32; 3],
+    pub pad1: u32,
 }
 
 pub const WRAP_REPEAT: u32 = 0;

@@ -154,6 +154,9 @@ impl SceneData {
                 width: t.width,
                 height: t.height,
                 wrap: wrap_code(t.wrap_s) | wrap_code(t.wrap_t) << 8,
+                transform_u: t.transform[0],
+                transform_v: t.transform[1],
+                ..Default::default()
             });
             texels.extend_from_slice(&t.texels);
         }
@@ -248,7 +251,8 @@ impl SceneData {
     /// unless it is black.
     pub fn set_environment_map(&mut self, map: &EnvironmentMap, scale: Vec3) {
         self.params.environment_texture = self.textures.len() as u32;
-        self.textures.push(TextureInfo { offset: self.texels.len() as u32, width: map.width, height: map.height, wrap: 0 });
+        let [transform_u, transform_v] = crate::scene::IDENTITY_TRANSFORM;
+        self.textures.push(TextureInfo { offset: self.texels.len() as u32, width: map.width, height: map.height, transform_u, transform_v, ..Default::default() });
         self.texels.extend_from_slice(&map.texels);
         self.params.environment = scale.to_array();
         let (w, h) = (map.width as usize, map.height as usize);

@@ -28,8 +28,8 @@
 
 use super::animation::{Interpolation, NodeAnimation, Track};
 use super::{
-    Camera, LoadedScene, Material, PunctualLight, PunctualLightKind, Scene, SceneError, Shutter, Texture, Triangle,
-    TriangleKey, Wrap,
+    Camera, IDENTITY_TRANSFORM, LoadedScene, Material, PunctualLight, PunctualLightKind, Scene, SceneError, Shutter,
+    Texture, Triangle, TriangleKey, Wrap,
 };
 use glam::{Affine3A, Mat3A, Mat4, Quat, Vec2, Vec3, Vec3A};
 use gltf::accessor::{DataType, Dimensions};
@@ -40,7 +40,8 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 /// Extensions Strata implements; a file that requires any other one is refused.
-const SUPPORTED_EXTENSIONS: &[&str] = &["KHR_lights_punctual", "KHR_materials_emissive_strength", "KHR_materials_specular"];
+const SUPPORTED_EXTENSIONS: &[&str] =
+    &["KHR_lights_punctual", "KHR_materials_emissive_strength", "KHR_materials_specular", "KHR_texture_transform"];
 
 /// Triangles are addressed by u32 on the GPU.
 const MAX_TRIANGLES: u64 = u32::MAX as u64;
@@ -973,8 +974,8 @@ struct Builder<'a> {
     /// glTF material index (`None`: the default material) -> (Scene material, UV set it reads).
     material_ids: HashMap<Option<usize>, (u32, Option<u32>)>,
     textures: Vec<Texture>,
-    /// (glTF texture index, whether it holds sRGB colour) -> Scene texture.
-    texture_ids: HashMap<(usize, bool), u32>,
+    /// (glTF texture index, whether it holds sRGB colour, its transform's bits) -> Scene texture.
+    texture_ids: HashMap<(usize, bool, [u32; 6]), u32>,
     meshes: HashMap<usize, Vec<PreparedPrimitive>>,
     triangles: Vec<Triangle>,
     degenerate_triangles: usize,
@@ -1029,22 +1030,25 @@ impl Builder<'_> {
             None => 1.0,
         };
         let (base_color_texture, base_uv_set) = match pbr.base_color_texture() {
-            Some(info) => (Some(self.texture(&info.texture(), true)?), Some(info.tex_coord())),
+            Some(info) => self.texture_reference(&info, true, &label)?,
             None => (None, None),
         };
         // Metalness in B, roughness in G, linear.
         let (metallic_roughness_texture, metal_uv_set) = match pbr.metallic_roughness_texture() {
-            Some(info) => (Some(self.texture(&info.texture(), false)?), Some(info.tex_coord())),
+            Some(info) => self.texture_reference(&info, false, &label)?,
             None => (None, None),
         };
+        // (The gltf crate does not expose a normal texture's KHR_texture_transform.)
         let (normal_texture, normal_scale, normal_uv_set) = match material.normal_texture() {
-            Some(info) if info.scale().is_finite() => (Some(self.texture(&info.texture(), false)?), info.scale(), Some(info.tex_coord())),
+            Some(info) if info.scale().is_finite() => {
+                (Some(self.texture(&info.texture(), false, IDENTITY_TRANSFORM)?), info.scale(), Some(info.tex_coord()))
+            }
             Some(info) => return Err(format!("{label}: normalTexture scale {} is not finite", info.scale())),
             None => (None, 1.0, None),
         };
         // An emissive texture matters only where the factor is not black.
         let (emissive_texture, emissive_uv_set) = match material.emissive_texture() {
-            Some(info) if emission != Vec3::ZERO => (Some(self.texture(&info.texture(), true)?), Some(info.tex_coord())),
+            Some(info) if emission != Vec3::ZERO => self.texture_reference(&info, true, &label)?,
             _ => (None, None),
         };
         // Triangles carry one set of texture coordinates: the first texture's, in this order.
@@ -1076,10 +1080,28 @@ impl Builder<'_> {
         Ok((converted, uv_set))
     }
 
+    /// A material's texture, with its KHR_texture_transform (offset, rotation and scale as the
+    /// extension composes them: scale, then rotate, then offset) and the coordinate set it reads.
+    fn texture_reference(&mut self, info: &gltf::texture::Info, srgb: bool, label: &str) -> Result<(Option<u32>, Option<u32>)> {
+        let (transform, tex_coord) = match info.texture_transform() {
+            None => (IDENTITY_TRANSFORM, info.tex_coord()),
+            Some(t) => {
+                let ([ox, oy], rotation, [sx, sy]) = (t.offset(), t.rotation(), t.scale());
+                if ![ox, oy, rotation, sx, sy].iter().all(|x| x.is_finite()) {
+                    return Err(format!("{label}: KHR_texture_transform values must be finite"));
+                }
+                let (sin, cos) = rotation.sin_cos();
+                ([[cos * sx, -sin * sy, ox], [sin * sx, cos * sy, oy]], t.tex_coord().unwrap_or(info.tex_coord()))
+            }
+        };
+        Ok((Some(self.texture(&info.texture(), srgb, transform)?), Some(tex_coord)))
+    }
+
     /// A texture decoded to linear values: from sRGB where it holds colour (base colour), as
     /// stored where it holds data (metallic and roughness).
-    fn texture(&mut self, texture: &gltf::Texture, srgb: bool) -> Result<u32> {
-        if let Some(&id) = self.texture_ids.get(&(texture.index(), srgb)) {
+    fn texture(&mut self, texture: &gltf::Texture, srgb: bool, transform: [[f32; 3]; 2]) -> Result<u32> {
+        let key = (texture.index(), srgb, bytemuck::cast::<[[f32; 3]; 2], [u32; 6]>(transform));
+        if let Some(&id) = self.texture_ids.get(&key) {
             return Ok(id);
         }
         let image = texture.source();
@@ -1103,8 +1125,9 @@ impl Builder<'_> {
             texels,
             wrap_s: convert_wrap(sampler.wrap_s()),
             wrap_t: convert_wrap(sampler.wrap_t()),
+            transform,
         });
-        self.texture_ids.insert((texture.index(), srgb), id);
+        self.texture_ids.insert(key, id);
         Ok(id)
     }
 }

@@ -92,7 +92,14 @@ pub struct Texture {
     pub texels: Vec<[f32; 4]>,
     pub wrap_s: Wrap,
     pub wrap_t: Wrap,
+    /// Where a material reads it (KHR_texture_transform): (u', v') = (r0 . (u, v, 1),
+    /// r1 . (u, v, 1)) before the lookup. Materials reading one image under different
+    /// transforms get a texture each.
+    pub transform: [[f32; 3]; 2],
 }
+
+/// The transform of a texture read where its coordinates say.
+pub const IDENTITY_TRANSFORM: [[f32; 3]; 2] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
 
 /// glTF's metallic-roughness material (the BSDF of `shaders/lib/bsdf.wgsl`) with optional
 /// emission.

@@ -606,7 +606,8 @@ fn textured_quad(centre: Vec3, half: f32, material: u32) -> [Triangle; 2] {
 
 fn texture(width: u32, height: u32, texels: Vec<[f32; 4]>) -> strata::scene::Texture {
     use strata::scene::Wrap;
-    strata::scene::Texture { name: "test".into(), width, height, texels, wrap_s: Wrap::ClampToEdge, wrap_t: Wrap::ClampToEdge }
+    let transform = strata::scene::IDENTITY_TRANSFORM;
+    strata::scene::Texture { name: "test".into(), width, height, texels, wrap_s: Wrap::ClampToEdge, wrap_t: Wrap::ClampToEdge, transform }
 }
 
 /// Normal maps, lit by a directional light of irradiance E = 1 arriving from wi (off the vertical

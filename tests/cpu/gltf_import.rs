@@ -1438,3 +1438,39 @@ fn material_textures_are_decoded_as_colour_or_data_and_scale_the_factors() {
     assert!((s.bsdf.metallic - 0.5 * 204.0 / 255.0).abs() < 1e-6 && (s.bsdf.roughness - 0.8 * 128.0 / 255.0).abs() < 1e-6, "{:?}", s.bsdf);
     assert!(strata::render::features::Features::of(&data).textures && strata::render::features::Features::of(&data).glossy);
 }
+
+#[test]
+fn a_texture_transform_moves_where_the_texture_is_read() {
+    // KHR_texture_transform on the base colour texture: scale (2, 3), then a quarter turn, then
+    // the offset (0.1, 0.2), as the extension composes them; a texCoord override of 0. Then a
+    // lookup through an offset of half the texture: u = 0.1 reads u' = 0.6, 70% of the way from
+    // the black texel's centre to the white one's.
+    let with_transform = |transform: &str| {
+        let document = triangle_document(&TRIANGLE, &[0, 1, 2]);
+        let document = replace_once(
+            &document,
+            r#""meshes":"#,
+            &format!(
+                r#""images":[{{"uri":"data:image/png;base64,{}"}}],"textures":[{{"source":0}}],"extensionsUsed":["KHR_texture_transform"],
+"materials":[{{"pbrMetallicRoughness":{{"baseColorTexture":{{"index":0,"extensions":{{"KHR_texture_transform":{transform}}}}}}}}}],"meshes":"#,
+                base64(&png(2, 1, 8, 0, &[vec![0, 255]]))
+            ),
+        );
+        let document = replace_once(&document, r#""indices":0}"#, r#""indices":0,"material":0}"#);
+        load_slice(document.as_bytes(), Path::new("transform.gltf"), None, None).unwrap().scene
+    };
+    let scene = with_transform(r#"{"offset":[0.1,0.2],"rotation":1.5707963,"scale":[2,3],"texCoord":0}"#);
+    let [u, v] = scene.textures[0].transform;
+    let expected = [[0.0, -3.0, 0.1], [2.0, 0.0, 0.2]];
+    for (row, want) in [u, v].iter().zip(expected) {
+        assert!(row.iter().zip(want).all(|(a, b)| (a - b).abs() < 1e-6), "{u:?} {v:?}");
+    }
+    let scene = with_transform(r#"{"offset":[0.5,0]}"#);
+    let mut clamped = scene.clone();
+    for t in &mut clamped.textures {
+        (t.wrap_s, t.wrap_t) = (Wrap::ClampToEdge, Wrap::ClampToEdge);
+    }
+    let data = strata::render::scene_data::SceneData::new(&clamped, 4, 4);
+    let texel = strata::cpu::texture::sample_texture(&data, 0, Vec2::new(0.1, 0.5));
+    assert!((texel.x - 0.7).abs() < 1e-6, "{texel}");
+}

@@ -67,7 +67,7 @@ fn every_sample_matches_the_cpu_twin() {
 #[test]
 fn glossy_and_textured_scenes_match_the_cpu_reference_path_by_path() {
     // The Cornell box with its white a glossy plastic, its red wall a rough metal and its green
-    // wall a nearly smooth one; BoxTextured as a textured half-metal; Cube as its file has it
+    // wall a nearly smooth one; BoxTextured as a textured half-metal, its texture transformed; Cube as its file has it
     // (metalness and roughness from a texture): light sampling, BSDF sampling of both lobes and
     // MIS between them, path by path against the CPU twin.
     use crate::common::{cpu_path_radiance, whole_image_pass};
@@ -87,6 +87,10 @@ fn glossy_and_textured_scenes_match_the_cpu_reference_path_by_path() {
     let mut textured = strata::scene::load(&crate::common::repo_path("tests/data/gltf-samples/BoxTextured/BoxTextured.gltf"), None, None).unwrap().scene;
     for m in &mut textured.materials {
         (m.metallic, m.roughness, m.specular) = (0.5, 0.5, 1.0);
+    }
+    // Read through a KHR_texture_transform (rotated, scaled, offset).
+    for t in &mut textured.textures {
+        t.transform = [[0.8, -1.1, 0.3], [1.1, 0.8, -0.2]];
     }
     // Cube's own material: textured base colour and metallic-roughness texture.
     let cube = strata::scene::load(&crate::common::repo_path("tests/data/gltf-samples/Cube/Cube.gltf"), None, None).unwrap().scene;

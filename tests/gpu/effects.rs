@@ -157,7 +157,7 @@ fn a_moving_light_gives_the_time_average_of_its_closed_form() {
 }
 
 #[test]
-fn a_normal_map_tilts_the_shading_normal_as_glTF_defines() {
+fn a_normal_map_tilts_the_shading_normal_as_gltf_defines() {
     let Some(gpu) = context() else { return };
     check_normal_map(&on(&gpu));
 }
