@@ -961,9 +961,9 @@ fn an_unsupported_required_extension_is_an_error() {
     let message = expect_error("draco.gltf", required, "KHR_draco_mesh_compression");
     assert!(message.contains("does not support"), "{message}");
     // Merely used, it is a warning.
-    let used = replace_once(&document, r#""scene":0"#, r#""extensionsUsed":["KHR_texture_transform"],"scene":0"#);
+    let used = replace_once(&document, r#""scene":0"#, r#""extensionsUsed":["KHR_materials_clearcoat"],"scene":0"#);
     let loaded = load_slice(used.as_bytes(), Path::new("used.gltf"), None, None).unwrap();
-    assert!(loaded.warnings.iter().any(|w| w.contains("KHR_texture_transform")), "{:?}", loaded.warnings);
+    assert!(loaded.warnings.iter().any(|w| w.contains("KHR_materials_clearcoat")), "{:?}", loaded.warnings);
     // Required supported extensions are fine.
     let supported = replace_once(
         &document,
