@@ -4,6 +4,7 @@
 #import "lib/scene.wgsl"
 #import "lib/intersect.wgsl"
 #import "lib/motion.wgsl"
+#import "lib/alpha.wgsl"
 #import "lib/workgroup.wgsl"
 
 // The host builder never makes a tree deeper than this (src/bvh/mod.rs: MAX_DEPTH), and the
@@ -74,7 +75,7 @@ fn traverse_tree(lane: u32, ray: WatertightRay, inverse_direction: vec3f, root: 
                     p = still_positions(i);
                 }
                 let h = intersect_triangle(ray, p.v0, p.v1, p.v2, closest.t);
-                if h.hit {
+                if h.hit && stops_at(i, h.b1, h.b2, origin, inverse_direction) {
                     closest = ClosestHit(h.t, h.b1, h.b2, i);
                     if any_hit {
                         return closest;

@@ -53,6 +53,9 @@ struct Material {
     normal_texture: u32,
     normal_scale: f32,
     emissive_texture: u32,
+    alpha_mode: u32,
+    alpha: f32,
+    alpha_cutoff: f32,
 }
 
 struct Light {
@@ -89,7 +92,7 @@ const NO_NODE: u32 = 0xffffffffu;
 // Three texels per triangle, one per vertex (xyz), in BVH order; then the keys of moving
 // triangles (lib/motion.wgsl).
 @group(0) @binding(2) var triangle_vertices: texture_2d<u32>;
-// Five texels per triangle (TriangleShading), four per material (Material).
+// Five texels per triangle (TriangleShading), five per material (Material).
 @group(0) @binding(3) var triangle_shading: texture_2d<u32>;
 @group(0) @binding(4) var materials: texture_2d<u32>;
 // Four texels per light (Light).
@@ -121,13 +124,14 @@ fn load_triangle_shading(triangle: u32) -> TriangleShading {
 }
 
 fn load_material(material: u32) -> Material {
-    let a = textureLoad(materials, texel_coordinate(4u * material), 0);
-    let b = textureLoad(materials, texel_coordinate(4u * material + 1u), 0);
-    let c = textureLoad(materials, texel_coordinate(4u * material + 2u), 0);
-    let d = textureLoad(materials, texel_coordinate(4u * material + 3u), 0);
+    let a = textureLoad(materials, texel_coordinate(5u * material), 0);
+    let b = textureLoad(materials, texel_coordinate(5u * material + 1u), 0);
+    let c = textureLoad(materials, texel_coordinate(5u * material + 2u), 0);
+    let d = textureLoad(materials, texel_coordinate(5u * material + 3u), 0);
+    let e = textureLoad(materials, texel_coordinate(5u * material + 4u), 0);
     let factors = bitcast<vec3f>(c.xyz);
     return Material(bitcast<vec3f>(a.xyz), a.w, bitcast<vec3f>(b.xyz), b.w, factors.x, factors.y, factors.z, c.w,
-                    d.x, bitcast<f32>(d.y), d.z);
+                    d.x, bitcast<f32>(d.y), d.z, d.w, bitcast<f32>(e.x), bitcast<f32>(e.y));
 }
 
 fn load_light(light: u32) -> Light {

@@ -1,6 +1,7 @@
 //! Twin of `shaders/lib/bvh.wgsl`: the same traversal order over the same flat nodes.
 
 use super::intersect::{NO_HIT, WatertightRay, intersect_aabb, intersect_triangle, prepare_watertight_ray, safe_inverse};
+use super::alpha::stops_at;
 use super::motion::{moving_positions, still_positions};
 use crate::bvh::NO_NODE;
 use crate::gpu::layouts::BvhNode;
@@ -44,7 +45,7 @@ pub fn traverse_tree(
             for i in node.left_first..node.left_first + node.count {
                 let [p0, p1, p2] = if moving { moving_positions(scene, i, time) } else { still_positions(scene, i) };
                 let h = intersect_triangle(ray, p0, p1, p2, closest.t);
-                if h.hit {
+                if h.hit && stops_at(scene, i, h.b1, h.b2, origin, inverse_direction) {
                     closest = ClosestHit { t: h.t, b1: h.b1, b2: h.b2, triangle: i };
                     if any_hit {
                         return closest;

@@ -2,6 +2,7 @@
 //! (`shaders/lib/x.wgsl` <-> `cpu::x`, `shaders/wavefront/*.wgsl` <-> `cpu::wavefront`), on the
 //! same sample stream, multithreaded over pixels with rayon.
 
+pub mod alpha;
 pub mod bsdf;
 pub mod bvh;
 pub mod camera;

@@ -52,8 +52,16 @@ pub struct Material {
     pub normal_texture: u32,
     pub normal_scale: f32,
     pub emissive_texture: u32,
-    pub pad0: u32,
+    /// `ALPHA_OPAQUE`, `ALPHA_MASK` or `ALPHA_BLEND`.
+    pub alpha_mode: u32,
+    pub alpha: f32,
+    pub alpha_cutoff: f32,
+    pub pad0: [u32; 2],
 }
+
+pub const ALPHA_OPAQUE: u32 = 0;
+pub const ALPHA_MASK: u32 = 1;
+pub const ALPHA_BLEND: u32 = 2;
 
 pub const LIGHT_TRIANGLE: u32 = 0;
 pub const LIGHT_POINT: u32 = 1;

@@ -15,6 +15,7 @@ macro_rules! embed {
 
 /// Every shader file, by its path under `shaders/`.
 pub static EMBEDDED: &[(&str, &str)] = embed![
+    "lib/alpha.wgsl",
     "lib/bsdf.wgsl",
     "lib/bvh.wgsl",
     "lib/camera.wgsl",

@@ -3,7 +3,7 @@
 //! not need are not dispatched, so a scene pays only for the effects it uses. Sample dimensions
 //! do not depend on it: each effect reads its own fixed dimensions (`shaders/lib/sampler.wgsl`).
 
-use crate::gpu::layouts::{LIGHT_ENVIRONMENT, LIGHT_TRIANGLE, NO_TEXTURE};
+use crate::gpu::layouts::{ALPHA_OPAQUE, LIGHT_ENVIRONMENT, LIGHT_TRIANGLE, NO_TEXTURE};
 use crate::render::scene_data::SceneData;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -22,6 +22,8 @@ pub struct Features {
     pub environment_map: bool,
     /// Metals or specular coats (`GLOSSY`): the microfacet lobes of the BSDF.
     pub glossy: bool,
+    /// Surfaces with an alpha mode (`ALPHA`): the alpha test in the traversal.
+    pub alpha: bool,
     /// Triangles that move while the shutter is open (`MOTION`): the time dimension is read and
     /// moving triangles are placed at each path's instant.
     pub motion: bool,
@@ -38,6 +40,7 @@ impl Features {
             environment: true,
             environment_map: true,
             glossy: true,
+            alpha: true,
             motion: true,
         };
 
@@ -52,6 +55,7 @@ impl Features {
             environment: scene.params.environment != [0.0; 3],
             environment_map: scene.has_environment_map(),
             glossy: scene.materials.iter().any(|m| m.metallic > 0.0 || m.specular > 0.0),
+            alpha: scene.materials.iter().any(|m| m.alpha_mode != ALPHA_OPAQUE),
             motion: scene.has_motion(),
         }
     }
@@ -65,12 +69,13 @@ impl Features {
             environment: self.environment || other.environment,
             environment_map: self.environment_map || other.environment_map,
             glossy: self.glossy || other.glossy,
+            alpha: self.alpha || other.alpha,
             motion: self.motion || other.motion,
         }
     }
 
     /// The override constants these features set (each shader takes those it declares).
-    pub fn constants(self) -> [(&'static str, f64); 6] {
+    pub fn constants(self) -> [(&'static str, f64); 7] {
         let flag = |on: bool| if on { 1.0 } else { 0.0 };
         [
             ("LENS", flag(self.lens)),
@@ -78,6 +83,7 @@ impl Features {
             ("PUNCTUAL_LIGHTS", flag(self.punctual_lights)),
             ("ENVIRONMENT_MAP", flag(self.environment_map)),
             ("GLOSSY", flag(self.glossy)),
+            ("ALPHA", flag(self.alpha)),
             ("MOTION", flag(self.motion)),
         ]
     }

@@ -8,7 +8,7 @@ use crate::scene::settings::LightSelection;
 use crate::render::sampler_data::SamplerData;
 use crate::gpu::layouts::{self, BvhNode, Light, SceneParams, TextureInfo, TriangleShading};
 use crate::scene::environment::EnvironmentMap;
-use crate::scene::{PunctualLightKind, Scene, Wrap};
+use crate::scene::{AlphaMode, PunctualLightKind, Scene, Wrap};
 use glam::Vec3;
 use std::f32::consts::PI;
 
@@ -79,6 +79,9 @@ impl SceneData {
         for (slot, &original) in bvh.triangle_order.iter().enumerate() {
             let t = &scene.triangles[original as usize];
             let mut vertices = t.positions.map(|p| p.extend(0.0).to_array());
+            if scene.materials[t.material as usize].alpha_mode != AlphaMode::Opaque {
+                vertices[2][3] = f32::from_bits(t.material + 1);
+            }
             if !t.motion.is_empty() {
                 let first_key = (3 * scene.triangles.len() + motion_keys.len()) as u32;
                 vertices[0][3] = f32::from_bits(first_key);
@@ -175,7 +178,14 @@ impl SceneData {
                 normal_texture: m.normal_texture.unwrap_or(layouts::NO_TEXTURE),
                 normal_scale: m.normal_scale,
                 emissive_texture: m.emissive_texture.unwrap_or(layouts::NO_TEXTURE),
-                pad0: 0,
+                alpha_mode: match m.alpha_mode {
+                    AlphaMode::Opaque => layouts::ALPHA_OPAQUE,
+                    AlphaMode::Mask { .. } => layouts::ALPHA_MASK,
+                    AlphaMode::Blend => layouts::ALPHA_BLEND,
+                },
+                alpha: m.alpha,
+                alpha_cutoff: if let AlphaMode::Mask { cutoff } = m.alpha_mode { cutoff } else { 0.0 },
+                pad0: [0; 2],
             })
             .collect();
 

@@ -28,7 +28,7 @@
 
 use super::animation::{Interpolation, NodeAnimation, Track};
 use super::{
-    Camera, IDENTITY_TRANSFORM, LoadedScene, Material, PunctualLight, PunctualLightKind, Scene, SceneError, Shutter,
+    AlphaMode, Camera, IDENTITY_TRANSFORM, LoadedScene, Material, PunctualLight, PunctualLightKind, Scene, SceneError, Shutter,
     Texture, Triangle, TriangleKey, Wrap,
 };
 use glam::{Affine3A, Mat3A, Mat4, Quat, Vec2, Vec3, Vec3A};
@@ -1004,7 +1004,7 @@ impl Builder<'_> {
             None => format!("material {index}"),
         };
         let pbr = material.pbr_metallic_roughness();
-        let [r, g, b, _alpha] = pbr.base_color_factor();
+        let [r, g, b, alpha] = pbr.base_color_factor();
         let base_color = Vec3::new(r, g, b);
         if !base_color.is_finite() {
             return Err(format!("{label}: baseColorFactor is not finite"));
@@ -1023,6 +1023,18 @@ impl Builder<'_> {
             if x.is_finite() && (0.0..=1.0).contains(&x) { Ok(x) } else { Err(format!("{label}: {name} {x} must lie in [0, 1]")) }
         };
         let metallic = unit("metallicFactor", pbr.metallic_factor())?;
+        let alpha = unit("baseColorFactor alpha", alpha)?;
+        let alpha_mode = match material.alpha_mode() {
+            gltf::material::AlphaMode::Opaque => AlphaMode::Opaque,
+            gltf::material::AlphaMode::Mask => {
+                let cutoff = material.alpha_cutoff().unwrap_or(0.5);
+                if !(cutoff.is_finite() && cutoff >= 0.0) {
+                    return Err(format!("{label}: alphaCutoff {cutoff} must be 0 or more"));
+                }
+                AlphaMode::Mask { cutoff }
+            }
+            gltf::material::AlphaMode::Blend => AlphaMode::Blend,
+        };
         let roughness = unit("roughnessFactor", pbr.roughness_factor())?;
         // KHR_materials_specular's strength only (its colour and textures are not read).
         let specular = match material.specular() {
@@ -1075,6 +1087,8 @@ impl Builder<'_> {
             emissive_texture,
             normal_texture,
             normal_scale,
+            alpha_mode,
+            alpha,
             double_sided: material.double_sided(),
         };
         Ok((converted, uv_set))

@@ -101,6 +101,15 @@ pub struct Texture {
 /// The transform of a texture read where its coordinates say.
 pub const IDENTITY_TRANSFORM: [[f32; 3]; 2] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
 
+/// glTF's alpha modes. Rays pass where a surface is not there: below the cutoff (MASK), or with
+/// probability 1 - alpha (BLEND, as stochastic transparency).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum AlphaMode {
+    Opaque,
+    Mask { cutoff: f32 },
+    Blend,
+}
+
 /// glTF's metallic-roughness material (the BSDF of `shaders/lib/bsdf.wgsl`) with optional
 /// emission.
 #[derive(Clone, Debug, PartialEq)]
@@ -126,6 +135,9 @@ pub struct Material {
     /// A tangent-space normal map (linear), its x and y scaled by `normal_scale`.
     pub normal_texture: Option<u32>,
     pub normal_scale: f32,
+    /// How the base colour's alpha (`alpha` times the texture's) covers the surface.
+    pub alpha_mode: AlphaMode,
+    pub alpha: f32,
     /// Emits from both faces when true, from the front face (counter-clockwise winding) only otherwise.
     pub double_sided: bool,
 }
@@ -146,6 +158,8 @@ impl Default for Material {
             emissive_texture: None,
             normal_texture: None,
             normal_scale: 1.0,
+            alpha_mode: AlphaMode::Opaque,
+            alpha: 1.0,
             double_sided: false,
         }
     }

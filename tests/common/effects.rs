@@ -690,3 +690,61 @@ pub fn check_emissive_texture(render: Renderer) {
         assert!((left - 0.2).abs() < 1e-5 && (right - 1.0).abs() < 1e-5, "row {row}: {left} and {right}");
     }
 }
+
+/// Alpha modes. MASK: a black plate whose 2 x 1 texture is opaque on one half and clear on the
+/// other, in front of an emitter of radiance 1, shows the emitter exactly where the alpha is
+/// below the cutoff and nothing elsewhere; over a floor under a directional light it casts a
+/// shadow exactly where it is opaque (shadow rays run the same test), the rest of the floor lit
+/// as if it were not there. BLEND: a black plate of alpha 0.3 lets 70% of the camera rays
+/// through: each pixel is Bernoulli with p = 0.7, within its standard error.
+pub fn check_alpha_modes(render: Renderer) {
+    use strata::scene::{AlphaMode, PunctualLight, PunctualLightKind};
+    let plate = |alpha_mode, alpha| Material { base_color: Vec3::ZERO, alpha_mode, alpha, base_color_texture: Some(0), double_sided: true, ..Default::default() };
+    let halves = texture(2, 1, vec![[1.0, 1.0, 1.0, 1.0], [1.0, 1.0, 1.0, 0.0]]);
+    let mut triangles = textured_quad(Vec3::new(0.0, 0.0, 10.0), 1.0, 0).to_vec();
+    triangles.extend(quad(Vec3::new(0.0, 0.0, 20.0), Vec3::X * 10.0, Vec3::Y * 10.0, 1));
+    let seen = Scene {
+        name: "masked plate".into(),
+        triangles,
+        materials: vec![
+            plate(AlphaMode::Mask { cutoff: 0.5 }, 1.0),
+            Material { base_color: Vec3::ZERO, emission: Vec3::ONE, double_sided: true, ..Default::default() },
+        ],
+        textures: vec![halves.clone()],
+        lights: vec![],
+        camera: Camera::look_at("head-on", Vec3::ZERO, Vec3::Z, Vec3::Y, 2.0 * 0.1f32.atan()),
+        environment: Vec3::ZERO,
+    };
+    let data = SceneData::new(&seen, 4, 4);
+    let film = render(&data, &RenderSettings { width: 4, height: 4, spp: 16, max_depth: 0, ..Default::default() });
+    // +x (u = 1, the clear texel) is on the image's left; the outer columns lie beyond the texel centres.
+    for row in 0..4usize {
+        let (left, right) = (film[row * 4].mean[0], film[row * 4 + 3].mean[0]);
+        assert!(left == 1.0 && right == 0.0, "MASK, row {row}: {left} and {right}");
+    }
+    // Its shadow: the plate at height 1 over a floor, light straight down, the camera between.
+    let mut shadow = seen.clone();
+    shadow.triangles = textured_quad(Vec3::new(0.0, 0.0, 1.0), 1.0, 0).to_vec();
+    shadow.triangles.extend(quad(Vec3::ZERO, Vec3::X * 10.0, Vec3::Y * 10.0, 1));
+    shadow.materials[1] = Material { base_color: Vec3::splat(0.5), ..Default::default() };
+    shadow.lights = vec![PunctualLight { name: "sun".into(), kind: PunctualLightKind::Directional, position: Vec3::ZERO, direction: -Vec3::Z, intensity: Vec3::ONE }];
+    shadow.camera = Camera::look_at("down", Vec3::new(0.0, 0.0, 0.5), Vec3::ZERO, Vec3::Y, 2.0 * 1.0f32.atan());
+    let data = SceneData::new(&shadow, 4, 4);
+    let film = render(&data, &RenderSettings { width: 4, height: 4, spp: 4, max_depth: 1, ..Default::default() });
+    let lit = 0.5 / std::f32::consts::PI;
+    // Looking down (-z) with +y up, +x is on the image's right: the clear half lights the right.
+    for row in 0..4usize {
+        let (left, right) = (film[row * 4].mean[0], film[row * 4 + 3].mean[0]);
+        assert!(left == 0.0 && (right - lit).abs() < 1e-6, "MASK shadow, row {row}: {left} and {right} (lit: {lit})");
+    }
+    // BLEND.
+    let mut blend = seen.clone();
+    blend.materials[0] = Material { base_color_texture: None, ..plate(AlphaMode::Blend, 0.3) };
+    let data = SceneData::new(&blend, 4, 4);
+    let spp = 1024;
+    let film = render(&data, &RenderSettings { width: 4, height: 4, spp, max_depth: 0, seed: 3, ..Default::default() });
+    let (mean, error) = film_mean_and_error(&film, 0);
+    let expected_error = (0.7f64 * 0.3 / (16.0 * spp as f64)).sqrt();
+    let z = (mean - 0.7) / expected_error;
+    assert!(z.abs() < 5.0, "BLEND: {mean} +- {error} of the light passes, expected 0.7 (z = {z:.2})");
+}

@@ -114,6 +114,11 @@ fn an_emissive_texture_shapes_what_a_light_emits() {
 }
 
 #[test]
+fn alpha_masks_and_blends_let_rays_through_as_gltf_defines() {
+    check_alpha_modes(&cpu);
+}
+
+#[test]
 fn a_point_light_falls_off_as_the_inverse_square() {
     check_inverse_square_falloff(&cpu);
 }

@@ -1474,3 +1474,23 @@ fn a_texture_transform_moves_where_the_texture_is_read() {
     let texel = strata::cpu::texture::sample_texture(&data, 0, Vec2::new(0.1, 0.5));
     assert!((texel.x - 0.7).abs() < 1e-6, "{texel}");
 }
+
+#[test]
+fn alpha_modes_are_imported_with_their_cutoff_and_factor() {
+    use strata::scene::AlphaMode;
+    for (json, mode) in [
+        (r#""alphaMode":"MASK","alphaCutoff":0.3"#, AlphaMode::Mask { cutoff: 0.3 }),
+        (r#""alphaMode":"MASK""#, AlphaMode::Mask { cutoff: 0.5 }),
+        (r#""alphaMode":"BLEND""#, AlphaMode::Blend),
+        (r#""alphaMode":"OPAQUE""#, AlphaMode::Opaque),
+    ] {
+        let document = replace_once(
+            &triangle_document(&TRIANGLE, &[0, 1, 2]),
+            r#""meshes":"#,
+            &format!(r#""materials":[{{"pbrMetallicRoughness":{{"baseColorFactor":[1,1,1,0.4]}},{json}}}],"meshes":"#),
+        );
+        let document = replace_once(&document, r#""indices":0}"#, r#""indices":0,"material":0}"#);
+        let scene = load_slice(document.as_bytes(), Path::new("alpha.gltf"), None, None).unwrap().scene;
+        assert_eq!((scene.materials[0].alpha_mode, scene.materials[0].alpha), (mode, 0.4), "{json}");
+    }
+}

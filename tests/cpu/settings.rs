@@ -158,7 +158,7 @@ fn effects_switched_off_in_the_settings_take_the_fast_path() {
     // lens code; the plain Cornell box needs shadow rays and nothing else.
     use strata::render::features::Features;
     let dof = Job::prepare(Some(&scenes().join("cornell-dof.toml")), &Overrides::default()).unwrap();
-    let plain = Features { lens: false, textures: false, punctual_lights: false, light_sampling: true, environment: false, environment_map: false, glossy: false, motion: false };
+    let plain = Features { lens: false, textures: false, punctual_lights: false, light_sampling: true, environment: false, environment_map: false, glossy: false, alpha: false, motion: false };
     assert_eq!(Features::of(&dof.data), Features { lens: true, ..plain });
     let text = std::fs::read_to_string(scenes().join("cornell-dof.toml")).unwrap();
     let scene = scenes().join("cornell-box.gltf");

@@ -169,6 +169,12 @@ fn an_emissive_texture_shapes_what_a_light_emits() {
 }
 
 #[test]
+fn alpha_masks_and_blends_let_rays_through_as_gltf_defines() {
+    let Some(gpu) = context() else { return };
+    check_alpha_modes(&on(&gpu));
+}
+
+#[test]
 fn a_point_light_falls_off_as_the_inverse_square() {
     let Some(gpu) = context() else { return };
     check_inverse_square_falloff(&on(&gpu));
