@@ -21,7 +21,8 @@ fn lambert_pdf(normal: vec3f, wi: vec3f) -> f32 {
 }
 
 // glTF 2.0's metallic-roughness BSDF (the specification's appendix B): a Lambertian base under a
-// dielectric GGX coat (F0 = 0.04, times KHR_materials_specular's factor), mixed by `metallic`
+// dielectric GGX coat (F0 from the index of refraction, 0.04 for glTF's default 1.5, times
+// KHR_materials_specular's factor), mixed by `metallic`
 // with a GGX conductor tinted by the base colour, both with Schlick's Fresnel and the separable
 // Smith masking-shadowing. Directions point away from the surface; n is the shading normal on
 // the side of wo.
@@ -30,6 +31,8 @@ struct Bsdf {
     metallic: f32,
     roughness: f32,
     specular: f32,
+    // The coat's reflectance at normal incidence, ((ior - 1) / (ior + 1))^2.
+    f0: f32,
 }
 
 // GGX's alpha = roughness^2, kept off 0: the lobe of a perfect mirror is a delta that neither
@@ -84,7 +87,7 @@ fn bsdf_f(m: Bsdf, n: vec3f, wo: vec3f, wi: vec3f) -> vec3f {
     let alpha = ggx_alpha(m.roughness);
     let specular = ggx_d(alpha, dot(n, h)) * ggx_visibility_factor(alpha, n_i) * ggx_visibility_factor(alpha, n_o);
     let w = schlick_weight(v_h);
-    let f_dielectric = m.specular * (0.04 + 0.96 * w);
+    let f_dielectric = m.specular * (m.f0 + (1.0 - m.f0) * w);
     let dielectric = (1.0 - f_dielectric) * m.base_color * INV_PI + vec3f(f_dielectric * specular);
     let metal = (m.base_color + (vec3f(1.0) - m.base_color) * w) * specular;
     return (1.0 - m.metallic) * dielectric + m.metallic * metal;
@@ -102,7 +105,7 @@ fn specular_probability(m: Bsdf, n_o: f32) -> f32 {
         return 0.0;
     }
     let w = schlick_weight(n_o);
-    let f_dielectric = m.specular * (0.04 + 0.96 * w);
+    let f_dielectric = m.specular * (m.f0 + (1.0 - m.f0) * w);
     let specular = (1.0 - m.metallic) * f_dielectric + m.metallic * luminance(m.base_color + (vec3f(1.0) - m.base_color) * w);
     let diffuse = (1.0 - m.metallic) * (1.0 - f_dielectric) * luminance(m.base_color);
     if specular + diffuse <= 0.0 {

@@ -26,6 +26,14 @@ pub struct Bsdf {
     /// KHR_materials_specular's factor on the dielectric coat (1 in core glTF, 0 for a pure
     /// Lambertian base).
     pub specular: f32,
+    /// The coat's reflectance at normal incidence, ((ior - 1) / (ior + 1))^2 (0.04 at glTF's
+    /// default ior of 1.5).
+    pub f0: f32,
+}
+
+/// The reflectance at normal incidence of a dielectric of index `ior` in air.
+pub fn f0_of_ior(ior: f32) -> f32 {
+    ((ior - 1.0) / (ior + 1.0)).powi(2)
 }
 
 pub const MIN_ALPHA: f32 = 1e-3;
@@ -72,7 +80,7 @@ pub fn bsdf_f(m: &Bsdf, n: Vec3, wo: Vec3, wi: Vec3) -> Vec3 {
     let alpha = ggx_alpha(m.roughness);
     let specular = ggx_d(alpha, n.dot(h)) * ggx_visibility_factor(alpha, n_i) * ggx_visibility_factor(alpha, n_o);
     let w = schlick_weight(v_h);
-    let f_dielectric = m.specular * (0.04 + 0.96 * w);
+    let f_dielectric = m.specular * (m.f0 + (1.0 - m.f0) * w);
     let dielectric = (1.0 - f_dielectric) * m.base_color * FRAC_1_PI + Vec3::splat(f_dielectric * specular);
     let metal = (m.base_color + (Vec3::ONE - m.base_color) * w) * specular;
     (1.0 - m.metallic) * dielectric + m.metallic * metal
@@ -84,7 +92,7 @@ pub fn reflects(m: &Bsdf) -> bool {
 
 pub fn specular_probability(m: &Bsdf, n_o: f32) -> f32 {
     let w = schlick_weight(n_o);
-    let f_dielectric = m.specular * (0.04 + 0.96 * w);
+    let f_dielectric = m.specular * (m.f0 + (1.0 - m.f0) * w);
     let specular = (1.0 - m.metallic) * f_dielectric + m.metallic * luminance(m.base_color + (Vec3::ONE - m.base_color) * w);
     let diffuse = (1.0 - m.metallic) * (1.0 - f_dielectric) * luminance(m.base_color);
     if specular + diffuse <= 0.0 {

@@ -56,7 +56,9 @@ pub struct Material {
     pub alpha_mode: u32,
     pub alpha: f32,
     pub alpha_cutoff: f32,
-    pub pad0: [u32; 2],
+    /// The specular coat's reflectance at normal incidence (from KHR_materials_ior).
+    pub f0: f32,
+    pub pad0: u32,
 }
 
 pub const ALPHA_OPAQUE: u32 = 0;

@@ -185,7 +185,8 @@ impl SceneData {
                 },
                 alpha: m.alpha,
                 alpha_cutoff: if let AlphaMode::Mask { cutoff } = m.alpha_mode { cutoff } else { 0.0 },
-                pad0: [0; 2],
+                f0: crate::cpu::bsdf::f0_of_ior(m.ior),
+                pad0: 0,
             })
             .collect();
 

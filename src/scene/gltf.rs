@@ -41,7 +41,7 @@ use std::path::{Path, PathBuf};
 
 /// Extensions Strata implements; a file that requires any other one is refused.
 const SUPPORTED_EXTENSIONS: &[&str] =
-    &["KHR_lights_punctual", "KHR_materials_emissive_strength", "KHR_materials_specular", "KHR_texture_transform"];
+    &["KHR_lights_punctual", "KHR_materials_emissive_strength", "KHR_materials_ior", "KHR_materials_specular", "KHR_texture_transform"];
 
 /// Triangles are addressed by u32 on the GPU.
 const MAX_TRIANGLES: u64 = u32::MAX as u64;
@@ -1037,6 +1037,11 @@ impl Builder<'_> {
         };
         let roughness = unit("roughnessFactor", pbr.roughness_factor())?;
         // KHR_materials_specular's strength only (its colour and textures are not read).
+        // KHR_materials_ior: 1 (no coat reflection) or more; glTF's default is 1.5.
+        let ior = material.ior().unwrap_or(1.5);
+        if !(ior.is_finite() && ior >= 1.0) {
+            return Err(format!("{label}: KHR_materials_ior ior {ior} must be 1 or more"));
+        }
         let specular = match material.specular() {
             Some(s) => unit("KHR_materials_specular specularFactor", s.specular_factor())?,
             None => 1.0,
@@ -1083,6 +1088,7 @@ impl Builder<'_> {
             metallic_roughness_texture,
             roughness,
             specular,
+            ior,
             emission,
             emissive_texture,
             normal_texture,

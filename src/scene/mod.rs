@@ -128,6 +128,9 @@ pub struct Material {
     /// The dielectric coat's strength (KHR_materials_specular; 1 in core glTF, 0: the diffuse
     /// base alone, a Lambertian surface).
     pub specular: f32,
+    /// The dielectric's index of refraction (KHR_materials_ior), which sets the coat's
+    /// reflectance at normal incidence.
+    pub ior: f32,
     /// Emitted radiance (emissiveFactor times KHR_materials_emissive_strength).
     pub emission: Vec3,
     /// Multiplies the emission (sRGB colour).
@@ -154,6 +157,7 @@ impl Default for Material {
             metallic_roughness_texture: None,
             roughness: 1.0,
             specular: 0.0,
+            ior: 1.5,
             emission: Vec3::ZERO,
             emissive_texture: None,
             normal_texture: None,

@@ -19,7 +19,7 @@ pub fn cases() -> Vec<(String, Bsdf, Vec3)> {
         for roughness in [0.3, 0.6, 1.0] {
             for degrees in [0.0f32, 45.0, 80.0] {
                 let t = degrees.to_radians();
-                let bsdf = Bsdf { base_color: Vec3::new(0.8, 0.5, 0.2), metallic, roughness, specular: 1.0 };
+                let bsdf = Bsdf { base_color: Vec3::new(0.8, 0.5, 0.2), metallic, roughness, specular: 1.0, f0: 0.04 };
                 out.push((format!("metallic {metallic}, roughness {roughness}, wo at {degrees} degrees"), bsdf, Vec3::new(t.sin(), 0.0, t.cos())));
             }
         }
@@ -91,7 +91,7 @@ pub fn check_white_furnace(sample: BsdfSampler) -> Vec<(f32, f32, f64, f64)> {
             let t = degrees.to_radians();
             let wo = Vec3::new(t.sin(), 0.0, t.cos());
             let albedo = |metallic: f32| {
-                let m = Bsdf { base_color: Vec3::ONE, metallic, roughness, specular: 1.0 };
+                let m = Bsdf { base_color: Vec3::ONE, metallic, roughness, specular: 1.0, f0: 0.04 };
                 let outputs = sample(&m, wo, &uniform_inputs(100_000, 9000 + (roughness * 8.0) as u64 + degrees as u64));
                 let weights: Vec<f64> = outputs
                     .iter()
@@ -117,4 +117,17 @@ pub fn check_white_furnace(sample: BsdfSampler) -> Vec<(f32, f32, f64, f64)> {
         }
     }
     table
+}
+
+/// KHR_materials_ior: a smooth black dielectric seen head-on reflects its coat's F0 =
+/// ((ior - 1) / (ior + 1))^2 (water, glass, diamond).
+pub fn check_reflectance_follows_the_index_of_refraction(sample: BsdfSampler) {
+    use strata::cpu::bsdf::f0_of_ior;
+    for ior in [1.33f32, 1.5, 2.42] {
+        let f0 = f0_of_ior(ior);
+        let m = Bsdf { base_color: Vec3::ZERO, metallic: 0.0, roughness: 0.0, specular: 1.0, f0 };
+        let outputs = sample(&m, Vec3::Z, &uniform_inputs(20_000, 31));
+        let albedo = outputs.iter().map(|[s, f]| if s[3] > 0.0 { f[0] as f64 * s[2] as f64 / s[3] as f64 } else { 0.0 }).sum::<f64>() / outputs.len() as f64;
+        assert!((albedo - f0 as f64).abs() < 1e-3 * f0 as f64, "ior {ior}: reflects {albedo}, F0 is {f0}");
+    }
 }

@@ -1494,3 +1494,19 @@ fn alpha_modes_are_imported_with_their_cutoff_and_factor() {
         assert_eq!((scene.materials[0].alpha_mode, scene.materials[0].alpha), (mode, 0.4), "{json}");
     }
 }
+
+#[test]
+fn the_index_of_refraction_is_imported_and_checked() {
+    let with = |ior: &str| {
+        let document = replace_once(
+            &triangle_document(&TRIANGLE, &[0, 1, 2]),
+            r#""meshes":"#,
+            &format!(r#""extensionsUsed":["KHR_materials_ior"],"materials":[{{"extensions":{{"KHR_materials_ior":{{"ior":{ior}}}}}}}],"meshes":"#),
+        );
+        let document = replace_once(&document, r#""indices":0}"#, r#""indices":0,"material":0}"#);
+        load_slice(document.as_bytes(), Path::new("ior.gltf"), None, None)
+    };
+    assert_eq!(with("2.0").unwrap().scene.materials[0].ior, 2.0);
+    let message = with("0.5").unwrap_err().to_string();
+    assert!(message.contains("ior.gltf") && message.contains("ior 0.5"), "{message}");
+}

@@ -18,13 +18,15 @@ struct BsdfQuery {
     roughness: f32,
     u: [f32; 3],
     specular: f32,
+    f0: f32,
+    pad: [f32; 3],
 }
 
 fn on(gpu: &GpuContext) -> impl Fn(&Bsdf, Vec3, &[[f32; 3]]) -> Vec<[[f32; 4]; 2]> + '_ {
     move |m, wo, inputs| {
         let queries: Vec<BsdfQuery> = inputs
             .iter()
-            .map(|&u| BsdfQuery { base_color: m.base_color.to_array(), metallic: m.metallic, wo: wo.to_array(), roughness: m.roughness, u, specular: m.specular })
+            .map(|&u| BsdfQuery { base_color: m.base_color.to_array(), metallic: m.metallic, wo: wo.to_array(), roughness: m.roughness, u, specular: m.specular, f0: m.f0, pad: [0.0; 3] })
             .collect();
         let out: Vec<[f32; 4]> = run_test_kernel(gpu, "test/bsdf_test.wgsl", "bsdf_test", &queries, 2 * queries.len(), [f32::NAN; 4], &KernelData::default()).unwrap();
         out.chunks(2).map(|c| [c[0], c[1]]).collect()
@@ -106,4 +108,10 @@ fn glossy_and_textured_scenes_match_the_cpu_reference_path_by_path() {
         let lit = cpu_paths.iter().filter(|c| c.max_element() > 0.0).count();
         assert!(lit > cpu_paths.len() / 2, "{}: only {lit} lit paths", scene.name);
     }
+}
+
+#[test]
+fn the_coat_reflects_what_its_index_of_refraction_says() {
+    let Some(gpu) = context() else { return };
+    check_reflectance_follows_the_index_of_refraction(&on(&gpu));
 }
