@@ -33,6 +33,8 @@ struct Bsdf {
     specular: f32,
     // The coat's reflectance at normal incidence, ((ior - 1) / (ior + 1))^2.
     f0: f32,
+    // KHR_materials_transmission: the share of the diffuse base that a thin wall passes instead.
+    transmission: f32,
 }
 
 // GGX's alpha = roughness^2, kept off 0: the lobe of a perfect mirror is a delta that neither
@@ -73,11 +75,29 @@ fn luminance(c: vec3f) -> f32 {
     return dot(c, vec3f(0.2126, 0.7152, 0.0722));
 }
 
+// The mirror image of a direction through the surface's plane. Transmission through a thin wall
+// (KHR_materials_transmission without a volume) is the specular lobe turned to the back this way:
+// a smooth pane passes light straight through.
+fn mirror(n: vec3f, w: vec3f) -> vec3f {
+    return w - 2.0 * dot(n, w) * n;
+}
+
 fn bsdf_f(m: Bsdf, n: vec3f, wo: vec3f, wi: vec3f) -> vec3f {
     let n_o = dot(n, wo);
     let n_i = dot(n, wi);
-    if n_o <= 0.0 || n_i <= 0.0 {
+    if n_o <= 0.0 || n_i == 0.0 {
         return vec3f(0.0);
+    }
+    if n_i < 0.0 {
+        if !GLOSSY || m.transmission == 0.0 {
+            return vec3f(0.0);
+        }
+        // What the coat lets through, tinted by the base colour, into the mirrored lobe.
+        let h = normalize(wo + mirror(n, wi));
+        let alpha = ggx_alpha(m.roughness);
+        let lobe = ggx_d(alpha, dot(n, h)) * ggx_visibility_factor(alpha, -n_i) * ggx_visibility_factor(alpha, n_o);
+        let f_dielectric = m.specular * (m.f0 + (1.0 - m.f0) * schlick_weight(dot(wo, h)));
+        return (1.0 - m.metallic) * (1.0 - f_dielectric) * m.transmission * m.base_color * lobe;
     }
     if !GLOSSY {
         return m.base_color * INV_PI;
@@ -88,30 +108,39 @@ fn bsdf_f(m: Bsdf, n: vec3f, wo: vec3f, wi: vec3f) -> vec3f {
     let specular = ggx_d(alpha, dot(n, h)) * ggx_visibility_factor(alpha, n_i) * ggx_visibility_factor(alpha, n_o);
     let w = schlick_weight(v_h);
     let f_dielectric = m.specular * (m.f0 + (1.0 - m.f0) * w);
-    let dielectric = (1.0 - f_dielectric) * m.base_color * INV_PI + vec3f(f_dielectric * specular);
+    let dielectric = (1.0 - f_dielectric) * (1.0 - m.transmission) * m.base_color * INV_PI + vec3f(f_dielectric * specular);
     let metal = (m.base_color + (vec3f(1.0) - m.base_color) * w) * specular;
     return (1.0 - m.metallic) * dielectric + m.metallic * metal;
 }
 
-// Whether the surface reflects anything at all.
+// Whether the surface reflects or transmits anything at all.
 fn reflects(m: Bsdf) -> bool {
     return any(m.base_color != vec3f(0.0)) || m.metallic > 0.0 || m.specular > 0.0;
 }
 
-// The probability of sampling the specular lobe, from wo alone: each lobe's reflectance
-// estimated with the Fresnel term at n.wo.
-fn specular_probability(m: Bsdf, n_o: f32) -> f32 {
+struct LobeProbabilities {
+    specular: f32,
+    transmission: f32,
+    // The diffuse lobe takes the rest.
+}
+
+// How often each lobe is sampled, from wo alone: each lobe's weight estimated with the Fresnel
+// term at n.wo.
+fn lobe_probabilities(m: Bsdf, n_o: f32) -> LobeProbabilities {
     if !GLOSSY {
-        return 0.0;
+        return LobeProbabilities(0.0, 0.0);
     }
     let w = schlick_weight(n_o);
     let f_dielectric = m.specular * (m.f0 + (1.0 - m.f0) * w);
     let specular = (1.0 - m.metallic) * f_dielectric + m.metallic * luminance(m.base_color + (vec3f(1.0) - m.base_color) * w);
-    let diffuse = (1.0 - m.metallic) * (1.0 - f_dielectric) * luminance(m.base_color);
-    if specular + diffuse <= 0.0 {
-        return 0.0;
+    let through = (1.0 - m.metallic) * (1.0 - f_dielectric) * luminance(m.base_color);
+    let diffuse = through * (1.0 - m.transmission);
+    let transmission = through * m.transmission;
+    let total = specular + diffuse + transmission;
+    if total <= 0.0 {
+        return LobeProbabilities(0.0, 0.0);
     }
-    return specular / (specular + diffuse);
+    return LobeProbabilities(specular / total, transmission / total);
 }
 
 // GGX's distribution of visible normals, sampled as Heitz ("Sampling the GGX Distribution of
@@ -135,39 +164,49 @@ fn sample_ggx_visible_normal(alpha: f32, wo: vec3f, u: vec2f) -> vec3f {
 }
 
 // The density of wi: the lobes' mixture, the specular one by visible normals,
-// D_wo(h) / (4 wo.h) = G1(wo) D(h) / (4 n.wo).
+// D_wo(h) / (4 wo.h) = G1(wo) D(h) / (4 n.wo), the transmitted one the same at wi's mirror image.
 fn bsdf_pdf(m: Bsdf, n: vec3f, wo: vec3f, wi: vec3f) -> f32 {
     let n_o = dot(n, wo);
     let n_i = dot(n, wi);
-    if n_o <= 0.0 || n_i <= 0.0 {
+    if n_o <= 0.0 || n_i == 0.0 {
         return 0.0;
     }
     if !GLOSSY {
-        return cosine_hemisphere_pdf(n_i);
+        return select(0.0, cosine_hemisphere_pdf(n_i), n_i > 0.0);
     }
-    let p_specular = specular_probability(m, n_o);
+    let p = lobe_probabilities(m, n_o);
     let alpha = ggx_alpha(m.roughness);
+    if n_i < 0.0 {
+        let h = normalize(wo + mirror(n, wi));
+        return p.transmission * ggx_g1(alpha, n_o) * ggx_d(alpha, dot(n, h)) / (4.0 * n_o);
+    }
     let h = normalize(wo + wi);
     let specular = ggx_g1(alpha, n_o) * ggx_d(alpha, dot(n, h)) / (4.0 * n_o);
-    return p_specular * specular + (1.0 - p_specular) * cosine_hemisphere_pdf(n_i);
+    return p.specular * specular + (1.0 - p.specular - p.transmission) * cosine_hemisphere_pdf(n_i);
 }
 
 // A direction by the lobes' mixture: `u_lobe` picks the lobe, `u` places the direction in it.
-// Zero where it would go below the surface (the specular lobe's reflection of a grazing wo).
+// Zero where the specular reflection of a grazing wo would go below the surface.
 fn sample_bsdf(m: Bsdf, n: vec3f, wo: vec3f, u_lobe: f32, u: vec2f) -> vec3f {
     let frame = frame_from_normal(n);
     let n_o = dot(n, wo);
     if n_o <= 0.0 {
         return vec3f(0.0);
     }
-    if GLOSSY && u_lobe < specular_probability(m, n_o) {
-        let local_wo = vec3f(dot(frame.tangent, wo), dot(frame.bitangent, wo), n_o);
-        let h = frame_to_world(frame, sample_ggx_visible_normal(ggx_alpha(m.roughness), local_wo, u));
-        let wi = 2.0 * dot(wo, h) * h - wo;
-        if dot(n, wi) <= 0.0 {
-            return vec3f(0.0);
+    if GLOSSY {
+        let p = lobe_probabilities(m, n_o);
+        if u_lobe < p.specular + p.transmission {
+            let local_wo = vec3f(dot(frame.tangent, wo), dot(frame.bitangent, wo), n_o);
+            let h = frame_to_world(frame, sample_ggx_visible_normal(ggx_alpha(m.roughness), local_wo, u));
+            let wi = 2.0 * dot(wo, h) * h - wo;
+            if dot(n, wi) <= 0.0 {
+                return vec3f(0.0);
+            }
+            if u_lobe >= p.specular {
+                return mirror(n, wi);
+            }
+            return wi;
         }
-        return wi;
     }
     return frame_to_world(frame, sample_cosine_hemisphere(u));
 }

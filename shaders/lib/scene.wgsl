@@ -57,6 +57,7 @@ struct Material {
     alpha: f32,
     alpha_cutoff: f32,
     f0: f32,
+    transmission: f32,
 }
 
 struct Light {
@@ -132,7 +133,8 @@ fn load_material(material: u32) -> Material {
     let e = textureLoad(materials, texel_coordinate(5u * material + 4u), 0);
     let factors = bitcast<vec3f>(c.xyz);
     return Material(bitcast<vec3f>(a.xyz), a.w, bitcast<vec3f>(b.xyz), b.w, factors.x, factors.y, factors.z, c.w,
-                    d.x, bitcast<f32>(d.y), d.z, d.w, bitcast<f32>(e.x), bitcast<f32>(e.y), bitcast<f32>(e.z));
+                    d.x, bitcast<f32>(d.y), d.z, d.w, bitcast<f32>(e.x), bitcast<f32>(e.y), bitcast<f32>(e.z),
+                    bitcast<f32>(e.w));
 }
 
 fn load_light(light: u32) -> Light {

@@ -74,7 +74,8 @@ fn surface_at(triangle: u32, b1: f32, b2: f32, direction: vec3f, time: f32) -> S
     let side = select(-1.0, 1.0, s.front_face);
     s.geometric_normal = side * n;
     var interpolated = normalize(b0 * normals.v0 + b1 * normals.v1 + b2 * normals.v2);
-    s.bsdf = Bsdf(material.base_color, material.metallic, material.roughness, material.specular, material.f0);
+    s.bsdf = Bsdf(material.base_color, material.metallic, material.roughness, material.specular, material.f0,
+                  material.transmission);
     var emission = material.emission;
     if TEXTURES {
         let uv = b0 * attributes.uv0 + b1 * attributes.uv1 + b2 * attributes.uv2;

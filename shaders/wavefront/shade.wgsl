@@ -53,13 +53,17 @@ fn shade(@builtin(global_invocation_id) id: vec3u) {
         let ls = sample_light(s.position, sample_1d(key, bounce_dimension(depth, BOUNCE_LIGHT_CHOICE)),
                               sample_2d(key, bounce_dimension(depth, BOUNCE_LIGHT_POSITION)), path.time);
         let cos_surface = dot(ls.wi, s.shading_normal);
-        if ls.pdf > 0.0 && cos_surface > 0.0 && dot(ls.wi, s.geometric_normal) > 0.0 && any(ls.radiance != vec3f(0.0)) {
+        let cos_geometric = dot(ls.wi, s.geometric_normal);
+        // In front of both normals, or behind both where the surface transmits.
+        let reachable = (cos_surface > 0.0 && cos_geometric > 0.0)
+            || (s.bsdf.transmission > 0.0 && cos_surface < 0.0 && cos_geometric < 0.0);
+        if ls.pdf > 0.0 && reachable && any(ls.radiance != vec3f(0.0)) {
             let f = bsdf_f(s.bsdf, s.shading_normal, wo, ls.wi);
             var weight = 1.0;
             if !ls.is_delta {
                 weight = power_heuristic(ls.pdf, bsdf_pdf(s.bsdf, s.shading_normal, wo, ls.wi));
             }
-            let contribution = path.throughput * f * ls.radiance * (cos_surface * weight / ls.pdf);
+            let contribution = path.throughput * f * ls.radiance * (abs(cos_surface) * weight / ls.pdf);
             let origin = offset_ray_origin(s.position, s.position_error, s.geometric_normal, ls.wi);
             var target_point = ls.position;
             if !ls.is_delta {
@@ -74,12 +78,15 @@ fn shade(@builtin(global_invocation_id) id: vec3u) {
     let wi = sample_bsdf(s.bsdf, s.shading_normal, wo, sample_1d(key, bounce_dimension(depth, BOUNCE_LOBE)),
                          sample_2d(key, bounce_dimension(depth, BOUNCE_BSDF)));
     let pdf = bsdf_pdf(s.bsdf, s.shading_normal, wo, wi);
-    // A direction below the geometric surface would leak light through it.
-    if pdf == 0.0 || dot(wi, s.geometric_normal) <= 0.0 {
+    // A direction on the other side of the geometric surface than of the shading normal would
+    // leak light through it (or block light a thin wall transmits).
+    let cos_shading = dot(wi, s.shading_normal);
+    let cos_geometric = dot(wi, s.geometric_normal);
+    if pdf == 0.0 || !((cos_shading > 0.0 && cos_geometric > 0.0) || (cos_shading < 0.0 && cos_geometric < 0.0)) {
         paths[ray.path] = path;
         return;
     }
-    path.throughput *= bsdf_f(s.bsdf, s.shading_normal, wo, wi) * (dot(wi, s.shading_normal) / pdf);
+    path.throughput *= bsdf_f(s.bsdf, s.shading_normal, wo, wi) * (abs(cos_shading) / pdf);
     // Russian roulette from the second bounce on (pbrt-v4's rule): survive with probability
     // equal to the largest throughput component, and reweight the survivors.
     if ROULETTE && depth >= 1u {

@@ -29,6 +29,8 @@ pub struct Bsdf {
     /// The coat's reflectance at normal incidence, ((ior - 1) / (ior + 1))^2 (0.04 at glTF's
     /// default ior of 1.5).
     pub f0: f32,
+    /// KHR_materials_transmission: the share of the diffuse base a thin wall passes instead.
+    pub transmission: f32,
 }
 
 /// The reflectance at normal incidence of a dielectric of index `ior` in air.
@@ -70,10 +72,25 @@ pub fn luminance(c: Vec3) -> f32 {
     c.dot(Vec3::new(0.2126, 0.7152, 0.0722))
 }
 
+/// The mirror image of a direction through the surface's plane (thin-walled transmission).
+pub fn mirror(n: Vec3, w: Vec3) -> Vec3 {
+    w - 2.0 * n.dot(w) * n
+}
+
 pub fn bsdf_f(m: &Bsdf, n: Vec3, wo: Vec3, wi: Vec3) -> Vec3 {
     let (n_o, n_i) = (n.dot(wo), n.dot(wi));
-    if n_o <= 0.0 || n_i <= 0.0 {
+    if n_o <= 0.0 || n_i == 0.0 {
         return Vec3::ZERO;
+    }
+    if n_i < 0.0 {
+        if m.transmission == 0.0 {
+            return Vec3::ZERO;
+        }
+        let h = (wo + mirror(n, wi)).normalize();
+        let alpha = ggx_alpha(m.roughness);
+        let lobe = ggx_d(alpha, n.dot(h)) * ggx_visibility_factor(alpha, -n_i) * ggx_visibility_factor(alpha, n_o);
+        let f_dielectric = m.specular * (m.f0 + (1.0 - m.f0) * schlick_weight(wo.dot(h)));
+        return (1.0 - m.metallic) * (1.0 - f_dielectric) * m.transmission * m.base_color * lobe;
     }
     let h = (wo + wi).normalize();
     let v_h = wo.dot(h);
@@ -81,7 +98,7 @@ pub fn bsdf_f(m: &Bsdf, n: Vec3, wo: Vec3, wi: Vec3) -> Vec3 {
     let specular = ggx_d(alpha, n.dot(h)) * ggx_visibility_factor(alpha, n_i) * ggx_visibility_factor(alpha, n_o);
     let w = schlick_weight(v_h);
     let f_dielectric = m.specular * (m.f0 + (1.0 - m.f0) * w);
-    let dielectric = (1.0 - f_dielectric) * m.base_color * FRAC_1_PI + Vec3::splat(f_dielectric * specular);
+    let dielectric = (1.0 - f_dielectric) * (1.0 - m.transmission) * m.base_color * FRAC_1_PI + Vec3::splat(f_dielectric * specular);
     let metal = (m.base_color + (Vec3::ONE - m.base_color) * w) * specular;
     (1.0 - m.metallic) * dielectric + m.metallic * metal
 }
@@ -90,15 +107,24 @@ pub fn reflects(m: &Bsdf) -> bool {
     m.base_color != Vec3::ZERO || m.metallic > 0.0 || m.specular > 0.0
 }
 
-pub fn specular_probability(m: &Bsdf, n_o: f32) -> f32 {
+/// How often the specular and transmission lobes are sampled (the diffuse lobe takes the rest).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LobeProbabilities {
+    pub specular: f32,
+    pub transmission: f32,
+}
+
+pub fn lobe_probabilities(m: &Bsdf, n_o: f32) -> LobeProbabilities {
     let w = schlick_weight(n_o);
     let f_dielectric = m.specular * (m.f0 + (1.0 - m.f0) * w);
     let specular = (1.0 - m.metallic) * f_dielectric + m.metallic * luminance(m.base_color + (Vec3::ONE - m.base_color) * w);
-    let diffuse = (1.0 - m.metallic) * (1.0 - f_dielectric) * luminance(m.base_color);
-    if specular + diffuse <= 0.0 {
-        return 0.0;
+    let through = (1.0 - m.metallic) * (1.0 - f_dielectric) * luminance(m.base_color);
+    let (diffuse, transmission) = (through * (1.0 - m.transmission), through * m.transmission);
+    let total = specular + diffuse + transmission;
+    if total <= 0.0 {
+        return LobeProbabilities { specular: 0.0, transmission: 0.0 };
     }
-    specular / (specular + diffuse)
+    LobeProbabilities { specular: specular / total, transmission: transmission / total }
 }
 
 /// Heitz, "Sampling the GGX Distribution of Visible Normals" (JCGT 2018), in the shading frame.
@@ -118,14 +144,18 @@ pub fn sample_ggx_visible_normal(alpha: f32, wo: Vec3, u: [f32; 2]) -> Vec3 {
 
 pub fn bsdf_pdf(m: &Bsdf, n: Vec3, wo: Vec3, wi: Vec3) -> f32 {
     let (n_o, n_i) = (n.dot(wo), n.dot(wi));
-    if n_o <= 0.0 || n_i <= 0.0 {
+    if n_o <= 0.0 || n_i == 0.0 {
         return 0.0;
     }
-    let p_specular = specular_probability(m, n_o);
+    let p = lobe_probabilities(m, n_o);
     let alpha = ggx_alpha(m.roughness);
+    if n_i < 0.0 {
+        let h = (wo + mirror(n, wi)).normalize();
+        return p.transmission * ggx_g1(alpha, n_o) * ggx_d(alpha, n.dot(h)) / (4.0 * n_o);
+    }
     let h = (wo + wi).normalize();
     let specular = ggx_g1(alpha, n_o) * ggx_d(alpha, n.dot(h)) / (4.0 * n_o);
-    p_specular * specular + (1.0 - p_specular) * cosine_hemisphere_pdf(n_i)
+    p.specular * specular + (1.0 - p.specular - p.transmission) * cosine_hemisphere_pdf(n_i)
 }
 
 pub fn sample_bsdf(m: &Bsdf, n: Vec3, wo: Vec3, u_lobe: f32, u: [f32; 2]) -> Vec3 {
@@ -134,14 +164,15 @@ pub fn sample_bsdf(m: &Bsdf, n: Vec3, wo: Vec3, u_lobe: f32, u: [f32; 2]) -> Vec
     if n_o <= 0.0 {
         return Vec3::ZERO;
     }
-    if u_lobe < specular_probability(m, n_o) {
+    let p = lobe_probabilities(m, n_o);
+    if u_lobe < p.specular + p.transmission {
         let local_wo = Vec3::new(frame.tangent.dot(wo), frame.bitangent.dot(wo), n_o);
         let h = frame_to_world(&frame, sample_ggx_visible_normal(ggx_alpha(m.roughness), local_wo, u));
         let wi = 2.0 * wo.dot(h) * h - wo;
         if n.dot(wi) <= 0.0 {
             return Vec3::ZERO;
         }
-        return wi;
+        return if u_lobe >= p.specular { mirror(n, wi) } else { wi };
     }
     frame_to_world(&frame, sample_cosine_hemisphere(u))
 }

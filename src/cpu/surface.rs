@@ -69,6 +69,7 @@ pub fn surface_at(scene: &SceneData, triangle: u32, b1: f32, b2: f32, direction:
         roughness: material.roughness,
         specular: material.specular,
         f0: material.f0,
+        transmission: material.transmission,
     };
     let mut emission = Vec3::from(material.emission);
     let (uv0, uv1, uv2) = (Vec2::from(attributes.uv0), Vec2::from(attributes.uv1), Vec2::from(attributes.uv2));

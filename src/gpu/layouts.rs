@@ -58,7 +58,7 @@ pub struct Material {
     pub alpha_cutoff: f32,
     /// The specular coat's reflectance at normal incidence (from KHR_materials_ior).
     pub f0: f32,
-    pub pad0: u32,
+    pub transmission: f32,
 }
 
 pub const ALPHA_OPAQUE: u32 = 0;

@@ -20,7 +20,7 @@ pub struct Features {
     pub environment: bool,
     /// An environment map (`ENVIRONMENT_MAP`): map lookups, and its sampling as a light.
     pub environment_map: bool,
-    /// Metals or specular coats (`GLOSSY`): the microfacet lobes of the BSDF.
+    /// Metals, specular coats or transmission (`GLOSSY`): the microfacet lobes of the BSDF.
     pub glossy: bool,
     /// Surfaces with an alpha mode (`ALPHA`): the alpha test in the traversal.
     pub alpha: bool,
@@ -54,7 +54,7 @@ impl Features {
             light_sampling: scene.params.light_count > 0,
             environment: scene.params.environment != [0.0; 3],
             environment_map: scene.has_environment_map(),
-            glossy: scene.materials.iter().any(|m| m.metallic > 0.0 || m.specular > 0.0),
+            glossy: scene.materials.iter().any(|m| m.metallic > 0.0 || m.specular > 0.0 || m.transmission > 0.0),
             alpha: scene.materials.iter().any(|m| m.alpha_mode != ALPHA_OPAQUE),
             motion: scene.has_motion(),
         }

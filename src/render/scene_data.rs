@@ -186,7 +186,7 @@ impl SceneData {
                 alpha: m.alpha,
                 alpha_cutoff: if let AlphaMode::Mask { cutoff } = m.alpha_mode { cutoff } else { 0.0 },
                 f0: crate::cpu::bsdf::f0_of_ior(m.ior),
-                pad0: 0,
+                transmission: m.transmission,
             })
             .collect();
 

@@ -41,7 +41,7 @@ use std::path::{Path, PathBuf};
 
 /// Extensions Strata implements; a file that requires any other one is refused.
 const SUPPORTED_EXTENSIONS: &[&str] =
-    &["KHR_lights_punctual", "KHR_materials_emissive_strength", "KHR_materials_ior", "KHR_materials_specular", "KHR_texture_transform"];
+    &["KHR_lights_punctual", "KHR_materials_emissive_strength", "KHR_materials_ior", "KHR_materials_specular", "KHR_materials_transmission", "KHR_texture_transform"];
 
 /// Triangles are addressed by u32 on the GPU.
 const MAX_TRIANGLES: u64 = u32::MAX as u64;
@@ -1042,6 +1042,15 @@ impl Builder<'_> {
         if !(ior.is_finite() && ior >= 1.0) {
             return Err(format!("{label}: KHR_materials_ior ior {ior} must be 1 or more"));
         }
+        let transmission = match material.transmission() {
+            Some(t) => {
+                if t.transmission_texture().is_some() {
+                    self.warnings.push(format!("{label}: transmissionTexture is not supported; transmissionFactor applies uniformly"));
+                }
+                unit("KHR_materials_transmission transmissionFactor", t.transmission_factor())?
+            }
+            None => 0.0,
+        };
         let specular = match material.specular() {
             Some(s) => unit("KHR_materials_specular specularFactor", s.specular_factor())?,
             None => 1.0,
@@ -1089,6 +1098,7 @@ impl Builder<'_> {
             roughness,
             specular,
             ior,
+            transmission,
             emission,
             emissive_texture,
             normal_texture,

@@ -131,6 +131,9 @@ pub struct Material {
     /// The dielectric's index of refraction (KHR_materials_ior), which sets the coat's
     /// reflectance at normal incidence.
     pub ior: f32,
+    /// KHR_materials_transmission: the share of the dielectric's diffuse base that passes
+    /// through, as through a thin wall.
+    pub transmission: f32,
     /// Emitted radiance (emissiveFactor times KHR_materials_emissive_strength).
     pub emission: Vec3,
     /// Multiplies the emission (sRGB colour).
@@ -158,6 +161,7 @@ impl Default for Material {
             roughness: 1.0,
             specular: 0.0,
             ior: 1.5,
+            transmission: 0.0,
             emission: Vec3::ZERO,
             emissive_texture: None,
             normal_texture: None,

@@ -11,16 +11,18 @@ use strata::cpu::bsdf::{Bsdf, bsdf_pdf};
 /// the sample is lost below the surface.
 pub type BsdfSampler<'a> = &'a dyn Fn(&Bsdf, Vec3, &[[f32; 3]]) -> Vec<[[f32; 4]; 2]>;
 
-/// The materials and directions tested: a diffuse-heavy plastic, half-metal, full metal, at
-/// three roughnesses and three angles of incidence (normal, 45 degrees, grazing at 80 degrees).
+/// The materials and directions tested: a diffuse-heavy plastic, half-metal, full metal, and a
+/// plastic that transmits half and all of its base (thin-walled), at three roughnesses and three
+/// angles of incidence (normal, 45 degrees, grazing at 80 degrees).
 pub fn cases() -> Vec<(String, Bsdf, Vec3)> {
     let mut out = Vec::new();
-    for metallic in [0.0, 0.5, 1.0] {
+    for (metallic, transmission) in [(0.0, 0.0), (0.5, 0.0), (1.0, 0.0), (0.0, 0.5), (0.0, 1.0)] {
         for roughness in [0.3, 0.6, 1.0] {
             for degrees in [0.0f32, 45.0, 80.0] {
                 let t = degrees.to_radians();
-                let bsdf = Bsdf { base_color: Vec3::new(0.8, 0.5, 0.2), metallic, roughness, specular: 1.0, f0: 0.04 };
-                out.push((format!("metallic {metallic}, roughness {roughness}, wo at {degrees} degrees"), bsdf, Vec3::new(t.sin(), 0.0, t.cos())));
+                let bsdf = Bsdf { base_color: Vec3::new(0.8, 0.5, 0.2), metallic, roughness, specular: 1.0, f0: 0.04, transmission };
+                let name = format!("metallic {metallic}, transmission {transmission}, roughness {roughness}, wo at {degrees} degrees");
+                out.push((name, bsdf, Vec3::new(t.sin(), 0.0, t.cos())));
             }
         }
     }
@@ -33,10 +35,11 @@ pub fn uniform_inputs(count: usize, seed: u64) -> Vec<[f32; 3]> {
     (0..count).map(|_| [rng.random(), rng.random(), rng.random()]).collect()
 }
 
-/// Sampled directions binned over the hemisphere in (cos theta, phi), against each cell's
-/// probability from `bsdf_pdf` (the CPU twin's), plus a cell for the samples lost below the
-/// surface, expected with the probability the pdf leaves over the hemisphere: the density must
-/// be the sampler's and integrate to what it keeps. Each sample's own pdf must agree with it.
+/// Sampled directions binned over the sphere in (cos theta, phi), against each cell's probability
+/// from `bsdf_pdf` (the CPU twin's), plus a cell for the samples lost (a specular reflection
+/// below the surface), expected with the probability the pdf leaves over the sphere: the
+/// density must be the sampler's and integrate to what it keeps. Each sample's own pdf must
+/// agree with it.
 pub fn check_sampling_follows_the_pdf(sample: BsdfSampler) {
     let cases = cases();
     let significance = corrected_significance(cases.len() as u32);
@@ -44,9 +47,9 @@ pub fn check_sampling_follows_the_pdf(sample: BsdfSampler) {
         let outputs = sample(m, *wo, &uniform_inputs(200_000, 7000 + k as u64));
         let (m, wo) = (*m, *wo);
         let binning = Binning {
-            nx: 16,
+            nx: 32,
             ny: 32,
-            a_range: (0.0, 1.0),
+            a_range: (-1.0, 1.0),
             b_range: (0.0, std::f64::consts::TAU),
             cell_of: |s| {
                 let w = Vec3::new(s[0], s[1], s[2]);
@@ -60,7 +63,7 @@ pub fn check_sampling_follows_the_pdf(sample: BsdfSampler) {
         };
         let mut probabilities = cell_probabilities(&binning);
         let kept: f64 = probabilities.iter().sum();
-        assert!(kept <= 1.0 + 1e-3, "{name}: the pdf integrates to {kept} over the hemisphere");
+        assert!(kept <= 1.0 + 1e-3, "{name}: the pdf integrates to {kept} over the sphere");
         probabilities.push((1.0 - kept).max(0.0));
         let mut counts = vec![0.0; probabilities.len()];
         for [s, _] in &outputs {
@@ -72,9 +75,9 @@ pub fn check_sampling_follows_the_pdf(sample: BsdfSampler) {
             let pdf = bsdf_pdf(&m, Vec3::Z, wo, wi);
             assert!((s[3] - pdf).abs() <= 1e-3 * pdf.max(1.0), "{name}: a sample's pdf {} against {pdf} for {wi}", s[3]);
             let (z, phi) = (binning.cell_of)(s).unwrap_or_else(|| panic!("{name}: {wi} is not a unit vector"));
-            let i = ((z * 16.0) as usize).min(15);
+            let i = (((z + 1.0) * 16.0) as usize).min(31);
             let j = ((phi / std::f64::consts::TAU * 32.0) as usize).min(31);
-            counts[j * 16 + i] += 1.0;
+            counts[j * 32 + i] += 1.0;
         }
         chi2_test(name, &counts, &probabilities, significance).unwrap_or_else(|e| panic!("{e}"));
     }
@@ -90,12 +93,12 @@ pub fn check_white_furnace(sample: BsdfSampler) -> Vec<(f32, f32, f64, f64)> {
         for degrees in [0.0f32, 45.0, 80.0] {
             let t = degrees.to_radians();
             let wo = Vec3::new(t.sin(), 0.0, t.cos());
-            let albedo = |metallic: f32| {
-                let m = Bsdf { base_color: Vec3::ONE, metallic, roughness, specular: 1.0, f0: 0.04 };
+            let albedo = |metallic: f32, transmission: f32| {
+                let m = Bsdf { base_color: Vec3::ONE, metallic, roughness, specular: 1.0, f0: 0.04, transmission };
                 let outputs = sample(&m, wo, &uniform_inputs(100_000, 9000 + (roughness * 8.0) as u64 + degrees as u64));
                 let weights: Vec<f64> = outputs
                     .iter()
-                    .map(|[s, f]| if s[3] > 0.0 { f[1] as f64 * s[2] as f64 / s[3] as f64 } else { 0.0 })
+                    .map(|[s, f]| if s[3] > 0.0 { f[1] as f64 * s[2].abs() as f64 / s[3] as f64 } else { 0.0 })
                     .collect();
                 let n = weights.len() as f64;
                 let mean = weights.iter().sum::<f64>() / n;
@@ -104,14 +107,17 @@ pub fn check_white_furnace(sample: BsdfSampler) -> Vec<(f32, f32, f64, f64)> {
                 // The dielectric's diffuse base is weighted by 1 - F(v.h), as glTF's appendix B
                 // writes it, which at oblique incidence gives back more than the coat took (up to
                 // 35% at 80 degrees for a smooth white plastic): checked at normal incidence only.
-                if metallic == 1.0 || degrees == 0.0 {
+                if metallic == 1.0 || degrees == 0.0 || transmission > 0.0 {
                     assert!(mean <= 1.0 + 5.0 * error + 1e-6, "metallic {metallic}, roughness {roughness}, {degrees} degrees: albedo {mean} +- {error} exceeds 1");
                 }
                 mean
             };
-            let (metal, plastic) = (albedo(1.0), albedo(0.0));
+            let (metal, plastic) = (albedo(1.0, 0.0), albedo(0.0, 0.0));
+            let glass = albedo(0.0, 1.0);
+            assert!(glass <= 1.0 + 1e-3, "a white thin glass at roughness {roughness}, {degrees} degrees returns {glass}");
             if roughness == 0.0 {
                 assert!((metal - 1.0).abs() < 2e-3, "a smooth white metal at {degrees} degrees reflects {metal}");
+                assert!((glass - 1.0).abs() < 2e-3, "a smooth white thin glass at {degrees} degrees reflects and transmits {glass}");
             }
             table.push((roughness, degrees, metal, plastic));
         }
@@ -125,7 +131,7 @@ pub fn check_reflectance_follows_the_index_of_refraction(sample: BsdfSampler) {
     use strata::cpu::bsdf::f0_of_ior;
     for ior in [1.33f32, 1.5, 2.42] {
         let f0 = f0_of_ior(ior);
-        let m = Bsdf { base_color: Vec3::ZERO, metallic: 0.0, roughness: 0.0, specular: 1.0, f0 };
+        let m = Bsdf { base_color: Vec3::ZERO, metallic: 0.0, roughness: 0.0, specular: 1.0, f0, transmission: 0.0 };
         let outputs = sample(&m, Vec3::Z, &uniform_inputs(20_000, 31));
         let albedo = outputs.iter().map(|[s, f]| if s[3] > 0.0 { f[0] as f64 * s[2] as f64 / s[3] as f64 } else { 0.0 }).sum::<f64>() / outputs.len() as f64;
         assert!((albedo - f0 as f64).abs() < 1e-3 * f0 as f64, "ior {ior}: reflects {albedo}, F0 is {f0}");

@@ -748,3 +748,28 @@ pub fn check_alpha_modes(render: Renderer) {
     let z = (mean - 0.7) / expected_error;
     assert!(z.abs() < 5.0, "BLEND: {mean} +- {error} of the light passes, expected 0.7 (z = {z:.2})");
 }
+
+/// Thin-walled transmission: a smooth white pane that transmits all of its base, between the
+/// camera and an emitter of radiance 1 (nothing behind the camera), shows the emitter through
+/// it dimmed by what its coat reflects: 1 - F0 = 0.96 head-on, within the pixels' standard
+/// error (reflection and transmission are sampled lobes, so samples are 0 or about 1).
+pub fn check_thin_transmission(render: Renderer) {
+    let mut triangles = quad(Vec3::new(0.0, 0.0, 5.0), Vec3::X * 3.0, Vec3::Y * 3.0, 0).to_vec();
+    triangles.extend(quad(Vec3::new(0.0, 0.0, 20.0), Vec3::Y * 30.0, Vec3::X * 30.0, 1)); // faces -z
+    let pane = Material { base_color: Vec3::ONE, roughness: 0.0, specular: 1.0, transmission: 1.0, ..Default::default() };
+    let scene = Scene {
+        name: "thin pane".into(),
+        triangles,
+        materials: vec![pane, Material { base_color: Vec3::ZERO, emission: Vec3::ONE, ..Default::default() }],
+        textures: vec![],
+        lights: vec![],
+        camera: Camera::look_at("through", Vec3::ZERO, Vec3::Z, Vec3::Y, 0.05),
+        environment: Vec3::ZERO,
+    };
+    let data = SceneData::new(&scene, 4, 4);
+    let film = render(&data, &RenderSettings { width: 4, height: 4, spp: 2048, max_depth: 2, seed: 9, ..Default::default() });
+    let (mean, error) = film_mean_and_error(&film, 0);
+    let expected = 1.0 - 0.04;
+    let z = (mean - expected) / error.max(1e-6);
+    assert!(z.abs() < 5.0, "through the pane: {mean} +- {error}, expected {expected} (z = {z:.2})");
+}

@@ -119,6 +119,11 @@ fn alpha_masks_and_blends_let_rays_through_as_gltf_defines() {
 }
 
 #[test]
+fn a_thin_pane_transmits_what_its_coat_does_not_reflect() {
+    check_thin_transmission(&cpu);
+}
+
+#[test]
 fn a_point_light_falls_off_as_the_inverse_square() {
     check_inverse_square_falloff(&cpu);
 }

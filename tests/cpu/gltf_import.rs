@@ -1510,3 +1510,21 @@ fn the_index_of_refraction_is_imported_and_checked() {
     let message = with("0.5").unwrap_err().to_string();
     assert!(message.contains("ior.gltf") && message.contains("ior 0.5"), "{message}");
 }
+
+#[test]
+fn transmission_is_imported_and_a_bad_texture_index_is_an_error() {
+    let with = |extension: &str| {
+        let document = replace_once(
+            &triangle_document(&TRIANGLE, &[0, 1, 2]),
+            r#""meshes":"#,
+            &format!(r#""extensionsUsed":["KHR_materials_transmission"],"materials":[{{"extensions":{{"KHR_materials_transmission":{extension}}}}}],"meshes":"#),
+        );
+        let document = replace_once(&document, r#""indices":0}"#, r#""indices":0,"material":0}"#);
+        load_slice(document.as_bytes(), Path::new("glass.gltf"), None, None)
+    };
+    assert_eq!(with(r#"{"transmissionFactor":0.7}"#).unwrap().scene.materials[0].transmission, 0.7);
+    let message = with(r#"{"transmissionFactor":1.5}"#).unwrap_err().to_string();
+    assert!(message.contains("glass.gltf") && message.contains("transmissionFactor"), "{message}");
+    let message = with(r#"{"transmissionFactor":1,"transmissionTexture":{"index":9}}"#).unwrap_err().to_string();
+    assert!(message.contains("glass.gltf"), "{message}");
+}

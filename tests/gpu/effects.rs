@@ -175,6 +175,12 @@ fn alpha_masks_and_blends_let_rays_through_as_gltf_defines() {
 }
 
 #[test]
+fn a_thin_pane_transmits_what_its_coat_does_not_reflect() {
+    let Some(gpu) = context() else { return };
+    check_thin_transmission(&on(&gpu));
+}
+
+#[test]
 fn a_point_light_falls_off_as_the_inverse_square() {
     let Some(gpu) = context() else { return };
     check_inverse_square_falloff(&on(&gpu));
