@@ -497,6 +497,7 @@ fn split_triangle(t: &scene::Triangle) -> [scene::Triangle; 4] {
         uvs: v.map(|x| x.2),
         material: t.material,
         motion: Vec::new(),
+        tangents: None,
     };
     let (m01, m12, m20) = (mid(0, 1), mid(1, 2), mid(2, 0));
     [make([corner(0), m01, m20]), make([m01, corner(1), m12]), make([m20, m12, corner(2)]), make([m01, m12, m20])]

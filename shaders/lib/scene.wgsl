@@ -36,6 +36,8 @@ struct TriangleShading {
     normal1: vec3f,
     light: u32,
     normal2: vec3f,
+    // Where the file's tangents for the triangle start in this texture (three texels), 0 if none.
+    tangents: u32,
     uv0: vec2f,
     uv1: vec2f,
     uv2: vec2f,
@@ -122,7 +124,11 @@ fn load_triangle_shading(triangle: u32) -> TriangleShading {
     let c = textureLoad(triangle_shading, texel_coordinate(base + 2u), 0);
     let d = bitcast<vec4f>(textureLoad(triangle_shading, texel_coordinate(base + 3u), 0));
     let e = bitcast<vec4f>(textureLoad(triangle_shading, texel_coordinate(base + 4u), 0));
-    return TriangleShading(bitcast<vec3f>(a.xyz), a.w, bitcast<vec3f>(b.xyz), b.w, bitcast<vec3f>(c.xyz), d.xy, d.zw, e.xy);
+    return TriangleShading(bitcast<vec3f>(a.xyz), a.w, bitcast<vec3f>(b.xyz), b.w, bitcast<vec3f>(c.xyz), c.w, d.xy, d.zw, e.xy);
+}
+
+fn load_triangle_tangent(attributes: TriangleShading, corner: u32) -> vec4f {
+    return bitcast<vec4f>(textureLoad(triangle_shading, texel_coordinate(attributes.tangents + corner), 0));
 }
 
 fn load_material(material: u32) -> Material {

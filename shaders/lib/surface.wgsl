@@ -52,6 +52,21 @@ fn apply_normal_map(n: vec3f, p: TriangleCorners, uv0: vec2f, uv1: vec2f, uv2: v
     return mapped;
 }
 
+// The same with the file's tangent (interpolated; w the bitangent's sign, glTF's b = w n x t).
+fn apply_normal_map_with_tangent(n: vec3f, tangent: vec4f, local: vec3f) -> vec3f {
+    let t = tangent.xyz - n * dot(n, tangent.xyz);
+    if !(dot(t, t) > 0.0) {
+        return n;
+    }
+    let tu = normalize(t);
+    let b = cross(n, tu) * select(-1.0, 1.0, tangent.w >= 0.0);
+    let mapped = normalize(local.x * tu + local.y * b + local.z * n);
+    if !(dot(mapped, mapped) > 0.0) {
+        return n;
+    }
+    return mapped;
+}
+
 // The position is interpolated from the vertices rather than origin + t * direction: it lies on
 // the triangle to within rounding of its own coordinates, whatever the ray's length. `time`
 // places a moving triangle.
@@ -89,8 +104,15 @@ fn surface_at(triangle: u32, b1: f32, b2: f32, direction: vec3f, time: f32) -> S
         }
         if material.normal_texture != NO_TEXTURE {
             let t = sample_texture(material.normal_texture, uv).xyz * 2.0 - vec3f(1.0);
-            interpolated = apply_normal_map(interpolated, TriangleCorners(p0, p1, p2), attributes.uv0, attributes.uv1,
-                                            attributes.uv2, vec3f(t.xy * material.normal_scale, t.z));
+            let local = vec3f(t.xy * material.normal_scale, t.z);
+            if attributes.tangents != 0u {
+                let tangent = b0 * load_triangle_tangent(attributes, 0u) + b1 * load_triangle_tangent(attributes, 1u)
+                    + b2 * load_triangle_tangent(attributes, 2u);
+                interpolated = apply_normal_map_with_tangent(interpolated, tangent, local);
+            } else {
+                interpolated = apply_normal_map(interpolated, TriangleCorners(p0, p1, p2), attributes.uv0, attributes.uv1,
+                                                attributes.uv2, local);
+            }
         }
         if material.emissive_texture != NO_TEXTURE {
             emission *= sample_texture(material.emissive_texture, uv).xyz;

@@ -44,6 +44,23 @@ pub fn apply_normal_map(n: Vec3, p: [Vec3; 3], uv: [Vec2; 3], local: Vec3) -> Ve
     mapped
 }
 
+/// A tangent-space normal in world space in the frame of the file's tangent (w: the bitangent's sign).
+pub fn apply_normal_map_with_tangent(n: Vec3, tangent: glam::Vec4, local: Vec3) -> Vec3 {
+    let t = tangent.truncate() - n * n.dot(tangent.truncate());
+    #[allow(clippy::neg_cmp_op_on_partial_ord)] // NaN must keep n
+    if !(t.dot(t) > 0.0) {
+        return n;
+    }
+    let tu = t.normalize();
+    let b = n.cross(tu) * if tangent.w >= 0.0 { 1.0 } else { -1.0 };
+    let mapped = (local.x * tu + local.y * b + local.z * n).normalize();
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+    if !(mapped.dot(mapped) > 0.0) {
+        return n;
+    }
+    mapped
+}
+
 pub fn surface_at(scene: &SceneData, triangle: u32, b1: f32, b2: f32, direction: Vec3, time: f32) -> Surface {
     let [p0, p1, p2] = triangle_positions(scene, triangle, time);
     let attributes = &scene.triangle_shading[triangle as usize];
@@ -85,7 +102,13 @@ pub fn surface_at(scene: &SceneData, triangle: u32, b1: f32, b2: f32, direction:
     if material.normal_texture != NO_TEXTURE {
         let t = sample_texture(scene, material.normal_texture, uv).truncate() * 2.0 - Vec3::ONE;
         let local = Vec3::new(t.x * material.normal_scale, t.y * material.normal_scale, t.z);
-        interpolated = apply_normal_map(interpolated, [p0, p1, p2], [uv0, uv1, uv2], local);
+        interpolated = if attributes.tangents != 0 {
+            let first = attributes.tangents as usize - 5 * scene.triangle_shading.len();
+            let t = |k: usize| glam::Vec4::from(scene.triangle_tangents[first + k]);
+            apply_normal_map_with_tangent(interpolated, b0 * t(0) + b1 * t(1) + b2 * t(2), local)
+        } else {
+            apply_normal_map(interpolated, [p0, p1, p2], [uv0, uv1, uv2], local)
+        };
     }
     if material.emissive_texture != NO_TEXTURE {
         emission *= sample_texture(scene, material.emissive_texture, uv).truncate();

@@ -27,7 +27,9 @@ pub struct TriangleShading {
     /// Index into the light list when the triangle emits, `NO_LIGHT` otherwise.
     pub light: u32,
     pub normal2: [f32; 3],
-    pub pad0: u32,
+    /// Where the triangle's three tangents start in the shading texture (`SceneData::
+    /// triangle_tangents` follow the triangles), 0 where the file gives none.
+    pub tangents: u32,
     pub uv0: [f32; 2],
     pub uv1: [f32; 2],
     pub uv2: [f32; 2],

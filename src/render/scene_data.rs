@@ -19,6 +19,8 @@ pub struct SceneData {
     /// (`shaders/lib/motion.wgsl` says how the w components point at them).
     pub triangle_vertices: Vec<[f32; 4]>,
     pub triangle_shading: Vec<TriangleShading>,
+    /// Three per triangle the file gives tangents for, after the triangles' shading texels.
+    pub triangle_tangents: Vec<[f32; 4]>,
     pub materials: Vec<layouts::Material>,
     pub lights: Vec<Light>,
     /// Distribution tables (`render::distributions`), the light CDF by emitted power first.
@@ -73,6 +75,7 @@ impl SceneData {
 
         let mut triangle_vertices = Vec::with_capacity(3 * bvh.triangle_order.len());
         let mut motion_keys = Vec::new();
+        let mut triangle_tangents = Vec::new();
         let mut triangle_shading = Vec::with_capacity(bvh.triangle_order.len());
         let mut lights = Vec::new();
         let mut powers = Vec::new();
@@ -119,6 +122,11 @@ impl SceneData {
                 uv0: t.uvs[0].to_array(),
                 uv1: t.uvs[1].to_array(),
                 uv2: t.uvs[2].to_array(),
+                tangents: t.tangents.map_or(0, |tangents| {
+                    let first = (5 * scene.triangles.len() + triangle_tangents.len()) as u32;
+                    triangle_tangents.extend(tangents.map(|t| t.to_array()));
+                    first
+                }),
                 ..Default::default()
             });
         }
@@ -218,6 +226,7 @@ impl SceneData {
             nodes: bvh.nodes,
             triangle_vertices,
             triangle_shading,
+            triangle_tangents,
             materials,
             lights,
             light_powers,

@@ -960,6 +960,8 @@ struct PreparedPrimitive {
     normals: Option<Vec<Vec3>>,
     /// The texture coordinate set the material's base colour texture reads.
     uvs: Option<Vec<Vec2>>,
+    /// The file's TANGENT attribute (xyz, and w the bitangent's sign).
+    tangents: Option<Vec<glam::Vec4>>,
     triangles: Vec<[u32; 3]>,
     material: u32,
 }
@@ -1312,6 +1314,7 @@ fn mode_name(mode: Mode) -> &'static str {
 }
 
 const FLOAT_VEC3: &[(DataType, Dimensions)] = &[(DataType::F32, Dimensions::Vec3)];
+const FLOAT_VEC4: &[(DataType, Dimensions)] = &[(DataType::F32, Dimensions::Vec4)];
 const TEXCOORD_TYPES: &[(DataType, Dimensions)] =
     &[(DataType::F32, Dimensions::Vec2), (DataType::U8, Dimensions::Vec2), (DataType::U16, Dimensions::Vec2)];
 const INDEX_TYPES: &[(DataType, Dimensions)] =
@@ -1366,9 +1369,20 @@ impl Builder<'_> {
                     continue;
                 }
                 let uvs = corners.map(|i| primitive.uvs.as_ref().map_or(Vec2::ZERO, |uv| uv[i as usize]));
+                // Tangents are vectors of the surface: they transform by the matrix itself; a
+                // mirroring transform flips the bitangent's sign.
+                let tangents = primitive.tangents.as_ref().and_then(|file| {
+                    let sign = if flip { -1.0 } else { 1.0 };
+                    let one = |i: u32| {
+                        let t = file[i as usize];
+                        let xyz = Vec3::from(keys[0].transform_vector3a(t.truncate().into())).try_normalize()?;
+                        (t.w.is_finite() && t.w != 0.0).then(|| xyz.extend(sign * t.w.signum()))
+                    };
+                    Some([one(corners[0])?, one(corners[1])?, one(corners[2])?])
+                });
                 let TriangleKey { positions, normals } = pose[0];
                 let motion = if pose.len() > 1 { pose } else { Vec::new() };
-                self.triangles.push(Triangle { positions, normals, uvs, material: primitive.material, motion });
+                self.triangles.push(Triangle { positions, normals, uvs, material: primitive.material, tangents, motion });
             }
         }
         Ok(())
@@ -1436,6 +1450,16 @@ impl Builder<'_> {
             None => None,
         };
 
+        let tangents = match primitive.get(&Semantic::Tangents) {
+            Some(accessor) => {
+                check_accessor(&accessor, buffers, &what("TANGENT"), FLOAT_VEC4)?;
+                check_same_count(&accessor, vertex_count, &what("TANGENT"))?;
+                let tangents = collect_exact(reader.read_tangents(), vertex_count, &what("TANGENT"), glam::Vec4::from)?;
+                // Unusable ones (zero, not finite) leave their triangles to the coordinates' frame.
+                Some(tangents)
+            }
+            None => None,
+        };
         let uvs = match uv_set {
             None => None,
             Some(set) => match primitive.get(&Semantic::TexCoords(set)) {
@@ -1513,7 +1537,7 @@ impl Builder<'_> {
                 indices.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect()
             }
         };
-        Ok(PreparedPrimitive { label, positions, normals, uvs, triangles, material })
+        Ok(PreparedPrimitive { label, positions, normals, uvs, tangents, triangles, material })
     }
 }
 

@@ -8,7 +8,7 @@ pub mod environment;
 pub mod gltf;
 pub mod settings;
 
-use glam::{Vec2, Vec3};
+use glam::{Vec2, Vec3, Vec4};
 use std::path::{Path, PathBuf};
 
 /// The default scene, shipped in `scenes/` and embedded so `strata render` works anywhere.
@@ -24,6 +24,9 @@ pub struct Triangle {
     /// The texture coordinates of the set the material's base colour texture reads (zero if none).
     pub uvs: [Vec2; 3],
     pub material: u32,
+    /// The file's tangents (xyz unit, w the bitangent's sign: b = w n x t), for normal maps; from
+    /// the texture coordinates where None. Moving triangles keep those of shutter open.
+    pub tangents: Option<[Vec4; 3]>,
     /// Empty for a triangle that stays put. For one that moves while the shutter is open: its
     /// corners and normals at evenly spaced instants from shutter open (the first key, equal to
     /// `positions` and `normals`) to shutter close, linear in between.

@@ -15,7 +15,7 @@ pub type Renderer<'a> = &'a dyn Fn(&SceneData, &RenderSettings) -> Vec<FilmPixel
 fn quad(centre: Vec3, u: Vec3, v: Vec3, material: u32) -> [Triangle; 2] {
     let n = u.cross(v).normalize();
     let p = [centre - u - v, centre + u - v, centre + u + v, centre - u + v];
-    let t = |a: usize, b: usize, c: usize| Triangle { positions: [p[a], p[b], p[c]], normals: [n; 3], uvs: Default::default(), material, motion: Vec::new() };
+    let t = |a: usize, b: usize, c: usize| Triangle { positions: [p[a], p[b], p[c]], normals: [n; 3], uvs: Default::default(), material, motion: Vec::new(), tangents: None };
     [t(0, 1, 2), t(0, 2, 3)]
 }
 
@@ -370,7 +370,7 @@ fn floor_under_the_sky() -> Scene {
     let floor = |p: [f32; 2]| Vec3::new(p[0], 0.0, p[1]);
     let corners = [floor([-20.0, -20.0]), floor([20.0, -20.0]), floor([20.0, 20.0]), floor([-20.0, 20.0])];
     let n = Vec3::Y;
-    let t = |a: usize, b: usize, c: usize| Triangle { positions: [corners[a], corners[b], corners[c]], normals: [n; 3], uvs: Default::default(), material: 0, motion: Vec::new() };
+    let t = |a: usize, b: usize, c: usize| Triangle { positions: [corners[a], corners[b], corners[c]], normals: [n; 3], uvs: Default::default(), material: 0, motion: Vec::new(), tangents: None };
     Scene {
         name: "floor under the sky".into(),
         triangles: vec![t(0, 2, 1), t(0, 3, 2)],
@@ -600,7 +600,7 @@ pub fn check_moving_light_irradiance(render: Renderer) {
 fn textured_quad(centre: Vec3, half: f32, material: u32) -> [Triangle; 2] {
     let p = [centre + Vec3::new(-half, -half, 0.0), centre + Vec3::new(half, -half, 0.0), centre + Vec3::new(half, half, 0.0), centre + Vec3::new(-half, half, 0.0)];
     let uv = [glam::Vec2::new(0.0, 1.0), glam::Vec2::new(1.0, 1.0), glam::Vec2::new(1.0, 0.0), glam::Vec2::new(0.0, 0.0)];
-    let t = |a: usize, b: usize, c: usize| Triangle { positions: [p[a], p[b], p[c]], normals: [Vec3::Z; 3], uvs: [uv[a], uv[b], uv[c]], material, motion: Vec::new() };
+    let t = |a: usize, b: usize, c: usize| Triangle { positions: [p[a], p[b], p[c]], normals: [Vec3::Z; 3], uvs: [uv[a], uv[b], uv[c]], material, motion: Vec::new(), tangents: None };
     [t(0, 1, 2), t(0, 2, 3)]
 }
 
@@ -618,12 +618,19 @@ fn texture(width: u32, height: u32, texels: Vec<[f32; 4]>) -> strata::scene::Tex
 pub fn check_normal_map(render: Renderer) {
     use strata::scene::{PunctualLight, PunctualLightKind};
     let wi = Vec3::new(0.48, 0.36, 0.8);
-    for (x, y, scale) in [(0.6f32, 0.0f32, 1.0f32), (-0.6, 0.0, 1.0), (0.0, 0.6, 1.0), (0.0, -0.6, 1.0), (0.3, 0.4, 0.5)] {
+    // The last cases take the file's tangent, +y (so the map's +x is world +y, its +y world -x),
+    // with w = 1 and -1 (the bitangent's sign).
+    let cases = [(0.6f32, 0.0f32, 1.0f32, None), (-0.6, 0.0, 1.0, None), (0.0, 0.6, 1.0, None), (0.0, -0.6, 1.0, None), (0.3, 0.4, 0.5, None), (0.6, 0.0, 1.0, Some(1.0f32)), (0.0, 0.6, 1.0, Some(1.0)), (0.0, 0.6, 1.0, Some(-1.0))];
+    for (x, y, scale, tangent_sign) in cases {
         let z = (1.0 - x * x - y * y).sqrt();
         let encoded = [(x + 1.0) / 2.0, (y + 1.0) / 2.0, (z + 1.0) / 2.0, 1.0];
+        let mut triangles = textured_quad(Vec3::ZERO, 10.0, 0).to_vec();
+        if let Some(w) = tangent_sign {
+            triangles.iter_mut().for_each(|t| t.tangents = Some([glam::Vec4::new(0.0, 1.0, 0.0, w); 3]));
+        }
         let scene = Scene {
             name: "normal map".into(),
-            triangles: textured_quad(Vec3::ZERO, 10.0, 0).to_vec(),
+            triangles,
             materials: vec![Material { base_color: Vec3::splat(0.5), normal_texture: Some(0), normal_scale: scale, ..Default::default() }],
             textures: vec![texture(1, 1, vec![encoded])],
             lights: vec![PunctualLight { name: "sun".into(), kind: PunctualLightKind::Directional, position: Vec3::ZERO, direction: -wi, intensity: Vec3::ONE }],
@@ -635,9 +642,14 @@ pub fn check_normal_map(render: Renderer) {
         // The normal the texel encodes (decoding is exact for these values), scaled in x and y.
         let n = Vec3::new(2.0 * encoded[0] - 1.0, 2.0 * encoded[1] - 1.0, 2.0 * encoded[2] - 1.0);
         let n = Vec3::new(n.x * scale, n.y * scale, n.z).normalize();
+        // In the file's frame: x along the tangent (+y), y along w n x t (-x for w = 1).
+        let n = match tangent_sign {
+            Some(w) => Vec3::new(-w * n.y, n.x, n.z),
+            None => n,
+        };
         let expected = 0.5 * n.dot(wi) as f64 / std::f64::consts::PI;
         let mean = super::film_mean(&film)[0];
-        assert!((mean - expected).abs() < 1e-5, "map ({x}, {y}) scale {scale}: {mean}, expected {expected}");
+        assert!((mean - expected).abs() < 1e-5, "map ({x}, {y}) scale {scale}, file tangent {tangent_sign:?}: {mean}, expected {expected}");
     }
 }
 

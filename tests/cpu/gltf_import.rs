@@ -1528,3 +1528,19 @@ fn transmission_is_imported_and_a_bad_texture_index_is_an_error() {
     let message = with(r#"{"transmissionFactor":1,"transmissionTexture":{"index":9}}"#).unwrap_err().to_string();
     assert!(message.contains("glass.gltf"), "{message}");
 }
+
+#[test]
+fn tangents_are_read_from_the_file() {
+    // Cube carries a TANGENT attribute: every triangle gets unit tangents orthogonal to its
+    // normals, with a bitangent sign of +-1; files without one leave the frame to the
+    // texture coordinates.
+    let cube = load_sample("Cube/Cube.gltf").scene;
+    for t in &cube.triangles {
+        let tangents = t.tangents.expect("Cube's TANGENT");
+        for (tangent, n) in tangents.iter().zip(t.normals) {
+            assert!((tangent.truncate().length() - 1.0).abs() < 1e-5 && tangent.w.abs() == 1.0, "{tangent}");
+            assert!(tangent.truncate().dot(n).abs() < 1e-3, "tangent {tangent} against normal {n}");
+        }
+    }
+    assert!(load_sample("BoxTextured/BoxTextured.gltf").scene.triangles.iter().all(|t| t.tangents.is_none()));
+}

@@ -15,7 +15,7 @@ macro_rules! layout {
 fn rust_layouts() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> {
     vec![
         layout!(BvhNode { bounds_min, left_first, bounds_max, count }),
-        layout!(TriangleShading { normal0, material, normal1, light, normal2, uv0, uv1, uv2 }),
+        layout!(TriangleShading { normal0, material, normal1, light, normal2, tangents, uv0, uv1, uv2 }),
         layout!(Material { base_color, base_color_texture, emission, double_sided, metallic, roughness, specular, metallic_roughness_texture, normal_texture, normal_scale, emissive_texture, alpha_mode, alpha, alpha_cutoff, f0, transmission }),
         layout!(Light { position, kind, intensity, triangle, direction, cos_outer, cos_inner, two_sided }),
         layout!(TextureInfo { offset, width, height, wrap, transform_u, transform_v }),

@@ -161,7 +161,7 @@ fn deep_traversal_stacks_match_the_cpu_reference() {
     scene.environment = Vec3::ONE;
     let triangle = |positions: [Vec3; 3]| {
         let n = (positions[1] - positions[0]).cross(positions[2] - positions[0]).normalize();
-        strata::scene::Triangle { positions, normals: [n; 3], uvs: Default::default(), material: 0, motion: Vec::new() }
+        strata::scene::Triangle { positions, normals: [n; 3], uvs: Default::default(), material: 0, motion: Vec::new(), tangents: None }
     };
     let count = 16384;
     scene.triangles = (0..count)
