@@ -1066,10 +1066,21 @@ impl Builder<'_> {
             Some(info) => self.texture_reference(&info, false, &label)?,
             None => (None, None),
         };
-        // (The gltf crate does not expose a normal texture's KHR_texture_transform.)
         let (normal_texture, normal_scale, normal_uv_set) = match material.normal_texture() {
             Some(info) if info.scale().is_finite() => {
-                (Some(self.texture(&info.texture(), false, IDENTITY_TRANSFORM)?), info.scale(), Some(info.tex_coord()))
+                // The gltf crate has no accessor for a normal texture's KHR_texture_transform:
+                // read it from the JSON.
+                let json = self.document.as_json().materials[index].normal_texture.as_ref();
+                let raw = json.and_then(|t| t.extensions.as_ref()).and_then(|e| e.others.get("KHR_texture_transform"));
+                let (transform, tex_coord) = match raw {
+                    None => (IDENTITY_TRANSFORM, info.tex_coord()),
+                    Some(value) => {
+                        let t: gltf::json::extensions::texture::TextureTransform = gltf::json::deserialize::from_value(value.clone())
+                            .map_err(|e| format!("{label}: normalTexture's KHR_texture_transform: {e}"))?;
+                        (uv_transform(t.offset.0, t.rotation.0, t.scale.0, &label)?, t.tex_coord.unwrap_or(info.tex_coord()))
+                    }
+                };
+                (Some(self.texture(&info.texture(), false, transform)?), info.scale(), Some(tex_coord))
             }
             Some(info) => return Err(format!("{label}: normalTexture scale {} is not finite", info.scale())),
             None => (None, 1.0, None),
@@ -1117,14 +1128,7 @@ impl Builder<'_> {
     fn texture_reference(&mut self, info: &gltf::texture::Info, srgb: bool, label: &str) -> Result<(Option<u32>, Option<u32>)> {
         let (transform, tex_coord) = match info.texture_transform() {
             None => (IDENTITY_TRANSFORM, info.tex_coord()),
-            Some(t) => {
-                let ([ox, oy], rotation, [sx, sy]) = (t.offset(), t.rotation(), t.scale());
-                if ![ox, oy, rotation, sx, sy].iter().all(|x| x.is_finite()) {
-                    return Err(format!("{label}: KHR_texture_transform values must be finite"));
-                }
-                let (sin, cos) = rotation.sin_cos();
-                ([[cos * sx, -sin * sy, ox], [sin * sx, cos * sy, oy]], t.tex_coord().unwrap_or(info.tex_coord()))
-            }
+            Some(t) => (uv_transform(t.offset(), t.rotation(), t.scale(), label)?, t.tex_coord().unwrap_or(info.tex_coord())),
         };
         Ok((Some(self.texture(&info.texture(), srgb, transform)?), Some(tex_coord)))
     }
@@ -1162,6 +1166,16 @@ impl Builder<'_> {
         self.texture_ids.insert(key, id);
         Ok(id)
     }
+}
+
+/// KHR_texture_transform's matrix: scale, then rotate, then offset, as the extension composes
+/// them (its rotation matrix has columns (cos, sin) and (-sin, cos)).
+fn uv_transform([ox, oy]: [f32; 2], rotation: f32, [sx, sy]: [f32; 2], label: &str) -> Result<[[f32; 3]; 2]> {
+    if ![ox, oy, rotation, sx, sy].iter().all(|x| x.is_finite()) {
+        return Err(format!("{label}: KHR_texture_transform values must be finite"));
+    }
+    let (sin, cos) = rotation.sin_cos();
+    Ok([[cos * sx, -sin * sy, ox], [sin * sx, cos * sy, oy]])
 }
 
 fn convert_wrap(mode: gltf::texture::WrappingMode) -> Wrap {

@@ -1473,6 +1473,20 @@ fn a_texture_transform_moves_where_the_texture_is_read() {
     let data = strata::render::scene_data::SceneData::new(&clamped, 4, 4);
     let texel = strata::cpu::texture::sample_texture(&data, 0, Vec2::new(0.1, 0.5));
     assert!((texel.x - 0.7).abs() < 1e-6, "{texel}");
+    // The normal texture's transform too (read from the JSON; the gltf crate has no accessor).
+    let document = replace_once(
+        &triangle_document(&TRIANGLE, &[0, 1, 2]),
+        r#""meshes":"#,
+        &format!(
+            r#""images":[{{"uri":"data:image/png;base64,{}"}}],"textures":[{{"source":0}}],"extensionsUsed":["KHR_texture_transform"],
+"materials":[{{"normalTexture":{{"index":0,"extensions":{{"KHR_texture_transform":{{"offset":[0.25,0],"scale":[2,2]}}}}}}}}],"meshes":"#,
+            base64(&png(2, 1, 8, 0, &[vec![0, 255]]))
+        ),
+    );
+    let document = replace_once(&document, r#""indices":0}"#, r#""indices":0,"material":0}"#);
+    let scene = load_slice(document.as_bytes(), Path::new("normal.gltf"), None, None).unwrap().scene;
+    let normal = &scene.textures[scene.materials[0].normal_texture.unwrap() as usize];
+    assert_eq!(normal.transform, [[2.0, -0.0, 0.25], [0.0, 2.0, 0.0]]);
 }
 
 #[test]
