@@ -1,8 +1,8 @@
-// What shading needs at a hit: position, normals facing the incoming ray, albedo, emission.
+// What shading needs at a hit: position, normals facing the incoming ray (normal-mapped), the
+// material (textured), emission.
 // Rust twin: src/cpu/surface.rs.
 #import "lib/scene.wgsl"
 #import "lib/texture.wgsl"
-
 #import "lib/intersect.wgsl"
 #import "lib/motion.wgsl"
 #import "lib/bsdf.wgsl"
@@ -26,9 +26,9 @@ struct Surface {
 }
 
 // A tangent-space normal (x along the tangent, y along the bitangent, z along n) in world
-// space. The frame is the triangle's own, from how its texture coordinates run across it (the
-// tangent along +u), made orthonormal about the interpolated normal n; a file's TANGENT
-// attribute is not read. Where the coordinates are degenerate, n is kept.
+// space, for triangles the file gives no tangents for. The frame is the triangle's own, from how
+// its texture coordinates run across it (the tangent along +u), made orthonormal about the
+// interpolated normal n. Where the coordinates are degenerate, n is kept.
 fn apply_normal_map(n: vec3f, p: TriangleCorners, uv0: vec2f, uv1: vec2f, uv2: vec2f, local: vec3f) -> vec3f {
     let dp1 = p.v1 - p.v0;
     let dp2 = p.v2 - p.v0;
