@@ -439,6 +439,11 @@ fn bench_effects(context: &GpuContext, scene: &scene::Scene, settings: &RenderSe
         (m.metallic, m.roughness, m.specular) = (0.5, 0.3, 1.0);
     }
     variants.push(("glossy: every surface a half-metal of roughness 0.3".into(), SceneData::new(&glossy, width, height), depth));
+    let mut masked = scene.clone();
+    for m in masked.materials.iter_mut().filter(|m| m.emission == glam::Vec3::ZERO) {
+        m.alpha_mode = scene::AlphaMode::Mask { cutoff: 0.5 };
+    }
+    variants.push(("alpha: every surface alpha-tested (and kept)".into(), SceneData::new(&masked, width, height), depth));
     for k in 1..depth {
         variants.push((format!("depth {k}"), plain(), k));
     }
