@@ -444,6 +444,14 @@ fn bench_effects(context: &GpuContext, scene: &scene::Scene, settings: &RenderSe
         m.alpha_mode = scene::AlphaMode::Mask { cutoff: 0.5 };
     }
     variants.push(("alpha: every surface alpha-tested (and kept)".into(), SceneData::new(&masked, width, height), depth));
+    // The blocks alone alpha-tested: a material of their own.
+    let mut blocks_masked = scene.clone();
+    let block_material = blocks_masked.materials.len() as u32;
+    blocks_masked.materials.push(scene::Material { alpha_mode: scene::AlphaMode::Mask { cutoff: 0.5 }, ..scene.materials[0].clone() });
+    for t in blocks_masked.triangles.iter_mut().filter(|t| t.positions.iter().all(|&p| inside(p))) {
+        t.material = block_material;
+    }
+    variants.push(("alpha: the blocks alpha-tested (and kept)".into(), SceneData::new(&blocks_masked, width, height), depth));
     for k in 1..depth {
         variants.push((format!("depth {k}"), plain(), k));
     }

@@ -53,9 +53,10 @@ struct ClosestHit {
 
 // One tree: near child first; the far child goes on the stack only if its box is hit before the
 // current closest hit. With any_hit, returns at the first hit closer than the current one.
-// `moving` is a constant at both call sites, so each compiles only its own triangle test.
+// `moving` and `alpha` are constants at every call site, so each compiles only its own
+// triangle test.
 fn traverse_tree(lane: u32, ray: WatertightRay, inverse_direction: vec3f, root: u32, found: ClosestHit,
-                 any_hit: bool, time: f32, moving: bool) -> ClosestHit {
+                 any_hit: bool, time: f32, moving: bool, alpha: bool) -> ClosestHit {
     var closest = found;
     let origin = ray.origin;
     var stack = TraversalStack(vec4u(0u), vec4u(0u), 0u);
@@ -75,7 +76,7 @@ fn traverse_tree(lane: u32, ray: WatertightRay, inverse_direction: vec3f, root: 
                     p = still_positions(i);
                 }
                 let h = intersect_triangle(ray, p.v0, p.v1, p.v2, closest.t);
-                if h.hit && stops_at(i, h.b1, h.b2, origin, inverse_direction) {
+                if h.hit && (!alpha || stops_at(i, h.b1, h.b2, origin, inverse_direction)) {
                     closest = ClosestHit(h.t, h.b1, h.b2, i);
                     if any_hit {
                         return closest;
@@ -115,9 +116,9 @@ fn traverse_tree(lane: u32, ray: WatertightRay, inverse_direction: vec3f, root: 
     return closest;
 }
 
-// The tree of triangles that stay put (from node 0, unless everything moves), then the tree of
-// moving ones (lib/motion.wgsl; src/bvh/ builds both) up to the closest hit so far. `time` (in
-// [0, 1) across the shutter) places moving triangles; their boxes hold them at every instant.
+// Each kind of triangle's tree (src/bvh/ builds them: still, moving, alpha-tested, both) up to
+// the closest hit so far. `time` (in [0, 1) across the shutter) places moving triangles
+// (lib/motion.wgsl); their boxes hold them at every instant.
 fn traverse_bvh(lane: u32, origin: vec3f, direction: vec3f, t_max: f32, any_hit: bool, time: f32) -> ClosestHit {
     var closest = ClosestHit(t_max, 0.0, 0.0, NO_HIT);
     if scene.triangle_count == 0u {
@@ -125,11 +126,18 @@ fn traverse_bvh(lane: u32, origin: vec3f, direction: vec3f, t_max: f32, any_hit:
     }
     let ray = prepare_watertight_ray(origin, direction);
     let inverse_direction = safe_inverse(direction);
-    if scene.moving_root != 0u {
-        closest = traverse_tree(lane, ray, inverse_direction, 0u, closest, any_hit, time, false);
+    let roots = scene.tree_roots;
+    if roots.x != NO_NODE {
+        closest = traverse_tree(lane, ray, inverse_direction, roots.x, closest, any_hit, time, false, false);
     }
-    if MOTION && scene.moving_root != NO_NODE && !(any_hit && closest.triangle != NO_HIT) {
-        closest = traverse_tree(lane, ray, inverse_direction, scene.moving_root, closest, any_hit, time, true);
+    if MOTION && roots.y != NO_NODE && !(any_hit && closest.triangle != NO_HIT) {
+        closest = traverse_tree(lane, ray, inverse_direction, roots.y, closest, any_hit, time, true, false);
+    }
+    if ALPHA && roots.z != NO_NODE && !(any_hit && closest.triangle != NO_HIT) {
+        closest = traverse_tree(lane, ray, inverse_direction, roots.z, closest, any_hit, time, false, true);
+    }
+    if MOTION && ALPHA && roots.w != NO_NODE && !(any_hit && closest.triangle != NO_HIT) {
+        closest = traverse_tree(lane, ray, inverse_direction, roots.w, closest, any_hit, time, true, true);
     }
     return closest;
 }

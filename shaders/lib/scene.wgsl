@@ -19,8 +19,9 @@ struct SceneParams {
     environment_texture: u32,
     environment_light: u32,
     environment_table: u32,
-    // The tree over moving triangles (lib/bvh.wgsl), NO_NODE if none.
-    moving_root: u32,
+    pad0: u32,
+    // Each kind of triangle's tree (lib/bvh.wgsl), NO_NODE if none.
+    tree_roots: vec4u,
 }
 
 struct BvhNode {

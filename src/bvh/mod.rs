@@ -22,41 +22,49 @@ pub struct Bvh {
     pub depth: usize,
 }
 
-/// Two trees in one node array: one over the triangles that stay put, from node 0, then one
-/// over those that move while the shutter is open, from `moving_root` (`NO_NODE` if none; 0
-/// where nothing stays put), their triangle slots after the first tree's. Traversal runs the
-/// moving triangles' interpolation in the second tree only: on lavapipe both sides of a branch
-/// run whatever the lanes take, so one tree holding both kinds would pay it at every test.
+/// Triangles by what their test needs: moving ones interpolate their keys, alpha-tested ones
+/// look up their material (`TREE_*` bits).
+pub const TREE_MOVING: usize = 1;
+pub const TREE_ALPHA: usize = 2;
+pub const TREE_KINDS: usize = 4;
+
+/// One tree per kind of triangle in one node array, each tree's nodes and triangle slots after
+/// the previous one's; `roots[kind]` is a tree's first node, `NO_NODE` where there are no such
+/// triangles. Traversal runs each kind's test in its own tree only: on lavapipe both sides of a
+/// branch run whatever the lanes take, so one tree holding every kind would pay the moving
+/// triangles' interpolation and the alpha test at every triangle.
 pub struct SplitBvh {
     pub bvh: Bvh,
-    pub moving_root: u32,
+    pub roots: [u32; TREE_KINDS],
 }
 
 pub const NO_NODE: u32 = u32::MAX;
 
 impl SplitBvh {
-    /// `boxes` bound each triangle over the whole shutter; `moving[i]` says whether it moves.
-    pub fn build(boxes: &[(Vec3, Vec3)], moving: &[bool]) -> SplitBvh {
-        let (moved, still): (Vec<u32>, Vec<u32>) = (0..boxes.len() as u32).partition(|&i| moving[i as usize]);
-        let tree = |set: &[u32]| {
-            let mut bvh = Bvh::build_over_boxes(&set.iter().map(|&i| boxes[i as usize]).collect::<Vec<_>>());
-            bvh.triangle_order.iter_mut().for_each(|slot| *slot = set[*slot as usize]);
-            bvh
-        };
-        if moved.is_empty() || still.is_empty() {
-            let moving_root = if moved.is_empty() { NO_NODE } else { 0 };
-            return SplitBvh { bvh: tree(if moved.is_empty() { &still } else { &moved }), moving_root };
+    /// `boxes` bound each triangle over the whole shutter; `kinds[i]` is its `TREE_*` bits.
+    pub fn build(boxes: &[(Vec3, Vec3)], kinds: &[usize]) -> SplitBvh {
+        let mut bvh = Bvh { nodes: Vec::new(), triangle_order: Vec::new(), depth: 0 };
+        let mut roots = [NO_NODE; TREE_KINDS];
+        for (kind, root) in roots.iter_mut().enumerate() {
+            let set: Vec<u32> = (0..boxes.len() as u32).filter(|&i| kinds[i as usize] == kind).collect();
+            if set.is_empty() {
+                continue;
+            }
+            let tree = Bvh::build_over_boxes(&set.iter().map(|&i| boxes[i as usize]).collect::<Vec<_>>());
+            let (node_offset, slot_offset) = (bvh.nodes.len() as u32, bvh.triangle_order.len() as u32);
+            *root = node_offset;
+            bvh.nodes.extend(tree.nodes.iter().map(|n| BvhNode {
+                // An interior node's left_first is its second child; a leaf's, its first triangle slot.
+                left_first: n.left_first + if n.count > 0 { slot_offset } else { node_offset },
+                ..*n
+            }));
+            bvh.triangle_order.extend(tree.triangle_order.iter().map(|&slot| set[slot as usize]));
+            bvh.depth = bvh.depth.max(tree.depth);
         }
-        let (mut first, second) = (tree(&still), tree(&moved));
-        let (node_offset, slot_offset) = (first.nodes.len() as u32, first.triangle_order.len() as u32);
-        first.nodes.extend(second.nodes.iter().map(|n| BvhNode {
-            // An interior node's left_first is its second child; a leaf's, its first triangle slot.
-            left_first: n.left_first + if n.count > 0 { slot_offset } else { node_offset },
-            ..*n
-        }));
-        first.triangle_order.extend(second.triangle_order);
-        first.depth = first.depth.max(second.depth);
-        SplitBvh { bvh: first, moving_root: node_offset }
+        if bvh.nodes.is_empty() {
+            bvh = Bvh::build_over_boxes(&[]);
+        }
+        SplitBvh { bvh, roots }
     }
 }
 

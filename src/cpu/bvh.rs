@@ -3,7 +3,7 @@
 use super::intersect::{NO_HIT, WatertightRay, intersect_aabb, intersect_triangle, prepare_watertight_ray, safe_inverse};
 use super::alpha::stops_at;
 use super::motion::{moving_positions, still_positions};
-use crate::bvh::NO_NODE;
+use crate::bvh::{NO_NODE, TREE_ALPHA, TREE_MOVING};
 use crate::gpu::layouts::BvhNode;
 use crate::render::scene_data::SceneData;
 use glam::Vec3;
@@ -27,6 +27,7 @@ pub fn traverse_tree(
     any_hit: bool,
     time: f32,
     moving: bool,
+    alpha: bool,
 ) -> ClosestHit {
     let mut closest = found;
     let origin = ray.origin;
@@ -45,7 +46,7 @@ pub fn traverse_tree(
             for i in node.left_first..node.left_first + node.count {
                 let [p0, p1, p2] = if moving { moving_positions(scene, i, time) } else { still_positions(scene, i) };
                 let h = intersect_triangle(ray, p0, p1, p2, closest.t);
-                if h.hit && stops_at(scene, i, h.b1, h.b2, origin, inverse_direction) {
+                if h.hit && (!alpha || stops_at(scene, i, h.b1, h.b2, origin, inverse_direction)) {
                     closest = ClosestHit { t: h.t, b1: h.b1, b2: h.b2, triangle: i };
                     if any_hit {
                         return closest;
@@ -84,7 +85,7 @@ pub fn traverse_tree(
     closest
 }
 
-/// The tree of triangles that stay put, then the tree of moving ones (`bvh::SplitBvh`).
+/// Each kind of triangle's tree (`bvh::SplitBvh`), in the order of their `TREE_*` bits.
 pub fn traverse_bvh(scene: &SceneData, origin: Vec3, direction: Vec3, t_max: f32, any_hit: bool, time: f32) -> ClosestHit {
     let mut closest = ClosestHit { t: t_max, b1: 0.0, b2: 0.0, triangle: NO_HIT };
     if scene.params.triangle_count == 0 {
@@ -92,12 +93,11 @@ pub fn traverse_bvh(scene: &SceneData, origin: Vec3, direction: Vec3, t_max: f32
     }
     let ray = prepare_watertight_ray(origin, direction);
     let inverse_direction = safe_inverse(direction);
-    let moving_root = scene.params.moving_root;
-    if moving_root != 0 {
-        closest = traverse_tree(scene, &ray, inverse_direction, 0, closest, any_hit, time, false);
-    }
-    if moving_root != NO_NODE && !(any_hit && closest.triangle != NO_HIT) {
-        closest = traverse_tree(scene, &ray, inverse_direction, moving_root, closest, any_hit, time, true);
+    for (kind, &root) in scene.params.tree_roots.iter().enumerate() {
+        if root != NO_NODE && !(any_hit && closest.triangle != NO_HIT) {
+            let (moving, alpha) = (kind & TREE_MOVING != 0, kind & TREE_ALPHA != 0);
+            closest = traverse_tree(scene, &ray, inverse_direction, root, closest, any_hit, time, moving, alpha);
+        }
     }
     closest
 }

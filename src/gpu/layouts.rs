@@ -144,8 +144,9 @@ pub struct SceneParams {
     pub environment_light: u32,
     /// Word offset of the environment map's 2D sampling table in the distribution tables.
     pub environment_table: u32,
-    /// The root of the tree over moving triangles (`bvh::SplitBvh`), `NO_NODE` if none.
-    pub moving_root: u32,
+    pub pad0: u32,
+    /// Each kind of triangle's tree (`bvh::SplitBvh`, by `TREE_*` bits), `NO_NODE` if none.
+    pub tree_roots: [u32; 4],
 }
 
 pub const LIGHT_SELECTION_POWER: u32 = 0;

@@ -1,7 +1,7 @@
 //! The scene flattened into the arrays both renderers read: the GPU uploads them as bind group 0
 //! (`shaders/lib/scene.wgsl`), the CPU reference reads the very same arrays.
 
-use crate::bvh::{NO_NODE, SplitBvh};
+use crate::bvh::{NO_NODE, SplitBvh, TREE_ALPHA, TREE_MOVING};
 use crate::render::distributions::{discrete_cdf_words, piecewise_constant_2d_words};
 use crate::render::filters::{FILTER_TABULATED, FilterKind, filter_table_words};
 use crate::scene::settings::LightSelection;
@@ -63,8 +63,15 @@ impl SceneData {
             .iter()
             .map(|t| t.swept_positions().fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(lo, hi), p| (lo.min(p), hi.max(p))))
             .collect();
-        let moving: Vec<bool> = scene.triangles.iter().map(|t| !t.motion.is_empty()).collect();
-        let SplitBvh { bvh, moving_root } = SplitBvh::build(&boxes, &moving);
+        let kinds: Vec<usize> = scene
+            .triangles
+            .iter()
+            .map(|t| {
+                let alpha = scene.materials[t.material as usize].alpha_mode != AlphaMode::Opaque;
+                (if t.motion.is_empty() { 0 } else { TREE_MOVING }) | (if alpha { TREE_ALPHA } else { 0 })
+            })
+            .collect();
+        let SplitBvh { bvh, roots } = SplitBvh::build(&boxes, &kinds);
         let scene_radius = scene
             .triangles
             .iter()
@@ -219,7 +226,8 @@ impl SceneData {
             environment_texture: layouts::NO_TEXTURE,
             environment_light: layouts::NO_LIGHT,
             environment_table: 0,
-            moving_root,
+            tree_roots: roots,
+            ..Default::default()
         };
         let mut data = SceneData {
             params,
@@ -324,10 +332,10 @@ impl SceneData {
     }
 
     /// Whether some triangle moves while the shutter is open (`MOTION` in
-    /// `shaders/lib/motion.wgsl`): they have a tree of their own, their keys follow the
+    /// `shaders/lib/motion.wgsl`): they have trees of their own, their keys follow the
     /// triangles' vertices.
     pub fn has_motion(&self) -> bool {
-        self.params.moving_root != NO_NODE
+        self.params.tree_roots[TREE_MOVING] != NO_NODE || self.params.tree_roots[TREE_MOVING | TREE_ALPHA] != NO_NODE
     }
 
     /// Whether the camera samples a lens (`LENS` in `shaders/lib/camera.wgsl`).

@@ -158,11 +158,12 @@ fn check_moving_traversal(stride: usize) {
         slots
     };
     let still = count - moving_slots;
-    assert_eq!(slots_under(data.params.moving_root), (still..count).collect::<Vec<_>>());
+    let [still_root, moving_root, ..] = data.params.tree_roots;
+    assert_eq!(slots_under(moving_root), (still..count).collect::<Vec<_>>());
     if still > 0 {
-        assert_eq!(slots_under(0), (0..still).collect::<Vec<_>>());
+        assert_eq!(slots_under(still_root), (0..still).collect::<Vec<_>>());
     } else {
-        assert_eq!(data.params.moving_root, 0);
+        assert_eq!((still_root, moving_root), (strata::bvh::NO_NODE, 0));
     }
     let mut hits = 0;
     for _ in 0..20_000 {
