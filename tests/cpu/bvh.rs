@@ -194,3 +194,47 @@ fn check_moving_traversal(stride: usize) {
         assert_eq!(a[corner], Vec3::from_slice(&data.triangle_vertices[3 * moving as usize + corner][..3]));
     }
 }
+
+#[test]
+fn traversal_of_every_kind_of_triangle_matches_brute_force() {
+    // Still, moving, alpha-tested (BLEND at 0.5, so about half of the hits pass) and both, in
+    // four trees: at random instants, the closest hit and occlusion are those of testing every
+    // triangle with the same alpha decisions.
+    use strata::cpu::alpha::stops_at;
+    use strata::cpu::intersect::safe_inverse;
+    use strata::cpu::motion::triangle_positions;
+    use strata::scene::{AlphaMode, TriangleKey};
+    let mut rng = Pcg32::seed_from_u64(4);
+    let mut scene = scene_of(&random_triangles(&mut rng, 2000));
+    scene.materials.push(Material { alpha_mode: AlphaMode::Blend, alpha: 0.5, ..Default::default() });
+    for (i, t) in scene.triangles.iter_mut().enumerate() {
+        t.material = (i % 4 >= 2) as u32;
+        if i % 2 == 1 {
+            let offset = Vec3::new(rng.random(), rng.random(), rng.random()) * 2.0;
+            t.motion = vec![TriangleKey { positions: t.positions, normals: t.normals }, TriangleKey { positions: t.positions.map(|p| p + offset), normals: t.normals }];
+        }
+    }
+    let data = SceneData::new(&scene, 16, 16);
+    assert!(data.params.tree_roots.iter().all(|&r| r != strata::bvh::NO_NODE), "{:?}", data.params.tree_roots);
+    let mut hits = 0;
+    for _ in 0..20_000 {
+        let origin = Vec3::new(rng.random(), rng.random(), rng.random()) * 14.0 - Vec3::splat(2.0);
+        let direction = (Vec3::new(rng.random(), rng.random(), rng.random()) * 2.0 - Vec3::ONE).normalize();
+        let time: f32 = rng.random();
+        let closest = trace_closest(&data, origin, direction, time);
+        let ray = prepare_watertight_ray(origin, direction);
+        let mut best = (f32::MAX, NO_HIT);
+        for i in 0..scene.triangles.len() as u32 {
+            let [p0, p1, p2] = triangle_positions(&data, i, time);
+            let h = intersect_triangle(&ray, p0, p1, p2, best.0);
+            if h.hit && stops_at(&data, i, h.b1, h.b2, origin, safe_inverse(direction)) {
+                best = (h.t, i);
+            }
+        }
+        assert_eq!((closest.t, closest.triangle), best, "ray from {origin} along {direction} at {time}");
+        assert_eq!(trace_occluded(&data, origin, direction, f32::MAX, time), best.1 != NO_HIT);
+        hits += (best.1 != NO_HIT) as u32;
+    }
+    // Fewer than among opaque triangles: half of these let half of their hits through.
+    assert!(hits > 3000, "the test rays should hit often ({hits})");
+}
