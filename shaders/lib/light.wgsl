@@ -94,13 +94,10 @@ fn sample_light(p: vec3f, u_choice: f32, u_position: vec2f, time: f32) -> LightS
             return s;
         }
         s.radiance = light.intensity;
-        if TEXTURES {
+        if TEXTURES && light.emissive_texture != NO_TEXTURE {
             let attributes = load_triangle_shading(light.triangle);
-            let emissive_texture = load_material(attributes.material).emissive_texture;
-            if emissive_texture != NO_TEXTURE {
-                let uv = b.x * attributes.uv0 + b.y * attributes.uv1 + b.z * attributes.uv2;
-                s.radiance *= sample_texture(emissive_texture, uv).xyz;
-            }
+            let uv = b.x * attributes.uv0 + b.y * attributes.uv1 + b.z * attributes.uv2;
+            s.radiance *= sample_texture(light.emissive_texture, uv).xyz;
         }
         s.pdf = p_select * area_to_solid_angle_pdf(1.0 / area, distance_squared, cos_light);
         s.wi = wi;

@@ -72,6 +72,8 @@ struct Light {
     cos_outer: f32,
     cos_inner: f32,
     two_sided: u32,
+    // A triangle light's emissive texture.
+    emissive_texture: u32,
 }
 
 struct TextureInfo {
@@ -149,5 +151,5 @@ fn load_light(light: u32) -> Light {
     let b = textureLoad(lights, texel_coordinate(4u * light + 1u), 0);
     let c = textureLoad(lights, texel_coordinate(4u * light + 2u), 0);
     let d = textureLoad(lights, texel_coordinate(4u * light + 3u), 0);
-    return Light(bitcast<vec3f>(a.xyz), a.w, bitcast<vec3f>(b.xyz), b.w, bitcast<vec3f>(c.xyz), bitcast<f32>(c.w), bitcast<f32>(d.x), d.y);
+    return Light(bitcast<vec3f>(a.xyz), a.w, bitcast<vec3f>(b.xyz), b.w, bitcast<vec3f>(c.xyz), bitcast<f32>(c.w), bitcast<f32>(d.x), d.y, d.z);
 }

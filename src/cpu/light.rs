@@ -73,11 +73,10 @@ pub fn sample_light(scene: &SceneData, p: Vec3, u_choice: f32, u_position: [f32;
             return s;
         }
         s.radiance = Vec3::from(light.intensity);
-        let attributes = &scene.triangle_shading[light.triangle as usize];
-        let emissive_texture = scene.materials[attributes.material as usize].emissive_texture;
-        if emissive_texture != NO_TEXTURE {
+        if light.emissive_texture != NO_TEXTURE {
+            let attributes = &scene.triangle_shading[light.triangle as usize];
             let uv = b.x * Vec2::from(attributes.uv0) + b.y * Vec2::from(attributes.uv1) + b.z * Vec2::from(attributes.uv2);
-            s.radiance *= sample_texture(scene, emissive_texture, uv).truncate();
+            s.radiance *= sample_texture(scene, light.emissive_texture, uv).truncate();
         }
         s.pdf = p_select * area_to_solid_angle_pdf(1.0 / area, distance_squared, cos_light);
         s.wi = wi;

@@ -86,7 +86,9 @@ pub struct Light {
     pub cos_outer: f32,
     pub cos_inner: f32,
     pub two_sided: u32,
-    pub pad0: [u32; 2],
+    /// A triangle light's emissive texture (`NO_TEXTURE` if none).
+    pub emissive_texture: u32,
+    pub pad0: u32,
 }
 
 /// `shaders/lib/texture.wgsl`: where a texture's linear RGBA texels start, its size, its wrap modes.

@@ -83,6 +83,18 @@ impl SceneData {
         let mut triangle_vertices = Vec::with_capacity(3 * bvh.triangle_order.len());
         let mut motion_keys = Vec::new();
         let mut triangle_tangents = Vec::new();
+        // An emissive texture scales its material's emission by its mean (only the light CDF's
+        // proportions use it), computed once per material.
+        let emissive_means: Vec<f32> = scene
+            .materials
+            .iter()
+            .map(|m| {
+                m.emissive_texture.map_or(1.0, |i| {
+                    let texels = &scene.textures[i as usize].texels;
+                    texels.iter().map(|t| average(Vec3::from_slice(&t[..3]))).sum::<f32>() / texels.len() as f32
+                })
+            })
+            .collect();
         let mut triangle_shading = Vec::with_capacity(bvh.triangle_order.len());
         let mut lights = Vec::new();
         let mut powers = Vec::new();
@@ -110,15 +122,11 @@ impl SceneData {
                     intensity: material.emission.to_array(),
                     triangle: slot as u32,
                     two_sided: material.double_sided as u32,
+                    emissive_texture: material.emissive_texture.unwrap_or(layouts::NO_TEXTURE),
                     ..Default::default()
                 });
                 let sides = if material.double_sided { 2.0 } else { 1.0 };
-                // A texture scales the emission by its mean (only the CDF's proportions use it).
-                let texture_mean = material.emissive_texture.map_or(1.0, |i| {
-                    let texels = &scene.textures[i as usize].texels;
-                    texels.iter().map(|t| average(Vec3::from_slice(&t[..3]))).sum::<f32>() / texels.len() as f32
-                });
-                powers.push(sides * PI * t.area() * average(material.emission) * texture_mean);
+                powers.push(sides * PI * t.area() * average(material.emission) * emissive_means[t.material as usize]);
             }
             triangle_shading.push(TriangleShading {
                 normal0: t.normals[0].to_array(),
