@@ -226,6 +226,25 @@ pub fn rectangle_irradiance(x0: f64, x1: f64, y0: f64, y1: f64, h: f64) -> f64 {
     0.5 * (big_h(x1, y1) - big_h(x0, y1) - big_h(x1, y0) + big_h(x0, y0))
 }
 
+/// A floor of albedo 1/2 (material 0, 40 units across at z = 0) under `emitter` (material 1, its
+/// triangles `light`), seen from below the light through a tiny field around the origin, with
+/// nothing else around: what the floor there reflects of the light alone.
+fn floor_under(name: &str, light: impl IntoIterator<Item = Triangle>, emitter: Material) -> Scene {
+    let mut triangles = quad(Vec3::ZERO, Vec3::X * 20.0, Vec3::Y * 20.0, 0).to_vec();
+    triangles.extend(light);
+    Scene {
+        name: name.into(),
+        triangles,
+        materials: vec![Material { base_color: Vec3::splat(0.5), ..Default::default() }, emitter],
+        textures: vec![],
+        lights: vec![],
+        // Looking straight down through a gap beside the light would hide nothing: the camera
+        // sits below the light's plane.
+        camera: Camera::look_at("down", Vec3::new(0.0, 0.0, 0.5), Vec3::ZERO, Vec3::Y, 1e-4),
+        environment: Vec3::ZERO,
+    }
+}
+
 /// A rectangle light of radiance 1 (2a x 2b, at height h, facing down) above a Lambertian floor
 /// of albedo 1/2: directly below its centre the irradiance is the closed form
 /// E = 4 [x / sqrt(1 + x^2) atan(y / sqrt(1 + x^2)) + y / sqrt(1 + y^2) atan(x / sqrt(1 + y^2))] / 2
@@ -233,22 +252,9 @@ pub fn rectangle_irradiance(x0: f64, x1: f64, y0: f64, y1: f64, h: f64) -> f64 {
 /// there has radiance E / (2 pi). Direct lighting only, seen through a narrow camera.
 pub fn check_rectangle_light_irradiance(render: Renderer) {
     let (a, b, h) = (0.5f32, 1.2f32, 0.8f32);
-    let mut triangles = quad(Vec3::ZERO, Vec3::X * 20.0, Vec3::Y * 20.0, 0).to_vec();
-    triangles.extend(quad(Vec3::new(0.0, 0.0, h), Vec3::Y * b, Vec3::X * a, 1)); // normal -z
-    let scene = Scene {
-        name: "rectangle light".into(),
-        triangles,
-        materials: vec![
-            Material { base_color: Vec3::splat(0.5), ..Default::default() },
-            Material { base_color: Vec3::ZERO, emission: Vec3::ONE, ..Default::default() },
-        ],
-        textures: vec![],
-        lights: vec![],
-        // Looking straight down through a gap beside the light would hide nothing: the camera
-        // sits below the light's plane, a tiny field around the point under the centre.
-        camera: Camera::look_at("down", Vec3::new(0.0, 0.0, 0.5), Vec3::ZERO, Vec3::Y, 1e-4),
-        environment: Vec3::ZERO,
-    };
+    let light = quad(Vec3::new(0.0, 0.0, h), Vec3::Y * b, Vec3::X * a, 1); // normal -z
+    let emitter = Material { base_color: Vec3::ZERO, emission: Vec3::ONE, ..Default::default() };
+    let scene = floor_under("rectangle light", light, emitter);
     let data = SceneData::new(&scene, 4, 4);
     let film = render(&data, &RenderSettings { width: 4, height: 4, spp: 4096, max_depth: 1, ..Default::default() });
     let (a, b, h) = (a as f64, b as f64, h as f64);
@@ -557,26 +563,15 @@ pub fn check_motion_blur_ramp(render: Renderer) {
 /// weight of emission hit by BSDF rays must both take the area at the path's instant.
 pub fn check_moving_light_irradiance(render: Renderer) {
     let (a0, a1, b, h, s) = (0.3f64, 0.6f64, 0.5f64, 0.8f64, 0.7f64);
-    let mut triangles = quad(Vec3::ZERO, Vec3::X * 20.0, Vec3::Y * 20.0, 0).to_vec();
     let light = quad(Vec3::new(-s as f32, 0.0, h as f32), Vec3::Y * b as f32, Vec3::X * a0 as f32, 1); // normal -z
-    triangles.extend(light.map(|t| {
+    let light = light.map(|t| {
         moving(t, |p| {
             let across = (p.x as f64 + s) / a0; // -1 or +1: which side of the rectangle
             Vec3::X * (2.0 * s + across * (a1 - a0)) as f32
         })
-    }));
-    let scene = Scene {
-        name: "moving rectangle light".into(),
-        triangles,
-        materials: vec![
-            Material { base_color: Vec3::splat(0.5), ..Default::default() },
-            Material { base_color: Vec3::ZERO, emission: Vec3::ONE, ..Default::default() },
-        ],
-        textures: vec![],
-        lights: vec![],
-        camera: Camera::look_at("down", Vec3::new(0.0, 0.0, 0.5), Vec3::ZERO, Vec3::Y, 1e-4),
-        environment: Vec3::ZERO,
-    };
+    });
+    let emitter = Material { base_color: Vec3::ZERO, emission: Vec3::ONE, ..Default::default() };
+    let scene = floor_under("moving rectangle light", light, emitter);
     let data = SceneData::new(&scene, 4, 4);
     let film = render(&data, &RenderSettings { width: 4, height: 4, spp: 4096, max_depth: 1, seed: 2, ..Default::default() });
     let steps = 20000;
@@ -659,26 +654,14 @@ pub fn check_normal_map(render: Renderer) {
 /// seen head-on, shows each texel's value beyond the texel centres.
 pub fn check_emissive_texture(render: Renderer) {
     let (half, h, grey) = (0.5f32, 0.8f32, 0.3f32);
-    let mut triangles = quad(Vec3::ZERO, Vec3::X * 20.0, Vec3::Y * 20.0, 0).to_vec();
     let mut light = textured_quad(Vec3::new(0.0, 0.0, h), half, 1);
     for t in &mut light {
         t.positions.swap(1, 2); // face down
         t.uvs.swap(1, 2);
         t.normals = [-Vec3::Z; 3];
     }
-    triangles.extend(light);
-    let scene = Scene {
-        name: "textured light".into(),
-        triangles,
-        materials: vec![
-            Material { base_color: Vec3::splat(0.5), ..Default::default() },
-            Material { base_color: Vec3::ZERO, emission: Vec3::ONE, emissive_texture: Some(0), ..Default::default() },
-        ],
-        textures: vec![texture(1, 1, vec![[grey, grey, grey, 1.0]])],
-        lights: vec![],
-        camera: Camera::look_at("down", Vec3::new(0.0, 0.0, 0.5), Vec3::ZERO, Vec3::Y, 1e-4),
-        environment: Vec3::ZERO,
-    };
+    let emitter = Material { base_color: Vec3::ZERO, emission: Vec3::ONE, emissive_texture: Some(0), ..Default::default() };
+    let scene = Scene { textures: vec![texture(1, 1, vec![[grey, grey, grey, 1.0]])], ..floor_under("textured light", light, emitter) };
     let data = SceneData::new(&scene, 4, 4);
     let film = render(&data, &RenderSettings { width: 4, height: 4, spp: 4096, max_depth: 1, seed: 4, ..Default::default() });
     let (half, h) = (half as f64, h as f64);

@@ -86,30 +86,41 @@ fn scene_of(triangles: &[[Vec3; 3]]) -> Scene {
     }
 }
 
+/// Random rays (at random instants where `random_time`) through the scene: the traversal finds
+/// the closest hit, and the occlusion, that testing every triangle in BVH order with the same
+/// watertight and alpha tests finds. Returns how many rays hit.
+fn check_against_brute_force(data: &SceneData, rng: &mut Pcg32, random_time: bool) -> u32 {
+    use strata::cpu::alpha::stops_at;
+    use strata::cpu::intersect::safe_inverse;
+    use strata::cpu::motion::triangle_positions;
+    let mut hits = 0;
+    for _ in 0..20_000 {
+        let origin = Vec3::new(rng.random(), rng.random(), rng.random()) * 14.0 - Vec3::splat(2.0);
+        let direction = (Vec3::new(rng.random(), rng.random(), rng.random()) * 2.0 - Vec3::ONE).normalize();
+        let time: f32 = if random_time { rng.random() } else { 0.0 };
+        let closest = trace_closest(data, origin, direction, time);
+        let ray = prepare_watertight_ray(origin, direction);
+        let mut best = (f32::MAX, NO_HIT);
+        for i in 0..data.params.triangle_count {
+            let [p0, p1, p2] = triangle_positions(data, i, time);
+            let h = intersect_triangle(&ray, p0, p1, p2, best.0);
+            if h.hit && stops_at(data, i, h.b1, h.b2, origin, safe_inverse(direction)) {
+                best = (h.t, i);
+            }
+        }
+        assert_eq!((closest.t, closest.triangle), best, "ray from {origin} along {direction} at {time}");
+        assert_eq!(trace_occluded(data, origin, direction, f32::MAX, time), best.1 != NO_HIT);
+        hits += (best.1 != NO_HIT) as u32;
+    }
+    hits
+}
+
 #[test]
 fn traversal_finds_the_same_closest_hit_as_brute_force() {
     let mut rng = Pcg32::seed_from_u64(2);
     let triangles = random_triangles(&mut rng, 2000);
     let data = SceneData::new(&scene_of(&triangles), 16, 16);
-    let mut hits = 0;
-    for _ in 0..20_000 {
-        let origin = Vec3::new(rng.random(), rng.random(), rng.random()) * 14.0 - Vec3::splat(2.0);
-        let direction = (Vec3::new(rng.random(), rng.random(), rng.random()) * 2.0 - Vec3::ONE).normalize();
-        let closest = trace_closest(&data, origin, direction, 0.0);
-        // Brute force over the BVH-ordered triangles with the same watertight test.
-        let ray = prepare_watertight_ray(origin, direction);
-        let mut best = (f32::MAX, NO_HIT);
-        for i in 0..triangles.len() as u32 {
-            let v = |c: u32| Vec3::from_slice(&data.triangle_vertices[(3 * i + c) as usize][..3]);
-            let h = intersect_triangle(&ray, v(0), v(1), v(2), best.0);
-            if h.hit {
-                best = (h.t, i);
-            }
-        }
-        assert_eq!((closest.t, closest.triangle), best, "ray from {origin} along {direction}");
-        assert_eq!(trace_occluded(&data, origin, direction, f32::MAX, 0.0), best.1 != NO_HIT);
-        hits += (best.1 != NO_HIT) as u32;
-    }
+    let hits = check_against_brute_force(&data, &mut rng, false);
     assert!(hits > 5000, "the test rays should hit often ({hits})");
 }
 
@@ -165,25 +176,7 @@ fn check_moving_traversal(stride: usize) {
     } else {
         assert_eq!((still_root, moving_root), (strata::bvh::NO_NODE, 0));
     }
-    let mut hits = 0;
-    for _ in 0..20_000 {
-        let origin = Vec3::new(rng.random(), rng.random(), rng.random()) * 14.0 - Vec3::splat(2.0);
-        let direction = (Vec3::new(rng.random(), rng.random(), rng.random()) * 2.0 - Vec3::ONE).normalize();
-        let time: f32 = rng.random();
-        let closest = trace_closest(&data, origin, direction, time);
-        let ray = prepare_watertight_ray(origin, direction);
-        let mut best = (f32::MAX, NO_HIT);
-        for i in 0..count {
-            let [p0, p1, p2] = triangle_positions(&data, i, time);
-            let h = intersect_triangle(&ray, p0, p1, p2, best.0);
-            if h.hit {
-                best = (h.t, i);
-            }
-        }
-        assert_eq!((closest.t, closest.triangle), best, "ray from {origin} along {direction} at {time}");
-        assert_eq!(trace_occluded(&data, origin, direction, f32::MAX, time), best.1 != NO_HIT);
-        hits += (best.1 != NO_HIT) as u32;
-    }
+    let hits = check_against_brute_force(&data, &mut rng, true);
     assert!(hits > 5000, "the test rays should hit often ({hits})");
     // The keys: at the instant of each key the triangle is exactly there, halfway between keys
     // halfway between them.
@@ -200,9 +193,6 @@ fn traversal_of_every_kind_of_triangle_matches_brute_force() {
     // Still, moving, alpha-tested (BLEND at 0.5, so about half of the hits pass) and both, in
     // four trees: at random instants, the closest hit and occlusion are those of testing every
     // triangle with the same alpha decisions.
-    use strata::cpu::alpha::stops_at;
-    use strata::cpu::intersect::safe_inverse;
-    use strata::cpu::motion::triangle_positions;
     use strata::scene::{AlphaMode, TriangleKey};
     let mut rng = Pcg32::seed_from_u64(4);
     let mut scene = scene_of(&random_triangles(&mut rng, 2000));
@@ -216,25 +206,7 @@ fn traversal_of_every_kind_of_triangle_matches_brute_force() {
     }
     let data = SceneData::new(&scene, 16, 16);
     assert!(data.params.tree_roots.iter().all(|&r| r != strata::bvh::NO_NODE), "{:?}", data.params.tree_roots);
-    let mut hits = 0;
-    for _ in 0..20_000 {
-        let origin = Vec3::new(rng.random(), rng.random(), rng.random()) * 14.0 - Vec3::splat(2.0);
-        let direction = (Vec3::new(rng.random(), rng.random(), rng.random()) * 2.0 - Vec3::ONE).normalize();
-        let time: f32 = rng.random();
-        let closest = trace_closest(&data, origin, direction, time);
-        let ray = prepare_watertight_ray(origin, direction);
-        let mut best = (f32::MAX, NO_HIT);
-        for i in 0..scene.triangles.len() as u32 {
-            let [p0, p1, p2] = triangle_positions(&data, i, time);
-            let h = intersect_triangle(&ray, p0, p1, p2, best.0);
-            if h.hit && stops_at(&data, i, h.b1, h.b2, origin, safe_inverse(direction)) {
-                best = (h.t, i);
-            }
-        }
-        assert_eq!((closest.t, closest.triangle), best, "ray from {origin} along {direction} at {time}");
-        assert_eq!(trace_occluded(&data, origin, direction, f32::MAX, time), best.1 != NO_HIT);
-        hits += (best.1 != NO_HIT) as u32;
-    }
+    let hits = check_against_brute_force(&data, &mut rng, true);
     // Fewer than among opaque triangles: half of these let half of their hits through.
     assert!(hits > 3000, "the test rays should hit often ({hits})");
 }

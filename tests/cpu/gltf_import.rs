@@ -126,6 +126,13 @@ fn triangle_document(positions: &[[f32; 3]], indices: &[u16]) -> String {
     )
 }
 
+/// `triangle_document` with `members` (JSON members: the materials, and any images and textures
+/// they use) before its meshes, and material 0 on its triangle.
+fn material_document(members: &str) -> String {
+    let document = replace_once(&triangle_document(&TRIANGLE, &[0, 1, 2]), r#""meshes":"#, &format!("{members},\"meshes\":"));
+    replace_once(&document, r#""indices":0}"#, r#""indices":0,"material":0}"#)
+}
+
 /// Replaces exactly one occurrence of `from` (so a test cannot silently corrupt nothing).
 fn replace_once(text: &str, from: &str, to: &str) -> String {
     assert_eq!(text.matches(from).count(), 1, "{from:?} should occur once in the test document");
@@ -813,17 +820,9 @@ fn png(width: u32, height: u32, bit_depth: u8, colour_type: u8, rows: &[Vec<u8>]
 
 /// The texels the importer decodes from `png_bytes` used as a base colour texture.
 fn import_texture(png_bytes: &[u8]) -> (u32, u32, Vec<[f32; 4]>) {
-    let document = triangle_document(&TRIANGLE, &[0, 1, 2]);
-    let document = replace_once(
-        &document,
-        r#""meshes":"#,
-        &format!(
-            r#""images":[{{"uri":"data:image/png;base64,{}"}}],"textures":[{{"source":0}}],
-"materials":[{{"pbrMetallicRoughness":{{"baseColorTexture":{{"index":0}}}}}}],"meshes":"#,
-            base64(png_bytes)
-        ),
-    );
-    let document = replace_once(&document, r#""indices":0}"#, r#""indices":0,"material":0}"#);
+    let document = material_document(&format!(r#""images":[{{"uri":"data:image/png;base64,{}"}}],"textures":[{{"source":0}}],
+"materials":[{{"pbrMetallicRoughness":{{"baseColorTexture":{{"index":0}}}}}}]"#,
+            base64(png_bytes)));
     let scene = load_slice(document.as_bytes(), Path::new("texture.gltf"), None, None).unwrap().scene;
     let texture = &scene.textures[scene.materials[0].base_color_texture.unwrap() as usize];
     (texture.width, texture.height, texture.texels.clone())
@@ -1413,18 +1412,10 @@ fn material_textures_are_decoded_as_colour_or_data_and_scale_the_factors() {
     // from sRGB, the metallic-roughness (metalness in B, roughness in G) and normal textures
     // read it linear; the shading point takes metallic = factor x B and roughness = factor x G.
     use strata::render::scene_data::SceneData;
-    let document = triangle_document(&TRIANGLE, &[0, 1, 2]);
-    let document = replace_once(
-        &document,
-        r#""meshes":"#,
-        &format!(
-            r#""images":[{{"uri":"data:image/png;base64,{}"}}],"textures":[{{"source":0}}],
+    let document = material_document(&format!(r#""images":[{{"uri":"data:image/png;base64,{}"}}],"textures":[{{"source":0}}],
 "materials":[{{"pbrMetallicRoughness":{{"baseColorTexture":{{"index":0}},"metallicRoughnessTexture":{{"index":0}},"metallicFactor":0.5,"roughnessFactor":0.8}},
-  "normalTexture":{{"index":0,"scale":0.5}},"emissiveTexture":{{"index":0}},"emissiveFactor":[1,1,1]}}],"meshes":"#,
-            base64(&png(1, 1, 8, 2, &[vec![10, 128, 204]]))
-        ),
-    );
-    let document = replace_once(&document, r#""indices":0}"#, r#""indices":0,"material":0}"#);
+  "normalTexture":{{"index":0,"scale":0.5}},"emissiveTexture":{{"index":0}},"emissiveFactor":[1,1,1]}}]"#,
+            base64(&png(1, 1, 8, 2, &[vec![10, 128, 204]]))));
     let scene = load_slice(document.as_bytes(), Path::new("metal.gltf"), None, None).unwrap().scene;
     let m = &scene.materials[0];
     let (colour, data) = (&scene.textures[m.base_color_texture.unwrap() as usize], &scene.textures[m.metallic_roughness_texture.unwrap() as usize]);
@@ -1446,17 +1437,9 @@ fn a_texture_transform_moves_where_the_texture_is_read() {
     // lookup through an offset of half the texture: u = 0.1 reads u' = 0.6, 70% of the way from
     // the black texel's centre to the white one's.
     let with_transform = |transform: &str| {
-        let document = triangle_document(&TRIANGLE, &[0, 1, 2]);
-        let document = replace_once(
-            &document,
-            r#""meshes":"#,
-            &format!(
-                r#""images":[{{"uri":"data:image/png;base64,{}"}}],"textures":[{{"source":0}}],"extensionsUsed":["KHR_texture_transform"],
-"materials":[{{"pbrMetallicRoughness":{{"baseColorTexture":{{"index":0,"extensions":{{"KHR_texture_transform":{transform}}}}}}}}}],"meshes":"#,
-                base64(&png(2, 1, 8, 0, &[vec![0, 255]]))
-            ),
-        );
-        let document = replace_once(&document, r#""indices":0}"#, r#""indices":0,"material":0}"#);
+        let document = material_document(&format!(r#""images":[{{"uri":"data:image/png;base64,{}"}}],"textures":[{{"source":0}}],"extensionsUsed":["KHR_texture_transform"],
+"materials":[{{"pbrMetallicRoughness":{{"baseColorTexture":{{"index":0,"extensions":{{"KHR_texture_transform":{transform}}}}}}}}}]"#,
+                base64(&png(2, 1, 8, 0, &[vec![0, 255]]))));
         load_slice(document.as_bytes(), Path::new("transform.gltf"), None, None).unwrap().scene
     };
     let scene = with_transform(r#"{"offset":[0.1,0.2],"rotation":1.5707963,"scale":[2,3],"texCoord":0}"#);
@@ -1474,16 +1457,9 @@ fn a_texture_transform_moves_where_the_texture_is_read() {
     let texel = strata::cpu::texture::sample_texture(&data, 0, Vec2::new(0.1, 0.5));
     assert!((texel.x - 0.7).abs() < 1e-6, "{texel}");
     // The normal texture's transform too (read from the JSON; the gltf crate has no accessor).
-    let document = replace_once(
-        &triangle_document(&TRIANGLE, &[0, 1, 2]),
-        r#""meshes":"#,
-        &format!(
-            r#""images":[{{"uri":"data:image/png;base64,{}"}}],"textures":[{{"source":0}}],"extensionsUsed":["KHR_texture_transform"],
-"materials":[{{"normalTexture":{{"index":0,"extensions":{{"KHR_texture_transform":{{"offset":[0.25,0],"scale":[2,2]}}}}}}}}],"meshes":"#,
-            base64(&png(2, 1, 8, 0, &[vec![0, 255]]))
-        ),
-    );
-    let document = replace_once(&document, r#""indices":0}"#, r#""indices":0,"material":0}"#);
+    let document = material_document(&format!(r#""images":[{{"uri":"data:image/png;base64,{}"}}],"textures":[{{"source":0}}],"extensionsUsed":["KHR_texture_transform"],
+"materials":[{{"normalTexture":{{"index":0,"extensions":{{"KHR_texture_transform":{{"offset":[0.25,0],"scale":[2,2]}}}}}}}}]"#,
+            base64(&png(2, 1, 8, 0, &[vec![0, 255]]))));
     let scene = load_slice(document.as_bytes(), Path::new("normal.gltf"), None, None).unwrap().scene;
     let normal = &scene.textures[scene.materials[0].normal_texture.unwrap() as usize];
     assert_eq!(normal.transform, [[2.0, -0.0, 0.25], [0.0, 2.0, 0.0]]);
@@ -1498,12 +1474,7 @@ fn alpha_modes_are_imported_with_their_cutoff_and_factor() {
         (r#""alphaMode":"BLEND""#, AlphaMode::Blend),
         (r#""alphaMode":"OPAQUE""#, AlphaMode::Opaque),
     ] {
-        let document = replace_once(
-            &triangle_document(&TRIANGLE, &[0, 1, 2]),
-            r#""meshes":"#,
-            &format!(r#""materials":[{{"pbrMetallicRoughness":{{"baseColorFactor":[1,1,1,0.4]}},{json}}}],"meshes":"#),
-        );
-        let document = replace_once(&document, r#""indices":0}"#, r#""indices":0,"material":0}"#);
+        let document = material_document(&format!(r#""materials":[{{"pbrMetallicRoughness":{{"baseColorFactor":[1,1,1,0.4]}},{json}}}]"#));
         let scene = load_slice(document.as_bytes(), Path::new("alpha.gltf"), None, None).unwrap().scene;
         assert_eq!((scene.materials[0].alpha_mode, scene.materials[0].alpha), (mode, 0.4), "{json}");
     }
@@ -1512,12 +1483,7 @@ fn alpha_modes_are_imported_with_their_cutoff_and_factor() {
 #[test]
 fn the_index_of_refraction_is_imported_and_checked() {
     let with = |ior: &str| {
-        let document = replace_once(
-            &triangle_document(&TRIANGLE, &[0, 1, 2]),
-            r#""meshes":"#,
-            &format!(r#""extensionsUsed":["KHR_materials_ior"],"materials":[{{"extensions":{{"KHR_materials_ior":{{"ior":{ior}}}}}}}],"meshes":"#),
-        );
-        let document = replace_once(&document, r#""indices":0}"#, r#""indices":0,"material":0}"#);
+        let document = material_document(&format!(r#""extensionsUsed":["KHR_materials_ior"],"materials":[{{"extensions":{{"KHR_materials_ior":{{"ior":{ior}}}}}}}]"#));
         load_slice(document.as_bytes(), Path::new("ior.gltf"), None, None)
     };
     assert_eq!(with("2.0").unwrap().scene.materials[0].ior, 2.0);
@@ -1528,12 +1494,7 @@ fn the_index_of_refraction_is_imported_and_checked() {
 #[test]
 fn transmission_is_imported_and_a_bad_texture_index_is_an_error() {
     let with = |extension: &str| {
-        let document = replace_once(
-            &triangle_document(&TRIANGLE, &[0, 1, 2]),
-            r#""meshes":"#,
-            &format!(r#""extensionsUsed":["KHR_materials_transmission"],"materials":[{{"extensions":{{"KHR_materials_transmission":{extension}}}}}],"meshes":"#),
-        );
-        let document = replace_once(&document, r#""indices":0}"#, r#""indices":0,"material":0}"#);
+        let document = material_document(&format!(r#""extensionsUsed":["KHR_materials_transmission"],"materials":[{{"extensions":{{"KHR_materials_transmission":{extension}}}}}]"#));
         load_slice(document.as_bytes(), Path::new("glass.gltf"), None, None)
     };
     assert_eq!(with(r#"{"transmissionFactor":0.7}"#).unwrap().scene.materials[0].transmission, 0.7);

@@ -73,8 +73,8 @@ fn glossy_and_textured_scenes_match_the_cpu_reference_path_by_path() {
     // wall a nearly smooth one; BoxTextured as a textured half-metal, its texture transformed; Cube as its file has it
     // (metalness and roughness from a texture): light sampling, BSDF sampling of both lobes and
     // MIS between them, path by path against the CPU twin.
-    use crate::common::{cpu_path_radiance, whole_image_pass};
-    use crate::equivalence::{count_divergent, gpu_path_radiance};
+    use crate::common::whole_image_pass;
+    use crate::equivalence::assert_paths_match_cpu;
     use strata::render::features::Features;
     use strata::render::scene_data::SceneData;
     let Some(gpu) = context() else { return };
@@ -103,11 +103,7 @@ fn glossy_and_textured_scenes_match_the_cpu_reference_path_by_path() {
         let data = SceneData::new(&scene, width, height);
         assert!(Features::of(&data).glossy, "{}", scene.name);
         let pass = whole_image_pass(width, height, spp, 0, 6, 17);
-        let (gpu_paths, cpu_paths) = (gpu_path_radiance(&gpu, &data, &pass), cpu_path_radiance(&data, &pass));
-        let divergent = count_divergent(&gpu_paths, &cpu_paths);
-        assert!(divergent * 1000 < cpu_paths.len(), "{}: {divergent} of {} paths diverge", scene.name, cpu_paths.len());
-        let lit = cpu_paths.iter().filter(|c| c.max_element() > 0.0).count();
-        assert!(lit > cpu_paths.len() / 2, "{}: only {lit} lit paths", scene.name);
+        assert_paths_match_cpu(&gpu, &data, &pass, &scene.name);
     }
 }
 

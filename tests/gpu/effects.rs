@@ -2,9 +2,9 @@
 //! the same checks on the reference), and every effect together, path by path, against the CPU.
 
 use crate::common::effects::*;
-use crate::common::{cpu_path_radiance, whole_image_pass};
+use crate::common::whole_image_pass;
 use crate::context;
-use crate::equivalence::{count_divergent, gpu_path_radiance};
+use crate::equivalence::assert_paths_match_cpu;
 use strata::gpu::GpuContext;
 use strata::gpu::layouts::FilmPixel;
 use strata::render::filters::FilterKind;
@@ -62,11 +62,7 @@ fn every_effect_together_matches_the_cpu_reference_path_by_path() {
         data.set_light_selection(LightSelection::Uniform);
         data.russian_roulette = roulette;
         let pass = whole_image_pass(width, height, spp, 0, 8, 5);
-        let (gpu_paths, cpu_paths) = (gpu_path_radiance(&gpu, &data, &pass), cpu_path_radiance(&data, &pass));
-        let divergent = count_divergent(&gpu_paths, &cpu_paths);
-        assert!(divergent * 1000 < cpu_paths.len(), "{filter:?}: {divergent} of {} paths diverge", cpu_paths.len());
-        let lit = cpu_paths.iter().filter(|c| c.max_element() > 0.0).count();
-        assert!(lit > cpu_paths.len() / 2, "{filter:?}: only {lit} lit paths");
+        assert_paths_match_cpu(&gpu, &data, &pass, &format!("{filter:?}"));
     }
 }
 
@@ -82,11 +78,7 @@ fn an_environment_map_matches_the_cpu_reference_path_by_path() {
         let mut data = SceneData::new(&scene, width, height);
         data.set_environment_map(&sky_map(64, 32), glam::Vec3::splat(0.7));
         let pass = whole_image_pass(width, height, spp, 0, 6, 13);
-        let (gpu_paths, cpu_paths) = (gpu_path_radiance(&gpu, &data, &pass), cpu_path_radiance(&data, &pass));
-        let divergent = count_divergent(&gpu_paths, &cpu_paths);
-        assert!(divergent * 1000 < cpu_paths.len(), "{}: {divergent} of {} paths diverge", scene.name, cpu_paths.len());
-        let lit = cpu_paths.iter().filter(|c| c.max_element() > 0.0).count();
-        assert!(lit > cpu_paths.len() / 2, "{}: only {lit} lit paths", scene.name);
+        assert_paths_match_cpu(&gpu, &data, &pass, &scene.name);
     }
 }
 
@@ -102,11 +94,7 @@ fn motion_blur_matches_the_cpu_reference_path_by_path() {
     let job = Job::prepare(Some(&settings), &Overrides { width: Some(48), height: Some(36), ..Default::default() }).unwrap();
     assert!(job.data.has_motion() && strata::render::features::Features::of(&job.data).motion);
     let pass = whole_image_pass(48, 36, 8, 0, 6, 29);
-    let (gpu_paths, cpu_paths) = (gpu_path_radiance(&gpu, &job.data, &pass), cpu_path_radiance(&job.data, &pass));
-    let divergent = count_divergent(&gpu_paths, &cpu_paths);
-    assert!(divergent * 1000 < cpu_paths.len(), "{divergent} of {} paths diverge", cpu_paths.len());
-    let lit = cpu_paths.iter().filter(|c| c.max_element() > 0.0).count();
-    assert!(lit > cpu_paths.len() / 2, "only {lit} lit paths");
+    assert_paths_match_cpu(&gpu, &job.data, &pass, "motion-blur.toml");
     let closed = Job::prepare(Some(&settings), &Overrides { shutter_close: Some(0.0), width: Some(48), ..Default::default() }).unwrap();
     assert!(!closed.data.has_motion());
 }

@@ -53,6 +53,16 @@ pub fn gpu_path_radiance(gpu: &strata::gpu::GpuContext, data: &SceneData, pass: 
     wavefront.read_paths(gpu, pass.path_count).unwrap().iter().map(|p| Vec3::from(p.radiance)).collect()
 }
 
+/// One batch's paths on both devices: fewer than one in a thousand may diverge, and more than
+/// half must carry light (so the comparison is not of black against black).
+pub fn assert_paths_match_cpu(gpu: &strata::gpu::GpuContext, data: &SceneData, pass: &strata::gpu::layouts::PassParams, what: &str) {
+    let (gpu_paths, cpu_paths) = (gpu_path_radiance(gpu, data, pass), crate::common::cpu_path_radiance(data, pass));
+    let divergent = count_divergent(&gpu_paths, &cpu_paths);
+    assert!(divergent * 1000 < cpu_paths.len(), "{what}: {divergent} of {} paths diverge", cpu_paths.len());
+    let lit = cpu_paths.iter().filter(|c| c.max_element() > 0.0).count();
+    assert!(lit > cpu_paths.len() / 2, "{what}: only {lit} lit paths");
+}
+
 /// Paths whose radiance differs by more than 1e-3 relative (with a floor of 1e-3, so near-black
 /// paths compare absolutely).
 pub fn count_divergent(gpu: &[Vec3], cpu: &[Vec3]) -> usize {
