@@ -61,6 +61,7 @@ struct Material {
     alpha_cutoff: f32,
     f0: f32,
     transmission: f32,
+    transmission_texture: u32,
 }
 
 struct Light {
@@ -135,15 +136,16 @@ fn load_triangle_tangent(attributes: TriangleShading, corner: u32) -> vec4f {
 }
 
 fn load_material(material: u32) -> Material {
-    let a = textureLoad(materials, texel_coordinate(5u * material), 0);
-    let b = textureLoad(materials, texel_coordinate(5u * material + 1u), 0);
-    let c = textureLoad(materials, texel_coordinate(5u * material + 2u), 0);
-    let d = textureLoad(materials, texel_coordinate(5u * material + 3u), 0);
-    let e = textureLoad(materials, texel_coordinate(5u * material + 4u), 0);
+    let a = textureLoad(materials, texel_coordinate(6u * material), 0);
+    let b = textureLoad(materials, texel_coordinate(6u * material + 1u), 0);
+    let c = textureLoad(materials, texel_coordinate(6u * material + 2u), 0);
+    let d = textureLoad(materials, texel_coordinate(6u * material + 3u), 0);
+    let e = textureLoad(materials, texel_coordinate(6u * material + 4u), 0);
+    let f = textureLoad(materials, texel_coordinate(6u * material + 5u), 0);
     let factors = bitcast<vec3f>(c.xyz);
     return Material(bitcast<vec3f>(a.xyz), a.w, bitcast<vec3f>(b.xyz), b.w, factors.x, factors.y, factors.z, c.w,
                     d.x, bitcast<f32>(d.y), d.z, d.w, bitcast<f32>(e.x), bitcast<f32>(e.y), bitcast<f32>(e.z),
-                    bitcast<f32>(e.w));
+                    bitcast<f32>(e.w), f.x);
 }
 
 fn load_light(light: u32) -> Light {

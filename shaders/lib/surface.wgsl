@@ -117,6 +117,9 @@ fn surface_at(triangle: u32, b1: f32, b2: f32, direction: vec3f, time: f32) -> S
         if material.emissive_texture != NO_TEXTURE {
             emission *= sample_texture(material.emissive_texture, uv).xyz;
         }
+        if material.transmission_texture != NO_TEXTURE {
+            s.bsdf.transmission *= sample_texture(material.transmission_texture, uv).x;
+        }
     }
     var ns = side * interpolated;
     // A shading normal that faces away from the viewer (or is not finite) would let light through:

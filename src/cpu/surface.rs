@@ -113,6 +113,9 @@ pub fn surface_at(scene: &SceneData, triangle: u32, b1: f32, b2: f32, direction:
     if material.emissive_texture != NO_TEXTURE {
         emission *= sample_texture(scene, material.emissive_texture, uv).truncate();
     }
+    if material.transmission_texture != NO_TEXTURE {
+        bsdf.transmission *= sample_texture(scene, material.transmission_texture, uv).x;
+    }
     let mut shading_normal = side * interpolated;
     #[allow(clippy::neg_cmp_op_on_partial_ord)] // a NaN normal must take this branch too
     if !(shading_normal.dot(-direction) > 0.0) {

@@ -61,6 +61,8 @@ pub struct Material {
     /// The specular coat's reflectance at normal incidence (from KHR_materials_ior).
     pub f0: f32,
     pub transmission: f32,
+    pub transmission_texture: u32,
+    pub _padding: [u32; 3],
 }
 
 pub const ALPHA_OPAQUE: u32 = 0;

@@ -48,7 +48,7 @@ impl Features {
         Features {
             lens: scene.has_lens(),
             textures: scene.materials.iter().any(|m| {
-                [m.base_color_texture, m.metallic_roughness_texture, m.normal_texture, m.emissive_texture].iter().any(|&t| t != NO_TEXTURE)
+                [m.base_color_texture, m.metallic_roughness_texture, m.normal_texture, m.emissive_texture, m.transmission_texture].iter().any(|&t| t != NO_TEXTURE)
             }),
             punctual_lights: scene.lights.iter().any(|l| ![LIGHT_TRIANGLE, LIGHT_ENVIRONMENT].contains(&l.kind)),
             light_sampling: scene.params.light_count > 0,

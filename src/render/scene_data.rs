@@ -210,6 +210,8 @@ impl SceneData {
                 alpha_cutoff: if let AlphaMode::Mask { cutoff } = m.alpha_mode { cutoff } else { 0.0 },
                 f0: crate::cpu::bsdf::f0_of_ior(m.ior),
                 transmission: m.transmission,
+                transmission_texture: m.transmission_texture.unwrap_or(layouts::NO_TEXTURE),
+                _padding: [0; 3],
             })
             .collect();
 

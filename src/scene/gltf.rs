@@ -1044,14 +1044,16 @@ impl Builder<'_> {
         if !(ior.is_finite() && ior >= 1.0) {
             return Err(format!("{label}: KHR_materials_ior ior {ior} must be 1 or more"));
         }
-        let transmission = match material.transmission() {
-            Some(t) => {
-                if t.transmission_texture().is_some() {
-                    self.warnings.push(format!("{label}: transmissionTexture is not supported; transmissionFactor applies uniformly"));
-                }
-                unit("KHR_materials_transmission transmissionFactor", t.transmission_factor())?
-            }
-            None => 0.0,
+        let (transmission, (transmission_texture, transmission_uv_set)) = match material.transmission() {
+            Some(t) => (
+                unit("KHR_materials_transmission transmissionFactor", t.transmission_factor())?,
+                // The share transmitted in R, linear.
+                match t.transmission_texture() {
+                    Some(info) => self.texture_reference(&info, false, &label)?,
+                    None => (None, None),
+                },
+            ),
+            None => (0.0, (None, None)),
         };
         let specular = match material.specular() {
             Some(s) => unit("KHR_materials_specular specularFactor", s.specular_factor())?,
@@ -1091,7 +1093,7 @@ impl Builder<'_> {
             _ => (None, None),
         };
         // Triangles carry one set of texture coordinates: the first texture's, in this order.
-        let sets = [("baseColorTexture", base_uv_set), ("metallicRoughnessTexture", metal_uv_set), ("normalTexture", normal_uv_set), ("emissiveTexture", emissive_uv_set)];
+        let sets = [("baseColorTexture", base_uv_set), ("metallicRoughnessTexture", metal_uv_set), ("normalTexture", normal_uv_set), ("emissiveTexture", emissive_uv_set), ("transmissionTexture", transmission_uv_set)];
         let used: Vec<(&str, u32)> = sets.iter().filter_map(|&(name, set)| set.map(|s| (name, s))).collect();
         let uv_set = used.first().map(|&(_, s)| s);
         for &(name, set) in used.iter().skip(1) {
@@ -1112,6 +1114,7 @@ impl Builder<'_> {
             specular,
             ior,
             transmission,
+            transmission_texture,
             emission,
             emissive_texture,
             normal_texture,

@@ -137,6 +137,8 @@ pub struct Material {
     /// KHR_materials_transmission: the share of the dielectric's diffuse base that passes
     /// through, as through a thin wall.
     pub transmission: f32,
+    /// Multiplies the transmission by its red channel (linear).
+    pub transmission_texture: Option<u32>,
     /// Emitted radiance (emissiveFactor times KHR_materials_emissive_strength).
     pub emission: Vec3,
     /// Multiplies the emission (sRGB colour).
@@ -165,6 +167,7 @@ impl Default for Material {
             specular: 0.0,
             ior: 1.5,
             transmission: 0.0,
+            transmission_texture: None,
             emission: Vec3::ZERO,
             emissive_texture: None,
             normal_texture: None,

@@ -747,9 +747,11 @@ pub fn check_alpha_modes(render: Renderer) {
 /// Thin-walled transmission: a smooth white pane that transmits all of its base, between the
 /// camera and an emitter of radiance 1 (nothing behind the camera), shows the emitter through
 /// it dimmed by what its coat reflects: 1 - F0 = 0.96 head-on, within the pixels' standard
-/// error (reflection and transmission are sampled lobes, so samples are 0 or about 1).
+/// error (reflection and transmission are sampled lobes, so samples are 0 or about 1). A
+/// transmission texture of 0.5 halves it (the rest of the base is diffuse, lit from behind the
+/// camera by nothing).
 pub fn check_thin_transmission(render: Renderer) {
-    let mut triangles = quad(Vec3::new(0.0, 0.0, 5.0), Vec3::X * 3.0, Vec3::Y * 3.0, 0).to_vec();
+    let mut triangles = textured_quad(Vec3::new(0.0, 0.0, 5.0), 1.5, 0).to_vec();
     triangles.extend(quad(Vec3::new(0.0, 0.0, 20.0), Vec3::Y * 30.0, Vec3::X * 30.0, 1)); // faces -z
     let pane = Material { base_color: Vec3::ONE, roughness: 0.0, specular: 1.0, transmission: 1.0, ..Default::default() };
     let scene = Scene {
@@ -761,10 +763,15 @@ pub fn check_thin_transmission(render: Renderer) {
         camera: Camera::look_at("through", Vec3::ZERO, Vec3::Z, Vec3::Y, 0.05),
         environment: Vec3::ZERO,
     };
-    let data = SceneData::new(&scene, 4, 4);
-    let film = render(&data, &RenderSettings { width: 4, height: 4, spp: 2048, max_depth: 2, seed: 9, ..Default::default() });
-    let (mean, error) = film_mean_and_error(&film, 0);
-    let expected = 1.0 - 0.04;
-    let z = (mean - expected) / error.max(1e-6);
-    assert!(z.abs() < 5.0, "through the pane: {mean} +- {error}, expected {expected} (z = {z:.2})");
+    let mut textured = scene.clone();
+    textured.materials[0].transmission_texture = Some(0);
+    textured.textures = vec![texture(1, 1, vec![[0.5, 0.0, 0.0, 1.0]])];
+    for (scene, share) in [(scene, 1.0), (textured, 0.5)] {
+        let data = SceneData::new(&scene, 4, 4);
+        let film = render(&data, &RenderSettings { width: 4, height: 4, spp: 2048, max_depth: 2, seed: 9, ..Default::default() });
+        let (mean, error) = film_mean_and_error(&film, 0);
+        let expected = share * (1.0 - 0.04);
+        let z = (mean - expected) / error.max(1e-6);
+        assert!(z.abs() < 5.0, "through the pane, transmission {share}: {mean} +- {error}, expected {expected} (z = {z:.2})");
+    }
 }

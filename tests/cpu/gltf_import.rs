@@ -1492,12 +1492,20 @@ fn the_index_of_refraction_is_imported_and_checked() {
 }
 
 #[test]
-fn transmission_is_imported_and_a_bad_texture_index_is_an_error() {
-    let with = |extension: &str| {
-        let document = material_document(&format!(r#""extensionsUsed":["KHR_materials_transmission"],"materials":[{{"extensions":{{"KHR_materials_transmission":{extension}}}}}]"#));
+fn transmission_and_its_texture_are_imported_and_a_bad_texture_index_is_an_error() {
+    let image = format!(r#","images":[{{"uri":"data:image/png;base64,{}"}}],"textures":[{{"source":0}}]"#, base64(&png(1, 1, 8, 2, &[vec![128, 0, 0]])));
+    let with_image = |extension: &str, image: &str| {
+        let document = material_document(&format!(r#""extensionsUsed":["KHR_materials_transmission"],"materials":[{{"extensions":{{"KHR_materials_transmission":{extension}}}}}]{image}"#));
         load_slice(document.as_bytes(), Path::new("glass.gltf"), None, None)
     };
+    let with = |extension: &str| with_image(extension, "");
     assert_eq!(with(r#"{"transmissionFactor":0.7}"#).unwrap().scene.materials[0].transmission, 0.7);
+    // The texture's R, linear, scales the factor at the shading point.
+    let scene = with_image(r#"{"transmissionFactor":0.5,"transmissionTexture":{"index":0}}"#, &image).unwrap().scene;
+    let data = strata::render::scene_data::SceneData::new(&scene, 4, 4);
+    let s = strata::cpu::surface::surface_at(&data, 0, 0.2, 0.2, -Vec3::Z, 0.0);
+    assert!((s.bsdf.transmission - 0.5 * 128.0 / 255.0).abs() < 1e-6, "{:?}", s.bsdf);
+    assert!(strata::render::features::Features::of(&data).textures);
     let message = with(r#"{"transmissionFactor":1.5}"#).unwrap_err().to_string();
     assert!(message.contains("glass.gltf") && message.contains("transmissionFactor"), "{message}");
     let message = with(r#"{"transmissionFactor":1,"transmissionTexture":{"index":9}}"#).unwrap_err().to_string();
