@@ -452,6 +452,11 @@ fn bench_effects(context: &GpuContext, scene: &scene::Scene, settings: &RenderSe
         t.material = block_material;
     }
     variants.push(("alpha: the blocks alpha-tested (and kept)".into(), SceneData::new(&blocks_masked, width, height), depth));
+    let textured = with_checker_texture(scene, 512);
+    variants.push(("textures: every surface a 512x512 checker, mipmaps".into(), SceneData::new(&textured, width, height), depth));
+    let mut finest = SceneData::new(&textured, width, height);
+    finest.mipmaps = false;
+    variants.push(("textures: the same at the finest level".into(), finest, depth));
     for k in 1..depth {
         variants.push((format!("depth {k}"), plain(), k));
     }
@@ -469,6 +474,41 @@ fn bench_effects(context: &GpuContext, scene: &scene::Scene, settings: &RenderSe
         println!("  | {name} | {:.0} | {:.2}x |", per_sample * 1e9, per_sample / plain);
     }
     Ok(())
+}
+
+/// The scene with every surface's base colour a `size` x `size` checker of one-texel squares,
+/// projected along each triangle's dominant axis and repeated four times across the scene.
+fn with_checker_texture(scene: &scene::Scene, size: u32) -> scene::Scene {
+    let mut out = scene.clone();
+    let texel = |i: u32| if (i % size + i / size) % 2 == 0 { [0.9, 0.9, 0.9, 1.0] } else { [0.3, 0.3, 0.3, 1.0] };
+    let texture = out.textures.len() as u32;
+    out.textures.push(scene::Texture {
+        name: "checker".into(),
+        width: size,
+        height: size,
+        texels: (0..size * size).map(texel).collect(),
+        wrap_s: scene::Wrap::Repeat,
+        wrap_t: scene::Wrap::Repeat,
+        transform: scene::IDENTITY_TRANSFORM,
+    });
+    for m in out.materials.iter_mut().filter(|m| m.emission == glam::Vec3::ZERO) {
+        m.base_color_texture = Some(texture);
+    }
+    let (lo, hi) = scene.bounds();
+    let repeat = 4.0 / (hi - lo).max_element();
+    for t in &mut out.triangles {
+        let axis = t.cross().abs().max_position();
+        let project = |p: glam::Vec3| {
+            let q = (p - lo) * repeat;
+            match axis {
+                0 => glam::Vec2::new(q.y, q.z),
+                1 => glam::Vec2::new(q.x, q.z),
+                _ => glam::Vec2::new(q.x, q.y),
+            }
+        };
+        t.uvs = t.positions.map(project);
+    }
+    out
 }
 
 /// The scene with the triangles `select` picks moving by `offset` while the shutter is open

@@ -84,6 +84,8 @@ struct TextureInfo {
     wrap: u32,
     // KHR_texture_transform, row by row: (u', v') = (dot(transform_u, (u, v, 1)), ...).
     transform_u: vec3f,
+    // Mip levels stored from `offset` on, level 0 first, each half the size of the one before.
+    levels: u32,
     transform_v: vec3f,
 }
 

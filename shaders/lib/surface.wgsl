@@ -15,7 +15,7 @@ struct Surface {
     geometric_normal: vec3f,
     // Interpolated shading normal on the same side as geometric_normal.
     shading_normal: vec3f,
-    // Twice the triangle's area times the unflipped unit normal: cross(p1 - p0, p2 - p0).
+    // The triangle's area.
     area: f32,
     front_face: bool,
     // The material there (its base colour textured).
@@ -67,10 +67,26 @@ fn apply_normal_map_with_tangent(n: vec3f, tangent: vec4f, local: vec3f) -> vec3
     return mapped;
 }
 
+// How wide, in texture coordinates, the footprint of a sample is at p on a triangle of normal n
+// and twice the area `double_area`: a cone of `spread` from the camera, as pbrt-v4 approximates
+// the footprint of every ray by the camera's (Camera::Approximate_dp_dxy), stretched by the
+// incidence and scaled by the triangle's texture-to-world density (Akenine-Moeller et al. 2019).
+fn texture_footprint(p: vec3f, n: vec3f, direction: vec3f, double_area: f32, a: TriangleShading, spread: f32) -> f32 {
+    if spread == 0.0 {
+        return 0.0;
+    }
+    let e1 = a.uv1 - a.uv0;
+    let e2 = a.uv2 - a.uv0;
+    let uv_double_area = abs(e1.x * e2.y - e1.y * e2.x);
+    let width = spread * length(p - scene.camera_position) / max(abs(dot(n, direction)), 1e-6);
+    return width * sqrt(uv_double_area / double_area);
+}
+
 // The position is interpolated from the vertices rather than origin + t * direction: it lies on
 // the triangle to within rounding of its own coordinates, whatever the ray's length. `time`
-// places a moving triangle.
-fn surface_at(triangle: u32, b1: f32, b2: f32, direction: vec3f, time: f32) -> Surface {
+// places a moving triangle. `footprint_spread` (radians; 0: none) widens with the distance from
+// the camera into the footprint that selects the colour and factor textures' mip levels.
+fn surface_at(triangle: u32, b1: f32, b2: f32, direction: vec3f, time: f32, footprint_spread: f32) -> Surface {
     let corners = triangle_positions(triangle, time);
     let p0 = corners.v0;
     let p1 = corners.v1;
@@ -94,11 +110,12 @@ fn surface_at(triangle: u32, b1: f32, b2: f32, direction: vec3f, time: f32) -> S
     var emission = material.emission;
     if TEXTURES {
         let uv = b0 * attributes.uv0 + b1 * attributes.uv1 + b2 * attributes.uv2;
+        let uv_footprint = texture_footprint(s.position, n, direction, length(c), attributes, footprint_spread);
         if material.base_color_texture != NO_TEXTURE {
-            s.bsdf.base_color *= sample_texture(material.base_color_texture, uv).xyz;
+            s.bsdf.base_color *= sample_texture_footprint(material.base_color_texture, uv, uv_footprint).xyz;
         }
         if material.metallic_roughness_texture != NO_TEXTURE {
-            let t = sample_texture(material.metallic_roughness_texture, uv);
+            let t = sample_texture_footprint(material.metallic_roughness_texture, uv, uv_footprint);
             s.bsdf.metallic *= t.z;
             s.bsdf.roughness *= t.y;
         }
@@ -118,7 +135,7 @@ fn surface_at(triangle: u32, b1: f32, b2: f32, direction: vec3f, time: f32) -> S
             emission *= sample_texture(material.emissive_texture, uv).xyz;
         }
         if material.transmission_texture != NO_TEXTURE {
-            s.bsdf.transmission *= sample_texture(material.transmission_texture, uv).x;
+            s.bsdf.transmission *= sample_texture_footprint(material.transmission_texture, uv, uv_footprint).x;
         }
     }
     var ns = side * interpolated;

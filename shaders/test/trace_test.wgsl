@@ -54,7 +54,7 @@ fn spawn_test(@builtin(global_invocation_id) id: vec3u, @builtin(num_workgroups)
         results[i] = vec4f(bitcast<f32>(NO_HIT), bitcast<f32>(NO_HIT), 0.0, 0.0);
         return;
     }
-    let s = surface_at(primary.triangle, primary.b1, primary.b2, q.direction, 0.0);
+    let s = surface_at(primary.triangle, primary.b1, primary.b2, q.direction, 0.0, 0.0);
     let h = pcg4d(vec4u(i, 0x5a5au, 0u, 0u));
     let side = select(-1.0, 1.0, i % 2u == 0u);
     let wi = sample_lambert(side * s.geometric_normal, vec2f(u32_to_unit_float(h.x), u32_to_unit_float(h.y)));

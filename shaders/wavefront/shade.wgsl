@@ -30,7 +30,7 @@ fn shade(@builtin(global_invocation_id) id: vec3u) {
     let hit = hits[ray_index];
     let depth = queues.depth;
     var path = paths[ray.path];
-    let s = surface_at(hit.triangle, hit.b1, hit.b2, ray.direction, path.time);
+    let s = surface_at(hit.triangle, hit.b1, hit.b2, ray.direction, path.time, pass_params.footprint_spread);
 
     // Emission seen by this ray.
     if any(s.emission != vec3f(0.0)) {

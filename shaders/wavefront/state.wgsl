@@ -16,6 +16,8 @@ struct PassParams {
     pixel_count: u32,
     path_count: u32,
     queue_capacity: u32,
+    // The angle a sample's footprint subtends at the camera (texture mip selection).
+    footprint_spread: f32,
 }
 
 struct RayWorkItem {

@@ -3,7 +3,7 @@
 use super::bsdf::Bsdf;
 use super::motion::{triangle_normals, triangle_positions};
 use super::intersect::interpolation_error;
-use super::texture::sample_texture;
+use super::texture::{sample_texture, sample_texture_footprint};
 use crate::gpu::layouts::NO_TEXTURE;
 use crate::render::scene_data::SceneData;
 use glam::{Vec2, Vec3};
@@ -61,7 +61,17 @@ pub fn apply_normal_map_with_tangent(n: Vec3, tangent: glam::Vec4, local: Vec3) 
     mapped
 }
 
-pub fn surface_at(scene: &SceneData, triangle: u32, b1: f32, b2: f32, direction: Vec3, time: f32) -> Surface {
+pub fn texture_footprint(scene: &SceneData, p: Vec3, n: Vec3, direction: Vec3, double_area: f32, uvs: [Vec2; 3], spread: f32) -> f32 {
+    if spread == 0.0 {
+        return 0.0;
+    }
+    let (e1, e2) = (uvs[1] - uvs[0], uvs[2] - uvs[0]);
+    let uv_double_area = (e1.x * e2.y - e1.y * e2.x).abs();
+    let width = spread * (p - Vec3::from(scene.params.camera_position)).length() / n.dot(direction).abs().max(1e-6);
+    width * (uv_double_area / double_area).sqrt()
+}
+
+pub fn surface_at(scene: &SceneData, triangle: u32, b1: f32, b2: f32, direction: Vec3, time: f32, footprint_spread: f32) -> Surface {
     let [p0, p1, p2] = triangle_positions(scene, triangle, time);
     let attributes = &scene.triangle_shading[triangle as usize];
     let [n0, n1, n2] = triangle_normals(
@@ -91,11 +101,12 @@ pub fn surface_at(scene: &SceneData, triangle: u32, b1: f32, b2: f32, direction:
     let mut emission = Vec3::from(material.emission);
     let (uv0, uv1, uv2) = (Vec2::from(attributes.uv0), Vec2::from(attributes.uv1), Vec2::from(attributes.uv2));
     let uv = b0 * uv0 + b1 * uv1 + b2 * uv2;
+    let uv_footprint = texture_footprint(scene, position, n, direction, c.length(), [uv0, uv1, uv2], footprint_spread);
     if material.base_color_texture != NO_TEXTURE {
-        bsdf.base_color *= sample_texture(scene, material.base_color_texture, uv).truncate();
+        bsdf.base_color *= sample_texture_footprint(scene, material.base_color_texture, uv, uv_footprint).truncate();
     }
     if material.metallic_roughness_texture != NO_TEXTURE {
-        let t = sample_texture(scene, material.metallic_roughness_texture, uv);
+        let t = sample_texture_footprint(scene, material.metallic_roughness_texture, uv, uv_footprint);
         bsdf.metallic *= t.z;
         bsdf.roughness *= t.y;
     }
@@ -114,7 +125,7 @@ pub fn surface_at(scene: &SceneData, triangle: u32, b1: f32, b2: f32, direction:
         emission *= sample_texture(scene, material.emissive_texture, uv).truncate();
     }
     if material.transmission_texture != NO_TEXTURE {
-        bsdf.transmission *= sample_texture(scene, material.transmission_texture, uv).x;
+        bsdf.transmission *= sample_texture_footprint(scene, material.transmission_texture, uv, uv_footprint).x;
     }
     let mut shading_normal = side * interpolated;
     #[allow(clippy::neg_cmp_op_on_partial_ord)] // a NaN normal must take this branch too

@@ -66,7 +66,7 @@ pub struct Shaded {
 pub fn shade(scene: &SceneData, pass: &PassParams, depth: u32, ray: &RayWorkItem, hit: &Hit, path: &mut PathState) -> Shaded {
     let mut out = Shaded::default();
     let direction = Vec3::from(ray.direction);
-    let s = surface_at(scene, hit.triangle, hit.b1, hit.b2, direction, path.time);
+    let s = surface_at(scene, hit.triangle, hit.b1, hit.b2, direction, path.time, pass.footprint_spread);
     let mut throughput = Vec3::from(path.throughput);
     let mut radiance = Vec3::from(path.radiance);
 

@@ -104,7 +104,8 @@ pub struct TextureInfo {
     pub wrap: u32,
     /// The texture coordinates' transform (`scene::Texture::transform`), row by row.
     pub transform_u: [f32; 3],
-    pub pad0: u32,
+    /// Mip levels stored from `offset` on, level 0 first (`render::scene_data::mip_chain`).
+    pub levels: u32,
     pub transform_v: [f32; 3],
     pub pad1: u32,
 }
@@ -177,6 +178,8 @@ pub struct PassParams {
     pub path_count: u32,
     /// Capacity of each queue; the two ray queues sit back to back in `rays`.
     pub queue_capacity: u32,
+    /// The angle a sample's footprint subtends at the camera (`SceneData::footprint_spread`).
+    pub footprint_spread: f32,
 }
 
 /// `shaders/wavefront/state.wgsl`: a ray to trace for a path (camera ray or BSDF continuation).

@@ -115,6 +115,7 @@ impl Job {
         data.set_filter(filter, overrides.filter_radius.or(film.filter_radius).unwrap_or(filter.default_radius()));
         data.set_light_selection(overrides.light_selection.or(settings.lights.selection).unwrap_or_default());
         data.russian_roulette = settings.integrator.russian_roulette.unwrap_or(true);
+        data.mipmaps = film.mipmaps.unwrap_or(true);
         let mut warnings = loaded.warnings;
         if let Some(path) = overrides.environment.as_ref().or(settings.lights.environment.as_ref()) {
             let map = EnvironmentMap::load(path)?;

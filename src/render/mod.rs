@@ -159,6 +159,7 @@ pub fn render(
             format!("CPU reference, {} threads", rayon::current_num_threads()),
         ),
     };
+    let footprint_spread = scene.footprint_spread(settings.height, settings.spp);
     let mut spp = 0;
     let mut passes = 0;
     let mut camera_rays = 0u64;
@@ -191,6 +192,7 @@ pub fn render(
                     Backend::Gpu { wavefront, .. } => wavefront.queue_capacity,
                     Backend::Cpu { .. } => count * samples,
                 },
+                footprint_spread,
             };
             match &mut backend {
                 Backend::Gpu { context, wavefront } => wavefront.submit_batch(context, &pass)?,

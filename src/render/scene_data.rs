@@ -40,6 +40,9 @@ pub struct SceneData {
     filter_radius: f32,
     /// Russian roulette ends paths of low throughput (`ROULETTE` in `shaders/wavefront/shade.wgsl`).
     pub russian_roulette: bool,
+    /// Colour and factor textures read at the mip level of each sample's footprint; false: at
+    /// their finest level (`footprint_spread`).
+    pub mipmaps: bool,
 }
 
 fn wrap_code(w: Wrap) -> u32 {
@@ -48,6 +51,61 @@ fn wrap_code(w: Wrap) -> u32 {
         Wrap::ClampToEdge => layouts::WRAP_CLAMP,
         Wrap::MirroredRepeat => layouts::WRAP_MIRROR,
     }
+}
+
+/// A texture's mip levels, level 0 first, down to 1 x 1: each level is max(1, w / 2) x
+/// max(1, h / 2) texels of the one before, each texel the exact area average of the region it
+/// covers (2 x 2 texels for even sizes; 2.5 texels wide, its edge texels weighted by their
+/// overlap, for odd ones), so every level keeps the image's mean.
+pub fn mip_chain(width: u32, height: u32, texels: &[[f32; 4]]) -> Vec<Vec<[f32; 4]>> {
+    let (mut w, mut h) = (width as usize, height as usize);
+    let mut levels = vec![texels.to_vec()];
+    while w > 1 || h > 1 {
+        let (w2, h2) = ((w / 2).max(1), (h / 2).max(1));
+        let last = levels.last().unwrap();
+        // Separable: along x, then along y.
+        let mut rows = vec![[0.0f32; 4]; w2 * h];
+        for y in 0..h {
+            for (x2, weights) in box_weights(w, w2).iter().enumerate() {
+                rows[y * w2 + x2] = blend(weights.iter().map(|&(x, k)| (last[y * w + x], k)));
+            }
+        }
+        let mut next = vec![[0.0f32; 4]; w2 * h2];
+        for (y2, weights) in box_weights(h, h2).iter().enumerate() {
+            for x2 in 0..w2 {
+                next[y2 * w2 + x2] = blend(weights.iter().map(|&(y, k)| (rows[y * w2 + x2], k)));
+            }
+        }
+        levels.push(next);
+        (w, h) = (w2, h2);
+    }
+    levels
+}
+
+/// For each of n2 texels covering n source texels, the source texels it overlaps and the share
+/// of its width each covers.
+fn box_weights(n: usize, n2: usize) -> Vec<Vec<(usize, f64)>> {
+    let ratio = n as f64 / n2 as f64;
+    (0..n2)
+        .map(|i| {
+            let (lo, hi) = (i as f64 * ratio, (i + 1) as f64 * ratio);
+            (lo.floor() as usize..(hi.ceil() as usize).min(n))
+                .map(|s| (s, ((s + 1) as f64).min(hi) - (s as f64).max(lo)))
+                .filter(|&(_, k)| k > 0.0)
+                .map(|(s, k)| (s, k / ratio))
+                .collect()
+        })
+        .collect()
+}
+
+fn blend(parts: impl Iterator<Item = ([f32; 4], f64)>) -> [f32; 4] {
+    let mut sum = [0.0f64; 4];
+    for (t, k) in parts {
+        for c in 0..4 {
+            sum[c] += t[c] as f64 * k;
+        }
+    }
+    sum.map(|s| s as f32)
 }
 
 fn average(v: Vec3) -> f32 {
@@ -175,16 +233,18 @@ impl SceneData {
         let mut textures = Vec::new();
         let mut texels = Vec::new();
         for t in &scene.textures {
+            let chain = mip_chain(t.width, t.height, &t.texels);
             textures.push(TextureInfo {
                 offset: texels.len() as u32,
                 width: t.width,
                 height: t.height,
                 wrap: wrap_code(t.wrap_s) | wrap_code(t.wrap_t) << 8,
                 transform_u: t.transform[0],
+                levels: chain.len() as u32,
                 transform_v: t.transform[1],
                 ..Default::default()
             });
-            texels.extend_from_slice(&t.texels);
+            texels.extend(chain.into_iter().flatten());
         }
         let materials = scene
             .materials
@@ -257,6 +317,7 @@ impl SceneData {
             sampler: SamplerData::default(),
             filter: FilterKind::Box,
             russian_roulette: true,
+            mipmaps: true,
         };
         data.build_distributions();
         data
@@ -278,6 +339,17 @@ impl SceneData {
         }
     }
 
+    /// The angle a sample's footprint subtends at the camera, which selects texture mip levels:
+    /// a pixel's, scaled by max(1/8, 1/sqrt(spp)) as pbrt-v4 scales its camera ray differentials
+    /// (the pixel filter integrates the rest of the pixel by sampling). 0 without mipmaps.
+    pub fn footprint_spread(&self, height: u32, spp: u32) -> f32 {
+        if !self.mipmaps {
+            return 0.0;
+        }
+        let pixel = 2.0 * Vec3::from(self.params.camera_vertical).length() / height as f32;
+        pixel * (1.0 / (spp as f32).sqrt()).max(0.125)
+    }
+
     /// The pixel filter and its radius in pixels.
     pub fn set_filter(&mut self, kind: FilterKind, radius: f32) {
         (self.filter, self.filter_radius) = (kind, radius);
@@ -290,7 +362,7 @@ impl SceneData {
     pub fn set_environment_map(&mut self, map: &EnvironmentMap, scale: Vec3) {
         self.params.environment_texture = self.textures.len() as u32;
         let [transform_u, transform_v] = crate::scene::IDENTITY_TRANSFORM;
-        self.textures.push(TextureInfo { offset: self.texels.len() as u32, width: map.width, height: map.height, transform_u, transform_v, ..Default::default() });
+        self.textures.push(TextureInfo { offset: self.texels.len() as u32, width: map.width, height: map.height, transform_u, levels: 1, transform_v, ..Default::default() });
         self.texels.extend_from_slice(&map.texels);
         self.params.environment = scale.to_array();
         let (w, h) = (map.width as usize, map.height as usize);

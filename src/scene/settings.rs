@@ -23,6 +23,7 @@
 //! filter = "mitchell"          # box | tent | gaussian | mitchell | lanczos
 //! filter_radius = 2.0          # in pixels
 //! time_limit = 30.0            # seconds
+//! mipmaps = true               # false reads every texture at its finest level
 //! [integrator]
 //! max_depth = 8
 //! russian_roulette = true
@@ -86,6 +87,7 @@ pub struct FilmSettings {
     pub filter: Option<FilterKind>,
     pub filter_radius: Option<f32>,
     pub time_limit: Option<f64>,
+    pub mipmaps: Option<bool>,
 }
 
 #[derive(Clone, Debug, Default, PartialEq, Deserialize)]

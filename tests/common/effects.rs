@@ -648,6 +648,48 @@ pub fn check_normal_map(render: Renderer) {
     }
 }
 
+/// Mip selection by footprint, under a head-on directional light of irradiance 1 (every sample
+/// of a pixel sees albedo a exactly, radiance a / pi). A 64 x 64 checker of period two texels,
+/// 16 texels to a pixel: every footprint spans two texels or more (at most 1 / 8 of a pixel
+/// at the sample counts here), where every level past the first is uniformly 0.5, so every pixel
+/// is exactly 0.5 / pi even from one sample; without mipmaps single texels show. A
+/// 2 x 1 texture magnified to two pixels a texel keeps its finest level: the outer columns show
+/// the texel values themselves.
+pub fn check_texture_footprint(render: Renderer) {
+    use strata::scene::{PunctualLight, PunctualLightKind};
+    let checker = (0..64 * 64).map(|i| if (i % 64 + i / 64) % 2 == 0 { [1.0; 4] } else { [0.0, 0.0, 0.0, 1.0] }).collect();
+    let scene = Scene {
+        name: "checker".into(),
+        triangles: textured_quad(Vec3::new(0.0, 0.0, 10.0), 1.0, 0).to_vec(),
+        materials: vec![Material { base_color_texture: Some(0), ..Default::default() }],
+        textures: vec![texture(64, 64, checker)],
+        lights: vec![PunctualLight { name: "sun".into(), kind: PunctualLightKind::Directional, position: Vec3::ZERO, direction: Vec3::Z, intensity: Vec3::ONE }],
+        camera: Camera::look_at("head-on", Vec3::ZERO, Vec3::Z, Vec3::Y, 2.0 * 0.1f32.atan()),
+        environment: Vec3::ZERO,
+    };
+    let expected = |albedo: f32| albedo / std::f32::consts::PI;
+    let settings = |spp| RenderSettings { width: 4, height: 4, spp, max_depth: 1, seed: 5, ..Default::default() };
+    for spp in [1, 16, 256] {
+        let film = render(&SceneData::new(&scene, 4, 4), &settings(spp));
+        for (i, pixel) in film.iter().enumerate() {
+            assert!((pixel.mean[0] - expected(0.5)).abs() < 1e-6, "{spp} spp, pixel {i}: {}, expected {}", pixel.mean[0], expected(0.5));
+        }
+    }
+    let mut finest = SceneData::new(&scene, 4, 4);
+    finest.mipmaps = false;
+    let film = render(&finest, &settings(1));
+    let off = film.iter().filter(|p| (p.mean[0] - expected(0.5)).abs() > 0.1 * expected(0.5)).count();
+    assert!(off >= 8, "without mipmaps only {off} of 16 pixels show texels rather than the mean");
+    let mut magnified = scene.clone();
+    magnified.textures = vec![texture(2, 1, vec![[1.0; 4], [0.2, 0.2, 0.2, 1.0]])];
+    let data = SceneData::new(&magnified, 4, 4);
+    let film = render(&data, &RenderSettings { width: 4, height: 4, spp: 1, max_depth: 1, ..Default::default() });
+    for row in 0..4usize {
+        let (left, right) = (film[row * 4].mean[0], film[row * 4 + 3].mean[0]);
+        assert!((left - expected(0.2)).abs() < 1e-6 && (right - expected(1.0)).abs() < 1e-6, "row {row}: {left} and {right}");
+    }
+}
+
 /// Emissive textures, seen and sampled: a light of emissiveFactor 1 whose texture is a uniform
 /// grey g lights a floor with g times the closed form of the untextured light (light sampling
 /// and emission seen by BSDF rays both read the texture); a 2 x 1 texture, white and dark,

@@ -370,7 +370,7 @@ pub fn cpu_spawn(data: &SceneData, queries: &[TraceQuery]) -> Vec<[f32; 4]> {
             if primary.triangle == NO_HIT {
                 return [none, none, 0.0, 0.0];
             }
-            let s = surface_at(data, primary.triangle, primary.b1, primary.b2, direction, 0.0);
+            let s = surface_at(data, primary.triangle, primary.b1, primary.b2, direction, 0.0, 0.0);
             let h = pcg4d([i as u32, 0x5a5a, 0, 0]);
             let side = if i % 2 == 0 { 1.0 } else { -1.0 };
             let wi = sample_lambert(side * s.geometric_normal, [u32_to_unit_float(h[0]), u32_to_unit_float(h[1])]);

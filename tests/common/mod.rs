@@ -41,6 +41,7 @@ pub fn whole_image_pass(width: u32, height: u32, spp: u32, first_sample: u32, ma
         pixel_count,
         path_count: pixel_count * spp,
         queue_capacity: pixel_count * spp,
+        footprint_spread: 0.0,
     }
 }
 

@@ -109,6 +109,11 @@ fn a_normal_map_tilts_the_shading_normal_as_gltf_defines() {
 }
 
 #[test]
+fn textures_are_filtered_over_each_sample_footprint() {
+    check_texture_footprint(&cpu);
+}
+
+#[test]
 fn an_emissive_texture_shapes_what_a_light_emits() {
     check_emissive_texture(&cpu);
 }

@@ -1425,7 +1425,7 @@ fn material_textures_are_decoded_as_colour_or_data_and_scale_the_factors() {
     assert_eq!((m.normal_texture, m.normal_scale, m.emissive_texture), (m.metallic_roughness_texture, 0.5, m.base_color_texture));
     assert_eq!(scene.textures.len(), 2);
     let data = SceneData::new(&scene, 4, 4);
-    let s = strata::cpu::surface::surface_at(&data, 0, 0.2, 0.2, -Vec3::Z, 0.0);
+    let s = strata::cpu::surface::surface_at(&data, 0, 0.2, 0.2, -Vec3::Z, 0.0, 0.0);
     assert!((s.bsdf.metallic - 0.5 * 204.0 / 255.0).abs() < 1e-6 && (s.bsdf.roughness - 0.8 * 128.0 / 255.0).abs() < 1e-6, "{:?}", s.bsdf);
     assert!(strata::render::features::Features::of(&data).textures && strata::render::features::Features::of(&data).glossy);
 }
@@ -1503,7 +1503,7 @@ fn transmission_and_its_texture_are_imported_and_a_bad_texture_index_is_an_error
     // The texture's R, linear, scales the factor at the shading point.
     let scene = with_image(r#"{"transmissionFactor":0.5,"transmissionTexture":{"index":0}}"#, &image).unwrap().scene;
     let data = strata::render::scene_data::SceneData::new(&scene, 4, 4);
-    let s = strata::cpu::surface::surface_at(&data, 0, 0.2, 0.2, -Vec3::Z, 0.0);
+    let s = strata::cpu::surface::surface_at(&data, 0, 0.2, 0.2, -Vec3::Z, 0.0, 0.0);
     assert!((s.bsdf.transmission - 0.5 * 128.0 / 255.0).abs() < 1e-6, "{:?}", s.bsdf);
     assert!(strata::render::features::Features::of(&data).textures);
     let message = with(r#"{"transmissionFactor":1.5}"#).unwrap_err().to_string();

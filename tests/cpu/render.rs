@@ -85,3 +85,31 @@ fn punctual_lights_give_the_analytic_radiance() {
         }
     }
 }
+
+#[test]
+fn mip_levels_halve_the_size_and_keep_every_block_and_the_mean() {
+    use strata::render::scene_data::mip_chain;
+    let value = |i: usize| [(i * 37 % 11) as f32 / 10.0, (i % 3) as f32, 1.0, 0.5];
+    // Even sizes: each texel is its 2 x 2 block's mean.
+    let even: Vec<[f32; 4]> = (0..16).map(value).collect();
+    let chain = mip_chain(4, 4, &even);
+    assert_eq!(chain.iter().map(Vec::len).collect::<Vec<_>>(), [16, 4, 1]);
+    for (i, t) in chain[1].iter().enumerate() {
+        let (x, y) = (2 * (i % 2), 2 * (i / 2));
+        let block = [even[y * 4 + x], even[y * 4 + x + 1], even[y * 4 + 4 + x], even[y * 4 + 5 + x]];
+        for c in 0..4 {
+            let mean = block.iter().map(|b| b[c]).sum::<f32>() / 4.0;
+            assert!((t[c] - mean).abs() < 1e-6, "texel {i} channel {c}: {} against {mean}", t[c]);
+        }
+    }
+    // Odd sizes, 5 x 3 -> 2 x 1 -> 1 x 1: every level keeps the mean.
+    let odd: Vec<[f32; 4]> = (0..15).map(value).collect();
+    let chain = mip_chain(5, 3, &odd);
+    assert_eq!(chain.iter().map(Vec::len).collect::<Vec<_>>(), [15, 2, 1]);
+    for c in 0..4 {
+        let mean = |level: &Vec<[f32; 4]>| level.iter().map(|t| t[c] as f64).sum::<f64>() / level.len() as f64;
+        for (l, level) in chain.iter().enumerate() {
+            assert!((mean(level) - mean(&chain[0])).abs() < 1e-6, "level {l} channel {c}: mean {} against {}", mean(level), mean(&chain[0]));
+        }
+    }
+}

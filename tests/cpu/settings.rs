@@ -40,6 +40,7 @@ fn every_key_parses() {
         filter = "mitchell"
         filter_radius = 2.5
         time_limit = 10.0
+        mipmaps = false
         [integrator]
         max_depth = 5
         russian_roulette = false
@@ -55,6 +56,7 @@ fn every_key_parses() {
     assert_eq!(s.scene, Some(PathBuf::from("/some/dir/box.gltf")), "relative to the settings file");
     assert_eq!((s.film.width, s.film.height, s.film.spp, s.film.seed), (Some(320), Some(200), Some(16), Some(7)));
     assert_eq!((s.film.sampler, s.film.filter, s.film.filter_radius), (Some(SamplerKind::Sobol), Some(FilterKind::Mitchell), Some(2.5)));
+    assert_eq!((s.film.time_limit, s.film.mipmaps), (Some(10.0), Some(false)));
     assert_eq!((s.integrator.max_depth, s.integrator.russian_roulette), (Some(5), Some(false)));
     assert_eq!(s.lights.selection, Some(LightSelection::Uniform));
     assert_eq!((s.lights.environment, s.lights.environment_scale), (Some(PathBuf::from("/some/dir/sky.exr")), Some(0.5)));

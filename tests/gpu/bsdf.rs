@@ -7,6 +7,7 @@ use crate::context;
 use glam::Vec3;
 use strata::cpu::bsdf::{Bsdf, bsdf_f, bsdf_pdf, sample_bsdf};
 use strata::gpu::GpuContext;
+use strata::gpu::layouts::PassParams;
 use strata::gpu::harness::{KernelData, run_test_kernel};
 
 #[repr(C)]
@@ -102,7 +103,8 @@ fn glossy_and_textured_scenes_match_the_cpu_reference_path_by_path() {
     for scene in [cornell, textured, cube] {
         let data = SceneData::new(&scene, width, height);
         assert!(Features::of(&data).glossy, "{}", scene.name);
-        let pass = whole_image_pass(width, height, spp, 0, 6, 17);
+        // Footprints as a render of this many samples takes them: mip levels chosen and blended.
+        let pass = PassParams { footprint_spread: data.footprint_spread(height, spp), ..whole_image_pass(width, height, spp, 0, 6, 17) };
         assert_paths_match_cpu(&gpu, &data, &pass, &scene.name);
     }
 }

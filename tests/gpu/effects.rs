@@ -151,6 +151,12 @@ fn a_normal_map_tilts_the_shading_normal_as_gltf_defines() {
 }
 
 #[test]
+fn textures_are_filtered_over_each_sample_footprint() {
+    let Some(gpu) = context() else { return };
+    check_texture_footprint(&on(&gpu));
+}
+
+#[test]
 fn an_emissive_texture_shapes_what_a_light_emits() {
     let Some(gpu) = context() else { return };
     check_emissive_texture(&on(&gpu));

@@ -5,6 +5,7 @@ use crate::common::*;
 use crate::context;
 use glam::Vec3;
 use strata::cpu::rng::pcg4d;
+use strata::gpu::layouts::PassParams;
 use strata::cpu::sampler::{SampleKey, sample_1d, sample_2d};
 use strata::render::sampler_data::{SamplerData, SamplerKind};
 use strata::gpu::harness::{KernelData, run_test_kernel};
@@ -148,7 +149,7 @@ fn punctual_lights_and_textures_match_the_cpu_reference_path_by_path() {
         }
         let (width, height, spp) = (32, 32, 4);
         let data = SceneData::new(&scene, width, height);
-        let pass = whole_image_pass(width, height, spp, 0, 4, 9);
+        let pass = PassParams { footprint_spread: data.footprint_spread(height, spp), ..whole_image_pass(width, height, spp, 0, 4, 9) };
         let gpu_paths = gpu_path_radiance(&gpu, &data, &pass);
         let cpu_paths = cpu_path_radiance(&data, &pass);
         let divergent = count_divergent(&gpu_paths, &cpu_paths);
