@@ -4,6 +4,7 @@
 pub mod distributions;
 pub mod features;
 pub mod filters;
+pub mod confidence;
 pub mod job;
 pub mod sampler_data;
 pub mod scene_data;

@@ -6,6 +6,7 @@ mod common;
 mod bsdf;
 mod bvh;
 mod cli;
+mod confidence;
 mod effects;
 mod gltf_import;
 mod hard_accumulation;
