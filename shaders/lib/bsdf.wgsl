@@ -2,6 +2,7 @@
 // and the glTF material's.
 // Rust twin: src/cpu/bsdf.rs.
 #import "lib/sampling.wgsl"
+#import "lib/color.wgsl"
 
 // Specialization: a scene of Lambertian surfaces alone (no metal, no specular coat) compiles no
 // microfacet code; its BSDF is then exactly what the full one computes for such surfaces.
@@ -69,10 +70,6 @@ fn schlick_weight(v_h: f32) -> f32 {
     let m = clamp(1.0 - v_h, 0.0, 1.0);
     let m2 = m * m;
     return m2 * m2 * m;
-}
-
-fn luminance(c: vec3f) -> f32 {
-    return dot(c, vec3f(0.2126, 0.7152, 0.0722));
 }
 
 // The mirror image of a direction through the surface's plane. Transmission through a thin wall

@@ -1,9 +1,10 @@
 // The film: per pixel, the running mean and the sum of squared deviations (Welford's M2) of its
-// samples, merged one batch at a time. Rust twin: src/cpu/film.rs.
+// samples, and the M2 of their luminance, merged one batch at a time. Rust twin: src/cpu/film.rs.
 //
 // Running statistics never add a sample to a large sum, so they do not drift as sample counts
 // grow, and a constant input keeps its mean exactly and its M2 at exactly zero (x - mean is
 // exactly 0). Welford (1962) within a batch; Chan, Golub and LeVeque (1979) to merge batches.
+#import "lib/color.wgsl"
 
 struct FilmPixel {
     mean: vec3f,
@@ -12,11 +13,15 @@ struct FilmPixel {
     m2: vec3f,
     // Samples of this pixel left out: NaN, infinite, or too large to square.
     dropped: u32,
+    // M2 of the samples' luminance (its mean is the mean's luminance): the confidence in the
+    // pixel (src/render/confidence.rs) is judged on it.
+    luminance_m2: f32,
 }
 
 struct SampleBatch {
     mean: vec3f,
     m2: vec3f,
+    luminance_m2: f32,
     count: u32,
 }
 
@@ -33,7 +38,9 @@ fn batch_add(batch: SampleBatch, x: vec3f) -> SampleBatch {
     let count = batch.count + 1u;
     let delta = x - batch.mean;
     let mean = batch.mean + delta / f32(count);
-    return SampleBatch(mean, batch.m2 + delta * (x - mean), count);
+    let y = luminance(x);
+    let luminance_m2 = batch.luminance_m2 + (y - luminance(batch.mean)) * (y - luminance(mean));
+    return SampleBatch(mean, batch.m2 + delta * (x - mean), luminance_m2, count);
 }
 
 fn film_merge(pixel: FilmPixel, batch: SampleBatch, dropped: u32) -> FilmPixel {
@@ -47,6 +54,8 @@ fn film_merge(pixel: FilmPixel, batch: SampleBatch, dropped: u32) -> FilmPixel {
     let weight = f32(batch.count) / f32(count);
     out.mean = pixel.mean + delta * weight;
     out.m2 = pixel.m2 + batch.m2 + delta * delta * (f32(pixel.sample_count) * weight);
+    let delta_y = luminance(delta);
+    out.luminance_m2 = pixel.luminance_m2 + batch.luminance_m2 + delta_y * delta_y * (f32(pixel.sample_count) * weight);
     out.sample_count = count;
     return out;
 }

@@ -10,7 +10,7 @@ fn film_test(@builtin(global_invocation_id) id: vec3u) {
     if id.x >= arrayLength(&samples) / 8u {
         return;
     }
-    var batch = SampleBatch(vec3f(0.0), vec3f(0.0), 0u);
+    var batch = SampleBatch(vec3f(0.0), vec3f(0.0), 0.0, 0u);
     var dropped = 0u;
     for (var s = 0u; s < 8u; s++) {
         let x = samples[8u * id.x + s].xyz;
@@ -20,6 +20,6 @@ fn film_test(@builtin(global_invocation_id) id: vec3u) {
             dropped++;
         }
     }
-    let prior = FilmPixel(vec3f(0.5), 3u, vec3f(0.25), 1u);
+    let prior = FilmPixel(vec3f(0.5), 3u, vec3f(0.25), 1u, 0.2);
     pixels[id.x] = film_merge(prior, batch, dropped);
 }

@@ -10,7 +10,7 @@ fn accumulate(@builtin(global_invocation_id) id: vec3u, @builtin(num_workgroups)
         return;
     }
     let pixel = pass_params.first_pixel + local;
-    var batch = SampleBatch(vec3f(0.0), vec3f(0.0), 0u);
+    var batch = SampleBatch(vec3f(0.0), vec3f(0.0), 0.0, 0u);
     var dropped = 0u;
     for (var s = 0u; s < pass_params.samples_per_pixel; s++) {
         let path = local + s * pixel_count;

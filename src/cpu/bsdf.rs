@@ -1,6 +1,7 @@
 //! Twin of `shaders/lib/bsdf.wgsl`: the Lambertian BSDF (test harnesses) and glTF's
 //! metallic-roughness BSDF.
 
+use super::color::luminance;
 use super::sampling::{cosine_hemisphere_pdf, frame_from_normal, frame_to_world, sample_cosine_hemisphere};
 use glam::Vec3;
 use std::f32::consts::{FRAC_1_PI, PI};
@@ -66,10 +67,6 @@ fn schlick_weight(v_h: f32) -> f32 {
     let m = (1.0 - v_h).clamp(0.0, 1.0);
     let m2 = m * m;
     m2 * m2 * m
-}
-
-pub fn luminance(c: Vec3) -> f32 {
-    c.dot(Vec3::new(0.2126, 0.7152, 0.0722))
 }
 
 /// The mirror image of a direction through the surface's plane (thin-walled transmission).

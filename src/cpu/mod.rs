@@ -6,6 +6,7 @@ pub mod alpha;
 pub mod bsdf;
 pub mod bvh;
 pub mod camera;
+pub mod color;
 pub mod distribution;
 pub mod environment;
 pub mod film;

@@ -237,6 +237,8 @@ pub struct FilmPixel {
     pub sample_count: u32,
     pub m2: [f32; 3],
     pub dropped: u32,
+    pub luminance_m2: f32,
+    pub _padding: [u32; 3],
 }
 
 /// `shaders/wavefront/state.wgsl`: queue counters and the running ray statistics (storage).

@@ -19,6 +19,7 @@ pub static EMBEDDED: &[(&str, &str)] = embed![
     "lib/bsdf.wgsl",
     "lib/bvh.wgsl",
     "lib/camera.wgsl",
+    "lib/color.wgsl",
     "lib/distribution.wgsl",
     "lib/environment.wgsl",
     "lib/film.wgsl",

@@ -3,7 +3,7 @@
 
 use crate::common::*;
 use glam::Vec3;
-use strata::cpu::film::{SampleBatch, batch_add, film_merge, pixel_variance};
+use strata::cpu::film::{SampleBatch, batch_add, film_merge, pixel_luminance_variance, pixel_variance};
 use strata::cpu::wavefront::accumulate;
 use strata::gpu::layouts::FilmPixel;
 use strata::render::scene_data::SceneData;
@@ -33,6 +33,7 @@ fn a_constant_keeps_its_value_over_a_hundred_million_samples() {
     assert_eq!(pixel.sample_count, 100_000_000);
     assert_eq!(Vec3::from(pixel.mean), x);
     assert_eq!(Vec3::from(pixel.m2), Vec3::ZERO, "a constant has no variance");
+    assert_eq!(pixel.luminance_m2, 0.0, "nor has its luminance");
 }
 
 #[test]
@@ -56,6 +57,13 @@ fn the_variance_of_values_near_a_thousand_stays_positive_and_right() {
     let naive = (sum2 - sum * sum / n as f32) / (n - 1) as f32;
     eprintln!("variance of 1000 +- 0.01 over 10^6 samples: exact {exact:.6e}, film {variance:.6e}, naive one-pass f32 {naive:.3e}");
     assert!(variance > 0.0 && ((variance - exact) / exact).abs() < 0.01, "film variance {variance:e}, exact {exact:e}");
+    let luminance = pixel_luminance_variance(&pixel) as f64;
+    assert!(((luminance - exact) / exact).abs() < 0.01, "luminance variance {luminance:e}, exact {exact:e}");
+    // Colours of different luminance: red and green alternating, Y = 0.2126 and 0.7152.
+    let pixel = accumulate_cycle(&[Vec3::X, Vec3::Y], 1000);
+    let exact = (0.7152f64 - 0.2126).powi(2) / 4.0 * 1000.0 / 999.0;
+    let luminance = pixel_luminance_variance(&pixel) as f64;
+    assert!(((luminance - exact) / exact).abs() < 1e-5, "luminance variance of red and green {luminance:e}, exact {exact:e}");
 }
 
 #[test]

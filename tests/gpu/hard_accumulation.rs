@@ -52,11 +52,11 @@ fn nan_infinity_and_absurd_samples_are_handled_as_on_the_cpu() {
         }
     }
     let gpu_pixels: Vec<FilmPixel> = run_test_kernel(&gpu, "test/film_test.wgsl", "film_test", &samples, 64, FilmPixel::default(), &KernelData::default()).unwrap();
-    let prior = FilmPixel { mean: [0.5; 3], sample_count: 3, m2: [0.25; 3], dropped: 1 };
+    let prior = FilmPixel { mean: [0.5; 3], sample_count: 3, m2: [0.25; 3], dropped: 1, luminance_m2: 0.2, ..Default::default() };
     for (pixel, g) in gpu_pixels.iter().enumerate() {
         let mut fresh = FilmPixel::default();
         accumulate(&mut fresh, samples[8 * pixel..8 * pixel + 8].iter().map(|x| Vec3::new(x[0], x[1], x[2])));
-        let batch = strata::cpu::film::SampleBatch { mean: fresh.mean.into(), m2: fresh.m2.into(), count: fresh.sample_count };
+        let batch = strata::cpu::film::SampleBatch { mean: fresh.mean.into(), m2: fresh.m2.into(), luminance_m2: fresh.luminance_m2, count: fresh.sample_count };
         let c = film_merge(prior, batch, fresh.dropped);
         assert_eq!((g.sample_count, g.dropped), (c.sample_count, c.dropped), "pixel {pixel}: gpu {g:?} cpu {c:?}");
         for k in 0..3 {
@@ -64,6 +64,7 @@ fn nan_infinity_and_absurd_samples_are_handled_as_on_the_cpu() {
             assert!((g.mean[k] - c.mean[k]).abs() <= 1e-5 * c.mean[k].abs().max(1.0), "pixel {pixel}: gpu {g:?} cpu {c:?}");
             assert!((g.m2[k] - c.m2[k]).abs() <= 1e-4 * c.m2[k].abs().max(1.0), "pixel {pixel}: gpu {g:?} cpu {c:?}");
         }
+        assert!((g.luminance_m2 - c.luminance_m2).abs() <= 1e-4 * c.luminance_m2.abs().max(1.0), "pixel {pixel}: gpu {g:?} cpu {c:?}");
     }
 }
 
