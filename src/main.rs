@@ -7,12 +7,13 @@ use std::process::ExitCode;
 use rayon::prelude::*;
 use std::time::Instant;
 use strata::gpu::GpuContext;
-use strata::image::{RgbImage, write_exr, write_png};
+use strata::image::{RgbImage, write_exr_layers, write_png};
 use strata::pictures::{self, WarpKind};
 use strata::render::sampler_data::{SamplerData, SamplerKind};
 use strata::render::scene_data::SceneData;
 use strata::render::filters::FilterKind;
 use strata::render::job::{Job, Overrides};
+use strata::render::adaptive::{AdaptiveMode, StatisticsLayer};
 use strata::render::{self, Device, RenderOutput, RenderSettings};
 use strata::scene::settings::LightSelection;
 use strata::scene::{self, LoadedScene};
@@ -130,6 +131,30 @@ struct RenderArgs {
     /// [default: the settings file's, else the opening instant].
     #[arg(long, value_name = "SECONDS")]
     shutter_close: Option<f32>,
+    /// Adaptive sampling: `confidence` stops each pixel once its confidence interval is narrow
+    /// enough (then --spp is the most a pixel takes, default 4096) [default: off].
+    #[arg(long, value_enum, value_name = "MODE")]
+    adaptive: Option<AdaptiveMode>,
+    /// Confidence level of the per-pixel intervals (and of the `error` layer) [default: 0.95].
+    #[arg(long)]
+    confidence: Option<f64>,
+    /// The interval half-width a pixel must reach, relative to its mean luminance [default: 0.02].
+    #[arg(long)]
+    target_error: Option<f64>,
+    /// An absolute half-width (luminance) that is enough for dark pixels [default: 0.001].
+    #[arg(long)]
+    error_floor: Option<f64>,
+    /// Samples every pixel takes before adaptive sampling may stop it [default: 16].
+    #[arg(long)]
+    min_spp: Option<u32>,
+    /// Per-pixel statistics to add to the EXR as layers: variance (of the mean, per channel),
+    /// spp, error (the interval's half-width relative to the mean luminance), comma-separated.
+    #[arg(long, value_enum, value_delimiter = ',')]
+    layers: Vec<StatisticsLayer>,
+    /// Write heat maps of samples per pixel (OUT.spp.png) and of the estimated error
+    /// (OUT.error.png) beside the image.
+    #[arg(long)]
+    maps: bool,
     /// The glTF camera to render through, by camera or node name (default: the first).
     #[arg(long)]
     camera: Option<String>,
@@ -219,6 +244,11 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
         environment_scale: args.environment_scale,
         shutter_open: args.shutter_open,
         shutter_close: args.shutter_close,
+        adaptive: args.adaptive,
+        confidence: args.confidence,
+        target_error: args.target_error,
+        error_floor: args.error_floor,
+        min_spp: args.min_spp,
     };
     let job = Job::prepare(args.scene.as_deref(), &overrides).map_err(|e| e.to_string())?;
     let source = job.scene_path.as_ref().map_or("scenes/cornell-box.gltf".into(), |p| p.display().to_string());
@@ -240,19 +270,35 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
     let pixels = (settings.width * settings.height) as f64;
     let result = render::render(&job.data, settings, args.device, context.as_ref(), |p| {
         bar.set_position(p.spp as u64);
-        let rate = p.spp as f64 * pixels / p.elapsed.as_secs_f64().max(1e-9);
-        bar.set_message(format!("{}  {:.2} M samples/s", p.passes, rate / 1e6));
+        match p.convergence {
+            Some(c) => bar.set_message(format!("{}  {:.1}% of pixels converged, worst at {:.2}x the target", p.passes, 100.0 * c.converged, c.worst)),
+            None => {
+                let rate = p.spp as f64 * pixels / p.elapsed.as_secs_f64().max(1e-9);
+                bar.set_message(format!("{}  {:.2} M samples/s", p.passes, rate / 1e6));
+            }
+        }
     })
     .map_err(|e| e.to_string())?;
     bar.finish_and_clear();
-    write_outputs(&result, &output, &png_path)?;
+    write_outputs(&result, settings, &args.layers, &output, &png_path)?;
+    if args.maps {
+        for note in write_maps(&result, settings, &output)? {
+            eprintln!("{note}");
+        }
+    }
+    let samples = match settings.adaptive.mode {
+        AdaptiveMode::Off => format!("{} spp", result.spp),
+        _ => {
+            let taken: u64 = result.film.iter().map(|p| (p.sample_count + p.dropped) as u64).sum();
+            format!("{:.1} spp on average, at most {}", taken as f64 / pixels, result.spp)
+        }
+    };
     eprintln!(
-        "wrote {} and {} ({}x{}, {} spp, {} sampler, {} filter, in {} passes on {}) in {:.2} s",
+        "wrote {} and {} ({}x{}, {samples}, {} sampler, {} filter, in {} passes on {}) in {:.2} s",
         output.display(),
         png_path.display(),
         result.width,
         result.height,
-        result.spp,
         job.data.sampler.kind.name(),
         job.data.filter.name(),
         result.passes,
@@ -273,10 +319,36 @@ fn scene_file_stem(argument: Option<&Path>, job: &Job) -> String {
     argument.and_then(|p| p.file_stem()).map_or(job.scene.name.clone(), |s| s.to_string_lossy().into_owned())
 }
 
-fn write_outputs(result: &RenderOutput, exr: &Path, png: &Path) -> Result<(), String> {
+fn write_outputs(result: &RenderOutput, settings: &RenderSettings, layers: &[StatisticsLayer], exr: &Path, png: &Path) -> Result<(), String> {
     let image = RgbImage::from_film(result.width, result.height, &result.film);
-    write_exr(exr, &image).map_err(|e| e.to_string())?;
+    let extra = render::adaptive::statistics_layers(&result.film, settings.adaptive.confidence, layers);
+    write_exr_layers(exr, &image, &extra).map_err(|e| e.to_string())?;
     write_png(png, &image).map_err(|e| e.to_string())
+}
+
+/// Heat maps beside the image: samples per pixel on a log scale, and the estimated error from 0
+/// to twice the target; what each colour means, as notes.
+fn write_maps(result: &RenderOutput, settings: &RenderSettings, exr: &Path) -> Result<Vec<String>, String> {
+    use strata::image::plot::heat_map;
+    let (w, h) = (result.width as usize, result.height as usize);
+    let spp: Vec<f64> = result.film.iter().map(|p| p.sample_count as f64).collect();
+    let (lo, hi) = spp.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &s| (lo.min(s), hi.max(s)));
+    let spp_path = exr.with_extension("spp.png");
+    heat_map(&spp, w, h, lo.max(1.0), hi.max(1.0), true).write_png(&spp_path).map_err(|e| e.to_string())?;
+    let mut table = render::confidence::IntervalTable::new(settings.adaptive.confidence);
+    let target = settings.adaptive.target_error;
+    let error: Vec<f64> = result.film.iter().map(|p| render::adaptive::relative_error(p, &mut table)).collect();
+    let error_path = exr.with_extension("error.png");
+    heat_map(&error, w, h, 0.0, 2.0 * target, false).write_png(&error_path).map_err(|e| e.to_string())?;
+    Ok(vec![
+        format!("wrote {}: samples per pixel, {lo} (dark blue) to {hi} (yellow) on a log scale", spp_path.display()),
+        format!(
+            "wrote {}: the {}% interval's half-width relative to the mean, 0 (dark blue) to {} (yellow, twice the target), grey below two samples",
+            error_path.display(),
+            100.0 * settings.adaptive.confidence,
+            2.0 * target
+        ),
+    ])
 }
 
 fn run_bench(args: BenchArgs) -> Result<(), String> {

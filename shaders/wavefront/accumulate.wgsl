@@ -9,7 +9,7 @@ fn accumulate(@builtin(global_invocation_id) id: vec3u, @builtin(num_workgroups)
     if local >= pixel_count {
         return;
     }
-    let pixel = pass_params.first_pixel + local;
+    let pixel = batch_pixel(local).x;
     var batch = SampleBatch(vec3f(0.0), vec3f(0.0), 0.0, 0u);
     var dropped = 0u;
     for (var s = 0u; s < pass_params.samples_per_pixel; s++) {

@@ -18,6 +18,10 @@ struct PassParams {
     queue_capacity: u32,
     // The angle a sample's footprint subtends at the camera (texture mip selection).
     footprint_spread: f32,
+    // 0: the batch covers pixels first_pixel .. first_pixel + pixel_count from sample
+    // first_sample on; 1: entries first_pixel .. of `pixel_list` name each pixel and its first
+    // sample (adaptive sampling, src/render/adaptive.rs).
+    listed_pixels: u32,
 }
 
 struct RayWorkItem {
@@ -73,6 +77,8 @@ struct QueueCounters {
 @group(1) @binding(6) var<storage, read_write> shadow_rays: array<ShadowRayWorkItem>;
 @group(1) @binding(7) var<storage, read_write> paths: array<PathState>;
 @group(1) @binding(8) var<storage, read_write> film: array<FilmPixel>;
+// (pixel, first sample) of the pixels still sampled, when pass_params.listed_pixels is 1.
+@group(1) @binding(9) var<storage, read> pixel_list: array<vec2u>;
 
 // Workgroups are laid out in 2D when a stage needs more than 65535 of them.
 fn thread_index(id: vec3u, workgroups: vec3u) -> u32 {
@@ -94,7 +100,15 @@ fn path_time(path: u32) -> f32 {
     return 0.0;
 }
 
+// The batch's pixel `local` and the index of its first sample in this pass.
+fn batch_pixel(local: u32) -> vec2u {
+    if pass_params.listed_pixels != 0u {
+        return pixel_list[pass_params.first_pixel + local];
+    }
+    return vec2u(pass_params.first_pixel + local, pass_params.first_sample);
+}
+
 fn path_sample_key(path: u32) -> SampleKey {
-    let pixel = pass_params.first_pixel + path % pass_params.pixel_count;
-    return SampleKey(pixel, pass_params.first_sample + path / pass_params.pixel_count, pass_params.seed);
+    let pixel = batch_pixel(path % pass_params.pixel_count);
+    return SampleKey(pixel.x, pixel.y + path / pass_params.pixel_count, pass_params.seed);
 }

@@ -33,8 +33,12 @@ pub struct PassStatistics {
     pub rays: RayCounts,
 }
 
-/// Renders one batch into `film` (one entry per pixel of the whole image, row-major).
-pub fn render_pass(scene: &SceneData, pass: &PassParams, film: &mut [FilmPixel]) -> PassStatistics {
+/// Renders one batch into `film` (one entry per pixel of the whole image, row-major); a batch of
+/// `listed_pixels` samples the entries of `pixel_list` it covers.
+pub fn render_pass(scene: &SceneData, pass: &PassParams, pixel_list: &[[u32; 2]], film: &mut [FilmPixel]) -> PassStatistics {
+    if pass.listed_pixels != 0 {
+        return render_listed_pass(scene, pass, &pixel_list[pass.first_pixel as usize..][..pass.pixel_count as usize], film);
+    }
     let range = pass.first_pixel as usize..(pass.first_pixel + pass.pixel_count) as usize;
     film[range]
         .par_iter_mut()
@@ -53,4 +57,30 @@ pub fn render_pass(scene: &SceneData, pass: &PassParams, film: &mut [FilmPixel])
             a.rays += b.rays;
             a
         })
+}
+
+/// The pixels of a list, each (pixel, first sample) a batch of its own: the same sample keys as
+/// the GPU's `batch_pixel` gives them.
+fn render_listed_pass(scene: &SceneData, pass: &PassParams, pixels: &[[u32; 2]], film: &mut [FilmPixel]) -> PassStatistics {
+    let updated: Vec<(usize, FilmPixel, PassStatistics)> = pixels
+        .par_iter()
+        .map(|&[pixel, first_sample]| {
+            let own = PassParams { first_pixel: pixel, pixel_count: 1, first_sample, path_count: pass.samples_per_pixel, listed_pixels: 0, ..*pass };
+            let mut stats = PassStatistics::default();
+            let mut value = film[pixel as usize];
+            let samples = (0..own.samples_per_pixel).map(|s| {
+                let (path, counts) = trace_path(scene, &own, s);
+                stats.rays += counts;
+                Vec3::from(path.radiance) * path.filter_weight
+            });
+            accumulate(&mut value, samples);
+            (pixel as usize, value, stats)
+        })
+        .collect();
+    let mut total = PassStatistics::default();
+    for (pixel, value, stats) in updated {
+        film[pixel] = value;
+        total.rays += stats.rays;
+    }
+    total
 }

@@ -180,6 +180,9 @@ pub struct PassParams {
     pub queue_capacity: u32,
     /// The angle a sample's footprint subtends at the camera (`SceneData::footprint_spread`).
     pub footprint_spread: f32,
+    /// 1: the batch's pixels are entries first_pixel .. of the pixel list, each (pixel, first
+    /// sample); 0: pixels first_pixel .. from sample first_sample on.
+    pub listed_pixels: u32,
 }
 
 /// `shaders/wavefront/state.wgsl`: a ray to trace for a path (camera ray or BSDF continuation).

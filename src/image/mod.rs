@@ -53,13 +53,24 @@ fn write_atomically(path: &Path, write: impl FnOnce(&Path) -> Result<(), String>
 }
 
 pub fn write_exr(path: &Path, image: &RgbImage) -> Result<(), ImageError> {
+    write_exr_layers(path, image, &[])
+}
+
+/// A channel beside R, G and B, one f32 per pixel; a name "layer.X" puts it in a layer, as
+/// OpenEXR viewers group channels.
+pub struct Channel {
+    pub name: String,
+    pub values: Vec<f32>,
+}
+
+/// The image's R, G and B with `extra` channels in the same part.
+pub fn write_exr_layers(path: &Path, image: &RgbImage, extra: &[Channel]) -> Result<(), ImageError> {
+    use exr::prelude::*;
     write_atomically(path, |temporary| {
-        let w = image.width as usize;
-        exr::prelude::write_rgb_file(temporary, w, image.height as usize, |x, y| {
-            let p = image.pixels[y * w + x];
-            (p[0], p[1], p[2])
-        })
-        .map_err(|e| e.to_string())
+        let rgb = ["R", "G", "B"].iter().enumerate().map(|(c, name)| AnyChannel::new(*name, FlatSamples::F32(image.pixels.iter().map(|p| p[c]).collect())));
+        let others = extra.iter().map(|e| AnyChannel::new(e.name.as_str(), FlatSamples::F32(e.values.clone())));
+        let channels = AnyChannels::sort(rgb.chain(others).collect());
+        Image::from_channels((image.width as usize, image.height as usize), channels).write().to_file(temporary).map_err(|e| e.to_string())
     })
 }
 

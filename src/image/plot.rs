@@ -108,6 +108,40 @@ pub fn hue(t: f64) -> [u8; 3] {
     [(r * 215.0) as u8, (g * 215.0) as u8, (b * 215.0) as u8]
 }
 
+/// Viridis (van der Walt and Smith, matplotlib 2015) for t in [0, 1], from nine of its samples,
+/// linearly between them: dark blue through green to yellow, ordered in lightness.
+pub fn viridis(t: f64) -> [u8; 3] {
+    const STOPS: [[f64; 3]; 9] = [
+        [0.267, 0.005, 0.329],
+        [0.282, 0.156, 0.470],
+        [0.230, 0.322, 0.546],
+        [0.172, 0.449, 0.558],
+        [0.128, 0.567, 0.551],
+        [0.134, 0.659, 0.518],
+        [0.369, 0.789, 0.383],
+        [0.678, 0.864, 0.190],
+        [0.993, 0.906, 0.144],
+    ];
+    let x = if t.is_nan() { 0.0 } else { t.clamp(0.0, 1.0) } * (STOPS.len() - 1) as f64;
+    let i = (x as usize).min(STOPS.len() - 2);
+    let f = x - i as f64;
+    let c = |k: usize| ((STOPS[i][k] * (1.0 - f) + STOPS[i + 1][k] * f) * 255.0 + 0.5) as u8;
+    [c(0), c(1), c(2)]
+}
+
+/// Values (row-major) as a viridis picture, `lo` darkest and `hi` brightest (on a log scale
+/// when `log`); NaN grey.
+pub fn heat_map(values: &[f64], width: usize, height: usize, lo: f64, hi: f64, log: bool) -> Canvas {
+    let scale = |v: f64| if log { v.max(f64::MIN_POSITIVE).ln() } else { v };
+    let (a, b) = (scale(lo), scale(hi));
+    let mut c = Canvas::new(width, height, [0, 0, 0]);
+    for (i, &v) in values.iter().enumerate() {
+        let color = if v.is_nan() { [128, 128, 128] } else { viridis(if b > a { (scale(v) - a) / (b - a) } else { 0.0 }) };
+        c.set((i % width) as i64, (i / width) as i64, color);
+    }
+    c
+}
+
 /// The 5x7 font: seven rows of five columns, '#' set.
 fn glyph(c: char) -> Option<[&'static str; 7]> {
     Some(match c.to_ascii_uppercase() {

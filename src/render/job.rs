@@ -6,6 +6,7 @@ use super::filters::FilterKind;
 use super::sampler_data::{SamplerData, SamplerKind};
 use super::scene_data::SceneData;
 use super::RenderSettings;
+use super::adaptive::{AdaptiveMode, AdaptiveSettings};
 use crate::scene::settings::{LightSelection, Settings};
 use crate::scene::environment::EnvironmentMap;
 use crate::scene::{self, Scene, SceneError};
@@ -32,6 +33,11 @@ pub struct Overrides {
     pub environment_scale: Option<f32>,
     pub shutter_open: Option<f32>,
     pub shutter_close: Option<f32>,
+    pub adaptive: Option<AdaptiveMode>,
+    pub confidence: Option<f64>,
+    pub target_error: Option<f64>,
+    pub error_floor: Option<f64>,
+    pub min_spp: Option<u32>,
 }
 
 pub struct Job {
@@ -47,6 +53,8 @@ pub struct Job {
 }
 
 pub const DEFAULT_SPP: u32 = 64;
+/// The most samples a pixel takes under adaptive sampling when no --spp says.
+pub const DEFAULT_ADAPTIVE_MAX_SPP: u32 = 4096;
 pub const DEFAULT_WIDTH: u32 = 512;
 pub const DEFAULT_MAX_DEPTH: u32 = 8;
 
@@ -87,10 +95,21 @@ impl Job {
             (None, Some(_)) => from_aspect(film.width.zip(film.height).map(|(w, h)| w as f32 / h as f32).or(scene.camera.aspect_ratio)),
             (None, None) => film.height.unwrap_or_else(|| from_aspect(scene.camera.aspect_ratio)),
         };
+        let file = &settings.adaptive;
+        let defaults = AdaptiveSettings::default();
+        let adaptive = AdaptiveSettings {
+            mode: overrides.adaptive.or(file.mode).unwrap_or_default(),
+            confidence: overrides.confidence.or(file.confidence).unwrap_or(defaults.confidence),
+            target_error: overrides.target_error.or(file.target_error).unwrap_or(defaults.target_error),
+            error_floor: overrides.error_floor.or(file.error_floor).unwrap_or(defaults.error_floor),
+            min_spp: overrides.min_spp.or(file.min_spp).unwrap_or(defaults.min_spp),
+        };
+        let default_spp = if adaptive.mode == AdaptiveMode::Off { DEFAULT_SPP } else { DEFAULT_ADAPTIVE_MAX_SPP };
         let render_settings = RenderSettings {
             width,
             height,
-            spp: overrides.spp.or(film.spp).unwrap_or(DEFAULT_SPP),
+            spp: overrides.spp.or(film.spp).unwrap_or(default_spp),
+            adaptive,
             time_limit: overrides.time_limit.or(film.time_limit).map(Duration::from_secs_f64),
             max_depth: overrides.max_depth.or(settings.integrator.max_depth).unwrap_or(DEFAULT_MAX_DEPTH),
             seed: overrides.seed.or(film.seed).unwrap_or(0),

@@ -4,6 +4,7 @@
 pub mod distributions;
 pub mod features;
 pub mod filters;
+pub mod adaptive;
 pub mod confidence;
 pub mod job;
 pub mod sampler_data;
@@ -14,6 +15,7 @@ use crate::cpu;
 use crate::cpu::wavefront::RayCounts;
 use crate::gpu::layouts::{FilmPixel, PassParams};
 use crate::gpu::{GpuContext, GpuError};
+use adaptive::{AdaptiveMode, AdaptiveSettings};
 use scene_data::SceneData;
 use std::time::{Duration, Instant};
 
@@ -35,6 +37,9 @@ pub struct RenderSettings {
     pub paths_per_batch: u32,
     /// Time every GPU stage with timestamp queries (costs a readback per batch).
     pub profile_stages: bool,
+    /// Which pixels get samples past the first ones; with a mode on, `spp` is the most a pixel
+    /// takes.
+    pub adaptive: AdaptiveSettings,
 }
 
 /// Large enough to amortize the ~40 dispatches of a batch, small enough for 128 MiB bindings.
@@ -57,6 +62,7 @@ impl Default for RenderSettings {
             seed: 0,
             paths_per_batch: DEFAULT_PATHS_PER_BATCH,
             profile_stages: false,
+            adaptive: AdaptiveSettings::default(),
         }
     }
 }
@@ -65,9 +71,20 @@ impl Default for RenderSettings {
 #[derive(Clone, Copy, Debug)]
 pub struct Progress {
     pub passes: u32,
+    /// The most samples a pixel holds.
     pub spp: u32,
     pub target_spp: u32,
     pub elapsed: Duration,
+    /// Where adaptive sampling stands (after its first decision).
+    pub convergence: Option<Convergence>,
+}
+
+#[derive(Clone, Copy, Debug)]
+pub struct Convergence {
+    /// The share of pixels whose interval meets the target.
+    pub converged: f64,
+    /// The worst unconverged pixel's interval over what it may be (0 when all have converged).
+    pub worst: f64,
 }
 
 #[derive(Clone, Debug)]
@@ -102,6 +119,65 @@ enum Backend<'a> {
     Cpu { film: Vec<FilmPixel>, rays: RayCounts },
 }
 
+impl Backend<'_> {
+    fn submit(&mut self, scene: &SceneData, pass: &PassParams, pixel_list: &[[u32; 2]]) -> Result<(), GpuError> {
+        match self {
+            Backend::Gpu { context, wavefront } => wavefront.submit_batch(context, pass),
+            Backend::Cpu { film, rays } => {
+                *rays += cpu::render_pass(scene, pass, pixel_list, film).rays;
+                Ok(())
+            }
+        }
+    }
+
+    fn wait(&self) -> Result<(), GpuError> {
+        match self {
+            Backend::Gpu { context, .. } => context.wait(),
+            Backend::Cpu { .. } => Ok(()),
+        }
+    }
+
+    fn film(&self) -> Result<Vec<FilmPixel>, GpuError> {
+        match self {
+            Backend::Gpu { context, wavefront } => wavefront.read_film(context),
+            Backend::Cpu { film, .. } => Ok(film.clone()),
+        }
+    }
+
+    fn set_pixel_list(&self, pixels: &[[u32; 2]]) {
+        if let Backend::Gpu { context, wavefront } = self {
+            wavefront.set_pixel_list(context, pixels);
+        }
+    }
+}
+
+/// Where the passes stand.
+struct Driver {
+    /// The most samples any pixel holds.
+    spp: u32,
+    passes: u32,
+    camera_rays: u64,
+    time_to_first_pass: Duration,
+    last_pass: Duration,
+    decision: Option<adaptive::Decision>,
+}
+
+impl Driver {
+    fn end_pass(&mut self, pass_start: Instant, start: Instant) {
+        self.passes += 1;
+        self.last_pass = pass_start.elapsed();
+        if self.passes == 1 {
+            self.time_to_first_pass = start.elapsed();
+        }
+    }
+
+    fn progress(&self, settings: &RenderSettings, start: Instant) -> Progress {
+        let pixels = (settings.width * settings.height) as f64;
+        let convergence = self.decision.as_ref().map(|d| Convergence { converged: d.converged as f64 / pixels, worst: d.worst });
+        Progress { passes: self.passes, spp: self.spp, target_spp: settings.spp, elapsed: start.elapsed(), convergence }
+    }
+}
+
 impl RenderSettings {
     pub fn check(&self) -> Result<(), RenderError> {
         let err = |m: String| Err(RenderError::Settings(m));
@@ -119,6 +195,9 @@ impl RenderSettings {
         }
         if self.max_depth > 1000 {
             return err("--max-depth above 1000 is not useful".into());
+        }
+        if self.adaptive.mode != AdaptiveMode::Off {
+            self.adaptive.check().map_err(RenderError::Settings)?;
         }
         Ok(())
     }
@@ -161,58 +240,69 @@ pub fn render(
         ),
     };
     let footprint_spread = scene.footprint_spread(settings.height, settings.spp);
-    let mut spp = 0;
-    let mut passes = 0;
-    let mut camera_rays = 0u64;
-    let mut time_to_first_pass = Duration::ZERO;
-    let mut last_pass = Duration::ZERO;
-    while spp < settings.spp {
-        if let Some(limit) = settings.time_limit {
-            // Do not start a pass that would end past the limit (but always render one).
-            if passes > 0 && start.elapsed() + last_pass > limit {
-                break;
-            }
-        }
+    let adaptive = settings.adaptive;
+    let mut intervals = confidence::IntervalTable::new(adaptive.confidence);
+    // Every pixel takes this many samples; adaptive sampling decides on the rest.
+    let uniform_spp = match adaptive.mode {
+        AdaptiveMode::Off => settings.spp,
+        _ => adaptive.min_spp.min(settings.spp),
+    };
+    let mut state = Driver { spp: 0, passes: 0, camera_rays: 0, time_to_first_pass: Duration::ZERO, last_pass: Duration::ZERO, decision: None };
+    let pass_template = PassParams { width: settings.width, height: settings.height, max_depth: settings.max_depth, seed: settings.seed, footprint_spread, ..Default::default() };
+    // The GPU's queues hold a batch of this many paths; the CPU's batches are as large as needed.
+    let capacity = match &backend {
+        Backend::Gpu { wavefront, .. } => Some(wavefront.queue_capacity),
+        Backend::Cpu { .. } => None,
+    };
+    let out_of_time = |state: &Driver| settings.time_limit.is_some_and(|limit| state.passes > 0 && start.elapsed() + state.last_pass > limit);
+    // Uniform passes: from one sample, doubling up to a full batch, so a first image comes fast.
+    while state.spp < uniform_spp && !out_of_time(&state) {
         let pass_start = Instant::now();
-        // Passes start at one sample and double up to a full batch: a first image comes fast.
-        let samples = per_pass.min(1 << passes.min(31)).min(settings.spp - spp);
+        let samples = per_pass.min(1 << state.passes.min(31)).min(uniform_spp - state.spp);
         let mut first_pixel = 0;
         while first_pixel < pixel_count {
             let count = batch_pixels.min(pixel_count - first_pixel);
-            let pass = PassParams {
-                width: settings.width,
-                height: settings.height,
-                max_depth: settings.max_depth,
-                seed: settings.seed,
-                first_sample: spp,
-                samples_per_pixel: samples,
-                first_pixel,
-                pixel_count: count,
-                path_count: count * samples,
-                queue_capacity: match &backend {
-                    Backend::Gpu { wavefront, .. } => wavefront.queue_capacity,
-                    Backend::Cpu { .. } => count * samples,
-                },
-                footprint_spread,
-            };
-            match &mut backend {
-                Backend::Gpu { context, wavefront } => wavefront.submit_batch(context, &pass)?,
-                Backend::Cpu { film, rays } => *rays += cpu::render_pass(scene, &pass, film).rays,
-            }
-            camera_rays += pass.path_count as u64;
+            let pass = PassParams { first_sample: state.spp, samples_per_pixel: samples, first_pixel, pixel_count: count, path_count: count * samples, queue_capacity: capacity.unwrap_or(count * samples), ..pass_template };
+            backend.submit(scene, &pass, &[])?;
+            state.camera_rays += pass.path_count as u64;
             first_pixel += count;
         }
-        if let Backend::Gpu { context, .. } = &backend {
-            context.wait()?;
-        }
-        spp += samples;
-        passes += 1;
-        last_pass = pass_start.elapsed();
-        if passes == 1 {
-            time_to_first_pass = start.elapsed();
-        }
-        progress(&Progress { passes, spp, target_spp: settings.spp, elapsed: start.elapsed() });
+        backend.wait()?;
+        state.spp += samples;
+        state.end_pass(pass_start, start);
+        progress(&state.progress(settings, start));
     }
+    // Adaptive passes: the pixels that still need samples, each from its own next sample index.
+    while adaptive.mode != AdaptiveMode::Off && !out_of_time(&state) {
+        let pass_start = Instant::now();
+        let film = backend.film()?;
+        let decision = adaptive.decide(&film, settings.width, settings.height, settings.spp, &mut intervals);
+        let list: Vec<[u32; 2]> = decision.active.iter().map(|&p| [p, film[p as usize].sample_count + film[p as usize].dropped]).collect();
+        state.decision = Some(decision);
+        if list.is_empty() {
+            break;
+        }
+        // A quarter more samples than the active pixels hold on average (at least the minimum
+        // batch), no pixel past the maximum.
+        let taken: u64 = list.iter().map(|e| e[1] as u64).sum();
+        let headroom = list.iter().map(|e| settings.spp - e[1]).min().unwrap_or(0);
+        let samples = ((taken / list.len() as u64 / 4) as u32).max(adaptive.min_spp / 2).max(1).min(MAX_SAMPLES_PER_PASS).min(headroom);
+        backend.set_pixel_list(&list);
+        let per_batch = (capacity.unwrap_or(u32::MAX).min(settings.paths_per_batch) / samples).max(1);
+        let mut first = 0;
+        while first < list.len() as u32 {
+            let count = per_batch.min(list.len() as u32 - first);
+            let pass = PassParams { samples_per_pixel: samples, first_pixel: first, pixel_count: count, path_count: count * samples, queue_capacity: capacity.unwrap_or(count * samples), listed_pixels: 1, ..pass_template };
+            backend.submit(scene, &pass, &list)?;
+            state.camera_rays += pass.path_count as u64;
+            first += count;
+        }
+        backend.wait()?;
+        state.spp = state.spp.max(list.iter().map(|e| e[1] + samples).max().unwrap_or(0));
+        state.end_pass(pass_start, start);
+        progress(&state.progress(settings, start));
+    }
+    let camera_rays = state.camera_rays;
     let (film, rays, stage_times) = match backend {
         Backend::Gpu { context, wavefront } => {
             let counters = wavefront.read_counters(context)?;
@@ -227,10 +317,10 @@ pub fn render(
         width: settings.width,
         height: settings.height,
         film,
-        spp,
-        passes,
+        spp: state.spp,
+        passes: state.passes,
         elapsed: start.elapsed(),
-        time_to_first_pass,
+        time_to_first_pass: state.time_to_first_pass,
         rays,
         dropped_samples,
         device_name,

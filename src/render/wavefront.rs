@@ -120,6 +120,8 @@ pub struct Wavefront {
     queues: wgpu::Buffer,
     paths: wgpu::Buffer,
     film: wgpu::Buffer,
+    /// (pixel, first sample) of the pixels adaptive sampling still feeds.
+    pixel_list: wgpu::Buffer,
     dispatch_args: wgpu::Buffer,
     /// Paths one batch can hold.
     pub queue_capacity: u32,
@@ -158,7 +160,7 @@ impl Wavefront {
         let device = &context.device;
         use BindingKind::*;
         let (scene_layout, scene_group) = scene_bind_group(context, scene)?;
-        let state_layout = bind_group_layout(device, "wavefront state", &[Uniform, ReadWrite, ReadWrite, ReadWrite, ReadWrite, ReadWrite, ReadWrite, ReadWrite, ReadWrite]);
+        let state_layout = bind_group_layout(device, "wavefront state", &[Uniform, ReadWrite, ReadWrite, ReadWrite, ReadWrite, ReadWrite, ReadWrite, ReadWrite, ReadWrite, ReadOnly]);
         let dispatch_layout = bind_group_layout(device, "dispatch arguments", &[ReadWrite]);
         let stage_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("stage"),
@@ -197,7 +199,8 @@ impl Wavefront {
         let paths = zeroed("paths", capacity * size_of::<PathState>() as u64, copy);
         let film = zeroed("film", pixel_count as u64 * size_of::<FilmPixel>() as u64, copy);
         let dispatch_args = zeroed("dispatch arguments", DISPATCH_ARGS_SIZE, wgpu::BufferUsages::INDIRECT | copy);
-        let state = [&pass_params, &queues, &rays, &hits, &hit_queue, &escaped_queue, &shadow_rays, &paths, &film];
+        let pixel_list = zeroed("pixel list", pixel_count as u64 * 8, copy);
+        let state = [&pass_params, &queues, &rays, &hits, &hit_queue, &escaped_queue, &shadow_rays, &paths, &film, &pixel_list];
         let state_group = bind_group(device, "wavefront state", &state_layout, &state.map(|b| b.as_entire_binding()));
         let dispatch_group = bind_group(device, "dispatch arguments", &dispatch_layout, &[dispatch_args.as_entire_binding()]);
         context.take_error()?;
@@ -210,12 +213,19 @@ impl Wavefront {
             queues,
             paths,
             film,
+            pixel_list,
             dispatch_args,
             queue_capacity,
             pixel_count,
             features,
             profiler: None,
         })
+    }
+
+    /// The pixels that batches with `listed_pixels` sample: (pixel, first sample) each.
+    pub fn set_pixel_list(&self, context: &GpuContext, pixels: &[[u32; 2]]) {
+        assert!(pixels.len() <= self.pixel_count as usize);
+        context.queue.write_buffer(&self.pixel_list, 0, bytemuck::cast_slice(pixels));
     }
 
     /// Queues one batch of paths (at most `queue_capacity`) on the GPU; `wait` to finish it.

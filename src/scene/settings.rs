@@ -32,9 +32,16 @@
 //! [effects]
 //! depth_of_field = true        # false renders a pinhole image whatever the aperture
 //! motion_blur = true
+//! [adaptive]
+//! mode = "confidence"          # off | confidence
+//! confidence = 0.95
+//! target_error = 0.02          # relative half-width of the interval
+//! error_floor = 0.001          # absolute half-width (luminance) enough for dark pixels
+//! min_spp = 16
 //! ```
 
 use super::SceneError;
+use crate::render::adaptive::AdaptiveMode;
 use crate::render::filters::FilterKind;
 use crate::render::sampler_data::SamplerKind;
 use serde::Deserialize;
@@ -57,6 +64,8 @@ pub struct Settings {
     pub lights: LightSettings,
     #[serde(default)]
     pub effects: EffectSettings,
+    #[serde(default)]
+    pub adaptive: AdaptiveSettingsFile,
 }
 
 #[derive(Clone, Debug, Default, PartialEq, Deserialize)]
@@ -123,6 +132,16 @@ pub struct LightSettings {
 pub struct EffectSettings {
     pub depth_of_field: Option<bool>,
     pub motion_blur: Option<bool>,
+}
+
+#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AdaptiveSettingsFile {
+    pub mode: Option<AdaptiveMode>,
+    pub confidence: Option<f64>,
+    pub target_error: Option<f64>,
+    pub error_floor: Option<f64>,
+    pub min_spp: Option<u32>,
 }
 
 impl Settings {

@@ -42,6 +42,7 @@ pub fn whole_image_pass(width: u32, height: u32, spp: u32, first_sample: u32, ma
         path_count: pixel_count * spp,
         queue_capacity: pixel_count * spp,
         footprint_spread: 0.0,
+        listed_pixels: 0,
     }
 }
 
