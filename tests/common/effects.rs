@@ -12,7 +12,7 @@ use strata::scene::{Camera, Material, Scene, Triangle};
 /// Renders a scene's data with the given settings, returning the film.
 pub type Renderer<'a> = &'a dyn Fn(&SceneData, &RenderSettings) -> Vec<FilmPixel>;
 
-fn quad(centre: Vec3, u: Vec3, v: Vec3, material: u32) -> [Triangle; 2] {
+pub fn quad(centre: Vec3, u: Vec3, v: Vec3, material: u32) -> [Triangle; 2] {
     let n = u.cross(v).normalize();
     let p = [centre - u - v, centre + u - v, centre + u + v, centre - u + v];
     let t = |a: usize, b: usize, c: usize| Triangle { positions: [p[a], p[b], p[c]], normals: [n; 3], uvs: Default::default(), material, motion: Vec::new(), tangents: None };
@@ -229,7 +229,7 @@ pub fn rectangle_irradiance(x0: f64, x1: f64, y0: f64, y1: f64, h: f64) -> f64 {
 /// A floor of albedo 1/2 (material 0, 40 units across at z = 0) under `emitter` (material 1, its
 /// triangles `light`), seen from below the light through a tiny field around the origin, with
 /// nothing else around: what the floor there reflects of the light alone.
-fn floor_under(name: &str, light: impl IntoIterator<Item = Triangle>, emitter: Material) -> Scene {
+pub fn floor_under(name: &str, light: impl IntoIterator<Item = Triangle>, emitter: Material) -> Scene {
     let mut triangles = quad(Vec3::ZERO, Vec3::X * 20.0, Vec3::Y * 20.0, 0).to_vec();
     triangles.extend(light);
     Scene {

@@ -2,6 +2,7 @@
 #![allow(dead_code)]
 
 pub mod bsdf;
+pub mod adaptive;
 pub mod chi2;
 pub mod effects;
 pub mod hard;

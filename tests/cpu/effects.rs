@@ -199,3 +199,13 @@ fn environment_sampling_follows_its_density() {
     }
     assert!((integral - 1.0).abs() < 1e-3, "the environment density integrates to {integral}");
 }
+
+#[test]
+fn the_error_estimate_is_calibrated_and_the_stopping_rule_nearly_unbiased() {
+    crate::common::adaptive::check_error_is_calibrated(&cpu);
+}
+
+#[test]
+fn adaptive_pixels_continue_their_own_sample_streams() {
+    crate::common::adaptive::check_adaptive_pixels_continue_their_streams(&cpu);
+}

@@ -197,3 +197,39 @@ fn the_environment_map_lights_a_floor_with_its_exact_irradiance() {
     let Some(gpu) = context() else { return };
     check_environment_map_irradiance(&on(&gpu));
 }
+
+#[test]
+fn the_error_estimate_is_calibrated_and_the_stopping_rule_nearly_unbiased() {
+    let Some(gpu) = context() else { return };
+    crate::common::adaptive::check_error_is_calibrated(&on(&gpu));
+}
+
+#[test]
+fn adaptive_pixels_continue_their_own_sample_streams() {
+    let Some(gpu) = context() else { return };
+    crate::common::adaptive::check_adaptive_pixels_continue_their_streams(&on(&gpu));
+}
+
+#[test]
+fn adaptive_sampling_gives_each_pixel_the_samples_the_cpu_gives_it() {
+    // The decisions are made on the host from films that agree to f32 rounding: the sample
+    // counts agree for nearly every pixel, and the images where they agree.
+    use strata::render::adaptive::{AdaptiveMode, AdaptiveSettings};
+    let Some(gpu) = context() else { return };
+    let scene = crate::common::load_scene("scenes/cornell-box.gltf");
+    let data = SceneData::new(&scene, 24, 24);
+    let adaptive = AdaptiveSettings { mode: AdaptiveMode::Confidence, target_error: 0.25, ..Default::default() };
+    let settings = RenderSettings { width: 24, height: 24, spp: 512, max_depth: 4, seed: 6, adaptive, ..Default::default() };
+    let on_gpu = render(&data, &settings, Device::Gpu, Some(&gpu), |_| {}).unwrap().film;
+    let on_cpu = render(&data, &settings, Device::Cpu, None, |_| {}).unwrap().film;
+    let same = on_gpu.iter().zip(&on_cpu).filter(|(g, c)| g.sample_count == c.sample_count).count();
+    let counts = |film: &[strata::gpu::layouts::FilmPixel]| film.iter().map(|p| p.sample_count as u64).sum::<u64>();
+    eprintln!("{same} of {} pixels took as many samples on both devices ({} and {} in all)", on_gpu.len(), counts(&on_gpu), counts(&on_cpu));
+    assert!(same * 100 >= on_gpu.len() * 98, "only {same} of {} pixels took the same samples", on_gpu.len());
+    assert!(counts(&on_gpu) < 512 * on_gpu.len() as u64 * 3 / 4, "adaptive sampling should stop many pixels early here");
+    for (i, (g, c)) in on_gpu.iter().zip(&on_cpu).enumerate().filter(|(_, (g, c))| g.sample_count == c.sample_count) {
+        for k in 0..3 {
+            assert!((g.mean[k] - c.mean[k]).abs() <= 1e-3 * c.mean[k].abs().max(1e-2), "pixel {i}: gpu {g:?} cpu {c:?}");
+        }
+    }
+}

@@ -1,0 +1,95 @@
+//! Adaptive sampling and per-pixel confidence, for any device: the error estimate means what it
+//! says, the stopping rule's bias is measured, and a pixel's extra samples continue its own
+//! sample stream.
+
+use super::effects::{Renderer, floor_under, quad, rectangle_irradiance};
+use glam::Vec3;
+use strata::gpu::layouts::FilmPixel;
+use strata::render::RenderSettings;
+use strata::render::adaptive::{AdaptiveMode, AdaptiveSettings, pixel_estimate};
+use strata::render::confidence::IntervalTable;
+use strata::render::scene_data::SceneData;
+use strata::scene::Material;
+
+/// The floor under a rectangle light (direct light only, light sampling and BSDF sampling under
+/// MIS: every sample differs), seen through so narrow a view that every pixel estimates the
+/// closed form below the light's centre: 1024 independent estimates of one known value.
+fn known_pixels() -> (SceneData, f64) {
+    let (a, b, h) = (0.5f32, 1.2f32, 0.8f32);
+    let light = quad(Vec3::new(0.0, 0.0, h), Vec3::Y * b, Vec3::X * a, 1);
+    let emitter = Material { base_color: Vec3::ZERO, emission: Vec3::ONE, ..Default::default() };
+    let scene = floor_under("calibration", light, emitter);
+    let truth = rectangle_irradiance(-a as f64, a as f64, -b as f64, b as f64, h as f64) * 0.5 / std::f64::consts::PI;
+    (SceneData::new(&scene, 32, 32), truth)
+}
+
+/// The share of pixels whose interval holds the truth, and the mean error over the pixels with
+/// its standard error.
+fn coverage(film: &[FilmPixel], truth: f64, confidence: f64) -> (f64, f64, f64) {
+    let mut table = IntervalTable::new(confidence);
+    let estimates: Vec<_> = film.iter().map(|p| pixel_estimate(p, &mut table).unwrap()).collect();
+    let covered = estimates.iter().filter(|e| (e.mean - truth).abs() <= e.half_width).count();
+    let n = film.len() as f64;
+    let bias = estimates.iter().map(|e| e.mean - truth).sum::<f64>() / n;
+    let spread = (estimates.iter().map(|e| (e.mean - truth - bias).powi(2)).sum::<f64>() / (n - 1.0) / n).sqrt();
+    (covered as f64 / n, bias, spread)
+}
+
+/// Calibration: at 95% confidence the true value lies within a pixel's estimated interval for
+/// 90% to 99% of the pixels, with a fixed sample count and when each pixel stops by the
+/// confidence rule; the rule's bias (stopping on the samples it averages, Kirk and Arvo 1991) is
+/// measured and small against the target: below a fifth of the target error.
+pub fn check_error_is_calibrated(render: Renderer) {
+    let (data, truth) = known_pixels();
+    let base = RenderSettings { width: 32, height: 32, max_depth: 1, seed: 21, ..Default::default() };
+    let adaptive = AdaptiveSettings { mode: AdaptiveMode::Confidence, target_error: 0.05, ..Default::default() };
+    for (name, settings) in [("64 spp", RenderSettings { spp: 64, ..base.clone() }), ("confidence", RenderSettings { spp: 4096, adaptive, ..base.clone() })] {
+        let film = render(&data, &settings);
+        let (covered, bias, spread) = coverage(&film, truth, 0.95);
+        let spp = film.iter().map(|p| p.sample_count as f64).sum::<f64>() / film.len() as f64;
+        eprintln!("{name}: {:.1}% of the intervals hold the truth {truth:.5}; bias {bias:+.2e} +- {spread:.1e} ({:+.3}% of the truth); {spp:.1} spp on average", 100.0 * covered, 100.0 * bias / truth);
+        assert!((0.90..=0.99).contains(&covered), "{name}: {:.1}% of the 95% intervals hold the truth", 100.0 * covered);
+        assert!(bias.abs() < 0.2 * adaptive.target_error * truth, "{name}: bias {bias:e} against the truth {truth}");
+        if settings.adaptive.mode == AdaptiveMode::Confidence {
+            let mut table = IntervalTable::new(0.95);
+            for (i, p) in film.iter().enumerate() {
+                let e = pixel_estimate(p, &mut table).unwrap();
+                let allowed = (adaptive.target_error * e.mean).max(adaptive.error_floor);
+                assert!(e.guarded_half_width <= allowed || p.sample_count >= 4096, "pixel {i} stopped at {} samples with {e:?}", p.sample_count);
+            }
+        }
+    }
+}
+
+/// Samples past the first ones continue each pixel's own stream: a pixel that adaptive sampling
+/// gave n samples holds what a uniform render of n samples gives it (the same samples, merged
+/// in other batches: equal to f32 rounding). Easy pixels stop early: those that see nothing
+/// take the minimum, the floor more.
+pub fn check_adaptive_pixels_continue_their_streams(render: Renderer) {
+    // The light (constant: converged at once) and the floor (noisy) side by side.
+    let (width, height) = (8, 8);
+    let light = quad(Vec3::new(0.0, 0.0, 0.8), Vec3::Y * 1.2, Vec3::X * 0.5, 1);
+    let emitter = Material { base_color: Vec3::ZERO, emission: Vec3::ONE, double_sided: true, ..Default::default() };
+    let mut scene = floor_under("light in view", light, emitter);
+    scene.camera = strata::scene::Camera::look_at("oblique", Vec3::new(2.0, 0.0, 0.3), Vec3::new(0.0, 0.0, 0.6), Vec3::Z, 0.9);
+    let scene = SceneData::new(&scene, width, height);
+    let adaptive = AdaptiveSettings { mode: AdaptiveMode::Confidence, target_error: 0.05, ..Default::default() };
+    let settings = RenderSettings { width, height, spp: 1024, max_depth: 2, seed: 8, adaptive, ..Default::default() };
+    let film = render(&scene, &settings);
+    let counts: Vec<u32> = film.iter().map(|p| p.sample_count).collect();
+    let (lo, hi) = (*counts.iter().min().unwrap(), *counts.iter().max().unwrap());
+    eprintln!("samples per pixel: {counts:?}");
+    assert!(lo == adaptive.min_spp && hi > 4 * lo, "sample counts from {lo} to {hi}: black pixels should stop at the minimum, the floor go on");
+    let mut distinct: Vec<u32> = counts.clone();
+    distinct.sort();
+    distinct.dedup();
+    for &n in distinct.iter().take(4) {
+        let uniform = render(&scene, &RenderSettings { spp: n, adaptive: AdaptiveSettings::default(), ..settings.clone() });
+        for (i, (a, u)) in film.iter().zip(&uniform).enumerate().filter(|(i, _)| counts[*i] == n) {
+            assert_eq!(u.sample_count, n);
+            for c in 0..3 {
+                assert!((a.mean[c] - u.mean[c]).abs() <= 1e-5 * u.mean[c].abs().max(1e-3), "pixel {i} ({n} samples): adaptive {a:?}, uniform {u:?}");
+            }
+        }
+    }
+}
