@@ -157,3 +157,27 @@ fn samples_and_gallery_pictures() {
     let (w, h) = png_size(&sheet);
     assert!(w > 4 * 64 && h > 5 * 64, "every tile is on the sheet: {w}x{h}");
 }
+
+#[test]
+fn adaptive_render_writes_statistics_layers_and_maps() {
+    // Confidence mode on the CPU with every layer and the heat maps: the EXR carries variance.R/G/B,
+    // spp and error beside R, G, B, the spp layer holds each pixel's count (between the minimum
+    // and the maximum, not all equal), and bad adaptive values are errors naming the flag.
+    use exr::prelude::*;
+    let dir = temp_dir("adaptive");
+    let exr = dir.join("box.exr");
+    let args = ["render", "--device", "cpu", "--width", "16", "--height", "16", "--max-depth", "2", "--adaptive", "confidence", "--target-error", "0.2", "--spp", "256", "--layers", "variance,spp,error", "--maps", "--quiet", "-o", exr.to_str().unwrap()];
+    let (ok, stderr) = strata(&args);
+    assert!(ok && stderr.contains("spp on average"), "{stderr}");
+    assert!(dir.join("box.spp.png").exists() && dir.join("box.error.png").exists(), "{stderr}");
+    let image = read_all_flat_layers_from_file(&exr).unwrap();
+    let channels = &image.layer_data[0].channel_data.list;
+    let names: Vec<String> = channels.iter().map(|c| c.name.to_string()).collect();
+    assert_eq!(names, ["B", "G", "R", "error", "spp", "variance.B", "variance.G", "variance.R"]);
+    let spp: Vec<f32> = channels[4].sample_data.values_as_f32().collect();
+    let (lo, hi) = spp.iter().fold((f32::MAX, 0.0f32), |(lo, hi), &s| (lo.min(s), hi.max(s)));
+    assert!(lo >= 16.0 && hi <= 256.0 && lo < hi, "spp from {lo} to {hi}");
+    expect_error(&["render", "--device", "cpu", "--adaptive", "confidence", "--confidence", "1.5"], &["--confidence"]);
+    expect_error(&["render", "--device", "cpu", "--adaptive", "confidence", "--min-spp", "1"], &["--min-spp"]);
+    expect_error(&["render", "--device", "cpu", "--layers", "noise"], &["noise"]);
+}

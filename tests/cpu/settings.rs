@@ -2,6 +2,7 @@
 //! the key and the file), paths relative to the file, flags over the file over the defaults.
 
 use std::path::{Path, PathBuf};
+use strata::render::adaptive::AdaptiveMode;
 use strata::render::filters::FilterKind;
 use strata::render::job::{Job, Overrides};
 use strata::render::sampler_data::SamplerKind;
@@ -51,12 +52,20 @@ fn every_key_parses() {
         [effects]
         depth_of_field = true
         motion_blur = false
+        [adaptive]
+        mode = "confidence"
+        confidence = 0.99
+        target_error = 0.01
+        error_floor = 0.0
+        min_spp = 32
     "#;
     let s = Settings::parse(text, Path::new("/some/dir/scene.toml")).unwrap();
     assert_eq!(s.scene, Some(PathBuf::from("/some/dir/box.gltf")), "relative to the settings file");
     assert_eq!((s.film.width, s.film.height, s.film.spp, s.film.seed), (Some(320), Some(200), Some(16), Some(7)));
     assert_eq!((s.film.sampler, s.film.filter, s.film.filter_radius), (Some(SamplerKind::Sobol), Some(FilterKind::Mitchell), Some(2.5)));
     assert_eq!((s.film.time_limit, s.film.mipmaps), (Some(10.0), Some(false)));
+    let a = &s.adaptive;
+    assert_eq!((a.mode, a.confidence, a.target_error, a.error_floor, a.min_spp), (Some(AdaptiveMode::Confidence), Some(0.99), Some(0.01), Some(0.0), Some(32)));
     assert_eq!((s.integrator.max_depth, s.integrator.russian_roulette), (Some(5), Some(false)));
     assert_eq!(s.lights.selection, Some(LightSelection::Uniform));
     assert_eq!((s.lights.environment, s.lights.environment_scale), (Some(PathBuf::from("/some/dir/sky.exr")), Some(0.5)));
@@ -67,6 +76,8 @@ fn every_key_parses() {
 fn unknown_keys_and_bad_values_are_errors_naming_the_key_and_the_file() {
     for (text, mentions) in [
         ("[film]\nsampel = \"sobol\"\n", vec!["sampel"]),
+        ("[adaptive]\nmode = \"whitted\"\n", vec!["whitted"]),
+        ("[adaptive]\ntarget = 0.1\n", vec!["target"]),
         ("[flim]\nspp = 4\n", vec!["flim"]),
         ("spp = 4\n", vec!["spp"]),
         ("[film]\nsampler = \"halton\"\n", vec!["halton"]),
@@ -228,4 +239,19 @@ fn an_environment_map_lights_the_scene_in_place_of_the_white_stand_in() {
     assert_eq!((lit.data.params.light_count, lit.data.params.environment), (1, [2.0; 3]));
     let features = Features::of(&lit.data);
     assert!(features.environment_map && features.light_sampling && features.environment && features.textures, "{features:?}");
+}
+
+#[test]
+fn adaptive_settings_come_from_the_file_and_the_flags() {
+    // Without --spp an adaptive render may take up to 4096 samples a pixel; a flag overrides the
+    // file; a bad value in the file is an error naming the file.
+    let path = temp_file("adaptive.toml", &format!("scene = \"{}\"\n[adaptive]\nmode = \"confidence\"\ntarget_error = 0.05\n", scenes().join("cornell-box.gltf").display()));
+    let job = Job::prepare(Some(&path), &Overrides::default()).unwrap();
+    let a = job.settings.adaptive;
+    assert_eq!((a.mode, a.target_error, a.confidence, a.min_spp, job.settings.spp), (AdaptiveMode::Confidence, 0.05, 0.95, 16, 4096));
+    let job = Job::prepare(Some(&path), &Overrides { target_error: Some(0.01), adaptive: Some(AdaptiveMode::Off), ..Default::default() }).unwrap();
+    assert_eq!((job.settings.adaptive.mode, job.settings.adaptive.target_error, job.settings.spp), (AdaptiveMode::Off, 0.01, 64));
+    let bad = temp_file("bad-adaptive.toml", &format!("scene = \"{}\"\n[adaptive]\nmode = \"confidence\"\nconfidence = 1.5\n", scenes().join("cornell-box.gltf").display()));
+    let error = Job::prepare(Some(&bad), &Overrides::default()).err().unwrap().to_string();
+    assert!(error.contains("bad-adaptive.toml") && error.contains("confidence"), "{error}");
 }
