@@ -10,16 +10,16 @@ fn film_test(@builtin(global_invocation_id) id: vec3u) {
     if id.x >= arrayLength(&samples) / 8u {
         return;
     }
-    var batch = SampleBatch(vec3f(0.0), vec3f(0.0), 0.0, 0u);
+    var batch = empty_batch();
     var dropped = 0u;
     for (var s = 0u; s < 8u; s++) {
         let x = samples[8u * id.x + s].xyz;
         if is_accumulable(x) {
-            batch = batch_add(batch, x);
+            batch = batch_add(batch, x, s);
         } else {
             dropped++;
         }
     }
-    let prior = FilmPixel(vec3f(0.5), 3u, vec3f(0.25), 1u, 0.2);
+    let prior = FilmPixel(vec3f(0.5), 3u, vec3f(0.25), 1u, 0.2, 0.1, 2u, vec3f(0.4));
     pixels[id.x] = film_merge(prior, batch, dropped);
 }

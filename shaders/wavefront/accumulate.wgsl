@@ -9,8 +9,8 @@ fn accumulate(@builtin(global_invocation_id) id: vec3u, @builtin(num_workgroups)
     if local >= pixel_count {
         return;
     }
-    let pixel = batch_pixel(local).x;
-    var batch = SampleBatch(vec3f(0.0), vec3f(0.0), 0.0, 0u);
+    let pixel = batch_pixel(local);
+    var batch = empty_batch();
     var dropped = 0u;
     for (var s = 0u; s < pass_params.samples_per_pixel; s++) {
         let path = local + s * pixel_count;
@@ -18,10 +18,10 @@ fn accumulate(@builtin(global_invocation_id) id: vec3u, @builtin(num_workgroups)
         // A NaN, infinite or absurdly large sample would poison the pixel for good: it is left
         // out and counted.
         if is_accumulable(x) {
-            batch = batch_add(batch, x);
+            batch = batch_add(batch, x, pixel.y + s);
         } else {
             dropped++;
         }
     }
-    film[pixel] = film_merge(film[pixel], batch, dropped);
+    film[pixel.x] = film_merge(film[pixel.x], batch, dropped);
 }

@@ -5,12 +5,45 @@ use super::color::luminance;
 use crate::gpu::layouts::FilmPixel;
 use glam::Vec3;
 
+/// Running statistics of some samples (Welford one at a time, Chan to merge).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct SampleBatch {
+pub struct Running {
     pub mean: Vec3,
     pub m2: Vec3,
     pub luminance_m2: f32,
     pub count: u32,
+}
+
+pub fn running_add(r: Running, x: Vec3) -> Running {
+    let count = r.count + 1;
+    let delta = x - r.mean;
+    let mean = r.mean + delta / count as f32;
+    let y = luminance(x);
+    let luminance_m2 = r.luminance_m2 + (y - luminance(r.mean)) * (y - luminance(mean));
+    Running { mean, m2: r.m2 + delta * (x - mean), luminance_m2, count }
+}
+
+pub fn running_merge(a: Running, b: Running) -> Running {
+    if b.count == 0 {
+        return a;
+    }
+    let count = a.count + b.count;
+    let delta = b.mean - a.mean;
+    let weight = b.count as f32 / count as f32;
+    let delta_y = luminance(delta);
+    Running {
+        mean: a.mean + delta * weight,
+        m2: a.m2 + b.m2 + delta * delta * (a.count as f32 * weight),
+        luminance_m2: a.luminance_m2 + b.luminance_m2 + delta_y * delta_y * (a.count as f32 * weight),
+        count,
+    }
+}
+
+/// A pass's samples of one pixel: all of them, and those of even sample index.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SampleBatch {
+    pub all: Running,
+    pub even: Running,
 }
 
 /// 2^62: a sample is kept when below this in magnitude and finite.
@@ -20,31 +53,25 @@ pub fn is_accumulable(x: Vec3) -> bool {
     x.to_array().iter().all(|c| c.to_bits() & 0x7f80_0000 != 0x7f80_0000 && c.abs() < MAX_SAMPLE_MAGNITUDE)
 }
 
-pub fn batch_add(batch: SampleBatch, x: Vec3) -> SampleBatch {
-    let count = batch.count + 1;
-    let delta = x - batch.mean;
-    let mean = batch.mean + delta / count as f32;
-    let y = luminance(x);
-    let luminance_m2 = batch.luminance_m2 + (y - luminance(batch.mean)) * (y - luminance(mean));
-    SampleBatch { mean, m2: batch.m2 + delta * (x - mean), luminance_m2, count }
+pub fn batch_add(batch: SampleBatch, x: Vec3, sample_index: u32) -> SampleBatch {
+    let even = if sample_index % 2 == 0 { running_add(batch.even, x) } else { batch.even };
+    SampleBatch { all: running_add(batch.all, x), even }
 }
 
 pub fn film_merge(pixel: FilmPixel, batch: SampleBatch, dropped: u32) -> FilmPixel {
-    let mut out = pixel;
-    out.dropped += dropped;
-    if batch.count == 0 {
-        return out;
+    let all = running_merge(Running { mean: pixel.mean.into(), m2: pixel.m2.into(), luminance_m2: pixel.luminance_m2, count: pixel.sample_count }, batch.all);
+    let even = running_merge(Running { mean: pixel.even_mean.into(), m2: Vec3::ZERO, luminance_m2: pixel.even_luminance_m2, count: pixel.even_count }, batch.even);
+    FilmPixel {
+        mean: all.mean.to_array(),
+        sample_count: all.count,
+        m2: all.m2.to_array(),
+        dropped: pixel.dropped + dropped,
+        luminance_m2: all.luminance_m2,
+        even_luminance_m2: even.luminance_m2,
+        even_count: even.count,
+        even_mean: even.mean.to_array(),
+        ..Default::default()
     }
-    let count = pixel.sample_count + batch.count;
-    let (mean, m2) = (Vec3::from(pixel.mean), Vec3::from(pixel.m2));
-    let delta = batch.mean - mean;
-    let weight = batch.count as f32 / count as f32;
-    out.mean = (mean + delta * weight).to_array();
-    out.m2 = (m2 + batch.m2 + delta * delta * (pixel.sample_count as f32 * weight)).to_array();
-    let delta_y = luminance(delta);
-    out.luminance_m2 = pixel.luminance_m2 + batch.luminance_m2 + delta_y * delta_y * (pixel.sample_count as f32 * weight);
-    out.sample_count = count;
-    out
 }
 
 /// Sample variance of a pixel's luminance (0 with fewer than two samples).

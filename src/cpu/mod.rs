@@ -50,7 +50,7 @@ pub fn render_pass(scene: &SceneData, pass: &PassParams, pixel_list: &[[u32; 2]]
                 stats.rays += counts;
                 Vec3::from(path.radiance) * path.filter_weight
             });
-            accumulate(pixel, samples);
+            accumulate(pixel, pass.first_sample, samples);
             stats
         })
         .reduce(PassStatistics::default, |mut a, b| {
@@ -73,7 +73,7 @@ fn render_listed_pass(scene: &SceneData, pass: &PassParams, pixels: &[[u32; 2]],
                 stats.rays += counts;
                 Vec3::from(path.radiance) * path.filter_weight
             });
-            accumulate(&mut value, samples);
+            accumulate(&mut value, first_sample, samples);
             (pixel as usize, value, stats)
         })
         .collect();

@@ -196,13 +196,14 @@ pub fn trace_path(scene: &SceneData, pass: &PassParams, path_index: u32) -> (Pat
 }
 
 /// `shaders/wavefront/accumulate.wgsl` for one pixel: its samples gathered in sample order and
-/// merged into the film; NaN, infinite or absurdly large samples are left out and counted.
-pub fn accumulate(pixel: &mut FilmPixel, samples: impl Iterator<Item = Vec3>) {
+/// merged into the film (the first of index `first_sample`); NaN, infinite or absurdly large
+/// samples are left out and counted.
+pub fn accumulate(pixel: &mut FilmPixel, first_sample: u32, samples: impl Iterator<Item = Vec3>) {
     let mut batch = SampleBatch::default();
     let mut dropped = 0;
-    for x in samples {
+    for (s, x) in samples.enumerate() {
         if is_accumulable(x) {
-            batch = batch_add(batch, x);
+            batch = batch_add(batch, x, first_sample + s as u32);
         } else {
             dropped += 1;
         }

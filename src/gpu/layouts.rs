@@ -241,7 +241,12 @@ pub struct FilmPixel {
     pub m2: [f32; 3],
     pub dropped: u32,
     pub luminance_m2: f32,
-    pub _padding: [u32; 3],
+    /// The same statistics of the samples of even index alone (a half chosen before sampling).
+    pub even_luminance_m2: f32,
+    pub even_count: u32,
+    pub _padding0: u32,
+    pub even_mean: [f32; 3],
+    pub _padding1: u32,
 }
 
 /// `shaders/wavefront/state.wgsl`: queue counters and the running ray statistics (storage).

@@ -17,7 +17,7 @@ fn accumulate_cycle(values: &[Vec3], count: u64) -> FilmPixel {
         let n = (count - done).min(MAX_SAMPLES_PER_PASS as u64);
         let mut batch = SampleBatch::default();
         for i in 0..n {
-            batch = batch_add(batch, values[((done + i) % values.len() as u64) as usize]);
+            batch = batch_add(batch, values[((done + i) % values.len() as u64) as usize], (done + i) as u32);
         }
         pixel = film_merge(pixel, batch, 0);
         done += n;
@@ -64,20 +64,22 @@ fn the_variance_of_values_near_a_thousand_stays_positive_and_right() {
     let exact = (0.7152f64 - 0.2126).powi(2) / 4.0 * 1000.0 / 999.0;
     let luminance = pixel_luminance_variance(&pixel) as f64;
     assert!(((luminance - exact) / exact).abs() < 1e-5, "luminance variance of red and green {luminance:e}, exact {exact:e}");
+    // The samples of even index are the red ones: their half of the statistics holds red alone.
+    assert_eq!((pixel.even_count, pixel.even_mean, pixel.even_luminance_m2), (500, [1.0, 0.0, 0.0], 0.0));
 }
 
 #[test]
 fn nan_infinity_and_absurd_samples_are_dropped_and_counted() {
     let samples = [1.0, f32::NAN, 2.0, f32::INFINITY, 1e30, f32::NEG_INFINITY, 3.0, -f32::NAN, 4.6e18].map(Vec3::splat);
     let mut pixel = FilmPixel::default();
-    accumulate(&mut pixel, samples.into_iter());
+    accumulate(&mut pixel, 0, samples.into_iter());
     assert_eq!((pixel.sample_count, pixel.dropped), (4, 5), "{pixel:?}");
     assert!(Vec3::from(pixel.mean).is_finite() && Vec3::from(pixel.m2).is_finite());
     let expected = (1.0 + 2.0 + 3.0 + 4.6e18) / 4.0;
     assert!((pixel.mean[0] as f64 - expected).abs() < 1e-6 * expected, "{pixel:?}");
     // A channel that is fine does not save a sample whose other channel is not.
     let mut p = FilmPixel::default();
-    accumulate(&mut p, [Vec3::new(1.0, f32::NAN, 1.0), Vec3::ONE].into_iter());
+    accumulate(&mut p, 0, [Vec3::new(1.0, f32::NAN, 1.0), Vec3::ONE].into_iter());
     assert_eq!((p.sample_count, p.dropped), (1, 1));
 }
 

@@ -36,7 +36,6 @@ fn nan_infinity_and_absurd_samples_are_handled_as_on_the_cpu() {
     // into NaN, see the platform probes): dropped and counted exactly as on the CPU, and the
     // statistics of the rest equal to rounding.
     use strata::cpu::film::film_merge;
-    use strata::cpu::wavefront::accumulate;
     use strata::gpu::harness::{KernelData, run_test_kernel};
     use strata::gpu::layouts::FilmPixel;
     let Some(gpu) = context() else { return };
@@ -52,12 +51,19 @@ fn nan_infinity_and_absurd_samples_are_handled_as_on_the_cpu() {
         }
     }
     let gpu_pixels: Vec<FilmPixel> = run_test_kernel(&gpu, "test/film_test.wgsl", "film_test", &samples, 64, FilmPixel::default(), &KernelData::default()).unwrap();
-    let prior = FilmPixel { mean: [0.5; 3], sample_count: 3, m2: [0.25; 3], dropped: 1, luminance_m2: 0.2, ..Default::default() };
+    let prior = FilmPixel { mean: [0.5; 3], sample_count: 3, m2: [0.25; 3], dropped: 1, luminance_m2: 0.2, even_luminance_m2: 0.1, even_count: 2, even_mean: [0.4; 3], ..Default::default() };
     for (pixel, g) in gpu_pixels.iter().enumerate() {
-        let mut fresh = FilmPixel::default();
-        accumulate(&mut fresh, samples[8 * pixel..8 * pixel + 8].iter().map(|x| Vec3::new(x[0], x[1], x[2])));
-        let batch = strata::cpu::film::SampleBatch { mean: fresh.mean.into(), m2: fresh.m2.into(), luminance_m2: fresh.luminance_m2, count: fresh.sample_count };
-        let c = film_merge(prior, batch, fresh.dropped);
+        let mut batch = strata::cpu::film::SampleBatch::default();
+        let mut dropped = 0;
+        for (s, x) in samples[8 * pixel..8 * pixel + 8].iter().enumerate() {
+            let x = Vec3::new(x[0], x[1], x[2]);
+            if strata::cpu::film::is_accumulable(x) {
+                batch = strata::cpu::film::batch_add(batch, x, s as u32);
+            } else {
+                dropped += 1;
+            }
+        }
+        let c = film_merge(prior, batch, dropped);
         assert_eq!((g.sample_count, g.dropped), (c.sample_count, c.dropped), "pixel {pixel}: gpu {g:?} cpu {c:?}");
         for k in 0..3 {
             assert!(g.mean[k].is_finite() && g.m2[k].is_finite(), "pixel {pixel}: {g:?}");
@@ -65,6 +71,11 @@ fn nan_infinity_and_absurd_samples_are_handled_as_on_the_cpu() {
             assert!((g.m2[k] - c.m2[k]).abs() <= 1e-4 * c.m2[k].abs().max(1.0), "pixel {pixel}: gpu {g:?} cpu {c:?}");
         }
         assert!((g.luminance_m2 - c.luminance_m2).abs() <= 1e-4 * c.luminance_m2.abs().max(1.0), "pixel {pixel}: gpu {g:?} cpu {c:?}");
+        assert_eq!(g.even_count, c.even_count, "pixel {pixel}: gpu {g:?} cpu {c:?}");
+        assert!((g.even_luminance_m2 - c.even_luminance_m2).abs() <= 1e-4 * c.even_luminance_m2.abs().max(1.0), "pixel {pixel}: gpu {g:?} cpu {c:?}");
+        for k in 0..3 {
+            assert!((g.even_mean[k] - c.even_mean[k]).abs() <= 1e-5 * c.even_mean[k].abs().max(1.0), "pixel {pixel}: gpu {g:?} cpu {c:?}");
+        }
     }
 }
 
