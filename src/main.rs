@@ -131,8 +131,10 @@ struct RenderArgs {
     /// [default: the settings file's, else the opening instant].
     #[arg(long, value_name = "SECONDS")]
     shutter_close: Option<f32>,
-    /// Adaptive sampling: `confidence` stops each pixel once its confidence interval is narrow
-    /// enough (then --spp is the most a pixel takes, default 4096) [default: off].
+    /// Adaptive sampling (then --spp is the most a pixel takes, default 4096): `confidence` stops
+    /// each pixel once its confidence interval is narrow enough; `contrast` samples on where the
+    /// neighbourhood's contrast exceeds --contrast (Mitchell's two levels); `halves` stops by
+    /// Blender Cycles' half-buffer error [default: off].
     #[arg(long, value_enum, value_name = "MODE")]
     adaptive: Option<AdaptiveMode>,
     /// Confidence level of the per-pixel intervals (and of the `error` layer) [default: 0.95].
@@ -147,6 +149,13 @@ struct RenderArgs {
     /// Samples every pixel takes before adaptive sampling may stop it [default: 16].
     #[arg(long)]
     min_spp: Option<u32>,
+    /// Decide on the samples of even index and output the others: the stopping rule then cannot
+    /// bias the image (it holds half the samples).
+    #[arg(long)]
+    unbiased: bool,
+    /// The contrast mode's thresholds for red, green and blue [default: 0.4,0.3,0.6 (Mitchell's)].
+    #[arg(long, value_delimiter = ',', num_args = 3, value_name = "R,G,B")]
+    contrast: Option<Vec<f64>>,
     /// Per-pixel statistics to add to the EXR as layers: variance (of the mean, per channel),
     /// spp, error (the interval's half-width relative to the mean luminance), comma-separated.
     #[arg(long, value_enum, value_delimiter = ',')]
@@ -249,6 +258,8 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
         target_error: args.target_error,
         error_floor: args.error_floor,
         min_spp: args.min_spp,
+        unbiased: args.unbiased,
+        contrast: args.contrast.as_deref().map(|c| [c[0], c[1], c[2]]),
     };
     let job = Job::prepare(args.scene.as_deref(), &overrides).map_err(|e| e.to_string())?;
     let source = job.scene_path.as_ref().map_or("scenes/cornell-box.gltf".into(), |p| p.display().to_string());

@@ -13,14 +13,15 @@ struct FilmPixel {
     m2: vec3f,
     // Samples of this pixel left out: NaN, infinite, or too large to square.
     dropped: u32,
-    // M2 of the samples' luminance (its mean is the mean's luminance): the confidence in the
-    // pixel (src/render/confidence.rs) is judged on it.
-    luminance_m2: f32,
-    // The same for the samples of even index alone: one half of the samples, chosen before
-    // they are drawn, to judge the other half by (src/render/adaptive.rs).
-    even_luminance_m2: f32,
-    even_count: u32,
+    // The same statistics of the samples of even index alone: one half of the samples, chosen
+    // before they are drawn, to judge the other half by (src/render/adaptive.rs).
     even_mean: vec3f,
+    even_count: u32,
+    even_m2: vec3f,
+    // M2 of the samples' luminance (its mean is the mean's luminance), of all and of the even
+    // half: the confidence in the pixel (src/render/confidence.rs) is judged on it.
+    luminance_m2: f32,
+    even_luminance_m2: f32,
 }
 
 // Running statistics of some samples: Welford (1962) one sample at a time, Chan, Golub and
@@ -84,6 +85,7 @@ fn batch_add(batch: SampleBatch, x: vec3f, sample_index: u32) -> SampleBatch {
 
 fn film_merge(pixel: FilmPixel, batch: SampleBatch, dropped: u32) -> FilmPixel {
     let all = running_merge(Running(pixel.mean, pixel.m2, pixel.luminance_m2, pixel.sample_count), batch.all);
-    let even = running_merge(Running(pixel.even_mean, vec3f(0.0), pixel.even_luminance_m2, pixel.even_count), batch.even);
-    return FilmPixel(all.mean, all.count, all.m2, pixel.dropped + dropped, all.luminance_m2, even.luminance_m2, even.count, even.mean);
+    let even = running_merge(Running(pixel.even_mean, pixel.even_m2, pixel.even_luminance_m2, pixel.even_count), batch.even);
+    return FilmPixel(all.mean, all.count, all.m2, pixel.dropped + dropped, even.mean, even.count, even.m2, all.luminance_m2,
+                     even.luminance_m2);
 }

@@ -20,6 +20,6 @@ fn film_test(@builtin(global_invocation_id) id: vec3u) {
             dropped++;
         }
     }
-    let prior = FilmPixel(vec3f(0.5), 3u, vec3f(0.25), 1u, 0.2, 0.1, 2u, vec3f(0.4));
+    let prior = FilmPixel(vec3f(0.5), 3u, vec3f(0.25), 1u, vec3f(0.4), 2u, vec3f(0.1), 0.2, 0.1);
     pixels[id.x] = film_merge(prior, batch, dropped);
 }

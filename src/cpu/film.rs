@@ -60,16 +60,17 @@ pub fn batch_add(batch: SampleBatch, x: Vec3, sample_index: u32) -> SampleBatch 
 
 pub fn film_merge(pixel: FilmPixel, batch: SampleBatch, dropped: u32) -> FilmPixel {
     let all = running_merge(Running { mean: pixel.mean.into(), m2: pixel.m2.into(), luminance_m2: pixel.luminance_m2, count: pixel.sample_count }, batch.all);
-    let even = running_merge(Running { mean: pixel.even_mean.into(), m2: Vec3::ZERO, luminance_m2: pixel.even_luminance_m2, count: pixel.even_count }, batch.even);
+    let even = running_merge(Running { mean: pixel.even_mean.into(), m2: pixel.even_m2.into(), luminance_m2: pixel.even_luminance_m2, count: pixel.even_count }, batch.even);
     FilmPixel {
         mean: all.mean.to_array(),
         sample_count: all.count,
         m2: all.m2.to_array(),
         dropped: pixel.dropped + dropped,
+        even_mean: even.mean.to_array(),
+        even_count: even.count,
+        even_m2: even.m2.to_array(),
         luminance_m2: all.luminance_m2,
         even_luminance_m2: even.luminance_m2,
-        even_count: even.count,
-        even_mean: even.mean.to_array(),
         ..Default::default()
     }
 }

@@ -240,13 +240,14 @@ pub struct FilmPixel {
     pub sample_count: u32,
     pub m2: [f32; 3],
     pub dropped: u32,
-    pub luminance_m2: f32,
     /// The same statistics of the samples of even index alone (a half chosen before sampling).
-    pub even_luminance_m2: f32,
-    pub even_count: u32,
-    pub _padding0: u32,
     pub even_mean: [f32; 3],
-    pub _padding1: u32,
+    pub even_count: u32,
+    pub even_m2: [f32; 3],
+    /// M2 of the luminance, of all samples and of the even half.
+    pub luminance_m2: f32,
+    pub even_luminance_m2: f32,
+    pub _padding: [u32; 3],
 }
 
 /// `shaders/wavefront/state.wgsl`: queue counters and the running ray statistics (storage).

@@ -7,6 +7,15 @@
 //! chi-squared confidence limit of the standard deviation (Lee, Redner and Uselton 1985), so a
 //! pixel whose few samples happen to agree is not taken at its word. Unconverged pixels dilate to
 //! their eight neighbours: a stopped region cannot hide a lone firefly next to it.
+//!
+//! `contrast` is Mitchell's (1987) two levels: after the first samples, pixels whose 3 x 3
+//! neighbourhood's contrast (Imax - Imin) / (Imax + Imin) exceeds a per-channel threshold in any
+//! channel are sampled on to the maximum, in one decision; the rest stop. `halves` is Blender
+//! Cycles' estimate from two half buffers: the error sum_c |A_c - I_c| / (1e-4 + sqrt(sum_c I_c))
+//! of the even half A against the whole I, below the target.
+//!
+//! Deciding on the samples one averages biases the image (Kirk and Arvo 1991). `unbiased`
+//! decides on the samples of even index and outputs the others, which the decision never saw.
 
 use super::confidence::IntervalTable;
 use crate::cpu::color::luminance;
@@ -21,6 +30,10 @@ pub enum AdaptiveMode {
     Off,
     /// Sequential: a pixel stops once its confidence interval is narrower than the target.
     Confidence,
+    /// Mitchell's two levels: where the neighbourhood's contrast exceeds a threshold, sample on.
+    Contrast,
+    /// Blender Cycles' half-buffer error below the target.
+    Halves,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -35,11 +48,18 @@ pub struct AdaptiveSettings {
     pub error_floor: f64,
     /// Samples every pixel takes before it may stop.
     pub min_spp: u32,
+    /// Decide on the samples of even index, output the others.
+    pub unbiased: bool,
+    /// The contrast mode's thresholds, red, green, blue.
+    pub contrast: [f64; 3],
 }
+
+/// Mitchell's thresholds (1987), set by eye for the eye's sensitivity to each channel.
+pub const MITCHELL_CONTRAST: [f64; 3] = [0.4, 0.3, 0.6];
 
 impl Default for AdaptiveSettings {
     fn default() -> Self {
-        AdaptiveSettings { mode: AdaptiveMode::Off, confidence: 0.95, target_error: 0.02, error_floor: 1e-3, min_spp: 16 }
+        AdaptiveSettings { mode: AdaptiveMode::Off, confidence: 0.95, target_error: 0.02, error_floor: 1e-3, min_spp: 16, unbiased: false, contrast: MITCHELL_CONTRAST }
     }
 }
 
@@ -56,6 +76,15 @@ impl AdaptiveSettings {
         }
         if self.min_spp < 2 {
             return Err(format!("--min-spp must be at least 2 (a variance needs two samples), not {}", self.min_spp));
+        }
+        if self.unbiased && self.min_spp < 4 {
+            return Err(format!("--unbiased decides on half the samples: --min-spp must be at least 4, not {}", self.min_spp));
+        }
+        if self.unbiased && self.mode == AdaptiveMode::Halves {
+            return Err("the halves mode judges each pixel by both halves of its samples: --unbiased does not apply".into());
+        }
+        if !self.contrast.iter().all(|&c| c > 0.0 && c < 1.0) {
+            return Err(format!("--contrast thresholds must be between 0 and 1 (exclusive), not {:?}", self.contrast));
         }
         Ok(())
     }
@@ -100,30 +129,66 @@ pub struct Decision {
     pub worst: f64,
 }
 
-impl AdaptiveSettings {
-    /// Whether a pixel's estimate meets the target, and how far its guarded half-width is from
-    /// what it may be (below 1: met).
-    fn judge(&self, pixel: &FilmPixel, table: &mut IntervalTable) -> f64 {
-        if pixel.sample_count < self.min_spp {
-            return f64::INFINITY;
+/// One half of a pixel's samples as a pixel of its own: those of even index, or the others (the
+/// whole less the even half, Chan's merge run backwards in f64).
+pub fn half(pixel: &FilmPixel, even: bool) -> FilmPixel {
+    if even {
+        return FilmPixel { mean: pixel.even_mean, sample_count: pixel.even_count, m2: pixel.even_m2, luminance_m2: pixel.even_luminance_m2, ..Default::default() };
+    }
+    let (n, na) = (pixel.sample_count as f64, pixel.even_count as f64);
+    let nb = n - na;
+    if nb <= 0.0 {
+        return FilmPixel::default();
+    }
+    let channel = |whole: [f32; 3], part: [f32; 3], m2: [f32; 3], part_m2: [f32; 3]| {
+        let mut mean = [0.0f32; 3];
+        let mut rest = [0.0f32; 3];
+        for c in 0..3 {
+            let mb = (n * whole[c] as f64 - na * part[c] as f64) / nb;
+            let delta = mb - part[c] as f64;
+            mean[c] = mb as f32;
+            rest[c] = (m2[c] as f64 - part_m2[c] as f64 - delta * delta * na * nb / n).max(0.0) as f32;
         }
-        match pixel_estimate(pixel, table) {
-            None => f64::INFINITY,
-            Some(e) => {
-                let allowed = (self.target_error * e.mean.abs()).max(self.error_floor);
-                if e.guarded_half_width == 0.0 { 0.0 } else { e.guarded_half_width / allowed }
-            }
-        }
+        (mean, rest)
+    };
+    let (mean, m2) = channel(pixel.mean, pixel.even_mean, pixel.m2, pixel.even_m2);
+    let delta_y = luminance(Vec3::from(mean)) as f64 - luminance(Vec3::from(pixel.even_mean)) as f64;
+    let luminance_m2 = (pixel.luminance_m2 as f64 - pixel.even_luminance_m2 as f64 - delta_y * delta_y * na * nb / n).max(0.0) as f32;
+    FilmPixel { mean, sample_count: nb as u32, m2, luminance_m2, ..Default::default() }
+}
+
+/// Decides pass by pass which pixels take more samples.
+pub struct Controller {
+    pub settings: AdaptiveSettings,
+    intervals: IntervalTable,
+    /// The contrast mode's second level, fixed at its one decision.
+    second_level: Option<Vec<bool>>,
+}
+
+impl Controller {
+    pub fn new(settings: AdaptiveSettings) -> Controller {
+        Controller { settings, intervals: IntervalTable::new(settings.confidence), second_level: None }
     }
 
-    /// The pixels that need more samples: the unconverged ones and their neighbours, except those
-    /// that have taken `max_spp` already.
-    pub fn decide(&self, film: &[FilmPixel], width: u32, height: u32, max_spp: u32, table: &mut IntervalTable) -> Decision {
-        let (w, h) = (width as usize, height as usize);
-        let ratios: Vec<f64> = film.iter().map(|p| self.judge(p, table)).collect();
+    /// The pixels (of the whole film, each pixel's statistics of all its samples) that need more
+    /// samples: the unconverged ones and their neighbours, but none that has taken `max_spp`.
+    pub fn decide(&mut self, film: &[FilmPixel], width: u32, height: u32, max_spp: u32) -> Decision {
+        let judged: Vec<FilmPixel> = if self.settings.unbiased { film.iter().map(|p| half(p, true)).collect() } else { film.to_vec() };
+        let ratios = match self.settings.mode {
+            AdaptiveMode::Off => vec![0.0; film.len()],
+            AdaptiveMode::Confidence => judged.iter().map(|p| self.confidence_ratio(p)).collect(),
+            AdaptiveMode::Halves => film.iter().map(|p| halves_error(p) / self.settings.target_error).collect(),
+            AdaptiveMode::Contrast => {
+                let ratios = contrast_ratios(&judged, width as usize, height as usize, self.settings.contrast);
+                // Mitchell's two levels: the one test after the first samples decides for good.
+                let failed = self.second_level.get_or_insert_with(|| ratios.iter().map(|&r| r > 1.0).collect());
+                ratios.iter().zip(failed.iter()).map(|(&r, &f)| if f { r.max(1.0 + f64::EPSILON) } else { r.min(1.0) }).collect()
+            }
+        };
         let unconverged: Vec<bool> = ratios.iter().map(|&r| r > 1.0).collect();
         let converged = unconverged.iter().filter(|&&u| !u).count();
         let worst = ratios.iter().copied().filter(|&r| r > 1.0).fold(0.0, f64::max);
+        let (w, h) = (width as usize, height as usize);
         let mut active = Vec::new();
         for y in 0..h {
             for x in 0..w {
@@ -139,6 +204,52 @@ impl AdaptiveSettings {
         }
         Decision { active, converged, worst }
     }
+
+    /// The guarded half-width over what the pixel may have (at most 1: converged).
+    fn confidence_ratio(&mut self, pixel: &FilmPixel) -> f64 {
+        let s = &self.settings;
+        let minimum = if s.unbiased { s.min_spp / 2 } else { s.min_spp };
+        if pixel.sample_count < minimum {
+            return f64::INFINITY;
+        }
+        match pixel_estimate(pixel, &mut self.intervals) {
+            None => f64::INFINITY,
+            Some(e) if e.guarded_half_width == 0.0 => 0.0,
+            Some(e) => e.guarded_half_width / (s.target_error * e.mean.abs()).max(s.error_floor),
+        }
+    }
+}
+
+/// Blender Cycles' adaptive-sampling error of a pixel: the even half A against the whole I,
+/// sum_c |A_c - I_c| / (1e-4 + sqrt(sum_c I_c)).
+pub fn halves_error(pixel: &FilmPixel) -> f64 {
+    let difference: f64 = (0..3).map(|c| (pixel.even_mean[c] as f64 - pixel.mean[c] as f64).abs()).sum();
+    let total: f64 = pixel.mean.iter().map(|&c| c as f64).sum();
+    difference / (1e-4 + total.max(0.0).sqrt())
+}
+
+/// Each pixel's largest contrast over its 3 x 3 neighbourhood, per channel over that channel's
+/// threshold.
+fn contrast_ratios(film: &[FilmPixel], w: usize, h: usize, thresholds: [f64; 3]) -> Vec<f64> {
+    let mut out = vec![0.0; film.len()];
+    for y in 0..h {
+        for x in 0..w {
+            let mut ratio = 0.0f64;
+            for (c, threshold) in thresholds.iter().enumerate() {
+                let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+                for ny in y.saturating_sub(1)..(y + 2).min(h) {
+                    for nx in x.saturating_sub(1)..(x + 2).min(w) {
+                        let v = film[ny * w + nx].mean[c] as f64;
+                        (lo, hi) = (lo.min(v), hi.max(v));
+                    }
+                }
+                let contrast = if hi + lo > 0.0 { (hi - lo) / (hi + lo) } else { 0.0 };
+                ratio = ratio.max(contrast / threshold);
+            }
+            out[y * w + x] = ratio;
+        }
+    }
+    out
 }
 
 /// The optional EXR layers of per-pixel statistics.

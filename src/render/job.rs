@@ -38,6 +38,8 @@ pub struct Overrides {
     pub target_error: Option<f64>,
     pub error_floor: Option<f64>,
     pub min_spp: Option<u32>,
+    pub unbiased: bool,
+    pub contrast: Option<[f64; 3]>,
 }
 
 pub struct Job {
@@ -103,6 +105,8 @@ impl Job {
             target_error: overrides.target_error.or(file.target_error).unwrap_or(defaults.target_error),
             error_floor: overrides.error_floor.or(file.error_floor).unwrap_or(defaults.error_floor),
             min_spp: overrides.min_spp.or(file.min_spp).unwrap_or(defaults.min_spp),
+            unbiased: overrides.unbiased || file.unbiased.unwrap_or(defaults.unbiased),
+            contrast: overrides.contrast.or(file.contrast).unwrap_or(defaults.contrast),
         };
         let default_spp = if adaptive.mode == AdaptiveMode::Off { DEFAULT_SPP } else { DEFAULT_ADAPTIVE_MAX_SPP };
         let render_settings = RenderSettings {

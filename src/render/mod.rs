@@ -241,7 +241,7 @@ pub fn render(
     };
     let footprint_spread = scene.footprint_spread(settings.height, settings.spp);
     let adaptive = settings.adaptive;
-    let mut intervals = confidence::IntervalTable::new(adaptive.confidence);
+    let mut controller = adaptive::Controller::new(adaptive);
     // Every pixel takes this many samples; adaptive sampling decides on the rest.
     let uniform_spp = match adaptive.mode {
         AdaptiveMode::Off => settings.spp,
@@ -276,7 +276,7 @@ pub fn render(
     while adaptive.mode != AdaptiveMode::Off && !out_of_time(&state) {
         let pass_start = Instant::now();
         let film = backend.film()?;
-        let decision = adaptive.decide(&film, settings.width, settings.height, settings.spp, &mut intervals);
+        let decision = controller.decide(&film, settings.width, settings.height, settings.spp);
         let list: Vec<[u32; 2]> = decision.active.iter().map(|&p| [p, film[p as usize].sample_count + film[p as usize].dropped]).collect();
         state.decision = Some(decision);
         if list.is_empty() {
@@ -313,6 +313,8 @@ pub fn render(
         Backend::Cpu { film, rays } => (film, rays, None),
     };
     let dropped_samples = film.iter().map(|p| p.dropped as u64).sum();
+    // The image of the samples no decision saw.
+    let film = if adaptive.unbiased && adaptive.mode != AdaptiveMode::Off { film.iter().map(|p| adaptive::half(p, false)).collect() } else { film };
     Ok(RenderOutput {
         width: settings.width,
         height: settings.height,

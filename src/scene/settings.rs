@@ -33,11 +33,13 @@
 //! depth_of_field = true        # false renders a pinhole image whatever the aperture
 //! motion_blur = true
 //! [adaptive]
-//! mode = "confidence"          # off | confidence
+//! mode = "confidence"          # off | confidence | contrast | halves
 //! confidence = 0.95
-//! target_error = 0.02          # relative half-width of the interval
+//! target_error = 0.02          # relative half-width of the interval (halves: Cycles' error)
 //! error_floor = 0.001          # absolute half-width (luminance) enough for dark pixels
 //! min_spp = 16
+//! unbiased = false             # decide on the even samples, output the odd ones
+//! contrast = [0.4, 0.3, 0.6]   # per-channel thresholds of the contrast mode
 //! ```
 
 use super::SceneError;
@@ -142,6 +144,8 @@ pub struct AdaptiveSettingsFile {
     pub target_error: Option<f64>,
     pub error_floor: Option<f64>,
     pub min_spp: Option<u32>,
+    pub unbiased: Option<bool>,
+    pub contrast: Option<[f64; 3]>,
 }
 
 impl Settings {

@@ -38,19 +38,28 @@ fn coverage(film: &[FilmPixel], truth: f64, confidence: f64) -> (f64, f64, f64) 
 /// Calibration: at 95% confidence the true value lies within a pixel's estimated interval for
 /// 90% to 99% of the pixels, with a fixed sample count and when each pixel stops by the
 /// confidence rule; the rule's bias (stopping on the samples it averages, Kirk and Arvo 1991) is
-/// measured and small against the target: below a fifth of the target error.
+/// measured and small against the target: below a fifth of the target error. Deciding on the
+/// even samples and showing the odd ones (`unbiased`), the bias is zero within 4 standard errors.
 pub fn check_error_is_calibrated(render: Renderer) {
     let (data, truth) = known_pixels();
     let base = RenderSettings { width: 32, height: 32, max_depth: 1, seed: 21, ..Default::default() };
     let adaptive = AdaptiveSettings { mode: AdaptiveMode::Confidence, target_error: 0.05, ..Default::default() };
-    for (name, settings) in [("64 spp", RenderSettings { spp: 64, ..base.clone() }), ("confidence", RenderSettings { spp: 4096, adaptive, ..base.clone() })] {
+    let unbiased = AdaptiveSettings { unbiased: true, ..adaptive };
+    for (name, settings) in [
+        ("64 spp", RenderSettings { spp: 64, ..base.clone() }),
+        ("confidence", RenderSettings { spp: 4096, adaptive, ..base.clone() }),
+        ("confidence, unbiased", RenderSettings { spp: 4096, adaptive: unbiased, ..base.clone() }),
+    ] {
         let film = render(&data, &settings);
         let (covered, bias, spread) = coverage(&film, truth, 0.95);
         let spp = film.iter().map(|p| p.sample_count as f64).sum::<f64>() / film.len() as f64;
         eprintln!("{name}: {:.1}% of the intervals hold the truth {truth:.5}; bias {bias:+.2e} +- {spread:.1e} ({:+.3}% of the truth); {spp:.1} spp on average", 100.0 * covered, 100.0 * bias / truth);
         assert!((0.90..=0.99).contains(&covered), "{name}: {:.1}% of the 95% intervals hold the truth", 100.0 * covered);
         assert!(bias.abs() < 0.2 * adaptive.target_error * truth, "{name}: bias {bias:e} against the truth {truth}");
-        if settings.adaptive.mode == AdaptiveMode::Confidence {
+        if settings.adaptive.unbiased {
+            assert!(bias.abs() < 4.0 * spread, "{name}: bias {bias:e} +- {spread:e}");
+        }
+        if settings.adaptive.mode == AdaptiveMode::Confidence && !settings.adaptive.unbiased {
             let mut table = IntervalTable::new(0.95);
             for (i, p) in film.iter().enumerate() {
                 let e = pixel_estimate(p, &mut table).unwrap();
@@ -92,4 +101,55 @@ pub fn check_adaptive_pixels_continue_their_streams(render: Renderer) {
             }
         }
     }
+}
+
+/// Mitchell's two levels: on the light's edge against the black beyond it, the pixels whose
+/// neighbourhood's contrast exceeds the thresholds (and their neighbours) are sampled to the
+/// maximum and every other pixel stops at the first level: two sample counts, no others, and
+/// the maximum where the light's edge is. The halves mode stops every pixel below the maximum
+/// only once Cycles' error is below the target.
+pub fn check_contrast_and_halves_modes(render: Renderer) {
+    use strata::render::adaptive::halves_error;
+    let (width, height) = (16, 16);
+    let light = quad(Vec3::new(0.0, 0.0, 0.8), Vec3::Y * 1.2, Vec3::X * 0.5, 1);
+    let emitter = Material { base_color: Vec3::ZERO, emission: Vec3::ONE, double_sided: true, ..Default::default() };
+    let mut scene = floor_under("light in view", light, emitter);
+    scene.camera = strata::scene::Camera::look_at("up", Vec3::new(0.0, 0.0, 0.1), Vec3::new(0.0, 0.0, 0.8), Vec3::X, 1.6);
+    let data = SceneData::new(&scene, width, height);
+    let contrast = AdaptiveSettings { mode: AdaptiveMode::Contrast, ..Default::default() };
+    let settings = RenderSettings { width, height, spp: 256, max_depth: 1, seed: 4, adaptive: contrast, ..Default::default() };
+    let film = render(&data, &settings);
+    let mut levels: Vec<u32> = film.iter().map(|p| p.sample_count).collect();
+    let at_max = levels.iter().filter(|&&n| n == 256).count();
+    levels.sort();
+    levels.dedup();
+    eprintln!("contrast: {at_max} of {} pixels at the second level; sample counts {levels:?}", film.len());
+    assert_eq!(levels, [16, 256], "two levels");
+    // The light fills the middle of the view: its edge pixels are bright beside dark ones.
+    let edge = |i: usize| {
+        let (x, y) = (i % width as usize, i / width as usize);
+        let lit = |x: usize, y: usize| film[y * width as usize + x].mean[0] > 0.5;
+        (x.saturating_sub(1)..(x + 2).min(16)).any(|nx| (y.saturating_sub(1)..(y + 2).min(16)).any(|ny| lit(nx, ny) != lit(x, y)))
+    };
+    for (i, p) in film.iter().enumerate().filter(|&(i, _)| edge(i)) {
+        assert_eq!(p.sample_count, 256, "pixel {i} on the light's edge: {p:?}");
+    }
+    // Pixels two or more away from any change (their 5 x 5 neighbourhood uniform) stop at once.
+    let uniform = |i: usize| {
+        let (x, y, w) = (i % width as usize, i / width as usize, width as usize);
+        (y.saturating_sub(2)..(y + 3).min(16)).all(|ny| (x.saturating_sub(2)..(x + 3).min(16)).all(|nx| film[ny * w + nx].mean == film[i].mean))
+    };
+    let interior: Vec<usize> = (0..film.len()).filter(|&i| uniform(i)).collect();
+    assert!(interior.len() >= 32, "the scene should have uniform regions: {}", interior.len());
+    for i in interior {
+        assert_eq!(film[i].sample_count, 16, "pixel {i}, far from any edge: {:?}", film[i]);
+    }
+    let halves = AdaptiveSettings { mode: AdaptiveMode::Halves, target_error: 0.05, ..Default::default() };
+    let film = render(&data, &RenderSettings { adaptive: halves, spp: 1024, ..settings });
+    for (i, p) in film.iter().enumerate() {
+        assert!(p.sample_count == 1024 || halves_error(p) <= 0.05, "pixel {i} stopped at {} samples with Cycles' error {}", p.sample_count, halves_error(p));
+    }
+    let stopped = film.iter().filter(|p| p.sample_count < 1024).count();
+    eprintln!("halves: {stopped} of {} pixels stopped early", film.len());
+    assert!(stopped > 0);
 }

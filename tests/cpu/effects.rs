@@ -209,3 +209,8 @@ fn the_error_estimate_is_calibrated_and_the_stopping_rule_nearly_unbiased() {
 fn adaptive_pixels_continue_their_own_sample_streams() {
     crate::common::adaptive::check_adaptive_pixels_continue_their_streams(&cpu);
 }
+
+#[test]
+fn contrast_samples_on_at_two_levels_and_halves_stop_by_cycles_error() {
+    crate::common::adaptive::check_contrast_and_halves_modes(&cpu);
+}

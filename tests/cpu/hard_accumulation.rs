@@ -127,3 +127,22 @@ fn no_bsdf_sample_returns_more_energy_than_it_received() {
         assert!(reflectance <= 1.0 + 1e-5 && reflectance > 0.99, "normal {n}: reflectance {reflectance}");
     }
 }
+
+#[test]
+fn the_odd_half_is_the_whole_less_the_even_half() {
+    // Statistics of the samples of odd index, recovered from the whole and the even half,
+    // equal those accumulated from the odd samples alone (to f32 rounding of the inputs).
+    use strata::render::adaptive::half;
+    let values: Vec<Vec3> = (0..301).map(|i| Vec3::new((i * 37 % 101) as f32 / 7.0, (i % 5) as f32, 100.0 + (i * 13 % 17) as f32)).collect();
+    let mut whole = FilmPixel::default();
+    accumulate(&mut whole, 0, values.iter().copied());
+    let mut odd = FilmPixel::default();
+    accumulate(&mut odd, 0, values.iter().copied().skip(1).step_by(2));
+    let recovered = half(&whole, false);
+    assert_eq!((recovered.sample_count, half(&whole, true).sample_count), (150, 151));
+    for c in 0..3 {
+        assert!((recovered.mean[c] - odd.mean[c]).abs() <= 1e-5 * odd.mean[c].abs(), "mean {c}: {recovered:?} against {odd:?}");
+        assert!((recovered.m2[c] - odd.m2[c]).abs() <= 1e-3 * odd.m2[c].abs(), "m2 {c}: {recovered:?} against {odd:?}");
+    }
+    assert!((recovered.luminance_m2 - odd.luminance_m2).abs() <= 1e-3 * odd.luminance_m2, "{recovered:?} against {odd:?}");
+}

@@ -25,7 +25,7 @@ fn rust_layouts() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> {
         layout!(Hit { t, b1, b2, triangle }),
         layout!(ShadowRayWorkItem { origin, path, direction, t_max, contribution }),
         layout!(PathState { throughput, filter_weight, radiance, time }),
-        layout!(FilmPixel { mean, sample_count, m2, dropped, luminance_m2, even_luminance_m2, even_count, even_mean }),
+        layout!(FilmPixel { mean, sample_count, m2, dropped, even_mean, even_count, even_m2, luminance_m2, even_luminance_m2 }),
         layout!(QueueCounters { depth, ray_count, hit_count, escaped_count, shadow_count, extension_rays, shadow_rays }),
     ]
 }

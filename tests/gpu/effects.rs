@@ -233,3 +233,9 @@ fn adaptive_sampling_gives_each_pixel_the_samples_the_cpu_gives_it() {
         }
     }
 }
+
+#[test]
+fn contrast_samples_on_at_two_levels_and_halves_stop_by_cycles_error() {
+    let Some(gpu) = context() else { return };
+    crate::common::adaptive::check_contrast_and_halves_modes(&on(&gpu));
+}

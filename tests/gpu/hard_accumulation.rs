@@ -51,7 +51,7 @@ fn nan_infinity_and_absurd_samples_are_handled_as_on_the_cpu() {
         }
     }
     let gpu_pixels: Vec<FilmPixel> = run_test_kernel(&gpu, "test/film_test.wgsl", "film_test", &samples, 64, FilmPixel::default(), &KernelData::default()).unwrap();
-    let prior = FilmPixel { mean: [0.5; 3], sample_count: 3, m2: [0.25; 3], dropped: 1, luminance_m2: 0.2, even_luminance_m2: 0.1, even_count: 2, even_mean: [0.4; 3], ..Default::default() };
+    let prior = FilmPixel { mean: [0.5; 3], sample_count: 3, m2: [0.25; 3], dropped: 1, even_mean: [0.4; 3], even_count: 2, even_m2: [0.1; 3], luminance_m2: 0.2, even_luminance_m2: 0.1, ..Default::default() };
     for (pixel, g) in gpu_pixels.iter().enumerate() {
         let mut batch = strata::cpu::film::SampleBatch::default();
         let mut dropped = 0;
@@ -75,6 +75,7 @@ fn nan_infinity_and_absurd_samples_are_handled_as_on_the_cpu() {
         assert!((g.even_luminance_m2 - c.even_luminance_m2).abs() <= 1e-4 * c.even_luminance_m2.abs().max(1.0), "pixel {pixel}: gpu {g:?} cpu {c:?}");
         for k in 0..3 {
             assert!((g.even_mean[k] - c.even_mean[k]).abs() <= 1e-5 * c.even_mean[k].abs().max(1.0), "pixel {pixel}: gpu {g:?} cpu {c:?}");
+            assert!((g.even_m2[k] - c.even_m2[k]).abs() <= 1e-4 * c.even_m2[k].abs().max(1.0), "pixel {pixel}: gpu {g:?} cpu {c:?}");
         }
     }
 }
