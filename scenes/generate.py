@@ -17,6 +17,9 @@ motion-blur.gltf  A box sliding sideways and a bar spinning a quarter turn (glTF
 materials.gltf    Two rows of spheres on a floor, roughness 0.05 to 1 from left to right: gold-coloured
                   metal at the back, red plastic (a diffuse base under a specular coat) in front;
                   lit by sky.exr (materials.toml).
+mixed-difficulty.gltf  A bright wall under a large light beside a dim, shadowed corner behind a
+                  partition, holding a glossy box on a glossy floor: easy and hard pixels in one
+                  image, for adaptive sampling (mixed-difficulty.toml; cargo xtask bench).
 slanted-edge.gltf An emitting half-plane, its edge 5 degrees off the vertical, seen head-on: the
                   edge response of each pixel filter.
 hard/cornell-tiny.gltf   The Cornell box 1e-4 times as large (0.55 mm across), at the origin.
@@ -394,6 +397,33 @@ def materials_scene():
     return gltf_document(meshes, materials, look_from("front", [0, 3.0, 4.2], [0, 0.2, -0.1], 38, aspect=2.0))
 
 
+def mixed_difficulty():
+    """Left: a wall and floor under a light (easy). Right, behind a partition: a corner the light
+    reaches only by bouncing, with a glossy floor and a glossy box (hard)."""
+    grey_floor = [[-3, 0, -3], [0.5, 0, -3], [0.5, 0, 1.5], [-3, 0, 1.5]]
+    glossy_floor = [[0.5, 0, -3], [3, 0, -3], [3, 0, 1.5], [0.5, 0, 1.5]]
+    back = [[-3, 0, -3], [-3, 3, -3], [3, 3, -3], [3, 0, -3]]
+    right = [[3, 0, -3], [3, 3, -3], [3, 3, 1.5], [3, 0, 1.5]]
+    partition = box_quads([0.45, 0, -3], [0.55, 2.2, -0.9])
+    light = [[-2.2, 2.9, -2.6], [0.2, 2.9, -2.6], [0.2, 2.9, -1.2], [-2.2, 2.9, -1.2]]
+    box_centre = [1.8, 0.35, -2.2]
+    towards = lambda n: (lambda c: n)
+    meshes = [quads_mesh("floor", 0, [grey_floor], towards([0, 1, 0]), scale=1),
+              quads_mesh("glossy floor", 2, [glossy_floor], towards([0, 1, 0]), scale=1),
+              quads_mesh("back wall", 0, [back], towards([0, 0, 1]), scale=1),
+              quads_mesh("right wall", 0, [right], towards([-1, 0, 0]), scale=1),
+              quads_mesh("partition", 0, partition, lambda c: sub(c, [0.5, 1.5, -1.8]), scale=1),
+              quads_mesh("glossy box", 3, box_quads([1.4, 0, -2.6], [2.2, 0.7, -1.8]), lambda c: sub(c, box_centre), scale=1),
+              quads_mesh("light", 1, [light], towards([0, -1, 0]), scale=1)]
+    materials = [grey("grey", 0.7), grey("light", 0.8, [1, 1, 1], 5.0),
+                 {"name": "glossy floor", "glossy": True,
+                  "pbrMetallicRoughness": {"baseColorFactor": [0.6, 0.6, 0.65, 1], "metallicFactor": 1, "roughnessFactor": 0.3}},
+                 {"name": "glossy box", "glossy": True,
+                  "pbrMetallicRoughness": {"baseColorFactor": [0.8, 0.3, 0.2, 1], "metallicFactor": 0, "roughnessFactor": 0.2}}]
+    camera = look_from("front", [0, 1.6, 4.5], [0, 1.1, -2], 48, aspect=4 / 3)
+    return gltf_document(meshes, materials, camera, ["KHR_materials_emissive_strength"])
+
+
 def environment_scene():
     """A sphere and a box on a floor, for the sky map: sun shadows and sky light."""
     verts, faces = icosphere(3)
@@ -414,6 +444,7 @@ for name, doc in [("cornell-box", cornell_box()), ("furnace", furnace()),
                   ("soft-shadows", soft_shadows()), ("punctual-lights", punctual_lights()),
                   ("slanted-edge", slanted_edge()), ("environment", environment_scene()),
                   ("motion-blur", motion_blur()), ("materials", materials_scene()),
+                  ("mixed-difficulty", mixed_difficulty()),
                   ("hard/cornell-tiny", cornell_box(scale=1e-6)),
                   ("hard/cornell-huge", cornell_box(scale=1e3, offset=(1e5, 1e5, 1e5)))]:
     with open(os.path.join(HERE, name + ".gltf"), "w") as f:

@@ -191,6 +191,24 @@ struct BenchArgs {
     /// Samples per pixel of the CPU reference render.
     #[arg(long, default_value_t = 8)]
     cpu_spp: u32,
+    /// The scene adaptive sampling is measured on (uniform against adaptive, equal time and
+    /// equal error).
+    #[arg(long, default_value = "scenes/mixed-difficulty.toml")]
+    adaptive_scene: PathBuf,
+    /// Run only this part of the bench [default: all of them].
+    #[arg(long, value_enum)]
+    only: Option<BenchPart>,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum BenchPart {
+    /// Samples and rays per second, GPU and CPU, and the time to a first image.
+    Throughput,
+    Samplers,
+    Effects,
+    Adaptive,
+    /// GPU time by wavefront stage.
+    Stages,
 }
 
 fn main() -> ExitCode {
@@ -369,18 +387,39 @@ fn run_bench(args: BenchArgs) -> Result<(), String> {
     let data = SceneData::new(&loaded.scene, settings.width, settings.height);
     let context = GpuContext::new().map_err(|e| e.to_string())?;
     let setup = start.elapsed();
+    let part = |p: BenchPart| args.only.is_none_or(|only| only == p);
+    if part(BenchPart::Throughput) {
+        bench_throughput(&context, &loaded.scene.name, &data, &settings, args.cpu_spp, setup)?;
+    }
+    if part(BenchPart::Samplers) {
+        bench_samplers(&context, &settings)?;
+    }
+    if part(BenchPart::Effects) {
+        bench_effects(&context, &loaded.scene, &settings)?;
+    }
+    if part(BenchPart::Adaptive) {
+        bench_adaptive(&context, &args.adaptive_scene)?;
+    }
+    if part(BenchPart::Stages) {
+        bench_stages(&context, &data, &settings)?;
+    }
+    Ok(())
+}
+
+/// Samples and rays per second on both devices, and the cold start to a first image.
+fn bench_throughput(context: &GpuContext, name: &str, data: &SceneData, settings: &RenderSettings, cpu_spp: u32, setup: std::time::Duration) -> Result<(), String> {
     // Cold: device, pipelines and the first pass, as a user's first render sees them.
-    let cold = render::render(&data, &RenderSettings { spp: settings.samples_per_pass(), ..settings.clone() }, Device::Gpu, Some(&context), |_| {})
+    let cold = render::render(data, &RenderSettings { spp: settings.samples_per_pass(), ..settings.clone() }, Device::Gpu, Some(context), |_| {})
         .map_err(|e| e.to_string())?;
-    let gpu = render::render(&data, &settings, Device::Gpu, Some(&context), |_| {}).map_err(|e| e.to_string())?;
-    let cpu_settings = RenderSettings { spp: args.cpu_spp, ..settings.clone() };
-    let cpu = render::render(&data, &cpu_settings, Device::Cpu, None, |_| {}).map_err(|e| e.to_string())?;
-    let report = |name: &str, r: &RenderOutput| {
+    let gpu = render::render(data, settings, Device::Gpu, Some(context), |_| {}).map_err(|e| e.to_string())?;
+    let cpu_settings = RenderSettings { spp: cpu_spp, ..settings.clone() };
+    let cpu = render::render(data, &cpu_settings, Device::Cpu, None, |_| {}).map_err(|e| e.to_string())?;
+    let report = |device: &str, r: &RenderOutput| {
         let seconds = r.elapsed.as_secs_f64();
         let samples = r.spp as f64 * (r.width * r.height) as f64;
         let rays = (r.rays.camera + r.rays.extension + r.rays.shadow) as f64;
         println!(
-            "{name:4} {:>9.3} M samples/s {:>9.3} M rays/s  ({:.2} rays/sample: camera {}, extension {}, shadow {}; {} spp in {:.2} s) on {}",
+            "{device:4} {:>9.3} M samples/s {:>9.3} M rays/s  ({:.2} rays/sample: camera {}, extension {}, shadow {}; {} spp in {:.2} s) on {}",
             samples / seconds / 1e6,
             rays / seconds / 1e6,
             rays / samples,
@@ -393,7 +432,7 @@ fn run_bench(args: BenchArgs) -> Result<(), String> {
         );
         (samples / seconds, rays / seconds)
     };
-    println!("scene {} at {}x{}, max depth {}", loaded.scene.name, settings.width, settings.height, settings.max_depth);
+    println!("scene {name} at {}x{}, max depth {}", settings.width, settings.height, settings.max_depth);
     let (gpu_samples, gpu_rays) = report("gpu", &gpu);
     let (cpu_samples, cpu_rays) = report("cpu", &cpu);
     println!("gpu/cpu ratio: {:.2}x samples/s, {:.2}x rays/s", gpu_samples / cpu_samples, gpu_rays / cpu_rays);
@@ -403,12 +442,14 @@ fn run_bench(args: BenchArgs) -> Result<(), String> {
         setup.as_secs_f64(),
         cold.time_to_first_pass.as_secs_f64()
     );
-    bench_samplers(&context, &settings)?;
-    bench_effects(&context, &loaded.scene, &settings)?;
-    // Where the GPU time goes, from timestamp queries around every dispatch (a separate render:
-    // the readback after every batch would slow the timed one).
+    Ok(())
+}
+
+/// Where the GPU time goes, from timestamp queries around every dispatch (a render of its own:
+/// the readback after every batch would slow a timed one).
+fn bench_stages(context: &GpuContext, data: &SceneData, settings: &RenderSettings) -> Result<(), String> {
     if context.has_timestamps() {
-        let profiled = render::render(&data, &RenderSettings { profile_stages: true, ..settings }, Device::Gpu, Some(&context), |_| {})
+        let profiled = render::render(data, &RenderSettings { profile_stages: true, ..settings.clone() }, Device::Gpu, Some(context), |_| {})
             .map_err(|e| e.to_string())?;
         let times = profiled.stage_times.expect("profiling was enabled");
         let total: f64 = times.iter().map(|t| t.as_secs_f64()).sum();
@@ -555,6 +596,89 @@ fn bench_effects(context: &GpuContext, scene: &scene::Scene, settings: &RenderSe
         let per_sample = (out.elapsed - out.time_to_first_pass).as_secs_f64() / samples;
         let plain = *plain_time.get_or_insert(per_sample);
         println!("  | {name} | {:.0} | {:.2}x |", per_sample * 1e9, per_sample / plain);
+    }
+    Ok(())
+}
+
+/// What adaptive sampling buys, counting its own overhead (the film read back and judged after
+/// every pass): uniform renders at a ladder of sample counts and confidence renders at a ladder
+/// of targets, each one's RMSE against a high-sample reference (the reference's own variance
+/// subtracted), and from the uniform curve (log-log interpolated) the uniform RMSE at each
+/// adaptive render's time and the uniform time at its RMSE. Times exclude the first pass
+/// (pipelines), as in the effect table.
+fn bench_adaptive(context: &GpuContext, scene: &Path) -> Result<(), String> {
+    use render::adaptive::{AdaptiveMode, AdaptiveSettings};
+    if !scene.exists() {
+        println!("adaptive sampling: {} not found (run the bench from the repository), skipped", scene.display());
+        return Ok(());
+    }
+    // The independent sampler: the reference's variance (subtracted from each error) and the
+    // intervals adaptive sampling judges by both assume independent samples.
+    let overrides = Overrides { width: Some(96), height: Some(72), adaptive: Some(AdaptiveMode::Off), sampler: Some(SamplerKind::Independent), ..Default::default() };
+    let job = Job::prepare(Some(scene), &overrides).map_err(|e| e.to_string())?;
+    let base = job.settings.clone();
+    let run = |settings: &RenderSettings| render::render(&job.data, settings, Device::Gpu, Some(context), |_| {}).map_err(|e| e.to_string());
+    let reference_spp = 2048;
+    let reference = run(&RenderSettings { spp: reference_spp, seed: 99, ..base.clone() })?;
+    // RMSE, and the relative RMSE sqrt(mean(e^2 / (ref^2 + 0.01^2))) that weighs dark pixels as
+    // the eye (and a relative target) does; each squared error less the reference's variance.
+    let errors = |film: &[strata::gpu::layouts::FilmPixel]| {
+        let (mut sum, mut relative) = (0.0f64, 0.0f64);
+        for (p, r) in film.iter().zip(&reference.film) {
+            for c in 0..3 {
+                let reference_variance = r.m2[c] as f64 / (r.sample_count as f64 * (r.sample_count as f64 - 1.0));
+                let e2 = (p.mean[c] as f64 - r.mean[c] as f64).powi(2) - reference_variance;
+                sum += e2;
+                relative += e2 / ((r.mean[c] as f64).powi(2) + 1e-4);
+            }
+        }
+        let n = (3 * film.len()) as f64;
+        ((sum / n).max(0.0).sqrt(), (relative / n).max(0.0).sqrt())
+    };
+    let seconds = |r: &RenderOutput| (r.elapsed - r.time_to_first_pass).as_secs_f64();
+    let mean_spp = |r: &RenderOutput| r.film.iter().map(|p| p.sample_count as f64).sum::<f64>() / r.film.len() as f64;
+    // (spp, seconds, RMSE, relative RMSE) of each uniform render.
+    let mut uniform: Vec<[f64; 4]> = Vec::new();
+    for spp in [16, 32, 64, 128, 256, 512] {
+        let r = run(&RenderSettings { spp, ..base.clone() })?;
+        let (e, relative) = errors(&r.film);
+        uniform.push([spp as f64, seconds(&r), e, relative]);
+    }
+    // Log-log interpolation along the uniform curve: column `to` where column `from` is x.
+    let along = |x: f64, from: usize, to: usize| {
+        let mut points: Vec<(f64, f64)> = uniform.iter().map(|u| (u[from].ln(), u[to].ln())).collect();
+        points.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let x = x.ln();
+        points.windows(2).find(|w| w[0].0 <= x && x <= w[1].0).map(|w| (w[0].1 + (w[1].1 - w[0].1) * (x - w[0].0) / (w[1].0 - w[0].0)).exp())
+    };
+    println!(
+        "adaptive sampling ({} at {}x{}, depth {}, independent sampler; errors against {reference_spp} spp, its own variance subtracted; time after the first pass):",
+        scene.display(),
+        base.width,
+        base.height,
+        base.max_depth
+    );
+    println!("  | render | spp (mean) | seconds | RMSE | uniform RMSE in this time | uniform time to this RMSE | relative RMSE | uniform time to this relative RMSE |");
+    println!("  |---|---:|---:|---:|---:|---:|---:|---:|");
+    for u in &uniform {
+        println!("  | uniform {} spp | {} | {:.2} | {:.5} | | | {:.4} | |", u[0], u[0], u[1], u[2], u[3]);
+    }
+    let beyond = || "beyond the ladder".to_string();
+    let equal_time = |x: f64, column: usize, t: f64| along(x, column, 1).map_or_else(beyond, |u| format!("{u:.2} s ({:.2}x)", u / t));
+    let equal_error = |t: f64, e: f64| along(t, 1, 2).map_or_else(beyond, |u| format!("{u:.5} ({:.2}x)", u / e));
+    let modes = [(AdaptiveMode::Confidence, [0.4, 0.2, 0.1]), (AdaptiveMode::Rmse, [0.2, 0.1, 0.05])];
+    for (mode, target) in modes.iter().flat_map(|(m, targets)| targets.iter().map(move |&t| (*m, t))) {
+        let adaptive = AdaptiveSettings { mode, target_error: target, ..job.settings.adaptive };
+        let r = run(&RenderSettings { spp: 1024, adaptive, ..base.clone() })?;
+        let (t, (e, relative)) = (seconds(&r), errors(&r.film));
+        let name = format!("{mode:?}").to_lowercase();
+        println!(
+            "  | {name}, target {target} | {:.1} | {t:.2} | {e:.5} | {} | {} | {relative:.4} | {} |",
+            mean_spp(&r),
+            equal_error(t, e),
+            equal_time(e, 2, t),
+            equal_time(relative, 3, t)
+        );
     }
     Ok(())
 }

@@ -14,6 +14,13 @@
 //! Cycles' estimate from two half buffers: the error sum_c |A_c - I_c| / (1e-4 + sqrt(sum_c I_c))
 //! of the even half A against the whole I, below the target.
 //!
+//! `rmse` spends the samples where they lower the image's mean squared error most. A fixed
+//! number N of samples gives the least sum of pixel variances sigma_p^2 / n_p when n_p is in
+//! proportion to sigma_p (Neyman's allocation for stratified sampling, 1934); reaching an image
+//! MSE of M takes n_p = sigma_p sum_q sigma_q / (P M) over P pixels. Equal-error rules (the
+//! confidence mode's n_p in proportion to sigma_p^2) give no lower MSE than uniform sampling for
+//! the samples they take; this one does, wherever pixels differ in noise.
+//!
 //! Deciding on the samples one averages biases the image (Kirk and Arvo 1991). `unbiased`
 //! decides on the samples of even index and outputs the others, which the decision never saw.
 
@@ -34,6 +41,9 @@ pub enum AdaptiveMode {
     Contrast,
     /// Blender Cycles' half-buffer error below the target.
     Halves,
+    /// Neyman allocation: samples in proportion to each pixel's standard deviation, until the
+    /// image's RMSE is the target times its mean luminance.
+    Rmse,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -178,6 +188,7 @@ impl Controller {
             AdaptiveMode::Off => vec![0.0; film.len()],
             AdaptiveMode::Confidence => judged.iter().map(|p| self.confidence_ratio(p)).collect(),
             AdaptiveMode::Halves => film.iter().map(|p| halves_error(p) / self.settings.target_error).collect(),
+            AdaptiveMode::Rmse => self.neyman_ratios(&judged),
             AdaptiveMode::Contrast => {
                 let ratios = contrast_ratios(&judged, width as usize, height as usize, self.settings.contrast);
                 // Mitchell's two levels: the one test after the first samples decides for good.
@@ -203,6 +214,31 @@ impl Controller {
             }
         }
         Decision { active, converged, worst }
+    }
+
+    /// Each pixel's Neyman sample count over the samples it holds (at most 1: converged), its
+    /// standard deviation the chi-squared guard's upper limit.
+    fn neyman_ratios(&mut self, film: &[FilmPixel]) -> Vec<f64> {
+        let s = self.settings;
+        let minimum = if s.unbiased { s.min_spp / 2 } else { s.min_spp };
+        let sigma: Vec<Option<f64>> = film
+            .iter()
+            .map(|p| {
+                let factors = self.intervals.get(p.sample_count)?;
+                Some((p.luminance_m2.max(0.0) as f64 / (p.sample_count - 1) as f64).sqrt() * factors.sigma_upper)
+            })
+            .collect();
+        let pixels = film.len() as f64;
+        let mean_luminance = film.iter().map(|p| luminance(Vec3::from(p.mean)) as f64).sum::<f64>() / pixels;
+        let target_mse = (s.target_error * mean_luminance.abs()).max(s.error_floor).powi(2);
+        let sum_sigma: f64 = sigma.iter().flatten().sum();
+        film.iter()
+            .zip(&sigma)
+            .map(|(p, sigma)| match sigma {
+                Some(sigma) if p.sample_count >= minimum => sigma * sum_sigma / (pixels * target_mse) / p.sample_count as f64,
+                _ => f64::INFINITY,
+            })
+            .collect()
     }
 
     /// The guarded half-width over what the pixel may have (at most 1: converged).

@@ -50,6 +50,8 @@ pub const MAX_PATHS_PER_BATCH: u32 = 1 << 21;
 /// shader loop after 65535 iterations (measured by the platform probes in the gpu tests): passes
 /// stay far below that.
 pub const MAX_SAMPLES_PER_PASS: u32 = 4096;
+/// The fewest paths an adaptive pass traces (while its pixels have samples left to take).
+pub const MIN_ADAPTIVE_PASS_PATHS: u32 = 1 << 18;
 
 impl Default for RenderSettings {
     fn default() -> Self {
@@ -277,28 +279,34 @@ pub fn render(
         let pass_start = Instant::now();
         let film = backend.film()?;
         let decision = controller.decide(&film, settings.width, settings.height, settings.spp);
-        let list: Vec<[u32; 2]> = decision.active.iter().map(|&p| [p, film[p as usize].sample_count + film[p as usize].dropped]).collect();
+        let mut list: Vec<[u32; 2]> = decision.active.iter().map(|&p| [p, film[p as usize].sample_count + film[p as usize].dropped]).collect();
         state.decision = Some(decision);
         if list.is_empty() {
             break;
         }
         // A quarter more samples than the active pixels hold on average (at least the minimum
-        // batch), no pixel past the maximum.
+        // batch), and enough to keep a pass's paths from falling below MIN_ADAPTIVE_PASS_PATHS
+        // (or four samples a pixel of the image), whose fixed cost (some forty dispatches and a
+        // readback) would otherwise dominate once few pixels remain; a pixel that would pass the maximum takes what it has left, in a
+        // batch with the others that have as much left (most active pixels hold the same count).
         let taken: u64 = list.iter().map(|e| e[1] as u64).sum();
-        let headroom = list.iter().map(|e| settings.spp - e[1]).min().unwrap_or(0);
-        let samples = ((taken / list.len() as u64 / 4) as u32).max(adaptive.min_spp / 2).max(1).min(MAX_SAMPLES_PER_PASS).min(headroom);
+        let samples = ((taken / list.len() as u64 / 4) as u32).max(adaptive.min_spp / 2).max(MIN_ADAPTIVE_PASS_PATHS.min(4 * pixel_count) / list.len() as u32).max(1).min(MAX_SAMPLES_PER_PASS);
+        let share = |e: &[u32; 2]| samples.min(settings.spp - e[1]);
+        list.sort_by_key(|e| std::cmp::Reverse(share(e)));
         backend.set_pixel_list(&list);
-        let per_batch = (capacity.unwrap_or(u32::MAX).min(settings.paths_per_batch) / samples).max(1);
         let mut first = 0;
         while first < list.len() as u32 {
-            let count = per_batch.min(list.len() as u32 - first);
+            let samples = share(&list[first as usize]);
+            let same = list[first as usize..].iter().take_while(|e| share(e) == samples).count() as u32;
+            let per_batch = (capacity.unwrap_or(u32::MAX).min(settings.paths_per_batch) / samples).max(1);
+            let count = per_batch.min(same);
             let pass = PassParams { samples_per_pixel: samples, first_pixel: first, pixel_count: count, path_count: count * samples, queue_capacity: capacity.unwrap_or(count * samples), listed_pixels: 1, ..pass_template };
             backend.submit(scene, &pass, &list)?;
             state.camera_rays += pass.path_count as u64;
             first += count;
         }
         backend.wait()?;
-        state.spp = state.spp.max(list.iter().map(|e| e[1] + samples).max().unwrap_or(0));
+        state.spp = state.spp.max(list.iter().map(|e| e[1] + share(e)).max().unwrap_or(0));
         state.end_pass(pass_start, start);
         progress(&state.progress(settings, start));
     }

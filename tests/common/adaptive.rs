@@ -153,3 +153,18 @@ pub fn check_contrast_and_halves_modes(render: Renderer) {
     eprintln!("halves: {stopped} of {} pixels stopped early", film.len());
     assert!(stopped > 0);
 }
+
+/// The rmse mode (Neyman allocation) reaches the image RMSE it is asked for: on the calibration
+/// scene, where every pixel estimates one known value, the RMSE of the pixels against it is at
+/// most the target times the mean, and not far below (the chi-squared guard errs on the safe
+/// side: within 60% to 110% of it).
+pub fn check_rmse_mode_reaches_its_target(render: Renderer) {
+    let (data, truth) = known_pixels();
+    let target = 0.05;
+    let adaptive = AdaptiveSettings { mode: AdaptiveMode::Rmse, target_error: target, ..Default::default() };
+    let film = render(&data, &RenderSettings { width: 32, height: 32, spp: 4096, max_depth: 1, seed: 2, adaptive, ..Default::default() });
+    let rmse = (film.iter().map(|p| (p.mean[0] as f64 - truth).powi(2)).sum::<f64>() / film.len() as f64).sqrt();
+    let spp = film.iter().map(|p| p.sample_count as f64).sum::<f64>() / film.len() as f64;
+    eprintln!("rmse mode: RMSE {rmse:.5} against the target {:.5}, {spp:.1} spp on average", target * truth);
+    assert!(rmse <= 1.1 * target * truth && rmse >= 0.6 * target * truth && spp < 4096.0, "RMSE {rmse} for a target of {}", target * truth);
+}

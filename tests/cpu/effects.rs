@@ -214,3 +214,29 @@ fn adaptive_pixels_continue_their_own_sample_streams() {
 fn contrast_samples_on_at_two_levels_and_halves_stop_by_cycles_error() {
     crate::common::adaptive::check_contrast_and_halves_modes(&cpu);
 }
+
+#[test]
+fn the_rmse_mode_reaches_its_target() {
+    crate::common::adaptive::check_rmse_mode_reaches_its_target(&cpu);
+}
+
+#[test]
+fn the_rmse_mode_allocates_samples_in_proportion_to_the_standard_deviation() {
+    // Four grey pixels of mean 1 with 100 samples each, standard deviations 0.1, 0.1, 0.1 and 3:
+    // Neyman's count n_p = g sigma_p g sum(sigma) / (P M), g the chi-squared guard at 100 samples
+    // and M = (0.05 x 1)^2, is below 100 for the quiet three and far above for the loud one.
+    use strata::render::adaptive::{AdaptiveMode, AdaptiveSettings, Controller};
+    use strata::render::confidence::interval_factors;
+    let sigmas = [0.1f64, 0.1, 0.1, 3.0];
+    let film: Vec<FilmPixel> = sigmas
+        .iter()
+        .map(|s| FilmPixel { mean: [1.0; 3], sample_count: 100, luminance_m2: (s * s * 99.0) as f32, ..Default::default() })
+        .collect();
+    let adaptive = AdaptiveSettings { mode: AdaptiveMode::Rmse, target_error: 0.05, ..Default::default() };
+    let decision = Controller::new(adaptive).decide(&film, 4, 1, 4096);
+    let g = interval_factors(0.95, 100).unwrap().sigma_upper;
+    let neyman = |s: f64| g * s * g * sigmas.iter().sum::<f64>() / (4.0 * 0.05f64.powi(2));
+    assert!(neyman(0.1) < 100.0 && neyman(3.0) > 100.0);
+    assert_eq!(decision.converged, 3, "{decision:?}");
+    assert!((decision.worst - neyman(3.0) / 100.0).abs() < 1e-3 * decision.worst, "{decision:?}, expected {}", neyman(3.0) / 100.0);
+}

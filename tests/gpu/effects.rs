@@ -239,3 +239,9 @@ fn contrast_samples_on_at_two_levels_and_halves_stop_by_cycles_error() {
     let Some(gpu) = context() else { return };
     crate::common::adaptive::check_contrast_and_halves_modes(&on(&gpu));
 }
+
+#[test]
+fn the_rmse_mode_reaches_its_target() {
+    let Some(gpu) = context() else { return };
+    crate::common::adaptive::check_rmse_mode_reaches_its_target(&on(&gpu));
+}
