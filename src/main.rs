@@ -28,7 +28,7 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Render a scene progressively to EXR (linear f32 RGB) and a PNG preview beside it.
-    Render(RenderArgs),
+    Render(Box<RenderArgs>),
     /// Measure samples and rays per second on the GPU path and the CPU reference.
     Bench(BenchArgs),
     /// Compose and validate every WGSL entry point with naga (errors point into shaders/).
@@ -134,7 +134,8 @@ struct RenderArgs {
     /// Adaptive sampling (then --spp is the most a pixel takes, default 4096): `confidence` stops
     /// each pixel once its confidence interval is narrow enough; `contrast` samples on where the
     /// neighbourhood's contrast exceeds --contrast (Mitchell's two levels); `halves` stops by
-    /// Blender Cycles' half-buffer error [default: off].
+    /// Blender Cycles' half-buffer error; `rmse` samples each pixel in proportion to its noise
+    /// until the image's RMSE is --target-error times its mean [default: off].
     #[arg(long, value_enum, value_name = "MODE")]
     adaptive: Option<AdaptiveMode>,
     /// Confidence level of the per-pixel intervals (and of the `error` layer) [default: 0.95].
@@ -154,7 +155,7 @@ struct RenderArgs {
     #[arg(long)]
     unbiased: bool,
     /// The contrast mode's thresholds for red, green and blue [default: 0.4,0.3,0.6 (Mitchell's)].
-    #[arg(long, value_delimiter = ',', num_args = 3, value_name = "R,G,B")]
+    #[arg(long, value_delimiter = ',', value_name = "R,G,B")]
     contrast: Option<Vec<f64>>,
     /// Per-pixel statistics to add to the EXR as layers: variance (of the mean, per channel),
     /// spp, error (the interval's half-width relative to the mean luminance), comma-separated.
@@ -214,7 +215,7 @@ enum BenchPart {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Render(args) => run_render(args),
+        Command::Render(args) => run_render(*args),
         Command::Bench(args) => run_bench(args),
         Command::ValidateShaders => validate_shaders(),
         Command::Samples(args) => run_samples(args),
@@ -277,7 +278,11 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
         error_floor: args.error_floor,
         min_spp: args.min_spp,
         unbiased: args.unbiased,
-        contrast: args.contrast.as_deref().map(|c| [c[0], c[1], c[2]]),
+        contrast: match args.contrast.as_deref() {
+            None => None,
+            Some(&[r, g, b]) => Some([r, g, b]),
+            Some(other) => return Err(format!("--contrast takes three thresholds, R,G,B, not {other:?}")),
+        },
     };
     let job = Job::prepare(args.scene.as_deref(), &overrides).map_err(|e| e.to_string())?;
     let source = job.scene_path.as_ref().map_or("scenes/cornell-box.gltf".into(), |p| p.display().to_string());
@@ -687,7 +692,7 @@ fn bench_adaptive(context: &GpuContext, scene: &Path) -> Result<(), String> {
 /// projected along each triangle's dominant axis and repeated four times across the scene.
 fn with_checker_texture(scene: &scene::Scene, size: u32) -> scene::Scene {
     let mut out = scene.clone();
-    let texel = |i: u32| if (i % size + i / size) % 2 == 0 { [0.9, 0.9, 0.9, 1.0] } else { [0.3, 0.3, 0.3, 1.0] };
+    let texel = |i: u32| if (i % size + i / size).is_multiple_of(2) { [0.9, 0.9, 0.9, 1.0] } else { [0.3, 0.3, 0.3, 1.0] };
     let texture = out.textures.len() as u32;
     out.textures.push(scene::Texture {
         name: "checker".into(),

@@ -54,7 +54,7 @@ pub fn is_accumulable(x: Vec3) -> bool {
 }
 
 pub fn batch_add(batch: SampleBatch, x: Vec3, sample_index: u32) -> SampleBatch {
-    let even = if sample_index % 2 == 0 { running_add(batch.even, x) } else { batch.even };
+    let even = if sample_index.is_multiple_of(2) { running_add(batch.even, x) } else { batch.even };
     SampleBatch { all: running_add(batch.all, x), even }
 }
 

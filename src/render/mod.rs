@@ -290,7 +290,7 @@ pub fn render(
         // readback) would otherwise dominate once few pixels remain; a pixel that would pass the maximum takes what it has left, in a
         // batch with the others that have as much left (most active pixels hold the same count).
         let taken: u64 = list.iter().map(|e| e[1] as u64).sum();
-        let samples = ((taken / list.len() as u64 / 4) as u32).max(adaptive.min_spp / 2).max(MIN_ADAPTIVE_PASS_PATHS.min(4 * pixel_count) / list.len() as u32).max(1).min(MAX_SAMPLES_PER_PASS);
+        let samples = ((taken / list.len() as u64 / 4) as u32).max(adaptive.min_spp / 2).max(MIN_ADAPTIVE_PASS_PATHS.min(4 * pixel_count) / list.len() as u32).clamp(1, MAX_SAMPLES_PER_PASS);
         let share = |e: &[u32; 2]| samples.min(settings.spp - e[1]);
         list.sort_by_key(|e| std::cmp::Reverse(share(e)));
         backend.set_pixel_list(&list);

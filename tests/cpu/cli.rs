@@ -180,4 +180,7 @@ fn adaptive_render_writes_statistics_layers_and_maps() {
     expect_error(&["render", "--device", "cpu", "--adaptive", "confidence", "--confidence", "1.5"], &["--confidence"]);
     expect_error(&["render", "--device", "cpu", "--adaptive", "confidence", "--min-spp", "1"], &["--min-spp"]);
     expect_error(&["render", "--device", "cpu", "--layers", "noise"], &["noise"]);
+    expect_error(&["render", "--device", "cpu", "--adaptive", "contrast", "--contrast", "0.4,0.3"], &["--contrast", "three"]);
+    expect_error(&["render", "--device", "cpu", "--adaptive", "contrast", "--contrast", "0.4,0.3,1.5"], &["--contrast", "1.5"]);
+    expect_error(&["render", "--device", "cpu", "--adaptive", "halves", "--unbiased"], &["--unbiased"]);
 }
