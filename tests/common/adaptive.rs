@@ -23,6 +23,13 @@ fn known_pixels() -> (SceneData, f64) {
     (SceneData::new(&scene, 32, 32), truth)
 }
 
+/// The calibration scene's light, emitting from both faces, and its floor, seen through `camera`.
+fn light_in_view(camera: strata::scene::Camera, width: u32, height: u32) -> SceneData {
+    let light = quad(Vec3::new(0.0, 0.0, 0.8), Vec3::Y * 1.2, Vec3::X * 0.5, 1);
+    let emitter = Material { base_color: Vec3::ZERO, emission: Vec3::ONE, double_sided: true, ..Default::default() };
+    SceneData::new(&strata::scene::Scene { camera, ..floor_under("light in view", light, emitter) }, width, height)
+}
+
 /// The share of pixels whose interval holds the truth, and the mean error over the pixels with
 /// its standard error.
 fn coverage(film: &[FilmPixel], truth: f64, confidence: f64) -> (f64, f64, f64) {
@@ -77,11 +84,7 @@ pub fn check_error_is_calibrated(render: Renderer) {
 pub fn check_adaptive_pixels_continue_their_streams(render: Renderer) {
     // The light (constant: converged at once) and the floor (noisy) side by side.
     let (width, height) = (8, 8);
-    let light = quad(Vec3::new(0.0, 0.0, 0.8), Vec3::Y * 1.2, Vec3::X * 0.5, 1);
-    let emitter = Material { base_color: Vec3::ZERO, emission: Vec3::ONE, double_sided: true, ..Default::default() };
-    let mut scene = floor_under("light in view", light, emitter);
-    scene.camera = strata::scene::Camera::look_at("oblique", Vec3::new(2.0, 0.0, 0.3), Vec3::new(0.0, 0.0, 0.6), Vec3::Z, 0.9);
-    let scene = SceneData::new(&scene, width, height);
+    let scene = light_in_view(strata::scene::Camera::look_at("oblique", Vec3::new(2.0, 0.0, 0.3), Vec3::new(0.0, 0.0, 0.6), Vec3::Z, 0.9), width, height);
     let adaptive = AdaptiveSettings { mode: AdaptiveMode::Confidence, target_error: 0.05, ..Default::default() };
     let settings = RenderSettings { width, height, spp: 1024, max_depth: 2, seed: 8, adaptive, ..Default::default() };
     let film = render(&scene, &settings);
@@ -111,11 +114,7 @@ pub fn check_adaptive_pixels_continue_their_streams(render: Renderer) {
 pub fn check_contrast_and_halves_modes(render: Renderer) {
     use strata::render::adaptive::halves_error;
     let (width, height) = (16, 16);
-    let light = quad(Vec3::new(0.0, 0.0, 0.8), Vec3::Y * 1.2, Vec3::X * 0.5, 1);
-    let emitter = Material { base_color: Vec3::ZERO, emission: Vec3::ONE, double_sided: true, ..Default::default() };
-    let mut scene = floor_under("light in view", light, emitter);
-    scene.camera = strata::scene::Camera::look_at("up", Vec3::new(0.0, 0.0, 0.1), Vec3::new(0.0, 0.0, 0.8), Vec3::X, 1.6);
-    let data = SceneData::new(&scene, width, height);
+    let data = light_in_view(strata::scene::Camera::look_at("up", Vec3::new(0.0, 0.0, 0.1), Vec3::new(0.0, 0.0, 0.8), Vec3::X, 1.6), width, height);
     let contrast = AdaptiveSettings { mode: AdaptiveMode::Contrast, ..Default::default() };
     let settings = RenderSettings { width, height, spp: 256, max_depth: 1, seed: 4, adaptive: contrast, ..Default::default() };
     let film = render(&data, &settings);
