@@ -671,14 +671,23 @@ fn bench_adaptive(context: &GpuContext, scene: &Path) -> Result<(), String> {
     let beyond = || "beyond the ladder".to_string();
     let equal_time = |x: f64, column: usize, t: f64| along(x, column, 1).map_or_else(beyond, |u| format!("{u:.2} s ({:.2}x)", u / t));
     let equal_error = |t: f64, e: f64| along(t, 1, 2).map_or_else(beyond, |u| format!("{u:.5} ({:.2}x)", u / e));
-    let modes = [(AdaptiveMode::Confidence, [0.4, 0.2, 0.1]), (AdaptiveMode::Rmse, [0.2, 0.1, 0.05])];
+    let modes: [(AdaptiveMode, &[f64]); 4] = [
+        (AdaptiveMode::Confidence, &[0.4, 0.2, 0.1]),
+        (AdaptiveMode::Rmse, &[0.2, 0.1, 0.05]),
+        (AdaptiveMode::Halves, &[0.1, 0.05]),
+        // The contrast mode has thresholds, not a target (Mitchell's).
+        (AdaptiveMode::Contrast, &[0.0]),
+    ];
     for (mode, target) in modes.iter().flat_map(|(m, targets)| targets.iter().map(move |&t| (*m, t))) {
-        let adaptive = AdaptiveSettings { mode, target_error: target, ..job.settings.adaptive };
+        let adaptive = AdaptiveSettings { mode, target_error: if target > 0.0 { target } else { job.settings.adaptive.target_error }, ..job.settings.adaptive };
         let r = run(&RenderSettings { spp: 1024, adaptive, ..base.clone() })?;
         let (t, (e, relative)) = (seconds(&r), errors(&r.film));
-        let name = format!("{mode:?}").to_lowercase();
+        let name = match mode {
+            AdaptiveMode::Contrast => "contrast, Mitchell's thresholds".to_string(),
+            _ => format!("{}, target {target}", format!("{mode:?}").to_lowercase()),
+        };
         println!(
-            "  | {name}, target {target} | {:.1} | {t:.2} | {e:.5} | {} | {} | {relative:.4} | {} |",
+            "  | {name} | {:.1} | {t:.2} | {e:.5} | {} | {} | {relative:.4} | {} |",
             mean_spp(&r),
             equal_error(t, e),
             equal_time(e, 2, t),
