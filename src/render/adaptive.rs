@@ -51,7 +51,9 @@ pub struct AdaptiveSettings {
     pub mode: AdaptiveMode,
     /// The confidence level of the intervals (and of the `error` layer).
     pub confidence: f64,
-    /// The interval's half-width a pixel must reach, relative to its mean luminance.
+    /// What must be reached: a pixel's interval half-width relative to its mean luminance
+    /// (confidence), the image's RMSE relative to its mean luminance (rmse), Cycles' error
+    /// (halves).
     pub target_error: f64,
     /// The absolute half-width (in luminance) that is close enough whatever the mean: dark pixels
     /// would never reach a relative target.
@@ -132,10 +134,10 @@ pub fn relative_error(pixel: &FilmPixel, table: &mut IntervalTable) -> f64 {
 pub struct Decision {
     /// Pixels (row-major indices) that take more samples.
     pub active: Vec<u32>,
-    /// Pixels whose interval meets the target.
+    /// Pixels that meet their mode's criterion.
     pub converged: usize,
-    /// The largest guarded half-width over what that pixel may have (1: at the target; above:
-    /// short of it), over the unconverged pixels.
+    /// The worst unconverged pixel's measure over what it may be (1: at the target; above: short
+    /// of it; 0 when every pixel has converged).
     pub worst: f64,
 }
 
@@ -216,11 +218,15 @@ impl Controller {
         Decision { active, converged, worst }
     }
 
+    /// The samples a judged pixel must hold before it may stop: the even half holds half of them.
+    fn judged_minimum(&self) -> u32 {
+        if self.settings.unbiased { self.settings.min_spp / 2 } else { self.settings.min_spp }
+    }
+
     /// Each pixel's Neyman sample count over the samples it holds (at most 1: converged), its
     /// standard deviation the chi-squared guard's upper limit.
     fn neyman_ratios(&mut self, film: &[FilmPixel]) -> Vec<f64> {
-        let s = self.settings;
-        let minimum = if s.unbiased { s.min_spp / 2 } else { s.min_spp };
+        let (s, minimum) = (self.settings, self.judged_minimum());
         let sigma: Vec<Option<f64>> = film
             .iter()
             .map(|p| {
@@ -243,9 +249,8 @@ impl Controller {
 
     /// The guarded half-width over what the pixel may have (at most 1: converged).
     fn confidence_ratio(&mut self, pixel: &FilmPixel) -> f64 {
-        let s = &self.settings;
-        let minimum = if s.unbiased { s.min_spp / 2 } else { s.min_spp };
-        if pixel.sample_count < minimum {
+        let s = self.settings;
+        if pixel.sample_count < self.judged_minimum() {
             return f64::INFINITY;
         }
         match pixel_estimate(pixel, &mut self.intervals) {

@@ -287,8 +287,9 @@ pub fn render(
         // A quarter more samples than the active pixels hold on average (at least the minimum
         // batch), and enough to keep a pass's paths from falling below MIN_ADAPTIVE_PASS_PATHS
         // (or four samples a pixel of the image), whose fixed cost (some forty dispatches and a
-        // readback) would otherwise dominate once few pixels remain; a pixel that would pass the maximum takes what it has left, in a
-        // batch with the others that have as much left (most active pixels hold the same count).
+        // readback) would otherwise dominate once few pixels remain. A pixel that would pass the
+        // maximum takes what it has left, in a batch with the others that have as much left
+        // (most active pixels hold the same count).
         let taken: u64 = list.iter().map(|e| e[1] as u64).sum();
         let samples = ((taken / list.len() as u64 / 4) as u32).max(adaptive.min_spp / 2).max(MIN_ADAPTIVE_PASS_PATHS.min(4 * pixel_count) / list.len() as u32).clamp(1, MAX_SAMPLES_PER_PASS);
         let share = |e: &[u32; 2]| samples.min(settings.spp - e[1]);
