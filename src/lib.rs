@@ -28,4 +28,5 @@ pub mod gpu;
 pub mod image;
 pub mod pictures;
 pub mod render;
+pub mod report;
 pub mod scene;

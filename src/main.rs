@@ -31,6 +31,9 @@ enum Command {
     Render(Box<RenderArgs>),
     /// Measure samples and rays per second on the GPU path and the CPU reference.
     Bench(BenchArgs),
+    /// What accuracy costs in time: each scene with each sampler at a ladder of sample counts,
+    /// against a cached high-sample reference; a CSV, a README of tables and log-log plots.
+    Report(ReportArgs),
     /// Compose and validate every WGSL entry point with naga (errors point into shaders/).
     ValidateShaders,
     /// Draw a sampler's point set (or its periodogram), or a warp applied to a stratified grid.
@@ -201,6 +204,34 @@ struct BenchArgs {
     only: Option<BenchPart>,
 }
 
+#[derive(Args)]
+struct ReportArgs {
+    /// Scenes or settings files [default: the built-in Cornell box].
+    scenes: Vec<PathBuf>,
+    /// Where the report goes.
+    #[arg(short, long, default_value = "report")]
+    output: PathBuf,
+    #[arg(long, default_value_t = 128)]
+    width: u32,
+    #[arg(long, default_value_t = 128)]
+    height: u32,
+    /// The ladder's last rung (1, 2, 4, ... spp).
+    #[arg(long, default_value_t = 256)]
+    max_spp: u32,
+    /// Seconds one configuration's ladder may take; it stops at the first rung past them.
+    #[arg(long, value_name = "SECONDS")]
+    budget: Option<f64>,
+    /// Devices, comma-separated.
+    #[arg(long, value_enum, value_delimiter = ',', default_values_t = [Device::Gpu, Device::Cpu])]
+    devices: Vec<Device>,
+    /// Samplers, comma-separated [default: all four].
+    #[arg(long, value_enum, value_delimiter = ',')]
+    samplers: Vec<SamplerKind>,
+    /// Samples per pixel of the reference.
+    #[arg(long, default_value_t = 4096)]
+    reference_spp: u32,
+}
+
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 enum BenchPart {
     /// Samples and rays per second, GPU and CPU, and the time to a first image.
@@ -216,6 +247,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Render(args) => run_render(*args),
+        Command::Report(args) => run_report(args),
         Command::Bench(args) => run_bench(args),
         Command::ValidateShaders => validate_shaders(),
         Command::Samples(args) => run_samples(args),
@@ -383,6 +415,27 @@ fn write_maps(result: &RenderOutput, settings: &RenderSettings, exr: &Path) -> R
             2.0 * target
         ),
     ])
+}
+
+fn run_report(args: ReportArgs) -> Result<(), String> {
+    use strata::report::ReportSettings;
+    let samplers = if args.samplers.is_empty() { vec![SamplerKind::Independent, SamplerKind::Stratified, SamplerKind::Poisson, SamplerKind::Sobol] } else { args.samplers };
+    let settings = ReportSettings {
+        scenes: args.scenes,
+        output: args.output,
+        width: args.width,
+        height: args.height,
+        max_spp: args.max_spp,
+        budget: args.budget.map(std::time::Duration::from_secs_f64),
+        devices: args.devices,
+        samplers,
+        reference_spp: args.reference_spp,
+    };
+    let context = if settings.devices.contains(&Device::Gpu) { Some(GpuContext::new().map_err(|e| e.to_string())?) } else { None };
+    for path in strata::report::run(&settings, context.as_ref())? {
+        eprintln!("wrote {}", path.display());
+    }
+    Ok(())
 }
 
 fn run_bench(args: BenchArgs) -> Result<(), String> {

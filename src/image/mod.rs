@@ -88,6 +88,25 @@ pub fn read_exr(path: &Path) -> Result<RgbImage, ImageError> {
     Ok(RgbImage { width: size.width() as u32, height: size.height() as u32, pixels: image.layer_data.channel_data.pixels.1 })
 }
 
+/// An EXR's R, G and B with its other channels (as `write_exr_layers` writes them), from its
+/// first part.
+pub fn read_exr_layers(path: &Path) -> Result<(RgbImage, Vec<Channel>), ImageError> {
+    use exr::prelude::*;
+    let error = |message: String| ImageError { path: path.to_path_buf(), message };
+    let image = read_all_flat_layers_from_file(path).map_err(|e| error(e.to_string()))?;
+    let layer = image.layer_data.first().ok_or_else(|| error("no image in the file".into()))?;
+    let (width, height) = (layer.size.width(), layer.size.height());
+    let mut channels: Vec<Channel> =
+        layer.channel_data.list.iter().map(|c| Channel { name: c.name.to_string(), values: c.sample_data.values_as_f32().collect() }).collect();
+    let mut take = |name: &str| {
+        let i = channels.iter().position(|c| c.name == name).ok_or_else(|| error(format!("no {name} channel")))?;
+        Ok::<_, ImageError>(channels.remove(i).values)
+    };
+    let (r, g, b) = (take("R")?, take("G")?, take("B")?);
+    let pixels = (0..width * height).map(|i| [r[i], g[i], b[i]]).collect();
+    Ok((RgbImage { width: width as u32, height: height as u32, pixels }, channels))
+}
+
 /// The sRGB transfer function (IEC 61966-2-1) of a linear value clamped to [0, 1].
 pub fn linear_to_srgb(x: f32) -> f32 {
     let x = if x.is_nan() { 0.0 } else { x.clamp(0.0, 1.0) };

@@ -36,6 +36,8 @@ COMMANDS:
                          OpenEXR library (PyPI `OpenEXR` + numpy, in a venv at target/xtask/venv) via
                          xtask/exr_check.py, holding it against the PNG written beside it.
     bench [ARGS...]      Driver check, release build, then `strata bench [ARGS...]`.
+    report [ARGS...]     Driver check, release build, then `strata report -o report [ARGS...]`: the
+                         convergence report (report/README.md, results.csv, plots).
     validate-shaders     Release build, then `strata validate-shaders` (naga validates every
                          WGSL entry point; needs no GPU).
     gallery [ARGS...]    Release build, then `strata gallery -o out/gallery.png`: one sheet with
@@ -79,6 +81,7 @@ fn main() -> ExitCode {
         "render" => render(&ws, rest),
         "test" => test(&ws, rest),
         "bench" => bench(&ws, rest),
+        "report" => report(&ws, rest),
         "validate-shaders" => validate_shaders(&ws, rest),
         "gallery" => gallery(&ws, rest),
         other => Err(Failure::new(
@@ -160,6 +163,14 @@ fn bench(ws: &Workspace, user: &[String]) -> Result<(), Failure> {
     driver::ensure()?;
     ws.build_strata()?;
     proc::run_step("strata bench", ws.strata().arg("bench").args(user))
+}
+
+fn report(ws: &Workspace, user: &[String]) -> Result<(), Failure> {
+    driver::ensure()?;
+    ws.build_strata()?;
+    let named = user.iter().any(|a| a == "-o" || a == "--output" || a.starts_with("--output="));
+    let output: &[&str] = if named { &[] } else { &["-o", "report"] };
+    proc::run_step("strata report", ws.strata().arg("report").args(output).args(user))
 }
 
 fn gallery(ws: &Workspace, user: &[String]) -> Result<(), Failure> {

@@ -1,0 +1,461 @@
+//! The convergence report: what accuracy costs in time. Each scene rendered with each sampler
+//! (and adaptive mode) at a ladder of sample counts, on the GPU and the CPU reference, measured
+//! against a high-sample reference that is cached with its provenance; written as a CSV of every
+//! figure, a README of tables a reader can act on, and log-log plots.
+//!
+//! Errors: MSE, relMSE = mean of (x - r)^2 / (r^2 + RELMSE_EPSILON) over pixels and channels, the
+//! same with the 0.1% largest pixel errors left out, each less the reference's own variance of
+//! its mean (so a reference of finite samples does not put a floor under the curve); relative
+//! RMSE is sqrt(relMSE), whose log-log slope against spp is -0.5 for independent samples.
+
+use crate::gpu::GpuContext;
+use crate::gpu::layouts::FilmPixel;
+use crate::image::plot::{Canvas, GREY, WHITE, hue};
+use crate::image::{ImageError, RgbImage};
+use crate::render::adaptive::{AdaptiveMode, AdaptiveSettings};
+use crate::render::job::{Job, Overrides};
+use crate::render::sampler_data::{SamplerData, SamplerKind};
+use crate::render::{self, Device, RenderOutput, RenderSettings};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+/// The relMSE denominator's epsilon (as in Rousselle et al.'s relMSE): keeps black pixels from
+/// dominating.
+pub const RELMSE_EPSILON: f64 = 1e-2;
+/// The share of pixel errors the trimmed relMSE leaves out, largest first.
+pub const TRIMMED_SHARE: f64 = 0.001;
+
+#[derive(Clone, Debug)]
+pub struct ReportSettings {
+    /// Scene or settings files; none: the built-in Cornell box.
+    pub scenes: Vec<PathBuf>,
+    pub output: PathBuf,
+    pub width: u32,
+    pub height: u32,
+    /// The ladder's last rung: 1, 2, 4, ... up to this.
+    pub max_spp: u32,
+    /// Wall time one configuration's ladder may take; the ladder stops at the first rung past it.
+    pub budget: Option<Duration>,
+    pub devices: Vec<Device>,
+    pub samplers: Vec<SamplerKind>,
+    /// Samples per pixel of the reference (sobol).
+    pub reference_spp: u32,
+}
+
+/// How the renderer was asked to sample: a sampler, and an adaptive mode at a target (uniform
+/// sampling has none).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Configuration {
+    pub device: Device,
+    pub sampler: SamplerKind,
+    pub mode: AdaptiveMode,
+}
+
+impl Configuration {
+    pub fn label(&self) -> String {
+        let device = match self.device {
+            Device::Gpu => "gpu",
+            Device::Cpu => "cpu",
+        };
+        match self.mode {
+            AdaptiveMode::Off => format!("{device} {}", self.sampler.name()),
+            mode => format!("{device} {} {}", self.sampler.name(), format!("{mode:?}").to_lowercase()),
+        }
+    }
+}
+
+/// The errors of an image against the reference.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Errors {
+    pub mse: f64,
+    pub relmse: f64,
+    pub trimmed_relmse: f64,
+}
+
+/// `film` against `reference`: squared errors less the reference's variance of its mean.
+pub fn errors(film: &[FilmPixel], reference: &Reference) -> Errors {
+    let mut per_pixel = Vec::with_capacity(film.len());
+    let (mut mse, mut relmse) = (0.0f64, 0.0f64);
+    for (i, p) in film.iter().enumerate() {
+        let mut relative = 0.0;
+        for c in 0..3 {
+            let r = reference.image.pixels[i][c] as f64;
+            let e2 = (p.mean[c] as f64 - r).powi(2) - reference.variance[c][i] as f64;
+            mse += e2;
+            relative += e2 / (r * r + RELMSE_EPSILON);
+        }
+        relmse += relative;
+        per_pixel.push(relative / 3.0);
+    }
+    let n = (3 * film.len()) as f64;
+    per_pixel.sort_by(|a, b| a.total_cmp(b));
+    let kept = film.len() - (film.len() as f64 * TRIMMED_SHARE).floor() as usize;
+    let trimmed = per_pixel[..kept].iter().sum::<f64>() / kept as f64;
+    Errors { mse: (mse / n).max(0.0), relmse: (relmse / n).max(0.0), trimmed_relmse: trimmed.max(0.0) }
+}
+
+/// The least-squares slope of log y against log x.
+pub fn log_log_slope(points: &[(f64, f64)]) -> f64 {
+    let logs: Vec<(f64, f64)> = points.iter().filter(|(x, y)| *x > 0.0 && *y > 0.0).map(|(x, y)| (x.ln(), y.ln())).collect();
+    let n = logs.len() as f64;
+    let (mx, my) = (logs.iter().map(|p| p.0).sum::<f64>() / n, logs.iter().map(|p| p.1).sum::<f64>() / n);
+    let sxy: f64 = logs.iter().map(|(x, y)| (x - mx) * (y - my)).sum();
+    let sxx: f64 = logs.iter().map(|(x, _)| (x - mx).powi(2)).sum();
+    sxy / sxx
+}
+
+/// A reference image with the variance of each pixel's mean, per channel.
+pub struct Reference {
+    pub image: RgbImage,
+    pub variance: [Vec<f32>; 3],
+    /// Where it came from: matched in full before a cached reference is used.
+    pub provenance: String,
+    pub cached: bool,
+}
+
+/// One render of the ladder.
+#[derive(Clone, Debug)]
+pub struct Row {
+    pub scene: String,
+    pub configuration: Configuration,
+    pub adapter: String,
+    /// Mean samples per pixel.
+    pub spp: f64,
+    pub wall_seconds: f64,
+    /// GPU time from timestamp queries, by stage (`render::wavefront::STAGES`), where there are any.
+    pub stage_seconds: Option<[f64; 8]>,
+    pub errors: Errors,
+}
+
+impl Row {
+    /// The time the figures are charged with: GPU time where measured, wall time otherwise.
+    pub fn seconds(&self) -> f64 {
+        self.stage_seconds.map_or(self.wall_seconds, |s| s.iter().sum())
+    }
+}
+
+/// The commit of the working tree, with "-dirty" when it has uncommitted changes; None outside a
+/// git checkout.
+pub fn commit() -> Option<String> {
+    let git = |args: &[&str]| std::process::Command::new("git").args(args).output().ok().filter(|o| o.status.success());
+    let head = String::from_utf8_lossy(&git(&["rev-parse", "--short=12", "HEAD"])?.stdout).trim().to_string();
+    let dirty = !git(&["status", "--porcelain", "--untracked-files=no"])?.stdout.is_empty();
+    Some(if dirty { format!("{head}-dirty") } else { head })
+}
+
+/// FNV-1a, 64 bits: a content hash for the provenance (not for security).
+fn fnv1a(bytes: &[u8], mut hash: u64) -> u64 {
+    for &b in bytes {
+        hash = (hash ^ b as u64).wrapping_mul(0x100_0000_01b3);
+    }
+    hash
+}
+
+/// The scene's files, hashed: the settings file and the glTF it names (or the built-in scene).
+fn scene_hash(job: &Job, path: Option<&Path>) -> u64 {
+    let mut hash = 0xcbf2_9ce4_8422_2325;
+    for file in [path, job.scene_path.as_deref()].into_iter().flatten() {
+        hash = fnv1a(&std::fs::read(file).unwrap_or_default(), hash);
+    }
+    if job.scene_path.is_none() {
+        hash = fnv1a(crate::scene::DEFAULT_SCENE_GLTF, hash);
+    }
+    hash
+}
+
+/// The reference for a scene: from the cache where its provenance matches what would be rendered
+/// now in full (scene files, settings, spp, seed, commit of a clean tree), else rendered and
+/// cached.
+fn reference(job: &mut Job, path: Option<&Path>, settings: &ReportSettings, context: Option<&GpuContext>, cache: &Path) -> Result<Reference, String> {
+    let commit = commit();
+    let spp = settings.reference_spp;
+    let seed = 0x5eed;
+    let provenance = format!(
+        "scene hash {:016x}\nsettings {}x{} max depth {} sampler sobol filter {}\nspp {spp}\nseed {seed}\ncommit {}\n",
+        scene_hash(job, path),
+        settings.width,
+        settings.height,
+        job.settings.max_depth,
+        job.data.filter.name(),
+        commit.as_deref().unwrap_or("unknown")
+    );
+    let image_path = cache.with_extension("exr");
+    let provenance_path = cache.with_extension("provenance");
+    // Only a clean, known commit vouches for the renderer that made the cached image.
+    let reusable = commit.as_deref().is_some_and(|c| !c.ends_with("-dirty"));
+    if reusable && std::fs::read_to_string(&provenance_path).is_ok_and(|p| p == provenance) {
+        if let Ok((image, channels)) = crate::image::read_exr_layers(&image_path) {
+            let variance = ["variance.R", "variance.G", "variance.B"].map(|name| channels.iter().find(|c| c.name == name).map(|c| c.values.clone()));
+            if let [Some(r), Some(g), Some(b)] = variance {
+                return Ok(Reference { image, variance: [r, g, b], provenance, cached: true });
+            }
+        }
+    }
+    job.data.sampler = SamplerData::new(SamplerKind::Sobol, spp, seed).0;
+    let run = RenderSettings { spp, seed, adaptive: AdaptiveSettings::default(), ..job.settings.clone() };
+    let device = if context.is_some() { Device::Gpu } else { Device::Cpu };
+    let out = render::render(&job.data, &run, device, context, |_| {}).map_err(|e| e.to_string())?;
+    let image = RgbImage::from_film(out.width, out.height, &out.film);
+    let layers = render::adaptive::statistics_layers(&out.film, 0.95, &[render::adaptive::StatisticsLayer::Variance]);
+    std::fs::create_dir_all(cache.parent().unwrap_or(Path::new("."))).map_err(|e| format!("{}: {e}", cache.display()))?;
+    crate::image::write_exr_layers(&image_path, &image, &layers).map_err(|e| e.to_string())?;
+    std::fs::write(&provenance_path, &provenance).map_err(|e| format!("{}: {e}", provenance_path.display()))?;
+    let variance = [0, 1, 2].map(|c| layers[c].values.clone());
+    Ok(Reference { image, variance, provenance, cached: false })
+}
+
+/// The ladder of one configuration: 1, 2, 4, ... spp, each a render of its own, until the
+/// maximum or the budget.
+fn ladder(job: &mut Job, reference: &Reference, configuration: Configuration, settings: &ReportSettings, context: Option<&GpuContext>, scene: &str) -> Result<Vec<Row>, String> {
+    let mut rows = Vec::new();
+    let mut spent = Duration::ZERO;
+    let mut spp = 1;
+    while spp <= settings.max_spp {
+        job.data.sampler = SamplerData::new(configuration.sampler, spp, job.settings.seed).0;
+        let run = RenderSettings { spp, adaptive: AdaptiveSettings { mode: configuration.mode, ..job.settings.adaptive }, profile_stages: context.is_some_and(|c| c.has_timestamps()), ..job.settings.clone() };
+        let gpu = if configuration.device == Device::Gpu { context } else { None };
+        let out: RenderOutput = render::render(&job.data, &run, configuration.device, gpu, |_| {}).map_err(|e| e.to_string())?;
+        spent += out.elapsed;
+        rows.push(Row {
+            scene: scene.to_string(),
+            configuration,
+            adapter: out.device_name.clone(),
+            spp: out.film.iter().map(|p| p.sample_count as f64).sum::<f64>() / out.film.len() as f64,
+            wall_seconds: out.elapsed.as_secs_f64(),
+            stage_seconds: out.stage_times.map(|t| t.map(|d| d.as_secs_f64())),
+            errors: errors(&out.film, reference),
+        });
+        if settings.budget.is_some_and(|b| spent > b) {
+            break;
+        }
+        spp *= 2;
+    }
+    Ok(rows)
+}
+
+/// Renders the report and writes it under `settings.output`; returns what it wrote.
+pub fn run(settings: &ReportSettings, context: Option<&GpuContext>) -> Result<Vec<PathBuf>, String> {
+    let out = &settings.output;
+    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let scenes: Vec<Option<&Path>> = if settings.scenes.is_empty() { vec![None] } else { settings.scenes.iter().map(|p| Some(p.as_path())).collect() };
+    let mut rows = Vec::new();
+    let mut notes = Vec::new();
+    for path in scenes {
+        let overrides = Overrides { width: Some(settings.width), height: Some(settings.height), ..Default::default() };
+        let mut job = Job::prepare(path, &overrides).map_err(|e| e.to_string())?;
+        let name = path.and_then(|p| p.file_stem()).map_or(job.scene.name.clone(), |s| s.to_string_lossy().into_owned());
+        let reference = reference(&mut job, path, settings, context, &out.join("references").join(&name))?;
+        notes.push(format!(
+            "`{name}`: reference {} ({})",
+            if reference.cached { "from the cache, its provenance matching" } else { "rendered for this report" },
+            reference.provenance.trim().replace('\n', "; ")
+        ));
+        for &device in &settings.devices {
+            for &sampler in &settings.samplers {
+                let configuration = Configuration { device, sampler, mode: AdaptiveMode::Off };
+                rows.extend(ladder(&mut job, &reference, configuration, settings, context, &name)?);
+            }
+        }
+    }
+    let mut written = vec![out.join("results.csv"), out.join("README.md")];
+    std::fs::write(&written[0], csv(&rows)).map_err(|e| format!("{}: {e}", written[0].display()))?;
+    let mut plots = Vec::new();
+    for scene in unique(rows.iter().map(|r| r.scene.clone())) {
+        let of_scene: Vec<&Row> = rows.iter().filter(|r| r.scene == scene).collect();
+        for (axis, file) in [(Axis::Seconds, format!("{scene}-error-vs-time.png")), (Axis::Spp, format!("{scene}-error-vs-spp.png"))] {
+            let path = out.join(&file);
+            plot(&of_scene, axis).write_png(&path).map_err(|e: ImageError| e.to_string())?;
+            plots.push(file);
+            written.push(path);
+        }
+    }
+    std::fs::write(&written[1], readme(&rows, &notes, &plots)).map_err(|e| format!("{}: {e}", written[1].display()))?;
+    Ok(written)
+}
+
+fn unique<T: PartialEq>(items: impl Iterator<Item = T>) -> Vec<T> {
+    let mut out = Vec::new();
+    for item in items {
+        if !out.contains(&item) {
+            out.push(item);
+        }
+    }
+    out
+}
+
+/// The rows of one configuration of one scene, in ladder order.
+fn series<'a>(rows: &'a [&'a Row], scene: &str, configuration: Configuration) -> Vec<&'a Row> {
+    rows.iter().copied().filter(|r| r.scene == scene && r.configuration == configuration).collect()
+}
+
+fn relative_rmse_slope(series: &[&Row]) -> f64 {
+    log_log_slope(&series.iter().map(|r| (r.spp, r.errors.relmse.sqrt())).collect::<Vec<_>>())
+}
+
+pub const CSV_COLUMNS: &[&str] = &[
+    "scene", "device", "adapter", "sampler", "mode", "spp", "wall_seconds", "gpu_seconds", "camera_seconds", "intersect_seconds",
+    "shade_seconds", "shadow_seconds", "accumulate_seconds", "mse", "relmse", "trimmed_relmse", "relative_rmse_slope", "efficiency", "commit",
+];
+
+fn csv(rows: &[Row]) -> String {
+    let commit = commit().unwrap_or_else(|| "unknown".into());
+    let mut s = CSV_COLUMNS.join(",") + "\n";
+    let all: Vec<&Row> = rows.iter().collect();
+    for r in rows {
+        let slope = relative_rmse_slope(&series(&all, &r.scene, r.configuration));
+        // Stages (render::wavefront::STAGES): camera rays, intersection, the two queue
+        // preparations with escaped rays and shading, shadow rays, accumulation.
+        let stage = |indices: &[usize]| r.stage_seconds.map_or(String::new(), |t| format!("{:.6}", indices.iter().map(|&i| t[i]).sum::<f64>()));
+        let c = r.configuration;
+        let _ = writeln!(
+            s,
+            "{},{},\"{}\",{},{},{:.2},{:.6},{},{},{},{},{},{},{:.6e},{:.6e},{:.6e},{:.4},{:.6e},{commit}",
+            r.scene,
+            if c.device == Device::Gpu { "gpu" } else { "cpu" },
+            r.adapter,
+            c.sampler.name(),
+            format!("{:?}", c.mode).to_lowercase(),
+            r.spp,
+            r.wall_seconds,
+            r.stage_seconds.map_or(String::new(), |t| format!("{:.6}", t.iter().sum::<f64>())),
+            stage(&[0]),
+            stage(&[1]),
+            stage(&[2, 3, 4, 5]),
+            stage(&[6]),
+            stage(&[7]),
+            r.errors.mse,
+            r.errors.relmse,
+            r.errors.trimmed_relmse,
+            slope,
+            1.0 / (r.errors.relmse * r.seconds()),
+        );
+    }
+    s
+}
+
+/// log y at log x along a series' points (x, y), linearly between the two about it.
+fn interpolate(points: &[(f64, f64)], x: f64) -> Option<f64> {
+    let mut logs: Vec<(f64, f64)> = points.iter().filter(|(a, b)| *a > 0.0 && *b > 0.0).map(|(a, b)| (a.ln(), b.ln())).collect();
+    logs.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let x = x.ln();
+    logs.windows(2).find(|w| w[0].0 <= x && x <= w[1].0).map(|w| (w[0].1 + (w[1].1 - w[0].1) * (x - w[0].0) / (w[1].0 - w[0].0)).exp())
+}
+
+fn readme(rows: &[Row], notes: &[String], plots: &[String]) -> String {
+    let mut s = String::from("# Convergence report\n\n");
+    let _ = writeln!(s, "Made by `strata report` at commit {}. Every figure comes from the renders of this run; the", commit().unwrap_or_else(|| "unknown".into()));
+    s += "references are reused only where their provenance matches in full.\n\n";
+    let _ = writeln!(
+        s,
+        "Error: relMSE = mean of (x - r)^2 / (r^2 + {RELMSE_EPSILON}) over pixels and channels, less the reference's variance of its mean; relative RMSE = sqrt(relMSE). Time: GPU time from timestamp queries where the adapter has them, else wall time. Efficiency = 1 / (relMSE x time).\n"
+    );
+    for n in notes {
+        let _ = writeln!(s, "- {n}");
+    }
+    let all: Vec<&Row> = rows.iter().collect();
+    for scene in unique(rows.iter().map(|r| r.scene.clone())) {
+        let _ = writeln!(s, "\n## {scene}\n");
+        let configurations = unique(rows.iter().filter(|r| r.scene == scene).map(|r| r.configuration));
+        let baseline = |device| Configuration { device, sampler: SamplerKind::Independent, mode: AdaptiveMode::Off };
+        s += "| configuration | relative RMSE slope | relMSE in 1 s | relMSE in 10 s | time to relMSE 1e-2 | speedup | time to relMSE 1e-3 | speedup |\n|---|---:|---:|---:|---:|---:|---:|---:|\n";
+        for c in &configurations {
+            let rows_of = series(&all, &scene, *c);
+            let by_time: Vec<(f64, f64)> = rows_of.iter().map(|r| (r.seconds(), r.errors.relmse)).collect();
+            let by_error: Vec<(f64, f64)> = rows_of.iter().map(|r| (r.errors.relmse, r.seconds())).collect();
+            let base: Vec<(f64, f64)> = series(&all, &scene, baseline(c.device)).iter().map(|r| (r.errors.relmse, r.seconds())).collect();
+            let at = |t: f64| interpolate(&by_time, t).map_or("-".into(), |e| format!("{e:.3e}"));
+            let to = |e: f64| match (interpolate(&by_error, e), interpolate(&base, e)) {
+                (Some(t), Some(b)) => (format!("{t:.3} s"), format!("{:.2}x", b / t)),
+                (Some(t), None) => (format!("{t:.3} s"), "-".into()),
+                _ => ("-".into(), "-".into()),
+            };
+            let ((t2, s2), (t3, s3)) = (to(1e-2), to(1e-3));
+            let _ = writeln!(s, "| {} | {:.3} | {} | {} | {t2} | {s2} | {t3} | {s3} |", c.label(), relative_rmse_slope(&rows_of), at(1.0), at(10.0));
+        }
+        s += "\n(speedup: the independent sampler's time on the same device over this one's; \"-\": outside the ladder)\n\n";
+        for p in plots.iter().filter(|p| p.starts_with(&format!("{scene}-"))) {
+            let _ = writeln!(s, "![]({p})");
+        }
+    }
+    s
+}
+
+#[derive(Clone, Copy, PartialEq)]
+enum Axis {
+    Seconds,
+    Spp,
+}
+
+/// Relative RMSE against time or spp, log-log, a line per configuration, with dashed guide
+/// slopes -0.5, -0.75 and -1 through the first point of the first series.
+fn plot(rows: &[&Row], axis: Axis) -> Canvas {
+    let (w, h, margin) = (640usize, 440usize, 60.0);
+    let mut c = Canvas::new(w, h, WHITE);
+    let x_of = |r: &Row| match axis {
+        Axis::Seconds => r.seconds(),
+        Axis::Spp => r.spp,
+    };
+    let points: Vec<(f64, f64)> = rows.iter().map(|r| (x_of(r), r.errors.relmse.sqrt())).filter(|(x, y)| *x > 0.0 && *y > 0.0).collect();
+    if points.is_empty() {
+        return c;
+    }
+    let bounds = |v: Vec<f64>| {
+        let (lo, hi) = v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| (lo.min(x.log10()), hi.max(x.log10())));
+        (lo.floor(), hi.ceil().max(lo.floor() + 1.0))
+    };
+    let (x0, x1) = bounds(points.iter().map(|p| p.0).collect());
+    let (y0, y1) = bounds(points.iter().map(|p| p.1).collect());
+    let (pw, ph) = (w as f64 - 1.5 * margin, h as f64 - 2.0 * margin);
+    let to_screen = |x: f64, y: f64| (margin + (x.log10() - x0) / (x1 - x0) * pw, margin + (y1 - y.log10()) / (y1 - y0) * ph);
+    c.rectangle((margin, margin), (margin + pw, margin + ph), GREY);
+    for k in x0 as i64..=x1 as i64 {
+        let (x, y) = to_screen(10f64.powi(k as i32), 10f64.powf(y0));
+        c.line((x, y), (x, y + 5.0), GREY);
+        c.text(x as i64 - 12, y as i64 + 10, &format!("1E{k}"), 1, GREY);
+    }
+    for k in y0 as i64..=y1 as i64 {
+        let (x, y) = to_screen(10f64.powf(x0), 10f64.powi(k as i32));
+        c.line((x - 5.0, y), (x, y), GREY);
+        c.text(x as i64 - 40, y as i64 - 3, &format!("1E{k}"), 1, GREY);
+    }
+    // Guides through the first series' first point.
+    let (gx, gy) = points[0];
+    for (slope, label) in [(-0.5, "-0.5"), (-0.75, "-0.75"), (-1.0, "-1")] {
+        let end = 10f64.powf(x1);
+        let (a, b) = (to_screen(gx, gy), to_screen(end, gy * (end / gx).powf(slope)));
+        let inside = |p: (f64, f64)| p.0 >= margin && p.0 <= margin + pw && p.1 >= margin && p.1 <= margin + ph;
+        let steps = 60;
+        let at = |t: f64| (a.0 + t * (b.0 - a.0), a.1 + t * (b.1 - a.1));
+        let mut last_inside = None;
+        for i in (0..steps).step_by(2) {
+            let (p, q) = (at(i as f64 / steps as f64), at((i + 1) as f64 / steps as f64));
+            if inside(p) && inside(q) {
+                c.line(p, q, GREY);
+                last_inside = Some(q);
+            }
+        }
+        if let Some((x, y)) = last_inside {
+            c.text(x as i64 - 36, y as i64 - 10, label, 1, GREY);
+        }
+    }
+    let configurations = unique(rows.iter().map(|r| r.configuration));
+    for (k, configuration) in configurations.iter().enumerate() {
+        let color = hue(k as f64 / configurations.len() as f64);
+        let mut series: Vec<(f64, f64)> = rows.iter().filter(|r| r.configuration == *configuration).map(|r| to_screen(x_of(r), r.errors.relmse.sqrt())).filter(|p| p.0.is_finite() && p.1.is_finite()).collect();
+        series.sort_by(|a, b| a.0.total_cmp(&b.0));
+        for pair in series.windows(2) {
+            c.line(pair[0], pair[1], color);
+        }
+        for &(x, y) in &series {
+            c.dot(x, y, 2.5, color);
+        }
+        c.text(margin as i64 + 10, margin as i64 + 10 + 12 * k as i64, &configuration.label(), 1, color);
+    }
+    let title = match axis {
+        Axis::Seconds => "RELATIVE RMSE AGAINST SECONDS (LOG-LOG)",
+        Axis::Spp => "RELATIVE RMSE AGAINST SAMPLES PER PIXEL (LOG-LOG)",
+    };
+    c.text(margin as i64, 24, title, 1, [60, 60, 60]);
+    c
+}

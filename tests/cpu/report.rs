@@ -1,0 +1,74 @@
+//! The convergence report end to end, small: a CSV with every column, errors that fall with the
+//! sample count, the independent sampler's slope near -0.5, and a reference reused only when its
+//! provenance matches.
+
+use strata::render::Device;
+use strata::render::sampler_data::SamplerKind;
+use strata::render::confidence::student_t_quantile;
+use strata::report::{CSV_COLUMNS, ReportSettings, commit, run};
+
+/// Splits a CSV line, keeping quoted fields (which hold commas) whole.
+fn fields(line: &str) -> Vec<String> {
+    let (mut out, mut field, mut quoted) = (Vec::new(), String::new(), false);
+    for c in line.chars() {
+        match c {
+            '"' => quoted = !quoted,
+            ',' if !quoted => out.push(std::mem::take(&mut field)),
+            _ => field.push(c),
+        }
+    }
+    out.push(field);
+    out
+}
+
+#[test]
+fn a_tiny_report_measures_what_it_renders() {
+    let dir = std::env::temp_dir().join(format!("strata-report-{}", std::process::id()));
+    let settings = ReportSettings {
+        scenes: vec![],
+        output: dir.clone(),
+        width: 32,
+        height: 32,
+        max_spp: 128,
+        budget: None,
+        devices: vec![Device::Cpu],
+        samplers: vec![SamplerKind::Independent, SamplerKind::Sobol],
+        reference_spp: 2048,
+    };
+    let written = run(&settings, None).unwrap();
+    assert!(written.iter().all(|p| p.exists()), "{written:?}");
+    let csv = std::fs::read_to_string(dir.join("results.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(fields(lines.next().unwrap()), CSV_COLUMNS);
+    let rows: Vec<Vec<String>> = lines.map(fields).collect();
+    assert_eq!(rows.len(), 2 * 8, "two samplers, 1 to 128 spp");
+    let column = |name: &str| CSV_COLUMNS.iter().position(|c| *c == name).unwrap();
+    for sampler in ["independent", "sobol"] {
+        let of: Vec<(f64, f64)> = rows.iter().filter(|r| r[column("sampler")] == sampler).map(|r| (r[column("spp")].parse().unwrap(), r[column("relmse")].parse().unwrap())).collect();
+        assert!(of.last().unwrap().1 < of[0].1 / 16.0, "{sampler}: relMSE from {} at 1 spp to {} at 128", of[0].1, of.last().unwrap().1);
+        if sampler == "independent" {
+            // Relative RMSE against spp in log-log: the fitted slope with its standard error from
+            // the residuals of k points (k - 2 degrees of freedom); -0.5 must lie within the
+            // 99.9% interval, and that interval must be narrow enough to tell it from the -0.75 of
+            // better samplers.
+            let logs: Vec<(f64, f64)> = of.iter().map(|(n, e)| (n.ln(), 0.5 * e.ln())).collect();
+            let k = logs.len() as f64;
+            let (mx, my) = (logs.iter().map(|p| p.0).sum::<f64>() / k, logs.iter().map(|p| p.1).sum::<f64>() / k);
+            let sxx: f64 = logs.iter().map(|(x, _)| (x - mx).powi(2)).sum();
+            let slope = logs.iter().map(|(x, y)| (x - mx) * (y - my)).sum::<f64>() / sxx;
+            let residual: f64 = logs.iter().map(|(x, y)| (y - my - slope * (x - mx)).powi(2)).sum::<f64>() / (k - 2.0);
+            let bound = student_t_quantile(0.9995, k - 2.0) * (residual / sxx).sqrt();
+            let reported: f64 = rows.iter().find(|r| r[column("sampler")] == sampler).unwrap()[column("relative_rmse_slope")].parse().unwrap();
+            eprintln!("independent: slope {slope:.3} +- {bound:.3} (99.9%), reported {reported}");
+            assert!((slope - reported).abs() < 1e-3, "the CSV's slope {reported} against {slope}");
+            assert!((slope + 0.5).abs() <= bound && bound < 0.2, "slope {slope} +- {bound}");
+        }
+    }
+    // The reference is reused only where its provenance matches and the tree is clean.
+    let again = run(&ReportSettings { max_spp: 1, ..settings }, None).unwrap();
+    let readme = std::fs::read_to_string(dir.join("README.md")).unwrap();
+    let clean = commit().is_some_and(|c| !c.ends_with("-dirty"));
+    assert_eq!(readme.contains("from the cache"), clean, "commit {:?}: {readme}", commit());
+    assert!(again.len() >= 4);
+    std::fs::remove_dir_all(&dir).ok();
+}
