@@ -227,6 +227,10 @@ struct ReportArgs {
     /// Samplers, comma-separated [default: all four].
     #[arg(long, value_enum, value_delimiter = ',')]
     samplers: Vec<SamplerKind>,
+    /// Adaptive modes, comma-separated, each with the independent sampler at a ladder of targets
+    /// (contrast: of sample counts) [default: confidence, rmse].
+    #[arg(long, value_enum, value_delimiter = ',')]
+    modes: Option<Vec<AdaptiveMode>>,
     /// Samples per pixel of the reference.
     #[arg(long, default_value_t = 4096)]
     reference_spp: u32,
@@ -429,6 +433,7 @@ fn run_report(args: ReportArgs) -> Result<(), String> {
         budget: args.budget.map(std::time::Duration::from_secs_f64),
         devices: args.devices,
         samplers,
+        modes: args.modes.unwrap_or(vec![AdaptiveMode::Confidence, AdaptiveMode::Rmse]),
         reference_spp: args.reference_spp,
     };
     let context = if settings.devices.contains(&Device::Gpu) { Some(GpuContext::new().map_err(|e| e.to_string())?) } else { None };

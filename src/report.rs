@@ -39,8 +39,22 @@ pub struct ReportSettings {
     pub budget: Option<Duration>,
     pub devices: Vec<Device>,
     pub samplers: Vec<SamplerKind>,
+    /// Adaptive modes besides uniform sampling, each with the independent sampler (whose
+    /// samples their statistics assume) at a ladder of targets (contrast: of sample counts).
+    pub modes: Vec<AdaptiveMode>,
     /// Samples per pixel of the reference (sobol).
     pub reference_spp: u32,
+}
+
+/// The targets an adaptive mode's ladder climbs (relative errors: the interval's half-width for
+/// confidence, the image's RMSE for rmse, Cycles' error for halves).
+fn targets(mode: AdaptiveMode) -> &'static [f64] {
+    match mode {
+        AdaptiveMode::Confidence => &[0.8, 0.4, 0.2, 0.1, 0.05],
+        AdaptiveMode::Rmse => &[0.4, 0.2, 0.1, 0.05, 0.025],
+        AdaptiveMode::Halves => &[0.4, 0.2, 0.1, 0.05, 0.025],
+        AdaptiveMode::Off | AdaptiveMode::Contrast => &[],
+    }
 }
 
 /// How the renderer was asked to sample: a sampler, and an adaptive mode at a target (uniform
@@ -120,6 +134,8 @@ pub struct Row {
     pub scene: String,
     pub configuration: Configuration,
     pub adapter: String,
+    /// The adaptive mode's target (none for uniform sampling and contrast).
+    pub target: Option<f64>,
     /// Mean samples per pixel.
     pub spp: f64,
     pub wall_seconds: f64,
@@ -205,33 +221,62 @@ fn reference(job: &mut Job, path: Option<&Path>, settings: &ReportSettings, cont
     Ok(Reference { image, variance, provenance, cached: false })
 }
 
-/// The ladder of one configuration: 1, 2, 4, ... spp, each a render of its own, until the
-/// maximum or the budget.
-fn ladder(job: &mut Job, reference: &Reference, configuration: Configuration, settings: &ReportSettings, context: Option<&GpuContext>, scene: &str) -> Result<Vec<Row>, String> {
+/// The ladder of one configuration: 1, 2, 4, ... spp (for an adaptive mode with a target: its
+/// targets, at most `max_spp` a pixel), each a render of its own, until the end of the ladder or
+/// the budget. The renders at `thumbnails` spp are written as PNGs into `thumbnail_dir`.
+fn ladder(job: &mut Job, reference: &Reference, configuration: Configuration, settings: &ReportSettings, context: Option<&GpuContext>, scene: &str, thumbnails: &mut Vec<Thumbnail>) -> Result<Vec<Row>, String> {
+    let rungs: Vec<(u32, Option<f64>)> = match targets(configuration.mode) {
+        [] => std::iter::successors(Some(1u32), |s| s.checked_mul(2)).take_while(|&s| s <= settings.max_spp).map(|s| (s, None)).collect(),
+        targets => targets.iter().map(|&t| (settings.max_spp, Some(t))).collect(),
+    };
     let mut rows = Vec::new();
     let mut spent = Duration::ZERO;
-    let mut spp = 1;
-    while spp <= settings.max_spp {
+    for (spp, target) in rungs {
         job.data.sampler = SamplerData::new(configuration.sampler, spp, job.settings.seed).0;
-        let run = RenderSettings { spp, adaptive: AdaptiveSettings { mode: configuration.mode, ..job.settings.adaptive }, profile_stages: context.is_some_and(|c| c.has_timestamps()), ..job.settings.clone() };
+        let adaptive = AdaptiveSettings { mode: configuration.mode, target_error: target.unwrap_or(job.settings.adaptive.target_error), ..job.settings.adaptive };
+        let run = RenderSettings { spp, adaptive, profile_stages: context.is_some_and(|c| c.has_timestamps()), ..job.settings.clone() };
         let gpu = if configuration.device == Device::Gpu { context } else { None };
         let out: RenderOutput = render::render(&job.data, &run, configuration.device, gpu, |_| {}).map_err(|e| e.to_string())?;
         spent += out.elapsed;
-        rows.push(Row {
+        let row = Row {
             scene: scene.to_string(),
             configuration,
             adapter: out.device_name.clone(),
+            target,
             spp: out.film.iter().map(|p| p.sample_count as f64).sum::<f64>() / out.film.len() as f64,
             wall_seconds: out.elapsed.as_secs_f64(),
             stage_seconds: out.stage_times.map(|t| t.map(|d| d.as_secs_f64())),
             errors: errors(&out.film, reference),
-        });
+        };
+        if thumbnails.iter().any(|t| t.wanted(&row)) {
+            let file = format!("{scene}-{}-{spp}spp.png", configuration.label().replace(' ', "-"));
+            let path = settings.output.join(&file);
+            crate::image::write_png(&path, &RgbImage::from_film(out.width, out.height, &out.film)).map_err(|e| e.to_string())?;
+            thumbnails.retain(|t| !t.wanted(&row));
+            thumbnails.push(Thumbnail { scene: scene.into(), configuration, spp, file: Some((file, row.errors.relmse)) });
+        }
+        rows.push(row);
         if settings.budget.is_some_and(|b| spent > b) {
             break;
         }
-        spp *= 2;
     }
     Ok(rows)
+}
+
+/// A picture of one render of the ladder (wanted until `file` is set), shown beside the reference.
+#[derive(Clone, Debug)]
+struct Thumbnail {
+    scene: String,
+    configuration: Configuration,
+    spp: u32,
+    /// The PNG and the render's relMSE, once written.
+    file: Option<(String, f64)>,
+}
+
+impl Thumbnail {
+    fn wanted(&self, row: &Row) -> bool {
+        self.file.is_none() && row.scene == self.scene && row.configuration == self.configuration && row.target.is_none() && row.spp.round() as u32 == self.spp
+    }
 }
 
 /// Renders the report and writes it under `settings.output`; returns what it wrote.
@@ -241,6 +286,8 @@ pub fn run(settings: &ReportSettings, context: Option<&GpuContext>) -> Result<Ve
     let scenes: Vec<Option<&Path>> = if settings.scenes.is_empty() { vec![None] } else { settings.scenes.iter().map(|p| Some(p.as_path())).collect() };
     let mut rows = Vec::new();
     let mut notes = Vec::new();
+    let mut thumbnails = Vec::new();
+    let mut written = vec![out.join("results.csv"), out.join("README.md")];
     for path in scenes {
         let overrides = Overrides { width: Some(settings.width), height: Some(settings.height), ..Default::default() };
         let mut job = Job::prepare(path, &overrides).map_err(|e| e.to_string())?;
@@ -251,14 +298,29 @@ pub fn run(settings: &ReportSettings, context: Option<&GpuContext>) -> Result<Ve
             if reference.cached { "from the cache, its provenance matching" } else { "rendered for this report" },
             reference.provenance.trim().replace('\n', "; ")
         ));
+        let reference_file = format!("{name}-reference.png");
+        crate::image::write_png(&out.join(&reference_file), &reference.image).map_err(|e| e.to_string())?;
+        // Thumbnails on the first device: the independent sampler and the last one listed, at
+        // 1 spp, at the middle rung and at the last.
+        let last_rung = 1 << settings.max_spp.max(1).ilog2();
+        let middle_rung = 1 << (settings.max_spp.max(1).ilog2() / 2);
+        let shown = unique([SamplerKind::Independent, *settings.samplers.last().unwrap_or(&SamplerKind::Independent)].into_iter());
+        let mut wanted: Vec<Thumbnail> = shown
+            .iter()
+            .flat_map(|&sampler| unique([1, middle_rung, last_rung].into_iter()).into_iter().map(move |spp| (sampler, spp)))
+            .map(|(sampler, spp)| Thumbnail { scene: name.clone(), configuration: Configuration { device: settings.devices[0], sampler, mode: AdaptiveMode::Off }, spp, file: None })
+            .collect();
         for &device in &settings.devices {
-            for &sampler in &settings.samplers {
-                let configuration = Configuration { device, sampler, mode: AdaptiveMode::Off };
-                rows.extend(ladder(&mut job, &reference, configuration, settings, context, &name)?);
+            let uniform = settings.samplers.iter().map(|&sampler| Configuration { device, sampler, mode: AdaptiveMode::Off });
+            let adaptive = settings.modes.iter().filter(|&&m| m != AdaptiveMode::Off).map(|&mode| Configuration { device, sampler: SamplerKind::Independent, mode });
+            for configuration in uniform.chain(adaptive).collect::<Vec<_>>() {
+                rows.extend(ladder(&mut job, &reference, configuration, settings, context, &name, &mut wanted)?);
             }
         }
+        let shown: Vec<_> = wanted.into_iter().filter_map(|t| t.file.map(|f| (t.configuration, t.spp, f))).collect();
+        written.extend(shown.iter().map(|(_, _, (file, _))| out.join(file)).chain([out.join(&reference_file)]));
+        thumbnails.push((name.clone(), reference_file, shown));
     }
-    let mut written = vec![out.join("results.csv"), out.join("README.md")];
     std::fs::write(&written[0], csv(&rows)).map_err(|e| format!("{}: {e}", written[0].display()))?;
     let mut plots = Vec::new();
     for scene in unique(rows.iter().map(|r| r.scene.clone())) {
@@ -270,7 +332,7 @@ pub fn run(settings: &ReportSettings, context: Option<&GpuContext>) -> Result<Ve
             written.push(path);
         }
     }
-    std::fs::write(&written[1], readme(&rows, &notes, &plots)).map_err(|e| format!("{}: {e}", written[1].display()))?;
+    std::fs::write(&written[1], readme(&rows, &notes, &plots, &thumbnails)).map_err(|e| format!("{}: {e}", written[1].display()))?;
     Ok(written)
 }
 
@@ -294,7 +356,7 @@ fn relative_rmse_slope(series: &[&Row]) -> f64 {
 }
 
 pub const CSV_COLUMNS: &[&str] = &[
-    "scene", "device", "adapter", "sampler", "mode", "spp", "wall_seconds", "gpu_seconds", "camera_seconds", "intersect_seconds",
+    "scene", "device", "adapter", "sampler", "mode", "target", "spp", "wall_seconds", "gpu_seconds", "camera_seconds", "intersect_seconds",
     "shade_seconds", "shadow_seconds", "accumulate_seconds", "mse", "relmse", "trimmed_relmse", "relative_rmse_slope", "efficiency", "commit",
 ];
 
@@ -310,12 +372,13 @@ fn csv(rows: &[Row]) -> String {
         let c = r.configuration;
         let _ = writeln!(
             s,
-            "{},{},\"{}\",{},{},{:.2},{:.6},{},{},{},{},{},{},{:.6e},{:.6e},{:.6e},{:.4},{:.6e},{commit}",
+            "{},{},\"{}\",{},{},{},{:.2},{:.6},{},{},{},{},{},{},{:.6e},{:.6e},{:.6e},{:.4},{:.6e},{commit}",
             r.scene,
             if c.device == Device::Gpu { "gpu" } else { "cpu" },
             r.adapter,
             c.sampler.name(),
             format!("{:?}", c.mode).to_lowercase(),
+            r.target.map_or(String::new(), |t| t.to_string()),
             r.spp,
             r.wall_seconds,
             r.stage_seconds.map_or(String::new(), |t| format!("{:.6}", t.iter().sum::<f64>())),
@@ -342,7 +405,10 @@ fn interpolate(points: &[(f64, f64)], x: f64) -> Option<f64> {
     logs.windows(2).find(|w| w[0].0 <= x && x <= w[1].0).map(|w| (w[0].1 + (w[1].1 - w[0].1) * (x - w[0].0) / (w[1].0 - w[0].0)).exp())
 }
 
-fn readme(rows: &[Row], notes: &[String], plots: &[String]) -> String {
+/// Per scene: its reference's PNG, and the thumbnails written (configuration, spp, (PNG, relMSE)).
+type Thumbnails = Vec<(String, String, Vec<(Configuration, u32, (String, f64))>)>;
+
+fn readme(rows: &[Row], notes: &[String], plots: &[String], thumbnails: &Thumbnails) -> String {
     let mut s = String::from("# Convergence report\n\n");
     let _ = writeln!(s, "Made by `strata report` at commit {}. Every figure comes from the renders of this run; the", commit().unwrap_or_else(|| "unknown".into()));
     s += "references are reused only where their provenance matches in full.\n\n";
@@ -376,6 +442,15 @@ fn readme(rows: &[Row], notes: &[String], plots: &[String]) -> String {
         s += "\n(speedup: the independent sampler's time on the same device over this one's; \"-\": outside the ladder)\n\n";
         for p in plots.iter().filter(|p| p.starts_with(&format!("{scene}-"))) {
             let _ = writeln!(s, "![]({p})");
+        }
+        for (_, reference, shown) in thumbnails.iter().filter(|t| t.0 == scene) {
+            s += "\nWhat an error figure looks like (the reference last):\n\n";
+            let cells: Vec<String> = shown
+                .iter()
+                .map(|(c, spp, (file, relmse))| format!("<img src=\"{file}\" width=\"128\"><br>{}, {spp} spp: relMSE {relmse:.2e}", c.label()))
+                .chain([format!("<img src=\"{reference}\" width=\"128\"><br>reference")])
+                .collect();
+            let _ = writeln!(s, "| {} |\n|{}\n| {} |", vec![""; cells.len()].join(" | "), "---|".repeat(cells.len()), cells.join(" | "));
         }
     }
     s

@@ -3,6 +3,7 @@
 //! provenance matches.
 
 use strata::render::Device;
+use strata::render::adaptive::AdaptiveMode;
 use strata::render::sampler_data::SamplerKind;
 use strata::render::confidence::student_t_quantile;
 use strata::report::{CSV_COLUMNS, ReportSettings, commit, run};
@@ -33,6 +34,7 @@ fn a_tiny_report_measures_what_it_renders() {
         budget: None,
         devices: vec![Device::Cpu],
         samplers: vec![SamplerKind::Independent, SamplerKind::Sobol],
+        modes: vec![AdaptiveMode::Rmse],
         reference_spp: 2048,
     };
     let written = run(&settings, None).unwrap();
@@ -41,10 +43,11 @@ fn a_tiny_report_measures_what_it_renders() {
     let mut lines = csv.lines();
     assert_eq!(fields(lines.next().unwrap()), CSV_COLUMNS);
     let rows: Vec<Vec<String>> = lines.map(fields).collect();
-    assert_eq!(rows.len(), 2 * 8, "two samplers, 1 to 128 spp");
+    assert_eq!(rows.len(), 2 * 8 + 5, "two samplers, 1 to 128 spp, and the rmse mode's five targets");
     let column = |name: &str| CSV_COLUMNS.iter().position(|c| *c == name).unwrap();
     for sampler in ["independent", "sobol"] {
-        let of: Vec<(f64, f64)> = rows.iter().filter(|r| r[column("sampler")] == sampler).map(|r| (r[column("spp")].parse().unwrap(), r[column("relmse")].parse().unwrap())).collect();
+        let uniform = |r: &&Vec<String>| r[column("sampler")] == sampler && r[column("mode")] == "off";
+        let of: Vec<(f64, f64)> = rows.iter().filter(uniform).map(|r| (r[column("spp")].parse().unwrap(), r[column("relmse")].parse().unwrap())).collect();
         assert!(of.last().unwrap().1 < of[0].1 / 16.0, "{sampler}: relMSE from {} at 1 spp to {} at 128", of[0].1, of.last().unwrap().1);
         if sampler == "independent" {
             // Relative RMSE against spp in log-log: the fitted slope with its standard error from
@@ -58,11 +61,25 @@ fn a_tiny_report_measures_what_it_renders() {
             let slope = logs.iter().map(|(x, y)| (x - mx) * (y - my)).sum::<f64>() / sxx;
             let residual: f64 = logs.iter().map(|(x, y)| (y - my - slope * (x - mx)).powi(2)).sum::<f64>() / (k - 2.0);
             let bound = student_t_quantile(0.9995, k - 2.0) * (residual / sxx).sqrt();
-            let reported: f64 = rows.iter().find(|r| r[column("sampler")] == sampler).unwrap()[column("relative_rmse_slope")].parse().unwrap();
+            let reported: f64 = rows.iter().find(uniform).unwrap()[column("relative_rmse_slope")].parse().unwrap();
             eprintln!("independent: slope {slope:.3} +- {bound:.3} (99.9%), reported {reported}");
             assert!((slope - reported).abs() < 1e-3, "the CSV's slope {reported} against {slope}");
             assert!((slope + 0.5).abs() <= bound && bound < 0.2, "slope {slope} +- {bound}");
         }
+    }
+    // The rmse mode's ladder: tighter targets take more samples and reach lower errors.
+    let rmse: Vec<(f64, f64, f64)> = rows
+        .iter()
+        .filter(|r| r[column("mode")] == "rmse")
+        .map(|r| (r[column("target")].parse().unwrap(), r[column("spp")].parse().unwrap(), r[column("relmse")].parse().unwrap()))
+        .collect();
+    for pair in rmse.windows(2) {
+        assert!(pair[1].0 < pair[0].0 && pair[1].1 > pair[0].1 && pair[1].2 < pair[0].2, "rmse ladder (target, spp, relMSE): {rmse:?}");
+    }
+    // Thumbnails beside the reference, in the README.
+    let readme = std::fs::read_to_string(dir.join("README.md")).unwrap();
+    for file in ["cornell-box-reference.png", "cornell-box-cpu-independent-1spp.png", "cornell-box-cpu-sobol-128spp.png"] {
+        assert!(dir.join(file).exists() && readme.contains(file), "{file} in {readme}");
     }
     // The reference is reused only where its provenance matches and the tree is clean.
     let again = run(&ReportSettings { max_spp: 1, ..settings }, None).unwrap();
