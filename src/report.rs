@@ -224,14 +224,26 @@ fn reference(job: &mut Job, path: Option<&Path>, settings: &ReportSettings, cont
 /// The ladder of one configuration: 1, 2, 4, ... spp (for an adaptive mode with a target: its
 /// targets, at most `max_spp` a pixel), each a render of its own, until the end of the ladder or
 /// the budget. The renders at `thumbnails` spp are written as PNGs into `thumbnail_dir`.
-fn ladder(job: &mut Job, reference: &Reference, configuration: Configuration, settings: &ReportSettings, context: Option<&GpuContext>, scene: &str, thumbnails: &mut Vec<Thumbnail>) -> Result<Vec<Row>, String> {
+#[allow(clippy::too_many_arguments)]
+fn ladder(
+    job: &mut Job,
+    reference: &Reference,
+    configuration: Configuration,
+    settings: &ReportSettings,
+    context: Option<&GpuContext>,
+    scene: &str,
+    thumbnails: &mut Vec<Thumbnail>,
+    diagnostics: &mut Vec<Diagnostic>,
+) -> Result<Vec<Row>, String> {
     let rungs: Vec<(u32, Option<f64>)> = match targets(configuration.mode) {
         [] => std::iter::successors(Some(1u32), |s| s.checked_mul(2)).take_while(|&s| s <= settings.max_spp).map(|s| (s, None)).collect(),
         targets => targets.iter().map(|&t| (settings.max_spp, Some(t))).collect(),
     };
     let mut rows = Vec::new();
     let mut spent = Duration::ZERO;
-    for (spp, target) in rungs {
+    let last = rungs.len() - 1;
+    let mut diagnosed: Option<(Vec<FilmPixel>, f64, Option<f64>)> = None;
+    for (rung, (spp, target)) in rungs.into_iter().enumerate() {
         job.data.sampler = SamplerData::new(configuration.sampler, spp, job.settings.seed).0;
         let adaptive = AdaptiveSettings { mode: configuration.mode, target_error: target.unwrap_or(job.settings.adaptive.target_error), ..job.settings.adaptive };
         let run = RenderSettings { spp, adaptive, profile_stages: context.is_some_and(|c| c.has_timestamps()), ..job.settings.clone() };
@@ -255,12 +267,88 @@ fn ladder(job: &mut Job, reference: &Reference, configuration: Configuration, se
             thumbnails.retain(|t| !t.wanted(&row));
             thumbnails.push(Thumbnail { scene: scene.into(), configuration, spp, file: Some((file, row.errors.relmse)) });
         }
+        // The render diagnosed: the last of uniform sampling, an adaptive mode's last that left
+        // some pixels below the cap (where the cap decides everywhere, adaptive sampling is
+        // uniform sampling).
+        let adapting = configuration.mode != AdaptiveMode::Off && row.spp < 0.9 * settings.max_spp as f64;
+        if rung == last && diagnosed.is_none() || adapting {
+            diagnosed = Some((out.film.clone(), row.spp, target));
+        }
         rows.push(row);
         if settings.budget.is_some_and(|b| spent > b) {
             break;
         }
     }
+    // Diagnostics on the first device, with the independent sampler: the calibration of the error
+    // estimate, and where an adaptive mode put its samples.
+    if let Some((film, spp, target)) = diagnosed.filter(|_| configuration.sampler == SamplerKind::Independent && configuration.device == settings.devices[0]) {
+        let stem = format!("{scene}-{}", configuration.label().replace(' ', "-"));
+        let (canvas, coverage) = calibration_plot(&film, reference, job.settings.adaptive.confidence);
+        let calibration = format!("{stem}-calibration.png");
+        canvas.write_png(&settings.output.join(&calibration)).map_err(|e| e.to_string())?;
+        let spp_map = (configuration.mode != AdaptiveMode::Off).then(|| format!("{stem}-spp.png"));
+        if let Some(file) = &spp_map {
+            let counts: Vec<f64> = film.iter().map(|p| p.sample_count as f64).collect();
+            let (lo, hi) = counts.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &n| (lo.min(n), hi.max(n)));
+            crate::image::plot::heat_map(&counts, settings.width as usize, settings.height as usize, lo.max(1.0), hi.max(1.0), true)
+                .write_png(&settings.output.join(file))
+                .map_err(|e| e.to_string())?;
+        }
+        diagnostics.push(Diagnostic { scene: scene.into(), configuration, spp, target, calibration, coverage, spp_map });
+    }
     Ok(rows)
+}
+
+/// The error estimate's calibration and the sample map at the end of one ladder.
+#[derive(Clone, Debug)]
+struct Diagnostic {
+    scene: String,
+    configuration: Configuration,
+    spp: f64,
+    target: Option<f64>,
+    calibration: String,
+    /// The share of pixels whose interval holds the reference.
+    coverage: f64,
+    spp_map: Option<String>,
+}
+
+/// Each pixel's true luminance error against the half-width of its interval at `confidence`,
+/// log-log, with the diagonal (pixels below it are covered); and the share covered.
+fn calibration_plot(film: &[FilmPixel], reference: &Reference, confidence: f64) -> (Canvas, f64) {
+    use crate::render::adaptive::pixel_estimate;
+    use crate::render::confidence::IntervalTable;
+    let mut table = IntervalTable::new(confidence);
+    let pairs: Vec<(f64, f64)> = film
+        .iter()
+        .zip(&reference.image.pixels)
+        .filter_map(|(p, r)| {
+            let e = pixel_estimate(p, &mut table)?;
+            Some((e.half_width, (e.mean - crate::cpu::color::luminance(glam::Vec3::from(*r)) as f64).abs()))
+        })
+        .collect();
+    let coverage = pairs.iter().filter(|(h, e)| e <= h).count() as f64 / pairs.len().max(1) as f64;
+    let (size, margin) = (360usize, 50.0);
+    let mut c = Canvas::new(size, size, WHITE);
+    let shown: Vec<(f64, f64)> = pairs.iter().copied().filter(|(h, e)| *h > 0.0 && *e > 0.0).collect();
+    let (lo, hi) = shown.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), (h, e)| (lo.min(h.min(*e).log10()), hi.max(h.max(*e).log10())));
+    let (lo, hi) = if shown.is_empty() { (-3.0, 0.0) } else { (lo.floor(), hi.ceil().max(lo.floor() + 1.0)) };
+    let span = size as f64 - 1.5 * margin;
+    let to_screen = |x: f64, y: f64| (margin + (x.log10() - lo) / (hi - lo) * span, margin + (hi - y.log10()) / (hi - lo) * span);
+    c.rectangle((margin, margin), (margin + span, margin + span), GREY);
+    c.line(to_screen(10f64.powf(lo), 10f64.powf(lo)), to_screen(10f64.powf(hi), 10f64.powf(hi)), GREY);
+    for k in lo as i64..=hi as i64 {
+        let (x, y) = to_screen(10f64.powi(k as i32), 10f64.powf(lo));
+        c.text(x as i64 - 12, y as i64 + 8, &format!("1E{k}"), 1, GREY);
+        let (x, y) = to_screen(10f64.powf(lo), 10f64.powi(k as i32));
+        c.text(x as i64 - 40, y as i64 - 3, &format!("1E{k}"), 1, GREY);
+    }
+    for &(h, e) in &shown {
+        let (x, y) = to_screen(h, e);
+        c.set(x as i64, y as i64, if e <= h { [40, 90, 200] } else { [210, 60, 40] });
+    }
+    c.text(margin as i64, 14, &format!("TRUE ERROR AGAINST THE {:.0}% HALF-WIDTH", 100.0 * confidence), 1, [60, 60, 60]);
+    c.text(margin as i64, 26, &format!("{:.1}% OF THE PIXELS COVERED", 100.0 * coverage), 1, [60, 60, 60]);
+    (c, coverage)
 }
 
 /// A picture of one render of the ladder (wanted until `file` is set), shown beside the reference.
@@ -287,6 +375,7 @@ pub fn run(settings: &ReportSettings, context: Option<&GpuContext>) -> Result<Ve
     let mut rows = Vec::new();
     let mut notes = Vec::new();
     let mut thumbnails = Vec::new();
+    let mut diagnostics = Vec::new();
     let mut written = vec![out.join("results.csv"), out.join("README.md")];
     for path in scenes {
         let overrides = Overrides { width: Some(settings.width), height: Some(settings.height), ..Default::default() };
@@ -314,7 +403,7 @@ pub fn run(settings: &ReportSettings, context: Option<&GpuContext>) -> Result<Ve
             let uniform = settings.samplers.iter().map(|&sampler| Configuration { device, sampler, mode: AdaptiveMode::Off });
             let adaptive = settings.modes.iter().filter(|&&m| m != AdaptiveMode::Off).map(|&mode| Configuration { device, sampler: SamplerKind::Independent, mode });
             for configuration in uniform.chain(adaptive).collect::<Vec<_>>() {
-                rows.extend(ladder(&mut job, &reference, configuration, settings, context, &name, &mut wanted)?);
+                rows.extend(ladder(&mut job, &reference, configuration, settings, context, &name, &mut wanted, &mut diagnostics)?);
             }
         }
         let shown: Vec<_> = wanted.into_iter().filter_map(|t| t.file.map(|f| (t.configuration, t.spp, f))).collect();
@@ -332,7 +421,8 @@ pub fn run(settings: &ReportSettings, context: Option<&GpuContext>) -> Result<Ve
             written.push(path);
         }
     }
-    std::fs::write(&written[1], readme(&rows, &notes, &plots, &thumbnails)).map_err(|e| format!("{}: {e}", written[1].display()))?;
+    written.extend(diagnostics.iter().flat_map(|d| [Some(&d.calibration), d.spp_map.as_ref()]).flatten().map(|f| out.join(f)));
+    std::fs::write(&written[1], readme(&rows, &notes, &plots, &thumbnails, &diagnostics)).map_err(|e| format!("{}: {e}", written[1].display()))?;
     Ok(written)
 }
 
@@ -408,7 +498,7 @@ fn interpolate(points: &[(f64, f64)], x: f64) -> Option<f64> {
 /// Per scene: its reference's PNG, and the thumbnails written (configuration, spp, (PNG, relMSE)).
 type Thumbnails = Vec<(String, String, Vec<(Configuration, u32, (String, f64))>)>;
 
-fn readme(rows: &[Row], notes: &[String], plots: &[String], thumbnails: &Thumbnails) -> String {
+fn readme(rows: &[Row], notes: &[String], plots: &[String], thumbnails: &Thumbnails, diagnostics: &[Diagnostic]) -> String {
     let mut s = String::from("# Convergence report\n\n");
     let _ = writeln!(s, "Made by `strata report` at commit {}. Every figure comes from the renders of this run; the", commit().unwrap_or_else(|| "unknown".into()));
     s += "references are reused only where their provenance matches in full.\n\n";
@@ -449,6 +539,23 @@ fn readme(rows: &[Row], notes: &[String], plots: &[String], thumbnails: &Thumbna
                 .iter()
                 .map(|(c, spp, (file, relmse))| format!("<img src=\"{file}\" width=\"128\"><br>{}, {spp} spp: relMSE {relmse:.2e}", c.label()))
                 .chain([format!("<img src=\"{reference}\" width=\"128\"><br>reference")])
+                .collect();
+            let _ = writeln!(s, "| {} |\n|{}\n| {} |", vec![""; cells.len()].join(" | "), "---|".repeat(cells.len()), cells.join(" | "));
+        }
+        let of_scene: Vec<&Diagnostic> = diagnostics.iter().filter(|d| d.scene == scene).collect();
+        if !of_scene.is_empty() {
+            s += "\nCalibration: each pixel's true luminance error against its interval's half-width (blue: covered, red: not), at the end of each ladder; and where the adaptive modes put their samples (log scale, dark blue fewest, yellow most):\n\n";
+            let cells: Vec<String> = of_scene
+                .iter()
+                .flat_map(|d| {
+                    let what = match d.target {
+                        Some(t) => format!("{}, target {t}, {:.0} spp", d.configuration.label(), d.spp),
+                        None => format!("{}, {:.0} spp", d.configuration.label(), d.spp),
+                    };
+                    let calibration = format!("<img src=\"{}\" width=\"240\"><br>{what}: {:.1}% covered", d.calibration, 100.0 * d.coverage);
+                    [Some(calibration), d.spp_map.as_ref().map(|m| format!("<img src=\"{m}\" width=\"160\"><br>{what}: samples"))]
+                })
+                .flatten()
                 .collect();
             let _ = writeln!(s, "| {} |\n|{}\n| {} |", vec![""; cells.len()].join(" | "), "---|".repeat(cells.len()), cells.join(" | "));
         }

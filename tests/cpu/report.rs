@@ -78,9 +78,22 @@ fn a_tiny_report_measures_what_it_renders() {
     }
     // Thumbnails beside the reference, in the README.
     let readme = std::fs::read_to_string(dir.join("README.md")).unwrap();
-    for file in ["cornell-box-reference.png", "cornell-box-cpu-independent-1spp.png", "cornell-box-cpu-sobol-128spp.png"] {
+    // The calibration of the error estimate (uniform and adaptive), and where the rmse mode put its
+    // samples.
+    for file in [
+        "cornell-box-reference.png",
+        "cornell-box-cpu-independent-1spp.png",
+        "cornell-box-cpu-sobol-128spp.png",
+        "cornell-box-cpu-independent-calibration.png",
+        "cornell-box-cpu-independent-rmse-calibration.png",
+        "cornell-box-cpu-independent-rmse-spp.png",
+    ] {
         assert!(dir.join(file).exists() && readme.contains(file), "{file} in {readme}");
     }
+    let covered: Vec<f64> = readme.match_indices("% covered").map(|(i, _)| readme[..i].rsplit(' ').next().unwrap().parse().unwrap()).collect();
+    eprintln!("covered: {covered:?}%");
+    assert_eq!(covered.len(), 2);
+    assert!(covered.iter().all(|c| (80.0..=99.5).contains(c)), "the 95% intervals cover {covered:?}% of the pixels");
     // The reference is reused only where its provenance matches and the tree is clean.
     let again = run(&ReportSettings { max_spp: 1, ..settings }, None).unwrap();
     let readme = std::fs::read_to_string(dir.join("README.md")).unwrap();
