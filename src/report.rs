@@ -420,6 +420,12 @@ pub fn run(settings: &ReportSettings, context: Option<&GpuContext>) -> Result<Ve
             plots.push(file);
             written.push(path);
         }
+        if let Some(bars) = stage_bars(&of_scene) {
+            let file = format!("{scene}-stages.png");
+            bars.write_png(&out.join(&file)).map_err(|e| e.to_string())?;
+            written.push(out.join(&file));
+            plots.push(file);
+        }
     }
     written.extend(diagnostics.iter().flat_map(|d| [Some(&d.calibration), d.spp_map.as_ref()]).flatten().map(|f| out.join(f)));
     std::fs::write(&written[1], readme(&rows, &notes, &plots, &thumbnails, &diagnostics)).map_err(|e| format!("{}: {e}", written[1].display()))?;
@@ -456,9 +462,7 @@ fn csv(rows: &[Row]) -> String {
     let all: Vec<&Row> = rows.iter().collect();
     for r in rows {
         let slope = relative_rmse_slope(&series(&all, &r.scene, r.configuration));
-        // Stages (render::wavefront::STAGES): camera rays, intersection, the two queue
-        // preparations with escaped rays and shading, shadow rays, accumulation.
-        let stage = |indices: &[usize]| r.stage_seconds.map_or(String::new(), |t| format!("{:.6}", indices.iter().map(|&i| t[i]).sum::<f64>()));
+        let stage = |group: usize| r.stage_seconds.map_or(String::new(), |t| format!("{:.6}", STAGE_GROUPS[group].1.iter().map(|&i| t[i]).sum::<f64>()));
         let c = r.configuration;
         let _ = writeln!(
             s,
@@ -472,11 +476,11 @@ fn csv(rows: &[Row]) -> String {
             r.spp,
             r.wall_seconds,
             r.stage_seconds.map_or(String::new(), |t| format!("{:.6}", t.iter().sum::<f64>())),
-            stage(&[0]),
-            stage(&[1]),
-            stage(&[2, 3, 4, 5]),
-            stage(&[6]),
-            stage(&[7]),
+            stage(0),
+            stage(1),
+            stage(2),
+            stage(3),
+            stage(4),
             r.errors.mse,
             r.errors.relmse,
             r.errors.trimmed_relmse,
@@ -567,6 +571,52 @@ fn readme(rows: &[Row], notes: &[String], plots: &[String], thumbnails: &Thumbna
 enum Axis {
     Seconds,
     Spp,
+}
+
+/// The stages of `render::wavefront::STAGES` as the report groups them: camera rays,
+/// intersection, shading (with the queue preparations and the escaped rays), shadow rays,
+/// accumulation.
+const STAGE_GROUPS: [(&str, &[usize]); 5] = [("camera", &[0]), ("intersect", &[1]), ("shade", &[2, 3, 4, 5]), ("shadow", &[6]), ("accumulate", &[7])];
+
+/// Where the time of each configuration's last render went: GPU time by stage group, and the
+/// rest of the wall time (host work: pipelines, readbacks, adaptive decisions), as stacked bars.
+/// None without timestamps.
+fn stage_bars(rows: &[&Row]) -> Option<Canvas> {
+    let last: Vec<&Row> = unique(rows.iter().map(|r| r.configuration)).into_iter().filter_map(|c| rows.iter().rev().find(|r| r.configuration == c && r.stage_seconds.is_some()).copied()).collect();
+    if last.is_empty() {
+        return None;
+    }
+    let (w, bar, label_width, margin) = (760usize, 16.0, 260.0, 20.0);
+    let h = (margin * 3.0 + 30.0 + last.len() as f64 * (bar + 6.0)) as usize;
+    let mut c = Canvas::new(w, h, WHITE);
+    let longest = last.iter().map(|r| r.wall_seconds).fold(0.0, f64::max);
+    let scale = (w as f64 - label_width - 2.0 * margin) / longest;
+    let colors: Vec<[u8; 3]> = (0..=STAGE_GROUPS.len()).map(|k| if k == STAGE_GROUPS.len() { GREY } else { hue(k as f64 / STAGE_GROUPS.len() as f64) }).collect();
+    c.text(margin as i64, 8, "THE WALL TIME OF THE LAST RENDER OF EACH CONFIGURATION, BY GPU STAGE", 1, [60, 60, 60]);
+    for (k, r) in last.iter().enumerate() {
+        let y = margin + 20.0 + k as f64 * (bar + 6.0);
+        let label = match r.target {
+            Some(t) => format!("{} {t} ({:.0} SPP, {:.2} S)", r.configuration.label(), r.spp, r.wall_seconds),
+            None => format!("{} ({:.0} SPP, {:.2} S)", r.configuration.label(), r.spp, r.wall_seconds),
+        };
+        c.text(margin as i64, (y + 4.0) as i64, &label, 1, [60, 60, 60]);
+        let stages = r.stage_seconds.expect("filtered");
+        let mut x = margin + label_width;
+        let groups = STAGE_GROUPS.iter().map(|(_, indices)| indices.iter().map(|&i| stages[i]).sum::<f64>());
+        let gpu: f64 = stages.iter().sum();
+        for (seconds, color) in groups.chain([(r.wall_seconds - gpu).max(0.0)]).zip(&colors) {
+            c.fill_rectangle((x, y), (x + seconds * scale, y + bar), *color);
+            x += seconds * scale;
+        }
+    }
+    let y = (h as f64 - margin) as i64;
+    let mut x = margin as i64;
+    for (name, color) in STAGE_GROUPS.iter().map(|(n, _)| *n).chain(["host: pipelines, readbacks, decisions"]).zip(&colors) {
+        c.fill_rectangle((x as f64, y as f64 - 8.0), (x as f64 + 10.0, y as f64 + 1.0), *color);
+        c.text(x + 14, y - 7, name, 1, [60, 60, 60]);
+        x += 14 + 6 * name.len() as i64 + 20;
+    }
+    Some(c)
 }
 
 /// Relative RMSE against time or spp, log-log, a line per configuration, with dashed guide

@@ -60,6 +60,14 @@ impl Canvas {
         self.line((x0, y1), (x0, y0), color);
     }
 
+    pub fn fill_rectangle(&mut self, (x0, y0): (f64, f64), (x1, y1): (f64, f64), color: [u8; 3]) {
+        for y in y0.min(y1).round() as i64..y0.max(y1).round() as i64 {
+            for x in x0.min(x1).round() as i64..x0.max(x1).round() as i64 {
+                self.set(x, y, color);
+            }
+        }
+    }
+
     /// Text in the 5x7 font at `scale` pixels per font pixel, top-left at (x, y). Letters are
     /// drawn as capitals; characters the font lacks are left blank.
     pub fn text(&mut self, x: i64, y: i64, text: &str, scale: i64, color: [u8; 3]) {

@@ -14,6 +14,7 @@ mod hard_platform;
 mod hard_self_intersection;
 mod hard_triangles;
 mod render;
+mod report;
 mod warps;
 
 use strata::gpu::GpuContext;
