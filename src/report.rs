@@ -586,7 +586,7 @@ fn stage_bars(rows: &[&Row]) -> Option<Canvas> {
     if last.is_empty() {
         return None;
     }
-    let (w, bar, label_width, margin) = (760usize, 16.0, 260.0, 20.0);
+    let (w, bar, label_width, margin) = (840usize, 16.0, 330.0, 20.0);
     let h = (margin * 3.0 + 30.0 + last.len() as f64 * (bar + 6.0)) as usize;
     let mut c = Canvas::new(w, h, WHITE);
     let longest = last.iter().map(|r| r.wall_seconds).fold(0.0, f64::max);
