@@ -151,12 +151,19 @@ impl Row {
     }
 }
 
-/// The commit of the working tree, with "-dirty" when it has uncommitted changes; None outside a
-/// git checkout.
-pub fn commit() -> Option<String> {
+/// The commit of the working tree, with "-dirty" when it has uncommitted changes other than in
+/// `output` (a report rewriting its own files does not change the renderer); None outside a git
+/// checkout.
+pub fn commit(output: &Path) -> Option<String> {
     let git = |args: &[&str]| std::process::Command::new("git").args(args).output().ok().filter(|o| o.status.success());
-    let head = String::from_utf8_lossy(&git(&["rev-parse", "--short=12", "HEAD"])?.stdout).trim().to_string();
-    let dirty = !git(&["status", "--porcelain", "--untracked-files=no"])?.stdout.is_empty();
+    let text = |args: &[&str]| git(args).map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string());
+    let head = text(&["rev-parse", "--short=12", "HEAD"])?;
+    let root = PathBuf::from(text(&["rev-parse", "--show-toplevel"])?);
+    let inside = output.canonicalize().ok().and_then(|o| o.strip_prefix(root.canonicalize().ok()?).ok().map(Path::to_path_buf));
+    let exclude = inside.map(|p| format!(":(exclude,top){}", p.display()));
+    let mut status = vec!["status", "--porcelain", "--untracked-files=no", "--", ":(top)"];
+    status.extend(exclude.as_deref());
+    let dirty = !git(&status)?.stdout.is_empty();
     Some(if dirty { format!("{head}-dirty") } else { head })
 }
 
@@ -183,8 +190,7 @@ fn scene_hash(job: &Job, path: Option<&Path>) -> u64 {
 /// The reference for a scene: from the cache where its provenance matches what would be rendered
 /// now in full (scene files, settings, spp, seed, commit of a clean tree), else rendered and
 /// cached.
-fn reference(job: &mut Job, path: Option<&Path>, settings: &ReportSettings, context: Option<&GpuContext>, cache: &Path) -> Result<Reference, String> {
-    let commit = commit();
+fn reference(job: &mut Job, path: Option<&Path>, settings: &ReportSettings, context: Option<&GpuContext>, cache: &Path, commit: &Option<String>) -> Result<Reference, String> {
     let spp = settings.reference_spp;
     let seed = 0x5eed;
     let provenance = format!(
@@ -371,6 +377,7 @@ impl Thumbnail {
 pub fn run(settings: &ReportSettings, context: Option<&GpuContext>) -> Result<Vec<PathBuf>, String> {
     let out = &settings.output;
     std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let commit = commit(out);
     let scenes: Vec<Option<&Path>> = if settings.scenes.is_empty() { vec![None] } else { settings.scenes.iter().map(|p| Some(p.as_path())).collect() };
     let mut rows = Vec::new();
     let mut notes = Vec::new();
@@ -381,7 +388,7 @@ pub fn run(settings: &ReportSettings, context: Option<&GpuContext>) -> Result<Ve
         let overrides = Overrides { width: Some(settings.width), height: Some(settings.height), ..Default::default() };
         let mut job = Job::prepare(path, &overrides).map_err(|e| e.to_string())?;
         let name = path.and_then(|p| p.file_stem()).map_or(job.scene.name.clone(), |s| s.to_string_lossy().into_owned());
-        let reference = reference(&mut job, path, settings, context, &out.join("references").join(&name))?;
+        let reference = reference(&mut job, path, settings, context, &out.join("references").join(&name), &commit)?;
         notes.push(format!(
             "`{name}`: reference {} ({})",
             if reference.cached { "from the cache, its provenance matching" } else { "rendered for this report" },
@@ -410,7 +417,7 @@ pub fn run(settings: &ReportSettings, context: Option<&GpuContext>) -> Result<Ve
         written.extend(shown.iter().map(|(_, _, (file, _))| out.join(file)).chain([out.join(&reference_file)]));
         thumbnails.push((name.clone(), reference_file, shown));
     }
-    std::fs::write(&written[0], csv(&rows)).map_err(|e| format!("{}: {e}", written[0].display()))?;
+    std::fs::write(&written[0], csv(&rows, &commit)).map_err(|e| format!("{}: {e}", written[0].display()))?;
     let mut plots = Vec::new();
     for scene in unique(rows.iter().map(|r| r.scene.clone())) {
         let of_scene: Vec<&Row> = rows.iter().filter(|r| r.scene == scene).collect();
@@ -428,7 +435,7 @@ pub fn run(settings: &ReportSettings, context: Option<&GpuContext>) -> Result<Ve
         }
     }
     written.extend(diagnostics.iter().flat_map(|d| [Some(&d.calibration), d.spp_map.as_ref()]).flatten().map(|f| out.join(f)));
-    std::fs::write(&written[1], readme(&rows, &notes, &plots, &thumbnails, &diagnostics)).map_err(|e| format!("{}: {e}", written[1].display()))?;
+    std::fs::write(&written[1], readme(&rows, &notes, &plots, &thumbnails, &diagnostics, &commit)).map_err(|e| format!("{}: {e}", written[1].display()))?;
     Ok(written)
 }
 
@@ -456,8 +463,8 @@ pub const CSV_COLUMNS: &[&str] = &[
     "shade_seconds", "shadow_seconds", "accumulate_seconds", "mse", "relmse", "trimmed_relmse", "relative_rmse_slope", "efficiency", "commit",
 ];
 
-fn csv(rows: &[Row]) -> String {
-    let commit = commit().unwrap_or_else(|| "unknown".into());
+fn csv(rows: &[Row], commit: &Option<String>) -> String {
+    let commit = commit.as_deref().unwrap_or("unknown");
     let mut s = CSV_COLUMNS.join(",") + "\n";
     let all: Vec<&Row> = rows.iter().collect();
     for r in rows {
@@ -502,9 +509,9 @@ fn interpolate(points: &[(f64, f64)], x: f64) -> Option<f64> {
 /// Per scene: its reference's PNG, and the thumbnails written (configuration, spp, (PNG, relMSE)).
 type Thumbnails = Vec<(String, String, Vec<(Configuration, u32, (String, f64))>)>;
 
-fn readme(rows: &[Row], notes: &[String], plots: &[String], thumbnails: &Thumbnails, diagnostics: &[Diagnostic]) -> String {
+fn readme(rows: &[Row], notes: &[String], plots: &[String], thumbnails: &Thumbnails, diagnostics: &[Diagnostic], commit: &Option<String>) -> String {
     let mut s = String::from("# Convergence report\n\n");
-    let _ = writeln!(s, "Made by `strata report` at commit {}. Every figure comes from the renders of this run; the", commit().unwrap_or_else(|| "unknown".into()));
+    let _ = writeln!(s, "Made by `strata report` at commit {}. Every figure comes from the renders of this run; the", commit.as_deref().unwrap_or("unknown"));
     s += "references are reused only where their provenance matches in full.\n\n";
     let _ = writeln!(
         s,

@@ -97,8 +97,8 @@ fn a_tiny_report_measures_what_it_renders() {
     // The reference is reused only where its provenance matches and the tree is clean.
     let again = run(&ReportSettings { max_spp: 1, ..settings }, None).unwrap();
     let readme = std::fs::read_to_string(dir.join("README.md")).unwrap();
-    let clean = commit().is_some_and(|c| !c.ends_with("-dirty"));
-    assert_eq!(readme.contains("from the cache"), clean, "commit {:?}: {readme}", commit());
+    let clean = commit(&dir).is_some_and(|c| !c.ends_with("-dirty"));
+    assert_eq!(readme.contains("from the cache"), clean, "commit {:?}: {readme}", commit(&dir));
     assert!(again.len() >= 4);
     std::fs::remove_dir_all(&dir).ok();
 }
