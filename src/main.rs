@@ -708,12 +708,7 @@ fn bench_adaptive(context: &GpuContext, scene: &Path) -> Result<(), String> {
         uniform.push([spp as f64, seconds(&r), e, relative]);
     }
     // Log-log interpolation along the uniform curve: column `to` where column `from` is x.
-    let along = |x: f64, from: usize, to: usize| {
-        let mut points: Vec<(f64, f64)> = uniform.iter().map(|u| (u[from].ln(), u[to].ln())).collect();
-        points.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let x = x.ln();
-        points.windows(2).find(|w| w[0].0 <= x && x <= w[1].0).map(|w| (w[0].1 + (w[1].1 - w[0].1) * (x - w[0].0) / (w[1].0 - w[0].0)).exp())
-    };
+    let along = |x: f64, from: usize, to: usize| strata::report::interpolate(&uniform.iter().map(|u| (u[from], u[to])).collect::<Vec<_>>(), x);
     println!(
         "adaptive sampling ({} at {}x{}, depth {}, independent sampler; errors against {reference_spp} spp, its own variance subtracted; time after the first pass):",
         scene.display(),

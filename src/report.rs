@@ -498,8 +498,9 @@ fn csv(rows: &[Row], commit: &Option<String>) -> String {
     s
 }
 
-/// log y at log x along a series' points (x, y), linearly between the two about it.
-fn interpolate(points: &[(f64, f64)], x: f64) -> Option<f64> {
+/// y at x along a series' points (x, y), linearly in log-log between the two about it; None
+/// outside them.
+pub fn interpolate(points: &[(f64, f64)], x: f64) -> Option<f64> {
     let mut logs: Vec<(f64, f64)> = points.iter().filter(|(a, b)| *a > 0.0 && *b > 0.0).map(|(a, b)| (a.ln(), b.ln())).collect();
     logs.sort_by(|a, b| a.0.total_cmp(&b.0));
     let x = x.ln();
