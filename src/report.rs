@@ -128,6 +128,16 @@ pub struct Reference {
     pub cached: bool,
 }
 
+impl Reference {
+    /// A render as a reference: its means, and the variance of each mean (`variance` layers).
+    pub fn from_render(out: &RenderOutput, provenance: String) -> Reference {
+        let image = RgbImage::from_film(out.width, out.height, &out.film);
+        let layers = render::adaptive::statistics_layers(&out.film, 0.95, &[render::adaptive::StatisticsLayer::Variance]);
+        let [r, g, b]: [crate::image::Channel; 3] = layers.try_into().unwrap_or_else(|_| unreachable!("three variance channels"));
+        Reference { image, variance: [r.values, g.values, b.values], provenance, cached: false }
+    }
+}
+
 /// One render of the ladder.
 #[derive(Clone, Debug)]
 pub struct Row {
@@ -218,18 +228,17 @@ fn reference(job: &mut Job, path: Option<&Path>, settings: &ReportSettings, cont
     let run = RenderSettings { spp, seed, adaptive: AdaptiveSettings::default(), ..job.settings.clone() };
     let device = if context.is_some() { Device::Gpu } else { Device::Cpu };
     let out = render::render(&job.data, &run, device, context, |_| {}).map_err(|e| e.to_string())?;
-    let image = RgbImage::from_film(out.width, out.height, &out.film);
-    let layers = render::adaptive::statistics_layers(&out.film, 0.95, &[render::adaptive::StatisticsLayer::Variance]);
+    let reference = Reference::from_render(&out, provenance);
+    let layers: Vec<crate::image::Channel> = ["R", "G", "B"].iter().zip(&reference.variance).map(|(c, v)| crate::image::Channel { name: format!("variance.{c}"), values: v.clone() }).collect();
     std::fs::create_dir_all(cache.parent().unwrap_or(Path::new("."))).map_err(|e| format!("{}: {e}", cache.display()))?;
-    crate::image::write_exr_layers(&image_path, &image, &layers).map_err(|e| e.to_string())?;
-    std::fs::write(&provenance_path, &provenance).map_err(|e| format!("{}: {e}", provenance_path.display()))?;
-    let variance = [0, 1, 2].map(|c| layers[c].values.clone());
-    Ok(Reference { image, variance, provenance, cached: false })
+    crate::image::write_exr_layers(&image_path, &reference.image, &layers).map_err(|e| e.to_string())?;
+    std::fs::write(&provenance_path, &reference.provenance).map_err(|e| format!("{}: {e}", provenance_path.display()))?;
+    Ok(reference)
 }
 
 /// The ladder of one configuration: 1, 2, 4, ... spp (for an adaptive mode with a target: its
 /// targets, at most `max_spp` a pixel), each a render of its own, until the end of the ladder or
-/// the budget. The renders at `thumbnails` spp are written as PNGs into `thumbnail_dir`.
+/// the budget. The renders `thumbnails` want are written as PNGs beside the report.
 #[allow(clippy::too_many_arguments)]
 fn ladder(
     job: &mut Job,
@@ -238,7 +247,7 @@ fn ladder(
     settings: &ReportSettings,
     context: Option<&GpuContext>,
     scene: &str,
-    thumbnails: &mut Vec<Thumbnail>,
+    thumbnails: &mut [Thumbnail],
     diagnostics: &mut Vec<Diagnostic>,
 ) -> Result<Vec<Row>, String> {
     let rungs: Vec<(u32, Option<f64>)> = match targets(configuration.mode) {
@@ -248,12 +257,14 @@ fn ladder(
     let mut rows = Vec::new();
     let mut spent = Duration::ZERO;
     let last = rungs.len() - 1;
+    // Diagnostics on the first device, with the independent sampler.
+    let diagnose = configuration.sampler == SamplerKind::Independent && configuration.device == settings.devices[0];
     let mut diagnosed: Option<(Vec<FilmPixel>, f64, Option<f64>)> = None;
     for (rung, (spp, target)) in rungs.into_iter().enumerate() {
         job.data.sampler = SamplerData::new(configuration.sampler, spp, job.settings.seed).0;
         let adaptive = AdaptiveSettings { mode: configuration.mode, target_error: target.unwrap_or(job.settings.adaptive.target_error), ..job.settings.adaptive };
-        let run = RenderSettings { spp, adaptive, profile_stages: context.is_some_and(|c| c.has_timestamps()), ..job.settings.clone() };
         let gpu = if configuration.device == Device::Gpu { context } else { None };
+        let run = RenderSettings { spp, adaptive, profile_stages: gpu.is_some_and(|c| c.has_timestamps()), ..job.settings.clone() };
         let out: RenderOutput = render::render(&job.data, &run, configuration.device, gpu, |_| {}).map_err(|e| e.to_string())?;
         spent += out.elapsed;
         let row = Row {
@@ -266,18 +277,16 @@ fn ladder(
             stage_seconds: out.stage_times.map(|t| t.map(|d| d.as_secs_f64())),
             errors: errors(&out.film, reference),
         };
-        if thumbnails.iter().any(|t| t.wanted(&row)) {
+        if let Some(thumbnail) = thumbnails.iter_mut().find(|t| t.wanted(&row)) {
             let file = format!("{scene}-{}-{spp}spp.png", configuration.label().replace(' ', "-"));
-            let path = settings.output.join(&file);
-            crate::image::write_png(&path, &RgbImage::from_film(out.width, out.height, &out.film)).map_err(|e| e.to_string())?;
-            thumbnails.retain(|t| !t.wanted(&row));
-            thumbnails.push(Thumbnail { scene: scene.into(), configuration, spp, file: Some((file, row.errors.relmse)) });
+            crate::image::write_png(&settings.output.join(&file), &RgbImage::from_film(out.width, out.height, &out.film)).map_err(|e| e.to_string())?;
+            thumbnail.file = Some((file, row.errors.relmse));
         }
         // The render diagnosed: the last of uniform sampling, an adaptive mode's last that left
         // some pixels below the cap (where the cap decides everywhere, adaptive sampling is
         // uniform sampling).
         let adapting = configuration.mode != AdaptiveMode::Off && row.spp < 0.9 * settings.max_spp as f64;
-        if rung == last && diagnosed.is_none() || adapting {
+        if diagnose && (rung == last && diagnosed.is_none() || adapting) {
             diagnosed = Some((out.film.clone(), row.spp, target));
         }
         rows.push(row);
@@ -285,9 +294,8 @@ fn ladder(
             break;
         }
     }
-    // Diagnostics on the first device, with the independent sampler: the calibration of the error
-    // estimate, and where an adaptive mode put its samples.
-    if let Some((film, spp, target)) = diagnosed.filter(|_| configuration.sampler == SamplerKind::Independent && configuration.device == settings.devices[0]) {
+    // The calibration of the error estimate, and where an adaptive mode put its samples.
+    if let Some((film, spp, target)) = diagnosed {
         let stem = format!("{scene}-{}", configuration.label().replace(' ', "-"));
         let (canvas, coverage) = calibration_plot(&film, reference, job.settings.adaptive.confidence);
         let calibration = format!("{stem}-calibration.png");

@@ -185,7 +185,7 @@ impl Controller {
     /// The pixels (of the whole film, each pixel's statistics of all its samples) that need more
     /// samples: the unconverged ones and their neighbours, but none that has taken `max_spp`.
     pub fn decide(&mut self, film: &[FilmPixel], width: u32, height: u32, max_spp: u32) -> Decision {
-        let judged: Vec<FilmPixel> = if self.settings.unbiased { film.iter().map(|p| half(p, true)).collect() } else { film.to_vec() };
+        let judged: std::borrow::Cow<[FilmPixel]> = if self.settings.unbiased { film.iter().map(|p| half(p, true)).collect() } else { film.into() };
         let ratios = match self.settings.mode {
             AdaptiveMode::Off => vec![0.0; film.len()],
             AdaptiveMode::Confidence => judged.iter().map(|p| self.confidence_ratio(p)).collect(),
