@@ -10,6 +10,7 @@
 //! | [`render`] | progressive driver; `render::wavefront`, one fn per stage; scene arrays | `shaders/wavefront/*.wgsl` |
 //! | [`cpu`] | reference kernel, one module per shader file | `shaders/lib/*.wgsl` |
 //! | [`image`] | EXR and PNG output, a small canvas for pictures | |
+//! | [`effects`] | scene variants that switch one effect on, for the bench and the report | |
 //!
 //! Twins: `cpu::rng` ⇔ `lib/rng.wgsl`, `cpu::sampler` ⇔ `lib/sampler.wgsl`, `cpu::sampling` ⇔
 //! `lib/sampling.wgsl`, `cpu::distribution` ⇔ `lib/distribution.wgsl`, `cpu::environment` ⇔
@@ -24,6 +25,7 @@
 
 pub mod bvh;
 pub mod cpu;
+pub mod effects;
 pub mod gpu;
 pub mod image;
 pub mod pictures;

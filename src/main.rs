@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use rayon::prelude::*;
 use std::time::Instant;
+use strata::effects;
 use strata::gpu::GpuContext;
 use strata::image::{RgbImage, write_exr_layers, write_png};
 use strata::pictures::{self, WarpKind};
@@ -234,6 +235,9 @@ struct ReportArgs {
     /// Samples per pixel of the reference.
     #[arg(long, default_value_t = 4096)]
     reference_spp: u32,
+    /// Samples per pixel of each render of the effect-cost table (0: no table).
+    #[arg(long, default_value_t = 64)]
+    effect_spp: u32,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -435,6 +439,7 @@ fn run_report(args: ReportArgs) -> Result<(), String> {
         samplers,
         modes: args.modes.unwrap_or(vec![AdaptiveMode::Confidence, AdaptiveMode::Rmse]),
         reference_spp: args.reference_spp,
+        effect_spp: args.effect_spp,
     };
     let context = if settings.devices.contains(&Device::Gpu) { Some(GpuContext::new().map_err(|e| e.to_string())?) } else { None };
     for path in strata::report::run(&settings, context.as_ref())? {
@@ -594,71 +599,17 @@ fn bench_samplers(context: &GpuContext, settings: &RenderSettings) -> Result<(),
 /// plain scene is timed first and last, so the table shows the run-to-run spread too.
 fn bench_effects(context: &GpuContext, scene: &scene::Scene, settings: &RenderSettings) -> Result<(), String> {
     let settings = RenderSettings { spp: 16, ..settings.clone() };
-    let (width, height, depth) = (settings.width, settings.height, settings.max_depth);
-    let plain = || SceneData::new(scene, width, height);
-    let mut variants: Vec<(String, SceneData, u32)> = vec![(format!("plain (depth {depth})"), plain(), depth)];
-    let mut lens = plain();
-    let focus = lens.autofocus_distance().unwrap_or(1.0);
-    lens.set_lens(0.03 * lens.params.scene_radius, focus);
-    variants.push(("depth of field".into(), lens, depth));
-    for kind in [FilterKind::Tent, FilterKind::Gaussian, FilterKind::Mitchell, FilterKind::Lanczos] {
-        let mut data = plain();
-        data.set_filter(kind, kind.default_radius());
-        variants.push((format!("{} filter", kind.name()), data, depth));
-    }
-    let lights = plain().lights.len();
-    let split = SceneData::new(&split_emitters(scene, 3), width, height);
-    variants.push((format!("{} lights in place of {lights}", split.lights.len()), split, depth));
-    let (lo, hi) = scene.bounds();
-    let slide = glam::Vec3::X * 0.05 * (hi - lo).max_element();
-    // What stands inside the room (off its walls, below its ceiling and light): the blocks.
-    let margin = (hi - lo) * 0.01;
-    let inside = |p: glam::Vec3| {
-        p.x > lo.x + margin.x && p.x < hi.x - margin.x && p.z > lo.z + margin.z && p.z < hi.z - margin.z && p.y < hi.y - margin.y
-    };
-    let blocks = with_motion(scene, slide, |t| t.positions.iter().all(|&p| inside(p)));
-    let moving = blocks.triangles.iter().filter(|t| !t.motion.is_empty()).count();
-    variants.push((format!("motion blur ({moving} triangles slide)"), SceneData::new(&blocks, width, height), depth));
-    let everything = with_motion(scene, slide, |_| true);
-    variants.push((format!("motion blur (all {} triangles slide)", everything.triangles.len()), SceneData::new(&everything, width, height), depth));
-    let mut glossy = scene.clone();
-    for m in glossy.materials.iter_mut().filter(|m| m.emission == glam::Vec3::ZERO) {
-        (m.metallic, m.roughness, m.specular) = (0.5, 0.3, 1.0);
-    }
-    variants.push(("glossy: every surface a half-metal of roughness 0.3".into(), SceneData::new(&glossy, width, height), depth));
-    let mut masked = scene.clone();
-    for m in masked.materials.iter_mut().filter(|m| m.emission == glam::Vec3::ZERO) {
-        m.alpha_mode = scene::AlphaMode::Mask { cutoff: 0.5 };
-    }
-    variants.push(("alpha: every surface alpha-tested (and kept)".into(), SceneData::new(&masked, width, height), depth));
-    // The blocks alone alpha-tested: a material of their own.
-    let mut blocks_masked = scene.clone();
-    let block_material = blocks_masked.materials.len() as u32;
-    blocks_masked.materials.push(scene::Material { alpha_mode: scene::AlphaMode::Mask { cutoff: 0.5 }, ..scene.materials[0].clone() });
-    for t in blocks_masked.triangles.iter_mut().filter(|t| t.positions.iter().all(|&p| inside(p))) {
-        t.material = block_material;
-    }
-    variants.push(("alpha: the blocks alpha-tested (and kept)".into(), SceneData::new(&blocks_masked, width, height), depth));
-    let textured = with_checker_texture(scene, 512);
-    variants.push(("textures: every surface a 512x512 checker, mipmaps".into(), SceneData::new(&textured, width, height), depth));
-    let mut finest = SceneData::new(&textured, width, height);
-    finest.mipmaps = false;
-    variants.push(("textures: the same at the finest level".into(), finest, depth));
-    for k in 1..depth {
-        variants.push((format!("depth {k}"), plain(), k));
-    }
-    variants.push((format!("plain (depth {depth}), again"), plain(), depth));
+    let (width, height) = (settings.width, settings.height);
     println!("effect cost ({width}x{height}, {} spp each, time after the first pass):", settings.spp);
     println!("  | effect | ns per sample | relative to plain |");
     println!("  |---|---:|---:|");
     let mut plain_time = None;
-    for (name, data, max_depth) in &variants {
-        let run = RenderSettings { max_depth: *max_depth, ..settings.clone() };
-        let out = render::render(data, &run, Device::Gpu, Some(context), |_| {}).map_err(|e| e.to_string())?;
-        let samples = (out.spp - 1) as f64 * (width * height) as f64;
-        let per_sample = (out.elapsed - out.time_to_first_pass).as_secs_f64() / samples;
+    for variant in effects::bench_variants(scene, width, height, settings.max_depth) {
+        let run = RenderSettings { max_depth: variant.max_depth, ..settings.clone() };
+        let out = render::render(&variant.data, &run, Device::Gpu, Some(context), |_| {}).map_err(|e| e.to_string())?;
+        let per_sample = effects::seconds_per_sample(&out);
         let plain = *plain_time.get_or_insert(per_sample);
-        println!("  | {name} | {:.0} | {:.2}x |", per_sample * 1e9, per_sample / plain);
+        println!("  | {} | {:.0} | {:.2}x |", variant.name, per_sample * 1e9, per_sample / plain);
     }
     Ok(())
 }
@@ -748,86 +699,6 @@ fn bench_adaptive(context: &GpuContext, scene: &Path) -> Result<(), String> {
         );
     }
     Ok(())
-}
-
-/// The scene with every surface's base colour a `size` x `size` checker of one-texel squares,
-/// projected along each triangle's dominant axis and repeated four times across the scene.
-fn with_checker_texture(scene: &scene::Scene, size: u32) -> scene::Scene {
-    let mut out = scene.clone();
-    let texel = |i: u32| if (i % size + i / size).is_multiple_of(2) { [0.9, 0.9, 0.9, 1.0] } else { [0.3, 0.3, 0.3, 1.0] };
-    let texture = out.textures.len() as u32;
-    out.textures.push(scene::Texture {
-        name: "checker".into(),
-        width: size,
-        height: size,
-        texels: (0..size * size).map(texel).collect(),
-        wrap_s: scene::Wrap::Repeat,
-        wrap_t: scene::Wrap::Repeat,
-        transform: scene::IDENTITY_TRANSFORM,
-    });
-    for m in out.materials.iter_mut().filter(|m| m.emission == glam::Vec3::ZERO) {
-        m.base_color_texture = Some(texture);
-    }
-    let (lo, hi) = scene.bounds();
-    let repeat = 4.0 / (hi - lo).max_element();
-    for t in &mut out.triangles {
-        let axis = t.cross().abs().max_position();
-        let project = |p: glam::Vec3| {
-            let q = (p - lo) * repeat;
-            match axis {
-                0 => glam::Vec2::new(q.y, q.z),
-                1 => glam::Vec2::new(q.x, q.z),
-                _ => glam::Vec2::new(q.x, q.y),
-            }
-        };
-        t.uvs = t.positions.map(project);
-    }
-    out
-}
-
-/// The scene with the triangles `select` picks moving by `offset` while the shutter is open
-/// (linearly: two keys).
-fn with_motion(scene: &scene::Scene, offset: glam::Vec3, select: impl Fn(&scene::Triangle) -> bool) -> scene::Scene {
-    let mut out = scene.clone();
-    for t in out.triangles.iter_mut().filter(|t| select(t)) {
-        let open = scene::TriangleKey { positions: t.positions, normals: t.normals };
-        t.motion = vec![open, scene::TriangleKey { positions: t.positions.map(|p| p + offset), ..open }];
-    }
-    out
-}
-
-/// The scene with every emitting triangle split into 4^levels (midpoint subdivision): the same
-/// light, from many more lights to choose among.
-fn split_emitters(scene: &scene::Scene, levels: u32) -> scene::Scene {
-    let mut out = scene.clone();
-    out.triangles.clear();
-    for t in &scene.triangles {
-        let mut pieces = vec![t.clone()];
-        if scene.materials[t.material as usize].emission != glam::Vec3::ZERO {
-            for _ in 0..levels {
-                pieces = pieces.iter().flat_map(split_triangle).collect();
-            }
-        }
-        out.triangles.extend(pieces);
-    }
-    out
-}
-
-fn split_triangle(t: &scene::Triangle) -> [scene::Triangle; 4] {
-    let mid = |a: usize, b: usize| {
-        ((t.positions[a] + t.positions[b]) / 2.0, ((t.normals[a] + t.normals[b]) / 2.0).normalize_or_zero(), (t.uvs[a] + t.uvs[b]) / 2.0)
-    };
-    let corner = |a: usize| (t.positions[a], t.normals[a], t.uvs[a]);
-    let make = |v: [(glam::Vec3, glam::Vec3, glam::Vec2); 3]| scene::Triangle {
-        positions: v.map(|x| x.0),
-        normals: v.map(|x| x.1),
-        uvs: v.map(|x| x.2),
-        material: t.material,
-        motion: Vec::new(),
-        tangents: None,
-    };
-    let (m01, m12, m20) = (mid(0, 1), mid(1, 2), mid(2, 0));
-    [make([corner(0), m01, m20]), make([m01, corner(1), m12]), make([m20, m12, corner(2)]), make([m01, m12, m20])]
 }
 
 fn validate_shaders() -> Result<(), String> {

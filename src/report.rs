@@ -44,6 +44,8 @@ pub struct ReportSettings {
     pub modes: Vec<AdaptiveMode>,
     /// Samples per pixel of the reference (sobol).
     pub reference_spp: u32,
+    /// Samples per pixel of each render of the effect-cost table (0: no table).
+    pub effect_spp: u32,
 }
 
 /// The targets an adaptive mode's ladder climbs (relative errors: the interval's half-width for
@@ -136,6 +138,108 @@ impl Reference {
         let [r, g, b]: [crate::image::Channel; 3] = layers.try_into().unwrap_or_else(|_| unreachable!("three variance channels"));
         Reference { image, variance: [r.values, g.values, b.values], provenance, cached: false }
     }
+}
+
+/// The relative variance of one sample: the mean over pixels and channels of each pixel's
+/// sample variance over (its mean^2 + RELMSE_EPSILON). With independent samples, the relMSE
+/// after n samples per pixel is this over n, so it needs no reference.
+pub fn relative_variance(film: &[FilmPixel]) -> f64 {
+    let terms = film.iter().filter(|p| p.sample_count > 1).flat_map(|p| {
+        (0..3).map(move |c| p.m2[c] as f64 / (p.sample_count as f64 - 1.0) / ((p.mean[c] as f64).powi(2) + RELMSE_EPSILON))
+    });
+    let (sum, n) = terms.fold((0.0, 0usize), |(sum, n), t| (sum + t, n + 1));
+    sum / n.max(1) as f64
+}
+
+/// What one effect costs on one device: time and relative variance per sample, with the effect
+/// and without.
+#[derive(Clone, Debug)]
+pub struct EffectCost {
+    pub scene: String,
+    pub device: Device,
+    pub adapter: String,
+    pub effect: String,
+    pub spp: u32,
+    /// Seconds per sample (`effects::seconds_per_sample`), with and without.
+    pub seconds: [f64; 2],
+    /// `relative_variance`, with and without.
+    pub variance: [f64; 2],
+}
+
+impl EffectCost {
+    pub fn time_ratio(&self) -> f64 {
+        self.seconds[0] / self.seconds[1]
+    }
+
+    pub fn variance_ratio(&self) -> f64 {
+        self.variance[0] / self.variance[1]
+    }
+
+    /// How much longer the same relMSE takes with the effect: time over efficiency.
+    pub fn equal_error_ratio(&self) -> f64 {
+        self.time_ratio() * self.variance_ratio()
+    }
+}
+
+/// The effect-cost table of one scene on one device: each variant of
+/// `effects::effect_comparisons` rendered once, with the independent sampler (whose samples
+/// `relative_variance` assumes), a pinhole and the box filter unless the effect is the lens.
+fn effect_costs(job: &Job, scene: &str, device: Device, settings: &ReportSettings, context: Option<&GpuContext>) -> Result<Vec<EffectCost>, String> {
+    let (mut variants, comparisons) = crate::effects::effect_comparisons(&job.scene, settings.width, settings.height, job.settings.max_depth);
+    let gpu = if device == Device::Gpu { context } else { None };
+    let mut measured = Vec::new();
+    for variant in &mut variants {
+        variant.data.sampler = SamplerData::new(SamplerKind::Independent, settings.effect_spp, job.settings.seed).0;
+        let run = RenderSettings {
+            spp: settings.effect_spp,
+            max_depth: variant.max_depth,
+            adaptive: AdaptiveSettings::default(),
+            profile_stages: gpu.is_some_and(|c| c.has_timestamps()),
+            ..job.settings.clone()
+        };
+        let out = render::render(&variant.data, &run, device, gpu, |_| {}).map_err(|e| e.to_string())?;
+        measured.push((crate::effects::seconds_per_sample(&out), relative_variance(&out.film), out.device_name));
+    }
+    Ok(comparisons
+        .into_iter()
+        .map(|c| EffectCost {
+            scene: scene.into(),
+            device,
+            adapter: measured[c.with].2.clone(),
+            effect: c.effect,
+            spp: settings.effect_spp,
+            seconds: [measured[c.with].0, measured[c.without].0],
+            variance: [measured[c.with].1, measured[c.without].1],
+        })
+        .collect())
+}
+
+pub const EFFECT_CSV_COLUMNS: &[&str] =
+    &["scene", "device", "adapter", "effect", "spp", "seconds_per_sample_with", "seconds_per_sample_without", "relative_variance_with", "relative_variance_without", "commit"];
+
+fn effects_csv(costs: &[EffectCost], commit: &Option<String>) -> String {
+    let mut s = EFFECT_CSV_COLUMNS.join(",") + "\n";
+    for c in costs {
+        let _ = writeln!(
+            s,
+            "{},{},\"{}\",\"{}\",{},{:.6e},{:.6e},{:.6e},{:.6e},{}",
+            c.scene,
+            device_name(c.device),
+            c.adapter,
+            c.effect,
+            c.spp,
+            c.seconds[0],
+            c.seconds[1],
+            c.variance[0],
+            c.variance[1],
+            commit.as_deref().unwrap_or("unknown")
+        );
+    }
+    s
+}
+
+fn device_name(device: Device) -> &'static str {
+    if device == Device::Gpu { "gpu" } else { "cpu" }
 }
 
 /// One render of the ladder.
@@ -391,6 +495,7 @@ pub fn run(settings: &ReportSettings, context: Option<&GpuContext>) -> Result<Ve
     let mut notes = Vec::new();
     let mut thumbnails = Vec::new();
     let mut diagnostics = Vec::new();
+    let mut costs = Vec::new();
     let mut written = vec![out.join("results.csv"), out.join("README.md")];
     for path in scenes {
         let overrides = Overrides { width: Some(settings.width), height: Some(settings.height), ..Default::default() };
@@ -420,12 +525,20 @@ pub fn run(settings: &ReportSettings, context: Option<&GpuContext>) -> Result<Ve
             for configuration in uniform.chain(adaptive).collect::<Vec<_>>() {
                 rows.extend(ladder(&mut job, &reference, configuration, settings, context, &name, &mut wanted, &mut diagnostics)?);
             }
+            if settings.effect_spp > 0 {
+                costs.extend(effect_costs(&job, &name, device, settings, context)?);
+            }
         }
         let shown: Vec<_> = wanted.into_iter().filter_map(|t| t.file.map(|f| (t.configuration, t.spp, f))).collect();
         written.extend(shown.iter().map(|(_, _, (file, _))| out.join(file)).chain([out.join(&reference_file)]));
         thumbnails.push((name.clone(), reference_file, shown));
     }
     std::fs::write(&written[0], csv(&rows, &commit)).map_err(|e| format!("{}: {e}", written[0].display()))?;
+    if !costs.is_empty() {
+        let path = out.join("effects.csv");
+        std::fs::write(&path, effects_csv(&costs, &commit)).map_err(|e| format!("{}: {e}", path.display()))?;
+        written.push(path);
+    }
     let mut plots = Vec::new();
     for scene in unique(rows.iter().map(|r| r.scene.clone())) {
         let of_scene: Vec<&Row> = rows.iter().filter(|r| r.scene == scene).collect();
@@ -443,7 +556,7 @@ pub fn run(settings: &ReportSettings, context: Option<&GpuContext>) -> Result<Ve
         }
     }
     written.extend(diagnostics.iter().flat_map(|d| [Some(&d.calibration), d.spp_map.as_ref()]).flatten().map(|f| out.join(f)));
-    std::fs::write(&written[1], readme(&rows, &notes, &plots, &thumbnails, &diagnostics, &commit)).map_err(|e| format!("{}: {e}", written[1].display()))?;
+    std::fs::write(&written[1], readme(&rows, &costs, &notes, &plots, &thumbnails, &diagnostics, &commit)).map_err(|e| format!("{}: {e}", written[1].display()))?;
     Ok(written)
 }
 
@@ -483,7 +596,7 @@ fn csv(rows: &[Row], commit: &Option<String>) -> String {
             s,
             "{},{},\"{}\",{},{},{},{:.2},{:.6},{},{},{},{},{},{},{:.6e},{:.6e},{:.6e},{:.4},{:.6e},{commit}",
             r.scene,
-            if c.device == Device::Gpu { "gpu" } else { "cpu" },
+            device_name(c.device),
             r.adapter,
             c.sampler.name(),
             format!("{:?}", c.mode).to_lowercase(),
@@ -518,7 +631,7 @@ pub fn interpolate(points: &[(f64, f64)], x: f64) -> Option<f64> {
 /// Per scene: its reference's PNG, and the thumbnails written (configuration, spp, (PNG, relMSE)).
 type Thumbnails = Vec<(String, String, Vec<(Configuration, u32, (String, f64))>)>;
 
-fn readme(rows: &[Row], notes: &[String], plots: &[String], thumbnails: &Thumbnails, diagnostics: &[Diagnostic], commit: &Option<String>) -> String {
+fn readme(rows: &[Row], costs: &[EffectCost], notes: &[String], plots: &[String], thumbnails: &Thumbnails, diagnostics: &[Diagnostic], commit: &Option<String>) -> String {
     let mut s = String::from("# Convergence report\n\n");
     let _ = writeln!(s, "Made by `strata report` at commit {}. Every figure comes from the renders of this run; the", commit.as_deref().unwrap_or("unknown"));
     s += "references are reused only where their provenance matches in full.\n\n";
@@ -578,6 +691,30 @@ fn readme(rows: &[Row], notes: &[String], plots: &[String], thumbnails: &Thumbna
                 .flatten()
                 .collect();
             let _ = writeln!(s, "| {} |\n|{}\n| {} |", vec![""; cells.len()].join(" | "), "---|".repeat(cells.len()), cells.join(" | "));
+        }
+        let of_scene: Vec<&EffectCost> = costs.iter().filter(|c| c.scene == scene).collect();
+        if let Some(first) = of_scene.first() {
+            let _ = writeln!(
+                s,
+                "\nWhat each effect costs, per sample and in error ({} spp per render, independent sampler, pinhole and box filter unless the effect is the lens; variance from the pixels' own samples, relative as in relMSE; equal error: the time to the same relMSE, time per sample x variance):\n",
+                first.spp
+            );
+            s += "| effect | device | ns per sample (with / without) | time | relative variance per sample (with / without) | variance | time to equal error |\n|---|---|---:|---:|---:|---:|---:|\n";
+            for c in of_scene {
+                let _ = writeln!(
+                    s,
+                    "| {} | {} | {:.0} / {:.0} | {:.2}x | {:.3} / {:.3} | {:.2}x | {:.2}x |",
+                    c.effect,
+                    device_name(c.device),
+                    c.seconds[0] * 1e9,
+                    c.seconds[1] * 1e9,
+                    c.time_ratio(),
+                    c.variance[0],
+                    c.variance[1],
+                    c.variance_ratio(),
+                    c.equal_error_ratio()
+                );
+            }
         }
     }
     s

@@ -6,7 +6,8 @@ use strata::render::Device;
 use strata::render::adaptive::AdaptiveMode;
 use strata::render::sampler_data::SamplerKind;
 use strata::render::confidence::student_t_quantile;
-use strata::report::{CSV_COLUMNS, ReportSettings, commit, run};
+use strata::render::job::DEFAULT_MAX_DEPTH;
+use strata::report::{CSV_COLUMNS, EFFECT_CSV_COLUMNS, ReportSettings, commit, run};
 
 /// Splits a CSV line, keeping quoted fields (which hold commas) whole.
 fn fields(line: &str) -> Vec<String> {
@@ -36,6 +37,7 @@ fn a_tiny_report_measures_what_it_renders() {
         samplers: vec![SamplerKind::Independent, SamplerKind::Sobol],
         modes: vec![AdaptiveMode::Rmse],
         reference_spp: 2048,
+        effect_spp: 16,
     };
     let written = run(&settings, None).unwrap();
     assert!(written.iter().all(|p| p.exists()), "{written:?}");
@@ -94,11 +96,58 @@ fn a_tiny_report_measures_what_it_renders() {
     eprintln!("covered: {covered:?}%");
     assert_eq!(covered.len(), 2);
     assert!(covered.iter().all(|c| (80.0..=99.5).contains(c)), "the 95% intervals cover {covered:?}% of the pixels");
+    // The effect-cost table: depth of field, motion blur, soft shadows and each bounce of the
+    // default depth, each with positive times and variances, in the CSV and the README.
+    let effects = std::fs::read_to_string(dir.join("effects.csv")).unwrap();
+    let mut lines = effects.lines();
+    assert_eq!(fields(lines.next().unwrap()), EFFECT_CSV_COLUMNS);
+    let effect_rows: Vec<Vec<String>> = lines.map(fields).collect();
+    let named: Vec<&str> = effect_rows.iter().map(|r| r[3].as_str()).collect();
+    assert_eq!(named.len(), 3 + DEFAULT_MAX_DEPTH as usize - 1, "{named:?}");
+    for (row, prefix) in effect_rows.iter().zip(["depth of field", "motion blur", "soft shadows", "bounce 2 (depth 1 to 2)"]) {
+        assert!(row[3].starts_with(prefix), "{named:?}");
+    }
+    for row in &effect_rows {
+        let figures: Vec<f64> = row[5..9].iter().map(|f| f.parse().unwrap()).collect();
+        assert!(figures.iter().all(|f| f.is_finite() && *f > 0.0), "{row:?}");
+        assert!(readme.contains(&format!("| {} | cpu |", row[3])), "{} in {readme}", row[3]);
+    }
     // The reference is reused only where its provenance matches and the tree is clean.
-    let again = run(&ReportSettings { max_spp: 1, ..settings }, None).unwrap();
+    let again = run(&ReportSettings { max_spp: 1, effect_spp: 0, ..settings }, None).unwrap();
     let readme = std::fs::read_to_string(dir.join("README.md")).unwrap();
     let clean = commit(&dir).is_some_and(|c| !c.ends_with("-dirty"));
     assert_eq!(readme.contains("from the cache"), clean, "commit {:?}: {readme}", commit(&dir));
     assert!(again.len() >= 4);
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The effect table's error figure needs no reference: with independent samples, the pixels' own
+/// sample variance over n is the relMSE after n samples. Held against the relMSE measured
+/// against a reference, both averaged over eight renders: their difference, over its standard
+/// error from the per-term squared errors, is within 4 (a factor of 2 off would be 10 or more).
+#[test]
+fn relative_variance_predicts_the_relmse_it_needs_no_reference_for() {
+    use strata::render::{RenderSettings, render};
+    use strata::report::{Reference, errors, relative_variance, RELMSE_EPSILON};
+    let job = strata::render::job::Job::prepare(None, &strata::render::job::Overrides { width: Some(32), height: Some(32), sampler: Some(SamplerKind::Independent), ..Default::default() }).unwrap();
+    let render_at = |spp: u32, seed: u32| render(&job.data, &RenderSettings { spp, seed, ..job.settings.clone() }, Device::Cpu, None, |_| {}).unwrap();
+    let reference = Reference::from_render(&render_at(2048, 7), String::new());
+    let spp = 256;
+    let films: Vec<_> = (1..=8).map(|seed| render_at(spp, seed).film).collect();
+    let predicted = films.iter().map(|f| relative_variance(f)).sum::<f64>() / films.len() as f64 / spp as f64;
+    let measured = films.iter().map(|f| errors(f, &reference).relmse).sum::<f64>() / films.len() as f64;
+    let terms: Vec<f64> = films
+        .iter()
+        .flat_map(|film| film.iter().enumerate())
+        .flat_map(|(i, p)| (0..3).map(move |c| (i, c, p.mean[c] as f64)))
+        .map(|(i, c, m)| {
+            let r = reference.image.pixels[i][c] as f64;
+            ((m - r).powi(2) - reference.variance[c][i] as f64) / (r * r + RELMSE_EPSILON)
+        })
+        .collect();
+    let n = terms.len() as f64;
+    let spread = (terms.iter().map(|t| (t - measured).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+    let z = (predicted - measured) / (spread / n.sqrt());
+    eprintln!("relMSE at {spp} spp: predicted {predicted:.4e}, measured {measured:.4e}, z = {z:.2}");
+    assert!(z.abs() < 4.0, "predicted {predicted:.4e} against measured {measured:.4e}: z = {z:.2}");
 }

@@ -21,6 +21,7 @@ fn the_report_times_the_gpu_by_stage() {
         samplers: vec![SamplerKind::Independent],
         modes: vec![],
         reference_spp: 256,
+        effect_spp: 0,
     };
     run(&settings, Some(&gpu)).unwrap();
     let csv = std::fs::read_to_string(dir.join("results.csv")).unwrap();
