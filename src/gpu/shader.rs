@@ -93,10 +93,12 @@ pub struct ShaderError {
     pub message: String,
 }
 
+/// Expands `entry`'s imports, each file once (the first import places it); an import of a file
+/// that is still being expanded (a cycle) is an error at that import.
 pub fn compose(files: &ShaderFiles, entry: &str) -> Result<Composed, ShaderError> {
     let mut composed = Composed { source: String::new(), line_origins: Vec::new(), files: Vec::new() };
     let mut seen = HashSet::new();
-    append(files, entry, None, &mut seen, &mut composed)?;
+    append(files, entry, None, &mut seen, &mut Vec::new(), &mut composed)?;
     Ok(composed)
 }
 
@@ -105,28 +107,35 @@ fn append(
     path: &str,
     imported_at: Option<(&str, u32)>,
     seen: &mut HashSet<String>,
+    open: &mut Vec<String>,
     out: &mut Composed,
 ) -> Result<(), ShaderError> {
+    let (at_file, at_line) = imported_at.unwrap_or((path, 0));
+    if let Some(first) = open.iter().position(|p| p == path) {
+        let cycle = open[first..].iter().chain([&path.to_string()]).map(String::as_str).collect::<Vec<_>>().join(" -> ");
+        return Err(ShaderError { file: at_file.into(), line: at_line, column: 1, message: format!("import cycle: {cycle}") });
+    }
     if !seen.insert(path.to_string()) {
         return Ok(());
     }
     let Some(text) = files.read(path) else {
-        let (file, line) = imported_at.unwrap_or((path, 0));
-        return Err(ShaderError { file: file.into(), line, column: 1, message: format!("cannot read shaders/{path}") });
+        return Err(ShaderError { file: at_file.into(), line: at_line, column: 1, message: format!("cannot read shaders/{path}") });
     };
     out.files.push(path.to_string());
+    open.push(path.to_string());
     for (i, line) in text.lines().enumerate() {
         let number = i as u32 + 1;
         let trimmed = line.trim();
         if let Some(rest) = trimmed.strip_prefix("#import") {
             let target = rest.trim().trim_matches('"');
-            append(files, target, Some((path, number)), seen, out)?;
+            append(files, target, Some((path, number)), seen, open, out)?;
             continue;
         }
         out.source.push_str(line);
         out.source.push('\n');
         out.line_origins.push((path.to_string(), number));
     }
+    open.pop();
     Ok(())
 }
 

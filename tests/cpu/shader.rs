@@ -1,5 +1,5 @@
-//! The `#import` composer: include-once, imports first, and errors located in the file and line
-//! they come from.
+//! The `#import` composer: include-once, imports first, cycles refused, and errors located in
+//! the file and line they come from.
 
 use strata::gpu::shader::{ShaderFiles, compose, entry_files};
 
@@ -56,6 +56,21 @@ fn a_missing_import_is_an_error_at_the_import_line() {
     let files = temp_shaders("missing", &[("main.wgsl", "\n#import \"lib/nowhere.wgsl\"\n")]);
     let error = compose(&files, "main.wgsl").unwrap_err();
     assert_eq!((error.file.as_str(), error.line), ("main.wgsl", 2), "{error}");
+}
+
+#[test]
+fn an_import_cycle_is_an_error_at_the_import_that_closes_it() {
+    let files = temp_shaders("cycle", &[
+        ("lib/a.wgsl", "#import \"lib/b.wgsl\"\nfn a() -> f32 { return 1.0; }\n"),
+        ("lib/b.wgsl", "fn b0() -> f32 { return 0.0; }\n#import \"lib/a.wgsl\"\n"),
+        ("main.wgsl", "#import \"lib/a.wgsl\"\n@compute @workgroup_size(1) fn main() {}\n"),
+        ("self.wgsl", "\n\n#import \"self.wgsl\"\n"),
+    ]);
+    let error = compose(&files, "main.wgsl").unwrap_err();
+    assert_eq!((error.file.as_str(), error.line), ("lib/b.wgsl", 2), "{error}");
+    assert!(error.message.contains("import cycle: lib/a.wgsl -> lib/b.wgsl -> lib/a.wgsl"), "{error}");
+    let error = compose(&files, "self.wgsl").unwrap_err();
+    assert_eq!((error.file.as_str(), error.line, error.message.as_str()), ("self.wgsl", 3, "import cycle: self.wgsl -> self.wgsl"), "{error}");
 }
 
 #[test]
