@@ -305,6 +305,9 @@ fn scene_hash(job: &Job, path: Option<&Path>) -> u64 {
 /// now in full (scene files, settings, spp, seed, commit of a clean tree), else rendered and
 /// cached.
 fn reference(job: &mut Job, path: Option<&Path>, settings: &ReportSettings, context: Option<&GpuContext>, cache: &Path, commit: &Option<String>) -> Result<Reference, String> {
+    if let Some(analytic) = job.analytic {
+        return analytic_reference(job, analytic, settings).map_err(|e| format!("{}: {e}", path.map_or("the scene".into(), |p| p.display().to_string())));
+    }
     let spp = settings.reference_spp;
     let seed = 0x5eed;
     let provenance = format!(
@@ -338,6 +341,31 @@ fn reference(job: &mut Job, path: Option<&Path>, settings: &ReportSettings, cont
     crate::image::write_exr_layers(&image_path, &reference.image, &layers).map_err(|e| e.to_string())?;
     std::fs::write(&provenance_path, &reference.provenance).map_err(|e| format!("{}: {e}", provenance_path.display()))?;
     Ok(reference)
+}
+
+/// The exact image of a scene the settings file says has one, from the scene itself; an error
+/// where the scene is not what the answer assumes.
+fn analytic_reference(job: &Job, analytic: crate::scene::settings::Analytic, settings: &ReportSettings) -> Result<Reference, String> {
+    use crate::scene::settings::Analytic;
+    let radiance = match analytic {
+        Analytic::Furnace => {
+            let [m] = job.scene.materials.as_slice() else {
+                return Err(format!("the furnace's answer needs one material, not {}", job.scene.materials.len()));
+            };
+            let grey = |v: glam::Vec3| v.x == v.y && v.y == v.z;
+            let textured = [m.base_color_texture, m.metallic_roughness_texture, m.transmission_texture, m.emissive_texture, m.normal_texture].iter().any(Option::is_some);
+            let lambertian = m.metallic == 0.0 && m.specular == 0.0 && m.transmission == 0.0 && m.double_sided && !textured;
+            if !(lambertian && grey(m.base_color) && grey(m.emission) && job.scene.lights.is_empty()) {
+                return Err(format!("the furnace's answer needs a grey, untextured, double-sided Lambertian emitter and no other lights; material {:?} is not", m.name));
+            }
+            let (a, e) = (m.base_color.x as f64, m.emission.x as f64);
+            e * (0..=job.settings.max_depth).map(|j| a.powi(j as i32)).sum::<f64>()
+        }
+    };
+    let pixels = (settings.width * settings.height) as usize;
+    let image = RgbImage { width: settings.width, height: settings.height, pixels: vec![[radiance as f32; 3]; pixels] };
+    let provenance = format!("analytic: the furnace's L = e (1 + a + ... + a^k) = {radiance} at max depth {}", job.settings.max_depth);
+    Ok(Reference { image, variance: [vec![0.0; pixels], vec![0.0; pixels], vec![0.0; pixels]], provenance, cached: false })
 }
 
 /// The ladder of one configuration: 1, 2, 4, ... spp (for an adaptive mode with a target: its
@@ -504,7 +532,13 @@ pub fn run(settings: &ReportSettings, context: Option<&GpuContext>) -> Result<Ve
         let reference = reference(&mut job, path, settings, context, &out.join("references").join(&name), &commit)?;
         notes.push(format!(
             "`{name}`: reference {} ({})",
-            if reference.cached { "from the cache, its provenance matching" } else { "rendered for this report" },
+            if reference.cached {
+                "from the cache, its provenance matching"
+            } else if job.analytic.is_some() {
+                "exact"
+            } else {
+                "rendered for this report"
+            },
             reference.provenance.trim().replace('\n', "; ")
         ));
         let reference_file = format!("{name}-reference.png");

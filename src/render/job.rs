@@ -52,6 +52,8 @@ pub struct Job {
     /// What the importer and the settings want the user to know.
     pub warnings: Vec<String>,
     pub notes: Vec<String>,
+    /// The exact image, where the settings file says the scene has one.
+    pub analytic: Option<crate::scene::settings::Analytic>,
 }
 
 pub const DEFAULT_SPP: u32 = 64;
@@ -168,7 +170,7 @@ impl Job {
             };
             data.set_lens(aperture, focus);
         }
-        Ok(Job { scene_path, scene, settings: render_settings, data, warnings, notes })
+        Ok(Job { scene_path, scene, settings: render_settings, data, warnings, notes, analytic: settings.reference.analytic })
     }
 }
 

@@ -40,6 +40,8 @@
 //! min_spp = 16
 //! unbiased = false             # decide on the even samples, output the odd ones
 //! contrast = [0.4, 0.3, 0.6]   # per-channel thresholds of the contrast mode
+//! [reference]
+//! analytic = "furnace"         # the report's reference is the exact answer, not a render
 //! ```
 
 use super::SceneError;
@@ -68,6 +70,23 @@ pub struct Settings {
     pub effects: EffectSettings,
     #[serde(default)]
     pub adaptive: AdaptiveSettingsFile,
+    #[serde(default)]
+    pub reference: ReferenceSettings,
+}
+
+#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReferenceSettings {
+    pub analytic: Option<Analytic>,
+}
+
+/// A scene whose exact image is known, derived from the scene itself (`report::analytic_reference`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Analytic {
+    /// Inside a closed, grey, Lambertian sphere of albedo a emitting e on both sides, every pixel
+    /// sees L_k = e (1 + a + ... + a^k) after at most k bounces.
+    Furnace,
 }
 
 #[derive(Clone, Debug, Default, PartialEq, Deserialize)]

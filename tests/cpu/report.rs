@@ -23,6 +23,18 @@ fn fields(line: &str) -> Vec<String> {
     out
 }
 
+/// The log-log slope of relative RMSE against spp over (spp, relMSE) points, with the half-width
+/// of its 99.9% interval from the residuals of k points (k - 2 degrees of freedom).
+fn slope_with_bound(points: &[(f64, f64)]) -> (f64, f64) {
+    let logs: Vec<(f64, f64)> = points.iter().map(|(n, e)| (n.ln(), 0.5 * e.ln())).collect();
+    let k = logs.len() as f64;
+    let (mx, my) = (logs.iter().map(|p| p.0).sum::<f64>() / k, logs.iter().map(|p| p.1).sum::<f64>() / k);
+    let sxx: f64 = logs.iter().map(|(x, _)| (x - mx).powi(2)).sum();
+    let slope = logs.iter().map(|(x, y)| (x - mx) * (y - my)).sum::<f64>() / sxx;
+    let residual: f64 = logs.iter().map(|(x, y)| (y - my - slope * (x - mx)).powi(2)).sum::<f64>() / (k - 2.0);
+    (slope, student_t_quantile(0.9995, k - 2.0) * (residual / sxx).sqrt())
+}
+
 #[test]
 fn a_tiny_report_measures_what_it_renders() {
     let dir = std::env::temp_dir().join(format!("strata-report-{}", std::process::id()));
@@ -56,13 +68,7 @@ fn a_tiny_report_measures_what_it_renders() {
             // the residuals of k points (k - 2 degrees of freedom); -0.5 must lie within the
             // 99.9% interval, and that interval must be narrow enough to tell it from the -0.75 of
             // better samplers.
-            let logs: Vec<(f64, f64)> = of.iter().map(|(n, e)| (n.ln(), 0.5 * e.ln())).collect();
-            let k = logs.len() as f64;
-            let (mx, my) = (logs.iter().map(|p| p.0).sum::<f64>() / k, logs.iter().map(|p| p.1).sum::<f64>() / k);
-            let sxx: f64 = logs.iter().map(|(x, _)| (x - mx).powi(2)).sum();
-            let slope = logs.iter().map(|(x, y)| (x - mx) * (y - my)).sum::<f64>() / sxx;
-            let residual: f64 = logs.iter().map(|(x, y)| (y - my - slope * (x - mx)).powi(2)).sum::<f64>() / (k - 2.0);
-            let bound = student_t_quantile(0.9995, k - 2.0) * (residual / sxx).sqrt();
+            let (slope, bound) = slope_with_bound(&of);
             let reported: f64 = rows.iter().find(uniform).unwrap()[column("relative_rmse_slope")].parse().unwrap();
             eprintln!("independent: slope {slope:.3} +- {bound:.3} (99.9%), reported {reported}");
             assert!((slope - reported).abs() < 1e-3, "the CSV's slope {reported} against {slope}");
@@ -150,4 +156,36 @@ fn relative_variance_predicts_the_relmse_it_needs_no_reference_for() {
     let z = (predicted - measured) / (spread / n.sqrt());
     eprintln!("relMSE at {spp} spp: predicted {predicted:.4e}, measured {measured:.4e}, z = {z:.2}");
     assert!(z.abs() < 4.0, "predicted {predicted:.4e} against measured {measured:.4e}: z = {z:.2}");
+}
+
+/// A scene with an exact answer is measured against it, not a render: the furnace's error falls
+/// as 1/spp all the way (a wrong answer would level off at its bias), and the report says so.
+#[test]
+fn the_furnace_is_measured_against_its_exact_answer() {
+    let dir = std::env::temp_dir().join(format!("strata-report-furnace-{}", std::process::id()));
+    let scene = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/furnace.toml");
+    let settings = ReportSettings {
+        scenes: vec![scene],
+        output: dir.clone(),
+        width: 16,
+        height: 16,
+        max_spp: 1024,
+        budget: None,
+        devices: vec![Device::Cpu],
+        samplers: vec![SamplerKind::Independent],
+        modes: vec![],
+        reference_spp: 2048,
+        effect_spp: 0,
+    };
+    run(&settings, None).unwrap();
+    let readme = std::fs::read_to_string(dir.join("README.md")).unwrap();
+    assert!(readme.contains("reference exact (analytic: the furnace's L = e (1 + a + ... + a^k) = 0.9375 at max depth 3)"), "{readme}");
+    assert!(!dir.join("references").exists(), "nothing rendered or cached as a reference");
+    let csv = std::fs::read_to_string(dir.join("results.csv")).unwrap();
+    let column = |name: &str| CSV_COLUMNS.iter().position(|c| *c == name).unwrap();
+    let points: Vec<(f64, f64)> = csv.lines().skip(1).map(fields).map(|r| (r[column("spp")].parse().unwrap(), r[column("relmse")].parse().unwrap())).collect();
+    let (slope, bound) = slope_with_bound(&points);
+    eprintln!("furnace: slope {slope:.3} +- {bound:.3} (99.9%) over {points:?}");
+    assert!((slope + 0.5).abs() <= bound && bound < 0.2, "slope {slope} +- {bound}");
+    std::fs::remove_dir_all(&dir).ok();
 }

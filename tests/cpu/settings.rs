@@ -58,6 +58,8 @@ fn every_key_parses() {
         target_error = 0.01
         error_floor = 0.0
         min_spp = 32
+        [reference]
+        analytic = "furnace"
     "#;
     let s = Settings::parse(text, Path::new("/some/dir/scene.toml")).unwrap();
     assert_eq!(s.scene, Some(PathBuf::from("/some/dir/box.gltf")), "relative to the settings file");
@@ -70,6 +72,7 @@ fn every_key_parses() {
     assert_eq!(s.lights.selection, Some(LightSelection::Uniform));
     assert_eq!((s.lights.environment, s.lights.environment_scale), (Some(PathBuf::from("/some/dir/sky.exr")), Some(0.5)));
     assert_eq!((s.camera.f_number, s.camera.focus_distance), (Some(2.8), Some(3.0)));
+    assert_eq!(s.reference.analytic, Some(strata::scene::settings::Analytic::Furnace));
 }
 
 #[test]
