@@ -248,6 +248,8 @@ pub struct Row {
     pub scene: String,
     pub configuration: Configuration,
     pub adapter: String,
+    /// Image size, depth, filter and seed.
+    pub settings: String,
     /// The adaptive mode's target (none for uniform sampling and contrast).
     pub target: Option<f64>,
     /// Mean samples per pixel.
@@ -403,6 +405,7 @@ fn ladder(
             scene: scene.to_string(),
             configuration,
             adapter: out.device_name.clone(),
+            settings: format!("{}x{} max depth {} filter {} seed {}", run.width, run.height, run.max_depth, job.data.filter.name(), run.seed),
             target,
             spp: out.film.iter().map(|p| p.sample_count as f64).sum::<f64>() / out.film.len() as f64,
             wall_seconds: out.elapsed.as_secs_f64(),
@@ -615,7 +618,7 @@ fn relative_rmse_slope(series: &[&Row]) -> f64 {
 
 pub const CSV_COLUMNS: &[&str] = &[
     "scene", "device", "adapter", "sampler", "mode", "target", "spp", "wall_seconds", "gpu_seconds", "camera_seconds", "intersect_seconds",
-    "shade_seconds", "shadow_seconds", "accumulate_seconds", "mse", "relmse", "trimmed_relmse", "relative_rmse_slope", "efficiency", "commit",
+    "shade_seconds", "shadow_seconds", "accumulate_seconds", "mse", "relmse", "trimmed_relmse", "relative_rmse_slope", "efficiency", "settings", "commit",
 ];
 
 fn csv(rows: &[Row], commit: &Option<String>) -> String {
@@ -628,7 +631,7 @@ fn csv(rows: &[Row], commit: &Option<String>) -> String {
         let c = r.configuration;
         let _ = writeln!(
             s,
-            "{},{},\"{}\",{},{},{},{:.2},{:.6},{},{},{},{},{},{},{:.6e},{:.6e},{:.6e},{:.4},{:.6e},{commit}",
+            "{},{},\"{}\",{},{},{},{:.2},{:.6},{},{},{},{},{},{},{:.6e},{:.6e},{:.6e},{:.4},{:.6e},\"{}\",{commit}",
             r.scene,
             device_name(c.device),
             r.adapter,
@@ -648,6 +651,7 @@ fn csv(rows: &[Row], commit: &Option<String>) -> String {
             r.errors.trimmed_relmse,
             slope,
             1.0 / (r.errors.relmse * r.seconds()),
+            r.settings,
         );
     }
     s
