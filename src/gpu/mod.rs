@@ -21,6 +21,9 @@ pub enum GpuError {
     Shader(#[from] shader::ShaderError),
     #[error("GPU error: {0}")]
     Device(String),
+    /// What wgpu or the driver refused of a shader naga accepted.
+    #[error("shaders/{entry}: the pipeline could not be created: {message}")]
+    Pipeline { entry: String, message: String },
 }
 
 const TIMESTAMPS: wgpu::Features = wgpu::Features::TIMESTAMP_QUERY.union(wgpu::Features::TIMESTAMP_QUERY_INSIDE_PASSES);
@@ -87,7 +90,9 @@ impl GpuContext {
     }
 
     /// Composes, validates on the host (errors point into shaders/), and creates a pipeline with
-    /// those of the given override constants that the shader declares (wgpu rejects the others).
+    /// those of the given override constants that the shader declares (wgpu rejects the others),
+    /// inside error scopes: a pipeline wgpu or the driver refuses is this call's error, and
+    /// leaves the device as it was.
     pub fn create_pipeline(
         &self,
         files: &shader::ShaderFiles,
@@ -103,6 +108,8 @@ impl GpuContext {
             .copied()
             .filter(|(name, _)| declared.iter().any(|(_, o)| o.name.as_deref() == Some(*name)))
             .collect();
+        let internal = self.device.push_error_scope(wgpu::ErrorFilter::Internal);
+        let validation = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let module = self.device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some(entry_file),
             source: wgpu::ShaderSource::Wgsl(composed.source.into()),
@@ -116,7 +123,10 @@ impl GpuContext {
             compilation_options: wgpu::PipelineCompilationOptions { constants: &constants, zero_initialize_workgroup_memory: false },
             cache: None,
         });
-        self.take_error()?;
+        let refused = [pollster::block_on(validation.pop()), pollster::block_on(internal.pop())];
+        if let Some(e) = refused.into_iter().flatten().next() {
+            return Err(GpuError::Pipeline { entry: entry_file.into(), message: e.to_string() });
+        }
         Ok(pipeline)
     }
 

@@ -14,6 +14,7 @@ pub mod wavefront;
 use crate::cpu;
 use crate::cpu::wavefront::RayCounts;
 use crate::gpu::layouts::{FilmPixel, PassParams};
+use crate::gpu::shader::ShaderFiles;
 use crate::gpu::{GpuContext, GpuError};
 use adaptive::{AdaptiveMode, AdaptiveSettings};
 use scene_data::SceneData;
@@ -40,6 +41,8 @@ pub struct RenderSettings {
     /// Which pixels get samples past the first ones; with a mode on, `spp` is the most a pixel
     /// takes.
     pub adaptive: AdaptiveSettings,
+    /// Where the shaders come from: embedded in the binary, or a folder on disk (`--shaders`).
+    pub shaders: ShaderFiles,
 }
 
 /// Large enough to amortize the ~40 dispatches of a batch, small enough for 128 MiB bindings.
@@ -65,6 +68,7 @@ impl Default for RenderSettings {
             paths_per_batch: DEFAULT_PATHS_PER_BATCH,
             profile_stages: false,
             adaptive: AdaptiveSettings::default(),
+            shaders: ShaderFiles::Embedded,
         }
     }
 }
@@ -154,6 +158,7 @@ impl Backend<'_> {
 }
 
 /// Where the passes stand.
+#[derive(Default)]
 struct Driver {
     /// The most samples any pixel holds.
     spp: u32,
@@ -220,69 +225,143 @@ pub fn render(
     gpu: Option<&GpuContext>,
     mut progress: impl FnMut(&Progress),
 ) -> Result<RenderOutput, RenderError> {
-    let start = Instant::now();
-    settings.check()?;
-    let pixel_count = settings.width * settings.height;
-    let per_pass = settings.samples_per_pass();
-    // Pixels per batch: all of them, unless one sample of every pixel exceeds a batch.
-    let batch_pixels = pixel_count.min(settings.paths_per_batch);
-    let (mut backend, device_name) = match device {
-        Device::Gpu => {
-            let context = gpu.ok_or(GpuError::NoAdapter)?;
-            let capacity = (batch_pixels * per_pass).max(1);
-            let mut wavefront = wavefront::Wavefront::new(context, scene, settings.width, settings.height, capacity)?;
-            if settings.profile_stages {
-                wavefront.enable_profiling(context, settings.max_depth)?;
+    let mut renderer = Renderer::new(scene, settings, device, gpu)?;
+    while renderer.pass()? {
+        progress(&renderer.progress());
+    }
+    renderer.finish()
+}
+
+/// A progressive render, one pass at a time: the image so far can be read between passes, the
+/// render restarted (after a shader reload) or stopped early, and what it holds is kept.
+pub struct Renderer<'a> {
+    scene: &'a SceneData,
+    settings: RenderSettings,
+    backend: Backend<'a>,
+    device_name: String,
+    controller: adaptive::Controller,
+    /// Every pixel takes this many samples; adaptive sampling decides on the rest.
+    uniform_spp: u32,
+    state: Driver,
+    pass_template: PassParams,
+    /// The GPU's queues hold a batch of this many paths; the CPU's batches are as large as needed.
+    capacity: Option<u32>,
+    per_pass: u32,
+    /// Pixels per batch: all of them, unless one sample of every pixel exceeds a batch.
+    batch_pixels: u32,
+    start: Instant,
+    complete: bool,
+}
+
+impl<'a> Renderer<'a> {
+    pub fn new(scene: &'a SceneData, settings: &RenderSettings, device: Device, gpu: Option<&'a GpuContext>) -> Result<Renderer<'a>, RenderError> {
+        let start = Instant::now();
+        settings.check()?;
+        let pixel_count = settings.width * settings.height;
+        let per_pass = settings.samples_per_pass();
+        let batch_pixels = pixel_count.min(settings.paths_per_batch);
+        let (backend, device_name) = match device {
+            Device::Gpu => {
+                let context = gpu.ok_or(GpuError::NoAdapter)?;
+                let capacity = (batch_pixels * per_pass).max(1);
+                let mut wavefront = wavefront::Wavefront::new(context, scene, &settings.shaders, settings.width, settings.height, capacity)?;
+                if settings.profile_stages {
+                    wavefront.enable_profiling(context, settings.max_depth)?;
+                }
+                (Backend::Gpu { context, wavefront: Box::new(wavefront) }, format!("{} ({:?})", context.adapter_info.name, context.adapter_info.backend))
             }
-            (Backend::Gpu { context, wavefront: Box::new(wavefront) }, format!("{} ({:?})", context.adapter_info.name, context.adapter_info.backend))
-        }
-        Device::Cpu => (
-            Backend::Cpu { film: vec![FilmPixel::default(); pixel_count as usize], rays: RayCounts::default() },
-            format!("CPU reference, {} threads", rayon::current_num_threads()),
-        ),
-    };
-    let footprint_spread = scene.footprint_spread(settings.height, settings.spp);
-    let adaptive = settings.adaptive;
-    let mut controller = adaptive::Controller::new(adaptive);
-    // Every pixel takes this many samples; adaptive sampling decides on the rest.
-    let uniform_spp = match adaptive.mode {
-        AdaptiveMode::Off => settings.spp,
-        _ => adaptive.min_spp.min(settings.spp),
-    };
-    let mut state = Driver { spp: 0, passes: 0, camera_rays: 0, time_to_first_pass: Duration::ZERO, last_pass: Duration::ZERO, decision: None };
-    let pass_template = PassParams { width: settings.width, height: settings.height, max_depth: settings.max_depth, seed: settings.seed, footprint_spread, ..Default::default() };
-    // The GPU's queues hold a batch of this many paths; the CPU's batches are as large as needed.
-    let capacity = match &backend {
-        Backend::Gpu { wavefront, .. } => Some(wavefront.queue_capacity),
-        Backend::Cpu { .. } => None,
-    };
-    let out_of_time = |state: &Driver| settings.time_limit.is_some_and(|limit| state.passes > 0 && start.elapsed() + state.last_pass > limit);
-    // Uniform passes: from one sample, doubling up to a full batch, so a first image comes fast.
-    while state.spp < uniform_spp && !out_of_time(&state) {
+            Device::Cpu => (
+                Backend::Cpu { film: vec![FilmPixel::default(); pixel_count as usize], rays: RayCounts::default() },
+                format!("CPU reference, {} threads", rayon::current_num_threads()),
+            ),
+        };
+        let adaptive = settings.adaptive;
+        let uniform_spp = match adaptive.mode {
+            AdaptiveMode::Off => settings.spp,
+            _ => adaptive.min_spp.min(settings.spp),
+        };
+        let footprint_spread = scene.footprint_spread(settings.height, settings.spp);
+        let pass_template = PassParams { width: settings.width, height: settings.height, max_depth: settings.max_depth, seed: settings.seed, footprint_spread, ..Default::default() };
+        let capacity = match &backend {
+            Backend::Gpu { wavefront, .. } => Some(wavefront.queue_capacity),
+            Backend::Cpu { .. } => None,
+        };
+        Ok(Renderer {
+            scene,
+            settings: settings.clone(),
+            backend,
+            device_name,
+            controller: adaptive::Controller::new(adaptive),
+            uniform_spp,
+            state: Driver::default(),
+            pass_template,
+            capacity,
+            per_pass,
+            batch_pixels,
+            start,
+            complete: false,
+        })
+    }
+
+    /// Renders the next pass; false (and nothing done) once the render is complete: every pixel
+    /// has its samples, adaptive sampling has stopped them all, or the time limit is near.
+    pub fn pass(&mut self) -> Result<bool, RenderError> {
+        let state = &self.state;
+        let out_of_time = self.settings.time_limit.is_some_and(|limit| state.passes > 0 && self.start.elapsed() + state.last_pass > limit);
+        let done = if self.complete || out_of_time {
+            true
+        } else if self.state.spp < self.uniform_spp {
+            self.uniform_pass()?;
+            false
+        } else if self.settings.adaptive.mode != AdaptiveMode::Off {
+            !self.adaptive_pass()?
+        } else {
+            true
+        };
+        self.complete = done;
+        Ok(!done)
+    }
+
+    /// Uniform passes: from one sample, doubling up to a full batch, so a first image comes fast.
+    fn uniform_pass(&mut self) -> Result<(), RenderError> {
         let pass_start = Instant::now();
-        let samples = per_pass.min(1 << state.passes.min(31)).min(uniform_spp - state.spp);
+        let state = &mut self.state;
+        let pixel_count = self.settings.width * self.settings.height;
+        let samples = self.per_pass.min(1 << state.passes.min(31)).min(self.uniform_spp - state.spp);
         let mut first_pixel = 0;
         while first_pixel < pixel_count {
-            let count = batch_pixels.min(pixel_count - first_pixel);
-            let pass = PassParams { first_sample: state.spp, samples_per_pixel: samples, first_pixel, pixel_count: count, path_count: count * samples, queue_capacity: capacity.unwrap_or(count * samples), ..pass_template };
-            backend.submit(scene, &pass, &[])?;
+            let count = self.batch_pixels.min(pixel_count - first_pixel);
+            let pass = PassParams {
+                first_sample: state.spp,
+                samples_per_pixel: samples,
+                first_pixel,
+                pixel_count: count,
+                path_count: count * samples,
+                queue_capacity: self.capacity.unwrap_or(count * samples),
+                ..self.pass_template
+            };
+            self.backend.submit(self.scene, &pass, &[])?;
             state.camera_rays += pass.path_count as u64;
             first_pixel += count;
         }
-        backend.wait()?;
+        self.backend.wait()?;
         state.spp += samples;
-        state.end_pass(pass_start, start);
-        progress(&state.progress(settings, start));
+        state.end_pass(pass_start, self.start);
+        Ok(())
     }
-    // Adaptive passes: the pixels that still need samples, each from its own next sample index.
-    while adaptive.mode != AdaptiveMode::Off && !out_of_time(&state) {
+
+    /// Adaptive passes: the pixels that still need samples, each from its own next sample
+    /// index. False when none does.
+    fn adaptive_pass(&mut self) -> Result<bool, RenderError> {
         let pass_start = Instant::now();
-        let film = backend.film()?;
-        let decision = controller.decide(&film, settings.width, settings.height, settings.spp);
+        let settings = &self.settings;
+        let pixel_count = settings.width * settings.height;
+        let film = self.backend.film()?;
+        let decision = self.controller.decide(&film, settings.width, settings.height, settings.spp);
         let mut list: Vec<[u32; 2]> = decision.active.iter().map(|&p| [p, film[p as usize].sample_count + film[p as usize].dropped]).collect();
-        state.decision = Some(decision);
+        self.state.decision = Some(decision);
         if list.is_empty() {
-            break;
+            return Ok(false);
         }
         // A quarter more samples than the active pixels hold on average (at least the minimum
         // batch), and enough to keep a pass's paths from falling below MIN_ADAPTIVE_PASS_PATHS
@@ -290,51 +369,111 @@ pub fn render(
         // readback) would otherwise dominate once few pixels remain. A pixel that would pass the
         // maximum takes what it has left, in a batch with the others that have as much left
         // (most active pixels hold the same count).
+        let min_spp = settings.adaptive.min_spp;
         let taken: u64 = list.iter().map(|e| e[1] as u64).sum();
-        let samples = ((taken / list.len() as u64 / 4) as u32).max(adaptive.min_spp / 2).max(MIN_ADAPTIVE_PASS_PATHS.min(4 * pixel_count) / list.len() as u32).clamp(1, MAX_SAMPLES_PER_PASS);
+        let samples = ((taken / list.len() as u64 / 4) as u32).max(min_spp / 2).max(MIN_ADAPTIVE_PASS_PATHS.min(4 * pixel_count) / list.len() as u32).clamp(1, MAX_SAMPLES_PER_PASS);
         let share = |e: &[u32; 2]| samples.min(settings.spp - e[1]);
         list.sort_by_key(|e| std::cmp::Reverse(share(e)));
-        backend.set_pixel_list(&list);
+        self.backend.set_pixel_list(&list);
         let mut first = 0;
         while first < list.len() as u32 {
             let samples = share(&list[first as usize]);
             let same = list[first as usize..].iter().take_while(|e| share(e) == samples).count() as u32;
-            let per_batch = (capacity.unwrap_or(u32::MAX).min(settings.paths_per_batch) / samples).max(1);
+            let per_batch = (self.capacity.unwrap_or(u32::MAX).min(settings.paths_per_batch) / samples).max(1);
             let count = per_batch.min(same);
-            let pass = PassParams { samples_per_pixel: samples, first_pixel: first, pixel_count: count, path_count: count * samples, queue_capacity: capacity.unwrap_or(count * samples), listed_pixels: 1, ..pass_template };
-            backend.submit(scene, &pass, &list)?;
-            state.camera_rays += pass.path_count as u64;
+            let pass = PassParams {
+                samples_per_pixel: samples,
+                first_pixel: first,
+                pixel_count: count,
+                path_count: count * samples,
+                queue_capacity: self.capacity.unwrap_or(count * samples),
+                listed_pixels: 1,
+                ..self.pass_template
+            };
+            self.backend.submit(self.scene, &pass, &list)?;
+            self.state.camera_rays += pass.path_count as u64;
             first += count;
         }
-        backend.wait()?;
-        state.spp = state.spp.max(list.iter().map(|e| e[1] + share(e)).max().unwrap_or(0));
-        state.end_pass(pass_start, start);
-        progress(&state.progress(settings, start));
+        self.backend.wait()?;
+        self.state.spp = self.state.spp.max(list.iter().map(|e| e[1] + share(e)).max().unwrap_or(0));
+        self.state.end_pass(pass_start, self.start);
+        Ok(true)
     }
-    let camera_rays = state.camera_rays;
-    let (film, rays, stage_times) = match backend {
-        Backend::Gpu { context, wavefront } => {
-            let counters = wavefront.read_counters(context)?;
-            let join = |v: [u32; 2]| v[0] as u64 | (v[1] as u64) << 32;
-            let rays = RayCounts { camera: camera_rays, extension: join(counters.extension_rays), shadow: join(counters.shadow_rays) };
-            (wavefront.read_film(context)?, rays, wavefront.stage_times())
+
+    pub fn progress(&self) -> Progress {
+        self.state.progress(&self.settings, self.start)
+    }
+
+    pub fn settings(&self) -> &RenderSettings {
+        &self.settings
+    }
+
+    /// The image so far, as `finish` would output it.
+    pub fn film(&self) -> Result<Vec<FilmPixel>, RenderError> {
+        Ok(self.output_film(self.backend.film()?))
+    }
+
+    /// The image of the samples no decision saw, where `unbiased` asks for it.
+    fn output_film(&self, film: Vec<FilmPixel>) -> Vec<FilmPixel> {
+        let adaptive = self.settings.adaptive;
+        if adaptive.unbiased && adaptive.mode != AdaptiveMode::Off { film.iter().map(|p| adaptive::half(p, false)).collect() } else { film }
+    }
+
+    /// Starts again from no samples (the clock too), with the same scene and settings.
+    pub fn restart(&mut self) -> Result<(), RenderError> {
+        match &mut self.backend {
+            Backend::Gpu { context, wavefront } => wavefront.clear_film(context),
+            Backend::Cpu { film, rays } => {
+                film.fill(FilmPixel::default());
+                *rays = RayCounts::default();
+            }
         }
-        Backend::Cpu { film, rays } => (film, rays, None),
-    };
-    let dropped_samples = film.iter().map(|p| p.dropped as u64).sum();
-    // The image of the samples no decision saw.
-    let film = if adaptive.unbiased && adaptive.mode != AdaptiveMode::Off { film.iter().map(|p| adaptive::half(p, false)).collect() } else { film };
-    Ok(RenderOutput {
-        width: settings.width,
-        height: settings.height,
-        film,
-        spp: state.spp,
-        passes: state.passes,
-        elapsed: start.elapsed(),
-        time_to_first_pass: state.time_to_first_pass,
-        rays,
-        dropped_samples,
-        device_name,
-        stage_times,
-    })
+        self.state = Driver::default();
+        self.controller = adaptive::Controller::new(self.settings.adaptive);
+        self.start = Instant::now();
+        self.complete = false;
+        Ok(())
+    }
+
+    /// Recomposes and recreates the GPU pipelines whose sources include one of `changed` (paths
+    /// under the shader folder) and, where all of them succeed, swaps them in and restarts the
+    /// render; where one fails, the old pipelines stay. The number of pipelines replaced (none
+    /// on the CPU, which has no shaders).
+    pub fn reload_shaders(&mut self, changed: &[String]) -> Result<usize, RenderError> {
+        let replaced = match &mut self.backend {
+            Backend::Gpu { context, wavefront } => wavefront.reload(context, &self.settings.shaders, changed)?,
+            Backend::Cpu { .. } => 0,
+        };
+        if replaced > 0 {
+            self.restart()?;
+        }
+        Ok(replaced)
+    }
+
+    pub fn finish(self) -> Result<RenderOutput, RenderError> {
+        let camera_rays = self.state.camera_rays;
+        let (film, rays, stage_times) = match &self.backend {
+            Backend::Gpu { context, wavefront } => {
+                let counters = wavefront.read_counters(context)?;
+                let join = |v: [u32; 2]| v[0] as u64 | (v[1] as u64) << 32;
+                let rays = RayCounts { camera: camera_rays, extension: join(counters.extension_rays), shadow: join(counters.shadow_rays) };
+                (wavefront.read_film(context)?, rays, wavefront.stage_times())
+            }
+            Backend::Cpu { film, rays } => (film.clone(), *rays, None),
+        };
+        let dropped_samples = film.iter().map(|p| p.dropped as u64).sum();
+        Ok(RenderOutput {
+            width: self.settings.width,
+            height: self.settings.height,
+            film: self.output_film(film),
+            spp: self.state.spp,
+            passes: self.state.passes,
+            elapsed: self.start.elapsed(),
+            time_to_first_pass: self.state.time_to_first_pass,
+            rays,
+            dropped_samples,
+            device_name: self.device_name,
+            stage_times,
+        })
+    }
 }

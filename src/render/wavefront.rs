@@ -110,9 +110,22 @@ enum Dispatch {
     Indirect(u64),
 }
 
+fn stage_file(stage: Stage) -> String {
+    format!("wavefront/{}.wgsl", stage.name())
+}
+
+fn create_stage_pipeline(context: &GpuContext, shaders: &ShaderFiles, stage: Stage, layouts: &[wgpu::PipelineLayout; 2], constants: &[(&str, f64)]) -> Result<wgpu::ComputePipeline, GpuError> {
+    let layout = &layouts[stage.writes_dispatch_arguments() as usize];
+    context.create_pipeline(shaders, &stage_file(stage), stage.name(), layout, constants)
+}
+
 pub struct Wavefront {
     /// One pipeline per stage, indexed by `Stage as usize`.
     pipelines: Vec<wgpu::ComputePipeline>,
+    /// Of the stages, and of those that write dispatch arguments; with the override constants,
+    /// what a reload needs to recreate a stage's pipeline.
+    layouts: [wgpu::PipelineLayout; 2],
+    constants: Vec<(&'static str, f64)>,
     scene_group: wgpu::BindGroup,
     state_group: wgpu::BindGroup,
     dispatch_group: wgpu::BindGroup,
@@ -142,8 +155,8 @@ struct Profiler {
 }
 
 impl Wavefront {
-    pub fn new(context: &GpuContext, scene: &SceneData, width: u32, height: u32, queue_capacity: u32) -> Result<Wavefront, GpuError> {
-        Self::with_features(context, scene, Features::of(scene), width, height, queue_capacity)
+    pub fn new(context: &GpuContext, scene: &SceneData, shaders: &ShaderFiles, width: u32, height: u32, queue_capacity: u32) -> Result<Wavefront, GpuError> {
+        Self::with_features(context, scene, Features::of(scene), shaders, width, height, queue_capacity)
     }
 
     /// With the code and stages of `features` as well as the scene's own (which render the same,
@@ -152,6 +165,7 @@ impl Wavefront {
         context: &GpuContext,
         scene: &SceneData,
         features: Features,
+        shaders: &ShaderFiles,
         width: u32,
         height: u32,
         queue_capacity: u32,
@@ -173,14 +187,8 @@ impl Wavefront {
             immediate_size: 0,
         });
         let constants = scene_constants(scene, features);
-        let pipelines = STAGES
-            .iter()
-            .map(|stage| {
-                let layout = if stage.writes_dispatch_arguments() { &prepare_layout } else { &stage_layout };
-                let name = stage.name();
-                context.create_pipeline(&ShaderFiles::Embedded, &format!("wavefront/{name}.wgsl"), name, layout, &constants)
-            })
-            .collect::<Result<Vec<_>, _>>()?;
+        let layouts = [stage_layout, prepare_layout];
+        let pipelines = STAGES.iter().map(|&stage| create_stage_pipeline(context, shaders, stage, &layouts, &constants)).collect::<Result<Vec<_>, _>>()?;
 
         let none = wgpu::BufferUsages::empty();
         let zeroed = |label: &str, size: u64, usage: wgpu::BufferUsages| {
@@ -206,6 +214,8 @@ impl Wavefront {
         context.take_error()?;
         Ok(Wavefront {
             pipelines,
+            layouts,
+            constants,
             scene_group,
             state_group,
             dispatch_group,
@@ -220,6 +230,32 @@ impl Wavefront {
             features,
             profiler: None,
         })
+    }
+
+    /// Recreates the pipeline of every stage whose composed source includes one of `changed`
+    /// (paths under the shader folder), each validated by naga and created inside error scopes;
+    /// swaps them in only if all succeed. The number replaced.
+    pub fn reload(&mut self, context: &GpuContext, shaders: &ShaderFiles, changed: &[String]) -> Result<usize, GpuError> {
+        let mut replaced = Vec::new();
+        for &stage in STAGES.iter() {
+            let composed = crate::gpu::shader::compose(shaders, &stage_file(stage))?;
+            if composed.files.iter().any(|f| changed.contains(f)) {
+                replaced.push((stage as usize, create_stage_pipeline(context, shaders, stage, &self.layouts, &self.constants)?));
+            }
+        }
+        let count = replaced.len();
+        for (index, pipeline) in replaced {
+            self.pipelines[index] = pipeline;
+        }
+        Ok(count)
+    }
+
+    /// Empties the film (and the ray counters) for a render that starts again.
+    pub fn clear_film(&self, context: &GpuContext) {
+        let mut encoder = context.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("clear film") });
+        encoder.clear_buffer(&self.film, 0, None);
+        encoder.clear_buffer(&self.queues, 0, None);
+        context.queue.submit([encoder.finish()]);
     }
 
     /// The pixels that batches with `listed_pixels` sample: (pixel, first sample) each.
