@@ -10,6 +10,7 @@
 //! | [`render`] | progressive driver; `render::wavefront`, one fn per stage; scene arrays | `shaders/wavefront/*.wgsl` |
 //! | [`cpu`] | reference kernel, one module per shader file | `shaders/lib/*.wgsl` |
 //! | [`image`] | EXR and PNG output, a small canvas for pictures | |
+//! | [`watch`] | `render --watch`: shader and scene hot reload, the image rewritten as it converges | |
 //! | [`effects`] | scene variants that switch one effect on, for the bench and the report | |
 //!
 //! Twins: `cpu::rng` ⇔ `lib/rng.wgsl`, `cpu::sampler` ⇔ `lib/sampler.wgsl`, `cpu::sampling` ⇔
@@ -32,3 +33,4 @@ pub mod pictures;
 pub mod render;
 pub mod report;
 pub mod scene;
+pub mod watch;

@@ -5,7 +5,9 @@ use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
+use strata::gpu::shader::ShaderFiles;
 use strata::effects;
 use strata::gpu::GpuContext;
 use strata::image::{RgbImage, write_exr_layers, write_png};
@@ -178,6 +180,19 @@ struct RenderArgs {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    /// Keep rendering while the shaders (and the scene and settings files) change: each change
+    /// reloads what it touches and starts the image again; an error leaves the previous version
+    /// rendering. Ctrl-C writes the image and stops. Reads the shaders from --shaders.
+    #[arg(long)]
+    watch: bool,
+    /// Read the shaders from this folder instead of the copies built into the binary [default
+    /// with --watch: ./shaders, else the source tree's].
+    #[arg(long, value_name = "DIR")]
+    shaders: Option<PathBuf>,
+    /// With --watch, rewrite the image this often while it converges, so an image viewer that
+    /// reloads its files shows the progress.
+    #[arg(long, value_name = "SECONDS", default_value_t = 2.0)]
+    write_every: f64,
 }
 
 #[derive(Args)]
@@ -265,6 +280,7 @@ fn main() -> ExitCode {
         }
     };
     match result {
+        Ok(()) if STOP.load(Ordering::Relaxed) => ExitCode::from(INTERRUPTED),
         Ok(()) => ExitCode::SUCCESS,
         Err(message) => {
             eprintln!("error: {message}");
@@ -308,7 +324,7 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
         aperture_radius: args.aperture,
         focus_distance: args.focus_distance,
         light_selection: args.light_selection,
-        environment: args.environment,
+        environment: args.environment.clone(),
         environment_scale: args.environment_scale,
         shutter_open: args.shutter_open,
         shutter_close: args.shutter_close,
@@ -324,7 +340,24 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
             Some(other) => return Err(format!("--contrast takes three thresholds, R,G,B, not {other:?}")),
         },
     };
-    let job = Job::prepare(args.scene.as_deref(), &overrides).map_err(|e| e.to_string())?;
+    let stop = interruptible();
+    let shaders = match (&args.shaders, args.watch) {
+        (Some(dir), _) => Some(dir.clone()),
+        (None, true) => Some(source_shader_folder().ok_or("--watch reads the shaders from disk and found no shaders/ folder here: give --shaders DIR")?),
+        (None, false) => None,
+    };
+    if let Some(dir) = &shaders
+        && !dir.join("wavefront").is_dir()
+    {
+        return Err(format!("{}: not a shader folder (it has no wavefront/ inside)", dir.display()));
+    }
+    if args.watch {
+        return run_watch(args, overrides, shaders.unwrap_or_default(), stop);
+    }
+    let mut job = Job::prepare(args.scene.as_deref(), &overrides).map_err(|e| e.to_string())?;
+    if let Some(dir) = shaders {
+        job.settings.shaders = ShaderFiles::Directory(dir);
+    }
     let source = job.scene_path.as_ref().map_or("scenes/cornell-box.gltf".into(), |p| p.display().to_string());
     for w in &job.warnings {
         eprintln!("warning: {source}: {w}");
@@ -342,17 +375,12 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
             .expect("progress template is valid"),
     );
     let pixels = (settings.width * settings.height) as f64;
-    let result = render::render(&job.data, settings, args.device, context.as_ref(), |p| {
-        bar.set_position(p.spp as u64);
-        match p.convergence {
-            Some(c) => bar.set_message(format!("{}  {:.1}% of pixels converged, worst at {:.2}x the target", p.passes, 100.0 * c.converged, c.worst)),
-            None => {
-                let rate = p.spp as f64 * pixels / p.elapsed.as_secs_f64().max(1e-9);
-                bar.set_message(format!("{}  {:.2} M samples/s", p.passes, rate / 1e6));
-            }
-        }
-    })
-    .map_err(|e| e.to_string())?;
+    // Pass by pass, so Ctrl-C stops between passes with the image kept.
+    let mut renderer = render::Renderer::new(&job.data, settings, args.device, context.as_ref()).map_err(|e| e.to_string())?;
+    while !stop.load(Ordering::Relaxed) && renderer.pass().map_err(|e| e.to_string())? {
+        show_progress(&bar, &renderer.progress());
+    }
+    let result = renderer.finish().map_err(|e| e.to_string())?;
     bar.finish_and_clear();
     write_outputs(&result, settings, &args.layers, &output, &png_path)?;
     if args.maps {
@@ -367,6 +395,9 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
             format!("{:.1} spp on average, at most {}", taken as f64 / pixels, result.spp)
         }
     };
+    if stop.load(Ordering::Relaxed) {
+        eprintln!("interrupted: the image holds what was rendered");
+    }
     eprintln!(
         "wrote {} and {} ({}x{}, {samples}, {} sampler, {} filter, in {} passes on {}) in {:.2} s",
         output.display(),
@@ -385,6 +416,89 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
             result.dropped_samples
         );
     }
+    Ok(())
+}
+
+/// Set by Ctrl-C (or SIGTERM): the render stops after its pass and writes what it has. A second
+/// one exits at once.
+static STOP: AtomicBool = AtomicBool::new(false);
+/// The exit status of a render that was interrupted (and wrote its image): 128 + SIGINT.
+const INTERRUPTED: u8 = 130;
+
+fn interruptible() -> &'static AtomicBool {
+    let installed = ctrlc::set_handler(|| {
+        if STOP.swap(true, Ordering::Relaxed) {
+            std::process::exit(INTERRUPTED as i32);
+        }
+        eprintln!("\nstopping after this pass (Ctrl-C again to quit at once)");
+    });
+    if let Err(e) = installed {
+        eprintln!("warning: Ctrl-C will not write the image: {e}");
+    }
+    &STOP
+}
+
+/// The shaders of a checkout: ./shaders, else the source tree this binary was built from.
+fn source_shader_folder() -> Option<PathBuf> {
+    [PathBuf::from("shaders"), Path::new(env!("CARGO_MANIFEST_DIR")).join("shaders")].into_iter().find(|d| d.join("wavefront").is_dir())
+}
+
+fn show_progress(bar: &ProgressBar, p: &render::Progress) {
+    bar.set_position(p.spp as u64);
+    match p.convergence {
+        Some(c) => bar.set_message(format!("{}  {:.1}% of pixels converged, worst at {:.2}x the target", p.passes, 100.0 * c.converged, c.worst)),
+        None => {
+            let rate = p.spp as f64 * p.pixels as f64 / p.elapsed.as_secs_f64().max(1e-9);
+            bar.set_message(format!("{}  {:.2} M samples/s", p.passes, rate / 1e6));
+        }
+    }
+}
+
+/// A line above the progress bar, or on stderr where there is no bar (--quiet, or not a terminal).
+fn say(bar: &ProgressBar, line: String) {
+    if bar.is_hidden() { eprintln!("{line}") } else { bar.println(line) }
+}
+
+fn run_watch(args: RenderArgs, overrides: Overrides, shaders: PathBuf, stop: &AtomicBool) -> Result<(), String> {
+    use strata::watch::{WatchEvent, WatchSettings, run};
+    let output = args.output.clone().unwrap_or_else(|| {
+        let stem = args.scene.as_deref().and_then(|p| p.file_stem()).map_or("cornell-box".into(), |s| s.to_string_lossy().into_owned());
+        PathBuf::from("out").join(format!("{stem}.exr"))
+    });
+    if !(args.write_every.is_finite() && args.write_every > 0.0) {
+        return Err(format!("--write-every must be a positive number of seconds, not {}", args.write_every));
+    }
+    let settings = WatchSettings {
+        scene: args.scene.clone(),
+        overrides,
+        shaders: shaders.clone(),
+        device: args.device,
+        png: output.with_extension("png"),
+        exr: output,
+        write_every: std::time::Duration::from_secs_f64(args.write_every),
+    };
+    if let Some(folder) = settings.exr.parent().filter(|f| !f.as_os_str().is_empty()) {
+        std::fs::create_dir_all(folder).map_err(|e| format!("{}: {e}", folder.display()))?;
+    }
+    let context = gpu_context(args.device)?;
+    let bar = if args.quiet { ProgressBar::hidden() } else { ProgressBar::new(0) };
+    bar.set_style(ProgressStyle::with_template("{bar:30} {pos}/{len} spp  pass {msg}").expect("progress template is valid"));
+    eprintln!("watching {} (and the scene's files); writing {} and {} every {} s; Ctrl-C writes them and stops", shaders.display(), settings.exr.display(), settings.png.display(), args.write_every);
+    let result = run(&settings, context.as_ref(), stop, |event| match event {
+        WatchEvent::Pass(p) => {
+            bar.set_length(p.target_spp as u64);
+            show_progress(&bar, &p);
+        }
+        WatchEvent::ShadersReloaded { pipelines, took, files } => {
+            say(&bar, format!("reloaded {pipelines} pipelines in {} ms ({})", took.as_millis(), files.join(", ")));
+        }
+        WatchEvent::SceneReloaded { took } => say(&bar, format!("reloaded the scene in {} ms", took.as_millis())),
+        WatchEvent::ReloadFailed(e) => say(&bar, format!("error: {e}\n  (the previous version keeps rendering; fix the file to go on)")),
+        WatchEvent::Note(n) => say(&bar, format!("note: {n}")),
+        WatchEvent::Wrote { .. } => {}
+    })?;
+    bar.finish_and_clear();
+    eprintln!("wrote {} and {} ({} spp)", settings.exr.display(), settings.png.display(), result.spp);
     Ok(())
 }
 

@@ -18,6 +18,7 @@ use crate::gpu::shader::ShaderFiles;
 use crate::gpu::{GpuContext, GpuError};
 use adaptive::{AdaptiveMode, AdaptiveSettings};
 use scene_data::SceneData;
+use std::borrow::Borrow;
 use std::time::{Duration, Instant};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -80,6 +81,7 @@ pub struct Progress {
     /// The most samples a pixel holds.
     pub spp: u32,
     pub target_spp: u32,
+    pub pixels: u32,
     pub elapsed: Duration,
     /// Where adaptive sampling stands (after its first decision).
     pub convergence: Option<Convergence>,
@@ -181,7 +183,7 @@ impl Driver {
     fn progress(&self, settings: &RenderSettings, start: Instant) -> Progress {
         let pixels = (settings.width * settings.height) as f64;
         let convergence = self.decision.as_ref().map(|d| Convergence { converged: d.converged as f64 / pixels, worst: d.worst });
-        Progress { passes: self.passes, spp: self.spp, target_spp: settings.spp, elapsed: start.elapsed(), convergence }
+        Progress { passes: self.passes, spp: self.spp, target_spp: settings.spp, pixels: settings.width * settings.height, elapsed: start.elapsed(), convergence }
     }
 }
 
@@ -234,8 +236,9 @@ pub fn render(
 
 /// A progressive render, one pass at a time: the image so far can be read between passes, the
 /// render restarted (after a shader reload) or stopped early, and what it holds is kept.
-pub struct Renderer<'a> {
-    scene: &'a SceneData,
+pub struct Renderer<'a, S: Borrow<SceneData>> {
+    /// Borrowed by `render`, owned where the renderer outlives the scene it was made from.
+    scene: S,
     settings: RenderSettings,
     backend: Backend<'a>,
     device_name: String,
@@ -253,9 +256,10 @@ pub struct Renderer<'a> {
     complete: bool,
 }
 
-impl<'a> Renderer<'a> {
-    pub fn new(scene: &'a SceneData, settings: &RenderSettings, device: Device, gpu: Option<&'a GpuContext>) -> Result<Renderer<'a>, RenderError> {
+impl<'a, S: Borrow<SceneData>> Renderer<'a, S> {
+    pub fn new(scene: S, settings: &RenderSettings, device: Device, gpu: Option<&'a GpuContext>) -> Result<Renderer<'a, S>, RenderError> {
         let start = Instant::now();
+        let data = scene.borrow();
         settings.check()?;
         let pixel_count = settings.width * settings.height;
         let per_pass = settings.samples_per_pass();
@@ -264,7 +268,7 @@ impl<'a> Renderer<'a> {
             Device::Gpu => {
                 let context = gpu.ok_or(GpuError::NoAdapter)?;
                 let capacity = (batch_pixels * per_pass).max(1);
-                let mut wavefront = wavefront::Wavefront::new(context, scene, &settings.shaders, settings.width, settings.height, capacity)?;
+                let mut wavefront = wavefront::Wavefront::new(context, data, &settings.shaders, settings.width, settings.height, capacity)?;
                 if settings.profile_stages {
                     wavefront.enable_profiling(context, settings.max_depth)?;
                 }
@@ -280,7 +284,7 @@ impl<'a> Renderer<'a> {
             AdaptiveMode::Off => settings.spp,
             _ => adaptive.min_spp.min(settings.spp),
         };
-        let footprint_spread = scene.footprint_spread(settings.height, settings.spp);
+        let footprint_spread = data.footprint_spread(settings.height, settings.spp);
         let pass_template = PassParams { width: settings.width, height: settings.height, max_depth: settings.max_depth, seed: settings.seed, footprint_spread, ..Default::default() };
         let capacity = match &backend {
             Backend::Gpu { wavefront, .. } => Some(wavefront.queue_capacity),
@@ -340,7 +344,7 @@ impl<'a> Renderer<'a> {
                 queue_capacity: self.capacity.unwrap_or(count * samples),
                 ..self.pass_template
             };
-            self.backend.submit(self.scene, &pass, &[])?;
+            self.backend.submit(self.scene.borrow(), &pass, &[])?;
             state.camera_rays += pass.path_count as u64;
             first_pixel += count;
         }
@@ -390,7 +394,7 @@ impl<'a> Renderer<'a> {
                 listed_pixels: 1,
                 ..self.pass_template
             };
-            self.backend.submit(self.scene, &pass, &list)?;
+            self.backend.submit(self.scene.borrow(), &pass, &list)?;
             self.state.camera_rays += pass.path_count as u64;
             first += count;
         }

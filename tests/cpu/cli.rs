@@ -129,6 +129,42 @@ fn time_limit_stops_early_and_keeps_the_image() {
 }
 
 #[test]
+fn ctrl_c_writes_the_image_so_far_and_exits_with_a_status_of_its_own() {
+    let dir = temp_dir("interrupt");
+    let exr = dir.join("interrupted.exr");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_strata"))
+        .args(["render", "--device", "cpu", "--spp", "100000000", "--width", "16", "--quiet", "-o", exr.to_str().unwrap()])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Once the handler is in place (SIGINT, signal 2, among the caught signals), and a pass or two later.
+    let caught = || {
+        let status = std::fs::read_to_string(format!("/proc/{}/status", child.id())).unwrap_or_default();
+        status.lines().find_map(|l| l.strip_prefix("SigCgt:")).and_then(|mask| u64::from_str_radix(mask.trim(), 16).ok()).is_some_and(|mask| mask & 2 != 0)
+    };
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(30);
+    while !caught() {
+        assert!(std::time::Instant::now() < deadline, "strata never handled SIGINT");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(130), "{stderr}");
+    assert!(stderr.contains("interrupted") && !stderr.contains("panicked"), "{stderr}");
+    let image = strata::image::read_exr(&exr).unwrap();
+    assert!(image.pixels.iter().flatten().all(|x| x.is_finite()) && image.mean()[0] > 0.0, "the image so far");
+}
+
+#[test]
+fn bad_shader_flags_are_errors() {
+    expect_error(&["render", "--device", "cpu", "--shaders", "/nonexistent/shaders"], &["/nonexistent/shaders", "not a shader folder"]);
+    let shaders = Path::new(env!("CARGO_MANIFEST_DIR")).join("shaders");
+    expect_error(&["render", "--device", "cpu", "--watch", "--write-every", "0", "--shaders", shaders.to_str().unwrap()], &["--write-every"]);
+}
+
+#[test]
 fn samples_and_gallery_pictures() {
     let dir = temp_dir("pictures");
     let png_size = |path: &Path| {

@@ -16,6 +16,7 @@ mod hard_triangles;
 mod render;
 mod report;
 mod warps;
+mod watch;
 
 use strata::gpu::GpuContext;
 
