@@ -11,6 +11,7 @@
 //! | [`cpu`] | reference kernel, one module per shader file | `shaders/lib/*.wgsl` |
 //! | [`image`] | EXR and PNG output, a small canvas for pictures | |
 //! | [`watch`] | `render --watch`: shader and scene hot reload, the image rewritten as it converges | |
+//! | [`peer`] | the scene exported for Mitsuba 3, for the bench's side-by-side | |
 //! | [`effects`] | scene variants that switch one effect on, for the bench and the report | |
 //!
 //! Twins: `cpu::rng` ⇔ `lib/rng.wgsl`, `cpu::sampler` ⇔ `lib/sampler.wgsl`, `cpu::sampling` ⇔
@@ -29,6 +30,7 @@ pub mod cpu;
 pub mod effects;
 pub mod gpu;
 pub mod image;
+pub mod peer;
 pub mod pictures;
 pub mod render;
 pub mod report;

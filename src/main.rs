@@ -218,6 +218,10 @@ struct BenchArgs {
     /// Run only this part of the bench [default: all of them].
     #[arg(long, value_enum)]
     only: Option<BenchPart>,
+    /// A Python with Mitsuba 3 installed: the peer part renders the scene with it too (`cargo
+    /// xtask bench --peer mitsuba` sets one up).
+    #[arg(long, value_name = "PYTHON")]
+    peer_python: Option<PathBuf>,
 }
 
 #[derive(Args)]
@@ -264,6 +268,8 @@ enum BenchPart {
     Adaptive,
     /// GPU time by wavefront stage.
     Stages,
+    /// Strata beside Mitsuba 3 on the same scene (needs --peer-python).
+    Peer,
 }
 
 fn main() -> ExitCode {
@@ -585,6 +591,11 @@ fn run_bench(args: BenchArgs) -> Result<(), String> {
     if part(BenchPart::Stages) {
         bench_stages(&context, &data, &settings)?;
     }
+    match (&args.peer_python, args.only) {
+        (Some(python), _) if part(BenchPart::Peer) => bench_peer(&context, &loaded.scene, &data, &settings, python)?,
+        (None, Some(BenchPart::Peer)) => return Err("the peer part needs --peer-python PYTHON (`cargo xtask bench --peer mitsuba` sets one up)".into()),
+        _ => {}
+    }
     Ok(())
 }
 
@@ -629,6 +640,55 @@ fn bench_throughput(context: &GpuContext, name: &str, data: &SceneData, settings
 
 /// Where the GPU time goes, from timestamp queries around every dispatch (a render of its own:
 /// the readback after every batch would slow a timed one).
+/// Strata and Mitsuba 3 on the same scene and settings, in the same run: samples per second of
+/// warm renders (Strata: after its first pass; Mitsuba: a second render of the same sample
+/// count, after its JIT compilation), the time to a first image, and the images' means (the
+/// same estimator of the same scene: they agree within noise).
+fn bench_peer(context: &GpuContext, scene: &scene::Scene, data: &SceneData, settings: &RenderSettings, python: &Path) -> Result<(), String> {
+    use strata::peer::{PeerRender, export_mitsuba};
+    let dir = std::env::temp_dir().join(format!("strata-peer-{}", std::process::id()));
+    let request = PeerRender { width: settings.width, height: settings.height, max_depth: settings.max_depth, spp: vec![settings.spp], variants: vec!["llvm_ad_rgb".into(), "scalar_rgb".into()] };
+    let script = export_mitsuba(scene, &request, &dir)?;
+    let started = Instant::now();
+    let output = std::process::Command::new(python).arg(&script).output().map_err(|e| format!("{}: {e}", python.display()))?;
+    let peer_wall = started.elapsed();
+    if !output.status.success() {
+        return Err(format!("{} {}: {}", python.display(), script.display(), String::from_utf8_lossy(&output.stderr).trim()));
+    }
+    let independent = SamplerData::new(SamplerKind::Independent, settings.spp, 0).0;
+    let mut strata_data = SceneData::new(scene, settings.width, settings.height);
+    strata_data.sampler = independent;
+    let _ = data;
+    let pixels = (settings.width * settings.height) as f64;
+    println!("{} at {}x{}, max depth {}, {} spp, independent samples, box filter (Mitsuba: path, max_depth {}):", scene.name, settings.width, settings.height, settings.max_depth, settings.spp, settings.max_depth + 1);
+    println!("  | renderer | M samples/s | relative to Strata on the GPU | time to first image | image mean (R, G, B) |");
+    println!("  |---|---:|---:|---:|---:|");
+    let mut strata_rate = None;
+    for device in [Device::Gpu, Device::Cpu] {
+        let cold = Instant::now();
+        let out = render::render(&strata_data, settings, device, (device == Device::Gpu).then_some(context), |_| {}).map_err(|e| e.to_string())?;
+        let rate = 1.0 / effects::seconds_per_sample(&out);
+        let reference = *strata_rate.get_or_insert(rate);
+        let mean = RgbImage::from_film(out.width, out.height, &out.film).mean();
+        let first = out.time_to_first_pass.as_secs_f64() + (cold.elapsed() - out.elapsed).as_secs_f64();
+        println!("  | Strata {} ({}) | {:.3} | {:.2}x | {:.3} s (in process) | {:.4}, {:.4}, {:.4} |", if device == Device::Gpu { "GPU" } else { "CPU" }, out.device_name, rate / 1e6, rate / reference, first, mean[0], mean[1], mean[2]);
+    }
+    let reference = strata_rate.unwrap_or(1.0);
+    for variant in strata::peer::PeerResults::parse(&String::from_utf8_lossy(&output.stdout))?.variant {
+        if let Some(error) = &variant.error {
+            println!("  | Mitsuba {} | - | - | - | unavailable: {error} |", variant.name);
+            continue;
+        }
+        let Some(run) = variant.runs.last() else { continue };
+        let rate = run.spp as f64 * pixels / run.seconds;
+        let mean = variant.image.as_deref().and_then(|p| strata::image::read_exr(p).ok()).map_or([f64::NAN; 3], |i| i.mean());
+        println!("  | Mitsuba {} ({} threads) | {:.3} | {:.2}x | {:.3} s (from process start) | {:.4}, {:.4}, {:.4} |", variant.name, variant.threads, rate / 1e6, rate / reference, variant.cold_start, mean[0], mean[1], mean[2]);
+    }
+    println!("  (Mitsuba's whole run, both variants: {:.1} s)", peer_wall.as_secs_f64());
+    std::fs::remove_dir_all(&dir).ok();
+    Ok(())
+}
+
 fn bench_stages(context: &GpuContext, data: &SceneData, settings: &RenderSettings) -> Result<(), String> {
     if context.has_timestamps() {
         let profiled = render::render(data, &RenderSettings { profile_stages: true, ..settings.clone() }, Device::Gpu, Some(context), |_| {})

@@ -319,7 +319,7 @@ pub fn install_command(packages: &[&str]) -> String {
     format!("sudo apt-get install -y {}", packages.join(" "))
 }
 
-fn is_root() -> bool {
+pub fn is_root() -> bool {
     Command::new("id")
         .arg("-u")
         .stderr(Stdio::null())

@@ -5,8 +5,10 @@
 
 mod driver;
 mod interop;
+mod peer;
 mod proc;
 mod render_args;
+mod venv;
 
 use std::process::{ExitCode, Stdio};
 use std::time::Instant;
@@ -35,7 +37,13 @@ COMMANDS:
                          scenes/cornell-box.gltf at 64x48, 4 spp, and reads the EXR with the reference
                          OpenEXR library (PyPI `OpenEXR` + numpy, in a venv at target/xtask/venv) via
                          xtask/exr_check.py, holding it against the PNG written beside it.
-    bench [ARGS...]      Driver check, release build, then `strata bench [ARGS...]`.
+    bench [--peer mitsuba] [ARGS...]
+                         Driver check, release build, then `strata bench [ARGS...]`. With
+                         `--peer mitsuba`: Mitsuba 3 from PyPI in a venv at target/xtask/mitsuba
+                         (and, as root with apt-get, Debian's libllvm19 for its llvm_ad_rgb
+                         variant, found by DRJIT_LIBLLVM_PATH), and the bench's peer part renders
+                         the same scene with it; where that cannot be set up it says why and
+                         benches Strata alone.
     report [ARGS...]     Driver check, release build, then `strata report -o report [ARGS...]`: the
                          convergence report (report/README.md, results.csv, plots).
     validate-shaders     Release build, then `strata validate-shaders` (naga validates every
@@ -161,8 +169,22 @@ fn test(ws: &Workspace, user: &[String]) -> Result<(), Failure> {
 
 fn bench(ws: &Workspace, user: &[String]) -> Result<(), Failure> {
     driver::ensure()?;
+    let (peer, args) = peer::split_args(user)?;
     ws.build_strata()?;
-    proc::run_step("strata bench", ws.strata().arg("bench").args(user))
+    let mut command = ws.strata();
+    command.arg("bench").args(&args);
+    if peer {
+        match peer::mitsuba(ws) {
+            Ok(setup) => {
+                command.arg("--peer-python").arg(&setup.python);
+                if let Some(llvm) = &setup.llvm {
+                    command.env("DRJIT_LIBLLVM_PATH", llvm);
+                }
+            }
+            Err(f) => println!("xtask: skipping the Mitsuba comparison: {}", f.message),
+        }
+    }
+    proc::run_step("strata bench", &mut command)
 }
 
 fn report(ws: &Workspace, user: &[String]) -> Result<(), Failure> {

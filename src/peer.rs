@@ -1,0 +1,161 @@
+//! The same scene in a peer renderer, for throughput and error side by side: Strata's scene
+//! written for Mitsuba 3 (a PLY mesh per material and a Python script holding the scene dict),
+//! rendered by the script in a Python that has Mitsuba, which prints what it measured as JSON.
+//! Only what both render alike is exported: Lambertian materials, triangle area lights, a
+//! pinhole camera, the box filter, independent samples.
+
+use crate::scene::Scene;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// What the script prints: a table per variant.
+#[derive(Debug, serde::Deserialize)]
+pub struct PeerResults {
+    pub variant: Vec<PeerVariant>,
+}
+
+#[derive(Debug, serde::Deserialize)]
+pub struct PeerVariant {
+    pub name: String,
+    /// Why the variant could not run (no LLVM library, say).
+    pub error: Option<String>,
+    /// Seconds from the script's start (or the previous variant's end) to its first image.
+    #[serde(default)]
+    pub cold_start: f64,
+    #[serde(default)]
+    pub threads: u32,
+    /// The EXR of the last run.
+    pub image: Option<PathBuf>,
+    #[serde(default)]
+    pub runs: Vec<PeerRun>,
+}
+
+#[derive(Debug, serde::Deserialize)]
+pub struct PeerRun {
+    pub spp: u32,
+    pub seconds: f64,
+}
+
+impl PeerResults {
+    pub fn parse(text: &str) -> Result<PeerResults, String> {
+        toml::from_str(text).map_err(|e| format!("the Mitsuba script's output: {e}"))
+    }
+}
+
+/// What the peer is asked to render.
+pub struct PeerRender {
+    pub width: u32,
+    pub height: u32,
+    /// Strata's max depth (0: emitters seen directly); Mitsuba counts the camera segment too.
+    pub max_depth: u32,
+    /// Sample counts to time, each rendered warm (after a first render that compiles).
+    pub spp: Vec<u32>,
+    /// Mitsuba variants, e.g. llvm_ad_rgb, scalar_rgb.
+    pub variants: Vec<String>,
+}
+
+/// Writes the scene and `render.py` under `dir`; returns the script. An error names what the
+/// export cannot carry over (a material that is not Lambertian, a texture, a delta light).
+pub fn export_mitsuba(scene: &Scene, request: &PeerRender, dir: &Path) -> Result<PathBuf, String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    if !scene.lights.is_empty() || scene.environment != glam::Vec3::ZERO {
+        return Err(format!("{}: only area lights carry over to Mitsuba (the scene has punctual lights or an environment)", scene.name));
+    }
+    let mut shapes = String::new();
+    for (index, material) in scene.materials.iter().enumerate() {
+        let triangles: Vec<_> = scene.triangles.iter().filter(|t| t.material as usize == index).collect();
+        if triangles.is_empty() {
+            continue;
+        }
+        let textured = material.base_color_texture.is_some() || material.emissive_texture.is_some();
+        if material.metallic != 0.0 || material.specular != 0.0 || material.transmission != 0.0 || textured {
+            return Err(format!("{}: material {:?} is not Lambertian and untextured, which the Mitsuba export needs", scene.name, material.name));
+        }
+        let file = format!("material{index}.ply");
+        let mut ply = format!("ply\nformat ascii 1.0\nelement vertex {}\nproperty float x\nproperty float y\nproperty float z\n", 3 * triangles.len());
+        let _ = write!(ply, "element face {}\nproperty list uchar int vertex_indices\nend_header\n", triangles.len());
+        for p in triangles.iter().flat_map(|t| t.positions) {
+            let _ = writeln!(ply, "{} {} {}", p.x, p.y, p.z);
+        }
+        for i in 0..triangles.len() {
+            let _ = writeln!(ply, "3 {} {} {}", 3 * i, 3 * i + 1, 3 * i + 2);
+        }
+        std::fs::write(dir.join(&file), ply).map_err(|e| format!("{}: {e}", dir.join(&file).display()))?;
+        let rgb = |v: glam::Vec3| format!("[{}, {}, {}]", v.x, v.y, v.z);
+        let emitter = if material.emission != glam::Vec3::ZERO {
+            format!(", 'emitter': {{'type': 'area', 'radiance': {{'type': 'rgb', 'value': {}}}}}", rgb(material.emission))
+        } else {
+            String::new()
+        };
+        let _ = writeln!(
+            shapes,
+            "    'material{index}': {{'type': 'ply', 'filename': os.path.join(here, '{file}'), 'face_normals': True, 'bsdf': {{'type': 'twosided', 'bsdf': {{'type': 'diffuse', 'reflectance': {{'type': 'rgb', 'value': {}}}}}}}{emitter}}},",
+            rgb(material.base_color)
+        );
+    }
+    let c = &scene.camera;
+    let target = c.position + c.forward;
+    let script = format!(
+        r#"# Written by Strata (src/peer.rs): the scene {name:?} for Mitsuba 3, timed. Prints a TOML table
+# per variant: the time to the first image (imports, scene load, JIT compilation), each sample
+# count's warm render time, and the image of the last.
+import json, os, sys, time
+start = time.perf_counter()
+import drjit as dr
+import mitsuba as mi
+here = os.path.dirname(os.path.abspath(__file__))
+for variant in {variants:?}:
+    try:
+        mi.set_variant(variant)
+    except Exception as e:
+        print(f"[[variant]]\nname = {{json.dumps(variant)}}\nerror = {{json.dumps(str(e))}}\n", flush=True)
+        continue
+    scene = mi.load_dict({{
+    'type': 'scene',
+    # Mitsuba's depth counts the camera segment: Strata's {depth} bounces.
+    'integrator': {{'type': 'path', 'max_depth': {mitsuba_depth}}},
+    'sensor': {{
+        'type': 'perspective', 'fov': {fov}, 'fov_axis': 'y',
+        'to_world': mi.ScalarTransform4f().look_at(origin={origin}, target={target}, up={up}),
+        'film': {{'type': 'hdrfilm', 'width': {width}, 'height': {height}, 'rfilter': {{'type': 'box'}}, 'pixel_format': 'rgb'}},
+        'sampler': {{'type': 'independent', 'sample_count': 1}},
+    }},
+{shapes}    }})
+    def timed(spp, seed):
+        t = time.perf_counter()
+        image = mi.render(scene, spp=spp, seed=seed)
+        dr.eval(image)
+        dr.sync_thread()
+        return time.perf_counter() - t, image
+    first, _ = timed(1, 0)
+    cold = time.perf_counter() - start
+    runs = []
+    for i, spp in enumerate({spps:?}):
+        # Twice: the first may compile a kernel for this sample count.
+        timed(spp, 100 + i)
+        seconds, image = timed(spp, 1 + i)
+        runs.append({{'spp': spp, 'seconds': seconds}})
+    path = os.path.join(here, variant + '.exr')
+    mi.util.write_bitmap(path, image)
+    print(f"[[variant]]\nname = {{json.dumps(variant)}}\ncold_start = {{cold}}\nthreads = {{dr.thread_count()}}\nimage = {{json.dumps(path)}}", flush=True)
+    for run in runs:
+        print(f"[[variant.runs]]\nspp = {{run['spp']}}\nseconds = {{run['seconds']}}", flush=True)
+    print(flush=True)
+    start = time.perf_counter()
+"#,
+        name = scene.name,
+        variants = request.variants,
+        depth = request.max_depth,
+        mitsuba_depth = request.max_depth + 1,
+        fov = c.yfov.to_degrees(),
+        origin = format!("[{}, {}, {}]", c.position.x, c.position.y, c.position.z),
+        target = format!("[{}, {}, {}]", target.x, target.y, target.z),
+        up = format!("[{}, {}, {}]", c.up.x, c.up.y, c.up.z),
+        width = request.width,
+        height = request.height,
+        spps = request.spp,
+    );
+    let path = dir.join("render.py");
+    std::fs::write(&path, script).map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok(path)
+}
