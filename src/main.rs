@@ -696,8 +696,15 @@ fn bench_stages(context: &GpuContext, data: &SceneData, settings: &RenderSetting
         let times = profiled.stage_times.expect("profiling was enabled");
         let total: f64 = times.iter().map(|t| t.as_secs_f64()).sum();
         println!("gpu time by stage ({} spp, {:.2} s of GPU time):", profiled.spp, total);
-        for (stage, t) in render::wavefront::STAGES.iter().zip(times) {
-            println!("  {:22} {:8.3} s {:5.1}%", stage.name(), t.as_secs_f64(), 100.0 * t.as_secs_f64() / total);
+        // The rays each tracing stage handles: camera and extension rays, and shadow rays.
+        let rays = |stage: render::wavefront::Stage| match stage {
+            render::wavefront::Stage::IntersectClosest => Some(profiled.rays.camera + profiled.rays.extension),
+            render::wavefront::Stage::TraceShadowRays => Some(profiled.rays.shadow),
+            _ => None,
+        };
+        for (&stage, t) in render::wavefront::STAGES.iter().zip(times) {
+            let rate = rays(stage).map_or(String::new(), |n| format!("  {:.2} M rays/s ({n} rays)", n as f64 / t.as_secs_f64() / 1e6));
+            println!("  {:22} {:8.3} s {:5.1}%{rate}", stage.name(), t.as_secs_f64(), 100.0 * t.as_secs_f64() / total);
         }
     }
     Ok(())
