@@ -66,24 +66,15 @@ fn traverse_tree(lane: u32, ray: WatertightRay, inverse_direction: vec3f, root: 
     if intersect_aabb(origin, inverse_direction, node.bounds_min, node.bounds_max, closest.t) == F32_MAX {
         return closest;
     }
+    // While-while (Aila and Laine 2009): lanes step down interior nodes together until each
+    // reaches a leaf, then test their leaves together. lavapipe runs its 8 lanes in lockstep
+    // through both sides of every branch, so one loop holding both the node step and the leaf
+    // test would pay for both at every step. The nodes are visited in the same order.
     loop {
-        if node.count > 0u {
-            for (var i = node.left_first; i < node.left_first + node.count; i++) {
-                var p: TriangleCorners;
-                if moving {
-                    p = moving_positions(i, time);
-                } else {
-                    p = still_positions(i);
-                }
-                let h = intersect_triangle(ray, p.v0, p.v1, p.v2, closest.t);
-                if h.hit && (!alpha || stops_at(i, h.b1, h.b2, origin, inverse_direction)) {
-                    closest = ClosestHit(h.t, h.b1, h.b2, i);
-                    if any_hit {
-                        return closest;
-                    }
-                }
+        loop {
+            if node.count > 0u {
+                break;
             }
-        } else {
             let first = node_index + 1u;
             let second = node.left_first;
             let a = load_bvh_node(first);
@@ -105,6 +96,26 @@ fn traverse_tree(lane: u32, ray: WatertightRay, inverse_direction: vec3f, root: 
                 node_index = second;
                 node = b;
                 continue;
+            }
+            if stack.size == 0u {
+                return closest;
+            }
+            node_index = stack_pop(&stack, lane);
+            node = load_bvh_node(node_index);
+        }
+        for (var i = node.left_first; i < node.left_first + node.count; i++) {
+            var p: TriangleCorners;
+            if moving {
+                p = moving_positions(i, time);
+            } else {
+                p = still_positions(i);
+            }
+            let h = intersect_triangle(ray, p.v0, p.v1, p.v2, closest.t);
+            if h.hit && (!alpha || stops_at(i, h.b1, h.b2, origin, inverse_direction)) {
+                closest = ClosestHit(h.t, h.b1, h.b2, i);
+                if any_hit {
+                    return closest;
+                }
             }
         }
         if stack.size == 0u {
