@@ -270,6 +270,8 @@ enum BenchPart {
     Stages,
     /// Strata beside Mitsuba 3 on the same scene (needs --peer-python).
     Peer,
+    /// Throughput as the geometry (10k to 1M triangles) and the image (128^2 to 1024^2) grow.
+    Scaling,
 }
 
 fn main() -> ExitCode {
@@ -591,6 +593,9 @@ fn run_bench(args: BenchArgs) -> Result<(), String> {
     if part(BenchPart::Stages) {
         bench_stages(&context, &data, &settings)?;
     }
+    if part(BenchPart::Scaling) {
+        bench_scaling(&context, &loaded.scene, &settings)?;
+    }
     match (&args.peer_python, args.only) {
         (Some(python), _) if part(BenchPart::Peer) => bench_peer(&context, &loaded.scene, &data, &settings, python)?,
         (None, Some(BenchPart::Peer)) => return Err("the peer part needs --peer-python PYTHON (`cargo xtask bench --peer mitsuba` sets one up)".into()),
@@ -686,6 +691,48 @@ fn bench_peer(context: &GpuContext, scene: &scene::Scene, data: &SceneData, sett
     }
     println!("  (Mitsuba's whole run, both variants: {:.1} s)", peer_wall.as_secs_f64());
     std::fs::remove_dir_all(&dir).ok();
+    Ok(())
+}
+
+/// How throughput holds up as the scene and the image grow: the scene with a sphere of 10k, 100k
+/// and 1M triangles (BVH build rate, GPU memory per triangle, samples per second against the
+/// scene alone), and the scene at 128^2 to 1024^2 (about two million samples each).
+fn bench_scaling(context: &GpuContext, scene: &scene::Scene, settings: &RenderSettings) -> Result<(), String> {
+    let rate = |data: &SceneData, run: &RenderSettings| -> Result<f64, String> {
+        let out = render::render(data, run, Device::Gpu, Some(context), |_| {}).map_err(|e| e.to_string())?;
+        Ok(1.0 / effects::seconds_per_sample(&out))
+    };
+    let run = RenderSettings { spp: 8, ..settings.clone() };
+    let plain = rate(&SceneData::new(scene, settings.width, settings.height), &run)?;
+    println!("geometry scaling ({}x{}, {} spp, depth {}; a sphere of n triangles in the scene; time after the first pass):", run.width, run.height, run.spp, run.max_depth);
+    println!("  | triangles | scene data build | M triangles/s | GPU bytes per triangle | M samples/s | relative to the scene alone |");
+    println!("  |---:|---:|---:|---:|---:|---:|");
+    println!("  | {} | | | | {:.3} | 1.00x |", scene.triangles.len(), plain / 1e6);
+    for n in [10_000, 100_000, 1_000_000] {
+        let big = effects::with_tessellated_sphere(scene, n);
+        let start = Instant::now();
+        let data = SceneData::new(&big, run.width, run.height);
+        let build = start.elapsed().as_secs_f64();
+        let bytes = data.nodes.len() * size_of::<strata::gpu::layouts::BvhNode>()
+            + data.triangle_vertices.len() * 16
+            + data.triangle_shading.len() * size_of::<strata::gpu::layouts::TriangleShading>()
+            + data.triangle_tangents.len() * 16;
+        let count = big.triangles.len();
+        let r = rate(&data, &run)?;
+        println!("  | {count} | {build:.2} s | {:.2} | {:.0} | {:.3} | {:.2}x |", count as f64 / build / 1e6, bytes as f64 / count as f64, r / 1e6, r / plain);
+    }
+    println!("resolution scaling ({}, depth {}, about 2M samples each; time after the first pass):", scene.name, settings.max_depth);
+    println!("  | image | spp | M samples/s | relative to 256x256 |");
+    println!("  |---|---:|---:|---:|");
+    let at = |size: u32| -> Result<f64, String> {
+        let spp = ((1u32 << 21) / (size * size)).max(2);
+        rate(&SceneData::new(scene, size, size), &RenderSettings { width: size, height: size, spp, ..settings.clone() })
+    };
+    let base = at(256)?;
+    for size in [128, 256, 512, 1024] {
+        let r = if size == 256 { base } else { at(size)? };
+        println!("  | {size}x{size} | {} | {:.3} | {:.2}x |", ((1u32 << 21) / (size * size)).max(2), r / 1e6, r / base);
+    }
     Ok(())
 }
 
