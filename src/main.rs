@@ -597,7 +597,7 @@ fn run_bench(args: BenchArgs) -> Result<(), String> {
         bench_scaling(&context, &loaded.scene, &settings)?;
     }
     match (&args.peer_python, args.only) {
-        (Some(python), _) if part(BenchPart::Peer) => bench_peer(&context, &loaded.scene, &data, &settings, python)?,
+        (Some(python), _) if part(BenchPart::Peer) => bench_peer(&context, &loaded.scene, &settings, python)?,
         (None, Some(BenchPart::Peer)) => return Err("the peer part needs --peer-python PYTHON (`cargo xtask bench --peer mitsuba` sets one up)".into()),
         _ => {}
     }
@@ -648,22 +648,13 @@ fn bench_throughput(context: &GpuContext, name: &str, data: &SceneData, settings
 /// Strata and Mitsuba 3 on the same scene and settings, in the same run: samples per second of
 /// warm renders (Strata: after its first pass; Mitsuba: a second render of the same sample
 /// count, after its JIT compilation), the time to a first image, and the images' means (the
-/// same estimator of the same scene: they agree within noise).
-fn bench_peer(context: &GpuContext, scene: &scene::Scene, data: &SceneData, settings: &RenderSettings, python: &Path) -> Result<(), String> {
-    use strata::peer::{PeerRender, export_mitsuba};
-    let dir = std::env::temp_dir().join(format!("strata-peer-{}", std::process::id()));
-    let request = PeerRender { width: settings.width, height: settings.height, max_depth: settings.max_depth, spp: vec![settings.spp], variants: vec!["llvm_ad_rgb".into(), "scalar_rgb".into()] };
-    let script = export_mitsuba(scene, &request, &dir)?;
-    let started = Instant::now();
-    let output = std::process::Command::new(python).arg(&script).output().map_err(|e| format!("{}: {e}", python.display()))?;
-    let peer_wall = started.elapsed();
-    if !output.status.success() {
-        return Err(format!("{} {}: {}", python.display(), script.display(), String::from_utf8_lossy(&output.stderr).trim()));
-    }
-    let independent = SamplerData::new(SamplerKind::Independent, settings.spp, 0).0;
-    let mut strata_data = SceneData::new(scene, settings.width, settings.height);
-    strata_data.sampler = independent;
-    let _ = data;
+/// same estimator of the same scene: they agree within noise); then the time each takes to an
+/// image error.
+fn bench_peer(context: &GpuContext, scene: &scene::Scene, settings: &RenderSettings, python: &Path) -> Result<(), String> {
+    let request = strata::peer::PeerRender { width: settings.width, height: settings.height, max_depth: settings.max_depth, spp: vec![settings.spp], variants: vec!["llvm_ad_rgb".into(), "scalar_rgb".into()] };
+    let (peer, dir) = run_peer(scene, &request, python)?;
+    let mut data = SceneData::new(scene, settings.width, settings.height);
+    data.sampler = SamplerData::new(SamplerKind::Independent, settings.spp, 0).0;
     let pixels = (settings.width * settings.height) as f64;
     println!("{} at {}x{}, max depth {}, {} spp, independent samples, box filter (Mitsuba: path, max_depth {}):", scene.name, settings.width, settings.height, settings.max_depth, settings.spp, settings.max_depth + 1);
     println!("  | renderer | M samples/s | relative to Strata on the GPU | time to first image | image mean (R, G, B) |");
@@ -671,7 +662,7 @@ fn bench_peer(context: &GpuContext, scene: &scene::Scene, data: &SceneData, sett
     let mut strata_rate = None;
     for device in [Device::Gpu, Device::Cpu] {
         let cold = Instant::now();
-        let out = render::render(&strata_data, settings, device, (device == Device::Gpu).then_some(context), |_| {}).map_err(|e| e.to_string())?;
+        let out = render::render(&data, settings, device, (device == Device::Gpu).then_some(context), |_| {}).map_err(|e| e.to_string())?;
         let rate = 1.0 / effects::seconds_per_sample(&out);
         let reference = *strata_rate.get_or_insert(rate);
         let mean = RgbImage::from_film(out.width, out.height, &out.film).mean();
@@ -679,18 +670,101 @@ fn bench_peer(context: &GpuContext, scene: &scene::Scene, data: &SceneData, sett
         println!("  | Strata {} ({}) | {:.3} | {:.2}x | {:.3} s (in process) | {:.4}, {:.4}, {:.4} |", if device == Device::Gpu { "GPU" } else { "CPU" }, out.device_name, rate / 1e6, rate / reference, first, mean[0], mean[1], mean[2]);
     }
     let reference = strata_rate.unwrap_or(1.0);
-    for variant in strata::peer::PeerResults::parse(&String::from_utf8_lossy(&output.stdout))?.variant {
+    for variant in &peer.variant {
         if let Some(error) = &variant.error {
             println!("  | Mitsuba {} | - | - | - | unavailable: {error} |", variant.name);
             continue;
         }
         let Some(run) = variant.runs.last() else { continue };
         let rate = run.spp as f64 * pixels / run.seconds;
-        let mean = variant.image.as_deref().and_then(|p| strata::image::read_exr(p).ok()).map_or([f64::NAN; 3], |i| i.mean());
+        let mean = strata::image::read_exr(&run.image).map_or([f64::NAN; 3], |i| i.mean());
         println!("  | Mitsuba {} ({} threads) | {:.3} | {:.2}x | {:.3} s (from process start) | {:.4}, {:.4}, {:.4} |", variant.name, variant.threads, rate / 1e6, rate / reference, variant.cold_start, mean[0], mean[1], mean[2]);
     }
-    println!("  (Mitsuba's whole run, both variants: {:.1} s)", peer_wall.as_secs_f64());
     std::fs::remove_dir_all(&dir).ok();
+    bench_peer_error(context, scene, settings, python)
+}
+
+/// Renders `request` with the Mitsuba script; its results and the folder holding its images.
+fn run_peer(scene: &scene::Scene, request: &strata::peer::PeerRender, python: &Path) -> Result<(strata::peer::PeerResults, PathBuf), String> {
+    let dir = std::env::temp_dir().join(format!("strata-peer-{}-{}", std::process::id(), request.width));
+    let script = strata::peer::export_mitsuba(scene, request, &dir)?;
+    let output = std::process::Command::new(python).arg(&script).output().map_err(|e| format!("{}: {e}", python.display()))?;
+    if !output.status.success() {
+        return Err(format!("{} {}: {}", python.display(), script.display(), String::from_utf8_lossy(&output.stderr).trim()));
+    }
+    Ok((strata::peer::PeerResults::parse(&String::from_utf8_lossy(&output.stdout))?, dir))
+}
+
+/// Equal error: the time Strata (GPU; independent and Sobol' samples, rmse adaptive sampling)
+/// and Mitsuba's llvm variant (independent samples) take to each relMSE, interpolated log-log
+/// along ladders of sample counts (Strata's adaptive mode: of targets) at 128x128, each image
+/// against one reference (Strata's CPU reference, independent samples, its variance
+/// subtracted). Times are warm: Strata's passes without its setup, Mitsuba's second render.
+fn bench_peer_error(context: &GpuContext, scene: &scene::Scene, settings: &RenderSettings, python: &Path) -> Result<(), String> {
+    use render::adaptive::{AdaptiveMode, AdaptiveSettings};
+    use strata::report::{Reference, errors, interpolate};
+    let size = 128;
+    let ladder = vec![4, 8, 16, 32, 64, 128, 256];
+    let base = RenderSettings { width: size, height: size, ..settings.clone() };
+    let request = strata::peer::PeerRender { width: size, height: size, max_depth: settings.max_depth, spp: ladder.clone(), variants: vec!["llvm_ad_rgb".into()] };
+    let (peer, dir) = run_peer(scene, &request, python)?;
+    let with_sampler = |kind: SamplerKind, spp: u32| {
+        let mut data = SceneData::new(scene, size, size);
+        data.sampler = SamplerData::new(kind, spp, 0).0;
+        data
+    };
+    let reference_spp = 2048;
+    let reference_run = RenderSettings { spp: reference_spp, seed: 77, ..base.clone() };
+    let out = render::render(&with_sampler(SamplerKind::Independent, reference_spp), &reference_run, Device::Cpu, None, |_| {}).map_err(|e| e.to_string())?;
+    let reference = Reference::from_render(&out, String::new());
+    // (seconds, relMSE) of each render of a configuration.
+    let mut curves: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
+    for variant in peer.variant.iter().filter(|v| v.error.is_none()) {
+        let mut points = Vec::new();
+        for run in &variant.runs {
+            let image = strata::image::read_exr(&run.image).map_err(|e| e.to_string())?;
+            let film: Vec<strata::gpu::layouts::FilmPixel> = image.pixels.iter().map(|&mean| strata::gpu::layouts::FilmPixel { mean, ..Default::default() }).collect();
+            points.push((run.seconds, errors(&film, &reference).relmse));
+        }
+        curves.push((format!("Mitsuba {}", variant.name), points));
+    }
+    std::fs::remove_dir_all(&dir).ok();
+    let passes = |data: &SceneData, run: &RenderSettings| -> Result<(f64, f64), String> {
+        let mut renderer = render::Renderer::new(data, run, Device::Gpu, Some(context)).map_err(|e| e.to_string())?;
+        let start = Instant::now();
+        while renderer.pass().map_err(|e| e.to_string())? {}
+        let seconds = start.elapsed().as_secs_f64();
+        Ok((seconds, errors(&renderer.finish().map_err(|e| e.to_string())?.film, &reference).relmse))
+    };
+    for kind in [SamplerKind::Independent, SamplerKind::Sobol] {
+        let points = ladder.iter().map(|&spp| passes(&with_sampler(kind, spp), &RenderSettings { spp, ..base.clone() })).collect::<Result<Vec<_>, _>>()?;
+        curves.push((format!("Strata GPU, {}", kind.name()), points));
+    }
+    let adaptive = |target: f64| RenderSettings { spp: 1024, adaptive: AdaptiveSettings { mode: AdaptiveMode::Rmse, target_error: target, ..AdaptiveSettings::default() }, ..base.clone() };
+    let points = [0.4, 0.2, 0.1, 0.05, 0.025].iter().map(|&t| passes(&with_sampler(SamplerKind::Independent, 1024), &adaptive(t))).collect::<Result<Vec<_>, _>>()?;
+    curves.push(("Strata GPU, independent, rmse adaptive".into(), points));
+    let targets = [1e-2, 3e-3, 1e-3];
+    println!("equal error ({size}x{size}, depth {}; relMSE against {reference_spp} spp of Strata's CPU reference, its variance subtracted; warm times):", settings.max_depth);
+    println!("  | configuration | {} |", targets.iter().map(|t| format!("time to relMSE {t:.0e} | vs Mitsuba")).collect::<Vec<_>>().join(" | "));
+    println!("  |---|{}", "---:|---:|".repeat(targets.len()));
+    let time_to = |points: &[(f64, f64)], target: f64| interpolate(&points.iter().map(|&(s, e)| (e, s)).collect::<Vec<_>>(), target);
+    let mitsuba = curves.iter().find(|(name, _)| name.starts_with("Mitsuba")).map(|(_, p)| p.clone());
+    for (name, points) in &curves {
+        let cells: Vec<String> = targets
+            .iter()
+            .map(|&t| {
+                let own = time_to(points, t);
+                let peer = mitsuba.as_deref().and_then(|m| time_to(m, t));
+                match (own, peer) {
+                    (Some(s), Some(m)) => format!("{s:.3} s | {:.2}x", m / s),
+                    (Some(s), None) => format!("{s:.3} s | -"),
+                    _ => "- | -".into(),
+                }
+            })
+            .collect();
+        println!("  | {name} | {} |", cells.join(" | "));
+    }
+    println!("  (vs Mitsuba: Mitsuba's time over this one's; \"-\": outside the ladder)");
     Ok(())
 }
 

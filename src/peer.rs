@@ -24,16 +24,16 @@ pub struct PeerVariant {
     pub cold_start: f64,
     #[serde(default)]
     pub threads: u32,
-    /// The EXR of the last run.
-    pub image: Option<PathBuf>,
     #[serde(default)]
     pub runs: Vec<PeerRun>,
 }
 
+/// One warm render: its sample count, its time, its image (EXR).
 #[derive(Debug, serde::Deserialize)]
 pub struct PeerRun {
     pub spp: u32,
     pub seconds: f64,
+    pub image: PathBuf,
 }
 
 impl PeerResults {
@@ -48,7 +48,8 @@ pub struct PeerRender {
     pub height: u32,
     /// Strata's max depth (0: emitters seen directly); Mitsuba counts the camera segment too.
     pub max_depth: u32,
-    /// Sample counts to time, each rendered warm (after a first render that compiles).
+    /// Sample counts to time, each rendered warm (after a first render that compiles), each
+    /// image kept.
     pub spp: Vec<u32>,
     /// Mitsuba variants, e.g. llvm_ad_rgb, scalar_rgb.
     pub variants: Vec<String>,
@@ -97,8 +98,8 @@ pub fn export_mitsuba(scene: &Scene, request: &PeerRender, dir: &Path) -> Result
     let target = c.position + c.forward;
     let script = format!(
         r#"# Written by Strata (src/peer.rs): the scene {name:?} for Mitsuba 3, timed. Prints a TOML table
-# per variant: the time to the first image (imports, scene load, JIT compilation), each sample
-# count's warm render time, and the image of the last.
+# per variant: the time to the first image (imports, scene load, JIT compilation), and each
+# sample count's warm render time and image.
 import json, os, sys, time
 start = time.perf_counter()
 import drjit as dr
@@ -134,12 +135,12 @@ for variant in {variants:?}:
         # Twice: the first may compile a kernel for this sample count.
         timed(spp, 100 + i)
         seconds, image = timed(spp, 1 + i)
-        runs.append({{'spp': spp, 'seconds': seconds}})
-    path = os.path.join(here, variant + '.exr')
-    mi.util.write_bitmap(path, image)
-    print(f"[[variant]]\nname = {{json.dumps(variant)}}\ncold_start = {{cold}}\nthreads = {{dr.thread_count()}}\nimage = {{json.dumps(path)}}", flush=True)
+        path = os.path.join(here, f"{{variant}}-{{spp}}spp.exr")
+        mi.util.write_bitmap(path, image)
+        runs.append({{'spp': spp, 'seconds': seconds, 'image': path}})
+    print(f"[[variant]]\nname = {{json.dumps(variant)}}\ncold_start = {{cold}}\nthreads = {{dr.thread_count()}}", flush=True)
     for run in runs:
-        print(f"[[variant.runs]]\nspp = {{run['spp']}}\nseconds = {{run['seconds']}}", flush=True)
+        print(f"[[variant.runs]]\nspp = {{run['spp']}}\nseconds = {{run['seconds']}}\nimage = {{json.dumps(run['image'])}}", flush=True)
     print(flush=True)
     start = time.perf_counter()
 "#,
