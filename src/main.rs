@@ -43,6 +43,19 @@ enum Command {
     Samples(SamplesArgs),
     /// One sheet with every sampler (points and spectrum) and every warp side by side.
     Gallery(GalleryArgs),
+    /// Join the parts of a render split by sample ranges (the OUT.strata files of `render
+    /// --samples-from A --samples-to B`) into one image, as one render of their samples.
+    Merge(MergeArgs),
+}
+
+#[derive(Args)]
+struct MergeArgs {
+    /// Part files (.strata) of the same scene and settings, over disjoint sample ranges.
+    #[arg(required = true)]
+    parts: Vec<PathBuf>,
+    /// The merged image; the merged part (OUT.strata) goes beside it, so merges can be merged.
+    #[arg(short, long, value_name = "OUT.exr")]
+    output: PathBuf,
 }
 
 #[derive(Args)]
@@ -193,6 +206,22 @@ struct RenderArgs {
     /// reloads its files shows the progress.
     #[arg(long, value_name = "SECONDS", default_value_t = 2.0)]
     write_every: f64,
+    /// Render only the sample indices from A (with --samples-to B) of the render's --spp (default
+    /// B): one machine's share of a render split across machines. Writes OUT.strata beside the
+    /// image for `strata merge`.
+    #[arg(long, value_name = "A", requires = "samples_to")]
+    samples_from: Option<u32>,
+    /// The end (exclusive) of the sample range of --samples-from.
+    #[arg(long, value_name = "B", requires = "samples_from")]
+    samples_to: Option<u32>,
+    /// Write a checkpoint (OUT.strata, atomically: a crash while writing keeps the last one) this
+    /// often, and when the render ends or is interrupted.
+    #[arg(long, value_name = "SECONDS")]
+    checkpoint_every: Option<f64>,
+    /// Go on from a checkpoint of the same scene and settings: the finished image is the one an
+    /// uninterrupted render makes, bit for bit.
+    #[arg(long, value_name = "CHECKPOINT.strata")]
+    resume: Option<PathBuf>,
 }
 
 #[derive(Args)]
@@ -281,6 +310,7 @@ fn main() -> ExitCode {
         Command::Report(args) => run_report(args),
         Command::Bench(args) => run_bench(args),
         Command::ValidateShaders => validate_shaders(),
+        Command::Merge(args) => run_merge(args),
         Command::Samples(args) => run_samples(args),
         Command::Gallery(args) => {
             let sheet = pictures::gallery(args.tile);
@@ -362,9 +392,16 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
     if args.watch {
         return run_watch(args, overrides, shaders.unwrap_or_default(), stop);
     }
+    let overrides = Overrides { spp: overrides.spp.or(args.samples_to), ..overrides };
     let mut job = Job::prepare(args.scene.as_deref(), &overrides).map_err(|e| e.to_string())?;
     if let Some(dir) = shaders {
         job.settings.shaders = ShaderFiles::Directory(dir);
+    }
+    job.settings.range = args.samples_from.zip(args.samples_to).map(|(a, b)| [a, b]);
+    if let Some(every) = args.checkpoint_every
+        && !(every.is_finite() && every > 0.0)
+    {
+        return Err(format!("--checkpoint-every must be a positive number of seconds, not {every}"));
     }
     let source = job.scene_path.as_ref().map_or("scenes/cornell-box.gltf".into(), |p| p.display().to_string());
     for w in &job.warnings {
@@ -385,8 +422,29 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
     let pixels = (settings.width * settings.height) as f64;
     // Pass by pass, so Ctrl-C stops between passes with the image kept.
     let mut renderer = render::Renderer::new(&job.data, settings, args.device, context.as_ref()).map_err(|e| e.to_string())?;
+    let device_name = context.as_ref().map_or("cpu".to_string(), |c| format!("gpu {}", c.adapter_info.name));
+    let provenance = render::part::provenance(&job, args.scene.as_deref(), settings, &device_name);
+    let part_path = output.with_extension("strata");
+    if let Some(path) = &args.resume {
+        let checkpoint = render::part::Part::read(path).map_err(|e| e.to_string())?;
+        if checkpoint.header.provenance != provenance {
+            return Err(format!("{}: a checkpoint of another scene or other settings:\n  {}\nagainst this render's\n  {provenance}", path.display(), checkpoint.header.provenance));
+        }
+        renderer.resume(&checkpoint).map_err(|e| format!("{}: {e}", path.display()))?;
+        eprintln!("resuming {} at {} samples per pixel", path.display(), checkpoint.header.end_sample - checkpoint.header.first_sample);
+    }
+    let keeps_parts = args.checkpoint_every.is_some() || settings.range.is_some();
+    let write_part = |renderer: &render::Renderer<&SceneData>| renderer.part(&provenance).map_err(|e| e.to_string())?.write(&part_path).map_err(|e| e.to_string());
+    let mut last_checkpoint = Instant::now();
     while !stop.load(Ordering::Relaxed) && renderer.pass().map_err(|e| e.to_string())? {
         show_progress(&bar, &renderer.progress());
+        if args.checkpoint_every.is_some_and(|every| last_checkpoint.elapsed().as_secs_f64() >= every) {
+            write_part(&renderer)?;
+            last_checkpoint = Instant::now();
+        }
+    }
+    if keeps_parts {
+        write_part(&renderer)?;
     }
     let result = renderer.finish().map_err(|e| e.to_string())?;
     bar.finish_and_clear();
@@ -405,6 +463,9 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
     };
     if stop.load(Ordering::Relaxed) {
         eprintln!("interrupted: the image holds what was rendered");
+    }
+    if keeps_parts {
+        eprintln!("wrote {} (the film with its statistics: for --resume and strata merge)", part_path.display());
     }
     eprintln!(
         "wrote {} and {} ({}x{}, {samples}, {} sampler, {} filter, in {} passes on {}) in {:.2} s",
@@ -507,6 +568,30 @@ fn run_watch(args: RenderArgs, overrides: Overrides, shaders: PathBuf, stop: &At
     })?;
     bar.finish_and_clear();
     eprintln!("wrote {} and {} ({} spp)", settings.exr.display(), settings.png.display(), result.spp);
+    Ok(())
+}
+
+fn run_merge(args: MergeArgs) -> Result<(), String> {
+    use strata::render::part::{Part, merge};
+    let parts = args.parts.iter().map(|p| Part::read(p).map(|part| (p.clone(), part))).collect::<Result<Vec<_>, _>>().map_err(|e| e.to_string())?;
+    let merged = merge(&parts).map_err(|e| e.to_string())?;
+    let h = &merged.header;
+    let image = RgbImage::from_film(h.width, h.height, &merged.film);
+    write_exr_layers(&args.output, &image, &[]).map_err(|e| e.to_string())?;
+    write_png(&args.output.with_extension("png"), &image).map_err(|e| e.to_string())?;
+    let part_path = args.output.with_extension("strata");
+    merged.write(&part_path).map_err(|e| e.to_string())?;
+    let taken: u64 = merged.film.iter().map(|p| p.sample_count as u64).sum();
+    eprintln!(
+        "merged {} parts (samples {}..{}, {:.1} spp) into {}, {} and {}",
+        parts.len(),
+        h.first_sample,
+        h.end_sample,
+        taken as f64 / merged.film.len().max(1) as f64,
+        args.output.display(),
+        args.output.with_extension("png").display(),
+        part_path.display()
+    );
     Ok(())
 }
 

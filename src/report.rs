@@ -283,29 +283,6 @@ pub fn commit(output: &Path) -> Option<String> {
     Some(if dirty { format!("{head}-dirty") } else { head })
 }
 
-/// FNV-1a, 64 bits: a content hash for the provenance (not for security).
-fn fnv1a(bytes: &[u8], mut hash: u64) -> u64 {
-    for &b in bytes {
-        hash = (hash ^ b as u64).wrapping_mul(0x100_0000_01b3);
-    }
-    hash
-}
-
-/// The scene's files, hashed: the settings file and the glTF it names (or the built-in scene).
-fn scene_hash(job: &Job, path: Option<&Path>) -> u64 {
-    let mut hash = 0xcbf2_9ce4_8422_2325;
-    for file in [path, job.scene_path.as_deref()].into_iter().flatten() {
-        hash = fnv1a(&std::fs::read(file).unwrap_or_default(), hash);
-    }
-    if job.scene_path.is_none() {
-        hash = fnv1a(crate::scene::DEFAULT_SCENE_GLTF, hash);
-    }
-    hash
-}
-
-/// The reference for a scene: from the cache where its provenance matches what would be rendered
-/// now in full (scene files, settings, spp, seed, commit of a clean tree), else rendered and
-/// cached.
 fn reference(job: &mut Job, path: Option<&Path>, settings: &ReportSettings, context: Option<&GpuContext>, cache: &Path, commit: &Option<String>) -> Result<Reference, String> {
     if let Some(analytic) = job.analytic {
         return analytic_reference(job, analytic, settings).map_err(|e| format!("{}: {e}", path.map_or("the scene".into(), |p| p.display().to_string())));
@@ -314,7 +291,7 @@ fn reference(job: &mut Job, path: Option<&Path>, settings: &ReportSettings, cont
     let seed = 0x5eed;
     let provenance = format!(
         "scene hash {:016x}\nsettings {}x{} max depth {} sampler sobol filter {}\nspp {spp}\nseed {seed}\ncommit {}\n",
-        scene_hash(job, path),
+        job.scene_hash(path),
         settings.width,
         settings.height,
         job.settings.max_depth,

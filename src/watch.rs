@@ -107,7 +107,7 @@ impl Watched {
     }
 
     fn content_hash(&self, name: &str) -> Option<u64> {
-        std::fs::read(self.shaders.join(name)).ok().map(|bytes| fnv1a(&bytes))
+        std::fs::read(self.shaders.join(name)).ok().map(|bytes| crate::render::job::content_hash(&bytes, crate::render::job::HASH_START))
     }
 
     /// The files whose content is not what the pipelines were made of: of those just changed,
@@ -123,10 +123,6 @@ impl Watched {
         let names: BTreeSet<String> = crate::gpu::shader::entry_files(&files).iter().flat_map(|entry| crate::gpu::shader::compose(&files, entry).map(|c| c.files).unwrap_or_default()).collect();
         self.loaded = names.into_iter().filter_map(|name| Some((name.clone(), self.content_hash(&name)?))).collect();
     }
-}
-
-fn fnv1a(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf29ce484222325u64, |h, &b| (h ^ b as u64).wrapping_mul(0x100000001b3))
 }
 
 /// A path made absolute with its folder resolved (the file itself may be gone: a rename's source).

@@ -59,8 +59,8 @@ pub fn batch_add(batch: SampleBatch, x: Vec3, sample_index: u32) -> SampleBatch 
 }
 
 pub fn film_merge(pixel: FilmPixel, batch: SampleBatch, dropped: u32) -> FilmPixel {
-    let all = running_merge(Running { mean: pixel.mean.into(), m2: pixel.m2.into(), luminance_m2: pixel.luminance_m2, count: pixel.sample_count }, batch.all);
-    let even = running_merge(Running { mean: pixel.even_mean.into(), m2: pixel.even_m2.into(), luminance_m2: pixel.even_luminance_m2, count: pixel.even_count }, batch.even);
+    let held = pixel_batch(&pixel);
+    let (all, even) = (running_merge(held.all, batch.all), running_merge(held.even, batch.even));
     FilmPixel {
         mean: all.mean.to_array(),
         sample_count: all.count,
@@ -72,6 +72,15 @@ pub fn film_merge(pixel: FilmPixel, batch: SampleBatch, dropped: u32) -> FilmPix
         luminance_m2: all.luminance_m2,
         even_luminance_m2: even.luminance_m2,
         ..Default::default()
+    }
+}
+
+/// A pixel's statistics as one batch, so two films of the same render's disjoint samples merge
+/// (`render::part::merge`; host only).
+pub fn pixel_batch(pixel: &FilmPixel) -> SampleBatch {
+    SampleBatch {
+        all: Running { mean: pixel.mean.into(), m2: pixel.m2.into(), luminance_m2: pixel.luminance_m2, count: pixel.sample_count },
+        even: Running { mean: pixel.even_mean.into(), m2: pixel.even_m2.into(), luminance_m2: pixel.even_luminance_m2, count: pixel.even_count },
     }
 }
 

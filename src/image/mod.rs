@@ -42,7 +42,9 @@ fn temporary_path(path: &Path) -> PathBuf {
     path.with_file_name(name)
 }
 
-fn write_atomically(path: &Path, write: impl FnOnce(&Path) -> Result<(), String>) -> Result<(), ImageError> {
+/// Writes through `write` to a temporary name beside `path` (its folder made if need be), then
+/// renames it over `path`: readers never see half a file, and a crash keeps the previous one.
+pub fn write_atomically(path: &Path, write: impl FnOnce(&Path) -> Result<(), String>) -> Result<(), ImageError> {
     let error = |message: String| ImageError { path: path.to_path_buf(), message };
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|e| error(format!("cannot create the folder: {e}")))?;

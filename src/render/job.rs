@@ -66,7 +66,28 @@ pub const DEFAULT_MAX_DEPTH: u32 = 8;
 /// length an f-number refers to.
 const SENSOR_HEIGHT: f32 = 0.024;
 
+/// FNV-1a over `bytes`, continuing from `hash` (HASH_START to begin): a fingerprint of file
+/// contents, not a cryptographic hash.
+pub fn content_hash(bytes: &[u8], hash: u64) -> u64 {
+    bytes.iter().fold(hash, |h, &b| (h ^ b as u64).wrapping_mul(0x100_0000_01b3))
+}
+
+pub const HASH_START: u64 = 0xcbf2_9ce4_8422_2325;
+
 impl Job {
+    /// A fingerprint of the files the scene came from: the settings file given (`path`), the glTF
+    /// file, or the built-in Cornell box.
+    pub fn scene_hash(&self, path: Option<&Path>) -> u64 {
+        let mut hash = HASH_START;
+        for file in [path, self.scene_path.as_deref()].into_iter().flatten() {
+            hash = content_hash(&std::fs::read(file).unwrap_or_default(), hash);
+        }
+        if self.scene_path.is_none() {
+            hash = content_hash(crate::scene::DEFAULT_SCENE_GLTF, hash);
+        }
+        hash
+    }
+
     /// `path` is a .gltf/.glb scene, a .toml settings file, or None for the built-in Cornell box.
     pub fn prepare(path: Option<&Path>, overrides: &Overrides) -> Result<Job, SceneError> {
         let settings_path = path.filter(|p| p.extension().is_some_and(|e| e.eq_ignore_ascii_case("toml")));

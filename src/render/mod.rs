@@ -7,6 +7,7 @@ pub mod filters;
 pub mod adaptive;
 pub mod confidence;
 pub mod job;
+pub mod part;
 pub mod sampler_data;
 pub mod scene_data;
 pub mod wavefront;
@@ -44,6 +45,9 @@ pub struct RenderSettings {
     pub adaptive: AdaptiveSettings,
     /// Where the shaders come from: embedded in the binary, or a folder on disk (`--shaders`).
     pub shaders: ShaderFiles,
+    /// Only the sample indices first..end of the render's `spp` (one machine's share of a render
+    /// split across machines, `part::merge` joins them); None: all of them.
+    pub range: Option<[u32; 2]>,
 }
 
 /// Large enough to amortize the ~40 dispatches of a batch, small enough for 128 MiB bindings.
@@ -70,6 +74,7 @@ impl Default for RenderSettings {
             profile_stages: false,
             adaptive: AdaptiveSettings::default(),
             shaders: ShaderFiles::Embedded,
+            range: None,
         }
     }
 }
@@ -208,6 +213,14 @@ impl RenderSettings {
         if self.adaptive.mode != AdaptiveMode::Off {
             self.adaptive.check().map_err(RenderError::Settings)?;
         }
+        if let Some([first, end]) = self.range {
+            if !(first < end && end <= self.spp) {
+                return err(format!("the sample range {first}..{end} must be non-empty and within the render's {} samples per pixel", self.spp));
+            }
+            if self.adaptive.mode != AdaptiveMode::Off {
+                return err("a sample range needs uniform sampling (adaptive sampling decides from all of a pixel's samples)".into());
+            }
+        }
         Ok(())
     }
 
@@ -280,12 +293,13 @@ impl<'a, S: Borrow<SceneData>> Renderer<'a, S> {
             ),
         };
         let adaptive = settings.adaptive;
+        let [first_sample, end_sample] = settings.range.unwrap_or([0, settings.spp]);
         let uniform_spp = match adaptive.mode {
-            AdaptiveMode::Off => settings.spp,
+            AdaptiveMode::Off => end_sample - first_sample,
             _ => adaptive.min_spp.min(settings.spp),
         };
         let footprint_spread = data.footprint_spread(settings.height, settings.spp);
-        let pass_template = PassParams { width: settings.width, height: settings.height, max_depth: settings.max_depth, seed: settings.seed, footprint_spread, ..Default::default() };
+        let pass_template = PassParams { width: settings.width, height: settings.height, max_depth: settings.max_depth, seed: settings.seed, footprint_spread, first_sample, ..Default::default() };
         let capacity = match &backend {
             Backend::Gpu { wavefront, .. } => Some(wavefront.queue_capacity),
             Backend::Cpu { .. } => None,
@@ -336,7 +350,7 @@ impl<'a, S: Borrow<SceneData>> Renderer<'a, S> {
         while first_pixel < pixel_count {
             let count = self.batch_pixels.min(pixel_count - first_pixel);
             let pass = PassParams {
-                first_sample: state.spp,
+                first_sample: self.pass_template.first_sample + state.spp,
                 samples_per_pixel: samples,
                 first_pixel,
                 pixel_count: count,
@@ -421,6 +435,44 @@ impl<'a, S: Borrow<SceneData>> Renderer<'a, S> {
     fn output_film(&self, film: Vec<FilmPixel>) -> Vec<FilmPixel> {
         let adaptive = self.settings.adaptive;
         if adaptive.unbiased && adaptive.mode != AdaptiveMode::Off { film.iter().map(|p| adaptive::half(p, false)).collect() } else { film }
+    }
+
+    /// The film as it stands, with what made it (`provenance`): a checkpoint, or a part of a
+    /// render split by sample ranges.
+    pub fn part(&self, provenance: &str) -> Result<part::Part, RenderError> {
+        let first_sample = self.pass_template.first_sample;
+        let header = part::PartHeader {
+            provenance: provenance.into(),
+            width: self.settings.width,
+            height: self.settings.height,
+            first_sample,
+            end_sample: first_sample + self.state.spp,
+            passes: self.state.passes,
+        };
+        Ok(part::Part { header, film: self.backend.film()? })
+    }
+
+    /// Goes on from a checkpoint of this render (same scene, settings and first sample; the
+    /// caller checks the provenance): its film and its place in the pass schedule, so the
+    /// finished image is the one an uninterrupted render makes, bit for bit.
+    pub fn resume(&mut self, checkpoint: &part::Part) -> Result<(), RenderError> {
+        let h = &checkpoint.header;
+        let taken = h.end_sample - h.first_sample;
+        if (h.width, h.height) != (self.settings.width, self.settings.height) || h.first_sample != self.pass_template.first_sample || taken > self.uniform_spp {
+            return Err(RenderError::Settings(format!(
+                "the checkpoint holds samples {}..{} of a {}x{} image, which this render of samples {}..{} at {}x{} does not continue",
+                h.first_sample, h.end_sample, h.width, h.height, self.pass_template.first_sample, self.pass_template.first_sample + self.uniform_spp, self.settings.width, self.settings.height
+            )));
+        }
+        if self.settings.adaptive.mode != AdaptiveMode::Off {
+            return Err(RenderError::Settings("resuming needs uniform sampling (adaptive sampling keeps state a checkpoint does not hold)".into()));
+        }
+        match &mut self.backend {
+            Backend::Gpu { context, wavefront } => wavefront.write_film(context, &checkpoint.film),
+            Backend::Cpu { film, .. } => film.clone_from(&checkpoint.film),
+        }
+        (self.state.spp, self.state.passes) = (taken, h.passes);
+        Ok(())
     }
 
     /// Starts again from no samples (the clock too), with the same scene and settings.

@@ -250,6 +250,11 @@ impl Wavefront {
         Ok(count)
     }
 
+    /// Replaces the film (a resumed render's).
+    pub fn write_film(&self, context: &GpuContext, film: &[FilmPixel]) {
+        context.queue.write_buffer(&self.film, 0, bytemuck::cast_slice(film));
+    }
+
     /// Empties the film (and the ray counters) for a render that starts again.
     pub fn clear_film(&self, context: &GpuContext) {
         let mut encoder = context.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("clear film") });

@@ -6,6 +6,7 @@ pub mod adaptive;
 pub mod chi2;
 pub mod effects;
 pub mod hard;
+pub mod part;
 pub mod warps;
 
 use glam::Vec3;

@@ -132,7 +132,7 @@ fn time_limit_stops_early_and_keeps_the_image() {
 fn ctrl_c_writes_the_image_so_far_and_exits_with_a_status_of_its_own() {
     let dir = temp_dir("interrupt");
     let exr = dir.join("interrupted.exr");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_strata"))
+    let child = Command::new(env!("CARGO_BIN_EXE_strata"))
         .args(["render", "--device", "cpu", "--spp", "100000000", "--width", "16", "--quiet", "-o", exr.to_str().unwrap()])
         .stderr(std::process::Stdio::piped())
         .spawn()
@@ -155,6 +155,60 @@ fn ctrl_c_writes_the_image_so_far_and_exits_with_a_status_of_its_own() {
     assert!(stderr.contains("interrupted") && !stderr.contains("panicked"), "{stderr}");
     let image = strata::image::read_exr(&exr).unwrap();
     assert!(image.pixels.iter().flatten().all(|x| x.is_finite()) && image.mean()[0] > 0.0, "the image so far");
+}
+
+#[test]
+fn parts_rendered_apart_merge_and_a_checkpoint_resumes_only_its_own_render() {
+    let dir = temp_dir("parts");
+    let out = |name: &str| dir.join(name).to_str().unwrap().to_string();
+    let common = ["render", "--device", "cpu", "--spp", "24", "--width", "24", "--height", "16", "--quiet"];
+    for (from, to, name) in [("0", "10", "a.exr"), ("10", "24", "b.exr")] {
+        let (ok, stderr) = strata(&[&common[..], &["--samples-from", from, "--samples-to", to, "-o", &out(name)]].concat());
+        assert!(ok && stderr.contains(".strata"), "{stderr}");
+    }
+    let (ok, stderr) = strata(&["merge", &out("b.strata"), &out("a.strata"), "-o", &out("merged.exr")]);
+    assert!(ok && stderr.contains("samples 0..24"), "{stderr}");
+    let (ok, stderr) = strata(&[&common[..], &["-o", &out("whole.exr")]].concat());
+    assert!(ok, "{stderr}");
+    let (merged, whole) = (strata::image::read_exr(&dir.join("merged.exr")).unwrap(), strata::image::read_exr(&dir.join("whole.exr")).unwrap());
+    for (m, w) in merged.pixels.iter().zip(&whole.pixels) {
+        for c in 0..3 {
+            assert!((m[c] - w[c]).abs() <= 16.0 * f32::EPSILON * w[c].abs().max(1.0), "merged {m:?} against one render {w:?}");
+        }
+    }
+    // The same part twice overlaps; a checkpoint resumes only the render it came from.
+    expect_error(&["merge", &out("a.strata"), &out("a.strata"), "-o", &out("twice.exr")], &["a.strata", "overlap"]);
+    expect_error(&[&common[..], &["--seed", "5", "--resume", &out("a.strata"), "-o", &out("other.exr")]].concat(), &["a.strata", "another scene or other settings"]);
+    expect_error(&["merge", &out("whole.exr"), "-o", &out("bad.exr")], &["whole.exr", "not a Strata part"]);
+}
+
+/// Interrupted with a checkpoint, then resumed from it: the image of an uninterrupted render,
+/// byte for byte (wherever the interruption fell; a render that finished first resumes to itself).
+#[test]
+fn an_interrupted_render_resumes_to_the_uninterrupted_image() {
+    let dir = temp_dir("resume");
+    let out = |name: &str| dir.join(name).to_str().unwrap().to_string();
+    let common = ["render", "--device", "cpu", "--spp", "1024", "--width", "32", "--height", "32", "--quiet"];
+    let mut child = Command::new(env!("CARGO_BIN_EXE_strata")).args(common).args(["--checkpoint-every", "1000", "-o", &out("cut.exr")]).stderr(std::process::Stdio::piped()).spawn().unwrap();
+    let caught = |pid: u32| {
+        let status = std::fs::read_to_string(format!("/proc/{pid}/status")).unwrap_or_default();
+        status.lines().find_map(|l| l.strip_prefix("SigCgt:")).and_then(|mask| u64::from_str_radix(mask.trim(), 16).ok()).is_some_and(|mask| mask & 2 != 0)
+    };
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(30);
+    while !caught(child.id()) && child.try_wait().unwrap().is_none() {
+        assert!(std::time::Instant::now() < deadline, "strata never handled SIGINT");
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    let status = child.wait().unwrap();
+    assert!(matches!(status.code(), Some(0 | 130)), "{status:?}");
+    let (ok, stderr) = strata(&[&common[..], &["--resume", &out("cut.strata"), "-o", &out("resumed.exr")]].concat());
+    assert!(ok, "{stderr}");
+    let (ok, stderr) = strata(&[&common[..], &["-o", &out("whole.exr")]].concat());
+    assert!(ok, "{stderr}");
+    let (resumed, whole) = (strata::image::read_exr(&dir.join("resumed.exr")).unwrap(), strata::image::read_exr(&dir.join("whole.exr")).unwrap());
+    assert!(resumed.pixels == whole.pixels, "the resumed image differs from the uninterrupted one");
 }
 
 #[test]

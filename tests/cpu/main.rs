@@ -15,6 +15,7 @@ mod hard_self_intersection;
 mod hard_triangles;
 mod hard_warps;
 mod layouts;
+mod part;
 mod render;
 mod report;
 mod rng;

@@ -81,3 +81,11 @@ fn render_command_writes_the_default_scene() {
     assert!(image.mean().iter().all(|&m| m > 0.0));
     assert!(dir.join("cornell.png").exists());
 }
+
+/// A GPU render stopped, checkpointed and resumed is the uninterrupted GPU render, bit for bit.
+#[test]
+fn a_resumed_gpu_render_is_the_uninterrupted_render_bit_for_bit() {
+    let Some(gpu) = crate::context() else { return };
+    let job = strata::render::job::Job::prepare(None, &strata::render::job::Overrides { width: Some(24), height: Some(16), spp: Some(24), ..Default::default() }).unwrap();
+    crate::common::part::check_resume(&job, strata::render::Device::Gpu, Some(&gpu));
+}

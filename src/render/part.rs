@@ -1,0 +1,145 @@
+//! A render's film on disk with what made it (`OUT.strata` beside `OUT.exr`): a checkpoint to
+//! resume from (`--checkpoint-every`, `--resume`), or one part of a render split by sample
+//! ranges (`--samples-from`, `--samples-to`), for `strata merge`. Every pixel's full running
+//! statistics are kept (means, variances, counts, both halves), so a resumed render goes on
+//! exactly where it stopped and merged parts hold what one render of their samples would.
+//!
+//! Format: the line `STRATA-PART 1`, a TOML header of `header_bytes` bytes (the line after
+//! gives the count), then the film as raw little-endian `FilmPixel`s.
+
+use crate::gpu::layouts::FilmPixel;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+const MAGIC: &str = "STRATA-PART 1\n";
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PartHeader {
+    /// The scene's fingerprint and every setting that changes the samples: parts merge, and a
+    /// checkpoint resumes, only where these agree.
+    pub provenance: String,
+    pub width: u32,
+    pub height: u32,
+    /// The sample indices the film holds: first..end.
+    pub first_sample: u32,
+    pub end_sample: u32,
+    /// Passes rendered (a resumed render continues their schedule).
+    pub passes: u32,
+}
+
+/// What a part's samples depend on: the scene's files, the scene constants the kernels read
+/// (camera, lens, filter, lights, ...), the sampler, size, spp, depth and seed, and the device
+/// (the GPU and the CPU reference agree within rounding, not bit for bit).
+pub fn provenance(job: &crate::render::job::Job, path: Option<&Path>, settings: &crate::render::RenderSettings, device_name: &str) -> String {
+    use crate::render::job::{HASH_START, content_hash};
+    let constants = content_hash(bytemuck::bytes_of(&job.data.params), HASH_START);
+    format!(
+        "scene {:016x} constants {constants:016x} sampler {} {}x{} spp {} max depth {} seed {} roulette {} mipmaps {} device {device_name}",
+        job.scene_hash(path),
+        job.data.sampler.kind.name(),
+        settings.width,
+        settings.height,
+        settings.spp,
+        settings.max_depth,
+        settings.seed,
+        job.data.russian_roulette,
+        job.data.mipmaps,
+    )
+}
+
+#[derive(Clone, Debug)]
+pub struct Part {
+    pub header: PartHeader,
+    pub film: Vec<FilmPixel>,
+}
+
+#[derive(Debug, thiserror::Error)]
+#[error("{}: {message}", path.display())]
+pub struct PartError {
+    pub path: PathBuf,
+    pub message: String,
+}
+
+impl Part {
+    /// Written atomically (`image::write_atomically`): a crash while writing leaves the previous
+    /// file whole.
+    pub fn write(&self, path: &Path) -> Result<(), PartError> {
+        let header = toml::to_string(&self.header).map_err(|e| PartError { path: path.to_path_buf(), message: e.to_string() })?;
+        let mut bytes = format!("{MAGIC}{}\n{header}", header.len()).into_bytes();
+        bytes.extend_from_slice(bytemuck::cast_slice(&self.film));
+        crate::image::write_atomically(path, |temporary| std::fs::write(temporary, &bytes).map_err(|e| e.to_string())).map_err(|e| PartError { path: e.path, message: e.message })
+    }
+
+    pub fn read(path: &Path) -> Result<Part, PartError> {
+        let fail = |message: String| PartError { path: path.to_path_buf(), message };
+        let bytes = std::fs::read(path).map_err(|e| fail(format!("cannot read: {e}")))?;
+        let rest = bytes.strip_prefix(MAGIC.as_bytes()).ok_or_else(|| fail("not a Strata part or checkpoint file (no STRATA-PART 1 line)".into()))?;
+        let newline = rest.iter().position(|&b| b == b'\n').ok_or_else(|| fail("truncated header".into()))?;
+        let length: usize = std::str::from_utf8(&rest[..newline]).ok().and_then(|s| s.parse().ok()).ok_or_else(|| fail("bad header length".into()))?;
+        let body = &rest[newline + 1..];
+        if body.len() < length {
+            return Err(fail("truncated header".into()));
+        }
+        let text = std::str::from_utf8(&body[..length]).map_err(|_| fail("the header is not UTF-8".into()))?;
+        let header: PartHeader = toml::from_str(text).map_err(|e| fail(format!("bad header: {e}")))?;
+        let film_bytes = &body[length..];
+        let pixels = header.width as usize * header.height as usize;
+        if film_bytes.len() != pixels * size_of::<FilmPixel>() {
+            return Err(fail(format!("{} bytes of film for {}x{} pixels of {} bytes: truncated or corrupt", film_bytes.len(), header.width, header.height, size_of::<FilmPixel>())));
+        }
+        if header.end_sample < header.first_sample {
+            return Err(fail(format!("sample range {}..{} is backwards", header.first_sample, header.end_sample)));
+        }
+        let film = bytemuck::pod_collect_to_vec(film_bytes);
+        Ok(Part { header, film })
+    }
+}
+
+/// Parts of one render over disjoint sample ranges, merged into the film one render of all
+/// their samples would hold (per pixel, Chan et al.'s pairwise merge of means and sums of
+/// squares, in order of their ranges); equal to it within f32 rounding (the single render merged
+/// its batches in other groupings). Refused: different scenes or settings, overlapping ranges, or
+/// a gap between them (the merged part holds one range).
+pub fn merge(parts: &[(PathBuf, Part)]) -> Result<Part, PartError> {
+    let Some((first_path, first)) = parts.first() else {
+        return Err(PartError { path: PathBuf::from("strata merge"), message: "no parts given".into() });
+    };
+    let mut order: Vec<&(PathBuf, Part)> = parts.iter().collect();
+    order.sort_by_key(|(_, p)| p.header.first_sample);
+    for (path, part) in &order {
+        if part.header.provenance != first.header.provenance || (part.header.width, part.header.height) != (first.header.width, first.header.height) {
+            return Err(PartError {
+                path: path.clone(),
+                message: format!("comes from another scene or other settings than {}:\n  {}\nagainst\n  {}", first_path.display(), part.header.provenance, first.header.provenance),
+            });
+        }
+    }
+    for pair in order.windows(2) {
+        let (a, b) = (&pair[0].1.header, &pair[1].1.header);
+        if b.first_sample < a.end_sample {
+            return Err(PartError {
+                path: pair[1].0.clone(),
+                message: format!("samples {}..{} overlap those of {} ({}..{})", b.first_sample, b.end_sample, pair[0].0.display(), a.first_sample, a.end_sample),
+            });
+        }
+        if b.first_sample > a.end_sample {
+            return Err(PartError {
+                path: pair[1].0.clone(),
+                message: format!("samples {}..{} are missing between {} and this part: merge the parts of one range", a.end_sample, b.first_sample, pair[0].0.display()),
+            });
+        }
+    }
+    let mut film = order[0].1.film.clone();
+    for (_, part) in &order[1..] {
+        for (pixel, other) in film.iter_mut().zip(&part.film) {
+            *pixel = crate::cpu::film::film_merge(*pixel, crate::cpu::film::pixel_batch(other), other.dropped);
+        }
+    }
+    let header = PartHeader {
+        first_sample: order[0].1.header.first_sample,
+        end_sample: order.last().map_or(0, |(_, p)| p.header.end_sample),
+        passes: order.iter().map(|(_, p)| p.header.passes).sum(),
+        ..first.header.clone()
+    };
+    Ok(Part { header, film })
+}

@@ -1,0 +1,86 @@
+//! Checkpoints and parts: a render stopped, written, read back and resumed is the uninterrupted
+//! render bit for bit; parts over disjoint sample ranges merge into the single render of the
+//! whole range within f32 rounding; parts that do not belong together are refused.
+
+use std::path::PathBuf;
+use strata::gpu::layouts::FilmPixel;
+use strata::render::job::{Job, Overrides};
+use strata::render::part::{Part, merge};
+use strata::render::{Device, RenderSettings, Renderer};
+
+pub fn job() -> Job {
+    Job::prepare(None, &Overrides { width: Some(24), height: Some(16), spp: Some(24), sampler: Some(strata::render::sampler_data::SamplerKind::Stratified), ..Default::default() }).unwrap()
+}
+
+fn temp(name: &str) -> PathBuf {
+    std::env::temp_dir().join(format!("strata-part-{name}-{}.strata", std::process::id()))
+}
+
+/// Renders `settings` to the end, from `checkpoint` where given.
+fn finish(job: &Job, settings: &RenderSettings, checkpoint: Option<&Part>) -> Vec<FilmPixel> {
+    let mut renderer = Renderer::new(&job.data, settings, Device::Cpu, None).unwrap();
+    if let Some(part) = checkpoint {
+        renderer.resume(part).unwrap();
+    }
+    while renderer.pass().unwrap() {}
+    renderer.finish().unwrap().film
+}
+
+#[test]
+fn a_resumed_render_is_the_uninterrupted_render_bit_for_bit() {
+    crate::common::part::check_resume(&job(), Device::Cpu, None);
+}
+
+#[test]
+fn parts_over_disjoint_ranges_merge_into_the_whole_within_f32_rounding() {
+    let job = job();
+    let whole = finish(&job, &job.settings, None);
+    let part = |first: u32, end: u32, seed: u32| {
+        let settings = RenderSettings { range: Some([first, end]), seed, ..job.settings.clone() };
+        let film = finish(&job, &settings, None);
+        let header = strata::render::part::PartHeader { provenance: format!("seed {seed}"), width: settings.width, height: settings.height, first_sample: first, end_sample: end, passes: 1 };
+        (temp(&format!("{first}-{end}-{seed}")), Part { header, film })
+    };
+    let seed = job.settings.seed;
+    // Out of order on purpose: merge sorts by range.
+    let parts = vec![part(10, 24, seed), part(0, 4, seed), part(4, 10, seed)];
+    let merged = merge(&parts).unwrap();
+    assert_eq!((merged.header.first_sample, merged.header.end_sample), (0, 24));
+    let mut worst = 0.0f32;
+    for (m, w) in merged.film.iter().zip(&whole) {
+        assert_eq!((m.sample_count, m.even_count, m.dropped), (w.sample_count, w.even_count, w.dropped));
+        for c in 0..3 {
+            // Within rounding: a few ulps of the pixel's scale (its mean, or its spread) per merge.
+            let scale = w.mean[c].abs().max((w.m2[c] / w.sample_count as f32).sqrt()).max(f32::MIN_POSITIVE);
+            worst = worst.max((m.mean[c] - w.mean[c]).abs() / scale).max((m.even_mean[c] - w.even_mean[c]).abs() / scale);
+            let m2_scale = w.m2[c].abs().max(f32::MIN_POSITIVE);
+            worst = worst.max((m.m2[c] - w.m2[c]).abs() / m2_scale / w.sample_count as f32);
+        }
+    }
+    eprintln!("worst relative difference: {worst:e} ({:.0} ulps)", worst / f32::EPSILON);
+    assert!(worst < 16.0 * f32::EPSILON, "the merged film departs from the single render by {worst:e}");
+    // Overlapping, gapped, or of another seed: refused, naming the part.
+    let overlapping = vec![part(0, 12, seed), part(10, 24, seed)];
+    assert!(merge(&overlapping).unwrap_err().to_string().contains("overlap"));
+    let gapped = vec![part(0, 4, seed), part(10, 24, seed)];
+    assert!(merge(&gapped).unwrap_err().to_string().contains("missing"));
+    let mixed = vec![part(0, 10, seed), part(10, 24, seed + 1)];
+    let error = merge(&mixed).unwrap_err();
+    assert!(error.to_string().contains("another scene or other settings") && error.path == mixed[1].0, "{error}");
+}
+
+#[test]
+fn a_damaged_part_file_is_an_error_naming_it() {
+    let job = job();
+    let mut renderer = Renderer::new(&job.data, &job.settings, Device::Cpu, None).unwrap();
+    renderer.pass().unwrap();
+    let path = temp("damaged");
+    renderer.part("p").unwrap().write(&path).unwrap();
+    let bytes = std::fs::read(&path).unwrap();
+    std::fs::write(&path, &bytes[..bytes.len() - 5]).unwrap();
+    let error = Part::read(&path).unwrap_err().to_string();
+    assert!(error.contains(path.to_str().unwrap()) && error.contains("truncated"), "{error}");
+    std::fs::write(&path, b"not a part").unwrap();
+    assert!(Part::read(&path).unwrap_err().to_string().contains("not a Strata part"));
+    std::fs::remove_file(&path).ok();
+}
