@@ -214,6 +214,10 @@ struct RenderArgs {
     /// The end (exclusive) of the sample range of --samples-from.
     #[arg(long, value_name = "B", requires = "samples_from")]
     samples_to: Option<u32>,
+    /// Render part I of N of the --spp samples (0 <= I < N; each a range of about spp/N samples,
+    /// together all of them): a batch system's task index in, OUT.strata out.
+    #[arg(long, value_name = "I/N", conflicts_with_all = ["samples_from", "samples_to"])]
+    part: Option<String>,
     /// Write a checkpoint (OUT.strata, atomically: a crash while writing keeps the last one) this
     /// often, and when the render ends or is interrupted.
     #[arg(long, value_name = "SECONDS")]
@@ -397,7 +401,16 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
     if let Some(dir) = shaders {
         job.settings.shaders = ShaderFiles::Directory(dir);
     }
-    job.settings.range = args.samples_from.zip(args.samples_to).map(|(a, b)| [a, b]);
+    job.settings.range = match &args.part {
+        Some(part) => {
+            let parsed = part.split_once('/').and_then(|(i, n)| Some((i.trim().parse::<u32>().ok()?, n.trim().parse::<u32>().ok()?)));
+            match parsed {
+                Some((index, count)) if index < count && count <= job.settings.spp => Some(render::part::share(index, count, job.settings.spp)),
+                _ => return Err(format!("--part takes I/N with 0 <= I < N <= spp ({}), not {part:?}", job.settings.spp)),
+            }
+        }
+        None => args.samples_from.zip(args.samples_to).map(|(a, b)| [a, b]),
+    };
     if let Some(every) = args.checkpoint_every
         && !(every.is_finite() && every > 0.0)
     {

@@ -27,6 +27,14 @@ pub struct PartHeader {
     pub passes: u32,
 }
 
+/// Part `index` of `count` of a render of `spp` samples per pixel: its sample range, so the
+/// parts of 0..count are disjoint, contiguous, cover 0..spp, and differ in size by at most one
+/// sample (a batch system's task index in, a range out).
+pub fn share(index: u32, count: u32, spp: u32) -> [u32; 2] {
+    let at = |i: u32| (i as u64 * spp as u64 / count as u64) as u32;
+    [at(index), at(index + 1)]
+}
+
 /// What a part's samples depend on: the scene's files, the scene constants the kernels read
 /// (camera, lens, filter, lights, ...), the sampler, size, spp, depth and seed, and the device
 /// (the GPU and the CPU reference agree within rounding, not bit for bit).

@@ -211,6 +211,53 @@ fn an_interrupted_render_resumes_to_the_uninterrupted_image() {
     assert!(resumed.pixels == whole.pixels, "the resumed image differs from the uninterrupted one");
 }
 
+/// The Slurm example (docs/batch/) run locally: each array task as Slurm would start it (its
+/// index and the count in the environment), then the merge step; the merged image is the
+/// single render of all the samples within f32 rounding.
+#[test]
+fn the_slurm_example_renders_parts_that_merge_into_the_whole() {
+    let dir = temp_dir("slurm");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let flags = "--device cpu --width 24 --height 16";
+    let run = |script: &str, index: Option<u32>| {
+        let mut command = Command::new("bash");
+        command.arg(root.join("docs/batch").join(script)).current_dir(root);
+        command.env("STRATA", env!("CARGO_BIN_EXE_strata")).env("SPP", "30").env("STRATA_FLAGS", flags);
+        command.env("PARTS", dir.join("parts")).env("OUT", dir.join("merged.exr"));
+        if let Some(i) = index {
+            command.env("SLURM_ARRAY_TASK_ID", i.to_string()).env("SLURM_ARRAY_TASK_COUNT", "4");
+        }
+        let out = command.output().unwrap();
+        assert!(out.status.success(), "{script}: {}", String::from_utf8_lossy(&out.stderr));
+    };
+    for i in 0..4 {
+        run("slurm-render.sh", Some(i));
+    }
+    run("slurm-merge.sh", None);
+    let (ok, stderr) = strata(&["render", "scenes/cornell-box.gltf", "--spp", "30", "--device", "cpu", "--width", "24", "--height", "16", "--quiet", "-o", dir.join("whole.exr").to_str().unwrap()]);
+    assert!(ok, "{stderr}");
+    let (merged, whole) = (strata::image::read_exr(&dir.join("merged.exr")).unwrap(), strata::image::read_exr(&dir.join("whole.exr")).unwrap());
+    for (m, w) in merged.pixels.iter().zip(&whole.pixels) {
+        for c in 0..3 {
+            assert!((m[c] - w[c]).abs() <= 16.0 * f32::EPSILON * w[c].abs().max(1.0), "merged {m:?} against one render {w:?}");
+        }
+    }
+}
+
+#[test]
+fn a_task_index_maps_to_a_share_of_the_samples() {
+    use strata::render::part::share;
+    for (count, spp) in [(1, 1), (3, 10), (4, 30), (7, 7), (16, 4096), (5, 1_000_000_007)] {
+        let ranges: Vec<[u32; 2]> = (0..count).map(|i| share(i, count, spp)).collect();
+        assert_eq!((ranges[0][0], ranges[count as usize - 1][1]), (0, spp), "{ranges:?}");
+        assert!(ranges.windows(2).all(|w| w[0][1] == w[1][0]), "contiguous: {ranges:?}");
+        let sizes: Vec<u32> = ranges.iter().map(|r| r[1] - r[0]).collect();
+        assert!(sizes.iter().max().unwrap() - sizes.iter().min().unwrap() <= 1 && sizes.iter().all(|&s| s > 0), "{sizes:?}");
+    }
+    expect_error(&["render", "--device", "cpu", "--spp", "8", "--part", "3/3"], &["--part", "3/3"]);
+    expect_error(&["render", "--device", "cpu", "--spp", "8", "--part", "one of two"], &["--part"]);
+}
+
 #[test]
 fn bad_shader_flags_are_errors() {
     expect_error(&["render", "--device", "cpu", "--shaders", "/nonexistent/shaders"], &["/nonexistent/shaders", "not a shader folder"]);
