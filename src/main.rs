@@ -590,7 +590,8 @@ fn run_merge(args: MergeArgs) -> Result<(), String> {
     let merged = merge(&parts).map_err(|e| e.to_string())?;
     let h = &merged.header;
     let image = RgbImage::from_film(h.width, h.height, &merged.film);
-    write_exr_layers(&args.output, &image, &[]).map_err(|e| e.to_string())?;
+    let attributes = strata::image::film_attributes(&merged.film, Some([h.first_sample, h.end_sample]));
+    write_exr_layers(&args.output, &image, &[], &attributes).map_err(|e| e.to_string())?;
     write_png(&args.output.with_extension("png"), &image).map_err(|e| e.to_string())?;
     let part_path = args.output.with_extension("strata");
     merged.write(&part_path).map_err(|e| e.to_string())?;
@@ -616,7 +617,8 @@ fn scene_file_stem(argument: Option<&Path>, job: &Job) -> String {
 fn write_outputs(result: &RenderOutput, settings: &RenderSettings, layers: &[StatisticsLayer], exr: &Path, png: &Path) -> Result<(), String> {
     let image = RgbImage::from_film(result.width, result.height, &result.film);
     let extra = render::adaptive::statistics_layers(&result.film, settings.adaptive.confidence, layers);
-    write_exr_layers(exr, &image, &extra).map_err(|e| e.to_string())?;
+    let samples = settings.range.map(|[first, _]| [first, first + result.spp]);
+    write_exr_layers(exr, &image, &extra, &strata::image::film_attributes(&result.film, samples)).map_err(|e| e.to_string())?;
     write_png(png, &image).map_err(|e| e.to_string())
 }
 

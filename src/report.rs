@@ -317,7 +317,7 @@ fn reference(job: &mut Job, path: Option<&Path>, settings: &ReportSettings, cont
     let reference = Reference::from_render(&out, provenance);
     let layers: Vec<crate::image::Channel> = ["R", "G", "B"].iter().zip(&reference.variance).map(|(c, v)| crate::image::Channel { name: format!("variance.{c}"), values: v.clone() }).collect();
     std::fs::create_dir_all(cache.parent().unwrap_or(Path::new("."))).map_err(|e| format!("{}: {e}", cache.display()))?;
-    crate::image::write_exr_layers(&image_path, &reference.image, &layers).map_err(|e| e.to_string())?;
+    crate::image::write_exr_layers(&image_path, &reference.image, &layers, &[]).map_err(|e| e.to_string())?;
     std::fs::write(&provenance_path, &reference.provenance).map_err(|e| format!("{}: {e}", provenance_path.display()))?;
     Ok(reference)
 }

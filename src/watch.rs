@@ -251,7 +251,7 @@ fn watch_scene(watcher: &mut impl Watcher, watched: &mut Watched, settings: &Wat
 fn write_image(renderer: &Renderer<SceneData>, settings: &WatchSettings) -> Result<(), String> {
     let film = renderer.film().map_err(|e| e.to_string())?;
     let image = RgbImage::from_film(renderer.settings().width, renderer.settings().height, &film);
-    write_exr_layers(&settings.exr, &image, &[]).map_err(|e| e.to_string())?;
+    write_exr_layers(&settings.exr, &image, &[], &crate::image::film_attributes(&film, None)).map_err(|e| e.to_string())?;
     write_png(&settings.png, &image).map_err(|e| e.to_string())
 }
 

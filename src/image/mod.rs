@@ -55,7 +55,19 @@ pub fn write_atomically(path: &Path, write: impl FnOnce(&Path) -> Result<(), Str
 }
 
 pub fn write_exr(path: &Path, image: &RgbImage) -> Result<(), ImageError> {
-    write_exr_layers(path, image, &[])
+    write_exr_layers(path, image, &[], &[])
+}
+
+/// What a film's image holds, as EXR header attributes: the most samples a pixel took and the
+/// mean (`strata:spp`, `strata:mean_spp`; they differ under adaptive sampling), and the sample
+/// indices where the image is one range of a split render (`strata:samples`, "first..end").
+pub fn film_attributes(film: &[FilmPixel], samples: Option<[u32; 2]>) -> Vec<(&'static str, String)> {
+    let taken = film.iter().map(|p| (p.sample_count + p.dropped) as u64);
+    let most = taken.clone().max().unwrap_or(0);
+    let mean = taken.sum::<u64>() as f64 / film.len().max(1) as f64;
+    let mut attributes = vec![("strata:spp", most.to_string()), ("strata:mean_spp", format!("{mean:.3}"))];
+    attributes.extend(samples.map(|[first, end]| ("strata:samples", format!("{first}..{end}"))));
+    attributes
 }
 
 /// A channel beside R, G and B, one f32 per pixel; a name "layer.X" puts it in a layer, as
@@ -65,14 +77,19 @@ pub struct Channel {
     pub values: Vec<f32>,
 }
 
-/// The image's R, G and B with `extra` channels in the same part.
-pub fn write_exr_layers(path: &Path, image: &RgbImage, extra: &[Channel]) -> Result<(), ImageError> {
+/// The image's R, G and B with `extra` channels in the same part, and `attributes` as text
+/// attributes of the header (what made the image: samples per pixel, sample range, ...).
+pub fn write_exr_layers(path: &Path, image: &RgbImage, extra: &[Channel], attributes: &[(&str, String)]) -> Result<(), ImageError> {
     use exr::prelude::*;
     write_atomically(path, |temporary| {
         let rgb = ["R", "G", "B"].iter().enumerate().map(|(c, name)| AnyChannel::new(*name, FlatSamples::F32(image.pixels.iter().map(|p| p[c]).collect())));
         let others = extra.iter().map(|e| AnyChannel::new(e.name.as_str(), FlatSamples::F32(e.values.clone())));
         let channels = AnyChannels::sort(rgb.chain(others).collect());
-        Image::from_channels((image.width as usize, image.height as usize), channels).write().to_file(temporary).map_err(|e| e.to_string())
+        let mut exr = Image::from_channels((image.width as usize, image.height as usize), channels);
+        for (name, value) in attributes {
+            exr.layer_data.attributes.other.insert(Text::from(*name), AttributeValue::Text(Text::from(value.as_str())));
+        }
+        exr.write().to_file(temporary).map_err(|e| e.to_string())
     })
 }
 

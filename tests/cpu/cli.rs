@@ -155,6 +155,18 @@ fn ctrl_c_writes_the_image_so_far_and_exits_with_a_status_of_its_own() {
     assert!(stderr.contains("interrupted") && !stderr.contains("panicked"), "{stderr}");
     let image = strata::image::read_exr(&exr).unwrap();
     assert!(image.pixels.iter().flatten().all(|x| x.is_finite()) && image.mean()[0] > 0.0, "the image so far");
+    // The samples per pixel reached, in the EXR's header and in the message.
+    let spp = exr_attribute(&exr, "strata:spp").expect("strata:spp in the EXR header");
+    assert!(stderr.contains(&format!(", {spp} spp,")) && spp.parse::<u32>().is_ok_and(|n| n > 0 && n < 100_000_000), "{spp}: {stderr}");
+}
+
+/// A text attribute of an EXR's first header.
+fn exr_attribute(path: &Path, name: &str) -> Option<String> {
+    let meta = exr::meta::MetaData::read_from_file(path, false).ok()?;
+    match meta.headers[0].own_attributes.other.get(&exr::meta::attribute::Text::from(name))? {
+        exr::meta::attribute::AttributeValue::Text(text) => Some(text.to_string()),
+        _ => None,
+    }
 }
 
 #[test]
@@ -168,6 +180,9 @@ fn parts_rendered_apart_merge_and_a_checkpoint_resumes_only_its_own_render() {
     }
     let (ok, stderr) = strata(&["merge", &out("b.strata"), &out("a.strata"), "-o", &out("merged.exr")]);
     assert!(ok && stderr.contains("samples 0..24"), "{stderr}");
+    assert_eq!(exr_attribute(&dir.join("b.exr"), "strata:samples").as_deref(), Some("10..24"));
+    assert_eq!(exr_attribute(&dir.join("merged.exr"), "strata:samples").as_deref(), Some("0..24"));
+    assert_eq!(exr_attribute(&dir.join("merged.exr"), "strata:spp").as_deref(), Some("24"));
     let (ok, stderr) = strata(&[&common[..], &["-o", &out("whole.exr")]].concat());
     assert!(ok, "{stderr}");
     let (merged, whole) = (strata::image::read_exr(&dir.join("merged.exr")).unwrap(), strata::image::read_exr(&dir.join("whole.exr")).unwrap());
