@@ -131,6 +131,9 @@ fn import(bytes: &[u8], path: &Path, camera_name: Option<&str>, shutter: Option<
         if skipped_primitives > 0 {
             let _ = write!(message, " ({skipped_primitives} point or line primitives were skipped)");
         }
+        if degenerate_triangles > 0 {
+            let _ = write!(message, " ({degenerate_triangles} triangles have no area in 32-bit floats once placed: too small, too large, or flattened by their transform)");
+        }
         if !graph.lights.is_empty() {
             let _ = write!(message, " (it holds {} punctual lights but no surfaces)", graph.lights.len());
         }

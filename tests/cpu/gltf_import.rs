@@ -1527,3 +1527,43 @@ fn tangents_are_read_from_the_file() {
     }
     assert!(load_sample("BoxTextured/BoxTextured.gltf").scene.triangles.iter().all(|t| t.tangents.is_none()));
 }
+
+/// Numbers a file may hold that are finite but hostile: coordinates near f32's limit (whose
+/// products overflow), subnormal ones, and transforms that flatten the mesh (a zero scale, whose
+/// matrix has no inverse for the normals). Each is an error with a message, or loads and renders
+/// an image without NaN or infinity and without a sample left out.
+#[test]
+fn hostile_numbers_are_refused_or_render_finite_images() {
+    use strata::render::scene_data::SceneData;
+    use strata::render::{Device, RenderSettings, render};
+    let big = 1e38f32;
+    let tiny = 1e-40f32;
+    let cases: Vec<(&str, String)> = vec![
+        ("huge coordinates", triangle_document(&[[0.0, 0.0, 0.0], [big, 0.0, 0.0], [0.0, big, 0.0]], &[0, 1, 2])),
+        ("huge and negative", triangle_document(&[[-big, -big, 0.0], [big, -big, 0.0], [0.0, big, -big]], &[0, 1, 2])),
+        ("subnormal coordinates", triangle_document(&[[0.0, 0.0, 0.0], [tiny, 0.0, 0.0], [0.0, tiny, 0.0]], &[0, 1, 2])),
+        ("a zero scale", replace_once(&triangle_document(&TRIANGLE, &[0, 1, 2]), r#""nodes":[{"mesh":0}]"#, r#""nodes":[{"mesh":0,"scale":[1,0,1]}]"#)),
+        ("an all-zero scale", replace_once(&triangle_document(&TRIANGLE, &[0, 1, 2]), r#""nodes":[{"mesh":0}]"#, r#""nodes":[{"mesh":0,"scale":[0,0,0]}]"#)),
+        ("a singular matrix", replace_once(&triangle_document(&TRIANGLE, &[0, 1, 2]), r#""nodes":[{"mesh":0}]"#, r#""nodes":[{"mesh":0,"matrix":[1,0,0,0, 1,0,0,0, 0,0,1,0, 0,0,0,1]}]"#)),
+        // Beside an ordinary triangle, the hostile one is skipped with a warning that counts it.
+        ("a huge triangle beside an ordinary one", triangle_document(&[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [big, 0.0, 0.0], [0.0, big, 0.0]], &[0, 1, 2, 0, 3, 4])),
+        ("a huge translation", replace_once(&triangle_document(&TRIANGLE, &[0, 1, 2]), r#""nodes":[{"mesh":0}]"#, r#""nodes":[{"mesh":0,"translation":[3e38,0,0]}]"#)),
+    ];
+    for (what, document) in cases {
+        match load_slice(document.as_bytes(), Path::new("hostile.gltf"), None, None) {
+            Err(e) => {
+                let message = e.to_string();
+                assert!(message.contains("hostile.gltf") && message.contains("no area in 32-bit floats"), "{what}: {message}");
+                eprintln!("{what}: refused: {message}");
+            }
+            Ok(loaded) => {
+                let data = SceneData::new(&loaded.scene, 8, 8);
+                let out = render(&data, &RenderSettings { width: 8, height: 8, spp: 4, ..Default::default() }, Device::Cpu, None, |_| {}).unwrap();
+                assert_eq!(out.dropped_samples, 0, "{what}: samples left out");
+                assert!(out.film.iter().all(|p| p.mean.iter().chain(&p.m2).all(|x| x.is_finite())), "{what}: a non-finite pixel");
+                assert!(loaded.warnings.iter().any(|w| w.contains("1 degenerate")), "{what}: {:?}", loaded.warnings);
+                eprintln!("{what}: loaded ({:?}), rendered finite", loaded.warnings);
+            }
+        }
+    }
+}

@@ -4,6 +4,7 @@
 //! Debian machine it installs Mesa's (lavapipe, software Vulkan) when it may, or prints the command.
 
 mod driver;
+mod fuzz;
 mod interop;
 mod peer;
 mod proc;
@@ -50,6 +51,10 @@ COMMANDS:
                          WGSL entry point; needs no GPU).
     gallery [ARGS...]    Release build, then `strata gallery -o out/gallery.png`: one sheet with
                          every sampler (points and periodogram) and every warp side by side.
+    fuzz [--seconds N]   Each cargo-fuzz target of fuzz/ (glTF and GLB import with the BVH build;
+                         the settings file) for N seconds (default 60) from a corpus seeded with
+                         scenes/ and ../shared/gltf-samples; prints the executions, and fails with
+                         the input's path on a crash. Needs nightly and cargo-fuzz.
     help                 This text.
 
 DRIVER CHECK:
@@ -92,6 +97,7 @@ fn main() -> ExitCode {
         "report" => report(&ws, rest),
         "validate-shaders" => validate_shaders(&ws, rest),
         "gallery" => gallery(&ws, rest),
+        "fuzz" => fuzz::run(&ws, rest),
         other => Err(Failure::new(
             format!("unknown command `{other}` (see `cargo xtask help`)"),
             2,
