@@ -197,6 +197,22 @@ impl Wavefront {
         let capacity = queue_capacity as u64;
         let copy = wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST;
         let pixel_count = width * height;
+        // The film is one storage binding: refused, with the sizes, where the adapter's bindings
+        // are smaller (lavapipe's are 128 MiB: about 1.6 M pixels).
+        let limit = device.limits().max_storage_buffer_binding_size as u64;
+        let film_bytes = pixel_count as u64 * size_of::<FilmPixel>() as u64;
+        if film_bytes > limit {
+            let most = limit / size_of::<FilmPixel>() as u64;
+            let side = (most as f64).sqrt() as u64;
+            return Err(GpuError::Device(format!(
+                "a {width}x{height} image needs a film of {} MiB ({} bytes a pixel) in one storage binding, more than the {} MiB {} allows: render at most {:.2} M pixels on this GPU (for example {side}x{side}), or on the CPU with --device cpu",
+                film_bytes >> 20,
+                size_of::<FilmPixel>(),
+                limit >> 20,
+                context.adapter_info.name,
+                most as f64 / 1e6
+            )));
+        }
         let pass_params = uniform_buffer(device, "pass params", bytemuck::bytes_of(&PassParams::default()));
         let queues = zeroed("queue counters", size_of::<QueueCounters>() as u64, copy);
         let rays = zeroed("rays", 2 * capacity * size_of::<RayWorkItem>() as u64, none);

@@ -89,3 +89,19 @@ fn a_resumed_gpu_render_is_the_uninterrupted_render_bit_for_bit() {
     let job = strata::render::job::Job::prepare(None, &strata::render::job::Overrides { width: Some(24), height: Some(16), spp: Some(24), ..Default::default() }).unwrap();
     crate::common::part::check_resume(&job, strata::render::Device::Gpu, Some(&gpu));
 }
+
+/// An image whose film outgrows one storage binding is refused before anything is made, with the
+/// sizes and what to do (where the adapter's bindings are large enough, it renders).
+#[test]
+fn a_film_larger_than_a_binding_is_refused_with_its_sizes() {
+    let Some(gpu) = crate::context() else { return };
+    let side = 2048;
+    let data = strata::render::scene_data::SceneData::new(&strata::scene::load_default(None).unwrap().scene, side, side);
+    let settings = strata::render::RenderSettings { width: side, height: side, spp: 1, ..Default::default() };
+    let needed = (side * side) as u64 * size_of::<strata::gpu::layouts::FilmPixel>() as u64;
+    let result = strata::render::Renderer::new(&data, &settings, strata::render::Device::Gpu, Some(&gpu));
+    if needed > gpu.device.limits().max_storage_buffer_binding_size as u64 {
+        let message = result.err().expect("refused").to_string();
+        assert!(message.contains("320 MiB") && message.contains("--device cpu") && message.contains("2048x2048"), "{message}");
+    }
+}

@@ -35,9 +35,12 @@ pub fn run(ws: &Workspace, user: &[String]) -> Result<(), Failure> {
         let log = String::from_utf8_lossy(&output.stderr);
         let runs = log.lines().rev().find_map(|l| l.strip_prefix("Done ").and_then(|r| r.split(' ').next())).unwrap_or("?");
         if !output.status.success() {
-            let artifact = log.lines().find_map(|l| l.split("Test unit written to ").nth(1)).unwrap_or("(no artifact named)");
             let tail: Vec<&str> = log.lines().rev().take(30).collect::<Vec<_>>().into_iter().rev().collect();
-            return Err(Failure::new(format!("fuzz target {target} found a crash: {artifact}\n{}", tail.join("\n")), 1));
+            let what = match log.lines().find_map(|l| l.split("Test unit written to ").nth(1)) {
+                Some(artifact) => format!("fuzz target {target} found a crash: {artifact}"),
+                None => format!("cargo fuzz run {target} failed"),
+            };
+            return Err(Failure::new(format!("{what}\n{}", tail.join("\n")), 1));
         }
         println!("xtask: fuzz target {target}: {runs} executions in {seconds} s, no crash (corpus {})", corpus.display());
     }
