@@ -131,27 +131,30 @@ fn time_limit_stops_early_and_keeps_the_image() {
 #[test]
 fn ctrl_c_writes_the_image_so_far_and_exits_with_a_status_of_its_own() {
     let dir = temp_dir("interrupt");
-    let exr = dir.join("interrupted.exr");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_strata"))
-        .args(["render", "--device", "cpu", "--spp", "100000000", "--width", "16", "--quiet", "-o", exr.to_str().unwrap()])
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    interrupt(&mut child, 500);
-    let out = child.wait_with_output().unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(130), "{stderr}");
-    assert!(stderr.contains("interrupted") && !stderr.contains("panicked"), "{stderr}");
-    let image = strata::image::read_exr(&exr).unwrap();
-    assert!(image.pixels.iter().flatten().all(|x| x.is_finite()) && image.mean()[0] > 0.0, "the image so far");
-    // The samples per pixel reached, in the EXR's header and in the message.
-    let spp = exr_attribute(&exr, "strata:spp").expect("strata:spp in the EXR header");
-    assert!(stderr.contains(&format!(", {spp} spp,")) && spp.parse::<u32>().is_ok_and(|n| n > 0 && n < 100_000_000), "{spp}: {stderr}");
+    // Ctrl-C, and a batch system's SIGTERM alike.
+    for signal in ["INT", "TERM"] {
+        let exr = dir.join(format!("interrupted-{signal}.exr"));
+        let mut child = Command::new(env!("CARGO_BIN_EXE_strata"))
+            .args(["render", "--device", "cpu", "--spp", "100000000", "--width", "16", "--quiet", "-o", exr.to_str().unwrap()])
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        interrupt(&mut child, signal, 500);
+        let out = child.wait_with_output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(130), "SIG{signal}: {stderr}");
+        assert!(stderr.contains("interrupted") && !stderr.contains("panicked"), "{stderr}");
+        let image = strata::image::read_exr(&exr).unwrap();
+        assert!(image.pixels.iter().flatten().all(|x| x.is_finite()) && image.mean()[0] > 0.0, "the image so far");
+        // The samples per pixel reached, in the EXR's header and in the message.
+        let spp = exr_attribute(&exr, "strata:spp").expect("strata:spp in the EXR header");
+        assert!(stderr.contains(&format!(", {spp} spp,")) && spp.parse::<u32>().is_ok_and(|n| n > 0 && n < 100_000_000), "{spp}: {stderr}");
+    }
 }
 
-/// Sends Ctrl-C (SIGINT) to `child` `after_ms` after it handles SIGINT (signal 2 among the
-/// caught ones in /proc), unless it has exited first.
-fn interrupt(child: &mut std::process::Child, after_ms: u64) {
+/// Sends `signal` (INT: Ctrl-C, TERM) to `child` `after_ms` after it handles SIGINT (signal 2
+/// among the caught ones in /proc; its handler takes SIGTERM too), unless it has exited first.
+fn interrupt(child: &mut std::process::Child, signal: &str, after_ms: u64) {
     let caught = |pid: u32| {
         let status = std::fs::read_to_string(format!("/proc/{pid}/status")).unwrap_or_default();
         status.lines().find_map(|l| l.strip_prefix("SigCgt:")).and_then(|mask| u64::from_str_radix(mask.trim(), 16).ok()).is_some_and(|mask| mask & 2 != 0)
@@ -165,7 +168,7 @@ fn interrupt(child: &mut std::process::Child, after_ms: u64) {
         std::thread::sleep(std::time::Duration::from_millis(10));
     }
     std::thread::sleep(std::time::Duration::from_millis(after_ms));
-    Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    Command::new("kill").args([&format!("-{signal}"), &child.id().to_string()]).status().unwrap();
 }
 
 /// A text attribute of an EXR's first header.
@@ -213,7 +216,7 @@ fn an_interrupted_render_resumes_to_the_uninterrupted_image() {
     let out = |name: &str| dir.join(name).to_str().unwrap().to_string();
     let common = ["render", "--device", "cpu", "--spp", "1024", "--width", "32", "--height", "32", "--quiet"];
     let mut child = Command::new(env!("CARGO_BIN_EXE_strata")).args(common).args(["--checkpoint-every", "1000", "-o", &out("cut.exr")]).stderr(std::process::Stdio::piped()).spawn().unwrap();
-    interrupt(&mut child, 300);
+    interrupt(&mut child, "INT", 300);
     let status = child.wait().unwrap();
     assert!(matches!(status.code(), Some(0 | 130)), "{status:?}");
     let (ok, stderr) = strata(&[&common[..], &["--resume", &out("cut.strata"), "-o", &out("resumed.exr")]].concat());
