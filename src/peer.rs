@@ -62,6 +62,7 @@ pub fn export_mitsuba(scene: &Scene, request: &PeerRender, dir: &Path) -> Result
     if !scene.lights.is_empty() || scene.environment != glam::Vec3::ZERO {
         return Err(format!("{}: only area lights carry over to Mitsuba (the scene has punctual lights or an environment)", scene.name));
     }
+    let vector = |v: glam::Vec3| format!("[{}, {}, {}]", v.x, v.y, v.z);
     let mut shapes = String::new();
     for (index, material) in scene.materials.iter().enumerate() {
         let triangles: Vec<_> = scene.triangles.iter().filter(|t| t.material as usize == index).collect();
@@ -82,16 +83,15 @@ pub fn export_mitsuba(scene: &Scene, request: &PeerRender, dir: &Path) -> Result
             let _ = writeln!(ply, "3 {} {} {}", 3 * i, 3 * i + 1, 3 * i + 2);
         }
         std::fs::write(dir.join(&file), ply).map_err(|e| format!("{}: {e}", dir.join(&file).display()))?;
-        let rgb = |v: glam::Vec3| format!("[{}, {}, {}]", v.x, v.y, v.z);
         let emitter = if material.emission != glam::Vec3::ZERO {
-            format!(", 'emitter': {{'type': 'area', 'radiance': {{'type': 'rgb', 'value': {}}}}}", rgb(material.emission))
+            format!(", 'emitter': {{'type': 'area', 'radiance': {{'type': 'rgb', 'value': {}}}}}", vector(material.emission))
         } else {
             String::new()
         };
         let _ = writeln!(
             shapes,
             "    'material{index}': {{'type': 'ply', 'filename': os.path.join(here, '{file}'), 'face_normals': True, 'bsdf': {{'type': 'twosided', 'bsdf': {{'type': 'diffuse', 'reflectance': {{'type': 'rgb', 'value': {}}}}}}}{emitter}}},",
-            rgb(material.base_color)
+            vector(material.base_color)
         );
     }
     let c = &scene.camera;
@@ -149,9 +149,9 @@ for variant in {variants:?}:
         depth = request.max_depth,
         mitsuba_depth = request.max_depth + 1,
         fov = c.yfov.to_degrees(),
-        origin = format!("[{}, {}, {}]", c.position.x, c.position.y, c.position.z),
-        target = format!("[{}, {}, {}]", target.x, target.y, target.z),
-        up = format!("[{}, {}, {}]", c.up.x, c.up.y, c.up.z),
+        origin = vector(c.position),
+        target = vector(target),
+        up = vector(c.up),
         width = request.width,
         height = request.height,
         spps = request.spp,

@@ -199,7 +199,7 @@ impl Wavefront {
         let pixel_count = width * height;
         // The film is one storage binding: refused, with the sizes, where the adapter's bindings
         // are smaller (lavapipe's are 128 MiB: about 1.6 M pixels).
-        let limit = device.limits().max_storage_buffer_binding_size as u64;
+        let limit = device.limits().max_storage_buffer_binding_size;
         let film_bytes = pixel_count as u64 * size_of::<FilmPixel>() as u64;
         if film_bytes > limit {
             let most = limit / size_of::<FilmPixel>() as u64;

@@ -16,6 +16,7 @@ mod hard_triangles;
 mod hard_warps;
 mod layouts;
 mod part;
+mod peer;
 mod render;
 mod report;
 mod rng;

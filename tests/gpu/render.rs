@@ -100,7 +100,7 @@ fn a_film_larger_than_a_binding_is_refused_with_its_sizes() {
     let settings = strata::render::RenderSettings { width: side, height: side, spp: 1, ..Default::default() };
     let needed = (side * side) as u64 * size_of::<strata::gpu::layouts::FilmPixel>() as u64;
     let result = strata::render::Renderer::new(&data, &settings, strata::render::Device::Gpu, Some(&gpu));
-    if needed > gpu.device.limits().max_storage_buffer_binding_size as u64 {
+    if needed > gpu.device.limits().max_storage_buffer_binding_size {
         let message = result.err().expect("refused").to_string();
         assert!(message.contains("320 MiB") && message.contains("--device cpu") && message.contains("2048x2048"), "{message}");
     }
