@@ -689,7 +689,12 @@ fn read_animations(
     for animation in document.animations() {
         for channel in animation.channels() {
             let label = format!("animation {} channel {}", animation.index(), channel.index());
-            let property = channel.target().property();
+            // The gltf crate's validation passes unknown target paths and interpolations, and
+            // its accessors unwrap them: they are read from the JSON here.
+            let json = &document.as_json().animations[animation.index()];
+            let Checked::Valid(property) = json.channels[channel.index()].target.path else {
+                return Err(format!("{label}: the target path is not one glTF knows (translation, rotation, scale or weights)"));
+            };
             if property == gltf::animation::Property::MorphTargetWeights {
                 morphs += 1;
                 continue;
@@ -702,10 +707,11 @@ fn read_animations(
             if output.data_type() != DataType::F32 && !output.normalized() {
                 return Err(format!("{label} output: integer rotations must be normalized"));
             }
-            let interpolation = match sampler.interpolation() {
-                gltf::animation::Interpolation::Step => Interpolation::Step,
-                gltf::animation::Interpolation::Linear => Interpolation::Linear,
-                gltf::animation::Interpolation::CubicSpline => Interpolation::CubicSpline,
+            let interpolation = match json.samplers.get(sampler.index()).map(|s| s.interpolation) {
+                Some(Checked::Valid(gltf::animation::Interpolation::Step)) => Interpolation::Step,
+                Some(Checked::Valid(gltf::animation::Interpolation::Linear)) => Interpolation::Linear,
+                Some(Checked::Valid(gltf::animation::Interpolation::CubicSpline)) => Interpolation::CubicSpline,
+                _ => return Err(format!("{label}: the sampler's interpolation is not one glTF knows (STEP, LINEAR or CUBICSPLINE)")),
             };
             let per_key = if interpolation == Interpolation::CubicSpline { 3 } else { 1 };
             let reader = channel.reader(|buffer| buffers.get(buffer.index()).map(|data| data.0.as_slice()));

@@ -1567,3 +1567,30 @@ fn hostile_numbers_are_refused_or_render_finite_images() {
         }
     }
 }
+
+/// Every input in tests/fuzz-found once crashed the importer: each must now load or be an error
+/// (with a shutter open, as the fuzz target loads them), and the ones listed name their cause.
+#[test]
+fn inputs_the_fuzzer_found_are_errors_not_panics() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fuzz-found");
+    let causes = [("animation-target-path.glb", "target path"), ("animation-interpolation.glb", "interpolation")];
+    let mut seen = 0;
+    for entry in std::fs::read_dir(&dir).unwrap().flatten() {
+        let path = entry.path();
+        if path.extension().is_none_or(|e| e == "md") {
+            continue;
+        }
+        seen += 1;
+        let bytes = std::fs::read(&path).unwrap();
+        // Posed with a shutter, as the fuzz target does: the animations are read only then.
+        let shutter = strata::scene::Shutter { open: 0.0, close: 1.0, segments: 2 };
+        let result = std::panic::catch_unwind(|| load_slice(&bytes, &path, None, Some(shutter)).map(|_| ()));
+        let outcome = result.unwrap_or_else(|_| panic!("{} panics", path.display()));
+        let name = path.file_name().unwrap().to_str().unwrap();
+        if let Some((_, cause)) = causes.iter().find(|(file, _)| *file == name) {
+            let message = outcome.expect_err("an error").to_string();
+            assert!(message.contains(cause) && message.contains(name), "{name}: {message}");
+        }
+    }
+    assert!(seen >= causes.len(), "the inputs are in {}", dir.display());
+}
