@@ -182,7 +182,7 @@ impl EffectCost {
 }
 
 /// The effect-cost table of one scene on one device: each variant of
-/// `effects::effect_comparisons` rendered once, with the independent sampler (whose samples
+/// `effects::effect_comparisons` rendered (twice for its time), with the independent sampler (whose samples
 /// `relative_variance` assumes), a pinhole and the box filter unless the effect is the lens.
 fn effect_costs(job: &Job, scene: &str, device: Device, settings: &ReportSettings, context: Option<&GpuContext>) -> Result<Vec<EffectCost>, String> {
     let (mut variants, comparisons) = crate::effects::effect_comparisons(&job.scene, settings.width, settings.height, job.settings.max_depth);
@@ -197,8 +197,12 @@ fn effect_costs(job: &Job, scene: &str, device: Device, settings: &ReportSetting
             profile_stages: gpu.is_some_and(|c| c.has_timestamps()),
             ..job.settings.clone()
         };
+        // Timed twice, the faster kept: one render is a few hundred milliseconds, which anything
+        // else the machine does can stretch.
         let out = render::render(&variant.data, &run, device, gpu, |_| {}).map_err(|e| e.to_string())?;
-        measured.push((crate::effects::seconds_per_sample(&out), relative_variance(&out.film), out.device_name));
+        let again = render::render(&variant.data, &run, device, gpu, |_| {}).map_err(|e| e.to_string())?;
+        let seconds = crate::effects::seconds_per_sample(&out).min(crate::effects::seconds_per_sample(&again));
+        measured.push((seconds, relative_variance(&out.film), out.device_name));
     }
     Ok(comparisons
         .into_iter()
