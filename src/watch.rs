@@ -75,7 +75,8 @@ impl Pending {
     }
 }
 
-/// The files a session watches: the shader folder, and the scene's files (settings and glTF).
+/// The files a session watches: the shader folder, and the scene's files (settings, glTF, and
+/// the glTF's buffers and images).
 struct Watched {
     shaders: PathBuf,
     scene_files: Vec<PathBuf>,
@@ -237,10 +238,12 @@ fn prepare(settings: &WatchSettings, report: &mut impl FnMut(WatchEvent)) -> Res
     Ok(job)
 }
 
-/// Watches the folders of the scene's files (editors replace a file by renaming another over
-/// it, which a watch on the file itself would lose).
+/// Watches the folders of the scene's files: the settings file, the glTF file and the buffers
+/// and images it names (editors replace a file by renaming another over it, which a watch on
+/// the file itself would lose).
 fn watch_scene(watcher: &mut impl Watcher, watched: &mut Watched, settings: &WatchSettings, scene_path: Option<&Path>) -> Result<(), String> {
-    let files: BTreeSet<PathBuf> = settings.scene.as_deref().into_iter().chain(scene_path).map(absolute).collect();
+    let external = scene_path.map(crate::scene::gltf::external_files).unwrap_or_default();
+    let files: BTreeSet<PathBuf> = settings.scene.as_deref().into_iter().chain(scene_path).chain(external.iter().map(PathBuf::as_path)).map(absolute).collect();
     for folder in files.iter().filter_map(|f| f.parent()).collect::<BTreeSet<_>>() {
         watcher.watch(folder, notify::RecursiveMode::NonRecursive).map_err(|e| format!("{}: cannot watch: {e}", folder.display()))?;
     }

@@ -66,6 +66,18 @@ pub fn load_file(
     load_slice(&bytes, path, camera, shutter)
 }
 
+/// The files a .gltf file reads besides itself: its buffers' and images' relative URIs (not
+/// data: URIs), resolved against its folder. Empty for a .glb or a file that does not parse (the
+/// load reports what is wrong with it).
+pub fn external_files(path: &Path) -> Vec<PathBuf> {
+    let Ok(bytes) = std::fs::read(path) else { return Vec::new() };
+    let Ok(gltf) = gltf::Gltf::from_slice_without_validation(&bytes) else { return Vec::new() };
+    let json = gltf.document.as_json();
+    let folder = path.parent().unwrap_or(Path::new(""));
+    let uris = json.buffers.iter().filter_map(|b| b.uri.as_deref()).chain(json.images.iter().filter_map(|i| i.uri.as_deref()));
+    uris.filter(|uri| !uri.starts_with("data:") && !uri.contains("://")).map(|uri| folder.join(String::from_utf8_lossy(&percent_decode(uri)).into_owned())).collect()
+}
+
 /// Loads a .gltf or .glb held in memory. `path` names the file in messages and its folder is the
 /// base for relative URIs. `camera` selects a camera by its name or its node's name. Without a
 /// shutter the animations are ignored (the rest pose); with one, the scene is posed at shutter

@@ -1594,3 +1594,15 @@ fn inputs_the_fuzzer_found_are_errors_not_panics() {
     }
     assert!(seen >= causes.len(), "the inputs are in {}", dir.display());
 }
+
+/// What `--watch` watches of a scene besides its file: the buffers and images it names by
+/// relative URI, and nothing embedded.
+#[test]
+fn a_gltf_names_its_external_files() {
+    let samples = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/gltf-samples");
+    let folder = samples.join("EmissiveStrengthTest");
+    let files = strata::scene::gltf::external_files(&folder.join("EmissiveStrengthTest.gltf"));
+    assert_eq!(files, [folder.join("EmissiveStrengthTest.bin"), folder.join("PlainGrid.png")]);
+    assert!(files.iter().all(|f| f.exists()));
+    assert!(strata::scene::gltf::external_files(&samples.join("Box/Box.gltf")).is_empty(), "Box embeds its buffer");
+}
