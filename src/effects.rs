@@ -7,11 +7,13 @@ use crate::render::scene_data::SceneData;
 use crate::render::RenderOutput;
 use crate::scene::{AlphaMode, Material, PunctualLight, PunctualLightKind, Scene};
 use glam::{Vec2, Vec3};
+use std::rc::Rc;
 
-/// One variant: what it is, its scene data, and the path depth it renders at.
+/// One variant: what it is, its scene data (shared by variants that differ only in depth), and
+/// the path depth it renders at. The data samples independently (`SceneData`'s default).
 pub struct Variant {
     pub name: String,
-    pub data: SceneData,
+    pub data: Rc<SceneData>,
     pub max_depth: u32,
 }
 
@@ -49,10 +51,15 @@ fn inside(scene: &Scene) -> impl Fn(&crate::scene::Triangle) -> bool {
     move |t| !any || t.positions.iter().all(|&p| strictly(p))
 }
 
-/// What moves for motion blur: the triangles `inside` the scene, sliding by 5% of its size.
-pub fn with_moving_contents(scene: &Scene) -> Scene {
+/// How far what moves for motion blur slides while the shutter is open: 5% of the scene's size.
+fn slide(scene: &Scene) -> Vec3 {
     let (lo, hi) = scene.bounds();
-    with_motion(scene, Vec3::X * 0.05 * (hi - lo).max_element(), inside(scene))
+    Vec3::X * 0.05 * (hi - lo).max_element()
+}
+
+/// What moves for motion blur: the triangles `inside` the scene, sliding.
+pub fn with_moving_contents(scene: &Scene) -> Scene {
+    with_motion(scene, slide(scene), inside(scene))
 }
 
 /// Hard shadows: each emitting triangle replaced by a delta light just off its centre (along
@@ -135,7 +142,7 @@ pub struct Comparison {
 /// against k, up to `depth`). The variants are rendered once each; the plain scene at `depth` is
 /// the first.
 pub fn effect_comparisons(scene: &Scene, width: u32, height: u32, depth: u32) -> (Vec<Variant>, Vec<Comparison>) {
-    let variant = |name: &str, data: SceneData, max_depth: u32| Variant { name: name.into(), data, max_depth };
+    let variant = |name: &str, data: SceneData, max_depth: u32| Variant { name: name.into(), data: Rc::new(data), max_depth };
     let moving = with_moving_contents(scene);
     let moving_count = moving.triangles.iter().filter(|t| !t.motion.is_empty()).count();
     let mut variants = vec![
@@ -154,7 +161,7 @@ pub fn effect_comparisons(scene: &Scene, width: u32, height: u32, depth: u32) ->
     }
     let first_depth = variants.len();
     for k in 1..depth {
-        variants.push(variant(&format!("depth {k}"), plain(scene, width, height), k));
+        variants.push(Variant { name: format!("depth {k}"), data: variants[0].data.clone(), max_depth: k });
         let shallow = first_depth + k as usize - 1;
         let deeper = if k + 1 == depth { 0 } else { shallow + 1 };
         comparisons.push(compare(format!("bounce {} (depth {k} to {})", k + 1, k + 1), deeper, shallow));
@@ -166,22 +173,23 @@ pub fn effect_comparisons(scene: &Scene, width: u32, height: u32, depth: u32) ->
 /// shows the run-to-run spread): lens, filters, many lights, motion blur, glossy materials,
 /// alpha tests, textures with and without mipmaps, and shallower paths.
 pub fn bench_variants(scene: &Scene, width: u32, height: u32, depth: u32) -> Vec<Variant> {
-    let variant = |name: String, data: SceneData, max_depth: u32| Variant { name, data, max_depth };
+    let variant = |name: String, data: SceneData, max_depth: u32| Variant { name, data: Rc::new(data), max_depth };
     let mut variants = vec![variant(format!("plain (depth {depth})"), plain(scene, width, height), depth)];
+    let plain_data = variants[0].data.clone();
+    let shared = |name: String, max_depth: u32| Variant { name, data: plain_data.clone(), max_depth };
     variants.push(variant("depth of field".into(), with_lens(scene, width, height), depth));
     for kind in [FilterKind::Tent, FilterKind::Gaussian, FilterKind::Mitchell, FilterKind::Lanczos] {
         let mut data = plain(scene, width, height);
         data.set_filter(kind, kind.default_radius());
         variants.push(variant(format!("{} filter", kind.name()), data, depth));
     }
-    let lights = plain(scene, width, height).lights.len();
+    let lights = plain_data.lights.len();
     let split = SceneData::new(&split_emitters(scene, 3), width, height);
     variants.push(variant(format!("{} lights in place of {lights}", split.lights.len()), split, depth));
     let blocks = with_moving_contents(scene);
     let moving = blocks.triangles.iter().filter(|t| !t.motion.is_empty()).count();
     variants.push(variant(format!("motion blur ({moving} triangles slide)"), SceneData::new(&blocks, width, height), depth));
-    let (lo, hi) = scene.bounds();
-    let everything = with_motion(scene, Vec3::X * 0.05 * (hi - lo).max_element(), |_| true);
+    let everything = with_motion(scene, slide(scene), |_| true);
     variants.push(variant(format!("motion blur (all {} triangles slide)", everything.triangles.len()), SceneData::new(&everything, width, height), depth));
     variants.push(variant("hard shadows: point lights in place of area lights".into(), SceneData::new(&with_point_lights(scene), width, height), depth));
     let mut glossy = scene.clone();
@@ -209,9 +217,9 @@ pub fn bench_variants(scene: &Scene, width: u32, height: u32, depth: u32) -> Vec
     finest.mipmaps = false;
     variants.push(variant("textures: the same at the finest level".into(), finest, depth));
     for k in 1..depth {
-        variants.push(variant(format!("depth {k}"), plain(scene, width, height), k));
+        variants.push(shared(format!("depth {k}"), k));
     }
-    variants.push(variant(format!("plain (depth {depth}), again"), plain(scene, width, height), depth));
+    variants.push(shared(format!("plain (depth {depth}), again"), depth));
     variants
 }
 

@@ -182,14 +182,19 @@ impl EffectCost {
 }
 
 /// The effect-cost table of one scene on one device: each variant of
-/// `effects::effect_comparisons` rendered (twice for its time), with the independent sampler (whose samples
+/// `effects::effect_comparisons` rendered (twice for its time), with the independent sampler (`SceneData`'s default, whose samples
 /// `relative_variance` assumes), a pinhole and the box filter unless the effect is the lens.
-fn effect_costs(job: &Job, scene: &str, device: Device, settings: &ReportSettings, context: Option<&GpuContext>) -> Result<Vec<EffectCost>, String> {
-    let (mut variants, comparisons) = crate::effects::effect_comparisons(&job.scene, settings.width, settings.height, job.settings.max_depth);
+fn effect_costs(
+    job: &Job,
+    (variants, comparisons): &(Vec<crate::effects::Variant>, Vec<crate::effects::Comparison>),
+    scene: &str,
+    device: Device,
+    settings: &ReportSettings,
+    context: Option<&GpuContext>,
+) -> Result<Vec<EffectCost>, String> {
     let gpu = if device == Device::Gpu { context } else { None };
     let mut measured = Vec::new();
-    for variant in &mut variants {
-        variant.data.sampler = SamplerData::new(SamplerKind::Independent, settings.effect_spp, job.settings.seed).0;
+    for variant in variants {
         let run = RenderSettings {
             spp: settings.effect_spp,
             max_depth: variant.max_depth,
@@ -205,12 +210,12 @@ fn effect_costs(job: &Job, scene: &str, device: Device, settings: &ReportSetting
         measured.push((seconds, relative_variance(&out.film), out.device_name));
     }
     Ok(comparisons
-        .into_iter()
+        .iter()
         .map(|c| EffectCost {
             scene: scene.into(),
             device,
             adapter: measured[c.with].2.clone(),
-            effect: c.effect,
+            effect: c.effect.clone(),
             spp: settings.effect_spp,
             seconds: [measured[c.with].0, measured[c.without].0],
             variance: [measured[c.with].1, measured[c.without].1],
@@ -537,14 +542,16 @@ pub fn run(settings: &ReportSettings, context: Option<&GpuContext>) -> Result<Ve
             .flat_map(|&sampler| unique([1, middle_rung, last_rung].into_iter()).into_iter().map(move |spp| (sampler, spp)))
             .map(|(sampler, spp)| Thumbnail { scene: name.clone(), configuration: Configuration { device: settings.devices[0], sampler, mode: AdaptiveMode::Off }, spp, file: None })
             .collect();
+        // The effect variants, built once for every device.
+        let effect_variants = (settings.effect_spp > 0).then(|| crate::effects::effect_comparisons(&job.scene, settings.width, settings.height, job.settings.max_depth));
         for &device in &settings.devices {
             let uniform = settings.samplers.iter().map(|&sampler| Configuration { device, sampler, mode: AdaptiveMode::Off });
             let adaptive = settings.modes.iter().filter(|&&m| m != AdaptiveMode::Off).map(|&mode| Configuration { device, sampler: SamplerKind::Independent, mode });
             for configuration in uniform.chain(adaptive).collect::<Vec<_>>() {
                 rows.extend(ladder(&mut job, &reference, configuration, settings, context, &name, &mut wanted, &mut diagnostics)?);
             }
-            if settings.effect_spp > 0 {
-                costs.extend(effect_costs(&job, &name, device, settings, context)?);
+            if let Some(variants) = &effect_variants {
+                costs.extend(effect_costs(&job, variants, &name, device, settings, context)?);
             }
         }
         let shown: Vec<_> = wanted.into_iter().filter_map(|t| t.file.map(|f| (t.configuration, t.spp, f))).collect();
