@@ -165,7 +165,8 @@ pub fn run(settings: &WatchSettings, context: Option<&GpuContext>, stop: &Atomic
             }
         }
         // A burst of events is one change: wait it out (the render pauses at most QUIET).
-        if let Some(wait) = pending.wait(Instant::now())
+        let wait = pending.wait(Instant::now());
+        if let Some(wait) = wait
             && !wait.is_zero()
         {
             if let Ok(Ok(event)) = events.recv_timeout(wait) {
@@ -173,7 +174,7 @@ pub fn run(settings: &WatchSettings, context: Option<&GpuContext>, stop: &Atomic
             }
             continue;
         }
-        if pending.wait(Instant::now()).is_some() {
+        if wait.is_some() {
             let Pending { shaders: changed, scene, .. } = std::mem::take(&mut pending);
             let reload_start = Instant::now();
             if scene {

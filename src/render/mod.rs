@@ -186,9 +186,9 @@ impl Driver {
     }
 
     fn progress(&self, settings: &RenderSettings, start: Instant) -> Progress {
-        let pixels = (settings.width * settings.height) as f64;
-        let convergence = self.decision.as_ref().map(|d| Convergence { converged: d.converged as f64 / pixels, worst: d.worst });
-        Progress { passes: self.passes, spp: self.spp, target_spp: settings.spp, pixels: settings.width * settings.height, elapsed: start.elapsed(), convergence }
+        let pixels = settings.width * settings.height;
+        let convergence = self.decision.as_ref().map(|d| Convergence { converged: d.converged as f64 / pixels as f64, worst: d.worst });
+        Progress { passes: self.passes, spp: self.spp, target_spp: settings.spp, pixels, elapsed: start.elapsed(), convergence }
     }
 }
 
