@@ -808,14 +808,11 @@ fn bench_peer_error(context: &GpuContext, scene: &scene::Scene, settings: &Rende
     let base = RenderSettings { width: size, height: size, ..settings.clone() };
     let request = strata::peer::PeerRender { width: size, height: size, max_depth: settings.max_depth, spp: ladder.clone(), variants: vec!["llvm_ad_rgb".into()] };
     let (peer, dir) = run_peer(scene, &request, python)?;
-    let with_sampler = |kind: SamplerKind, spp: u32| {
-        let mut data = SceneData::new(scene, size, size);
-        data.sampler = SamplerData::new(kind, spp, 0).0;
-        data
-    };
+    // One scene, its sampler set for each render (SceneData's default: independent).
+    let mut data = SceneData::new(scene, size, size);
     let reference_spp = 2048;
     let reference_run = RenderSettings { spp: reference_spp, seed: 77, ..base.clone() };
-    let out = render::render(&with_sampler(SamplerKind::Independent, reference_spp), &reference_run, Device::Cpu, None, |_| {}).map_err(|e| e.to_string())?;
+    let out = render::render(&data, &reference_run, Device::Cpu, None, |_| {}).map_err(|e| e.to_string())?;
     let reference = Reference::from_render(&out, String::new());
     // (seconds, relMSE) of each render of a configuration.
     let mut curves: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
@@ -837,11 +834,16 @@ fn bench_peer_error(context: &GpuContext, scene: &scene::Scene, settings: &Rende
         Ok((seconds, errors(&renderer.finish().map_err(|e| e.to_string())?.film, &reference).relmse))
     };
     for kind in [SamplerKind::Independent, SamplerKind::Sobol] {
-        let points = ladder.iter().map(|&spp| passes(&with_sampler(kind, spp), &RenderSettings { spp, ..base.clone() })).collect::<Result<Vec<_>, _>>()?;
+        let mut points = Vec::new();
+        for &spp in &ladder {
+            data.sampler = SamplerData::new(kind, spp, 0).0;
+            points.push(passes(&data, &RenderSettings { spp, ..base.clone() })?);
+        }
         curves.push((format!("Strata GPU, {}", kind.name()), points));
     }
+    data.sampler = SamplerData::new(SamplerKind::Independent, 1024, 0).0;
     let adaptive = |target: f64| RenderSettings { spp: 1024, adaptive: AdaptiveSettings { mode: AdaptiveMode::Rmse, target_error: target, ..AdaptiveSettings::default() }, ..base.clone() };
-    let points = [0.4, 0.2, 0.1, 0.05, 0.025].iter().map(|&t| passes(&with_sampler(SamplerKind::Independent, 1024), &adaptive(t))).collect::<Result<Vec<_>, _>>()?;
+    let points = [0.4, 0.2, 0.1, 0.05, 0.025].iter().map(|&t| passes(&data, &adaptive(t))).collect::<Result<Vec<_>, _>>()?;
     curves.push(("Strata GPU, independent, rmse adaptive".into(), points));
     let targets = [1e-2, 3e-3, 1e-3];
     println!("equal error ({size}x{size}, depth {}; relMSE against {reference_spp} spp of Strata's CPU reference, its variance subtracted; warm times):", settings.max_depth);
