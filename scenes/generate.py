@@ -22,6 +22,8 @@ mixed-difficulty.gltf  A bright wall under a large light beside a dim, shadowed 
                   image, for adaptive sampling (mixed-difficulty.toml; cargo xtask bench).
 slanted-edge.gltf An emitting half-plane, its edge 5 degrees off the vertical, seen head-on: the
                   edge response of each pixel filter.
+thin-light.gltf   A bright bar a tenth of a pixel wide (at 48 x 48), 5 degrees off the vertical,
+                  against black: the thin feature that Whitted's corners miss (thin-light.toml).
 hard/cornell-tiny.gltf   The Cornell box 1e-4 times as large (0.55 mm across), at the origin.
 hard/cornell-huge.gltf   The Cornell box 1e5 times as large (550 km across), moved 1e5 away.
                   Both must render like cornell-box.gltf: no acne, no light leaking into contact
@@ -274,6 +276,21 @@ def slanted_edge():
     return gltf_document(meshes, [grey("emitter", 0, [1, 1, 1])], camera)
 
 
+def thin_light():
+    """A bar 3 mm wide and 2 m long, 5 degrees off the vertical, emitting 20 against black, seen
+    head-on from 10 m through a 2 m wide view: a tenth of a pixel wide at 48 x 48."""
+    a = math.radians(5)
+    across, along = [math.cos(a), math.sin(a), 0], [-math.sin(a), math.cos(a), 0]
+    point = lambda s, t: [s * along[i] + t * across[i] + (0.013, 0, -10)[i] for i in range(3)]
+    half = 0.0015
+    bar = [point(-1.2, -half), point(1.2, -half), point(1.2, half), point(-1.2, half)]
+    meshes = [quads_mesh("bar", 0, [bar], lambda c: [0, 0, 1], scale=1)]
+    camera = {"camera": {"name": "head-on", "type": "perspective",
+                         "perspective": {"yfov": 2 * math.atan(0.1), "aspectRatio": 1.0, "znear": 0.01}},
+              "node": {"name": "camera", "camera": 0}}
+    return gltf_document(meshes, [grey("bar", 0, [1, 1, 1], 20.0)], camera, ["KHR_materials_emissive_strength"])
+
+
 def exr_zip(data):
     """OpenEXR's ZIP compression of one block: bytes split into even and odd halves, deltas
     (mod 256, offset by 128), then zlib."""
@@ -444,7 +461,7 @@ for name, doc in [("cornell-box", cornell_box()), ("furnace", furnace()),
                   ("soft-shadows", soft_shadows()), ("punctual-lights", punctual_lights()),
                   ("slanted-edge", slanted_edge()), ("environment", environment_scene()),
                   ("motion-blur", motion_blur()), ("materials", materials_scene()),
-                  ("mixed-difficulty", mixed_difficulty()),
+                  ("mixed-difficulty", mixed_difficulty()), ("thin-light", thin_light()),
                   ("hard/cornell-tiny", cornell_box(scale=1e-6)),
                   ("hard/cornell-huge", cornell_box(scale=1e3, offset=(1e5, 1e5, 1e5)))]:
     with open(os.path.join(HERE, name + ".gltf"), "w") as f:

@@ -154,7 +154,10 @@ struct RenderArgs {
     /// each pixel once its confidence interval is narrow enough; `contrast` samples on where the
     /// neighbourhood's contrast exceeds --contrast (Mitchell's two levels); `halves` stops by
     /// Blender Cycles' half-buffer error; `rmse` samples each pixel in proportion to its noise
-    /// until the image's RMSE is --target-error times its mean [default: off].
+    /// until the image's RMSE is --target-error times its mean; `whitted` traces the corners of
+    /// each pixel, --min-spp paths a corner, and splits squares whose corners differ by more
+    /// than --contrast, --split-depth times at most; `kajiya` splits a k-d tree of strata per
+    /// pixel where the variance is, until the interval is within --target-error [default: off].
     #[arg(long, value_enum, value_name = "MODE")]
     adaptive: Option<AdaptiveMode>,
     /// Confidence level of the per-pixel intervals (and of the `error` layer) [default: 0.95].
@@ -173,9 +176,13 @@ struct RenderArgs {
     /// bias the image (it holds half the samples).
     #[arg(long)]
     unbiased: bool,
-    /// The contrast mode's thresholds for red, green and blue [default: 0.4,0.3,0.6 (Mitchell's)].
+    /// The contrast and whitted modes' thresholds for red, green and blue [default: 0.4,0.3,0.6
+    /// (Mitchell's)].
     #[arg(long, value_delimiter = ',', value_name = "R,G,B")]
     contrast: Option<Vec<f64>>,
+    /// The most times the whitted mode splits a pixel's square into four [default: 3].
+    #[arg(long, value_name = "D")]
+    split_depth: Option<u32>,
     /// Per-pixel statistics to add to the EXR as layers: variance (of the mean, per channel),
     /// spp, error (the interval's half-width relative to the mean luminance), comma-separated.
     #[arg(long, value_enum, value_delimiter = ',')]
@@ -381,6 +388,7 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
             Some(&[r, g, b]) => Some([r, g, b]),
             Some(other) => return Err(format!("--contrast takes three thresholds, R,G,B, not {other:?}")),
         },
+        split_depth: args.split_depth,
     };
     let stop = interruptible();
     let shaders = match (&args.shaders, args.watch) {
@@ -459,21 +467,21 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
     if keeps_parts {
         write_part(&renderer)?;
     }
+    let regions = renderer.regions();
     let result = renderer.finish().map_err(|e| e.to_string())?;
     bar.finish_and_clear();
     write_outputs(&result, settings, &args.layers, &output, &png_path)?;
     if args.maps {
-        for note in write_maps(&result, settings, &output)? {
+        for note in write_maps(&result, settings, regions.as_deref(), &output)? {
             eprintln!("{note}");
         }
     }
     let samples = match settings.adaptive.mode {
         AdaptiveMode::Off => format!("{} spp", result.spp),
-        _ => {
-            let taken: u64 = result.film.iter().map(|p| (p.sample_count + p.dropped) as u64).sum();
-            format!("{:.1} spp on average, at most {}", taken as f64 / pixels, result.spp)
-        }
+        // Whitted's corners are shared: paths over pixels, not the pixels' counts summed.
+        _ => format!("{:.1} spp on average, at most {}", result.rays.camera as f64 / pixels, result.spp),
     };
+    let filter = if settings.adaptive.mode.refines() { "pixel-square box" } else { job.data.filter.name() };
     if stop.load(Ordering::Relaxed) {
         eprintln!("interrupted: the image holds what was rendered");
     }
@@ -487,7 +495,7 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
         result.width,
         result.height,
         job.data.sampler.kind.name(),
-        job.data.filter.name(),
+        filter,
         result.passes,
         result.device_name,
         start.elapsed().as_secs_f64()
@@ -624,7 +632,7 @@ fn write_outputs(result: &RenderOutput, settings: &RenderSettings, layers: &[Sta
 
 /// Heat maps beside the image: samples per pixel on a log scale, and the estimated error from 0
 /// to twice the target; what each colour means, as notes.
-fn write_maps(result: &RenderOutput, settings: &RenderSettings, exr: &Path) -> Result<Vec<String>, String> {
+fn write_maps(result: &RenderOutput, settings: &RenderSettings, regions: Option<&[render::refine::Region]>, exr: &Path) -> Result<Vec<String>, String> {
     use strata::image::plot::heat_map;
     let (w, h) = (result.width as usize, result.height as usize);
     let spp: Vec<f64> = result.film.iter().map(|p| p.sample_count as f64).collect();
@@ -636,7 +644,16 @@ fn write_maps(result: &RenderOutput, settings: &RenderSettings, exr: &Path) -> R
     let error: Vec<f64> = result.film.iter().map(|p| render::adaptive::relative_error(p, &mut table)).collect();
     let error_path = exr.with_extension("error.png");
     heat_map(&error, w, h, 0.0, 2.0 * target, false).write_png(&error_path).map_err(|e| e.to_string())?;
-    Ok(vec![
+    let mut notes = Vec::new();
+    if let Some(regions) = regions {
+        let scale = (4096 / w.max(h) as u32).clamp(1, 16);
+        let bytes = render::refine::draw_regions(&result.film, result.width, result.height, regions, scale);
+        let split_path = exr.with_extension("split.png");
+        strata::image::write_png_bytes(&split_path, result.width * scale, result.height * scale, &bytes).map_err(|e| e.to_string())?;
+        let what = if settings.adaptive.mode == AdaptiveMode::Whitted { "squares" } else { "k-d tree leaves" };
+        notes.push(format!("wrote {}: the image {scale} times larger, with the {what} of every pixel outlined ({} in all)", split_path.display(), regions.len()));
+    }
+    Ok(notes.into_iter().chain([
         format!("wrote {}: samples per pixel, {lo} (dark blue) to {hi} (yellow) on a log scale", spp_path.display()),
         format!(
             "wrote {}: the {}% interval's half-width relative to the mean, 0 (dark blue) to {} (yellow, twice the target), grey below two samples",
@@ -644,7 +661,7 @@ fn write_maps(result: &RenderOutput, settings: &RenderSettings, exr: &Path) -> R
             100.0 * settings.adaptive.confidence,
             2.0 * target
         ),
-    ])
+    ]).collect())
 }
 
 fn run_report(args: ReportArgs) -> Result<(), String> {

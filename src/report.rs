@@ -49,13 +49,14 @@ pub struct ReportSettings {
 }
 
 /// The targets an adaptive mode's ladder climbs (relative errors: the interval's half-width for
-/// confidence, the image's RMSE for rmse, Cycles' error for halves).
+/// confidence and kajiya, the image's RMSE for rmse, Cycles' error for halves). Contrast and
+/// whitted climb sample counts (whitted's: paths per corner).
 fn targets(mode: AdaptiveMode) -> &'static [f64] {
     match mode {
-        AdaptiveMode::Confidence => &[0.8, 0.4, 0.2, 0.1, 0.05],
+        AdaptiveMode::Confidence | AdaptiveMode::Kajiya => &[0.8, 0.4, 0.2, 0.1, 0.05],
         AdaptiveMode::Rmse => &[0.4, 0.2, 0.1, 0.05, 0.025],
         AdaptiveMode::Halves => &[0.4, 0.2, 0.1, 0.05, 0.025],
-        AdaptiveMode::Off | AdaptiveMode::Contrast => &[],
+        AdaptiveMode::Off | AdaptiveMode::Contrast | AdaptiveMode::Whitted => &[],
     }
 }
 
@@ -382,7 +383,8 @@ fn ladder(
     let mut diagnosed: Option<(Vec<FilmPixel>, f64, Option<f64>)> = None;
     for (rung, (spp, target)) in rungs.into_iter().enumerate() {
         job.data.sampler = SamplerData::new(configuration.sampler, spp, job.settings.seed).0;
-        let adaptive = AdaptiveSettings { mode: configuration.mode, target_error: target.unwrap_or(job.settings.adaptive.target_error), ..job.settings.adaptive };
+        let min_spp = if configuration.mode == AdaptiveMode::Whitted { spp } else { job.settings.adaptive.min_spp };
+        let adaptive = AdaptiveSettings { mode: configuration.mode, target_error: target.unwrap_or(job.settings.adaptive.target_error), min_spp, ..job.settings.adaptive };
         let gpu = if configuration.device == Device::Gpu { context } else { None };
         let run = RenderSettings { spp, adaptive, profile_stages: gpu.is_some_and(|c| c.has_timestamps()), ..job.settings.clone() };
         let out: RenderOutput = render::render(&job.data, &run, configuration.device, gpu, |_| {}).map_err(|e| e.to_string())?;

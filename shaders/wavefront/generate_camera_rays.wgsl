@@ -1,5 +1,5 @@
 // Stage 1: one camera ray per path of the pass, into ray queue 0: a pixel filter sample about
-// the pixel centre, a lens sample where the camera has a lens, an instant of the shutter where
+// the pixel centre (or a position in a listed sample's region), a lens sample where the camera has a lens, an instant of the shutter where
 // something moves.
 #import "wavefront/state.wgsl"
 #import "lib/camera.wgsl"
@@ -13,8 +13,20 @@ fn generate_camera_rays(@builtin(global_invocation_id) id: vec3u, @builtin(num_w
     }
     let key = path_sample_key(path);
     let pixel = vec2u(key.pixel % pass_params.width, key.pixel / pass_params.width);
-    let pixel_filter = sample_filter(sample_2d(key, DIM_PIXEL));
-    let film_position = vec2f(pixel) + vec2f(0.5) + pixel_filter.offset;
+    let u_pixel = sample_2d(key, DIM_PIXEL);
+    var film_position: vec2f;
+    var filter_weight = 1.0;
+    if pass_params.listed_pixels == LIST_SAMPLES {
+        // Uniform in the listed region, no filter (src/render/refine.rs).
+        let sample = listed_sample(path);
+        let lo = unpack_region_corner(sample.z);
+        let hi = unpack_region_corner(sample.w);
+        film_position = vec2f(pixel) + (lo + u_pixel * (hi - lo));
+    } else {
+        let pixel_filter = sample_filter(u_pixel);
+        film_position = vec2f(pixel) + vec2f(0.5) + pixel_filter.offset;
+        filter_weight = pixel_filter.weight;
+    }
     var u_lens = vec2f(0.5);
     if LENS {
         u_lens = sample_2d(key, DIM_LENS);
@@ -25,5 +37,5 @@ fn generate_camera_rays(@builtin(global_invocation_id) id: vec3u, @builtin(num_w
     }
     let ray = generate_camera_ray(film_position, pass_params.width, pass_params.height, u_lens);
     rays[path] = RayWorkItem(ray.origin, path, ray.direction, 0.0);
-    paths[path] = PathState(vec3f(1.0), pixel_filter.weight, vec3f(0.0), time);
+    paths[path] = PathState(vec3f(1.0), filter_weight, vec3f(0.0), time);
 }

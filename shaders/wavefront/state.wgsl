@@ -19,10 +19,15 @@ struct PassParams {
     // The angle a sample's footprint subtends at the camera (texture mip selection).
     footprint_spread: f32,
     // 0: the batch covers pixels first_pixel .. first_pixel + pixel_count from sample
-    // first_sample on; 1: entries first_pixel .. of `pixel_list` name each pixel and its first
-    // sample (adaptive sampling, src/render/adaptive.rs).
+    // first_sample on; LIST_PIXELS: entries first_pixel .. of `pixel_list` name each pixel and
+    // its first sample (adaptive sampling, src/render/adaptive.rs); LIST_SAMPLES: each path is a
+    // listed sample (`listed_sample`), traced but not accumulated (src/render/refine.rs).
     listed_pixels: u32,
 }
+
+const LIST_PIXELS = 1u;
+const LIST_SAMPLES = 2u;
+const REGION_UNITS = 32768.0;
 
 struct RayWorkItem {
     origin: vec3f,
@@ -77,7 +82,8 @@ struct QueueCounters {
 @group(1) @binding(6) var<storage, read_write> shadow_rays: array<ShadowRayWorkItem>;
 @group(1) @binding(7) var<storage, read_write> paths: array<PathState>;
 @group(1) @binding(8) var<storage, read_write> film: array<FilmPixel>;
-// (pixel, first sample) of the pixels still sampled, when pass_params.listed_pixels is 1.
+// (pixel, first sample) of the pixels still sampled, for LIST_PIXELS; two entries a sample for
+// LIST_SAMPLES.
 @group(1) @binding(9) var<storage, read> pixel_list: array<vec2u>;
 
 // Workgroups are laid out in 2D when a stage needs more than 65535 of them.
@@ -102,13 +108,29 @@ fn path_time(path: u32) -> f32 {
 
 // The batch's pixel `local` and the index of its first sample in this pass.
 fn batch_pixel(local: u32) -> vec2u {
-    if pass_params.listed_pixels != 0u {
+    if pass_params.listed_pixels == LIST_PIXELS {
         return pixel_list[pass_params.first_pixel + local];
     }
     return vec2u(pass_params.first_pixel + local, pass_params.first_sample);
 }
 
+// A LIST_SAMPLES path: (pixel, sample index), then the corners of the region of the pixel's
+// square its position is uniform in, x | y << 16 in 1/REGION_UNITS of a pixel (ListedSample in
+// src/gpu/layouts.rs).
+fn listed_sample(path: u32) -> vec4u {
+    let entry = 2u * (pass_params.first_pixel + path);
+    return vec4u(pixel_list[entry], pixel_list[entry + 1u]);
+}
+
+fn unpack_region_corner(corner: u32) -> vec2f {
+    return vec2f(f32(corner & 0xffffu), f32(corner >> 16u)) / REGION_UNITS;
+}
+
 fn path_sample_key(path: u32) -> SampleKey {
+    if pass_params.listed_pixels == LIST_SAMPLES {
+        let sample = listed_sample(path);
+        return SampleKey(sample.x, sample.y, pass_params.seed);
+    }
     let pixel = batch_pixel(path % pass_params.pixel_count);
     return SampleKey(pixel.x, pixel.y + path / pass_params.pixel_count, pass_params.seed);
 }

@@ -21,7 +21,7 @@ pub mod surface;
 pub mod texture;
 pub mod wavefront;
 
-use crate::gpu::layouts::{FilmPixel, PassParams};
+use crate::gpu::layouts::{FilmPixel, ListedSample, PassParams};
 use crate::render::scene_data::SceneData;
 use glam::Vec3;
 use rayon::prelude::*;
@@ -46,7 +46,7 @@ pub fn render_pass(scene: &SceneData, pass: &PassParams, pixel_list: &[[u32; 2]]
         .map(|(local, pixel)| {
             let mut stats = PassStatistics::default();
             let samples = (0..pass.samples_per_pixel).map(|s| {
-                let (path, counts) = trace_path(scene, pass, local as u32 + s * pass.pixel_count);
+                let (path, counts) = trace_path(scene, pass, local as u32 + s * pass.pixel_count, None);
                 stats.rays += counts;
                 Vec3::from(path.radiance) * path.filter_weight
             });
@@ -69,7 +69,7 @@ fn render_listed_pass(scene: &SceneData, pass: &PassParams, pixels: &[[u32; 2]],
             let mut stats = PassStatistics::default();
             let mut value = film[pixel as usize];
             let samples = (0..own.samples_per_pixel).map(|s| {
-                let (path, counts) = trace_path(scene, &own, s);
+                let (path, counts) = trace_path(scene, &own, s, None);
                 stats.rays += counts;
                 Vec3::from(path.radiance) * path.filter_weight
             });
@@ -83,4 +83,22 @@ fn render_listed_pass(scene: &SceneData, pass: &PassParams, pixels: &[[u32; 2]],
         total.rays += stats.rays;
     }
     total
+}
+
+/// Traces the samples of a list (a `LIST_SAMPLES` batch), each with the sample key of its pixel
+/// and index: its radiance, not accumulated.
+pub fn trace_samples(scene: &SceneData, pass: &PassParams, samples: &[ListedSample]) -> (Vec<Vec3>, RayCounts) {
+    let traced: Vec<(Vec3, RayCounts)> = samples
+        .par_iter()
+        .map(|sample| {
+            let own = PassParams { first_pixel: sample.pixel, pixel_count: 1, first_sample: sample.index, samples_per_pixel: 1, path_count: 1, listed_pixels: 0, ..*pass };
+            let (path, counts) = trace_path(scene, &own, 0, Some(sample));
+            (Vec3::from(path.radiance) * path.filter_weight, counts)
+        })
+        .collect();
+    let mut rays = RayCounts::default();
+    for (_, counts) in &traced {
+        rays += *counts;
+    }
+    (traced.into_iter().map(|(x, _)| x).collect(), rays)
 }

@@ -13,7 +13,7 @@ use super::light::{environment_light_pdf, sample_light, triangle_light_pdf};
 use super::sampler::*;
 use super::sampling::power_heuristic;
 use super::surface::surface_at;
-use crate::gpu::layouts::{FilmPixel, Hit, NO_LIGHT, PassParams, PathState, RayWorkItem, ShadowRayWorkItem};
+use crate::gpu::layouts::{FilmPixel, Hit, ListedSample, NO_LIGHT, PassParams, PathState, RayWorkItem, ShadowRayWorkItem};
 use crate::render::scene_data::SceneData;
 use glam::{Vec2, Vec3};
 
@@ -25,17 +25,28 @@ pub fn path_sample_key(pass: &PassParams, path: u32) -> SampleKey {
     SampleKey { pixel, index: pass.first_sample + path / pass.pixel_count, seed: pass.seed }
 }
 
-pub fn generate_camera_rays(scene: &SceneData, pass: &PassParams, path: u32) -> (RayWorkItem, PathState) {
+/// `listed` is the path's `ListedSample` in a `LIST_SAMPLES` batch (whose `pass` names it as
+/// its one pixel and first sample).
+pub fn generate_camera_rays(scene: &SceneData, pass: &PassParams, path: u32, listed: Option<&ListedSample>) -> (RayWorkItem, PathState) {
     let key = path_sample_key(pass, path);
-    let pixel = (key.pixel % pass.width, key.pixel / pass.width);
-    let filter = sample_filter(scene, sample_2d(&scene.sampler, key, DIM_PIXEL));
-    let film_position = Vec2::new(pixel.0 as f32, pixel.1 as f32) + Vec2::splat(0.5) + filter.offset;
+    let pixel = Vec2::new((key.pixel % pass.width) as f32, (key.pixel / pass.width) as f32);
+    let u_pixel = sample_2d(&scene.sampler, key, DIM_PIXEL);
+    let (film_position, filter_weight) = match listed {
+        Some(sample) => {
+            let (lo, hi) = sample.region();
+            (pixel + (lo + Vec2::from(u_pixel) * (hi - lo)), 1.0)
+        }
+        None => {
+            let filter = sample_filter(scene, u_pixel);
+            (pixel + Vec2::splat(0.5) + filter.offset, filter.weight)
+        }
+    };
     let u_lens = if scene.has_lens() { sample_2d(&scene.sampler, key, DIM_LENS) } else { [0.5, 0.5] };
     let time = if scene.has_motion() { sample_1d(&scene.sampler, key, DIM_TIME) } else { 0.0 };
     let ray = generate_camera_ray(scene, film_position, pass.width, pass.height, u_lens);
     (
         RayWorkItem { origin: ray.origin.to_array(), path, direction: ray.direction.to_array(), bsdf_pdf: 0.0 },
-        PathState { throughput: [1.0; 3], filter_weight: filter.weight, radiance: [0.0; 3], time },
+        PathState { throughput: [1.0; 3], filter_weight, radiance: [0.0; 3], time },
     )
 }
 
@@ -168,8 +179,8 @@ impl std::ops::AddAssign for RayCounts {
 }
 
 /// One whole path through every stage, in the GPU's order.
-pub fn trace_path(scene: &SceneData, pass: &PassParams, path_index: u32) -> (PathState, RayCounts) {
-    let (mut ray, mut path) = generate_camera_rays(scene, pass, path_index);
+pub fn trace_path(scene: &SceneData, pass: &PassParams, path_index: u32, listed: Option<&ListedSample>) -> (PathState, RayCounts) {
+    let (mut ray, mut path) = generate_camera_rays(scene, pass, path_index, listed);
     let mut counts = RayCounts { camera: 1, ..Default::default() };
     let environment_lit = Vec3::from(scene.params.environment) != Vec3::ZERO;
     for depth in 0..=pass.max_depth {

@@ -180,9 +180,43 @@ pub struct PassParams {
     pub queue_capacity: u32,
     /// The angle a sample's footprint subtends at the camera (`SceneData::footprint_spread`).
     pub footprint_spread: f32,
-    /// 1: the batch's pixels are entries first_pixel .. of the pixel list, each (pixel, first
-    /// sample); 0: pixels first_pixel .. from sample first_sample on.
+    /// 1 (`LIST_PIXELS`): the batch's pixels are entries first_pixel .. of the pixel list, each
+    /// (pixel, first sample); 2 (`LIST_SAMPLES`): its paths are the `ListedSample`s first_pixel
+    /// .. of the list, traced but not accumulated; 0: pixels first_pixel .. from sample
+    /// first_sample on.
     pub listed_pixels: u32,
+}
+
+pub const LIST_PIXELS: u32 = 1;
+pub const LIST_SAMPLES: u32 = 2;
+
+/// One path of a `LIST_SAMPLES` batch (`shaders/wavefront/state.wgsl`'s `listed_sample`): a
+/// pixel's sample of the given index, its position uniform in a region of the pixel's square
+/// (the sampler's pixel dimensions mapped into it; a point where the region is empty), with no
+/// reconstruction filter. The region's corners are in 1/REGION_UNITS of a pixel, packed
+/// x | y << 16, and may reach the far edge (REGION_UNITS).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Pod, Zeroable)]
+pub struct ListedSample {
+    pub pixel: u32,
+    pub index: u32,
+    pub lo: u32,
+    pub hi: u32,
+}
+
+pub const REGION_UNITS: u32 = 1 << 15;
+
+impl ListedSample {
+    pub fn new(pixel: u32, index: u32, lo: [u32; 2], hi: [u32; 2]) -> ListedSample {
+        debug_assert!(lo[0] <= hi[0] && lo[1] <= hi[1] && hi[0] <= REGION_UNITS && hi[1] <= REGION_UNITS);
+        ListedSample { pixel, index, lo: lo[0] | lo[1] << 16, hi: hi[0] | hi[1] << 16 }
+    }
+
+    /// The region's corners in pixels, relative to the pixel's lower corner.
+    pub fn region(&self) -> (glam::Vec2, glam::Vec2) {
+        let unpack = |v: u32| glam::Vec2::new((v & 0xffff) as f32, (v >> 16) as f32) / REGION_UNITS as f32;
+        (unpack(self.lo), unpack(self.hi))
+    }
 }
 
 /// `shaders/wavefront/state.wgsl`: a ray to trace for a path (camera ray or BSDF continuation).

@@ -44,6 +44,18 @@ pub enum AdaptiveMode {
     /// Neyman allocation: samples in proportion to each pixel's standard deviation, until the
     /// image's RMSE is the target times its mean luminance.
     Rmse,
+    /// Whitted's recursion: each pixel's corners, its square split in four where they differ
+    /// (deterministic in the pixel position, and biased).
+    Whitted,
+    /// Kajiya's split nodes: a k-d tree of strata per pixel, the leaf of largest variance split.
+    Kajiya,
+}
+
+impl AdaptiveMode {
+    /// Refined in the pixel's square by the host (`refine`), not judged pixel by pixel.
+    pub fn refines(self) -> bool {
+        matches!(self, AdaptiveMode::Whitted | AdaptiveMode::Kajiya)
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -62,8 +74,10 @@ pub struct AdaptiveSettings {
     pub min_spp: u32,
     /// Decide on the samples of even index, output the others.
     pub unbiased: bool,
-    /// The contrast mode's thresholds, red, green, blue.
+    /// The contrast and whitted modes' thresholds, red, green, blue.
     pub contrast: [f64; 3],
+    /// The most times whitted splits a pixel's square in four.
+    pub split_depth: u32,
 }
 
 /// Mitchell's thresholds (1987), set by eye for the eye's sensitivity to each channel.
@@ -71,7 +85,7 @@ pub const MITCHELL_CONTRAST: [f64; 3] = [0.4, 0.3, 0.6];
 
 impl Default for AdaptiveSettings {
     fn default() -> Self {
-        AdaptiveSettings { mode: AdaptiveMode::Off, confidence: 0.95, target_error: 0.02, error_floor: 1e-3, min_spp: 16, unbiased: false, contrast: MITCHELL_CONTRAST }
+        AdaptiveSettings { mode: AdaptiveMode::Off, confidence: 0.95, target_error: 0.02, error_floor: 1e-3, min_spp: 16, unbiased: false, contrast: MITCHELL_CONTRAST, split_depth: 3 }
     }
 }
 
@@ -86,14 +100,20 @@ impl AdaptiveSettings {
         if !(self.error_floor >= 0.0 && self.error_floor.is_finite()) {
             return Err(format!("--error-floor must be 0 or more, not {}", self.error_floor));
         }
-        if self.min_spp < 2 {
-            return Err(format!("--min-spp must be at least 2 (a variance needs two samples), not {}", self.min_spp));
+        if self.min_spp < 2 && !(self.mode == AdaptiveMode::Whitted && self.min_spp == 1) {
+            return Err(format!("--min-spp must be at least 2 (a variance needs two samples; whitted's corners: 1), not {}", self.min_spp));
         }
         if self.unbiased && self.min_spp < 4 {
             return Err(format!("--unbiased decides on half the samples: --min-spp must be at least 4, not {}", self.min_spp));
         }
         if self.unbiased && self.mode == AdaptiveMode::Halves {
             return Err("the halves mode judges each pixel by both halves of its samples: --unbiased does not apply".into());
+        }
+        if self.unbiased && self.mode.refines() {
+            return Err(format!("--unbiased does not apply to the {:?} mode, which places its samples itself", self.mode).to_lowercase());
+        }
+        if self.split_depth > super::whitted::MAX_SPLIT_DEPTH {
+            return Err(format!("--split-depth must be at most {}, not {}", super::whitted::MAX_SPLIT_DEPTH, self.split_depth));
         }
         if !self.contrast.iter().all(|&c| c > 0.0 && c < 1.0) {
             return Err(format!("--contrast thresholds must be between 0 and 1 (exclusive), not {:?}", self.contrast));
@@ -187,7 +207,8 @@ impl Controller {
     pub fn decide(&mut self, film: &[FilmPixel], width: u32, height: u32, max_spp: u32) -> Decision {
         let judged: std::borrow::Cow<[FilmPixel]> = if self.settings.unbiased { film.iter().map(|p| half(p, true)).collect() } else { film.into() };
         let ratios = match self.settings.mode {
-            AdaptiveMode::Off => vec![0.0; film.len()],
+            // The refining modes decide in `refine`, not here.
+            AdaptiveMode::Off | AdaptiveMode::Whitted | AdaptiveMode::Kajiya => vec![0.0; film.len()],
             AdaptiveMode::Confidence => judged.iter().map(|p| self.confidence_ratio(p)).collect(),
             AdaptiveMode::Halves => film.iter().map(|p| halves_error(p) / self.settings.target_error).collect(),
             AdaptiveMode::Rmse => self.neyman_ratios(&judged),

@@ -40,6 +40,7 @@ pub struct Overrides {
     pub min_spp: Option<u32>,
     pub unbiased: bool,
     pub contrast: Option<[f64; 3]>,
+    pub split_depth: Option<u32>,
 }
 
 pub struct Job {
@@ -130,6 +131,7 @@ impl Job {
             min_spp: overrides.min_spp.or(file.min_spp).unwrap_or(defaults.min_spp),
             unbiased: overrides.unbiased || file.unbiased.unwrap_or(defaults.unbiased),
             contrast: overrides.contrast.or(file.contrast).unwrap_or(defaults.contrast),
+            split_depth: overrides.split_depth.or(file.split_depth).unwrap_or(defaults.split_depth),
         };
         let default_spp = if adaptive.mode == AdaptiveMode::Off { DEFAULT_SPP } else { DEFAULT_ADAPTIVE_MAX_SPP };
         let render_settings = RenderSettings {

@@ -7,14 +7,17 @@ pub mod filters;
 pub mod adaptive;
 pub mod confidence;
 pub mod job;
+pub mod kajiya;
 pub mod part;
+pub mod refine;
 pub mod sampler_data;
 pub mod scene_data;
 pub mod wavefront;
+pub mod whitted;
 
 use crate::cpu;
 use crate::cpu::wavefront::RayCounts;
-use crate::gpu::layouts::{FilmPixel, PassParams};
+use crate::gpu::layouts::{FilmPixel, LIST_SAMPLES, ListedSample, PassParams};
 use crate::gpu::shader::ShaderFiles;
 use crate::gpu::{GpuContext, GpuError};
 use adaptive::{AdaptiveMode, AdaptiveSettings};
@@ -157,6 +160,36 @@ impl Backend<'_> {
         }
     }
 
+    /// The radiance of each listed sample (a refining mode's round), in batches of at most
+    /// `capacity` paths.
+    fn trace_samples(&mut self, scene: &SceneData, template: &PassParams, samples: &[ListedSample]) -> Result<Vec<glam::Vec3>, GpuError> {
+        let pass = |count: usize, capacity: u32| PassParams {
+            samples_per_pixel: 1,
+            first_pixel: 0,
+            pixel_count: count as u32,
+            path_count: count as u32,
+            queue_capacity: capacity,
+            listed_pixels: LIST_SAMPLES,
+            ..*template
+        };
+        match self {
+            Backend::Gpu { context, wavefront } => {
+                let mut out = Vec::with_capacity(samples.len());
+                for chunk in samples.chunks(wavefront.queue_capacity as usize) {
+                    wavefront.set_sample_list(context, chunk);
+                    wavefront.submit_batch(context, &pass(chunk.len(), wavefront.queue_capacity))?;
+                    out.extend(wavefront.read_paths(context, chunk.len() as u32)?.iter().map(|p| glam::Vec3::from(p.radiance) * p.filter_weight));
+                }
+                Ok(out)
+            }
+            Backend::Cpu { rays, .. } => {
+                let (values, counts) = cpu::trace_samples(scene, &pass(samples.len(), samples.len() as u32), samples);
+                *rays += counts;
+                Ok(values)
+            }
+        }
+    }
+
     fn set_pixel_list(&self, pixels: &[[u32; 2]]) {
         if let Backend::Gpu { context, wavefront } = self {
             wavefront.set_pixel_list(context, pixels);
@@ -209,6 +242,18 @@ impl RenderSettings {
         }
         if self.max_depth > 1000 {
             return err("--max-depth above 1000 is not useful".into());
+        }
+        let pixels = self.width as u64 * self.height as u64;
+        let tree_bytes = pixels * self.spp as u64 * kajiya::BYTES_PER_SAMPLE;
+        if self.adaptive.mode == AdaptiveMode::Kajiya && tree_bytes > 4 << 30 {
+            return err(format!(
+                "the kajiya mode keeps every sample in its trees ({} bytes each): {}x{} pixels at --spp {} would take {:.1} GiB, more than 4 GiB; lower --spp or the image size",
+                kajiya::BYTES_PER_SAMPLE,
+                self.width,
+                self.height,
+                self.spp,
+                tree_bytes as f64 / (1u64 << 30) as f64
+            ));
         }
         if self.adaptive.mode != AdaptiveMode::Off {
             self.adaptive.check().map_err(RenderError::Settings)?;
@@ -267,6 +312,17 @@ pub struct Renderer<'a, S: Borrow<SceneData>> {
     batch_pixels: u32,
     start: Instant,
     complete: bool,
+    /// Whitted's or Kajiya's refinement, where the mode is one of them.
+    refinement: Option<refine::Refinement>,
+}
+
+fn new_refinement(settings: &RenderSettings) -> Option<refine::Refinement> {
+    let a = settings.adaptive;
+    match a.mode {
+        AdaptiveMode::Whitted => Some(refine::Refinement::Whitted(whitted::Whitted::new(settings.width, settings.height, a.split_depth, a.min_spp, a.contrast))),
+        AdaptiveMode::Kajiya => Some(refine::Refinement::Kajiya(kajiya::Kajiya::new(settings.width, settings.height, a, settings.spp))),
+        _ => None,
+    }
 }
 
 impl<'a, S: Borrow<SceneData>> Renderer<'a, S> {
@@ -296,6 +352,7 @@ impl<'a, S: Borrow<SceneData>> Renderer<'a, S> {
         let [first_sample, end_sample] = settings.range.unwrap_or([0, settings.spp]);
         let uniform_spp = match adaptive.mode {
             AdaptiveMode::Off => end_sample - first_sample,
+            mode if mode.refines() => 0,
             _ => adaptive.min_spp.min(settings.spp),
         };
         let footprint_spread = data.footprint_spread(settings.height, settings.spp);
@@ -318,6 +375,7 @@ impl<'a, S: Borrow<SceneData>> Renderer<'a, S> {
             batch_pixels,
             start,
             complete: false,
+            refinement: new_refinement(settings),
         })
     }
 
@@ -328,6 +386,8 @@ impl<'a, S: Borrow<SceneData>> Renderer<'a, S> {
         let out_of_time = self.settings.time_limit.is_some_and(|limit| state.passes > 0 && self.start.elapsed() + state.last_pass > limit);
         let done = if self.complete || out_of_time {
             true
+        } else if self.refinement.is_some() {
+            !self.refine_pass()?
         } else if self.state.spp < self.uniform_spp {
             self.uniform_pass()?;
             false
@@ -418,6 +478,37 @@ impl<'a, S: Borrow<SceneData>> Renderer<'a, S> {
         Ok(true)
     }
 
+    /// A round of Whitted's or Kajiya's refinement; false when the scheme is done.
+    fn refine_pass(&mut self) -> Result<bool, RenderError> {
+        let pass_start = Instant::now();
+        let Some(refinement) = self.refinement.as_mut() else { return Ok(false) };
+        let scene = self.scene.borrow();
+        let samples = refinement.next_samples(&scene.sampler, self.settings.seed);
+        if samples.is_empty() {
+            return Ok(false);
+        }
+        let values = self.backend.trace_samples(scene, &self.pass_template, &samples)?;
+        refinement.absorb(&values);
+        self.state.camera_rays += samples.len() as u64;
+        self.state.spp = refinement.film().iter().map(|p| p.sample_count + p.dropped).max().unwrap_or(0);
+        self.state.decision = Some(adaptive::Decision { active: Vec::new(), converged: refinement.converged(), worst: 0.0 });
+        self.state.end_pass(pass_start, self.start);
+        Ok(true)
+    }
+
+    /// The film the device holds, or the refinement's estimate.
+    fn current_film(&self) -> Result<Vec<FilmPixel>, GpuError> {
+        match &self.refinement {
+            Some(r) => Ok(r.film()),
+            None => self.backend.film(),
+        }
+    }
+
+    /// Whitted's squares or Kajiya's leaves, where the mode refines.
+    pub fn regions(&self) -> Option<Vec<refine::Region>> {
+        self.refinement.as_ref().map(|r| r.regions())
+    }
+
     pub fn progress(&self) -> Progress {
         self.state.progress(&self.settings, self.start)
     }
@@ -428,7 +519,7 @@ impl<'a, S: Borrow<SceneData>> Renderer<'a, S> {
 
     /// The image so far, as `finish` would output it.
     pub fn film(&self) -> Result<Vec<FilmPixel>, RenderError> {
-        Ok(self.output_film(self.backend.film()?))
+        Ok(self.output_film(self.current_film()?))
     }
 
     /// The image of the samples no decision saw, where `unbiased` asks for it.
@@ -449,7 +540,7 @@ impl<'a, S: Borrow<SceneData>> Renderer<'a, S> {
             end_sample: first_sample + self.state.spp,
             passes: self.state.passes,
         };
-        Ok(part::Part { header, film: self.backend.film()? })
+        Ok(part::Part { header, film: self.current_film()? })
     }
 
     /// Goes on from a checkpoint of this render (same scene, settings and first sample; the
@@ -488,6 +579,7 @@ impl<'a, S: Borrow<SceneData>> Renderer<'a, S> {
         self.controller = adaptive::Controller::new(self.settings.adaptive);
         self.start = Instant::now();
         self.complete = false;
+        self.refinement = new_refinement(&self.settings);
         Ok(())
     }
 
@@ -513,9 +605,9 @@ impl<'a, S: Borrow<SceneData>> Renderer<'a, S> {
                 let counters = wavefront.read_counters(context)?;
                 let join = |v: [u32; 2]| v[0] as u64 | (v[1] as u64) << 32;
                 let rays = RayCounts { camera: camera_rays, extension: join(counters.extension_rays), shadow: join(counters.shadow_rays) };
-                (wavefront.read_film(context)?, rays, wavefront.stage_times())
+                (self.current_film()?, rays, wavefront.stage_times())
             }
-            Backend::Cpu { film, rays } => (film.clone(), *rays, None),
+            Backend::Cpu { rays, .. } => (self.current_film()?, *rays, None),
         };
         let dropped_samples = film.iter().map(|p| p.dropped as u64).sum();
         Ok(RenderOutput {

@@ -128,12 +128,16 @@ pub struct Wavefront {
     constants: Vec<(&'static str, f64)>,
     scene_group: wgpu::BindGroup,
     state_group: wgpu::BindGroup,
+    /// What `state_group` binds, in binding order, to bind again when the list grows.
+    state_layout: wgpu::BindGroupLayout,
+    state_buffers: [wgpu::Buffer; 10],
     dispatch_group: wgpu::BindGroup,
     pass_params: wgpu::Buffer,
     queues: wgpu::Buffer,
     paths: wgpu::Buffer,
     film: wgpu::Buffer,
-    /// (pixel, first sample) of the pixels adaptive sampling still feeds.
+    /// (pixel, first sample) of the pixels adaptive sampling still feeds, or the samples of a
+    /// `LIST_SAMPLES` batch; it grows for the latter.
     pixel_list: wgpu::Buffer,
     dispatch_args: wgpu::Buffer,
     /// Paths one batch can hold.
@@ -224,8 +228,8 @@ impl Wavefront {
         let film = zeroed("film", pixel_count as u64 * size_of::<FilmPixel>() as u64, copy);
         let dispatch_args = zeroed("dispatch arguments", DISPATCH_ARGS_SIZE, wgpu::BufferUsages::INDIRECT | copy);
         let pixel_list = zeroed("pixel list", pixel_count as u64 * 8, copy);
-        let state = [&pass_params, &queues, &rays, &hits, &hit_queue, &escaped_queue, &shadow_rays, &paths, &film, &pixel_list];
-        let state_group = bind_group(device, "wavefront state", &state_layout, &state.map(|b| b.as_entire_binding()));
+        let state_buffers = [&pass_params, &queues, &rays, &hits, &hit_queue, &escaped_queue, &shadow_rays, &paths, &film, &pixel_list].map(|b| b.clone());
+        let state_group = bind_group(device, "wavefront state", &state_layout, &state_buffers.each_ref().map(|b| b.as_entire_binding()));
         let dispatch_group = bind_group(device, "dispatch arguments", &dispatch_layout, &[dispatch_args.as_entire_binding()]);
         context.take_error()?;
         Ok(Wavefront {
@@ -234,6 +238,8 @@ impl Wavefront {
             constants,
             scene_group,
             state_group,
+            state_layout,
+            state_buffers,
             dispatch_group,
             pass_params,
             queues,
@@ -285,9 +291,22 @@ impl Wavefront {
         context.queue.write_buffer(&self.pixel_list, 0, bytemuck::cast_slice(pixels));
     }
 
+    /// The samples that batches with `LIST_SAMPLES` trace (the list grows as needed).
+    pub fn set_sample_list(&mut self, context: &GpuContext, samples: &[ListedSample]) {
+        let bytes: &[u8] = bytemuck::cast_slice(samples);
+        if bytes.len() as u64 > self.pixel_list.size() {
+            let usage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST;
+            self.pixel_list = context.device.create_buffer(&wgpu::BufferDescriptor { label: Some("sample list"), size: bytes.len() as u64, usage, mapped_at_creation: false });
+            self.state_buffers[9] = self.pixel_list.clone();
+            self.state_group = bind_group(&context.device, "wavefront state", &self.state_layout, &self.state_buffers.each_ref().map(|b| b.as_entire_binding()));
+        }
+        context.queue.write_buffer(&self.pixel_list, 0, bytes);
+    }
+
     /// Queues one batch of paths (at most `queue_capacity`) on the GPU; `wait` to finish it.
     pub fn submit_batch(&mut self, context: &GpuContext, pass: &PassParams) -> Result<(), GpuError> {
-        assert!(pass.path_count <= self.queue_capacity && pass.first_pixel + pass.pixel_count <= self.pixel_count);
+        let listed_samples = pass.listed_pixels == LIST_SAMPLES;
+        assert!(pass.path_count <= self.queue_capacity && (listed_samples || pass.first_pixel + pass.pixel_count <= self.pixel_count));
         let queue = &context.queue;
         queue.write_buffer(&self.pass_params, 0, bytemuck::bytes_of(pass));
         // Reset the per-batch counters; the ray statistics after them keep accumulating.
@@ -373,7 +392,9 @@ impl Wavefront {
                 run(&mut cp, Stage::TraceShadowRays, Indirect(DISPATCH_SHADOW));
             }
         }
-        run(&mut cp, Stage::Accumulate, Threads(pass.pixel_count));
+        if pass.listed_pixels != LIST_SAMPLES {
+            run(&mut cp, Stage::Accumulate, Threads(pass.pixel_count));
+        }
         drop(cp);
         if let Some(p) = &mut self.profiler {
             let count = 2 * dispatches.len() as u32;

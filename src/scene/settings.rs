@@ -33,13 +33,14 @@
 //! depth_of_field = true        # false renders a pinhole image whatever the aperture
 //! motion_blur = true
 //! [adaptive]
-//! mode = "confidence"          # off | confidence | contrast | halves
+//! mode = "confidence"          # off | confidence | contrast | halves | rmse | whitted | kajiya
 //! confidence = 0.95
 //! target_error = 0.02          # relative half-width of the interval (halves: Cycles' error)
 //! error_floor = 0.001          # absolute half-width (luminance) enough for dark pixels
 //! min_spp = 16
 //! unbiased = false             # decide on the even samples, output the odd ones
-//! contrast = [0.4, 0.3, 0.6]   # per-channel thresholds of the contrast mode
+//! contrast = [0.4, 0.3, 0.6]   # per-channel thresholds of the contrast and whitted modes
+//! split_depth = 3              # the most times whitted splits a pixel's square in four
 //! [reference]
 //! analytic = "furnace"         # the report's reference is the exact answer, not a render
 //! ```
@@ -165,6 +166,7 @@ pub struct AdaptiveSettingsFile {
     pub min_spp: Option<u32>,
     pub unbiased: Option<bool>,
     pub contrast: Option<[f64; 3]>,
+    pub split_depth: Option<u32>,
 }
 
 impl Settings {

@@ -7,6 +7,7 @@ pub mod chi2;
 pub mod effects;
 pub mod hard;
 pub mod part;
+pub mod refine;
 pub mod warps;
 
 use glam::Vec3;
@@ -51,7 +52,7 @@ pub fn whole_image_pass(width: u32, height: u32, spp: u32, first_sample: u32, ma
 /// Radiance of every path of a batch on the CPU reference, in path order.
 pub fn cpu_path_radiance(scene: &SceneData, pass: &PassParams) -> Vec<Vec3> {
     use rayon::prelude::*;
-    (0..pass.path_count).into_par_iter().map(|i| Vec3::from(trace_path(scene, pass, i).0.radiance)).collect()
+    (0..pass.path_count).into_par_iter().map(|i| Vec3::from(trace_path(scene, pass, i, None).0.radiance)).collect()
 }
 
 /// Mean and standard error of the mean, per channel, in f64.

@@ -17,6 +17,7 @@ mod hard_warps;
 mod layouts;
 mod part;
 mod peer;
+mod refine;
 mod render;
 mod report;
 mod rng;

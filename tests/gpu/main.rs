@@ -13,6 +13,7 @@ mod hard_distributions;
 mod hard_platform;
 mod hard_self_intersection;
 mod hard_triangles;
+mod refine;
 mod render;
 mod report;
 mod warps;

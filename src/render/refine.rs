@@ -1,0 +1,122 @@
+//! Adaptive refinement in the pixel's square, driven by the host between passes: Whitted's
+//! recursion (`whitted`) and Kajiya's split nodes (`kajiya`). Each round the scheme lists the
+//! samples it wants (a `ListedSample`: pixel, sample index, and the region of the pixel its
+//! position is uniform in, or a point), the device traces them without a reconstruction filter
+//! (both schemes integrate the pixel's square, a box), and the scheme takes their radiance back.
+
+use super::kajiya::Kajiya;
+use super::whitted::Whitted;
+use crate::gpu::layouts::{FilmPixel, ListedSample, REGION_UNITS};
+use crate::render::sampler_data::SamplerData;
+use glam::{DVec3, Vec3};
+
+/// A rectangle of a pixel's square, in 1/REGION_UNITS of a pixel from its lower corner.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Region {
+    pub pixel: u32,
+    pub lo: [u32; 2],
+    pub hi: [u32; 2],
+}
+
+impl Region {
+    /// Its share of the pixel's area.
+    pub fn area(&self) -> f64 {
+        let units = REGION_UNITS as f64;
+        (self.hi[0] - self.lo[0]) as f64 * (self.hi[1] - self.lo[1]) as f64 / (units * units)
+    }
+}
+
+pub enum Refinement {
+    Whitted(Whitted),
+    Kajiya(Kajiya),
+}
+
+impl Refinement {
+    /// The samples of the next round; empty when the scheme is done.
+    pub fn next_samples(&mut self, sampler: &SamplerData, seed: u32) -> Vec<ListedSample> {
+        match self {
+            Refinement::Whitted(w) => w.next_samples(),
+            Refinement::Kajiya(k) => k.next_samples(sampler, seed),
+        }
+    }
+
+    pub fn absorb(&mut self, values: &[Vec3]) {
+        match self {
+            Refinement::Whitted(w) => w.absorb(values),
+            Refinement::Kajiya(k) => k.absorb(values),
+        }
+    }
+
+    pub fn film(&self) -> Vec<FilmPixel> {
+        match self {
+            Refinement::Whitted(w) => w.film(),
+            Refinement::Kajiya(k) => k.film(),
+        }
+    }
+
+    /// Whitted's squares or Kajiya's leaves.
+    pub fn regions(&self) -> Vec<Region> {
+        match self {
+            Refinement::Whitted(w) => w.regions(),
+            Refinement::Kajiya(k) => k.regions(),
+        }
+    }
+
+    /// Pixels whose scheme has stopped before its cap (Kajiya's converged ones; none for Whitted).
+    pub fn converged(&self) -> usize {
+        match self {
+            Refinement::Whitted(_) => 0,
+            Refinement::Kajiya(k) => k.converged(),
+        }
+    }
+}
+
+/// A film pixel from an estimate of its mean and of that mean's variance (per channel and of
+/// the luminance), with the M2 sums that make the statistics layers read that variance.
+pub fn pixel_estimate_film(mean: DVec3, variance: DVec3, luminance_variance: f64, samples: u32, dropped: u32) -> FilmPixel {
+    let n = samples as f64;
+    let scale = n * (n - 1.0).max(0.0);
+    FilmPixel {
+        mean: mean.as_vec3().to_array(),
+        sample_count: samples,
+        m2: (variance * scale).as_vec3().to_array(),
+        luminance_m2: (luminance_variance * scale) as f32,
+        dropped,
+        ..Default::default()
+    }
+}
+
+/// The image enlarged `scale` times (nearest pixel), with each region's outline drawn over it:
+/// sRGB bytes, row-major from the top row.
+pub fn draw_regions(film: &[FilmPixel], width: u32, height: u32, regions: &[Region], scale: u32) -> Vec<u8> {
+    let (w, h) = ((width * scale) as usize, (height * scale) as usize);
+    let mut rgb = vec![0u8; w * h * 3];
+    for y in 0..h {
+        for x in 0..w {
+            let p = &film[(y / scale as usize) * width as usize + x / scale as usize];
+            let value = Vec3::from(p.mean);
+            // Darkened a little so the outlines read on white.
+            for c in 0..3 {
+                rgb[(y * w + x) * 3 + c] = (crate::image::linear_to_srgb(value[c] * 0.8) * 255.0 + 0.5) as u8;
+            }
+        }
+    }
+    let line = [255u8, 200, 0];
+    let to_map = |pixel_corner: u32, units: u32| ((pixel_corner * REGION_UNITS + units) as u64 * scale as u64 / REGION_UNITS as u64) as usize;
+    for r in regions {
+        let (px, py) = (r.pixel % width, r.pixel / width);
+        let (x0, x1) = (to_map(px, r.lo[0]), to_map(px, r.hi[0]).saturating_sub(1).min(w - 1));
+        let (y0, y1) = (to_map(py, r.lo[1]), to_map(py, r.hi[1]).saturating_sub(1).min(h - 1));
+        for x in x0..=x1 {
+            for y in [y0, y1] {
+                rgb[(y * w + x) * 3..][..3].copy_from_slice(&line);
+            }
+        }
+        for y in y0..=y1 {
+            for x in [x0, x1] {
+                rgb[(y * w + x) * 3..][..3].copy_from_slice(&line);
+            }
+        }
+    }
+    rgb
+}

@@ -1,0 +1,47 @@
+//! Whitted's recursion and Kajiya's split nodes through the renderer, for any device.
+
+use super::effects::Renderer;
+use strata::gpu::layouts::FilmPixel;
+use strata::render::RenderSettings;
+use strata::render::adaptive::{AdaptiveMode, AdaptiveSettings};
+use strata::render::sampler_data::{SamplerData, SamplerKind};
+use strata::render::scene_data::SceneData;
+
+fn total(film: &[FilmPixel]) -> f64 {
+    film.iter().map(|p| p.mean[0] as f64).sum()
+}
+
+/// scenes/thin-light.gltf: a bar a tenth of a pixel wide. Whitted's image is the same for every
+/// seed and holds a small share of the bar's light: it sees the bar only where a corner of its
+/// squares falls on it. Uniform sampling holds all of it on average (8 seeds against a
+/// 1024-sample render, within 4 standard errors). Kajiya sees the bar in most pixels, but a pixel
+/// whose first samples all miss it has no variance and stops: the stopping rule's bias, the
+/// confidence mode's too, measured here and not asserted away.
+pub fn check_whitted_misses_a_thin_bar_the_stochastic_schemes_see(render: Renderer) {
+    let scene = super::load_scene("scenes/thin-light.gltf");
+    let mut data = SceneData::new(&scene, 48, 48);
+    data.sampler = SamplerData::new(SamplerKind::Independent, 1024, 1).0;
+    let base = RenderSettings { width: 48, height: 48, max_depth: 0, ..Default::default() };
+    let reference = total(&render(&data, &RenderSettings { spp: 1024, seed: 100, ..base.clone() }));
+    let lit = |film: &[FilmPixel]| film.iter().filter(|p| p.mean[0] > 0.0).count();
+    let whitted = AdaptiveSettings { mode: AdaptiveMode::Whitted, min_spp: 1, split_depth: 3, ..Default::default() };
+    let w1 = render(&data, &RenderSettings { spp: 64, seed: 1, adaptive: whitted, ..base.clone() });
+    let w2 = render(&data, &RenderSettings { spp: 64, seed: 2, adaptive: whitted, ..base.clone() });
+    assert!(w1.iter().zip(&w2).all(|(a, b)| a.mean == b.mean), "whitted is deterministic here (points, emission only)");
+    eprintln!("whitted: {:.1} of the bar's {reference:.1}, in {} pixels", total(&w1), lit(&w1));
+    assert!(total(&w1) < 0.5 * reference, "whitted holds {} of {reference}", total(&w1));
+    let mean_over_seeds = |settings: RenderSettings| {
+        let films: Vec<Vec<FilmPixel>> = (0..8).map(|seed| render(&data, &RenderSettings { seed: 10 + seed, ..settings.clone() })).collect();
+        let totals: Vec<f64> = films.iter().map(|f| total(f)).collect();
+        let mean = totals.iter().sum::<f64>() / 8.0;
+        let standard_error = (totals.iter().map(|t| (t - mean).powi(2)).sum::<f64>() / 7.0 / 8.0).sqrt();
+        (mean, standard_error, films.iter().map(|f| lit(f)).sum::<usize>() / 8)
+    };
+    let (uniform, standard_error, _) = mean_over_seeds(RenderSettings { spp: 16, ..base.clone() });
+    eprintln!("uniform, 16 spp: {uniform:.2} +- {standard_error:.2} of {reference:.2}");
+    assert!((uniform - reference).abs() < 4.0 * standard_error, "uniform: {uniform} +- {standard_error} against {reference}");
+    let kajiya = AdaptiveSettings { mode: AdaptiveMode::Kajiya, target_error: 0.05, ..Default::default() };
+    let (mean, standard_error, pixels) = mean_over_seeds(RenderSettings { spp: 256, adaptive: kajiya, ..base.clone() });
+    eprintln!("kajiya: {mean:.2} +- {standard_error:.2} of {reference:.2}, in {pixels} pixels");
+    assert!(mean > 2.0 * total(&w1) && pixels > 2 * lit(&w1), "kajiya sees the bar no better than whitted");
+}
