@@ -371,8 +371,10 @@ fn ladder(
     thumbnails: &mut [Thumbnail],
     diagnostics: &mut Vec<Diagnostic>,
 ) -> Result<Vec<Row>, String> {
+    // Whitted's rungs are paths per corner, and a split pixel has up to 81 corners (depth 3).
+    let most = if configuration.mode == AdaptiveMode::Whitted { (settings.max_spp / 8).max(1) } else { settings.max_spp };
     let rungs: Vec<(u32, Option<f64>)> = match targets(configuration.mode) {
-        [] => std::iter::successors(Some(1u32), |s| s.checked_mul(2)).take_while(|&s| s <= settings.max_spp).map(|s| (s, None)).collect(),
+        [] => std::iter::successors(Some(1u32), |s| s.checked_mul(2)).take_while(|&s| s <= most).map(|s| (s, None)).collect(),
         targets => targets.iter().map(|&t| (settings.max_spp, Some(t))).collect(),
     };
     let mut rows = Vec::new();
