@@ -432,6 +432,10 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
     for n in &job.notes {
         eprintln!("note: {n}");
     }
+    if job.settings.adaptive.mode.refines() && job.data.filter != render::filters::FilterKind::Box {
+        let mode = format!("{:?}", job.settings.adaptive.mode).to_lowercase();
+        eprintln!("note: the {mode} mode integrates each pixel's square (a box); the {} filter does not apply", job.data.filter.name());
+    }
     let settings = &job.settings;
     let output = args.output.clone().unwrap_or_else(|| PathBuf::from("out").join(format!("{}.exr", scene_file_stem(args.scene.as_deref(), &job))));
     let png_path = output.with_extension("png");
@@ -1040,8 +1044,9 @@ fn bench_effects(context: &GpuContext, scene: &scene::Scene, settings: &RenderSe
 /// every pass): uniform renders at a ladder of sample counts and confidence renders at a ladder
 /// of targets, each one's RMSE against a high-sample reference (the reference's own variance
 /// subtracted), and from the uniform curve (log-log interpolated) the uniform RMSE at each
-/// adaptive render's time and the uniform time at its RMSE. Times exclude the first pass
-/// (pipelines), as in the effect table.
+/// adaptive render's time and the uniform time at its RMSE. Times exclude the device setup
+/// (pipelines). Every render integrates the pixel's square (a box filter), as whitted and kajiya
+/// do.
 fn bench_adaptive(context: &GpuContext, scene: &Path) -> Result<(), String> {
     use render::adaptive::{AdaptiveMode, AdaptiveSettings};
     if !scene.exists() {
@@ -1050,7 +1055,14 @@ fn bench_adaptive(context: &GpuContext, scene: &Path) -> Result<(), String> {
     }
     // The independent sampler: the reference's variance (subtracted from each error) and the
     // intervals adaptive sampling judges by both assume independent samples.
-    let overrides = Overrides { width: Some(96), height: Some(72), adaptive: Some(AdaptiveMode::Off), sampler: Some(SamplerKind::Independent), ..Default::default() };
+    let overrides = Overrides {
+        width: Some(96),
+        height: Some(72),
+        adaptive: Some(AdaptiveMode::Off),
+        sampler: Some(SamplerKind::Independent),
+        filter: Some(render::filters::FilterKind::Box),
+        ..Default::default()
+    };
     let job = Job::prepare(Some(scene), &overrides).map_err(|e| e.to_string())?;
     let base = job.settings.clone();
     let run = |settings: &RenderSettings| render::render(&job.data, settings, Device::Gpu, Some(context), |_| {}).map_err(|e| e.to_string());
@@ -1071,8 +1083,9 @@ fn bench_adaptive(context: &GpuContext, scene: &Path) -> Result<(), String> {
         let n = (3 * film.len()) as f64;
         ((sum / n).max(0.0).sqrt(), (relative / n).max(0.0).sqrt())
     };
-    let seconds = |r: &RenderOutput| (r.elapsed - r.time_to_first_pass).as_secs_f64();
-    let mean_spp = |r: &RenderOutput| r.film.iter().map(|p| p.sample_count as f64).sum::<f64>() / r.film.len() as f64;
+    // Without the device setup; paths over pixels (whitted's corners are shared).
+    let seconds = |r: &RenderOutput| (r.elapsed - r.setup).as_secs_f64();
+    let mean_spp = |r: &RenderOutput| r.rays.camera as f64 / r.film.len() as f64;
     // (spp, seconds, RMSE, relative RMSE) of each uniform render.
     let mut uniform: Vec<[f64; 4]> = Vec::new();
     for spp in [16, 32, 64, 128, 256, 512] {
@@ -1083,7 +1096,7 @@ fn bench_adaptive(context: &GpuContext, scene: &Path) -> Result<(), String> {
     // Log-log interpolation along the uniform curve: column `to` where column `from` is x.
     let along = |x: f64, from: usize, to: usize| strata::report::interpolate(&uniform.iter().map(|u| (u[from], u[to])).collect::<Vec<_>>(), x);
     println!(
-        "adaptive sampling ({} at {}x{}, depth {}, independent sampler; errors against {reference_spp} spp, its own variance subtracted; time after the first pass):",
+        "adaptive sampling ({} at {}x{}, depth {}, independent sampler; errors against {reference_spp} spp, its own variance subtracted; time after the device setup):",
         scene.display(),
         base.width,
         base.height,
@@ -1097,12 +1110,14 @@ fn bench_adaptive(context: &GpuContext, scene: &Path) -> Result<(), String> {
     let beyond = || "beyond the ladder".to_string();
     let equal_time = |x: f64, column: usize, t: f64| along(x, column, 1).map_or_else(beyond, |u| format!("{u:.2} s ({:.2}x)", u / t));
     let equal_error = |t: f64, e: f64| along(t, 1, 2).map_or_else(beyond, |u| format!("{u:.5} ({:.2}x)", u / e));
-    let modes: [(AdaptiveMode, &[f64]); 4] = [
+    let modes: [(AdaptiveMode, &[f64]); 6] = [
         (AdaptiveMode::Confidence, &[0.4, 0.2, 0.1]),
         (AdaptiveMode::Rmse, &[0.2, 0.1, 0.05]),
         (AdaptiveMode::Halves, &[0.1, 0.05]),
-        // The contrast mode has thresholds, not a target (Mitchell's).
+        // The contrast and whitted modes have thresholds, not a target (Mitchell's).
         (AdaptiveMode::Contrast, &[0.0]),
+        (AdaptiveMode::Whitted, &[0.0]),
+        (AdaptiveMode::Kajiya, &[0.4, 0.2, 0.1]),
     ];
     for (mode, target) in modes.iter().flat_map(|(m, targets)| targets.iter().map(move |&t| (*m, t))) {
         let adaptive = AdaptiveSettings { mode, target_error: if target > 0.0 { target } else { job.settings.adaptive.target_error }, ..job.settings.adaptive };
@@ -1110,6 +1125,7 @@ fn bench_adaptive(context: &GpuContext, scene: &Path) -> Result<(), String> {
         let (t, (e, relative)) = (seconds(&r), errors(&r.film));
         let name = match mode {
             AdaptiveMode::Contrast => "contrast, Mitchell's thresholds".to_string(),
+            AdaptiveMode::Whitted => format!("whitted, Mitchell's thresholds, depth {}, {} paths a corner", adaptive.split_depth, adaptive.min_spp),
             _ => format!("{}, target {target}", format!("{mode:?}").to_lowercase()),
         };
         println!(

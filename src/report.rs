@@ -548,9 +548,15 @@ pub fn run(settings: &ReportSettings, context: Option<&GpuContext>) -> Result<Ve
             .collect();
         // The effect variants, built once for every device.
         let effect_variants = (settings.effect_spp > 0).then(|| crate::effects::effect_comparisons(&job.scene, settings.width, settings.height, job.settings.max_depth));
+        // Whitted and Kajiya integrate the pixel's square: against another filter's reference
+        // they would measure the filters' difference.
+        let box_filter = job.data.filter == crate::render::filters::FilterKind::Box;
+        if !box_filter && settings.modes.iter().any(|m| m.refines()) {
+            eprintln!("note: {name}: its {} filter is not the pixel's square that whitted and kajiya integrate; they are left out", job.data.filter.name());
+        }
         for &device in &settings.devices {
             let uniform = settings.samplers.iter().map(|&sampler| Configuration { device, sampler, mode: AdaptiveMode::Off });
-            let adaptive = settings.modes.iter().filter(|&&m| m != AdaptiveMode::Off).map(|&mode| Configuration { device, sampler: SamplerKind::Independent, mode });
+            let adaptive = settings.modes.iter().filter(|&&m| m != AdaptiveMode::Off && (box_filter || !m.refines())).map(|&mode| Configuration { device, sampler: SamplerKind::Independent, mode });
             for configuration in uniform.chain(adaptive).collect::<Vec<_>>() {
                 rows.extend(ladder(&mut job, &reference, configuration, settings, context, &name, &mut wanted, &mut diagnostics)?);
             }

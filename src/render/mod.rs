@@ -114,6 +114,9 @@ pub struct RenderOutput {
     /// From the start of `render` (device setup and shader compilation included) to the end of
     /// the first pass.
     pub time_to_first_pass: Duration,
+    /// From the start of `render` to the start of the first pass: device setup and shader
+    /// compilation.
+    pub setup: Duration,
     pub rays: RayCounts,
     /// Samples left out of the image because they were NaN, infinite or above 2^62.
     pub dropped_samples: u64,
@@ -205,6 +208,7 @@ struct Driver {
     passes: u32,
     camera_rays: u64,
     time_to_first_pass: Duration,
+    setup: Duration,
     last_pass: Duration,
     decision: Option<adaptive::Decision>,
 }
@@ -215,6 +219,7 @@ impl Driver {
         self.last_pass = pass_start.elapsed();
         if self.passes == 1 {
             self.time_to_first_pass = start.elapsed();
+            self.setup = self.time_to_first_pass - self.last_pass;
         }
     }
 
@@ -618,6 +623,7 @@ impl<'a, S: Borrow<SceneData>> Renderer<'a, S> {
             passes: self.state.passes,
             elapsed: self.start.elapsed(),
             time_to_first_pass: self.state.time_to_first_pass,
+            setup: self.state.setup,
             rays,
             dropped_samples,
             device_name: self.device_name,

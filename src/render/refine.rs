@@ -101,21 +101,26 @@ pub fn draw_regions(film: &[FilmPixel], width: u32, height: u32, regions: &[Regi
             }
         }
     }
-    let line = [255u8, 200, 0];
+    // Outlines mostly over the image: yellow on dark pixels, blue on bright ones.
+    let mut mark = |x: usize, y: usize| {
+        let at = (y * w + x) * 3;
+        let bright = rgb[at..at + 3].iter().map(|&c| c as u32).sum::<u32>() > 3 * 128;
+        let line = if bright { [0u32, 60, 220] } else { [255, 200, 0] };
+        for c in 0..3 {
+            rgb[at + c] = ((3 * rgb[at + c] as u32 + 7 * line[c]) / 10) as u8;
+        }
+    };
     let to_map = |pixel_corner: u32, units: u32| ((pixel_corner * REGION_UNITS + units) as u64 * scale as u64 / REGION_UNITS as u64) as usize;
     for r in regions {
         let (px, py) = (r.pixel % width, r.pixel / width);
         let (x0, x1) = (to_map(px, r.lo[0]), to_map(px, r.hi[0]).saturating_sub(1).min(w - 1));
         let (y0, y1) = (to_map(py, r.lo[1]), to_map(py, r.hi[1]).saturating_sub(1).min(h - 1));
+        // The lower and left edges only: the neighbours' draw the rest, and no line is drawn twice.
         for x in x0..=x1 {
-            for y in [y0, y1] {
-                rgb[(y * w + x) * 3..][..3].copy_from_slice(&line);
-            }
+            mark(x, y0);
         }
-        for y in y0..=y1 {
-            for x in [x0, x1] {
-                rgb[(y * w + x) * 3..][..3].copy_from_slice(&line);
-            }
+        for y in y0 + 1..=y1 {
+            mark(x0, y);
         }
     }
     rgb

@@ -13,10 +13,9 @@ fn total(film: &[FilmPixel]) -> f64 {
 
 /// scenes/thin-light.gltf: a bar a tenth of a pixel wide. Whitted's image is the same for every
 /// seed and holds a small share of the bar's light: it sees the bar only where a corner of its
-/// squares falls on it. Uniform sampling holds all of it on average (8 seeds against a
-/// 1024-sample render, within 4 standard errors). Kajiya sees the bar in most pixels, but a pixel
-/// whose first samples all miss it has no variance and stops: the stopping rule's bias, the
-/// confidence mode's too, measured here and not asserted away.
+/// squares falls on it. Uniform sampling and Kajiya hold all of it on average (8 seeds against a
+/// 1024-sample render, within 4 standard errors): Kajiya stops a pixel whose deciding samples
+/// all missed the bar, but its estimating samples, which that decision never saw, may not have.
 pub fn check_whitted_misses_a_thin_bar_the_stochastic_schemes_see(render: Renderer) {
     let scene = super::load_scene("scenes/thin-light.gltf");
     let mut data = SceneData::new(&scene, 48, 48);
@@ -43,5 +42,29 @@ pub fn check_whitted_misses_a_thin_bar_the_stochastic_schemes_see(render: Render
     let kajiya = AdaptiveSettings { mode: AdaptiveMode::Kajiya, target_error: 0.05, ..Default::default() };
     let (mean, standard_error, pixels) = mean_over_seeds(RenderSettings { spp: 256, adaptive: kajiya, ..base.clone() });
     eprintln!("kajiya: {mean:.2} +- {standard_error:.2} of {reference:.2}, in {pixels} pixels");
-    assert!(mean > 2.0 * total(&w1) && pixels > 2 * lit(&w1), "kajiya sees the bar no better than whitted");
+    assert!((mean - reference).abs() < 4.0 * standard_error, "kajiya: {mean} +- {standard_error} against {reference}");
+    assert!(pixels > 2 * lit(&w1), "kajiya sees the bar in {pixels} pixels, whitted in {}", lit(&w1));
+}
+
+/// A path tracer's heavy tails: a bright sample that got its own leaf split would lose half its
+/// weight (the Cornell box came out 8% dark before Kajiya's decisions and estimate used separate
+/// samples). The image's mean over 6 seeds agrees with uniform sampling's within 4 standard
+/// errors.
+pub fn check_kajiya_keeps_the_cornell_box_mean(render: Renderer) {
+    let scene = super::load_scene("scenes/cornell-box.gltf");
+    let (width, height) = (24, 24);
+    let mut data = SceneData::new(&scene, width, height);
+    data.sampler = SamplerData::new(SamplerKind::Independent, 512, 1).0;
+    let base = RenderSettings { width, height, max_depth: 4, ..Default::default() };
+    let uniform = render(&data, &RenderSettings { spp: 512, seed: 40, ..base.clone() });
+    let pixels = (width * height) as f64;
+    let reference = total(&uniform) / pixels;
+    let reference_error = uniform.iter().map(|p| p.m2[0] as f64 / (p.sample_count as f64 - 1.0) / p.sample_count as f64).sum::<f64>().sqrt() / pixels;
+    let kajiya = AdaptiveSettings { mode: AdaptiveMode::Kajiya, target_error: 0.1, ..Default::default() };
+    let means: Vec<f64> = (0..6).map(|seed| total(&render(&data, &RenderSettings { spp: 128, seed: 50 + seed, adaptive: kajiya, ..base.clone() })) / pixels).collect();
+    let mean = means.iter().sum::<f64>() / 6.0;
+    let standard_error = (means.iter().map(|m| (m - mean).powi(2)).sum::<f64>() / 5.0 / 6.0).sqrt();
+    let z = (mean - reference) / standard_error.hypot(reference_error);
+    eprintln!("kajiya: mean red {mean:.5} +- {standard_error:.5}, uniform {reference:.5} +- {reference_error:.5} (z = {z:.2})");
+    assert!(z.abs() < 4.0, "kajiya's Cornell box: {mean} +- {standard_error} against {reference} +- {reference_error}");
 }

@@ -119,14 +119,17 @@ fn kajiya_is_unbiased_on_an_edge_and_has_less_variance_than_uniform_sampling() {
     let truth = 0.55 + 0.45 * 0.2;
     let (pixels, spp, seed) = (2048, 64, 5);
     let films: Vec<Vec<FilmPixel>> = (0..4).map(|k| run_kajiya(pixels, spp, seed + k, f)).collect();
-    // A pixel whose every leaf holds equal samples would have no variance: the stopping rule
-    // uses all its samples, so every pixel takes the cap here (the target is out of reach).
-    assert!(films.iter().flatten().all(|p| p.sample_count == spp));
+    // The target is out of reach, but a pixel whose first deciding samples (8) all fall on one
+    // side has no variance and stops there: most take the cap, so uniform sampling (at the cap
+    // everywhere) has at least as many samples.
+    let taken = films.iter().flatten().map(|p| p.sample_count as f64).sum::<f64>() / (4 * pixels) as f64;
+    eprintln!("{taken:.2} samples a pixel on average");
+    assert!(films.iter().flatten().all(|p| p.sample_count <= spp) && taken > 0.9 * spp as f64);
     let estimates: Vec<f64> = films.iter().flatten().map(|p| p.mean[0] as f64).collect();
     let (mean, variance) = mean_and_variance(&estimates);
     let standard_error = (variance / estimates.len() as f64).sqrt();
-    // The splits follow the samples they then weight (Kirk and Arvo 1991): a bias is possible,
-    // and must stay below 4 standard errors of these 8192 replicates (0.15% of the integral).
+    // The decisions never see the samples the estimate averages: no bias, within 4 standard
+    // errors of these 8192 replicates (0.15% of the integral).
     eprintln!("kajiya: mean {mean:.5} (truth {truth}, bias {:.1} standard errors of {standard_error:.2e}), variance {variance:.3e}", (mean - truth) / standard_error);
     assert!((mean - truth).abs() < 4.0 * standard_error, "biased: {mean} against {truth} (standard error {standard_error:.2e})");
     let film = &films[0];
@@ -173,4 +176,10 @@ fn the_refining_modes_refuse_what_does_not_apply() {
 fn whitted_misses_a_thin_bright_bar_that_the_stochastic_schemes_see() {
     let cpu = |data: &strata::render::scene_data::SceneData, settings: &RenderSettings| strata::render::render(data, settings, strata::render::Device::Cpu, None, |_| {}).unwrap().film;
     crate::common::refine::check_whitted_misses_a_thin_bar_the_stochastic_schemes_see(&cpu);
+}
+
+#[test]
+fn kajiya_keeps_the_cornell_box_mean() {
+    let cpu = |data: &strata::render::scene_data::SceneData, settings: &RenderSettings| strata::render::render(data, settings, strata::render::Device::Cpu, None, |_| {}).unwrap().film;
+    crate::common::refine::check_kajiya_keeps_the_cornell_box_mean(&cpu);
 }

@@ -79,7 +79,7 @@ fn every_key_parses() {
 fn unknown_keys_and_bad_values_are_errors_naming_the_key_and_the_file() {
     for (text, mentions) in [
         ("[film]\nsampel = \"sobol\"\n", vec!["sampel"]),
-        ("[adaptive]\nmode = \"whitted\"\n", vec!["whitted"]),
+        ("[adaptive]\nmode = \"recursive\"\n", vec!["recursive"]),
         ("[adaptive]\ntarget = 0.1\n", vec!["target"]),
         ("[flim]\nspp = 4\n", vec!["flim"]),
         ("spp = 4\n", vec!["spp"]),

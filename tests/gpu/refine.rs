@@ -82,3 +82,10 @@ fn whitted_misses_a_thin_bright_bar_that_the_stochastic_schemes_see() {
     let on = |data: &SceneData, settings: &RenderSettings| render(data, settings, Device::Gpu, Some(&gpu), |_| {}).unwrap().film;
     crate::common::refine::check_whitted_misses_a_thin_bar_the_stochastic_schemes_see(&on);
 }
+
+#[test]
+fn kajiya_keeps_the_cornell_box_mean() {
+    let Some(gpu) = context() else { return };
+    let on = |data: &SceneData, settings: &RenderSettings| render(data, settings, Device::Gpu, Some(&gpu), |_| {}).unwrap().film;
+    crate::common::refine::check_kajiya_keeps_the_cornell_box_mean(&on);
+}
