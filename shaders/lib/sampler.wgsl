@@ -28,6 +28,9 @@ override SAMPLER: u32 = SAMPLER_INDEPENDENT;
 override STRATA: u32 = 1u;
 // Poisson disk: points in the tileable pattern.
 override POISSON_POINTS: u32 = 1u;
+// Mitchell's two levels: the pattern's first points are a sparser Poisson-disk set, which a
+// pixel's first samples take (0: one level).
+override POISSON_FIRST_LEVEL: u32 = 0u;
 
 // The Poisson-disk pattern, two points per element (x0, y0, x1, y1), in [0, 1)^2.
 struct SamplePattern {
@@ -135,10 +138,22 @@ fn poisson_point(i: u32) -> vec2f {
     return select(pair.zw, pair.xy, i % 2u == 0u);
 }
 
+// Index i of a round through the pattern, shuffled; in two levels, the first level's points
+// first (shuffled among themselves), then the others.
+fn poisson_index(i: u32, seed: u32) -> u32 {
+    if POISSON_FIRST_LEVEL == 0u {
+        return permute_element(i, POISSON_POINTS, seed);
+    }
+    if i < POISSON_FIRST_LEVEL {
+        return permute_element(i, POISSON_FIRST_LEVEL, seed);
+    }
+    return POISSON_FIRST_LEVEL + permute_element(i - POISSON_FIRST_LEVEL, POISSON_POINTS - POISSON_FIRST_LEVEL, seed);
+}
+
 fn poisson_2d(key: SampleKey, dimension: u32) -> vec2f {
     let round = key.index / POISSON_POINTS;
     let seed = dimension_seed(key, dimension, 2u + round);
-    let point = poisson_point(permute_element(key.index % POISSON_POINTS, POISSON_POINTS, seed));
+    let point = poisson_point(poisson_index(key.index % POISSON_POINTS, seed));
     let shift = vec2f(u32_to_unit_float(pcg4d(vec4u(seed, 1u, 2u, 3u)).x), u32_to_unit_float(pcg4d(vec4u(seed, 4u, 5u, 6u)).x));
     let p = point + shift;
     return select(p, p - vec2f(1.0), p >= vec2f(1.0));

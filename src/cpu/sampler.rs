@@ -100,11 +100,23 @@ pub fn stratified_2d(sampler: &SamplerData, key: SampleKey, dimension: u32) -> [
     [0, 1].map(|c| ((cell[c] + jitter[c]) / n as f32).min(ONE_MINUS_EPSILON))
 }
 
+/// Index i of a round through the pattern, shuffled; in two levels, the first level's points
+/// first (shuffled among themselves), then the others.
+pub fn poisson_index(i: u32, points: u32, first_level: u32, seed: u32) -> u32 {
+    if first_level == 0 {
+        permute_element(i, points, seed)
+    } else if i < first_level {
+        permute_element(i, first_level, seed)
+    } else {
+        first_level + permute_element(i - first_level, points - first_level, seed)
+    }
+}
+
 pub fn poisson_2d(sampler: &SamplerData, key: SampleKey, dimension: u32) -> [f32; 2] {
     let points = sampler.pattern.len() as u32;
     let round = key.index / points;
     let seed = dimension_seed(key, dimension, 2u32.wrapping_add(round));
-    let point = sampler.pattern[permute_element(key.index % points, points, seed) as usize];
+    let point = sampler.pattern[poisson_index(key.index % points, points, sampler.first_level, seed) as usize];
     let shift = [u32_to_unit_float(pcg4d([seed, 1, 2, 3])[0]), u32_to_unit_float(pcg4d([seed, 4, 5, 6])[0])];
     [0, 1].map(|c| {
         let p = point[c] + shift[c];

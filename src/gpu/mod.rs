@@ -249,11 +249,12 @@ pub const SAMPLE_PATTERN_BINDING: u32 = 9;
 pub const DISTRIBUTIONS_BINDING: u32 = 6;
 
 /// The override constants that specialize every shader importing `lib/sampler.wgsl`.
-pub fn sampler_constants(sampler: &crate::render::sampler_data::SamplerData) -> [(&'static str, f64); 3] {
+pub fn sampler_constants(sampler: &crate::render::sampler_data::SamplerData) -> [(&'static str, f64); 4] {
     [
         ("SAMPLER", sampler.kind.code() as f64),
         ("STRATA", sampler.strata as f64),
         ("POISSON_POINTS", sampler.pattern.len() as f64),
+        ("POISSON_FIRST_LEVEL", sampler.first_level as f64),
     ]
 }
 

@@ -156,7 +156,20 @@ impl Job {
             });
         }
         let mut data = SceneData::new(&scene, width, height);
-        let (sampler, note) = SamplerData::new(overrides.sampler.or(film.sampler).unwrap_or_default(), render_settings.spp, render_settings.seed);
+        let kind = overrides.sampler.or(film.sampler);
+        let (sampler, note) = match (render_settings.adaptive.mode, kind) {
+            // Mitchell's first level is a sparse Poisson-disk pattern, his second fills it in.
+            (AdaptiveMode::Contrast, None | Some(SamplerKind::Poisson)) => {
+                let (sampler, note) = SamplerData::two_level_poisson(render_settings.adaptive.min_spp, render_settings.spp, render_settings.seed);
+                (sampler, Some(note))
+            }
+            (AdaptiveMode::Contrast, Some(other)) => {
+                let (sampler, note) = SamplerData::new(other, render_settings.spp, render_settings.seed);
+                notes.push(format!("contrast: the {} sampler for both levels (Mitchell's first level is Poisson-disk: --sampler poisson)", other.name()));
+                (sampler, note)
+            }
+            _ => SamplerData::new(kind.unwrap_or_default(), render_settings.spp, render_settings.seed),
+        };
         notes.extend(note);
         data.sampler = sampler;
         let filter = overrides.filter.or(film.filter).unwrap_or_default();

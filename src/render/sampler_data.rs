@@ -54,11 +54,16 @@ pub struct SamplerData {
     /// Poisson: the tileable pattern in [0, 1)^2 and its minimum toroidal distance.
     pub pattern: Vec<[f32; 2]>,
     pub min_distance: f32,
+    /// Poisson in two levels (Mitchell 1987): the pattern's first points are a sparser
+    /// Poisson-disk set of their own, which a pixel's first samples take, the rest fill it in
+    /// (`POISSON_FIRST_LEVEL`; 0: one level). Their minimum distance.
+    pub first_level: u32,
+    pub first_level_distance: f32,
 }
 
 impl Default for SamplerData {
     fn default() -> Self {
-        SamplerData { kind: SamplerKind::Independent, strata: 1, pattern: vec![[0.5, 0.5]], min_distance: 0.0 }
+        SamplerData { kind: SamplerKind::Independent, strata: 1, pattern: vec![[0.5, 0.5]], min_distance: 0.0, first_level: 0, first_level_distance: 0.0 }
     }
 }
 
@@ -93,9 +98,28 @@ impl SamplerData {
                 if spp as usize > pattern.len() {
                     note.push_str(&format!("; {spp} spp go round it {} times, each round reshuffled and reshifted", (spp as usize).div_ceil(pattern.len())));
                 }
-                (SamplerData { kind, strata: 1, pattern, min_distance }, Some(note))
+                (SamplerData { kind, strata: 1, pattern, min_distance, ..Default::default() }, Some(note))
             }
         }
+    }
+
+    /// Mitchell's (1987) two levels of Poisson-disk samples: a pixel's first `first` samples a
+    /// sparse set (its minimum distance for that many points), the next ones filling it in to
+    /// `spp` with the smaller distance of that many, without moving the first. What was made, as
+    /// a note.
+    pub fn two_level_poisson(first: u32, spp: u32, seed: u32) -> (SamplerData, String) {
+        let mut rng = Pcg32::seed_from_u64(seed as u64 ^ 0x9e37_79b9_7f4a_7c15);
+        let sparse = poisson_disk_fill(&[], (first as usize).clamp(1, MAX_POISSON_POINTS / 4), &mut rng);
+        let target = (spp as usize).max(sparse.len() + 1);
+        let pattern = poisson_disk_fill(&sparse, target, &mut rng);
+        let (min_distance, first_level_distance) = (min_toroidal_distance(&pattern), min_toroidal_distance(&sparse));
+        let note = format!(
+            "poisson in two levels (Mitchell 1987): each pixel's first {} samples a Poisson-disk set of minimum distance {first_level_distance:.4}, filled in to {} points of minimum distance {min_distance:.4} (toroidal)",
+            sparse.len(),
+            pattern.len()
+        );
+        let first_level = sparse.len() as u32;
+        (SamplerData { kind: SamplerKind::Poisson, strata: 1, pattern, min_distance, first_level, first_level_distance }, note)
     }
 
     /// The pattern as the shader's uniform: two points per vec4, padded to 2048 vec4s.
@@ -118,17 +142,20 @@ pub fn toroidal_distance(a: [f32; 2], b: [f32; 2]) -> f32 {
 }
 
 /// Bridson's algorithm ("Fast Poisson Disk Sampling in Arbitrary Dimensions", 2007) on the torus:
-/// points at least `radius` apart, grown from a random seed point by up to 30 candidates in the
-/// annulus [r, 2r) around each active point.
-fn bridson(radius: f32, rng: &mut Pcg32) -> Vec<[f32; 2]> {
+/// points at least `radius` apart, grown from a random seed point (or from `initial`, points at
+/// least that far apart, kept first) by up to 30 candidates in the annulus [r, 2r) around each
+/// active point.
+fn bridson(radius: f32, initial: &[[f32; 2]], rng: &mut Pcg32) -> Vec<[f32; 2]> {
     let cell = radius / std::f32::consts::SQRT_2;
     let cells = ((1.0 / cell).floor() as usize).max(1);
     let cell = 1.0 / cells as f32; // cells tile the torus exactly, each no larger than r / sqrt(2)
     let mut grid: Vec<Option<usize>> = vec![None; cells * cells];
     let index = |p: [f32; 2]| ((p[1] / cell) as usize).min(cells - 1) * cells + ((p[0] / cell) as usize).min(cells - 1);
-    let mut points = vec![[rng.random::<f32>(), rng.random::<f32>()]];
-    grid[index(points[0])] = Some(0);
-    let mut active = vec![0usize];
+    let mut points = if initial.is_empty() { vec![[rng.random::<f32>(), rng.random::<f32>()]] } else { initial.to_vec() };
+    for (i, &p) in points.iter().enumerate() {
+        grid[index(p)] = Some(i);
+    }
+    let mut active: Vec<usize> = (0..points.len()).collect();
     let reach = 2 + (radius / cell).ceil() as isize;
     while !active.is_empty() {
         let k = rng.random_range(0..active.len());
@@ -166,18 +193,27 @@ fn bridson(radius: f32, rng: &mut Pcg32) -> Vec<[f32; 2]> {
 /// MAX_POISSON_POINTS): the largest radius whose maximal Bridson set still has `target` points, by
 /// bisection. Returns the points and their minimum toroidal distance.
 pub fn poisson_disk_pattern(target: usize, seed: u32) -> (Vec<[f32; 2]>, f32) {
-    let target = target.clamp(1, MAX_POISSON_POINTS * 95 / 100);
     let mut rng = Pcg32::seed_from_u64(seed as u64 ^ 0x9e37_79b9_7f4a_7c15);
-    if target == 1 {
-        return (vec![[rng.random(), rng.random()]], 1.0);
+    let pattern = poisson_disk_fill(&[], target, &mut rng);
+    let min_distance = if pattern.len() == 1 { 1.0 } else { min_toroidal_distance(&pattern) };
+    (pattern, min_distance)
+}
+
+/// `initial` (points a Poisson-disk set of their own) grown to a maximal Bridson set of at
+/// least `target` points (at most 95% of MAX_POISSON_POINTS) with the largest radius that gives
+/// that many, by bisection.
+fn poisson_disk_fill(initial: &[[f32; 2]], target: usize, rng: &mut Pcg32) -> Vec<[f32; 2]> {
+    let target = target.clamp(1, MAX_POISSON_POINTS * 95 / 100);
+    if target == 1 && initial.is_empty() {
+        return vec![[rng.random(), rng.random()]];
     }
     // A maximal set has about 0.7 / r^2 points: these radii give about 3 times more and half as
     // many.
     let (mut lo, mut hi) = (0.5 / (target as f32).sqrt(), 1.2 / (target as f32).sqrt());
-    let mut best = bridson(lo, &mut rng);
+    let mut best = bridson(lo, initial, rng);
     for _ in 0..16 {
         let radius = 0.5 * (lo + hi);
-        let points = bridson(radius, &mut rng);
+        let points = bridson(radius, initial, rng);
         if points.len() >= target {
             lo = radius;
             best = points;
@@ -186,11 +222,15 @@ pub fn poisson_disk_pattern(target: usize, seed: u32) -> (Vec<[f32; 2]>, f32) {
         }
     }
     best.truncate(MAX_POISSON_POINTS);
+    best
+}
+
+fn min_toroidal_distance(points: &[[f32; 2]]) -> f32 {
     let mut min_distance = f32::INFINITY;
-    for i in 0..best.len() {
+    for i in 0..points.len() {
         for j in 0..i {
-            min_distance = min_distance.min(toroidal_distance(best[i], best[j]));
+            min_distance = min_distance.min(toroidal_distance(points[i], points[j]));
         }
     }
-    (best, min_distance)
+    min_distance
 }

@@ -103,6 +103,38 @@ fn poisson_points_keep_their_minimum_distance() {
     }
 }
 
+#[test]
+fn mitchells_two_levels_keep_a_sparse_poisson_set_first() {
+    // The contrast mode's sampler: a pixel's first 16 samples are a Poisson-disk set of their
+    // own, near sqrt(0.7 / 16) apart, and the 256 with them one of the smaller distance; the
+    // first level is never moved by the second.
+    let (sampler, note) = SamplerData::two_level_poisson(16, 256, 7);
+    let (first, m) = (sampler.first_level as usize, sampler.pattern.len());
+    assert!(first >= 16 && m >= 256, "{first} and {m} points");
+    assert!(sampler.first_level_distance > 0.6 / (first as f32).sqrt(), "first level: {}", sampler.first_level_distance);
+    assert!(sampler.min_distance > 0.6 / (m as f32).sqrt() && sampler.first_level_distance > 2.0 * sampler.min_distance);
+    assert!(note.contains(&format!("{:.4}", sampler.first_level_distance)) && note.contains(&format!("{:.4}", sampler.min_distance)), "{note}");
+    for pixel in [0u32, 17] {
+        let points: Vec<[f32; 2]> = (0..m as u32).map(|i| sample_2d(&sampler, key(pixel, i), 0)).collect();
+        for i in 0..m {
+            for j in 0..i {
+                let d = toroidal_distance(points[i], points[j]);
+                let bound = if i < first { sampler.first_level_distance } else { sampler.min_distance };
+                assert!(d >= bound * (1.0 - 1e-5), "points {i} and {j} are {d} apart");
+            }
+        }
+    }
+    let job = |sampler: Option<SamplerKind>| {
+        let overrides = strata::render::job::Overrides { width: Some(16), height: Some(16), adaptive: Some(strata::render::adaptive::AdaptiveMode::Contrast), sampler, ..Default::default() };
+        strata::render::job::Job::prepare(None, &overrides).unwrap()
+    };
+    let contrast = job(None);
+    assert_eq!((contrast.data.sampler.kind, contrast.data.sampler.first_level >= 16), (SamplerKind::Poisson, true), "the contrast mode's default");
+    let chosen = job(Some(SamplerKind::Sobol));
+    assert_eq!(chosen.data.sampler.kind, SamplerKind::Sobol);
+    assert!(chosen.notes.iter().any(|n| n.contains("Mitchell's first level is Poisson-disk")), "{:?}", chosen.notes);
+}
+
 /// Chi-squared with 99 degrees of freedom exceeds 154.8 with probability 0.0003 (the 0.001 level
 /// corrected for the 4 samplers tested, Bonferroni).
 const CHI2_99_CRITICAL: f64 = 154.8;

@@ -32,7 +32,10 @@ fn sample_streams_are_bit_identical_on_gpu_and_cpu() {
     inputs.extend((0..4096u32).map(|i| [i % 64, i / 64, 5 + i % 13, 7]));
     for kind in [SamplerKind::Independent, SamplerKind::Stratified, SamplerKind::Poisson, SamplerKind::Sobol] {
         for spp in [16u32, 27] {
-            let (sampler, _) = SamplerData::new(kind, spp, 3);
+            let (mut sampler, _) = SamplerData::new(kind, spp, 3);
+            if kind == SamplerKind::Poisson && spp == 27 {
+                sampler = SamplerData::two_level_poisson(5, 27, 3).0; // Mitchell's two levels
+            }
             let data = KernelData { sampler: sampler.clone(), ..Default::default() };
             let outputs: Vec<[u32; 4]> =
                 run_test_kernel(&gpu, "test/sampler_test.wgsl", "sampler_test", &inputs, inputs.len(), [u32::MAX; 4], &data).unwrap();
