@@ -109,8 +109,8 @@ impl AdaptiveSettings {
         if self.unbiased && self.mode == AdaptiveMode::Halves {
             return Err("the halves mode judges each pixel by both halves of its samples: --unbiased does not apply".into());
         }
-        if self.unbiased && self.mode.refines() {
-            return Err(format!("--unbiased does not apply to the {:?} mode, which places its samples itself", self.mode).to_lowercase());
+        if self.unbiased && self.mode == AdaptiveMode::Whitted {
+            return Err("--unbiased does not apply to the whitted mode, whose samples are fixed points".into());
         }
         if self.split_depth > super::whitted::MAX_SPLIT_DEPTH {
             return Err(format!("--split-depth must be at most {}, not {}", super::whitted::MAX_SPLIT_DEPTH, self.split_depth));

@@ -1,25 +1,28 @@
 //! Kajiya's (1986) adaptive hierarchical sampling, in the pixel's square: a k-d tree per pixel
-//! whose leaves are strata. The pixel starts as one leaf of `min_spp` samples; each round splits,
-//! at the middle of its longer side, the leaf with the largest share of the estimate's variance,
-//! V_j^2 (s_j^2 + V_j s^2) / n_j (volume V_j, luminance variance s_j^2, n_j samples; the
-//! pixel's variance s^2 in proportion to the volume is a prior, since two samples that agree on
-//! a leaf an edge crosses say nothing), hands its samples to the halves, and places new samples
-//! uniformly in the halves until each holds enough. The pixel is the stratified estimate
-//! sum_j V_j mean_j.
+//! whose leaves are strata. The pixel starts as one leaf of `min_spp` samples. Each round places
+//! a quarter more samples, a pair at a time, with the leaf of the largest share of the estimate's
+//! variance, V^2 sigma^2 / n (volume V, the variance sigma^2 of one sample there, n estimating
+//! samples): that leaf is split at the middle of its longer side where it holds SPLIT_AT
+//! estimating samples (its samples go to the halves, each topped up to two deciding and one
+//! estimating sample), and otherwise takes the pair. sigma^2 is the leaf's sample variance shrunk
+//! toward the pixel's with the weight of PRIOR_SAMPLES samples: a few samples that agree on a
+//! leaf an edge crosses, or that all missed a firefly, say little. The pixel is the stratified
+//! estimate sum_j V_j mean_j.
 //!
-//! Two sets of samples. Splits that follow the samples they then weight bias the estimate (Kirk
-//! and Arvo 1991), and with a path tracer's heavy tails badly: a bright sample gets its leaf split
-//! and its weight halved (the Cornell box came out 8% dark). So samples come in pairs, and as
-//! `--unbiased` does for the other modes, those of even index decide (the leaves' variances, the
-//! splits, when the pixel stops) and those of odd index, which no decision saw, make the estimate:
-//! given the tree, each sits uniformly in its leaf, so each leaf's mean is unbiased, and so is the
-//! pixel. A leaf holds at least two deciding samples and one estimating one.
+//! Two sets of samples. Choices that follow the samples they then weight bias the estimate
+//! (Kirk and Arvo 1991), and with a path tracer's heavy tails badly: a bright sample gets its
+//! leaf split and its weight halved (the Cornell box came out 8% dark). So samples come in pairs:
+//! those of even index decide where samples go, and those of odd index, which no such choice saw,
+//! make the estimate. Given the tree each sits uniformly in its leaf, so each leaf's mean is
+//! unbiased, and so is the pixel.
 //!
-//! The film's variance (and the error layer) is the plain s^2 / n of the estimating samples, not
-//! sum_j V_j^2 s_j^2 / n_j: that sum, from two or three samples a leaf, is far below the truth
-//! where the leaves are many. The plain one is conservative where stratification helps. A pixel
-//! stops at its sample cap or by the confidence mode's rule (`adaptive`) on the plain mean of its
-//! deciding samples.
+//! A pixel stops at its cap, or once the confidence interval of the estimate (its variance s^2
+//! from all the pixel's samples over the estimating ones) is within the target, with its eight
+//! neighbours, as the confidence mode judges and dilates (`adaptive`); with `unbiased` from the
+//! deciding samples alone, which no estimate then depends on. The film's variance (and the error
+//! layer) is that plain s^2 / n: the leaves' sum V_j^2 s_j^2 / n_j, from a few samples a leaf,
+//! falls far below the truth where the leaves are many; the plain one is conservative where
+//! stratification helps.
 
 use super::adaptive::AdaptiveSettings;
 use super::confidence::IntervalTable;
@@ -30,6 +33,11 @@ use crate::cpu::sampler::{DIM_PIXEL, SampleKey, sample_2d};
 use crate::gpu::layouts::{FilmPixel, ListedSample, REGION_UNITS};
 use crate::render::sampler_data::SamplerData;
 use glam::{DVec3, Vec2, Vec3};
+
+/// The weight of the pixel's variance in each leaf's (`Leaf::variance`), in samples.
+const PRIOR_SAMPLES: f64 = 2.0;
+/// A leaf splits once it holds this many estimating samples (and as many deciding ones).
+const SPLIT_AT: usize = 4;
 
 /// What Kajiya's trees hold per sample: its position, radiance and set.
 pub const BYTES_PER_SAMPLE: u64 = size_of::<Sample>() as u64;
@@ -58,12 +66,13 @@ impl Leaf {
         self.samples.iter().filter(move |s| s.decides == decides)
     }
 
-    /// The leaf's share of the pixel estimate's variance, from its deciding samples, with the
-    /// pixel's variance `prior` in proportion to the volume; infinite below two samples.
-    fn error(&self, prior: f64) -> f64 {
+    /// The variance of a sample in the leaf, from its deciding samples shrunk toward the
+    /// pixel's `prior` with the weight of PRIOR_SAMPLES samples: a few samples that agree on a
+    /// leaf an edge crosses, or that miss a firefly, say little.
+    fn variance(&self, prior: f64) -> f64 {
         let (_, variance, n) = luminance_statistics(self.set(true));
-        let v = self.volume();
-        if n < 2 { f64::INFINITY } else { v * v * (variance + v * prior) / n as f64 }
+        let squares = variance * n.saturating_sub(1) as f64;
+        (squares + PRIOR_SAMPLES * prior) / (n.saturating_sub(1) as f64 + PRIOR_SAMPLES)
     }
 
     /// Pairs of samples (one of each set) the leaf still needs: two deciding, one estimating.
@@ -114,6 +123,8 @@ impl PixelTree {
 }
 
 pub struct Kajiya {
+    width: usize,
+    height: usize,
     settings: AdaptiveSettings,
     max_spp: u32,
     pixels: Vec<PixelTree>,
@@ -127,18 +138,18 @@ impl Kajiya {
     pub fn new(width: u32, height: u32, settings: AdaptiveSettings, max_spp: u32) -> Kajiya {
         let root = Leaf { lo: [0, 0], hi: [REGION_UNITS; 2], samples: Vec::new() };
         let pixels = vec![PixelTree { leaves: vec![root], ..Default::default() }; (width * height) as usize];
-        Kajiya { settings, max_spp, pixels, requested: Vec::new(), intervals: IntervalTable::new(settings.confidence), started: false }
+        Kajiya { width: width as usize, height: height as usize, settings, max_spp, pixels, requested: Vec::new(), intervals: IntervalTable::new(settings.confidence), started: false }
     }
 
     /// The next round's samples, in pairs: the first `min_spp` of every pixel, then for each
     /// pixel still sampled, a quarter more than it holds (at least four) placed by splitting.
     pub fn next_samples(&mut self, sampler: &SamplerData, seed: u32) -> Vec<ListedSample> {
         let mut requests: Vec<(u32, usize, u32)> = Vec::new();
+        let first_round = !self.started;
+        if !first_round {
+            self.judge();
+        }
         for pixel in 0..self.pixels.len() {
-            let first_round = !self.started;
-            if !first_round && !self.pixels[pixel].stopped {
-                self.judge(pixel);
-            }
             let tree = &mut self.pixels[pixel];
             // Whole pairs only.
             let left = (self.max_spp - tree.taken) & !1;
@@ -172,22 +183,37 @@ impl Kajiya {
         samples
     }
 
-    /// Stops a pixel at its cap, or once the confidence interval of its deciding samples' plain
-    /// mean is within the target (with the chi-squared guard).
-    fn judge(&mut self, pixel: usize) {
+    /// Stops the pixels at their cap, and those that meet the target with all their eight
+    /// neighbours (as the confidence mode dilates: a stopped region cannot hide a pixel whose
+    /// first samples all missed a rare bright path beside one that found it).
+    fn judge(&mut self) {
+        let meets: Vec<bool> = (0..self.pixels.len()).map(|p| self.meets_target(p)).collect();
+        let (w, h) = (self.width, self.height);
+        for (i, tree) in self.pixels.iter_mut().enumerate() {
+            let (x, y) = (i % w, i / w);
+            let settled = (y.saturating_sub(1)..(y + 2).min(h)).all(|ny| (x.saturating_sub(1)..(x + 2).min(w)).all(|nx| meets[ny * w + nx]));
+            if tree.stopped {
+                continue;
+            }
+            if tree.taken >= self.max_spp {
+                tree.stopped = true;
+            } else if settled {
+                (tree.stopped, tree.converged) = (true, true);
+            }
+        }
+    }
+
+    /// Whether the confidence interval of the estimate (the plain mean of the estimating
+    /// samples, with the chi-squared guard) is within the target; its variance from all the
+    /// pixel's samples, as the confidence mode judges, or with `unbiased` from the deciding ones.
+    fn meets_target(&mut self, pixel: usize) -> bool {
         let s = self.settings;
         let tree = &self.pixels[pixel];
-        if tree.taken >= self.max_spp {
-            self.pixels[pixel].stopped = true;
-            return;
-        }
-        let (mean, variance, n) = luminance_statistics(tree.all(true));
-        let Some(factors) = self.intervals.get(n) else { return };
-        let half_width = factors.t * factors.sigma_upper * (variance / n as f64).sqrt();
-        if 2 * n >= s.min_spp && half_width <= (s.target_error * mean.abs()).max(s.error_floor) {
-            let tree = &mut self.pixels[pixel];
-            (tree.stopped, tree.converged) = (true, true);
-        }
+        let (mean, variance, n) = if s.unbiased { luminance_statistics(tree.all(true)) } else { luminance_statistics(tree.leaves.iter().flat_map(|l| &l.samples)) };
+        let Some(factors) = self.intervals.get(n) else { return false };
+        let estimating = tree.all(false).count().max(1) as f64;
+        let half_width = factors.t * factors.sigma_upper * (variance / estimating).sqrt();
+        tree.taken >= s.min_spp && half_width <= (s.target_error * mean.abs()).max(s.error_floor)
     }
 
     /// Takes the radiance of the samples `next_samples` listed, in its order.
@@ -244,47 +270,50 @@ fn estimate(tree: &PixelTree) -> (DVec3, DVec3, f64, u32) {
     (mean, variance, luminance_variance, taken)
 }
 
-/// One pixel's round: leaves short of samples are topped up, then the leaf of largest error is
-/// split (its halves topped up) until `budget` new samples are placed, in pairs. `place(leaf,
-/// count)` asks for samples; a leaf given some is not split again this round.
+/// One pixel's round, `budget` new samples in pairs: leaves short of samples are topped up; then,
+/// pair by pair, the leaf of the largest share of the estimate's variance, V^2 sigma^2 / n (its
+/// estimating samples n, those given this round included), takes the pair, or is split in two
+/// where it holds SPLIT_AT estimating samples (its halves topped up). `place(leaf, count)` asks
+/// for samples.
 fn plan_round(tree: &mut PixelTree, budget: u32, prior: f64, mut place: impl FnMut(usize, u32)) {
-    let mut spent = 0;
-    let mut busy = vec![false; tree.leaves.len()];
-    let mut give = |leaf: usize, pairs: u32, busy: &mut Vec<bool>, spent: &mut u32| {
-        let count = (2 * pairs).min(budget - *spent);
-        if count > 0 {
-            place(leaf, count);
-            busy[leaf] = true;
-            *spent += count;
-        }
+    let mut given = vec![0u32; tree.leaves.len()];
+    let mut pairs = budget / 2;
+    let give = |given: &mut Vec<u32>, pairs: &mut u32, leaf: usize, count: u32| {
+        let count = count.min(*pairs);
+        given[leaf] += count;
+        *pairs -= count;
     };
     for leaf in 0..tree.leaves.len() {
-        give(leaf, tree.leaves[leaf].pairs_short(), &mut busy, &mut spent);
+        give(&mut given, &mut pairs, leaf, tree.leaves[leaf].pairs_short());
     }
-    // Each split without new samples leaves halves of fewer samples: bounded, but guarded.
-    for _ in 0..4 * budget + 64 {
-        if spent >= budget {
-            break;
-        }
-        let candidates = (0..tree.leaves.len()).filter(|&j| !busy[j]);
-        let Some(worst) = candidates.max_by(|&a, &b| tree.leaves[a].error(prior).total_cmp(&tree.leaves[b].error(prior))) else { break };
-        match tree.leaves[worst].split() {
-            Some((low, high)) => {
-                // A half short of samples at the end would be poorly known: split only where
-                // both can be filled, else the rest of the budget goes to the leaf as it is.
-                if 2 * (low.pairs_short() + high.pairs_short()) > budget - spent {
-                    give(worst, budget, &mut busy, &mut spent);
-                    break;
-                }
+    let mut variance: Vec<f64> = tree.leaves.iter().map(|l| l.variance(prior)).collect();
+    let share = |tree: &PixelTree, variance: &[f64], given: &[u32], j: usize| {
+        let n = tree.leaves[j].set(false).count() as f64 + given[j] as f64;
+        tree.leaves[j].volume().powi(2) * variance[j] / n.max(1.0)
+    };
+    while pairs > 0 {
+        let worst = (0..tree.leaves.len()).max_by(|&a, &b| share(tree, &variance, &given, a).total_cmp(&share(tree, &variance, &given, b))).expect("a tree has a leaf");
+        let ripe = given[worst] == 0 && tree.leaves[worst].set(false).count() >= SPLIT_AT;
+        match tree.leaves[worst].split().filter(|_| ripe) {
+            // Both halves must be fillable this round, or the leaf takes the pair as it is.
+            Some((low, high)) if low.pairs_short() + high.pairs_short() <= pairs => {
                 tree.leaves[worst] = low;
                 tree.leaves.push(high);
-                busy.push(false);
                 let last = tree.leaves.len() - 1;
-                give(worst, tree.leaves[worst].pairs_short(), &mut busy, &mut spent);
-                give(last, tree.leaves[last].pairs_short(), &mut busy, &mut spent);
+                given.push(0);
+                variance[worst] = tree.leaves[worst].variance(prior);
+                variance.push(tree.leaves[last].variance(prior));
+                for j in [worst, last] {
+                    let short = tree.leaves[j].pairs_short();
+                    give(&mut given, &mut pairs, j, short);
+                }
             }
-            // As small as a leaf gets: more samples instead.
-            None => give(worst, 1, &mut busy, &mut spent),
+            _ => give(&mut given, &mut pairs, worst, 1),
+        }
+    }
+    for (leaf, &count) in given.iter().enumerate() {
+        if count > 0 {
+            place(leaf, 2 * count);
         }
     }
 }

@@ -530,7 +530,8 @@ impl<'a, S: Borrow<SceneData>> Renderer<'a, S> {
     /// The image of the samples no decision saw, where `unbiased` asks for it.
     fn output_film(&self, film: Vec<FilmPixel>) -> Vec<FilmPixel> {
         let adaptive = self.settings.adaptive;
-        if adaptive.unbiased && adaptive.mode != AdaptiveMode::Off { film.iter().map(|p| adaptive::half(p, false)).collect() } else { film }
+        // Kajiya's estimate is of its own undecided samples already.
+        if adaptive.unbiased && adaptive.mode != AdaptiveMode::Off && !adaptive.mode.refines() { film.iter().map(|p| adaptive::half(p, false)).collect() } else { film }
     }
 
     /// The film as it stands, with what made it (`provenance`): a checkpoint, or a part of a

@@ -13,9 +13,12 @@ fn total(film: &[FilmPixel]) -> f64 {
 
 /// scenes/thin-light.gltf: a bar a tenth of a pixel wide. Whitted's image is the same for every
 /// seed and holds a small share of the bar's light: it sees the bar only where a corner of its
-/// squares falls on it. Uniform sampling and Kajiya hold all of it on average (8 seeds against a
-/// 1024-sample render, within 4 standard errors): Kajiya stops a pixel whose deciding samples
-/// all missed the bar, but its estimating samples, which that decision never saw, may not have.
+/// squares falls on it. Uniform sampling and Kajiya with `unbiased` hold all of it on average (8
+/// seeds against a 1024-sample render, within 4 standard errors): Kajiya then stops a pixel whose
+/// deciding samples all missed the bar, but its estimating samples, which that decision never
+/// saw, may not have. Judged on all its samples, as the confidence mode judges, Kajiya stops the
+/// pixels whose first samples all missed: that bias is measured, and must be below 4 standard
+/// errors' worth of light more than the unbiased one's (it sees no more than uniform sampling).
 pub fn check_whitted_misses_a_thin_bar_the_stochastic_schemes_see(render: Renderer) {
     let scene = super::load_scene("scenes/thin-light.gltf");
     let mut data = SceneData::new(&scene, 48, 48);
@@ -40,10 +43,13 @@ pub fn check_whitted_misses_a_thin_bar_the_stochastic_schemes_see(render: Render
     eprintln!("uniform, 16 spp: {uniform:.2} +- {standard_error:.2} of {reference:.2}");
     assert!((uniform - reference).abs() < 4.0 * standard_error, "uniform: {uniform} +- {standard_error} against {reference}");
     let kajiya = AdaptiveSettings { mode: AdaptiveMode::Kajiya, target_error: 0.05, ..Default::default() };
-    let (mean, standard_error, pixels) = mean_over_seeds(RenderSettings { spp: 256, adaptive: kajiya, ..base.clone() });
-    eprintln!("kajiya: {mean:.2} +- {standard_error:.2} of {reference:.2}, in {pixels} pixels");
-    assert!((mean - reference).abs() < 4.0 * standard_error, "kajiya: {mean} +- {standard_error} against {reference}");
+    let (unbiased, standard_error, pixels) = mean_over_seeds(RenderSettings { spp: 256, adaptive: AdaptiveSettings { unbiased: true, ..kajiya }, ..base.clone() });
+    eprintln!("kajiya, unbiased: {unbiased:.2} +- {standard_error:.2} of {reference:.2}, in {pixels} pixels");
+    assert!((unbiased - reference).abs() < 4.0 * standard_error, "kajiya: {unbiased} +- {standard_error} against {reference}");
     assert!(pixels > 2 * lit(&w1), "kajiya sees the bar in {pixels} pixels, whitted in {}", lit(&w1));
+    let (judged_on_all, judged_error, _) = mean_over_seeds(RenderSettings { spp: 256, adaptive: kajiya, ..base.clone() });
+    eprintln!("kajiya: {judged_on_all:.2} +- {judged_error:.2} of {reference:.2}");
+    assert!(judged_on_all < reference + 4.0 * judged_error && judged_on_all > 2.0 * total(&w1));
 }
 
 /// A path tracer's heavy tails: a bright sample that got its own leaf split would lose half its

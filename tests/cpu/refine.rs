@@ -119,9 +119,9 @@ fn kajiya_is_unbiased_on_an_edge_and_has_less_variance_than_uniform_sampling() {
     let truth = 0.55 + 0.45 * 0.2;
     let (pixels, spp, seed) = (2048, 64, 5);
     let films: Vec<Vec<FilmPixel>> = (0..4).map(|k| run_kajiya(pixels, spp, seed + k, f)).collect();
-    // The target is out of reach, but a pixel whose first deciding samples (8) all fall on one
-    // side has no variance and stops there: most take the cap, so uniform sampling (at the cap
-    // everywhere) has at least as many samples.
+    // The target is out of reach: the pixels take the cap (or, should their first samples all
+    // fall on one side, stop with no variance), so uniform sampling (at the cap everywhere) has
+    // at least as many samples.
     let taken = films.iter().flatten().map(|p| p.sample_count as f64).sum::<f64>() / (4 * pixels) as f64;
     eprintln!("{taken:.2} samples a pixel on average");
     assert!(films.iter().flatten().all(|p| p.sample_count <= spp) && taken > 0.9 * spp as f64);
@@ -165,7 +165,8 @@ fn the_refining_modes_refuse_what_does_not_apply() {
     let whitted = AdaptiveSettings { mode: AdaptiveMode::Whitted, ..Default::default() };
     let kajiya = AdaptiveSettings { mode: AdaptiveMode::Kajiya, ..Default::default() };
     assert!(with(AdaptiveSettings { split_depth: 9, ..whitted }).unwrap().contains("--split-depth"));
-    assert!(with(AdaptiveSettings { unbiased: true, ..kajiya }).unwrap().contains("--unbiased does not apply to the kajiya mode"));
+    assert!(with(AdaptiveSettings { unbiased: true, ..whitted }).unwrap().contains("--unbiased does not apply to the whitted mode"));
+    assert_eq!(with(AdaptiveSettings { unbiased: true, ..kajiya }), None);
     assert_eq!(with(AdaptiveSettings { min_spp: 1, ..whitted }), None, "one path a corner is enough for whitted");
     assert!(with(AdaptiveSettings { min_spp: 1, ..kajiya }).is_some());
     let huge = RenderSettings { width: 4096, height: 4096, spp: 4096, adaptive: kajiya, ..base.clone() }.check().unwrap_err().to_string();

@@ -8,7 +8,8 @@ use strata::gpu::layouts::{FilmPixel, LIST_SAMPLES, ListedSample, PassParams, RE
 use strata::render::adaptive::{AdaptiveMode, AdaptiveSettings};
 use strata::render::scene_data::SceneData;
 use strata::render::wavefront::Wavefront;
-use strata::render::{Device, RenderSettings, render};
+use strata::render::refine::Region;
+use strata::render::{Device, RenderSettings, Renderer, render};
 
 #[test]
 fn listed_samples_trace_the_paths_the_cpu_traces() {
@@ -42,6 +43,7 @@ fn listed_samples_trace_the_paths_the_cpu_traces() {
     }
     let (on_cpu, _) = strata::cpu::trace_samples(&data, &template, &samples);
     let divergent = count_divergent(&on_gpu, &on_cpu);
+    eprintln!("{divergent} of {} listed samples diverge", samples.len());
     assert!(divergent * 1000 < samples.len(), "{divergent} of {} listed samples diverge", samples.len());
     let lit = on_cpu.iter().filter(|c| c.max_element() > 0.0).count();
     assert!(lit > samples.len() / 2, "only {lit} lit samples");
@@ -49,8 +51,10 @@ fn listed_samples_trace_the_paths_the_cpu_traces() {
 
 #[test]
 fn whitted_and_kajiya_give_each_pixel_the_samples_the_cpu_gives_it() {
-    // The host decides on radiance that agrees to f32 rounding: nearly every pixel takes the
-    // same samples on both devices, and holds the same image where it does.
+    // The host decides on radiance that agrees to f32 rounding: every pixel takes as many samples
+    // on both devices; nearly every pixel has the same squares or leaves, and the same image
+    // where it does. (Kajiya's greedy choice between leaves of equal share, in dark pixels whose
+    // samples are mostly 0, can fall either way on a difference of an ulp.)
     let Some(gpu) = context() else { return };
     let scene = crate::common::load_scene("scenes/cornell-box.gltf");
     let data = SceneData::new(&scene, 24, 24);
@@ -59,8 +63,13 @@ fn whitted_and_kajiya_give_each_pixel_the_samples_the_cpu_gives_it() {
         AdaptiveSettings { mode: AdaptiveMode::Kajiya, target_error: 0.25, ..Default::default() },
     ] {
         let settings = RenderSettings { width: 24, height: 24, spp: 256, max_depth: 4, seed: 6, adaptive, ..Default::default() };
-        let on_gpu = render(&data, &settings, Device::Gpu, Some(&gpu), |_| {}).unwrap().film;
-        let on_cpu = render(&data, &settings, Device::Cpu, None, |_| {}).unwrap().film;
+        let run = |device, context| {
+            let mut renderer = Renderer::new(&data, &settings, device, context).unwrap();
+            while renderer.pass().unwrap() {}
+            let regions = renderer.regions().unwrap();
+            (renderer.finish().unwrap().film, regions)
+        };
+        let ((on_gpu, gpu_regions), (on_cpu, cpu_regions)) = (run(Device::Gpu, Some(&gpu)), run(Device::Cpu, None));
         let same = on_gpu.iter().zip(&on_cpu).filter(|(g, c)| g.sample_count == c.sample_count).count();
         let counts = |film: &[FilmPixel]| film.iter().map(|p| p.sample_count as u64).sum::<u64>();
         eprintln!("{:?}: {same} of {} pixels took as many samples on both devices ({} and {} in all)", adaptive.mode, on_gpu.len(), counts(&on_gpu), counts(&on_cpu));
@@ -68,11 +77,19 @@ fn whitted_and_kajiya_give_each_pixel_the_samples_the_cpu_gives_it() {
         let min = on_cpu.iter().map(|p| p.sample_count).min().unwrap();
         let max = on_cpu.iter().map(|p| p.sample_count).max().unwrap();
         assert!(max > 2 * min, "{:?}: the refinement should differ between pixels ({min} to {max} samples)", adaptive.mode);
-        for (i, (g, c)) in on_gpu.iter().zip(&on_cpu).enumerate().filter(|(_, (g, c))| g.sample_count == c.sample_count) {
+        let regions_of = |regions: &[Region], pixel: usize| regions.iter().filter(|r| r.pixel == pixel as u32).copied().collect::<Vec<_>>();
+        let mut same_tree = 0;
+        for (i, (g, c)) in on_gpu.iter().zip(&on_cpu).enumerate() {
+            if regions_of(&gpu_regions, i) != regions_of(&cpu_regions, i) {
+                continue;
+            }
+            same_tree += 1;
             for k in 0..3 {
                 assert!((g.mean[k] - c.mean[k]).abs() <= 1e-3 * c.mean[k].abs().max(1e-2), "{:?}, pixel {i}: gpu {g:?} cpu {c:?}", adaptive.mode);
             }
         }
+        eprintln!("{:?}: {same_tree} pixels refined alike", adaptive.mode);
+        assert!(same_tree * 100 >= on_gpu.len() * 95, "{:?}: only {same_tree} of {} pixels refined alike", adaptive.mode, on_gpu.len());
     }
 }
 
