@@ -25,7 +25,8 @@
 //! stratification helps.
 
 use super::adaptive::AdaptiveSettings;
-use super::confidence::IntervalTable;
+use super::confidence::{IntervalFactors, IntervalTable};
+use rayon::prelude::*;
 use super::refine::{Region, pixel_estimate_film};
 use crate::cpu::color::luminance;
 use crate::cpu::film::is_accumulable;
@@ -98,6 +99,24 @@ impl Leaf {
     }
 }
 
+/// A leaf's share of the variance, ordered for the round's queue.
+#[derive(Clone, Copy, PartialEq)]
+struct Share(f64);
+
+impl Eq for Share {}
+
+impl PartialOrd for Share {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl Ord for Share {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        self.0.total_cmp(&other.0)
+    }
+}
+
 /// Mean, sample variance and count of the samples' luminance.
 fn luminance_statistics<'a>(samples: impl Iterator<Item = &'a Sample> + Clone) -> (f64, f64, u32) {
     let n = samples.clone().count();
@@ -144,50 +163,70 @@ impl Kajiya {
     /// The next round's samples, in pairs: the first `min_spp` of every pixel, then for each
     /// pixel still sampled, a quarter more than it holds (at least four) placed by splitting.
     pub fn next_samples(&mut self, sampler: &SamplerData, seed: u32) -> Vec<ListedSample> {
-        let mut requests: Vec<(u32, usize, u32)> = Vec::new();
         let first_round = !self.started;
         if !first_round {
             self.judge();
         }
-        for pixel in 0..self.pixels.len() {
-            let tree = &mut self.pixels[pixel];
-            // Whole pairs only.
-            let left = (self.max_spp - tree.taken) & !1;
-            if tree.stopped || left == 0 {
-                tree.stopped = true;
-                continue;
-            }
-            if first_round {
-                requests.push((pixel as u32, 0, self.settings.min_spp.next_multiple_of(2).min(left)));
-            } else {
-                let budget = (tree.taken / 4).max(4).next_multiple_of(2).min(left);
-                let prior = luminance_statistics(tree.all(true)).1;
-                plan_round(tree, budget, prior, |leaf, count| requests.push((pixel as u32, leaf, count)));
-            }
-        }
         self.started = true;
+        let first = self.settings.min_spp.next_multiple_of(2);
+        let max_spp = self.max_spp;
+        // Pixel by pixel, in parallel: each plans its round and lists its samples.
+        let planned: Vec<(Vec<ListedSample>, Vec<(u32, usize, Vec2, bool)>)> = self
+            .pixels
+            .par_iter_mut()
+            .enumerate()
+            .map(|(pixel, tree)| {
+                // Whole pairs only.
+                let left = (max_spp - tree.taken) & !1;
+                let mut requests: Vec<(usize, u32)> = Vec::new();
+                if tree.stopped || left == 0 {
+                    tree.stopped = true;
+                } else if first_round {
+                    requests.push((0, first.min(left)));
+                } else {
+                    let budget = (tree.taken / 4).max(4).next_multiple_of(2).min(left);
+                    let prior = luminance_statistics(tree.all(true)).1;
+                    plan_round(tree, budget, prior, |leaf, count| requests.push((leaf, count)));
+                }
+                let pixel = pixel as u32;
+                let (mut samples, mut requested) = (Vec::new(), Vec::new());
+                for (leaf, count) in requests {
+                    for _ in 0..count {
+                        let l = &tree.leaves[leaf];
+                        let sample = ListedSample::new(pixel, tree.taken, l.lo, l.hi);
+                        let (lo, hi) = sample.region();
+                        let u = Vec2::from(sample_2d(sampler, SampleKey { pixel, index: tree.taken, seed }, DIM_PIXEL));
+                        requested.push((pixel, leaf, lo + u * (hi - lo), tree.taken % 2 == 0));
+                        samples.push(sample);
+                        tree.taken += 1;
+                    }
+                }
+                (samples, requested)
+            })
+            .collect();
         self.requested.clear();
         let mut samples = Vec::new();
-        for (pixel, leaf, count) in requests {
-            let tree = &mut self.pixels[pixel as usize];
-            for _ in 0..count {
-                let l = &tree.leaves[leaf];
-                let sample = ListedSample::new(pixel, tree.taken, l.lo, l.hi);
-                let (lo, hi) = sample.region();
-                let u = Vec2::from(sample_2d(sampler, SampleKey { pixel, index: tree.taken, seed }, DIM_PIXEL));
-                self.requested.push((pixel, leaf, lo + u * (hi - lo), tree.taken % 2 == 0));
-                samples.push(sample);
-                tree.taken += 1;
-            }
+        for (s, r) in planned {
+            samples.extend(s);
+            self.requested.extend(r);
         }
         samples
+    }
+
+    /// The most samples a pixel has taken.
+    pub fn spp(&self) -> u32 {
+        self.pixels.iter().map(|t| t.taken).max().unwrap_or(0)
     }
 
     /// Stops the pixels at their cap, and those that meet the target with all their eight
     /// neighbours (as the confidence mode dilates: a stopped region cannot hide a pixel whose
     /// first samples all missed a rare bright path beside one that found it).
     fn judge(&mut self) {
-        let meets: Vec<bool> = (0..self.pixels.len()).map(|p| self.meets_target(p)).collect();
+        // The interval factors of every count met, then each pixel's test in parallel.
+        let counts: std::collections::BTreeSet<u32> = self.pixels.iter().map(|t| t.leaves.iter().map(|l| l.samples.len() as u32).sum::<u32>()).collect();
+        let factors: std::collections::HashMap<u32, Option<IntervalFactors>> = counts.into_iter().flat_map(|n| [n, n / 2, n.div_ceil(2)]).map(|n| (n, self.intervals.get(n))).collect();
+        let settings = self.settings;
+        let meets: Vec<bool> = self.pixels.par_iter().map(|tree| meets_target(tree, &settings, &factors)).collect();
         let (w, h) = (self.width, self.height);
         for (i, tree) in self.pixels.iter_mut().enumerate() {
             let (x, y) = (i % w, i / w);
@@ -201,19 +240,6 @@ impl Kajiya {
                 (tree.stopped, tree.converged) = (true, true);
             }
         }
-    }
-
-    /// Whether the confidence interval of the estimate (the plain mean of the estimating
-    /// samples, with the chi-squared guard) is within the target; its variance from all the
-    /// pixel's samples, as the confidence mode judges, or with `unbiased` from the deciding ones.
-    fn meets_target(&mut self, pixel: usize) -> bool {
-        let s = self.settings;
-        let tree = &self.pixels[pixel];
-        let (mean, variance, n) = if s.unbiased { luminance_statistics(tree.all(true)) } else { luminance_statistics(tree.leaves.iter().flat_map(|l| &l.samples)) };
-        let Some(factors) = self.intervals.get(n) else { return false };
-        let estimating = tree.all(false).count().max(1) as f64;
-        let half_width = factors.t * factors.sigma_upper * (variance / estimating).sqrt();
-        tree.taken >= s.min_spp && half_width <= (s.target_error * mean.abs()).max(s.error_floor)
     }
 
     /// Takes the radiance of the samples `next_samples` listed, in its order.
@@ -252,6 +278,17 @@ impl Kajiya {
     }
 }
 
+/// Whether the confidence interval of the pixel's estimate (the plain mean of its estimating
+/// samples, with the chi-squared guard) is within the target; its variance from all the pixel's
+/// samples, as the confidence mode judges, or with `unbiased` from the deciding ones.
+fn meets_target(tree: &PixelTree, s: &AdaptiveSettings, factors: &std::collections::HashMap<u32, Option<IntervalFactors>>) -> bool {
+    let (mean, variance, n) = if s.unbiased { luminance_statistics(tree.all(true)) } else { luminance_statistics(tree.leaves.iter().flat_map(|l| &l.samples)) };
+    let Some(Some(factors)) = factors.get(&n) else { return false };
+    let estimating = tree.all(false).count().max(1) as f64;
+    let half_width = factors.t * factors.sigma_upper * (variance / estimating).sqrt();
+    tree.taken >= s.min_spp && half_width <= (s.target_error * mean.abs()).max(s.error_floor)
+}
+
 /// A pixel's stratified estimate from its estimating samples, the plain variance of their mean
 /// (per channel and of the luminance: conservative, see above), and the samples it took. A leaf
 /// without an estimating sample (all dropped: NaN, infinite) counts at their plain mean.
@@ -286,14 +323,16 @@ fn plan_round(tree: &mut PixelTree, budget: u32, prior: f64, mut place: impl FnM
     for leaf in 0..tree.leaves.len() {
         give(&mut given, &mut pairs, leaf, tree.leaves[leaf].pairs_short());
     }
-    let mut variance: Vec<f64> = tree.leaves.iter().map(|l| l.variance(prior)).collect();
-    let share = |tree: &PixelTree, variance: &[f64], given: &[u32], j: usize| {
-        let n = tree.leaves[j].set(false).count() as f64 + given[j] as f64;
-        tree.leaves[j].volume().powi(2) * variance[j] / n.max(1.0)
-    };
+    // Per leaf: V^2 sigma^2, and the estimating samples it holds.
+    let weight = |l: &Leaf| l.volume().powi(2) * l.variance(prior);
+    let mut weights: Vec<f64> = tree.leaves.iter().map(weight).collect();
+    let mut held: Vec<usize> = tree.leaves.iter().map(|l| l.set(false).count()).collect();
+    let share = |weights: &[f64], held: &[usize], given: &[u32], j: usize| weights[j] / (held[j] as f64 + given[j] as f64).max(1.0);
+    // The leaves by share, largest first; only the leaf just served (or split) changes.
+    let mut queue: std::collections::BinaryHeap<(Share, usize)> = (0..tree.leaves.len()).map(|j| (Share(share(&weights, &held, &given, j)), j)).collect();
     while pairs > 0 {
-        let worst = (0..tree.leaves.len()).max_by(|&a, &b| share(tree, &variance, &given, a).total_cmp(&share(tree, &variance, &given, b))).expect("a tree has a leaf");
-        let ripe = given[worst] == 0 && tree.leaves[worst].set(false).count() >= SPLIT_AT;
+        let Some((_, worst)) = queue.pop() else { break };
+        let ripe = given[worst] == 0 && held[worst] >= SPLIT_AT;
         match tree.leaves[worst].split().filter(|_| ripe) {
             // Both halves must be fillable this round, or the leaf takes the pair as it is.
             Some((low, high)) if low.pairs_short() + high.pairs_short() <= pairs => {
@@ -301,14 +340,23 @@ fn plan_round(tree: &mut PixelTree, budget: u32, prior: f64, mut place: impl FnM
                 tree.leaves.push(high);
                 let last = tree.leaves.len() - 1;
                 given.push(0);
-                variance[worst] = tree.leaves[worst].variance(prior);
-                variance.push(tree.leaves[last].variance(prior));
                 for j in [worst, last] {
+                    let (w, h) = (weight(&tree.leaves[j]), tree.leaves[j].set(false).count());
+                    if j == last {
+                        weights.push(w);
+                        held.push(h);
+                    } else {
+                        (weights[j], held[j]) = (w, h);
+                    }
                     let short = tree.leaves[j].pairs_short();
                     give(&mut given, &mut pairs, j, short);
+                    queue.push((Share(share(&weights, &held, &given, j)), j));
                 }
             }
-            _ => give(&mut given, &mut pairs, worst, 1),
+            _ => {
+                give(&mut given, &mut pairs, worst, 1);
+                queue.push((Share(share(&weights, &held, &given, worst)), worst));
+            }
         }
     }
     for (leaf, &count) in given.iter().enumerate() {

@@ -495,7 +495,7 @@ impl<'a, S: Borrow<SceneData>> Renderer<'a, S> {
         let values = self.backend.trace_samples(scene, &self.pass_template, &samples)?;
         refinement.absorb(&values);
         self.state.camera_rays += samples.len() as u64;
-        self.state.spp = refinement.film().iter().map(|p| p.sample_count + p.dropped).max().unwrap_or(0);
+        self.state.spp = refinement.spp();
         self.state.decision = Some(adaptive::Decision { active: Vec::new(), converged: refinement.converged(), worst: 0.0 });
         self.state.end_pass(pass_start, self.start);
         Ok(true)

@@ -54,6 +54,14 @@ impl Refinement {
         }
     }
 
+    /// The most samples a pixel holds.
+    pub fn spp(&self) -> u32 {
+        match self {
+            Refinement::Whitted(w) => w.film().iter().map(|p| p.sample_count + p.dropped).max().unwrap_or(0),
+            Refinement::Kajiya(k) => k.spp(),
+        }
+    }
+
     /// Whitted's squares or Kajiya's leaves.
     pub fn regions(&self) -> Vec<Region> {
         match self {
