@@ -462,10 +462,17 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
     let keeps_parts = args.checkpoint_every.is_some() || settings.range.is_some();
     let write_part = |renderer: &render::Renderer<&SceneData>| renderer.part(&provenance).map_err(|e| e.to_string())?.write(&part_path).map_err(|e| e.to_string());
     let mut last_checkpoint = Instant::now();
-    while !stop.load(Ordering::Relaxed) && renderer.pass().map_err(|e| e.to_string())? {
+    // Where the device fails (lost, out of memory), the checkpoint last written is what is left.
+    let mut checkpointed: Option<u32> = None;
+    let failed = |e: render::RenderError, checkpointed: Option<u32>| match checkpointed {
+        Some(spp) => format!("{e}\nthe last checkpoint, {} ({spp} spp), is whole: continue with the same command and --resume {}", part_path.display(), part_path.display()),
+        None => e.to_string(),
+    };
+    while !stop.load(Ordering::Relaxed) && renderer.pass().map_err(|e| failed(e, checkpointed))? {
         show_progress(&bar, &renderer.progress());
         if args.checkpoint_every.is_some_and(|every| last_checkpoint.elapsed().as_secs_f64() >= every) {
             write_part(&renderer)?;
+            checkpointed = Some(renderer.progress().spp);
             last_checkpoint = Instant::now();
         }
     }

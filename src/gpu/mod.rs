@@ -21,6 +21,16 @@ pub enum GpuError {
     Shader(#[from] shader::ShaderError),
     #[error("GPU error: {0}")]
     Device(String),
+    #[error(
+        "the GPU device was lost ({0}): what it held is gone; a checkpoint written before it \
+         (--checkpoint-every) is whole and continues with --resume"
+    )]
+    DeviceLost(String),
+    #[error(
+        "the GPU ran out of memory ({0}): render a smaller image, or on the CPU with --device cpu; \
+         a checkpoint written before it (--checkpoint-every) is whole and continues with --resume"
+    )]
+    OutOfMemory(String),
     /// What wgpu or the driver refused of a shader naga accepted.
     #[error("shaders/{entry}: the pipeline could not be created: {message}")]
     Pipeline { entry: String, message: String },
@@ -33,7 +43,10 @@ pub struct GpuContext {
     pub device: wgpu::Device,
     pub queue: wgpu::Queue,
     pub adapter_info: wgpu::AdapterInfo,
-    errors: Arc<Mutex<Vec<String>>>,
+    /// Uncaptured errors since the last `take_error`, each with whether it is an out-of-memory.
+    errors: Arc<Mutex<Vec<(bool, String)>>>,
+    /// Why the device was lost, once it is.
+    lost: Arc<Mutex<Option<String>>>,
 }
 
 impl GpuContext {
@@ -62,8 +75,13 @@ impl GpuContext {
         .map_err(|e| GpuError::RequestDevice { adapter: adapter_info.name.clone(), message: e.to_string() })?;
         let errors = Arc::new(Mutex::new(Vec::new()));
         let sink = errors.clone();
-        device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| sink.lock().unwrap().push(e.to_string())));
-        Ok(GpuContext { device, queue, adapter_info, errors })
+        device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| sink.lock().unwrap().push((matches!(e, wgpu::Error::OutOfMemory { .. }), e.to_string()))));
+        let lost = Arc::new(Mutex::new(None));
+        let lost_sink = lost.clone();
+        device.set_device_lost_callback(move |reason, message| {
+            *lost_sink.lock().unwrap() = Some(if message.is_empty() { format!("{reason:?}") } else { format!("{reason:?}: {message}") });
+        });
+        Ok(GpuContext { device, queue, adapter_info, errors, lost })
     }
 
     /// True when timestamps can be written between dispatches of a compute pass.
@@ -71,21 +89,33 @@ impl GpuContext {
         self.device.features().contains(TIMESTAMPS)
     }
 
-    /// Errors the device reported since the last call, as one error.
+    /// Errors the device reported since the last call, as one error: the device's loss first,
+    /// then running out of memory, then the rest.
     pub fn take_error(&self) -> Result<(), GpuError> {
         let mut errors = self.errors.lock().unwrap();
+        if let Some(reason) = self.lost.lock().unwrap().clone() {
+            errors.clear();
+            return Err(GpuError::DeviceLost(reason));
+        }
         if errors.is_empty() {
             return Ok(());
         }
-        let message = errors.join("; ");
+        let out_of_memory = errors.iter().any(|(oom, _)| *oom);
+        let message = errors.iter().map(|(_, m)| m.as_str()).collect::<Vec<_>>().join("; ");
         errors.clear();
-        Err(GpuError::Device(message))
+        Err(if out_of_memory { GpuError::OutOfMemory(message) } else { GpuError::Device(message) })
+    }
+
+    /// `message` as this device's error: its loss where it was lost.
+    fn failure(&self, message: String) -> GpuError {
+        match self.take_error() {
+            Err(e @ (GpuError::DeviceLost(_) | GpuError::OutOfMemory(_))) => e,
+            _ => GpuError::Device(message),
+        }
     }
 
     pub fn wait(&self) -> Result<(), GpuError> {
-        self.device
-            .poll(wgpu::PollType::Wait { submission_index: None, timeout: None })
-            .map_err(|e| GpuError::Device(e.to_string()))?;
+        self.device.poll(wgpu::PollType::Wait { submission_index: None, timeout: None }).map_err(|e| self.failure(e.to_string()))?;
         self.take_error()
     }
 
@@ -153,9 +183,9 @@ impl GpuContext {
         self.wait()?;
         receiver
             .recv()
-            .map_err(|e| GpuError::Device(e.to_string()))?
-            .map_err(|e| GpuError::Device(format!("mapping a buffer for readback failed: {e}")))?;
-        let view = slice.get_mapped_range().map_err(|e| GpuError::Device(e.to_string()))?;
+            .map_err(|e| self.failure(e.to_string()))?
+            .map_err(|e| self.failure(format!("mapping a buffer for readback failed: {e}")))?;
+        let view = slice.get_mapped_range().map_err(|e| self.failure(e.to_string()))?;
         let data = bytemuck::pod_collect_to_vec(&view);
         drop(view);
         staging.unmap();

@@ -105,3 +105,45 @@ fn a_film_larger_than_a_binding_is_refused_with_its_sizes() {
         assert!(message.contains("320 MiB") && message.contains("--device cpu") && message.contains("2048x2048"), "{message}");
     }
 }
+
+/// A device lost in the middle of a render is reported as lost (no panic, no hang), and the
+/// checkpoint written before it continues on a new device to the uninterrupted render, bit for
+/// bit. (`Device::destroy` loses the device as a driver reset would.)
+#[test]
+fn a_lost_device_is_reported_and_its_last_checkpoint_resumes() {
+    use strata::render::part::Part;
+    use strata::render::{Device, RenderError, Renderer};
+    let Some(gpu) = crate::context() else { return };
+    let job = strata::render::job::Job::prepare(None, &strata::render::job::Overrides { width: Some(24), height: Some(16), spp: Some(24), ..Default::default() }).unwrap();
+    let mut renderer = Renderer::new(&job.data, &job.settings, Device::Gpu, Some(&gpu)).unwrap();
+    for _ in 0..3 {
+        assert!(renderer.pass().unwrap());
+    }
+    let path = std::env::temp_dir().join(format!("strata-lost-{}.strata", std::process::id()));
+    renderer.part("provenance").unwrap().write(&path).unwrap();
+    gpu.device.destroy();
+    let error = loop {
+        match renderer.pass() {
+            Ok(true) => {}
+            Ok(false) => panic!("the render finished on a lost device"),
+            Err(e) => break e,
+        }
+    };
+    eprintln!("{error}");
+    assert!(matches!(error, RenderError::Gpu(strata::gpu::GpuError::DeviceLost(_))), "{error}");
+    assert!(error.to_string().contains("--resume"), "{error}");
+    drop(renderer);
+    let fresh = strata::gpu::GpuContext::new().unwrap();
+    let render_all = |checkpoint: Option<&Part>| {
+        let mut renderer = Renderer::new(&job.data, &job.settings, Device::Gpu, Some(&fresh)).unwrap();
+        if let Some(part) = checkpoint {
+            renderer.resume(part).unwrap();
+        }
+        while renderer.pass().unwrap() {}
+        renderer.finish().unwrap().film
+    };
+    let resumed = render_all(Some(&Part::read(&path).unwrap()));
+    let uninterrupted = render_all(None);
+    assert!(bytemuck::cast_slice::<_, u8>(&resumed) == bytemuck::cast_slice::<_, u8>(&uninterrupted), "the resumed render differs from the uninterrupted one");
+    std::fs::remove_file(&path).ok();
+}
