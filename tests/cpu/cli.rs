@@ -152,6 +152,27 @@ fn ctrl_c_writes_the_image_so_far_and_exits_with_a_status_of_its_own() {
     }
 }
 
+#[test]
+fn a_second_ctrl_c_quits_at_once_without_waiting_for_the_pass() {
+    // A first pass of 4 M paths (2048 x 2048 at 1 spp: seconds on the CPU): both Ctrl-Cs come
+    // within it, so the second must end the process before any image is written.
+    let dir = temp_dir("interrupt-twice");
+    let exr = dir.join("twice.exr");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_strata"))
+        .args(["render", "--device", "cpu", "--spp", "64", "--width", "2048", "--quiet", "-o", exr.to_str().unwrap()])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    interrupt(&mut child, "INT", 300);
+    std::thread::sleep(std::time::Duration::from_millis(50));
+    Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(130), "{stderr}");
+    assert!(stderr.contains("Ctrl-C again to quit at once") && !stderr.contains("interrupted: the image holds"), "{stderr}");
+    assert!(!exr.exists(), "the second Ctrl-C waited for the pass and wrote the image");
+}
+
 /// Sends `signal` (INT: Ctrl-C, TERM) to `child` `after_ms` after it handles SIGINT (signal 2
 /// among the caught ones in /proc; its handler takes SIGTERM too), unless it has exited first.
 fn interrupt(child: &mut std::process::Child, signal: &str, after_ms: u64) {
