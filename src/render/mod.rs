@@ -551,18 +551,22 @@ impl<'a, S: Borrow<SceneData>> Renderer<'a, S> {
 
     /// Goes on from a checkpoint of this render (same scene, settings and first sample; the
     /// caller checks the provenance): its film and its place in the pass schedule, so the
-    /// finished image is the one an uninterrupted render makes, bit for bit.
+    /// finished image is the one an uninterrupted render makes, bit for bit. The confidence,
+    /// halves and rmse modes decide from the film alone; the contrast mode's one decision, and
+    /// the refining modes' corners and trees, are not in a checkpoint.
     pub fn resume(&mut self, checkpoint: &part::Part) -> Result<(), RenderError> {
         let h = &checkpoint.header;
         let taken = h.end_sample - h.first_sample;
-        if (h.width, h.height) != (self.settings.width, self.settings.height) || h.first_sample != self.pass_template.first_sample || taken > self.uniform_spp {
+        let mode = self.settings.adaptive.mode;
+        let most = if mode == AdaptiveMode::Off { self.uniform_spp } else { self.settings.spp };
+        if (h.width, h.height) != (self.settings.width, self.settings.height) || h.first_sample != self.pass_template.first_sample || taken > most {
             return Err(RenderError::Settings(format!(
                 "the checkpoint holds samples {}..{} of a {}x{} image, which this render of samples {}..{} at {}x{} does not continue",
-                h.first_sample, h.end_sample, h.width, h.height, self.pass_template.first_sample, self.pass_template.first_sample + self.uniform_spp, self.settings.width, self.settings.height
+                h.first_sample, h.end_sample, h.width, h.height, self.pass_template.first_sample, self.pass_template.first_sample + most, self.settings.width, self.settings.height
             )));
         }
-        if self.settings.adaptive.mode != AdaptiveMode::Off {
-            return Err(RenderError::Settings("resuming needs uniform sampling (adaptive sampling keeps state a checkpoint does not hold)".into()));
+        if mode.refines() || mode == AdaptiveMode::Contrast {
+            return Err(RenderError::Settings(format!("the {mode:?} mode keeps state a checkpoint does not hold: it cannot be resumed").to_lowercase()));
         }
         match &mut self.backend {
             Backend::Gpu { context, wavefront } => wavefront.write_film(context, &checkpoint.film),
