@@ -298,6 +298,21 @@ pub fn scene_constants(scene: &crate::render::scene_data::SceneData, features: c
     constants
 }
 
+/// `what`, `bytes` long, as one storage binding of this adapter, or the refusal naming the sizes
+/// and `advice` (lavapipe's bindings hold 128 MiB).
+pub fn check_binding(context: &GpuContext, what: &str, bytes: u64, advice: &str) -> Result<(), GpuError> {
+    let limit = context.device.limits().max_storage_buffer_binding_size;
+    if bytes <= limit {
+        return Ok(());
+    }
+    Err(GpuError::Device(format!(
+        "{what}: {:.1} MiB in one storage binding, more than the {} MiB {} allows; {advice}",
+        bytes as f64 / (1u64 << 20) as f64,
+        limit >> 20,
+        context.adapter_info.name
+    )))
+}
+
 /// Texels per row of a `word_texture`: element i is at (i % width, i / width)
 /// (`TEXELS_PER_ROW_LOG2` in `shaders/lib/scene.wgsl`).
 pub const TEXELS_PER_ROW: usize = 4096;

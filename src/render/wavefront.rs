@@ -79,6 +79,10 @@ pub fn scene_bind_group(context: &GpuContext, scene: &SceneData) -> Result<(wgpu
     .map(|(label, bytes)| word_texture(context, label, bytes).map(|t| t.create_view(&Default::default())));
     let [nodes, vertices, shading, materials, lights] = word_textures;
     let (nodes, vertices, shading, materials, lights) = (nodes?, vertices?, shading?, materials?, lights?);
+    // Each a storage binding: refused, with the sizes, where the adapter's are smaller.
+    let texture_advice = "use smaller textures (each texel takes 16 bytes, its mip levels a third more), or render on the CPU with --device cpu";
+    crate::gpu::check_binding(context, "the scene's textures", size_of_val(scene.texels.as_slice()) as u64, texture_advice)?;
+    crate::gpu::check_binding(context, "the scene's light and environment distributions", size_of_val(scene.distributions.as_slice()) as u64, "use a smaller environment map, or render on the CPU with --device cpu")?;
     let distributions = storage_buffer(device, "distributions", &scene.distributions, none);
     let textures = storage_buffer(device, "textures", &scene.textures, none);
     let texels = storage_buffer(device, "texels", &scene.texels, none);
@@ -201,22 +205,15 @@ impl Wavefront {
         let capacity = queue_capacity as u64;
         let copy = wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST;
         let pixel_count = width * height;
-        // The film is one storage binding: refused, with the sizes, where the adapter's bindings
-        // are smaller (lavapipe's are 128 MiB: about 1.6 M pixels).
-        let limit = device.limits().max_storage_buffer_binding_size;
-        let film_bytes = pixel_count as u64 * size_of::<FilmPixel>() as u64;
-        if film_bytes > limit {
-            let most = limit / size_of::<FilmPixel>() as u64;
-            let side = (most as f64).sqrt() as u64;
-            return Err(GpuError::Device(format!(
-                "a {width}x{height} image needs a film of {} MiB ({} bytes a pixel) in one storage binding, more than the {} MiB {} allows: render at most {:.2} M pixels on this GPU (for example {side}x{side}), or on the CPU with --device cpu",
-                film_bytes >> 20,
-                size_of::<FilmPixel>(),
-                limit >> 20,
-                context.adapter_info.name,
-                most as f64 / 1e6
-            )));
-        }
+        // The film is one storage binding (lavapipe's hold about 1.6 M pixels).
+        let most = device.limits().max_storage_buffer_binding_size / size_of::<FilmPixel>() as u64;
+        let side = (most as f64).sqrt() as u64;
+        crate::gpu::check_binding(
+            context,
+            &format!("a {width}x{height} image's film ({} bytes a pixel)", size_of::<FilmPixel>()),
+            pixel_count as u64 * size_of::<FilmPixel>() as u64,
+            &format!("render at most {:.2} M pixels on this GPU (for example {side}x{side}), or on the CPU with --device cpu", most as f64 / 1e6),
+        )?;
         let pass_params = uniform_buffer(device, "pass params", bytemuck::bytes_of(&PassParams::default()));
         let queues = zeroed("queue counters", size_of::<QueueCounters>() as u64, copy);
         let rays = zeroed("rays", 2 * capacity * size_of::<RayWorkItem>() as u64, none);
