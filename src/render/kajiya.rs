@@ -141,14 +141,17 @@ impl PixelTree {
     }
 }
 
+/// A listed sample's pixel, leaf, position in the pixel, and set (deciding or not).
+type Requested = (u32, usize, Vec2, bool);
+
 pub struct Kajiya {
     width: usize,
     height: usize,
     settings: AdaptiveSettings,
     max_spp: u32,
     pixels: Vec<PixelTree>,
-    /// The pixel, leaf, position and set of each sample last listed.
-    requested: Vec<(u32, usize, Vec2, bool)>,
+    /// Each sample last listed.
+    requested: Vec<Requested>,
     intervals: IntervalTable,
     started: bool,
 }
@@ -171,7 +174,7 @@ impl Kajiya {
         let first = self.settings.min_spp.next_multiple_of(2);
         let max_spp = self.max_spp;
         // Pixel by pixel, in parallel: each plans its round and lists its samples.
-        let planned: Vec<(Vec<ListedSample>, Vec<(u32, usize, Vec2, bool)>)> = self
+        let planned: Vec<(Vec<ListedSample>, Vec<Requested>)> = self
             .pixels
             .par_iter_mut()
             .enumerate()
