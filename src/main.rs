@@ -548,7 +548,8 @@ fn source_shader_folder() -> Option<PathBuf> {
 fn show_progress(bar: &ProgressBar, p: &render::Progress) {
     bar.set_position(p.spp as u64);
     match p.convergence {
-        Some(c) => bar.set_message(format!("{}  {:.1}% of pixels converged, worst at {:.2}x the target", p.passes, 100.0 * c.converged, c.worst)),
+        Some(c) if c.worst > 0.0 => bar.set_message(format!("{}  {:.1}% of pixels converged, worst at {:.2}x the target", p.passes, 100.0 * c.converged, c.worst)),
+        Some(c) => bar.set_message(format!("{}  {:.1}% of pixels converged", p.passes, 100.0 * c.converged)),
         None => {
             let rate = p.spp as f64 * p.pixels as f64 / p.elapsed.as_secs_f64().max(1e-9);
             bar.set_message(format!("{}  {:.2} M samples/s", p.passes, rate / 1e6));
