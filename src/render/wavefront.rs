@@ -196,7 +196,13 @@ impl Wavefront {
         });
         let constants = scene_constants(scene, features);
         let layouts = [stage_layout, prepare_layout];
-        let pipelines = STAGES.iter().map(|&stage| create_stage_pipeline(context, shaders, stage, &layouts, &constants)).collect::<Result<Vec<_>, _>>()?;
+        // Compiled on threads of their own: the driver's compiler (LLVM on lavapipe) is most of a
+        // cold start, and error scopes are per thread.
+        let pipelines = std::thread::scope(|scope| {
+            let (layouts, constants) = (&layouts, &constants);
+            let compiling: Vec<_> = STAGES.iter().map(|&stage| scope.spawn(move || create_stage_pipeline(context, shaders, stage, layouts, constants))).collect();
+            compiling.into_iter().map(|c| c.join().expect("pipeline compilation panicked")).collect::<Result<Vec<_>, _>>()
+        })?;
 
         let none = wgpu::BufferUsages::empty();
         let zeroed = |label: &str, size: u64, usage: wgpu::BufferUsages| {
