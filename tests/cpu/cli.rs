@@ -358,3 +358,25 @@ fn adaptive_render_writes_statistics_layers_and_maps() {
     expect_error(&["render", "--device", "cpu", "--adaptive", "contrast", "--contrast", "0.4,0.3,1.5"], &["--contrast", "1.5"]);
     expect_error(&["render", "--device", "cpu", "--adaptive", "halves", "--unbiased"], &["--unbiased"]);
 }
+
+#[test]
+fn the_refining_modes_render_from_the_command_line_with_their_maps() {
+    // thin-light.toml's whitted mode, and kajiya by flag: each writes the image and the split map
+    // (the image 16 times larger), says the filter is the pixel's square, and refuses what does
+    // not apply, naming the flag.
+    let dir = temp_dir("refine");
+    let scene = env!("CARGO_MANIFEST_DIR").to_string() + "/scenes/thin-light.toml";
+    for mode in ["whitted", "kajiya"] {
+        let exr = dir.join(format!("{mode}.exr"));
+        let (ok, stderr) = strata(&["render", &scene, "--device", "cpu", "--adaptive", mode, "--maps", "--quiet", "-o", exr.to_str().unwrap()]);
+        assert!(ok && stderr.contains("pixel-square box filter") && stderr.contains("split.png"), "{mode}: {stderr}");
+        let split = dir.join(format!("{mode}.split.png"));
+        let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&split).unwrap()));
+        let info = decoder.read_info().unwrap().info().clone();
+        assert_eq!((info.width, info.height), (48 * 16, 48 * 16), "{mode}");
+        let image = strata::image::read_exr(&exr).unwrap();
+        assert!(image.mean()[0] > 0.0, "{mode}: the bar is in the image");
+    }
+    expect_error(&["render", &scene, "--device", "cpu", "--adaptive", "whitted", "--split-depth", "9"], &["--split-depth"]);
+    expect_error(&["render", &scene, "--device", "cpu", "--adaptive", "whitted", "--unbiased"], &["--unbiased", "whitted"]);
+}
