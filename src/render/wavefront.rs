@@ -299,7 +299,9 @@ impl Wavefront {
         let bytes: &[u8] = bytemuck::cast_slice(samples);
         if bytes.len() as u64 > self.pixel_list.size() {
             let usage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST;
-            self.pixel_list = context.device.create_buffer(&wgpu::BufferDescriptor { label: Some("sample list"), size: bytes.len() as u64, usage, mapped_at_creation: false });
+            // Grown by doubling: a refinement's rounds grow as its pixels take more samples.
+            let size = (bytes.len() as u64).next_power_of_two();
+            self.pixel_list = context.device.create_buffer(&wgpu::BufferDescriptor { label: Some("sample list"), size, usage, mapped_at_creation: false });
             self.state_buffers[9] = self.pixel_list.clone();
             self.state_group = bind_group(&context.device, "wavefront state", &self.state_layout, &self.state_buffers.each_ref().map(|b| b.as_entire_binding()));
         }
