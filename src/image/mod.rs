@@ -132,9 +132,14 @@ pub fn linear_to_srgb(x: f32) -> f32 {
     if x <= 0.003_130_8 { 12.92 * x } else { 1.055 * x.powf(1.0 / 2.4) - 0.055 }
 }
 
+/// A linear value as an 8-bit sRGB code.
+pub fn srgb_byte(x: f32) -> u8 {
+    (linear_to_srgb(x) * 255.0 + 0.5) as u8
+}
+
 /// The PNG preview: linear values clamped to [0, 1] and sRGB-encoded.
 pub fn write_png(path: &Path, image: &RgbImage) -> Result<(), ImageError> {
-    let bytes: Vec<u8> = image.pixels.iter().flat_map(|p| p.map(|c| (linear_to_srgb(c) * 255.0 + 0.5) as u8)).collect();
+    let bytes: Vec<u8> = image.pixels.iter().flat_map(|p| p.map(srgb_byte)).collect();
     write_png_bytes(path, image.width, image.height, &bytes)
 }
 

@@ -133,6 +133,9 @@ struct PixelTree {
     dropped: u32,
     stopped: bool,
     converged: bool,
+    /// Whether it met the target at the last judgement (final once it stops: it takes no more
+    /// samples).
+    meets: bool,
 }
 
 impl PixelTree {
@@ -225,18 +228,17 @@ impl Kajiya {
     /// neighbours (as the confidence mode dilates: a stopped region cannot hide a pixel whose
     /// first samples all missed a rare bright path beside one that found it).
     fn judge(&mut self) {
-        // The interval factors of every count met, then each pixel's test in parallel.
-        let counts: std::collections::BTreeSet<u32> = self.pixels.iter().map(|t| t.leaves.iter().map(|l| l.samples.len() as u32).sum::<u32>()).collect();
+        // The interval factors of every count met, then each sampled pixel's test in parallel.
+        let sampled = || self.pixels.iter().filter(|t| !t.stopped);
+        let counts: std::collections::BTreeSet<u32> = sampled().map(|t| t.leaves.iter().map(|l| l.samples.len() as u32).sum::<u32>()).collect();
         let factors: std::collections::HashMap<u32, Option<IntervalFactors>> = counts.into_iter().flat_map(|n| [n, n / 2, n.div_ceil(2)]).map(|n| (n, self.intervals.get(n))).collect();
         let settings = self.settings;
-        let meets: Vec<bool> = self.pixels.par_iter().map(|tree| meets_target(tree, &settings, &factors)).collect();
+        self.pixels.par_iter_mut().filter(|t| !t.stopped).for_each(|tree| tree.meets = meets_target(tree, &settings, &factors));
+        let meets: Vec<bool> = self.pixels.iter().map(|t| t.meets).collect();
         let (w, h) = (self.width, self.height);
-        for (i, tree) in self.pixels.iter_mut().enumerate() {
+        for (i, tree) in self.pixels.iter_mut().enumerate().filter(|(_, t)| !t.stopped) {
             let (x, y) = (i % w, i / w);
             let settled = (y.saturating_sub(1)..(y + 2).min(h)).all(|ny| (x.saturating_sub(1)..(x + 2).min(w)).all(|nx| meets[ny * w + nx]));
-            if tree.stopped {
-                continue;
-            }
             if tree.taken >= self.max_spp {
                 tree.stopped = true;
             } else if settled {

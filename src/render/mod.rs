@@ -496,10 +496,8 @@ impl<'a, S: Borrow<SceneData>> Renderer<'a, S> {
         refinement.absorb(&values);
         self.state.camera_rays += samples.len() as u64;
         self.state.spp = refinement.spp();
-        // Kajiya's pixels converge (no worst ratio kept); Whitted's only stop splitting.
-        if let refine::Refinement::Kajiya(_) = refinement {
-            self.state.decision = Some(adaptive::Decision { active: Vec::new(), converged: refinement.converged(), worst: 0.0 });
-        }
+        // No worst ratio is kept.
+        self.state.decision = refinement.converged().map(|converged| adaptive::Decision { active: Vec::new(), converged, worst: 0.0 });
         self.state.end_pass(pass_start, self.start);
         Ok(true)
     }

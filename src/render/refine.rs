@@ -70,11 +70,11 @@ impl Refinement {
         }
     }
 
-    /// Pixels whose scheme has stopped before its cap (Kajiya's converged ones; none for Whitted).
-    pub fn converged(&self) -> usize {
+    /// Kajiya's pixels that met the target; none for Whitted, whose pixels only stop splitting.
+    pub fn converged(&self) -> Option<usize> {
         match self {
-            Refinement::Whitted(_) => 0,
-            Refinement::Kajiya(k) => k.converged(),
+            Refinement::Whitted(_) => None,
+            Refinement::Kajiya(k) => Some(k.converged()),
         }
     }
 }
@@ -105,7 +105,7 @@ pub fn draw_regions(film: &[FilmPixel], width: u32, height: u32, regions: &[Regi
             let value = Vec3::from(p.mean);
             // Darkened a little so the outlines read on white.
             for c in 0..3 {
-                rgb[(y * w + x) * 3 + c] = (crate::image::linear_to_srgb(value[c] * 0.8) * 255.0 + 0.5) as u8;
+                rgb[(y * w + x) * 3 + c] = crate::image::srgb_byte(value[c] * 0.8);
             }
         }
     }
