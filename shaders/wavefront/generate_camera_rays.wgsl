@@ -1,6 +1,6 @@
 // Stage 1: one camera ray per path of the pass, into ray queue 0: a pixel filter sample about
-// the pixel centre (or a position in a listed sample's region), a lens sample where the camera has a lens, an instant of the shutter where
-// something moves.
+// the pixel centre (or a position in a listed sample's region), a lens sample where the camera
+// has a lens, an instant of the shutter where something moves.
 #import "wavefront/state.wgsl"
 #import "lib/camera.wgsl"
 #import "lib/filter.wgsl"

@@ -27,7 +27,7 @@
 use super::adaptive::AdaptiveSettings;
 use super::confidence::{IntervalFactors, IntervalTable};
 use rayon::prelude::*;
-use super::refine::{Region, pixel_estimate_film};
+use super::refine::{Region, area, pixel_estimate_film};
 use crate::cpu::color::luminance;
 use crate::cpu::film::is_accumulable;
 use crate::cpu::sampler::{DIM_PIXEL, SampleKey, sample_2d};
@@ -60,7 +60,7 @@ struct Leaf {
 
 impl Leaf {
     fn volume(&self) -> f64 {
-        Region { pixel: 0, lo: self.lo, hi: self.hi }.area()
+        area(self.lo, self.hi)
     }
 
     fn set(&self, decides: bool) -> impl Iterator<Item = &Sample> + Clone {
@@ -90,12 +90,11 @@ impl Leaf {
             return None;
         }
         let middle = self.lo[axis] + size[axis] / 2;
-        let (mut low, mut high) = (Leaf { hi: self.hi, ..self.clone() }, Leaf { lo: self.lo, ..self.clone() });
-        low.hi[axis] = middle;
-        high.lo[axis] = middle;
         let boundary = middle as f32 / REGION_UNITS as f32;
-        (low.samples, high.samples) = self.samples.iter().partition(|s| s.position[axis] < boundary);
-        Some((low, high))
+        let (low_samples, high_samples) = self.samples.iter().partition(|s| s.position[axis] < boundary);
+        let (mut low_hi, mut high_lo) = (self.hi, self.lo);
+        (low_hi[axis], high_lo[axis]) = (middle, middle);
+        Some((Leaf { lo: self.lo, hi: low_hi, samples: low_samples }, Leaf { lo: high_lo, hi: self.hi, samples: high_samples }))
     }
 }
 

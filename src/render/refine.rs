@@ -18,12 +18,10 @@ pub struct Region {
     pub hi: [u32; 2],
 }
 
-impl Region {
-    /// Its share of the pixel's area.
-    pub fn area(&self) -> f64 {
-        let units = REGION_UNITS as f64;
-        (self.hi[0] - self.lo[0]) as f64 * (self.hi[1] - self.lo[1]) as f64 / (units * units)
-    }
+/// The share of the pixel's area between corners `lo` and `hi` (in 1/REGION_UNITS of a pixel).
+pub fn area(lo: [u32; 2], hi: [u32; 2]) -> f64 {
+    let units = REGION_UNITS as f64;
+    (hi[0] - lo[0]) as f64 * (hi[1] - lo[1]) as f64 / (units * units)
 }
 
 pub enum Refinement {
