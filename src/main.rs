@@ -188,7 +188,8 @@ struct RenderArgs {
     #[arg(long, value_enum, value_delimiter = ',')]
     layers: Vec<StatisticsLayer>,
     /// Write heat maps of samples per pixel (OUT.spp.png) and of the estimated error
-    /// (OUT.error.png) beside the image.
+    /// (OUT.error.png) beside the image, and under whitted or kajiya the squares or leaves each
+    /// pixel was split into (OUT.split.png).
     #[arg(long)]
     maps: bool,
     /// The glTF camera to render through, by camera or node name (default: the first).
@@ -449,7 +450,7 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
     // Pass by pass, so Ctrl-C stops between passes with the image kept.
     let mut renderer = render::Renderer::new(&job.data, settings, args.device, context.as_ref()).map_err(|e| e.to_string())?;
     let device_name = context.as_ref().map_or("cpu".to_string(), |c| format!("gpu {}", c.adapter_info.name));
-    let provenance = render::part::provenance(&job, args.scene.as_deref(), settings, &device_name);
+    let provenance = render::part::provenance(&job, settings, &device_name);
     let part_path = output.with_extension("strata");
     if let Some(path) = &args.resume {
         let checkpoint = render::part::Part::read(path).map_err(|e| e.to_string())?;

@@ -290,17 +290,22 @@ fn histogram_picture(c: &mut Canvas, values: Vec<f32>, bins: usize, pdf: &dyn Fn
 
 const SAMPLERS: [SamplerKind; 4] = [SamplerKind::Independent, SamplerKind::Stratified, SamplerKind::Poisson, SamplerKind::Sobol];
 
+/// The gallery's rows of warps, with the number of points each tile draws.
+pub const GALLERY_WARPS: [(&[WarpKind], u32); 3] = [
+    (&[WarpKind::PolarNaive, WarpKind::Polar, WarpKind::Concentric, WarpKind::Rejection, WarpKind::Triangle], 1024),
+    (&[WarpKind::Sphere, WarpKind::Hemisphere, WarpKind::CosineHemisphere, WarpKind::Cone], 1024),
+    (&[WarpKind::Power, WarpKind::PiecewiseConstant, WarpKind::Discrete, WarpKind::Alias], 4096),
+];
+
 /// One sheet: samplers' points and spectra, then every warp, each tile labelled.
 pub fn gallery(tile: usize) -> Canvas {
     let label_height = 18;
-    let rows: Vec<Vec<(String, Canvas)>> = vec![
+    let mut rows: Vec<Vec<(String, Canvas)>> = vec![
         SAMPLERS.iter().map(|&k| (format!("{} 256", k.name()), draw_points(&sampler_points(k, 256, 0, 1).0, tile))).collect(),
         SAMPLERS.iter().map(|&k| (format!("{} spectrum", k.name()), draw_spectrum(&periodogram(k, 256, 64, 1, 32), tile))).collect(),
-        [WarpKind::PolarNaive, WarpKind::Polar, WarpKind::Concentric, WarpKind::Rejection].iter().map(|&w| (w.label().to_string(), draw_warp(w, 1024, tile).0)).collect(),
-        [WarpKind::Triangle, WarpKind::Sphere, WarpKind::CosineHemisphere, WarpKind::Cone].iter().map(|&w| (w.label().to_string(), draw_warp(w, 1024, tile).0)).collect(),
-        [WarpKind::Power, WarpKind::PiecewiseConstant, WarpKind::Discrete, WarpKind::Alias].iter().map(|&w| (w.label().to_string(), draw_warp(w, 4096, tile).0)).collect(),
     ];
-    let (columns, gap) = (4, 8);
+    rows.extend(GALLERY_WARPS.iter().map(|(warps, count)| warps.iter().map(|&w| (w.label().to_string(), draw_warp(w, *count, tile).0)).collect()));
+    let (columns, gap) = (rows.iter().map(Vec::len).max().unwrap_or(0), 8);
     let mut sheet = Canvas::new(columns * (tile + gap) + gap, rows.len() * (tile + label_height + gap) + gap, WHITE);
     for (r, row) in rows.iter().enumerate() {
         for (col, (label, canvas)) in row.iter().enumerate() {

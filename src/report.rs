@@ -301,7 +301,7 @@ fn reference(job: &mut Job, path: Option<&Path>, settings: &ReportSettings, cont
     let seed = 0x5eed;
     let provenance = format!(
         "scene hash {:016x}\nsettings {}x{} max depth {} sampler sobol filter {}\nspp {spp}\nseed {seed}\ncommit {}\n",
-        job.scene_hash(path),
+        job.scene_hash(),
         settings.width,
         settings.height,
         job.settings.max_depth,

@@ -148,7 +148,7 @@ pub fn run(settings: &WatchSettings, context: Option<&GpuContext>, stop: &Atomic
     let job = prepare(settings, &mut report)?;
     let files = ShaderFiles::Directory(shaders.clone());
     let mut watched = Watched { shaders, scene_files: Vec::new(), loaded: HashMap::new() };
-    watch_scene(&mut watcher, &mut watched, settings, job.scene_path.as_deref())?;
+    watch_scene(&mut watcher, &mut watched, &job.files)?;
     watched.record_loaded();
     let start = |job: Job| {
         let render_settings = RenderSettings { paths_per_batch: job.settings.paths_per_batch.min(WATCH_PATHS_PER_BATCH), shaders: files.clone(), ..job.settings };
@@ -180,15 +180,15 @@ pub fn run(settings: &WatchSettings, context: Option<&GpuContext>, stop: &Atomic
             if scene {
                 // The scene again, with the shaders as they are now.
                 let reloaded = prepare(settings, &mut report).and_then(|job| {
-                    let scene_path = job.scene_path.clone();
-                    Ok((start(job)?, scene_path))
+                    let files = job.files.clone();
+                    Ok((start(job)?, files))
                 });
                 match reloaded {
-                    Ok((next, scene_path)) => {
+                    Ok((next, files)) => {
                         renderer = next;
                         written_spp = 0;
                         // The settings may name another glTF file; the pipelines are the shaders' of now.
-                        watch_scene(&mut watcher, &mut watched, settings, scene_path.as_deref())?;
+                        watch_scene(&mut watcher, &mut watched, &files)?;
                         watched.record_loaded();
                         report(WatchEvent::SceneReloaded { took: reload_start.elapsed() });
                     }
@@ -239,12 +239,10 @@ fn prepare(settings: &WatchSettings, report: &mut impl FnMut(WatchEvent)) -> Res
     Ok(job)
 }
 
-/// Watches the folders of the scene's files: the settings file, the glTF file and the buffers
-/// and images it names (editors replace a file by renaming another over it, which a watch on
-/// the file itself would lose).
-fn watch_scene(watcher: &mut impl Watcher, watched: &mut Watched, settings: &WatchSettings, scene_path: Option<&Path>) -> Result<(), String> {
-    let external = scene_path.map(crate::scene::gltf::external_files).unwrap_or_default();
-    let files: BTreeSet<PathBuf> = settings.scene.as_deref().into_iter().chain(scene_path).chain(external.iter().map(PathBuf::as_path)).map(absolute).collect();
+/// Watches the folders of the scene's files (`Job::files`; editors replace a file by renaming
+/// another over it, which a watch on the file itself would lose).
+fn watch_scene(watcher: &mut impl Watcher, watched: &mut Watched, scene_files: &[PathBuf]) -> Result<(), String> {
+    let files: BTreeSet<PathBuf> = scene_files.iter().map(|f| absolute(f)).collect();
     for folder in files.iter().filter_map(|f| f.parent()).collect::<BTreeSet<_>>() {
         watcher.watch(folder, notify::RecursiveMode::NonRecursive).map_err(|e| format!("{}: cannot watch: {e}", folder.display()))?;
     }

@@ -51,6 +51,8 @@ pub fn write_atomically(path: &Path, write: impl FnOnce(&Path) -> Result<(), Str
     }
     let temporary = temporary_path(path);
     write(&temporary).map_err(error)?;
+    // On disk before the rename, so a power cut cannot leave the new name on an empty file.
+    std::fs::File::open(&temporary).and_then(|f| f.sync_all()).map_err(|e| error(format!("cannot flush the file to disk: {e}")))?;
     std::fs::rename(&temporary, path).map_err(|e| error(format!("cannot move the finished file into place: {e}")))
 }
 

@@ -92,13 +92,13 @@ impl Default for AdaptiveSettings {
 impl AdaptiveSettings {
     pub fn check(&self) -> Result<(), String> {
         if !(self.confidence > 0.0 && self.confidence < 1.0) {
-            return Err(format!("--confidence must be between 0 and 1 (exclusive), not {}", self.confidence));
+            return Err(format!("--confidence (adaptive.confidence) must be between 0 and 1 (exclusive), not {}", self.confidence));
         }
         if !(self.target_error > 0.0 && self.target_error.is_finite()) {
-            return Err(format!("--target-error must be above 0, not {}", self.target_error));
+            return Err(format!("--target-error (adaptive.target_error) must be above 0, not {}", self.target_error));
         }
         if !(self.error_floor >= 0.0 && self.error_floor.is_finite()) {
-            return Err(format!("--error-floor must be 0 or more, not {}", self.error_floor));
+            return Err(format!("--error-floor (adaptive.error_floor) must be 0 or more, not {}", self.error_floor));
         }
         if self.min_spp < 2 && !(self.mode == AdaptiveMode::Whitted && self.min_spp == 1) {
             return Err(format!("--min-spp must be at least 2 (a variance needs two samples; whitted's corners: 1), not {}", self.min_spp));

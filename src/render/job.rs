@@ -46,6 +46,9 @@ pub struct Overrides {
 pub struct Job {
     /// The scene file rendered (the glTF file, also when a settings file named it).
     pub scene_path: Option<PathBuf>,
+    /// Every file the render reads: the settings file, the glTF file, the buffers and images it
+    /// names, the environment map (none for the built-in Cornell box).
+    pub files: Vec<PathBuf>,
     pub scene: Scene,
     pub settings: RenderSettings,
     /// The scene as both devices read it, with its sampler, filter and lens.
@@ -76,11 +79,10 @@ pub fn content_hash(bytes: &[u8], hash: u64) -> u64 {
 pub const HASH_START: u64 = 0xcbf2_9ce4_8422_2325;
 
 impl Job {
-    /// A fingerprint of the files the scene came from: the settings file given (`path`), the glTF
-    /// file, or the built-in Cornell box.
-    pub fn scene_hash(&self, path: Option<&Path>) -> u64 {
+    /// A fingerprint of the files the render reads (`files`), or of the built-in Cornell box.
+    pub fn scene_hash(&self) -> u64 {
         let mut hash = HASH_START;
-        for file in [path, self.scene_path.as_deref()].into_iter().flatten() {
+        for file in &self.files {
             hash = content_hash(&std::fs::read(file).unwrap_or_default(), hash);
         }
         if self.scene_path.is_none() {
@@ -133,13 +135,18 @@ impl Job {
             contrast: overrides.contrast.or(file.contrast).unwrap_or(defaults.contrast),
             split_depth: overrides.split_depth.or(file.split_depth).unwrap_or(defaults.split_depth),
         };
+        let time_limit = overrides.time_limit.or(film.time_limit).map(|seconds| match Duration::try_from_secs_f64(seconds) {
+            Ok(limit) if seconds > 0.0 => Ok(limit),
+            _ => Err(SceneError::new(&error_path, format!("the time limit (--time-limit, film.time_limit) must be a positive number of seconds, not {seconds}"))),
+        });
+        let time_limit = time_limit.transpose()?;
         let default_spp = if adaptive.mode == AdaptiveMode::Off { DEFAULT_SPP } else { DEFAULT_ADAPTIVE_MAX_SPP };
         let render_settings = RenderSettings {
             width,
             height,
             spp: overrides.spp.or(film.spp).unwrap_or(default_spp),
             adaptive,
-            time_limit: overrides.time_limit.or(film.time_limit).map(Duration::from_secs_f64),
+            time_limit,
             max_depth: overrides.max_depth.or(settings.integrator.max_depth).unwrap_or(DEFAULT_MAX_DEPTH),
             seed: overrides.seed.or(film.seed).unwrap_or(0),
             ..Default::default()
@@ -178,7 +185,10 @@ impl Job {
         data.russian_roulette = settings.integrator.russian_roulette.unwrap_or(true);
         data.mipmaps = film.mipmaps.unwrap_or(true);
         let mut warnings = loaded.warnings;
+        let mut files: Vec<PathBuf> = settings_path.into_iter().chain(scene_path.as_deref()).map(Path::to_path_buf).collect();
+        files.extend(scene_path.as_deref().map(scene::gltf::external_files).unwrap_or_default());
         if let Some(path) = overrides.environment.as_ref().or(settings.lights.environment.as_ref()) {
+            files.push(path.clone());
             let map = EnvironmentMap::load(path)?;
             let scale = overrides.environment_scale.or(settings.lights.environment_scale).unwrap_or(1.0);
             if !(scale.is_finite() && scale >= 0.0) {
@@ -206,7 +216,7 @@ impl Job {
             };
             data.set_lens(aperture, focus);
         }
-        Ok(Job { scene_path, scene, settings: render_settings, data, warnings, notes, analytic: settings.reference.analytic })
+        Ok(Job { scene_path, files, scene, settings: render_settings, data, warnings, notes, analytic: settings.reference.analytic })
     }
 }
 

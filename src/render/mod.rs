@@ -260,9 +260,8 @@ impl RenderSettings {
                 tree_bytes as f64 / (1u64 << 30) as f64
             ));
         }
-        if self.adaptive.mode != AdaptiveMode::Off {
-            self.adaptive.check().map_err(RenderError::Settings)?;
-        }
+        // Also when sampling is uniform: a bad value in the file is an error, not a value ignored.
+        self.adaptive.check().map_err(RenderError::Settings)?;
         if let Some([first, end]) = self.range {
             if !(first < end && end <= self.spp) {
                 return err(format!("the sample range {first}..{end} must be non-empty and within the render's {} samples per pixel", self.spp));

@@ -38,12 +38,12 @@ pub fn share(index: u32, count: u32, spp: u32) -> [u32; 2] {
 /// What a part's samples depend on: the scene's files, the scene constants the kernels read
 /// (camera, lens, filter, lights, ...), the sampler, size, spp, depth and seed, and the device
 /// (the GPU and the CPU reference agree within rounding, not bit for bit).
-pub fn provenance(job: &crate::render::job::Job, path: Option<&Path>, settings: &crate::render::RenderSettings, device_name: &str) -> String {
+pub fn provenance(job: &crate::render::job::Job, settings: &crate::render::RenderSettings, device_name: &str) -> String {
     use crate::render::job::{HASH_START, content_hash};
     let constants = content_hash(bytemuck::bytes_of(&job.data.params), HASH_START);
     format!(
         "scene {:016x} constants {constants:016x} sampler {} {}x{} spp {} max depth {} seed {} roulette {} mipmaps {} device {device_name}",
-        job.scene_hash(path),
+        job.scene_hash(),
         job.data.sampler.kind.name(),
         settings.width,
         settings.height,

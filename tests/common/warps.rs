@@ -227,6 +227,29 @@ pub fn on_degenerate_boundary(warp: Warp, s: &[f32; 4]) -> bool {
     }
 }
 
+/// Each warp's inputs at the exact edges of the unit square: 0, 1/2 and the largest float below 1
+/// in each dimension.
+pub fn edge_inputs(warp: Warp) -> Vec<[u32; 4]> {
+    let edges = [0.0f32, 0.5, 1.0 - 2f32.powi(-24)];
+    edges.iter().flat_map(|&a| edges.iter().map(move |&b| warp.input([a, b], 7))).collect()
+}
+
+/// A warp's sample and inverse at an edge input: finite, a positive pdf (off a degenerate
+/// boundary) and inside the warp's domain.
+pub fn check_edge_result(warp: Warp, input: [u32; 4], [out, inverse]: [[f32; 4]; 2]) {
+    let u = [f32::from_bits(input[1]), f32::from_bits(input[2])];
+    assert!(out.iter().chain(&inverse).all(|x| x.is_finite()), "{warp:?} at {u:?}: {out:?} {inverse:?}");
+    assert!(out[3] > 0.0 || on_degenerate_boundary(warp, &out), "{warp:?} at {u:?}: pdf {}", out[3]);
+    let in_domain = match warp {
+        Warp::DiskPolarNaive | Warp::DiskPolar | Warp::DiskConcentric | Warp::DiskRejection => out[0] * out[0] + out[1] * out[1] <= 1.000_001,
+        Warp::Triangle => out[..3].iter().all(|&x| (0.0..=1.0).contains(&x)),
+        Warp::Power(_) | Warp::PiecewiseConstant => (0.0..1.0 + 1e-7).contains(&out[0]),
+        Warp::Discrete | Warp::Alias => TABLE_WEIGHTS[out[0] as usize] > 0.0,
+        Warp::Sphere | Warp::Hemisphere | Warp::CosineHemisphere | Warp::Cone(_) => (Vec3::new(out[0], out[1], out[2]).length() - 1.0).abs() < 1e-6,
+    };
+    assert!(in_domain, "{warp:?} at {u:?} leaves its domain: {out:?}");
+}
+
 /// Counts of warp outputs per cell; Err names the first output outside the domain or with pdf 0
 /// (off a degenerate boundary, where such outputs must stay as rare as rounding makes them).
 pub fn histogram(warp: Warp, b: &Binning, outputs: &[[f32; 4]]) -> Result<Vec<f64>, String> {

@@ -54,6 +54,18 @@ fn truncated_buffer() {
 }
 
 #[test]
+fn an_index_out_of_range_and_a_nan_position_are_errors() {
+    use crate::gltf_import::{triangle_document, TRIANGLE};
+    let dir = temp_dir("geometry");
+    let index = dir.join("bad-index.gltf");
+    std::fs::write(&index, triangle_document(&TRIANGLE, &[0, 1, 7])).unwrap();
+    expect_error(&["render", index.to_str().unwrap(), "--device", "cpu"], &["bad-index.gltf", "index 7"]);
+    let nan = dir.join("nan.gltf");
+    std::fs::write(&nan, triangle_document(&[[0.0, 0.0, 0.0], [1.0, f32::NAN, 0.0], [0.0, 1.0, 0.0]], &[0, 1, 2])).unwrap();
+    expect_error(&["render", nan.to_str().unwrap(), "--device", "cpu"], &["nan.gltf", "non-finite position"]);
+}
+
+#[test]
 fn unknown_scene_format() {
     let path = temp_dir("format").join("scene.obj");
     std::fs::write(&path, "v 0 0 0\n").unwrap();
@@ -225,6 +237,9 @@ fn parts_rendered_apart_merge_and_a_checkpoint_resumes_only_its_own_render() {
     }
     // The same part twice overlaps; a checkpoint resumes only the render it came from.
     expect_error(&["merge", &out("a.strata"), &out("a.strata"), "-o", &out("twice.exr")], &["a.strata", "overlap"]);
+    let (ok, stderr) = strata(&[&common[..], &["--seed", "5", "--samples-from", "10", "--samples-to", "24", "-o", &out("c.exr")]].concat());
+    assert!(ok, "{stderr}");
+    expect_error(&["merge", &out("a.strata"), &out("c.strata"), "-o", &out("mixed.exr")], &["c.strata", "another scene or other settings", "seed 5"]);
     expect_error(&[&common[..], &["--seed", "5", "--resume", &out("a.strata"), "-o", &out("other.exr")]].concat(), &["a.strata", "another scene or other settings"]);
     expect_error(&["merge", &out("whole.exr"), "-o", &out("bad.exr")], &["whole.exr", "not a Strata part"]);
 }
@@ -329,7 +344,15 @@ fn samples_and_gallery_pictures() {
     let (ok, stderr) = strata(&["gallery", "--tile", "64", "-o", sheet.to_str().unwrap()]);
     assert!(ok, "{stderr}");
     let (w, h) = png_size(&sheet);
-    assert!(w > 4 * 64 && h > 5 * 64, "every tile is on the sheet: {w}x{h}");
+    assert!(w > 5 * 64 && h > 5 * 64, "every tile is on the sheet: {w}x{h}");
+    use clap::ValueEnum;
+    for warp in strata::pictures::WarpKind::value_variants() {
+        assert_eq!(
+            strata::pictures::GALLERY_WARPS.iter().filter(|(row, _)| row.contains(warp)).count(),
+            1,
+            "{warp:?} is on the gallery sheet once"
+        );
+    }
 }
 
 #[test]

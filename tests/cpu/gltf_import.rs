@@ -115,10 +115,10 @@ fn mesh_members(positions: &[[f32; 3]], indices: &[u16], uri: Option<&str>) -> S
     )
 }
 
-const TRIANGLE: [[f32; 3]; 3] = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+pub(crate) const TRIANGLE: [[f32; 3]; 3] = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
 
 /// A complete document: the mesh of `mesh_members`, one node using it, one scene.
-fn triangle_document(positions: &[[f32; 3]], indices: &[u16]) -> String {
+pub(crate) fn triangle_document(positions: &[[f32; 3]], indices: &[u16]) -> String {
     format!(
         r#"{{"asset":{{"version":"2.0"}},"scene":0,"scenes":[{{"nodes":[0]}}],"nodes":[{{"mesh":0}}],
 {}}}"#,

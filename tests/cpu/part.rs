@@ -84,3 +84,56 @@ fn a_damaged_part_file_is_an_error_naming_it() {
     assert!(Part::read(&path).unwrap_err().to_string().contains("not a Strata part"));
     std::fs::remove_file(&path).ok();
 }
+
+#[test]
+fn a_write_that_fails_halfway_leaves_the_previous_checkpoint_intact() {
+    // A checkpoint on disk, then a second write that dies after half its bytes (as a crash, a full
+    // disk or a kill would leave it): the error names the file, and the previous checkpoint still
+    // reads back and resumes; the next write that succeeds replaces it.
+    let job = job();
+    let mut renderer = Renderer::new(&job.data, &job.settings, Device::Cpu, None).unwrap();
+    renderer.pass().unwrap();
+    let path = temp("atomic");
+    let first = renderer.part("p").unwrap();
+    first.write(&path).unwrap();
+    let before = std::fs::read(&path).unwrap();
+    renderer.pass().unwrap();
+    let error = strata::image::write_atomically(&path, |temporary| {
+        std::fs::write(temporary, &before[..before.len() / 2]).unwrap();
+        Err("the process died".to_string())
+    })
+    .unwrap_err();
+    assert!(error.to_string().contains(path.to_str().unwrap()), "{error}");
+    assert_eq!(std::fs::read(&path).unwrap(), before, "the previous checkpoint is untouched");
+    let kept = Part::read(&path).unwrap();
+    assert_eq!(finish(&job, &job.settings, Some(&kept)), finish(&job, &job.settings, None));
+    renderer.part("p").unwrap().write(&path).unwrap();
+    assert_ne!(std::fs::read(&path).unwrap(), before, "a finished write replaces it");
+    std::fs::remove_file(&path).ok();
+}
+
+#[test]
+fn the_fingerprint_covers_the_files_a_gltf_names() {
+    // A copy of the Cube sample (.gltf, .bin and two PNGs): the job lists them all, and a change to
+    // one texture alone (bytes after the PNG's end, which decoders ignore) changes the fingerprint, so
+    // parts and cached references of the old texture are refused.
+    let source = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/gltf-samples/Cube");
+    let dir = std::env::temp_dir().join(format!("strata-fingerprint-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for entry in std::fs::read_dir(&source).unwrap() {
+        let entry = entry.unwrap();
+        std::fs::copy(entry.path(), dir.join(entry.file_name())).unwrap();
+    }
+    let scene = dir.join("Cube.gltf");
+    let prepare = || Job::prepare(Some(&scene), &Overrides::default()).unwrap();
+    let job = prepare();
+    let names: Vec<String> = job.files.iter().map(|f| f.file_name().unwrap().to_string_lossy().into_owned()).collect();
+    assert_eq!(names, ["Cube.gltf", "Cube.bin", "Cube_BaseColor.png", "Cube_MetallicRoughness.png"]);
+    let before = job.scene_hash();
+    let texture = dir.join("Cube_MetallicRoughness.png");
+    let mut bytes = std::fs::read(&texture).unwrap();
+    bytes.push(0);
+    std::fs::write(&texture, bytes).unwrap();
+    assert_ne!(prepare().scene_hash(), before);
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -258,3 +258,32 @@ fn adaptive_settings_come_from_the_file_and_the_flags() {
     let error = Job::prepare(Some(&bad), &Overrides::default()).err().unwrap().to_string();
     assert!(error.contains("bad-adaptive.toml") && error.contains("confidence"), "{error}");
 }
+
+#[test]
+fn hostile_numbers_in_the_settings_file_are_errors_naming_the_key() {
+    // TOML spells nan and inf; every number a render reads must be refused, not rendered with.
+    let scene = scenes().join("cornell-box.gltf");
+    for (section, key) in [
+        ("camera", "aperture_radius"),
+        ("camera", "f_number"),
+        ("camera", "focus_distance"),
+        ("shutter", "open"),
+        ("shutter", "close"),
+        ("film", "filter_radius"),
+        ("film", "time_limit"),
+        ("lights", "environment_scale"),
+        ("adaptive", "confidence"),
+        ("adaptive", "target_error"),
+        ("adaptive", "error_floor"),
+    ] {
+        for value in ["nan", "inf", "-inf"] {
+            let text = format!("scene = \"{}\"\n[{section}]\n{key} = {value}\n", scene.display());
+            let path = temp_file("hostile.toml", &text);
+            let error = match Job::prepare(Some(&path), &Overrides::default()) {
+                Ok(_) => panic!("{section}.{key} = {value} was accepted"),
+                Err(e) => e.to_string(),
+            };
+            assert!(error.contains("hostile.toml") && error.contains(key), "the error for {section}.{key} = {value} names the file and the key: {error}");
+        }
+    }
+}

@@ -4,7 +4,6 @@
 
 use crate::common::chi2::{chi2_survival, corrected_significance};
 use crate::common::warps::*;
-use glam::Vec3;
 
 fn cpu_outputs(warp: Warp, count: usize) -> Vec<[[f32; 4]; 2]> {
     let table = table_for(warp);
@@ -70,23 +69,10 @@ fn inverses_undo_their_warps() {
 
 #[test]
 fn exact_edge_inputs_give_finite_in_domain_results() {
-    let edges = [0.0f32, 0.5, 1.0 - 2f32.powi(-24)];
     for warp in TESTED {
         let table = table_for(warp);
-        for &a in &edges {
-            for &b in &edges {
-                let [out, inverse] = cpu_warp(warp, warp.input([a, b], 7), &table);
-                assert!(out.iter().chain(&inverse).all(|x| x.is_finite()), "{warp:?} at ({a}, {b}): {out:?} {inverse:?}");
-                assert!(out[3] > 0.0 || on_degenerate_boundary(warp, &out), "{warp:?} at ({a}, {b}): pdf {}", out[3]);
-                let in_domain = match warp {
-                    Warp::DiskPolarNaive | Warp::DiskPolar | Warp::DiskConcentric | Warp::DiskRejection => out[0] * out[0] + out[1] * out[1] <= 1.000_001,
-                    Warp::Triangle => out[..3].iter().all(|&x| (0.0..=1.0).contains(&x)),
-                    Warp::Power(_) | Warp::PiecewiseConstant => (0.0..1.0 + 1e-7).contains(&out[0]),
-                    Warp::Discrete | Warp::Alias => TABLE_WEIGHTS[out[0] as usize] > 0.0,
-                    Warp::Sphere | Warp::Hemisphere | Warp::CosineHemisphere | Warp::Cone(_) => (Vec3::new(out[0], out[1], out[2]).length() - 1.0).abs() < 1e-6,
-                };
-                assert!(in_domain, "{warp:?} at ({a}, {b}) leaves its domain: {out:?}");
-            }
+        for input in edge_inputs(warp) {
+            check_edge_result(warp, input, cpu_warp(warp, input, &table));
         }
     }
 }

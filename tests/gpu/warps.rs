@@ -70,3 +70,19 @@ fn every_warp_matches_the_cpu_and_passes_chi_squared_on_the_gpu() {
     }
     eprint!("{report}");
 }
+
+#[test]
+fn exact_edge_inputs_give_finite_in_domain_results_on_the_gpu() {
+    // The CPU twin's edge test, on the WGSL warps: 0, 1/2 and 1 - 2^-24 in each dimension.
+    let Some(gpu) = context() else { return };
+    for warp in TESTED {
+        let table = table_for(warp);
+        let inputs = edge_inputs(warp);
+        let data = KernelData { distributions: table, ..Default::default() };
+        let outputs: Vec<[f32; 4]> =
+            run_test_kernel(&gpu, "test/sampling_test.wgsl", "sampling_test", &inputs, 2 * inputs.len(), [f32::NAN; 4], &data).unwrap();
+        for (input, pair) in inputs.iter().zip(outputs.chunks(2)) {
+            check_edge_result(warp, *input, [pair[0], pair[1]]);
+        }
+    }
+}
