@@ -293,16 +293,27 @@ pub fn chi2_of(warp: Warp, outputs: &[[f32; 4]], significance: f64, uniform_disk
     let name = format!("{warp:?}{}", if uniform_disk_for_naive { " against the uniform disk" } else { "" });
     match warp {
         Warp::Discrete | Warp::Alias | Warp::PiecewiseConstant => {
-            // Categories: the entry (or the piece) chosen, expected in proportion to its weight.
+            // Categories: the entry chosen, expected in proportion to its weight; for the
+            // piecewise-constant density, each piece's quarters too (the density within a piece
+            // is flat), and the piece reported must be the one x lies in.
+            let quarters = if warp == Warp::PiecewiseConstant { 4 } else { 1 };
             let total: f64 = TABLE_WEIGHTS.iter().sum();
-            let probabilities: Vec<f64> = TABLE_WEIGHTS.iter().map(|w| w / total).collect();
-            let mut counts = vec![0.0; TABLE_WEIGHTS.len()];
+            let probabilities: Vec<f64> = TABLE_WEIGHTS.iter().flat_map(|w| std::iter::repeat_n(w / total / quarters as f64, quarters)).collect();
+            let mut counts = vec![0.0; probabilities.len()];
             for s in outputs {
                 let index = if warp == Warp::PiecewiseConstant { s[1] as usize } else { s[0] as usize };
                 if !(s[3] > 0.0) || TABLE_WEIGHTS[index] == 0.0 {
                     return Err(format!("{name}: entry {index} of weight {} chosen with probability {}", TABLE_WEIGHTS[index], s[3]));
                 }
-                counts[index] += 1.0;
+                let mut cell = index * quarters;
+                if warp == Warp::PiecewiseConstant {
+                    let within = s[0] as f64 * TABLE_WEIGHTS.len() as f64 - index as f64;
+                    if !(-1e-5..1.0 + 1e-5).contains(&within) {
+                        return Err(format!("{name}: x = {} does not lie in piece {index}", s[0]));
+                    }
+                    cell += ((within * quarters as f64) as usize).min(quarters - 1);
+                }
+                counts[cell] += 1.0;
             }
             chi2_test(&name, &counts, &probabilities, significance)
         }
