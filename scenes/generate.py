@@ -7,8 +7,9 @@ furnace.gltf      A closed sphere seen from its centre; albedo 0.5, emission 0.5
                   Analytic answer: every pixel converges to L = Le / (1 - albedo) = 1.
 soft-shadows.gltf A box held 1 m above a floor under a 1.5 m square light 4 m up: umbra and
                   penumbra (tests/*/effects.rs check penumbra widths against geometry).
-punctual-lights.gltf  A point light and a spot light (KHR_lights_punctual) over a floor and a
-                  wall: inverse-square falloff and the spot's cone.
+punctual-lights.gltf  A point light, a spot light and a directional light (KHR_lights_punctual)
+                  over a floor and a wall with a pillar: inverse-square falloff, the spot's cone,
+                  the parallel shadow of a light at infinity.
 environment.gltf  A sphere and a box on a floor, lit by sky.exr (environment.toml).
 sky.exr           A 256 x 128 latitude-longitude sky: gradient, dim ground, a small bright sun.
 motion-blur.gltf  A box sliding sideways and a bar spinning a quarter turn (glTF node
@@ -248,18 +249,28 @@ def soft_shadows():
 
 
 def punctual_lights():
-    """A floor and a back wall lit by a point light (left) and a spot light (right)."""
+    """A floor, a back wall and a pillar lit by a point light (left), a spot light (right) and a
+    dim directional light from the front left (the pillar's parallel shadow)."""
     floor = [[-4, 0, -3], [4, 0, -3], [4, 0, 3], [-4, 0, 3]]
     wall = [[-4, 0, -3], [-4, 4, -3], [4, 4, -3], [4, 0, -3]]
+    pillar_centre = [0, 0.6, 0.2]
     meshes = [quads_mesh("floor", 0, [floor], lambda c: [0, 1, 0], scale=1),
-              quads_mesh("back wall", 0, [wall], lambda c: [0, 0, 1], scale=1)]
+              quads_mesh("back wall", 0, [wall], lambda c: [0, 0, 1], scale=1),
+              quads_mesh("pillar", 0, box_quads([-0.15, 0, 0.05], [0.15, 1.2, 0.35]),
+                         lambda c: sub(c, pillar_centre), scale=1)]
+    # The light shines along its node's -z: rotate -z onto the direction (about their cross product).
+    direction = normalize([0.45, -0.6, -0.66])
+    axis = normalize(cross([0, 0, -1], direction))
+    half = math.acos(dot([0, 0, -1], direction)) / 2
+    sun = ({"name": "sun", "type": "directional", "color": [1, 0.95, 0.85], "intensity": 0.6},
+           {"name": "sun light", "rotation": [axis[0] * math.sin(half), axis[1] * math.sin(half), axis[2] * math.sin(half), math.cos(half)]})
     point = ({"name": "point", "type": "point", "color": [1, 0.85, 0.7], "intensity": 8},
              {"name": "point light", "translation": [-1.8, 1.0, -1.0]})
     spot = ({"name": "spot", "type": "spot", "color": [0.7, 0.85, 1], "intensity": 40,
              "spot": {"innerConeAngle": 0.25, "outerConeAngle": 0.45}},
             {"name": "spot light", "translation": [1.8, 3.0, -0.5], "rotation": [-math.sqrt(0.5), 0, 0, math.sqrt(0.5)]})
     camera = look_from("front", [0, 2.2, 6], [0, 1.0, -1], 50)
-    return gltf_document(meshes, [grey("grey", 0.6)], camera, lights=[point, spot])
+    return gltf_document(meshes, [grey("grey", 0.6)], camera, lights=[point, spot, sun])
 
 
 def slanted_edge():

@@ -155,6 +155,106 @@ pub fn check_filtered_edge(render: Renderer) {
     }
 }
 
+/// Aliasing on the shipped slanted edge (`scenes/slanted-edge.toml`), measured as ISO 12233
+/// does: the share of the edge's modulation transfer above the pixel grid's Nyquist frequency
+/// (0.5 cycles per pixel), which the grid folds back as jaggies. The filters' own transforms
+/// predict it (the projection of f(x) f(y) across the 5 degree edge, times the quarter-pixel
+/// bins' sinc, |MTF|^2 up to 2 cycles per pixel): box 15.9%, tent 4.5%, Gaussian 2.5%, Mitchell
+/// 3.0%, Lanczos 2.7% (measured at 1024 spp: 14.4, 5.2, 3.0, 3.7, 4.2; the window lowers the
+/// box's share, noise raises the others'). Mitchell must alias less than half as much as the box
+/// (the prediction is a fifth).
+pub fn check_slanted_edge_aliasing(render: Renderer) {
+    use strata::render::filters::FilterKind;
+    use strata::render::job::{Job, Overrides};
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/slanted-edge.toml");
+    let mut report = Vec::new();
+    for kind in [FilterKind::Box, FilterKind::Tent, FilterKind::Gaussian, FilterKind::Mitchell, FilterKind::Lanczos] {
+        let job = Job::prepare(Some(&path), &Overrides { filter: Some(kind), ..Default::default() }).unwrap();
+        let film = render(&job.data, &job.settings);
+        let (width, height) = (job.settings.width as usize, job.settings.height as usize);
+        let values: Vec<f64> = film.iter().map(|p| p.mean[0] as f64).collect();
+        report.push((kind, aliased_energy(&values, width, height)));
+    }
+    eprintln!("energy above Nyquist on the slanted edge: {}", report.iter().map(|(k, e)| format!("{k:?} {:.1}%", e * 100.0)).collect::<Vec<_>>().join(", "));
+    let of = |kind: FilterKind| report.iter().find(|(k, _)| *k == kind).unwrap().1;
+    assert!(of(FilterKind::Mitchell) < 0.5 * of(FilterKind::Box), "Mitchell aliases {:.3}, the box {:.3}", of(FilterKind::Mitchell), of(FilterKind::Box));
+    assert!((0.12..0.20).contains(&of(FilterKind::Box)), "the box's super-Nyquist energy {:.3}, predicted 0.16", of(FilterKind::Box));
+}
+
+/// The slanted-edge measurement: the edge located in the image itself (each row's centroid of
+/// its differences, a least-squares line through the rows), every pixel binned by its distance
+/// from that line into an edge profile at a quarter pixel, the profile's derivative (the line
+/// spread function) Hann-windowed and transformed; the share of its |DFT|^2 above 0.5 cycles
+/// per pixel (of all up to the bins' own Nyquist, 2 cycles per pixel).
+pub fn aliased_energy(values: &[f64], width: usize, height: usize) -> f64 {
+    let (mut sy, mut sx, mut syy, mut sxy) = (0.0, 0.0, 0.0, 0.0);
+    for y in 0..height {
+        let row = &values[y * width..(y + 1) * width];
+        let steps: Vec<f64> = row.windows(2).map(|w| w[1] - w[0]).collect();
+        let total: f64 = steps.iter().sum();
+        // Between the centres of pixels i and i + 1 (at i + 0.5 and i + 1.5).
+        let x = steps.iter().enumerate().map(|(i, d)| (i as f64 + 1.0) * d).sum::<f64>() / total;
+        let yc = y as f64 + 0.5;
+        (sy, sx, syy, sxy) = (sy + yc, sx + x, syy + yc * yc, sxy + x * yc);
+    }
+    let n = height as f64;
+    let slope = (n * sxy - sx * sy) / (n * syy - sy * sy);
+    let intercept = (sx - slope * sy) / n;
+    let (bin, half_span) = (0.25, 8.0);
+    let bins = (2.0 * half_span / bin) as usize;
+    let (mut sums, mut counts) = (vec![0.0; bins], vec![0usize; bins]);
+    for (i, v) in values.iter().enumerate() {
+        let (px, py) = ((i % width) as f64 + 0.5, (i / width) as f64 + 0.5);
+        let distance = (px - (intercept + slope * py)) / (1.0 + slope * slope).sqrt();
+        let k = ((distance + half_span) / bin).floor();
+        if (0.0..bins as f64).contains(&k) {
+            sums[k as usize] += v;
+            counts[k as usize] += 1;
+        }
+    }
+    assert!(counts.iter().all(|&c| c > 0), "every quarter-pixel bin of the edge profile holds pixels: {counts:?}");
+    let profile: Vec<f64> = sums.iter().zip(&counts).map(|(s, &c)| s / c as f64).collect();
+    let spread: Vec<f64> = profile.windows(2).map(|w| w[1] - w[0]).collect();
+    let m = spread.len();
+    let windowed: Vec<f64> = spread.iter().enumerate().map(|(k, v)| v * (0.5 - 0.5 * (std::f64::consts::TAU * k as f64 / (m - 1) as f64).cos())).collect();
+    let (mut above, mut all) = (0.0, 0.0);
+    for j in 0..=m / 2 {
+        let (re, im) = windowed.iter().enumerate().fold((0.0, 0.0), |(re, im), (k, v)| {
+            let phase = std::f64::consts::TAU * (j * k) as f64 / m as f64;
+            (re + v * phase.cos(), im - v * phase.sin())
+        });
+        let power = re * re + im * im;
+        all += power;
+        if j as f64 / (m as f64 * bin) > 0.5 {
+            above += power;
+        }
+    }
+    above / all
+}
+
+/// Sample dimensions stay fixed: a thin lens (of a radius too small to move a hit, 1e-7 of the
+/// box) takes its own dimensions, so every other dimension of every path (pixel position, light
+/// choice, BSDF directions, roulette) receives the values it received without it, and a 1-spp
+/// image with the lens is the pinhole image pixel for pixel, where any shift of dimensions
+/// would change nearly every pixel's path. (Rounding may move a handful of hits: at most 1 in 1000
+/// pixels may differ, as for GPU against CPU.)
+pub fn check_dimensions_stay_fixed_under_depth_of_field(render: Renderer) {
+    use strata::render::sampler_data::{SamplerData, SamplerKind};
+    let size = 64;
+    let scene = super::load_scene("scenes/cornell-box.gltf");
+    for kind in [SamplerKind::Independent, SamplerKind::Sobol] {
+        let mut data = SceneData::new(&scene, size, size);
+        data.sampler = SamplerData::new(kind, 1, 0).0;
+        let settings = RenderSettings { width: size, height: size, spp: 1, seed: 3, ..Default::default() };
+        let pinhole = render(&data, &settings);
+        data.set_lens(1e-7, 3.0);
+        let lens = render(&data, &settings);
+        let differing = pinhole.iter().zip(&lens).filter(|(a, b)| (0..3).any(|c| (a.mean[c] - b.mean[c]).abs() > 1e-4 * a.mean[c].abs().max(1.0))).count();
+        eprintln!("{kind:?}: {differing} of {} pixels differ with the lens", pinhole.len());
+        assert!(differing * 1000 <= pinhole.len(), "{kind:?}: {differing} of {} pixels changed when the lens took its dimensions", pinhole.len());
+    }
+}
+
 /// The integral of f(dx) f(dy) over the offsets d in [-r, r]^2 with a . (p + d) + c >= 0: for
 /// each dx (midpoint rule), the tail of f beyond the edge in dy.
 struct EdgeConvolution<'a> {

@@ -22,8 +22,45 @@ fn filter_profiles_have_their_support_and_shape() {
         let negative = (0..1000).any(|i| kind.evaluate(r * i as f64 / 1000.0, r) < 0.0);
         assert_eq!(negative, matches!(kind, FilterKind::Mitchell | FilterKind::Lanczos), "{kind:?}: negative lobes");
     }
-    // Mitchell-Netravali with B = C = 1/3 over [-2, 2] integrates to exactly 1 (its normalization).
-    assert!((FilterKind::Mitchell.integral(2.0) - 1.0).abs() < 1e-9);
+    // Each profile's integral at its default radius r against its closed form: box 2r, tent r,
+    // the Gaussian (sigma = r/3, less its value at r) sigma sqrt(2 pi) erf(3/sqrt 2) - 2r e^-4.5,
+    // Mitchell-Netravali (B = C = 1/3 over [-2, 2]) exactly 1, and Lanczos (a = 3): writing
+    // sin(pi x) sin(pi x/3) as a difference of cosines and integrating by parts,
+    // (4 Si(4 pi) - 2 Si(2 pi)) / pi.
+    use std::f64::consts::PI;
+    let sigma = 0.5;
+    for (kind, exact) in [
+        (FilterKind::Box, 1.0),
+        (FilterKind::Tent, 1.0),
+        (FilterKind::Gaussian, sigma * (2.0 * PI).sqrt() * erf(3.0 / 2f64.sqrt()) - 3.0 * (-4.5f64).exp()),
+        (FilterKind::Mitchell, 1.0),
+        (FilterKind::Lanczos, (4.0 * sine_integral(4.0 * PI) - 2.0 * sine_integral(2.0 * PI)) / PI),
+    ] {
+        let integral = kind.integral(kind.default_radius() as f64);
+        assert!((integral - exact).abs() < 1e-9, "{kind:?} integrates to {integral}, not {exact}");
+    }
+}
+
+/// Power series, in f64: Si(x) = sum (-1)^n x^(2n+1) / ((2n+1) (2n+1)!), erf(x) = 2/sqrt(pi) sum
+/// (-1)^n x^(2n+1) / (n! (2n+1)); for the arguments here (at most 4 pi) the terms' cancellation
+/// costs under 6 of f64's 16 digits.
+fn sine_integral(x: f64) -> f64 {
+    let (mut term, mut sum) = (x, 0.0);
+    for n in 0..80 {
+        let k = (2 * n + 1) as f64;
+        sum += term / k;
+        term *= -x * x / ((k + 1.0) * (k + 2.0));
+    }
+    sum
+}
+
+fn erf(x: f64) -> f64 {
+    let (mut term, mut sum) = (x, 0.0);
+    for n in 0..80 {
+        sum += term / (2 * n + 1) as f64;
+        term *= -x * x / (n + 1) as f64;
+    }
+    2.0 / std::f64::consts::PI.sqrt() * sum
 }
 
 #[test]
@@ -71,6 +108,11 @@ fn filter_importance_sampling_reproduces_each_filter() {
 #[test]
 fn each_filter_renders_the_edge_convolved_with_it() {
     check_filtered_edge(&cpu);
+}
+
+#[test]
+fn mitchell_aliases_less_than_the_box_on_the_slanted_edge() {
+    check_slanted_edge_aliasing(&cpu);
 }
 
 #[test]
@@ -239,4 +281,9 @@ fn the_rmse_mode_allocates_samples_in_proportion_to_the_standard_deviation() {
     assert!(neyman(0.1) < 100.0 && neyman(3.0) > 100.0);
     assert_eq!(decision.converged, 3, "{decision:?}");
     assert!((decision.worst - neyman(3.0) / 100.0).abs() < 1e-3 * decision.worst, "{decision:?}, expected {}", neyman(3.0) / 100.0);
+}
+
+#[test]
+fn depth_of_field_leaves_the_other_dimensions_their_samples() {
+    check_dimensions_stay_fixed_under_depth_of_field(&cpu);
 }

@@ -24,6 +24,12 @@ fn each_filter_renders_the_edge_convolved_with_it() {
 }
 
 #[test]
+fn mitchell_aliases_less_than_the_box_on_the_slanted_edge() {
+    let Some(gpu) = context() else { return };
+    check_slanted_edge_aliasing(&on(&gpu));
+}
+
+#[test]
 fn depth_of_field_keeps_focus_and_blurs_as_predicted() {
     let Some(gpu) = context() else { return };
     check_depth_of_field(&on(&gpu));
@@ -244,4 +250,10 @@ fn contrast_samples_on_at_two_levels_and_halves_stop_by_cycles_error() {
 fn the_rmse_mode_reaches_its_target() {
     let Some(gpu) = context() else { return };
     crate::common::adaptive::check_rmse_mode_reaches_its_target(&on(&gpu));
+}
+
+#[test]
+fn depth_of_field_leaves_the_other_dimensions_their_samples() {
+    let Some(gpu) = context() else { return };
+    check_dimensions_stay_fixed_under_depth_of_field(&on(&gpu));
 }
