@@ -105,9 +105,22 @@ fn bsdf_f(m: Bsdf, n: vec3f, wo: vec3f, wi: vec3f) -> vec3f {
     let specular = ggx_d(alpha, dot(n, h)) * ggx_visibility_factor(alpha, n_i) * ggx_visibility_factor(alpha, n_o);
     let w = schlick_weight(v_h);
     let f_dielectric = m.specular * (m.f0 + (1.0 - m.f0) * w);
-    let dielectric = (1.0 - f_dielectric) * (1.0 - m.transmission) * m.base_color * INV_PI + vec3f(f_dielectric * specular);
+    let dielectric = diffuse_weight(m, n_o, n_i) * (1.0 - m.transmission) * m.base_color * INV_PI + vec3f(f_dielectric * specular);
     let metal = (m.base_color + (vec3f(1.0) - m.base_color) * w) * specular;
     return (1.0 - m.metallic) * dielectric + m.metallic * metal;
+}
+
+// What the coat lets through to the diffuse base and back out: (1 - F(n.wo)) (1 - F(n.wi)), not
+// the specification's 1 - F(v.h), which returns more than it receives at grazing angles (a
+// smooth white plastic 1.35 at 80 degrees: the coat reflects F(n.wo) while the base, lit through
+// half-vectors near the normal, keeps almost all). Symmetric in wo and wi (reciprocal), and
+// bounded by 1 with the coat (the coupling of Ashikhmin and Shirley 2000, without their
+// normalization, which assumes the Fresnel of a rough coat).
+fn diffuse_weight(m: Bsdf, n_o: f32, n_i: f32) -> f32 {
+    let coat = m.specular * (1.0 - m.f0);
+    let f_o = m.specular * m.f0 + coat * schlick_weight(n_o);
+    let f_i = m.specular * m.f0 + coat * schlick_weight(n_i);
+    return (1.0 - f_o) * (1.0 - f_i);
 }
 
 // Whether the surface reflects or transmits anything at all.

@@ -95,9 +95,18 @@ pub fn bsdf_f(m: &Bsdf, n: Vec3, wo: Vec3, wi: Vec3) -> Vec3 {
     let specular = ggx_d(alpha, n.dot(h)) * ggx_visibility_factor(alpha, n_i) * ggx_visibility_factor(alpha, n_o);
     let w = schlick_weight(v_h);
     let f_dielectric = m.specular * (m.f0 + (1.0 - m.f0) * w);
-    let dielectric = (1.0 - f_dielectric) * (1.0 - m.transmission) * m.base_color * FRAC_1_PI + Vec3::splat(f_dielectric * specular);
+    let dielectric = diffuse_weight(m, n_o, n_i) * (1.0 - m.transmission) * m.base_color * FRAC_1_PI + Vec3::splat(f_dielectric * specular);
     let metal = (m.base_color + (Vec3::ONE - m.base_color) * w) * specular;
     (1.0 - m.metallic) * dielectric + m.metallic * metal
+}
+
+/// What the coat lets through to the diffuse base and back out: (1 - F(n.wo)) (1 - F(n.wi)), not
+/// glTF's 1 - F(v.h), which gains energy at grazing angles (`shaders/lib/bsdf.wgsl` says why).
+pub fn diffuse_weight(m: &Bsdf, n_o: f32, n_i: f32) -> f32 {
+    let coat = m.specular * (1.0 - m.f0);
+    let f_o = m.specular * m.f0 + coat * schlick_weight(n_o);
+    let f_i = m.specular * m.f0 + coat * schlick_weight(n_i);
+    (1.0 - f_o) * (1.0 - f_i)
 }
 
 pub fn reflects(m: &Bsdf) -> bool {

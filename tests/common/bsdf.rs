@@ -83,8 +83,8 @@ pub fn check_sampling_follows_the_pdf(sample: BsdfSampler) {
     }
 }
 
-/// The white furnace: a white metal reflects at most what it receives, E[f cos / pdf] <= 1 at
-/// every angle (single-scattering GGX loses what would scatter twice between microfacets: the
+/// The white furnace: a white metal, plastic or thin glass reflects at most what it receives,
+/// E[f cos / pdf] <= 1 at every angle (single-scattering GGX loses what would scatter twice between microfacets: the
 /// cpu binary prints the figures), and a smooth white metal reflects all of it. Returns the
 /// albedos (roughness, degrees, metal, plastic).
 pub fn check_white_furnace(sample: BsdfSampler) -> Vec<(f32, f32, f64, f64)> {
@@ -104,12 +104,7 @@ pub fn check_white_furnace(sample: BsdfSampler) -> Vec<(f32, f32, f64, f64)> {
                 let mean = weights.iter().sum::<f64>() / n;
                 let variance = weights.iter().map(|w| (w - mean).powi(2)).sum::<f64>() / (n - 1.0);
                 let error = (variance / n).sqrt();
-                // The dielectric's diffuse base is weighted by 1 - F(v.h), as glTF's appendix B
-                // writes it, which at oblique incidence gives back more than the coat took (up to
-                // 35% at 80 degrees for a smooth white plastic): checked at normal incidence only.
-                if metallic == 1.0 || degrees == 0.0 || transmission > 0.0 {
-                    assert!(mean <= 1.0 + 5.0 * error + 1e-6, "metallic {metallic}, roughness {roughness}, {degrees} degrees: albedo {mean} +- {error} exceeds 1");
-                }
+                assert!(mean <= 1.0 + 5.0 * error + 1e-6, "metallic {metallic}, transmission {transmission}, roughness {roughness}, {degrees} degrees: albedo {mean} +- {error} exceeds 1");
                 mean
             };
             let (metal, plastic) = (albedo(1.0, 0.0), albedo(0.0, 0.0));
