@@ -1,6 +1,9 @@
 // Test harness: every warp of lib/sampling.wgsl and lib/distribution.wgsl on given inputs. Input
 // (warp, u.x, u.y, parameter) as bits; output two vec4f per input: (point or direction, pdf) and
-// (the inverse's u, an extra value, 0). Warp numbers as in tests/common/warps.rs.
+// (the inverse's u, an extra value, 0). Warp numbers as in tests/common/warps.rs; beside them the
+// helpers tested at their singular points (tests/gpu/hard_warps.rs): 100 the power heuristic of
+// (u.x, u.y), 101 the area-to-solid-angle density of (pdf u.x, distance squared u.y, cosine
+// parameter), 102 the frame of the normal in the input's last three words (tangent, bitangent).
 #import "lib/sampling.wgsl"
 #import "lib/distribution.wgsl"
 
@@ -80,6 +83,17 @@ fn sampling_test(@builtin(global_invocation_id) id: vec3u) {
             let w = sample_uniform_cone(u, parameter);
             sample = vec4f(w, uniform_cone_pdf(parameter));
             inverse = vec4f(invert_uniform_cone(w, parameter), 0.0, 0.0);
+        }
+        case 100u: {
+            sample = vec4f(power_heuristic(u.x, u.y), 0.0, 0.0, 0.0);
+        }
+        case 101u: {
+            sample = vec4f(area_to_solid_angle_pdf(u.x, u.y, parameter), 0.0, 0.0, 0.0);
+        }
+        case 102u: {
+            let frame = frame_from_normal(bitcast<vec3f>(input.yzw));
+            sample = vec4f(frame.tangent, 0.0);
+            inverse = vec4f(frame.bitangent, 0.0);
         }
         default: {
             sample = vec4f(-1.0);

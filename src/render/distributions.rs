@@ -5,13 +5,20 @@
 //! - alias table: n, then n triples (threshold f32, alias u32, probability f32);
 //! - piecewise-constant 1D on [0, 1): n, integral (f32), n function values, n + 1 CDF values.
 
+/// Weights that sum to nothing: no distribution can be built from them.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("all {count} weights are zero, negative or not finite: there is nothing to sample")]
+pub struct NoWeight {
+    pub count: usize,
+}
+
 /// Running sums of the weights (negative and non-finite weights count as zero), in f64, divided
-/// by their total and stored as f32 ending at exactly 1. None when the weights sum to zero.
-pub fn normalized_cdf(weights: &[f64]) -> Option<Vec<f32>> {
+/// by their total and stored as f32 ending at exactly 1.
+pub fn normalized_cdf(weights: &[f64]) -> Result<Vec<f32>, NoWeight> {
     let clean = |w: f64| if w.is_finite() && w > 0.0 { w } else { 0.0 };
     let total: f64 = weights.iter().map(|&w| clean(w)).sum();
     if !(total.is_finite() && total > 0.0) {
-        return None;
+        return Err(NoWeight { count: weights.len() });
     }
     let mut cdf = Vec::with_capacity(weights.len() + 1);
     let mut sum = 0.0f64;
@@ -21,24 +28,24 @@ pub fn normalized_cdf(weights: &[f64]) -> Option<Vec<f32>> {
         cdf.push((sum / total) as f32);
     }
     *cdf.last_mut().unwrap() = 1.0;
-    Some(cdf)
+    Ok(cdf)
 }
 
 /// A discrete distribution sampled by binary search in its CDF.
-pub fn discrete_cdf_words(weights: &[f64]) -> Option<Vec<u32>> {
+pub fn discrete_cdf_words(weights: &[f64]) -> Result<Vec<u32>, NoWeight> {
     let cdf = normalized_cdf(weights)?;
-    Some(std::iter::once(weights.len() as u32).chain(cdf.iter().map(|c| c.to_bits())).collect())
+    Ok(std::iter::once(weights.len() as u32).chain(cdf.iter().map(|c| c.to_bits())).collect())
 }
 
 /// Walker's alias method with Vose's construction ("A Linear Algorithm for Generating Random
 /// Numbers with a Given Distribution", 1991), in f64: one uniform picks an entry, a second
 /// decides between it and its alias. Entries of zero weight are never returned.
-pub fn alias_table_words(weights: &[f64]) -> Option<Vec<u32>> {
+pub fn alias_table_words(weights: &[f64]) -> Result<Vec<u32>, NoWeight> {
     let n = weights.len();
     let clean: Vec<f64> = weights.iter().map(|&w| if w.is_finite() && w > 0.0 { w } else { 0.0 }).collect();
     let total: f64 = clean.iter().sum();
     if !(total.is_finite() && total > 0.0) {
-        return None;
+        return Err(NoWeight { count: n });
     }
     let mut scaled: Vec<f64> = clean.iter().map(|w| w * n as f64 / total).collect();
     let mut threshold = vec![1.0f64; n];
@@ -66,18 +73,20 @@ pub fn alias_table_words(weights: &[f64]) -> Option<Vec<u32>> {
     for i in 0..n {
         words.extend([(threshold[i] as f32).to_bits(), alias[i], ((clean[i] / total) as f32).to_bits()]);
     }
-    Some(words)
+    Ok(words)
 }
 
 /// A piecewise-constant density on [0, 1) with `values.len()` equal pieces, proportional to the
 /// values (pbrt's PiecewiseConstant1D). The CDF is summed in f64, so a million tiny values next
 /// to large ones still get their share (as far as f32 can hold it: a piece narrower than f32's
-/// spacing of the CDF near its value has zero width).
+/// spacing of the CDF near its value has zero width). Unlike a choice among weights, a density of
+/// zeros has a meaning here: an environment map that is black somewhere or everywhere, sampled
+/// uniformly where it has nothing to favour.
 pub fn piecewise_constant_words(values: &[f64]) -> Vec<u32> {
     let n = values.len().max(1);
     let func: Vec<f64> = values.iter().map(|&v| if v.is_finite() { v.abs() } else { 0.0 }).collect();
     let integral: f64 = func.iter().sum::<f64>() / n as f64;
-    let cdf = normalized_cdf(&func).unwrap_or_else(|| (0..=n).map(|i| i as f32 / n as f32).collect());
+    let cdf = normalized_cdf(&func).unwrap_or_else(|_| (0..=n).map(|i| i as f32 / n as f32).collect());
     let mut words = vec![n as u32, (integral as f32).to_bits()];
     words.extend((0..n).map(|i| (func.get(i).copied().unwrap_or(0.0) as f32).to_bits()));
     words.extend(cdf.iter().map(|c| c.to_bits()));

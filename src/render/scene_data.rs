@@ -326,7 +326,7 @@ impl SceneData {
     /// The distribution tables, back to back: the light CDF, the environment map's table, the
     /// pixel filter's table. Lights that cannot emit anything are not lights at all.
     fn build_distributions(&mut self) {
-        let light_cdf = discrete_cdf_words(&self.light_powers);
+        let light_cdf = discrete_cdf_words(&self.light_powers).ok();
         self.params.light_count = if light_cdf.is_some() { self.lights.len() as u32 } else { 0 };
         self.distributions = light_cdf.unwrap_or_else(|| vec![0, 0]);
         self.params.environment_table = self.distributions.len() as u32;

@@ -357,3 +357,36 @@ pub fn uniform_inputs(warp: Warp, count: usize, seed: u64) -> Vec<[u32; 4]> {
     let mut rng = rand_pcg::Pcg32::seed_from_u64(seed);
     (0..count).map(|i| warp.input([rng.random(), rng.random()], i as u32)).collect()
 }
+
+/// Normals where orthonormal bases fail: Duff et al. 2017's cases where Frisvad's basis breaks,
+/// the poles themselves, and -0.0.
+pub fn hard_normals() -> [Vec3; 8] {
+    [
+        Vec3::new(0.000_385_273_16, 0.000_384_600_16, -0.999_999_88),
+        Vec3::new(-0.000_017_027_7, 0.000_054_301_5, -0.999_999_9),
+        Vec3::new(0.0, 0.0, -1.0),
+        Vec3::new(0.0, 0.0, 1.0),
+        Vec3::new(1e-20, 0.0, -1.0),
+        Vec3::new(1.0, 0.0, -0.0),
+        Vec3::new(1.0, 0.0, 0.0),
+        Vec3::new(0.0, -1.0, -0.0),
+    ]
+    .map(|n| n.normalize())
+}
+
+/// A frame about `n`: finite unit vectors, perpendicular to each other and to n, right-handed.
+pub fn check_frame(n: Vec3, tangent: Vec3, bitangent: Vec3) {
+    for (name, v) in [("tangent", tangent), ("bitangent", bitangent)] {
+        assert!(v.is_finite() && (v.length() - 1.0).abs() < 1e-5, "n {n}: {name} {v}");
+        assert!(v.dot(n).abs() < 1e-5, "n {n}: {name} {v} not perpendicular to n");
+    }
+    assert!(tangent.dot(bitangent).abs() < 1e-5, "n {n}: tangent and bitangent not perpendicular");
+    assert!((tangent.cross(bitangent) - n).length() < 1e-5, "n {n}: the frame is not right-handed");
+}
+
+/// The power heuristic's extreme pairs (overflow of a^2 at 1e20, infinities, zeros, NaN) and the
+/// area-to-solid-angle conversion's singular configurations (pdf, distance squared, cosine).
+pub const EXTREME_PDF_PAIRS: [(f32, f32); 10] =
+    [(1e20, 1.0), (1.0, 1e20), (1e20, 1e20), (f32::MAX, f32::MAX), (f32::INFINITY, 1.0), (0.0, 0.0), (0.0, 1.0), (1.0, 0.0), (f32::NAN, 1.0), (1.0, f32::NAN)];
+pub const SINGULAR_AREA_CONVERSIONS: [(f32, f32, f32); 8] =
+    [(2.0, 9.0, 0.5), (2.0, 9.0, -0.5), (1.0, 1.0, 0.0), (1.0, 1.0, 1e-9), (1.0, 0.0, 1.0), (1.0, -1.0, 1.0), (1e30, 1e30, 1e-6), (1.0, f32::INFINITY, 0.5)];

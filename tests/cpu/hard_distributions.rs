@@ -20,7 +20,7 @@ fn discrete_sampling_never_returns_a_zero_weight_entry() {
             assert!(weights[a.index as usize] > 0.0 && a.probability > 0.0, "alias: u ({u}, {v}) chose {a:?}");
         }
     }
-    assert!(discrete_cdf_words(&[0.0, 0.0]).is_none() && alias_table_words(&[]).is_none(), "no weight, no distribution");
+    assert!(discrete_cdf_words(&[0.0, 0.0]).is_err() && alias_table_words(&[]).is_err(), "no weight, no distribution");
 }
 
 #[test]
@@ -56,10 +56,12 @@ fn one_entry_and_no_weight_at_all() {
         assert_eq!(sample_discrete(&cdf, 0, u).probability, 1.0);
         assert_eq!(sample_alias(&alias, 0, [u, u]).index, 0);
     }
-    // All zeros (or nothing, or only NaN and negative weights) is no distribution: the caller
-    // must say so (a scene whose lights all emit nothing has no lights).
+    // All zeros (or nothing, or only NaN and negative weights) is no distribution: an error the
+    // caller must handle (a scene whose lights all emit nothing has no lights).
     for weights in [&[0.0, 0.0][..], &[], &[f64::NAN, -1.0]] {
-        assert!(discrete_cdf_words(weights).is_none() && alias_table_words(weights).is_none(), "{weights:?}");
+        for error in [discrete_cdf_words(weights).unwrap_err(), alias_table_words(weights).unwrap_err()] {
+            assert_eq!(error.to_string(), format!("all {} weights are zero, negative or not finite: there is nothing to sample", weights.len()));
+        }
     }
     // A piecewise-constant density of zeros is the uniform density.
     let uniform = piecewise_constant_words(&[0.0; 4]);

@@ -1,6 +1,7 @@
 //! Hard cases, warps at their singular points (docs/hard-cases.md), on the CPU twin (the GPU runs
 //! the same warps on the same inputs in the gpu binary's warps tests).
 
+use crate::common::warps::{SINGULAR_AREA_CONVERSIONS, check_frame, hard_normals};
 use glam::{Vec2, Vec3};
 use strata::cpu::sampling::*;
 
@@ -55,7 +56,7 @@ fn cones_of_tiny_half_angles() {
 fn area_to_solid_angle_at_grazing_and_coincident_points() {
     assert_eq!(area_to_solid_angle_pdf(2.0, 9.0, 0.5), 36.0);
     assert_eq!(area_to_solid_angle_pdf(2.0, 9.0, -0.5), 36.0, "either side of the surface");
-    for (pdf, d2, cos) in [(1.0, 1.0, 0.0), (1.0, 1.0, 1e-9), (1.0, 0.0, 1.0), (1.0, -1.0, 1.0), (1e30, 1e30, 1e-6), (1.0, f32::INFINITY, 0.5)] {
+    for (pdf, d2, cos) in SINGULAR_AREA_CONVERSIONS[2..].iter().copied() {
         let p = area_to_solid_angle_pdf(pdf, d2, cos);
         assert_eq!(p, 0.0, "({pdf}, {d2}, {cos}) gave {p}: singular or overflowing densities are rejected, never infinite");
     }
@@ -82,25 +83,9 @@ fn power_heuristic_with_extreme_pdfs() {
 
 #[test]
 fn orthonormal_bases_near_the_negative_pole() {
-    // Duff et al. 2017's cases where Frisvad's basis fails, the poles themselves, and -0.0.
-    let normals = [
-        Vec3::new(0.000_385_273_16, 0.000_384_600_16, -0.999_999_88),
-        Vec3::new(-0.000_017_027_7, 0.000_054_301_5, -0.999_999_9),
-        Vec3::new(0.0, 0.0, -1.0),
-        Vec3::new(0.0, 0.0, 1.0),
-        Vec3::new(1e-20, 0.0, -1.0),
-        Vec3::new(1.0, 0.0, -0.0),
-        Vec3::new(1.0, 0.0, 0.0),
-        Vec3::new(0.0, -1.0, -0.0),
-    ];
-    for n in normals.map(|n| n.normalize()) {
+    for n in hard_normals() {
         let f = frame_from_normal(n);
-        for (name, v) in [("tangent", f.tangent), ("bitangent", f.bitangent)] {
-            assert!(v.is_finite() && (v.length() - 1.0).abs() < 1e-5, "n {n}: {name} {v}");
-            assert!(v.dot(n).abs() < 1e-5, "n {n}: {name} {v} not perpendicular to n");
-        }
-        assert!(f.tangent.dot(f.bitangent).abs() < 1e-5, "n {n}: tangent and bitangent not perpendicular");
-        assert!((f.tangent.cross(f.bitangent) - n).length() < 1e-5, "n {n}: the frame is not right-handed");
+        check_frame(n, f.tangent, f.bitangent);
     }
 }
 

@@ -147,13 +147,27 @@ fn nextest_available(ws: &Workspace) -> bool {
 fn test(ws: &Workspace, user: &[String]) -> Result<(), Failure> {
     let start = Instant::now();
     driver::ensure()?;
+    let nextest = nextest_available(ws);
+    if !nextest {
+        println!("xtask: cargo-nextest not found (cargo install cargo-nextest); using cargo test");
+    }
+    // The platform probes first, their report shown (fma, reassociation, subnormals, NaN and Inf
+    // on the adapter found): what every numerical test after them assumes. This builds what
+    // the suite runs, so it costs no build of its own.
+    let mut probes = ws.cargo();
+    probes.env("STRATA_REQUIRE_GPU", "1");
+    if nextest {
+        probes.args(["nextest", "run", "--release", "--workspace", "--no-capture", "-E", "test(=hard_platform::a_platform_probes)"]);
+    } else {
+        probes.args(["test", "--release", "--test", "gpu", "a_platform_probes", "--", "--nocapture"]);
+    }
+    proc::run_step("the platform probes", &mut probes)?;
     let mut suite = ws.cargo();
     suite.env("STRATA_REQUIRE_GPU", "1");
-    let step = if nextest_available(ws) {
+    let step = if nextest {
         suite.args(["nextest", "run", "--release", "--workspace"]);
         "cargo nextest run --release --workspace"
     } else {
-        println!("xtask: cargo-nextest not found (cargo install cargo-nextest); using cargo test");
         suite.args(["test", "--release", "--workspace"]);
         "cargo test --release --workspace"
     };
