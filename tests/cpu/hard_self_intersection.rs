@@ -9,26 +9,48 @@ fn spawned_rays_never_hit_their_own_triangle() {
 
 #[test]
 fn a_fixed_epsilon_fails_where_the_scaled_offset_passes() {
-    // The counter-example: origins moved a fixed 1e-4 along the normal re-hit triangles far from
-    // the origin, where 1e-4 is below the coordinates' rounding (an ulp of 1e8 is 8).
-    use glam::Vec3;
+    // The counter-example on the scaled scenes: from the first hit of a ray through each pixel
+    // centre, a diffuse bounce spawned a fixed 1e-4 along the normal (a value that works on the
+    // unscaled box: no ray re-hits its own triangle there) re-hits its own triangle on the box
+    // 1e5 times as large and 1e5 away (an ulp of its coordinates is 0.03 to 0.06), while the
+    // offset scaled to the hit point's rounding error never does, on any of the three boxes.
+    use glam::{Vec2, Vec3};
+    use strata::cpu::bsdf::sample_lambert;
     use strata::cpu::bvh::trace_closest;
-    use strata::cpu::intersect::NO_HIT;
-    let far = Vec3::new(1e8, -7e7, 4e7);
-    let triangle = [far, far + Vec3::new(1e5, 0.0, 3e4), far + Vec3::new(1e4, 1e5, -2e4)];
-    let data = strata::render::scene_data::SceneData::new(&triangle_scene(&[triangle]), 4, 4);
-    let normal = (triangle[1] - triangle[0]).cross(triangle[2] - triangle[0]).normalize();
-    let mut rehits = 0;
-    for i in 0..1000 {
-        let b = (i as f32 + 0.5) / 1000.0;
-        let p = triangle[0] * (1.0 - b) * 0.5 + triangle[1] * b * 0.5 + triangle[2] * 0.5;
-        let origin = p + normal * 1e-4;
-        let direction = (normal + Vec3::new(0.3, -0.2, 0.1) * b).normalize();
-        if trace_closest(&data, origin, direction, 0.0).triangle != NO_HIT {
-            rehits += 1;
+    use strata::cpu::camera::generate_camera_ray;
+    use strata::cpu::intersect::{NO_HIT, offset_ray_origin};
+    use strata::cpu::rng::{pcg4d, u32_to_unit_float};
+    use strata::cpu::surface::surface_at;
+    let size = 48;
+    let self_hits = |scene: &str| {
+        let data = strata::render::scene_data::SceneData::new(&crate::common::load_scene(scene), size, size);
+        let (mut fixed, mut scaled, mut hits) = (0, 0, 0);
+        for pixel in 0..size * size {
+            let film = Vec2::new((pixel % size) as f32 + 0.5, (pixel / size) as f32 + 0.5);
+            let ray = generate_camera_ray(&data, film, size, size, [0.5, 0.5]);
+            let primary = trace_closest(&data, ray.origin, ray.direction, 0.0);
+            if primary.triangle == NO_HIT {
+                continue;
+            }
+            hits += 1;
+            let s = surface_at(&data, primary.triangle, primary.b1, primary.b2, ray.direction, 0.0, 0.0);
+            let h = pcg4d([pixel, 0x0ff5e7, 0, 0]);
+            let wi = sample_lambert(s.geometric_normal, [u32_to_unit_float(h[0]), u32_to_unit_float(h[1])]);
+            for (origin, count) in [(s.position + s.geometric_normal * 1e-4, &mut fixed), (offset_ray_origin(s.position, s.position_error, s.geometric_normal, wi), &mut scaled)] {
+                if trace_closest(&data, origin, wi, 0.0).triangle == primary.triangle {
+                    *count += 1;
+                }
+            }
         }
-    }
-    assert!(rehits > 0, "the fixed epsilon should fail here (and the test would then be toothless)");
+        eprintln!("{scene}: of {hits} bounces, {fixed} re-hit their own triangle with a fixed epsilon, {scaled} with the scaled offset");
+        (fixed, scaled, hits)
+    };
+    let (fixed, scaled, hits) = self_hits("scenes/cornell-box.gltf");
+    assert!(hits > size * size / 2 && fixed == 0 && scaled == 0, "the unscaled box: {fixed} and {scaled} self-hits of {hits}");
+    let (fixed, scaled, hits) = self_hits("scenes/hard/cornell-huge.gltf");
+    assert!(fixed * 10 > hits, "the fixed epsilon should fail on the huge box (else the test is toothless): {fixed} of {hits}");
+    assert_eq!(scaled, 0, "the scaled offset on the huge box");
+    assert_eq!(self_hits("scenes/hard/cornell-tiny.gltf").1, 0, "the scaled offset on the tiny box");
     check_self_intersection(&cpu_spawn);
 }
 
