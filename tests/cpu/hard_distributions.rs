@@ -44,6 +44,10 @@ fn a_million_tiny_weights_keep_their_share() {
     let first_half = pieces.iter().filter(|&&p| p > 0 && p <= 500_000).count();
     assert!((tiny as f64 - 1e6 * expected).abs() <= 2.0, "{tiny} samples in the tiny part, expected {:.1}", 1e6 * expected);
     assert!((first_half as f64 - 0.5e6 * expected).abs() <= 3.0, "{first_half} samples in the first half of the tiny part, expected {:.1}", 0.5e6 * expected);
+    // The discrete CDF (light selection) of the same weights chooses a tiny one at the same rate.
+    let cdf = strata::render::distributions::discrete_cdf_words(&values).unwrap();
+    let chosen = (0..1_000_000).filter(|&i| strata::cpu::distribution::sample_discrete(&cdf, 0, (i as f32 + 0.5) / 1e6).index > 0).count();
+    assert!((chosen as f64 - 1e6 * expected).abs() <= 2.0, "{chosen} tiny entries chosen, expected {:.1}", 1e6 * expected);
 }
 
 #[test]
