@@ -42,37 +42,54 @@ fn coverage(film: &[FilmPixel], truth: f64, confidence: f64) -> (f64, f64, f64) 
     (covered as f64 / n, bias, spread)
 }
 
-/// Calibration: at 95% confidence the true value lies within a pixel's estimated interval for
-/// 90% to 99% of the pixels, with a fixed sample count and when each pixel stops by the
-/// confidence rule; the rule's bias (stopping on the samples it averages, Kirk and Arvo 1991) is
-/// measured and small against the target: below a fifth of the target error. Deciding on the
-/// even samples and showing the odd ones (`unbiased`), the bias is zero within 4 standard errors.
+/// Calibration and bias, on the analytic scene where every pixel's value is known: K = 6 seeds
+/// of each mode. At 95% confidence the true value lies within a pixel's estimated interval for
+/// 90% to 99% of the pixels, with a fixed sample count and wherever a mode stopped each pixel.
+/// Each mode's bias is the mean error over all pixels of all seeds, with the standard error
+/// of the K per-seed means (which carries the correlation of an image-wide decision, as the rmse
+/// mode's): the modes that stop on the samples they average (Kirk and Arvo 1991) are measured and
+/// must stay below a fifth of the target error; deciding on the even samples and showing the odd
+/// ones (`unbiased`), the bias is zero within t(5, 0.999) = 5.9 standard errors.
 pub fn check_error_is_calibrated(render: Renderer) {
     let (data, truth) = known_pixels();
-    let base = RenderSettings { width: 32, height: 32, max_depth: 1, seed: 21, ..Default::default() };
-    let adaptive = AdaptiveSettings { mode: AdaptiveMode::Confidence, target_error: 0.05, ..Default::default() };
-    let unbiased = AdaptiveSettings { unbiased: true, ..adaptive };
+    let base = RenderSettings { width: 32, height: 32, max_depth: 1, ..Default::default() };
+    let mode = |mode: AdaptiveMode, unbiased: bool| AdaptiveSettings { mode, target_error: 0.05, unbiased, ..Default::default() };
+    let adaptive = mode(AdaptiveMode::Confidence, false);
+    let seeds = 6;
     for (name, settings) in [
         ("64 spp", RenderSettings { spp: 64, ..base.clone() }),
         ("confidence", RenderSettings { spp: 4096, adaptive, ..base.clone() }),
-        ("confidence, unbiased", RenderSettings { spp: 4096, adaptive: unbiased, ..base.clone() }),
+        ("confidence, unbiased", RenderSettings { spp: 4096, adaptive: mode(AdaptiveMode::Confidence, true), ..base.clone() }),
+        ("contrast", RenderSettings { spp: 256, adaptive: mode(AdaptiveMode::Contrast, false), ..base.clone() }),
+        ("contrast, unbiased", RenderSettings { spp: 256, adaptive: mode(AdaptiveMode::Contrast, true), ..base.clone() }),
+        ("halves", RenderSettings { spp: 4096, adaptive: mode(AdaptiveMode::Halves, false), ..base.clone() }),
+        ("rmse", RenderSettings { spp: 4096, adaptive: mode(AdaptiveMode::Rmse, false), ..base.clone() }),
+        ("rmse, unbiased", RenderSettings { spp: 4096, adaptive: mode(AdaptiveMode::Rmse, true), ..base.clone() }),
     ] {
-        let film = render(&data, &settings);
-        let (covered, bias, spread) = coverage(&film, truth, 0.95);
-        let spp = film.iter().map(|p| p.sample_count as f64).sum::<f64>() / film.len() as f64;
-        eprintln!("{name}: {:.1}% of the intervals hold the truth {truth:.5}; bias {bias:+.2e} +- {spread:.1e} ({:+.3}% of the truth); {spp:.1} spp on average", 100.0 * covered, 100.0 * bias / truth);
+        let (mut covered, mut biases, mut spp) = (0.0, Vec::new(), 0.0);
+        for seed in 0..seeds {
+            let film = render(&data, &RenderSettings { seed: 21 + seed, ..settings.clone() });
+            let (share, bias, _) = coverage(&film, truth, 0.95);
+            covered += share / seeds as f64;
+            biases.push(bias);
+            spp += film.iter().map(|p| p.sample_count as f64).sum::<f64>() / film.len() as f64 / seeds as f64;
+            if settings.adaptive.mode == AdaptiveMode::Confidence && !settings.adaptive.unbiased {
+                let mut table = IntervalTable::new(0.95);
+                for (i, p) in film.iter().enumerate() {
+                    let e = pixel_estimate(p, &mut table).unwrap();
+                    let allowed = (adaptive.target_error * e.mean).max(adaptive.error_floor);
+                    assert!(e.guarded_half_width <= allowed || p.sample_count >= 4096, "pixel {i} stopped at {} samples with {e:?}", p.sample_count);
+                }
+            }
+        }
+        let k = seeds as f64;
+        let bias = biases.iter().sum::<f64>() / k;
+        let error = (biases.iter().map(|b| (b - bias).powi(2)).sum::<f64>() / (k - 1.0) / k).sqrt();
+        eprintln!("{name}: {:.1}% of the intervals hold the truth {truth:.5}; bias {bias:+.2e} +- {error:.1e} ({:+.3}% of the truth); {spp:.1} spp on average", 100.0 * covered, 100.0 * bias / truth);
         assert!((0.90..=0.99).contains(&covered), "{name}: {:.1}% of the 95% intervals hold the truth", 100.0 * covered);
         assert!(bias.abs() < 0.2 * adaptive.target_error * truth, "{name}: bias {bias:e} against the truth {truth}");
-        if settings.adaptive.unbiased {
-            assert!(bias.abs() < 4.0 * spread, "{name}: bias {bias:e} +- {spread:e}");
-        }
-        if settings.adaptive.mode == AdaptiveMode::Confidence && !settings.adaptive.unbiased {
-            let mut table = IntervalTable::new(0.95);
-            for (i, p) in film.iter().enumerate() {
-                let e = pixel_estimate(p, &mut table).unwrap();
-                let allowed = (adaptive.target_error * e.mean).max(adaptive.error_floor);
-                assert!(e.guarded_half_width <= allowed || p.sample_count >= 4096, "pixel {i} stopped at {} samples with {e:?}", p.sample_count);
-            }
+        if settings.adaptive.unbiased || settings.adaptive.mode == AdaptiveMode::Off {
+            assert!(bias.abs() < 5.9 * error, "{name}: bias {bias:e} +- {error:e}");
         }
     }
 }

@@ -1,5 +1,5 @@
-//! The quantiles behind per-pixel confidence, against published tables, and the interval's
-//! coverage on samples whose mean is known.
+//! The quantiles behind per-pixel confidence, against published tables, the interval's coverage
+//! on samples whose mean is known, and the controller's dilation of unconverged pixels.
 
 use rand::{RngExt, SeedableRng};
 use strata::render::confidence::*;
@@ -63,4 +63,34 @@ fn the_interval_covers_a_known_mean_at_its_confidence() {
             assert!((rate - p).abs() < 3.0 * error, "n = {n}: the {what} is covered in {rate} of the trials, expected {p} +- {error:.4}");
         }
     }
+}
+
+#[test]
+fn a_lone_firefly_keeps_its_converged_neighbours_sampling() {
+    // An 8x8 film of 64 samples each, all of one value (converged: zero variance), but for one
+    // pixel whose samples disagree (a firefly among them). The controller keeps that pixel and
+    // its eight neighbours sampling, and only them: a stopped region cannot hide it. At the
+    // corner, its three neighbours; a neighbour that took the most samples stays stopped.
+    use strata::gpu::layouts::FilmPixel;
+    use strata::render::adaptive::{AdaptiveMode, AdaptiveSettings, Controller};
+    let (width, height) = (8u32, 8u32);
+    let settings = AdaptiveSettings { mode: AdaptiveMode::Confidence, target_error: 0.05, ..Default::default() };
+    let flat = FilmPixel { mean: [0.5; 3], sample_count: 64, ..Default::default() };
+    let firefly = FilmPixel { mean: [0.6; 3], m2: [400.0; 3], luminance_m2: 400.0, ..flat };
+    let active = |at: (u32, u32), saturated: Option<(u32, u32)>| {
+        let mut film = vec![flat; (width * height) as usize];
+        film[(at.1 * width + at.0) as usize] = firefly;
+        if let Some((x, y)) = saturated {
+            film[(y * width + x) as usize].sample_count = 4096;
+        }
+        let decision = Controller::new(settings).decide(&film, width, height, 4096);
+        assert_eq!(decision.converged, film.len() - 1);
+        decision.active.iter().map(|&i| (i % width, i / width)).collect::<Vec<_>>()
+    };
+    let around = |x: u32, y: u32| (y.saturating_sub(1)..=(y + 1).min(height - 1)).flat_map(move |ny| (x.saturating_sub(1)..=(x + 1).min(width - 1)).map(move |nx| (nx, ny))).collect::<Vec<_>>();
+    assert_eq!(active((3, 4), None), around(3, 4));
+    assert_eq!(active((3, 4), None).len(), 9);
+    assert_eq!(active((0, 0), None), [(0, 0), (1, 0), (0, 1), (1, 1)]);
+    let without: Vec<_> = around(3, 4).into_iter().filter(|&p| p != (4, 5)).collect();
+    assert_eq!(active((3, 4), Some((4, 5))), without);
 }
