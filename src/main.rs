@@ -290,7 +290,7 @@ struct ReportArgs {
     samplers: Vec<SamplerKind>,
     /// Adaptive modes, comma-separated, each with the independent sampler at a ladder of targets
     /// (contrast: of sample counts; whitted: of paths per corner, up to max-spp / 8) [default:
-    /// confidence, rmse, whitted, kajiya].
+    /// all six: confidence, contrast, halves, rmse, whitted, kajiya].
     #[arg(long, value_enum, value_delimiter = ',')]
     modes: Option<Vec<AdaptiveMode>>,
     /// Samples per pixel of the reference.
@@ -690,7 +690,7 @@ fn run_report(args: ReportArgs) -> Result<(), String> {
         budget: args.budget.map(std::time::Duration::from_secs_f64),
         devices: args.devices,
         samplers,
-        modes: args.modes.unwrap_or(vec![AdaptiveMode::Confidence, AdaptiveMode::Rmse, AdaptiveMode::Whitted, AdaptiveMode::Kajiya]),
+        modes: args.modes.unwrap_or(vec![AdaptiveMode::Confidence, AdaptiveMode::Contrast, AdaptiveMode::Halves, AdaptiveMode::Rmse, AdaptiveMode::Whitted, AdaptiveMode::Kajiya]),
         reference_spp: args.reference_spp,
         effect_spp: args.effect_spp,
     };

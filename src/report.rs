@@ -267,13 +267,16 @@ pub struct Row {
     pub wall_seconds: f64,
     /// GPU time from timestamp queries, by stage (`render::wavefront::STAGES`), where there are any.
     pub stage_seconds: Option<[f64; 8]>,
+    /// Host time of the adaptive mode's decisions (`RenderOutput::adaptive_overhead`).
+    pub adaptive_seconds: f64,
     pub errors: Errors,
 }
 
 impl Row {
-    /// The time the figures are charged with: GPU time where measured, wall time otherwise.
+    /// The time the figures are charged with: GPU time where measured, with the adaptive mode's
+    /// decisions on the host (an adaptive render pays for them); wall time otherwise.
     pub fn seconds(&self) -> f64 {
-        self.stage_seconds.map_or(self.wall_seconds, |s| s.iter().sum())
+        self.stage_seconds.map_or(self.wall_seconds, |s| s.iter().sum::<f64>() + self.adaptive_seconds)
     }
 }
 
@@ -400,6 +403,7 @@ fn ladder(
             spp: out.film.iter().map(|p| p.sample_count as f64).sum::<f64>() / out.film.len() as f64,
             wall_seconds: out.elapsed.as_secs_f64(),
             stage_seconds: out.stage_times.map(|t| t.map(|d| d.as_secs_f64())),
+            adaptive_seconds: out.adaptive_overhead.as_secs_f64(),
             errors: errors(&out.film, reference),
         };
         if let Some(thumbnail) = thumbnails.iter_mut().find(|t| t.wanted(&row)) {
@@ -616,7 +620,7 @@ fn relative_rmse_slope(series: &[&Row]) -> f64 {
 
 pub const CSV_COLUMNS: &[&str] = &[
     "scene", "device", "adapter", "sampler", "mode", "target", "spp", "wall_seconds", "gpu_seconds", "camera_seconds", "intersect_seconds",
-    "shade_seconds", "shadow_seconds", "accumulate_seconds", "mse", "relmse", "trimmed_relmse", "relative_rmse_slope", "efficiency", "settings", "commit",
+    "shade_seconds", "shadow_seconds", "accumulate_seconds", "adaptive_seconds", "mse", "relmse", "trimmed_relmse", "relative_rmse_slope", "efficiency", "settings", "commit",
 ];
 
 fn csv(rows: &[Row], commit: &Option<String>) -> String {
@@ -629,7 +633,7 @@ fn csv(rows: &[Row], commit: &Option<String>) -> String {
         let c = r.configuration;
         let _ = writeln!(
             s,
-            "{},{},\"{}\",{},{},{},{:.2},{:.6},{},{},{},{},{},{},{:.6e},{:.6e},{:.6e},{:.4},{:.6e},\"{}\",{commit}",
+            "{},{},\"{}\",{},{},{},{:.2},{:.6},{},{},{},{},{},{},{:.6},{:.6e},{:.6e},{:.6e},{:.4},{:.6e},\"{}\",{commit}",
             r.scene,
             device_name(c.device),
             r.adapter,
@@ -644,6 +648,7 @@ fn csv(rows: &[Row], commit: &Option<String>) -> String {
             stage(2),
             stage(3),
             stage(4),
+            r.adaptive_seconds,
             r.errors.mse,
             r.errors.relmse,
             r.errors.trimmed_relmse,
@@ -673,7 +678,7 @@ fn readme(rows: &[Row], costs: &[EffectCost], notes: &[String], plots: &[String]
     s += "references are reused only where their provenance matches in full.\n\n";
     let _ = writeln!(
         s,
-        "Error: relMSE = mean of (x - r)^2 / (r^2 + {RELMSE_EPSILON}) over pixels and channels, less the reference's variance of its mean; relative RMSE = sqrt(relMSE). Time: GPU time from timestamp queries where the adapter has them, else wall time. Efficiency = 1 / (relMSE x time).\n"
+        "Error: relMSE = mean of (x - r)^2 / (r^2 + {RELMSE_EPSILON}) over pixels and channels, less the reference's variance of its mean; relative RMSE = sqrt(relMSE). Time: GPU time from timestamp queries where the adapter has them, plus an adaptive mode's decisions on the host (`adaptive_seconds` in the CSV), else wall time. Efficiency = 1 / (relMSE x time).\n"
     );
     for n in notes {
         let _ = writeln!(s, "- {n}");
@@ -767,8 +772,9 @@ enum Axis {
 /// accumulation.
 const STAGE_GROUPS: [(&str, &[usize]); 5] = [("camera", &[0]), ("intersect", &[1]), ("shade", &[2, 3, 4, 5]), ("shadow", &[6]), ("accumulate", &[7])];
 
-/// Where the time of each configuration's last render went: GPU time by stage group, and the
-/// rest of the wall time (host work: pipelines, readbacks, adaptive decisions), as stacked bars.
+/// Where the time of each configuration's last render went: GPU time by stage group, the
+/// adaptive mode's decisions, and the rest of the wall time (host work: pipelines, readbacks),
+/// as stacked bars.
 /// None without timestamps.
 fn stage_bars(rows: &[&Row]) -> Option<Canvas> {
     let last: Vec<&Row> = unique(rows.iter().map(|r| r.configuration)).into_iter().filter_map(|c| rows.iter().rev().find(|r| r.configuration == c && r.stage_seconds.is_some()).copied()).collect();
@@ -780,7 +786,9 @@ fn stage_bars(rows: &[&Row]) -> Option<Canvas> {
     let mut c = Canvas::new(w, h, WHITE);
     let longest = last.iter().map(|r| r.wall_seconds).fold(0.0, f64::max);
     let scale = (w as f64 - label_width - 2.0 * margin) / longest;
-    let colors: Vec<[u8; 3]> = (0..=STAGE_GROUPS.len()).map(|k| if k == STAGE_GROUPS.len() { GREY } else { hue(k as f64 / STAGE_GROUPS.len() as f64) }).collect();
+    // A hue per stage group and the adaptive decisions, then grey for the rest of the host's time.
+    let hues = STAGE_GROUPS.len() + 1;
+    let colors: Vec<[u8; 3]> = (0..=hues).map(|k| if k == hues { GREY } else { hue(k as f64 / hues as f64) }).collect();
     c.text(margin as i64, 8, "THE WALL TIME OF THE LAST RENDER OF EACH CONFIGURATION, BY GPU STAGE", 1, [60, 60, 60]);
     for (k, r) in last.iter().enumerate() {
         let y = margin + 20.0 + k as f64 * (bar + 6.0);
@@ -793,14 +801,14 @@ fn stage_bars(rows: &[&Row]) -> Option<Canvas> {
         let mut x = margin + label_width;
         let groups = STAGE_GROUPS.iter().map(|(_, indices)| indices.iter().map(|&i| stages[i]).sum::<f64>());
         let gpu: f64 = stages.iter().sum();
-        for (seconds, color) in groups.chain([(r.wall_seconds - gpu).max(0.0)]).zip(&colors) {
+        for (seconds, color) in groups.chain([r.adaptive_seconds, (r.wall_seconds - gpu - r.adaptive_seconds).max(0.0)]).zip(&colors) {
             c.fill_rectangle((x, y), (x + seconds * scale, y + bar), *color);
             x += seconds * scale;
         }
     }
     let y = (h as f64 - margin) as i64;
     let mut x = margin as i64;
-    for (name, color) in STAGE_GROUPS.iter().map(|(n, _)| *n).chain(["host: pipelines, readbacks, decisions"]).zip(&colors) {
+    for (name, color) in STAGE_GROUPS.iter().map(|(n, _)| *n).chain(["adaptive decisions", "host: pipelines, readbacks"]).zip(&colors) {
         c.fill_rectangle((x as f64, y as f64 - 8.0), (x as f64 + 10.0, y as f64 + 1.0), *color);
         c.text(x + 14, y - 7, name, 1, [60, 60, 60]);
         x += 14 + 6 * name.len() as i64 + 20;

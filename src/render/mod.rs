@@ -123,6 +123,10 @@ pub struct RenderOutput {
     pub device_name: String,
     /// GPU time per stage (in `wavefront::STAGES` order), where `profile_stages` asked for it.
     pub stage_times: Option<[Duration; 8]>,
+    /// Host time of the adaptive modes' decisions, which no GPU timestamp sees: the film read
+    /// back, the controller's decision and the pixel list, or the refining modes' planning of
+    /// their sample lists and their absorbing of what was traced.
+    pub adaptive_overhead: Duration,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -211,6 +215,8 @@ struct Driver {
     setup: Duration,
     last_pass: Duration,
     decision: Option<adaptive::Decision>,
+    /// Host time spent deciding where samples go (`RenderOutput::adaptive_overhead`).
+    adaptive_overhead: Duration,
 }
 
 impl Driver {
@@ -443,6 +449,7 @@ impl<'a, S: Borrow<SceneData>> Renderer<'a, S> {
         let mut list: Vec<[u32; 2]> = decision.active.iter().map(|&p| [p, film[p as usize].sample_count + film[p as usize].dropped]).collect();
         self.state.decision = Some(decision);
         if list.is_empty() {
+            self.state.adaptive_overhead += pass_start.elapsed();
             return Ok(false);
         }
         // A quarter more samples than the active pixels hold on average (at least the minimum
@@ -457,6 +464,7 @@ impl<'a, S: Borrow<SceneData>> Renderer<'a, S> {
         let share = |e: &[u32; 2]| samples.min(settings.spp - e[1]);
         list.sort_by_key(|e| std::cmp::Reverse(share(e)));
         self.backend.set_pixel_list(&list);
+        self.state.adaptive_overhead += pass_start.elapsed();
         let mut first = 0;
         while first < list.len() as u32 {
             let samples = share(&list[first as usize]);
@@ -488,11 +496,14 @@ impl<'a, S: Borrow<SceneData>> Renderer<'a, S> {
         let Some(refinement) = self.refinement.as_mut() else { return Ok(false) };
         let scene = self.scene.borrow();
         let samples = refinement.next_samples(&scene.sampler, self.settings.seed);
+        self.state.adaptive_overhead += pass_start.elapsed();
         if samples.is_empty() {
             return Ok(false);
         }
         let values = self.backend.trace_samples(scene, &self.pass_template, &samples)?;
+        let absorb_start = Instant::now();
         refinement.absorb(&values);
+        self.state.adaptive_overhead += absorb_start.elapsed();
         self.state.camera_rays += samples.len() as u64;
         self.state.spp = refinement.spp();
         // No worst ratio is kept.
@@ -633,6 +644,7 @@ impl<'a, S: Borrow<SceneData>> Renderer<'a, S> {
             dropped_samples,
             device_name: self.device_name,
             stage_times,
+            adaptive_overhead: self.state.adaptive_overhead,
         })
     }
 }

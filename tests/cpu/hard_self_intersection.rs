@@ -14,7 +14,7 @@ fn a_fixed_epsilon_fails_where_the_scaled_offset_passes() {
     // unscaled box: no ray re-hits its own triangle there) re-hits its own triangle on the box
     // 1e5 times as large and 1e5 away (an ulp of its coordinates is 0.03 to 0.06), while the
     // offset scaled to the hit point's rounding error never does, on any of the three boxes.
-    use glam::{Vec2, Vec3};
+    use glam::Vec2;
     use strata::cpu::bsdf::sample_lambert;
     use strata::cpu::bvh::trace_closest;
     use strata::cpu::camera::generate_camera_ray;

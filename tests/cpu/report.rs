@@ -63,6 +63,12 @@ fn a_tiny_report_measures_what_it_renders() {
         let uniform = |r: &&Vec<String>| r[column("sampler")] == sampler && r[column("mode")] == "off";
         let of: Vec<(f64, f64)> = rows.iter().filter(uniform).map(|r| (r[column("spp")].parse().unwrap(), r[column("relmse")].parse().unwrap())).collect();
         assert!(of.last().unwrap().1 < of[0].1 / 16.0, "{sampler}: relMSE from {} at 1 spp to {} at 128", of[0].1, of.last().unwrap().1);
+        // Rung by rung: twice the samples, at most half the error for independent samples (less
+        // for Sobol'); over 32 x 32 pixels and three channels a relMSE is known to about 3%, so
+        // each rung must be below 0.75 of the one before.
+        for pair in of.windows(2) {
+            assert!(pair[1].1 < 0.75 * pair[0].1, "{sampler}: relMSE {} at {} spp after {} at {}", pair[1].1, pair[1].0, pair[0].1, pair[0].0);
+        }
         if sampler == "independent" {
             // Relative RMSE against spp in log-log: the fitted slope with its standard error from
             // the residuals of k points (k - 2 degrees of freedom); -0.5 must lie within the
@@ -81,6 +87,11 @@ fn a_tiny_report_measures_what_it_renders() {
         .filter(|r| r[column("mode")] == "rmse")
         .map(|r| (r[column("target")].parse().unwrap(), r[column("spp")].parse().unwrap(), r[column("relmse")].parse().unwrap()))
         .collect();
+    // Only the adaptive renders spend time deciding, and they are charged with it.
+    for r in &rows {
+        let deciding: f64 = r[column("adaptive_seconds")].parse().unwrap();
+        assert_eq!(deciding > 0.0, r[column("mode")] == "rmse", "{r:?}");
+    }
     for pair in rmse.windows(2) {
         assert!(pair[1].0 < pair[0].0 && pair[1].1 > pair[0].1 && pair[1].2 < pair[0].2, "rmse ladder (target, spp, relMSE): {rmse:?}");
     }
