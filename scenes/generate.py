@@ -18,6 +18,8 @@ motion-blur.gltf  A box sliding sideways and a bar spinning a quarter turn (glTF
 materials.gltf    Two rows of spheres on a floor, roughness 0.05 to 1 from left to right: gold-coloured
                   metal at the back, red plastic (a diffuse base under a specular coat) in front;
                   lit by sky.exr (materials.toml).
+glass.gltf        Four glass balls on a checkered floor: thin-walled, then solid (KHR_materials_volume)
+                  clear, frosted and green, lit by sky.exr (glass.toml).
 mixed-difficulty.gltf  A bright wall under a large light beside a dim, shadowed corner behind a
                   partition, holding a glossy box on a glossy floor: easy and hard pixels in one
                   image, for adaptive sampling (mixed-difficulty.toml; cargo xtask bench).
@@ -425,6 +427,33 @@ def materials_scene():
     return gltf_document(meshes, materials, look_from("front", [0, 3.0, 4.2], [0, 0.2, -0.1], 38, aspect=2.0))
 
 
+def glass_scene():
+    """Four glass balls on a checkered floor: a thin-walled one (KHR_materials_transmission alone,
+    light passes unbent), then solids (KHR_materials_volume): clear, frosted (roughness 0.3) and
+    tinted green by its base colour."""
+    verts, faces = icosphere(4)
+    tiles = [(i, j) for i in range(-6, 6) for j in range(-6, 4)]
+    square = lambda i, j: [[i * 0.5, 0, j * 0.5], [(i + 1) * 0.5, 0, j * 0.5], [(i + 1) * 0.5, 0, (j + 1) * 0.5], [i * 0.5, 0, (j + 1) * 0.5]]
+    up = lambda c: [0, 1, 0]
+    meshes = [quads_mesh("light tiles", 0, [square(i, j) for i, j in tiles if (i + j) % 2 == 0], up, scale=1),
+              quads_mesh("dark tiles", 1, [square(i, j) for i, j in tiles if (i + j) % 2], up, scale=1)]
+    materials = [grey("light grey", 0.7), grey("dark grey", 0.1)]
+    glass = lambda name, colour, roughness, solid: {
+        "name": name, "glossy": True,
+        "pbrMetallicRoughness": {"baseColorFactor": colour + [1], "metallicFactor": 0, "roughnessFactor": roughness},
+        "extensions": {"KHR_materials_transmission": {"transmissionFactor": 1},
+                       **({"KHR_materials_volume": {"thicknessFactor": 0.8}} if solid else {})}}
+    r = 0.4
+    for i, m in enumerate([glass("thin-walled glass", [1, 1, 1], 0, False), glass("clear glass", [1, 1, 1], 0, True),
+                           glass("frosted glass", [1, 1, 1], 0.3, True), glass("green glass", [0.5, 0.9, 0.6], 0, True)]):
+        materials.append(m)
+        c = [(i - 1.5) * 1.0, r, 0]
+        meshes.append((m["name"], len(materials) - 1, [tuple(c[k] + r * v[k] for k in range(3)) for v in verts],
+                       [tuple(v) for v in verts], [k for f in faces for k in f]))
+    return gltf_document(meshes, materials, look_from("front", [0, 1.6, 3.6], [0, 0.25, 0], 40, aspect=2.0),
+                         ["KHR_materials_transmission", "KHR_materials_volume"])
+
+
 def mixed_difficulty():
     """Left: a wall and floor under a light (easy). Right, behind a partition: a corner the light
     reaches only by bouncing, with a glossy floor and a glossy box (hard)."""
@@ -473,6 +502,7 @@ for name, doc in [("cornell-box", cornell_box()), ("furnace", furnace()),
                   ("slanted-edge", slanted_edge()), ("environment", environment_scene()),
                   ("motion-blur", motion_blur()), ("materials", materials_scene()),
                   ("mixed-difficulty", mixed_difficulty()), ("thin-light", thin_light()),
+                  ("glass", glass_scene()),
                   ("hard/cornell-tiny", cornell_box(scale=1e-6)),
                   ("hard/cornell-huge", cornell_box(scale=1e3, offset=(1e5, 1e5, 1e5)))]:
     with open(os.path.join(HERE, name + ".gltf"), "w") as f:

@@ -102,24 +102,32 @@ pub fn with_tessellated_sphere(scene: &Scene, triangles: usize) -> Scene {
     let (lo, hi) = scene.bounds();
     let radius = 0.1 * (hi - lo).max_element();
     let centre = Vec3::new(0.5 * (lo.x + hi.x), lo.y + radius, lo.z + 1.2 * radius);
+    let mut out = scene.clone();
+    out.triangles.extend(uv_sphere(centre, radius, triangles, 0));
+    out
+}
+
+/// A closed UV sphere of about `triangles` triangles, wound counter-clockwise seen from outside
+/// (its normals point out), with smooth normals.
+pub fn uv_sphere(centre: Vec3, radius: f32, triangles: usize, material: u32) -> Vec<crate::scene::Triangle> {
     let rings = ((triangles as f64 / 4.0).sqrt().round() as usize).max(2);
     let segments = 2 * rings;
     let point = |ring: usize, segment: usize| {
         let (theta, phi) = (std::f32::consts::PI * ring as f32 / rings as f32, std::f32::consts::TAU * segment as f32 / segments as f32);
         Vec3::new(theta.sin() * phi.cos(), theta.cos(), theta.sin() * phi.sin())
     };
-    let mut out = scene.clone();
+    let mut out = Vec::new();
     for ring in 0..rings {
         for segment in 0..segments {
             let [a, b, c, d] = [point(ring, segment), point(ring + 1, segment), point(ring + 1, segment + 1), point(ring, segment + 1)];
-            // Counter-clockwise seen from outside; the poles' degenerate halves are left out.
+            // The poles' degenerate halves are left out.
             for corners in [[a, c, b], [a, d, c]] {
                 if (corners[1] - corners[0]).cross(corners[2] - corners[0]).length_squared() > 0.0 {
-                    out.triangles.push(crate::scene::Triangle {
+                    out.push(crate::scene::Triangle {
                         positions: corners.map(|n| centre + radius * n),
                         normals: corners,
                         uvs: [Vec2::ZERO; 3],
-                        material: 0,
+                        material,
                         motion: Vec::new(),
                         tangents: None,
                     });

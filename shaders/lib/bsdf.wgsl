@@ -34,8 +34,12 @@ struct Bsdf {
     specular: f32,
     // The coat's reflectance at normal incidence, ((ior - 1) / (ior + 1))^2.
     f0: f32,
-    // KHR_materials_transmission: the share of the diffuse base that a thin wall passes instead.
+    // KHR_materials_transmission: the share of the diffuse base that passes through instead.
     transmission: f32,
+    // For a solid dielectric (KHR_materials_volume), the index of refraction beyond the surface
+    // over the one on wo's side (the material's ior where the path enters it, 1/ior where it
+    // leaves); 0 for a thin wall, which transmits without bending.
+    eta: f32,
 }
 
 // GGX's alpha = roughness^2, kept off 0: the lobe of a perfect mirror is a delta that neither
@@ -79,6 +83,75 @@ fn mirror(n: vec3f, w: vec3f) -> vec3f {
     return w - 2.0 * dot(n, w) * n;
 }
 
+// The Fresnel reflectance of unpolarized light at a smooth dielectric interface, for a direction
+// at cos_i to the normal on the near side and eta the far side's index over the near side's; 1
+// under total internal reflection.
+fn fresnel_dielectric(cos_i_in: f32, eta: f32) -> f32 {
+    let cos_i = clamp(cos_i_in, 0.0, 1.0);
+    let sin2_t = (1.0 - cos_i * cos_i) / (eta * eta);
+    if sin2_t >= 1.0 {
+        return 1.0;
+    }
+    let cos_t = sqrt(1.0 - sin2_t);
+    let parallel = (eta * cos_i - cos_t) / (eta * cos_i + cos_t);
+    let perpendicular = (cos_i - eta * cos_t) / (cos_i + eta * cos_t);
+    return 0.5 * (parallel * parallel + perpendicular * perpendicular);
+}
+
+// The dielectric coat's reflectance at cos to the microfacet (or surface) normal, times
+// KHR_materials_specular's factor: Schlick's approximation from f0, as glTF writes it, or for a
+// solid dielectric the exact Fresnel of its interface, which reflects everything past the
+// critical angle inside it (Schlick's, symmetric in the two sides, cannot).
+fn coat_fresnel(m: Bsdf, cos: f32) -> f32 {
+    if m.eta > 0.0 {
+        return m.specular * fresnel_dielectric(cos, m.eta);
+    }
+    return m.specular * (m.f0 + (1.0 - m.f0) * schlick_weight(cos));
+}
+
+// The coat's reflectance at n.wo as the lobe choice estimates it: Schlick's, which stays below 1,
+// so every lobe is sampled wherever it has weight. For a solid it leans on the exact Fresnel as
+// the surface gets smooth (by alpha): a smooth solid does reflect everything past the critical
+// angle, while a rough one's microfacets still transmit there.
+fn lobe_fresnel(m: Bsdf, n_o: f32) -> f32 {
+    let schlick = m.specular * (m.f0 + (1.0 - m.f0) * schlick_weight(n_o));
+    if m.eta > 0.0 {
+        let alpha = ggx_alpha(m.roughness);
+        return (1.0 - alpha) * min(coat_fresnel(m, n_o), 1.0 - 1e-3) + alpha * schlick;
+    }
+    return schlick;
+}
+
+// wo refracted through the microfacet of normal h (on wo's side) into the far side, whose index
+// over the near side's is eta; zero under total internal reflection.
+fn refract(wo: vec3f, h: vec3f, eta: f32) -> vec3f {
+    let cos_i = dot(wo, h);
+    let sin2_t = max(0.0, 1.0 - cos_i * cos_i) / (eta * eta);
+    if sin2_t >= 1.0 {
+        return vec3f(0.0);
+    }
+    let cos_t = sqrt(1.0 - sin2_t);
+    return -wo / eta + (cos_i / eta - cos_t) * h;
+}
+
+// The microfacet normal that refracts wi into wo (Walter et al., "Microfacet Models for
+// Refraction through Rough Surfaces", EGSR 2007), on wo's side of n, and in w the denominator of
+// the refraction's Jacobian, (wi.h + wo.h / eta)^2; w = 0 where either direction meets the
+// microfacet from behind.
+fn refraction_half_vector(n: vec3f, wo: vec3f, wi: vec3f, eta: f32) -> vec4f {
+    var h = normalize(wi * eta + wo);
+    if dot(h, n) < 0.0 {
+        h = -h;
+    }
+    let o_h = dot(wo, h);
+    let i_h = dot(wi, h);
+    if !(o_h > 0.0 && i_h < 0.0) {
+        return vec4f(h, 0.0);
+    }
+    let denominator = i_h + o_h / eta;
+    return vec4f(h, denominator * denominator);
+}
+
 fn bsdf_f(m: Bsdf, n: vec3f, wo: vec3f, wi: vec3f) -> vec3f {
     let n_o = dot(n, wo);
     let n_i = dot(n, wi);
@@ -89,12 +162,25 @@ fn bsdf_f(m: Bsdf, n: vec3f, wo: vec3f, wi: vec3f) -> vec3f {
         if !GLOSSY || m.transmission == 0.0 {
             return vec3f(0.0);
         }
-        // What the coat lets through, tinted by the base colour, into the mirrored lobe.
-        let h = normalize(wo + mirror(n, wi));
+        // What the coat lets through, tinted by the base colour: into the mirrored lobe through
+        // a thin wall, into a solid by Walter et al.'s BTDF (with the separable Smith term,
+        // D G1 G1 = 4 D V V n.wo |n.wi|) divided by eta^2, as radiance is compressed into the
+        // denser side (Veach 1997, 5.2).
         let alpha = ggx_alpha(m.roughness);
-        let lobe = ggx_d(alpha, dot(n, h)) * ggx_visibility_factor(alpha, -n_i) * ggx_visibility_factor(alpha, n_o);
-        let f_dielectric = m.specular * (m.f0 + (1.0 - m.f0) * schlick_weight(dot(wo, h)));
-        return (1.0 - m.metallic) * (1.0 - f_dielectric) * m.transmission * m.base_color * lobe;
+        let visibility = ggx_visibility_factor(alpha, -n_i) * ggx_visibility_factor(alpha, n_o);
+        let through = (1.0 - m.metallic) * m.transmission * m.base_color;
+        if m.eta > 0.0 {
+            let refraction = refraction_half_vector(n, wo, wi, m.eta);
+            if refraction.w == 0.0 {
+                return vec3f(0.0);
+            }
+            let h = refraction.xyz;
+            let lobe = ggx_d(alpha, dot(n, h)) * 4.0 * visibility * abs(dot(wi, h) * dot(wo, h)) / refraction.w;
+            return through * (1.0 - coat_fresnel(m, dot(wo, h))) * lobe / (m.eta * m.eta);
+        }
+        let h = normalize(wo + mirror(n, wi));
+        let lobe = ggx_d(alpha, dot(n, h)) * visibility;
+        return through * (1.0 - coat_fresnel(m, dot(wo, h))) * lobe;
     }
     if !GLOSSY {
         return m.base_color * INV_PI;
@@ -104,7 +190,7 @@ fn bsdf_f(m: Bsdf, n: vec3f, wo: vec3f, wi: vec3f) -> vec3f {
     let alpha = ggx_alpha(m.roughness);
     let specular = ggx_d(alpha, dot(n, h)) * ggx_visibility_factor(alpha, n_i) * ggx_visibility_factor(alpha, n_o);
     let w = schlick_weight(v_h);
-    let f_dielectric = m.specular * (m.f0 + (1.0 - m.f0) * w);
+    let f_dielectric = coat_fresnel(m, v_h);
     let dielectric = diffuse_weight(m, n_o, n_i) * (1.0 - m.transmission) * m.base_color * INV_PI + vec3f(f_dielectric * specular);
     let metal = (m.base_color + (vec3f(1.0) - m.base_color) * w) * specular;
     return (1.0 - m.metallic) * dielectric + m.metallic * metal;
@@ -117,10 +203,7 @@ fn bsdf_f(m: Bsdf, n: vec3f, wo: vec3f, wi: vec3f) -> vec3f {
 // bounded by 1 with the coat (the coupling of Ashikhmin and Shirley 2000, without their
 // normalization, which assumes the Fresnel of a rough coat).
 fn diffuse_weight(m: Bsdf, n_o: f32, n_i: f32) -> f32 {
-    let coat = m.specular * (1.0 - m.f0);
-    let f_o = m.specular * m.f0 + coat * schlick_weight(n_o);
-    let f_i = m.specular * m.f0 + coat * schlick_weight(n_i);
-    return (1.0 - f_o) * (1.0 - f_i);
+    return (1.0 - coat_fresnel(m, n_o)) * (1.0 - coat_fresnel(m, n_i));
 }
 
 // Whether the surface reflects or transmits anything at all.
@@ -141,7 +224,7 @@ fn lobe_probabilities(m: Bsdf, n_o: f32) -> LobeProbabilities {
         return LobeProbabilities(0.0, 0.0);
     }
     let w = schlick_weight(n_o);
-    let f_dielectric = m.specular * (m.f0 + (1.0 - m.f0) * w);
+    let f_dielectric = lobe_fresnel(m, n_o);
     let specular = (1.0 - m.metallic) * f_dielectric + m.metallic * luminance(m.base_color + (vec3f(1.0) - m.base_color) * w);
     let through = (1.0 - m.metallic) * (1.0 - f_dielectric) * luminance(m.base_color);
     let diffuse = through * (1.0 - m.transmission);
@@ -174,7 +257,9 @@ fn sample_ggx_visible_normal(alpha: f32, wo: vec3f, u: vec2f) -> vec3f {
 }
 
 // The density of wi: the lobes' mixture, the specular one by visible normals,
-// D_wo(h) / (4 wo.h) = G1(wo) D(h) / (4 n.wo), the transmitted one the same at wi's mirror image.
+// D_wo(h) / (4 wo.h) = G1(wo) D(h) / (4 n.wo), the transmitted one the same at wi's mirror image
+// through a thin wall, and into a solid D_wo(h) times the refraction's Jacobian
+// |wi.h| / (wi.h + wo.h / eta)^2.
 fn bsdf_pdf(m: Bsdf, n: vec3f, wo: vec3f, wi: vec3f) -> f32 {
     let n_o = dot(n, wo);
     let n_i = dot(n, wi);
@@ -187,6 +272,14 @@ fn bsdf_pdf(m: Bsdf, n: vec3f, wo: vec3f, wi: vec3f) -> f32 {
     let p = lobe_probabilities(m, n_o);
     let alpha = ggx_alpha(m.roughness);
     if n_i < 0.0 {
+        if m.eta > 0.0 {
+            let refraction = refraction_half_vector(n, wo, wi, m.eta);
+            if refraction.w == 0.0 {
+                return 0.0;
+            }
+            let h = refraction.xyz;
+            return p.transmission * ggx_g1(alpha, n_o) * ggx_d(alpha, dot(n, h)) * dot(wo, h) / n_o * abs(dot(wi, h)) / refraction.w;
+        }
         let h = normalize(wo + mirror(n, wi));
         return p.transmission * ggx_g1(alpha, n_o) * ggx_d(alpha, dot(n, h)) / (4.0 * n_o);
     }
@@ -208,6 +301,10 @@ fn sample_bsdf(m: Bsdf, n: vec3f, wo: vec3f, u_lobe: f32, u: vec2f) -> vec3f {
         if u_lobe < p.specular + p.transmission {
             let local_wo = vec3f(dot(frame.tangent, wo), dot(frame.bitangent, wo), n_o);
             let h = frame_to_world(frame, sample_ggx_visible_normal(ggx_alpha(m.roughness), local_wo, u));
+            if u_lobe >= p.specular && m.eta > 0.0 {
+                let refracted = refract(wo, h, m.eta);
+                return select(vec3f(0.0), refracted, dot(n, refracted) < 0.0);
+            }
             let wi = 2.0 * dot(wo, h) * h - wo;
             if dot(n, wi) <= 0.0 {
                 return vec3f(0.0);

@@ -62,6 +62,8 @@ struct Material {
     f0: f32,
     transmission: f32,
     transmission_texture: u32,
+    // KHR_materials_volume: a solid dielectric's index of refraction; 0 for a thin wall.
+    volume_ior: f32,
 }
 
 struct Light {
@@ -147,7 +149,7 @@ fn load_material(material: u32) -> Material {
     let factors = bitcast<vec3f>(c.xyz);
     return Material(bitcast<vec3f>(a.xyz), a.w, bitcast<vec3f>(b.xyz), b.w, factors.x, factors.y, factors.z, c.w,
                     d.x, bitcast<f32>(d.y), d.z, d.w, bitcast<f32>(e.x), bitcast<f32>(e.y), bitcast<f32>(e.z),
-                    bitcast<f32>(e.w), f.x);
+                    bitcast<f32>(e.w), f.x, bitcast<f32>(f.y));
 }
 
 fn load_light(light: u32) -> Light {

@@ -105,8 +105,11 @@ fn surface_at(triangle: u32, b1: f32, b2: f32, direction: vec3f, time: f32, foot
     let side = select(-1.0, 1.0, s.front_face);
     s.geometric_normal = side * n;
     var interpolated = normalize(b0 * normals.v0 + b1 * normals.v1 + b2 * normals.v2);
+    // A solid's index ratio: into it through its front faces (glTF's outward normals), out of it
+    // through its back faces.
+    let eta = select(1.0 / material.volume_ior, material.volume_ior, s.front_face);
     s.bsdf = Bsdf(material.base_color, material.metallic, material.roughness, material.specular, material.f0,
-                  material.transmission);
+                  material.transmission, select(0.0, eta, material.volume_ior > 0.0));
     var emission = material.emission;
     if TEXTURES {
         let uv = b0 * attributes.uv0 + b1 * attributes.uv1 + b2 * attributes.uv2;

@@ -12,6 +12,7 @@ struct BsdfQuery {
     specular: f32,
     f0: f32,
     transmission: f32,
+    eta: f32,
 }
 
 @group(0) @binding(0) var<storage, read> queries: array<BsdfQuery>;
@@ -23,7 +24,7 @@ fn bsdf_test(@builtin(global_invocation_id) id: vec3u) {
         return;
     }
     let q = queries[id.x];
-    let m = Bsdf(q.base_color, q.metallic, q.roughness, q.specular, q.f0, q.transmission);
+    let m = Bsdf(q.base_color, q.metallic, q.roughness, q.specular, q.f0, q.transmission, q.eta);
     let n = vec3f(0.0, 0.0, 1.0);
     let wi = sample_bsdf(m, n, q.wo, q.u.x, q.u.yz);
     outputs[2u * id.x] = vec4f(wi, bsdf_pdf(m, n, q.wo, wi));

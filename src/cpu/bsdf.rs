@@ -30,8 +30,12 @@ pub struct Bsdf {
     /// The coat's reflectance at normal incidence, ((ior - 1) / (ior + 1))^2 (0.04 at glTF's
     /// default ior of 1.5).
     pub f0: f32,
-    /// KHR_materials_transmission: the share of the diffuse base a thin wall passes instead.
+    /// KHR_materials_transmission: the share of the diffuse base that passes through instead.
     pub transmission: f32,
+    /// For a solid dielectric (KHR_materials_volume), the index of refraction beyond the surface
+    /// over the one on wo's side (the material's ior where the path enters it, 1/ior where it
+    /// leaves); 0 for a thin wall, which transmits without bending.
+    pub eta: f32,
 }
 
 /// The reflectance at normal incidence of a dielectric of index `ior` in air.
@@ -74,6 +78,71 @@ pub fn mirror(n: Vec3, w: Vec3) -> Vec3 {
     w - 2.0 * n.dot(w) * n
 }
 
+/// The Fresnel reflectance of unpolarized light at a smooth dielectric interface, for a
+/// direction at `cos_i` to the normal on the near side and `eta` the far side's index over the
+/// near side's; 1 under total internal reflection.
+pub fn fresnel_dielectric(cos_i: f32, eta: f32) -> f32 {
+    let cos_i = cos_i.clamp(0.0, 1.0);
+    let sin2_t = (1.0 - cos_i * cos_i) / (eta * eta);
+    if sin2_t >= 1.0 {
+        return 1.0;
+    }
+    let cos_t = (1.0 - sin2_t).sqrt();
+    let parallel = (eta * cos_i - cos_t) / (eta * cos_i + cos_t);
+    let perpendicular = (cos_i - eta * cos_t) / (cos_i + eta * cos_t);
+    0.5 * (parallel * parallel + perpendicular * perpendicular)
+}
+
+/// The dielectric coat's reflectance at `cos` to the microfacet (or surface) normal, times
+/// KHR_materials_specular's factor: Schlick's approximation from f0, as glTF writes it, or for a
+/// solid dielectric the exact Fresnel of its interface, which reflects everything past the
+/// critical angle inside it (Schlick's, symmetric in the two sides, cannot).
+pub fn coat_fresnel(m: &Bsdf, cos: f32) -> f32 {
+    if m.eta > 0.0 { m.specular * fresnel_dielectric(cos, m.eta) } else { m.specular * (m.f0 + (1.0 - m.f0) * schlick_weight(cos)) }
+}
+
+/// The coat's reflectance at n.wo as the lobe choice estimates it: Schlick's, which stays below 1,
+/// so every lobe is sampled wherever it has weight. For a solid it leans on the exact Fresnel as
+/// the surface gets smooth (by alpha): a smooth solid does reflect everything past the critical
+/// angle, while a rough one's microfacets still transmit there.
+pub fn lobe_fresnel(m: &Bsdf, n_o: f32) -> f32 {
+    let schlick = m.specular * (m.f0 + (1.0 - m.f0) * schlick_weight(n_o));
+    if m.eta > 0.0 {
+        let alpha = ggx_alpha(m.roughness);
+        return (1.0 - alpha) * coat_fresnel(m, n_o).min(1.0 - 1e-3) + alpha * schlick;
+    }
+    schlick
+}
+
+/// wo refracted through the microfacet of normal h (on wo's side) into the far side, whose index
+/// over the near side's is `eta`; None under total internal reflection.
+pub fn refract(wo: Vec3, h: Vec3, eta: f32) -> Option<Vec3> {
+    let cos_i = wo.dot(h);
+    let sin2_t = (1.0 - cos_i * cos_i).max(0.0) / (eta * eta);
+    if sin2_t >= 1.0 {
+        return None;
+    }
+    let cos_t = (1.0 - sin2_t).sqrt();
+    Some(-wo / eta + (cos_i / eta - cos_t) * h)
+}
+
+/// The microfacet normal that refracts wi into wo (Walter et al., "Microfacet Models for
+/// Refraction through Rough Surfaces", EGSR 2007), on wo's side of n, and the denominator of the
+/// Jacobian of the refraction, (wi.h + wo.h / eta)^2; None where either direction meets the
+/// microfacet from behind.
+pub fn refraction_half_vector(n: Vec3, wo: Vec3, wi: Vec3, eta: f32) -> Option<(Vec3, f32)> {
+    let mut h = (wi * eta + wo).normalize();
+    if h.dot(n) < 0.0 {
+        h = -h;
+    }
+    let (o_h, i_h) = (wo.dot(h), wi.dot(h));
+    if !(o_h > 0.0 && i_h < 0.0) {
+        return None;
+    }
+    let denominator = i_h + o_h / eta;
+    Some((h, denominator * denominator))
+}
+
 pub fn bsdf_f(m: &Bsdf, n: Vec3, wo: Vec3, wi: Vec3) -> Vec3 {
     let (n_o, n_i) = (n.dot(wo), n.dot(wi));
     if n_o <= 0.0 || n_i == 0.0 {
@@ -83,18 +152,26 @@ pub fn bsdf_f(m: &Bsdf, n: Vec3, wo: Vec3, wi: Vec3) -> Vec3 {
         if m.transmission == 0.0 {
             return Vec3::ZERO;
         }
-        let h = (wo + mirror(n, wi)).normalize();
         let alpha = ggx_alpha(m.roughness);
-        let lobe = ggx_d(alpha, n.dot(h)) * ggx_visibility_factor(alpha, -n_i) * ggx_visibility_factor(alpha, n_o);
-        let f_dielectric = m.specular * (m.f0 + (1.0 - m.f0) * schlick_weight(wo.dot(h)));
-        return (1.0 - m.metallic) * (1.0 - f_dielectric) * m.transmission * m.base_color * lobe;
+        let visibility = ggx_visibility_factor(alpha, -n_i) * ggx_visibility_factor(alpha, n_o);
+        let through = (1.0 - m.metallic) * m.transmission * m.base_color;
+        if m.eta > 0.0 {
+            // Walter et al.'s BTDF with the separable Smith term (D G1 G1 = 4 D V V n.wo |n.wi|),
+            // divided by eta^2: radiance is compressed into the denser side (Veach 1997, 5.2).
+            let Some((h, denominator)) = refraction_half_vector(n, wo, wi, m.eta) else { return Vec3::ZERO };
+            let lobe = ggx_d(alpha, n.dot(h)) * 4.0 * visibility * (wi.dot(h) * wo.dot(h)).abs() / denominator;
+            return through * (1.0 - coat_fresnel(m, wo.dot(h))) * lobe / (m.eta * m.eta);
+        }
+        let h = (wo + mirror(n, wi)).normalize();
+        let lobe = ggx_d(alpha, n.dot(h)) * visibility;
+        return through * (1.0 - coat_fresnel(m, wo.dot(h))) * lobe;
     }
     let h = (wo + wi).normalize();
     let v_h = wo.dot(h);
     let alpha = ggx_alpha(m.roughness);
     let specular = ggx_d(alpha, n.dot(h)) * ggx_visibility_factor(alpha, n_i) * ggx_visibility_factor(alpha, n_o);
     let w = schlick_weight(v_h);
-    let f_dielectric = m.specular * (m.f0 + (1.0 - m.f0) * w);
+    let f_dielectric = coat_fresnel(m, v_h);
     let dielectric = diffuse_weight(m, n_o, n_i) * (1.0 - m.transmission) * m.base_color * FRAC_1_PI + Vec3::splat(f_dielectric * specular);
     let metal = (m.base_color + (Vec3::ONE - m.base_color) * w) * specular;
     (1.0 - m.metallic) * dielectric + m.metallic * metal
@@ -103,10 +180,7 @@ pub fn bsdf_f(m: &Bsdf, n: Vec3, wo: Vec3, wi: Vec3) -> Vec3 {
 /// What the coat lets through to the diffuse base and back out: (1 - F(n.wo)) (1 - F(n.wi)), not
 /// glTF's 1 - F(v.h), which gains energy at grazing angles (`shaders/lib/bsdf.wgsl` says why).
 pub fn diffuse_weight(m: &Bsdf, n_o: f32, n_i: f32) -> f32 {
-    let coat = m.specular * (1.0 - m.f0);
-    let f_o = m.specular * m.f0 + coat * schlick_weight(n_o);
-    let f_i = m.specular * m.f0 + coat * schlick_weight(n_i);
-    (1.0 - f_o) * (1.0 - f_i)
+    (1.0 - coat_fresnel(m, n_o)) * (1.0 - coat_fresnel(m, n_i))
 }
 
 pub fn reflects(m: &Bsdf) -> bool {
@@ -122,7 +196,7 @@ pub struct LobeProbabilities {
 
 pub fn lobe_probabilities(m: &Bsdf, n_o: f32) -> LobeProbabilities {
     let w = schlick_weight(n_o);
-    let f_dielectric = m.specular * (m.f0 + (1.0 - m.f0) * w);
+    let f_dielectric = lobe_fresnel(m, n_o);
     let specular = (1.0 - m.metallic) * f_dielectric + m.metallic * luminance(m.base_color + (Vec3::ONE - m.base_color) * w);
     let through = (1.0 - m.metallic) * (1.0 - f_dielectric) * luminance(m.base_color);
     let (diffuse, transmission) = (through * (1.0 - m.transmission), through * m.transmission);
@@ -156,6 +230,11 @@ pub fn bsdf_pdf(m: &Bsdf, n: Vec3, wo: Vec3, wi: Vec3) -> f32 {
     let p = lobe_probabilities(m, n_o);
     let alpha = ggx_alpha(m.roughness);
     if n_i < 0.0 {
+        if m.eta > 0.0 {
+            // The visible normals' density times the Jacobian of the refraction, |wi.h| / (wi.h + wo.h / eta)^2.
+            let Some((h, denominator)) = refraction_half_vector(n, wo, wi, m.eta) else { return 0.0 };
+            return p.transmission * ggx_g1(alpha, n_o) * ggx_d(alpha, n.dot(h)) * wo.dot(h) / n_o * wi.dot(h).abs() / denominator;
+        }
         let h = (wo + mirror(n, wi)).normalize();
         return p.transmission * ggx_g1(alpha, n_o) * ggx_d(alpha, n.dot(h)) / (4.0 * n_o);
     }
@@ -174,6 +253,12 @@ pub fn sample_bsdf(m: &Bsdf, n: Vec3, wo: Vec3, u_lobe: f32, u: [f32; 2]) -> Vec
     if u_lobe < p.specular + p.transmission {
         let local_wo = Vec3::new(frame.tangent.dot(wo), frame.bitangent.dot(wo), n_o);
         let h = frame_to_world(&frame, sample_ggx_visible_normal(ggx_alpha(m.roughness), local_wo, u));
+        if u_lobe >= p.specular && m.eta > 0.0 {
+            return match refract(wo, h, m.eta) {
+                Some(wi) if n.dot(wi) < 0.0 => wi,
+                _ => Vec3::ZERO,
+            };
+        }
         let wi = 2.0 * wo.dot(h) * h - wo;
         if n.dot(wi) <= 0.0 {
             return Vec3::ZERO;

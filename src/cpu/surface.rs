@@ -97,6 +97,15 @@ pub fn surface_at(scene: &SceneData, triangle: u32, b1: f32, b2: f32, direction:
         specular: material.specular,
         f0: material.f0,
         transmission: material.transmission,
+        // A solid's index ratio: into it through its front faces (glTF's outward normals), out
+        // of it through its back faces.
+        eta: if material.volume_ior == 0.0 {
+            0.0
+        } else if front_face {
+            material.volume_ior
+        } else {
+            1.0 / material.volume_ior
+        },
     };
     let mut emission = Vec3::from(material.emission);
     let (uv0, uv1, uv2) = (Vec2::from(attributes.uv0), Vec2::from(attributes.uv1), Vec2::from(attributes.uv2));

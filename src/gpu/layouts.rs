@@ -62,7 +62,9 @@ pub struct Material {
     pub f0: f32,
     pub transmission: f32,
     pub transmission_texture: u32,
-    pub _padding: [u32; 3],
+    /// KHR_materials_volume: a solid dielectric's index of refraction; 0 for a thin wall.
+    pub volume_ior: f32,
+    pub _padding: [u32; 2],
 }
 
 pub const ALPHA_OPAQUE: u32 = 0;

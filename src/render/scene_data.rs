@@ -271,7 +271,8 @@ impl SceneData {
                 f0: crate::cpu::bsdf::f0_of_ior(m.ior),
                 transmission: m.transmission,
                 transmission_texture: m.transmission_texture.unwrap_or(layouts::NO_TEXTURE),
-                _padding: [0; 3],
+                volume_ior: if m.thin_walled { 0.0 } else { m.ior },
+                _padding: [0; 2],
             })
             .collect();
 

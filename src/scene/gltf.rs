@@ -41,7 +41,7 @@ use std::path::{Path, PathBuf};
 
 /// Extensions Strata implements; a file that requires any other one is refused.
 const SUPPORTED_EXTENSIONS: &[&str] =
-    &["KHR_lights_punctual", "KHR_materials_emissive_strength", "KHR_materials_ior", "KHR_materials_specular", "KHR_materials_transmission", "KHR_texture_transform"];
+    &["KHR_lights_punctual", "KHR_materials_emissive_strength", "KHR_materials_ior", "KHR_materials_specular", "KHR_materials_transmission", "KHR_materials_volume", "KHR_texture_transform"];
 
 /// Triangles are addressed by u32 on the GPU.
 const MAX_TRIANGLES: u64 = u32::MAX as u64;
@@ -1076,6 +1076,17 @@ impl Builder<'_> {
             ),
             None => (0.0, (None, None)),
         };
+        // KHR_materials_volume: a thickness makes the surface the boundary of a solid, which
+        // refracts; its absorption along the path inside is not simulated.
+        let thin_walled = match material.volume() {
+            Some(v) if v.thickness_factor() > 0.0 => {
+                if v.attenuation_distance().is_finite() && v.attenuation_color() != [1.0; 3] {
+                    self.warnings.push(format!("{label}: KHR_materials_volume's attenuation is ignored (the solid is clear)"));
+                }
+                false
+            }
+            _ => true,
+        };
         let specular = match material.specular() {
             Some(s) => unit("KHR_materials_specular specularFactor", s.specular_factor())?,
             None => 1.0,
@@ -1136,6 +1147,7 @@ impl Builder<'_> {
             ior,
             transmission,
             transmission_texture,
+            thin_walled,
             emission,
             emissive_texture,
             normal_texture,

@@ -139,6 +139,9 @@ pub struct Material {
     pub transmission: f32,
     /// Multiplies the transmission by its red channel (linear).
     pub transmission_texture: Option<u32>,
+    /// Whether what is transmitted passes a thin wall unbent (glTF's default), or enters a solid
+    /// the surface encloses and refracts by `ior` (KHR_materials_volume with a thickness).
+    pub thin_walled: bool,
     /// Emitted radiance (emissiveFactor times KHR_materials_emissive_strength).
     pub emission: Vec3,
     /// Multiplies the emission (sRGB colour).
@@ -168,6 +171,7 @@ impl Default for Material {
             ior: 1.5,
             transmission: 0.0,
             transmission_texture: None,
+            thin_walled: true,
             emission: Vec3::ZERO,
             emissive_texture: None,
             normal_texture: None,

@@ -11,17 +11,18 @@ use strata::cpu::bsdf::{Bsdf, bsdf_pdf};
 /// the sample is lost below the surface.
 pub type BsdfSampler<'a> = &'a dyn Fn(&Bsdf, Vec3, &[[f32; 3]]) -> Vec<[[f32; 4]; 2]>;
 
-/// The materials and directions tested: a diffuse-heavy plastic, half-metal, full metal, and a
-/// plastic that transmits half and all of its base (thin-walled), at three roughnesses and three
-/// angles of incidence (normal, 45 degrees, grazing at 80 degrees).
+/// The materials and directions tested: a diffuse-heavy plastic, half-metal, full metal, a
+/// plastic that transmits half and all of its base through a thin wall, and solid glass entered
+/// (eta 1.5) and left (1 / 1.5, with total internal reflection past 42 degrees), at three
+/// roughnesses and three angles of incidence (normal, 45 degrees, grazing at 80 degrees).
 pub fn cases() -> Vec<(String, Bsdf, Vec3)> {
     let mut out = Vec::new();
-    for (metallic, transmission) in [(0.0, 0.0), (0.5, 0.0), (1.0, 0.0), (0.0, 0.5), (0.0, 1.0)] {
+    for (metallic, transmission, eta) in [(0.0, 0.0, 0.0), (0.5, 0.0, 0.0), (1.0, 0.0, 0.0), (0.0, 0.5, 0.0), (0.0, 1.0, 0.0), (0.0, 1.0, 1.5), (0.0, 1.0, 1.0 / 1.5)] {
         for roughness in [0.3, 0.6, 1.0] {
             for degrees in [0.0f32, 45.0, 80.0] {
                 let t = degrees.to_radians();
-                let bsdf = Bsdf { base_color: Vec3::new(0.8, 0.5, 0.2), metallic, roughness, specular: 1.0, f0: 0.04, transmission };
-                let name = format!("metallic {metallic}, transmission {transmission}, roughness {roughness}, wo at {degrees} degrees");
+                let bsdf = Bsdf { base_color: Vec3::new(0.8, 0.5, 0.2), metallic, roughness, specular: 1.0, f0: 0.04, transmission, eta };
+                let name = format!("metallic {metallic}, transmission {transmission}, eta {eta}, roughness {roughness}, wo at {degrees} degrees");
                 out.push((name, bsdf, Vec3::new(t.sin(), 0.0, t.cos())));
             }
         }
@@ -35,7 +36,7 @@ pub fn uniform_inputs(count: usize, seed: u64) -> Vec<[f32; 3]> {
     (0..count).map(|_| [rng.random(), rng.random(), rng.random()]).collect()
 }
 
-/// Sampled directions binned over the sphere in (cos theta, phi), against each cell's probability
+/// Sampled directions binned over the sphere in (theta, phi), against each cell's probability
 /// from `bsdf_pdf` (the CPU twin's), plus a cell for the samples lost (a specular reflection
 /// below the surface), expected with the probability the pdf leaves over the sphere: the
 /// density must be the sampler's and integrate to what it keeps. Each sample's own pdf must
@@ -46,19 +47,22 @@ pub fn check_sampling_follows_the_pdf(sample: BsdfSampler) {
     for (k, (name, m, wo)) in cases.iter().enumerate() {
         let outputs = sample(m, *wo, &uniform_inputs(200_000, 7000 + k as u64));
         let (m, wo) = (*m, *wo);
+        // Cells even in the polar angle, not in its cosine: a lobe refracted straight into glass
+        // is a third as wide as the microfacets' spread (an eighth of a cosine cell at
+        // roughness 0.3), which the cells' quadrature could not resolve in cos theta.
         let binning = Binning {
             nx: 32,
             ny: 32,
-            a_range: (-1.0, 1.0),
+            a_range: (0.0, std::f64::consts::PI),
             b_range: (0.0, std::f64::consts::TAU),
             cell_of: |s| {
                 let w = Vec3::new(s[0], s[1], s[2]);
-                ((w.length() - 1.0).abs() < 1e-4).then(|| (w.z as f64, (w.y.atan2(w.x) as f64).rem_euclid(std::f64::consts::TAU)))
+                ((w.length() - 1.0).abs() < 1e-4).then(|| ((w.z.clamp(-1.0, 1.0) as f64).acos(), (w.y.atan2(w.x) as f64).rem_euclid(std::f64::consts::TAU)))
             },
-            density: Box::new(move |z, phi| {
-                let s = (1.0 - z * z).max(0.0).sqrt();
+            density: Box::new(move |theta: f64, phi: f64| {
+                let (s, z) = theta.sin_cos();
                 let wi = Vec3::new((s * phi.cos()) as f32, (s * phi.sin()) as f32, z as f32);
-                bsdf_pdf(&m, Vec3::Z, wo, wi) as f64
+                bsdf_pdf(&m, Vec3::Z, wo, wi) as f64 * s
             }),
         };
         let mut probabilities = cell_probabilities(&binning);
@@ -74,8 +78,8 @@ pub fn check_sampling_follows_the_pdf(sample: BsdfSampler) {
             }
             let pdf = bsdf_pdf(&m, Vec3::Z, wo, wi);
             assert!((s[3] - pdf).abs() <= 1e-3 * pdf.max(1.0), "{name}: a sample's pdf {} against {pdf} for {wi}", s[3]);
-            let (z, phi) = (binning.cell_of)(s).unwrap_or_else(|| panic!("{name}: {wi} is not a unit vector"));
-            let i = (((z + 1.0) * 16.0) as usize).min(31);
+            let (theta, phi) = (binning.cell_of)(s).unwrap_or_else(|| panic!("{name}: {wi} is not a unit vector"));
+            let i = ((theta / std::f64::consts::PI * 32.0) as usize).min(31);
             let j = ((phi / std::f64::consts::TAU * 32.0) as usize).min(31);
             counts[j * 32 + i] += 1.0;
         }
@@ -83,36 +87,63 @@ pub fn check_sampling_follows_the_pdf(sample: BsdfSampler) {
     }
 }
 
-/// The white furnace: a white metal, plastic or thin glass reflects at most what it receives,
-/// E[f cos / pdf] <= 1 at every angle (single-scattering GGX loses what would scatter twice between microfacets: the
-/// cpu binary prints the figures), and a smooth white metal reflects all of it. Returns the
-/// albedos (roughness, degrees, metal, plastic).
+/// The white furnace: a white metal, plastic, thin glass or solid glass (entered and left)
+/// reflects and transmits at most what it receives, E[f cos / pdf] <= 1 at every angle
+/// (single-scattering GGX loses what would scatter twice between microfacets: the cpu binary
+/// prints the figures), and a smooth white metal, thin glass or solid glass returns all of it.
+/// What a solid transmits is weighed by eta^2, undoing the compression of radiance into the
+/// denser side (energy, not radiance, is conserved). Returns the albedos (roughness, degrees,
+/// metal, plastic).
 pub fn check_white_furnace(sample: BsdfSampler) -> Vec<(f32, f32, f64, f64)> {
     let mut table = Vec::new();
     for roughness in [0.0f32, 0.25, 0.5, 0.75, 1.0] {
         for degrees in [0.0f32, 45.0, 80.0] {
             let t = degrees.to_radians();
             let wo = Vec3::new(t.sin(), 0.0, t.cos());
-            let albedo = |metallic: f32, transmission: f32| {
-                let m = Bsdf { base_color: Vec3::ONE, metallic, roughness, specular: 1.0, f0: 0.04, transmission };
+            let albedo_of = |metallic: f32, transmission: f32, eta: f32| {
+                let m = Bsdf { base_color: Vec3::ONE, metallic, roughness, specular: 1.0, f0: 0.04, transmission, eta };
                 let outputs = sample(&m, wo, &uniform_inputs(100_000, 9000 + (roughness * 8.0) as u64 + degrees as u64));
+                let energy = |below: bool| if below && eta > 0.0 { (eta * eta) as f64 } else { 1.0 };
                 let weights: Vec<f64> = outputs
                     .iter()
-                    .map(|[s, f]| if s[3] > 0.0 { f[1] as f64 * s[2].abs() as f64 / s[3] as f64 } else { 0.0 })
+                    .map(|[s, f]| if s[3] > 0.0 { f[1] as f64 * s[2].abs() as f64 / s[3] as f64 * energy(s[2] < 0.0) } else { 0.0 })
                     .collect();
                 let n = weights.len() as f64;
                 let mean = weights.iter().sum::<f64>() / n;
                 let variance = weights.iter().map(|w| (w - mean).powi(2)).sum::<f64>() / (n - 1.0);
                 let error = (variance / n).sqrt();
-                assert!(mean <= 1.0 + 5.0 * error + 1e-6, "metallic {metallic}, transmission {transmission}, roughness {roughness}, {degrees} degrees: albedo {mean} +- {error} exceeds 1");
+                assert!(mean <= 1.0 + 5.0 * error + 1e-6, "metallic {metallic}, transmission {transmission}, eta {eta}, roughness {roughness}, {degrees} degrees: albedo {mean} +- {error} exceeds 1");
+                // The estimate is unbiased only if every direction where f > 0 can be sampled:
+                // against the integral of f |cos| itself (midpoints, 2000 in theta by 200 in phi:
+                // the lobes from roughness 0.5 up are broad enough for them, even at grazing
+                // incidence, where 48 in phi were 2% short).
+                if roughness >= 0.5 {
+                    let (nt, np) = (2000, 200);
+                    let mut integral = 0.0;
+                    for i in 0..nt {
+                        let theta = std::f64::consts::PI * (i as f64 + 0.5) / nt as f64;
+                        for j in 0..np {
+                            let phi = std::f64::consts::TAU * (j as f64 + 0.5) / np as f64;
+                            let wi = Vec3::new((theta.sin() * phi.cos()) as f32, (theta.sin() * phi.sin()) as f32, theta.cos() as f32);
+                            let f = strata::cpu::bsdf::bsdf_f(&m, Vec3::Z, wo, wi).y as f64;
+                            integral += f * theta.cos().abs() * energy(wi.z < 0.0) * theta.sin();
+                        }
+                    }
+                    integral *= std::f64::consts::PI / nt as f64 * std::f64::consts::TAU / np as f64;
+                    assert!((mean - integral).abs() < 5.0 * error + 2e-3, "metallic {metallic}, transmission {transmission}, eta {eta}, roughness {roughness}, {degrees} degrees: the samples estimate {mean} +- {error}, the integral of f cos is {integral}");
+                }
                 mean
             };
+            let albedo = |metallic: f32, transmission: f32| albedo_of(metallic, transmission, 0.0);
             let (metal, plastic) = (albedo(1.0, 0.0), albedo(0.0, 0.0));
             let glass = albedo(0.0, 1.0);
+            let (entered, left) = (albedo_of(0.0, 1.0, 1.5), albedo_of(0.0, 1.0, 1.0 / 1.5));
+            eprintln!("roughness {roughness}, {degrees} degrees: solid glass entered {entered:.4}, left {left:.4}");
             assert!(glass <= 1.0 + 1e-3, "a white thin glass at roughness {roughness}, {degrees} degrees returns {glass}");
             if roughness == 0.0 {
                 assert!((metal - 1.0).abs() < 2e-3, "a smooth white metal at {degrees} degrees reflects {metal}");
                 assert!((glass - 1.0).abs() < 2e-3, "a smooth white thin glass at {degrees} degrees reflects and transmits {glass}");
+                assert!((entered - 1.0).abs() < 2e-3 && (left - 1.0).abs() < 2e-3, "smooth solid glass at {degrees} degrees returns {entered} entered, {left} left");
             }
             table.push((roughness, degrees, metal, plastic));
         }
@@ -126,7 +157,7 @@ pub fn check_reflectance_follows_the_index_of_refraction(sample: BsdfSampler) {
     use strata::cpu::bsdf::f0_of_ior;
     for ior in [1.33f32, 1.5, 2.42] {
         let f0 = f0_of_ior(ior);
-        let m = Bsdf { base_color: Vec3::ZERO, metallic: 0.0, roughness: 0.0, specular: 1.0, f0, transmission: 0.0 };
+        let m = Bsdf { base_color: Vec3::ZERO, metallic: 0.0, roughness: 0.0, specular: 1.0, f0, transmission: 0.0, eta: 0.0 };
         let outputs = sample(&m, Vec3::Z, &uniform_inputs(20_000, 31));
         let albedo = outputs.iter().map(|[s, f]| if s[3] > 0.0 { f[0] as f64 * s[2] as f64 / s[3] as f64 } else { 0.0 }).sum::<f64>() / outputs.len() as f64;
         assert!((albedo - f0 as f64).abs() < 1e-3 * f0 as f64, "ior {ior}: reflects {albedo}, F0 is {f0}");

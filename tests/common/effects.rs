@@ -255,6 +255,63 @@ pub fn check_dimensions_stay_fixed_under_depth_of_field(render: Renderer) {
     }
 }
 
+/// The furnace for solids: a clear, smooth glass cube (turned off the axes) in a uniform white
+/// environment is invisible. Every path through it is reflected or refracted without loss (the
+/// exact Fresnel splits energy, total internal reflection keeps it inside, and the radiance
+/// compressed by eta^2 on the way in is released on the way out), so every pixel converges to
+/// the environment's radiance 1, on the cube as beside it; a missing Jacobian, eta^2 or Fresnel
+/// term would show as a shape brighter or darker than 1. Seen from inside a glass ball, the same
+/// furnace is eta^2 = 2.25 everywhere: radiance in equilibrium is n^2 times brighter in a medium
+/// of index n (L / n^2 is invariant along a ray, Veach 1997, 5.2), which only the eta^2 of the
+/// BTDF gives. (From a point within 0.3 of the ball's radius of its centre, every ray meets the
+/// surface at less than asin 0.3, short of the critical angle asin(1 / 1.5), and keeps that angle
+/// from chord to chord, so every path leaves in the end; in the cube, rays near its diagonals
+/// would be trapped for ever.) Flat faces in both: interpolated normals on a
+/// tessellated sphere lose a little (0.2% at 2000 triangles, 0.07% at 50000), as shading
+/// normals do. Paths of up to 64 bounces (with roulette) leave a remainder far below the
+/// statistical bound.
+pub fn check_glass_is_invisible_in_a_furnace(render: Renderer) {
+    let glass = Material { base_color: Vec3::ONE, roughness: 0.0, specular: 1.0, ior: 1.5, transmission: 1.0, thin_walled: false, ..Default::default() };
+    let (centre, half) = (Vec3::new(0.0, 0.0, 4.0), 0.8);
+    let turn = glam::Quat::from_euler(glam::EulerRot::XYZ, 0.4, 0.7, 0.1);
+    let mut cube = Vec::new();
+    for (n, u, v) in [(Vec3::X, Vec3::Y, Vec3::Z), (-Vec3::X, Vec3::Z, Vec3::Y), (Vec3::Y, Vec3::Z, Vec3::X), (-Vec3::Y, Vec3::X, Vec3::Z), (Vec3::Z, Vec3::X, Vec3::Y), (-Vec3::Z, Vec3::Y, Vec3::X)] {
+        cube.extend(quad(centre + n * half, u * half, v * half, 0));
+    }
+    for t in &mut cube {
+        t.positions = t.positions.map(|p| centre + turn * (p - centre));
+        t.normals = t.normals.map(|n| turn * n);
+    }
+    let scene = Scene {
+        name: "glass furnace".into(),
+        triangles: cube,
+        materials: vec![glass],
+        textures: vec![],
+        lights: vec![],
+        camera: Camera::look_at("head-on", Vec3::ZERO, Vec3::Z, Vec3::Y, 0.6),
+        environment: Vec3::ONE,
+    };
+    let size = 16;
+    let settings = RenderSettings { width: size, height: size, spp: 2048, max_depth: 64, seed: 5, ..Default::default() };
+    let film = render(&SceneData::new(&scene, size, size), &settings);
+    let (mean, error) = film_mean_and_error(&film, 1);
+    let on_glass = film.iter().filter(|p| p.m2[1] > 0.0).count();
+    eprintln!("glass furnace: mean {mean:.5} +- {error:.5}; {on_glass} of {} pixels see the cube (a noisy estimate of 1)", film.len());
+    assert!(on_glass > film.len() / 3, "the cube must fill much of the view: {on_glass} pixels");
+    // Beside the statistical bound, f32's rounding of the pixels' means (1e-5 of them).
+    assert!((mean - 1.0).abs() < 5.0 * error + 1e-5 && error < 5e-3, "the glass furnace renders {mean} +- {error}, not 1");
+    let mut ball = strata::effects::uv_sphere(centre, 1.0, 20_000, 0);
+    for t in &mut ball {
+        t.normals = [(t.positions[1] - t.positions[0]).cross(t.positions[2] - t.positions[0]).normalize(); 3];
+    }
+    let eye = centre + Vec3::new(0.3, 0.0, 0.0);
+    let inside = Scene { triangles: ball, camera: Camera::look_at("inside", eye, eye + Vec3::new(0.3, 0.2, 1.0), Vec3::Y, 1.2), ..scene };
+    let film = render(&SceneData::new(&inside, size, size), &settings);
+    let (mean, error) = film_mean_and_error(&film, 1);
+    eprintln!("glass furnace seen from inside: mean {mean:.5} +- {error:.5} (eta^2 = 2.25)");
+    assert!((mean - 2.25).abs() < 5.0 * error + 2.25e-5 && error < 1e-2, "the glass furnace seen from inside renders {mean} +- {error}, not 2.25");
+}
+
 /// The integral of f(dx) f(dy) over the offsets d in [-r, r]^2 with a . (p + d) + c >= 0: for
 /// each dx (midpoint rule), the tail of f beyond the edge in dy.
 struct EdgeConvolution<'a> {

@@ -287,3 +287,8 @@ fn the_rmse_mode_allocates_samples_in_proportion_to_the_standard_deviation() {
 fn depth_of_field_leaves_the_other_dimensions_their_samples() {
     check_dimensions_stay_fixed_under_depth_of_field(&cpu);
 }
+
+#[test]
+fn clear_glass_is_invisible_in_a_white_furnace() {
+    check_glass_is_invisible_in_a_furnace(&cpu);
+}

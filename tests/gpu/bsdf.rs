@@ -21,14 +21,15 @@ struct BsdfQuery {
     specular: f32,
     f0: f32,
     transmission: f32,
-    pad: [f32; 2],
+    eta: f32,
+    pad: f32,
 }
 
 fn on(gpu: &GpuContext) -> impl Fn(&Bsdf, Vec3, &[[f32; 3]]) -> Vec<[[f32; 4]; 2]> + '_ {
     move |m, wo, inputs| {
         let queries: Vec<BsdfQuery> = inputs
             .iter()
-            .map(|&u| BsdfQuery { base_color: m.base_color.to_array(), metallic: m.metallic, wo: wo.to_array(), roughness: m.roughness, u, specular: m.specular, f0: m.f0, transmission: m.transmission, pad: [0.0; 2] })
+            .map(|&u| BsdfQuery { base_color: m.base_color.to_array(), metallic: m.metallic, wo: wo.to_array(), roughness: m.roughness, u, specular: m.specular, f0: m.f0, transmission: m.transmission, eta: m.eta, pad: 0.0 })
             .collect();
         let out: Vec<[f32; 4]> = run_test_kernel(gpu, "test/bsdf_test.wgsl", "bsdf_test", &queries, 2 * queries.len(), [f32::NAN; 4], &KernelData::default()).unwrap();
         out.chunks(2).map(|c| [c[0], c[1]]).collect()

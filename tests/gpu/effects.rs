@@ -257,3 +257,9 @@ fn depth_of_field_leaves_the_other_dimensions_their_samples() {
     let Some(gpu) = context() else { return };
     check_dimensions_stay_fixed_under_depth_of_field(&on(&gpu));
 }
+
+#[test]
+fn clear_glass_is_invisible_in_a_white_furnace() {
+    let Some(gpu) = context() else { return };
+    check_glass_is_invisible_in_a_furnace(&on(&gpu));
+}
