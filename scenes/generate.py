@@ -430,7 +430,8 @@ def materials_scene():
 def glass_scene():
     """Four glass balls on a checkered floor: a thin-walled one (KHR_materials_transmission alone,
     light passes unbent), then solids (KHR_materials_volume): clear, frosted (roughness 0.3) and
-    tinted green by its base colour."""
+    green by absorption (half the red and blue left after 0.3, darker where the path inside is
+    longer)."""
     verts, faces = icosphere(4)
     tiles = [(i, j) for i in range(-6, 6) for j in range(-6, 4)]
     square = lambda i, j: [[i * 0.5, 0, j * 0.5], [(i + 1) * 0.5, 0, j * 0.5], [(i + 1) * 0.5, 0, (j + 1) * 0.5], [i * 0.5, 0, (j + 1) * 0.5]]
@@ -438,14 +439,16 @@ def glass_scene():
     meshes = [quads_mesh("light tiles", 0, [square(i, j) for i, j in tiles if (i + j) % 2 == 0], up, scale=1),
               quads_mesh("dark tiles", 1, [square(i, j) for i, j in tiles if (i + j) % 2], up, scale=1)]
     materials = [grey("light grey", 0.7), grey("dark grey", 0.1)]
-    glass = lambda name, colour, roughness, solid: {
+    glass = lambda name, roughness, volume: {
         "name": name, "glossy": True,
-        "pbrMetallicRoughness": {"baseColorFactor": colour + [1], "metallicFactor": 0, "roughnessFactor": roughness},
+        "pbrMetallicRoughness": {"metallicFactor": 0, "roughnessFactor": roughness},
         "extensions": {"KHR_materials_transmission": {"transmissionFactor": 1},
-                       **({"KHR_materials_volume": {"thicknessFactor": 0.8}} if solid else {})}}
+                       **({"KHR_materials_volume": volume} if volume else {})}}
     r = 0.4
-    for i, m in enumerate([glass("thin-walled glass", [1, 1, 1], 0, False), glass("clear glass", [1, 1, 1], 0, True),
-                           glass("frosted glass", [1, 1, 1], 0.3, True), glass("green glass", [0.5, 0.9, 0.6], 0, True)]):
+    solid = {"thicknessFactor": 0.8}
+    green = {**solid, "attenuationColor": [0.5, 0.9, 0.5], "attenuationDistance": 0.3}
+    for i, m in enumerate([glass("thin-walled glass", 0, None), glass("clear glass", 0, solid),
+                           glass("frosted glass", 0.3, solid), glass("green glass", 0, green)]):
         materials.append(m)
         c = [(i - 1.5) * 1.0, r, 0]
         meshes.append((m["name"], len(materials) - 1, [tuple(c[k] + r * v[k] for k in range(3)) for v in verts],

@@ -923,7 +923,7 @@ fn bench_scaling(context: &GpuContext, scene: &scene::Scene, settings: &RenderSe
         let bytes = data.nodes.len() * size_of::<strata::gpu::layouts::BvhNode>()
             + data.triangle_vertices.len() * 16
             + data.triangle_shading.len() * size_of::<strata::gpu::layouts::TriangleShading>()
-            + data.triangle_tangents.len() * 16;
+            + data.corner_attributes.len() * 16;
         let count = big.triangles.len();
         let r = rate(&data, &run)?;
         println!("  | {count} | {build:.2} s | {:.2} | {:.0} | {:.3} | {:.2}x |", count as f64 / build / 1e6, bytes as f64 / count as f64, r / 1e6, r / plain);

@@ -392,6 +392,15 @@ fn ladder(
         let adaptive = AdaptiveSettings { mode: configuration.mode, target_error: target.unwrap_or(job.settings.adaptive.target_error), min_spp, ..job.settings.adaptive };
         let gpu = if configuration.device == Device::Gpu { context } else { None };
         let run = RenderSettings { spp, adaptive, profile_stages: gpu.is_some_and(|c| c.has_timestamps()), ..job.settings.clone() };
+        if gpu.is_some() {
+            // One untimed sample first: lavapipe compiles a pipeline's machine code at its first
+            // dispatch, inside the stages' timestamps, unless Mesa's shader cache already holds
+            // it, and the stratified and Poisson samplers specialize on the sample count, so a
+            // cold cache would charge them a compilation per rung (measured: 0.6 s of 0.65 at 1
+            // spp, 64x64).
+            let warm_up = RenderSettings { spp: 1, adaptive: AdaptiveSettings::default(), ..run.clone() };
+            render::render(&job.data, &warm_up, configuration.device, gpu, |_| {}).map_err(|e| e.to_string())?;
+        }
         let out: RenderOutput = render::render(&job.data, &run, configuration.device, gpu, |_| {}).map_err(|e| e.to_string())?;
         spent += out.elapsed;
         let row = Row {

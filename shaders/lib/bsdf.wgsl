@@ -122,6 +122,13 @@ fn lobe_fresnel(m: Bsdf, n_o: f32) -> f32 {
     return schlick;
 }
 
+// Whether light crossing the surface bends: into or out of a solid, unless the indices on its two
+// sides match (eta 1, where Walter et al.'s half vector wo + eta wi vanishes for the straight path;
+// such an interface is left to the thin wall's lobe, which passes light straight on).
+fn refracts(m: Bsdf) -> bool {
+    return m.eta > 0.0 && m.eta != 1.0;
+}
+
 // wo refracted through the microfacet of normal h (on wo's side) into the far side, whose index
 // over the near side's is eta; zero under total internal reflection.
 fn refract(wo: vec3f, h: vec3f, eta: f32) -> vec3f {
@@ -169,7 +176,7 @@ fn bsdf_f(m: Bsdf, n: vec3f, wo: vec3f, wi: vec3f) -> vec3f {
         let alpha = ggx_alpha(m.roughness);
         let visibility = ggx_visibility_factor(alpha, -n_i) * ggx_visibility_factor(alpha, n_o);
         let through = (1.0 - m.metallic) * m.transmission * m.base_color;
-        if m.eta > 0.0 {
+        if refracts(m) {
             let refraction = refraction_half_vector(n, wo, wi, m.eta);
             if refraction.w == 0.0 {
                 return vec3f(0.0);
@@ -272,7 +279,7 @@ fn bsdf_pdf(m: Bsdf, n: vec3f, wo: vec3f, wi: vec3f) -> f32 {
     let p = lobe_probabilities(m, n_o);
     let alpha = ggx_alpha(m.roughness);
     if n_i < 0.0 {
-        if m.eta > 0.0 {
+        if refracts(m) {
             let refraction = refraction_half_vector(n, wo, wi, m.eta);
             if refraction.w == 0.0 {
                 return 0.0;
@@ -301,7 +308,7 @@ fn sample_bsdf(m: Bsdf, n: vec3f, wo: vec3f, u_lobe: f32, u: vec2f) -> vec3f {
         if u_lobe < p.specular + p.transmission {
             let local_wo = vec3f(dot(frame.tangent, wo), dot(frame.bitangent, wo), n_o);
             let h = frame_to_world(frame, sample_ggx_visible_normal(ggx_alpha(m.roughness), local_wo, u));
-            if u_lobe >= p.specular && m.eta > 0.0 {
+            if u_lobe >= p.specular && refracts(m) {
                 let refracted = refract(wo, h, m.eta);
                 return select(vec3f(0.0), refracted, dot(n, refracted) < 0.0);
             }

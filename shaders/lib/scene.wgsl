@@ -42,6 +42,8 @@ struct TriangleShading {
     uv0: vec2f,
     uv1: vec2f,
     uv2: vec2f,
+    // Where its three vertex colours (linear RGBA) start there, 0 if none.
+    colors: u32,
 }
 
 struct Material {
@@ -64,6 +66,8 @@ struct Material {
     transmission_texture: u32,
     // KHR_materials_volume: a solid dielectric's index of refraction; 0 for a thin wall.
     volume_ior: f32,
+    // The solid's absorption coefficient per unit length (zero: clear, or a thin wall).
+    absorption: vec3f,
 }
 
 struct Light {
@@ -131,25 +135,31 @@ fn load_triangle_shading(triangle: u32) -> TriangleShading {
     let b = textureLoad(triangle_shading, texel_coordinate(base + 1u), 0);
     let c = textureLoad(triangle_shading, texel_coordinate(base + 2u), 0);
     let d = bitcast<vec4f>(textureLoad(triangle_shading, texel_coordinate(base + 3u), 0));
-    let e = bitcast<vec4f>(textureLoad(triangle_shading, texel_coordinate(base + 4u), 0));
-    return TriangleShading(bitcast<vec3f>(a.xyz), a.w, bitcast<vec3f>(b.xyz), b.w, bitcast<vec3f>(c.xyz), c.w, d.xy, d.zw, e.xy);
+    let e = textureLoad(triangle_shading, texel_coordinate(base + 4u), 0);
+    return TriangleShading(bitcast<vec3f>(a.xyz), a.w, bitcast<vec3f>(b.xyz), b.w, bitcast<vec3f>(c.xyz), c.w, d.xy, d.zw,
+                           bitcast<vec2f>(e.xy), e.z);
 }
 
-fn load_triangle_tangent(attributes: TriangleShading, corner: u32) -> vec4f {
-    return bitcast<vec4f>(textureLoad(triangle_shading, texel_coordinate(attributes.tangents + corner), 0));
+// A per-corner attribute (tangents, colours) starting at shading texel `first`, interpolated at
+// barycentrics (b1, b2).
+fn interpolate_corners(first: u32, b1: f32, b2: f32) -> vec4f {
+    return (1.0 - b1 - b2) * bitcast<vec4f>(textureLoad(triangle_shading, texel_coordinate(first), 0))
+        + b1 * bitcast<vec4f>(textureLoad(triangle_shading, texel_coordinate(first + 1u), 0))
+        + b2 * bitcast<vec4f>(textureLoad(triangle_shading, texel_coordinate(first + 2u), 0));
 }
 
 fn load_material(material: u32) -> Material {
-    let a = textureLoad(materials, texel_coordinate(6u * material), 0);
-    let b = textureLoad(materials, texel_coordinate(6u * material + 1u), 0);
-    let c = textureLoad(materials, texel_coordinate(6u * material + 2u), 0);
-    let d = textureLoad(materials, texel_coordinate(6u * material + 3u), 0);
-    let e = textureLoad(materials, texel_coordinate(6u * material + 4u), 0);
-    let f = textureLoad(materials, texel_coordinate(6u * material + 5u), 0);
+    let a = textureLoad(materials, texel_coordinate(7u * material), 0);
+    let b = textureLoad(materials, texel_coordinate(7u * material + 1u), 0);
+    let c = textureLoad(materials, texel_coordinate(7u * material + 2u), 0);
+    let d = textureLoad(materials, texel_coordinate(7u * material + 3u), 0);
+    let e = textureLoad(materials, texel_coordinate(7u * material + 4u), 0);
+    let f = textureLoad(materials, texel_coordinate(7u * material + 5u), 0);
+    let g = textureLoad(materials, texel_coordinate(7u * material + 6u), 0);
     let factors = bitcast<vec3f>(c.xyz);
     return Material(bitcast<vec3f>(a.xyz), a.w, bitcast<vec3f>(b.xyz), b.w, factors.x, factors.y, factors.z, c.w,
                     d.x, bitcast<f32>(d.y), d.z, d.w, bitcast<f32>(e.x), bitcast<f32>(e.y), bitcast<f32>(e.z),
-                    bitcast<f32>(e.w), f.x, bitcast<f32>(f.y));
+                    bitcast<f32>(e.w), f.x, bitcast<f32>(f.y), bitcast<vec3f>(g.xyz));
 }
 
 fn load_light(light: u32) -> Light {

@@ -23,6 +23,9 @@ struct Surface {
     // Radiance emitted toward the ray (zero from the back of a single-sided emitter).
     emission: vec3f,
     light: u32,
+    // Where the ray leaves a solid (a back face): its absorption coefficient, which the segment
+    // that reached here crossed; zero elsewhere.
+    absorption: vec3f,
 }
 
 // A tangent-space normal (x along the tangent, y along the bitangent, z along n) in world
@@ -110,6 +113,9 @@ fn surface_at(triangle: u32, b1: f32, b2: f32, direction: vec3f, time: f32, foot
     let eta = select(1.0 / material.volume_ior, material.volume_ior, s.front_face);
     s.bsdf = Bsdf(material.base_color, material.metallic, material.roughness, material.specular, material.f0,
                   material.transmission, select(0.0, eta, material.volume_ior > 0.0));
+    if attributes.colors != 0u {
+        s.bsdf.base_color *= interpolate_corners(attributes.colors, b1, b2).xyz;
+    }
     var emission = material.emission;
     if TEXTURES {
         let uv = b0 * attributes.uv0 + b1 * attributes.uv1 + b2 * attributes.uv2;
@@ -126,8 +132,7 @@ fn surface_at(triangle: u32, b1: f32, b2: f32, direction: vec3f, time: f32, foot
             let t = sample_texture(material.normal_texture, uv).xyz * 2.0 - vec3f(1.0);
             let local = vec3f(t.xy * material.normal_scale, t.z);
             if attributes.tangents != 0u {
-                let tangent = b0 * load_triangle_tangent(attributes, 0u) + b1 * load_triangle_tangent(attributes, 1u)
-                    + b2 * load_triangle_tangent(attributes, 2u);
+                let tangent = interpolate_corners(attributes.tangents, b1, b2);
                 interpolated = apply_normal_map_with_tangent(interpolated, tangent, local);
             } else {
                 interpolated = apply_normal_map(interpolated, TriangleCorners(p0, p1, p2), attributes.uv0, attributes.uv1,
@@ -151,5 +156,6 @@ fn surface_at(triangle: u32, b1: f32, b2: f32, direction: vec3f, time: f32, foot
     let emits = s.front_face || material.double_sided != 0u;
     s.emission = select(vec3f(0.0), emission, emits);
     s.light = attributes.light;
+    s.absorption = select(material.absorption, vec3f(0.0), s.front_face);
     return s;
 }

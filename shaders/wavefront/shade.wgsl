@@ -31,6 +31,10 @@ fn shade(@builtin(global_invocation_id) id: vec3u) {
     let depth = queues.depth;
     var path = paths[ray.path];
     let s = surface_at(hit.triangle, hit.b1, hit.b2, ray.direction, path.time, pass_params.footprint_spread);
+    // Leaving a solid: what it absorbed along the segment inside (Beer-Lambert).
+    if any(s.absorption != vec3f(0.0)) {
+        path.throughput *= exp(-s.absorption * hit.t);
+    }
 
     // Emission seen by this ray.
     if any(s.emission != vec3f(0.0)) {

@@ -1,6 +1,7 @@
 //! Twin of `shaders/lib/alpha.wgsl`: glTF's alpha modes in the traversal.
 
 use super::rng::{pcg4d, u32_to_unit_float};
+use super::surface::interpolate_corners;
 use super::texture::sample_texture;
 use crate::gpu::layouts::{ALPHA_MASK, NO_TEXTURE};
 use crate::render::scene_data::SceneData;
@@ -15,10 +16,13 @@ pub fn stops_at(scene: &SceneData, triangle: u32, b1: f32, b2: f32, origin: Vec3
     }
     let material = &scene.materials[flag as usize - 1];
     let mut alpha = material.alpha;
+    let a = &scene.triangle_shading[triangle as usize];
     if material.base_color_texture != NO_TEXTURE {
-        let a = &scene.triangle_shading[triangle as usize];
         let uv = (1.0 - b1 - b2) * Vec2::from(a.uv0) + b1 * Vec2::from(a.uv1) + b2 * Vec2::from(a.uv2);
         alpha *= sample_texture(scene, material.base_color_texture, uv).w;
+    }
+    if a.colors != 0 {
+        alpha *= interpolate_corners(scene, a.colors, b1, b2).w;
     }
     if material.alpha_mode == ALPHA_MASK {
         return alpha >= material.alpha_cutoff;

@@ -114,6 +114,13 @@ pub fn lobe_fresnel(m: &Bsdf, n_o: f32) -> f32 {
     schlick
 }
 
+/// Whether light crossing the surface bends: into or out of a solid, unless the indices on its
+/// two sides match (eta 1, where Walter et al.'s half vector wo + eta wi vanishes for the straight
+/// path; such an interface is left to the thin wall's lobe, which passes light straight on).
+pub fn refracts(m: &Bsdf) -> bool {
+    m.eta > 0.0 && m.eta != 1.0
+}
+
 /// wo refracted through the microfacet of normal h (on wo's side) into the far side, whose index
 /// over the near side's is `eta`; None under total internal reflection.
 pub fn refract(wo: Vec3, h: Vec3, eta: f32) -> Option<Vec3> {
@@ -155,7 +162,7 @@ pub fn bsdf_f(m: &Bsdf, n: Vec3, wo: Vec3, wi: Vec3) -> Vec3 {
         let alpha = ggx_alpha(m.roughness);
         let visibility = ggx_visibility_factor(alpha, -n_i) * ggx_visibility_factor(alpha, n_o);
         let through = (1.0 - m.metallic) * m.transmission * m.base_color;
-        if m.eta > 0.0 {
+        if refracts(m) {
             // Walter et al.'s BTDF with the separable Smith term (D G1 G1 = 4 D V V n.wo |n.wi|),
             // divided by eta^2: radiance is compressed into the denser side (Veach 1997, 5.2).
             let Some((h, denominator)) = refraction_half_vector(n, wo, wi, m.eta) else { return Vec3::ZERO };
@@ -230,7 +237,7 @@ pub fn bsdf_pdf(m: &Bsdf, n: Vec3, wo: Vec3, wi: Vec3) -> f32 {
     let p = lobe_probabilities(m, n_o);
     let alpha = ggx_alpha(m.roughness);
     if n_i < 0.0 {
-        if m.eta > 0.0 {
+        if refracts(m) {
             // The visible normals' density times the Jacobian of the refraction, |wi.h| / (wi.h + wo.h / eta)^2.
             let Some((h, denominator)) = refraction_half_vector(n, wo, wi, m.eta) else { return 0.0 };
             return p.transmission * ggx_g1(alpha, n_o) * ggx_d(alpha, n.dot(h)) * wo.dot(h) / n_o * wi.dot(h).abs() / denominator;
@@ -253,7 +260,7 @@ pub fn sample_bsdf(m: &Bsdf, n: Vec3, wo: Vec3, u_lobe: f32, u: [f32; 2]) -> Vec
     if u_lobe < p.specular + p.transmission {
         let local_wo = Vec3::new(frame.tangent.dot(wo), frame.bitangent.dot(wo), n_o);
         let h = frame_to_world(&frame, sample_ggx_visible_normal(ggx_alpha(m.roughness), local_wo, u));
-        if u_lobe >= p.specular && m.eta > 0.0 {
+        if u_lobe >= p.specular && refracts(m) {
             return match refract(wo, h, m.eta) {
                 Some(wi) if n.dot(wi) < 0.0 => wi,
                 _ => Vec3::ZERO,

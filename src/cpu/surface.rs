@@ -6,7 +6,7 @@ use super::intersect::interpolation_error;
 use super::texture::{sample_texture, sample_texture_footprint};
 use crate::gpu::layouts::NO_TEXTURE;
 use crate::render::scene_data::SceneData;
-use glam::{Vec2, Vec3};
+use glam::{Vec2, Vec3, Vec4};
 
 #[derive(Clone, Copy, Debug)]
 pub struct Surface {
@@ -20,6 +20,9 @@ pub struct Surface {
     pub bsdf: Bsdf,
     pub emission: Vec3,
     pub light: u32,
+    /// Where the ray leaves a solid (a back face): its absorption coefficient, which the
+    /// segment that reached here crossed; zero elsewhere.
+    pub absorption: Vec3,
 }
 
 /// A tangent-space normal in world space, in the triangle's frame from its texture coordinates.
@@ -59,6 +62,14 @@ pub fn apply_normal_map_with_tangent(n: Vec3, tangent: glam::Vec4, local: Vec3) 
         return n;
     }
     mapped
+}
+
+/// A per-corner attribute (tangents, colours) starting at shading texel `first`, interpolated
+/// at barycentrics (b1, b2).
+pub fn interpolate_corners(scene: &SceneData, first: u32, b1: f32, b2: f32) -> Vec4 {
+    let first = first as usize - 5 * scene.triangle_shading.len();
+    let corner = |k: usize| Vec4::from(scene.corner_attributes[first + k]);
+    (1.0 - b1 - b2) * corner(0) + b1 * corner(1) + b2 * corner(2)
 }
 
 pub fn texture_footprint(scene: &SceneData, p: Vec3, n: Vec3, direction: Vec3, double_area: f32, uvs: [Vec2; 3], spread: f32) -> f32 {
@@ -107,6 +118,9 @@ pub fn surface_at(scene: &SceneData, triangle: u32, b1: f32, b2: f32, direction:
             1.0 / material.volume_ior
         },
     };
+    if attributes.colors != 0 {
+        bsdf.base_color *= interpolate_corners(scene, attributes.colors, b1, b2).truncate();
+    }
     let mut emission = Vec3::from(material.emission);
     let (uv0, uv1, uv2) = (Vec2::from(attributes.uv0), Vec2::from(attributes.uv1), Vec2::from(attributes.uv2));
     let uv = b0 * uv0 + b1 * uv1 + b2 * uv2;
@@ -123,9 +137,7 @@ pub fn surface_at(scene: &SceneData, triangle: u32, b1: f32, b2: f32, direction:
         let t = sample_texture(scene, material.normal_texture, uv).truncate() * 2.0 - Vec3::ONE;
         let local = Vec3::new(t.x * material.normal_scale, t.y * material.normal_scale, t.z);
         interpolated = if attributes.tangents != 0 {
-            let first = attributes.tangents as usize - 5 * scene.triangle_shading.len();
-            let t = |k: usize| glam::Vec4::from(scene.triangle_tangents[first + k]);
-            apply_normal_map_with_tangent(interpolated, b0 * t(0) + b1 * t(1) + b2 * t(2), local)
+            apply_normal_map_with_tangent(interpolated, interpolate_corners(scene, attributes.tangents, b1, b2), local)
         } else {
             apply_normal_map(interpolated, [p0, p1, p2], [uv0, uv1, uv2], local)
         };
@@ -152,5 +164,6 @@ pub fn surface_at(scene: &SceneData, triangle: u32, b1: f32, b2: f32, direction:
         bsdf,
         emission: if emits { emission } else { Vec3::ZERO },
         light: attributes.light,
+        absorption: if front_face { Vec3::ZERO } else { Vec3::from(material.absorption) },
     }
 }

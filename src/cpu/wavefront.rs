@@ -79,6 +79,10 @@ pub fn shade(scene: &SceneData, pass: &PassParams, depth: u32, ray: &RayWorkItem
     let direction = Vec3::from(ray.direction);
     let s = surface_at(scene, hit.triangle, hit.b1, hit.b2, direction, path.time, pass.footprint_spread);
     let mut throughput = Vec3::from(path.throughput);
+    // Leaving a solid: what it absorbed along the segment inside (Beer-Lambert).
+    if s.absorption != Vec3::ZERO {
+        throughput *= (-s.absorption * hit.t).exp();
+    }
     let mut radiance = Vec3::from(path.radiance);
 
     if s.emission != Vec3::ZERO {

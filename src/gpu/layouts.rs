@@ -28,12 +28,14 @@ pub struct TriangleShading {
     pub light: u32,
     pub normal2: [f32; 3],
     /// Where the triangle's three tangents start in the shading texture (`SceneData::
-    /// triangle_tangents` follow the triangles), 0 where the file gives none.
+    /// corner_attributes` follow the triangles), 0 where the file gives none.
     pub tangents: u32,
     pub uv0: [f32; 2],
     pub uv1: [f32; 2],
     pub uv2: [f32; 2],
-    pub pad1: [u32; 2],
+    /// Where its three vertex colours start there, 0 where the file gives none.
+    pub colors: u32,
+    pub pad1: u32,
 }
 
 pub const NO_LIGHT: u32 = u32::MAX;
@@ -65,6 +67,9 @@ pub struct Material {
     /// KHR_materials_volume: a solid dielectric's index of refraction; 0 for a thin wall.
     pub volume_ior: f32,
     pub _padding: [u32; 2],
+    /// The solid's absorption coefficient per unit length (zero: clear, or a thin wall).
+    pub absorption: [f32; 3],
+    pub _padding2: u32,
 }
 
 pub const ALPHA_OPAQUE: u32 = 0;

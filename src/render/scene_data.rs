@@ -19,8 +19,9 @@ pub struct SceneData {
     /// (`shaders/lib/motion.wgsl` says how the w components point at them).
     pub triangle_vertices: Vec<[f32; 4]>,
     pub triangle_shading: Vec<TriangleShading>,
-    /// Three per triangle the file gives tangents for, after the triangles' shading texels.
-    pub triangle_tangents: Vec<[f32; 4]>,
+    /// After the triangles' shading texels: three (one per corner) for each triangle the file
+    /// gives tangents for, and three for each it gives vertex colours for.
+    pub corner_attributes: Vec<[f32; 4]>,
     pub materials: Vec<layouts::Material>,
     pub lights: Vec<Light>,
     /// Distribution tables (`render::distributions`), the light CDF by emitted power first.
@@ -140,7 +141,14 @@ impl SceneData {
 
         let mut triangle_vertices = Vec::with_capacity(3 * bvh.triangle_order.len());
         let mut motion_keys = Vec::new();
-        let mut triangle_tangents = Vec::new();
+        let mut corner_attributes = Vec::new();
+        // Where a triangle's three corner texels start in the shading texture (0: none).
+        let first_shading_texel = 5 * scene.triangles.len();
+        let corners_at = |attributes: &mut Vec<[f32; 4]>, corners: [glam::Vec4; 3]| {
+            let first = (first_shading_texel + attributes.len()) as u32;
+            attributes.extend(corners.map(|c| c.to_array()));
+            first
+        };
         // An emissive texture scales its material's emission by its mean (only the light CDF's
         // proportions use it), computed once per material.
         let emissive_means: Vec<f32> = scene
@@ -195,11 +203,8 @@ impl SceneData {
                 uv0: t.uvs[0].to_array(),
                 uv1: t.uvs[1].to_array(),
                 uv2: t.uvs[2].to_array(),
-                tangents: t.tangents.map_or(0, |tangents| {
-                    let first = (5 * scene.triangles.len() + triangle_tangents.len()) as u32;
-                    triangle_tangents.extend(tangents.map(|t| t.to_array()));
-                    first
-                }),
+                tangents: t.tangents.map_or(0, |tangents| corners_at(&mut corner_attributes, tangents)),
+                colors: t.colors.map_or(0, |colors| corners_at(&mut corner_attributes, colors)),
                 ..Default::default()
             });
         }
@@ -272,7 +277,8 @@ impl SceneData {
                 transmission: m.transmission,
                 transmission_texture: m.transmission_texture.unwrap_or(layouts::NO_TEXTURE),
                 volume_ior: if m.thin_walled { 0.0 } else { m.ior },
-                _padding: [0; 2],
+                absorption: if m.thin_walled { [0.0; 3] } else { m.absorption.to_array() },
+                ..Default::default()
             })
             .collect();
 
@@ -305,7 +311,7 @@ impl SceneData {
             nodes: bvh.nodes,
             triangle_vertices,
             triangle_shading,
-            triangle_tangents,
+            corner_attributes,
             materials,
             lights,
             light_powers,

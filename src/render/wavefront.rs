@@ -68,7 +68,7 @@ pub fn scene_bind_group(context: &GpuContext, scene: &SceneData) -> Result<(wgpu
     );
     let none = wgpu::BufferUsages::empty();
     let scene_params = uniform_buffer(device, "scene params", bytemuck::bytes_of(&scene.params));
-    let shading: Vec<u8> = [bytemuck::cast_slice(&scene.triangle_shading), bytemuck::cast_slice(&scene.triangle_tangents)].concat();
+    let shading: Vec<u8> = [bytemuck::cast_slice(&scene.triangle_shading), bytemuck::cast_slice(&scene.corner_attributes)].concat();
     let word_textures = [
         ("bvh nodes", bytemuck::cast_slice(&scene.nodes)),
         ("triangle vertices", bytemuck::cast_slice(&scene.triangle_vertices)),

@@ -983,6 +983,8 @@ struct PreparedPrimitive {
     uvs: Option<Vec<Vec2>>,
     /// The file's TANGENT attribute (xyz, and w the bitangent's sign).
     tangents: Option<Vec<glam::Vec4>>,
+    /// The file's COLOR_0 (linear RGBA; alpha 1 where it has three components).
+    colors: Option<Vec<glam::Vec4>>,
     triangles: Vec<[u32; 3]>,
     material: u32,
 }
@@ -1077,15 +1079,27 @@ impl Builder<'_> {
             None => (0.0, (None, None)),
         };
         // KHR_materials_volume: a thickness makes the surface the boundary of a solid, which
-        // refracts; its absorption along the path inside is not simulated.
-        let thin_walled = match material.volume() {
+        // refracts and absorbs along the path inside (Beer-Lambert: the attenuation colour is
+        // what is left after the attenuation distance).
+        let (thin_walled, absorption) = match material.volume() {
             Some(v) if v.thickness_factor() > 0.0 => {
-                if v.attenuation_distance().is_finite() && v.attenuation_color() != [1.0; 3] {
-                    self.warnings.push(format!("{label}: KHR_materials_volume's attenuation is ignored (the solid is clear)"));
+                let distance = v.attenuation_distance();
+                if distance.is_nan() || distance <= 0.0 {
+                    return Err(format!("{label}: KHR_materials_volume attenuationDistance is {distance}, not positive"));
                 }
-                false
+                let colour = v.attenuation_color();
+                let mut absorption = [0.0f32; 3];
+                for (a, c) in absorption.iter_mut().zip(colour) {
+                    let c = unit("KHR_materials_volume attenuationColor", c)?;
+                    // glTF's default distance, infinite, absorbs nothing; a colour of 0 absorbs
+                    // everything (the largest finite coefficient).
+                    if distance.is_finite() && c < 1.0 {
+                        *a = (-(c as f64).ln() / distance as f64).min(f32::MAX as f64) as f32;
+                    }
+                }
+                (false, Vec3::from(absorption))
             }
-            _ => true,
+            _ => (true, Vec3::ZERO),
         };
         let specular = match material.specular() {
             Some(s) => unit("KHR_materials_specular specularFactor", s.specular_factor())?,
@@ -1148,6 +1162,7 @@ impl Builder<'_> {
             transmission,
             transmission_texture,
             thin_walled,
+            absorption,
             emission,
             emissive_texture,
             normal_texture,
@@ -1367,6 +1382,14 @@ const FLOAT_VEC3: &[(DataType, Dimensions)] = &[(DataType::F32, Dimensions::Vec3
 const FLOAT_VEC4: &[(DataType, Dimensions)] = &[(DataType::F32, Dimensions::Vec4)];
 const TEXCOORD_TYPES: &[(DataType, Dimensions)] =
     &[(DataType::F32, Dimensions::Vec2), (DataType::U8, Dimensions::Vec2), (DataType::U16, Dimensions::Vec2)];
+const COLOR_TYPES: &[(DataType, Dimensions)] = &[
+    (DataType::F32, Dimensions::Vec3),
+    (DataType::U8, Dimensions::Vec3),
+    (DataType::U16, Dimensions::Vec3),
+    (DataType::F32, Dimensions::Vec4),
+    (DataType::U8, Dimensions::Vec4),
+    (DataType::U16, Dimensions::Vec4),
+];
 const INDEX_TYPES: &[(DataType, Dimensions)] =
     &[(DataType::U8, Dimensions::Scalar), (DataType::U16, Dimensions::Scalar), (DataType::U32, Dimensions::Scalar)];
 
@@ -1432,7 +1455,16 @@ impl Builder<'_> {
                 });
                 let TriangleKey { positions, normals } = pose[0];
                 let motion = if pose.len() > 1 { pose } else { Vec::new() };
-                self.triangles.push(Triangle { positions, normals, uvs, material: primitive.material, tangents, motion });
+                let colors = primitive.colors.as_ref().map(|file| corners.map(|i| file[i as usize]));
+                self.triangles.push(Triangle {
+                    positions,
+                    normals,
+                    uvs,
+                    material: primitive.material,
+                    tangents,
+                    colors,
+                    motion,
+                });
             }
         }
         Ok(())
@@ -1441,7 +1473,6 @@ impl Builder<'_> {
     fn prepare_mesh(&mut self, mesh: &gltf::Mesh) -> Result<Vec<PreparedPrimitive>> {
         let mesh_name = mesh_label(mesh.index(), mesh.name());
         let mut prepared = Vec::new();
-        let mut warned_colours = false;
         for primitive in mesh.primitives() {
             let label = format!("{mesh_name} primitive {}", primitive.index());
             let mode = primitive.mode();
@@ -1449,10 +1480,6 @@ impl Builder<'_> {
                 self.warnings.push(format!("{label}: mode {} is not a surface; skipped", mode_name(mode)));
                 self.skipped_primitives += 1;
                 continue;
-            }
-            if primitive.get(&Semantic::Colors(0)).is_some() && !warned_colours {
-                self.warnings.push(format!("{mesh_name}: vertex colours (COLOR_0) are not supported; ignored"));
-                warned_colours = true;
             }
             if primitive.morph_targets().len() > 0 {
                 self.warnings.push(format!("{label}: morph targets are ignored (the base shape is used)"));
@@ -1507,6 +1534,23 @@ impl Builder<'_> {
                 let tangents = collect_exact(reader.read_tangents(), vertex_count, &what("TANGENT"), glam::Vec4::from)?;
                 // Unusable ones (zero, not finite) leave their triangles to the coordinates' frame.
                 Some(tangents)
+            }
+            None => None,
+        };
+        let colors = match primitive.get(&Semantic::Colors(0)) {
+            Some(accessor) => {
+                let name = what("COLOR_0");
+                check_accessor(&accessor, buffers, &name, COLOR_TYPES)?;
+                check_same_count(&accessor, vertex_count, &name)?;
+                if accessor.data_type() != DataType::F32 && !accessor.normalized() {
+                    return Err(format!("{name}: integer colours must be normalized"));
+                }
+                let colors =
+                    collect_exact(reader.read_colors(0).map(|c| c.into_rgba_f32()), vertex_count, &name, glam::Vec4::from)?;
+                if let Some((i, c)) = colors.iter().enumerate().find(|(_, c)| !(c.is_finite() && c.min_element() >= 0.0)) {
+                    return Err(format!("{name}: vertex {i} has the colour {c}, not finite and non-negative"));
+                }
+                Some(colors)
             }
             None => None,
         };
@@ -1587,7 +1631,7 @@ impl Builder<'_> {
                 indices.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect()
             }
         };
-        Ok(PreparedPrimitive { label, positions, normals, uvs, tangents, triangles, material })
+        Ok(PreparedPrimitive { label, positions, normals, uvs, tangents, colors, triangles, material })
     }
 }
 

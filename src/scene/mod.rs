@@ -27,6 +27,9 @@ pub struct Triangle {
     /// The file's tangents (xyz unit, w the bitangent's sign: b = w n x t), for normal maps; from
     /// the texture coordinates where None. Moving triangles keep those of shutter open.
     pub tangents: Option<[Vec4; 3]>,
+    /// The file's vertex colours (COLOR_0, linear RGBA), which multiply the material's base colour
+    /// and its alpha; None is white.
+    pub colors: Option<[Vec4; 3]>,
     /// Empty for a triangle that stays put. For one that moves while the shutter is open: its
     /// corners and normals at evenly spaced instants from shutter open (the first key, equal to
     /// `positions` and `normals`) to shutter close, linear in between.
@@ -142,6 +145,9 @@ pub struct Material {
     /// Whether what is transmitted passes a thin wall unbent (glTF's default), or enters a solid
     /// the surface encloses and refracts by `ior` (KHR_materials_volume with a thickness).
     pub thin_walled: bool,
+    /// A solid's absorption coefficient per unit length, per channel (KHR_materials_volume:
+    /// -ln(attenuationColor) / attenuationDistance); zero for clear glass and thin walls.
+    pub absorption: Vec3,
     /// Emitted radiance (emissiveFactor times KHR_materials_emissive_strength).
     pub emission: Vec3,
     /// Multiplies the emission (sRGB colour).
@@ -172,6 +178,7 @@ impl Default for Material {
             transmission: 0.0,
             transmission_texture: None,
             thin_walled: true,
+            absorption: Vec3::ZERO,
             emission: Vec3::ZERO,
             emissive_texture: None,
             normal_texture: None,

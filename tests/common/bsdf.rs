@@ -138,12 +138,15 @@ pub fn check_white_furnace(sample: BsdfSampler) -> Vec<(f32, f32, f64, f64)> {
             let (metal, plastic) = (albedo(1.0, 0.0), albedo(0.0, 0.0));
             let glass = albedo(0.0, 1.0);
             let (entered, left) = (albedo_of(0.0, 1.0, 1.5), albedo_of(0.0, 1.0, 1.0 / 1.5));
+            // Index-matched (eta 1): an interface that neither reflects nor bends.
+            let matched = albedo_of(0.0, 1.0, 1.0);
             eprintln!("roughness {roughness}, {degrees} degrees: solid glass entered {entered:.4}, left {left:.4}");
             assert!(glass <= 1.0 + 1e-3, "a white thin glass at roughness {roughness}, {degrees} degrees returns {glass}");
             if roughness == 0.0 {
                 assert!((metal - 1.0).abs() < 2e-3, "a smooth white metal at {degrees} degrees reflects {metal}");
                 assert!((glass - 1.0).abs() < 2e-3, "a smooth white thin glass at {degrees} degrees reflects and transmits {glass}");
                 assert!((entered - 1.0).abs() < 2e-3 && (left - 1.0).abs() < 2e-3, "smooth solid glass at {degrees} degrees returns {entered} entered, {left} left");
+                assert!((matched - 1.0).abs() < 2e-3, "a smooth index-matched solid at {degrees} degrees passes {matched}");
             }
             table.push((roughness, degrees, metal, plastic));
         }

@@ -15,7 +15,7 @@ pub type Renderer<'a> = &'a dyn Fn(&SceneData, &RenderSettings) -> Vec<FilmPixel
 pub fn quad(centre: Vec3, u: Vec3, v: Vec3, material: u32) -> [Triangle; 2] {
     let n = u.cross(v).normalize();
     let p = [centre - u - v, centre + u - v, centre + u + v, centre - u + v];
-    let t = |a: usize, b: usize, c: usize| Triangle { positions: [p[a], p[b], p[c]], normals: [n; 3], uvs: Default::default(), material, motion: Vec::new(), tangents: None };
+    let t = |a: usize, b: usize, c: usize| Triangle { positions: [p[a], p[b], p[c]], normals: [n; 3], uvs: Default::default(), material, motion: Vec::new(), tangents: None, colors: None };
     [t(0, 1, 2), t(0, 2, 3)]
 }
 
@@ -274,10 +274,7 @@ pub fn check_glass_is_invisible_in_a_furnace(render: Renderer) {
     let glass = Material { base_color: Vec3::ONE, roughness: 0.0, specular: 1.0, ior: 1.5, transmission: 1.0, thin_walled: false, ..Default::default() };
     let (centre, half) = (Vec3::new(0.0, 0.0, 4.0), 0.8);
     let turn = glam::Quat::from_euler(glam::EulerRot::XYZ, 0.4, 0.7, 0.1);
-    let mut cube = Vec::new();
-    for (n, u, v) in [(Vec3::X, Vec3::Y, Vec3::Z), (-Vec3::X, Vec3::Z, Vec3::Y), (Vec3::Y, Vec3::Z, Vec3::X), (-Vec3::Y, Vec3::X, Vec3::Z), (Vec3::Z, Vec3::X, Vec3::Y), (-Vec3::Z, Vec3::Y, Vec3::X)] {
-        cube.extend(quad(centre + n * half, u * half, v * half, 0));
-    }
+    let mut cube = cuboid(centre, Vec3::splat(half), 0);
     for t in &mut cube {
         t.positions = t.positions.map(|p| centre + turn * (p - centre));
         t.normals = t.normals.map(|n| turn * n);
@@ -310,6 +307,65 @@ pub fn check_glass_is_invisible_in_a_furnace(render: Renderer) {
     let (mean, error) = film_mean_and_error(&film, 1);
     eprintln!("glass furnace seen from inside: mean {mean:.5} +- {error:.5} (eta^2 = 2.25)");
     assert!((mean - 2.25).abs() < 5.0 * error + 2.25e-5 && error < 1e-2, "the glass furnace seen from inside renders {mean} +- {error}, not 2.25");
+}
+
+/// A box of half-extents `half` about `centre`, its faces' normals outward (glTF's front faces).
+pub fn cuboid(centre: Vec3, half: Vec3, material: u32) -> Vec<Triangle> {
+    let mut faces = Vec::new();
+    for (n, u, v) in [(Vec3::X, Vec3::Y, Vec3::Z), (-Vec3::X, Vec3::Z, Vec3::Y), (Vec3::Y, Vec3::Z, Vec3::X), (-Vec3::Y, Vec3::X, Vec3::Z), (Vec3::Z, Vec3::X, Vec3::Y), (-Vec3::Z, Vec3::Y, Vec3::X)] {
+        faces.extend(quad(centre + n * half, u * half, v * half, material));
+    }
+    faces
+}
+
+/// Beer-Lambert in a solid (KHR_materials_volume's attenuation): a slab of thickness d, index 1
+/// (so it neither reflects nor bends), seen through head-on under a white environment. A camera
+/// ray at (u, v) on the tangent plane crosses it along d sqrt(1 + u^2 + v^2), so the image's mean
+/// is the mean over the plane of c^(d sqrt(1 + u^2 + v^2) / distance) per channel, c the
+/// attenuation colour after the attenuation distance (quadrature in f64), within the statistical
+/// bound of the samples' spread over the pixels. A segment not charged, or charged on entering
+/// instead of leaving, or twice, would miss it by far more.
+pub fn check_absorption_follows_beer_lambert(render: Renderer) {
+    let (colour, distance, thickness) = (Vec3::new(0.8, 0.5, 0.2), 0.7f32, 0.5f32);
+    let absorbing = Material {
+        roughness: 0.0,
+        specular: 1.0,
+        ior: 1.0,
+        transmission: 1.0,
+        thin_walled: false,
+        absorption: -Vec3::new(colour.x.ln(), colour.y.ln(), colour.z.ln()) / distance,
+        ..Default::default()
+    };
+    let (width, height, yfov) = (16u32, 12u32, 0.8f32);
+    let scene = Scene {
+        name: "absorbing slab".into(),
+        // Wide enough that every camera ray leaves through the back face.
+        triangles: cuboid(Vec3::new(0.0, 0.0, 2.0), Vec3::new(3.0, 3.0, 0.5 * thickness), 0),
+        materials: vec![absorbing],
+        textures: vec![],
+        lights: vec![],
+        camera: Camera::look_at("head-on", Vec3::ZERO, Vec3::Z, Vec3::Y, yfov),
+        environment: Vec3::ONE,
+    };
+    let settings = RenderSettings { width, height, spp: 256, max_depth: 8, seed: 3, ..Default::default() };
+    let film = render(&SceneData::new(&scene, width, height), &settings);
+    let (tv, tu) = ((0.5 * yfov as f64).tan(), (0.5 * yfov as f64).tan() * width as f64 / height as f64);
+    let steps = 1000;
+    for (channel, c) in colour.to_array().into_iter().enumerate() {
+        let mut expected = 0.0;
+        for i in 0..steps {
+            for j in 0..steps {
+                let u = tu * (2.0 * (i as f64 + 0.5) / steps as f64 - 1.0);
+                let v = tv * (2.0 * (j as f64 + 0.5) / steps as f64 - 1.0);
+                expected += (c as f64).powf(thickness as f64 * (1.0 + u * u + v * v).sqrt() / distance as f64);
+            }
+        }
+        expected /= (steps * steps) as f64;
+        let (mean, error) = film_mean_and_error(&film, channel);
+        eprintln!("absorbing slab, channel {channel}: {mean:.5} +- {error:.5}, Beer-Lambert {expected:.5}");
+        // Beside the statistical bound, f32's rounding (1e-5 relative).
+        assert!((mean - expected).abs() < 5.0 * error + 1e-5 && error < 1e-2, "channel {channel}: {mean} +- {error}, not {expected}");
+    }
 }
 
 /// The integral of f(dx) f(dy) over the offsets d in [-r, r]^2 with a . (p + d) + c >= 0: for
@@ -533,7 +589,7 @@ fn floor_under_the_sky() -> Scene {
     let floor = |p: [f32; 2]| Vec3::new(p[0], 0.0, p[1]);
     let corners = [floor([-20.0, -20.0]), floor([20.0, -20.0]), floor([20.0, 20.0]), floor([-20.0, 20.0])];
     let n = Vec3::Y;
-    let t = |a: usize, b: usize, c: usize| Triangle { positions: [corners[a], corners[b], corners[c]], normals: [n; 3], uvs: Default::default(), material: 0, motion: Vec::new(), tangents: None };
+    let t = |a: usize, b: usize, c: usize| Triangle { positions: [corners[a], corners[b], corners[c]], normals: [n; 3], uvs: Default::default(), material: 0, motion: Vec::new(), tangents: None, colors: None };
     Scene {
         name: "floor under the sky".into(),
         triangles: vec![t(0, 2, 1), t(0, 3, 2)],
@@ -752,7 +808,7 @@ pub fn check_moving_light_irradiance(render: Renderer) {
 fn textured_quad(centre: Vec3, half: f32, material: u32) -> [Triangle; 2] {
     let p = [centre + Vec3::new(-half, -half, 0.0), centre + Vec3::new(half, -half, 0.0), centre + Vec3::new(half, half, 0.0), centre + Vec3::new(-half, half, 0.0)];
     let uv = [glam::Vec2::new(0.0, 1.0), glam::Vec2::new(1.0, 1.0), glam::Vec2::new(1.0, 0.0), glam::Vec2::new(0.0, 0.0)];
-    let t = |a: usize, b: usize, c: usize| Triangle { positions: [p[a], p[b], p[c]], normals: [Vec3::Z; 3], uvs: [uv[a], uv[b], uv[c]], material, motion: Vec::new(), tangents: None };
+    let t = |a: usize, b: usize, c: usize| Triangle { positions: [p[a], p[b], p[c]], normals: [Vec3::Z; 3], uvs: [uv[a], uv[b], uv[c]], material, motion: Vec::new(), tangents: None, colors: None };
     [t(0, 1, 2), t(0, 2, 3)]
 }
 

@@ -292,3 +292,8 @@ fn depth_of_field_leaves_the_other_dimensions_their_samples() {
 fn clear_glass_is_invisible_in_a_white_furnace() {
     check_glass_is_invisible_in_a_furnace(&cpu);
 }
+
+#[test]
+fn a_solid_absorbs_as_beer_lambert_says() {
+    check_absorption_follows_beer_lambert(&cpu);
+}

@@ -1606,3 +1606,73 @@ fn a_gltf_names_its_external_files() {
     assert!(files.iter().all(|f| f.exists()));
     assert!(strata::scene::gltf::external_files(&samples.join("Box/Box.gltf")).is_empty(), "Box embeds its buffer");
 }
+
+#[test]
+fn vertex_colours_multiply_the_base_colour_and_its_alpha() {
+    use strata::cpu::{alpha::stops_at, surface::surface_at};
+    use strata::render::scene_data::SceneData;
+    // VertexColorTest: its checks mesh carries COLOR_0 (float RGBA), its label mesh none.
+    let path = sample("VertexColorTest/VertexColorTest.gltf");
+    let scene = load_file(&path, None, None).unwrap().scene;
+    let coloured: Vec<[glam::Vec4; 3]> = scene.triangles.iter().filter_map(|t| t.colors).collect();
+    assert!(!coloured.is_empty() && coloured.len() < scene.triangles.len(), "{} coloured", coloured.len());
+    assert!(coloured.iter().flatten().all(|c| c.min_element() >= 0.0 && c.max_element() <= 1.0 && c.w == 1.0));
+    assert!(coloured.iter().flatten().any(|c| c.truncate() != Vec3::ONE), "the checks are coloured");
+    // Integer colours must be normalized (glTF's rule), or they are an error naming the accessor.
+    let text = std::fs::read_to_string(&path).unwrap();
+    let integers = replace_once(&text, "\"bufferView\" : 10,\n            \"componentType\" : 5126,", "\"bufferView\" : 10,\n            \"componentType\" : 5121,");
+    let message = load_slice(integers.as_bytes(), &path, None, None).unwrap_err().to_string();
+    assert!(message.contains("COLOR_0") && message.contains("normalized"), "{message}");
+
+    // One triangle, red, green and blue at its corners, on a white MASK material whose alpha
+    // the colours' alpha takes below the cutoff at the third corner.
+    let mut triangle = scene.triangles[0].clone();
+    triangle.motion.clear();
+    triangle.material = 0;
+    triangle.colors = Some([
+        glam::Vec4::new(1.0, 0.0, 0.0, 1.0),
+        glam::Vec4::new(0.0, 1.0, 0.0, 1.0),
+        glam::Vec4::new(0.0, 0.0, 1.0, 0.0),
+    ]);
+    let material = strata::scene::Material {
+        base_color: Vec3::splat(0.5),
+        alpha_mode: strata::scene::AlphaMode::Mask { cutoff: 0.5 },
+        ..Default::default()
+    };
+    let plain = Scene { triangles: vec![triangle], materials: vec![material], textures: vec![], ..scene };
+    let data = SceneData::new(&plain, 8, 8);
+    let [p0, p1, p2] = plain.triangles[0].positions;
+    let direction = -plain.triangles[0].cross().normalize();
+    for (b1, b2, expected) in [(0.0, 0.0, Vec3::X), (1.0, 0.0, Vec3::Y), (0.0, 1.0, Vec3::Z), (0.25, 0.25, Vec3::new(0.5, 0.25, 0.25))] {
+        let base_color = surface_at(&data, 0, b1, b2, direction, 0.0, 0.0).bsdf.base_color;
+        assert_close(base_color, 0.5 * expected, 1e-6, &format!("base colour at ({b1}, {b2})"));
+        let origin = (1.0 - b1 - b2) * p0 + b1 * p1 + b2 * p2 - direction;
+        assert_eq!(stops_at(&data, 0, b1, b2, origin, direction.recip()), b2 < 0.5, "alpha at ({b1}, {b2})");
+    }
+}
+
+#[test]
+fn a_volume_makes_a_solid_that_absorbs_by_its_attenuation() {
+    let with = |volume: &str| {
+        let document = material_document(&format!(
+            r#""extensionsUsed":["KHR_materials_transmission","KHR_materials_volume"],"materials":[{{"extensions":{{"KHR_materials_transmission":{{"transmissionFactor":1}},"KHR_materials_volume":{volume}}}}}]"#
+        ));
+        load_slice(document.as_bytes(), Path::new("solid.gltf"), None, None).map(|l| l.scene.materials[0].clone())
+    };
+    // No thickness: the thin wall of glTF's default, clear.
+    let thin = with(r#"{"attenuationColor":[0.5,0.5,0.5],"attenuationDistance":2}"#).unwrap();
+    assert!(thin.thin_walled && thin.absorption == Vec3::ZERO);
+    // A thickness and no attenuation: a clear solid.
+    let clear = with(r#"{"thicknessFactor":1}"#).unwrap();
+    assert!(!clear.thin_walled && clear.absorption == Vec3::ZERO, "{:?}", clear.absorption);
+    // What is left after the attenuation distance is the colour: -ln(c) / d per unit length.
+    let tinted = with(r#"{"thicknessFactor":1,"attenuationColor":[0.8,0.5,1],"attenuationDistance":2}"#).unwrap();
+    assert_close(tinted.absorption, Vec3::new(-0.8f32.ln() / 2.0, -0.5f32.ln() / 2.0, 0.0), 1e-7, "absorption");
+    // A colour of 0 absorbs everything, finitely; bad numbers are errors naming the file.
+    let black = with(r#"{"thicknessFactor":1,"attenuationColor":[0,1,1],"attenuationDistance":1}"#).unwrap();
+    assert!(black.absorption.x.is_finite() && (-black.absorption.x).exp() == 0.0, "{}", black.absorption);
+    for (bad, what) in [(r#"{"thicknessFactor":1,"attenuationDistance":0}"#, "attenuationDistance"), (r#"{"thicknessFactor":1,"attenuationColor":[2,1,1]}"#, "attenuationColor")] {
+        let message = with(bad).unwrap_err().to_string();
+        assert!(message.contains("solid.gltf") && message.contains(what), "{bad}: {message}");
+    }
+}

@@ -15,8 +15,8 @@ macro_rules! layout {
 fn rust_layouts() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> {
     vec![
         layout!(BvhNode { bounds_min, left_first, bounds_max, count }),
-        layout!(TriangleShading { normal0, material, normal1, light, normal2, tangents, uv0, uv1, uv2 }),
-        layout!(Material { base_color, base_color_texture, emission, double_sided, metallic, roughness, specular, metallic_roughness_texture, normal_texture, normal_scale, emissive_texture, alpha_mode, alpha, alpha_cutoff, f0, transmission, transmission_texture, volume_ior }),
+        layout!(TriangleShading { normal0, material, normal1, light, normal2, tangents, uv0, uv1, uv2, colors }),
+        layout!(Material { base_color, base_color_texture, emission, double_sided, metallic, roughness, specular, metallic_roughness_texture, normal_texture, normal_scale, emissive_texture, alpha_mode, alpha, alpha_cutoff, f0, transmission, transmission_texture, volume_ior, absorption }),
         layout!(Light { position, kind, intensity, triangle, direction, cos_outer, cos_inner, two_sided, emissive_texture }),
         layout!(TextureInfo { offset, width, height, wrap, transform_u, levels, transform_v }),
         layout!(SceneParams { camera_position, light_count, camera_forward, triangle_count, camera_horizontal, lens_radius, camera_vertical, focus_distance, environment, scene_radius, camera_right, filter_table, camera_up, light_selection, environment_texture, environment_light, environment_table, pad0, tree_roots }),

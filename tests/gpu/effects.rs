@@ -263,3 +263,9 @@ fn clear_glass_is_invisible_in_a_white_furnace() {
     let Some(gpu) = context() else { return };
     check_glass_is_invisible_in_a_furnace(&on(&gpu));
 }
+
+#[test]
+fn a_solid_absorbs_as_beer_lambert_says() {
+    let Some(gpu) = context() else { return };
+    check_absorption_follows_beer_lambert(&on(&gpu));
+}

@@ -131,18 +131,30 @@ fn cornell_box_images_agree_in_mean_between_devices() {
 }
 
 #[test]
-fn punctual_lights_and_textures_match_the_cpu_reference_path_by_path() {
+fn lights_textures_and_glass_match_the_cpu_reference_path_by_path() {
     // Point, spot and directional lights, and a textured model lit by the white environment
-    // (BoxTextured): every path on both devices, as in the Cornell box test.
+    // (BoxTextured, VertexColorTest, the glass balls): every path on both devices, as in the Cornell box test.
     use strata::scene::PunctualLightKind::*;
     let Some(gpu) = context() else { return };
-    let textured = strata::scene::load(&repo_path("tests/data/gltf-samples/BoxTextured/BoxTextured.gltf"), None, None).unwrap().scene;
+    let sample = |name: &str| {
+        let path = repo_path(&format!("tests/data/gltf-samples/{name}/{name}.gltf"));
+        strata::scene::load(&path, None, None).unwrap().scene
+    };
+    let textured = sample("BoxTextured");
     assert!(!textured.textures.is_empty() && textured.environment == Vec3::ONE);
+    // Vertex colours over a texture, and the file's tangents.
+    let coloured = sample("VertexColorTest");
+    assert!(coloured.triangles.iter().any(|t| t.colors.is_some() && t.tangents.is_some()));
+    // Thin and solid glass, rough and smooth, one absorbing.
+    let glass = strata::scene::load(&repo_path("scenes/glass.gltf"), None, None).unwrap().scene;
+    assert!(glass.materials.iter().any(|m| !m.thin_walled && m.absorption != Vec3::ZERO));
     let scenes = [
         lit_plane(Point, 2.0, 8.0),
         lit_plane(Spot { inner_cone_angle: 0.3, outer_cone_angle: 1.1 }, 3.0, 9.0),
         lit_plane(Directional, 1.0, 2.0),
         textured,
+        coloured,
+        glass,
     ];
     for mut scene in scenes {
         if let Some(light) = scene.lights.first() {
@@ -175,7 +187,7 @@ fn deep_traversal_stacks_match_the_cpu_reference() {
     scene.environment = Vec3::ONE;
     let triangle = |positions: [Vec3; 3]| {
         let n = (positions[1] - positions[0]).cross(positions[2] - positions[0]).normalize();
-        strata::scene::Triangle { positions, normals: [n; 3], uvs: Default::default(), material: 0, motion: Vec::new(), tangents: None }
+        strata::scene::Triangle { positions, normals: [n; 3], uvs: Default::default(), material: 0, motion: Vec::new(), tangents: None, colors: None }
     };
     let count = 16384;
     scene.triangles = (0..count)
