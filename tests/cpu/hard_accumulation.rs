@@ -120,7 +120,7 @@ fn no_bsdf_sample_returns_more_energy_than_it_received() {
                     continue;
                 }
                 let weight = lambert_f(Vec3::ONE).x * n.dot(wi).max(0.0) / pdf;
-                assert!(weight <= 1.0 + 1e-5 && weight >= 0.0, "normal {n}: weight {weight}");
+                assert!((0.0..=1.0 + 1e-5).contains(&weight), "normal {n}: weight {weight}");
                 reflectance += weight as f64 / (count * count) as f64;
             }
         }
