@@ -415,20 +415,24 @@ fn ladder(
             adaptive_seconds: out.adaptive_overhead.as_secs_f64(),
             errors: errors(&out.film, reference),
         };
-        if let Some(thumbnail) = thumbnails.iter_mut().find(|t| t.wanted(&row)) {
+        let over_budget = settings.budget.is_some_and(|b| spent > b);
+        let ends = rung == last || over_budget;
+        // The first that wants it: where the budget ends the ladder at the middle rung, that one.
+        if let Some(thumbnail) = thumbnails.iter_mut().find(|t| t.wanted(&row, ends)) {
             let file = format!("{scene}-{}-{spp}spp.png", configuration.label().replace(' ', "-"));
             crate::image::write_png(&settings.output.join(&file), &RgbImage::from_film(out.width, out.height, &out.film)).map_err(|e| e.to_string())?;
+            thumbnail.spp = spp;
             thumbnail.file = Some((file, row.errors.relmse));
         }
         // The render diagnosed: the last of uniform sampling, an adaptive mode's last that left
         // some pixels below the cap (where the cap decides everywhere, adaptive sampling is
         // uniform sampling).
         let adapting = configuration.mode != AdaptiveMode::Off && row.spp < 0.9 * settings.max_spp as f64;
-        if diagnose && (rung == last && diagnosed.is_none() || adapting) {
+        if diagnose && (ends && diagnosed.is_none() || adapting) {
             diagnosed = Some((out.film.clone(), row.spp, target));
         }
         rows.push(row);
-        if settings.budget.is_some_and(|b| spent > b) {
+        if over_budget {
             break;
         }
     }
@@ -508,14 +512,19 @@ fn calibration_plot(film: &[FilmPixel], reference: &Reference, confidence: f64) 
 struct Thumbnail {
     scene: String,
     configuration: Configuration,
+    /// The rung, or `LAST_RUNG`: the last one rendered (a budget may end the ladder early).
     spp: u32,
     /// The PNG and the render's relMSE, once written.
     file: Option<(String, f64)>,
 }
 
+const LAST_RUNG: u32 = u32::MAX;
+
 impl Thumbnail {
-    fn wanted(&self, row: &Row) -> bool {
-        self.file.is_none() && row.scene == self.scene && row.configuration == self.configuration && row.target.is_none() && row.spp.round() as u32 == self.spp
+    /// Whether it shows `row`, the ladder's last render when `last`.
+    fn wanted(&self, row: &Row, last: bool) -> bool {
+        let rung = if self.spp == LAST_RUNG { last } else { row.spp.round() as u32 == self.spp };
+        self.file.is_none() && row.scene == self.scene && row.configuration == self.configuration && row.target.is_none() && rung
     }
 }
 
@@ -551,12 +560,11 @@ pub fn run(settings: &ReportSettings, context: Option<&GpuContext>) -> Result<Ve
         crate::image::write_png(&out.join(&reference_file), &reference.image).map_err(|e| e.to_string())?;
         // Thumbnails on the first device: the independent sampler and the last one listed, at
         // 1 spp, at the middle rung and at the last.
-        let last_rung = 1 << settings.max_spp.max(1).ilog2();
         let middle_rung = 1 << (settings.max_spp.max(1).ilog2() / 2);
         let shown = unique([SamplerKind::Independent, *settings.samplers.last().unwrap_or(&SamplerKind::Independent)].into_iter());
         let mut wanted: Vec<Thumbnail> = shown
             .iter()
-            .flat_map(|&sampler| unique([1, middle_rung, last_rung].into_iter()).into_iter().map(move |spp| (sampler, spp)))
+            .flat_map(|&sampler| unique([1, middle_rung, LAST_RUNG].into_iter()).into_iter().map(move |spp| (sampler, spp)))
             .map(|(sampler, spp)| Thumbnail { scene: name.clone(), configuration: Configuration { device: settings.devices[0], sampler, mode: AdaptiveMode::Off }, spp, file: None })
             .collect();
         // The effect variants, built once for every device.

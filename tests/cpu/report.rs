@@ -200,3 +200,31 @@ fn the_furnace_is_measured_against_its_exact_answer() {
     assert!((slope + 0.5).abs() <= bound && bound < 0.2, "slope {slope} +- {bound}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn a_budget_ends_the_ladder_and_its_last_render_is_still_shown() {
+    // A budget every render exceeds: each ladder stops after its first rung, which is then its
+    // last, so the thumbnails and the calibration plot show that render.
+    let dir = std::env::temp_dir().join(format!("strata-report-budget-{}", std::process::id()));
+    let settings = ReportSettings {
+        scenes: vec![],
+        output: dir.clone(),
+        width: 16,
+        height: 16,
+        max_spp: 64,
+        budget: Some(std::time::Duration::from_nanos(1)),
+        devices: vec![Device::Cpu],
+        samplers: vec![SamplerKind::Independent],
+        modes: vec![],
+        reference_spp: 256,
+        effect_spp: 0,
+    };
+    run(&settings, None).unwrap();
+    let csv = std::fs::read_to_string(dir.join("results.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 2, "one rung only:\n{csv}");
+    let readme = std::fs::read_to_string(dir.join("README.md")).unwrap();
+    for file in ["cornell-box-cpu-independent-1spp.png", "cornell-box-cpu-independent-calibration.png"] {
+        assert!(dir.join(file).exists() && readme.contains(file), "{file} in {readme}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
