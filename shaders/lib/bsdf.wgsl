@@ -106,6 +106,11 @@ fn coat_fresnel(m: Bsdf, cos: f32) -> f32 {
     if m.eta > 0.0 {
         return m.specular * fresnel_dielectric(cos, m.eta);
     }
+    return schlick_fresnel(m, cos);
+}
+
+// Schlick's approximation of the coat's reflectance from f0, times KHR_materials_specular's factor.
+fn schlick_fresnel(m: Bsdf, cos: f32) -> f32 {
     return m.specular * (m.f0 + (1.0 - m.f0) * schlick_weight(cos));
 }
 
@@ -114,7 +119,7 @@ fn coat_fresnel(m: Bsdf, cos: f32) -> f32 {
 // the surface gets smooth (by alpha): a smooth solid does reflect everything past the critical
 // angle, while a rough one's microfacets still transmit there.
 fn lobe_fresnel(m: Bsdf, n_o: f32) -> f32 {
-    let schlick = m.specular * (m.f0 + (1.0 - m.f0) * schlick_weight(n_o));
+    let schlick = schlick_fresnel(m, n_o);
     if m.eta > 0.0 {
         let alpha = ggx_alpha(m.roughness);
         return (1.0 - alpha) * min(coat_fresnel(m, n_o), 1.0 - 1e-3) + alpha * schlick;

@@ -140,6 +140,11 @@ fn load_triangle_shading(triangle: u32) -> TriangleShading {
                            bitcast<vec2f>(e.xy), e.z);
 }
 
+// `load_triangle_shading(triangle).colors` alone.
+fn load_triangle_colors(triangle: u32) -> u32 {
+    return textureLoad(triangle_shading, texel_coordinate(5u * triangle + 4u), 0).z;
+}
+
 // A per-corner attribute (tangents, colours) starting at shading texel `first`, interpolated at
 // barycentrics (b1, b2).
 fn interpolate_corners(first: u32, b1: f32, b2: f32) -> vec4f {

@@ -98,7 +98,12 @@ pub fn fresnel_dielectric(cos_i: f32, eta: f32) -> f32 {
 /// solid dielectric the exact Fresnel of its interface, which reflects everything past the
 /// critical angle inside it (Schlick's, symmetric in the two sides, cannot).
 pub fn coat_fresnel(m: &Bsdf, cos: f32) -> f32 {
-    if m.eta > 0.0 { m.specular * fresnel_dielectric(cos, m.eta) } else { m.specular * (m.f0 + (1.0 - m.f0) * schlick_weight(cos)) }
+    if m.eta > 0.0 { m.specular * fresnel_dielectric(cos, m.eta) } else { schlick_fresnel(m, cos) }
+}
+
+/// Schlick's approximation of the coat's reflectance from f0, times KHR_materials_specular's factor.
+pub fn schlick_fresnel(m: &Bsdf, cos: f32) -> f32 {
+    m.specular * (m.f0 + (1.0 - m.f0) * schlick_weight(cos))
 }
 
 /// The coat's reflectance at n.wo as the lobe choice estimates it: Schlick's, which stays below 1,
@@ -106,7 +111,7 @@ pub fn coat_fresnel(m: &Bsdf, cos: f32) -> f32 {
 /// the surface gets smooth (by alpha): a smooth solid does reflect everything past the critical
 /// angle, while a rough one's microfacets still transmit there.
 pub fn lobe_fresnel(m: &Bsdf, n_o: f32) -> f32 {
-    let schlick = m.specular * (m.f0 + (1.0 - m.f0) * schlick_weight(n_o));
+    let schlick = schlick_fresnel(m, n_o);
     if m.eta > 0.0 {
         let alpha = ggx_alpha(m.roughness);
         return (1.0 - alpha) * coat_fresnel(m, n_o).min(1.0 - 1e-3) + alpha * schlick;
