@@ -129,7 +129,7 @@ pub fn uv_sphere(centre: Vec3, radius: f32, triangles: usize, material: u32) -> 
                         uvs: [Vec2::ZERO; 3],
                         material,
                         motion: Vec::new(),
-                        tangents: None, colors: None,
+                        tangents: None, colors: None, second_uvs: None,
                     });
                 }
             }
@@ -245,6 +245,7 @@ pub fn with_checker_texture(scene: &crate::scene::Scene, size: u32) -> crate::sc
         wrap_s: crate::scene::Wrap::Repeat,
         wrap_t: crate::scene::Wrap::Repeat,
         transform: crate::scene::IDENTITY_TRANSFORM,
+        uv_set: 0,
     });
     for m in out.materials.iter_mut().filter(|m| m.emission == Vec3::ZERO) {
         m.base_color_texture = Some(texture);
@@ -305,7 +306,7 @@ pub fn split_triangle(t: &crate::scene::Triangle) -> [crate::scene::Triangle; 4]
         uvs: v.map(|x| x.2),
         material: t.material,
         motion: Vec::new(),
-        tangents: None, colors: None,
+        tangents: None, colors: None, second_uvs: None,
     };
     let (m01, m12, m20) = (mid(0, 1), mid(1, 2), mid(2, 0));
     [make([corner(0), m01, m20]), make([m01, corner(1), m12]), make([m20, m12, corner(2)]), make([m01, m12, m20])]

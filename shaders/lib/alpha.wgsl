@@ -25,9 +25,8 @@ fn stops_at(triangle: u32, b1: f32, b2: f32, origin: vec3f, inverse_direction: v
     let material = load_material(flag - 1u);
     var alpha = material.alpha;
     if material.base_color_texture != NO_TEXTURE {
-        let attributes = load_triangle_shading(triangle);
-        let uv = (1.0 - b1 - b2) * attributes.uv0 + b1 * attributes.uv1 + b2 * attributes.uv2;
-        alpha *= sample_texture(material.base_color_texture, uv).w;
+        let uvs = texture_uvs(material.base_color_texture, load_triangle_shading(triangle));
+        alpha *= sample_texture(material.base_color_texture, interpolate_uvs(uvs, b1, b2)).w;
     }
     // One texel of the shading record, not all five: this runs at every candidate hit.
     let colors = load_triangle_colors(triangle);

@@ -95,9 +95,8 @@ fn sample_light(p: vec3f, u_choice: f32, u_position: vec2f, time: f32) -> LightS
         }
         s.radiance = light.intensity;
         if TEXTURES && light.emissive_texture != NO_TEXTURE {
-            let attributes = load_triangle_shading(light.triangle);
-            let uv = b.x * attributes.uv0 + b.y * attributes.uv1 + b.z * attributes.uv2;
-            s.radiance *= sample_texture(light.emissive_texture, uv).xyz;
+            let uvs = texture_uvs(light.emissive_texture, load_triangle_shading(light.triangle));
+            s.radiance *= sample_texture(light.emissive_texture, interpolate_uvs(uvs, b.y, b.z)).xyz;
         }
         s.pdf = p_select * area_to_solid_angle_pdf(1.0 / area, distance_squared, cos_light);
         s.wi = wi;

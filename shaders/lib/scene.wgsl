@@ -44,6 +44,8 @@ struct TriangleShading {
     uv2: vec2f,
     // Where its three vertex colours (linear RGBA) start there, 0 if none.
     colors: u32,
+    // Where its second set of texture coordinates (TEXCOORD_1, in xy) starts there, 0 if none.
+    second_uvs: u32,
 }
 
 struct Material {
@@ -93,6 +95,8 @@ struct TextureInfo {
     // Mip levels stored from `offset` on, level 0 first, each half the size of the one before.
     levels: u32,
     transform_v: vec3f,
+    // The triangle's coordinate set it reads: 0 (TEXCOORD_0) or 1 (TEXCOORD_1).
+    uv_set: u32,
 }
 
 const NO_LIGHT: u32 = 0xffffffffu;
@@ -137,7 +141,7 @@ fn load_triangle_shading(triangle: u32) -> TriangleShading {
     let d = bitcast<vec4f>(textureLoad(triangle_shading, texel_coordinate(base + 3u), 0));
     let e = textureLoad(triangle_shading, texel_coordinate(base + 4u), 0);
     return TriangleShading(bitcast<vec3f>(a.xyz), a.w, bitcast<vec3f>(b.xyz), b.w, bitcast<vec3f>(c.xyz), c.w, d.xy, d.zw,
-                           bitcast<vec2f>(e.xy), e.z);
+                           bitcast<vec2f>(e.xy), e.z, e.w);
 }
 
 // `load_triangle_shading(triangle).colors` alone.
@@ -148,9 +152,33 @@ fn load_triangle_colors(triangle: u32) -> u32 {
 // A per-corner attribute (tangents, colours) starting at shading texel `first`, interpolated at
 // barycentrics (b1, b2).
 fn interpolate_corners(first: u32, b1: f32, b2: f32) -> vec4f {
-    return (1.0 - b1 - b2) * bitcast<vec4f>(textureLoad(triangle_shading, texel_coordinate(first), 0))
-        + b1 * bitcast<vec4f>(textureLoad(triangle_shading, texel_coordinate(first + 1u), 0))
-        + b2 * bitcast<vec4f>(textureLoad(triangle_shading, texel_coordinate(first + 2u), 0));
+    return (1.0 - b1 - b2) * load_corner(first) + b1 * load_corner(first + 1u) + b2 * load_corner(first + 2u);
+}
+
+fn load_corner(texel: u32) -> vec4f {
+    return bitcast<vec4f>(textureLoad(triangle_shading, texel_coordinate(texel), 0));
+}
+
+// A triangle's texture coordinates at its corners in the set `texture` reads: TEXCOORD_0 from
+// its shading record, TEXCOORD_1 from its corner attributes (zero where it has none).
+struct TriangleUvs {
+    c0: vec2f,
+    c1: vec2f,
+    c2: vec2f,
+}
+
+fn texture_uvs(texture: u32, a: TriangleShading) -> TriangleUvs {
+    if textures[texture].uv_set == 0u {
+        return TriangleUvs(a.uv0, a.uv1, a.uv2);
+    }
+    if a.second_uvs == 0u {
+        return TriangleUvs(vec2f(0.0), vec2f(0.0), vec2f(0.0));
+    }
+    return TriangleUvs(load_corner(a.second_uvs).xy, load_corner(a.second_uvs + 1u).xy, load_corner(a.second_uvs + 2u).xy);
+}
+
+fn interpolate_uvs(uvs: TriangleUvs, b1: f32, b2: f32) -> vec2f {
+    return (1.0 - b1 - b2) * uvs.c0 + b1 * uvs.c1 + b2 * uvs.c2;
 }
 
 fn load_material(material: u32) -> Material {

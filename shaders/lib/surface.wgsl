@@ -32,11 +32,11 @@ struct Surface {
 // space, for triangles the file gives no tangents for. The frame is the triangle's own, from how
 // its texture coordinates run across it (the tangent along +u), made orthonormal about the
 // interpolated normal n. Where the coordinates are degenerate, n is kept.
-fn apply_normal_map(n: vec3f, p: TriangleCorners, uv0: vec2f, uv1: vec2f, uv2: vec2f, local: vec3f) -> vec3f {
+fn apply_normal_map(n: vec3f, p: TriangleCorners, uvs: TriangleUvs, local: vec3f) -> vec3f {
     let dp1 = p.v1 - p.v0;
     let dp2 = p.v2 - p.v0;
-    let duv1 = uv1 - uv0;
-    let duv2 = uv2 - uv0;
+    let duv1 = uvs.c1 - uvs.c0;
+    let duv2 = uvs.c2 - uvs.c0;
     let r = duv1.x * duv2.y - duv1.y * duv2.x;
     let tangent = dp1 * duv2.y - dp2 * duv1.y;
     let bitangent = dp2 * duv1.x - dp1 * duv2.x;
@@ -70,19 +70,26 @@ fn apply_normal_map_with_tangent(n: vec3f, tangent: vec4f, local: vec3f) -> vec3
     return mapped;
 }
 
-// How wide, in texture coordinates, the footprint of a sample is at p on a triangle of normal n
-// and twice the area `double_area`: a cone of `spread` from the camera, as pbrt-v4 approximates
-// the footprint of every ray by the camera's (Camera::Approximate_dp_dxy), stretched by the
-// incidence and scaled by the triangle's texture-to-world density (Akenine-Moeller et al. 2019).
-fn texture_footprint(p: vec3f, n: vec3f, direction: vec3f, double_area: f32, a: TriangleShading, spread: f32) -> f32 {
-    if spread == 0.0 {
-        return 0.0;
+// How wide the footprint of a sample is at p on a triangle of normal n: a cone of `spread` from
+// the camera, as pbrt-v4 approximates the footprint of every ray by the camera's
+// (Camera::Approximate_dp_dxy), stretched by the incidence.
+fn footprint_width(p: vec3f, n: vec3f, direction: vec3f, spread: f32) -> f32 {
+    return spread * length(p - scene.camera_position) / max(abs(dot(n, direction)), 1e-6);
+}
+
+// A texture's value at barycentrics (b1, b2) of a triangle of twice the area `double_area`, in the
+// coordinates of the set it reads: trilinear over a footprint `width` wide (0: its finest
+// level), which the triangle's texture-to-world density scales into those coordinates
+// (Akenine-Moeller et al. 2019).
+fn surface_texture(texture: u32, a: TriangleShading, b1: f32, b2: f32, width: f32, double_area: f32) -> vec4f {
+    let uvs = texture_uvs(texture, a);
+    var footprint = 0.0;
+    if width > 0.0 {
+        let e1 = uvs.c1 - uvs.c0;
+        let e2 = uvs.c2 - uvs.c0;
+        footprint = width * sqrt(abs(e1.x * e2.y - e1.y * e2.x) / double_area);
     }
-    let e1 = a.uv1 - a.uv0;
-    let e2 = a.uv2 - a.uv0;
-    let uv_double_area = abs(e1.x * e2.y - e1.y * e2.x);
-    let width = spread * length(p - scene.camera_position) / max(abs(dot(n, direction)), 1e-6);
-    return width * sqrt(uv_double_area / double_area);
+    return sample_texture_footprint(texture, interpolate_uvs(uvs, b1, b2), footprint);
 }
 
 // The position is interpolated from the vertices rather than origin + t * direction: it lies on
@@ -118,32 +125,34 @@ fn surface_at(triangle: u32, b1: f32, b2: f32, direction: vec3f, time: f32, foot
     }
     var emission = material.emission;
     if TEXTURES {
-        let uv = b0 * attributes.uv0 + b1 * attributes.uv1 + b2 * attributes.uv2;
-        let uv_footprint = texture_footprint(s.position, n, direction, length(c), attributes, footprint_spread);
+        // Colour and factors are filtered over the footprint; normals, which must not be averaged,
+        // and emission, which light sampling reads where no footprint reaches, are not.
+        let width = footprint_width(s.position, n, direction, footprint_spread);
+        let double_area = length(c);
         if material.base_color_texture != NO_TEXTURE {
-            s.bsdf.base_color *= sample_texture_footprint(material.base_color_texture, uv, uv_footprint).xyz;
+            s.bsdf.base_color *= surface_texture(material.base_color_texture, attributes, b1, b2, width, double_area).xyz;
         }
         if material.metallic_roughness_texture != NO_TEXTURE {
-            let t = sample_texture_footprint(material.metallic_roughness_texture, uv, uv_footprint);
+            let t = surface_texture(material.metallic_roughness_texture, attributes, b1, b2, width, double_area);
             s.bsdf.metallic *= t.z;
             s.bsdf.roughness *= t.y;
         }
         if material.normal_texture != NO_TEXTURE {
-            let t = sample_texture(material.normal_texture, uv).xyz * 2.0 - vec3f(1.0);
+            let t = surface_texture(material.normal_texture, attributes, b1, b2, 0.0, double_area).xyz * 2.0 - vec3f(1.0);
             let local = vec3f(t.xy * material.normal_scale, t.z);
             if attributes.tangents != 0u {
                 let tangent = interpolate_corners(attributes.tangents, b1, b2);
                 interpolated = apply_normal_map_with_tangent(interpolated, tangent, local);
             } else {
-                interpolated = apply_normal_map(interpolated, TriangleCorners(p0, p1, p2), attributes.uv0, attributes.uv1,
-                                                attributes.uv2, local);
+                let uvs = texture_uvs(material.normal_texture, attributes);
+                interpolated = apply_normal_map(interpolated, TriangleCorners(p0, p1, p2), uvs, local);
             }
         }
         if material.emissive_texture != NO_TEXTURE {
-            emission *= sample_texture(material.emissive_texture, uv).xyz;
+            emission *= surface_texture(material.emissive_texture, attributes, b1, b2, 0.0, double_area).xyz;
         }
         if material.transmission_texture != NO_TEXTURE {
-            s.bsdf.transmission *= sample_texture_footprint(material.transmission_texture, uv, uv_footprint).x;
+            s.bsdf.transmission *= surface_texture(material.transmission_texture, attributes, b1, b2, width, double_area).x;
         }
     }
     var ns = side * interpolated;

@@ -1,11 +1,11 @@
 //! Twin of `shaders/lib/alpha.wgsl`: glTF's alpha modes in the traversal.
 
 use super::rng::{pcg4d, u32_to_unit_float};
-use super::surface::interpolate_corners;
+use super::surface::{interpolate_corners, interpolate_uvs, texture_uvs};
 use super::texture::sample_texture;
 use crate::gpu::layouts::{ALPHA_MASK, NO_TEXTURE};
 use crate::render::scene_data::SceneData;
-use glam::{Vec2, Vec3};
+use glam::Vec3;
 
 /// Whether a ray from `origin` (its inverse direction given) that meets the triangle at
 /// barycentrics (b1, b2) stops there.
@@ -18,8 +18,8 @@ pub fn stops_at(scene: &SceneData, triangle: u32, b1: f32, b2: f32, origin: Vec3
     let mut alpha = material.alpha;
     let a = &scene.triangle_shading[triangle as usize];
     if material.base_color_texture != NO_TEXTURE {
-        let uv = (1.0 - b1 - b2) * Vec2::from(a.uv0) + b1 * Vec2::from(a.uv1) + b2 * Vec2::from(a.uv2);
-        alpha *= sample_texture(scene, material.base_color_texture, uv).w;
+        let uvs = texture_uvs(scene, material.base_color_texture, a);
+        alpha *= sample_texture(scene, material.base_color_texture, interpolate_uvs(uvs, b1, b2)).w;
     }
     if a.colors != 0 {
         alpha *= interpolate_corners(scene, a.colors, b1, b2).w;

@@ -8,8 +8,9 @@ use super::environment::{environment_pdf, sample_environment};
 use crate::gpu::layouts::{LIGHT_DIRECTIONAL, LIGHT_ENVIRONMENT, LIGHT_SELECTION_UNIFORM, LIGHT_SPOT, LIGHT_TRIANGLE, Light};
 use crate::render::scene_data::SceneData;
 use super::texture::sample_texture;
+use super::surface::{interpolate_uvs, texture_uvs};
 use crate::gpu::layouts::NO_TEXTURE;
-use glam::{Vec2, Vec3};
+use glam::Vec3;
 
 /// `shaders/lib/light.wgsl`'s LIGHT_DISTRIBUTION: the light CDF is the first table.
 pub const LIGHT_DISTRIBUTION: u32 = 0;
@@ -74,9 +75,8 @@ pub fn sample_light(scene: &SceneData, p: Vec3, u_choice: f32, u_position: [f32;
         }
         s.radiance = Vec3::from(light.intensity);
         if light.emissive_texture != NO_TEXTURE {
-            let attributes = &scene.triangle_shading[light.triangle as usize];
-            let uv = b.x * Vec2::from(attributes.uv0) + b.y * Vec2::from(attributes.uv1) + b.z * Vec2::from(attributes.uv2);
-            s.radiance *= sample_texture(scene, light.emissive_texture, uv).truncate();
+            let uvs = texture_uvs(scene, light.emissive_texture, &scene.triangle_shading[light.triangle as usize]);
+            s.radiance *= sample_texture(scene, light.emissive_texture, interpolate_uvs(uvs, b.y, b.z)).truncate();
         }
         s.pdf = p_select * area_to_solid_angle_pdf(1.0 / area, distance_squared, cos_light);
         s.wi = wi;

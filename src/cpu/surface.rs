@@ -3,8 +3,8 @@
 use super::bsdf::Bsdf;
 use super::motion::{triangle_normals, triangle_positions};
 use super::intersect::interpolation_error;
-use super::texture::{sample_texture, sample_texture_footprint};
-use crate::gpu::layouts::NO_TEXTURE;
+use super::texture::sample_texture_footprint;
+use crate::gpu::layouts::{NO_TEXTURE, TriangleShading};
 use crate::render::scene_data::SceneData;
 use glam::{Vec2, Vec3, Vec4};
 
@@ -67,19 +67,40 @@ pub fn apply_normal_map_with_tangent(n: Vec3, tangent: glam::Vec4, local: Vec3) 
 /// A per-corner attribute (tangents, colours) starting at shading texel `first`, interpolated
 /// at barycentrics (b1, b2).
 pub fn interpolate_corners(scene: &SceneData, first: u32, b1: f32, b2: f32) -> Vec4 {
-    let first = first as usize - 5 * scene.triangle_shading.len();
-    let corner = |k: usize| Vec4::from(scene.corner_attributes[first + k]);
-    (1.0 - b1 - b2) * corner(0) + b1 * corner(1) + b2 * corner(2)
+    (1.0 - b1 - b2) * load_corner(scene, first) + b1 * load_corner(scene, first + 1) + b2 * load_corner(scene, first + 2)
 }
 
-pub fn texture_footprint(scene: &SceneData, p: Vec3, n: Vec3, direction: Vec3, double_area: f32, uvs: [Vec2; 3], spread: f32) -> f32 {
-    if spread == 0.0 {
-        return 0.0;
+fn load_corner(scene: &SceneData, texel: u32) -> Vec4 {
+    Vec4::from(scene.corner_attributes[texel as usize - 5 * scene.triangle_shading.len()])
+}
+
+/// A triangle's texture coordinates at its corners in the set `texture` reads.
+pub fn texture_uvs(scene: &SceneData, texture: u32, a: &TriangleShading) -> [Vec2; 3] {
+    if scene.textures[texture as usize].uv_set == 0 {
+        return [a.uv0, a.uv1, a.uv2].map(Vec2::from);
     }
-    let (e1, e2) = (uvs[1] - uvs[0], uvs[2] - uvs[0]);
-    let uv_double_area = (e1.x * e2.y - e1.y * e2.x).abs();
-    let width = spread * (p - Vec3::from(scene.params.camera_position)).length() / n.dot(direction).abs().max(1e-6);
-    width * (uv_double_area / double_area).sqrt()
+    if a.second_uvs == 0 {
+        return [Vec2::ZERO; 3];
+    }
+    [0, 1, 2].map(|k| load_corner(scene, a.second_uvs + k).truncate().truncate())
+}
+
+pub fn interpolate_uvs(uvs: [Vec2; 3], b1: f32, b2: f32) -> Vec2 {
+    (1.0 - b1 - b2) * uvs[0] + b1 * uvs[1] + b2 * uvs[2]
+}
+
+pub fn footprint_width(scene: &SceneData, p: Vec3, n: Vec3, direction: Vec3, spread: f32) -> f32 {
+    spread * (p - Vec3::from(scene.params.camera_position)).length() / n.dot(direction).abs().max(1e-6)
+}
+
+pub fn surface_texture(scene: &SceneData, texture: u32, a: &TriangleShading, b1: f32, b2: f32, width: f32, double_area: f32) -> Vec4 {
+    let uvs = texture_uvs(scene, texture, a);
+    let mut footprint = 0.0;
+    if width > 0.0 {
+        let (e1, e2) = (uvs[1] - uvs[0], uvs[2] - uvs[0]);
+        footprint = width * ((e1.x * e2.y - e1.y * e2.x).abs() / double_area).sqrt();
+    }
+    sample_texture_footprint(scene, texture, interpolate_uvs(uvs, b1, b2), footprint)
 }
 
 pub fn surface_at(scene: &SceneData, triangle: u32, b1: f32, b2: f32, direction: Vec3, time: f32, footprint_spread: f32) -> Surface {
@@ -122,31 +143,31 @@ pub fn surface_at(scene: &SceneData, triangle: u32, b1: f32, b2: f32, direction:
         bsdf.base_color *= interpolate_corners(scene, attributes.colors, b1, b2).truncate();
     }
     let mut emission = Vec3::from(material.emission);
-    let (uv0, uv1, uv2) = (Vec2::from(attributes.uv0), Vec2::from(attributes.uv1), Vec2::from(attributes.uv2));
-    let uv = b0 * uv0 + b1 * uv1 + b2 * uv2;
-    let uv_footprint = texture_footprint(scene, position, n, direction, c.length(), [uv0, uv1, uv2], footprint_spread);
+    let width = footprint_width(scene, position, n, direction, footprint_spread);
+    let double_area = c.length();
+    let texture = |t: u32, width: f32| surface_texture(scene, t, attributes, b1, b2, width, double_area);
     if material.base_color_texture != NO_TEXTURE {
-        bsdf.base_color *= sample_texture_footprint(scene, material.base_color_texture, uv, uv_footprint).truncate();
+        bsdf.base_color *= texture(material.base_color_texture, width).truncate();
     }
     if material.metallic_roughness_texture != NO_TEXTURE {
-        let t = sample_texture_footprint(scene, material.metallic_roughness_texture, uv, uv_footprint);
+        let t = texture(material.metallic_roughness_texture, width);
         bsdf.metallic *= t.z;
         bsdf.roughness *= t.y;
     }
     if material.normal_texture != NO_TEXTURE {
-        let t = sample_texture(scene, material.normal_texture, uv).truncate() * 2.0 - Vec3::ONE;
+        let t = texture(material.normal_texture, 0.0).truncate() * 2.0 - Vec3::ONE;
         let local = Vec3::new(t.x * material.normal_scale, t.y * material.normal_scale, t.z);
         interpolated = if attributes.tangents != 0 {
             apply_normal_map_with_tangent(interpolated, interpolate_corners(scene, attributes.tangents, b1, b2), local)
         } else {
-            apply_normal_map(interpolated, [p0, p1, p2], [uv0, uv1, uv2], local)
+            apply_normal_map(interpolated, [p0, p1, p2], texture_uvs(scene, material.normal_texture, attributes), local)
         };
     }
     if material.emissive_texture != NO_TEXTURE {
-        emission *= sample_texture(scene, material.emissive_texture, uv).truncate();
+        emission *= texture(material.emissive_texture, 0.0).truncate();
     }
     if material.transmission_texture != NO_TEXTURE {
-        bsdf.transmission *= sample_texture_footprint(scene, material.transmission_texture, uv, uv_footprint).x;
+        bsdf.transmission *= texture(material.transmission_texture, width).x;
     }
     let mut shading_normal = side * interpolated;
     #[allow(clippy::neg_cmp_op_on_partial_ord)] // a NaN normal must take this branch too

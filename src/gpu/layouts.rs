@@ -35,7 +35,8 @@ pub struct TriangleShading {
     pub uv2: [f32; 2],
     /// Where its three vertex colours start there, 0 where the file gives none.
     pub colors: u32,
-    pub pad1: u32,
+    /// Where its second set of texture coordinates (TEXCOORD_1, in xy) starts there, 0 if none.
+    pub second_uvs: u32,
 }
 
 pub const NO_LIGHT: u32 = u32::MAX;
@@ -114,7 +115,8 @@ pub struct TextureInfo {
     /// Mip levels stored from `offset` on, level 0 first (`render::scene_data::mip_chain`).
     pub levels: u32,
     pub transform_v: [f32; 3],
-    pub pad1: u32,
+    /// The triangle's coordinate set it reads (`scene::Texture::uv_set`).
+    pub uv_set: u32,
 }
 
 pub const WRAP_REPEAT: u32 = 0;

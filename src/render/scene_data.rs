@@ -205,7 +205,7 @@ impl SceneData {
                 uv2: t.uvs[2].to_array(),
                 tangents: t.tangents.map_or(0, |tangents| corners_at(&mut corner_attributes, tangents)),
                 colors: t.colors.map_or(0, |colors| corners_at(&mut corner_attributes, colors)),
-                ..Default::default()
+                second_uvs: t.second_uvs.map_or(0, |uvs| corners_at(&mut corner_attributes, uvs.map(|uv| uv.extend(0.0).extend(0.0)))),
             });
         }
         triangle_vertices.extend(motion_keys);
@@ -247,7 +247,7 @@ impl SceneData {
                 transform_u: t.transform[0],
                 levels: chain.len() as u32,
                 transform_v: t.transform[1],
-                ..Default::default()
+                uv_set: t.uv_set,
             });
             texels.extend(chain.into_iter().flatten());
         }

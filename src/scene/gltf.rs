@@ -979,8 +979,8 @@ struct PreparedPrimitive {
     positions: Vec<Vec3>,
     /// The file's normals; entries may be degenerate (zero, NaN), replaced per triangle.
     normals: Option<Vec<Vec3>>,
-    /// The texture coordinate set the material's base colour texture reads.
-    uvs: Option<Vec<Vec2>>,
+    /// TEXCOORD_0 and TEXCOORD_1, where the material's textures read them.
+    uvs: [Option<Vec<Vec2>>; 2],
     /// The file's TANGENT attribute (xyz, and w the bitangent's sign).
     tangents: Option<Vec<glam::Vec4>>,
     /// The file's COLOR_0 (linear RGBA; alpha 1 where it has three components).
@@ -997,10 +997,12 @@ struct Builder<'a> {
     base: &'a Path,
     materials: Vec<Material>,
     /// glTF material index (`None`: the default material) -> (Scene material, UV set it reads).
-    material_ids: HashMap<Option<usize>, (u32, Option<u32>)>,
+    /// glTF material -> (Scene material, the coordinate sets its textures read as bits 1 << set).
+    material_ids: HashMap<Option<usize>, (u32, u32)>,
     textures: Vec<Texture>,
-    /// (glTF texture index, whether it holds sRGB colour, its transform's bits) -> Scene texture.
-    texture_ids: HashMap<(usize, bool, [u32; 6]), u32>,
+    /// (glTF texture index, whether it holds sRGB colour, its transform's bits, its coordinate
+    /// set) -> Scene texture.
+    texture_ids: HashMap<(usize, bool, [u32; 6], u32), u32>,
     meshes: HashMap<usize, Vec<PreparedPrimitive>>,
     triangles: Vec<Triangle>,
     degenerate_triangles: usize,
@@ -1009,21 +1011,30 @@ struct Builder<'a> {
 }
 
 impl Builder<'_> {
-    fn material(&mut self, material: gltf::Material) -> Result<(u32, Option<u32>)> {
+    /// The material's id and the coordinate sets its textures read (bits 1 << set).
+    fn material(&mut self, material: gltf::Material) -> Result<(u32, u32)> {
         if let Some(&ids) = self.material_ids.get(&material.index()) {
             return Ok(ids);
         }
-        let (converted, uv_set) = match material.index() {
-            None => (Material::gltf_default(), None),
+        let converted = match material.index() {
+            None => Material::gltf_default(),
             Some(index) => self.convert_material(&material, index)?,
         };
+        let textures = [
+            converted.base_color_texture,
+            converted.metallic_roughness_texture,
+            converted.normal_texture,
+            converted.emissive_texture,
+            converted.transmission_texture,
+        ];
+        let uv_sets = textures.iter().flatten().fold(0, |sets, &t| sets | 1 << self.textures[t as usize].uv_set);
         let id = self.materials.len() as u32;
         self.materials.push(converted);
-        self.material_ids.insert(material.index(), (id, uv_set));
-        Ok((id, uv_set))
+        self.material_ids.insert(material.index(), (id, uv_sets));
+        Ok((id, uv_sets))
     }
 
-    fn convert_material(&mut self, material: &gltf::Material, index: usize) -> Result<(Material, Option<u32>)> {
+    fn convert_material(&mut self, material: &gltf::Material, index: usize) -> Result<Material> {
         let label = match material.name() {
             Some(name) => format!("material {index} {name:?}"),
             None => format!("material {index}"),
@@ -1067,16 +1078,16 @@ impl Builder<'_> {
         if !(ior.is_finite() && ior >= 1.0) {
             return Err(format!("{label}: KHR_materials_ior ior {ior} must be 1 or more"));
         }
-        let (transmission, (transmission_texture, transmission_uv_set)) = match material.transmission() {
+        let (transmission, transmission_texture) = match material.transmission() {
             Some(t) => (
                 unit("KHR_materials_transmission transmissionFactor", t.transmission_factor())?,
                 // The share transmitted in R, linear.
                 match t.transmission_texture() {
-                    Some(info) => self.texture_reference(&info, false, &label)?,
-                    None => (None, None),
+                    Some(info) => Some(self.texture_reference(&info, false, &label)?),
+                    None => None,
                 },
             ),
-            None => (0.0, (None, None)),
+            None => (0.0, None),
         };
         // KHR_materials_volume: a thickness makes the surface the boundary of a solid, which
         // refracts and absorbs along the path inside (Beer-Lambert: the attenuation colour is
@@ -1105,16 +1116,16 @@ impl Builder<'_> {
             Some(s) => unit("KHR_materials_specular specularFactor", s.specular_factor())?,
             None => 1.0,
         };
-        let (base_color_texture, base_uv_set) = match pbr.base_color_texture() {
-            Some(info) => self.texture_reference(&info, true, &label)?,
-            None => (None, None),
+        let base_color_texture = match pbr.base_color_texture() {
+            Some(info) => Some(self.texture_reference(&info, true, &label)?),
+            None => None,
         };
         // Metalness in B, roughness in G, linear.
-        let (metallic_roughness_texture, metal_uv_set) = match pbr.metallic_roughness_texture() {
-            Some(info) => self.texture_reference(&info, false, &label)?,
-            None => (None, None),
+        let metallic_roughness_texture = match pbr.metallic_roughness_texture() {
+            Some(info) => Some(self.texture_reference(&info, false, &label)?),
+            None => None,
         };
-        let (normal_texture, normal_scale, normal_uv_set) = match material.normal_texture() {
+        let (normal_texture, normal_scale) = match material.normal_texture() {
             Some(info) if info.scale().is_finite() => {
                 // The gltf crate has no accessor for a normal texture's KHR_texture_transform:
                 // read it from the JSON.
@@ -1128,29 +1139,17 @@ impl Builder<'_> {
                         (uv_transform(t.offset.0, t.rotation.0, t.scale.0, &label)?, t.tex_coord.unwrap_or(info.tex_coord()))
                     }
                 };
-                (Some(self.texture(&info.texture(), false, transform)?), info.scale(), Some(tex_coord))
+                (Some(self.texture(&info.texture(), false, transform, tex_coord, &label)?), info.scale())
             }
             Some(info) => return Err(format!("{label}: normalTexture scale {} is not finite", info.scale())),
-            None => (None, 1.0, None),
+            None => (None, 1.0),
         };
         // An emissive texture matters only where the factor is not black.
-        let (emissive_texture, emissive_uv_set) = match material.emissive_texture() {
-            Some(info) if emission != Vec3::ZERO => self.texture_reference(&info, true, &label)?,
-            _ => (None, None),
+        let emissive_texture = match material.emissive_texture() {
+            Some(info) if emission != Vec3::ZERO => Some(self.texture_reference(&info, true, &label)?),
+            _ => None,
         };
-        // Triangles carry one set of texture coordinates: the first texture's, in this order.
-        let sets = [("baseColorTexture", base_uv_set), ("metallicRoughnessTexture", metal_uv_set), ("normalTexture", normal_uv_set), ("emissiveTexture", emissive_uv_set), ("transmissionTexture", transmission_uv_set)];
-        let used: Vec<(&str, u32)> = sets.iter().filter_map(|&(name, set)| set.map(|s| (name, s))).collect();
-        let uv_set = used.first().map(|&(_, s)| s);
-        for &(name, set) in used.iter().skip(1) {
-            if Some(set) != uv_set {
-                self.warnings.push(format!(
-                    "{label}: {name} reads TEXCOORD_{set}, {} TEXCOORD_{}; it reads TEXCOORD_{} too (one set per triangle)",
-                    used[0].0, used[0].1, used[0].1
-                ));
-            }
-        }
-        let converted = Material {
+        Ok(Material {
             name: material.name().map_or_else(|| format!("material {index}"), str::to_owned),
             base_color: clamped,
             base_color_texture,
@@ -1170,24 +1169,33 @@ impl Builder<'_> {
             alpha_mode,
             alpha,
             double_sided: material.double_sided(),
-        };
-        Ok((converted, uv_set))
+        })
     }
 
     /// A material's texture, with its KHR_texture_transform (offset, rotation and scale as the
     /// extension composes them: scale, then rotate, then offset) and the coordinate set it reads.
-    fn texture_reference(&mut self, info: &gltf::texture::Info, srgb: bool, label: &str) -> Result<(Option<u32>, Option<u32>)> {
+    fn texture_reference(&mut self, info: &gltf::texture::Info, srgb: bool, label: &str) -> Result<u32> {
         let (transform, tex_coord) = match info.texture_transform() {
             None => (IDENTITY_TRANSFORM, info.tex_coord()),
             Some(t) => (uv_transform(t.offset(), t.rotation(), t.scale(), label)?, t.tex_coord().unwrap_or(info.tex_coord())),
         };
-        Ok((Some(self.texture(&info.texture(), srgb, transform)?), Some(tex_coord)))
+        self.texture(&info.texture(), srgb, transform, tex_coord, label)
     }
 
     /// A texture decoded to linear values: from sRGB where it holds colour (base colour), as
     /// stored where it holds data (metallic and roughness).
-    fn texture(&mut self, texture: &gltf::Texture, srgb: bool, transform: [[f32; 3]; 2]) -> Result<u32> {
-        let key = (texture.index(), srgb, bytemuck::cast::<[[f32; 3]; 2], [u32; 6]>(transform));
+    fn texture(&mut self, texture: &gltf::Texture, srgb: bool, transform: [[f32; 3]; 2], tex_coord: u32, label: &str) -> Result<u32> {
+        // Triangles carry two coordinate sets, TEXCOORD_0 and TEXCOORD_1.
+        let uv_set = if tex_coord > 1 {
+            self.warnings.push(format!(
+                "{label}: texture {} reads TEXCOORD_{tex_coord}; Strata reads two sets, and reads TEXCOORD_0 there",
+                texture.index()
+            ));
+            0
+        } else {
+            tex_coord
+        };
+        let key = (texture.index(), srgb, bytemuck::cast::<[[f32; 3]; 2], [u32; 6]>(transform), uv_set);
         if let Some(&id) = self.texture_ids.get(&key) {
             return Ok(id);
         }
@@ -1213,6 +1221,7 @@ impl Builder<'_> {
             wrap_s: convert_wrap(sampler.wrap_s()),
             wrap_t: convert_wrap(sampler.wrap_t()),
             transform,
+            uv_set,
         });
         self.texture_ids.insert(key, id);
         Ok(id)
@@ -1441,7 +1450,7 @@ impl Builder<'_> {
                     self.degenerate_triangles += 1;
                     continue;
                 }
-                let uvs = corners.map(|i| primitive.uvs.as_ref().map_or(Vec2::ZERO, |uv| uv[i as usize]));
+                let [uvs, second_uvs] = primitive.uvs.each_ref().map(|set| set.as_ref().map(|uv| corners.map(|i| uv[i as usize])));
                 // Tangents are vectors of the surface: they transform by the matrix itself; a
                 // mirroring transform flips the bitangent's sign.
                 let tangents = primitive.tangents.as_ref().and_then(|file| {
@@ -1459,7 +1468,8 @@ impl Builder<'_> {
                 self.triangles.push(Triangle {
                     positions,
                     normals,
-                    uvs,
+                    uvs: uvs.unwrap_or_default(),
+                    second_uvs,
                     material: primitive.material,
                     tangents,
                     colors,
@@ -1484,8 +1494,8 @@ impl Builder<'_> {
             if primitive.morph_targets().len() > 0 {
                 self.warnings.push(format!("{label}: morph targets are ignored (the base shape is used)"));
             }
-            let (material, uv_set) = self.material(primitive.material())?;
-            prepared.push(self.prepare_primitive(&primitive, label, mode, material, uv_set)?);
+            let (material, uv_sets) = self.material(primitive.material())?;
+            prepared.push(self.prepare_primitive(&primitive, label, mode, material, uv_sets)?);
         }
         Ok(prepared)
     }
@@ -1496,7 +1506,7 @@ impl Builder<'_> {
         label: String,
         mode: Mode,
         material: u32,
-        uv_set: Option<u32>,
+        uv_sets: u32,
     ) -> Result<PreparedPrimitive> {
         let buffers = self.buffers;
         let reader = primitive.reader(|buffer| buffers.get(buffer.index()).map(|data| data.0.as_slice()));
@@ -1554,36 +1564,30 @@ impl Builder<'_> {
             }
             None => None,
         };
-        let uvs = match uv_set {
-            None => None,
-            Some(set) => match primitive.get(&Semantic::TexCoords(set)) {
-                Some(accessor) => {
-                    let name = what(&format!("TEXCOORD_{set}"));
-                    check_accessor(&accessor, buffers, &name, TEXCOORD_TYPES)?;
-                    check_same_count(&accessor, vertex_count, &name)?;
-                    if accessor.data_type() != DataType::F32 && !accessor.normalized() {
-                        return Err(format!("{name}: integer texture coordinates must be normalized"));
-                    }
-                    let uvs = collect_exact(
-                        reader.read_tex_coords(set).map(|t| t.into_f32()),
-                        vertex_count,
-                        &name,
-                        Vec2::from,
-                    )?;
-                    if uvs.iter().any(|uv| !uv.is_finite()) {
-                        return Err(format!("{name}: texture coordinates are not finite"));
-                    }
-                    Some(uvs)
-                }
-                None => {
-                    self.warnings.push(format!(
-                        "{label}: its material's base colour texture reads TEXCOORD_{set}, which the primitive \
-                         lacks; its texture coordinates are zero"
-                    ));
-                    None
-                }
-            },
+        let mut read_uvs = |set: u32| -> Result<Option<Vec<Vec2>>> {
+            if uv_sets & 1 << set == 0 {
+                return Ok(None);
+            }
+            let name = what(&format!("TEXCOORD_{set}"));
+            let Some(accessor) = primitive.get(&Semantic::TexCoords(set)) else {
+                self.warnings.push(format!(
+                    "{label}: its material's textures read TEXCOORD_{set}, which the primitive lacks; those \
+                     coordinates are zero"
+                ));
+                return Ok(None);
+            };
+            check_accessor(&accessor, buffers, &name, TEXCOORD_TYPES)?;
+            check_same_count(&accessor, vertex_count, &name)?;
+            if accessor.data_type() != DataType::F32 && !accessor.normalized() {
+                return Err(format!("{name}: integer texture coordinates must be normalized"));
+            }
+            let uvs = collect_exact(reader.read_tex_coords(set).map(|t| t.into_f32()), vertex_count, &name, Vec2::from)?;
+            if uvs.iter().any(|uv| !uv.is_finite()) {
+                return Err(format!("{name}: texture coordinates are not finite"));
+            }
+            Ok(Some(uvs))
         };
+        let uvs = [read_uvs(0)?, read_uvs(1)?];
 
         let indices: Vec<u32> = match primitive.indices() {
             Some(accessor) => {

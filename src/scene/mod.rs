@@ -21,8 +21,10 @@ pub struct Triangle {
     pub positions: [Vec3; 3],
     /// Shading normals (unit length); the geometric normal where the file has none.
     pub normals: [Vec3; 3],
-    /// The texture coordinates of the set the material's base colour texture reads (zero if none).
+    /// The texture coordinates TEXCOORD_0 (zero where the file has none or no texture reads them).
     pub uvs: [Vec2; 3],
+    /// TEXCOORD_1, where one of the material's textures reads it.
+    pub second_uvs: Option<[Vec2; 3]>,
     pub material: u32,
     /// The file's tangents (xyz unit, w the bitangent's sign: b = w n x t), for normal maps; from
     /// the texture coordinates where None. Moving triangles keep those of shutter open.
@@ -102,6 +104,9 @@ pub struct Texture {
     /// r1 . (u, v, 1)) before the lookup. Materials reading one image under different
     /// transforms get a texture each.
     pub transform: [[f32; 3]; 2],
+    /// Which of the triangle's coordinate sets it reads: 0 (`Triangle::uvs`) or 1
+    /// (`Triangle::second_uvs`).
+    pub uv_set: u32,
 }
 
 /// The transform of a texture read where its coordinates say.

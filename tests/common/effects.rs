@@ -15,7 +15,7 @@ pub type Renderer<'a> = &'a dyn Fn(&SceneData, &RenderSettings) -> Vec<FilmPixel
 pub fn quad(centre: Vec3, u: Vec3, v: Vec3, material: u32) -> [Triangle; 2] {
     let n = u.cross(v).normalize();
     let p = [centre - u - v, centre + u - v, centre + u + v, centre - u + v];
-    let t = |a: usize, b: usize, c: usize| Triangle { positions: [p[a], p[b], p[c]], normals: [n; 3], uvs: Default::default(), material, motion: Vec::new(), tangents: None, colors: None };
+    let t = |a: usize, b: usize, c: usize| Triangle { positions: [p[a], p[b], p[c]], normals: [n; 3], uvs: Default::default(), material, motion: Vec::new(), tangents: None, colors: None, second_uvs: None };
     [t(0, 1, 2), t(0, 2, 3)]
 }
 
@@ -589,7 +589,7 @@ fn floor_under_the_sky() -> Scene {
     let floor = |p: [f32; 2]| Vec3::new(p[0], 0.0, p[1]);
     let corners = [floor([-20.0, -20.0]), floor([20.0, -20.0]), floor([20.0, 20.0]), floor([-20.0, 20.0])];
     let n = Vec3::Y;
-    let t = |a: usize, b: usize, c: usize| Triangle { positions: [corners[a], corners[b], corners[c]], normals: [n; 3], uvs: Default::default(), material: 0, motion: Vec::new(), tangents: None, colors: None };
+    let t = |a: usize, b: usize, c: usize| Triangle { positions: [corners[a], corners[b], corners[c]], normals: [n; 3], uvs: Default::default(), material: 0, motion: Vec::new(), tangents: None, colors: None, second_uvs: None };
     Scene {
         name: "floor under the sky".into(),
         triangles: vec![t(0, 2, 1), t(0, 3, 2)],
@@ -808,14 +808,14 @@ pub fn check_moving_light_irradiance(render: Renderer) {
 fn textured_quad(centre: Vec3, half: f32, material: u32) -> [Triangle; 2] {
     let p = [centre + Vec3::new(-half, -half, 0.0), centre + Vec3::new(half, -half, 0.0), centre + Vec3::new(half, half, 0.0), centre + Vec3::new(-half, half, 0.0)];
     let uv = [glam::Vec2::new(0.0, 1.0), glam::Vec2::new(1.0, 1.0), glam::Vec2::new(1.0, 0.0), glam::Vec2::new(0.0, 0.0)];
-    let t = |a: usize, b: usize, c: usize| Triangle { positions: [p[a], p[b], p[c]], normals: [Vec3::Z; 3], uvs: [uv[a], uv[b], uv[c]], material, motion: Vec::new(), tangents: None, colors: None };
+    let t = |a: usize, b: usize, c: usize| Triangle { positions: [p[a], p[b], p[c]], normals: [Vec3::Z; 3], uvs: [uv[a], uv[b], uv[c]], material, motion: Vec::new(), tangents: None, colors: None, second_uvs: None };
     [t(0, 1, 2), t(0, 2, 3)]
 }
 
 fn texture(width: u32, height: u32, texels: Vec<[f32; 4]>) -> strata::scene::Texture {
     use strata::scene::Wrap;
     let transform = strata::scene::IDENTITY_TRANSFORM;
-    strata::scene::Texture { name: "test".into(), width, height, texels, wrap_s: Wrap::ClampToEdge, wrap_t: Wrap::ClampToEdge, transform }
+    strata::scene::Texture { name: "test".into(), width, height, texels, wrap_s: Wrap::ClampToEdge, wrap_t: Wrap::ClampToEdge, transform, uv_set: 0 }
 }
 
 /// Normal maps, lit by a directional light of irradiance E = 1 arriving from wi (off the vertical
@@ -939,6 +939,97 @@ pub fn check_emissive_texture(render: Renderer) {
         let (left, right) = (film[row * 4].mean[0], film[row * 4 + 3].mean[0]);
         assert!((left - 0.2).abs() < 1e-5 && (right - 1.0).abs() < 1e-5, "row {row}: {left} and {right}");
     }
+}
+
+/// A second set of texture coordinates (TEXCOORD_1), read wherever a texture is: on each quad
+/// here set 0 runs the other way from set 1 (u -> 1 - u), so a texture that reads set 1 must show
+/// what `check_emissive_texture`, `check_alpha_modes` and `check_normal_map` see with set 0, and
+/// one that reads set 0 its mirror image. Light sampling too: a light whose set 1 lies in the grey
+/// texel of its emissive texture and whose set 0 lies in the black one lights the floor with grey
+/// times the closed form, or not at all.
+pub fn check_texture_coordinate_sets(render: Renderer) {
+    use glam::Vec2;
+    use strata::scene::{AlphaMode, PunctualLight, PunctualLightKind};
+    let mirrored = |quad: [Triangle; 2]| -> Vec<Triangle> {
+        quad.map(|t| Triangle { second_uvs: Some(t.uvs), uvs: t.uvs.map(|uv| Vec2::new(1.0 - uv.x, uv.y)), ..t }).to_vec()
+    };
+    let reading = |scene: &Scene, set: u32| {
+        let mut scene = scene.clone();
+        scene.textures.iter_mut().for_each(|t| t.uv_set = set);
+        scene
+    };
+    let head_on = Camera::look_at("head-on", Vec3::ZERO, Vec3::Z, Vec3::Y, 2.0 * 0.1f32.atan());
+    let columns = |scene: &Scene, max_depth: u32| {
+        let film = render(&SceneData::new(scene, 4, 4), &RenderSettings { width: 4, height: 4, spp: 16, max_depth, ..Default::default() });
+        (0..4).map(|row| (film[row * 4].mean[0], film[row * 4 + 3].mean[0])).collect::<Vec<_>>()
+    };
+    // Emission seen directly: +x (u = 1 in set 1, the dark texel) on the image's left.
+    let emitter = Scene {
+        name: "emitter in set 1".into(),
+        triangles: mirrored(textured_quad(Vec3::new(0.0, 0.0, 10.0), 1.0, 0)),
+        materials: vec![Material { base_color: Vec3::ZERO, emission: Vec3::ONE, emissive_texture: Some(0), double_sided: true, ..Default::default() }],
+        textures: vec![texture(2, 1, vec![[1.0; 4], [0.2, 0.2, 0.2, 1.0]])],
+        lights: vec![],
+        camera: head_on.clone(),
+        environment: Vec3::ZERO,
+    };
+    for (set, expected) in [(1, (0.2, 1.0)), (0, (1.0, 0.2))] {
+        for (row, (left, right)) in columns(&reading(&emitter, set), 0).into_iter().enumerate() {
+            assert!((left - expected.0).abs() < 1e-5 && (right - expected.1).abs() < 1e-5, "emission from set {set}, row {row}: {left} and {right}, expected {expected:?}");
+        }
+    }
+    // The alpha test reads the base colour's set: the clear texel (u = 1 in set 1) shows the
+    // emitter behind on the left.
+    let mut plate = emitter.clone();
+    plate.name = "masked plate in set 1".into();
+    plate.triangles.extend(quad(Vec3::new(0.0, 0.0, 20.0), Vec3::X * 10.0, Vec3::Y * 10.0, 1));
+    plate.materials = vec![
+        Material { base_color: Vec3::ZERO, alpha_mode: AlphaMode::Mask { cutoff: 0.5 }, base_color_texture: Some(0), double_sided: true, ..Default::default() },
+        Material { base_color: Vec3::ZERO, emission: Vec3::ONE, double_sided: true, ..Default::default() },
+    ];
+    plate.textures = vec![texture(2, 1, vec![[1.0; 4], [1.0, 1.0, 1.0, 0.0]])];
+    for (set, expected) in [(1, (1.0, 0.0)), (0, (0.0, 1.0))] {
+        for (row, (left, right)) in columns(&reading(&plate, set), 0).into_iter().enumerate() {
+            assert!((left, right) == expected, "MASK from set {set}, row {row}: {left} and {right}, expected {expected:?}");
+        }
+    }
+    // A normal map's frame (no file tangents) follows its set: the map's +x is +u, world +x in
+    // set 1 and -x in set 0.
+    let wi = Vec3::new(0.48, 0.36, 0.8);
+    let bumped = Scene {
+        name: "normal map in set 1".into(),
+        triangles: mirrored(textured_quad(Vec3::ZERO, 10.0, 0)),
+        materials: vec![Material { base_color: Vec3::splat(0.5), normal_texture: Some(0), ..Default::default() }],
+        textures: vec![texture(1, 1, vec![[0.8, 0.5, 0.9, 1.0]])],
+        lights: vec![PunctualLight { name: "sun".into(), kind: PunctualLightKind::Directional, position: Vec3::ZERO, direction: -wi, intensity: Vec3::ONE }],
+        camera: Camera::look_at("down", Vec3::new(0.0, 0.0, 1.0), Vec3::ZERO, Vec3::Y, 1e-3),
+        environment: Vec3::ZERO,
+    };
+    for (set, x) in [(1, 0.6f32), (0, -0.6)] {
+        let film = render(&SceneData::new(&reading(&bumped, set), 4, 4), &RenderSettings { width: 4, height: 4, spp: 4, max_depth: 1, ..Default::default() });
+        let expected = 0.5 * Vec3::new(x, 0.0, 0.8).dot(wi) as f64 / std::f64::consts::PI;
+        let mean = super::film_mean(&film)[0];
+        assert!((mean - expected).abs() < 1e-5, "normal map from set {set}: {mean}, expected {expected}");
+    }
+    // Light sampling (and BSDF rays that meet the light) read the light's set.
+    let (half, h, grey) = (0.5f32, 0.8f32, 0.3f32);
+    let mut light = textured_quad(Vec3::new(0.0, 0.0, h), half, 1);
+    for t in &mut light {
+        t.positions.swap(1, 2); // face down
+        t.normals = [-Vec3::Z; 3];
+        t.uvs = [Vec2::new(0.9, 0.5); 3]; // the black texel
+        t.second_uvs = Some([Vec2::new(0.1, 0.5); 3]); // the grey one
+    }
+    let emitter = Material { base_color: Vec3::ZERO, emission: Vec3::ONE, emissive_texture: Some(0), ..Default::default() };
+    let lit = Scene { textures: vec![texture(2, 1, vec![[grey, grey, grey, 1.0], [0.0, 0.0, 0.0, 1.0]])], ..floor_under("textured light in set 1", light, emitter) };
+    let settings = RenderSettings { width: 4, height: 4, spp: 4096, max_depth: 1, seed: 4, ..Default::default() };
+    let (mean, error) = film_mean_and_error(&render(&SceneData::new(&reading(&lit, 1), 4, 4), &settings), 0);
+    let (half, h) = (half as f64, h as f64);
+    let expected = grey as f64 * rectangle_irradiance(-half, half, -half, half, h) * 0.5 / std::f64::consts::PI;
+    let z = (mean - expected) / error;
+    assert!(z.abs() < 5.0, "under the light read in set 1: {mean} +- {error}, expected {expected} (z = {z:.2})");
+    let (dark, _) = film_mean_and_error(&render(&SceneData::new(&reading(&lit, 0), 4, 4), &settings), 0);
+    assert_eq!(dark, 0.0, "under the light read in set 0 (its black texel)");
 }
 
 /// Alpha modes. MASK: a black plate whose 2 x 1 texture is opaque on one half and clear on the

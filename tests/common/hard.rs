@@ -61,7 +61,7 @@ pub fn triangle_scene(triangles: &[[Vec3; 3]]) -> Scene {
             .iter()
             .map(|&positions| {
                 let n = (positions[1] - positions[0]).cross(positions[2] - positions[0]).normalize_or(Vec3::Z);
-                Triangle { positions, normals: [n; 3], uvs: Default::default(), material: 0, motion: Vec::new(), tangents: None, colors: None }
+                Triangle { positions, normals: [n; 3], uvs: Default::default(), material: 0, motion: Vec::new(), tangents: None, colors: None, second_uvs: None }
             })
             .collect(),
         materials: vec![Material::default()],

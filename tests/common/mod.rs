@@ -102,7 +102,7 @@ pub fn lit_plane(kind: strata::scene::PunctualLightKind, h: f32, intensity: f32)
         uvs: Default::default(),
         material: 0,
         motion: Vec::new(),
-        tangents: None, colors: None,
+        tangents: None, colors: None, second_uvs: None,
     };
     Scene {
         name: "lit plane".into(),

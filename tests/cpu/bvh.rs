@@ -76,7 +76,7 @@ fn scene_of(triangles: &[[Vec3; 3]]) -> Scene {
         name: "random".into(),
         triangles: triangles
             .iter()
-            .map(|&positions| Triangle { positions, normals: [Vec3::Z; 3], uvs: Default::default(), material: 0, motion: Vec::new(), tangents: None, colors: None })
+            .map(|&positions| Triangle { positions, normals: [Vec3::Z; 3], uvs: Default::default(), material: 0, motion: Vec::new(), tangents: None, colors: None, second_uvs: None })
             .collect(),
         materials: vec![Material::default()],
         textures: vec![],

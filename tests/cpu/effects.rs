@@ -161,6 +161,11 @@ fn an_emissive_texture_shapes_what_a_light_emits() {
 }
 
 #[test]
+fn every_texture_reads_the_coordinate_set_it_names() {
+    check_texture_coordinate_sets(&cpu);
+}
+
+#[test]
 fn alpha_masks_and_blends_let_rays_through_as_gltf_defines() {
     check_alpha_modes(&cpu);
 }

@@ -743,27 +743,44 @@ fn box_textured_decodes_its_srgb_texture() {
 }
 
 #[test]
-fn the_texcoord_set_of_the_base_colour_texture_is_honoured() {
+fn each_texture_reads_the_coordinate_set_it_names() {
     // MultiUVTest has TEXCOORD_0 (accessor 4) and TEXCOORD_1 (accessor 5); its base colour
-    // texture reads set 0. Reading set 1 must give the same UVs as swapping the two accessors.
+    // texture reads set 0, its emissive texture set 1. Triangles carry both.
     let path = sample("MultiUVTest/MultiUVTest.gltf");
     let text = std::fs::read_to_string(&path).unwrap();
-    let uvs = |text: &str| -> Vec<[Vec2; 3]> {
-        load_slice(text.as_bytes(), &path, None, None).unwrap().scene.triangles.iter().map(|t| t.uvs).collect()
+    let load = |text: &str| load_slice(text.as_bytes(), &path, None, None).unwrap();
+    let sets = |scene: &strata::scene::Scene| -> Vec<([Vec2; 3], Option<[Vec2; 3]>)> {
+        scene.triangles.iter().map(|t| (t.uvs, t.second_uvs)).collect()
     };
-    let set0 = uvs(&text);
-    let set1_text = replace_once(&text, r#""baseColorTexture" : {"#, r#""baseColorTexture" : { "texCoord" : 1,"#);
-    let set1 = uvs(&set1_text);
+    let loaded = load(&text);
+    let (scene, material) = (&loaded.scene, &loaded.scene.materials[0]);
+    assert!(!loaded.warnings.iter().any(|w| w.contains("TEXCOORD")), "{:?}", loaded.warnings);
+    let texture = |t: Option<u32>| &scene.textures[t.unwrap() as usize];
+    assert_eq!((texture(material.base_color_texture).uv_set, texture(material.emissive_texture).uv_set), (0, 1));
+    let both = sets(scene);
+    assert!(both.iter().all(|&(set0, set1)| set1.is_some_and(|set1| set1 != set0)), "the two sets differ on every face");
+    // Swapping the accessors swaps the sets.
     let swapped = replace_once(&text, r#""TEXCOORD_0" : 4"#, r#""TEXCOORD_0" : 9"#);
     let swapped = replace_once(&swapped, r#""TEXCOORD_1" : 5"#, r#""TEXCOORD_1" : 4"#);
     let swapped = replace_once(&swapped, r#""TEXCOORD_0" : 9"#, r#""TEXCOORD_0" : 5"#);
-    assert_ne!(set0, set1, "the two UV sets of MultiUVTest differ");
-    assert_eq!(set1, uvs(&swapped));
-    // A set the primitive lacks gives zero UVs and a warning.
-    let absent = replace_once(&text, r#""baseColorTexture" : {"#, r#""baseColorTexture" : { "texCoord" : 3,"#);
-    let loaded = load_slice(absent.as_bytes(), &path, None, None).unwrap();
-    assert!(loaded.scene.triangles.iter().all(|t| t.uvs == [Vec2::ZERO; 3]));
+    let flipped: Vec<_> = both.iter().map(|&(set0, set1)| (set1.unwrap(), Some(set0))).collect();
+    assert_eq!(sets(&load(&swapped).scene), flipped);
+    // Where no texture reads set 0, triangles carry set 1 alone; a texture that reads it too
+    // shares the image with the base colour but is a texture of its own.
+    let only_set1 = replace_once(&text, r#""baseColorTexture" : {"#, r#""baseColorTexture" : { "texCoord" : 1,"#);
+    let one = load(&only_set1);
+    assert!(sets(&one.scene).iter().zip(&both).all(|(&(set0, set1), &(_, original))| set0 == [Vec2::ZERO; 3] && set1 == original));
+    assert!(one.scene.textures.iter().all(|t| t.uv_set == 1));
+    // A set beyond the two Strata reads: set 0 instead, with a warning.
+    let beyond = replace_once(&text, r#""texCoord" : 1"#, r#""texCoord" : 3"#);
+    let loaded = load(&beyond);
+    assert!(loaded.scene.textures.iter().all(|t| t.uv_set == 0) && sets(&loaded.scene).iter().all(|(_, set1)| set1.is_none()));
     assert!(loaded.warnings.iter().any(|w| w.contains("TEXCOORD_3")), "{:?}", loaded.warnings);
+    // A set the primitive lacks gives zero coordinates and a warning.
+    let absent = replace_once(&text, r#""TEXCOORD_1" : 5"#, r#""_TEXCOORD_1" : 5"#);
+    let loaded = load(&absent);
+    assert!(sets(&loaded.scene).iter().zip(&both).all(|(&(set0, set1), &(original, _))| set0 == original && set1.is_none()));
+    assert!(loaded.warnings.iter().any(|w| w.contains("TEXCOORD_1, which the primitive lacks")), "{:?}", loaded.warnings);
 }
 
 #[test]

@@ -112,7 +112,7 @@ fn triangle_light_sampling_for_tiny_and_huge_solid_angles() {
             .abs();
         let scene = Scene {
             name: name.into(),
-            triangles: vec![Triangle { positions: vertices, normals: [Vec3::Z; 3], uvs: Default::default(), material: 0, motion: Vec::new(), tangents: None, colors: None }],
+            triangles: vec![Triangle { positions: vertices, normals: [Vec3::Z; 3], uvs: Default::default(), material: 0, motion: Vec::new(), tangents: None, colors: None, second_uvs: None }],
             materials: vec![Material { base_color: Vec3::ZERO, emission: Vec3::ONE, double_sided: true, ..Default::default() }],
             textures: vec![],
             lights: vec![],

@@ -15,10 +15,10 @@ macro_rules! layout {
 fn rust_layouts() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> {
     vec![
         layout!(BvhNode { bounds_min, left_first, bounds_max, count }),
-        layout!(TriangleShading { normal0, material, normal1, light, normal2, tangents, uv0, uv1, uv2, colors }),
+        layout!(TriangleShading { normal0, material, normal1, light, normal2, tangents, uv0, uv1, uv2, colors, second_uvs }),
         layout!(Material { base_color, base_color_texture, emission, double_sided, metallic, roughness, specular, metallic_roughness_texture, normal_texture, normal_scale, emissive_texture, alpha_mode, alpha, alpha_cutoff, f0, transmission, transmission_texture, volume_ior, absorption }),
         layout!(Light { position, kind, intensity, triangle, direction, cos_outer, cos_inner, two_sided, emissive_texture }),
-        layout!(TextureInfo { offset, width, height, wrap, transform_u, levels, transform_v }),
+        layout!(TextureInfo { offset, width, height, wrap, transform_u, levels, transform_v, uv_set }),
         layout!(SceneParams { camera_position, light_count, camera_forward, triangle_count, camera_horizontal, lens_radius, camera_vertical, focus_distance, environment, scene_radius, camera_right, filter_table, camera_up, light_selection, environment_texture, environment_light, environment_table, pad0, tree_roots }),
         layout!(PassParams { width, height, max_depth, seed, first_sample, samples_per_pixel, first_pixel, pixel_count, path_count, queue_capacity, footprint_spread, listed_pixels }),
         layout!(RayWorkItem { origin, path, direction, bsdf_pdf }),

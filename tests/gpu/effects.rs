@@ -169,6 +169,12 @@ fn an_emissive_texture_shapes_what_a_light_emits() {
 }
 
 #[test]
+fn every_texture_reads_the_coordinate_set_it_names() {
+    let Some(gpu) = context() else { return };
+    check_texture_coordinate_sets(&on(&gpu));
+}
+
+#[test]
 fn alpha_masks_and_blends_let_rays_through_as_gltf_defines() {
     let Some(gpu) = context() else { return };
     check_alpha_modes(&on(&gpu));

@@ -133,7 +133,7 @@ fn cornell_box_images_agree_in_mean_between_devices() {
 #[test]
 fn lights_textures_and_glass_match_the_cpu_reference_path_by_path() {
     // Point, spot and directional lights, and a textured model lit by the white environment
-    // (BoxTextured, VertexColorTest, the glass balls): every path on both devices, as in the Cornell box test.
+    // (BoxTextured, VertexColorTest, MultiUVTest, the glass balls): every path on both devices, as in the Cornell box test.
     use strata::scene::PunctualLightKind::*;
     let Some(gpu) = context() else { return };
     let sample = |name: &str| {
@@ -145,6 +145,9 @@ fn lights_textures_and_glass_match_the_cpu_reference_path_by_path() {
     // Vertex colours over a texture, and the file's tangents.
     let coloured = sample("VertexColorTest");
     assert!(coloured.triangles.iter().any(|t| t.colors.is_some() && t.tangents.is_some()));
+    // Two texture coordinate sets (its emissive texture reads TEXCOORD_1), under a white sky.
+    let two_sets = strata::scene::Scene { environment: Vec3::ONE, ..sample("MultiUVTest") };
+    assert!(two_sets.triangles.iter().all(|t| t.second_uvs.is_some()));
     // Thin and solid glass, rough and smooth, one absorbing.
     let glass = strata::scene::load(&repo_path("scenes/glass.gltf"), None, None).unwrap().scene;
     assert!(glass.materials.iter().any(|m| !m.thin_walled && m.absorption != Vec3::ZERO));
@@ -154,6 +157,7 @@ fn lights_textures_and_glass_match_the_cpu_reference_path_by_path() {
         lit_plane(Directional, 1.0, 2.0),
         textured,
         coloured,
+        two_sets,
         glass,
     ];
     for mut scene in scenes {
@@ -187,7 +191,7 @@ fn deep_traversal_stacks_match_the_cpu_reference() {
     scene.environment = Vec3::ONE;
     let triangle = |positions: [Vec3; 3]| {
         let n = (positions[1] - positions[0]).cross(positions[2] - positions[0]).normalize();
-        strata::scene::Triangle { positions, normals: [n; 3], uvs: Default::default(), material: 0, motion: Vec::new(), tangents: None, colors: None }
+        strata::scene::Triangle { positions, normals: [n; 3], uvs: Default::default(), material: 0, motion: Vec::new(), tangents: None, colors: None, second_uvs: None }
     };
     let count = 16384;
     scene.triangles = (0..count)
