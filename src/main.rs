@@ -314,6 +314,9 @@ enum BenchPart {
     Peer,
     /// Throughput as the geometry (10k to 1M triangles) and the image (128^2 to 1024^2) grow.
     Scaling,
+    /// BVH builders (the SAH builder's knobs, and the `obvhs` crate's trees): tree cost and
+    /// throughput.
+    Bvh,
 }
 
 fn main() -> ExitCode {
@@ -727,6 +730,9 @@ fn run_bench(args: BenchArgs) -> Result<(), String> {
     if part(BenchPart::Scaling) {
         bench_scaling(&context, &loaded.scene, &settings)?;
     }
+    if part(BenchPart::Bvh) {
+        bench_bvh(&context, &loaded.scene, &settings)?;
+    }
     match (&args.peer_python, args.only) {
         (Some(python), _) if part(BenchPart::Peer) => bench_peer(&context, &loaded.scene, &settings, python)?,
         (None, Some(BenchPart::Peer)) => return Err("the peer part needs --peer-python PYTHON (`cargo xtask bench --peer mitsuba` sets one up)".into()),
@@ -939,6 +945,92 @@ fn bench_scaling(context: &GpuContext, scene: &scene::Scene, settings: &RenderSe
     for size in [128, 256, 512, 1024] {
         let r = if size == 256 { base } else { at(size)? };
         println!("  | {size}x{size} | {} | {:.3} | {:.2}x |", ((1u32 << 21) / (size * size)).max(2), r / 1e6, r / base);
+    }
+    Ok(())
+}
+
+/// Trees from different builders for the same scenes (the bench's scene, and it with a sphere of
+/// 100k triangles): their SAH cost (`bvh::sah_cost`, traversal cost 2, summed over the kinds'
+/// trees), shape and the GPU's
+/// samples per second relative to the default tree's, each render paired with one of the default
+/// just before it (this machine's speed drifts over tens of seconds), three pairs, the median
+/// and the range.
+fn bench_bvh(context: &GpuContext, scene: &scene::Scene, settings: &RenderSettings) -> Result<(), String> {
+    use strata::bvh::{Bvh, SahParams};
+    type Builder = Box<dyn Fn(&[(glam::Vec3, glam::Vec3)]) -> Option<Bvh>>;
+    let sah = |params: SahParams| -> Builder { Box::new(move |boxes| Some(Bvh::build_with(boxes, params))) };
+    let default = SahParams::DEFAULT;
+    let mut builders: Vec<(String, Builder)> = vec![
+        (format!("Strata binned SAH, traversal cost {}, leaves to {}, {} bins (the default)", default.traversal_cost, default.max_leaf_size, default.bins), sah(default)),
+        ("Strata, traversal cost 1".into(), sah(SahParams { traversal_cost: 1.0, ..default })),
+        ("Strata, traversal cost 4".into(), sah(SahParams { traversal_cost: 4.0, ..default })),
+        ("Strata, traversal cost 4, leaves to 16".into(), sah(SahParams { traversal_cost: 4.0, max_leaf_size: 16, ..default })),
+        ("Strata, leaves to 4".into(), sah(SahParams { max_leaf_size: 4, ..default })),
+        ("Strata, 32 bins".into(), sah(SahParams { bins: 32, ..default })),
+        (format!("Strata, {} bins", strata::bvh::MAX_BINS), sah(SahParams { bins: strata::bvh::MAX_BINS, ..default })),
+    ];
+    // obvhs's presets, without pre-splitting (a triangle in several leaves would be several
+    // triangles, and several lights).
+    let obvhs = |params: obvhs::BvhBuildParams| -> Builder { Box::new(move |boxes| strata::bvh::obvhs::build(boxes, params)) };
+    builders.push(("obvhs PLOC, medium_build".into(), obvhs(obvhs::BvhBuildParams::medium_build())));
+    builders.push(("obvhs PLOC, slow_build".into(), obvhs(obvhs::BvhBuildParams { pre_split: false, ..obvhs::BvhBuildParams::slow_build() })));
+    builders.push(("obvhs PLOC, slow_build, leaf collapse at traversal cost 2".into(), obvhs(obvhs::BvhBuildParams { pre_split: false, collapse_traversal_cost: 2.0, ..obvhs::BvhBuildParams::slow_build() })));
+    let run = RenderSettings { spp: 8, ..settings.clone() };
+    for scene in [scene.clone(), effects::with_tessellated_sphere(scene, 100_000)] {
+        println!("BVH builders on {} ({} triangles; {}x{}, {} spp, depth {}, time after the first pass):", scene.name, scene.triangles.len(), run.width, run.height, run.spp, run.max_depth);
+        println!("  | builder | scene data build | SAH cost | nodes | mean leaf size | depth | M samples/s relative to the default (median of 3 pairs, range) |");
+        println!("  |---|---:|---:|---:|---:|---:|---:|");
+        let mut built = Vec::new();
+        for (name, build) in &builders {
+            let failed = std::cell::Cell::new(false);
+            let start = Instant::now();
+            let data = SceneData::with_bvh_builder(&scene, run.width, run.height, &|boxes| {
+                build(boxes).unwrap_or_else(|| {
+                    failed.set(true);
+                    Bvh::build_over_boxes(boxes)
+                })
+            });
+            let seconds = start.elapsed().as_secs_f64();
+            if failed.get() {
+                println!("  | {name} | deeper than the traversal stack's {} levels: not rendered | | | | | |", strata::bvh::MAX_DEPTH);
+                continue;
+            }
+            built.push((name, data, seconds));
+        }
+        let rate = |data: &SceneData| -> Result<f64, String> {
+            let out = render::render(data, &run, Device::Gpu, Some(context), |_| {}).map_err(|e| e.to_string())?;
+            Ok(1.0 / effects::seconds_per_sample(&out))
+        };
+        let mut defaults = Vec::new();
+        for (k, (name, data, seconds)) in built.iter().enumerate() {
+            // Each against the default rendered just before it, three times: the median ratio.
+            let mut ratios = Vec::new();
+            if k > 0 {
+                for _ in 0..3 {
+                    let before = rate(&built[0].1)?;
+                    defaults.push(before);
+                    ratios.push(rate(data)? / before);
+                }
+                ratios.sort_by(f64::total_cmp);
+            }
+            let leaves: Vec<u32> = data.nodes.iter().filter(|n| n.count > 0).map(|n| n.count).collect();
+            let relative = match ratios.as_slice() {
+                [low, median, high] => format!("{median:.3}x ({low:.3} to {high:.3})"),
+                _ => "1".into(),
+            };
+            println!(
+                "  | {name} | {seconds:.2} s | {:.1} | {} | {:.2} | {} | {relative} |",
+                // Every ray traverses each kind's tree.
+                data.params.tree_roots.iter().filter(|&&root| root != strata::bvh::NO_NODE).map(|&root| strata::bvh::sah_cost(&data.nodes, root, 2.0)).sum::<f64>(),
+                data.nodes.len(),
+                leaves.iter().sum::<u32>() as f64 / leaves.len() as f64,
+                data.bvh_depth,
+            );
+        }
+        defaults.sort_by(f64::total_cmp);
+        if let Some(median) = defaults.get(defaults.len() / 2) {
+            println!("  (the default's median: {:.3} M samples/s over {} renders)", median / 1e6, defaults.len());
+        }
     }
     Ok(())
 }

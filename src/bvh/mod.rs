@@ -8,12 +8,28 @@ use glam::Vec3;
 
 /// The traversal stack in WGSL holds this many entries (`BVH_STACK_SIZE`), one per level.
 pub const MAX_DEPTH: usize = 64;
-const BIN_COUNT: usize = 16;
-/// SAH cost of visiting a node relative to one triangle test: a node visit fetches and tests two
-/// child boxes, about twice a triangle test on lavapipe (on the Cornell box, leaves grow from 1-2
-/// to 2-4 triangles and intersection gets 5% faster).
-const TRAVERSAL_COST: f32 = 2.0;
-const MAX_LEAF_SIZE: usize = 8;
+/// The most centroid bins per axis a split is chosen among.
+pub const MAX_BINS: usize = 64;
+
+pub mod obvhs;
+
+/// The binned SAH builder's knobs: `SahParams::DEFAULT` renders, the bench
+/// (`strata bench --only bvh`) tries others.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SahParams {
+    /// SAH cost of visiting a node relative to one triangle test.
+    pub traversal_cost: f32,
+    /// Ranges larger than this are split even where SAH prefers a leaf.
+    pub max_leaf_size: usize,
+    /// Centroid bins per axis (2 to `MAX_BINS`): the candidate splits are their boundaries.
+    pub bins: usize,
+}
+
+impl SahParams {
+    /// A node visit fetches and tests two child boxes, about twice a triangle test on lavapipe (on
+    /// the Cornell box, leaves grow from 1-2 to 2-4 triangles and intersection gets 5% faster).
+    pub const DEFAULT: SahParams = SahParams { traversal_cost: 2.0, max_leaf_size: 8, bins: 16 };
+}
 
 pub struct Bvh {
     pub nodes: Vec<BvhNode>,
@@ -40,9 +56,13 @@ pub struct SplitBvh {
 
 pub const NO_NODE: u32 = u32::MAX;
 
+/// Builds a tree over primitives given by their bounding boxes (min, max).
+pub type TreeBuilder<'a> = dyn Fn(&[(Vec3, Vec3)]) -> Bvh + 'a;
+
 impl SplitBvh {
-    /// `boxes` bound each triangle over the whole shutter; `kinds[i]` is its `TREE_*` bits.
-    pub fn build(boxes: &[(Vec3, Vec3)], kinds: &[usize]) -> SplitBvh {
+    /// `boxes` bound each triangle over the whole shutter; `kinds[i]` is its `TREE_*` bits;
+    /// `build` makes each kind's tree.
+    pub fn build(boxes: &[(Vec3, Vec3)], kinds: &[usize], build: &TreeBuilder<'_>) -> SplitBvh {
         let mut bvh = Bvh { nodes: Vec::new(), triangle_order: Vec::new(), depth: 0 };
         let mut roots = [NO_NODE; TREE_KINDS];
         for (kind, root) in roots.iter_mut().enumerate() {
@@ -50,7 +70,7 @@ impl SplitBvh {
             if set.is_empty() {
                 continue;
             }
-            let tree = Bvh::build_over_boxes(&set.iter().map(|&i| boxes[i as usize]).collect::<Vec<_>>());
+            let tree = build(&set.iter().map(|&i| boxes[i as usize]).collect::<Vec<_>>());
             let (node_offset, slot_offset) = (bvh.nodes.len() as u32, bvh.triangle_order.len() as u32);
             *root = node_offset;
             bvh.nodes.extend(tree.nodes.iter().map(|n| BvhNode {
@@ -91,11 +111,15 @@ impl Aabb {
 }
 
 struct Builder<'a> {
+    params: SahParams,
     bounds: Vec<Aabb>,
     centroids: Vec<Vec3>,
     order: &'a mut Vec<u32>,
     nodes: Vec<BvhNode>,
     depth: usize,
+    /// `find_split`'s per-bin boxes and counts, and the area and count right of each bin.
+    bins: Vec<(Aabb, usize)>,
+    right: Vec<(f32, usize)>,
 }
 
 impl Bvh {
@@ -111,13 +135,18 @@ impl Bvh {
     /// Builds over primitives given by their bounding boxes (min, max): for a moving triangle,
     /// the box of everywhere it goes while the shutter is open.
     pub fn build_over_boxes(boxes: &[(Vec3, Vec3)]) -> Bvh {
+        Bvh::build_with(boxes, SahParams::DEFAULT)
+    }
+
+    pub fn build_with(boxes: &[(Vec3, Vec3)], params: SahParams) -> Bvh {
         let mut order: Vec<u32> = (0..boxes.len() as u32).collect();
         if boxes.is_empty() {
             return Bvh { nodes: vec![BvhNode::default()], triangle_order: order, depth: 0 };
         }
         let bounds: Vec<Aabb> = boxes.iter().map(|&(min, max)| Aabb { min, max }).collect();
         let centroids = bounds.iter().map(|b| (b.min + b.max) * 0.5).collect();
-        let mut builder = Builder { bounds, centroids, order: &mut order, nodes: Vec::new(), depth: 0 };
+        let params = SahParams { bins: params.bins.clamp(2, MAX_BINS), ..params };
+        let mut builder = Builder { params, bounds, centroids, order: &mut order, nodes: Vec::new(), depth: 0, bins: Vec::new(), right: Vec::new() };
         builder.build_node(0, boxes.len(), 1);
         let Builder { nodes, depth, .. } = builder;
         Bvh { nodes, triangle_order: order, depth }
@@ -153,7 +182,7 @@ impl Builder<'_> {
         let split = match self.find_split(start, end, &bounds, &centroid_bounds) {
             Some(mid) => mid,
             // SAH prefers a leaf, but the leaf would be large: split at the median instead.
-            None if count > MAX_LEAF_SIZE => self.median_split(start, end, &centroid_bounds),
+            None if count > self.params.max_leaf_size => self.median_split(start, end, &centroid_bounds),
             None => return index,
         };
         self.build_node(start, split, depth + 1);
@@ -173,33 +202,37 @@ impl Builder<'_> {
             if extent[axis] <= 0.0 {
                 continue;
             }
-            let scale = BIN_COUNT as f32 / extent[axis];
-            let mut bins = [(Aabb::EMPTY, 0usize); BIN_COUNT];
+            let bin_count = self.params.bins;
+            let scale = bin_count as f32 / extent[axis];
+            let bins = &mut self.bins;
+            bins.clear();
+            bins.resize(bin_count, (Aabb::EMPTY, 0));
             for &i in &self.order[start..end] {
-                let b = bin_index(self.centroids[i as usize][axis], centroid_bounds.min[axis], scale);
+                let b = bin_index(self.centroids[i as usize][axis], centroid_bounds.min[axis], scale, bin_count);
                 bins[b].0.grow(&self.bounds[i as usize]);
                 bins[b].1 += 1;
             }
             // Sweep from the right to get the right-side areas, then from the left.
-            let mut right_area = [0.0f32; BIN_COUNT];
-            let mut right_count = [0usize; BIN_COUNT];
+            let right = &mut self.right;
+            right.clear();
+            right.resize(bin_count, (0.0, 0));
             let mut acc = Aabb::EMPTY;
             let mut n = 0;
-            for b in (1..BIN_COUNT).rev() {
+            for b in (1..bin_count).rev() {
                 acc.grow(&bins[b].0);
                 n += bins[b].1;
-                right_area[b] = acc.half_area();
-                right_count[b] = n;
+                right[b] = (acc.half_area(), n);
             }
             let mut acc = Aabb::EMPTY;
             let mut n = 0;
-            for b in 0..BIN_COUNT - 1 {
+            for b in 0..bin_count - 1 {
                 acc.grow(&bins[b].0);
                 n += bins[b].1;
-                if n == 0 || right_count[b + 1] == 0 {
+                let (right_area, right_count) = right[b + 1];
+                if n == 0 || right_count == 0 {
                     continue;
                 }
-                let cost = acc.half_area() * n as f32 + right_area[b + 1] * right_count[b + 1] as f32;
+                let cost = acc.half_area() * n as f32 + right_area * right_count as f32;
                 if best.is_none_or(|(c, _, _)| cost < c) {
                     best = Some((cost, axis, b + 1));
                 }
@@ -208,15 +241,16 @@ impl Builder<'_> {
         let (cost, axis, left_bins) = best?;
         let parent_area = bounds.half_area();
         let count = end - start;
-        let split_cost = TRAVERSAL_COST + if parent_area > 0.0 { cost / parent_area } else { count as f32 };
-        if split_cost >= count as f32 && count <= MAX_LEAF_SIZE {
+        let split_cost = self.params.traversal_cost + if parent_area > 0.0 { cost / parent_area } else { count as f32 };
+        if split_cost >= count as f32 && count <= self.params.max_leaf_size {
             return None;
         }
         let min = centroid_bounds.min[axis];
-        let scale = BIN_COUNT as f32 / extent[axis];
+        let bins = self.params.bins;
+        let scale = bins as f32 / extent[axis];
         let centroids = &self.centroids;
         let mid = partition(&mut self.order[start..end], |&i| {
-            bin_index(centroids[i as usize][axis], min, scale) < left_bins
+            bin_index(centroids[i as usize][axis], min, scale, bins) < left_bins
         });
         Some(start + mid)
     }
@@ -233,8 +267,32 @@ impl Builder<'_> {
     }
 }
 
-fn bin_index(centroid: f32, min: f32, scale: f32) -> usize {
-    (((centroid - min) * scale) as usize).min(BIN_COUNT - 1)
+/// What a tree is expected to cost a ray under the surface area heuristic: each node's
+/// probability of being visited (its surface area over the root's) times `traversal_cost` for an
+/// interior node, or its triangle count for a leaf (MacDonald and Booth 1990). Nodes in the
+/// depth-first layout: an interior node's first child follows it, `left_first` is its second.
+pub fn sah_cost(nodes: &[BvhNode], root: u32, traversal_cost: f64) -> f64 {
+    let area = |n: &BvhNode| {
+        let e = (Vec3::from(n.bounds_max) - Vec3::from(n.bounds_min)).max(Vec3::ZERO).as_dvec3();
+        e.x * e.y + e.y * e.z + e.z * e.x
+    };
+    let root_area = area(&nodes[root as usize]);
+    let (mut cost, mut stack) = (0.0, vec![root]);
+    while let Some(i) = stack.pop() {
+        let n = &nodes[i as usize];
+        // (An empty tree's one node is a leaf of no triangles.)
+        if n.count > 0 || n.left_first <= i {
+            cost += area(n) * n.count as f64;
+        } else {
+            cost += area(n) * traversal_cost;
+            stack.extend([i + 1, n.left_first]);
+        }
+    }
+    if root_area > 0.0 { cost / root_area } else { 0.0 }
+}
+
+fn bin_index(centroid: f32, min: f32, scale: f32, bins: usize) -> usize {
+    (((centroid - min) * scale) as usize).min(bins - 1)
 }
 
 /// Moves the elements satisfying `left` to the front; returns how many there are.

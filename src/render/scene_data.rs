@@ -1,7 +1,7 @@
 //! The scene flattened into the arrays both renderers read: the GPU uploads them as bind group 0
 //! (`shaders/lib/scene.wgsl`), the CPU reference reads the very same arrays.
 
-use crate::bvh::{NO_NODE, SplitBvh, TREE_ALPHA, TREE_MOVING};
+use crate::bvh::{Bvh, NO_NODE, SplitBvh, TREE_ALPHA, TREE_MOVING, TreeBuilder};
 use crate::render::distributions::{discrete_cdf_words, piecewise_constant_2d_words};
 use crate::render::filters::{FILTER_TABULATED, FilterKind, filter_table_words};
 use crate::scene::settings::LightSelection;
@@ -116,6 +116,11 @@ fn average(v: Vec3) -> f32 {
 impl SceneData {
     /// Builds the BVH and the light list for rendering `scene` at width x height.
     pub fn new(scene: &Scene, width: u32, height: u32) -> SceneData {
+        SceneData::with_bvh_builder(scene, width, height, &Bvh::build_over_boxes)
+    }
+
+    /// The same with each tree built by `build` (the bench compares builders).
+    pub fn with_bvh_builder(scene: &Scene, width: u32, height: u32, build: &TreeBuilder<'_>) -> SceneData {
         // A moving triangle's box holds it at every key, so it holds it at every instant between.
         let boxes: Vec<(Vec3, Vec3)> = scene
             .triangles
@@ -130,7 +135,7 @@ impl SceneData {
                 (if t.motion.is_empty() { 0 } else { TREE_MOVING }) | (if alpha { TREE_ALPHA } else { 0 })
             })
             .collect();
-        let SplitBvh { bvh, roots } = SplitBvh::build(&boxes, &kinds);
+        let SplitBvh { bvh, roots } = SplitBvh::build(&boxes, &kinds, build);
         let scene_radius = scene
             .triangles
             .iter()

@@ -63,6 +63,48 @@ fn build_holds_every_triangle_once_inside_its_boxes() {
 }
 
 #[test]
+fn every_builder_setting_and_the_reference_builder_make_valid_trees() {
+    // The SAH builder at the bench's other settings, and obvhs's trees as Strata lays them out:
+    // every triangle once inside its boxes, and the traversal's hits those of brute force.
+    use strata::bvh::SahParams;
+    let mut rng = Pcg32::seed_from_u64(5);
+    let params = [
+        SahParams { traversal_cost: 1.0, ..SahParams::DEFAULT },
+        SahParams { traversal_cost: 4.0, max_leaf_size: 16, ..SahParams::DEFAULT },
+        SahParams { max_leaf_size: 1, bins: 2, ..SahParams::DEFAULT },
+        SahParams { bins: strata::bvh::MAX_BINS, ..SahParams::DEFAULT },
+    ];
+    for n in [1, 2, 3, 100, 2000] {
+        let triangles = random_triangles(&mut rng, n);
+        let boxes: Vec<(Vec3, Vec3)> = triangles.iter().map(|t| (t[0].min(t[1]).min(t[2]), t[0].max(t[1]).max(t[2]))).collect();
+        for p in params {
+            check_structure(&Bvh::build_with(&boxes, p), &triangles);
+        }
+        let reference = strata::bvh::obvhs::build(&boxes, obvhs::BvhBuildParams::medium_build()).expect("within the stack's depth");
+        check_structure(&reference, &triangles);
+    }
+    let triangles = random_triangles(&mut rng, 2000);
+    let build = |boxes: &[(Vec3, Vec3)]| strata::bvh::obvhs::build(boxes, obvhs::BvhBuildParams::medium_build()).unwrap();
+    let data = SceneData::with_bvh_builder(&scene_of(&triangles), 16, 16, &build);
+    let hits = check_against_brute_force(&data, &mut rng, false);
+    assert!(hits > 5000, "the test rays should hit often ({hits})");
+}
+
+#[test]
+fn the_sah_cost_of_a_tree_is_its_nodes_areas_weighted_as_the_heuristic_says() {
+    // Two unit cubes' worth of triangles at opposite corners of a 3-unit box: a root (half area
+    // 27) over two leaves of half area 3 each, two and one triangles.
+    use strata::gpu::layouts::BvhNode;
+    let node = |lo: f32, hi: f32, left_first: u32, count: u32| BvhNode { bounds_min: [lo; 3], left_first, bounds_max: [hi; 3], count };
+    let nodes = [node(0.0, 3.0, 2, 0), node(0.0, 1.0, 0, 2), node(2.0, 3.0, 2, 1)];
+    let expected = 2.0 + (3.0 * 2.0 + 3.0 * 1.0) / 27.0;
+    assert!((strata::bvh::sah_cost(&nodes, 0, 2.0) - expected).abs() < 1e-12);
+    // A lone leaf costs its triangle count; an empty tree nothing.
+    assert_eq!(strata::bvh::sah_cost(&nodes[1..2], 0, 2.0), 2.0);
+    assert_eq!(strata::bvh::sah_cost(&[BvhNode::default()], 0, 2.0), 0.0);
+}
+
+#[test]
 fn identical_triangles_do_not_recurse_forever() {
     // Centroids all equal: no SAH split exists; the builder must still terminate within MAX_DEPTH.
     let t = [Vec3::ZERO, Vec3::X, Vec3::Y];
