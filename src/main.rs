@@ -961,13 +961,19 @@ fn bench_bvh(context: &GpuContext, scene: &scene::Scene, settings: &RenderSettin
     let sah = |params: SahParams| -> Builder { Box::new(move |boxes| Some(Bvh::build_with(boxes, params))) };
     let default = SahParams::DEFAULT;
     let mut builders: Vec<(String, Builder)> = vec![
-        (format!("Strata binned SAH, traversal cost {}, leaves to {}, {} bins (the default)", default.traversal_cost, default.max_leaf_size, default.bins), sah(default)),
+        (
+            format!(
+                "Strata binned SAH, traversal cost {}, leaves to {}, {} bins, {} reinsertion pass (the default)",
+                default.traversal_cost, default.max_leaf_size, default.bins, default.reinsertion_passes
+            ),
+            sah(default),
+        ),
+        ("Strata, no reinsertion (the default before 2026-12-18)".into(), sah(SahParams { reinsertion_passes: 0, ..default })),
         ("Strata, traversal cost 1".into(), sah(SahParams { traversal_cost: 1.0, ..default })),
         ("Strata, traversal cost 4".into(), sah(SahParams { traversal_cost: 4.0, ..default })),
-        ("Strata, traversal cost 4, leaves to 16".into(), sah(SahParams { traversal_cost: 4.0, max_leaf_size: 16, ..default })),
         ("Strata, leaves to 4".into(), sah(SahParams { max_leaf_size: 4, ..default })),
-        ("Strata, 32 bins".into(), sah(SahParams { bins: 32, ..default })),
         (format!("Strata, {} bins", strata::bvh::MAX_BINS), sah(SahParams { bins: strata::bvh::MAX_BINS, ..default })),
+        ("Strata, 3 reinsertion passes".into(), sah(SahParams { reinsertion_passes: 3, ..default })),
     ];
     // obvhs's presets, without pre-splitting (a triangle in several leaves would be several
     // triangles, and several lights).

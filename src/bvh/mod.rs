@@ -1,5 +1,6 @@
 //! Bounding volume hierarchy, built on the host with binned SAH (Wald, "On fast Construction of
-//! SAH-based Bounding Volume Hierarchies", 2007) and flattened depth-first into 32-byte nodes
+//! SAH-based Bounding Volume Hierarchies", 2007), improved by reinsertion (`reinsert`) and
+//! flattened depth-first into 32-byte nodes
 //! (`gpu::layouts::BvhNode`) with the triangles reordered to match. Traversed by
 //! `shaders/lib/bvh.wgsl` and its twin `cpu::bvh`.
 
@@ -12,6 +13,7 @@ pub const MAX_DEPTH: usize = 64;
 pub const MAX_BINS: usize = 64;
 
 pub mod obvhs;
+mod reinsert;
 
 /// The binned SAH builder's knobs: `SahParams::DEFAULT` renders, the bench
 /// (`strata bench --only bvh`) tries others.
@@ -23,12 +25,16 @@ pub struct SahParams {
     pub max_leaf_size: usize,
     /// Centroid bins per axis (2 to `MAX_BINS`): the candidate splits are their boundaries.
     pub bins: usize,
+    /// Rounds of reinsertion after the build (`reinsert::optimize`), 0 for none.
+    pub reinsertion_passes: u32,
 }
 
 impl SahParams {
     /// A node visit fetches and tests two child boxes, about twice a triangle test on lavapipe (on
     /// the Cornell box, leaves grow from 1-2 to 2-4 triangles and intersection gets 5% faster).
-    pub const DEFAULT: SahParams = SahParams { traversal_cost: 2.0, max_leaf_size: 8, bins: 16 };
+    /// One round of reinsertion takes most of what it can (docs/perf.md: the SAH cost of the
+    /// box with a 100k-triangle sphere falls from 25.9 to 21.6, and no lower in more rounds).
+    pub const DEFAULT: SahParams = SahParams { traversal_cost: 2.0, max_leaf_size: 8, bins: 16, reinsertion_passes: 1 };
 }
 
 pub struct Bvh {
@@ -149,7 +155,7 @@ impl Bvh {
         let mut builder = Builder { params, bounds, centroids, order: &mut order, nodes: Vec::new(), depth: 0, bins: Vec::new(), right: Vec::new() };
         builder.build_node(0, boxes.len(), 1);
         let Builder { nodes, depth, .. } = builder;
-        Bvh { nodes, triangle_order: order, depth }
+        reinsert::optimize(Bvh { nodes, triangle_order: order, depth }, params.reinsertion_passes)
     }
 }
 

@@ -73,6 +73,8 @@ fn every_builder_setting_and_the_reference_builder_make_valid_trees() {
         SahParams { traversal_cost: 4.0, max_leaf_size: 16, ..SahParams::DEFAULT },
         SahParams { max_leaf_size: 1, bins: 2, ..SahParams::DEFAULT },
         SahParams { bins: strata::bvh::MAX_BINS, ..SahParams::DEFAULT },
+        SahParams { reinsertion_passes: 0, ..SahParams::DEFAULT },
+        SahParams { reinsertion_passes: 3, ..SahParams::DEFAULT },
     ];
     for n in [1, 2, 3, 100, 2000] {
         let triangles = random_triangles(&mut rng, n);
@@ -86,6 +88,37 @@ fn every_builder_setting_and_the_reference_builder_make_valid_trees() {
     let triangles = random_triangles(&mut rng, 2000);
     let build = |boxes: &[(Vec3, Vec3)]| strata::bvh::obvhs::build(boxes, obvhs::BvhBuildParams::medium_build()).unwrap();
     let data = SceneData::with_bvh_builder(&scene_of(&triangles), 16, 16, &build);
+    let hits = check_against_brute_force(&data, &mut rng, false);
+    assert!(hits > 5000, "the test rays should hit often ({hits})");
+}
+
+#[test]
+fn reinsertion_lowers_the_sah_cost_and_keeps_every_hit() {
+    // Each reinsertion puts a subtree where the interior area grows least, its old place among
+    // the candidates: the cost never rises. Random triangles of mixed sizes (binning by centroid
+    // handles the large ones poorly) leave it room to fall.
+    use strata::bvh::{SahParams, sah_cost};
+    let mut rng = Pcg32::seed_from_u64(6);
+    let optimized = SahParams { reinsertion_passes: 3, ..SahParams::DEFAULT };
+    for n in [3, 100, 5000] {
+        let mut triangles = random_triangles(&mut rng, n);
+        for t in triangles.iter_mut().step_by(7) {
+            let c = (t[0] + t[1] + t[2]) / 3.0;
+            *t = t.map(|p| c + (p - c) * 8.0);
+        }
+        let boxes: Vec<(Vec3, Vec3)> = triangles.iter().map(|t| (t[0].min(t[1]).min(t[2]), t[0].max(t[1]).max(t[2]))).collect();
+        let before = sah_cost(&Bvh::build_with(&boxes, SahParams { reinsertion_passes: 0, ..SahParams::DEFAULT }).nodes, 0, 2.0);
+        let tree = Bvh::build_with(&boxes, optimized);
+        check_structure(&tree, &triangles);
+        let after = sah_cost(&tree.nodes, 0, 2.0);
+        println!("{n} triangles: SAH cost {before:.3} -> {after:.3}");
+        assert!(after <= before * (1.0 + 1e-5), "{n} triangles: SAH cost {before} rose to {after}");
+        if n == 5000 {
+            assert!(after < 0.97 * before, "{n} triangles: SAH cost {before} only fell to {after}");
+        }
+    }
+    let triangles = random_triangles(&mut rng, 2000);
+    let data = SceneData::with_bvh_builder(&scene_of(&triangles), 16, 16, &|boxes| Bvh::build_with(boxes, optimized));
     let hits = check_against_brute_force(&data, &mut rng, false);
     assert!(hits > 5000, "the test rays should hit often ({hits})");
 }
