@@ -996,8 +996,8 @@ struct Builder<'a> {
     buffers: &'a [gltf::buffer::Data],
     base: &'a Path,
     materials: Vec<Material>,
-    /// glTF material index (`None`: the default material) -> (Scene material, UV set it reads).
-    /// glTF material -> (Scene material, the coordinate sets its textures read as bits 1 << set).
+    /// glTF material index (`None`: the default material) -> (Scene material, the coordinate
+    /// sets its textures read, as bits 1 << set).
     material_ids: HashMap<Option<usize>, (u32, u32)>,
     textures: Vec<Texture>,
     /// (glTF texture index, whether it holds sRGB colour, its transform's bits, its coordinate
