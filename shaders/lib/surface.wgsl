@@ -138,13 +138,13 @@ fn surface_at(triangle: u32, b1: f32, b2: f32, direction: vec3f, time: f32, foot
             s.bsdf.roughness *= t.y;
         }
         if material.normal_texture != NO_TEXTURE {
-            let t = surface_texture(material.normal_texture, attributes, b1, b2, 0.0, double_area).xyz * 2.0 - vec3f(1.0);
+            let uvs = texture_uvs(material.normal_texture, attributes);
+            let t = sample_texture(material.normal_texture, interpolate_uvs(uvs, b1, b2)).xyz * 2.0 - vec3f(1.0);
             let local = vec3f(t.xy * material.normal_scale, t.z);
             if attributes.tangents != 0u {
                 let tangent = interpolate_corners(attributes.tangents, b1, b2);
                 interpolated = apply_normal_map_with_tangent(interpolated, tangent, local);
             } else {
-                let uvs = texture_uvs(material.normal_texture, attributes);
                 interpolated = apply_normal_map(interpolated, TriangleCorners(p0, p1, p2), uvs, local);
             }
         }

@@ -144,6 +144,7 @@ impl Bvh {
         Bvh::build_with(boxes, SahParams::DEFAULT)
     }
 
+    /// The same with other settings of the builder.
     pub fn build_with(boxes: &[(Vec3, Vec3)], params: SahParams) -> Bvh {
         let mut order: Vec<u32> = (0..boxes.len() as u32).collect();
         if boxes.is_empty() {

@@ -3,7 +3,7 @@
 use super::bsdf::Bsdf;
 use super::motion::{triangle_normals, triangle_positions};
 use super::intersect::interpolation_error;
-use super::texture::sample_texture_footprint;
+use super::texture::{sample_texture, sample_texture_footprint};
 use crate::gpu::layouts::{NO_TEXTURE, TriangleShading};
 use crate::render::scene_data::SceneData;
 use glam::{Vec2, Vec3, Vec4};
@@ -155,12 +155,13 @@ pub fn surface_at(scene: &SceneData, triangle: u32, b1: f32, b2: f32, direction:
         bsdf.roughness *= t.y;
     }
     if material.normal_texture != NO_TEXTURE {
-        let t = texture(material.normal_texture, 0.0).truncate() * 2.0 - Vec3::ONE;
+        let uvs = texture_uvs(scene, material.normal_texture, attributes);
+        let t = sample_texture(scene, material.normal_texture, interpolate_uvs(uvs, b1, b2)).truncate() * 2.0 - Vec3::ONE;
         let local = Vec3::new(t.x * material.normal_scale, t.y * material.normal_scale, t.z);
         interpolated = if attributes.tangents != 0 {
             apply_normal_map_with_tangent(interpolated, interpolate_corners(scene, attributes.tangents, b1, b2), local)
         } else {
-            apply_normal_map(interpolated, [p0, p1, p2], texture_uvs(scene, material.normal_texture, attributes), local)
+            apply_normal_map(interpolated, [p0, p1, p2], uvs, local)
         };
     }
     if material.emissive_texture != NO_TEXTURE {
