@@ -926,7 +926,7 @@ fn bench_scaling(context: &GpuContext, scene: &scene::Scene, settings: &RenderSe
         let start = Instant::now();
         let data = SceneData::new(&big, run.width, run.height);
         let build = start.elapsed().as_secs_f64();
-        let bytes = data.nodes.len() * size_of::<strata::gpu::layouts::BvhNode>()
+        let bytes = data.nodes.len() * size_of::<strata::gpu::layouts::WideBvhNode>()
             + data.triangle_vertices.len() * 16
             + data.triangle_shading.len() * size_of::<strata::gpu::layouts::TriangleShading>()
             + data.corner_attributes.len() * 16;
@@ -984,31 +984,41 @@ fn bench_bvh(context: &GpuContext, scene: &scene::Scene, settings: &RenderSettin
     let run = RenderSettings { spp: 8, ..settings.clone() };
     for scene in [scene.clone(), effects::with_tessellated_sphere(scene, 100_000)] {
         println!("BVH builders on {} ({} triangles; {}x{}, {} spp, depth {}, time after the first pass):", scene.name, scene.triangles.len(), run.width, run.height, run.spp, run.max_depth);
-        println!("  | builder | scene data build | SAH cost | nodes | mean leaf size | depth | M samples/s relative to the default (median of 3 pairs, range) |");
-        println!("  |---|---:|---:|---:|---:|---:|---:|");
+        println!("  | builder | scene data build | SAH cost | nodes | wide nodes | mean leaf size | depth | M samples/s relative to the default (median of 3 pairs, range) |");
+        println!("  |---|---:|---:|---:|---:|---:|---:|---:|");
         let mut built = Vec::new();
         for (name, build) in &builders {
             let failed = std::cell::Cell::new(false);
+            // The binary trees' SAH cost (every ray traverses each kind's tree), nodes, leaves.
+            let shape = std::cell::Cell::new((0.0, 0, 0));
             let start = Instant::now();
             let data = SceneData::with_bvh_builder(&scene, run.width, run.height, &|boxes| {
-                build(boxes).unwrap_or_else(|| {
+                let tree = build(boxes).unwrap_or_else(|| {
                     failed.set(true);
                     Bvh::build_over_boxes(boxes)
-                })
+                });
+                let (sah, nodes, leaves) = shape.get();
+                let leaf_count = tree.nodes.iter().filter(|n| n.count > 0).count();
+                shape.set((sah + strata::bvh::sah_cost(&tree.nodes, 0, 2.0), nodes + tree.nodes.len(), leaves + leaf_count));
+                tree
             });
             let seconds = start.elapsed().as_secs_f64();
             if failed.get() {
-                println!("  | {name} | deeper than the traversal stack's {} levels: not rendered | | | | | |", strata::bvh::MAX_DEPTH);
+                println!(
+                    "  | {name} | deeper than the traversal stack's {} levels or leaves over {} triangles: not rendered | | | | | | |",
+                    strata::bvh::MAX_DEPTH,
+                    strata::bvh::MAX_LEAF_SIZE
+                );
                 continue;
             }
-            built.push((name, data, seconds));
+            built.push((name, data, seconds, shape.get()));
         }
         let rate = |data: &SceneData| -> Result<f64, String> {
             let out = render::render(data, &run, Device::Gpu, Some(context), |_| {}).map_err(|e| e.to_string())?;
             Ok(1.0 / effects::seconds_per_sample(&out))
         };
         let mut defaults = Vec::new();
-        for (k, (name, data, seconds)) in built.iter().enumerate() {
+        for (k, (name, data, seconds, (sah, nodes, leaves))) in built.iter().enumerate() {
             // Each against the default rendered just before it, three times: the median ratio.
             let mut ratios = Vec::new();
             if k > 0 {
@@ -1019,17 +1029,14 @@ fn bench_bvh(context: &GpuContext, scene: &scene::Scene, settings: &RenderSettin
                 }
                 ratios.sort_by(f64::total_cmp);
             }
-            let leaves: Vec<u32> = data.nodes.iter().filter(|n| n.count > 0).map(|n| n.count).collect();
             let relative = match ratios.as_slice() {
                 [low, median, high] => format!("{median:.3}x ({low:.3} to {high:.3})"),
                 _ => "1".into(),
             };
             println!(
-                "  | {name} | {seconds:.2} s | {:.1} | {} | {:.2} | {} | {relative} |",
-                // Every ray traverses each kind's tree.
-                data.params.tree_roots.iter().filter(|&&root| root != strata::bvh::NO_NODE).map(|&root| strata::bvh::sah_cost(&data.nodes, root, 2.0)).sum::<f64>(),
+                "  | {name} | {seconds:.2} s | {sah:.1} | {nodes} | {} | {:.2} | {} | {relative} |",
                 data.nodes.len(),
-                leaves.iter().sum::<u32>() as f64 / leaves.len() as f64,
+                scene.triangles.len() as f64 / *leaves as f64,
                 data.bvh_depth,
             );
         }

@@ -1,5 +1,5 @@
-// BVH traversal: closest hit for path rays, any hit for shadow rays. The tree is built on the host
-// (src/bvh/) and flattened depth-first: an interior node's first child follows it.
+// BVH traversal: closest hit for path rays, any hit for shadow rays, in the four-wide tree the host
+// builds (src/bvh/wide.rs).
 // Rust twin: src/cpu/bvh.rs.
 #import "lib/scene.wgsl"
 #import "lib/intersect.wgsl"
@@ -7,8 +7,7 @@
 #import "lib/alpha.wgsl"
 #import "lib/workgroup.wgsl"
 
-// The host builder never makes a tree deeper than this (src/bvh/mod.rs: MAX_DEPTH), and the
-// traversal pushes at most one node per level.
+// The host keeps every tree within this many stack entries (src/bvh/wide.rs, MAX_DEPTH).
 const BVH_STACK_SIZE: u32 = 64u;
 
 // The traversal stack: its top eight entries live in registers (two vec4u, shifted on push and
@@ -51,59 +50,85 @@ struct ClosestHit {
     triangle: u32,
 }
 
-// One tree: near child first; the far child goes on the stack only if its box is hit before the
-// current closest hit. With any_hit, returns at the first hit closer than the current one.
-// `moving` and `alpha` are constants at every call site, so each compiles only its own
-// triangle test.
+// Child references (src/bvh/wide.rs): a leaf's has this bit, its first triangle slot in the low
+// 27 bits and its count less one in the four above; a node's is its index.
+const LEAF: u32 = 0x80000000u;
+const LEAF_FIRST_BITS: u32 = 27u;
+const EMPTY_CHILD: u32 = 0xffffffffu;
+
+// A child and the distance to its box (F32_MAX where missed).
+struct Candidate {
+    t: f32,
+    child: u32,
+}
+
+// A sorting network's step: puts the nearer of a and b first (a first on a tie).
+fn order_pair(a: ptr<function, Candidate>, b: ptr<function, Candidate>) {
+    let x = *a;
+    let y = *b;
+    let swap = y.t < x.t;
+    *a = Candidate(select(x.t, y.t, swap), select(x.child, y.child, swap));
+    *b = Candidate(select(y.t, x.t, swap), select(y.child, x.child, swap));
+}
+
+fn child_candidate(node: WideBvhNode, k: u32, origin: vec3f, inverse_direction: vec3f, t_max: f32) -> Candidate {
+    let lo = vec3f(node.min_x[k], node.min_y[k], node.min_z[k]);
+    let hi = vec3f(node.max_x[k], node.max_y[k], node.max_z[k]);
+    let t = intersect_aabb(origin, inverse_direction, lo, hi, t_max);
+    return Candidate(select(t, F32_MAX, node.children[k] == EMPTY_CHILD), node.children[k]);
+}
+
+// One tree from its root node: the children whose boxes are hit before the current closest hit,
+// nearest first (the rest go on the stack, farthest deepest). With any_hit, returns at the first
+// hit closer than the current one. `moving` and `alpha` are constants at every call site, so
+// each compiles only its own triangle test.
 fn traverse_tree(lane: u32, ray: WatertightRay, inverse_direction: vec3f, root: u32, found: ClosestHit,
                  any_hit: bool, time: f32, moving: bool, alpha: bool) -> ClosestHit {
     var closest = found;
     let origin = ray.origin;
     var stack = TraversalStack(vec4u(0u), vec4u(0u), 0u);
-    // The current node is carried along, so each node is fetched once when its box is tested.
-    var node_index = root;
-    var node = load_bvh_node(root);
-    if intersect_aabb(origin, inverse_direction, node.bounds_min, node.bounds_max, closest.t) == F32_MAX {
-        return closest;
-    }
-    // While-while (Aila and Laine 2009): lanes step down interior nodes together until each
-    // reaches a leaf, then test their leaves together. lavapipe runs its 8 lanes in lockstep
+    var current = root;
+    // While-while (Aila and Laine 2009): lanes step down nodes together until each one's current
+    // child is a leaf, then test their leaves together. lavapipe runs its 8 lanes in lockstep
     // through both sides of every branch, so one loop holding both the node step and the leaf
-    // test would pay for both at every step. The nodes are visited in the same order.
+    // test would pay for both at every step.
     loop {
         loop {
-            if node.count > 0u {
+            if (current & LEAF) != 0u {
                 break;
             }
-            let first = node_index + 1u;
-            let second = node.left_first;
-            let a = load_bvh_node(first);
-            let b = load_bvh_node(second);
-            let t_first = intersect_aabb(origin, inverse_direction, a.bounds_min, a.bounds_max, closest.t);
-            let t_second = intersect_aabb(origin, inverse_direction, b.bounds_min, b.bounds_max, closest.t);
-            let hit_first = t_first != F32_MAX;
-            let hit_second = t_second != F32_MAX;
-            if hit_first && hit_second {
-                let near_is_first = t_first <= t_second;
-                stack_push(&stack, lane, select(first, second, near_is_first));
+            let node = load_wide_bvh_node(current);
+            var c0 = child_candidate(node, 0u, origin, inverse_direction, closest.t);
+            var c1 = child_candidate(node, 1u, origin, inverse_direction, closest.t);
+            var c2 = child_candidate(node, 2u, origin, inverse_direction, closest.t);
+            var c3 = child_candidate(node, 3u, origin, inverse_direction, closest.t);
+            order_pair(&c0, &c1);
+            order_pair(&c2, &c3);
+            order_pair(&c0, &c2);
+            order_pair(&c1, &c3);
+            order_pair(&c1, &c2);
+            // The hits are now first: the farther ones go on the stack, the nearest is next.
+            if c3.t != F32_MAX {
+                stack_push(&stack, lane, c3.child);
             }
-            if hit_first && (!hit_second || t_first <= t_second) {
-                node_index = first;
-                node = a;
-                continue;
+            if c2.t != F32_MAX {
+                stack_push(&stack, lane, c2.child);
             }
-            if hit_second {
-                node_index = second;
-                node = b;
+            if c1.t != F32_MAX {
+                stack_push(&stack, lane, c1.child);
+            }
+            if c0.t != F32_MAX {
+                current = c0.child;
                 continue;
             }
             if stack.size == 0u {
                 return closest;
             }
-            node_index = stack_pop(&stack, lane);
-            node = load_bvh_node(node_index);
+            current = stack_pop(&stack, lane);
         }
-        for (var i = node.left_first; i < node.left_first + node.count; i++) {
+        let first = current & ((1u << LEAF_FIRST_BITS) - 1u);
+        let count = ((current >> LEAF_FIRST_BITS) & 0xfu) + 1u;
+        for (var i = first; i < first + count; i++) {
             var p: TriangleCorners;
             if moving {
                 p = moving_positions(i, time);
@@ -121,8 +146,7 @@ fn traverse_tree(lane: u32, ray: WatertightRay, inverse_direction: vec3f, root: 
         if stack.size == 0u {
             break;
         }
-        node_index = stack_pop(&stack, lane);
-        node = load_bvh_node(node_index);
+        current = stack_pop(&stack, lane);
     }
     return closest;
 }

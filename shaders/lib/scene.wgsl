@@ -24,11 +24,16 @@ struct SceneParams {
     tree_roots: vec4u,
 }
 
-struct BvhNode {
-    bounds_min: vec3f,
-    left_first: u32,
-    bounds_max: vec3f,
-    count: u32,
+// A node of the four-wide tree (lib/bvh.wgsl): its children's boxes, axis by axis, and what
+// each child is.
+struct WideBvhNode {
+    min_x: vec4f,
+    max_x: vec4f,
+    min_y: vec4f,
+    max_y: vec4f,
+    min_z: vec4f,
+    max_z: vec4f,
+    children: vec4u,
 }
 
 struct TriangleShading {
@@ -107,7 +112,7 @@ const NO_NODE: u32 = 0xffffffffu;
 // What traversal reads at every step lives in textures, as raw 32-bit words: lavapipe fetches
 // texels about seven times faster than it loads storage buffers (measured here: 2.6 against 17 ns
 // per vec4 and lane). Element i is texel (i % 4096, i / 4096).
-// Two texels per node: (bounds_min, left_first), (bounds_max, count).
+// Seven texels per node, its members in order.
 @group(0) @binding(1) var bvh_nodes: texture_2d<u32>;
 // Three texels per triangle, one per vertex (xyz), in BVH order; then the keys of moving
 // triangles (lib/motion.wgsl).
@@ -127,10 +132,17 @@ fn texel_coordinate(i: u32) -> vec2u {
     return vec2u(i & ((1u << TEXELS_PER_ROW_LOG2) - 1u), i >> TEXELS_PER_ROW_LOG2);
 }
 
-fn load_bvh_node(i: u32) -> BvhNode {
-    let a = textureLoad(bvh_nodes, texel_coordinate(2u * i), 0);
-    let b = textureLoad(bvh_nodes, texel_coordinate(2u * i + 1u), 0);
-    return BvhNode(bitcast<vec3f>(a.xyz), a.w, bitcast<vec3f>(b.xyz), b.w);
+fn load_wide_bvh_node(i: u32) -> WideBvhNode {
+    let base = 7u * i;
+    return WideBvhNode(
+        bitcast<vec4f>(textureLoad(bvh_nodes, texel_coordinate(base), 0)),
+        bitcast<vec4f>(textureLoad(bvh_nodes, texel_coordinate(base + 1u), 0)),
+        bitcast<vec4f>(textureLoad(bvh_nodes, texel_coordinate(base + 2u), 0)),
+        bitcast<vec4f>(textureLoad(bvh_nodes, texel_coordinate(base + 3u), 0)),
+        bitcast<vec4f>(textureLoad(bvh_nodes, texel_coordinate(base + 4u), 0)),
+        bitcast<vec4f>(textureLoad(bvh_nodes, texel_coordinate(base + 5u), 0)),
+        textureLoad(bvh_nodes, texel_coordinate(base + 6u), 0),
+    );
 }
 
 fn load_triangle_shading(triangle: u32) -> TriangleShading {

@@ -1,19 +1,36 @@
 //! Bounding volume hierarchy, built on the host with binned SAH (Wald, "On fast Construction of
 //! SAH-based Bounding Volume Hierarchies", 2007), improved by reinsertion (`reinsert`) and
-//! flattened depth-first into 32-byte nodes
-//! (`gpu::layouts::BvhNode`) with the triangles reordered to match. Traversed by
-//! `shaders/lib/bvh.wgsl` and its twin `cpu::bvh`.
+//! flattened depth-first into binary nodes (`BvhNode`) with the triangles reordered to match,
+//! then collapsed into the four-wide tree (`wide`) that `shaders/lib/bvh.wgsl` and its twin
+//! `cpu::bvh` traverse.
 
-use crate::gpu::layouts::BvhNode;
+use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
 
-/// The traversal stack in WGSL holds this many entries (`BVH_STACK_SIZE`), one per level.
+/// A node of the binary tree, depth first: interior nodes (`count == 0`) have their first child
+/// right after them and their second child at `left_first`; leaves hold `count` triangles
+/// starting at `left_first`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct BvhNode {
+    pub bounds_min: [f32; 3],
+    pub left_first: u32,
+    pub bounds_max: [f32; 3],
+    pub count: u32,
+}
+
+/// No binary tree is deeper than this, and the traversal stack in WGSL holds this many entries
+/// (`BVH_STACK_SIZE`): one per level of the binary tree, and `wide::collapse` keeps its trees
+/// within the same bound.
 pub const MAX_DEPTH: usize = 64;
+/// No leaf holds more triangles (a wide child reference has four bits for the count).
+pub const MAX_LEAF_SIZE: usize = 16;
 /// The most centroid bins per axis a split is chosen among.
 pub const MAX_BINS: usize = 64;
 
 pub mod obvhs;
 mod reinsert;
+pub mod wide;
 
 /// The binned SAH builder's knobs: `SahParams::DEFAULT` renders, the bench
 /// (`strata bench --only bvh`) tries others.
@@ -21,7 +38,7 @@ mod reinsert;
 pub struct SahParams {
     /// SAH cost of visiting a node relative to one triangle test.
     pub traversal_cost: f32,
-    /// Ranges larger than this are split even where SAH prefers a leaf.
+    /// Ranges larger than this are split even where SAH prefers a leaf (1 to `MAX_LEAF_SIZE`).
     pub max_leaf_size: usize,
     /// Centroid bins per axis (2 to `MAX_BINS`): the candidate splits are their boundaries.
     pub bins: usize,
@@ -152,7 +169,7 @@ impl Bvh {
         }
         let bounds: Vec<Aabb> = boxes.iter().map(|&(min, max)| Aabb { min, max }).collect();
         let centroids = bounds.iter().map(|b| (b.min + b.max) * 0.5).collect();
-        let params = SahParams { bins: params.bins.clamp(2, MAX_BINS), ..params };
+        let params = SahParams { bins: params.bins.clamp(2, MAX_BINS), max_leaf_size: params.max_leaf_size.clamp(1, MAX_LEAF_SIZE), ..params };
         let mut builder = Builder { params, bounds, centroids, order: &mut order, nodes: Vec::new(), depth: 0, bins: Vec::new(), right: Vec::new() };
         builder.build_node(0, boxes.len(), 1);
         let Builder { nodes, depth, .. } = builder;
@@ -186,11 +203,18 @@ impl Builder<'_> {
         if count <= 1 || depth >= MAX_DEPTH {
             return index;
         }
-        let split = match self.find_split(start, end, &bounds, &centroid_bounds) {
-            Some(mid) => mid,
-            // SAH prefers a leaf, but the leaf would be large: split at the median instead.
-            None if count > self.params.max_leaf_size => self.median_split(start, end, &centroid_bounds),
-            None => return index,
+        // Median splits reach leaves of max_leaf_size within this many levels; where SAH splits
+        // might not before MAX_DEPTH, the median it is.
+        let median_levels = std::iter::successors(Some(count), |&n| (n > self.params.max_leaf_size).then(|| n.div_ceil(2))).count() - 1;
+        let split = if depth + median_levels >= MAX_DEPTH {
+            self.median_split(start, end, &centroid_bounds)
+        } else {
+            match self.find_split(start, end, &bounds, &centroid_bounds) {
+                Some(mid) => mid,
+                // SAH prefers a leaf, but the leaf would be large: split at the median instead.
+                None if count > self.params.max_leaf_size => self.median_split(start, end, &centroid_bounds),
+                None => return index,
+            }
         };
         self.build_node(start, split, depth + 1);
         let second = self.build_node(split, end, depth + 1);

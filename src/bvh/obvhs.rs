@@ -2,12 +2,13 @@
 //! et al. 2013) laid out as Strata's own trees: a reference for Strata's builder in
 //! `strata bench --only bvh`.
 
-use super::{Bvh, MAX_DEPTH};
-use crate::gpu::layouts::BvhNode;
+use super::{Bvh, MAX_DEPTH, MAX_LEAF_SIZE};
+use super::BvhNode;
 use glam::Vec3;
 
 /// A tree over the boxes by `obvhs::bvh2::builder::build_bvh2` with `params`, depth first as
-/// `Bvh::build_over_boxes` lays it out; None where it is deeper than the traversal stack holds.
+/// `Bvh::build_over_boxes` lays it out; None where it is deeper than the traversal stack holds
+/// or a leaf holds more than `MAX_LEAF_SIZE` triangles.
 pub fn build(boxes: &[(Vec3, Vec3)], params: obvhs::BvhBuildParams) -> Option<Bvh> {
     if boxes.is_empty() {
         return Some(Bvh::build_over_boxes(boxes));
@@ -40,5 +41,5 @@ pub fn build(boxes: &[(Vec3, Vec3)], params: obvhs::BvhBuildParams) -> Option<Bv
             stack.push((first, depth + 1, None));
         }
     }
-    (out.depth <= MAX_DEPTH).then_some(out)
+    (out.depth <= MAX_DEPTH && out.nodes.iter().all(|n| n.count as usize <= MAX_LEAF_SIZE)).then_some(out)
 }

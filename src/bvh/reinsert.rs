@@ -5,7 +5,7 @@
 //! misplaced cost most.
 
 use super::{Aabb, Bvh, MAX_DEPTH};
-use crate::gpu::layouts::BvhNode;
+use super::BvhNode;
 use glam::Vec3;
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;

@@ -1,10 +1,11 @@
-//! Twin of `shaders/lib/bvh.wgsl`: the same traversal order over the same flat nodes.
+//! Twin of `shaders/lib/bvh.wgsl`: the same traversal order over the same four-wide nodes.
 
 use super::intersect::{NO_HIT, WatertightRay, intersect_aabb, intersect_triangle, prepare_watertight_ray, safe_inverse};
 use super::alpha::stops_at;
 use super::motion::{moving_positions, still_positions};
+use crate::bvh::wide::{EMPTY_CHILD, LEAF, WIDTH, leaf_range};
 use crate::bvh::{NO_NODE, TREE_ALPHA, TREE_MOVING};
-use crate::gpu::layouts::BvhNode;
+use crate::gpu::layouts::WideBvhNode;
 use crate::render::scene_data::SceneData;
 use glam::Vec3;
 
@@ -16,7 +17,28 @@ pub struct ClosestHit {
     pub triangle: u32,
 }
 
-/// One tree from `root`, from the closest hit `found` so far.
+/// A child and the distance to its box (`f32::MAX` where missed).
+#[derive(Clone, Copy)]
+struct Candidate {
+    t: f32,
+    child: u32,
+}
+
+/// A sorting network's step: puts the nearer of a and b first (a first on a tie).
+fn order_pair(c: &mut [Candidate; WIDTH], a: usize, b: usize) {
+    if c[b].t < c[a].t {
+        c.swap(a, b);
+    }
+}
+
+fn child_candidate(node: &WideBvhNode, k: usize, origin: Vec3, inverse_direction: Vec3, t_max: f32) -> Candidate {
+    let lo = Vec3::new(node.min_x[k], node.min_y[k], node.min_z[k]);
+    let hi = Vec3::new(node.max_x[k], node.max_y[k], node.max_z[k]);
+    let t = intersect_aabb(origin, inverse_direction, lo, hi, t_max);
+    Candidate { t: if node.children[k] == EMPTY_CHILD { f32::MAX } else { t }, child: node.children[k] }
+}
+
+/// One tree from its root node `root`, from the closest hit `found` so far.
 #[allow(clippy::too_many_arguments)] // the WGSL twin's parameters
 pub fn traverse_tree(
     scene: &SceneData,
@@ -31,19 +53,13 @@ pub fn traverse_tree(
 ) -> ClosestHit {
     let mut closest = found;
     let origin = ray.origin;
-    let nodes = &scene.nodes;
-    let bounds = |n: &BvhNode| (Vec3::from(n.bounds_min), Vec3::from(n.bounds_max));
     let mut stack = [0u32; crate::bvh::MAX_DEPTH];
     let mut stack_size = 0;
-    let mut node_index = root;
-    let mut node = nodes[root as usize];
-    let (lo, hi) = bounds(&node);
-    if intersect_aabb(origin, inverse_direction, lo, hi, closest.t) == f32::MAX {
-        return closest;
-    }
+    let mut current = root;
     loop {
-        if node.count > 0 {
-            for i in node.left_first..node.left_first + node.count {
+        if current & LEAF != 0 {
+            let (first, count) = leaf_range(current);
+            for i in first..first + count {
                 let [p0, p1, p2] = if moving { moving_positions(scene, i, time) } else { still_positions(scene, i) };
                 let h = intersect_triangle(ray, p0, p1, p2, closest.t);
                 if h.hit && (!alpha || stops_at(scene, i, h.b1, h.b2, origin, inverse_direction)) {
@@ -54,24 +70,20 @@ pub fn traverse_tree(
                 }
             }
         } else {
-            let first = node_index + 1;
-            let second = node.left_first;
-            let (a, b) = (nodes[first as usize], nodes[second as usize]);
-            let (a_lo, a_hi) = bounds(&a);
-            let (b_lo, b_hi) = bounds(&b);
-            let t_first = intersect_aabb(origin, inverse_direction, a_lo, a_hi, closest.t);
-            let t_second = intersect_aabb(origin, inverse_direction, b_lo, b_hi, closest.t);
-            let (hit_first, hit_second) = (t_first != f32::MAX, t_second != f32::MAX);
-            if hit_first && hit_second {
-                stack[stack_size] = if t_first <= t_second { second } else { first };
-                stack_size += 1;
+            let node = &scene.nodes[current as usize];
+            let mut c: [Candidate; WIDTH] = std::array::from_fn(|k| child_candidate(node, k, origin, inverse_direction, closest.t));
+            for (a, b) in [(0, 1), (2, 3), (0, 2), (1, 3), (1, 2)] {
+                order_pair(&mut c, a, b);
             }
-            if hit_first && (!hit_second || t_first <= t_second) {
-                (node_index, node) = (first, a);
-                continue;
+            // The hits are now first: the farther ones go on the stack, the nearest is next.
+            for k in (1..WIDTH).rev() {
+                if c[k].t != f32::MAX {
+                    stack[stack_size] = c[k].child;
+                    stack_size += 1;
+                }
             }
-            if hit_second {
-                (node_index, node) = (second, b);
+            if c[0].t != f32::MAX {
+                current = c[0].child;
                 continue;
             }
         }
@@ -79,8 +91,7 @@ pub fn traverse_tree(
             break;
         }
         stack_size -= 1;
-        node_index = stack[stack_size];
-        node = nodes[node_index as usize];
+        current = stack[stack_size];
     }
     closest
 }

@@ -5,16 +5,19 @@
 
 use bytemuck::{Pod, Zeroable};
 
-/// `shaders/lib/bvh.wgsl`: a flat BVH node (32 bytes). Interior nodes (`count == 0`) have their first
-/// child right after them and their second child at `left_first`; leaves hold `count` triangles
-/// starting at `left_first`.
+/// `shaders/lib/scene.wgsl`: a node of the four-wide tree the GPU traverses (`bvh::wide`): its
+/// children's boxes, axis by axis (seven texels). `children[k]` is a child reference
+/// (`bvh::wide::leaf`: a node's index or a leaf's triangle range) or `bvh::wide::EMPTY_CHILD`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
-pub struct BvhNode {
-    pub bounds_min: [f32; 3],
-    pub left_first: u32,
-    pub bounds_max: [f32; 3],
-    pub count: u32,
+pub struct WideBvhNode {
+    pub min_x: [f32; 4],
+    pub max_x: [f32; 4],
+    pub min_y: [f32; 4],
+    pub max_y: [f32; 4],
+    pub min_z: [f32; 4],
+    pub max_z: [f32; 4],
+    pub children: [u32; 4],
 }
 
 /// `shaders/lib/scene.wgsl`: per-triangle shading attributes, in BVH order.

@@ -6,7 +6,7 @@ use crate::render::distributions::{discrete_cdf_words, piecewise_constant_2d_wor
 use crate::render::filters::{FILTER_TABULATED, FilterKind, filter_table_words};
 use crate::scene::settings::LightSelection;
 use crate::render::sampler_data::SamplerData;
-use crate::gpu::layouts::{self, BvhNode, Light, SceneParams, TextureInfo, TriangleShading};
+use crate::gpu::layouts::{self, Light, SceneParams, TextureInfo, TriangleShading, WideBvhNode};
 use crate::scene::environment::EnvironmentMap;
 use crate::scene::{AlphaMode, PunctualLightKind, Scene, Wrap};
 use glam::Vec3;
@@ -14,7 +14,8 @@ use std::f32::consts::PI;
 
 pub struct SceneData {
     pub params: SceneParams,
-    pub nodes: Vec<BvhNode>,
+    /// The four-wide tree (`bvh::wide`), every kind's (`params.tree_roots`).
+    pub nodes: Vec<WideBvhNode>,
     /// Three vertices per triangle, in BVH order; then the keys of the moving ones
     /// (`shaders/lib/motion.wgsl` says how the w components point at them).
     pub triangle_vertices: Vec<[f32; 4]>,
@@ -136,6 +137,7 @@ impl SceneData {
             })
             .collect();
         let SplitBvh { bvh, roots } = SplitBvh::build(&boxes, &kinds, build);
+        let (nodes, roots) = crate::bvh::wide::collapse(&bvh.nodes, roots);
         let scene_radius = scene
             .triangles
             .iter()
@@ -313,7 +315,7 @@ impl SceneData {
         };
         let mut data = SceneData {
             params,
-            nodes: bvh.nodes,
+            nodes,
             triangle_vertices,
             triangle_shading,
             corner_attributes,

@@ -3,6 +3,7 @@
 
 pub mod bsdf;
 pub mod adaptive;
+pub mod bvh;
 pub mod chi2;
 pub mod effects;
 pub mod hard;

@@ -127,7 +127,7 @@ fn reinsertion_lowers_the_sah_cost_and_keeps_every_hit() {
 fn the_sah_cost_of_a_tree_is_its_nodes_areas_weighted_as_the_heuristic_says() {
     // Two unit cubes' worth of triangles at opposite corners of a 3-unit box: a root (half area
     // 27) over two leaves of half area 3 each, two and one triangles.
-    use strata::gpu::layouts::BvhNode;
+    use strata::bvh::BvhNode;
     let node = |lo: f32, hi: f32, left_first: u32, count: u32| BvhNode { bounds_min: [lo; 3], left_first, bounds_max: [hi; 3], count };
     let nodes = [node(0.0, 3.0, 2, 0), node(0.0, 1.0, 0, 2), node(2.0, 3.0, 2, 1)];
     let expected = 2.0 + (3.0 * 2.0 + 3.0 * 1.0) / 27.0;
@@ -144,6 +144,131 @@ fn identical_triangles_do_not_recurse_forever() {
     let triangles = vec![t; 1000];
     let bvh = Bvh::build(&triangles);
     check_structure(&bvh, &triangles);
+}
+
+#[test]
+fn trees_that_sah_would_make_too_deep_end_in_small_leaves_within_the_depth_bound() {
+    // Triangles growing by sqrt(2) in size and distance along x: SAH peels them off a few at a
+    // time, and with two bins two at a time, far deeper than MAX_DEPTH. Near the bound the builder splits
+    // at the median instead, and every leaf stays within MAX_LEAF_SIZE (a wide child reference
+    // has room for no more).
+    let triangles: Vec<[Vec3; 3]> = (0..250)
+        .map(|i| {
+            let x = 2f32.powf(i as f32 / 2.0);
+            [Vec3::new(x, 0.0, 0.0), Vec3::new(1.1 * x, 0.1 * x, 0.0), Vec3::new(x, 0.0, 0.1 * x)]
+        })
+        .collect();
+    let boxes: Vec<(Vec3, Vec3)> = triangles.iter().map(|t| (t[0].min(t[1]).min(t[2]), t[0].max(t[1]).max(t[2]))).collect();
+    // Two bins: one candidate split per axis, at the middle, with two triangles above it;
+    // without reinsertion, which would lift some of it, the median splits end exactly at the bound.
+    use strata::bvh::{MAX_LEAF_SIZE, SahParams};
+    let params = SahParams { bins: 2, max_leaf_size: MAX_LEAF_SIZE, reinsertion_passes: 0, ..SahParams::DEFAULT };
+    let bvh = Bvh::build_with(&boxes, params);
+    check_structure(&bvh, &triangles);
+    assert_eq!(bvh.depth, MAX_DEPTH, "SAH alone should have gone deep");
+    let largest = bvh.nodes.iter().map(|n| n.count as usize).max().unwrap();
+    assert!(largest <= MAX_LEAF_SIZE, "a leaf of {largest} triangles");
+    let data = SceneData::new(&scene_of(&triangles), 16, 16);
+    check_wide_structure(&data);
+}
+
+#[test]
+fn wide_trees_hold_every_triangle_once_inside_their_boxes_within_the_stack_bound() {
+    // The collapse keeps each binary node's box for its child slot: children inside their
+    // parents, triangles inside their leaves, every slot once, and most nodes four wide.
+    let mut rng = Pcg32::seed_from_u64(7);
+    for n in [1, 2, 3, 7, 100, 5000] {
+        let triangles = random_triangles(&mut rng, n);
+        let data = SceneData::new(&scene_of(&triangles), 16, 16);
+        let widths = check_wide_structure(&data);
+        let mean = widths.iter().sum::<usize>() as f64 / widths.len() as f64;
+        let interior = Bvh::build(&triangles).nodes.iter().filter(|n| n.count == 0).count();
+        println!("{n} triangles: {} wide nodes, {mean:.2} children each, {interior} binary interior nodes", widths.len());
+        // Each node of three or four children stands for two or three binary ones.
+        assert!(widths.len() as f64 <= 0.55 * interior as f64 + 1.0, "{n} triangles: {} wide nodes for {interior} binary", widths.len());
+    }
+}
+
+#[test]
+fn the_collapse_narrows_nodes_where_four_wide_ones_would_overflow_the_stack() {
+    // A spine of 62 binary levels, each with a pair of single-triangle leaves beside the rest,
+    // larger than the rest of the spine (`common::bvh`): greedy four-wide nodes (a pair's two
+    // leaves, the next pair and the spine's remainder) would push three entries per two binary
+    // levels where the binary traversal pushes two, 66 in all on the way to the bottom. The
+    // collapse must keep within MAX_DEPTH entries, and the traversal find every hit.
+    use crate::common::bvh::{deepest_stack, nested_pairs, spine_tree};
+    use strata::bvh::wide;
+    let mut rng = Pcg32::seed_from_u64(8);
+    let triangles = nested_pairs(62, 0);
+    let data = SceneData::with_bvh_builder(&scene_of(&triangles), 16, 16, &spine_tree);
+    let widths = check_wide_structure(&data);
+    assert_eq!(deepest_stack(&data), MAX_DEPTH, "the bound should be reached");
+    assert!(widths.contains(&4), "the collapse should still take four children where it can: {widths:?}");
+    assert!(widths.contains(&2), "and two where four would overflow: {widths:?}");
+    assert_eq!(wide::leaf_range(wide::leaf(5, 16)), (5, 16));
+    let hits = check_against_brute_force(&data, &mut rng, false);
+    assert!(hits > 100, "the test rays should hit ({hits})");
+}
+
+/// Every wide tree of `data`: child boxes inside their parent's slot, still triangles inside their
+/// leaf's box, every triangle slot in exactly one leaf, and the stack within MAX_DEPTH entries.
+/// Returns the number of children of every node.
+fn check_wide_structure(data: &SceneData) -> Vec<usize> {
+    use strata::bvh::wide::{EMPTY_CHILD, LEAF, leaf_range};
+    use strata::cpu::motion::is_moving;
+    let deepest = crate::common::bvh::deepest_stack(data);
+    assert!(deepest <= MAX_DEPTH, "{deepest} stack entries");
+    let mut covered = vec![0u32; data.params.triangle_count as usize];
+    let mut widths = Vec::new();
+    for &root in data.params.tree_roots.iter().filter(|&&r| r != strata::bvh::NO_NODE) {
+        // (node, its box from the parent's slot)
+        let mut stack = vec![(root, None::<(Vec3, Vec3)>)];
+        while let Some((i, outer)) = stack.pop() {
+            let node = data.nodes[i as usize];
+            let children: Vec<usize> = (0..4).filter(|&k| node.children[k] != EMPTY_CHILD).collect();
+            assert!(!children.is_empty() && children.iter().enumerate().all(|(a, &k)| a == k), "children first: {:?}", node.children);
+            widths.push(children.len());
+            for k in children {
+                let lo = Vec3::new(node.min_x[k], node.min_y[k], node.min_z[k]);
+                let hi = Vec3::new(node.max_x[k], node.max_y[k], node.max_z[k]);
+                if let Some((outer_lo, outer_hi)) = outer {
+                    assert!(lo.cmpge(outer_lo).all() && hi.cmple(outer_hi).all(), "child outside its parent");
+                }
+                let child = node.children[k];
+                if child & LEAF != 0 {
+                    let (first, count) = leaf_range(child);
+                    for slot in first..first + count {
+                        covered[slot as usize] += 1;
+                        if !is_moving(data, slot) {
+                            let corners = &data.triangle_vertices[3 * slot as usize..3 * slot as usize + 3];
+                            assert!(corners.iter().all(|p| Vec3::from_slice(&p[..3]).cmpge(lo).all() && Vec3::from_slice(&p[..3]).cmple(hi).all()), "triangle outside its leaf");
+                        }
+                    }
+                } else {
+                    stack.push((child, Some((lo, hi))));
+                }
+            }
+        }
+    }
+    assert!(covered.iter().all(|&c| c == 1), "every triangle slot is in exactly one leaf");
+    widths
+}
+
+/// The triangle slots in the leaves of the wide tree from `root`.
+fn wide_tree_slots(data: &SceneData, root: u32) -> Vec<u32> {
+    use strata::bvh::wide::{EMPTY_CHILD, LEAF, leaf_range};
+    let (mut stack, mut slots) = (vec![root], Vec::new());
+    while let Some(i) = stack.pop() {
+        for &child in data.nodes[i as usize].children.iter().filter(|&&c| c != EMPTY_CHILD) {
+            if child & LEAF != 0 {
+                let (first, count) = leaf_range(child);
+                slots.extend(first..first + count);
+            } else {
+                stack.push(child);
+            }
+        }
+    }
+    slots
 }
 
 fn scene_of(triangles: &[[Vec3; 3]]) -> Scene {
@@ -195,6 +320,7 @@ fn traversal_finds_the_same_closest_hit_as_brute_force() {
     let mut rng = Pcg32::seed_from_u64(2);
     let triangles = random_triangles(&mut rng, 2000);
     let data = SceneData::new(&scene_of(&triangles), 16, 16);
+    check_wide_structure(&data);
     let hits = check_against_brute_force(&data, &mut rng, false);
     assert!(hits > 5000, "the test rays should hit often ({hits})");
 }
@@ -231,15 +357,7 @@ fn check_moving_traversal(stride: usize) {
     assert!((count - moving_slots..count).all(|i| is_moving(&data, i)), "moving triangles come last");
     // Each tree's leaves hold its own kind only, every slot once.
     let slots_under = |root: u32| {
-        let (mut stack, mut slots) = (vec![root], Vec::new());
-        while let Some(i) = stack.pop() {
-            let n = data.nodes[i as usize];
-            if n.count > 0 {
-                slots.extend(n.left_first..n.left_first + n.count);
-            } else {
-                stack.extend([i + 1, n.left_first]);
-            }
-        }
+        let mut slots = wide_tree_slots(&data, root);
         slots.sort();
         slots
     };
@@ -281,6 +399,7 @@ fn traversal_of_every_kind_of_triangle_matches_brute_force() {
     }
     let data = SceneData::new(&scene, 16, 16);
     assert!(data.params.tree_roots.iter().all(|&r| r != strata::bvh::NO_NODE), "{:?}", data.params.tree_roots);
+    check_wide_structure(&data);
     let hits = check_against_brute_force(&data, &mut rng, true);
     // Fewer than among opaque triangles: half of these let half of their hits through.
     assert!(hits > 3000, "the test rays should hit often ({hits})");

@@ -179,10 +179,46 @@ fn lights_textures_and_glass_match_the_cpu_reference_path_by_path() {
 }
 
 #[test]
+fn a_traversal_that_fills_the_whole_stack_matches_the_cpu_reference() {
+    // The spine of pairs nested in corner boxes (`common::bvh`), from inside the smallest box,
+    // looking along the diagonal: every box holds the camera, so every child is hit and the
+    // stack reaches its bound, MAX_DEPTH entries (all but eight of them in workgroup memory). The
+    // only triangle the camera rays hit is in pair 53, whose node is the stack's 55th entry,
+    // spilled only while it holds more than 62: a stack even one entry short (BVH_STACK_SIZE 63,
+    // whose spill row is clamped at its end) loses it, and fails this. Every path must match the
+    // CPU reference.
+    use crate::common::bvh::{NESTED_PAIRS_EYE, deepest_stack, nested_pairs, spine_tree};
+    let Some(gpu) = context() else { return };
+    let mut scene = lit_plane(strata::scene::PunctualLightKind::Point, 1.0, 1.0);
+    scene.lights.clear();
+    scene.environment = Vec3::ONE;
+    let plane = scene.triangles[0].clone();
+    let (levels, hit) = (62, 53);
+    scene.triangles = nested_pairs(levels, hit)
+        .into_iter()
+        .map(|positions| {
+            let n = (positions[1] - positions[0]).cross(positions[2] - positions[0]).normalize();
+            strata::scene::Triangle { positions, normals: [n; 3], ..plane.clone() }
+        })
+        .collect();
+    scene.camera = strata::scene::Camera::look_at("along the diagonal", NESTED_PAIRS_EYE, NESTED_PAIRS_EYE + Vec3::ONE, Vec3::Z, 1e-6);
+    let (width, height, spp) = (8, 8, 4);
+    let data = SceneData::with_bvh_builder(&scene, width, height, &spine_tree);
+    assert_eq!(deepest_stack(&data), strata::bvh::MAX_DEPTH);
+    let closest = strata::cpu::bvh::trace_closest(&data, NESTED_PAIRS_EYE, Vec3::ONE.normalize(), 0.0);
+    assert_eq!(closest.triangle as usize, 2 * hit + 1, "{closest:?}");
+    let pass = whole_image_pass(width, height, spp, 0, 2, 5);
+    let gpu_paths = gpu_path_radiance(&gpu, &data, &pass);
+    let cpu_paths = cpu_path_radiance(&data, &pass);
+    let divergent = count_divergent(&gpu_paths, &cpu_paths);
+    assert_eq!(divergent, 0, "{divergent} of {} paths diverge", cpu_paths.len());
+}
+
+#[test]
 fn deep_traversal_stacks_match_the_cpu_reference() {
     // A row of 16384 tilted triangles along x whose boxes all contain the x axis but which the
     // axis never crosses (each lies in a plane y - z = 0.5), then a wall at the far end. A ray
-    // along the axis descends the whole tree pushing every far child, so the traversal stack grows
+    // along the axis descends the whole tree pushing every farther child, so the traversal stack grows
     // past the eight entries kept in registers and spills to workgroup memory; the only hit is in
     // the last node popped. Every path must match the CPU reference.
     let Some(gpu) = context() else { return };
@@ -205,7 +241,9 @@ fn deep_traversal_stacks_match_the_cpu_reference() {
     scene.camera = strata::scene::Camera::look_at("along the row", Vec3::new(-1.0, 0.0, 0.0), Vec3::new(far, 0.0, 0.0), Vec3::Z, 1e-6);
     let (width, height, spp) = (8, 8, 4);
     let data = SceneData::new(&scene, width, height);
-    assert!(data.bvh_depth > 12, "the tree should be deep ({})", data.bvh_depth);
+    // Every child's box holds the axis: the ray fills the stack as far as the tree allows.
+    let deepest = crate::common::bvh::deepest_stack(&data);
+    assert!(deepest > 8, "the stack should outgrow its eight registers ({deepest} entries)");
     let pass = whole_image_pass(width, height, spp, 0, 1, 4);
     let gpu_paths = gpu_path_radiance(&gpu, &data, &pass);
     let cpu_paths = cpu_path_radiance(&data, &pass);
