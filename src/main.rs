@@ -969,7 +969,7 @@ fn bench_bvh(context: &GpuContext, scene: &scene::Scene, settings: &RenderSettin
             sah(default),
         ),
         ("Strata, no reinsertion (the default before 2026-12-18)".into(), sah(SahParams { reinsertion_passes: 0, ..default })),
-        ("Strata, traversal cost 1".into(), sah(SahParams { traversal_cost: 1.0, ..default })),
+        ("Strata, traversal cost 2 (the default with binary nodes)".into(), sah(SahParams { traversal_cost: 2.0, ..default })),
         ("Strata, traversal cost 4".into(), sah(SahParams { traversal_cost: 4.0, ..default })),
         ("Strata, leaves to 4".into(), sah(SahParams { max_leaf_size: 4, ..default })),
         (format!("Strata, {} bins", strata::bvh::MAX_BINS), sah(SahParams { bins: strata::bvh::MAX_BINS, ..default })),

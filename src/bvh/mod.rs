@@ -47,11 +47,13 @@ pub struct SahParams {
 }
 
 impl SahParams {
-    /// A node visit fetches and tests two child boxes, about twice a triangle test on lavapipe (on
-    /// the Cornell box, leaves grow from 1-2 to 2-4 triangles and intersection gets 5% faster).
-    /// One round of reinsertion takes most of what it can (docs/perf.md: the SAH cost of the
-    /// box with a 100k-triangle sphere falls from 25.9 to 21.6, and no lower in more rounds).
-    pub const DEFAULT: SahParams = SahParams { traversal_cost: 2.0, max_leaf_size: 8, bins: 16, reinsertion_passes: 1 };
+    /// A binary node costs about one triangle test: the four-wide traversal (`wide`) visits two
+    /// binary levels in one step of four box tests, while a leaf's triangles are tested one after
+    /// another (docs/perf.md: against traversal cost 2, which suited binary traversal, the GPU
+    /// path is 1.12x as fast on the Cornell box and 1.17x to 1.18x with a 100k-triangle sphere).
+    /// One round of reinsertion takes most of what it can (the SAH cost of the box with a
+    /// 100k-triangle sphere falls from 25.9 to 21.6, and no lower in more rounds).
+    pub const DEFAULT: SahParams = SahParams { traversal_cost: 1.0, max_leaf_size: 8, bins: 16, reinsertion_passes: 1 };
 }
 
 pub struct Bvh {
