@@ -52,7 +52,7 @@ impl SahParams {
     /// another (docs/perf.md: against traversal cost 2, which suited binary traversal, the GPU
     /// path is 1.12x as fast on the Cornell box and 1.17x to 1.18x with a 100k-triangle sphere).
     /// One round of reinsertion takes most of what it can (the SAH cost of the box with a
-    /// 100k-triangle sphere falls from 25.9 to 21.6, and no lower in more rounds).
+    /// 100k-triangle sphere falls from 26.3 to 21.4, and no lower in more rounds).
     pub const DEFAULT: SahParams = SahParams { traversal_cost: 1.0, max_leaf_size: 8, bins: 16, reinsertion_passes: 1 };
 }
 

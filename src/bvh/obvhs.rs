@@ -2,8 +2,7 @@
 //! et al. 2013) laid out as Strata's own trees: a reference for Strata's builder in
 //! `strata bench --only bvh`.
 
-use super::{Bvh, MAX_DEPTH, MAX_LEAF_SIZE};
-use super::BvhNode;
+use super::{Bvh, BvhNode, MAX_DEPTH, MAX_LEAF_SIZE};
 use glam::Vec3;
 
 /// A tree over the boxes by `obvhs::bvh2::builder::build_bvh2` with `params`, depth first as

@@ -4,8 +4,7 @@
 //! place is among those searched, so the cost never rises. The largest subtrees first, as they
 //! misplaced cost most.
 
-use super::{Aabb, Bvh, MAX_DEPTH};
-use super::BvhNode;
+use super::{Aabb, Bvh, BvhNode, MAX_DEPTH};
 use glam::Vec3;
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;

@@ -5,7 +5,7 @@
 //! steps, each testing four boxes fetched together; a node holds its children's boxes, so a step
 //! fetches no box it does not test.
 
-use super::{BvhNode, MAX_DEPTH, MAX_LEAF_SIZE, NO_NODE};
+use super::{Aabb, BvhNode, MAX_DEPTH, MAX_LEAF_SIZE, NO_NODE};
 use crate::gpu::layouts::WideBvhNode;
 
 pub const WIDTH: usize = 4;
@@ -67,10 +67,7 @@ impl Collapser<'_> {
     /// to w - 1 more, so it takes as many as keep `pending + w - 1 + height` (of its tallest
     /// child) within `MAX_DEPTH`: two always do, since the binary tree's depth is within it.
     fn emit(&mut self, node: u32, pending: usize) -> u32 {
-        let half_area = |n: &BvhNode| {
-            let e = glam::Vec3::from(n.bounds_max) - glam::Vec3::from(n.bounds_min);
-            e.x * e.y + e.y * e.z + e.z * e.x
-        };
+        let half_area = |n: &BvhNode| Aabb { min: n.bounds_min.into(), max: n.bounds_max.into() }.half_area();
         let within_bound = |children: &[u32]| {
             pending + children.len() - 1 + children.iter().map(|&c| self.heights[c as usize]).max().unwrap_or(0) <= MAX_DEPTH
         };
@@ -90,7 +87,7 @@ impl Collapser<'_> {
             children = wider;
         }
         let index = self.nodes.len();
-        self.nodes.push(WideBvhNode { children: [EMPTY_CHILD; WIDTH], ..Default::default() });
+        self.nodes.push(WideBvhNode::default()); // filled in once its children are placed
         let mut wide = WideBvhNode { children: [EMPTY_CHILD; WIDTH], ..Default::default() };
         for (k, &c) in children.iter().enumerate() {
             let b = self.binary[c as usize];

@@ -69,7 +69,7 @@ fn every_builder_setting_and_the_reference_builder_make_valid_trees() {
     use strata::bvh::SahParams;
     let mut rng = Pcg32::seed_from_u64(5);
     let params = [
-        SahParams { traversal_cost: 1.0, ..SahParams::DEFAULT },
+        SahParams { traversal_cost: 2.0, ..SahParams::DEFAULT },
         SahParams { traversal_cost: 4.0, max_leaf_size: 16, ..SahParams::DEFAULT },
         SahParams { max_leaf_size: 1, bins: 2, ..SahParams::DEFAULT },
         SahParams { bins: strata::bvh::MAX_BINS, ..SahParams::DEFAULT },

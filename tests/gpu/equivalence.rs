@@ -178,6 +178,22 @@ fn lights_textures_and_glass_match_the_cpu_reference_path_by_path() {
     }
 }
 
+/// Grey Lambertian triangles with their face normals under a white sky, no lights.
+fn under_the_sky(triangles: Vec<[Vec3; 3]>) -> strata::scene::Scene {
+    let mut scene = lit_plane(strata::scene::PunctualLightKind::Point, 1.0, 1.0);
+    scene.lights.clear();
+    scene.environment = Vec3::ONE;
+    let plane = scene.triangles[0].clone();
+    scene.triangles = triangles
+        .into_iter()
+        .map(|positions| {
+            let n = (positions[1] - positions[0]).cross(positions[2] - positions[0]).normalize();
+            strata::scene::Triangle { positions, normals: [n; 3], ..plane.clone() }
+        })
+        .collect();
+    scene
+}
+
 #[test]
 fn a_traversal_that_fills_the_whole_stack_matches_the_cpu_reference() {
     // The spine of pairs nested in corner boxes (`common::bvh`), from inside the smallest box,
@@ -189,18 +205,8 @@ fn a_traversal_that_fills_the_whole_stack_matches_the_cpu_reference() {
     // CPU reference.
     use crate::common::bvh::{NESTED_PAIRS_EYE, deepest_stack, nested_pairs, spine_tree};
     let Some(gpu) = context() else { return };
-    let mut scene = lit_plane(strata::scene::PunctualLightKind::Point, 1.0, 1.0);
-    scene.lights.clear();
-    scene.environment = Vec3::ONE;
-    let plane = scene.triangles[0].clone();
     let (levels, hit) = (62, 53);
-    scene.triangles = nested_pairs(levels, hit)
-        .into_iter()
-        .map(|positions| {
-            let n = (positions[1] - positions[0]).cross(positions[2] - positions[0]).normalize();
-            strata::scene::Triangle { positions, normals: [n; 3], ..plane.clone() }
-        })
-        .collect();
+    let mut scene = under_the_sky(nested_pairs(levels, hit));
     scene.camera = strata::scene::Camera::look_at("along the diagonal", NESTED_PAIRS_EYE, NESTED_PAIRS_EYE + Vec3::ONE, Vec3::Z, 1e-6);
     let (width, height, spp) = (8, 8, 4);
     let data = SceneData::with_bvh_builder(&scene, width, height, &spine_tree);
@@ -218,26 +224,18 @@ fn a_traversal_that_fills_the_whole_stack_matches_the_cpu_reference() {
 fn deep_traversal_stacks_match_the_cpu_reference() {
     // A row of 16384 tilted triangles along x whose boxes all contain the x axis but which the
     // axis never crosses (each lies in a plane y - z = 0.5), then a wall at the far end. A ray
-    // along the axis descends the whole tree pushing every farther child, so the traversal stack grows
-    // past the eight entries kept in registers and spills to workgroup memory; the only hit is in
-    // the last node popped. Every path must match the CPU reference.
+    // along the axis descends the whole tree pushing every farther child, so the traversal stack
+    // grows past the eight entries kept in registers and spills to workgroup memory; the only hit
+    // is in the last node popped. Every path must match the CPU reference.
     let Some(gpu) = context() else { return };
-    let mut scene = lit_plane(strata::scene::PunctualLightKind::Point, 1.0, 1.0);
-    scene.lights.clear();
-    scene.environment = Vec3::ONE;
-    let triangle = |positions: [Vec3; 3]| {
-        let n = (positions[1] - positions[0]).cross(positions[2] - positions[0]).normalize();
-        strata::scene::Triangle { positions, normals: [n; 3], uvs: Default::default(), material: 0, motion: Vec::new(), tangents: None, colors: None, second_uvs: None }
-    };
     let count = 16384;
-    scene.triangles = (0..count)
-        .map(|i| {
-            let x = i as f32;
-            triangle([Vec3::new(x, 1.5, 1.0), Vec3::new(x + 0.5, -0.5, -1.0), Vec3::new(x, -0.5, -1.0)])
-        })
-        .collect();
     let far = count as f32 + 1.0;
-    scene.triangles.push(triangle([Vec3::new(far, -5.0, -5.0), Vec3::new(far, 5.0, -5.0), Vec3::new(far, 0.0, 5.0)]));
+    let row = (0..count).map(|i| {
+        let x = i as f32;
+        [Vec3::new(x, 1.5, 1.0), Vec3::new(x + 0.5, -0.5, -1.0), Vec3::new(x, -0.5, -1.0)]
+    });
+    let wall = [Vec3::new(far, -5.0, -5.0), Vec3::new(far, 5.0, -5.0), Vec3::new(far, 0.0, 5.0)];
+    let mut scene = under_the_sky(row.chain([wall]).collect());
     scene.camera = strata::scene::Camera::look_at("along the row", Vec3::new(-1.0, 0.0, 0.0), Vec3::new(far, 0.0, 0.0), Vec3::Z, 1e-6);
     let (width, height, spp) = (8, 8, 4);
     let data = SceneData::new(&scene, width, height);
