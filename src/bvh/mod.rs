@@ -113,6 +113,41 @@ impl SplitBvh {
     }
 }
 
+/// A node of a tree in another layout, as `Bvh::lay_out` reads it.
+enum Shape {
+    /// Its first and second child.
+    Interior([u32; 2]),
+    /// Its primitives: this range of the tree's primitive order.
+    Leaf(std::ops::Range<usize>),
+}
+
+impl Bvh {
+    /// A tree in another layout (`node` gives each node's box and shape, `order` the primitives
+    /// its leaves' ranges index) laid out depth first as the builder lays out its own: a node's
+    /// first child right after it, the leaves' primitives in leaf order.
+    fn lay_out(root: u32, node: impl Fn(u32) -> (Aabb, Shape), order: &[u32]) -> Bvh {
+        let mut out = Bvh { nodes: Vec::new(), triangle_order: Vec::with_capacity(order.len()), depth: 0 };
+        // (node, depth, the laid-out node whose second child it is)
+        let mut stack = vec![(root, 1, None::<usize>)];
+        while let Some((i, depth, parent)) = stack.pop() {
+            let index = out.nodes.len();
+            if let Some(p) = parent {
+                out.nodes[p].left_first = index as u32;
+            }
+            out.depth = out.depth.max(depth);
+            let (bounds, shape) = node(i);
+            let count = if let Shape::Leaf(range) = &shape { range.len() as u32 } else { 0 };
+            out.nodes.push(BvhNode { bounds_min: bounds.min.to_array(), left_first: out.triangle_order.len() as u32, bounds_max: bounds.max.to_array(), count });
+            match shape {
+                Shape::Leaf(range) => out.triangle_order.extend(&order[range]),
+                // The first child next (popped first), the second after its subtree.
+                Shape::Interior([first, second]) => stack.extend([(second, depth + 1, Some(index)), (first, depth + 1, None)]),
+            }
+        }
+        out
+    }
+}
+
 #[derive(Clone, Copy)]
 struct Aabb {
     min: Vec3,

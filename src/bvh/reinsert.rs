@@ -4,7 +4,7 @@
 //! place is among those searched, so the cost never rises. The largest subtrees first, as they
 //! misplaced cost most.
 
-use super::{Aabb, Bvh, BvhNode, MAX_DEPTH};
+use super::{Aabb, Bvh, MAX_DEPTH, Shape};
 use glam::Vec3;
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
@@ -154,30 +154,14 @@ impl Tree {
 
     /// Depth first, as the builder lays trees out, with the triangle slots in leaf order.
     fn flatten(&self, order: &[u32]) -> Bvh {
-        let mut out = Bvh { nodes: Vec::with_capacity(self.nodes.len()), triangle_order: Vec::with_capacity(order.len()), depth: 0 };
-        // (node, depth, the flat node whose second child it is)
-        let mut stack = vec![(self.root, 1, NONE)];
-        while let Some((i, depth, first_sibling_parent)) = stack.pop() {
-            let n = &self.nodes[i as usize];
-            let index = out.nodes.len() as u32;
-            if first_sibling_parent != NONE {
-                out.nodes[first_sibling_parent as usize].left_first = index;
-            }
-            out.depth = out.depth.max(depth);
-            out.nodes.push(BvhNode {
-                bounds_min: n.bounds.min.to_array(),
-                left_first: out.triangle_order.len() as u32,
-                bounds_max: n.bounds.max.to_array(),
-                count: n.count,
-            });
-            if n.count > 0 {
-                out.triangle_order.extend(&order[n.first as usize..(n.first + n.count) as usize]);
-            } else {
-                stack.push((n.children[1], depth + 1, index));
-                stack.push((n.children[0], depth + 1, NONE));
-            }
-        }
-        out
+        Bvh::lay_out(
+            self.root,
+            |i| {
+                let n = &self.nodes[i as usize];
+                (n.bounds, if n.count > 0 { Shape::Leaf(n.first as usize..(n.first + n.count) as usize) } else { Shape::Interior(n.children) })
+            },
+            order,
+        )
     }
 }
 
