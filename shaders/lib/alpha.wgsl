@@ -18,7 +18,7 @@ fn stops_at(triangle: u32, b1: f32, b2: f32, origin: vec3f, inverse_direction: v
     if !ALPHA {
         return true;
     }
-    let flag = textureLoad(triangle_vertices, texel_coordinate(3u * triangle + 2u), 0).w;
+    let flag = textureLoad(triangle_vertices, texel_coordinate(3u * triangle + 2u)).w;
     if flag == 0u {
         return true;
     }

@@ -33,26 +33,26 @@ fn motion_key(first_key: u32, segments: u32, time: f32) -> MotionKey {
 
 // Entry i of a key, interpolated between the key and the next.
 fn keyed_vector(key: MotionKey, i: u32) -> vec3f {
-    let a = bitcast<vec3f>(textureLoad(triangle_vertices, texel_coordinate(key.texel + i), 0).xyz);
-    let b = bitcast<vec3f>(textureLoad(triangle_vertices, texel_coordinate(key.texel + TEXELS_PER_KEY + i), 0).xyz);
+    let a = bitcast<vec3f>(textureLoad(triangle_vertices, texel_coordinate(key.texel + i)).xyz);
+    let b = bitcast<vec3f>(textureLoad(triangle_vertices, texel_coordinate(key.texel + TEXELS_PER_KEY + i)).xyz);
     return (1.0 - key.fraction) * a + key.fraction * b;
 }
 
 // The key at or before `time` of a moving triangle.
 fn triangle_key(triangle: u32, time: f32) -> MotionKey {
-    let first_key = textureLoad(triangle_vertices, texel_coordinate(3u * triangle), 0).w;
-    let segments = textureLoad(triangle_vertices, texel_coordinate(3u * triangle + 1u), 0).w;
+    let first_key = textureLoad(triangle_vertices, texel_coordinate(3u * triangle)).w;
+    let segments = textureLoad(triangle_vertices, texel_coordinate(3u * triangle + 1u)).w;
     return motion_key(first_key, segments, time);
 }
 
 fn is_moving(triangle: u32) -> bool {
-    return MOTION && textureLoad(triangle_vertices, texel_coordinate(3u * triangle), 0).w != 0u;
+    return MOTION && textureLoad(triangle_vertices, texel_coordinate(3u * triangle)).w != 0u;
 }
 
 fn still_positions(triangle: u32) -> TriangleCorners {
-    let a = textureLoad(triangle_vertices, texel_coordinate(3u * triangle), 0);
-    let b = textureLoad(triangle_vertices, texel_coordinate(3u * triangle + 1u), 0);
-    let c = textureLoad(triangle_vertices, texel_coordinate(3u * triangle + 2u), 0);
+    let a = textureLoad(triangle_vertices, texel_coordinate(3u * triangle));
+    let b = textureLoad(triangle_vertices, texel_coordinate(3u * triangle + 1u));
+    let c = textureLoad(triangle_vertices, texel_coordinate(3u * triangle + 2u));
     return TriangleCorners(bitcast<vec3f>(a.xyz), bitcast<vec3f>(b.xyz), bitcast<vec3f>(c.xyz));
 }
 

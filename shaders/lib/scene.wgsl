@@ -109,19 +109,21 @@ const NO_TEXTURE: u32 = 0xffffffffu;
 const NO_NODE: u32 = 0xffffffffu;
 
 @group(0) @binding(0) var<uniform> scene: SceneParams;
-// What traversal reads at every step lives in textures, as raw 32-bit words: lavapipe fetches
-// texels about seven times faster than it loads storage buffers (measured here: 2.6 against 17 ns
-// per vec4 and lane). Element i is texel (i % 4096, i / 4096).
+// What traversal and shading read at every step lives in read-only storage textures, as raw
+// 32-bit words: lavapipe loads a texel for eight lanes as one gather, where it loads storage
+// buffers word by word and lane by lane (docs/perf.md), and reads storage textures at their one
+// level, without the mip arithmetic of a sampled texture's textureLoad. Element i is texel
+// (i % 4096, i / 4096).
 // Seven texels per node, its members in order.
-@group(0) @binding(1) var bvh_nodes: texture_2d<u32>;
+@group(0) @binding(1) var bvh_nodes: texture_storage_2d<rgba32uint, read>;
 // Three texels per triangle, one per vertex (xyz), in BVH order; then the keys of moving
 // triangles (lib/motion.wgsl).
-@group(0) @binding(2) var triangle_vertices: texture_2d<u32>;
+@group(0) @binding(2) var triangle_vertices: texture_storage_2d<rgba32uint, read>;
 // Five texels per triangle (TriangleShading), five per material (Material).
-@group(0) @binding(3) var triangle_shading: texture_2d<u32>;
-@group(0) @binding(4) var materials: texture_2d<u32>;
+@group(0) @binding(3) var triangle_shading: texture_storage_2d<rgba32uint, read>;
+@group(0) @binding(4) var materials: texture_storage_2d<rgba32uint, read>;
 // Four texels per light (Light).
-@group(0) @binding(5) var lights: texture_2d<u32>;
+@group(0) @binding(5) var lights: texture_storage_2d<rgba32uint, read>;
 // Binding 6: the distribution tables (the light CDF first), declared in lib/distribution.wgsl.
 @group(0) @binding(7) var<storage, read> textures: array<TextureInfo>;
 @group(0) @binding(8) var<storage, read> texels: array<vec4f>;
@@ -135,30 +137,30 @@ fn texel_coordinate(i: u32) -> vec2u {
 fn load_wide_bvh_node(i: u32) -> WideBvhNode {
     let base = 7u * i;
     return WideBvhNode(
-        bitcast<vec4f>(textureLoad(bvh_nodes, texel_coordinate(base), 0)),
-        bitcast<vec4f>(textureLoad(bvh_nodes, texel_coordinate(base + 1u), 0)),
-        bitcast<vec4f>(textureLoad(bvh_nodes, texel_coordinate(base + 2u), 0)),
-        bitcast<vec4f>(textureLoad(bvh_nodes, texel_coordinate(base + 3u), 0)),
-        bitcast<vec4f>(textureLoad(bvh_nodes, texel_coordinate(base + 4u), 0)),
-        bitcast<vec4f>(textureLoad(bvh_nodes, texel_coordinate(base + 5u), 0)),
-        textureLoad(bvh_nodes, texel_coordinate(base + 6u), 0),
+        bitcast<vec4f>(textureLoad(bvh_nodes, texel_coordinate(base))),
+        bitcast<vec4f>(textureLoad(bvh_nodes, texel_coordinate(base + 1u))),
+        bitcast<vec4f>(textureLoad(bvh_nodes, texel_coordinate(base + 2u))),
+        bitcast<vec4f>(textureLoad(bvh_nodes, texel_coordinate(base + 3u))),
+        bitcast<vec4f>(textureLoad(bvh_nodes, texel_coordinate(base + 4u))),
+        bitcast<vec4f>(textureLoad(bvh_nodes, texel_coordinate(base + 5u))),
+        textureLoad(bvh_nodes, texel_coordinate(base + 6u)),
     );
 }
 
 fn load_triangle_shading(triangle: u32) -> TriangleShading {
     let base = 5u * triangle;
-    let a = textureLoad(triangle_shading, texel_coordinate(base), 0);
-    let b = textureLoad(triangle_shading, texel_coordinate(base + 1u), 0);
-    let c = textureLoad(triangle_shading, texel_coordinate(base + 2u), 0);
-    let d = bitcast<vec4f>(textureLoad(triangle_shading, texel_coordinate(base + 3u), 0));
-    let e = textureLoad(triangle_shading, texel_coordinate(base + 4u), 0);
+    let a = textureLoad(triangle_shading, texel_coordinate(base));
+    let b = textureLoad(triangle_shading, texel_coordinate(base + 1u));
+    let c = textureLoad(triangle_shading, texel_coordinate(base + 2u));
+    let d = bitcast<vec4f>(textureLoad(triangle_shading, texel_coordinate(base + 3u)));
+    let e = textureLoad(triangle_shading, texel_coordinate(base + 4u));
     return TriangleShading(bitcast<vec3f>(a.xyz), a.w, bitcast<vec3f>(b.xyz), b.w, bitcast<vec3f>(c.xyz), c.w, d.xy, d.zw,
                            bitcast<vec2f>(e.xy), e.z, e.w);
 }
 
 // `load_triangle_shading(triangle).colors` alone.
 fn load_triangle_colors(triangle: u32) -> u32 {
-    return textureLoad(triangle_shading, texel_coordinate(5u * triangle + 4u), 0).z;
+    return textureLoad(triangle_shading, texel_coordinate(5u * triangle + 4u)).z;
 }
 
 // A per-corner attribute (tangents, colours) starting at shading texel `first`, interpolated at
@@ -168,7 +170,7 @@ fn interpolate_corners(first: u32, b1: f32, b2: f32) -> vec4f {
 }
 
 fn load_corner(texel: u32) -> vec4f {
-    return bitcast<vec4f>(textureLoad(triangle_shading, texel_coordinate(texel), 0));
+    return bitcast<vec4f>(textureLoad(triangle_shading, texel_coordinate(texel)));
 }
 
 // A triangle's texture coordinates at its corners in the set `texture` reads: TEXCOORD_0 from
@@ -194,13 +196,13 @@ fn interpolate_uvs(uvs: TriangleUvs, b1: f32, b2: f32) -> vec2f {
 }
 
 fn load_material(material: u32) -> Material {
-    let a = textureLoad(materials, texel_coordinate(7u * material), 0);
-    let b = textureLoad(materials, texel_coordinate(7u * material + 1u), 0);
-    let c = textureLoad(materials, texel_coordinate(7u * material + 2u), 0);
-    let d = textureLoad(materials, texel_coordinate(7u * material + 3u), 0);
-    let e = textureLoad(materials, texel_coordinate(7u * material + 4u), 0);
-    let f = textureLoad(materials, texel_coordinate(7u * material + 5u), 0);
-    let g = textureLoad(materials, texel_coordinate(7u * material + 6u), 0);
+    let a = textureLoad(materials, texel_coordinate(7u * material));
+    let b = textureLoad(materials, texel_coordinate(7u * material + 1u));
+    let c = textureLoad(materials, texel_coordinate(7u * material + 2u));
+    let d = textureLoad(materials, texel_coordinate(7u * material + 3u));
+    let e = textureLoad(materials, texel_coordinate(7u * material + 4u));
+    let f = textureLoad(materials, texel_coordinate(7u * material + 5u));
+    let g = textureLoad(materials, texel_coordinate(7u * material + 6u));
     let factors = bitcast<vec3f>(c.xyz);
     return Material(bitcast<vec3f>(a.xyz), a.w, bitcast<vec3f>(b.xyz), b.w, factors.x, factors.y, factors.z, c.w,
                     d.x, bitcast<f32>(d.y), d.z, d.w, bitcast<f32>(e.x), bitcast<f32>(e.y), bitcast<f32>(e.z),
@@ -208,9 +210,9 @@ fn load_material(material: u32) -> Material {
 }
 
 fn load_light(light: u32) -> Light {
-    let a = textureLoad(lights, texel_coordinate(4u * light), 0);
-    let b = textureLoad(lights, texel_coordinate(4u * light + 1u), 0);
-    let c = textureLoad(lights, texel_coordinate(4u * light + 2u), 0);
-    let d = textureLoad(lights, texel_coordinate(4u * light + 3u), 0);
+    let a = textureLoad(lights, texel_coordinate(4u * light));
+    let b = textureLoad(lights, texel_coordinate(4u * light + 1u));
+    let c = textureLoad(lights, texel_coordinate(4u * light + 2u));
+    let d = textureLoad(lights, texel_coordinate(4u * light + 3u));
     return Light(bitcast<vec3f>(a.xyz), a.w, bitcast<vec3f>(b.xyz), b.w, bitcast<vec3f>(c.xyz), bitcast<f32>(c.w), bitcast<f32>(d.x), d.y, d.z);
 }

@@ -28,8 +28,16 @@ fn shade(@builtin(global_invocation_id) id: vec3u) {
     let slot = current_queue_offset() + ray_index;
     let ray = ShadedRay(rays[slot].path, rays[slot].direction, rays[slot].bsdf_pdf);
     let hit = hits[ray_index];
+    // One store of the path state, whichever way shading ends: lavapipe runs every store site
+    // (masked, lane by lane), taken or not.
+    paths[ray.path] = shade_path(ray, hit, paths[ray.path]);
+}
+
+// The path after its hit: emission added, a shadow ray and the continuation queued where the
+// path goes on.
+fn shade_path(ray: ShadedRay, hit: Hit, path_before: PathState) -> PathState {
     let depth = queues.depth;
-    var path = paths[ray.path];
+    var path = path_before;
     let s = surface_at(hit.triangle, hit.b1, hit.b2, ray.direction, path.time, pass_params.footprint_spread);
     // Leaving a solid: what it absorbed along the segment inside (Beer-Lambert).
     if any(s.absorption != vec3f(0.0)) {
@@ -46,8 +54,7 @@ fn shade(@builtin(global_invocation_id) id: vec3u) {
         path.radiance += path.throughput * s.emission * weight;
     }
     if depth >= pass_params.max_depth || !reflects(s.bsdf) {
-        paths[ray.path] = path;
-        return;
+        return path;
     }
     let key = path_sample_key(ray.path);
     let wo = -ray.direction;
@@ -87,8 +94,7 @@ fn shade(@builtin(global_invocation_id) id: vec3u) {
     let cos_shading = dot(wi, s.shading_normal);
     let cos_geometric = dot(wi, s.geometric_normal);
     if pdf == 0.0 || !((cos_shading > 0.0 && cos_geometric > 0.0) || (cos_shading < 0.0 && cos_geometric < 0.0)) {
-        paths[ray.path] = path;
-        return;
+        return path;
     }
     path.throughput *= bsdf_f(s.bsdf, s.shading_normal, wo, wi) * (abs(cos_shading) / pdf);
     // Russian roulette from the second bounce on (pbrt-v4's rule): survive with probability
@@ -98,14 +104,13 @@ fn shade(@builtin(global_invocation_id) id: vec3u) {
         if m < 1.0 {
             let q = max(0.0, 1.0 - m);
             if sample_1d(key, bounce_dimension(depth, BOUNCE_ROULETTE)) < q {
-                paths[ray.path] = path;
-                return;
+                return path;
             }
             path.throughput /= 1.0 - q;
         }
     }
-    paths[ray.path] = path;
     let origin = offset_ray_origin(s.position, s.position_error, s.geometric_normal, wi);
     rays[next_queue_offset() + atomicAdd(&queues.ray_count[(depth + 1u) & 1u], 1u)] =
         RayWorkItem(origin, ray.path, wi, pdf);
+    return path;
 }

@@ -37,6 +37,9 @@ pub enum GpuError {
 }
 
 const TIMESTAMPS: wgpu::Features = wgpu::Features::TIMESTAMP_QUERY.union(wgpu::Features::TIMESTAMP_QUERY_INSIDE_PASSES);
+/// Read-only storage textures (the scene's word textures, `BindingKind::WordTexture`): wgpu
+/// offers them on Vulkan, Metal and DX12 under this native feature.
+const STORAGE_TEXTURE_READS: wgpu::Features = wgpu::Features::TEXTURE_ADAPTER_SPECIFIC_FORMAT_FEATURES;
 
 /// An open device and queue, with errors captured instead of wgpu's default panic.
 pub struct GpuContext {
@@ -63,10 +66,16 @@ impl GpuContext {
         }))
         .map_err(|_| GpuError::NoAdapter)?;
         let adapter_info = adapter.get_info();
+        if !adapter.features().contains(STORAGE_TEXTURE_READS) {
+            return Err(GpuError::RequestDevice {
+                adapter: adapter_info.name.clone(),
+                message: "the adapter cannot read storage textures (wgpu's TEXTURE_ADAPTER_SPECIFIC_FORMAT_FEATURES), which hold the scene; render on the CPU with --device cpu".into(),
+            });
+        }
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("strata"),
             // Per-stage GPU timing where the adapter has it (lavapipe does).
-            required_features: adapter.features() & TIMESTAMPS,
+            required_features: STORAGE_TEXTURE_READS | (adapter.features() & TIMESTAMPS),
             // The defaults are small (8 storage buffers per stage); every adapter Strata targets
             // offers more.
             required_limits: adapter.limits(),
@@ -237,10 +246,10 @@ pub fn bind_group_layout_at(device: &wgpu::Device, label: &str, bindings: &[(u32
                 BindingKind::Uniform => buffer(wgpu::BufferBindingType::Uniform),
                 BindingKind::ReadOnly => buffer(wgpu::BufferBindingType::Storage { read_only: true }),
                 BindingKind::ReadWrite => buffer(wgpu::BufferBindingType::Storage { read_only: false }),
-                BindingKind::UintTexture => wgpu::BindingType::Texture {
-                    sample_type: wgpu::TextureSampleType::Uint,
+                BindingKind::WordTexture => wgpu::BindingType::StorageTexture {
+                    access: wgpu::StorageTextureAccess::ReadOnly,
+                    format: wgpu::TextureFormat::Rgba32Uint,
                     view_dimension: wgpu::TextureViewDimension::D2,
-                    multisampled: false,
                 },
             },
             count: None,
@@ -254,8 +263,8 @@ pub enum BindingKind {
     Uniform,
     ReadOnly,
     ReadWrite,
-    /// `texture_2d<u32>`, read with textureLoad.
-    UintTexture,
+    /// A `word_texture` as `texture_storage_2d<rgba32uint, read>`, read with textureLoad.
+    WordTexture,
 }
 
 /// A bind group with one resource per binding, numbered from 0.
@@ -341,7 +350,7 @@ pub fn word_texture(context: &GpuContext, label: &str, bytes: &[u8]) -> Result<w
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
             format: wgpu::TextureFormat::Rgba32Uint,
-            usage: wgpu::TextureUsages::TEXTURE_BINDING,
+            usage: wgpu::TextureUsages::STORAGE_BINDING,
             view_formats: &[],
         },
         wgpu::util::TextureDataOrder::LayerMajor,

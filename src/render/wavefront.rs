@@ -64,7 +64,7 @@ pub fn scene_bind_group(context: &GpuContext, scene: &SceneData) -> Result<(wgpu
     let layout = bind_group_layout(
         device,
         "scene",
-        &[Uniform, UintTexture, UintTexture, UintTexture, UintTexture, UintTexture, ReadOnly, ReadOnly, ReadOnly, Uniform],
+        &[Uniform, WordTexture, WordTexture, WordTexture, WordTexture, WordTexture, ReadOnly, ReadOnly, ReadOnly, Uniform],
     );
     let none = wgpu::BufferUsages::empty();
     let scene_params = uniform_buffer(device, "scene params", bytemuck::bytes_of(&scene.params));
