@@ -188,7 +188,8 @@ pub struct PassParams {
     /// pixel_count * samples_per_pixel; path i is pixel first_pixel + i % pixel_count, sample
     /// first_sample + i / pixel_count.
     pub path_count: u32,
-    /// Capacity of each queue; the two ray queues sit back to back in `rays`.
+    /// Capacity of each queue (the path slots `Wavefront::submit_batch` has allocated, which
+    /// sets it); the two ray queues sit back to back in `rays`.
     pub queue_capacity: u32,
     /// The angle a sample's footprint subtends at the camera (`SceneData::footprint_spread`).
     pub footprint_spread: f32,

@@ -170,12 +170,11 @@ impl Backend<'_> {
     /// The radiance of each listed sample (a refining mode's round), in batches of at most
     /// `capacity` paths.
     fn trace_samples(&mut self, scene: &SceneData, template: &PassParams, samples: &[ListedSample]) -> Result<Vec<glam::Vec3>, GpuError> {
-        let pass = |count: usize, capacity: u32| PassParams {
+        let pass = |count: usize| PassParams {
             samples_per_pixel: 1,
             first_pixel: 0,
             pixel_count: count as u32,
             path_count: count as u32,
-            queue_capacity: capacity,
             listed_pixels: LIST_SAMPLES,
             ..*template
         };
@@ -184,13 +183,13 @@ impl Backend<'_> {
                 let mut out = Vec::with_capacity(samples.len());
                 for chunk in samples.chunks(wavefront.queue_capacity as usize) {
                     wavefront.set_sample_list(context, chunk);
-                    wavefront.submit_batch(context, &pass(chunk.len(), wavefront.queue_capacity))?;
+                    wavefront.submit_batch(context, &pass(chunk.len()))?;
                     out.extend(wavefront.read_paths(context, chunk.len() as u32)?.iter().map(|p| glam::Vec3::from(p.radiance) * p.filter_weight));
                 }
                 Ok(out)
             }
             Backend::Cpu { rays, .. } => {
-                let (values, counts) = cpu::trace_samples(scene, &pass(samples.len(), samples.len() as u32), samples);
+                let (values, counts) = cpu::trace_samples(scene, &pass(samples.len()), samples);
                 *rays += counts;
                 Ok(values)
             }
@@ -425,7 +424,6 @@ impl<'a, S: Borrow<SceneData>> Renderer<'a, S> {
                 first_pixel,
                 pixel_count: count,
                 path_count: count * samples,
-                queue_capacity: self.capacity.unwrap_or(count * samples),
                 ..self.pass_template
             };
             self.backend.submit(self.scene.borrow(), &pass, &[])?;
@@ -476,7 +474,6 @@ impl<'a, S: Borrow<SceneData>> Renderer<'a, S> {
                 first_pixel: first,
                 pixel_count: count,
                 path_count: count * samples,
-                queue_capacity: self.capacity.unwrap_or(count * samples),
                 listed_pixels: 1,
                 ..self.pass_template
             };

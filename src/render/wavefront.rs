@@ -146,10 +146,32 @@ pub struct Wavefront {
     dispatch_args: wgpu::Buffer,
     /// Paths one batch can hold.
     pub queue_capacity: u32,
+    /// Path slots allocated so far: as many as the first pass needs, else `queue_capacity`.
+    slots: u32,
     pixel_count: u32,
     /// Stages a scene does not need are not dispatched.
     features: Features,
     profiler: Option<Profiler>,
+}
+
+/// `state.wgsl`'s buffers of `slots` path slots: rays (two queues), hits, the hit and escaped
+/// queues, shadow rays and path states.
+fn path_slot_buffers(device: &wgpu::Device, slots: u32) -> [wgpu::Buffer; 6] {
+    let slots = slots as u64;
+    let buffer = |label: &str, size: u64, extra_usage: wgpu::BufferUsages| {
+        let usage = wgpu::BufferUsages::STORAGE | extra_usage;
+        device.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size, usage, mapped_at_creation: false })
+    };
+    let none = wgpu::BufferUsages::empty();
+    [
+        buffer("rays", 2 * slots * size_of::<RayWorkItem>() as u64, none),
+        buffer("hits", slots * size_of::<Hit>() as u64, none),
+        buffer("hit queue", slots * 4, none),
+        buffer("escaped queue", slots * 4, none),
+        buffer("shadow rays", slots * size_of::<ShadowRayWorkItem>() as u64, none),
+        // Read back for comparisons of single paths (`read_paths`).
+        buffer("paths", slots * size_of::<PathState>() as u64, wgpu::BufferUsages::COPY_SRC),
+    ]
 }
 
 /// GPU time per stage from timestamp queries written around every dispatch.
@@ -204,11 +226,9 @@ impl Wavefront {
             compiling.into_iter().map(|c| c.join().expect("pipeline compilation panicked")).collect::<Result<Vec<_>, _>>()
         })?;
 
-        let none = wgpu::BufferUsages::empty();
         let zeroed = |label: &str, size: u64, usage: wgpu::BufferUsages| {
             device.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size, usage: wgpu::BufferUsages::STORAGE | usage, mapped_at_creation: false })
         };
-        let capacity = queue_capacity as u64;
         let copy = wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST;
         let pixel_count = width * height;
         // The film is one storage binding (lavapipe's hold about 1.6 M pixels).
@@ -222,12 +242,11 @@ impl Wavefront {
         )?;
         let pass_params = uniform_buffer(device, "pass params", bytemuck::bytes_of(&PassParams::default()));
         let queues = zeroed("queue counters", size_of::<QueueCounters>() as u64, copy);
-        let rays = zeroed("rays", 2 * capacity * size_of::<RayWorkItem>() as u64, none);
-        let hits = zeroed("hits", capacity * size_of::<Hit>() as u64, none);
-        let hit_queue = zeroed("hit queue", capacity * 4, none);
-        let escaped_queue = zeroed("escaped queue", capacity * 4, none);
-        let shadow_rays = zeroed("shadow rays", capacity * size_of::<ShadowRayWorkItem>() as u64, none);
-        let paths = zeroed("paths", capacity * size_of::<PathState>() as u64, copy);
+        // A first pass traces one sample per pixel: a full batch's slots are allocated when a pass
+        // needs them, since lavapipe's zeroing of them (168 MiB by default) takes longer than a
+        // first 256x256 pass does (docs/perf.md).
+        let slots = queue_capacity.min(pixel_count);
+        let [rays, hits, hit_queue, escaped_queue, shadow_rays, paths] = path_slot_buffers(device, slots);
         let film = zeroed("film", pixel_count as u64 * size_of::<FilmPixel>() as u64, copy);
         let dispatch_args = zeroed("dispatch arguments", DISPATCH_ARGS_SIZE, wgpu::BufferUsages::INDIRECT | copy);
         let pixel_list = zeroed("pixel list", pixel_count as u64 * 8, copy);
@@ -251,6 +270,7 @@ impl Wavefront {
             pixel_list,
             dispatch_args,
             queue_capacity,
+            slots,
             pixel_count,
             features,
             profiler: None,
@@ -294,6 +314,11 @@ impl Wavefront {
         context.queue.write_buffer(&self.pixel_list, 0, bytemuck::cast_slice(pixels));
     }
 
+    /// Binds `state_buffers` again, after one of them was replaced.
+    fn rebind_state(&mut self, device: &wgpu::Device) {
+        self.state_group = bind_group(device, "wavefront state", &self.state_layout, &self.state_buffers.each_ref().map(|b| b.as_entire_binding()));
+    }
+
     /// The samples that batches with `LIST_SAMPLES` trace (the list grows as needed).
     pub fn set_sample_list(&mut self, context: &GpuContext, samples: &[ListedSample]) {
         let bytes: &[u8] = bytemuck::cast_slice(samples);
@@ -303,7 +328,7 @@ impl Wavefront {
             let size = (bytes.len() as u64).next_power_of_two();
             self.pixel_list = context.device.create_buffer(&wgpu::BufferDescriptor { label: Some("sample list"), size, usage, mapped_at_creation: false });
             self.state_buffers[9] = self.pixel_list.clone();
-            self.state_group = bind_group(&context.device, "wavefront state", &self.state_layout, &self.state_buffers.each_ref().map(|b| b.as_entire_binding()));
+            self.rebind_state(&context.device);
         }
         context.queue.write_buffer(&self.pixel_list, 0, bytes);
     }
@@ -312,6 +337,14 @@ impl Wavefront {
     pub fn submit_batch(&mut self, context: &GpuContext, pass: &PassParams) -> Result<(), GpuError> {
         let listed_samples = pass.listed_pixels == LIST_SAMPLES;
         assert!(pass.path_count <= self.queue_capacity && (listed_samples || pass.first_pixel + pass.pixel_count <= self.pixel_count));
+        if pass.path_count > self.slots {
+            self.slots = self.queue_capacity;
+            let slot_buffers = path_slot_buffers(&context.device, self.slots);
+            self.paths = slot_buffers[5].clone();
+            self.state_buffers[2..8].clone_from_slice(&slot_buffers);
+            self.rebind_state(&context.device);
+        }
+        let pass = &PassParams { queue_capacity: self.slots, ..*pass };
         let queue = &context.queue;
         queue.write_buffer(&self.pass_params, 0, bytemuck::bytes_of(pass));
         // Reset the per-batch counters; the ray statistics after them keep accumulating.

@@ -44,7 +44,8 @@ pub fn whole_image_pass(width: u32, height: u32, spp: u32, first_sample: u32, ma
         first_pixel: 0,
         pixel_count,
         path_count: pixel_count * spp,
-        queue_capacity: pixel_count * spp,
+        // Set by Wavefront::submit_batch.
+        queue_capacity: 0,
         footprint_spread: 0.0,
         listed_pixels: 0,
     }
