@@ -1,12 +1,19 @@
 // Discrete and piecewise-constant distributions, read from tables of 32-bit words built on the
 // host in f64 (layouts in src/render/distributions.rs). Rust twin: src/cpu/distribution.rs.
 #import "lib/rng.wgsl"
+#import "lib/words.wgsl"
 
-// Bind group 0: every table the scene needs (the light CDF first), back to back.
-@group(0) @binding(6) var<storage, read> distributions: array<u32>;
+// Bind group 0: every table the scene needs (the light CDF first), back to back, in a word
+// texture (lib/words.wgsl): lavapipe fetches a texel for eight lanes as one gather, where it
+// loads a storage buffer's words lane by lane (docs/perf.md).
+@group(0) @binding(6) var distributions: texture_storage_2d<rgba32uint, read>;
+
+fn distribution_word(i: u32) -> u32 {
+    return textureLoad(distributions, texel_coordinate(i >> 2u))[i & 3u];
+}
 
 fn distribution_f32(i: u32) -> f32 {
-    return bitcast<f32>(distributions[i]);
+    return bitcast<f32>(distribution_word(i));
 }
 
 // The largest i with cdf[i] <= u, where the n + 1 CDF values start at `cdf`. An entry of zero
@@ -32,7 +39,7 @@ struct DiscreteSample {
 
 // Discrete CDF table at `table`: n, then cdf[0..=n].
 fn sample_discrete(table: u32, u: f32) -> DiscreteSample {
-    let n = distributions[table];
+    let n = distribution_word(table);
     let i = search_cdf(table + 1u, n, u);
     return DiscreteSample(i, discrete_probability(table, i));
 }
@@ -44,12 +51,12 @@ fn discrete_probability(table: u32, i: u32) -> f32 {
 // Alias table at `table`: n, then (threshold, alias, probability) per entry. u.x picks the entry,
 // u.y (a separate dimension) decides between it and its alias.
 fn sample_alias(table: u32, u: vec2f) -> DiscreteSample {
-    let n = distributions[table];
+    let n = distribution_word(table);
     let i = min(u32(u.x * f32(n)), n - 1u);
     let entry = table + 1u + 3u * i;
     var chosen = i;
     if !(u.y < distribution_f32(entry)) {
-        chosen = distributions[entry + 1u];
+        chosen = distribution_word(entry + 1u);
     }
     return DiscreteSample(chosen, distribution_f32(table + 3u + 3u * chosen));
 }
@@ -62,7 +69,7 @@ struct PiecewiseSample {
 }
 
 fn sample_piecewise_constant(table: u32, u: f32) -> PiecewiseSample {
-    let n = distributions[table];
+    let n = distribution_word(table);
     let func = table + 2u;
     let cdf = func + n;
     let i = search_cdf(cdf, n, u);
@@ -78,7 +85,7 @@ fn sample_piecewise_constant(table: u32, u: f32) -> PiecewiseSample {
 }
 
 fn piecewise_constant_pdf(table: u32, x: f32) -> f32 {
-    let n = distributions[table];
+    let n = distribution_word(table);
     if !(x >= 0.0 && x < 1.0) {
         return 0.0;
     }
@@ -88,7 +95,7 @@ fn piecewise_constant_pdf(table: u32, x: f32) -> f32 {
 }
 
 fn invert_piecewise_constant(table: u32, x: f32) -> f32 {
-    let n = distributions[table];
+    let n = distribution_word(table);
     let cdf = table + 2u + n;
     let i = min(u32(x * f32(n)), n - 1u);
     let lo = distribution_f32(cdf + i);
@@ -105,8 +112,8 @@ struct Piecewise2dSample {
 }
 
 fn piecewise_2d_conditional(table: u32, row: u32) -> u32 {
-    let width = distributions[table];
-    let height = distributions[table + 1u];
+    let width = distribution_word(table);
+    let height = distribution_word(table + 1u);
     return table + 2u + (2u * height + 3u) + row * (2u * width + 3u);
 }
 
@@ -117,7 +124,7 @@ fn sample_piecewise_constant_2d(table: u32, u: vec2f) -> Piecewise2dSample {
 }
 
 fn piecewise_constant_2d_pdf(table: u32, uv: vec2f) -> f32 {
-    let height = distributions[table + 1u];
+    let height = distribution_word(table + 1u);
     if !(uv.y >= 0.0 && uv.y < 1.0) {
         return 0.0;
     }

@@ -31,7 +31,7 @@ fn sample_filter_table(u: f32) -> vec2f {
     let radius = distribution_f32(table);
     let pieces = table + 2u;
     let s = sample_piecewise_constant(pieces, u);
-    let n = distributions[pieces];
+    let n = distribution_word(pieces);
     let sign = distribution_f32(pieces + 2u * n + 3u + s.piece);
     return vec2f((2.0 * s.x - 1.0) * radius, sign);
 }

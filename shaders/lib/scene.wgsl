@@ -1,6 +1,8 @@
 // The scene as the GPU sees it: bind group 0, read-only, built once on the host
 // (src/render/scene_data.rs; struct mirrors in src/gpu/layouts.rs).
 
+#import "lib/words.wgsl"
+
 struct SceneParams {
     camera_position: vec3f,
     light_count: u32,
@@ -112,8 +114,7 @@ const NO_NODE: u32 = 0xffffffffu;
 // What traversal and shading read at every step lives in read-only storage textures, as raw
 // 32-bit words: lavapipe loads a texel for eight lanes as one gather, where it loads storage
 // buffers word by word and lane by lane (docs/perf.md), and reads storage textures at their one
-// level, without the mip arithmetic of a sampled texture's textureLoad. Element i is texel
-// (i % 4096, i / 4096).
+// level, without the mip arithmetic of a sampled texture's textureLoad (lib/words.wgsl).
 // Seven texels per node, its members in order.
 @group(0) @binding(1) var bvh_nodes: texture_storage_2d<rgba32uint, read>;
 // Three texels per triangle, one per vertex (xyz), in BVH order; then the keys of moving
@@ -127,12 +128,6 @@ const NO_NODE: u32 = 0xffffffffu;
 // Binding 6: the distribution tables (the light CDF first), declared in lib/distribution.wgsl.
 @group(0) @binding(7) var<storage, read> textures: array<TextureInfo>;
 @group(0) @binding(8) var<storage, read> texels: array<vec4f>;
-
-const TEXELS_PER_ROW_LOG2: u32 = 12u;
-
-fn texel_coordinate(i: u32) -> vec2u {
-    return vec2u(i & ((1u << TEXELS_PER_ROW_LOG2) - 1u), i >> TEXELS_PER_ROW_LOG2);
-}
 
 fn load_wide_bvh_node(i: u32) -> WideBvhNode {
     let base = 7u * i;

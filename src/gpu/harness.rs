@@ -52,7 +52,7 @@ impl TestKernel {
             &[
                 (0, BindingKind::ReadOnly),
                 (1, BindingKind::ReadWrite),
-                (DISTRIBUTIONS_BINDING, BindingKind::ReadOnly),
+                (DISTRIBUTIONS_BINDING, BindingKind::WordTexture),
                 (SAMPLE_PATTERN_BINDING, BindingKind::Uniform),
             ],
         );
@@ -66,7 +66,7 @@ impl TestKernel {
         let input = storage_buffer(device, "test inputs", inputs, wgpu::BufferUsages::empty());
         let output = storage_buffer(device, "test outputs", outputs, wgpu::BufferUsages::COPY_SRC);
         let pattern = uniform_buffer(device, "sample pattern", bytemuck::cast_slice(&data.sampler.pattern_uniform()));
-        let distributions = storage_buffer(device, "distributions", &data.distributions, wgpu::BufferUsages::empty());
+        let distributions = super::word_texture(context, "distributions", bytemuck::cast_slice(&data.distributions))?.create_view(&Default::default());
         let group = bind_group_at(
             device,
             "test",
@@ -74,7 +74,7 @@ impl TestKernel {
             &[
                 (0, input.as_entire_binding()),
                 (1, output.as_entire_binding()),
-                (DISTRIBUTIONS_BINDING, distributions.as_entire_binding()),
+                (DISTRIBUTIONS_BINDING, wgpu::BindingResource::TextureView(&distributions)),
                 (SAMPLE_PATTERN_BINDING, pattern.as_entire_binding()),
             ],
         );

@@ -323,7 +323,7 @@ pub fn check_binding(context: &GpuContext, what: &str, bytes: u64, advice: &str)
 }
 
 /// Texels per row of a `word_texture`: element i is at (i % width, i / width)
-/// (`TEXELS_PER_ROW_LOG2` in `shaders/lib/scene.wgsl`).
+/// (`TEXELS_PER_ROW_LOG2` in `shaders/lib/words.wgsl`).
 pub const TEXELS_PER_ROW: usize = 4096;
 
 /// An Rgba32Uint texture holding `bytes` as 16-byte texels (four 32-bit words each), row-major

@@ -33,6 +33,7 @@ pub static EMBEDDED: &[(&str, &str)] = embed![
     "lib/scene.wgsl",
     "lib/surface.wgsl",
     "lib/texture.wgsl",
+    "lib/words.wgsl",
     "lib/workgroup.wgsl",
     "wavefront/accumulate.wgsl",
     "wavefront/dispatch.wgsl",

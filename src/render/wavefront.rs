@@ -64,7 +64,7 @@ pub fn scene_bind_group(context: &GpuContext, scene: &SceneData) -> Result<(wgpu
     let layout = bind_group_layout(
         device,
         "scene",
-        &[Uniform, WordTexture, WordTexture, WordTexture, WordTexture, WordTexture, ReadOnly, ReadOnly, ReadOnly, Uniform],
+        &[Uniform, WordTexture, WordTexture, WordTexture, WordTexture, WordTexture, WordTexture, ReadOnly, ReadOnly, Uniform],
     );
     let none = wgpu::BufferUsages::empty();
     let scene_params = uniform_buffer(device, "scene params", bytemuck::bytes_of(&scene.params));
@@ -75,15 +75,14 @@ pub fn scene_bind_group(context: &GpuContext, scene: &SceneData) -> Result<(wgpu
         ("triangle shading", shading.as_slice()),
         ("materials", bytemuck::cast_slice(&scene.materials)),
         ("lights", bytemuck::cast_slice(&scene.lights)),
+        ("the light and environment distributions", bytemuck::cast_slice(&scene.distributions)),
     ]
     .map(|(label, bytes)| word_texture(context, label, bytes).map(|t| t.create_view(&Default::default())));
-    let [nodes, vertices, shading, materials, lights] = word_textures;
-    let (nodes, vertices, shading, materials, lights) = (nodes?, vertices?, shading?, materials?, lights?);
-    // Each a storage binding: refused, with the sizes, where the adapter's are smaller.
+    let [nodes, vertices, shading, materials, lights, distributions] = word_textures;
+    let (nodes, vertices, shading, materials, lights, distributions) = (nodes?, vertices?, shading?, materials?, lights?, distributions?);
+    // A storage binding: refused, with the sizes, where the adapter's are smaller.
     let texture_advice = "use smaller textures (each texel takes 16 bytes, its mip levels a third more), or render on the CPU with --device cpu";
     crate::gpu::check_binding(context, "the scene's textures", size_of_val(scene.texels.as_slice()) as u64, texture_advice)?;
-    crate::gpu::check_binding(context, "the scene's light and environment distributions", size_of_val(scene.distributions.as_slice()) as u64, "use a smaller environment map, or render on the CPU with --device cpu")?;
-    let distributions = storage_buffer(device, "distributions", &scene.distributions, none);
     let textures = storage_buffer(device, "textures", &scene.textures, none);
     let texels = storage_buffer(device, "texels", &scene.texels, none);
     let pattern = uniform_buffer(device, "sample pattern", bytemuck::cast_slice(&scene.sampler.pattern_uniform()));
@@ -99,7 +98,7 @@ pub fn scene_bind_group(context: &GpuContext, scene: &SceneData) -> Result<(wgpu
             texture(&shading),
             texture(&materials),
             texture(&lights),
-            distributions.as_entire_binding(),
+            texture(&distributions),
             textures.as_entire_binding(),
             texels.as_entire_binding(),
             pattern.as_entire_binding(),
