@@ -786,38 +786,79 @@ fn bench_throughput(context: &GpuContext, name: &str, data: &SceneData, settings
 /// warm renders (Strata: after its first pass; Mitsuba: a second render of the same sample
 /// count, after its JIT compilation), the time to a first image, and the images' means (the
 /// same estimator of the same scene: they agree within noise); then the time each takes to an
-/// image error.
+/// image error. This machine's speed drifts by tens of percent within a minute, so the renderers
+/// take turns, `PEER_ROUNDS` times, and each ratio is the median of the rounds' own.
 fn bench_peer(context: &GpuContext, scene: &scene::Scene, settings: &RenderSettings, python: &Path) -> Result<(), String> {
+    const PEER_ROUNDS: usize = 3;
     let request = strata::peer::PeerRender { width: settings.width, height: settings.height, max_depth: settings.max_depth, spp: vec![settings.spp], variants: vec!["llvm_ad_rgb".into(), "scalar_rgb".into()] };
-    let (peer, dir) = run_peer(scene, &request, python)?;
     let mut data = SceneData::new(scene, settings.width, settings.height);
     data.sampler = SamplerData::new(SamplerKind::Independent, settings.spp, 0).0;
     let pixels = (settings.width * settings.height) as f64;
-    println!("{} at {}x{}, max depth {}, {} spp, independent samples, box filter (Mitsuba: path, max_depth {}):", scene.name, settings.width, settings.height, settings.max_depth, settings.spp, settings.max_depth + 1);
-    println!("  | renderer | M samples/s | relative to Strata on the GPU | time to first image | image mean (R, G, B) |");
-    println!("  |---|---:|---:|---:|---:|");
-    let mut strata_rate = None;
-    for device in [Device::Gpu, Device::Cpu] {
-        let cold = Instant::now();
-        let out = render::render(&data, settings, device, (device == Device::Gpu).then_some(context), |_| {}).map_err(|e| e.to_string())?;
-        let rate = 1.0 / effects::seconds_per_sample(&out);
-        let reference = *strata_rate.get_or_insert(rate);
-        let mean = RgbImage::from_film(out.width, out.height, &out.film).mean();
-        let first = out.time_to_first_pass.as_secs_f64() + (cold.elapsed() - out.elapsed).as_secs_f64();
-        println!("  | Strata {} ({}) | {:.3} | {:.2}x | {:.3} s (in process) | {:.4}, {:.4}, {:.4} |", if device == Device::Gpu { "GPU" } else { "CPU" }, out.device_name, rate / 1e6, rate / reference, first, mean[0], mean[1], mean[2]);
+    // Each row: its name, (M samples/s, ratio to Strata's GPU path) per round, and the last
+    // round's time to a first image and image mean.
+    struct Row {
+        name: String,
+        rounds: Vec<(f64, f64)>,
+        first: String,
+        mean: [f64; 3],
     }
-    let reference = strata_rate.unwrap_or(1.0);
-    for variant in &peer.variant {
-        if let Some(error) = &variant.error {
-            println!("  | Mitsuba {} | - | - | - | unavailable: {error} |", variant.name);
-            continue;
+    let mut rows: Vec<Row> = Vec::new();
+    let mut unavailable: Vec<String> = Vec::new();
+    let mut record = |name: String, rate: f64, gpu_rate: f64, first: String, mean: [f64; 3]| match rows.iter_mut().find(|r| r.name == name) {
+        Some(row) => {
+            row.rounds.push((rate / 1e6, rate / gpu_rate));
+            (row.first, row.mean) = (first, mean);
         }
-        let Some(run) = variant.runs.last() else { continue };
-        let rate = run.spp as f64 * pixels / run.seconds;
-        let mean = strata::image::read_exr(&run.image).map_or([f64::NAN; 3], |i| i.mean());
-        println!("  | Mitsuba {} ({} threads) | {:.3} | {:.2}x | {:.3} s (from process start) | {:.4}, {:.4}, {:.4} |", variant.name, variant.threads, rate / 1e6, rate / reference, variant.cold_start, mean[0], mean[1], mean[2]);
+        None => rows.push(Row { name, rounds: vec![(rate / 1e6, rate / gpu_rate)], first, mean }),
+    };
+    for _ in 0..PEER_ROUNDS {
+        let (peer, dir) = run_peer(scene, &request, python)?;
+        let mut gpu_rate = None;
+        for device in [Device::Gpu, Device::Cpu] {
+            let cold = Instant::now();
+            let out = render::render(&data, settings, device, (device == Device::Gpu).then_some(context), |_| {}).map_err(|e| e.to_string())?;
+            let rate = 1.0 / effects::seconds_per_sample(&out);
+            let reference = *gpu_rate.get_or_insert(rate);
+            let first = out.time_to_first_pass.as_secs_f64() + (cold.elapsed() - out.elapsed).as_secs_f64();
+            let name = format!("Strata {} ({})", if device == Device::Gpu { "GPU" } else { "CPU" }, out.device_name);
+            record(name, rate, reference, format!("{first:.3} s (in process)"), RgbImage::from_film(out.width, out.height, &out.film).mean());
+        }
+        let gpu_rate = gpu_rate.unwrap_or(1.0);
+        for variant in &peer.variant {
+            let Some(run) = variant.runs.last().filter(|_| variant.error.is_none()) else { continue };
+            let mean = strata::image::read_exr(&run.image).map_or([f64::NAN; 3], |i| i.mean());
+            let name = format!("Mitsuba {} ({} threads)", variant.name, variant.threads);
+            record(name, run.spp as f64 * pixels / run.seconds, gpu_rate, format!("{:.3} s (from process start)", variant.cold_start), mean);
+        }
+        for variant in peer.variant.iter().filter(|v| v.error.is_some()) {
+            let line = format!("  (Mitsuba {} unavailable: {})", variant.name, variant.error.as_deref().unwrap_or_default());
+            if !unavailable.contains(&line) {
+                unavailable.push(line);
+            }
+        }
+        std::fs::remove_dir_all(&dir).ok();
     }
-    std::fs::remove_dir_all(&dir).ok();
+    println!("{} at {}x{}, max depth {}, {} spp, independent samples, box filter (Mitsuba: path, max_depth {}); {PEER_ROUNDS} rounds, the renderers in turn:", scene.name, settings.width, settings.height, settings.max_depth, settings.spp, settings.max_depth + 1);
+    println!("  | renderer | M samples/s (median, range) | relative to Strata on the GPU (median of the rounds', range) | time to first image | image mean (R, G, B) |");
+    println!("  |---|---:|---:|---:|---:|");
+    let spread = |values: Vec<f64>, unit: &str| {
+        let mut v = values;
+        v.sort_by(f64::total_cmp);
+        format!("{:.3}{unit} ({:.3} to {:.3})", v[v.len() / 2], v[0], v[v.len() - 1])
+    };
+    for row in &rows {
+        let [r, g, b] = row.mean;
+        println!(
+            "  | {} | {} | {} | {} | {r:.4}, {g:.4}, {b:.4} |",
+            row.name,
+            spread(row.rounds.iter().map(|r| r.0).collect(), ""),
+            spread(row.rounds.iter().map(|r| r.1).collect(), "x"),
+            row.first
+        );
+    }
+    for line in &unavailable {
+        println!("{line}");
+    }
     bench_peer_error(context, scene, settings, python)
 }
 
