@@ -31,14 +31,14 @@ fn environment_uv(d: vec3f) -> vec2f {
 }
 
 fn environment_texel(texel: vec2u) -> vec3f {
-    let info = textures[scene.environment_texture];
+    let info = load_texture_info(scene.environment_texture);
     let x = min(texel.x, info.width - 1u);
     let y = min(texel.y, info.height - 1u);
-    return scene.environment * texels[info.offset + y * info.width + x].xyz;
+    return scene.environment * load_texel(info.offset + y * info.width + x).xyz;
 }
 
 fn environment_texel_at(uv: vec2f) -> vec2u {
-    let info = textures[scene.environment_texture];
+    let info = load_texture_info(scene.environment_texture);
     return vec2u(u32(uv.x * f32(info.width)), u32(uv.y * f32(info.height)));
 }
 

@@ -126,8 +126,21 @@ const NO_NODE: u32 = 0xffffffffu;
 // Four texels per light (Light).
 @group(0) @binding(5) var lights: texture_storage_2d<rgba32uint, read>;
 // Binding 6: the distribution tables (the light CDF first), declared in lib/distribution.wgsl.
-@group(0) @binding(7) var<storage, read> textures: array<TextureInfo>;
-@group(0) @binding(8) var<storage, read> texels: array<vec4f>;
+// Three texels per texture (TextureInfo); its texels (linear RGBA, f32), every texture's levels
+// back to back (lib/texture.wgsl).
+@group(0) @binding(7) var textures: texture_storage_2d<rgba32uint, read>;
+@group(0) @binding(8) var texels: texture_storage_2d<rgba32uint, read>;
+
+fn load_texture_info(texture: u32) -> TextureInfo {
+    let a = textureLoad(textures, texel_coordinate(3u * texture));
+    let b = textureLoad(textures, texel_coordinate(3u * texture + 1u));
+    let c = textureLoad(textures, texel_coordinate(3u * texture + 2u));
+    return TextureInfo(a.x, a.y, a.z, a.w, bitcast<vec3f>(b.xyz), b.w, bitcast<vec3f>(c.xyz), c.w);
+}
+
+fn load_texel(i: u32) -> vec4f {
+    return bitcast<vec4f>(textureLoad(texels, texel_coordinate(i)));
+}
 
 fn load_wide_bvh_node(i: u32) -> WideBvhNode {
     let base = 7u * i;
@@ -177,7 +190,7 @@ struct TriangleUvs {
 }
 
 fn texture_uvs(texture: u32, a: TriangleShading) -> TriangleUvs {
-    if textures[texture].uv_set == 0u {
+    if load_texture_info(texture).uv_set == 0u {
         return TriangleUvs(a.uv0, a.uv1, a.uv2);
     }
     if a.second_uvs == 0u {

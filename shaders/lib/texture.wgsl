@@ -49,7 +49,7 @@ fn texel_at(info: TextureInfo, x: i32, y: i32) -> vec4f {
     let h = i32(info.height);
     let ix = wrap_texel_index(x, w, info.wrap & 0xffu);
     let iy = wrap_texel_index(y, h, info.wrap >> 8u);
-    return texels[info.offset + u32(iy) * info.width + u32(ix)];
+    return load_texel(info.offset + u32(iy) * info.width + u32(ix));
 }
 
 fn bilinear(info: TextureInfo, u: f32, v: f32) -> vec4f {
@@ -78,7 +78,7 @@ fn sample_texture(texture: u32, uv: vec2f) -> vec4f {
 // "Texture Level of Detail Strategies for Real-Time Ray Tracing", Ray Tracing Gems 2019, eq. 20
 // with the texel-to-coordinate scale of this texture), blending the two levels about it.
 fn sample_texture_footprint(texture: u32, uv: vec2f, uv_footprint: f32) -> vec4f {
-    let info = textures[texture];
+    let info = load_texture_info(texture);
     let st = vec3f(uv, 1.0);
     let u = reduce_texture_coordinate(dot(info.transform_u, st), info.wrap & 0xffu);
     let v = reduce_texture_coordinate(dot(info.transform_v, st), info.wrap >> 8u);

@@ -322,6 +322,23 @@ pub fn check_binding(context: &GpuContext, what: &str, bytes: u64, advice: &str)
     )))
 }
 
+/// `what`, `bytes` long, as one `word_texture` of this adapter (its rows are at most
+/// `max_texture_dimension_2d`), or the refusal naming the sizes and `advice`.
+pub fn check_word_texture(context: &GpuContext, what: &str, bytes: u64, advice: &str) -> Result<(), GpuError> {
+    let row = 16 * TEXELS_PER_ROW as u64;
+    let rows = context.device.limits().max_texture_dimension_2d as u64;
+    if bytes.div_ceil(row) <= rows {
+        return Ok(());
+    }
+    let mib = |b: u64| b as f64 / (1u64 << 20) as f64;
+    Err(GpuError::Device(format!(
+        "{what}: {:.1} MiB in one texture, more than the {:.0} MiB ({rows} rows of {TEXELS_PER_ROW} texels) {} allows; {advice}",
+        mib(bytes),
+        mib(rows * row),
+        context.adapter_info.name
+    )))
+}
+
 /// Texels per row of a `word_texture`: element i is at (i % width, i / width)
 /// (`TEXELS_PER_ROW_LOG2` in `shaders/lib/words.wgsl`).
 pub const TEXELS_PER_ROW: usize = 4096;
@@ -330,15 +347,10 @@ pub const TEXELS_PER_ROW: usize = 4096;
 /// (see `TEXELS_PER_ROW`), zero-padded to whole texels and rows; one zeroed texel when empty.
 pub fn word_texture(context: &GpuContext, label: &str, bytes: &[u8]) -> Result<wgpu::Texture, GpuError> {
     use wgpu::util::DeviceExt;
+    check_word_texture(context, label, bytes.len() as u64, "render on the CPU with --device cpu")?;
     let elements = bytes.len().div_ceil(16);
     let width = elements.clamp(1, TEXELS_PER_ROW);
     let height = elements.div_ceil(TEXELS_PER_ROW).max(1);
-    let limit = context.device.limits().max_texture_dimension_2d as usize;
-    if height > limit {
-        return Err(GpuError::Device(format!(
-            "{label}: {elements} texels need a {width}x{height} texture, more than this adapter's limit of {limit}"
-        )));
-    }
     let mut data = vec![0u8; 16 * width * height];
     data[..bytes.len()].copy_from_slice(bytes);
     Ok(context.device.create_texture_with_data(

@@ -6,7 +6,7 @@ use crate::gpu::layouts::*;
 use crate::gpu::shader::ShaderFiles;
 use crate::render::features::Features;
 use crate::gpu::{
-    BindingKind, GpuContext, GpuError, bind_group, bind_group_layout, scene_constants, storage_buffer, uniform_buffer, word_texture,
+    BindingKind, GpuContext, GpuError, bind_group, bind_group_layout, scene_constants, uniform_buffer, word_texture,
     workgroup_grid,
 };
 use crate::render::scene_data::SceneData;
@@ -64,9 +64,11 @@ pub fn scene_bind_group(context: &GpuContext, scene: &SceneData) -> Result<(wgpu
     let layout = bind_group_layout(
         device,
         "scene",
-        &[Uniform, WordTexture, WordTexture, WordTexture, WordTexture, WordTexture, WordTexture, ReadOnly, ReadOnly, Uniform],
+        &[Uniform, WordTexture, WordTexture, WordTexture, WordTexture, WordTexture, WordTexture, WordTexture, WordTexture, Uniform],
     );
-    let none = wgpu::BufferUsages::empty();
+    // Refused before anything is made, with the sizes, where the adapter's textures are smaller.
+    let texture_advice = "use smaller textures (each texel takes 16 bytes, its mip levels a third more), or render on the CPU with --device cpu";
+    crate::gpu::check_word_texture(context, "the scene's textures", size_of_val(scene.texels.as_slice()) as u64, texture_advice)?;
     let scene_params = uniform_buffer(device, "scene params", bytemuck::bytes_of(&scene.params));
     let shading: Vec<u8> = [bytemuck::cast_slice(&scene.triangle_shading), bytemuck::cast_slice(&scene.corner_attributes)].concat();
     let word_textures = [
@@ -76,15 +78,13 @@ pub fn scene_bind_group(context: &GpuContext, scene: &SceneData) -> Result<(wgpu
         ("materials", bytemuck::cast_slice(&scene.materials)),
         ("lights", bytemuck::cast_slice(&scene.lights)),
         ("the light and environment distributions", bytemuck::cast_slice(&scene.distributions)),
+        ("texture descriptions", bytemuck::cast_slice(&scene.textures)),
+        ("the scene's textures", bytemuck::cast_slice(&scene.texels)),
     ]
     .map(|(label, bytes)| word_texture(context, label, bytes).map(|t| t.create_view(&Default::default())));
-    let [nodes, vertices, shading, materials, lights, distributions] = word_textures;
-    let (nodes, vertices, shading, materials, lights, distributions) = (nodes?, vertices?, shading?, materials?, lights?, distributions?);
-    // A storage binding: refused, with the sizes, where the adapter's are smaller.
-    let texture_advice = "use smaller textures (each texel takes 16 bytes, its mip levels a third more), or render on the CPU with --device cpu";
-    crate::gpu::check_binding(context, "the scene's textures", size_of_val(scene.texels.as_slice()) as u64, texture_advice)?;
-    let textures = storage_buffer(device, "textures", &scene.textures, none);
-    let texels = storage_buffer(device, "texels", &scene.texels, none);
+    let [nodes, vertices, shading, materials, lights, distributions, textures, texels] = word_textures;
+    let (nodes, vertices, shading, materials, lights) = (nodes?, vertices?, shading?, materials?, lights?);
+    let (distributions, textures, texels) = (distributions?, textures?, texels?);
     let pattern = uniform_buffer(device, "sample pattern", bytemuck::cast_slice(&scene.sampler.pattern_uniform()));
     let texture = wgpu::BindingResource::TextureView;
     let group = bind_group(
@@ -99,8 +99,8 @@ pub fn scene_bind_group(context: &GpuContext, scene: &SceneData) -> Result<(wgpu
             texture(&materials),
             texture(&lights),
             texture(&distributions),
-            textures.as_entire_binding(),
-            texels.as_entire_binding(),
+            texture(&textures),
+            texture(&texels),
             pattern.as_entire_binding(),
         ],
     );

@@ -90,8 +90,9 @@ fn a_resumed_gpu_render_is_the_uninterrupted_render_bit_for_bit() {
     crate::common::part::check_resume(&job, strata::render::Device::Gpu, Some(&gpu));
 }
 
-/// An image whose film, or a scene whose textures, outgrow one storage binding is refused before
-/// anything is made, with the sizes and what to do (where the adapter's bindings are large enough, it renders).
+/// An image whose film outgrows one storage binding, or a scene whose textures outgrow one
+/// texture, is refused before anything is made, with the sizes and what to do (where the
+/// adapter's bindings are large enough, the image renders).
 #[test]
 fn a_film_or_textures_larger_than_a_binding_are_refused_with_their_sizes() {
     let Some(gpu) = crate::context() else { return };
@@ -104,16 +105,14 @@ fn a_film_or_textures_larger_than_a_binding_are_refused_with_their_sizes() {
         let message = result.err().expect("refused").to_string();
         assert!(message.contains("320.0 MiB") && message.contains("--device cpu") && message.contains("2048x2048"), "{message}");
     }
-    // Textures past a binding likewise (their texels as a 4096 x 2304 RGBA image would hold).
+    // Textures past a texture of the adapter's most rows likewise: one row of texels more.
     let mut data = strata::render::scene_data::SceneData::new(&strata::scene::load_default(None).unwrap().scene, 16, 16);
-    data.texels = vec![[0.0; 4]; 4096 * 2304];
-    let textures = (data.texels.len() * 16) as u64;
+    let rows = gpu.device.limits().max_texture_dimension_2d as usize + 1;
+    data.texels = vec![[0.0; 4]; strata::gpu::TEXELS_PER_ROW * rows];
     let settings = strata::render::RenderSettings { width: 16, height: 16, spp: 1, ..Default::default() };
-    let result = strata::render::Renderer::new(&data, &settings, strata::render::Device::Gpu, Some(&gpu));
-    if textures > gpu.device.limits().max_storage_buffer_binding_size {
-        let message = result.err().expect("refused").to_string();
-        assert!(message.contains("the scene's textures: 144.0 MiB") && message.contains("smaller textures"), "{message}");
-    }
+    let message = strata::render::Renderer::new(&data, &settings, strata::render::Device::Gpu, Some(&gpu)).err().expect("refused").to_string();
+    let mib = format!("the scene's textures: {:.1} MiB", (data.texels.len() * 16) as f64 / (1 << 20) as f64);
+    assert!(message.contains(&mib) && message.contains("smaller textures"), "{message}");
 }
 
 /// A device lost in the middle of a render is reported as lost (no panic, no hang), and the
