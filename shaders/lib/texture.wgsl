@@ -9,16 +9,24 @@ const WRAP_REPEAT: u32 = 0u;
 const WRAP_CLAMP: u32 = 1u;
 const WRAP_MIRROR: u32 = 2u;
 
+// i mod n in [0, n), for |i| < 2^23 and n > 0, by float division, which lavapipe runs eight
+// lanes at a time, where it divides integers lane by lane (docs/perf.md). i and n are exact
+// floats; the floored quotient is exact where the division is correctly rounded, and a division
+// that is not (WGSL allows 2.5 ulp) leaves it at most one off, which the selects correct.
+fn euclidean_remainder(i: i32, n: i32) -> i32 {
+    let m = i - n * i32(floor(f32(i) / f32(n)));
+    return select(select(m, m - n, m >= n), m + n, m < 0);
+}
+
 fn wrap_texel_index(i: i32, n: i32, mode: u32) -> i32 {
     if mode == WRAP_CLAMP {
         return clamp(i, 0, n - 1);
     }
     if mode == WRAP_MIRROR {
-        let period = 2 * n;
-        let m = ((i % period) + period) % period;
-        return select(m, period - 1 - m, m >= n);
+        let m = euclidean_remainder(i, 2 * n);
+        return select(m, 2 * n - 1 - m, m >= n);
     }
-    return ((i % n) + n) % n;
+    return euclidean_remainder(i, n);
 }
 
 // Texture coordinates far outside [0, 1] would overflow the integer texel index: reduce them to

@@ -9,11 +9,10 @@ pub fn wrap_texel_index(i: i32, n: i32, mode: u32) -> i32 {
         return i.clamp(0, n - 1);
     }
     if mode == WRAP_MIRROR {
-        let period = 2 * n;
-        let m = ((i % period) + period) % period;
-        return if m >= n { period - 1 - m } else { m };
+        let m = i.rem_euclid(2 * n);
+        return if m >= n { 2 * n - 1 - m } else { m };
     }
-    ((i % n) + n) % n
+    i.rem_euclid(n)
 }
 
 pub fn reduce_texture_coordinate(x: f32, mode: u32) -> f32 {

@@ -52,6 +52,7 @@ pub static EMBEDDED: &[(&str, &str)] = embed![
     "test/sampler_bench.wgsl",
     "test/sampler_test.wgsl",
     "test/sampling_test.wgsl",
+    "test/texture_test.wgsl",
     "test/trace_test.wgsl",
 ];
 

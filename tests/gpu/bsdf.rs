@@ -115,3 +115,27 @@ fn the_coat_reflects_what_its_index_of_refraction_says() {
     let Some(gpu) = context() else { return };
     check_reflectance_follows_the_index_of_refraction(&on(&gpu));
 }
+
+#[test]
+fn texel_indices_wrap_as_the_cpu_reference_wraps_them() {
+    // Every wrap mode, for sizes from one texel to 4096 and indices around and far past the
+    // edges, both signs: the GPU's division-free remainder against the CPU's integer one.
+    use strata::gpu::layouts::{WRAP_CLAMP, WRAP_MIRROR, WRAP_REPEAT};
+    let Some(gpu) = context() else { return };
+    let data = strata::render::scene_data::SceneData::new(&strata::scene::load_default(None).unwrap().scene, 4, 4);
+    let mut queries = Vec::new();
+    for mode in [WRAP_REPEAT, WRAP_CLAMP, WRAP_MIRROR] {
+        for n in [1, 2, 3, 7, 512, 4095, 4096] {
+            let edges = [0, 1, n - 1, n, n + 1, 2 * n - 1, 2 * n, 2 * n + 1, 3 * n - 1, 100 * n + 3, 1 << 20];
+            for i in edges.into_iter().flat_map(|i| [i, -i, -i - 1]) {
+                queries.push([i, n, mode as i32, 0]);
+            }
+        }
+    }
+    let gpu_indices: Vec<i32> = strata::gpu::harness::run_scene_kernel(&gpu, &data, "test/texture_test.wgsl", "wrap_test", &queries, queries.len(), i32::MIN).unwrap();
+    for (q, g) in queries.iter().zip(&gpu_indices) {
+        let cpu = strata::cpu::texture::wrap_texel_index(q[0], q[1], q[2] as u32);
+        assert_eq!(*g, cpu, "index {} of {} texels, mode {}", q[0], q[1], q[2]);
+        assert!((0..q[1]).contains(g), "index {} of {} texels, mode {}: {g}", q[0], q[1], q[2]);
+    }
+}
