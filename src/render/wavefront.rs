@@ -71,6 +71,7 @@ pub fn scene_bind_group(context: &GpuContext, scene: &SceneData) -> Result<(wgpu
     crate::gpu::check_word_texture(context, "the scene's textures", size_of_val(scene.texels.as_slice()) as u64, texture_advice)?;
     let scene_params = uniform_buffer(device, "scene params", bytemuck::bytes_of(&scene.params));
     let shading: Vec<u8> = [bytemuck::cast_slice(&scene.triangle_shading), bytemuck::cast_slice(&scene.corner_attributes)].concat();
+    // Bindings 1 to 8, in order (shaders/lib/scene.wgsl).
     let word_textures = [
         ("bvh nodes", bytemuck::cast_slice(&scene.nodes)),
         ("triangle vertices", bytemuck::cast_slice(&scene.triangle_vertices)),
@@ -81,29 +82,14 @@ pub fn scene_bind_group(context: &GpuContext, scene: &SceneData) -> Result<(wgpu
         ("texture descriptions", bytemuck::cast_slice(&scene.textures)),
         ("the scene's textures", bytemuck::cast_slice(&scene.texels)),
     ]
-    .map(|(label, bytes)| word_texture(context, label, bytes).map(|t| t.create_view(&Default::default())));
-    let [nodes, vertices, shading, materials, lights, distributions, textures, texels] = word_textures;
-    let (nodes, vertices, shading, materials, lights) = (nodes?, vertices?, shading?, materials?, lights?);
-    let (distributions, textures, texels) = (distributions?, textures?, texels?);
+    .iter()
+    .map(|(label, bytes)| word_texture(context, label, bytes).map(|t| t.create_view(&Default::default())))
+    .collect::<Result<Vec<_>, _>>()?;
     let pattern = uniform_buffer(device, "sample pattern", bytemuck::cast_slice(&scene.sampler.pattern_uniform()));
-    let texture = wgpu::BindingResource::TextureView;
-    let group = bind_group(
-        device,
-        "scene",
-        &layout,
-        &[
-            scene_params.as_entire_binding(),
-            texture(&nodes),
-            texture(&vertices),
-            texture(&shading),
-            texture(&materials),
-            texture(&lights),
-            texture(&distributions),
-            texture(&textures),
-            texture(&texels),
-            pattern.as_entire_binding(),
-        ],
-    );
+    let mut resources = vec![scene_params.as_entire_binding()];
+    resources.extend(word_textures.iter().map(wgpu::BindingResource::TextureView));
+    resources.push(pattern.as_entire_binding());
+    let group = bind_group(device, "scene", &layout, &resources);
     Ok((layout, group))
 }
 
