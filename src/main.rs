@@ -263,6 +263,14 @@ struct BenchArgs {
     /// xtask bench --peer mitsuba` sets one up).
     #[arg(long, value_name = "PYTHON")]
     peer_python: Option<PathBuf>,
+    /// The stages part alternates the built-in shaders with this folder's (a shader change
+    /// measured without a rebuild, in the same minutes: this host's speed drifts) and prints
+    /// each stage's median time with both and their ratio.
+    #[arg(long, value_name = "DIR")]
+    compare_shaders: Option<PathBuf>,
+    /// Rounds of the stages part (each round renders once with each set of shaders).
+    #[arg(long, default_value_t = 1)]
+    rounds: u32,
 }
 
 #[derive(Args)]
@@ -725,7 +733,7 @@ fn run_bench(args: BenchArgs) -> Result<(), String> {
         bench_adaptive(&context, &args.adaptive_scene)?;
     }
     if part(BenchPart::Stages) {
-        bench_stages(&context, &data, &settings)?;
+        bench_stages(&context, &data, &settings, args.compare_shaders.as_deref(), args.rounds)?;
     }
     if part(BenchPart::Scaling) {
         bench_scaling(&context, &loaded.scene, &settings)?;
@@ -884,7 +892,9 @@ fn bench_peer_error(context: &GpuContext, scene: &scene::Scene, settings: &Rende
     let size = 128;
     let ladder = vec![4, 8, 16, 32, 64, 128, 256];
     let base = RenderSettings { width: size, height: size, ..settings.clone() };
-    let request = strata::peer::PeerRender { width: size, height: size, max_depth: settings.max_depth, spp: ladder.clone(), variants: vec!["llvm_ad_rgb".into()] };
+    // Mitsuba's ladder goes further: it reaches the smallest error target past Strata's last rung.
+    let peer_ladder = ladder.iter().copied().chain([512, 1024]).collect();
+    let request = strata::peer::PeerRender { width: size, height: size, max_depth: settings.max_depth, spp: peer_ladder, variants: vec!["llvm_ad_rgb".into()] };
     let (peer, dir) = run_peer(scene, &request, python)?;
     // One scene, its sampler set for each render (SceneData's default: independent).
     let mut data = SceneData::new(scene, size, size);
@@ -1089,23 +1099,70 @@ fn bench_bvh(context: &GpuContext, scene: &scene::Scene, settings: &RenderSettin
     Ok(())
 }
 
-fn bench_stages(context: &GpuContext, data: &SceneData, settings: &RenderSettings) -> Result<(), String> {
-    if context.has_timestamps() {
-        let profiled = render::render(data, &RenderSettings { profile_stages: true, ..settings.clone() }, Device::Gpu, Some(context), |_| {})
-            .map_err(|e| e.to_string())?;
-        let times = profiled.stage_times.expect("profiling was enabled");
-        let total: f64 = times.iter().map(|t| t.as_secs_f64()).sum();
-        println!("gpu time by stage ({} spp, {:.2} s of GPU time):", profiled.spp, total);
-        // The rays each tracing stage handles: camera and extension rays, and shadow rays.
-        let rays = |stage: render::wavefront::Stage| match stage {
-            render::wavefront::Stage::IntersectClosest => Some(profiled.rays.camera + profiled.rays.extension),
-            render::wavefront::Stage::TraceShadowRays => Some(profiled.rays.shadow),
-            _ => None,
-        };
-        for (&stage, t) in render::wavefront::STAGES.iter().zip(times) {
-            let rate = rays(stage).map_or(String::new(), |n| format!("  {:.2} M rays/s ({n} rays)", n as f64 / t.as_secs_f64() / 1e6));
-            println!("  {:22} {:8.3} s {:5.1}%{rate}", stage.name(), t.as_secs_f64(), 100.0 * t.as_secs_f64() / total);
+fn bench_stages(context: &GpuContext, data: &SceneData, settings: &RenderSettings, compare: Option<&Path>, rounds: u32) -> Result<(), String> {
+    if !context.has_timestamps() {
+        return Ok(());
+    }
+    let mut variants = vec![("built-in shaders".to_string(), ShaderFiles::Embedded)];
+    if let Some(dir) = compare {
+        variants.push((format!("shaders from {}", dir.display()), ShaderFiles::from_dir(dir)));
+    }
+    // times[variant][round][stage]
+    let mut times = vec![Vec::new(); variants.len()];
+    let mut rays = None;
+    if compare.is_some() {
+        // Untimed, so that neither variant's first round pays for the process's first render.
+        render::render(data, &RenderSettings { spp: settings.samples_per_pass(), ..settings.clone() }, Device::Gpu, Some(context), |_| {}).map_err(|e| e.to_string())?;
+    }
+    for round in 0..rounds.max(1) {
+        // Alternate the order (AB, BA, ...) so that a steady drift favours neither.
+        let order: Vec<usize> = if round % 2 == 0 { (0..variants.len()).collect() } else { (0..variants.len()).rev().collect() };
+        for v in order {
+            let (name, shaders) = &variants[v];
+            let run = RenderSettings { profile_stages: true, shaders: shaders.clone(), ..settings.clone() };
+            let profiled = render::render(data, &run, Device::Gpu, Some(context), |_| {}).map_err(|e| format!("{name}: {e}"))?;
+            let stage_times: Vec<f64> = profiled.stage_times.expect("profiling was enabled").iter().map(|t| t.as_secs_f64()).collect();
+            if rounds > 1 || compare.is_some() {
+                println!("round {} ({name}): {:.3} s of GPU time", round + 1, stage_times.iter().sum::<f64>());
+            }
+            times[v].push(stage_times);
+            rays.get_or_insert(profiled.rays);
         }
+    }
+    let rays = rays.expect("one round at least");
+    let median = |mut x: Vec<f64>| {
+        x.sort_by(f64::total_cmp);
+        let n = x.len();
+        (x[(n - 1) / 2] + x[n / 2]) / 2.0
+    };
+    // Each variant's median time of each stage over the rounds.
+    let medians: Vec<Vec<f64>> = times.iter().map(|rounds| (0..render::wavefront::STAGES.len()).map(|s| median(rounds.iter().map(|r| r[s]).collect())).collect()).collect();
+    // The rays each tracing stage handles: camera and extension rays, and shadow rays.
+    let stage_rays = |stage: render::wavefront::Stage| match stage {
+        render::wavefront::Stage::IntersectClosest => Some(rays.camera + rays.extension),
+        render::wavefront::Stage::TraceShadowRays => Some(rays.shadow),
+        _ => None,
+    };
+    for ((name, _), m) in variants.iter().zip(&medians) {
+        let total: f64 = m.iter().sum();
+        println!("gpu time by stage ({name}; {} spp, {:.2} s of GPU time{}):", settings.spp, total, if rounds > 1 { format!(", each stage's median of {rounds} rounds") } else { String::new() });
+        for (&stage, &t) in render::wavefront::STAGES.iter().zip(m) {
+            let rate = stage_rays(stage).map_or(String::new(), |n| format!("  {:.2} M rays/s ({n} rays)", n as f64 / t / 1e6));
+            println!("  {:22} {:8.3} s {:5.1}%{rate}", stage.name(), t, 100.0 * t / total);
+        }
+    }
+    if let [base, other] = &times[..] {
+        // Paired by round (the two renders of a round ran in the same minutes), then the median.
+        let ratio = |f: &dyn Fn(&Vec<f64>) -> f64| median(base.iter().zip(other).map(|(a, b)| f(a) / f(b)).collect());
+        println!("built-in time over the compared shaders', the median of the rounds' ratios (above 1: the compared ones are faster):");
+        for (s, &stage) in render::wavefront::STAGES.iter().enumerate() {
+            if medians[0][s] > 0.0 {
+                println!("  {:22} {:.3}x", stage.name(), ratio(&|r| r[s]));
+            }
+        }
+        println!("  {:22} {:.3}x", "all stages", ratio(&|r| r.iter().sum()));
+        let totals: Vec<String> = base.iter().zip(other).map(|(a, b)| format!("{:.3}", a.iter().sum::<f64>() / b.iter().sum::<f64>())).collect();
+        println!("  each round's ratio of totals: {}", totals.join(", "));
     }
     Ok(())
 }

@@ -113,8 +113,10 @@ for variant in {variants:?}:
         continue
     scene = mi.load_dict({{
     'type': 'scene',
-    # Mitsuba's depth counts the camera segment: Strata's {depth} bounces.
-    'integrator': {{'type': 'path', 'max_depth': {mitsuba_depth}}},
+    # Mitsuba's depth counts the camera segment: Strata's {depth} bounces. Russian roulette from
+    # the second bounce on, as Strata plays it (Mitsuba's default starts at its fifth: longer,
+    # costlier samples of lower variance).
+    'integrator': {{'type': 'path', 'max_depth': {mitsuba_depth}, 'rr_depth': 2}},
     'sensor': {{
         'type': 'perspective', 'fov': {fov}, 'fov_axis': 'y',
         'to_world': mi.ScalarTransform4f().look_at(origin={origin}, target={target}, up={up}),
