@@ -1105,11 +1105,14 @@ fn bench_stages(context: &GpuContext, data: &SceneData, settings: &RenderSetting
     }
     let mut variants = vec![("built-in shaders".to_string(), ShaderFiles::Embedded)];
     if let Some(dir) = compare {
+        if !dir.join("wavefront").is_dir() {
+            return Err(format!("--compare-shaders {}: not a shader folder (no wavefront/ in it; copy shaders/ and edit the copy)", dir.display()));
+        }
         variants.push((format!("shaders from {}", dir.display()), ShaderFiles::from_dir(dir)));
     }
     // times[variant][round][stage]
     let mut times = vec![Vec::new(); variants.len()];
-    let mut rays = None;
+    let mut rays = vec![None; variants.len()];
     if compare.is_some() {
         // Untimed, so that neither variant's first round pays for the process's first render.
         render::render(data, &RenderSettings { spp: settings.samples_per_pass(), ..settings.clone() }, Device::Gpu, Some(context), |_| {}).map_err(|e| e.to_string())?;
@@ -1126,10 +1129,9 @@ fn bench_stages(context: &GpuContext, data: &SceneData, settings: &RenderSetting
                 println!("round {} ({name}): {:.3} s of GPU time", round + 1, stage_times.iter().sum::<f64>());
             }
             times[v].push(stage_times);
-            rays.get_or_insert(profiled.rays);
+            rays[v].get_or_insert(profiled.rays);
         }
     }
-    let rays = rays.expect("one round at least");
     let median = |mut x: Vec<f64>| {
         x.sort_by(f64::total_cmp);
         let n = x.len();
@@ -1138,20 +1140,24 @@ fn bench_stages(context: &GpuContext, data: &SceneData, settings: &RenderSetting
     // Each variant's median time of each stage over the rounds.
     let medians: Vec<Vec<f64>> = times.iter().map(|rounds| (0..render::wavefront::STAGES.len()).map(|s| median(rounds.iter().map(|r| r[s]).collect())).collect()).collect();
     // The rays each tracing stage handles: camera and extension rays, and shadow rays.
-    let stage_rays = |stage: render::wavefront::Stage| match stage {
+    let stage_rays = |rays: &strata::cpu::wavefront::RayCounts, stage: render::wavefront::Stage| match stage {
         render::wavefront::Stage::IntersectClosest => Some(rays.camera + rays.extension),
         render::wavefront::Stage::TraceShadowRays => Some(rays.shadow),
         _ => None,
     };
-    for ((name, _), m) in variants.iter().zip(&medians) {
+    let rays: Vec<strata::cpu::wavefront::RayCounts> = rays.into_iter().map(|r| r.expect("one round at least")).collect();
+    for (((name, _), m), rays) in variants.iter().zip(&medians).zip(&rays) {
         let total: f64 = m.iter().sum();
         println!("gpu time by stage ({name}; {} spp, {:.2} s of GPU time{}):", settings.spp, total, if rounds > 1 { format!(", each stage's median of {rounds} rounds") } else { String::new() });
         for (&stage, &t) in render::wavefront::STAGES.iter().zip(m) {
-            let rate = stage_rays(stage).map_or(String::new(), |n| format!("  {:.2} M rays/s ({n} rays)", n as f64 / t / 1e6));
+            let rate = stage_rays(rays, stage).map_or(String::new(), |n| format!("  {:.2} M rays/s ({n} rays)", n as f64 / t / 1e6));
             println!("  {:22} {:8.3} s {:5.1}%{rate}", stage.name(), t, 100.0 * t / total);
         }
     }
     if let [base, other] = &times[..] {
+        if rays[0] != rays[1] {
+            println!("note: the two traced different rays (above): the compared shaders changed the paths, not only their cost");
+        }
         // Paired by round (the two renders of a round ran in the same minutes), then the median.
         let ratio = |f: &dyn Fn(&Vec<f64>) -> f64| median(base.iter().zip(other).map(|(a, b)| f(a) / f(b)).collect());
         println!("built-in time over the compared shaders', the median of the rounds' ratios (above 1: the compared ones are faster):");

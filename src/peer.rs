@@ -114,8 +114,8 @@ for variant in {variants:?}:
     scene = mi.load_dict({{
     'type': 'scene',
     # Mitsuba's depth counts the camera segment: Strata's {depth} bounces. Russian roulette from
-    # the second bounce on, as Strata plays it (Mitsuba's default starts at its fifth: longer,
-    # costlier samples of lower variance).
+    # the second bounce on, as Strata plays it (Mitsuba's default starts at the fifth surface
+    # hit: longer, costlier samples of lower variance).
     'integrator': {{'type': 'path', 'max_depth': {mitsuba_depth}, 'rr_depth': 2}},
     'sensor': {{
         'type': 'perspective', 'fov': {fov}, 'fov_axis': 'y',
