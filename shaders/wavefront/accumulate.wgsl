@@ -14,7 +14,7 @@ fn accumulate(@builtin(global_invocation_id) id: vec3u, @builtin(num_workgroups)
     var dropped = 0u;
     for (var s = 0u; s < pass_params.samples_per_pixel; s++) {
         let path = local + s * pixel_count;
-        let x = paths[path].radiance * paths[path].filter_weight;
+        let x = paths[path].radiance_time.xyz * paths[path].throughput_filter.w;
         // A NaN, infinite or absurdly large sample would poison the pixel for good: it is left
         // out and counted.
         if is_accumulable(x) {

@@ -36,6 +36,6 @@ fn generate_camera_rays(@builtin(global_invocation_id) id: vec3u, @builtin(num_w
         time = sample_1d(key, DIM_TIME);
     }
     let ray = generate_camera_ray(film_position, pass_params.width, pass_params.height, u_lens);
-    rays[path] = RayWorkItem(ray.origin, path, ray.direction, 0.0);
-    paths[path] = PathState(vec3f(1.0), filter_weight, vec3f(0.0), time);
+    store_ray(path, RayWorkItem(ray.origin, path, ray.direction, 0.0));
+    store_path(path, PathState(vec3f(1.0), filter_weight, vec3f(0.0), time));
 }

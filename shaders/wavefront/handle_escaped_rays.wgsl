@@ -10,15 +10,15 @@ fn handle_escaped_rays(@builtin(global_invocation_id) id: vec3u) {
         return;
     }
     let slot = current_queue_offset() + escaped_queue[id.x];
-    let path = rays[slot].path;
+    let path = ray_path(slot);
     var radiance = scene.environment;
     if has_environment_map() {
-        let direction = rays[slot].direction;
-        let bsdf_pdf = rays[slot].bsdf_pdf;
+        let direction = rays[slot].direction_pdf.xyz;
+        let bsdf_pdf = rays[slot].direction_pdf.w;
         radiance = environment_radiance(direction);
         if bsdf_pdf > 0.0 && scene.environment_light != NO_LIGHT {
             radiance *= power_heuristic(bsdf_pdf, environment_light_pdf(direction));
         }
     }
-    paths[path].radiance += paths[path].throughput * radiance;
+    add_path_radiance(path, paths[path].throughput_filter.xyz * radiance);
 }

@@ -9,11 +9,11 @@ fn intersect_closest(@builtin(global_invocation_id) id: vec3u, @builtin(local_in
         return;
     }
     let slot = current_queue_offset() + index;
-    let closest = trace_closest(lane, rays[slot].origin, rays[slot].direction, path_time(rays[slot].path));
+    let closest = trace_closest(lane, rays[slot].origin_path.xyz, rays[slot].direction_pdf.xyz, path_time(ray_path(slot)));
     if closest.triangle == NO_HIT {
         escaped_queue[atomicAdd(&queues.escaped_count, 1u)] = index;
     } else {
-        hits[index] = Hit(closest.t, closest.b1, closest.b2, closest.triangle);
+        store_hit(index, Hit(closest.t, closest.b1, closest.b2, closest.triangle));
         hit_queue[atomicAdd(&queues.hit_count, 1u)] = index;
     }
 }

@@ -24,13 +24,13 @@ fn shade(@builtin(global_invocation_id) id: vec3u) {
         return;
     }
     let ray_index = hit_queue[id.x];
-    // Member by member: shading needs no ray origin (the hit point comes from the triangle).
+    // Shading needs no ray origin (the hit point comes from the triangle).
     let slot = current_queue_offset() + ray_index;
-    let ray = ShadedRay(rays[slot].path, rays[slot].direction, rays[slot].bsdf_pdf);
-    let hit = hits[ray_index];
+    let direction_pdf = rays[slot].direction_pdf;
+    let ray = ShadedRay(ray_path(slot), direction_pdf.xyz, direction_pdf.w);
     // One store of the path state, whichever way shading ends: lavapipe runs every store site
     // (masked, lane by lane), taken or not.
-    paths[ray.path] = shade_path(ray, hit, paths[ray.path]);
+    store_path(ray.path, shade_path(ray, load_hit(ray_index), load_path(ray.path)));
 }
 
 // The path after its hit: emission added, a shadow ray and the continuation queued where the
@@ -80,8 +80,8 @@ fn shade_path(ray: ShadedRay, hit: Hit, path_before: PathState) -> PathState {
             if !ls.is_delta {
                 target_point = offset_ray_origin(ls.position, ls.position_error, ls.normal, -ls.wi);
             }
-            shadow_rays[atomicAdd(&queues.shadow_count, 1u)] =
-                ShadowRayWorkItem(origin, ray.path, target_point - origin, SHADOW_RAY_END, contribution);
+            store_shadow_ray(atomicAdd(&queues.shadow_count, 1u),
+                             ShadowRayWorkItem(origin, ray.path, target_point - origin, SHADOW_RAY_END, contribution));
         }
     }
 
@@ -110,7 +110,6 @@ fn shade_path(ray: ShadedRay, hit: Hit, path_before: PathState) -> PathState {
         }
     }
     let origin = offset_ray_origin(s.position, s.position_error, s.geometric_normal, wi);
-    rays[next_queue_offset() + atomicAdd(&queues.ray_count[(depth + 1u) & 1u], 1u)] =
-        RayWorkItem(origin, ray.path, wi, pdf);
+    store_ray(next_queue_offset() + atomicAdd(&queues.ray_count[(depth + 1u) & 1u], 1u), RayWorkItem(origin, ray.path, wi, pdf));
     return path;
 }

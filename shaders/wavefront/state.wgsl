@@ -60,6 +60,26 @@ struct PathState {
     time: f32,
 }
 
+// The records as the buffers hold them: whole vec4 words, u32 members bitcast. lavapipe compiles
+// each access to a member to a loop over the lanes of its own (docs/perf.md, "Where the floor
+// is"): a record read member by member costs a loop per member, read as vec4 words one per word.
+// The stages work with the structs above; the functions below convert.
+struct RayRecord {
+    origin_path: vec4f,
+    direction_pdf: vec4f,
+}
+
+struct ShadowRayRecord {
+    origin_path: vec4f,
+    direction_t_max: vec4f,
+    contribution: vec4f,
+}
+
+struct PathRecord {
+    throughput_filter: vec4f,
+    radiance_time: vec4f,
+}
+
 struct QueueCounters {
     depth: u32,
     ray_count: array<atomic<u32>, 2>,
@@ -73,14 +93,14 @@ struct QueueCounters {
 @group(1) @binding(0) var<uniform> pass_params: PassParams;
 @group(1) @binding(1) var<storage, read_write> queues: QueueCounters;
 // Two ray queues back to back: rays of depth d are in queue d % 2, their continuations go to the other.
-@group(1) @binding(2) var<storage, read_write> rays: array<RayWorkItem>;
-// Indexed like the ray queue being traced.
-@group(1) @binding(3) var<storage, read_write> hits: array<Hit>;
+@group(1) @binding(2) var<storage, read_write> rays: array<RayRecord>;
+// Indexed like the ray queue being traced: t, b1, b2, triangle.
+@group(1) @binding(3) var<storage, read_write> hits: array<vec4f>;
 // Indices into the ray queue of rays that hit something, and of rays that escaped.
 @group(1) @binding(4) var<storage, read_write> hit_queue: array<u32>;
 @group(1) @binding(5) var<storage, read_write> escaped_queue: array<u32>;
-@group(1) @binding(6) var<storage, read_write> shadow_rays: array<ShadowRayWorkItem>;
-@group(1) @binding(7) var<storage, read_write> paths: array<PathState>;
+@group(1) @binding(6) var<storage, read_write> shadow_rays: array<ShadowRayRecord>;
+@group(1) @binding(7) var<storage, read_write> paths: array<PathRecord>;
 @group(1) @binding(8) var<storage, read_write> film: array<FilmPixel>;
 // (pixel, first sample) of the pixels still sampled, for LIST_PIXELS; two entries a sample for
 // LIST_SAMPLES.
@@ -99,9 +119,49 @@ fn next_queue_offset() -> u32 {
     return ((queues.depth + 1u) & 1u) * pass_params.queue_capacity;
 }
 
+fn store_ray(slot: u32, r: RayWorkItem) {
+    rays[slot] = RayRecord(vec4f(r.origin, bitcast<f32>(r.path)), vec4f(r.direction, r.bsdf_pdf));
+}
+
+fn ray_path(slot: u32) -> u32 {
+    return bitcast<u32>(rays[slot].origin_path.w);
+}
+
+fn store_hit(index: u32, h: Hit) {
+    hits[index] = vec4f(h.t, h.b1, h.b2, bitcast<f32>(h.triangle));
+}
+
+fn load_hit(index: u32) -> Hit {
+    let w = hits[index];
+    return Hit(w.x, w.y, w.z, bitcast<u32>(w.w));
+}
+
+fn store_shadow_ray(i: u32, s: ShadowRayWorkItem) {
+    shadow_rays[i] = ShadowRayRecord(vec4f(s.origin, bitcast<f32>(s.path)), vec4f(s.direction, s.t_max), vec4f(s.contribution, 0.0));
+}
+
+fn load_shadow_ray(i: u32) -> ShadowRayWorkItem {
+    let r = shadow_rays[i];
+    return ShadowRayWorkItem(r.origin_path.xyz, bitcast<u32>(r.origin_path.w), r.direction_t_max.xyz, r.direction_t_max.w, r.contribution.xyz);
+}
+
+fn store_path(path: u32, p: PathState) {
+    paths[path] = PathRecord(vec4f(p.throughput, p.filter_weight), vec4f(p.radiance, p.time));
+}
+
+fn load_path(path: u32) -> PathState {
+    let r = paths[path];
+    return PathState(r.throughput_filter.xyz, r.throughput_filter.w, r.radiance_time.xyz, r.radiance_time.w);
+}
+
+fn add_path_radiance(path: u32, radiance: vec3f) {
+    let r = paths[path].radiance_time;
+    paths[path].radiance_time = vec4f(r.xyz + radiance, r.w);
+}
+
 fn path_time(path: u32) -> f32 {
     if MOTION {
-        return paths[path].time;
+        return paths[path].radiance_time.w;
     }
     return 0.0;
 }

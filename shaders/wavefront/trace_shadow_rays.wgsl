@@ -7,8 +7,8 @@ fn trace_shadow_rays(@builtin(global_invocation_id) id: vec3u, @builtin(local_in
     if id.x >= atomicLoad(&queues.shadow_count) {
         return;
     }
-    let shadow = shadow_rays[id.x];
+    let shadow = load_shadow_ray(id.x);
     if !trace_occluded(lane, shadow.origin, shadow.direction, shadow.t_max, path_time(shadow.path)) {
-        paths[shadow.path].radiance += shadow.contribution;
+        add_path_radiance(shadow.path, shadow.contribution);
     }
 }

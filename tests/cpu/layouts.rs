@@ -50,6 +50,12 @@ fn host_structs_match_naga_reflection_of_the_wgsl() {
         let wgsl: Vec<(&str, usize)> = members.iter().map(|(n, o)| (n.as_str(), *o as usize)).collect();
         assert_eq!(wgsl, fields, "members and offsets of {name} (WGSL left, Rust right)");
     }
+    // The buffers hold the wavefront's records as vec4 words (state.wgsl): the same bytes.
+    for (record, size) in [("RayRecord", size_of::<RayWorkItem>()), ("ShadowRayRecord", size_of::<ShadowRayWorkItem>()), ("PathRecord", size_of::<PathState>())] {
+        let (span, _) = structs.get(record).unwrap_or_else(|| panic!("WGSL has no struct {record}"));
+        assert_eq!(*span as usize, size, "size of {record}: WGSL {span}, its Rust struct {size}");
+    }
+    assert_eq!(size_of::<Hit>(), 16, "a hit is one vec4 word in state.wgsl");
 }
 
 #[test]

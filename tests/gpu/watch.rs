@@ -100,9 +100,9 @@ fn a_watch_session_reloads_what_changed_and_keeps_rendering_through_errors() {
     // (1) A syntax error: named at its file and line; the old pipelines render on.
     let accumulate: PathBuf = shaders.join("wavefront/accumulate.wgsl");
     let original = std::fs::read_to_string(&accumulate).unwrap();
-    let weight_line = "let x = paths[path].radiance * paths[path].filter_weight;";
+    let weight_line = "let x = paths[path].radiance_time.xyz * paths[path].throughput_filter.w;";
     let line = original.lines().position(|l| l.trim() == weight_line).expect("accumulate.wgsl weighs each sample") + 1;
-    save(&accumulate, &original.replace(weight_line, "let x = paths[path].radiance * paths[path].filter_weight * oops;"));
+    save(&accumulate, &original.replace(weight_line, "let x = paths[path].radiance_time.xyz * paths[path].throughput_filter.w * oops;"));
     let seen = wait_for(&events, "reload error", |e| matches!(e, WatchEvent::ReloadFailed(_)));
     let Some(WatchEvent::ReloadFailed(message)) = seen.last() else { unreachable!() };
     assert!(message.contains(&format!("shaders/wavefront/accumulate.wgsl:{line}:")) && message.contains("oops"), "{message}");
@@ -111,7 +111,7 @@ fn a_watch_session_reloads_what_changed_and_keeps_rendering_through_errors() {
     assert!((mean / FURNACE - 1.0).abs() < 0.05, "after the error the old pipelines render {mean}, not {FURNACE}");
 
     // (2) The fix, with every sample weighed twice: reloaded, and the image doubles.
-    save(&accumulate, &original.replace(weight_line, "let x = paths[path].radiance * paths[path].filter_weight * 2.0;"));
+    save(&accumulate, &original.replace(weight_line, "let x = paths[path].radiance_time.xyz * paths[path].throughput_filter.w * 2.0;"));
     let seen = wait_for(&events, "reload", |e| matches!(e, WatchEvent::ShadersReloaded { .. }));
     let Some(WatchEvent::ShadersReloaded { pipelines, files, .. }) = seen.last() else { unreachable!() };
     assert_eq!((*pipelines, files.as_slice()), (1, ["wavefront/accumulate.wgsl".to_string()].as_slice()), "only the accumulate stage includes the file");
@@ -162,8 +162,10 @@ fn a_render_reads_its_shaders_from_the_folder_given() {
     let shaders = std::env::temp_dir().join(format!("strata-shaders-{}", std::process::id()));
     copy_folder(&root.join("shaders"), &shaders);
     let accumulate = shaders.join("wavefront/accumulate.wgsl");
-    let text = std::fs::read_to_string(&accumulate).unwrap().replace("paths[path].filter_weight;", "paths[path].filter_weight * 2.0;");
-    std::fs::write(&accumulate, text).unwrap();
+    let text = std::fs::read_to_string(&accumulate).unwrap();
+    let weight = "paths[path].throughput_filter.w;";
+    assert!(text.contains(weight), "accumulate.wgsl weighs each sample by {weight}");
+    std::fs::write(&accumulate, text.replace(weight, "paths[path].throughput_filter.w * 2.0;")).unwrap();
     let job = strata::render::job::Job::prepare(Some(&root.join("scenes/furnace.toml")), &Overrides { width: Some(16), height: Some(16), ..Default::default() }).unwrap();
     let mean = |shaders: ShaderFiles| {
         let out = render(&job.data, &RenderSettings { spp: 64, shaders, ..job.settings.clone() }, Device::Gpu, Some(&gpu), |_| {}).unwrap();
