@@ -9,7 +9,7 @@ the share in loops over the eight lanes (storage-buffer loads and stores, atomic
 lavapipe does memory work lane by lane. Needs perf, objdump and the right to read the process's
 memory (root, or ptrace permission).
 
-    python3 xtask/jit_profile.py [--warmup S] [--seconds S] [--annotated FILE] -- COMMAND...
+    python3 xtask/jit_profile.py [--warmup S] [--seconds S] [--annotated FILE] [--loops] -- COMMAND...
 """
 
 import argparse
@@ -54,6 +54,11 @@ def disassemble(regions, samples):
     return instructions
 
 
+# A lane's scalar load of a word into its slot of the vector, and a lane's scalar store.
+LOAD = re.compile(r"vpbroadcastd \(%r\w+,%r\w+,4\)")
+STORE = re.compile(r"mov\s+%\w+,\(%r\w+(,%r\w+,?\d?)?\)")
+
+
 def lane_loops(instructions, first, last):
     """Index ranges of the loops over eight lanes in first..last: a backward jump to a counter
     compared with 8 (how lavapipe loops over lanes), classified by what the body does."""
@@ -72,9 +77,9 @@ def lane_loops(instructions, first, last):
         body = " | ".join(instructions[k][2] for k in range(target, i + 1))
         if "lock" in body:
             kind = "atomic"
-        elif re.search(r"vpbroadcastd \(%r\w+,%r\w+,4\)", body):
+        elif LOAD.search(body):
             kind = "load"
-        elif re.search(r"mov\s+%\w+,\(%r\w+(,%r\w+,?\d?)?\)", body):
+        elif STORE.search(body):
             kind = "store"
         else:
             kind = "other"
@@ -87,6 +92,8 @@ def main():
     parser.add_argument("--warmup", type=float, default=3.0, help="seconds before copying the code (pipelines compiled)")
     parser.add_argument("--seconds", type=float, default=3.0, help="seconds of sampling")
     parser.add_argument("--annotated", help="write the disassembly, each instruction with its samples, here")
+    parser.add_argument("--loops", action="store_true",
+                        help="list each function's lane loops: kind, words loaded or stored per lane, length, share")
     parser.add_argument("command", nargs=argparse.REMAINDER)
     args = parser.parse_args()
     command = args.command[1:] if args.command[:1] == ["--"] else args.command
@@ -123,6 +130,14 @@ def main():
             loops = ", ".join(f"{kind} {n / share:.0%}" for kind, n in kinds.most_common())
             print(f"function at {instructions[start][1]:#x} ({end - start + 1} instructions): {share / total:.1%} of the samples; "
                   f"in lane loops: {loops or 'none'}")
+            if args.loops:
+                for first, last, kind in lane_loops(instructions, start, end):
+                    body = [instructions[k][2] for k in range(first, last + 1)]
+                    loaded = sum(1 for text in body if LOAD.search(text))
+                    stored = sum(1 for text in body if STORE.search(text))
+                    n = sum(instructions[k][0] for k in range(first, last + 1))
+                    print(f"    {kind:6} loop at {instructions[first][1]:#x}: {loaded} words loaded, {stored} stored a lane, "
+                          f"{last - first + 1} instructions, {n / share:.1%} of the function")
         start = end + 1
     if args.annotated:
         with open(args.annotated, "w") as out:
