@@ -117,13 +117,14 @@ pub struct Wavefront {
     constants: Vec<(&'static str, f64)>,
     scene_group: wgpu::BindGroup,
     state_group: wgpu::BindGroup,
-    /// What `state_group` binds, in binding order, to bind again when the list grows.
+    /// `state_group`'s layout, to bind the state again when a buffer is replaced (the path slots
+    /// as batches grow, the sample list).
     state_layout: wgpu::BindGroupLayout,
-    state_buffers: [wgpu::Buffer; 10],
     dispatch_group: wgpu::BindGroup,
     pass_params: wgpu::Buffer,
     queues: wgpu::Buffer,
-    paths: wgpu::Buffer,
+    /// `path_slot_buffers`, replaced when a batch needs more slots.
+    path_slots: [wgpu::Buffer; 6],
     film: wgpu::Buffer,
     /// (pixel, first sample) of the pixels adaptive sampling still feeds, or the samples of a
     /// `LIST_SAMPLES` batch; it grows for the latter.
@@ -139,14 +140,19 @@ pub struct Wavefront {
     profiler: Option<Profiler>,
 }
 
-/// `state.wgsl`'s buffers of `slots` path slots: rays (two queues), hits, the hit and escaped
-/// queues, shadow rays and path states.
+/// A storage buffer of `size` bytes, zeroed (by wgpu) before its first use.
+fn zeroed(device: &wgpu::Device, label: &str, size: u64, extra_usage: wgpu::BufferUsages) -> wgpu::Buffer {
+    device.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size, usage: wgpu::BufferUsages::STORAGE | extra_usage, mapped_at_creation: false })
+}
+
+/// Where the path states are among `path_slot_buffers`.
+const PATH_STATES: usize = 5;
+
+/// `state.wgsl`'s buffers of `slots` path slots (bindings 2 to 7): rays (two queues), hits, the
+/// hit and escaped queues, shadow rays and path states.
 fn path_slot_buffers(device: &wgpu::Device, slots: u32) -> [wgpu::Buffer; 6] {
     let slots = slots as u64;
-    let buffer = |label: &str, size: u64, extra_usage: wgpu::BufferUsages| {
-        let usage = wgpu::BufferUsages::STORAGE | extra_usage;
-        device.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size, usage, mapped_at_creation: false })
-    };
+    let buffer = |label: &str, size: u64, extra_usage: wgpu::BufferUsages| zeroed(device, label, size, extra_usage);
     let none = wgpu::BufferUsages::empty();
     [
         buffer("rays", 2 * slots * size_of::<RayWorkItem>() as u64, none),
@@ -157,6 +163,13 @@ fn path_slot_buffers(device: &wgpu::Device, slots: u32) -> [wgpu::Buffer; 6] {
         // Read back for comparisons of single paths (`read_paths`).
         buffer("paths", slots * size_of::<PathState>() as u64, wgpu::BufferUsages::COPY_SRC),
     ]
+}
+
+/// `state.wgsl`'s bind group: pass parameters and queue counters, the path slots, the film and
+/// the pixel list, in binding order.
+fn state_bind_group(device: &wgpu::Device, layout: &wgpu::BindGroupLayout, before: [&wgpu::Buffer; 2], path_slots: &[wgpu::Buffer; 6], after: [&wgpu::Buffer; 2]) -> wgpu::BindGroup {
+    let buffers: Vec<&wgpu::Buffer> = before.into_iter().chain(path_slots).chain(after).collect();
+    bind_group(device, "wavefront state", layout, &buffers.iter().map(|b| b.as_entire_binding()).collect::<Vec<_>>())
 }
 
 /// GPU time per stage from timestamp queries written around every dispatch.
@@ -211,9 +224,7 @@ impl Wavefront {
             compiling.into_iter().map(|c| c.join().expect("pipeline compilation panicked")).collect::<Result<Vec<_>, _>>()
         })?;
 
-        let zeroed = |label: &str, size: u64, usage: wgpu::BufferUsages| {
-            device.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size, usage: wgpu::BufferUsages::STORAGE | usage, mapped_at_creation: false })
-        };
+        let zeroed = |label: &str, size: u64, usage: wgpu::BufferUsages| zeroed(device, label, size, usage);
         let copy = wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST;
         let pixel_count = width * height;
         // The film is one storage binding (lavapipe's hold about 1.6 M pixels).
@@ -231,12 +242,11 @@ impl Wavefront {
         // needs them, since lavapipe's zeroing of them (168 MiB by default) takes longer than a
         // first 256x256 pass does (docs/perf.md).
         let slots = queue_capacity.min(pixel_count);
-        let [rays, hits, hit_queue, escaped_queue, shadow_rays, paths] = path_slot_buffers(device, slots);
+        let path_slots = path_slot_buffers(device, slots);
         let film = zeroed("film", pixel_count as u64 * size_of::<FilmPixel>() as u64, copy);
         let dispatch_args = zeroed("dispatch arguments", DISPATCH_ARGS_SIZE, wgpu::BufferUsages::INDIRECT | copy);
         let pixel_list = zeroed("pixel list", pixel_count as u64 * 8, copy);
-        let state_buffers = [&pass_params, &queues, &rays, &hits, &hit_queue, &escaped_queue, &shadow_rays, &paths, &film, &pixel_list].map(|b| b.clone());
-        let state_group = bind_group(device, "wavefront state", &state_layout, &state_buffers.each_ref().map(|b| b.as_entire_binding()));
+        let state_group = state_bind_group(device, &state_layout, [&pass_params, &queues], &path_slots, [&film, &pixel_list]);
         let dispatch_group = bind_group(device, "dispatch arguments", &dispatch_layout, &[dispatch_args.as_entire_binding()]);
         context.take_error()?;
         Ok(Wavefront {
@@ -246,11 +256,10 @@ impl Wavefront {
             scene_group,
             state_group,
             state_layout,
-            state_buffers,
             dispatch_group,
             pass_params,
             queues,
-            paths,
+            path_slots,
             film,
             pixel_list,
             dispatch_args,
@@ -299,9 +308,9 @@ impl Wavefront {
         context.queue.write_buffer(&self.pixel_list, 0, bytemuck::cast_slice(pixels));
     }
 
-    /// Binds `state_buffers` again, after one of them was replaced.
+    /// Binds the state buffers again, after one of them was replaced.
     fn rebind_state(&mut self, device: &wgpu::Device) {
-        self.state_group = bind_group(device, "wavefront state", &self.state_layout, &self.state_buffers.each_ref().map(|b| b.as_entire_binding()));
+        self.state_group = state_bind_group(device, &self.state_layout, [&self.pass_params, &self.queues], &self.path_slots, [&self.film, &self.pixel_list]);
     }
 
     /// The samples that batches with `LIST_SAMPLES` trace (the list grows as needed).
@@ -312,7 +321,6 @@ impl Wavefront {
             // Grown by doubling: a refinement's rounds grow as its pixels take more samples.
             let size = (bytes.len() as u64).next_power_of_two();
             self.pixel_list = context.device.create_buffer(&wgpu::BufferDescriptor { label: Some("sample list"), size, usage, mapped_at_creation: false });
-            self.state_buffers[9] = self.pixel_list.clone();
             self.rebind_state(&context.device);
         }
         context.queue.write_buffer(&self.pixel_list, 0, bytes);
@@ -324,9 +332,7 @@ impl Wavefront {
         assert!(pass.path_count <= self.queue_capacity && (listed_samples || pass.first_pixel + pass.pixel_count <= self.pixel_count));
         if pass.path_count > self.slots {
             self.slots = self.queue_capacity;
-            let slot_buffers = path_slot_buffers(&context.device, self.slots);
-            self.paths = slot_buffers[5].clone();
-            self.state_buffers[2..8].clone_from_slice(&slot_buffers);
+            self.path_slots = path_slot_buffers(&context.device, self.slots);
             self.rebind_state(&context.device);
         }
         let pass = &PassParams { queue_capacity: self.slots, ..*pass };
@@ -451,7 +457,7 @@ impl Wavefront {
 
     /// Every path of the last batch, in path order (for GPU-vs-CPU comparisons of single paths).
     pub fn read_paths(&self, context: &GpuContext, count: u32) -> Result<Vec<PathState>, GpuError> {
-        context.read_buffer(&self.paths, count as usize)
+        context.read_buffer(&self.path_slots[PATH_STATES], count as usize)
     }
 
     pub fn read_counters(&self, context: &GpuContext) -> Result<QueueCounters, GpuError> {
