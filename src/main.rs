@@ -183,6 +183,11 @@ struct RenderArgs {
     /// The most times the whitted mode splits a pixel's square into four [default: 3].
     #[arg(long, value_name = "D")]
     split_depth: Option<u32>,
+    /// The most pixels the device holds of the film at a time: larger images render in tiles of
+    /// consecutive rows, each pass over all of them, to the same image [default: on the GPU, what
+    /// one storage binding holds (1.68 M pixels on lavapipe); on the CPU, the whole image].
+    #[arg(long, value_name = "PIXELS")]
+    tile_pixels: Option<u32>,
     /// Per-pixel statistics to add to the EXR as layers: variance (of the mean, per channel),
     /// spp, error (the interval's half-width relative to the mean luminance), comma-separated.
     #[arg(long, value_enum, value_delimiter = ',')]
@@ -402,6 +407,7 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
             Some(other) => return Err(format!("--contrast takes three thresholds, R,G,B, not {other:?}")),
         },
         split_depth: args.split_depth,
+        tile_pixels: args.tile_pixels,
     };
     let stop = interruptible();
     let shaders = match (&args.shaders, args.watch) {
@@ -988,15 +994,44 @@ fn bench_scaling(context: &GpuContext, scene: &scene::Scene, settings: &RenderSe
     println!("resolution scaling ({}, depth {}, about 2M samples each; time after the first pass):", scene.name, settings.max_depth);
     println!("  | image | spp | M samples/s | relative to 256x256 |");
     println!("  |---|---:|---:|---:|");
+    let render_at = |width: u32, height: u32, spp: u32, tile_pixels: Option<u32>| -> Result<RenderOutput, String> {
+        let run = RenderSettings { width, height, spp, tile_pixels, ..settings.clone() };
+        render::render(&SceneData::new(scene, width, height), &run, Device::Gpu, Some(context), |_| {}).map_err(|e| e.to_string())
+    };
     let at = |size: u32| -> Result<f64, String> {
         let spp = ((1u32 << 21) / (size * size)).max(2);
-        rate(&SceneData::new(scene, size, size), &RenderSettings { width: size, height: size, spp, ..settings.clone() })
+        Ok(1.0 / effects::seconds_per_sample(&render_at(size, size, spp, None)?))
     };
     let base = at(256)?;
     for size in [128, 256, 512, 1024] {
         let r = if size == 256 { base } else { at(size)? };
         println!("  | {size}x{size} | {} | {:.3} | {:.2}x |", ((1u32 << 21) / (size * size)).max(2), r / 1e6, r / base);
     }
+    // Frames of one shape, so the share of the view the scene fills stays the same, past the
+    // size one film tile holds on this device.
+    println!("frames in film tiles ({} pixels a tile on {}; at least 2M samples after the first pass):", render::wavefront::Wavefront::most_film_pixels(context), context.adapter_info.name);
+    println!("  | frame | tiles | spp | M samples/s | relative to 1280x720 |");
+    println!("  |---|---:|---:|---:|---:|");
+    let mut first = None;
+    for (width, height) in [(1280, 720), (1600, 900), (1920, 1080), (2560, 1440), (3840, 2160)] {
+        let spp = 1 + (1u32 << 21).div_ceil(width * height);
+        let out = render_at(width, height, spp, None)?;
+        let rate = 1.0 / effects::seconds_per_sample(&out);
+        let base = *first.get_or_insert(rate);
+        println!("  | {width}x{height} | {} | {spp} | {:.3} | {:.2}x |", out.tiles, rate / 1e6, rate / base);
+    }
+    // What tiles cost: one frame that fits a tile, in one tile and in four, in turn (this
+    // machine's speed drifts over tens of seconds), three pairs.
+    let (width, height) = (1600u32, 900u32);
+    let four = (width * height).div_ceil(4);
+    let mut ratios = Vec::new();
+    for _ in 0..3 {
+        let one = 1.0 / effects::seconds_per_sample(&render_at(width, height, 3, None)?);
+        let tiled = 1.0 / effects::seconds_per_sample(&render_at(width, height, 3, Some(four))?);
+        ratios.push(tiled / one);
+    }
+    ratios.sort_by(f64::total_cmp);
+    println!("  {width}x{height} in four tiles against one (the film uploaded and read back for each tile and pass): {:.3}x the samples per second (median of 3 pairs, {:.3}x to {:.3}x)", ratios[1], ratios[0], ratios[2]);
     Ok(())
 }
 

@@ -23,5 +23,6 @@ fn accumulate(@builtin(global_invocation_id) id: vec3u, @builtin(num_workgroups)
             dropped++;
         }
     }
-    film[pixel.x] = film_merge(film[pixel.x], batch, dropped);
+    let index = pixel.x - pass_params.tile_first_pixel;
+    film[index] = film_merge(film[index], batch, dropped);
 }

@@ -23,6 +23,9 @@ struct PassParams {
     // its first sample (adaptive sampling, src/render/adaptive.rs); LIST_SAMPLES: each path is a
     // listed sample (`listed_sample`), traced but not accumulated (src/render/refine.rs).
     listed_pixels: u32,
+    // The first pixel of the film tile bound as `film`: film[i] is pixel tile_first_pixel + i
+    // (src/render/tiles.rs).
+    tile_first_pixel: u32,
 }
 
 const LIST_PIXELS = 1u;
@@ -101,6 +104,7 @@ struct QueueCounters {
 @group(1) @binding(5) var<storage, read_write> escaped_queue: array<u32>;
 @group(1) @binding(6) var<storage, read_write> shadow_rays: array<ShadowRayRecord>;
 @group(1) @binding(7) var<storage, read_write> paths: array<PathRecord>;
+// One tile of the film: the pixels from pass_params.tile_first_pixel on.
 @group(1) @binding(8) var<storage, read_write> film: array<FilmPixel>;
 // (pixel, first sample) of the pixels still sampled, for LIST_PIXELS; two entries a sample for
 // LIST_SAMPLES.

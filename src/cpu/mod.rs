@@ -33,13 +33,15 @@ pub struct PassStatistics {
     pub rays: RayCounts,
 }
 
-/// Renders one batch into `film` (one entry per pixel of the whole image, row-major); a batch of
-/// `listed_pixels` samples the entries of `pixel_list` it covers.
+/// Renders one batch into `film`, a tile of the image's film (row-major, from pixel
+/// `pass.tile_first_pixel` on, as the GPU's `accumulate` indexes it); a batch of `listed_pixels`
+/// samples the entries of `pixel_list` it covers.
 pub fn render_pass(scene: &SceneData, pass: &PassParams, pixel_list: &[[u32; 2]], film: &mut [FilmPixel]) -> PassStatistics {
     if pass.listed_pixels != 0 {
         return render_listed_pass(scene, pass, &pixel_list[pass.first_pixel as usize..][..pass.pixel_count as usize], film);
     }
-    let range = pass.first_pixel as usize..(pass.first_pixel + pass.pixel_count) as usize;
+    let first = (pass.first_pixel - pass.tile_first_pixel) as usize;
+    let range = first..first + pass.pixel_count as usize;
     film[range]
         .par_iter_mut()
         .enumerate()
@@ -67,19 +69,20 @@ fn render_listed_pass(scene: &SceneData, pass: &PassParams, pixels: &[[u32; 2]],
         .map(|&[pixel, first_sample]| {
             let own = PassParams { first_pixel: pixel, pixel_count: 1, first_sample, path_count: pass.samples_per_pixel, listed_pixels: 0, ..*pass };
             let mut stats = PassStatistics::default();
-            let mut value = film[pixel as usize];
+            let index = (pixel - pass.tile_first_pixel) as usize;
+            let mut value = film[index];
             let samples = (0..own.samples_per_pixel).map(|s| {
                 let (path, counts) = trace_path(scene, &own, s, None);
                 stats.rays += counts;
                 Vec3::from(path.radiance) * path.filter_weight
             });
             accumulate(&mut value, first_sample, samples);
-            (pixel as usize, value, stats)
+            (index, value, stats)
         })
         .collect();
     let mut total = PassStatistics::default();
-    for (pixel, value, stats) in updated {
-        film[pixel] = value;
+    for (index, value, stats) in updated {
+        film[index] = value;
         total.rays += stats.rays;
     }
     total

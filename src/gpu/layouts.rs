@@ -198,6 +198,9 @@ pub struct PassParams {
     /// .. of the list, traced but not accumulated; 0: pixels first_pixel .. from sample
     /// first_sample on.
     pub listed_pixels: u32,
+    /// The first pixel of the film tile the GPU holds: `film[i]` is pixel tile_first_pixel + i
+    /// (`render::tiles`; 0 where the whole film is one tile).
+    pub tile_first_pixel: u32,
 }
 
 pub const LIST_PIXELS: u32 = 1;

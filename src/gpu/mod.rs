@@ -171,9 +171,16 @@ impl GpuContext {
 
     /// Copies a buffer back to the host (the buffer needs COPY_SRC).
     pub fn read_buffer<T: bytemuck::Pod>(&self, buffer: &wgpu::Buffer, count: usize) -> Result<Vec<T>, GpuError> {
-        let size = (count * size_of::<T>()) as u64;
+        let mut out = vec![T::zeroed(); count];
+        self.read_buffer_into(buffer, &mut out)?;
+        Ok(out)
+    }
+
+    /// The first `out.len()` elements of `buffer` into `out` (waits for the GPU).
+    pub fn read_buffer_into<T: bytemuck::Pod>(&self, buffer: &wgpu::Buffer, out: &mut [T]) -> Result<(), GpuError> {
+        let size = size_of_val(out) as u64;
         if size == 0 {
-            return Ok(Vec::new());
+            return Ok(());
         }
         let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("readback"),
@@ -195,10 +202,10 @@ impl GpuContext {
             .map_err(|e| self.failure(e.to_string()))?
             .map_err(|e| self.failure(format!("mapping a buffer for readback failed: {e}")))?;
         let view = slice.get_mapped_range().map_err(|e| self.failure(e.to_string()))?;
-        let data = bytemuck::pod_collect_to_vec(&view);
+        bytemuck::cast_slice_mut::<T, u8>(out).copy_from_slice(&view);
         drop(view);
         staging.unmap();
-        Ok(data)
+        Ok(())
     }
 }
 

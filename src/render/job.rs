@@ -41,6 +41,8 @@ pub struct Overrides {
     pub unbiased: bool,
     pub contrast: Option<[f64; 3]>,
     pub split_depth: Option<u32>,
+    /// The most pixels a film tile holds (`RenderSettings::tile_pixels`).
+    pub tile_pixels: Option<u32>,
 }
 
 pub struct Job {
@@ -149,6 +151,7 @@ impl Job {
             time_limit,
             max_depth: overrides.max_depth.or(settings.integrator.max_depth).unwrap_or(DEFAULT_MAX_DEPTH),
             seed: overrides.seed.or(film.seed).unwrap_or(0),
+            tile_pixels: overrides.tile_pixels,
             ..Default::default()
         };
         render_settings.check().map_err(|e| SceneError::new(&error_path, e.to_string()))?;

@@ -12,6 +12,7 @@ pub mod part;
 pub mod refine;
 pub mod sampler_data;
 pub mod scene_data;
+pub mod tiles;
 pub mod wavefront;
 pub mod whitted;
 
@@ -22,7 +23,8 @@ use crate::gpu::shader::ShaderFiles;
 use crate::gpu::{GpuContext, GpuError};
 use adaptive::{AdaptiveMode, AdaptiveSettings};
 use scene_data::SceneData;
-use std::borrow::Borrow;
+use std::borrow::{Borrow, Cow};
+use tiles::Tile;
 use std::time::{Duration, Instant};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -51,6 +53,10 @@ pub struct RenderSettings {
     /// Only the sample indices first..end of the render's `spp` (one machine's share of a render
     /// split across machines, `part::merge` joins them); None: all of them.
     pub range: Option<[u32; 2]>,
+    /// The most pixels a film tile holds (`tiles`); None: as many as the device allows (on the
+    /// GPU, one storage binding's worth; on the CPU, the whole image). The image does not
+    /// depend on it.
+    pub tile_pixels: Option<u32>,
 }
 
 /// Large enough to amortize the ~40 dispatches of a batch, small enough for 128 MiB bindings.
@@ -78,6 +84,7 @@ impl Default for RenderSettings {
             adaptive: AdaptiveSettings::default(),
             shaders: ShaderFiles::Embedded,
             range: None,
+            tile_pixels: None,
         }
     }
 }
@@ -121,6 +128,8 @@ pub struct RenderOutput {
     /// Samples left out of the image because they were NaN, infinite or above 2^62.
     pub dropped_samples: u64,
     pub device_name: String,
+    /// The film tiles each pass rendered in turn (1 where the device held the whole film).
+    pub tiles: u32,
     /// GPU time per stage (in `wavefront::STAGES` order), where `profile_stages` asked for it.
     pub stage_times: Option<[Duration; 8]>,
     /// Host time of the adaptive modes' decisions, which no GPU timestamp sees: the film read
@@ -138,19 +147,36 @@ pub enum RenderError {
 }
 
 enum Backend<'a> {
-    Gpu { context: &'a GpuContext, wavefront: Box<wavefront::Wavefront> },
+    /// `host_film` holds the whole film where the GPU holds one tile of it at a time; None
+    /// where the GPU holds it all (one tile, no copies).
+    Gpu { context: &'a GpuContext, wavefront: Box<wavefront::Wavefront>, host_film: Option<Vec<FilmPixel>> },
     Cpu { film: Vec<FilmPixel>, rays: RayCounts },
 }
 
 impl Backend<'_> {
     fn submit(&mut self, scene: &SceneData, pass: &PassParams, pixel_list: &[[u32; 2]]) -> Result<(), GpuError> {
         match self {
-            Backend::Gpu { context, wavefront } => wavefront.submit_batch(context, pass),
+            Backend::Gpu { context, wavefront, .. } => wavefront.submit_batch(context, pass),
             Backend::Cpu { film, rays } => {
-                *rays += cpu::render_pass(scene, pass, pixel_list, film).rays;
+                *rays += cpu::render_pass(scene, pass, pixel_list, &mut film[pass.tile_first_pixel as usize..]).rays;
                 Ok(())
             }
         }
+    }
+
+    /// Before a tile's batches: the GPU's film becomes the tile's, where it holds one at a time.
+    fn begin_tile(&mut self, tile: Tile) {
+        if let Backend::Gpu { context, wavefront, host_film: Some(film) } = self {
+            wavefront.write_film(context, &film[tile.range()]);
+        }
+    }
+
+    /// After them: the tile's film back into the host's (waiting for the GPU).
+    fn end_tile(&mut self, tile: Tile) -> Result<(), GpuError> {
+        if let Backend::Gpu { context, wavefront, host_film: Some(film) } = self {
+            wavefront.read_film_into(context, &mut film[tile.range()])?;
+        }
+        Ok(())
     }
 
     fn wait(&self) -> Result<(), GpuError> {
@@ -160,10 +186,42 @@ impl Backend<'_> {
         }
     }
 
-    fn film(&self) -> Result<Vec<FilmPixel>, GpuError> {
+    /// The whole film: the host's, or read back from the GPU.
+    fn film(&self) -> Result<Cow<'_, [FilmPixel]>, GpuError> {
         match self {
-            Backend::Gpu { context, wavefront } => wavefront.read_film(context),
-            Backend::Cpu { film, .. } => Ok(film.clone()),
+            Backend::Gpu { host_film: Some(film), .. } | Backend::Cpu { film, .. } => Ok(Cow::Borrowed(film)),
+            Backend::Gpu { context, wavefront, host_film: None } => wavefront.read_film(context).map(Cow::Owned),
+        }
+    }
+
+    fn into_film(self) -> Result<Vec<FilmPixel>, GpuError> {
+        match self {
+            Backend::Gpu { host_film: Some(film), .. } | Backend::Cpu { film, .. } => Ok(film),
+            Backend::Gpu { context, wavefront, host_film: None } => wavefront.read_film(context),
+        }
+    }
+
+    /// Replaces the whole film (a resumed render's).
+    fn write_film(&mut self, film: &[FilmPixel]) {
+        match self {
+            Backend::Gpu { host_film: Some(held), .. } | Backend::Cpu { film: held, .. } => held.copy_from_slice(film),
+            Backend::Gpu { context, wavefront, host_film: None } => wavefront.write_film(context, film),
+        }
+    }
+
+    /// Empties the film and the ray counters.
+    fn clear(&mut self) {
+        match self {
+            Backend::Gpu { context, wavefront, host_film } => {
+                wavefront.clear_film(context);
+                if let Some(film) = host_film {
+                    film.fill(FilmPixel::default());
+                }
+            }
+            Backend::Cpu { film, rays } => {
+                film.fill(FilmPixel::default());
+                *rays = RayCounts::default();
+            }
         }
     }
 
@@ -179,7 +237,7 @@ impl Backend<'_> {
             ..*template
         };
         match self {
-            Backend::Gpu { context, wavefront } => {
+            Backend::Gpu { context, wavefront, .. } => {
                 let mut out = Vec::with_capacity(samples.len());
                 for chunk in samples.chunks(wavefront.queue_capacity as usize) {
                     wavefront.set_sample_list(context, chunk);
@@ -197,7 +255,7 @@ impl Backend<'_> {
     }
 
     fn set_pixel_list(&self, pixels: &[[u32; 2]]) {
-        if let Backend::Gpu { context, wavefront } = self {
+        if let Backend::Gpu { context, wavefront, .. } = self {
             wavefront.set_pixel_list(context, pixels);
         }
     }
@@ -250,6 +308,9 @@ impl RenderSettings {
         if self.paths_per_batch == 0 || self.paths_per_batch > MAX_PATHS_PER_BATCH {
             return err(format!("paths per batch must be in 1..={MAX_PATHS_PER_BATCH}"));
         }
+        if self.tile_pixels == Some(0) {
+            return err("--tile-pixels must be at least 1".into());
+        }
         if self.max_depth > 1000 {
             return err("--max-depth above 1000 is not useful".into());
         }
@@ -263,6 +324,23 @@ impl RenderSettings {
                 self.height,
                 self.spp,
                 tree_bytes as f64 / (1u64 << 30) as f64
+            ));
+        }
+        // Refused before anything is allocated, where the system says how much memory is left.
+        let trees = if self.adaptive.mode == AdaptiveMode::Kajiya { tree_bytes } else { 0 };
+        let host_bytes = pixels * tiles::HOST_BYTES_PER_PIXEL + trees;
+        if let Some(available) = tiles::host_memory_available()
+            && host_bytes > available
+        {
+            let gib = |b: u64| b as f64 / (1u64 << 30) as f64;
+            let kajiya = if trees > 0 { format!(", and {:.1} GiB for the kajiya mode's trees", gib(trees)) } else { String::new() };
+            return err(format!(
+                "a {}x{} image needs about {:.1} GiB of host memory ({} bytes a pixel for the film and the image{kajiya}), more than the {:.1} GiB this process may still take; render a smaller image",
+                self.width,
+                self.height,
+                gib(host_bytes),
+                tiles::HOST_BYTES_PER_PIXEL,
+                gib(available)
             ));
         }
         // Also when sampling is uniform: a bad value in the file is an error, not a value ignored.
@@ -317,8 +395,10 @@ pub struct Renderer<'a, S: Borrow<SceneData>> {
     /// The GPU's queues hold a batch of this many paths; the CPU's batches are as large as needed.
     capacity: Option<u32>,
     per_pass: u32,
-    /// Pixels per batch: all of them, unless one sample of every pixel exceeds a batch.
+    /// Pixels per batch: all of a tile's, unless one sample of each exceeds a batch.
     batch_pixels: u32,
+    /// The film's tiles, which every pass renders in turn (one where the device holds it all).
+    tiles: Vec<Tile>,
     start: Instant,
     complete: bool,
     /// Whitted's or Kajiya's refinement, where the mode is one of them.
@@ -341,21 +421,26 @@ impl<'a, S: Borrow<SceneData>> Renderer<'a, S> {
         settings.check()?;
         let pixel_count = settings.width * settings.height;
         let per_pass = settings.samples_per_pass();
-        let batch_pixels = pixel_count.min(settings.paths_per_batch);
+        let most_tile_pixels = match (device, gpu) {
+            (Device::Gpu, Some(context)) => wavefront::Wavefront::most_film_pixels(context),
+            _ => u32::MAX,
+        };
+        let tiles = tiles::film_tiles(pixel_count, most_tile_pixels.min(settings.tile_pixels.unwrap_or(u32::MAX)));
+        let tile_pixels = tiles[0].pixel_count;
+        let batch_pixels = tile_pixels.min(settings.paths_per_batch);
+        let whole_film = || vec![FilmPixel::default(); pixel_count as usize];
         let (backend, device_name) = match device {
             Device::Gpu => {
                 let context = gpu.ok_or(GpuError::NoAdapter)?;
                 let capacity = (batch_pixels * per_pass).max(1);
-                let mut wavefront = wavefront::Wavefront::new(context, data, &settings.shaders, settings.width, settings.height, capacity)?;
+                let mut wavefront = wavefront::Wavefront::new(context, data, &settings.shaders, tile_pixels, capacity)?;
                 if settings.profile_stages {
                     wavefront.enable_profiling(context, settings.max_depth)?;
                 }
-                (Backend::Gpu { context, wavefront: Box::new(wavefront) }, format!("{} ({:?})", context.adapter_info.name, context.adapter_info.backend))
+                let host_film = (tiles.len() > 1).then(whole_film);
+                (Backend::Gpu { context, wavefront: Box::new(wavefront), host_film }, format!("{} ({:?})", context.adapter_info.name, context.adapter_info.backend))
             }
-            Device::Cpu => (
-                Backend::Cpu { film: vec![FilmPixel::default(); pixel_count as usize], rays: RayCounts::default() },
-                format!("CPU reference, {} threads", rayon::current_num_threads()),
-            ),
+            Device::Cpu => (Backend::Cpu { film: whole_film(), rays: RayCounts::default() }, format!("CPU reference, {} threads", rayon::current_num_threads())),
         };
         let adaptive = settings.adaptive;
         let [first_sample, end_sample] = settings.range.unwrap_or([0, settings.spp]);
@@ -382,6 +467,7 @@ impl<'a, S: Borrow<SceneData>> Renderer<'a, S> {
             capacity,
             per_pass,
             batch_pixels,
+            tiles,
             start,
             complete: false,
             refinement: new_refinement(settings),
@@ -413,22 +499,26 @@ impl<'a, S: Borrow<SceneData>> Renderer<'a, S> {
     fn uniform_pass(&mut self) -> Result<(), RenderError> {
         let pass_start = Instant::now();
         let state = &mut self.state;
-        let pixel_count = self.settings.width * self.settings.height;
         let samples = self.per_pass.min(1 << state.passes.min(31)).min(self.uniform_spp - state.spp);
-        let mut first_pixel = 0;
-        while first_pixel < pixel_count {
-            let count = self.batch_pixels.min(pixel_count - first_pixel);
-            let pass = PassParams {
-                first_sample: self.pass_template.first_sample + state.spp,
-                samples_per_pixel: samples,
-                first_pixel,
-                pixel_count: count,
-                path_count: count * samples,
-                ..self.pass_template
-            };
-            self.backend.submit(self.scene.borrow(), &pass, &[])?;
-            state.camera_rays += pass.path_count as u64;
-            first_pixel += count;
+        for &tile in &self.tiles {
+            self.backend.begin_tile(tile);
+            let mut first_pixel = tile.first_pixel;
+            while first_pixel < tile.end() {
+                let count = self.batch_pixels.min(tile.end() - first_pixel);
+                let pass = PassParams {
+                    first_sample: self.pass_template.first_sample + state.spp,
+                    samples_per_pixel: samples,
+                    first_pixel,
+                    pixel_count: count,
+                    path_count: count * samples,
+                    tile_first_pixel: tile.first_pixel,
+                    ..self.pass_template
+                };
+                self.backend.submit(self.scene.borrow(), &pass, &[])?;
+                state.camera_rays += pass.path_count as u64;
+                first_pixel += count;
+            }
+            self.backend.end_tile(tile)?;
         }
         self.backend.wait()?;
         state.spp += samples;
@@ -445,6 +535,7 @@ impl<'a, S: Borrow<SceneData>> Renderer<'a, S> {
         let film = self.backend.film()?;
         let decision = self.controller.decide(&film, settings.width, settings.height, settings.spp);
         let mut list: Vec<[u32; 2]> = decision.active.iter().map(|&p| [p, film[p as usize].sample_count + film[p as usize].dropped]).collect();
+        drop(film);
         self.state.decision = Some(decision);
         if list.is_empty() {
             self.state.adaptive_overhead += pass_start.elapsed();
@@ -460,26 +551,40 @@ impl<'a, S: Borrow<SceneData>> Renderer<'a, S> {
         let taken: u64 = list.iter().map(|e| e[1] as u64).sum();
         let samples = ((taken / list.len() as u64 / 4) as u32).max(min_spp / 2).max(MIN_ADAPTIVE_PASS_PATHS.min(4 * pixel_count) / list.len() as u32).clamp(1, MAX_SAMPLES_PER_PASS);
         let share = |e: &[u32; 2]| samples.min(settings.spp - e[1]);
-        list.sort_by_key(|e| std::cmp::Reverse(share(e)));
-        self.backend.set_pixel_list(&list);
+        // Tile by tile, each tile's pixels in batches of equal shares.
+        let tile_of = |e: &[u32; 2]| self.tiles.partition_point(|t| t.end() <= e[0]);
+        list.sort_by_key(|e| (tile_of(e), std::cmp::Reverse(share(e))));
         self.state.adaptive_overhead += pass_start.elapsed();
-        let mut first = 0;
-        while first < list.len() as u32 {
-            let samples = share(&list[first as usize]);
-            let same = list[first as usize..].iter().take_while(|e| share(e) == samples).count() as u32;
-            let per_batch = (self.capacity.unwrap_or(u32::MAX).min(settings.paths_per_batch) / samples).max(1);
-            let count = per_batch.min(same);
-            let pass = PassParams {
-                samples_per_pixel: samples,
-                first_pixel: first,
-                pixel_count: count,
-                path_count: count * samples,
-                listed_pixels: 1,
-                ..self.pass_template
-            };
-            self.backend.submit(self.scene.borrow(), &pass, &list)?;
-            self.state.camera_rays += pass.path_count as u64;
-            first += count;
+        let mut rest = list.as_slice();
+        for &tile in &self.tiles {
+            let in_tile = rest.iter().take_while(|e| tile.contains(e[0])).count();
+            let tile_list;
+            (tile_list, rest) = rest.split_at(in_tile);
+            if tile_list.is_empty() {
+                continue;
+            }
+            self.backend.begin_tile(tile);
+            self.backend.set_pixel_list(tile_list);
+            let mut first = 0;
+            while first < tile_list.len() as u32 {
+                let samples = share(&tile_list[first as usize]);
+                let same = tile_list[first as usize..].iter().take_while(|e| share(e) == samples).count() as u32;
+                let per_batch = (self.capacity.unwrap_or(u32::MAX).min(settings.paths_per_batch) / samples).max(1);
+                let count = per_batch.min(same);
+                let pass = PassParams {
+                    samples_per_pixel: samples,
+                    first_pixel: first,
+                    pixel_count: count,
+                    path_count: count * samples,
+                    listed_pixels: 1,
+                    tile_first_pixel: tile.first_pixel,
+                    ..self.pass_template
+                };
+                self.backend.submit(self.scene.borrow(), &pass, tile_list)?;
+                self.state.camera_rays += pass.path_count as u64;
+                first += count;
+            }
+            self.backend.end_tile(tile)?;
         }
         self.backend.wait()?;
         self.state.spp = self.state.spp.max(list.iter().map(|e| e[1] + share(e)).max().unwrap_or(0));
@@ -510,11 +615,16 @@ impl<'a, S: Borrow<SceneData>> Renderer<'a, S> {
     }
 
     /// The film the device holds, or the refinement's estimate.
-    fn current_film(&self) -> Result<Vec<FilmPixel>, GpuError> {
+    fn current_film(&self) -> Result<Cow<'_, [FilmPixel]>, GpuError> {
         match &self.refinement {
-            Some(r) => Ok(r.film()),
+            Some(r) => Ok(Cow::Owned(r.film())),
             None => self.backend.film(),
         }
+    }
+
+    /// The film tiles each pass renders in turn.
+    pub fn tiles(&self) -> &[Tile] {
+        &self.tiles
     }
 
     /// Whitted's squares or Kajiya's leaves, where the mode refines.
@@ -532,14 +642,7 @@ impl<'a, S: Borrow<SceneData>> Renderer<'a, S> {
 
     /// The image so far, as `finish` would output it.
     pub fn film(&self) -> Result<Vec<FilmPixel>, RenderError> {
-        Ok(self.output_film(self.current_film()?))
-    }
-
-    /// The image of the samples no decision saw, where `unbiased` asks for it.
-    fn output_film(&self, film: Vec<FilmPixel>) -> Vec<FilmPixel> {
-        let adaptive = self.settings.adaptive;
-        // Kajiya's estimate is of its own undecided samples already.
-        if adaptive.unbiased && adaptive.mode != AdaptiveMode::Off && !adaptive.mode.refines() { film.iter().map(|p| adaptive::half(p, false)).collect() } else { film }
+        Ok(output_film(&self.settings, self.current_film()?.into_owned()))
     }
 
     /// The film as it stands, with what made it (`provenance`): a checkpoint, or a part of a
@@ -554,7 +657,7 @@ impl<'a, S: Borrow<SceneData>> Renderer<'a, S> {
             end_sample: first_sample + self.state.spp,
             passes: self.state.passes,
         };
-        Ok(part::Part { header, film: self.current_film()? })
+        Ok(part::Part { header, film: self.current_film()?.into_owned() })
     }
 
     /// Goes on from a checkpoint of this render (same scene, settings and first sample; the
@@ -576,23 +679,14 @@ impl<'a, S: Borrow<SceneData>> Renderer<'a, S> {
         if mode.refines() || mode == AdaptiveMode::Contrast {
             return Err(RenderError::Settings(format!("the {mode:?} mode keeps state a checkpoint does not hold: it cannot be resumed").to_lowercase()));
         }
-        match &mut self.backend {
-            Backend::Gpu { context, wavefront } => wavefront.write_film(context, &checkpoint.film),
-            Backend::Cpu { film, .. } => film.clone_from(&checkpoint.film),
-        }
+        self.backend.write_film(&checkpoint.film);
         (self.state.spp, self.state.passes) = (taken, h.passes);
         Ok(())
     }
 
     /// Starts again from no samples (the clock too), with the same scene and settings.
     pub fn restart(&mut self) -> Result<(), RenderError> {
-        match &mut self.backend {
-            Backend::Gpu { context, wavefront } => wavefront.clear_film(context),
-            Backend::Cpu { film, rays } => {
-                film.fill(FilmPixel::default());
-                *rays = RayCounts::default();
-            }
-        }
+        self.backend.clear();
         self.state = Driver::default();
         self.controller = adaptive::Controller::new(self.settings.adaptive);
         self.start = Instant::now();
@@ -607,7 +701,7 @@ impl<'a, S: Borrow<SceneData>> Renderer<'a, S> {
     /// on the CPU, which has no shaders).
     pub fn reload_shaders(&mut self, changed: &[String]) -> Result<usize, RenderError> {
         let replaced = match &mut self.backend {
-            Backend::Gpu { context, wavefront } => wavefront.reload(context, &self.settings.shaders, changed)?,
+            Backend::Gpu { context, wavefront, .. } => wavefront.reload(context, &self.settings.shaders, changed)?,
             Backend::Cpu { .. } => 0,
         };
         if replaced > 0 {
@@ -618,20 +712,25 @@ impl<'a, S: Borrow<SceneData>> Renderer<'a, S> {
 
     pub fn finish(self) -> Result<RenderOutput, RenderError> {
         let camera_rays = self.state.camera_rays;
-        let (film, rays, stage_times) = match &self.backend {
-            Backend::Gpu { context, wavefront } => {
+        let (rays, stage_times) = match &self.backend {
+            Backend::Gpu { context, wavefront, .. } => {
                 let counters = wavefront.read_counters(context)?;
                 let join = |v: [u32; 2]| v[0] as u64 | (v[1] as u64) << 32;
                 let rays = RayCounts { camera: camera_rays, extension: join(counters.extension_rays), shadow: join(counters.shadow_rays) };
-                (self.current_film()?, rays, wavefront.stage_times())
+                (rays, wavefront.stage_times())
             }
-            Backend::Cpu { rays, .. } => (self.current_film()?, *rays, None),
+            Backend::Cpu { rays, .. } => (*rays, None),
+        };
+        // The film moves out (no copy of an 8K film's 2.65 GiB).
+        let film = match &self.refinement {
+            Some(r) => r.film(),
+            None => self.backend.into_film()?,
         };
         let dropped_samples = film.iter().map(|p| p.dropped as u64).sum();
         Ok(RenderOutput {
             width: self.settings.width,
             height: self.settings.height,
-            film: self.output_film(film),
+            film: output_film(&self.settings, film),
             spp: self.state.spp,
             passes: self.state.passes,
             elapsed: self.start.elapsed(),
@@ -640,8 +739,19 @@ impl<'a, S: Borrow<SceneData>> Renderer<'a, S> {
             rays,
             dropped_samples,
             device_name: self.device_name,
+            tiles: self.tiles.len() as u32,
             stage_times,
             adaptive_overhead: self.state.adaptive_overhead,
         })
     }
+}
+
+/// The image of the samples no decision saw, where `unbiased` asks for it (in place).
+fn output_film(settings: &RenderSettings, mut film: Vec<FilmPixel>) -> Vec<FilmPixel> {
+    let adaptive = settings.adaptive;
+    // Kajiya's estimate is of its own undecided samples already.
+    if adaptive.unbiased && adaptive.mode != AdaptiveMode::Off && !adaptive.mode.refines() {
+        film.iter_mut().for_each(|p| *p = adaptive::half(p, false));
+    }
+    film
 }

@@ -183,8 +183,18 @@ struct Profiler {
 }
 
 impl Wavefront {
-    pub fn new(context: &GpuContext, scene: &SceneData, shaders: &ShaderFiles, width: u32, height: u32, queue_capacity: u32) -> Result<Wavefront, GpuError> {
-        Self::with_features(context, scene, Features::of(scene), shaders, width, height, queue_capacity)
+    /// A wavefront whose film holds `film_pixels` pixels: the whole image's, or one tile's
+    /// (`render::tiles`, at most `most_film_pixels`).
+    pub fn new(context: &GpuContext, scene: &SceneData, shaders: &ShaderFiles, film_pixels: u32, queue_capacity: u32) -> Result<Wavefront, GpuError> {
+        Self::with_features(context, scene, Features::of(scene), shaders, film_pixels, queue_capacity)
+    }
+
+    /// The most pixels a film tile may hold on this device: its film (and the adaptive pixel
+    /// list, 8 bytes a pixel) must fit in one storage binding and one buffer.
+    pub fn most_film_pixels(context: &GpuContext) -> u32 {
+        let limits = context.device.limits();
+        let bytes = limits.max_storage_buffer_binding_size.min(limits.max_buffer_size);
+        (bytes / size_of::<FilmPixel>() as u64).min(u32::MAX as u64) as u32
     }
 
     /// With the code and stages of `features` as well as the scene's own (which render the same,
@@ -194,8 +204,7 @@ impl Wavefront {
         scene: &SceneData,
         features: Features,
         shaders: &ShaderFiles,
-        width: u32,
-        height: u32,
+        film_pixels: u32,
         queue_capacity: u32,
     ) -> Result<Wavefront, GpuError> {
         let features = features.union(Features::of(scene));
@@ -226,15 +235,15 @@ impl Wavefront {
 
         let zeroed = |label: &str, size: u64, usage: wgpu::BufferUsages| zeroed(device, label, size, usage);
         let copy = wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST;
-        let pixel_count = width * height;
-        // The film is one storage binding (lavapipe's hold about 1.6 M pixels).
-        let most = device.limits().max_storage_buffer_binding_size / size_of::<FilmPixel>() as u64;
-        let side = (most as f64).sqrt() as u64;
+        let pixel_count = film_pixels;
+        // The film is one storage binding (lavapipe's hold about 1.6 M pixels); the renderer
+        // splits larger images into tiles that fit.
+        let most = Self::most_film_pixels(context);
         crate::gpu::check_binding(
             context,
-            &format!("a {width}x{height} image's film ({} bytes a pixel)", size_of::<FilmPixel>()),
+            &format!("a film of {pixel_count} pixels ({} bytes a pixel)", size_of::<FilmPixel>()),
             pixel_count as u64 * size_of::<FilmPixel>() as u64,
-            &format!("render at most {:.2} M pixels on this GPU (for example {side}x{side}), or on the CPU with --device cpu", most as f64 / 1e6),
+            &format!("a film tile holds at most {most} pixels on this GPU (`render::tiles` splits larger images)"),
         )?;
         let pass_params = uniform_buffer(device, "pass params", bytemuck::bytes_of(&PassParams::default()));
         let queues = zeroed("queue counters", size_of::<QueueCounters>() as u64, copy);
@@ -289,7 +298,7 @@ impl Wavefront {
         Ok(count)
     }
 
-    /// Replaces the film (a resumed render's).
+    /// Replaces the film (a resumed render's, or the tile about to be rendered).
     pub fn write_film(&self, context: &GpuContext, film: &[FilmPixel]) {
         context.queue.write_buffer(&self.film, 0, bytemuck::cast_slice(film));
     }
@@ -328,8 +337,13 @@ impl Wavefront {
 
     /// Queues one batch of paths (at most `queue_capacity`) on the GPU; `wait` to finish it.
     pub fn submit_batch(&mut self, context: &GpuContext, pass: &PassParams) -> Result<(), GpuError> {
-        let listed_samples = pass.listed_pixels == LIST_SAMPLES;
-        assert!(pass.path_count <= self.queue_capacity && (listed_samples || pass.first_pixel + pass.pixel_count <= self.pixel_count));
+        // The entries of the pixel list, or the pixels of the film tile, the batch covers.
+        let first = match pass.listed_pixels {
+            0 => pass.first_pixel.checked_sub(pass.tile_first_pixel),
+            _ => Some(pass.first_pixel),
+        };
+        let fits = first.is_some_and(|first| first as u64 + pass.pixel_count as u64 <= self.pixel_count as u64);
+        assert!(pass.path_count <= self.queue_capacity && (pass.listed_pixels == LIST_SAMPLES || fits));
         if pass.path_count > self.slots {
             self.slots = self.queue_capacity;
             self.path_slots = path_slot_buffers(&context.device, self.slots);
@@ -453,6 +467,11 @@ impl Wavefront {
 
     pub fn read_film(&self, context: &GpuContext) -> Result<Vec<FilmPixel>, GpuError> {
         context.read_buffer(&self.film, self.pixel_count as usize)
+    }
+
+    /// The film's first `out.len()` pixels into `out` (a tile's place in the host's film).
+    pub fn read_film_into(&self, context: &GpuContext, out: &mut [FilmPixel]) -> Result<(), GpuError> {
+        context.read_buffer_into(&self.film, out)
     }
 
     /// Every path of the last batch, in path order (for GPU-vs-CPU comparisons of single paths).

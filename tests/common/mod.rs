@@ -9,6 +9,7 @@ pub mod effects;
 pub mod hard;
 pub mod part;
 pub mod refine;
+pub mod tiles;
 pub mod warps;
 
 use glam::Vec3;
@@ -48,6 +49,7 @@ pub fn whole_image_pass(width: u32, height: u32, spp: u32, first_sample: u32, ma
         queue_capacity: 0,
         footprint_spread: 0.0,
         listed_pixels: 0,
+        tile_first_pixel: 0,
     }
 }
 

@@ -20,7 +20,7 @@ fn rust_layouts() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> {
         layout!(Light { position, kind, intensity, triangle, direction, cos_outer, cos_inner, two_sided, emissive_texture }),
         layout!(TextureInfo { offset, width, height, wrap, transform_u, levels, transform_v, uv_set }),
         layout!(SceneParams { camera_position, light_count, camera_forward, triangle_count, camera_horizontal, lens_radius, camera_vertical, focus_distance, environment, scene_radius, camera_right, filter_table, camera_up, light_selection, environment_texture, environment_light, environment_table, pad0, tree_roots }),
-        layout!(PassParams { width, height, max_depth, seed, first_sample, samples_per_pixel, first_pixel, pixel_count, path_count, queue_capacity, footprint_spread, listed_pixels }),
+        layout!(PassParams { width, height, max_depth, seed, first_sample, samples_per_pixel, first_pixel, pixel_count, path_count, queue_capacity, footprint_spread, listed_pixels, tile_first_pixel }),
         layout!(RayWorkItem { origin, path, direction, bsdf_pdf }),
         layout!(Hit { t, b1, b2, triangle }),
         layout!(ShadowRayWorkItem { origin, path, direction, t_max, contribution }),

@@ -24,4 +24,5 @@ mod rng;
 mod sampler;
 mod settings;
 mod shader;
+mod tiles;
 mod warps;

@@ -51,7 +51,7 @@ fn sample_streams_are_bit_identical_on_gpu_and_cpu() {
 
 /// Radiance of every path of one batch on the GPU, in path order.
 pub fn gpu_path_radiance(gpu: &strata::gpu::GpuContext, data: &SceneData, pass: &strata::gpu::layouts::PassParams) -> Vec<Vec3> {
-    let mut wavefront = Wavefront::new(gpu, data, &strata::gpu::shader::ShaderFiles::Embedded, pass.width, pass.height, pass.path_count).unwrap();
+    let mut wavefront = Wavefront::new(gpu, data, &strata::gpu::shader::ShaderFiles::Embedded, pass.width * pass.height, pass.path_count).unwrap();
     wavefront.submit_batch(gpu, pass).unwrap();
     gpu.wait().unwrap();
     wavefront.read_paths(gpu, pass.path_count).unwrap().iter().map(|p| Vec3::from(p.radiance)).collect()

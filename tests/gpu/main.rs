@@ -17,6 +17,7 @@ mod hard_warps;
 mod refine;
 mod render;
 mod report;
+mod tiles;
 mod warps;
 mod watch;
 

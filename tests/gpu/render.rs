@@ -90,22 +90,12 @@ fn a_resumed_gpu_render_is_the_uninterrupted_render_bit_for_bit() {
     crate::common::part::check_resume(&job, strata::render::Device::Gpu, Some(&gpu));
 }
 
-/// An image whose film outgrows one storage binding, or a scene whose textures outgrow one
-/// texture, is refused before anything is made, with the sizes and what to do (where the
-/// adapter's bindings are large enough, the image renders).
+/// A scene whose textures outgrow one texture of the adapter's (by one row of texels) is refused
+/// before anything is made, with the sizes and what to do. (A film past a storage binding renders
+/// in tiles: tests/gpu/tiles.rs.)
 #[test]
-fn a_film_or_textures_larger_than_a_binding_are_refused_with_their_sizes() {
+fn textures_larger_than_a_texture_are_refused_with_their_sizes() {
     let Some(gpu) = crate::context() else { return };
-    let side = 2048;
-    let data = strata::render::scene_data::SceneData::new(&strata::scene::load_default(None).unwrap().scene, side, side);
-    let settings = strata::render::RenderSettings { width: side, height: side, spp: 1, ..Default::default() };
-    let needed = (side * side) as u64 * size_of::<strata::gpu::layouts::FilmPixel>() as u64;
-    let result = strata::render::Renderer::new(&data, &settings, strata::render::Device::Gpu, Some(&gpu));
-    if needed > gpu.device.limits().max_storage_buffer_binding_size {
-        let message = result.err().expect("refused").to_string();
-        assert!(message.contains("320.0 MiB") && message.contains("--device cpu") && message.contains("2048x2048"), "{message}");
-    }
-    // Textures past a texture of the adapter's most rows likewise: one row of texels more.
     let mut data = strata::render::scene_data::SceneData::new(&strata::scene::load_default(None).unwrap().scene, 16, 16);
     let rows = gpu.device.limits().max_texture_dimension_2d as usize + 1;
     data.texels = vec![[0.0; 4]; strata::gpu::TEXELS_PER_ROW * rows];
