@@ -325,8 +325,11 @@ enum BenchPart {
     Stages,
     /// Strata beside Mitsuba 3 on the same scene (needs --peer-python).
     Peer,
-    /// Throughput as the geometry (10k to 1M triangles) and the image (128^2 to 1024^2) grow.
+    /// Throughput as the geometry (10k to 1M triangles) and the image (128^2 to 3840x2160, in
+    /// film tiles past the device's binding) grow, and what tiles cost.
     Scaling,
+    /// Peak host memory of 4K and 8K renders on both devices (each its own process).
+    Memory,
     /// BVH builders (the SAH builder's knobs, and the `obvhs` crate's trees): tree cost and
     /// throughput.
     Bvh,
@@ -518,8 +521,10 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
     if keeps_parts {
         eprintln!("wrote {} (the film with its statistics: for --resume and strata merge)", part_path.display());
     }
+    let tiles = if result.tiles > 1 { format!(" over {} film tiles", result.tiles) } else { String::new() };
+    let peak = render::host_memory::peak().map_or(String::new(), |bytes| format!(", peak memory {:.2} GiB", bytes as f64 / (1u64 << 30) as f64));
     eprintln!(
-        "wrote {} and {} ({}x{}, {samples}, {} sampler, {} filter, in {} passes on {}) in {:.2} s",
+        "wrote {} and {} ({}x{}, {samples}, {} sampler, {} filter, in {} passes{tiles} on {}) in {:.2} s{peak}",
         output.display(),
         png_path.display(),
         result.width,
@@ -530,6 +535,9 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
         result.device_name,
         start.elapsed().as_secs_f64()
     );
+    for warning in &result.warnings {
+        eprintln!("warning: {warning}");
+    }
     if result.dropped_samples > 0 {
         eprintln!(
             "warning: {} samples were NaN, infinite or above 2^62 and were left out of the image",
@@ -743,6 +751,9 @@ fn run_bench(args: BenchArgs) -> Result<(), String> {
     }
     if part(BenchPart::Scaling) {
         bench_scaling(&context, &loaded.scene, &settings)?;
+    }
+    if part(BenchPart::Memory) {
+        bench_memory(&context, &settings)?;
     }
     if part(BenchPart::Bvh) {
         bench_bvh(&context, &loaded.scene, &settings)?;
@@ -994,13 +1005,15 @@ fn bench_scaling(context: &GpuContext, scene: &scene::Scene, settings: &RenderSe
     println!("resolution scaling ({}, depth {}, about 2M samples each; time after the first pass):", scene.name, settings.max_depth);
     println!("  | image | spp | M samples/s | relative to 256x256 |");
     println!("  |---|---:|---:|---:|");
-    let render_at = |width: u32, height: u32, spp: u32, tile_pixels: Option<u32>| -> Result<RenderOutput, String> {
-        let run = RenderSettings { width, height, spp, tile_pixels, ..settings.clone() };
-        render::render(&SceneData::new(scene, width, height), &run, Device::Gpu, Some(context), |_| {}).map_err(|e| e.to_string())
+    // Samples per second after the first pass, the tiles, and the share of the render's time
+    // their copies took.
+    let rendered = |run: RenderSettings| -> Result<(f64, u32, f64), String> {
+        let out = render::render(&SceneData::new(scene, run.width, run.height), &run, Device::Gpu, Some(context), |_| {}).map_err(|e| e.to_string())?;
+        Ok((1.0 / effects::seconds_per_sample(&out), out.tiles, out.tile_copies.as_secs_f64() / out.elapsed.as_secs_f64()))
     };
     let at = |size: u32| -> Result<f64, String> {
         let spp = ((1u32 << 21) / (size * size)).max(2);
-        Ok(1.0 / effects::seconds_per_sample(&render_at(size, size, spp, None)?))
+        Ok(rendered(RenderSettings { width: size, height: size, spp, ..settings.clone() })?.0)
     };
     let base = at(256)?;
     for size in [128, 256, 512, 1024] {
@@ -1010,28 +1023,83 @@ fn bench_scaling(context: &GpuContext, scene: &scene::Scene, settings: &RenderSe
     // Frames of one shape, so the share of the view the scene fills stays the same, past the
     // size one film tile holds on this device.
     println!("frames in film tiles ({} pixels a tile on {}; at least 2M samples after the first pass):", render::wavefront::Wavefront::most_film_pixels(context), context.adapter_info.name);
-    println!("  | frame | tiles | spp | M samples/s | relative to 1280x720 |");
-    println!("  |---|---:|---:|---:|---:|");
+    println!("  | frame | tiles | spp | M samples/s | relative to 1280x720 | the tiles' uploads and readbacks |");
+    println!("  |---|---:|---:|---:|---:|---:|");
     let mut first = None;
     for (width, height) in [(1280, 720), (1600, 900), (1920, 1080), (2560, 1440), (3840, 2160)] {
         let spp = 1 + (1u32 << 21).div_ceil(width * height);
-        let out = render_at(width, height, spp, None)?;
-        let rate = 1.0 / effects::seconds_per_sample(&out);
+        let (rate, tiles, copies) = rendered(RenderSettings { width, height, spp, ..settings.clone() })?;
         let base = *first.get_or_insert(rate);
-        println!("  | {width}x{height} | {} | {spp} | {:.3} | {:.2}x |", out.tiles, rate / 1e6, rate / base);
+        println!("  | {width}x{height} | {tiles} | {spp} | {:.3} | {:.2}x | {:.1}% of the time |", rate / 1e6, rate / base, 100.0 * copies);
     }
     // What tiles cost: one frame that fits a tile, in one tile and in four, in turn (this
-    // machine's speed drifts over tens of seconds), three pairs.
+    // machine's speed drifts over tens of seconds), three pairs; batches of a tile's pixels in
+    // both, so that only the tiles differ.
     let (width, height) = (1600u32, 900u32);
     let four = (width * height).div_ceil(4);
+    let timed = |tile_pixels: Option<u32>| Ok::<_, String>(rendered(RenderSettings { width, height, spp: 3, tile_pixels, paths_per_batch: four, ..settings.clone() })?.0);
     let mut ratios = Vec::new();
     for _ in 0..3 {
-        let one = 1.0 / effects::seconds_per_sample(&render_at(width, height, 3, None)?);
-        let tiled = 1.0 / effects::seconds_per_sample(&render_at(width, height, 3, Some(four))?);
-        ratios.push(tiled / one);
+        let one = timed(None)?;
+        ratios.push(timed(Some(four))? / one);
     }
     ratios.sort_by(f64::total_cmp);
-    println!("  {width}x{height} in four tiles against one (the film uploaded and read back for each tile and pass): {:.3}x the samples per second (median of 3 pairs, {:.3}x to {:.3}x)", ratios[1], ratios[0], ratios[2]);
+    println!("  {width}x{height} in four tiles against one, in batches of {four} paths (each tile's film uploaded and read back every pass): {:.3}x the samples per second (median of 3 pairs, {:.3}x to {:.3}x)", ratios[1], ratios[0], ratios[2]);
+    Ok(())
+}
+
+/// The peak memory of 3840x2160 and 7680x4320 renders of the built-in scene, one sample a pixel,
+/// on each device, beside the estimate a render is refused by (`host_memory::render_bytes`);
+/// then the refining modes' structures at 960x540 on the CPU, above a uniform render's, beside
+/// the estimate their rounds are checked by. Each render is a process of its own (`strata
+/// render`, which reports its peak resident memory), so no other part's memory counts.
+fn bench_memory(context: &GpuContext, settings: &RenderSettings) -> Result<(), String> {
+    use render::host_memory::*;
+    let exe = std::env::current_exe().map_err(|e| e.to_string())?;
+    let dir = std::env::temp_dir().join(format!("strata-bench-memory-{}", std::process::id()));
+    let gib = |bytes: f64| bytes / (1u64 << 30) as f64;
+    // The peak in bytes, the mean samples a pixel, and the seconds, of `strata render ARGS`.
+    let render = |args: &[String]| -> Result<(f64, f64, String), String> {
+        let run = std::process::Command::new(&exe).arg("render").args(args).args(["--quiet", "-o"]).arg(dir.join("memory.exr")).output().map_err(|e| e.to_string())?;
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        let last = stderr.lines().last().unwrap_or_default();
+        let peak = last.split(", peak memory ").nth(1).and_then(|p| p.strip_suffix(" GiB")).and_then(|p| p.parse::<f64>().ok());
+        let (Some(peak), true) = (peak, run.status.success()) else { return Err(format!("strata render {}: {stderr}", args.join(" "))) };
+        let spp = last.split(" spp on average").next().and_then(|r| r.rsplit(' ').next()).and_then(|n| n.parse::<f64>().ok()).unwrap_or(1.0);
+        let seconds = last.split(") in ").nth(1).and_then(|r| r.split(" s").next()).unwrap_or("?").to_string();
+        Ok((peak * (1u64 << 30) as f64, spp, seconds))
+    };
+    let words = |line: &str| line.split_whitespace().map(String::from).collect::<Vec<_>>();
+    println!("peak memory (the built-in scene, 1 spp, depth {}; on lavapipe the GPU's memory is the host's):", settings.max_depth);
+    println!("  | frame | device | film tiles | film on the host | peak resident memory | bytes a pixel | estimate refused by | time |");
+    println!("  |---|---|---:|---:|---:|---:|---:|---:|");
+    for (width, height) in [(3840u32, 2160u32), (7680, 4320)] {
+        for device in ["gpu", "cpu"] {
+            let (peak, _, seconds) = render(&words(&format!("--device {device} --width {width} --height {height} --spp 1 --max-depth {}", settings.max_depth)))?;
+            let pixels = width as u64 * height as u64;
+            let most = if device == "gpu" { render::wavefront::Wavefront::most_film_pixels(context) } else { u32::MAX };
+            let tiles = render::tiles::film_tiles(width * height, most).len();
+            let estimate = render_bytes(&RenderSettings { width, height, spp: 1, ..settings.clone() }).0 as f64;
+            let film = render::tiles::film_bytes(pixels) as f64;
+            println!("  | {width}x{height} | {device} | {tiles} | {:.2} GiB | {:.2} GiB | {:.0} | {:.2} GiB | {seconds} s |", gib(film), gib(peak), peak / pixels as f64, gib(estimate));
+        }
+    }
+    let (width, height) = (960u32, 540u32);
+    let pixels = (width * height) as f64;
+    let base = format!("--device cpu --width {width} --height {height} --max-depth {}", settings.max_depth);
+    let (uniform, _, _) = render(&words(&format!("{base} --spp 1")))?;
+    println!("the refining modes' structures ({width}x{height} on the CPU reference, above a uniform render's {:.2} GiB; the estimate per pixel from the mean samples a pixel took):", gib(uniform));
+    println!("  | mode | mean spp | peak resident memory | bytes a pixel above uniform | estimate | time |");
+    println!("  |---|---:|---:|---:|---:|---:|");
+    let whitted = |depth: u32, k: u32| (format!("whitted, depth {depth}, {k} paths a corner"), format!("--adaptive whitted --split-depth {depth} --min-spp {k} --spp 400"), k);
+    let kajiya = |spp: u32| (format!("kajiya, at most {spp} spp"), format!("--adaptive kajiya --min-spp 4 --spp {spp}"), 0);
+    let modes = [whitted(0, 2), whitted(1, 2), whitted(2, 2), whitted(3, 2), whitted(0, 16), whitted(1, 16), whitted(2, 16), kajiya(4), kajiya(16), kajiya(64)];
+    for (name, flags, k) in modes {
+        let (peak, spp, seconds) = render(&words(&format!("{base} {flags}")))?;
+        let estimate = if k > 0 { WHITTED_BYTES_PER_PIXEL as f64 + spp / k as f64 * whitted_round_bytes(1, k) as f64 } else { KAJIYA_BYTES_PER_PIXEL as f64 + KAJIYA_BYTES_PER_SAMPLE as f64 * spp };
+        println!("  | {name} | {spp:.1} | {:.2} GiB | {:.0} | {estimate:.0} | {seconds} s |", gib(peak), (peak - uniform) / pixels);
+    }
+    std::fs::remove_dir_all(&dir).ok();
     Ok(())
 }
 

@@ -178,34 +178,64 @@ impl GpuContext {
 
     /// The first `out.len()` elements of `buffer` into `out` (waits for the GPU).
     pub fn read_buffer_into<T: bytemuck::Pod>(&self, buffer: &wgpu::Buffer, out: &mut [T]) -> Result<(), GpuError> {
-        let size = size_of_val(out) as u64;
-        if size == 0 {
+        if out.is_empty() {
             return Ok(());
         }
-        let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("readback"),
-            size,
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
+        let staging = self.staging_buffer("readback", size_of_val(out) as u64, wgpu::MapMode::Read);
+        self.read_buffer_via(buffer, &staging, out)
+    }
+
+    /// A host-visible buffer of `size` bytes to copy from the device (`MapMode::Read`) or to it
+    /// (`MapMode::Write`), for `read_buffer_via` and `write_buffer_via`.
+    pub fn staging_buffer(&self, label: &str, size: u64, mode: wgpu::MapMode) -> wgpu::Buffer {
+        let usage = match mode {
+            wgpu::MapMode::Read => wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            wgpu::MapMode::Write => wgpu::BufferUsages::MAP_WRITE | wgpu::BufferUsages::COPY_SRC,
+        };
+        self.device.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size, usage, mapped_at_creation: false })
+    }
+
+    /// The first `out.len()` elements of `buffer` into `out` through `staging` (a `MapMode::Read`
+    /// staging buffer at least as large; waits for the GPU).
+    pub fn read_buffer_via<T: bytemuck::Pod>(&self, buffer: &wgpu::Buffer, staging: &wgpu::Buffer, out: &mut [T]) -> Result<(), GpuError> {
+        let size = size_of_val(out) as u64;
         let mut encoder = self.device.create_command_encoder(&Default::default());
-        encoder.copy_buffer_to_buffer(buffer, 0, &staging, 0, size);
+        encoder.copy_buffer_to_buffer(buffer, 0, staging, 0, size);
         self.queue.submit([encoder.finish()]);
-        let slice = staging.slice(..);
+        let slice = staging.slice(..size);
+        self.map(&slice, wgpu::MapMode::Read)?;
+        let view = slice.get_mapped_range().map_err(|e| self.failure(e.to_string()))?;
+        bytemuck::cast_slice_mut::<T, u8>(out).copy_from_slice(&view);
+        drop(view);
+        staging.unmap();
+        Ok(())
+    }
+
+    /// `data` into the start of `buffer` through `staging` (a `MapMode::Write` staging buffer at
+    /// least as large, not in use); waits for the copy.
+    pub fn write_buffer_via<T: bytemuck::Pod>(&self, staging: &wgpu::Buffer, buffer: &wgpu::Buffer, data: &[T]) -> Result<(), GpuError> {
+        let bytes: &[u8] = bytemuck::cast_slice(data);
+        let slice = staging.slice(..bytes.len() as u64);
+        self.map(&slice, wgpu::MapMode::Write)?;
+        slice.get_mapped_range_mut().map_err(|e| self.failure(e.to_string()))?.copy_from_slice(bytes);
+        staging.unmap();
+        let mut encoder = self.device.create_command_encoder(&Default::default());
+        encoder.copy_buffer_to_buffer(staging, 0, buffer, 0, bytes.len() as u64);
+        self.queue.submit([encoder.finish()]);
+        self.wait()
+    }
+
+    /// Maps `slice` of a staging buffer for the host (waits for the GPU).
+    fn map(&self, slice: &wgpu::BufferSlice, mode: wgpu::MapMode) -> Result<(), GpuError> {
         let (sender, receiver) = std::sync::mpsc::channel();
-        slice.map_async(wgpu::MapMode::Read, move |r| {
+        slice.map_async(mode, move |r| {
             let _ = sender.send(r);
         });
         self.wait()?;
         receiver
             .recv()
             .map_err(|e| self.failure(e.to_string()))?
-            .map_err(|e| self.failure(format!("mapping a buffer for readback failed: {e}")))?;
-        let view = slice.get_mapped_range().map_err(|e| self.failure(e.to_string()))?;
-        bytemuck::cast_slice_mut::<T, u8>(out).copy_from_slice(&view);
-        drop(view);
-        staging.unmap();
-        Ok(())
+            .map_err(|e| self.failure(format!("mapping a staging buffer failed: {e}")))
     }
 }
 

@@ -40,9 +40,6 @@ const PRIOR_SAMPLES: f64 = 2.0;
 /// A leaf splits once it holds this many estimating samples (and as many deciding ones).
 const SPLIT_AT: usize = 4;
 
-/// What Kajiya's trees hold per sample: its position, radiance and set.
-pub const BYTES_PER_SAMPLE: u64 = size_of::<Sample>() as u64;
-
 #[derive(Clone, Copy, Debug)]
 struct Sample {
     position: Vec2,

@@ -3,6 +3,7 @@
 
 pub mod distributions;
 pub mod features;
+pub mod host_memory;
 pub mod filters;
 pub mod adaptive;
 pub mod confidence;
@@ -128,8 +129,15 @@ pub struct RenderOutput {
     /// Samples left out of the image because they were NaN, infinite or above 2^62.
     pub dropped_samples: u64,
     pub device_name: String,
-    /// The film tiles each pass rendered in turn (1 where the device held the whole film).
+    /// The film tiles each pass rendered in turn (1 where the device held the whole film, and
+    /// for the refining modes, whose film is the host's).
     pub tiles: u32,
+    /// Host time of the film tiles' uploads and readbacks, where the film is in several tiles
+    /// (the GPU waits for them).
+    pub tile_copies: Duration,
+    /// What the user must know about the image: a refining mode that stopped short of its
+    /// settings (the host's memory could not hold its next round).
+    pub warnings: Vec<String>,
     /// GPU time per stage (in `wavefront::STAGES` order), where `profile_stages` asked for it.
     pub stage_times: Option<[Duration; 8]>,
     /// Host time of the adaptive modes' decisions, which no GPU timestamp sees: the film read
@@ -165,18 +173,25 @@ impl Backend<'_> {
     }
 
     /// Before a tile's batches: the GPU's film becomes the tile's, where it holds one at a time.
-    fn begin_tile(&mut self, tile: Tile) {
+    /// The time the copy took (the GPU is idle: the last tile was read back).
+    fn begin_tile(&mut self, tile: Tile) -> Result<Duration, GpuError> {
+        let start = Instant::now();
         if let Backend::Gpu { context, wavefront, host_film: Some(film) } = self {
-            wavefront.write_film(context, &film[tile.range()]);
+            wavefront.upload_tile(context, &film[tile.range()])?;
         }
+        Ok(start.elapsed())
     }
 
-    /// After them: the tile's film back into the host's (waiting for the GPU).
-    fn end_tile(&mut self, tile: Tile) -> Result<(), GpuError> {
+    /// After them: the tile's film back into the host's, once the GPU has done the tile. The time
+    /// the copy took.
+    fn end_tile(&mut self, tile: Tile) -> Result<Duration, GpuError> {
         if let Backend::Gpu { context, wavefront, host_film: Some(film) } = self {
-            wavefront.read_film_into(context, &mut film[tile.range()])?;
+            context.wait()?;
+            let start = Instant::now();
+            wavefront.download_tile(context, &mut film[tile.range()])?;
+            return Ok(start.elapsed());
         }
-        Ok(())
+        Ok(Duration::ZERO)
     }
 
     fn wait(&self) -> Result<(), GpuError> {
@@ -274,6 +289,8 @@ struct Driver {
     decision: Option<adaptive::Decision>,
     /// Host time spent deciding where samples go (`RenderOutput::adaptive_overhead`).
     adaptive_overhead: Duration,
+    /// Host time spent copying film tiles (`RenderOutput::tile_copies`).
+    tile_copies: Duration,
 }
 
 impl Driver {
@@ -314,32 +331,22 @@ impl RenderSettings {
         if self.max_depth > 1000 {
             return err("--max-depth above 1000 is not useful".into());
         }
-        let pixels = self.width as u64 * self.height as u64;
-        let tree_bytes = pixels * self.spp as u64 * kajiya::BYTES_PER_SAMPLE;
-        if self.adaptive.mode == AdaptiveMode::Kajiya && tree_bytes > 4 << 30 {
-            return err(format!(
-                "the kajiya mode keeps every sample in its trees ({} bytes each): {}x{} pixels at --spp {} would take {:.1} GiB, more than 4 GiB; lower --spp or the image size",
-                kajiya::BYTES_PER_SAMPLE,
-                self.width,
-                self.height,
-                self.spp,
-                tree_bytes as f64 / (1u64 << 30) as f64
-            ));
-        }
         // Refused before anything is allocated, where the system says how much memory is left.
-        let trees = if self.adaptive.mode == AdaptiveMode::Kajiya { tree_bytes } else { 0 };
-        let host_bytes = pixels * tiles::HOST_BYTES_PER_PIXEL + trees;
-        if let Some(available) = tiles::host_memory_available()
+        let (host_bytes, what) = host_memory::render_bytes(self);
+        if let Some(available) = host_memory::available()
             && host_bytes > available
         {
             let gib = |b: u64| b as f64 / (1u64 << 30) as f64;
-            let kajiya = if trees > 0 { format!(", and {:.1} GiB for the kajiya mode's trees", gib(trees)) } else { String::new() };
+            let advice = match self.adaptive.mode {
+                AdaptiveMode::Kajiya => "lower --spp or the image size",
+                AdaptiveMode::Whitted => "lower --min-spp or the image size",
+                _ => "render a smaller image",
+            };
             return err(format!(
-                "a {}x{} image needs about {:.1} GiB of host memory ({} bytes a pixel for the film and the image{kajiya}), more than the {:.1} GiB this process may still take; render a smaller image",
+                "a {}x{} image needs about {:.1} GiB of host memory ({what}), more than the {:.1} GiB this process may still take; {advice}",
                 self.width,
                 self.height,
                 gib(host_bytes),
-                tiles::HOST_BYTES_PER_PIXEL,
                 gib(available)
             ));
         }
@@ -425,7 +432,10 @@ impl<'a, S: Borrow<SceneData>> Renderer<'a, S> {
             (Device::Gpu, Some(context)) => wavefront::Wavefront::most_film_pixels(context),
             _ => u32::MAX,
         };
-        let tiles = tiles::film_tiles(pixel_count, most_tile_pixels.min(settings.tile_pixels.unwrap_or(u32::MAX)));
+        // The refining modes keep their film on the host (`refine`): the GPU holds none of it.
+        let refines = settings.adaptive.mode.refines();
+        let most_tile_pixels = if refines { u32::MAX } else { most_tile_pixels.min(settings.tile_pixels.unwrap_or(u32::MAX)) };
+        let tiles = tiles::film_tiles(pixel_count, most_tile_pixels);
         let tile_pixels = tiles[0].pixel_count;
         let batch_pixels = tile_pixels.min(settings.paths_per_batch);
         let whole_film = || vec![FilmPixel::default(); pixel_count as usize];
@@ -433,7 +443,8 @@ impl<'a, S: Borrow<SceneData>> Renderer<'a, S> {
             Device::Gpu => {
                 let context = gpu.ok_or(GpuError::NoAdapter)?;
                 let capacity = (batch_pixels * per_pass).max(1);
-                let mut wavefront = wavefront::Wavefront::new(context, data, &settings.shaders, tile_pixels, capacity)?;
+                let film_pixels = if refines { 1 } else { tile_pixels };
+                let mut wavefront = wavefront::Wavefront::new(context, data, &settings.shaders, film_pixels, capacity)?;
                 if settings.profile_stages {
                     wavefront.enable_profiling(context, settings.max_depth)?;
                 }
@@ -501,7 +512,7 @@ impl<'a, S: Borrow<SceneData>> Renderer<'a, S> {
         let state = &mut self.state;
         let samples = self.per_pass.min(1 << state.passes.min(31)).min(self.uniform_spp - state.spp);
         for &tile in &self.tiles {
-            self.backend.begin_tile(tile);
+            state.tile_copies += self.backend.begin_tile(tile)?;
             let mut first_pixel = tile.first_pixel;
             while first_pixel < tile.end() {
                 let count = self.batch_pixels.min(tile.end() - first_pixel);
@@ -518,7 +529,7 @@ impl<'a, S: Borrow<SceneData>> Renderer<'a, S> {
                 state.camera_rays += pass.path_count as u64;
                 first_pixel += count;
             }
-            self.backend.end_tile(tile)?;
+            state.tile_copies += self.backend.end_tile(tile)?;
         }
         self.backend.wait()?;
         state.spp += samples;
@@ -563,7 +574,7 @@ impl<'a, S: Borrow<SceneData>> Renderer<'a, S> {
             if tile_list.is_empty() {
                 continue;
             }
-            self.backend.begin_tile(tile);
+            self.state.tile_copies += self.backend.begin_tile(tile)?;
             self.backend.set_pixel_list(tile_list);
             let mut first = 0;
             while first < tile_list.len() as u32 {
@@ -584,7 +595,7 @@ impl<'a, S: Borrow<SceneData>> Renderer<'a, S> {
                 self.state.camera_rays += pass.path_count as u64;
                 first += count;
             }
-            self.backend.end_tile(tile)?;
+            self.state.tile_copies += self.backend.end_tile(tile)?;
         }
         self.backend.wait()?;
         self.state.spp = self.state.spp.max(list.iter().map(|e| e[1] + share(e)).max().unwrap_or(0));
@@ -721,6 +732,7 @@ impl<'a, S: Borrow<SceneData>> Renderer<'a, S> {
             }
             Backend::Cpu { rays, .. } => (*rays, None),
         };
+        let warnings = self.refinement.as_ref().and_then(|r| r.stopped_short()).map(String::from).into_iter().collect();
         // The film moves out (no copy of an 8K film's 2.65 GiB).
         let film = match &self.refinement {
             Some(r) => r.film(),
@@ -740,6 +752,8 @@ impl<'a, S: Borrow<SceneData>> Renderer<'a, S> {
             dropped_samples,
             device_name: self.device_name,
             tiles: self.tiles.len() as u32,
+            tile_copies: self.state.tile_copies,
+            warnings,
             stage_times,
             adaptive_overhead: self.state.adaptive_overhead,
         })

@@ -33,7 +33,7 @@ impl Refinement {
     /// The samples of the next round; empty when the scheme is done.
     pub fn next_samples(&mut self, sampler: &SamplerData, seed: u32) -> Vec<ListedSample> {
         match self {
-            Refinement::Whitted(w) => w.next_samples(),
+            Refinement::Whitted(w) => w.next_samples(super::host_memory::available()),
             Refinement::Kajiya(k) => k.next_samples(sampler, seed),
         }
     }
@@ -42,6 +42,14 @@ impl Refinement {
         match self {
             Refinement::Whitted(w) => w.absorb(values),
             Refinement::Kajiya(k) => k.absorb(values),
+        }
+    }
+
+    /// Why the scheme stopped short of its settings, if it did.
+    pub fn stopped_short(&self) -> Option<&str> {
+        match self {
+            Refinement::Whitted(w) => w.stopped_short.as_deref(),
+            Refinement::Kajiya(_) => None,
         }
     }
 

@@ -7,7 +7,6 @@
 //! Pixel filters are importance sampled (`shaders/lib/filter.wgsl`): a sample adds to its own
 //! pixel only, so a filter's footprint crossing a tile edge needs neither splatting nor a border.
 
-use crate::gpu::layouts::FilmPixel;
 use std::ops::Range;
 
 /// Pixels `first_pixel .. first_pixel + pixel_count` of the image, row-major.
@@ -39,28 +38,7 @@ pub fn film_tiles(pixel_count: u32, most_pixels: u32) -> Vec<Tile> {
     (0..pixel_count).step_by(size as usize).map(|first_pixel| Tile { first_pixel, pixel_count: size.min(pixel_count - first_pixel) }).collect()
 }
 
-/// Host bytes a render takes for each pixel at most: the film twice (80 bytes each: the film
-/// and the image written from it, or an unbiased adaptive mode's judged copy of it) and the
-/// adaptive decision's per-pixel arrays (ratios 8, the active pixels 4 and their list 8, 1 more).
-/// Measured at 3840x2160: 102 bytes a pixel on the CPU, 164 with `--adaptive confidence
-/// --unbiased` (README, "Any image size").
-pub const HOST_BYTES_PER_PIXEL: u64 = 2 * size_of::<FilmPixel>() as u64 + 21;
-
-/// The memory this process may still take, where the system says: the least of Linux's
-/// MemAvailable, what a cgroup v2 memory limit leaves and what the address-space limit (`ulimit
-/// -v`) leaves. None where none of them is known.
-pub fn host_memory_available() -> Option<u64> {
-    let read = |path: &str| std::fs::read_to_string(path).ok();
-    let kib = |text: &str, key: &str| -> Option<u64> { Some(text.lines().find_map(|l| l.strip_prefix(key))?.trim().strip_suffix("kB")?.trim().parse::<u64>().ok()? * 1024) };
-    let number = |text: String| text.trim().parse::<u64>().ok();
-    let mut known = Vec::new();
-    known.extend(read("/proc/meminfo").and_then(|m| kib(&m, "MemAvailable:")));
-    if let (Some(limit), Some(used)) = (read("/sys/fs/cgroup/memory.max").and_then(number), read("/sys/fs/cgroup/memory.current").and_then(number)) {
-        known.push(limit.saturating_sub(used));
-    }
-    let address_space = read("/proc/self/limits").and_then(|l| l.lines().find_map(|l| l.strip_prefix("Max address space")?.split_whitespace().next()?.parse::<u64>().ok()));
-    if let (Some(limit), Some(used)) = (address_space, read("/proc/self/status").and_then(|s| kib(&s, "VmSize:"))) {
-        known.push(limit.saturating_sub(used));
-    }
-    known.into_iter().min()
+/// Bytes of the film of `pixel_count` pixels (on the host, where it is in several tiles).
+pub fn film_bytes(pixel_count: u64) -> u64 {
+    pixel_count * size_of::<crate::gpu::layouts::FilmPixel>() as u64
 }

@@ -126,6 +126,9 @@ pub struct Wavefront {
     /// `path_slot_buffers`, replaced when a batch needs more slots.
     path_slots: [wgpu::Buffer; 6],
     film: wgpu::Buffer,
+    /// Host-visible copies of the film (upload, readback), made when a first tile is copied
+    /// and kept: buffers made anew for every tile cost more in page faults than the copies do.
+    tile_staging: Option<[wgpu::Buffer; 2]>,
     /// (pixel, first sample) of the pixels adaptive sampling still feeds, or the samples of a
     /// `LIST_SAMPLES` batch; it grows for the latter.
     pixel_list: wgpu::Buffer,
@@ -170,6 +173,11 @@ fn path_slot_buffers(device: &wgpu::Device, slots: u32) -> [wgpu::Buffer; 6] {
 fn state_bind_group(device: &wgpu::Device, layout: &wgpu::BindGroupLayout, before: [&wgpu::Buffer; 2], path_slots: &[wgpu::Buffer; 6], after: [&wgpu::Buffer; 2]) -> wgpu::BindGroup {
     let buffers: Vec<&wgpu::Buffer> = before.into_iter().chain(path_slots).chain(after).collect();
     bind_group(device, "wavefront state", layout, &buffers.iter().map(|b| b.as_entire_binding()).collect::<Vec<_>>())
+}
+
+/// The film's staging buffers (upload, readback), made on first use.
+fn tile_staging<'a>(kept: &'a mut Option<[wgpu::Buffer; 2]>, film: &wgpu::Buffer, context: &GpuContext) -> &'a [wgpu::Buffer; 2] {
+    kept.get_or_insert_with(|| [wgpu::MapMode::Write, wgpu::MapMode::Read].map(|mode| context.staging_buffer("film tile staging", film.size(), mode)))
 }
 
 /// GPU time per stage from timestamp queries written around every dispatch.
@@ -270,6 +278,7 @@ impl Wavefront {
             queues,
             path_slots,
             film,
+            tile_staging: None,
             pixel_list,
             dispatch_args,
             queue_capacity,
@@ -469,10 +478,20 @@ impl Wavefront {
         context.read_buffer(&self.film, self.pixel_count as usize)
     }
 
-    /// The film's first `out.len()` pixels into `out` (a tile's place in the host's film).
-    pub fn read_film_into(&self, context: &GpuContext, out: &mut [FilmPixel]) -> Result<(), GpuError> {
-        context.read_buffer_into(&self.film, out)
+    /// The film becomes `tile` (at most the film's pixels), through the kept staging buffers;
+    /// waits for the copy.
+    pub fn upload_tile(&mut self, context: &GpuContext, tile: &[FilmPixel]) -> Result<(), GpuError> {
+        let [upload, _] = tile_staging(&mut self.tile_staging, &self.film, context);
+        context.write_buffer_via(upload, &self.film, tile)
     }
+
+    /// The film's first `out.len()` pixels into `out` (a tile's place in the host's film),
+    /// through the kept staging buffers; waits for the GPU.
+    pub fn download_tile(&mut self, context: &GpuContext, out: &mut [FilmPixel]) -> Result<(), GpuError> {
+        let [_, readback] = tile_staging(&mut self.tile_staging, &self.film, context);
+        context.read_buffer_via(&self.film, readback, out)
+    }
+
 
     /// Every path of the last batch, in path order (for GPU-vs-CPU comparisons of single paths).
     pub fn read_paths(&self, context: &GpuContext, count: u32) -> Result<Vec<PathState>, GpuError> {

@@ -15,6 +15,7 @@ use super::refine::{Region, pixel_estimate_film};
 use crate::cpu::film::is_accumulable;
 use crate::gpu::layouts::{FilmPixel, ListedSample, REGION_UNITS};
 use glam::{DVec3, Vec3};
+use rayon::prelude::*;
 use std::collections::HashMap;
 
 /// The deepest split: the lattice must stay within a ListedSample's region units.
@@ -65,6 +66,8 @@ pub struct Whitted {
     /// The corners the last samples were for, `samples_per_point` samples each.
     requested: Vec<[u32; 2]>,
     started: bool,
+    /// Why the recursion stopped short of its depth: a round the host's memory could not hold.
+    pub stopped_short: Option<String>,
 }
 
 impl Whitted {
@@ -72,18 +75,25 @@ impl Whitted {
         assert!(depth <= MAX_SPLIT_DEPTH && samples_per_point > 0);
         let side = 1 << depth;
         let pending = (0..width * height).map(|pixel| Square { pixel, corner: [pixel % width * side, pixel / width * side], side, depth: 0 }).collect();
-        Whitted { width, height, depth, samples_per_point, thresholds, points: HashMap::new(), pending, leaves: Vec::new(), requested: Vec::new(), started: false }
+        Whitted { width, height, depth, samples_per_point, thresholds, points: HashMap::new(), pending, leaves: Vec::new(), requested: Vec::new(), started: false, stopped_short: None }
     }
 
     /// Tests the squares whose corners came back, splits those that fail, and lists the samples
-    /// of the corners not yet known, each once; empty when the recursion is over.
-    pub fn next_samples(&mut self) -> Vec<ListedSample> {
+    /// of the corners not yet known, each once; empty when the recursion is over. A round past
+    /// the first whose corners need more than `memory_left` bytes (`host_memory`) is not taken:
+    /// the squares so far are the leaves, and `stopped_short` says why.
+    pub fn next_samples(&mut self, memory_left: Option<u64>) -> Vec<ListedSample> {
+        let first_round = !self.started;
+        // The squares split last: the leaves, if their children's round is not taken.
+        let mut split = Vec::new();
         loop {
             if self.started {
                 let mut children = Vec::new();
+                split.clear();
                 for square in std::mem::take(&mut self.pending) {
                     if square.depth < self.depth && self.differs(&square) {
                         children.extend(square.split());
+                        split.push(square);
                     } else {
                         self.leaves.push(square);
                     }
@@ -96,6 +106,21 @@ impl Whitted {
             if !self.requested.is_empty() || self.pending.is_empty() {
                 break;
             }
+        }
+        let needed = crate::render::host_memory::whitted_round_bytes(self.requested.len() as u64, self.samples_per_point);
+        if let Some(left) = memory_left.filter(|&left| !first_round && needed > left) {
+            let gib = |b: u64| b as f64 / (1u64 << 30) as f64;
+            self.stopped_short = Some(format!(
+                "the whitted mode stopped splitting at depth {} of {}: its next {} corners need about {:.1} GiB of host memory, and {:.1} GiB is left; the image holds the squares so far (lower --split-depth, --min-spp or the image size)",
+                split.first().map_or(0, |s| s.depth),
+                self.depth,
+                self.requested.len(),
+                gib(needed),
+                gib(left)
+            ));
+            self.leaves.append(&mut split);
+            self.pending.clear();
+            self.requested.clear();
         }
         self.requested.iter().flat_map(|&corner| (0..self.samples_per_point).map(move |k| (corner, k))).map(|(corner, k)| self.sample(corner, k)).collect()
     }
@@ -175,21 +200,28 @@ impl Whitted {
     /// that of the corners' means (given the positions: the bias is not in it), its sample count
     /// the paths of its distinct corners.
     pub fn film(&self) -> Vec<FilmPixel> {
-        let mut weights: Vec<HashMap<[u32; 2], f64>> = vec![HashMap::new(); (self.width * self.height) as usize];
+        // The squares pixel by pixel (each list is in pixel order level by level), a pixel's
+        // distinct corners gathered in a short list of its own.
+        let mut squares: Vec<&Square> = self.leaves.iter().chain(&self.pending).collect();
+        squares.par_sort_by_key(|s| s.pixel);
         let pixel_side = (1u64 << self.depth) as f64;
-        for square in self.leaves.iter().chain(&self.pending) {
-            let w = (square.side as f64 / pixel_side).powi(2) / 4.0;
-            for corner in square.corners() {
-                *weights[square.pixel as usize].entry(corner).or_default() += w;
-            }
-        }
-        weights
-            .iter()
-            .map(|corners| {
+        let film: Vec<FilmPixel> = squares
+            .par_chunk_by(|a, b| a.pixel == b.pixel)
+            .map(|squares| {
+                let mut corners: Vec<([u32; 2], f64)> = Vec::with_capacity(4 * squares.len());
+                for square in squares {
+                    let w = (square.side as f64 / pixel_side).powi(2) / 4.0;
+                    for corner in square.corners() {
+                        match corners.iter_mut().find(|(c, _)| *c == corner) {
+                            Some((_, weight)) => *weight += w,
+                            None => corners.push((corner, w)),
+                        }
+                    }
+                }
                 let (mut mean, mut variance, mut luminance_variance, mut samples, mut dropped) = (DVec3::ZERO, DVec3::ZERO, 0.0, 0, 0);
-                for (corner, &w) in corners {
+                for (corner, w) in &corners {
                     let Some(p) = self.points.get(corner) else { continue };
-                    mean += w * p.mean;
+                    mean += *w * p.mean;
                     variance += w * w * p.variance;
                     luminance_variance += w * w * p.luminance_variance;
                     samples += p.samples;
@@ -197,6 +229,8 @@ impl Whitted {
                 }
                 pixel_estimate_film(mean, variance, luminance_variance, samples, dropped)
             })
-            .collect()
+            .collect();
+        assert_eq!(film.len(), (self.width * self.height) as usize, "every pixel has its squares");
+        film
     }
 }

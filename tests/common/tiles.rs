@@ -43,24 +43,27 @@ pub fn cases() -> Vec<(&'static str, Overrides)> {
 }
 
 /// Every case, in tiles of 40 pixels (8 tiles) and of 150 (2), pass by pass against the render
-/// in one tile.
+/// in one tile; and one part of a render (samples 2 to 5, as `--part` renders it).
 pub fn check_tiles_keep_the_image(device: Device, gpu: Option<&GpuContext>) {
     for (label, overrides) in cases() {
         let job = Job::prepare(None, &Overrides { width: Some(WIDTH), height: Some(HEIGHT), ..overrides }).unwrap();
         for tile_pixels in [40, 150] {
-            check_tiled(&job, label, tile_pixels, device, gpu);
+            check_tiled(&job, &job.settings, label, tile_pixels, device, gpu);
         }
     }
+    let job = Job::prepare(None, &Overrides { width: Some(WIDTH), height: Some(HEIGHT), spp: Some(12), ..Default::default() }).unwrap();
+    check_tiled(&job, &RenderSettings { range: Some([2, 9]), ..job.settings.clone() }, "samples 2 to 9", 40, device, gpu);
 }
 
-fn check_tiled(job: &Job, label: &str, tile_pixels: u32, device: Device, gpu: Option<&GpuContext>) {
-    let whole_settings = &job.settings;
+fn check_tiled(job: &Job, whole_settings: &RenderSettings, label: &str, tile_pixels: u32, device: Device, gpu: Option<&GpuContext>) {
     let tiled_settings = RenderSettings { tile_pixels: Some(tile_pixels), ..whole_settings.clone() };
     let mut whole = Renderer::new(&job.data, whole_settings, device, gpu).unwrap();
     let mut tiled = Renderer::new(&job.data, &tiled_settings, device, gpu).unwrap();
-    assert_eq!(whole.tiles().len(), 1);
-    assert_eq!(tiled.tiles().len() as u32, (WIDTH * HEIGHT).div_ceil(tile_pixels), "{label}: {:?}", tiled.tiles());
     let mode = whole_settings.adaptive.mode;
+    // The refining modes' film is the host's: they trace lists of samples, in no tiles.
+    let tiles = if mode.refines() { 1 } else { (WIDTH * HEIGHT).div_ceil(tile_pixels) };
+    assert_eq!(whole.tiles().len(), 1);
+    assert_eq!(tiled.tiles().len() as u32, tiles, "{label}: {:?}", tiled.tiles());
     let resumable = matches!(mode, AdaptiveMode::Off | AdaptiveMode::Confidence | AdaptiveMode::Halves | AdaptiveMode::Rmse);
     let mut checkpoint = None;
     let mut passes = 0;
@@ -72,7 +75,12 @@ fn check_tiled(job: &Job, label: &str, tile_pixels: u32, device: Device, gpu: Op
         }
         passes += 1;
         let at = format!("{label}, tiles of {tile_pixels} pixels, after pass {passes}");
-        assert!(bits(&whole.film().unwrap()) == bits(&tiled.film().unwrap()), "{at}: the image differs");
+        let film = tiled.film().unwrap();
+        assert!(bits(&whole.film().unwrap()) == bits(&film), "{at}: the image differs");
+        if mode == AdaptiveMode::Off {
+            let spp = tiled.progress().spp;
+            assert!(film.iter().all(|p| p.sample_count + p.dropped == spp), "{at}: the image is not whole: not every pixel holds {spp} samples");
+        }
         if passes == 3 && resumable {
             let part = tiled.part("tiled").unwrap();
             assert!(bits(&part.film) == bits(&whole.part("whole").unwrap().film), "{at}: the checkpoint differs");
@@ -81,7 +89,7 @@ fn check_tiled(job: &Job, label: &str, tile_pixels: u32, device: Device, gpu: Op
     }
     assert!(passes >= 3, "{label}: {passes} passes");
     let (whole, tiled) = (whole.finish().unwrap(), tiled.finish().unwrap());
-    assert_eq!(tiled.tiles, (WIDTH * HEIGHT).div_ceil(tile_pixels));
+    assert_eq!(tiled.tiles, tiles);
     assert!(bits(&whole.film) == bits(&tiled.film), "{label}, tiles of {tile_pixels} pixels: the finished image differs");
     assert_eq!((whole.spp, whole.passes, whole.rays), (tiled.spp, tiled.passes, tiled.rays), "{label}");
     if mode != AdaptiveMode::Off {

@@ -15,10 +15,16 @@ use strata::render::RenderSettings;
 /// Runs Whitted's rounds on `image` (film position to radiance), each listed sample a point.
 /// Returns the squares, the film, and every (pixel, index) requested.
 fn run_whitted(width: u32, height: u32, depth: u32, image: impl Fn(Vec2) -> Vec3) -> (Vec<Region>, Vec<FilmPixel>, Vec<ListedSample>, usize) {
+    let (whitted, all) = run_whitted_in(width, height, depth, &image, |_| None);
+    (whitted.regions(), whitted.film(), all, whitted.evaluated_points())
+}
+
+/// The same, with `memory_left(round)` bytes of host memory before each round (from 0).
+fn run_whitted_in(width: u32, height: u32, depth: u32, image: impl Fn(Vec2) -> Vec3, memory_left: impl Fn(u32) -> Option<u64>) -> (Whitted, Vec<ListedSample>) {
     let mut whitted = Whitted::new(width, height, depth, 2, MITCHELL_CONTRAST);
     let mut all = Vec::new();
-    loop {
-        let samples = whitted.next_samples();
+    for round in 0.. {
+        let samples = whitted.next_samples(memory_left(round));
         if samples.is_empty() {
             break;
         }
@@ -26,7 +32,36 @@ fn run_whitted(width: u32, height: u32, depth: u32, image: impl Fn(Vec2) -> Vec3
         whitted.absorb(&values);
         all.extend(samples);
     }
-    (whitted.regions(), whitted.film(), all, whitted.evaluated_points())
+    (whitted, all)
+}
+
+/// A round the host's memory cannot hold is not taken: the recursion stops with the squares it
+/// has, which are the squares of the recursion to that depth, and says so with the numbers.
+#[test]
+fn whitted_stops_splitting_where_the_next_round_would_not_fit_in_memory() {
+    let (width, height) = (24, 16);
+    let image = |p: Vec2| if p.x + 0.31 * p.y - 9.17 < 0.0 { Vec3::ONE } else { Vec3::ZERO };
+    for rounds in [1, 2] {
+        // Rounds 0 .. rounds fit; the next needs a byte more than is left.
+        let (stopped, _) = run_whitted_in(width, height, 3, image, |round| if round < rounds { None } else { Some(0) });
+        let (shallow, _) = run_whitted_in(width, height, rounds - 1, image, |_| None);
+        let message = stopped.stopped_short.clone().expect("the recursion says why it stopped");
+        assert!(message.contains(&format!("stopped splitting at depth {} of 3", rounds - 1)) && message.contains("corners need about") && message.contains("GiB is left"), "{message}");
+        assert!(shallow.stopped_short.is_none());
+        let sorted = |mut r: Vec<Region>| {
+            r.sort_by_key(|r| (r.pixel, r.lo, r.hi));
+            r
+        };
+        assert_eq!(sorted(stopped.regions()), sorted(shallow.regions()), "{rounds} rounds: the squares of the recursion to depth {}", rounds - 1);
+        assert_eq!(stopped.evaluated_points(), shallow.evaluated_points());
+        for (a, b) in stopped.film().iter().zip(shallow.film()) {
+            assert_eq!(a.sample_count, b.sample_count);
+            assert!((0..3).all(|c| (a.mean[c] - b.mean[c]).abs() <= 1e-6), "{a:?} against {b:?}");
+        }
+    }
+    // With room, every round is taken.
+    let (roomy, _) = run_whitted_in(width, height, 3, image, |_| Some(u64::MAX));
+    assert!(roomy.stopped_short.is_none());
 }
 
 #[test]
@@ -169,8 +204,9 @@ fn the_refining_modes_refuse_what_does_not_apply() {
     assert_eq!(with(AdaptiveSettings { unbiased: true, ..kajiya }), None);
     assert_eq!(with(AdaptiveSettings { min_spp: 1, ..whitted }), None, "one path a corner is enough for whitted");
     assert!(with(AdaptiveSettings { min_spp: 1, ..kajiya }).is_some());
+    // 16.8 M pixels of up to 4096 samples: 4.2 TiB of trees, refused before any is built.
     let huge = RenderSettings { width: 4096, height: 4096, spp: 4096, adaptive: kajiya, ..base.clone() }.check().unwrap_err().to_string();
-    assert!(huge.contains("kajiya mode keeps every sample") && huge.contains("GiB"), "{huge}");
+    assert!(huge.contains("needs about 4") && huge.contains("for the kajiya mode's trees") && huge.contains("lower --spp"), "{huge}");
 }
 
 #[test]

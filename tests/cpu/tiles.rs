@@ -33,8 +33,9 @@ fn tiles_cover_the_film_once_in_order_each_within_the_bound() {
     }
 }
 
-/// Under an address-space limit of 4 GiB (`prlimit --as`), a 16384x8192 image (22.6 GiB at 181
-/// bytes a pixel) is refused with both numbers before its film is allocated.
+/// Under an address-space limit of 4 GiB (`prlimit --as`), a 16384x8192 image (23.1 GiB: 181
+/// bytes a pixel and 0.5 GiB for the process) is refused with both numbers before its film is
+/// allocated.
 #[test]
 fn an_image_larger_than_the_memory_left_is_refused_with_the_numbers() {
     let out = std::process::Command::new("prlimit")
@@ -44,7 +45,7 @@ fn an_image_larger_than_the_memory_left_is_refused_with_the_numbers() {
         .expect("prlimit (util-linux) runs");
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{stderr}");
-    assert!(stderr.contains("a 16384x8192 image needs about 22.6 GiB of host memory (181 bytes a pixel"), "{stderr}");
+    assert!(stderr.contains("a 16384x8192 image needs about 23.1 GiB of host memory (181 bytes a pixel"), "{stderr}");
     let left: f64 = stderr.split("more than the ").nth(1).and_then(|r| r.split(" GiB this process may still take").next()).and_then(|n| n.parse().ok()).expect(&stderr);
     assert!(left > 3.0 && left <= 4.0, "4 GiB less what the process has mapped: {stderr}");
 }
