@@ -7,7 +7,7 @@
 //! | [`scene`] | format-agnostic scene; glTF 2.0 import and animation | |
 //! | [`bvh`] | binned-SAH build, flat 32-byte nodes, still and moving trees | `shaders/lib/bvh.wgsl` (traversal) |
 //! | [`gpu`] | device, `#import` composer with source map, struct layouts, test harness | |
-//! | [`render`] | progressive driver; `render::wavefront`, one fn per stage; scene arrays | `shaders/wavefront/*.wgsl` |
+//! | [`render`] | progressive driver; `render::wavefront`, one fn per stage; scene arrays; film tiles and host memory | `shaders/wavefront/*.wgsl` |
 //! | [`cpu`] | reference kernel, one module per shader file | `shaders/lib/*.wgsl` |
 //! | [`image`] | EXR and PNG output, a small canvas for pictures | |
 //! | [`watch`] | `render --watch`: shader and scene hot reload, the image rewritten as it converges | |

@@ -1,7 +1,8 @@
 //! The film in tiles, on either device (tests/*/tiles.rs): a render whose film the device holds
 //! a tile at a time is the one-tile render, bit for bit, after every pass (what `--watch` writes
-//! and a checkpoint holds) and at the end, with every sampler, filter and adaptive mode; a
-//! checkpoint of a tiled render resumes untiled to the uninterrupted image.
+//! and a checkpoint holds) and at the end, with every sampler, two wide filters, every adaptive
+//! mode and a part of a sample range; a checkpoint of a tiled render resumes untiled to the
+//! uninterrupted image; and the command's files do not change with `--tile-pixels`.
 
 use strata::gpu::GpuContext;
 use strata::gpu::layouts::FilmPixel;
