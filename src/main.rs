@@ -183,8 +183,8 @@ struct RenderArgs {
     /// The most times the whitted mode splits a pixel's square into four [default: 3].
     #[arg(long, value_name = "D")]
     split_depth: Option<u32>,
-    /// The most pixels the device holds of the film at a time: larger images render in tiles of
-    /// consecutive rows, each pass over all of them, to the same image [default: on the GPU, what
+    /// The most pixels the device holds of the film at a time: larger images render in tiles
+    /// (runs of consecutive pixels), each pass over all of them, to the same image [default: on the GPU, what
     /// one storage binding holds (1.68 M pixels on lavapipe); on the CPU, the whole image].
     #[arg(long, value_name = "PIXELS")]
     tile_pixels: Option<u32>,
@@ -979,10 +979,14 @@ fn bench_peer_error(context: &GpuContext, scene: &scene::Scene, settings: &Rende
 /// and 1M triangles (BVH build rate, GPU memory per triangle, samples per second against the
 /// scene alone), and the scene at 128^2 to 1024^2 (about two million samples each).
 fn bench_scaling(context: &GpuContext, scene: &scene::Scene, settings: &RenderSettings) -> Result<(), String> {
-    let rate = |data: &SceneData, run: &RenderSettings| -> Result<f64, String> {
+    // Samples per second after the first pass, the tiles, and the share of the render's time
+    // their copies took.
+    let measure = |data: &SceneData, run: &RenderSettings| -> Result<(f64, u32, f64), String> {
         let out = render::render(data, run, Device::Gpu, Some(context), |_| {}).map_err(|e| e.to_string())?;
-        Ok(1.0 / effects::seconds_per_sample(&out))
+        Ok((1.0 / effects::seconds_per_sample(&out), out.tiles, out.tile_copies.as_secs_f64() / out.elapsed.as_secs_f64()))
     };
+    let rate = |data: &SceneData, run: &RenderSettings| Ok::<_, String>(measure(data, run)?.0);
+    let rendered = |run: RenderSettings| measure(&SceneData::new(scene, run.width, run.height), &run);
     let run = RenderSettings { spp: 8, ..settings.clone() };
     let plain = rate(&SceneData::new(scene, settings.width, settings.height), &run)?;
     println!("geometry scaling ({}x{}, {} spp, depth {}; a sphere of n triangles in the scene; time after the first pass):", run.width, run.height, run.spp, run.max_depth);
@@ -1005,12 +1009,6 @@ fn bench_scaling(context: &GpuContext, scene: &scene::Scene, settings: &RenderSe
     println!("resolution scaling ({}, depth {}, about 2M samples each; time after the first pass):", scene.name, settings.max_depth);
     println!("  | image | spp | M samples/s | relative to 256x256 |");
     println!("  |---|---:|---:|---:|");
-    // Samples per second after the first pass, the tiles, and the share of the render's time
-    // their copies took.
-    let rendered = |run: RenderSettings| -> Result<(f64, u32, f64), String> {
-        let out = render::render(&SceneData::new(scene, run.width, run.height), &run, Device::Gpu, Some(context), |_| {}).map_err(|e| e.to_string())?;
-        Ok((1.0 / effects::seconds_per_sample(&out), out.tiles, out.tile_copies.as_secs_f64() / out.elapsed.as_secs_f64()))
-    };
     let at = |size: u32| -> Result<f64, String> {
         let spp = ((1u32 << 21) / (size * size)).max(2);
         Ok(rendered(RenderSettings { width: size, height: size, spp, ..settings.clone() })?.0)

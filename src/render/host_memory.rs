@@ -10,7 +10,7 @@ use crate::gpu::layouts::FilmPixel;
 /// adaptive decision's per-pixel arrays (ratios 8, the active pixels 4 and their list 8, 1 more).
 pub const HOST_BYTES_PER_PIXEL: u64 = 2 * size_of::<FilmPixel>() as u64 + 21;
 /// The process besides what grows with the image: the driver, its compiled shaders, and on
-/// lavapipe the GPU's own buffers (a film tile and its staging copy, the path slots).
+/// lavapipe the GPU's own buffers (a film tile and its two staging copies, the path slots).
 pub const PROCESS_BYTES: u64 = 512 << 20;
 /// The refining modes' structures, above a uniform render's: Whitted's squares and its corners
 /// (an entry of the hash map of corners each, at the map's peak as it grows), Kajiya's trees and

@@ -175,11 +175,12 @@ impl Backend<'_> {
     /// Before a tile's batches: the GPU's film becomes the tile's, where it holds one at a time.
     /// The time the copy took (the GPU is idle: the last tile was read back).
     fn begin_tile(&mut self, tile: Tile) -> Result<Duration, GpuError> {
-        let start = Instant::now();
         if let Backend::Gpu { context, wavefront, host_film: Some(film) } = self {
+            let start = Instant::now();
             wavefront.upload_tile(context, &film[tile.range()])?;
+            return Ok(start.elapsed());
         }
-        Ok(start.elapsed())
+        Ok(Duration::ZERO)
     }
 
     /// After them: the tile's film back into the host's, once the GPU has done the tile. The time

@@ -16,7 +16,8 @@ use strata::render::{Device, RenderSettings, Renderer};
 const WIDTH: u32 = 23;
 const HEIGHT: u32 = 13;
 
-fn bits(film: &[FilmPixel]) -> &[u8] {
+/// A film's bytes, to compare films bit for bit.
+pub fn bits(film: &[FilmPixel]) -> &[u8] {
     bytemuck::cast_slice(film)
 }
 

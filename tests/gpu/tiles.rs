@@ -41,6 +41,5 @@ fn a_frame_past_the_binding_limit_renders_whole_and_independent_of_its_tiles() {
     assert_eq!(fitted.dropped_samples, 0);
     let other = render(&RenderSettings { tile_pixels: Some(700_000), ..job.settings.clone() });
     assert_eq!(other.tiles, 3);
-    let bits = |f: &[strata::gpu::layouts::FilmPixel]| bytemuck::cast_slice::<_, u8>(f).to_vec();
     assert!(bits(&fitted.film) == bits(&other.film), "the tiles' edges change the image");
 }
