@@ -18,7 +18,7 @@ use strata::render::filters::FilterKind;
 use strata::render::job::{Job, Overrides};
 use strata::render::adaptive::{AdaptiveMode, StatisticsLayer};
 use strata::render::{self, Device, RenderOutput, RenderSettings};
-use strata::scene::settings::LightSelection;
+use strata::scene::settings::{LightSelection, MaterialModel};
 use strata::scene::{self, LoadedScene};
 
 #[derive(Parser)]
@@ -135,6 +135,11 @@ struct RenderArgs {
     /// How next-event estimation picks a light [default: power].
     #[arg(long, value_enum)]
     light_selection: Option<LightSelection>,
+    /// How the glTF materials scatter: energy-preserving (a white surface returns all it
+    /// receives) or gltf-spec (the specification's appendix B, as the Khronos sample viewer
+    /// renders it) [default: energy-preserving].
+    #[arg(long, value_enum)]
+    material_model: Option<MaterialModel>,
     /// A latitude-longitude EXR map of the environment's radiance (+y up, the centre along -z),
     /// sampled as a light
     #[arg(long, value_name = "MAP.exr")]
@@ -394,6 +399,7 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
         aperture_radius: args.aperture,
         focus_distance: args.focus_distance,
         light_selection: args.light_selection,
+        material_model: args.material_model,
         environment: args.environment.clone(),
         environment_scale: args.environment_scale,
         shutter_open: args.shutter_open,

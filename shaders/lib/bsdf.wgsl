@@ -1,8 +1,11 @@
 // The BSDFs, evaluated and sampled about the shading normal: the Lambertian one (test harnesses),
-// and the glTF material's.
+// and the glTF material's, in either material model (scene.material_model), reading the GGX
+// albedo table (src/render/albedo_tables.rs) from the distribution tables.
 // Rust twin: src/cpu/bsdf.rs.
 #import "lib/sampling.wgsl"
 #import "lib/color.wgsl"
+#import "lib/scene.wgsl"
+#import "lib/distribution.wgsl"
 
 // Specialization: a scene of Lambertian surfaces alone (no metal, no specular coat) compiles no
 // microfacet code; its BSDF is then exactly what the full one computes for such surfaces.
@@ -21,12 +24,22 @@ fn lambert_pdf(normal: vec3f, wi: vec3f) -> f32 {
     return cosine_hemisphere_pdf(max(dot(normal, wi), 0.0));
 }
 
+const MATERIAL_ENERGY_PRESERVING: u32 = 0u;
+const MATERIAL_GLTF_SPEC: u32 = 1u;
+
+// The albedo table's rows (roughness) and columns (sqrt of the cosine), and where its sampling
+// density starts (src/render/albedo_tables.rs).
+const ALBEDO_ROUGHNESS_STEPS: u32 = 65u;
+const ALBEDO_COSINE_STEPS: u32 = 65u;
+const MULTIPLE_SCATTERING_TABLE: u32 = 4u * (ALBEDO_ROUGHNESS_STEPS * (ALBEDO_COSINE_STEPS - 1u) + ALBEDO_ROUGHNESS_STEPS - 1u);
+
 // glTF 2.0's metallic-roughness BSDF (the specification's appendix B): a Lambertian base under a
 // dielectric GGX coat (F0 from the index of refraction, 0.04 for glTF's default 1.5, times
 // KHR_materials_specular's factor), mixed by `metallic`
 // with a GGX conductor tinted by the base colour, both with Schlick's Fresnel and the separable
-// Smith masking-shadowing. Directions point away from the surface; n is the shading normal on
-// the side of wo.
+// Smith masking-shadowing. In the energy-preserving model, the coat's albedo scales the base and
+// the GGX lobes of the metal and the thin wall gain Kulla and Conty's multiple scattering.
+// Directions point away from the surface; n is the shading normal on the side of wo.
 struct Bsdf {
     base_color: vec3f,
     metallic: f32,
@@ -164,6 +177,83 @@ fn refraction_half_vector(n: vec3f, wo: vec3f, wi: vec3f, eta: f32) -> vec4f {
     return vec4f(h, denominator * denominator);
 }
 
+// The albedo table's (E, E_w) at `roughness` and mu, bilinear in roughness and sqrt(mu): one texel
+// per row.
+fn ggx_albedo(roughness: f32, mu: f32) -> vec2f {
+    let columns = ALBEDO_COSINE_STEPS - 1u;
+    let rows = ALBEDO_ROUGHNESS_STEPS - 1u;
+    let x = sqrt(clamp(mu, 0.0, 1.0)) * f32(columns);
+    let j = min(u32(x), columns - 1u);
+    let y = clamp(roughness, 0.0, 1.0) * f32(rows);
+    let k = min(u32(y), rows - 1u);
+    let t = x - f32(j);
+    let a = albedo_table_texel(k * columns + j);
+    let b = albedo_table_texel((k + 1u) * columns + j);
+    return mix(mix(a.xy, a.zw, t), mix(b.xy, b.zw, t), y - f32(k));
+}
+
+// The table's cosine-weighted averages of (E, E_w) at `roughness`.
+fn ggx_average_albedo(roughness: f32) -> vec2f {
+    let columns = ALBEDO_COSINE_STEPS - 1u;
+    let rows = ALBEDO_ROUGHNESS_STEPS - 1u;
+    let y = clamp(roughness, 0.0, 1.0) * f32(rows);
+    let k = min(u32(y), rows - 1u);
+    let texel = albedo_table_texel((rows + 1u) * columns + k);
+    return mix(texel.xy, texel.zw, y - f32(k));
+}
+
+fn albedo_table_texel(texel: u32) -> vec4f {
+    return bitcast<vec4f>(textureLoad(distributions, texel_coordinate((scene.albedo_table >> 2u) + texel)));
+}
+
+// The energy-preserving model's terms at wo (Kulla and Conty 2017), which bsdf_f, bsdf_pdf and
+// the lobe choice share: the single-scattering GGX albedo at n.wo and its average (Fresnel 1),
+// the coat's own, s (f0 E + (1 - f0) E_w), and its average. `enabled` is false in glTF's model.
+struct EnergyTerms {
+    enabled: bool,
+    albedo_o: f32,
+    average: f32,
+    coat_o: f32,
+    coat_average: f32,
+}
+
+fn energy_terms(m: Bsdf, n_o: f32) -> EnergyTerms {
+    if scene.material_model == MATERIAL_GLTF_SPEC {
+        return EnergyTerms(false, 1.0, 1.0, 0.0, 0.0);
+    }
+    let o = ggx_albedo(m.roughness, n_o);
+    let average = ggx_average_albedo(m.roughness);
+    return EnergyTerms(true, o.x, average.x, coat_albedo(m, o), coat_albedo(m, average));
+}
+
+// A Schlick coat's albedo from the table's (E, E_w), exact for any f0.
+fn coat_albedo(m: Bsdf, e: vec2f) -> f32 {
+    return m.specular * (m.f0 * e.x + (1.0 - m.f0) * e.y);
+}
+
+// Kulla and Conty's multiple-scattering lobe without its colour, (1 - E(mu_o)) (1 - E(mu_i)) /
+// (pi (1 - E_avg)), which integrates over mu_i to exactly the 1 - E(mu_o) single scattering loses.
+fn multiple_scattering(t: EnergyTerms, albedo_i: f32) -> f32 {
+    return (1.0 - t.albedo_o) * (1.0 - albedo_i) / (PI * max(1.0 - t.average, 1e-6));
+}
+
+// The colour of a metal's multiple scattering: F_avg^2 E_avg / (1 - F_avg (1 - E_avg)), with
+// Schlick's average Fresnel F_avg = f0 + (1 - f0) / 21.
+fn metal_multiple_scattering_colour(base_color: vec3f, average: f32) -> vec3f {
+    let f_avg = base_color + (vec3f(1.0) - base_color) / 21.0;
+    return f_avg * f_avg * average / (vec3f(1.0) - f_avg * (1.0 - average));
+}
+
+// The share of a thin wall's multiple scattering that stays on wo's side: the coat's average
+// Fresnel; the rest passes through, tinted by the base colour.
+fn thin_wall_reflected_share(m: Bsdf) -> f32 {
+    return m.specular * (m.f0 + (1.0 - m.f0) / 21.0);
+}
+
+fn thin_wall(m: Bsdf) -> bool {
+    return m.eta == 0.0 && m.transmission > 0.0;
+}
+
 fn bsdf_f(m: Bsdf, n: vec3f, wo: vec3f, wi: vec3f) -> vec3f {
     let n_o = dot(n, wo);
     let n_i = dot(n, wi);
@@ -192,7 +282,12 @@ fn bsdf_f(m: Bsdf, n: vec3f, wo: vec3f, wi: vec3f) -> vec3f {
         }
         let h = normalize(wo + mirror(n, wi));
         let lobe = ggx_d(alpha, dot(n, h)) * visibility;
-        return through * (1.0 - coat_fresnel(m, dot(wo, h))) * lobe;
+        var scattered = 0.0;
+        let t = energy_terms(m, n_o);
+        if t.enabled && thin_wall(m) {
+            scattered = (1.0 - thin_wall_reflected_share(m)) * multiple_scattering(t, ggx_albedo(m.roughness, -n_i).x);
+        }
+        return through * ((1.0 - coat_fresnel(m, dot(wo, h))) * lobe + scattered);
     }
     if !GLOSSY {
         return m.base_color * INV_PI;
@@ -203,19 +298,30 @@ fn bsdf_f(m: Bsdf, n: vec3f, wo: vec3f, wi: vec3f) -> vec3f {
     let specular = ggx_d(alpha, dot(n, h)) * ggx_visibility_factor(alpha, n_i) * ggx_visibility_factor(alpha, n_o);
     let w = schlick_weight(v_h);
     let f_dielectric = coat_fresnel(m, v_h);
-    let dielectric = diffuse_weight(m, n_o, n_i) * (1.0 - m.transmission) * m.base_color * INV_PI + vec3f(f_dielectric * specular);
-    let metal = (m.base_color + (vec3f(1.0) - m.base_color) * w) * specular;
+    var metal = (m.base_color + (vec3f(1.0) - m.base_color) * w) * specular;
+    var dielectric = vec3f(f_dielectric * specular);
+    let diffuse = (1.0 - m.transmission) * m.base_color * INV_PI;
+    let t = energy_terms(m, n_o);
+    if !t.enabled {
+        // glTF's appendix B: the coat's Fresnel at the half vector mixes the base and the coat.
+        dielectric += (1.0 - f_dielectric) * diffuse;
+    } else {
+        let albedo_i = ggx_albedo(m.roughness, n_i);
+        dielectric += diffuse_weight(t, coat_albedo(m, albedo_i)) * diffuse;
+        let lost = multiple_scattering(t, albedo_i.x);
+        metal += metal_multiple_scattering_colour(m.base_color, t.average) * lost;
+        if thin_wall(m) {
+            dielectric += m.transmission * thin_wall_reflected_share(m) * lost;
+        }
+    }
     return (1.0 - m.metallic) * dielectric + m.metallic * metal;
 }
 
-// What the coat lets through to the diffuse base and back out: (1 - F(n.wo)) (1 - F(n.wi)), not
-// the specification's 1 - F(v.h), which returns more than it receives at grazing angles (a
-// smooth white plastic 1.35 at 80 degrees: the coat reflects F(n.wo) while the base, lit through
-// half-vectors near the normal, keeps almost all). Symmetric in wo and wi (reciprocal), and
-// bounded by 1 with the coat (the coupling of Ashikhmin and Shirley 2000, without their
-// normalization, which assumes the Fresnel of a rough coat).
-fn diffuse_weight(m: Bsdf, n_o: f32, n_i: f32) -> f32 {
-    return (1.0 - coat_fresnel(m, n_o)) * (1.0 - coat_fresnel(m, n_i));
+// What the coat lets through to the diffuse base and back out, by albedo scaling (Kulla and Conty
+// 2017): (1 - E_coat(mu_o)) (1 - E_coat(mu_i)) / (1 - E_coat_avg), reciprocal, and returning to a
+// white base exactly the 1 - E_coat(mu_o) that the coat does not reflect.
+fn diffuse_weight(t: EnergyTerms, coat_i: f32) -> f32 {
+    return (1.0 - t.coat_o) * (1.0 - coat_i) / max(1.0 - t.coat_average, 1e-6);
 }
 
 // Whether the surface reflects or transmits anything at all.
@@ -226,14 +332,21 @@ fn reflects(m: Bsdf) -> bool {
 struct LobeProbabilities {
     specular: f32,
     transmission: f32,
-    // The diffuse lobe takes the rest.
+    // Kulla and Conty's lobe on wo's side, and behind a thin wall.
+    multiple_scattering: f32,
+    multiple_scattering_through: f32,
+    // The cosine-weighted diffuse base takes the rest.
+}
+
+fn diffuse_probability(p: LobeProbabilities) -> f32 {
+    return max(1.0 - p.specular - p.transmission - p.multiple_scattering - p.multiple_scattering_through, 0.0);
 }
 
 // How often each lobe is sampled, from wo alone: each lobe's weight estimated with the Fresnel
 // term at n.wo.
-fn lobe_probabilities(m: Bsdf, n_o: f32) -> LobeProbabilities {
+fn lobe_probabilities(m: Bsdf, n_o: f32, t: EnergyTerms) -> LobeProbabilities {
     if !GLOSSY {
-        return LobeProbabilities(0.0, 0.0);
+        return LobeProbabilities(0.0, 0.0, 0.0, 0.0);
     }
     let w = schlick_weight(n_o);
     let f_dielectric = lobe_fresnel(m, n_o);
@@ -241,11 +354,47 @@ fn lobe_probabilities(m: Bsdf, n_o: f32) -> LobeProbabilities {
     let through = (1.0 - m.metallic) * (1.0 - f_dielectric) * luminance(m.base_color);
     let diffuse = through * (1.0 - m.transmission);
     let transmission = through * m.transmission;
-    let total = specular + diffuse + transmission;
-    if total <= 0.0 {
-        return LobeProbabilities(0.0, 0.0);
+    var scattered = 0.0;
+    var scattered_through = 0.0;
+    if t.enabled {
+        let lost = 1.0 - t.albedo_o;
+        scattered = m.metallic * luminance(metal_multiple_scattering_colour(m.base_color, t.average)) * lost;
+        if thin_wall(m) {
+            let share = thin_wall_reflected_share(m);
+            let wall = (1.0 - m.metallic) * m.transmission * lost;
+            scattered += wall * share;
+            scattered_through = wall * (1.0 - share) * luminance(m.base_color);
+        }
     }
-    return LobeProbabilities(specular / total, transmission / total);
+    let total = specular + diffuse + transmission + scattered + scattered_through;
+    if total <= 0.0 {
+        return LobeProbabilities(0.0, 0.0, 0.0, 0.0);
+    }
+    return LobeProbabilities(specular / total, transmission / total, scattered / total, scattered_through / total);
+}
+
+// Kulla and Conty's lobe sampled, about +z: x = sqrt(mu_i) by the albedo table's density for the
+// row nearest `roughness` (it follows the lobe times the cosine), phi uniformly.
+fn sample_multiple_scattering(roughness: f32, u: vec2f) -> vec3f {
+    let x = sample_piecewise_constant(multiple_scattering_row(roughness), u.x).x;
+    let mu = x * x;
+    let s = sqrt(max(0.0, 1.0 - mu * mu));
+    let phi = 2.0 * PI * u.y;
+    return vec3f(s * cos(phi), s * sin(phi), mu);
+}
+
+// Its density over solid angle at mu_i, p(x) / (4 pi x): d mu = 2 x dx, and phi spreads it over 2 pi.
+fn multiple_scattering_pdf(roughness: f32, mu: f32) -> f32 {
+    let x = sqrt(max(mu, 0.0));
+    if x == 0.0 {
+        return 0.0;
+    }
+    return piecewise_constant_pdf(multiple_scattering_row(roughness), x) / (4.0 * PI * x);
+}
+
+fn multiple_scattering_row(roughness: f32) -> u32 {
+    let k = u32(round(clamp(roughness, 0.0, 1.0) * f32(ALBEDO_ROUGHNESS_STEPS - 1u)));
+    return piecewise_2d_conditional(scene.albedo_table + MULTIPLE_SCATTERING_TABLE, k);
 }
 
 // GGX's distribution of visible normals, sampled as Heitz ("Sampling the GGX Distribution of
@@ -281,7 +430,7 @@ fn bsdf_pdf(m: Bsdf, n: vec3f, wo: vec3f, wi: vec3f) -> f32 {
     if !GLOSSY {
         return select(0.0, cosine_hemisphere_pdf(n_i), n_i > 0.0);
     }
-    let p = lobe_probabilities(m, n_o);
+    let p = lobe_probabilities(m, n_o, energy_terms(m, n_o));
     let alpha = ggx_alpha(m.roughness);
     if n_i < 0.0 {
         if refracts(m) {
@@ -293,11 +442,19 @@ fn bsdf_pdf(m: Bsdf, n: vec3f, wo: vec3f, wi: vec3f) -> f32 {
             return p.transmission * ggx_g1(alpha, n_o) * ggx_d(alpha, dot(n, h)) * dot(wo, h) / n_o * abs(dot(wi, h)) / refraction.w;
         }
         let h = normalize(wo + mirror(n, wi));
-        return p.transmission * ggx_g1(alpha, n_o) * ggx_d(alpha, dot(n, h)) / (4.0 * n_o);
+        var scattered = 0.0;
+        if p.multiple_scattering_through > 0.0 {
+            scattered = p.multiple_scattering_through * multiple_scattering_pdf(m.roughness, -n_i);
+        }
+        return p.transmission * ggx_g1(alpha, n_o) * ggx_d(alpha, dot(n, h)) / (4.0 * n_o) + scattered;
     }
     let h = normalize(wo + wi);
     let specular = ggx_g1(alpha, n_o) * ggx_d(alpha, dot(n, h)) / (4.0 * n_o);
-    return p.specular * specular + (1.0 - p.specular - p.transmission) * cosine_hemisphere_pdf(n_i);
+    var scattered = 0.0;
+    if p.multiple_scattering > 0.0 {
+        scattered = p.multiple_scattering * multiple_scattering_pdf(m.roughness, n_i);
+    }
+    return p.specular * specular + scattered + diffuse_probability(p) * cosine_hemisphere_pdf(n_i);
 }
 
 // A direction by the lobes' mixture: `u_lobe` picks the lobe, `u` places the direction in it.
@@ -309,7 +466,7 @@ fn sample_bsdf(m: Bsdf, n: vec3f, wo: vec3f, u_lobe: f32, u: vec2f) -> vec3f {
         return vec3f(0.0);
     }
     if GLOSSY {
-        let p = lobe_probabilities(m, n_o);
+        let p = lobe_probabilities(m, n_o, energy_terms(m, n_o));
         if u_lobe < p.specular + p.transmission {
             let local_wo = vec3f(dot(frame.tangent, wo), dot(frame.bitangent, wo), n_o);
             let h = frame_to_world(frame, sample_ggx_visible_normal(ggx_alpha(m.roughness), local_wo, u));
@@ -325,6 +482,11 @@ fn sample_bsdf(m: Bsdf, n: vec3f, wo: vec3f, u_lobe: f32, u: vec2f) -> vec3f {
                 return mirror(n, wi);
             }
             return wi;
+        }
+        let reflected = p.specular + p.transmission + p.multiple_scattering;
+        if u_lobe < reflected + p.multiple_scattering_through {
+            let wi = frame_to_world(frame, sample_multiple_scattering(m.roughness, u));
+            return select(wi, mirror(n, wi), u_lobe >= reflected);
         }
     }
     return frame_to_world(frame, sample_cosine_hemisphere(u));

@@ -21,9 +21,15 @@ struct SceneParams {
     environment_texture: u32,
     environment_light: u32,
     environment_table: u32,
-    pad0: u32,
+    // MATERIAL_ENERGY_PRESERVING or MATERIAL_GLTF_SPEC (lib/bsdf.wgsl).
+    material_model: u32,
     // Each kind of triangle's tree (lib/bvh.wgsl), NO_NODE if none.
     tree_roots: vec4u,
+    // Where the GGX albedo table starts in the distribution tables (lib/bsdf.wgsl).
+    albedo_table: u32,
+    pad0: u32,
+    pad1: u32,
+    pad2: u32,
 }
 
 // A node of the four-wide tree (lib/bvh.wgsl): its children's boxes, axis by axis, and what

@@ -15,8 +15,9 @@ struct BsdfQuery {
     eta: f32,
 }
 
-@group(0) @binding(0) var<storage, read> queries: array<BsdfQuery>;
-@group(0) @binding(1) var<storage, read_write> outputs: array<vec4f>;
+// Bind group 0 is the scene's (the albedo table and the material model); 1 the queries.
+@group(1) @binding(0) var<storage, read> queries: array<BsdfQuery>;
+@group(1) @binding(1) var<storage, read_write> outputs: array<vec4f>;
 
 @compute @workgroup_size(64)
 fn bsdf_test(@builtin(global_invocation_id) id: vec3u) {

@@ -1,9 +1,14 @@
 //! Twin of `shaders/lib/bsdf.wgsl`: the Lambertian BSDF (test harnesses) and glTF's
-//! metallic-roughness BSDF.
+//! metallic-roughness BSDF, in either material model (`MATERIAL_*`), reading the GGX albedo
+//! table (`render::albedo_tables`) from the scene's distribution words.
 
 use super::color::luminance;
 use super::sampling::{cosine_hemisphere_pdf, frame_from_normal, frame_to_world, sample_cosine_hemisphere};
-use glam::Vec3;
+use crate::gpu::layouts::MATERIAL_GLTF_SPEC;
+use super::distribution::{piecewise_2d_conditional, piecewise_constant_pdf, sample_piecewise_constant};
+use crate::render::albedo_tables::{COSINE_STEPS, MULTIPLE_SCATTERING_TABLE, ROUGHNESS_STEPS};
+use crate::render::scene_data::SceneData;
+use glam::{Vec2, Vec3, Vec4};
 use std::f32::consts::{FRAC_1_PI, PI};
 
 pub fn lambert_f(albedo: Vec3) -> Vec3 {
@@ -155,11 +160,97 @@ pub fn refraction_half_vector(n: Vec3, wo: Vec3, wi: Vec3, eta: f32) -> Option<(
     Some((h, denominator * denominator))
 }
 
-pub fn bsdf_f(m: &Bsdf, n: Vec3, wo: Vec3, wi: Vec3) -> Vec3 {
+/// The GGX albedo table's (E, E_w) at `roughness` and mu, interpolated bilinearly (in roughness
+/// and in sqrt(mu), as its columns are spaced).
+pub fn ggx_albedo(scene: &SceneData, roughness: f32, mu: f32) -> Vec2 {
+    let (columns, rows) = ((COSINE_STEPS - 1) as u32, (ROUGHNESS_STEPS - 1) as u32);
+    let x = mu.clamp(0.0, 1.0).sqrt() * columns as f32;
+    let j = (x as u32).min(columns - 1);
+    let y = roughness.clamp(0.0, 1.0) * rows as f32;
+    let k = (y as u32).min(rows - 1);
+    let (t, s) = (x - j as f32, y - k as f32);
+    let row = |k: u32| {
+        let texel = table_texel(scene, k * columns + j);
+        Vec2::new(texel.x, texel.y).lerp(Vec2::new(texel.z, texel.w), t)
+    };
+    row(k).lerp(row(k + 1), s)
+}
+
+/// The table's cosine-weighted averages of (E, E_w) at `roughness`.
+pub fn ggx_average_albedo(scene: &SceneData, roughness: f32) -> Vec2 {
+    let (columns, rows) = ((COSINE_STEPS - 1) as u32, (ROUGHNESS_STEPS - 1) as u32);
+    let y = roughness.clamp(0.0, 1.0) * rows as f32;
+    let k = (y as u32).min(rows - 1);
+    let texel = table_texel(scene, (rows + 1) * columns + k);
+    Vec2::new(texel.x, texel.y).lerp(Vec2::new(texel.z, texel.w), y - k as f32)
+}
+
+fn table_texel(scene: &SceneData, texel: u32) -> Vec4 {
+    let first = (scene.params.albedo_table + 4 * texel) as usize;
+    Vec4::from_array(std::array::from_fn(|c| f32::from_bits(scene.distributions[first + c])))
+}
+
+/// The energy-preserving model's terms at wo (Kulla and Conty 2017), which bsdf_f, bsdf_pdf and
+/// the lobe choice share.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EnergyTerms {
+    /// The single-scattering GGX albedo E(n.wo) (Fresnel 1), and its average.
+    pub albedo_o: f32,
+    pub average: f32,
+    /// The dielectric coat's albedo at n.wo and its average: s (f0 E + (1 - f0) E_w).
+    pub coat_o: f32,
+    pub coat_average: f32,
+}
+
+/// None in glTF's own model.
+pub fn energy_terms(scene: &SceneData, m: &Bsdf, n_o: f32) -> Option<EnergyTerms> {
+    if scene.params.material_model == MATERIAL_GLTF_SPEC {
+        return None;
+    }
+    let (o, average) = (ggx_albedo(scene, m.roughness, n_o), ggx_average_albedo(scene, m.roughness));
+    Some(EnergyTerms { albedo_o: o.x, average: average.x, coat_o: coat_albedo(m, o), coat_average: coat_albedo(m, average) })
+}
+
+/// A Schlick coat's albedo from the table's (E, E_w): s (f0 E + (1 - f0) E_w), exact for any f0.
+fn coat_albedo(m: &Bsdf, e: Vec2) -> f32 {
+    m.specular * (m.f0 * e.x + (1.0 - m.f0) * e.y)
+}
+
+/// Kulla and Conty's multiple-scattering lobe without its colour, (1 - E(mu_o)) (1 - E(mu_i)) /
+/// (pi (1 - E_avg)): what single scattering loses, returned with the cosine-weighted shape
+/// that integrates, over mu_i, to exactly 1 - E(mu_o).
+fn multiple_scattering(t: &EnergyTerms, albedo_i: f32) -> f32 {
+    (1.0 - t.albedo_o) * (1.0 - albedo_i) / (PI * (1.0 - t.average).max(1e-6))
+}
+
+/// The colour of a metal's multiple scattering (Kulla and Conty 2017): each further bounce
+/// between microfacets reflects the average Fresnel F_avg, so what single scattering misses
+/// returns as F_avg^2 E_avg / (1 - F_avg (1 - E_avg)) of it; Schlick's F_avg = f0 + (1 - f0) / 21.
+pub fn metal_multiple_scattering_colour(base_color: Vec3, average: f32) -> Vec3 {
+    let f_avg = base_color + (Vec3::ONE - base_color) / 21.0;
+    f_avg * f_avg * average / (Vec3::ONE - f_avg * (1.0 - average))
+}
+
+/// The share of a thin wall's multiple scattering that stays on wo's side: the coat's average
+/// Fresnel (Schlick's, times KHR_materials_specular's factor); the rest passes through, tinted.
+fn thin_wall_reflected_share(m: &Bsdf) -> f32 {
+    m.specular * (m.f0 + (1.0 - m.f0) / 21.0)
+}
+
+/// Whether the surface scatters light through itself without bending it: a thin wall that
+/// transmits (KHR_materials_transmission without a volume).
+fn thin_wall(m: &Bsdf) -> bool {
+    m.eta == 0.0 && m.transmission > 0.0
+}
+
+pub fn bsdf_f(scene: &SceneData, m: &Bsdf, n: Vec3, wo: Vec3, wi: Vec3) -> Vec3 {
     let (n_o, n_i) = (n.dot(wo), n.dot(wi));
     if n_o <= 0.0 || n_i == 0.0 {
         return Vec3::ZERO;
     }
+    let energy = energy_terms(scene, m, n_o);
+    // What single scattering loses at wi, Kulla and Conty's lobe (metal, thin walls).
+    let lost = |t: &EnergyTerms| multiple_scattering(t, ggx_albedo(scene, m.roughness, n_i.abs()).x);
     if n_i < 0.0 {
         if m.transmission == 0.0 {
             return Vec3::ZERO;
@@ -176,7 +267,8 @@ pub fn bsdf_f(m: &Bsdf, n: Vec3, wo: Vec3, wi: Vec3) -> Vec3 {
         }
         let h = (wo + mirror(n, wi)).normalize();
         let lobe = ggx_d(alpha, n.dot(h)) * visibility;
-        return through * (1.0 - coat_fresnel(m, wo.dot(h))) * lobe;
+        let scattered = energy.filter(|_| thin_wall(m)).map_or(0.0, |t| (1.0 - thin_wall_reflected_share(m)) * lost(&t));
+        return through * ((1.0 - coat_fresnel(m, wo.dot(h))) * lobe + scattered);
     }
     let h = (wo + wi).normalize();
     let v_h = wo.dot(h);
@@ -184,39 +276,100 @@ pub fn bsdf_f(m: &Bsdf, n: Vec3, wo: Vec3, wi: Vec3) -> Vec3 {
     let specular = ggx_d(alpha, n.dot(h)) * ggx_visibility_factor(alpha, n_i) * ggx_visibility_factor(alpha, n_o);
     let w = schlick_weight(v_h);
     let f_dielectric = coat_fresnel(m, v_h);
-    let dielectric = diffuse_weight(m, n_o, n_i) * (1.0 - m.transmission) * m.base_color * FRAC_1_PI + Vec3::splat(f_dielectric * specular);
-    let metal = (m.base_color + (Vec3::ONE - m.base_color) * w) * specular;
+    let mut metal = (m.base_color + (Vec3::ONE - m.base_color) * w) * specular;
+    let mut dielectric = Vec3::splat(f_dielectric * specular);
+    let diffuse = (1.0 - m.transmission) * m.base_color * FRAC_1_PI;
+    match energy {
+        // glTF's appendix B: the coat's Fresnel at the half vector mixes the base and the coat.
+        None => dielectric += (1.0 - f_dielectric) * diffuse,
+        Some(t) => {
+            let albedo_i = ggx_albedo(scene, m.roughness, n_i);
+            dielectric += diffuse_weight(&t, coat_albedo(m, albedo_i)) * diffuse;
+            let lost = multiple_scattering(&t, albedo_i.x);
+            metal += metal_multiple_scattering_colour(m.base_color, t.average) * lost;
+            if thin_wall(m) {
+                dielectric += m.transmission * thin_wall_reflected_share(m) * lost;
+            }
+        }
+    }
     (1.0 - m.metallic) * dielectric + m.metallic * metal
 }
 
-/// What the coat lets through to the diffuse base and back out: (1 - F(n.wo)) (1 - F(n.wi)), not
-/// glTF's 1 - F(v.h), which gains energy at grazing angles (`shaders/lib/bsdf.wgsl` says why).
-pub fn diffuse_weight(m: &Bsdf, n_o: f32, n_i: f32) -> f32 {
-    (1.0 - coat_fresnel(m, n_o)) * (1.0 - coat_fresnel(m, n_i))
+/// What the coat lets through to the diffuse base and back out, by albedo scaling (Kulla and
+/// Conty 2017): (1 - E_coat(mu_o)) (1 - E_coat(mu_i)) / (1 - E_coat_avg), which is reciprocal
+/// and returns to a white base exactly the 1 - E_coat(mu_o) that the coat does not reflect.
+pub fn diffuse_weight(t: &EnergyTerms, coat_i: f32) -> f32 {
+    (1.0 - t.coat_o) * (1.0 - coat_i) / (1.0 - t.coat_average).max(1e-6)
 }
 
 pub fn reflects(m: &Bsdf) -> bool {
     m.base_color != Vec3::ZERO || m.metallic > 0.0 || m.specular > 0.0
 }
 
-/// How often the specular and transmission lobes are sampled (the diffuse lobe takes the rest).
+/// How often each lobe is sampled: the specular reflection, the transmission through the
+/// microfacets, the multiple-scattering lobe on wo's side and (for a thin wall) behind it; the
+/// cosine-weighted diffuse base takes the rest.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LobeProbabilities {
     pub specular: f32,
     pub transmission: f32,
+    pub multiple_scattering: f32,
+    pub multiple_scattering_through: f32,
 }
 
-pub fn lobe_probabilities(m: &Bsdf, n_o: f32) -> LobeProbabilities {
+impl LobeProbabilities {
+    fn diffuse(&self) -> f32 {
+        (1.0 - self.specular - self.transmission - self.multiple_scattering - self.multiple_scattering_through).max(0.0)
+    }
+}
+
+/// Each lobe's weight estimated from wo alone, with the Fresnel term at n.wo.
+pub fn lobe_probabilities(m: &Bsdf, n_o: f32, energy: Option<EnergyTerms>) -> LobeProbabilities {
     let w = schlick_weight(n_o);
     let f_dielectric = lobe_fresnel(m, n_o);
     let specular = (1.0 - m.metallic) * f_dielectric + m.metallic * luminance(m.base_color + (Vec3::ONE - m.base_color) * w);
     let through = (1.0 - m.metallic) * (1.0 - f_dielectric) * luminance(m.base_color);
     let (diffuse, transmission) = (through * (1.0 - m.transmission), through * m.transmission);
-    let total = specular + diffuse + transmission;
-    if total <= 0.0 {
-        return LobeProbabilities { specular: 0.0, transmission: 0.0 };
+    let (mut scattered, mut scattered_through) = (0.0, 0.0);
+    if let Some(t) = energy {
+        let lost = 1.0 - t.albedo_o;
+        scattered = m.metallic * luminance(metal_multiple_scattering_colour(m.base_color, t.average)) * lost;
+        if thin_wall(m) {
+            let (share, wall) = (thin_wall_reflected_share(m), (1.0 - m.metallic) * m.transmission * lost);
+            scattered += wall * share;
+            scattered_through = wall * (1.0 - share) * luminance(m.base_color);
+        }
     }
-    LobeProbabilities { specular: specular / total, transmission: transmission / total }
+    let total = specular + diffuse + transmission + scattered + scattered_through;
+    if total <= 0.0 {
+        return LobeProbabilities { specular: 0.0, transmission: 0.0, multiple_scattering: 0.0, multiple_scattering_through: 0.0 };
+    }
+    LobeProbabilities { specular: specular / total, transmission: transmission / total, multiple_scattering: scattered / total, multiple_scattering_through: scattered_through / total }
+}
+
+/// Kulla and Conty's lobe sampled, about +z: x = sqrt(mu_i) by the albedo table's density for
+/// the row nearest `roughness` (it follows the lobe times the cosine), phi uniformly.
+pub fn sample_multiple_scattering(scene: &SceneData, roughness: f32, u: [f32; 2]) -> Vec3 {
+    let x = sample_piecewise_constant(&scene.distributions, multiple_scattering_row(scene, roughness), u[0]).x;
+    let mu = x * x;
+    let sin = (1.0 - mu * mu).max(0.0).sqrt();
+    let phi = 2.0 * PI * u[1];
+    Vec3::new(sin * phi.cos(), sin * phi.sin(), mu)
+}
+
+/// The density of that sample over solid angle at mu_i, p(x) / (4 pi x): d mu = 2 x dx, and phi
+/// spreads it over 2 pi.
+pub fn multiple_scattering_pdf(scene: &SceneData, roughness: f32, mu: f32) -> f32 {
+    let x = mu.max(0.0).sqrt();
+    if x == 0.0 {
+        return 0.0;
+    }
+    piecewise_constant_pdf(&scene.distributions, multiple_scattering_row(scene, roughness), x) / (4.0 * PI * x)
+}
+
+fn multiple_scattering_row(scene: &SceneData, roughness: f32) -> u32 {
+    let k = (roughness.clamp(0.0, 1.0) * (ROUGHNESS_STEPS - 1) as f32).round() as u32;
+    piecewise_2d_conditional(&scene.distributions, scene.params.albedo_table + MULTIPLE_SCATTERING_TABLE as u32, k)
 }
 
 /// Heitz, "Sampling the GGX Distribution of Visible Normals" (JCGT 2018), in the shading frame.
@@ -234,12 +387,12 @@ pub fn sample_ggx_visible_normal(alpha: f32, wo: Vec3, u: [f32; 2]) -> Vec3 {
     Vec3::new(alpha * nh.x, alpha * nh.y, nh.z.max(0.0)).normalize()
 }
 
-pub fn bsdf_pdf(m: &Bsdf, n: Vec3, wo: Vec3, wi: Vec3) -> f32 {
+pub fn bsdf_pdf(scene: &SceneData, m: &Bsdf, n: Vec3, wo: Vec3, wi: Vec3) -> f32 {
     let (n_o, n_i) = (n.dot(wo), n.dot(wi));
     if n_o <= 0.0 || n_i == 0.0 {
         return 0.0;
     }
-    let p = lobe_probabilities(m, n_o);
+    let p = lobe_probabilities(m, n_o, energy_terms(scene, m, n_o));
     let alpha = ggx_alpha(m.roughness);
     if n_i < 0.0 {
         if refracts(m) {
@@ -248,20 +401,24 @@ pub fn bsdf_pdf(m: &Bsdf, n: Vec3, wo: Vec3, wi: Vec3) -> f32 {
             return p.transmission * ggx_g1(alpha, n_o) * ggx_d(alpha, n.dot(h)) * wo.dot(h) / n_o * wi.dot(h).abs() / denominator;
         }
         let h = (wo + mirror(n, wi)).normalize();
-        return p.transmission * ggx_g1(alpha, n_o) * ggx_d(alpha, n.dot(h)) / (4.0 * n_o);
+        let scattered = if p.multiple_scattering_through > 0.0 { p.multiple_scattering_through * multiple_scattering_pdf(scene, m.roughness, -n_i) } else { 0.0 };
+        return p.transmission * ggx_g1(alpha, n_o) * ggx_d(alpha, n.dot(h)) / (4.0 * n_o) + scattered;
     }
     let h = (wo + wi).normalize();
     let specular = ggx_g1(alpha, n_o) * ggx_d(alpha, n.dot(h)) / (4.0 * n_o);
-    p.specular * specular + (1.0 - p.specular - p.transmission) * cosine_hemisphere_pdf(n_i)
+    let scattered = if p.multiple_scattering > 0.0 { p.multiple_scattering * multiple_scattering_pdf(scene, m.roughness, n_i) } else { 0.0 };
+    p.specular * specular + scattered + p.diffuse() * cosine_hemisphere_pdf(n_i)
 }
 
-pub fn sample_bsdf(m: &Bsdf, n: Vec3, wo: Vec3, u_lobe: f32, u: [f32; 2]) -> Vec3 {
+/// A direction by the lobes' mixture: `u_lobe` picks the lobe, `u` places the direction in it.
+/// Zero where the specular reflection of a grazing wo would go below the surface.
+pub fn sample_bsdf(scene: &SceneData, m: &Bsdf, n: Vec3, wo: Vec3, u_lobe: f32, u: [f32; 2]) -> Vec3 {
     let frame = frame_from_normal(n);
     let n_o = n.dot(wo);
     if n_o <= 0.0 {
         return Vec3::ZERO;
     }
-    let p = lobe_probabilities(m, n_o);
+    let p = lobe_probabilities(m, n_o, energy_terms(scene, m, n_o));
     if u_lobe < p.specular + p.transmission {
         let local_wo = Vec3::new(frame.tangent.dot(wo), frame.bitangent.dot(wo), n_o);
         let h = frame_to_world(&frame, sample_ggx_visible_normal(ggx_alpha(m.roughness), local_wo, u));
@@ -276,6 +433,11 @@ pub fn sample_bsdf(m: &Bsdf, n: Vec3, wo: Vec3, u_lobe: f32, u: [f32; 2]) -> Vec
             return Vec3::ZERO;
         }
         return if u_lobe >= p.specular { mirror(n, wi) } else { wi };
+    }
+    let reflected = p.specular + p.transmission + p.multiple_scattering;
+    if u_lobe < reflected + p.multiple_scattering_through {
+        let wi = frame_to_world(&frame, sample_multiple_scattering(scene, m.roughness, u));
+        return if u_lobe >= reflected { mirror(n, wi) } else { wi };
     }
     frame_to_world(&frame, sample_cosine_hemisphere(u))
 }

@@ -112,8 +112,8 @@ pub fn shade(scene: &SceneData, pass: &PassParams, depth: u32, ray: &RayWorkItem
         let cos_geometric = ls.wi.dot(s.geometric_normal);
         let reachable = (cos_surface > 0.0 && cos_geometric > 0.0) || (s.bsdf.transmission > 0.0 && cos_surface < 0.0 && cos_geometric < 0.0);
         if ls.pdf > 0.0 && reachable && ls.radiance != Vec3::ZERO {
-            let f = bsdf_f(&s.bsdf, s.shading_normal, wo, ls.wi);
-            let weight = if ls.is_delta { 1.0 } else { power_heuristic(ls.pdf, bsdf_pdf(&s.bsdf, s.shading_normal, wo, ls.wi)) };
+            let f = bsdf_f(scene, &s.bsdf, s.shading_normal, wo, ls.wi);
+            let weight = if ls.is_delta { 1.0 } else { power_heuristic(ls.pdf, bsdf_pdf(scene, &s.bsdf, s.shading_normal, wo, ls.wi)) };
             let contribution = throughput * f * ls.radiance * (cos_surface.abs() * weight / ls.pdf);
             let origin = offset_ray_origin(s.position, s.position_error, s.geometric_normal, ls.wi);
             let target = if ls.is_delta { ls.position } else { offset_ray_origin(ls.position, ls.position_error, ls.normal, -ls.wi) };
@@ -129,18 +129,19 @@ pub fn shade(scene: &SceneData, pass: &PassParams, depth: u32, ray: &RayWorkItem
     }
 
     let wi = sample_bsdf(
+        scene,
         &s.bsdf,
         s.shading_normal,
         wo,
         sample_1d(&scene.sampler, key, bounce_dimension(depth, BOUNCE_LOBE)),
         sample_2d(&scene.sampler, key, bounce_dimension(depth, BOUNCE_BSDF)),
     );
-    let pdf = bsdf_pdf(&s.bsdf, s.shading_normal, wo, wi);
+    let pdf = bsdf_pdf(scene, &s.bsdf, s.shading_normal, wo, wi);
     let (cos_shading, cos_geometric) = (wi.dot(s.shading_normal), wi.dot(s.geometric_normal));
     if pdf == 0.0 || !((cos_shading > 0.0 && cos_geometric > 0.0) || (cos_shading < 0.0 && cos_geometric < 0.0)) {
         return out;
     }
-    throughput *= bsdf_f(&s.bsdf, s.shading_normal, wo, wi) * (cos_shading.abs() / pdf);
+    throughput *= bsdf_f(scene, &s.bsdf, s.shading_normal, wo, wi) * (cos_shading.abs() / pdf);
     if scene.russian_roulette && depth >= 1 {
         let m = throughput.max_element();
         if m < 1.0 {

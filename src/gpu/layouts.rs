@@ -161,10 +161,23 @@ pub struct SceneParams {
     pub environment_light: u32,
     /// Word offset of the environment map's 2D sampling table in the distribution tables.
     pub environment_table: u32,
-    pub pad0: u32,
+    /// MATERIAL_ENERGY_PRESERVING or MATERIAL_GLTF_SPEC.
+    pub material_model: u32,
     /// Each kind of triangle's tree (`bvh::SplitBvh`, by `TREE_*` bits), `NO_NODE` if none.
     pub tree_roots: [u32; 4],
+    /// Word offset of the GGX albedo table (`render::albedo_tables`) in the distribution tables.
+    pub albedo_table: u32,
+    pub pad0: u32,
+    pub pad1: u32,
+    pub pad2: u32,
 }
+
+/// The materials keep their energy: albedo scaling under the coat and multiple scattering for
+/// the GGX lobes (Kulla and Conty 2017; `cpu::bsdf`).
+pub const MATERIAL_ENERGY_PRESERVING: u32 = 0;
+/// glTF's appendix B as written (the Khronos sample viewer's): the coat's Fresnel at the half
+/// vector mixes it with the base, and GGX scatters once.
+pub const MATERIAL_GLTF_SPEC: u32 = 1;
 
 pub const LIGHT_SELECTION_POWER: u32 = 0;
 pub const LIGHT_SELECTION_UNIFORM: u32 = 1;

@@ -7,7 +7,7 @@ use super::sampler_data::{SamplerData, SamplerKind};
 use super::scene_data::SceneData;
 use super::RenderSettings;
 use super::adaptive::{AdaptiveMode, AdaptiveSettings};
-use crate::scene::settings::{LightSelection, Settings};
+use crate::scene::settings::{LightSelection, MaterialModel, Settings};
 use crate::scene::environment::EnvironmentMap;
 use crate::scene::{self, Scene, SceneError};
 use std::path::{Path, PathBuf};
@@ -29,6 +29,7 @@ pub struct Overrides {
     pub aperture_radius: Option<f32>,
     pub focus_distance: Option<f32>,
     pub light_selection: Option<LightSelection>,
+    pub material_model: Option<MaterialModel>,
     pub environment: Option<PathBuf>,
     pub environment_scale: Option<f32>,
     pub shutter_open: Option<f32>,
@@ -185,6 +186,7 @@ impl Job {
         let filter = overrides.filter.or(film.filter).unwrap_or_default();
         data.set_filter(filter, overrides.filter_radius.or(film.filter_radius).unwrap_or(filter.default_radius()));
         data.set_light_selection(overrides.light_selection.or(settings.lights.selection).unwrap_or_default());
+        data.set_material_model(overrides.material_model.or(settings.integrator.material_model).unwrap_or_default());
         data.russian_roulette = settings.integrator.russian_roulette.unwrap_or(true);
         data.mipmaps = film.mipmaps.unwrap_or(true);
         let mut warnings = loaded.warnings;

@@ -1,6 +1,7 @@
 //! The progressive driver: passes of samples until the sample count or the time limit is reached,
 //! on the GPU wavefront (`wavefront`) or the CPU reference (`crate::cpu`), into the same film.
 
+pub mod albedo_tables;
 pub mod distributions;
 pub mod features;
 pub mod host_memory;

@@ -2,9 +2,10 @@
 //! (`shaders/lib/scene.wgsl`), the CPU reference reads the very same arrays.
 
 use crate::bvh::{Bvh, NO_NODE, SplitBvh, TREE_ALPHA, TREE_MOVING, TreeBuilder};
+use crate::render::albedo_tables::albedo_table_words;
 use crate::render::distributions::{discrete_cdf_words, piecewise_constant_2d_words};
 use crate::render::filters::{FILTER_TABULATED, FilterKind, filter_table_words};
-use crate::scene::settings::LightSelection;
+use crate::scene::settings::{LightSelection, MaterialModel};
 use crate::render::sampler_data::SamplerData;
 use crate::gpu::layouts::{self, Light, SceneParams, TextureInfo, TriangleShading, WideBvhNode};
 use crate::scene::environment::EnvironmentMap;
@@ -338,7 +339,8 @@ impl SceneData {
     }
 
     /// The distribution tables, back to back: the light CDF, the environment map's table, the
-    /// pixel filter's table. Lights that cannot emit anything are not lights at all.
+    /// pixel filter's table, the GGX albedo table (from a texel's start: it is read a texel at a
+    /// time). Lights that cannot emit anything are not lights at all.
     fn build_distributions(&mut self) {
         let light_cdf = discrete_cdf_words(&self.light_powers).ok();
         self.params.light_count = if light_cdf.is_some() { self.lights.len() as u32 } else { 0 };
@@ -351,6 +353,9 @@ impl SceneData {
         } else {
             self.distributions.extend([self.filter_radius.to_bits(), 1f32.to_bits()]);
         }
+        self.distributions.resize(self.distributions.len().next_multiple_of(4), 0);
+        self.params.albedo_table = self.distributions.len() as u32;
+        self.distributions.extend_from_slice(albedo_table_words());
     }
 
     /// The angle a sample's footprint subtends at the camera, which selects texture mip levels:
@@ -418,6 +423,13 @@ impl SceneData {
     pub fn set_lens(&mut self, radius: f32, focus_distance: f32) {
         self.params.lens_radius = radius;
         self.params.focus_distance = focus_distance;
+    }
+
+    pub fn set_material_model(&mut self, model: MaterialModel) {
+        self.params.material_model = match model {
+            MaterialModel::EnergyPreserving => layouts::MATERIAL_ENERGY_PRESERVING,
+            MaterialModel::GltfSpec => layouts::MATERIAL_GLTF_SPEC,
+        };
     }
 
     pub fn set_light_selection(&mut self, selection: LightSelection) {

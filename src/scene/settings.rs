@@ -27,6 +27,7 @@
 //! [integrator]
 //! max_depth = 8
 //! russian_roulette = true
+//! material_model = "energy-preserving"  # energy-preserving | gltf-spec
 //! [lights]
 //! selection = "power"          # power | uniform
 //! [effects]
@@ -126,6 +127,7 @@ pub struct FilmSettings {
 pub struct IntegratorSettings {
     pub max_depth: Option<u32>,
     pub russian_roulette: Option<bool>,
+    pub material_model: Option<MaterialModel>,
 }
 
 /// How next-event estimation picks a light.
@@ -137,6 +139,19 @@ pub enum LightSelection {
     Power,
     /// Every light alike.
     Uniform,
+}
+
+/// How the glTF materials scatter (`--material-model`, `integrator.material_model`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum MaterialModel {
+    /// A white surface reflects everything it receives: the coat's albedo scales the base, and
+    /// GGX lobes scatter between their microfacets (Kulla and Conty 2017), as Cycles and OpenPBR do.
+    #[default]
+    EnergyPreserving,
+    /// glTF's appendix B as written, as the Khronos sample viewer renders it: loses light at
+    /// rough and grazing reflections (up to two thirds on a rough metal).
+    GltfSpec,
 }
 
 #[derive(Clone, Debug, Default, PartialEq, Deserialize)]

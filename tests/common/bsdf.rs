@@ -4,12 +4,27 @@
 use super::chi2::{chi2_test, corrected_significance};
 use super::warps::{Binning, cell_probabilities};
 use glam::Vec3;
-use strata::cpu::bsdf::{Bsdf, bsdf_pdf};
+use strata::cpu::bsdf::{Bsdf, bsdf_f, bsdf_pdf};
+use strata::render::scene_data::SceneData;
+use strata::scene::settings::MaterialModel;
 
 /// One BSDF sample per input (u_lobe, u0, u1) for the material `m` about the normal +z and the
-/// outgoing direction `wo`: (wi, pdf) and (f, 0) as the sampler computes them; wi is zero where
-/// the sample is lost below the surface.
-pub type BsdfSampler<'a> = &'a dyn Fn(&Bsdf, Vec3, &[[f32; 3]]) -> Vec<[[f32; 4]; 2]>;
+/// outgoing direction `wo`, in the material model and with the albedo table of `scene`: (wi,
+/// pdf) and (f, 0) as the sampler computes them; wi is zero where the sample is lost below the
+/// surface.
+pub type BsdfSampler<'a> = &'a dyn Fn(&SceneData, &Bsdf, Vec3, &[[f32; 3]]) -> Vec<[[f32; 4]; 2]>;
+
+pub const MODELS: [MaterialModel; 2] = [MaterialModel::EnergyPreserving, MaterialModel::GltfSpec];
+
+/// What the BSDF reads beside its material, the GGX albedo table and the material model, in a
+/// scene with a metal (so that the GPU compiles its microfacet code).
+pub fn bsdf_scene(model: MaterialModel) -> SceneData {
+    let mut scene = strata::scene::load_default(None).unwrap().scene;
+    scene.materials[0].metallic = 1.0;
+    let mut data = SceneData::new(&scene, 4, 4);
+    data.set_material_model(model);
+    data
+}
 
 /// The materials and directions tested: a diffuse-heavy plastic, half-metal, full metal, a
 /// plastic that transmits half and all of its base through a thin wall, and solid glass entered
@@ -43,9 +58,18 @@ pub fn uniform_inputs(count: usize, seed: u64) -> Vec<[f32; 3]> {
 /// agree with it.
 pub fn check_sampling_follows_the_pdf(sample: BsdfSampler) {
     let cases = cases();
-    let significance = corrected_significance(cases.len() as u32);
+    let significance = corrected_significance((MODELS.len() * cases.len()) as u32);
+    for model in MODELS {
+        let scene = bsdf_scene(model);
+        check_sampling_in(&scene, sample, &cases, significance);
+    }
+}
+
+fn check_sampling_in(scene: &SceneData, sample: BsdfSampler, cases: &[(String, Bsdf, Vec3)], significance: f64) {
+    let model = scene.params.material_model;
     for (k, (name, m, wo)) in cases.iter().enumerate() {
-        let outputs = sample(m, *wo, &uniform_inputs(200_000, 7000 + k as u64));
+        let name = &format!("model {model}, {name}");
+        let outputs = sample(scene, m, *wo, &uniform_inputs(200_000, 7000 + k as u64));
         let (m, wo) = (*m, *wo);
         // Cells even in the polar angle, not in its cosine: a lobe refracted straight into glass
         // is a third as wide as the microfacets' spread (an eighth of a cosine cell at
@@ -62,7 +86,7 @@ pub fn check_sampling_follows_the_pdf(sample: BsdfSampler) {
             density: Box::new(move |theta: f64, phi: f64| {
                 let (s, z) = theta.sin_cos();
                 let wi = Vec3::new((s * phi.cos()) as f32, (s * phi.sin()) as f32, z as f32);
-                bsdf_pdf(&m, Vec3::Z, wo, wi) as f64 * s
+                bsdf_pdf(scene, &m, Vec3::Z, wo, wi) as f64 * s
             }),
         };
         let mut probabilities = cell_probabilities(&binning);
@@ -76,7 +100,7 @@ pub fn check_sampling_follows_the_pdf(sample: BsdfSampler) {
                 *counts.last_mut().unwrap() += 1.0;
                 continue;
             }
-            let pdf = bsdf_pdf(&m, Vec3::Z, wo, wi);
+            let pdf = bsdf_pdf(scene, &m, Vec3::Z, wo, wi);
             assert!((s[3] - pdf).abs() <= 1e-3 * pdf.max(1.0), "{name}: a sample's pdf {} against {pdf} for {wi}", s[3]);
             let (theta, phi) = (binning.cell_of)(s).unwrap_or_else(|| panic!("{name}: {wi} is not a unit vector"));
             let i = ((theta / std::f64::consts::PI * 32.0) as usize).min(31);
@@ -87,68 +111,95 @@ pub fn check_sampling_follows_the_pdf(sample: BsdfSampler) {
     }
 }
 
-/// The white furnace: a white metal, plastic, thin glass or solid glass (entered and left)
-/// reflects and transmits at most what it receives, E[f cos / pdf] <= 1 at every angle
-/// (single-scattering GGX loses what would scatter twice between microfacets: the cpu binary
-/// prints the figures), and a smooth white metal, thin glass or solid glass returns all of it.
+/// The white furnace, E[f cos / pdf] over wi at a fixed wo: what a white metal, plastic (the coat
+/// over the diffuse base), thin glass, half-transmitting plastic or solid glass (entered, left,
+/// index-matched) returns of what it receives, at roughness 0 to 1 and wo from 0 to 89 degrees.
+/// - Energy-preserving: 1 for all but solid glass, up to the albedo table's interpolation, which
+///   the expected value includes (1 + E - E_table at wo for the multiple-scattering lobes, the
+///   coat's own for the base: what the table misses of the single scattering, which the lobes
+///   then fail to top up), from a fresh f64 quadrature; and the table must be within 3e-3 of it
+///   (it is within 5e-4 but at grazing angles on nearly smooth surfaces: 2.1e-3 at 89 degrees and
+///   roughness 0.05).
+///   Solid glass scatters once (not yet compensated): at most 1, and 1 when smooth.
+/// - glTF's: a white metal loses what single-scattering GGX loses, at most 1.
+///
 /// What a solid transmits is weighed by eta^2, undoing the compression of radiance into the
-/// denser side (energy, not radiance, is conserved). Returns the albedos (roughness, degrees,
-/// metal, plastic).
-pub fn check_white_furnace(sample: BsdfSampler) -> Vec<(f32, f32, f64, f64)> {
+/// denser side (energy, not radiance, is conserved). Each estimate must agree with the integral
+/// of f |cos| (where the lobes are broad enough to integrate on a grid), which it estimates only if
+/// every direction where f > 0 can be sampled. Returns rows of (model, roughness, degrees, albedos
+/// of the metal, plastic and thin glass).
+pub fn check_white_furnace(sample: BsdfSampler) -> Vec<(MaterialModel, f32, f32, [f64; 3])> {
+    use strata::render::albedo_tables::ggx_albedo as quadrature;
     let mut table = Vec::new();
-    for roughness in [0.0f32, 0.25, 0.5, 0.75, 1.0] {
-        for degrees in [0.0f32, 45.0, 80.0] {
-            let t = degrees.to_radians();
-            let wo = Vec3::new(t.sin(), 0.0, t.cos());
-            let albedo_of = |metallic: f32, transmission: f32, eta: f32| {
-                let m = Bsdf { base_color: Vec3::ONE, metallic, roughness, specular: 1.0, f0: 0.04, transmission, eta };
-                let outputs = sample(&m, wo, &uniform_inputs(100_000, 9000 + (roughness * 8.0) as u64 + degrees as u64));
-                let energy = |below: bool| if below && eta > 0.0 { (eta * eta) as f64 } else { 1.0 };
-                let weights: Vec<f64> = outputs
-                    .iter()
-                    .map(|[s, f]| if s[3] > 0.0 { f[1] as f64 * s[2].abs() as f64 / s[3] as f64 * energy(s[2] < 0.0) } else { 0.0 })
-                    .collect();
-                let n = weights.len() as f64;
-                let mean = weights.iter().sum::<f64>() / n;
-                let variance = weights.iter().map(|w| (w - mean).powi(2)).sum::<f64>() / (n - 1.0);
-                let error = (variance / n).sqrt();
-                assert!(mean <= 1.0 + 5.0 * error + 1e-6, "metallic {metallic}, transmission {transmission}, eta {eta}, roughness {roughness}, {degrees} degrees: albedo {mean} +- {error} exceeds 1");
-                // The estimate is unbiased only if every direction where f > 0 can be sampled:
-                // against the integral of f |cos| itself (midpoints, 2000 in theta by 200 in phi:
-                // the lobes from roughness 0.5 up are broad enough for them, even at grazing
-                // incidence, where 48 in phi were 2% short).
-                if roughness >= 0.5 {
-                    let (nt, np) = (2000, 200);
-                    let mut integral = 0.0;
-                    for i in 0..nt {
-                        let theta = std::f64::consts::PI * (i as f64 + 0.5) / nt as f64;
-                        for j in 0..np {
-                            let phi = std::f64::consts::TAU * (j as f64 + 0.5) / np as f64;
-                            let wi = Vec3::new((theta.sin() * phi.cos()) as f32, (theta.sin() * phi.sin()) as f32, theta.cos() as f32);
-                            let f = strata::cpu::bsdf::bsdf_f(&m, Vec3::Z, wo, wi).y as f64;
-                            integral += f * theta.cos().abs() * energy(wi.z < 0.0) * theta.sin();
-                        }
+    for model in MODELS {
+        let scene = bsdf_scene(model);
+        // On the table's rows and between them.
+        for roughness in [0.0f32, 0.05, 0.25, 0.3, 0.5, 0.75, 1.0] {
+            for degrees in [0.0f32, 45.0, 80.0, 89.0] {
+                let t = degrees.to_radians();
+                let wo = Vec3::new(t.sin(), 0.0, t.cos());
+                // The single-scattering albedos (E, E_w) at wo afresh, and as the table has them.
+                let alpha = strata::cpu::bsdf::ggx_alpha(roughness) as f64;
+                let exact = quadrature(alpha, wo.z as f64);
+                let tabulated = strata::cpu::bsdf::ggx_albedo(&scene, roughness, wo.z);
+                let missed = [exact[0] - tabulated.x as f64, exact[1] - tabulated.y as f64];
+                assert!(missed[0].abs() < 3e-3 && missed[1].abs() < 3e-3, "roughness {roughness}, {degrees} degrees: the albedo table has {tabulated}, the quadrature {exact:?}");
+                let albedo_of = |metallic: f32, transmission: f32, eta: f32| {
+                    let m = Bsdf { base_color: Vec3::ONE, metallic, roughness, specular: 1.0, f0: 0.04, transmission, eta };
+                    let name = format!("{model:?}: metallic {metallic}, transmission {transmission}, eta {eta}, roughness {roughness}, {degrees} degrees");
+                    let outputs = sample(&scene, &m, wo, &uniform_inputs(100_000, 9000 + (roughness * 8.0) as u64 + degrees as u64));
+                    let energy = |below: bool| if below && eta > 0.0 { (eta * eta) as f64 } else { 1.0 };
+                    let weights: Vec<f64> = outputs
+                        .iter()
+                        .map(|[s, f]| if s[3] > 0.0 { f[1] as f64 * s[2].abs() as f64 / s[3] as f64 * energy(s[2] < 0.0) } else { 0.0 })
+                        .collect();
+                    let n = weights.len() as f64;
+                    let mean = weights.iter().sum::<f64>() / n;
+                    let variance = weights.iter().map(|w| (w - mean).powi(2)).sum::<f64>() / (n - 1.0);
+                    let error = (variance / n).sqrt();
+                    assert!(mean <= 1.0 + 5.0 * error + 1e-6 || model == MaterialModel::GltfSpec && metallic == 0.0 && eta == 0.0, "{name}: albedo {mean} +- {error} exceeds 1");
+                    if model == MaterialModel::EnergyPreserving && eta == 0.0 {
+                        // The coat's share of what the table misses goes to the base, the rest
+                        // to the multiple-scattering lobe.
+                        let coat = ((1.0 - metallic) * (1.0 - transmission)) as f64;
+                        let expected = 1.0 + coat * (0.04 * missed[0] + 0.96 * missed[1]) + (1.0 - coat) * missed[0];
+                        assert!((mean - expected).abs() < 5.0 * error + 1e-5, "{name}: albedo {mean} +- {error}, not {expected}");
                     }
-                    integral *= std::f64::consts::PI / nt as f64 * std::f64::consts::TAU / np as f64;
-                    assert!((mean - integral).abs() < 5.0 * error + 2e-3, "metallic {metallic}, transmission {transmission}, eta {eta}, roughness {roughness}, {degrees} degrees: the samples estimate {mean} +- {error}, the integral of f cos is {integral}");
+                    if roughness >= 0.5 && model == MaterialModel::EnergyPreserving {
+                        // Midpoints, 2000 in theta by 200 in phi: the lobes from roughness 0.5 up
+                        // are broad enough for them, even at grazing incidence, where 48 in phi
+                        // were 2% short.
+                        let (nt, np) = (2000, 200);
+                        let mut integral = 0.0;
+                        for i in 0..nt {
+                            let theta = std::f64::consts::PI * (i as f64 + 0.5) / nt as f64;
+                            for j in 0..np {
+                                let phi = std::f64::consts::TAU * (j as f64 + 0.5) / np as f64;
+                                let wi = Vec3::new((theta.sin() * phi.cos()) as f32, (theta.sin() * phi.sin()) as f32, theta.cos() as f32);
+                                let f = bsdf_f(&scene, &m, Vec3::Z, wo, wi).y as f64;
+                                integral += f * theta.cos().abs() * energy(wi.z < 0.0) * theta.sin();
+                            }
+                        }
+                        integral *= std::f64::consts::PI / nt as f64 * std::f64::consts::TAU / np as f64;
+                        assert!((mean - integral).abs() < 5.0 * error + 2e-3, "{name}: the samples estimate {mean} +- {error}, the integral of f cos is {integral}");
+                    }
+                    mean
+                };
+                let albedo = |metallic: f32, transmission: f32| albedo_of(metallic, transmission, 0.0);
+                let (metal, plastic, glass) = (albedo(1.0, 0.0), albedo(0.0, 0.0), albedo(0.0, 1.0));
+                albedo(0.0, 0.5);
+                let (entered, left) = (albedo_of(0.0, 1.0, 1.5), albedo_of(0.0, 1.0, 1.0 / 1.5));
+                // Index-matched (eta 1): an interface that neither reflects nor bends.
+                let matched = albedo_of(0.0, 1.0, 1.0);
+                if roughness == 0.0 && degrees < 85.0 {
+                    assert!((metal - 1.0).abs() < 2e-3, "{model:?}: a smooth white metal at {degrees} degrees reflects {metal}");
+                    assert!((glass - 1.0).abs() < 2e-3, "{model:?}: a smooth white thin glass at {degrees} degrees reflects and transmits {glass}");
+                    assert!((entered - 1.0).abs() < 2e-3 && (left - 1.0).abs() < 2e-3, "{model:?}: smooth solid glass at {degrees} degrees returns {entered} entered, {left} left");
+                    assert!((matched - 1.0).abs() < 2e-3, "{model:?}: a smooth index-matched solid at {degrees} degrees passes {matched}");
                 }
-                mean
-            };
-            let albedo = |metallic: f32, transmission: f32| albedo_of(metallic, transmission, 0.0);
-            let (metal, plastic) = (albedo(1.0, 0.0), albedo(0.0, 0.0));
-            let glass = albedo(0.0, 1.0);
-            let (entered, left) = (albedo_of(0.0, 1.0, 1.5), albedo_of(0.0, 1.0, 1.0 / 1.5));
-            // Index-matched (eta 1): an interface that neither reflects nor bends.
-            let matched = albedo_of(0.0, 1.0, 1.0);
-            eprintln!("roughness {roughness}, {degrees} degrees: solid glass entered {entered:.4}, left {left:.4}");
-            assert!(glass <= 1.0 + 1e-3, "a white thin glass at roughness {roughness}, {degrees} degrees returns {glass}");
-            if roughness == 0.0 {
-                assert!((metal - 1.0).abs() < 2e-3, "a smooth white metal at {degrees} degrees reflects {metal}");
-                assert!((glass - 1.0).abs() < 2e-3, "a smooth white thin glass at {degrees} degrees reflects and transmits {glass}");
-                assert!((entered - 1.0).abs() < 2e-3 && (left - 1.0).abs() < 2e-3, "smooth solid glass at {degrees} degrees returns {entered} entered, {left} left");
-                assert!((matched - 1.0).abs() < 2e-3, "a smooth index-matched solid at {degrees} degrees passes {matched}");
+                eprintln!("{model:?}, roughness {roughness}, {degrees} degrees: metal {metal:.4}, plastic {plastic:.4}, thin glass {glass:.4}, solid glass entered {entered:.4}, left {left:.4}");
+                table.push((model, roughness, degrees, [metal, plastic, glass]));
             }
-            table.push((roughness, degrees, metal, plastic));
         }
     }
     table
@@ -161,7 +212,7 @@ pub fn check_reflectance_follows_the_index_of_refraction(sample: BsdfSampler) {
     for ior in [1.33f32, 1.5, 2.42] {
         let f0 = f0_of_ior(ior);
         let m = Bsdf { base_color: Vec3::ZERO, metallic: 0.0, roughness: 0.0, specular: 1.0, f0, transmission: 0.0, eta: 0.0 };
-        let outputs = sample(&m, Vec3::Z, &uniform_inputs(20_000, 31));
+        let outputs = sample(&bsdf_scene(MaterialModel::EnergyPreserving), &m, Vec3::Z, &uniform_inputs(20_000, 31));
         let albedo = outputs.iter().map(|[s, f]| if s[3] > 0.0 { f[0] as f64 * s[2] as f64 / s[3] as f64 } else { 0.0 }).sum::<f64>() / outputs.len() as f64;
         assert!((albedo - f0 as f64).abs() < 1e-3 * f0 as f64, "ior {ior}: reflects {albedo}, F0 is {f0}");
     }

@@ -7,6 +7,7 @@ use strata::gpu::layouts::FilmPixel;
 use strata::render::RenderSettings;
 use strata::render::scene_data::SceneData;
 use strata::scene::environment::EnvironmentMap;
+use strata::scene::settings::MaterialModel;
 use strata::scene::{Camera, Material, Scene, Triangle};
 
 /// Renders a scene's data with the given settings, returning the film.
@@ -307,6 +308,51 @@ pub fn check_glass_is_invisible_in_a_furnace(render: Renderer) {
     let (mean, error) = film_mean_and_error(&film, 1);
     eprintln!("glass furnace seen from inside: mean {mean:.5} +- {error:.5} (eta^2 = 2.25)");
     assert!((mean - 2.25).abs() < 5.0 * error + 2.25e-5 && error < 1e-2, "the glass furnace seen from inside renders {mean} +- {error}, not 2.25");
+}
+
+/// The white furnace, rendered: a white sphere of each core-glTF kind (a dielectric, the coat over
+/// the diffuse base; a metal) at roughness 0.2, 0.5 and 1, in a uniform environment of radiance
+/// 1, seen whole (every angle of view from 0 to 90 degrees on its silhouette). In the
+/// energy-preserving model it vanishes: the image's mean is 1 within its confidence interval, up
+/// to the albedo table's interpolation (within 5e-4, and 2e-3 at grazing angles on nearly smooth
+/// surfaces, a thin ring of the image here). Flat facets, as in the glass furnace, so that shading normals
+/// lose nothing. glTF's own model loses light: returns the means in both models, (model,
+/// metallic, roughness, mean).
+pub fn check_white_materials_vanish_in_a_furnace(render: Renderer) -> Vec<(MaterialModel, f32, f32, f64)> {
+    let centre = Vec3::new(0.0, 0.0, 4.0);
+    let mut ball = strata::effects::uv_sphere(centre, 1.0, 20_000, 0);
+    for t in &mut ball {
+        t.normals = [(t.positions[1] - t.positions[0]).cross(t.positions[2] - t.positions[0]).normalize(); 3];
+    }
+    let mut means = Vec::new();
+    for model in [MaterialModel::EnergyPreserving, MaterialModel::GltfSpec] {
+        for metallic in [0.0f32, 1.0] {
+            for roughness in [0.2f32, 0.5, 1.0] {
+                let white = Material { base_color: Vec3::ONE, metallic, roughness, specular: 1.0, ior: 1.5, ..Default::default() };
+                let scene = Scene {
+                    name: "white furnace".into(),
+                    triangles: ball.clone(),
+                    materials: vec![white],
+                    textures: vec![],
+                    lights: vec![],
+                    camera: Camera::look_at("head-on", Vec3::ZERO, Vec3::Z, Vec3::Y, 0.55),
+                    environment: Vec3::ONE,
+                };
+                let size = 16;
+                let settings = RenderSettings { width: size, height: size, spp: 256, max_depth: 8, seed: 11, ..Default::default() };
+                let mut data = SceneData::new(&scene, size, size);
+                data.set_material_model(model);
+                let film = render(&data, &settings);
+                let (mean, error) = film_mean_and_error(&film, 1);
+                eprintln!("{model:?}: white metallic {metallic}, roughness {roughness}: mean {mean:.5} +- {error:.5}");
+                if model == MaterialModel::EnergyPreserving {
+                    assert!((mean - 1.0).abs() < 5.0 * error + 1e-3, "{model:?}: a white sphere, metallic {metallic}, roughness {roughness}, renders {mean} +- {error} in the furnace, not 1");
+                }
+                means.push((model, metallic, roughness, mean));
+            }
+        }
+    }
+    means
 }
 
 /// A box of half-extents `half` about `centre`, its faces' normals outward (glTF's front faces).

@@ -123,7 +123,7 @@ pub fn cpu_warp(warp: Warp, input: [u32; 4], table: &[u32]) -> [[f32; 4]; 2] {
 /// (r, theta), triangles in (s, t) = (b1 + b2, b2 / (b1 + b2)), directions in (cos theta, phi).
 /// Each parameterization covers its domain with rectangles, so the densities are smooth over
 /// every cell and the expected counts integrate accurately.
-pub struct Binning {
+pub struct Binning<'a> {
     pub nx: usize,
     pub ny: usize,
     pub a_range: (f64, f64),
@@ -131,7 +131,7 @@ pub struct Binning {
     /// The cell of an output, or None when it is outside the domain.
     pub cell_of: fn(&[f32; 4]) -> Option<(f64, f64)>,
     /// Density over (a, b): the warp's pdf times the Jacobian of the parameterization.
-    pub density: Box<dyn Fn(f64, f64) -> f64>,
+    pub density: Box<dyn Fn(f64, f64) -> f64 + 'a>,
 }
 
 fn polar(s: &[f32; 4]) -> Option<(f64, f64)> {
@@ -151,7 +151,7 @@ fn spherical(s: &[f32; 4]) -> Option<(f64, f64)> {
     ((w.length() - 1.0).abs() < 1e-4).then(|| (w.z as f64, turns(w.truncate()) as f64 * std::f64::consts::TAU))
 }
 
-pub fn binning(warp: Warp, uniform_disk_for_naive: bool) -> Binning {
+pub fn binning(warp: Warp, uniform_disk_for_naive: bool) -> Binning<'static> {
     use std::f64::consts::TAU;
     let disk = |density: Box<dyn Fn(f64, f64) -> f64>| Binning { nx: 12, ny: 24, a_range: (0.0, 1.0), b_range: (0.0, TAU), cell_of: polar, density };
     let directions = |z_lo: f64, density: Box<dyn Fn(f64, f64) -> f64>| Binning { nx: 16, ny: 32, a_range: (z_lo, 1.0), b_range: (0.0, TAU), cell_of: spherical, density };

@@ -302,3 +302,8 @@ fn clear_glass_is_invisible_in_a_white_furnace() {
 fn a_solid_absorbs_as_beer_lambert_says() {
     check_absorption_follows_beer_lambert(&cpu);
 }
+
+#[test]
+fn white_core_gltf_materials_vanish_in_a_white_furnace() {
+    check_white_materials_vanish_in_a_furnace(&cpu);
+}

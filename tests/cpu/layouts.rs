@@ -19,7 +19,7 @@ fn rust_layouts() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> {
         layout!(Material { base_color, base_color_texture, emission, double_sided, metallic, roughness, specular, metallic_roughness_texture, normal_texture, normal_scale, emissive_texture, alpha_mode, alpha, alpha_cutoff, f0, transmission, transmission_texture, volume_ior, absorption }),
         layout!(Light { position, kind, intensity, triangle, direction, cos_outer, cos_inner, two_sided, emissive_texture }),
         layout!(TextureInfo { offset, width, height, wrap, transform_u, levels, transform_v, uv_set }),
-        layout!(SceneParams { camera_position, light_count, camera_forward, triangle_count, camera_horizontal, lens_radius, camera_vertical, focus_distance, environment, scene_radius, camera_right, filter_table, camera_up, light_selection, environment_texture, environment_light, environment_table, pad0, tree_roots }),
+        layout!(SceneParams { camera_position, light_count, camera_forward, triangle_count, camera_horizontal, lens_radius, camera_vertical, focus_distance, environment, scene_radius, camera_right, filter_table, camera_up, light_selection, environment_texture, environment_light, environment_table, material_model, tree_roots, albedo_table, pad0, pad1, pad2 }),
         layout!(PassParams { width, height, max_depth, seed, first_sample, samples_per_pixel, first_pixel, pixel_count, path_count, queue_capacity, footprint_spread, listed_pixels, tile_first_pixel }),
         layout!(RayWorkItem { origin, path, direction, bsdf_pdf }),
         layout!(Hit { t, b1, b2, triangle }),
@@ -72,4 +72,19 @@ fn dispatch_offsets_match_the_wgsl_constants() {
     }
     let workgroup = format!("const WORKGROUP_SIZE: u32 = {WORKGROUP_SIZE}u;");
     assert!(source.contains(&workgroup), "expected `{workgroup}` in shaders/lib/workgroup.wgsl");
+}
+
+#[test]
+fn the_albedo_table_and_material_models_match_the_wgsl_constants() {
+    use strata::gpu::layouts::{MATERIAL_ENERGY_PRESERVING, MATERIAL_GLTF_SPEC};
+    use strata::render::albedo_tables::{COSINE_STEPS, ROUGHNESS_STEPS};
+    let source = compose(&ShaderFiles::Embedded, "lib/bsdf.wgsl").unwrap().source;
+    for declaration in [
+        format!("const ALBEDO_ROUGHNESS_STEPS: u32 = {ROUGHNESS_STEPS}u;"),
+        format!("const ALBEDO_COSINE_STEPS: u32 = {COSINE_STEPS}u;"),
+        format!("const MATERIAL_ENERGY_PRESERVING: u32 = {MATERIAL_ENERGY_PRESERVING}u;"),
+        format!("const MATERIAL_GLTF_SPEC: u32 = {MATERIAL_GLTF_SPEC}u;"),
+    ] {
+        assert!(source.contains(&declaration), "expected `{declaration}` in shaders/lib/bsdf.wgsl");
+    }
 }

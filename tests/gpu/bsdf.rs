@@ -8,7 +8,8 @@ use glam::Vec3;
 use strata::cpu::bsdf::{Bsdf, bsdf_f, bsdf_pdf, sample_bsdf};
 use strata::gpu::GpuContext;
 use strata::gpu::layouts::PassParams;
-use strata::gpu::harness::{KernelData, run_test_kernel};
+use strata::gpu::harness::run_scene_kernel;
+use strata::render::scene_data::SceneData;
 
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
@@ -25,13 +26,14 @@ struct BsdfQuery {
     pad: f32,
 }
 
-fn on(gpu: &GpuContext) -> impl Fn(&Bsdf, Vec3, &[[f32; 3]]) -> Vec<[[f32; 4]; 2]> + '_ {
-    move |m, wo, inputs| {
+#[allow(clippy::type_complexity)]
+fn on(gpu: &GpuContext) -> impl Fn(&SceneData, &Bsdf, Vec3, &[[f32; 3]]) -> Vec<[[f32; 4]; 2]> + '_ {
+    move |scene, m, wo, inputs| {
         let queries: Vec<BsdfQuery> = inputs
             .iter()
             .map(|&u| BsdfQuery { base_color: m.base_color.to_array(), metallic: m.metallic, wo: wo.to_array(), roughness: m.roughness, u, specular: m.specular, f0: m.f0, transmission: m.transmission, eta: m.eta, pad: 0.0 })
             .collect();
-        let out: Vec<[f32; 4]> = run_test_kernel(gpu, "test/bsdf_test.wgsl", "bsdf_test", &queries, 2 * queries.len(), [f32::NAN; 4], &KernelData::default()).unwrap();
+        let out: Vec<[f32; 4]> = run_scene_kernel(gpu, scene, "test/bsdf_test.wgsl", "bsdf_test", &queries, 2 * queries.len(), [f32::NAN; 4]).unwrap();
         out.chunks(2).map(|c| [c[0], c[1]]).collect()
     }
 }
@@ -43,7 +45,7 @@ fn sampling_follows_the_pdf_for_every_lobe_mix() {
 }
 
 #[test]
-fn a_white_material_reflects_at_most_what_it_receives() {
+fn a_white_material_returns_what_it_receives() {
     let Some(gpu) = context() else { return };
     check_white_furnace(&on(&gpu));
 }
@@ -54,14 +56,15 @@ fn every_sample_matches_the_cpu_twin() {
     // operations (sqrt, trigonometry and normalize round differently on the two devices).
     let Some(gpu) = context() else { return };
     let sample = on(&gpu);
-    for (name, m, wo) in cases() {
+    for (scene, (name, m, wo)) in MODELS.map(bsdf_scene).iter().flat_map(|scene| cases().into_iter().map(move |case| (scene, case))) {
         let inputs = uniform_inputs(2000, 11);
-        for (u, [s, f]) in inputs.iter().zip(sample(&m, wo, &inputs)) {
-            let wi = sample_bsdf(&m, Vec3::Z, wo, u[0], [u[1], u[2]]);
+        let name = format!("model {}, {name}", scene.params.material_model);
+        for (u, [s, f]) in inputs.iter().zip(sample(scene, &m, wo, &inputs)) {
+            let wi = sample_bsdf(scene, &m, Vec3::Z, wo, u[0], [u[1], u[2]]);
             let gpu_wi = Vec3::new(s[0], s[1], s[2]);
             assert!((gpu_wi - wi).abs().max_element() < 1e-4 || (wi == Vec3::ZERO) == (gpu_wi == Vec3::ZERO) && wi.z.abs() < 1e-3, "{name}, u {u:?}: gpu {gpu_wi}, cpu {wi}");
             if wi != Vec3::ZERO && gpu_wi != Vec3::ZERO {
-                let (pdf, value) = (bsdf_pdf(&m, Vec3::Z, wo, gpu_wi), bsdf_f(&m, Vec3::Z, wo, gpu_wi));
+                let (pdf, value) = (bsdf_pdf(scene, &m, Vec3::Z, wo, gpu_wi), bsdf_f(scene, &m, Vec3::Z, wo, gpu_wi));
                 assert!((s[3] - pdf).abs() <= 1e-3 * pdf.max(1.0), "{name}: pdf gpu {} cpu {pdf}", s[3]);
                 assert!((Vec3::new(f[0], f[1], f[2]) - value).abs().max_element() <= 1e-3 * value.max_element().max(1.0), "{name}: f gpu {f:?} cpu {value}");
             }

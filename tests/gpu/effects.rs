@@ -275,3 +275,9 @@ fn a_solid_absorbs_as_beer_lambert_says() {
     let Some(gpu) = context() else { return };
     check_absorption_follows_beer_lambert(&on(&gpu));
 }
+
+#[test]
+fn white_core_gltf_materials_vanish_in_a_white_furnace() {
+    let Some(gpu) = context() else { return };
+    check_white_materials_vanish_in_a_furnace(&on(&gpu));
+}

@@ -47,6 +47,8 @@ COMMANDS:
                          benches Strata alone.
     report [ARGS...]     Driver check, release build, then `strata report -o report [ARGS...]`: the
                          convergence report (report/README.md, results.csv, plots).
+    albedo-tables        Recompute src/render/albedo_tables.txt, the GGX albedo table the
+                         energy-preserving materials read (f64 quadrature, about a minute)
     validate-shaders     Release build, then `strata validate-shaders` (naga validates every
                          WGSL entry point; needs no GPU).
     gallery [ARGS...]    Release build, then `strata gallery -o out/gallery.png`: one sheet with
@@ -96,6 +98,10 @@ fn main() -> ExitCode {
         "bench" => bench(&ws, rest),
         "report" => report(&ws, rest),
         "validate-shaders" => validate_shaders(&ws, rest),
+        "albedo-tables" => proc::run_step(
+            "cargo run --release --example albedo_tables",
+            ws.cargo().args(["run", "--release", "--example", "albedo_tables", "--"]).arg(ws.root.join("src/render/albedo_tables.txt")),
+        ),
         "gallery" => gallery(&ws, rest),
         "fuzz" => fuzz::run(&ws, rest),
         other => Err(Failure::new(
