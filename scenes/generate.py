@@ -3,6 +3,9 @@
 
 cornell-box.gltf  The Cornell box from the Cornell University Program of Computer Graphics'
                   measured data (geometry in mm, scaled to metres), lit by its ceiling area light.
+cornell-box-core.gltf  The same box with core glTF materials (no KHR_materials_specular: a
+                  dielectric coat of F0 0.04 and roughness 1 over each diffuse base), as Blender
+                  exports it.
 furnace.gltf      A closed sphere seen from its centre; albedo 0.5, emission 0.5 on both faces.
                   Analytic answer: every pixel converges to L = Le / (1 - albedo) = 1.
 soft-shadows.gltf A box held 1 m above a floor under a 1.5 m square light 4 m up: umbra and
@@ -114,8 +117,10 @@ def quads_mesh(name, material, quads, facing, scale=0.01, offset=(0, 0, 0)):
     return (name, material, positions, normals, indices)
 
 
-def cornell_box(scale=0.01, offset=(0, 0, 0)):
-    """The box in metres by default; other scales and offsets make the hard cases."""
+def cornell_box(scale=0.01, offset=(0, 0, 0), core=False):
+    """The box in metres by default; other scales and offsets make the hard cases. Core: its
+    materials as core glTF writes them (a dielectric coat over the diffuse base, roughness 1),
+    not Lambertian."""
     box_centre = [c * scale + offset[i] for i, c in enumerate([278.0, 274.4, 279.6])]
     inward = lambda c: sub(box_centre, c)
     def outward_from(points):
@@ -149,6 +154,8 @@ def cornell_box(scale=0.01, offset=(0, 0, 0)):
          "emissiveFactor": [1.0, 12 / 17, 4 / 17],
          "extensions": {"KHR_materials_emissive_strength": {"emissiveStrength": 17.0}}},
     ]
+    for m in materials:
+        m["glossy"] = core
     mesh = lambda name, material, quads, facing: quads_mesh(name, material, quads, facing, scale, offset)
     meshes = [
         mesh("floor", 0, [floor], inward),
@@ -500,7 +507,7 @@ def environment_scene():
 
 os.makedirs(os.path.join(HERE, "hard"), exist_ok=True)
 write_exr(os.path.join(HERE, "sky.exr"), 256, 128, sky)
-for name, doc in [("cornell-box", cornell_box()), ("furnace", furnace()),
+for name, doc in [("cornell-box", cornell_box()), ("cornell-box-core", cornell_box(core=True)), ("furnace", furnace()),
                   ("soft-shadows", soft_shadows()), ("punctual-lights", punctual_lights()),
                   ("slanted-edge", slanted_edge()), ("environment", environment_scene()),
                   ("motion-blur", motion_blur()), ("materials", materials_scene()),
