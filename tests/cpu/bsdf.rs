@@ -28,16 +28,21 @@ fn a_white_material_returns_what_it_receives() {
     check_white_furnace(&cpu);
 }
 
-#[test]
-fn the_bsdf_is_reciprocal() {
+/// Random directions above the surface, off its plane and normal by at least 0.01 in cos theta.
+fn directions_above(seed: u64) -> impl FnMut() -> Vec3 {
     use rand::{RngExt, SeedableRng};
-    let mut rng = rand_pcg::Pcg32::seed_from_u64(5);
-    let mut direction = || {
+    let mut rng = rand_pcg::Pcg32::seed_from_u64(seed);
+    move || {
         let z: f32 = rng.random::<f32>() * 0.98 + 0.01;
         let phi: f32 = rng.random::<f32>() * std::f32::consts::TAU;
         let s = (1.0 - z * z).sqrt();
         Vec3::new(s * phi.cos(), s * phi.sin(), z)
-    };
+    }
+}
+
+#[test]
+fn the_bsdf_is_reciprocal() {
+    let mut direction = directions_above(5);
     let scenes = MODELS.map(bsdf_scene);
     for i in 0..10_000 {
         let scene = &scenes[(i / 4) % 2];
@@ -104,17 +109,10 @@ fn the_gltf_model_is_the_specifications_appendix() {
     // metallic), with Schlick's Fresnel at the half vector on both and the coat's F0 from the
     // index of refraction; KHR_materials_transmission turns the diffuse base into the thin wall's
     // specular BTDF by its factor.
-    use rand::{RngExt, SeedableRng};
     use std::f32::consts::PI;
     use strata::cpu::bsdf::{ggx_alpha, ggx_d, ggx_visibility_factor};
     let scene = bsdf_scene(MaterialModel::GltfSpec);
-    let mut rng = rand_pcg::Pcg32::seed_from_u64(9);
-    let mut direction = || {
-        let z: f32 = rng.random::<f32>() * 0.98 + 0.01;
-        let phi: f32 = rng.random::<f32>() * std::f32::consts::TAU;
-        let s = (1.0 - z * z).sqrt();
-        Vec3::new(s * phi.cos(), s * phi.sin(), z)
-    };
+    let mut direction = directions_above(9);
     for i in 0..2000 {
         let m = Bsdf { base_color: Vec3::new(0.9, 0.4, 0.1), metallic: (i % 5) as f32 / 4.0, roughness: 0.1 + (i % 7) as f32 / 7.0, specular: 1.0, f0: 0.04, transmission: (i % 3) as f32 / 2.0, eta: 0.0 };
         let (wo, wi) = (direction(), direction());
