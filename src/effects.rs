@@ -5,6 +5,7 @@
 use crate::render::filters::FilterKind;
 use crate::render::scene_data::SceneData;
 use crate::render::RenderOutput;
+use crate::scene::settings::MaterialModel;
 use crate::scene::{AlphaMode, Material, PunctualLight, PunctualLightKind, Scene};
 use glam::{Vec2, Vec3};
 use std::rc::Rc;
@@ -178,8 +179,8 @@ pub fn effect_comparisons(scene: &Scene, width: u32, height: u32, depth: u32) ->
 }
 
 /// Every effect and feature the bench times, the plain scene first and last (so the table
-/// shows the run-to-run spread): lens, filters, many lights, motion blur, glossy materials,
-/// alpha tests, textures with and without mipmaps, and shallower paths.
+/// shows the run-to-run spread): lens, filters, many lights, motion blur, glossy materials (in
+/// both material models), alpha tests, textures with and without mipmaps, and shallower paths.
 pub fn bench_variants(scene: &Scene, width: u32, height: u32, depth: u32) -> Vec<Variant> {
     let variant = |name: String, data: SceneData, max_depth: u32| Variant { name, data: Rc::new(data), max_depth };
     let mut variants = vec![variant(format!("plain (depth {depth})"), plain(scene, width, height), depth)];
@@ -205,6 +206,9 @@ pub fn bench_variants(scene: &Scene, width: u32, height: u32, depth: u32) -> Vec
         (m.metallic, m.roughness, m.specular) = (0.5, 0.3, 1.0);
     }
     variants.push(variant("glossy: every surface a half-metal of roughness 0.3".into(), SceneData::new(&glossy, width, height), depth));
+    let mut single_scattering = SceneData::new(&glossy, width, height);
+    single_scattering.set_material_model(MaterialModel::GltfSpec);
+    variants.push(variant("glossy, as glTF's appendix writes it (--material-model gltf-spec)".into(), single_scattering, depth));
     let mut masked = scene.clone();
     for m in masked.materials.iter_mut().filter(|m| m.emission == Vec3::ZERO) {
         m.alpha_mode = AlphaMode::Mask { cutoff: 0.5 };

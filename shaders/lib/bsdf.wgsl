@@ -282,10 +282,13 @@ fn bsdf_f(m: Bsdf, n: vec3f, wo: vec3f, wi: vec3f) -> vec3f {
         }
         let h = normalize(wo + mirror(n, wi));
         let lobe = ggx_d(alpha, dot(n, h)) * visibility;
+        // Kulla and Conty's lobe, the share of it that passes through.
         var scattered = 0.0;
-        let t = energy_terms(m, n_o);
-        if t.enabled && thin_wall(m) {
-            scattered = (1.0 - thin_wall_reflected_share(m)) * multiple_scattering(t, ggx_albedo(m.roughness, -n_i).x);
+        if thin_wall(m) {
+            let t = energy_terms(m, n_o);
+            if t.enabled {
+                scattered = (1.0 - thin_wall_reflected_share(m)) * multiple_scattering(t, ggx_albedo(m.roughness, -n_i).x);
+            }
         }
         return through * ((1.0 - coat_fresnel(m, dot(wo, h))) * lobe + scattered);
     }

@@ -170,7 +170,7 @@ pub fn ggx_albedo(scene: &SceneData, roughness: f32, mu: f32) -> Vec2 {
     let k = (y as u32).min(rows - 1);
     let (t, s) = (x - j as f32, y - k as f32);
     let row = |k: u32| {
-        let texel = table_texel(scene, k * columns + j);
+        let texel = albedo_table_texel(scene, k * columns + j);
         Vec2::new(texel.x, texel.y).lerp(Vec2::new(texel.z, texel.w), t)
     };
     row(k).lerp(row(k + 1), s)
@@ -181,11 +181,11 @@ pub fn ggx_average_albedo(scene: &SceneData, roughness: f32) -> Vec2 {
     let (columns, rows) = ((COSINE_STEPS - 1) as u32, (ROUGHNESS_STEPS - 1) as u32);
     let y = roughness.clamp(0.0, 1.0) * rows as f32;
     let k = (y as u32).min(rows - 1);
-    let texel = table_texel(scene, (rows + 1) * columns + k);
+    let texel = albedo_table_texel(scene, (rows + 1) * columns + k);
     Vec2::new(texel.x, texel.y).lerp(Vec2::new(texel.z, texel.w), y - k as f32)
 }
 
-fn table_texel(scene: &SceneData, texel: u32) -> Vec4 {
+fn albedo_table_texel(scene: &SceneData, texel: u32) -> Vec4 {
     let first = (scene.params.albedo_table + 4 * texel) as usize;
     Vec4::from_array(std::array::from_fn(|c| f32::from_bits(scene.distributions[first + c])))
 }
@@ -248,9 +248,6 @@ pub fn bsdf_f(scene: &SceneData, m: &Bsdf, n: Vec3, wo: Vec3, wi: Vec3) -> Vec3 
     if n_o <= 0.0 || n_i == 0.0 {
         return Vec3::ZERO;
     }
-    let energy = energy_terms(scene, m, n_o);
-    // What single scattering loses at wi, Kulla and Conty's lobe (metal, thin walls).
-    let lost = |t: &EnergyTerms| multiple_scattering(t, ggx_albedo(scene, m.roughness, n_i.abs()).x);
     if n_i < 0.0 {
         if m.transmission == 0.0 {
             return Vec3::ZERO;
@@ -267,7 +264,9 @@ pub fn bsdf_f(scene: &SceneData, m: &Bsdf, n: Vec3, wo: Vec3, wi: Vec3) -> Vec3 
         }
         let h = (wo + mirror(n, wi)).normalize();
         let lobe = ggx_d(alpha, n.dot(h)) * visibility;
-        let scattered = energy.filter(|_| thin_wall(m)).map_or(0.0, |t| (1.0 - thin_wall_reflected_share(m)) * lost(&t));
+        // Kulla and Conty's lobe, the share of it that passes through.
+        let energy = if thin_wall(m) { energy_terms(scene, m, n_o) } else { None };
+        let scattered = energy.map_or(0.0, |t| (1.0 - thin_wall_reflected_share(m)) * multiple_scattering(&t, ggx_albedo(scene, m.roughness, -n_i).x));
         return through * ((1.0 - coat_fresnel(m, wo.dot(h))) * lobe + scattered);
     }
     let h = (wo + wi).normalize();
@@ -279,7 +278,7 @@ pub fn bsdf_f(scene: &SceneData, m: &Bsdf, n: Vec3, wo: Vec3, wi: Vec3) -> Vec3 
     let mut metal = (m.base_color + (Vec3::ONE - m.base_color) * w) * specular;
     let mut dielectric = Vec3::splat(f_dielectric * specular);
     let diffuse = (1.0 - m.transmission) * m.base_color * FRAC_1_PI;
-    match energy {
+    match energy_terms(scene, m, n_o) {
         // glTF's appendix B: the coat's Fresnel at the half vector mixes the base and the coat.
         None => dielectric += (1.0 - f_dielectric) * diffuse,
         Some(t) => {
@@ -317,10 +316,8 @@ pub struct LobeProbabilities {
     pub multiple_scattering_through: f32,
 }
 
-impl LobeProbabilities {
-    fn diffuse(&self) -> f32 {
-        (1.0 - self.specular - self.transmission - self.multiple_scattering - self.multiple_scattering_through).max(0.0)
-    }
+fn diffuse_probability(p: &LobeProbabilities) -> f32 {
+    (1.0 - p.specular - p.transmission - p.multiple_scattering - p.multiple_scattering_through).max(0.0)
 }
 
 /// Each lobe's weight estimated from wo alone, with the Fresnel term at n.wo.
@@ -407,7 +404,7 @@ pub fn bsdf_pdf(scene: &SceneData, m: &Bsdf, n: Vec3, wo: Vec3, wi: Vec3) -> f32
     let h = (wo + wi).normalize();
     let specular = ggx_g1(alpha, n_o) * ggx_d(alpha, n.dot(h)) / (4.0 * n_o);
     let scattered = if p.multiple_scattering > 0.0 { p.multiple_scattering * multiple_scattering_pdf(scene, m.roughness, n_i) } else { 0.0 };
-    p.specular * specular + scattered + p.diffuse() * cosine_hemisphere_pdf(n_i)
+    p.specular * specular + scattered + diffuse_probability(&p) * cosine_hemisphere_pdf(n_i)
 }
 
 /// A direction by the lobes' mixture: `u_lobe` picks the lobe, `u` places the direction in it.
