@@ -1,6 +1,6 @@
 // The BSDFs, evaluated and sampled about the shading normal: the Lambertian one (test harnesses),
 // and the glTF material's, in either material model (scene.material_model), reading the GGX
-// albedo table (src/render/albedo_tables.rs) from the distribution tables.
+// albedo tables (src/render/albedo_tables.rs) from the distribution tables.
 // Rust twin: src/cpu/bsdf.rs.
 #import "lib/sampling.wgsl"
 #import "lib/color.wgsl"
@@ -27,18 +27,25 @@ fn lambert_pdf(normal: vec3f, wi: vec3f) -> f32 {
 const MATERIAL_ENERGY_PRESERVING: u32 = 0u;
 const MATERIAL_GLTF_SPEC: u32 = 1u;
 
-// The albedo table's rows (roughness) and columns (sqrt of the cosine), and where its sampling
-// density starts (src/render/albedo_tables.rs).
+// The albedo table's rows (roughness) and columns (sqrt of the cosine), the glass table's indices
+// of refraction, rows and columns, and where they and the sampling density start
+// (src/render/albedo_tables.rs).
 const ALBEDO_ROUGHNESS_STEPS: u32 = 65u;
 const ALBEDO_COSINE_STEPS: u32 = 65u;
-const MULTIPLE_SCATTERING_TABLE: u32 = 4u * (ALBEDO_ROUGHNESS_STEPS * (ALBEDO_COSINE_STEPS - 1u) + ALBEDO_ROUGHNESS_STEPS - 1u);
+const GLASS_IOR_STEPS: u32 = 21u;
+const GLASS_ROUGHNESS_STEPS: u32 = 33u;
+const GLASS_COSINE_STEPS: u32 = 33u;
+const GLASS_TABLE: u32 = 4u * (ALBEDO_ROUGHNESS_STEPS * (ALBEDO_COSINE_STEPS - 1u) + ALBEDO_ROUGHNESS_STEPS - 1u);
+const GLASS_AVERAGES_TEXEL: u32 = GLASS_TABLE / 4u + 2u * GLASS_IOR_STEPS * GLASS_ROUGHNESS_STEPS * (GLASS_COSINE_STEPS - 1u);
+const MULTIPLE_SCATTERING_TABLE: u32 = 4u * (GLASS_AVERAGES_TEXEL + 2u * GLASS_IOR_STEPS * (GLASS_ROUGHNESS_STEPS - 1u) + GLASS_IOR_STEPS - 1u);
 
 // glTF 2.0's metallic-roughness BSDF (the specification's appendix B): a Lambertian base under a
 // dielectric GGX coat (F0 from the index of refraction, 0.04 for glTF's default 1.5, times
 // KHR_materials_specular's factor), mixed by `metallic`
 // with a GGX conductor tinted by the base colour, both with Schlick's Fresnel and the separable
 // Smith masking-shadowing. In the energy-preserving model, the coat's albedo scales the base and
-// the GGX lobes of the metal and the thin wall gain Kulla and Conty's multiple scattering.
+// the GGX lobes of the metal, the thin wall and the solid's interface gain Kulla and Conty's
+// multiple scattering.
 // Directions point away from the surface; n is the shading normal on the side of wo.
 struct Bsdf {
     base_color: vec3f,
@@ -202,28 +209,121 @@ fn ggx_average_albedo(roughness: f32) -> vec2f {
     return mix(texel.xy, texel.zw, y - f32(k));
 }
 
+// The glass table's (E, E_t) for the interface of a solid of index `ior` seen from `side` (0
+// outside, 1 inside), at `roughness` and mu: trilinear in the index's sqrt(f0), roughness and
+// sqrt(mu), four texels.
+fn glass_albedo(side: u32, ior: f32, roughness: f32, mu: f32) -> vec2f {
+    let columns = GLASS_COSINE_STEPS - 1u;
+    let rows = GLASS_ROUGHNESS_STEPS - 1u;
+    let x = sqrt(clamp(mu, 0.0, 1.0)) * f32(columns);
+    let j = min(u32(x), columns - 1u);
+    let y = clamp(roughness, 0.0, 1.0) * f32(rows);
+    let k = min(u32(y), rows - 1u);
+    let position = glass_ior_position(ior);
+    let i = u32(position.x);
+    let t = x - f32(j);
+    let s = y - f32(k);
+    var at = array<vec2f, 2>();
+    for (var d = 0u; d < 2u; d++) {
+        let first = GLASS_TABLE / 4u + ((side * GLASS_IOR_STEPS + i + d) * (rows + 1u) + k) * columns + j;
+        let a = albedo_table_texel(first);
+        let b = albedo_table_texel(first + columns);
+        at[d] = mix(mix(a.xy, a.zw, t), mix(b.xy, b.zw, t), s);
+    }
+    return mix(at[0], at[1], position.y);
+}
+
+// The glass table's cosine-weighted averages of (E, E_t) for `ior` from `side`, at `roughness`.
+fn glass_average_albedo(side: u32, ior: f32, roughness: f32) -> vec2f {
+    let rows = GLASS_ROUGHNESS_STEPS - 1u;
+    let y = clamp(roughness, 0.0, 1.0) * f32(rows);
+    let k = min(u32(y), rows - 1u);
+    let position = glass_ior_position(ior);
+    let first = GLASS_AVERAGES_TEXEL + (side * GLASS_IOR_STEPS + u32(position.x)) * rows + k;
+    let a = albedo_table_texel(first);
+    let b = albedo_table_texel(first + rows);
+    return mix(mix(a.xy, a.zw, y - f32(k)), mix(b.xy, b.zw, y - f32(k)), position.y);
+}
+
+// The average Fresnel reflectance of a smooth interface of index `ior` seen from outside.
+fn glass_fresnel_average(ior: f32) -> f32 {
+    let position = glass_ior_position(ior);
+    let texel = albedo_table_texel(GLASS_AVERAGES_TEXEL + 2u * GLASS_IOR_STEPS * (GLASS_ROUGHNESS_STEPS - 1u) + u32(position.x));
+    return mix(texel.x, texel.y, position.y);
+}
+
+// The glass table's index below `ior` and the fraction of the way to the next, in g = sqrt(f0) =
+// (ior - 1) / (ior + 1), spaced 1 / 40 (past ior 3, the last index's entries).
+fn glass_ior_position(ior: f32) -> vec2f {
+    let z = clamp((ior - 1.0) / (ior + 1.0) * 40.0, 0.0, f32(GLASS_IOR_STEPS - 1u));
+    let i = min(u32(z), GLASS_IOR_STEPS - 2u);
+    return vec2f(f32(i), z - f32(i));
+}
+
+// A solid's side of its interface as the glass table has it, 0 outside (eta > 1) and 1 inside,
+// and the solid's index of refraction.
+struct GlassSide {
+    side: u32,
+    ior: f32,
+}
+
+fn glass_side(m: Bsdf) -> GlassSide {
+    if m.eta > 1.0 {
+        return GlassSide(0u, m.eta);
+    }
+    return GlassSide(1u, 1.0 / m.eta);
+}
+
 fn albedo_table_texel(texel: u32) -> vec4f {
     return bitcast<vec4f>(textureLoad(distributions, texel_coordinate((scene.albedo_table >> 2u) + texel)));
 }
 
 // The energy-preserving model's terms at wo (Kulla and Conty 2017), which bsdf_f, bsdf_pdf and
 // the lobe choice share: the single-scattering GGX albedo at n.wo and its average (Fresnel 1),
-// the coat's own, s (f0 E + (1 - f0) E_w), and its average. `enabled` is false in glTF's model.
+// the coat's own, s (f0 E + (1 - f0) E_w), and its average; for a solid's interface (1, 1, 1
+// and 0 for other surfaces) its albedo at n.wo, reflection and refraction together,
+// s E + (1 - s) E_t, the averages of that albedo on wo's side and on the far side, and the share
+// of what it loses that its multiple-scattering lobe reflects. `enabled` is false in glTF's model.
 struct EnergyTerms {
     enabled: bool,
     albedo_o: f32,
     average: f32,
     coat_o: f32,
     coat_average: f32,
+    glass_o: f32,
+    glass_average: f32,
+    glass_far_average: f32,
+    glass_reflected_share: f32,
 }
 
 fn energy_terms(m: Bsdf, n_o: f32) -> EnergyTerms {
     if scene.material_model == MATERIAL_GLTF_SPEC {
-        return EnergyTerms(false, 1.0, 1.0, 0.0, 0.0);
+        return EnergyTerms(false, 1.0, 1.0, 0.0, 0.0, 1.0, 1.0, 1.0, 0.0);
     }
     let o = ggx_albedo(m.roughness, n_o);
     let average = ggx_average_albedo(m.roughness);
-    return EnergyTerms(true, o.x, average.x, coat_albedo(m, o), coat_albedo(m, average));
+    var terms = EnergyTerms(true, o.x, average.x, coat_albedo(m, o), coat_albedo(m, average), 1.0, 1.0, 1.0, 0.0);
+    if refracts(m) {
+        let g = glass_side(m);
+        terms.glass_o = interface_albedo(m, glass_albedo(g.side, g.ior, m.roughness, n_o));
+        terms.glass_average = interface_albedo(m, glass_average_albedo(g.side, g.ior, m.roughness));
+        terms.glass_far_average = interface_albedo(m, glass_average_albedo(1u - g.side, g.ior, m.roughness));
+        // Kulla and Conty's split of what the interface loses: from outside, the share that
+        // reflects is the smooth interface's average Fresnel; from inside, the share that passes
+        // out follows from reciprocity, (1 - x_out)(1 - E_out,avg) = ior^2 (1 - x_in)(1 - E_in,avg).
+        let f_avg = m.specular * glass_fresnel_average(g.ior);
+        terms.glass_reflected_share = f_avg;
+        if g.side == 1u {
+            terms.glass_reflected_share = 1.0 - clamp((1.0 - f_avg) * (1.0 - terms.glass_far_average) / (g.ior * g.ior * max(1.0 - terms.glass_average, 1e-6)), 0.0, 1.0);
+        }
+    }
+    return terms;
+}
+
+// A solid interface's albedo from the glass table's (E, E_t) for KHR_materials_specular's factor
+// s on its Fresnel: s E + (1 - s) E_t.
+fn interface_albedo(m: Bsdf, e: vec2f) -> f32 {
+    return m.specular * e.x + (1.0 - m.specular) * e.y;
 }
 
 // A Schlick coat's albedo from the table's (E, E_w), exact for any f0.
@@ -232,9 +332,10 @@ fn coat_albedo(m: Bsdf, e: vec2f) -> f32 {
 }
 
 // Kulla and Conty's multiple-scattering lobe without its colour, (1 - E(mu_o)) (1 - E(mu_i)) /
-// (pi (1 - E_avg)), which integrates over mu_i to exactly the 1 - E(mu_o) single scattering loses.
-fn multiple_scattering(t: EnergyTerms, albedo_i: f32) -> f32 {
-    return (1.0 - t.albedo_o) * (1.0 - albedo_i) / (PI * max(1.0 - t.average, 1e-6));
+// (pi (1 - E_avg)), with E_avg the average of the E at mu_i, which integrates over mu_i to
+// exactly the 1 - E(mu_o) single scattering loses.
+fn multiple_scattering(albedo_o: f32, albedo_i: f32, average_i: f32) -> f32 {
+    return (1.0 - albedo_o) * (1.0 - albedo_i) / (PI * max(1.0 - average_i, 1e-6));
 }
 
 // The colour of a metal's multiple scattering: F_avg^2 E_avg / (1 - F_avg (1 - E_avg)), with
@@ -273,12 +374,20 @@ fn bsdf_f(m: Bsdf, n: vec3f, wo: vec3f, wi: vec3f) -> vec3f {
         let through = (1.0 - m.metallic) * m.transmission * m.base_color;
         if refracts(m) {
             let refraction = refraction_half_vector(n, wo, wi, m.eta);
-            if refraction.w == 0.0 {
-                return vec3f(0.0);
+            var single = 0.0;
+            if refraction.w != 0.0 {
+                let h = refraction.xyz;
+                single = (1.0 - coat_fresnel(m, dot(wo, h))) * ggx_d(alpha, dot(n, h)) * 4.0 * visibility * abs(dot(wi, h) * dot(wo, h)) / refraction.w;
             }
-            let h = refraction.xyz;
-            let lobe = ggx_d(alpha, dot(n, h)) * 4.0 * visibility * abs(dot(wi, h) * dot(wo, h)) / refraction.w;
-            return through * (1.0 - coat_fresnel(m, dot(wo, h))) * lobe / (m.eta * m.eta);
+            // Kulla and Conty's lobe, the share of it that passes through.
+            var scattered = 0.0;
+            let t = energy_terms(m, n_o);
+            if t.enabled {
+                let g = glass_side(m);
+                let far_i = interface_albedo(m, glass_albedo(1u - g.side, g.ior, m.roughness, -n_i));
+                scattered = (1.0 - t.glass_reflected_share) * multiple_scattering(t.glass_o, far_i, t.glass_far_average);
+            }
+            return through * (single + scattered) / (m.eta * m.eta);
         }
         let h = normalize(wo + mirror(n, wi));
         let lobe = ggx_d(alpha, dot(n, h)) * visibility;
@@ -287,7 +396,7 @@ fn bsdf_f(m: Bsdf, n: vec3f, wo: vec3f, wi: vec3f) -> vec3f {
         if thin_wall(m) {
             let t = energy_terms(m, n_o);
             if t.enabled {
-                scattered = (1.0 - thin_wall_reflected_share(m)) * multiple_scattering(t, ggx_albedo(m.roughness, -n_i).x);
+                scattered = (1.0 - thin_wall_reflected_share(m)) * multiple_scattering(t.albedo_o, ggx_albedo(m.roughness, -n_i).x, t.average);
             }
         }
         return through * ((1.0 - coat_fresnel(m, dot(wo, h))) * lobe + scattered);
@@ -311,10 +420,15 @@ fn bsdf_f(m: Bsdf, n: vec3f, wo: vec3f, wi: vec3f) -> vec3f {
     } else {
         let albedo_i = ggx_albedo(m.roughness, n_i);
         dielectric += diffuse_weight(t, coat_albedo(m, albedo_i)) * diffuse;
-        let lost = multiple_scattering(t, albedo_i.x);
+        let lost = multiple_scattering(t.albedo_o, albedo_i.x, t.average);
         metal += metal_multiple_scattering_colour(m.base_color, t.average) * lost;
         if thin_wall(m) {
             dielectric += m.transmission * thin_wall_reflected_share(m) * lost;
+        }
+        if refracts(m) {
+            let g = glass_side(m);
+            let glass_i = interface_albedo(m, glass_albedo(g.side, g.ior, m.roughness, n_i));
+            dielectric += m.transmission * t.glass_reflected_share * multiple_scattering(t.glass_o, glass_i, t.glass_average);
         }
     }
     return (1.0 - m.metallic) * dielectric + m.metallic * metal;
@@ -335,7 +449,7 @@ fn reflects(m: Bsdf) -> bool {
 struct LobeProbabilities {
     specular: f32,
     transmission: f32,
-    // Kulla and Conty's lobe on wo's side, and behind a thin wall.
+    // Kulla and Conty's lobe on wo's side, and behind a thin wall or a solid's interface.
     multiple_scattering: f32,
     multiple_scattering_through: f32,
     // The cosine-weighted diffuse base takes the rest.
@@ -362,12 +476,19 @@ fn lobe_probabilities(m: Bsdf, n_o: f32, t: EnergyTerms) -> LobeProbabilities {
     if t.enabled {
         let lost = 1.0 - t.albedo_o;
         scattered = m.metallic * luminance(metal_multiple_scattering_colour(m.base_color, t.average)) * lost;
+        // What a thin wall or a solid's interface loses, split between its two sides.
+        var share = 0.0;
+        var wall = 0.0;
         if thin_wall(m) {
-            let share = thin_wall_reflected_share(m);
-            let wall = (1.0 - m.metallic) * m.transmission * lost;
-            scattered += wall * share;
-            scattered_through = wall * (1.0 - share) * luminance(m.base_color);
+            share = thin_wall_reflected_share(m);
+            wall = lost;
+        } else if refracts(m) {
+            share = t.glass_reflected_share;
+            wall = 1.0 - t.glass_o;
         }
+        wall *= (1.0 - m.metallic) * m.transmission;
+        scattered += wall * share;
+        scattered_through = wall * (1.0 - share) * luminance(m.base_color);
     }
     let total = specular + diffuse + transmission + scattered + scattered_through;
     if total <= 0.0 {
@@ -377,7 +498,8 @@ fn lobe_probabilities(m: Bsdf, n_o: f32, t: EnergyTerms) -> LobeProbabilities {
 }
 
 // Kulla and Conty's lobe sampled, about +z: x = sqrt(mu_i) by the albedo table's density for the
-// row nearest `roughness` (it follows the lobe times the cosine), phi uniformly.
+// row nearest `roughness` (it follows the lobe times the cosine; a solid's lobes, on either side,
+// are sampled by it too, close in shape), phi uniformly.
 fn sample_multiple_scattering(roughness: f32, u: vec2f) -> vec3f {
     let x = sample_piecewise_constant(multiple_scattering_row(roughness), u.x).x;
     let mu = x * x;
@@ -436,19 +558,19 @@ fn bsdf_pdf(m: Bsdf, n: vec3f, wo: vec3f, wi: vec3f) -> f32 {
     let p = lobe_probabilities(m, n_o, energy_terms(m, n_o));
     let alpha = ggx_alpha(m.roughness);
     if n_i < 0.0 {
-        if refracts(m) {
-            let refraction = refraction_half_vector(n, wo, wi, m.eta);
-            if refraction.w == 0.0 {
-                return 0.0;
-            }
-            let h = refraction.xyz;
-            return p.transmission * ggx_g1(alpha, n_o) * ggx_d(alpha, dot(n, h)) * dot(wo, h) / n_o * abs(dot(wi, h)) / refraction.w;
-        }
-        let h = normalize(wo + mirror(n, wi));
         var scattered = 0.0;
         if p.multiple_scattering_through > 0.0 {
             scattered = p.multiple_scattering_through * multiple_scattering_pdf(m.roughness, -n_i);
         }
+        if refracts(m) {
+            let refraction = refraction_half_vector(n, wo, wi, m.eta);
+            if refraction.w == 0.0 {
+                return scattered;
+            }
+            let h = refraction.xyz;
+            return p.transmission * ggx_g1(alpha, n_o) * ggx_d(alpha, dot(n, h)) * dot(wo, h) / n_o * abs(dot(wi, h)) / refraction.w + scattered;
+        }
+        let h = normalize(wo + mirror(n, wi));
         return p.transmission * ggx_g1(alpha, n_o) * ggx_d(alpha, dot(n, h)) / (4.0 * n_o) + scattered;
     }
     let h = normalize(wo + wi);

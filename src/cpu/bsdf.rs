@@ -1,12 +1,12 @@
 //! Twin of `shaders/lib/bsdf.wgsl`: the Lambertian BSDF (test harnesses) and glTF's
 //! metallic-roughness BSDF, in either material model (`MATERIAL_*`), reading the GGX albedo
-//! table (`render::albedo_tables`) from the scene's distribution words.
+//! tables (`render::albedo_tables`) from the scene's distribution words.
 
 use super::color::luminance;
 use super::sampling::{cosine_hemisphere_pdf, frame_from_normal, frame_to_world, sample_cosine_hemisphere};
 use crate::gpu::layouts::MATERIAL_GLTF_SPEC;
 use super::distribution::{piecewise_2d_conditional, piecewise_constant_pdf, sample_piecewise_constant};
-use crate::render::albedo_tables::{COSINE_STEPS, MULTIPLE_SCATTERING_TABLE, ROUGHNESS_STEPS};
+use crate::render::albedo_tables::{COSINE_STEPS, GLASS_COSINE_STEPS, GLASS_IOR_STEPS, GLASS_ROUGHNESS_STEPS, GLASS_TABLE, MULTIPLE_SCATTERING_TABLE, ROUGHNESS_STEPS};
 use crate::render::scene_data::SceneData;
 use glam::{Vec2, Vec3, Vec4};
 use std::f32::consts::{FRAC_1_PI, PI};
@@ -185,6 +185,63 @@ pub fn ggx_average_albedo(scene: &SceneData, roughness: f32) -> Vec2 {
     Vec2::new(texel.x, texel.y).lerp(Vec2::new(texel.z, texel.w), y - k as f32)
 }
 
+/// The glass table's (E, E_t) for the interface of a solid of index `ior` seen from `side` (0
+/// outside, 1 inside), at `roughness` and mu: trilinear in the index's sqrt(f0), roughness and
+/// sqrt(mu), four texels.
+pub fn glass_albedo(scene: &SceneData, side: u32, ior: f32, roughness: f32, mu: f32) -> Vec2 {
+    let (columns, rows) = ((GLASS_COSINE_STEPS - 1) as u32, (GLASS_ROUGHNESS_STEPS - 1) as u32);
+    let x = mu.clamp(0.0, 1.0).sqrt() * columns as f32;
+    let j = (x as u32).min(columns - 1);
+    let y = roughness.clamp(0.0, 1.0) * rows as f32;
+    let k = (y as u32).min(rows - 1);
+    let (i, r) = glass_ior_position(ior);
+    let (t, s) = (x - j as f32, y - k as f32);
+    let row = |i: u32, k: u32| {
+        let texel = albedo_table_texel(scene, (GLASS_TABLE / 4) as u32 + ((side * GLASS_IOR_STEPS as u32 + i) * (rows + 1) + k) * columns + j);
+        Vec2::new(texel.x, texel.y).lerp(Vec2::new(texel.z, texel.w), t)
+    };
+    let at = |i: u32| row(i, k).lerp(row(i, k + 1), s);
+    at(i).lerp(at(i + 1), r)
+}
+
+/// The glass table's cosine-weighted averages of (E, E_t) for `ior` from `side`, at `roughness`.
+pub fn glass_average_albedo(scene: &SceneData, side: u32, ior: f32, roughness: f32) -> Vec2 {
+    let rows = (GLASS_ROUGHNESS_STEPS - 1) as u32;
+    let y = roughness.clamp(0.0, 1.0) * rows as f32;
+    let k = (y as u32).min(rows - 1);
+    let (i, r) = glass_ior_position(ior);
+    let at = |i: u32| {
+        let texel = albedo_table_texel(scene, glass_averages_texel() + (side * GLASS_IOR_STEPS as u32 + i) * rows + k);
+        Vec2::new(texel.x, texel.y).lerp(Vec2::new(texel.z, texel.w), y - k as f32)
+    };
+    at(i).lerp(at(i + 1), r)
+}
+
+/// The average Fresnel reflectance of a smooth interface of index `ior` seen from outside.
+pub fn glass_fresnel_average(scene: &SceneData, ior: f32) -> f32 {
+    let (i, r) = glass_ior_position(ior);
+    let texel = albedo_table_texel(scene, glass_averages_texel() + 2 * GLASS_IOR_STEPS as u32 * (GLASS_ROUGHNESS_STEPS - 1) as u32 + i);
+    texel.x + (texel.y - texel.x) * r
+}
+
+fn glass_averages_texel() -> u32 {
+    (GLASS_TABLE / 4 + 2 * GLASS_IOR_STEPS * GLASS_ROUGHNESS_STEPS * (GLASS_COSINE_STEPS - 1)) as u32
+}
+
+/// The glass table's index below `ior` and the fraction of the way to the next, in g = sqrt(f0)
+/// = (ior - 1) / (ior + 1), spaced 1 / 40 (past ior 3, the last index's entries).
+fn glass_ior_position(ior: f32) -> (u32, f32) {
+    let z = ((ior - 1.0) / (ior + 1.0) * 40.0).clamp(0.0, (GLASS_IOR_STEPS - 1) as f32);
+    let i = (z as u32).min(GLASS_IOR_STEPS as u32 - 2);
+    (i, z - i as f32)
+}
+
+/// A solid's side of its interface as the glass table has it, 0 outside (eta > 1) and 1 inside,
+/// and the solid's index of refraction.
+fn glass_side(m: &Bsdf) -> (u32, f32) {
+    if m.eta > 1.0 { (0, m.eta) } else { (1, 1.0 / m.eta) }
+}
+
 fn albedo_table_texel(scene: &SceneData, texel: u32) -> Vec4 {
     let first = (scene.params.albedo_table + 4 * texel) as usize;
     Vec4::from_array(std::array::from_fn(|c| f32::from_bits(scene.distributions[first + c])))
@@ -200,6 +257,14 @@ pub struct EnergyTerms {
     /// The dielectric coat's albedo at n.wo and its average: s (f0 E + (1 - f0) E_w).
     pub coat_o: f32,
     pub coat_average: f32,
+    /// For a solid's interface (1, 1, 1 and 0 for other surfaces): its albedo at n.wo,
+    /// reflection and refraction together, s E + (1 - s) E_t; the averages of that albedo on
+    /// wo's side and on the far side; and the share of what it loses that its
+    /// multiple-scattering lobe reflects.
+    pub glass_o: f32,
+    pub glass_average: f32,
+    pub glass_far_average: f32,
+    pub glass_reflected_share: f32,
 }
 
 /// None in glTF's own model.
@@ -208,7 +273,38 @@ pub fn energy_terms(scene: &SceneData, m: &Bsdf, n_o: f32) -> Option<EnergyTerms
         return None;
     }
     let (o, average) = (ggx_albedo(scene, m.roughness, n_o), ggx_average_albedo(scene, m.roughness));
-    Some(EnergyTerms { albedo_o: o.x, average: average.x, coat_o: coat_albedo(m, o), coat_average: coat_albedo(m, average) })
+    let mut terms = EnergyTerms {
+        albedo_o: o.x,
+        average: average.x,
+        coat_o: coat_albedo(m, o),
+        coat_average: coat_albedo(m, average),
+        glass_o: 1.0,
+        glass_average: 1.0,
+        glass_far_average: 1.0,
+        glass_reflected_share: 0.0,
+    };
+    if refracts(m) {
+        let (side, ior) = glass_side(m);
+        terms.glass_o = interface_albedo(m, glass_albedo(scene, side, ior, m.roughness, n_o));
+        terms.glass_average = interface_albedo(m, glass_average_albedo(scene, side, ior, m.roughness));
+        terms.glass_far_average = interface_albedo(m, glass_average_albedo(scene, 1 - side, ior, m.roughness));
+        // Kulla and Conty's split of what the interface loses: from outside, the share that
+        // reflects is the smooth interface's average Fresnel; from inside, the share that passes
+        // out follows from reciprocity, (1 - x_out)(1 - E_out,avg) = ior^2 (1 - x_in)(1 - E_in,avg).
+        let f_avg = m.specular * glass_fresnel_average(scene, ior);
+        terms.glass_reflected_share = if side == 0 {
+            f_avg
+        } else {
+            1.0 - ((1.0 - f_avg) * (1.0 - terms.glass_far_average) / (ior * ior * (1.0 - terms.glass_average).max(1e-6))).clamp(0.0, 1.0)
+        };
+    }
+    Some(terms)
+}
+
+/// A solid interface's albedo from the glass table's (E, E_t) for KHR_materials_specular's
+/// factor s on its Fresnel: s E + (1 - s) E_t.
+fn interface_albedo(m: &Bsdf, e: Vec2) -> f32 {
+    m.specular * e.x + (1.0 - m.specular) * e.y
 }
 
 /// A Schlick coat's albedo from the table's (E, E_w): s (f0 E + (1 - f0) E_w), exact for any f0.
@@ -217,10 +313,10 @@ fn coat_albedo(m: &Bsdf, e: Vec2) -> f32 {
 }
 
 /// Kulla and Conty's multiple-scattering lobe without its colour, (1 - E(mu_o)) (1 - E(mu_i)) /
-/// (pi (1 - E_avg)): what single scattering loses, returned with the cosine-weighted shape
-/// that integrates, over mu_i, to exactly 1 - E(mu_o).
-fn multiple_scattering(t: &EnergyTerms, albedo_i: f32) -> f32 {
-    (1.0 - t.albedo_o) * (1.0 - albedo_i) / (PI * (1.0 - t.average).max(1e-6))
+/// (pi (1 - E_avg)), with E_avg the average of the E at mu_i: what single scattering loses,
+/// returned with the cosine-weighted shape that integrates, over mu_i, to exactly 1 - E(mu_o).
+fn multiple_scattering(albedo_o: f32, albedo_i: f32, average_i: f32) -> f32 {
+    (1.0 - albedo_o) * (1.0 - albedo_i) / (PI * (1.0 - average_i).max(1e-6))
 }
 
 /// The colour of a metal's multiple scattering (Kulla and Conty 2017): each further bounce
@@ -258,15 +354,22 @@ pub fn bsdf_f(scene: &SceneData, m: &Bsdf, n: Vec3, wo: Vec3, wi: Vec3) -> Vec3 
         if refracts(m) {
             // Walter et al.'s BTDF with the separable Smith term (D G1 G1 = 4 D V V n.wo |n.wi|),
             // divided by eta^2: radiance is compressed into the denser side (Veach 1997, 5.2).
-            let Some((h, denominator)) = refraction_half_vector(n, wo, wi, m.eta) else { return Vec3::ZERO };
-            let lobe = ggx_d(alpha, n.dot(h)) * 4.0 * visibility * (wi.dot(h) * wo.dot(h)).abs() / denominator;
-            return through * (1.0 - coat_fresnel(m, wo.dot(h))) * lobe / (m.eta * m.eta);
+            let single = refraction_half_vector(n, wo, wi, m.eta).map_or(0.0, |(h, denominator)| {
+                (1.0 - coat_fresnel(m, wo.dot(h))) * ggx_d(alpha, n.dot(h)) * 4.0 * visibility * (wi.dot(h) * wo.dot(h)).abs() / denominator
+            });
+            // Kulla and Conty's lobe, the share of it that passes through.
+            let scattered = energy_terms(scene, m, n_o).map_or(0.0, |t| {
+                let (side, ior) = glass_side(m);
+                let far_i = interface_albedo(m, glass_albedo(scene, 1 - side, ior, m.roughness, -n_i));
+                (1.0 - t.glass_reflected_share) * multiple_scattering(t.glass_o, far_i, t.glass_far_average)
+            });
+            return through * (single + scattered) / (m.eta * m.eta);
         }
         let h = (wo + mirror(n, wi)).normalize();
         let lobe = ggx_d(alpha, n.dot(h)) * visibility;
         // Kulla and Conty's lobe, the share of it that passes through.
         let energy = if thin_wall(m) { energy_terms(scene, m, n_o) } else { None };
-        let scattered = energy.map_or(0.0, |t| (1.0 - thin_wall_reflected_share(m)) * multiple_scattering(&t, ggx_albedo(scene, m.roughness, -n_i).x));
+        let scattered = energy.map_or(0.0, |t| (1.0 - thin_wall_reflected_share(m)) * multiple_scattering(t.albedo_o, ggx_albedo(scene, m.roughness, -n_i).x, t.average));
         return through * ((1.0 - coat_fresnel(m, wo.dot(h))) * lobe + scattered);
     }
     let h = (wo + wi).normalize();
@@ -284,10 +387,15 @@ pub fn bsdf_f(scene: &SceneData, m: &Bsdf, n: Vec3, wo: Vec3, wi: Vec3) -> Vec3 
         Some(t) => {
             let albedo_i = ggx_albedo(scene, m.roughness, n_i);
             dielectric += diffuse_weight(&t, coat_albedo(m, albedo_i)) * diffuse;
-            let lost = multiple_scattering(&t, albedo_i.x);
+            let lost = multiple_scattering(t.albedo_o, albedo_i.x, t.average);
             metal += metal_multiple_scattering_colour(m.base_color, t.average) * lost;
             if thin_wall(m) {
                 dielectric += m.transmission * thin_wall_reflected_share(m) * lost;
+            }
+            if refracts(m) {
+                let (side, ior) = glass_side(m);
+                let glass_i = interface_albedo(m, glass_albedo(scene, side, ior, m.roughness, n_i));
+                dielectric += m.transmission * t.glass_reflected_share * multiple_scattering(t.glass_o, glass_i, t.glass_average);
             }
         }
     }
@@ -306,8 +414,8 @@ pub fn reflects(m: &Bsdf) -> bool {
 }
 
 /// How often each lobe is sampled: the specular reflection, the transmission through the
-/// microfacets, the multiple-scattering lobe on wo's side and (for a thin wall) behind it; the
-/// cosine-weighted diffuse base takes the rest.
+/// microfacets, the multiple-scattering lobe on wo's side and (for a thin wall or a solid) behind
+/// it; the cosine-weighted diffuse base takes the rest.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LobeProbabilities {
     pub specular: f32,
@@ -331,11 +439,11 @@ pub fn lobe_probabilities(m: &Bsdf, n_o: f32, energy: Option<EnergyTerms>) -> Lo
     if let Some(t) = energy {
         let lost = 1.0 - t.albedo_o;
         scattered = m.metallic * luminance(metal_multiple_scattering_colour(m.base_color, t.average)) * lost;
-        if thin_wall(m) {
-            let (share, wall) = (thin_wall_reflected_share(m), (1.0 - m.metallic) * m.transmission * lost);
-            scattered += wall * share;
-            scattered_through = wall * (1.0 - share) * luminance(m.base_color);
-        }
+        // What a thin wall or a solid's interface loses, split between its two sides.
+        let (share, wall) = if thin_wall(m) { (thin_wall_reflected_share(m), lost) } else if refracts(m) { (t.glass_reflected_share, 1.0 - t.glass_o) } else { (0.0, 0.0) };
+        let wall = (1.0 - m.metallic) * m.transmission * wall;
+        scattered += wall * share;
+        scattered_through = wall * (1.0 - share) * luminance(m.base_color);
     }
     let total = specular + diffuse + transmission + scattered + scattered_through;
     if total <= 0.0 {
@@ -345,7 +453,8 @@ pub fn lobe_probabilities(m: &Bsdf, n_o: f32, energy: Option<EnergyTerms>) -> Lo
 }
 
 /// Kulla and Conty's lobe sampled, about +z: x = sqrt(mu_i) by the albedo table's density for
-/// the row nearest `roughness` (it follows the lobe times the cosine), phi uniformly.
+/// the row nearest `roughness` (it follows the lobe times the cosine; a solid's lobes, on either
+/// side, are sampled by it too, close in shape), phi uniformly.
 pub fn sample_multiple_scattering(scene: &SceneData, roughness: f32, u: [f32; 2]) -> Vec3 {
     let x = sample_piecewise_constant(&scene.distributions, multiple_scattering_row(scene, roughness), u[0]).x;
     let mu = x * x;
@@ -392,13 +501,13 @@ pub fn bsdf_pdf(scene: &SceneData, m: &Bsdf, n: Vec3, wo: Vec3, wi: Vec3) -> f32
     let p = lobe_probabilities(m, n_o, energy_terms(scene, m, n_o));
     let alpha = ggx_alpha(m.roughness);
     if n_i < 0.0 {
+        let scattered = if p.multiple_scattering_through > 0.0 { p.multiple_scattering_through * multiple_scattering_pdf(scene, m.roughness, -n_i) } else { 0.0 };
         if refracts(m) {
             // The visible normals' density times the Jacobian of the refraction, |wi.h| / (wi.h + wo.h / eta)^2.
-            let Some((h, denominator)) = refraction_half_vector(n, wo, wi, m.eta) else { return 0.0 };
-            return p.transmission * ggx_g1(alpha, n_o) * ggx_d(alpha, n.dot(h)) * wo.dot(h) / n_o * wi.dot(h).abs() / denominator;
+            let Some((h, denominator)) = refraction_half_vector(n, wo, wi, m.eta) else { return scattered };
+            return p.transmission * ggx_g1(alpha, n_o) * ggx_d(alpha, n.dot(h)) * wo.dot(h) / n_o * wi.dot(h).abs() / denominator + scattered;
         }
         let h = (wo + mirror(n, wi)).normalize();
-        let scattered = if p.multiple_scattering_through > 0.0 { p.multiple_scattering_through * multiple_scattering_pdf(scene, m.roughness, -n_i) } else { 0.0 };
         return p.transmission * ggx_g1(alpha, n_o) * ggx_d(alpha, n.dot(h)) / (4.0 * n_o) + scattered;
     }
     let h = (wo + wi).normalize();

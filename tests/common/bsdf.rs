@@ -120,7 +120,10 @@ fn check_sampling_in(scene: &SceneData, sample: BsdfSampler, cases: &[(String, B
 ///   then fail to top up), from a fresh f64 quadrature; and the table must be within 3e-3 of it
 ///   (it is within 5e-4 but at grazing angles on nearly smooth surfaces: 2.1e-3 at 89 degrees and
 ///   roughness 0.05).
-///   Solid glass scatters once (not yet compensated): at most 1, and 1 when smooth.
+///   The same for solid glass, entered and left, against its own table (`glass_albedo`), which
+///   must be within 1e-2 of the quadrature (interpolating between indices of refraction, it
+///   is furthest at grazing angles from inside). An index-matched solid scatters once: at most
+///   1, and 1 when smooth.
 /// - glTF's: a white metal loses what single-scattering GGX loses, at most 1.
 ///
 /// What a solid transmits is weighed by eta^2, undoing the compression of radiance into the
@@ -163,6 +166,14 @@ pub fn check_white_furnace(sample: BsdfSampler) -> Vec<(MaterialModel, f32, f32,
                         // to the multiple-scattering lobe.
                         let coat = ((1.0 - metallic) * (1.0 - transmission)) as f64;
                         let expected = 1.0 + coat * (0.04 * missed[0] + 0.96 * missed[1]) + (1.0 - coat) * missed[0];
+                        assert!((mean - expected).abs() < 5.0 * error + 1e-5, "{name}: albedo {mean} +- {error}, not {expected}");
+                    }
+                    if model == MaterialModel::EnergyPreserving && eta > 0.0 && eta != 1.0 {
+                        let exact = strata::render::albedo_tables::glass_albedo(alpha, wo.z as f64, eta as f64)[0].min(1.0);
+                        let (side, ior) = if eta > 1.0 { (0, eta) } else { (1, 1.0 / eta) };
+                        let tabulated = strata::cpu::bsdf::glass_albedo(&scene, side, ior, roughness, wo.z).x as f64;
+                        assert!((exact - tabulated).abs() < 1e-2, "{name}: the glass table has {tabulated}, the quadrature {exact}");
+                        let expected = 1.0 + exact - tabulated;
                         assert!((mean - expected).abs() < 5.0 * error + 1e-5, "{name}: albedo {mean} +- {error}, not {expected}");
                     }
                     if roughness >= 0.5 && model == MaterialModel::EnergyPreserving {

@@ -270,7 +270,9 @@ pub fn check_dimensions_stay_fixed_under_depth_of_field(render: Renderer) {
 /// would be trapped for ever.) Flat faces in both: interpolated normals on a
 /// tessellated sphere lose a little (0.2% at 2000 triangles, 0.07% at 50000), as shading
 /// normals do. Paths of up to 64 bounces (with roulette) leave a remainder far below the
-/// statistical bound.
+/// statistical bound. Frosted balls (roughness 0.5 and 1) vanish too in the energy-preserving
+/// model, whose multiple-scattering lobe returns what the rough interface's single scattering
+/// loses on either side (within what the glass table misses of it, 3e-3 per crossing at most).
 pub fn check_glass_is_invisible_in_a_furnace(render: Renderer) {
     let glass = Material { base_color: Vec3::ONE, roughness: 0.0, specular: 1.0, ior: 1.5, transmission: 1.0, thin_walled: false, ..Default::default() };
     let (centre, half) = (Vec3::new(0.0, 0.0, 4.0), 0.8);
@@ -283,7 +285,7 @@ pub fn check_glass_is_invisible_in_a_furnace(render: Renderer) {
     let scene = Scene {
         name: "glass furnace".into(),
         triangles: cube,
-        materials: vec![glass],
+        materials: vec![glass.clone()],
         textures: vec![],
         lights: vec![],
         camera: Camera::look_at("head-on", Vec3::ZERO, Vec3::Z, Vec3::Y, 0.6),
@@ -308,6 +310,13 @@ pub fn check_glass_is_invisible_in_a_furnace(render: Renderer) {
     let (mean, error) = film_mean_and_error(&film, 1);
     eprintln!("glass furnace seen from inside: mean {mean:.5} +- {error:.5} (eta^2 = 2.25)");
     assert!((mean - 2.25).abs() < 5.0 * error + 2.25e-5 && error < 1e-2, "the glass furnace seen from inside renders {mean} +- {error}, not 2.25");
+    for roughness in [0.5, 1.0] {
+        let frosted = Scene { materials: vec![Material { roughness, ..glass.clone() }], camera: scene.camera.clone(), ..inside.clone() };
+        let film = render(&SceneData::new(&frosted, size, size), &RenderSettings { spp: 4096, ..settings.clone() });
+        let (mean, error) = film_mean_and_error(&film, 1);
+        eprintln!("frosted glass ball (roughness {roughness}) in the furnace: mean {mean:.5} +- {error:.5}");
+        assert!((mean - 1.0).abs() < 5.0 * error + 3e-3, "a frosted glass ball, roughness {roughness}, renders {mean} +- {error} in the furnace, not 1");
+    }
 }
 
 /// The white furnace, rendered: a white sphere of each core-glTF kind (a dielectric, the coat over

@@ -90,11 +90,18 @@ fn the_checked_in_albedo_table_is_what_its_quadrature_computes() {
     // A diagonal of entries, grazing to normal and smooth to rough, recomputed in f64 and printed
     // as the file prints them; and the file parses to the words the scene carries.
     use strata::render::albedo_tables::*;
-    let rows = parse_table(include_str!("../../src/render/albedo_tables.txt")).unwrap();
+    let rows = parse_table(include_str!("../../src/render/albedo_tables.txt"), ROUGHNESS_STEPS, COSINE_STEPS).unwrap();
     for (k, j) in [(0, 0), (0, 1), (3, 5), (8, 2), (16, 16), (24, 60), (64, 0), (64, 64)] {
         let fresh = table_entry(k, j).map(|e| format!("{e:.8}"));
         let stored = rows[k][j].map(|e| format!("{e:.8}"));
         assert_eq!(fresh, stored, "entry ({k}, {j}) at {:?}", table_point(k, j));
+    }
+    // The glass table's, from both sides, for glTF's default index 1.5 and others.
+    let glass = parse_table(include_str!("../../src/render/glass_albedo_tables.txt"), 2 * GLASS_IOR_STEPS * GLASS_ROUGHNESS_STEPS, GLASS_COSINE_STEPS).unwrap();
+    for (side, i, k, j) in [(0, 8, 0, 0), (1, 8, 0, 16), (0, 8, 32, 32), (1, 8, 16, 3), (0, 0, 10, 10), (1, 20, 32, 1), (1, 4, 5, 32)] {
+        let fresh = glass_table_entry(side, i, k, j).map(|e| format!("{e:.8}"));
+        let stored = glass[glass_row(side, i, k)][j].map(|e| format!("{e:.8}"));
+        assert_eq!(fresh, stored, "glass entry ({side}, {i}, {k}, {j}) at ior {}, {:?}", glass_ior(i), glass_table_point(k, j));
     }
     let scene = bsdf_scene(MaterialModel::EnergyPreserving);
     let first = scene.params.albedo_table as usize;

@@ -77,11 +77,14 @@ fn dispatch_offsets_match_the_wgsl_constants() {
 #[test]
 fn the_albedo_table_and_material_models_match_the_wgsl_constants() {
     use strata::gpu::layouts::{MATERIAL_ENERGY_PRESERVING, MATERIAL_GLTF_SPEC};
-    use strata::render::albedo_tables::{COSINE_STEPS, ROUGHNESS_STEPS};
+    use strata::render::albedo_tables::{COSINE_STEPS, GLASS_COSINE_STEPS, GLASS_IOR_STEPS, GLASS_ROUGHNESS_STEPS, ROUGHNESS_STEPS};
     let source = compose(&ShaderFiles::Embedded, "lib/bsdf.wgsl").unwrap().source;
     for declaration in [
         format!("const ALBEDO_ROUGHNESS_STEPS: u32 = {ROUGHNESS_STEPS}u;"),
         format!("const ALBEDO_COSINE_STEPS: u32 = {COSINE_STEPS}u;"),
+        format!("const GLASS_IOR_STEPS: u32 = {GLASS_IOR_STEPS}u;"),
+        format!("const GLASS_ROUGHNESS_STEPS: u32 = {GLASS_ROUGHNESS_STEPS}u;"),
+        format!("const GLASS_COSINE_STEPS: u32 = {GLASS_COSINE_STEPS}u;"),
         format!("const MATERIAL_ENERGY_PRESERVING: u32 = {MATERIAL_ENERGY_PRESERVING}u;"),
         format!("const MATERIAL_GLTF_SPEC: u32 = {MATERIAL_GLTF_SPEC}u;"),
     ] {

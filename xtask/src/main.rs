@@ -47,8 +47,9 @@ COMMANDS:
                          benches Strata alone.
     report [ARGS...]     Driver check, release build, then `strata report -o report [ARGS...]`: the
                          convergence report (report/README.md, results.csv, plots).
-    albedo-tables        Recompute src/render/albedo_tables.txt, the GGX albedo table the
-                         energy-preserving materials read (f64 quadrature, about a minute)
+    albedo-tables        Recompute src/render/albedo_tables.txt and glass_albedo_tables.txt, the
+                         GGX albedo tables the energy-preserving materials read (f64
+                         quadrature, about five minutes on two cores)
     validate-shaders     Release build, then `strata validate-shaders` (naga validates every
                          WGSL entry point; needs no GPU).
     gallery [ARGS...]    Release build, then `strata gallery -o out/gallery.png`: one sheet with
@@ -100,7 +101,7 @@ fn main() -> ExitCode {
         "validate-shaders" => validate_shaders(&ws, rest),
         "albedo-tables" => proc::run_step(
             "cargo run --release --example albedo_tables",
-            ws.cargo().args(["run", "--release", "--example", "albedo_tables", "--"]).arg(ws.root.join("src/render/albedo_tables.txt")),
+            ws.cargo().args(["run", "--release", "--example", "albedo_tables", "--"]).arg(ws.root.join("src/render")),
         ),
         "gallery" => gallery(&ws, rest),
         "fuzz" => fuzz::run(&ws, rest),
