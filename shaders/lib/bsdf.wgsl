@@ -280,7 +280,8 @@ fn albedo_table_texel(texel: u32) -> vec4f {
 
 // The energy-preserving model's terms at wo (Kulla and Conty 2017), which bsdf_f, bsdf_pdf and
 // the lobe choice share: the single-scattering GGX albedo at n.wo and its average (Fresnel 1),
-// the coat's own, s (f0 E + (1 - f0) E_w), and its average; for a solid's interface (1, 1, 1
+// the colour of the coat's multiple scattering (white), the coat's albedo at n.wo and its
+// average, single and multiple scattering, s (f0 E + (1 - f0) E_w) + F_ms (1 - E); for a solid's interface (1, 1, 1
 // and 0 for other surfaces) its albedo at n.wo, reflection and refraction together,
 // s E + (1 - s) E_t, the averages of that albedo on wo's side and on the far side, and the share
 // of what it loses that its multiple-scattering lobe reflects. `enabled` is false in glTF's model.
@@ -288,6 +289,7 @@ struct EnergyTerms {
     enabled: bool,
     albedo_o: f32,
     average: f32,
+    coat_scattering: f32,
     coat_o: f32,
     coat_average: f32,
     glass_o: f32,
@@ -298,11 +300,12 @@ struct EnergyTerms {
 
 fn energy_terms(m: Bsdf, n_o: f32) -> EnergyTerms {
     if scene.material_model == MATERIAL_GLTF_SPEC {
-        return EnergyTerms(false, 1.0, 1.0, 0.0, 0.0, 1.0, 1.0, 1.0, 0.0);
+        return EnergyTerms(false, 1.0, 1.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 0.0);
     }
     let o = ggx_albedo(m.roughness, n_o);
     let average = ggx_average_albedo(m.roughness);
-    var terms = EnergyTerms(true, o.x, average.x, coat_albedo(m, o), coat_albedo(m, average), 1.0, 1.0, 1.0, 0.0);
+    let coat_scattering = multiple_scattering_colour(vec3f(coat_fresnel_average(m)), average.x).x;
+    var terms = EnergyTerms(true, o.x, average.x, coat_scattering, coat_albedo(m, o, coat_scattering), coat_albedo(m, average, coat_scattering), 1.0, 1.0, 1.0, 0.0);
     if refracts(m) {
         let g = glass_side(m);
         terms.glass_o = interface_albedo(m, glass_albedo(g.side, g.ior, m.roughness, n_o));
@@ -326,9 +329,10 @@ fn interface_albedo(m: Bsdf, e: vec2f) -> f32 {
     return m.specular * e.x + (1.0 - m.specular) * e.y;
 }
 
-// A Schlick coat's albedo from the table's (E, E_w), exact for any f0.
-fn coat_albedo(m: Bsdf, e: vec2f) -> f32 {
-    return m.specular * (m.f0 * e.x + (1.0 - m.f0) * e.y);
+// A Schlick coat's albedo from the table's (E, E_w), exact for any f0, plus what its
+// multiple-scattering lobe of colour `scattering` returns of the 1 - E lost.
+fn coat_albedo(m: Bsdf, e: vec2f, scattering: f32) -> f32 {
+    return m.specular * (m.f0 * e.x + (1.0 - m.f0) * e.y) + scattering * (1.0 - e.x);
 }
 
 // Kulla and Conty's multiple-scattering lobe without its colour, (1 - E(mu_o)) (1 - E(mu_i)) /
@@ -338,17 +342,23 @@ fn multiple_scattering(albedo_o: f32, albedo_i: f32, average_i: f32) -> f32 {
     return (1.0 - albedo_o) * (1.0 - albedo_i) / (PI * max(1.0 - average_i, 1e-6));
 }
 
-// The colour of a metal's multiple scattering: F_avg^2 E_avg / (1 - F_avg (1 - E_avg)), with
-// Schlick's average Fresnel F_avg = f0 + (1 - f0) / 21.
-fn metal_multiple_scattering_colour(base_color: vec3f, average: f32) -> vec3f {
-    let f_avg = base_color + (vec3f(1.0) - base_color) / 21.0;
+// The colour of multiple scattering (Kulla and Conty 2017): each further bounce between
+// microfacets reflects the average Fresnel F_avg, so what single scattering misses returns as
+// F_avg^2 E_avg / (1 - F_avg (1 - E_avg)) of it.
+fn multiple_scattering_colour(f_avg: vec3f, average: f32) -> vec3f {
     return f_avg * f_avg * average / (vec3f(1.0) - f_avg * (1.0 - average));
 }
 
-// The share of a thin wall's multiple scattering that stays on wo's side: the coat's average
-// Fresnel; the rest passes through, tinted by the base colour.
-fn thin_wall_reflected_share(m: Bsdf) -> f32 {
-    return m.specular * (m.f0 + (1.0 - m.f0) / 21.0);
+// Schlick's Fresnel averaged over the hemisphere (cosine-weighted): f0 + (1 - f0) / 21.
+fn schlick_fresnel_average(f0: vec3f) -> vec3f {
+    return f0 + (vec3f(1.0) - f0) / 21.0;
+}
+
+// The coat's average Fresnel (Schlick's, times KHR_materials_specular's factor): the colour of
+// its own multiple scattering, and the share of a thin wall's that stays on wo's side (the rest
+// passes through, tinted).
+fn coat_fresnel_average(m: Bsdf) -> f32 {
+    return m.specular * schlick_fresnel_average(vec3f(m.f0)).x;
 }
 
 fn thin_wall(m: Bsdf) -> bool {
@@ -396,7 +406,7 @@ fn bsdf_f(m: Bsdf, n: vec3f, wo: vec3f, wi: vec3f) -> vec3f {
         if thin_wall(m) {
             let t = energy_terms(m, n_o);
             if t.enabled {
-                scattered = (1.0 - thin_wall_reflected_share(m)) * multiple_scattering(t.albedo_o, ggx_albedo(m.roughness, -n_i).x, t.average);
+                scattered = (1.0 - coat_fresnel_average(m)) * multiple_scattering(t.albedo_o, ggx_albedo(m.roughness, -n_i).x, t.average);
             }
         }
         return through * ((1.0 - coat_fresnel(m, dot(wo, h))) * lobe + scattered);
@@ -419,11 +429,13 @@ fn bsdf_f(m: Bsdf, n: vec3f, wo: vec3f, wi: vec3f) -> vec3f {
         dielectric += (1.0 - f_dielectric) * diffuse;
     } else {
         let albedo_i = ggx_albedo(m.roughness, n_i);
-        dielectric += diffuse_weight(t, coat_albedo(m, albedo_i)) * diffuse;
+        dielectric += diffuse_weight(t, coat_albedo(m, albedo_i, t.coat_scattering)) * diffuse;
         let lost = multiple_scattering(t.albedo_o, albedo_i.x, t.average);
-        metal += metal_multiple_scattering_colour(m.base_color, t.average) * lost;
+        metal += multiple_scattering_colour(schlick_fresnel_average(m.base_color), t.average) * lost;
+        // The coat's own over the base; a thin wall's, split between its sides.
+        dielectric += (1.0 - m.transmission) * t.coat_scattering * lost;
         if thin_wall(m) {
-            dielectric += m.transmission * thin_wall_reflected_share(m) * lost;
+            dielectric += m.transmission * coat_fresnel_average(m) * lost;
         }
         if refracts(m) {
             let g = glass_side(m);
@@ -475,12 +487,13 @@ fn lobe_probabilities(m: Bsdf, n_o: f32, t: EnergyTerms) -> LobeProbabilities {
     var scattered_through = 0.0;
     if t.enabled {
         let lost = 1.0 - t.albedo_o;
-        scattered = m.metallic * luminance(metal_multiple_scattering_colour(m.base_color, t.average)) * lost;
+        scattered = m.metallic * luminance(multiple_scattering_colour(schlick_fresnel_average(m.base_color), t.average)) * lost;
+        scattered += (1.0 - m.metallic) * (1.0 - m.transmission) * t.coat_scattering * lost;
         // What a thin wall or a solid's interface loses, split between its two sides.
         var share = 0.0;
         var wall = 0.0;
         if thin_wall(m) {
-            share = thin_wall_reflected_share(m);
+            share = coat_fresnel_average(m);
             wall = lost;
         } else if refracts(m) {
             share = t.glass_reflected_share;

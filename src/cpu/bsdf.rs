@@ -254,7 +254,9 @@ pub struct EnergyTerms {
     /// The single-scattering GGX albedo E(n.wo) (Fresnel 1), and its average.
     pub albedo_o: f32,
     pub average: f32,
-    /// The dielectric coat's albedo at n.wo and its average: s (f0 E + (1 - f0) E_w).
+    /// The colour of the dielectric coat's multiple scattering (white), and the coat's albedo at
+    /// n.wo and its average, single and multiple scattering: s (f0 E + (1 - f0) E_w) + F_ms (1 - E).
+    pub coat_scattering: f32,
     pub coat_o: f32,
     pub coat_average: f32,
     /// For a solid's interface (1, 1, 1 and 0 for other surfaces): its albedo at n.wo,
@@ -273,11 +275,13 @@ pub fn energy_terms(scene: &SceneData, m: &Bsdf, n_o: f32) -> Option<EnergyTerms
         return None;
     }
     let (o, average) = (ggx_albedo(scene, m.roughness, n_o), ggx_average_albedo(scene, m.roughness));
+    let coat_scattering = multiple_scattering_colour(Vec3::splat(coat_fresnel_average(m)), average.x).x;
     let mut terms = EnergyTerms {
         albedo_o: o.x,
         average: average.x,
-        coat_o: coat_albedo(m, o),
-        coat_average: coat_albedo(m, average),
+        coat_scattering,
+        coat_o: coat_albedo(m, o, coat_scattering),
+        coat_average: coat_albedo(m, average, coat_scattering),
         glass_o: 1.0,
         glass_average: 1.0,
         glass_far_average: 1.0,
@@ -307,9 +311,10 @@ fn interface_albedo(m: &Bsdf, e: Vec2) -> f32 {
     m.specular * e.x + (1.0 - m.specular) * e.y
 }
 
-/// A Schlick coat's albedo from the table's (E, E_w): s (f0 E + (1 - f0) E_w), exact for any f0.
-fn coat_albedo(m: &Bsdf, e: Vec2) -> f32 {
-    m.specular * (m.f0 * e.x + (1.0 - m.f0) * e.y)
+/// A Schlick coat's albedo from the table's (E, E_w): s (f0 E + (1 - f0) E_w), exact for any f0,
+/// plus what its multiple-scattering lobe of colour `scattering` returns of the 1 - E lost.
+fn coat_albedo(m: &Bsdf, e: Vec2, scattering: f32) -> f32 {
+    m.specular * (m.f0 * e.x + (1.0 - m.f0) * e.y) + scattering * (1.0 - e.x)
 }
 
 /// Kulla and Conty's multiple-scattering lobe without its colour, (1 - E(mu_o)) (1 - E(mu_i)) /
@@ -319,18 +324,23 @@ fn multiple_scattering(albedo_o: f32, albedo_i: f32, average_i: f32) -> f32 {
     (1.0 - albedo_o) * (1.0 - albedo_i) / (PI * (1.0 - average_i).max(1e-6))
 }
 
-/// The colour of a metal's multiple scattering (Kulla and Conty 2017): each further bounce
-/// between microfacets reflects the average Fresnel F_avg, so what single scattering misses
-/// returns as F_avg^2 E_avg / (1 - F_avg (1 - E_avg)) of it; Schlick's F_avg = f0 + (1 - f0) / 21.
-pub fn metal_multiple_scattering_colour(base_color: Vec3, average: f32) -> Vec3 {
-    let f_avg = base_color + (Vec3::ONE - base_color) / 21.0;
+/// The colour of multiple scattering (Kulla and Conty 2017): each further bounce between
+/// microfacets reflects the average Fresnel F_avg, so what single scattering misses returns as
+/// F_avg^2 E_avg / (1 - F_avg (1 - E_avg)) of it.
+pub fn multiple_scattering_colour(f_avg: Vec3, average: f32) -> Vec3 {
     f_avg * f_avg * average / (Vec3::ONE - f_avg * (1.0 - average))
 }
 
-/// The share of a thin wall's multiple scattering that stays on wo's side: the coat's average
-/// Fresnel (Schlick's, times KHR_materials_specular's factor); the rest passes through, tinted.
-fn thin_wall_reflected_share(m: &Bsdf) -> f32 {
-    m.specular * (m.f0 + (1.0 - m.f0) / 21.0)
+/// Schlick's Fresnel averaged over the hemisphere (cosine-weighted): f0 + (1 - f0) / 21.
+pub fn schlick_fresnel_average(f0: Vec3) -> Vec3 {
+    f0 + (Vec3::ONE - f0) / 21.0
+}
+
+/// The coat's average Fresnel (Schlick's, times KHR_materials_specular's factor): the colour of
+/// its own multiple scattering, and the share of a thin wall's that stays on wo's side (the
+/// rest passes through, tinted).
+fn coat_fresnel_average(m: &Bsdf) -> f32 {
+    m.specular * schlick_fresnel_average(Vec3::splat(m.f0)).x
 }
 
 /// Whether the surface scatters light through itself without bending it: a thin wall that
@@ -369,7 +379,7 @@ pub fn bsdf_f(scene: &SceneData, m: &Bsdf, n: Vec3, wo: Vec3, wi: Vec3) -> Vec3 
         let lobe = ggx_d(alpha, n.dot(h)) * visibility;
         // Kulla and Conty's lobe, the share of it that passes through.
         let energy = if thin_wall(m) { energy_terms(scene, m, n_o) } else { None };
-        let scattered = energy.map_or(0.0, |t| (1.0 - thin_wall_reflected_share(m)) * multiple_scattering(t.albedo_o, ggx_albedo(scene, m.roughness, -n_i).x, t.average));
+        let scattered = energy.map_or(0.0, |t| (1.0 - coat_fresnel_average(m)) * multiple_scattering(t.albedo_o, ggx_albedo(scene, m.roughness, -n_i).x, t.average));
         return through * ((1.0 - coat_fresnel(m, wo.dot(h))) * lobe + scattered);
     }
     let h = (wo + wi).normalize();
@@ -386,11 +396,13 @@ pub fn bsdf_f(scene: &SceneData, m: &Bsdf, n: Vec3, wo: Vec3, wi: Vec3) -> Vec3 
         None => dielectric += (1.0 - f_dielectric) * diffuse,
         Some(t) => {
             let albedo_i = ggx_albedo(scene, m.roughness, n_i);
-            dielectric += diffuse_weight(&t, coat_albedo(m, albedo_i)) * diffuse;
+            dielectric += diffuse_weight(&t, coat_albedo(m, albedo_i, t.coat_scattering)) * diffuse;
             let lost = multiple_scattering(t.albedo_o, albedo_i.x, t.average);
-            metal += metal_multiple_scattering_colour(m.base_color, t.average) * lost;
+            metal += multiple_scattering_colour(schlick_fresnel_average(m.base_color), t.average) * lost;
+            // The coat's own over the base; a thin wall's, split between its sides.
+            dielectric += (1.0 - m.transmission) * t.coat_scattering * lost;
             if thin_wall(m) {
-                dielectric += m.transmission * thin_wall_reflected_share(m) * lost;
+                dielectric += m.transmission * coat_fresnel_average(m) * lost;
             }
             if refracts(m) {
                 let (side, ior) = glass_side(m);
@@ -438,9 +450,10 @@ pub fn lobe_probabilities(m: &Bsdf, n_o: f32, energy: Option<EnergyTerms>) -> Lo
     let (mut scattered, mut scattered_through) = (0.0, 0.0);
     if let Some(t) = energy {
         let lost = 1.0 - t.albedo_o;
-        scattered = m.metallic * luminance(metal_multiple_scattering_colour(m.base_color, t.average)) * lost;
+        scattered = m.metallic * luminance(multiple_scattering_colour(schlick_fresnel_average(m.base_color), t.average)) * lost;
+        scattered += (1.0 - m.metallic) * (1.0 - m.transmission) * t.coat_scattering * lost;
         // What a thin wall or a solid's interface loses, split between its two sides.
-        let (share, wall) = if thin_wall(m) { (thin_wall_reflected_share(m), lost) } else if refracts(m) { (t.glass_reflected_share, 1.0 - t.glass_o) } else { (0.0, 0.0) };
+        let (share, wall) = if thin_wall(m) { (coat_fresnel_average(m), lost) } else if refracts(m) { (t.glass_reflected_share, 1.0 - t.glass_o) } else { (0.0, 0.0) };
         let wall = (1.0 - m.metallic) * m.transmission * wall;
         scattered += wall * share;
         scattered_through = wall * (1.0 - share) * luminance(m.base_color);

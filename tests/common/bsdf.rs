@@ -160,20 +160,26 @@ pub fn check_white_furnace(sample: BsdfSampler) -> Vec<(MaterialModel, f32, f32,
                     let mean = weights.iter().sum::<f64>() / n;
                     let variance = weights.iter().map(|w| (w - mean).powi(2)).sum::<f64>() / (n - 1.0);
                     let error = (variance / n).sqrt();
-                    assert!(mean <= 1.0 + 5.0 * error + 1e-6 || model == MaterialModel::GltfSpec && metallic == 0.0 && eta == 0.0, "{name}: albedo {mean} +- {error} exceeds 1");
-                    if model == MaterialModel::EnergyPreserving && eta == 0.0 {
+                    // What the energy-preserving model returns: 1 plus what its tables miss.
+                    let expected = if model == MaterialModel::GltfSpec || eta == 1.0 {
+                        None
+                    } else if eta == 0.0 {
                         // The coat's share of what the table misses goes to the base, the rest
                         // to the multiple-scattering lobe.
                         let coat = ((1.0 - metallic) * (1.0 - transmission)) as f64;
-                        let expected = 1.0 + coat * (0.04 * missed[0] + 0.96 * missed[1]) + (1.0 - coat) * missed[0];
-                        assert!((mean - expected).abs() < 5.0 * error + 1e-5, "{name}: albedo {mean} +- {error}, not {expected}");
-                    }
-                    if model == MaterialModel::EnergyPreserving && eta > 0.0 && eta != 1.0 {
+                        Some(1.0 + coat * (0.04 * missed[0] + 0.96 * missed[1]) + (1.0 - coat) * missed[0])
+                    } else {
                         let exact = strata::render::albedo_tables::glass_albedo(alpha, wo.z as f64, eta as f64)[0].min(1.0);
                         let (side, ior) = if eta > 1.0 { (0, eta) } else { (1, 1.0 / eta) };
                         let tabulated = strata::cpu::bsdf::glass_albedo(&scene, side, ior, roughness, wo.z).x as f64;
                         assert!((exact - tabulated).abs() < 1e-2, "{name}: the glass table has {tabulated}, the quadrature {exact}");
-                        let expected = 1.0 + exact - tabulated;
+                        Some(1.0 + exact - tabulated)
+                    };
+                    // Never above 1 (or above what the tables' misses add) by more than the
+                    // statistical bound; glTF's appendix weighting of a plastic's base is known to.
+                    let ceiling = expected.unwrap_or(1.0).max(1.0);
+                    assert!(mean <= ceiling + 5.0 * error + 1e-6 || model == MaterialModel::GltfSpec && metallic == 0.0 && eta == 0.0, "{name}: albedo {mean} +- {error} exceeds {ceiling}");
+                    if let Some(expected) = expected {
                         assert!((mean - expected).abs() < 5.0 * error + 1e-5, "{name}: albedo {mean} +- {error}, not {expected}");
                     }
                     if roughness >= 0.5 && model == MaterialModel::EnergyPreserving {

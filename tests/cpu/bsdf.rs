@@ -141,18 +141,21 @@ fn the_gltf_model_is_the_specifications_appendix() {
 }
 
 #[test]
-fn a_coloured_metal_returns_its_average_fresnel_series() {
+fn a_coloured_metal_and_a_coat_return_their_average_fresnel_series() {
     // Averaged over wo (cosine-weighted) as well as wi, a metal's albedo is that of its single
     // scattering, f0 E_avg + (1 - f0) E_w,avg with Schlick's Fresnel (the averages afresh, not
     // from the table: the estimate sees the true single scattering), plus what its
     // multiple-scattering lobe returns, F_ms (1 - E_avg) with F_ms = F_avg^2 E_avg / (1 - F_avg
     // (1 - E_avg)) and F_avg = f0 + (1 - f0) / 21 in closed form. Where single scattering's
     // average is F_avg E_avg (Kulla and Conty's premise), this sum is the geometric series of
-    // bounces F_avg E_avg / (1 - F_avg (1 - E_avg)): the test prints how far it is.
-    use strata::cpu::bsdf::{ggx_average_albedo, metal_multiple_scattering_colour};
+    // bounces F_avg E_avg / (1 - F_avg (1 - E_avg)): the test prints how far it is, and for a
+    // metal holds it within 0.02. The same for the dielectric coat alone, over a black base (f0
+    // 0.04, white), whose single scattering falls short of that premise (0.053 against
+    // F_avg E_avg = 0.076 at roughness 0.5: Schlick's weight lies at grazing angles, where E is
+    // lowest), so that its series is printed only.
+    use strata::cpu::bsdf::{ggx_average_albedo, multiple_scattering_colour, schlick_fresnel_average};
     use strata::cpu::sampling::sample_cosine_hemisphere;
     let scene = bsdf_scene(MaterialModel::EnergyPreserving);
-    let colour = Vec3::new(0.95, 0.64, 0.54);
     // Single scattering's averages afresh: 4 times the integral of (E, E_w) x^3 over x = sqrt(mu),
     // by the midpoints of 48 intervals.
     let exact_average = |roughness: f32| {
@@ -164,30 +167,35 @@ fn a_coloured_metal_returns_its_average_fresnel_series() {
             [sum[0] + 4.0 * e[0] * x.powi(3) / n as f64, sum[1] + 4.0 * e[1] * x.powi(3) / n as f64]
         })
     };
-    for roughness in [0.25f32, 0.5, 1.0] {
-        let m = Bsdf { base_color: colour, metallic: 1.0, roughness, specular: 1.0, f0: 0.04, transmission: 0.0, eta: 0.0 };
-        let (inputs, directions) = (uniform_inputs(400_000, 77), uniform_inputs(400_000, 78));
-        // Summed in f64: 400,000 terms near 1 in f32 would lose their low bits.
-        let (mut sum, mut squares) = (glam::DVec3::ZERO, glam::DVec3::ZERO);
-        for (&[u_lobe, u0, u1], &[v0, v1, _]) in inputs.iter().zip(&directions) {
-            let wo = sample_cosine_hemisphere([v0, v1]);
-            let wi = sample_bsdf(&scene, &m, Vec3::Z, wo, u_lobe, [u0, u1]);
-            let pdf = bsdf_pdf(&scene, &m, Vec3::Z, wo, wi);
-            let w = if pdf > 0.0 { (bsdf_f(&scene, &m, Vec3::Z, wo, wi) * wi.z / pdf).as_dvec3() } else { glam::DVec3::ZERO };
-            (sum, squares) = (sum + w, squares + w * w);
+    let coloured = Bsdf { base_color: Vec3::new(0.95, 0.64, 0.54), metallic: 1.0, roughness: 0.0, specular: 1.0, f0: 0.04, transmission: 0.0, eta: 0.0 };
+    let coat = Bsdf { base_color: Vec3::ZERO, metallic: 0.0, ..coloured };
+    for (material, f0) in [(coloured, coloured.base_color), (coat, Vec3::splat(coat.f0))] {
+        for roughness in [0.25f32, 0.5, 1.0] {
+            let m = Bsdf { roughness, ..material };
+            let (inputs, directions) = (uniform_inputs(400_000, 77), uniform_inputs(400_000, 78));
+            // Summed in f64: 400,000 terms near 1 in f32 would lose their low bits.
+            let (mut sum, mut squares) = (glam::DVec3::ZERO, glam::DVec3::ZERO);
+            for (&[u_lobe, u0, u1], &[v0, v1, _]) in inputs.iter().zip(&directions) {
+                let wo = sample_cosine_hemisphere([v0, v1]);
+                let wi = sample_bsdf(&scene, &m, Vec3::Z, wo, u_lobe, [u0, u1]);
+                let pdf = bsdf_pdf(&scene, &m, Vec3::Z, wo, wi);
+                let w = if pdf > 0.0 { (bsdf_f(&scene, &m, Vec3::Z, wo, wi) * wi.z / pdf).as_dvec3() } else { glam::DVec3::ZERO };
+                (sum, squares) = (sum + w, squares + w * w);
+            }
+            let n = inputs.len() as f64;
+            let mean = sum / n;
+            let error = ((squares / n - mean * mean) / n).max(glam::DVec3::ZERO).map(f64::sqrt).as_vec3();
+            let mean = mean.as_vec3();
+            let average = ggx_average_albedo(&scene, roughness);
+            let [e, e_w] = exact_average(roughness).map(|e| e as f32);
+            let single = f0 * e + (Vec3::ONE - f0) * e_w;
+            let f_avg = schlick_fresnel_average(f0);
+            let expected = single + multiple_scattering_colour(f_avg, average.x) * (1.0 - average.x);
+            let series = f_avg * average.x / (Vec3::ONE - f_avg * (1.0 - average.x));
+            let name = format!("f0 {f0}, roughness {roughness}");
+            eprintln!("{name}: albedo {mean} +- {error}, expected {expected}; the bounces' series {series}");
+            assert!((mean - expected).abs().cmple(5.0 * error + Vec3::splat(2e-5)).all(), "{name}: {mean} +- {error}, not {expected}");
+            assert!(material.metallic == 0.0 || (expected - series).abs().max_element() < 0.02, "{name}: {expected} strays from the series {series}");
         }
-        let n = inputs.len() as f64;
-        let mean = sum / n;
-        let error = ((squares / n - mean * mean) / n).max(glam::DVec3::ZERO).map(f64::sqrt).as_vec3();
-        let mean = mean.as_vec3();
-        let average = ggx_average_albedo(&scene, roughness);
-        let [e, e_w] = exact_average(roughness).map(|e| e as f32);
-        let single = colour * e + (Vec3::ONE - colour) * e_w;
-        let expected = single + metal_multiple_scattering_colour(colour, average.x) * (1.0 - average.x);
-        let f_avg = colour + (Vec3::ONE - colour) / 21.0;
-        let series = f_avg * average.x / (Vec3::ONE - f_avg * (1.0 - average.x));
-        eprintln!("roughness {roughness}: albedo {mean} +- {error}, expected {expected}; the bounces' series {series}");
-        assert!((mean - expected).abs().cmple(5.0 * error + Vec3::splat(2e-5)).all(), "roughness {roughness}: {mean} +- {error}, not {expected}");
-        assert!((expected - series).abs().max_element() < 0.02, "roughness {roughness}: {expected} strays from the series {series}");
     }
 }
