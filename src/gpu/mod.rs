@@ -93,6 +93,14 @@ impl GpuContext {
         Ok(GpuContext { device, queue, adapter_info, errors, lost })
     }
 
+    /// The adapter, its driver's version and the backend, as renders, benches and reports name
+    /// them: "llvmpipe (LLVM 15.0.6, 256 bits), driver Mesa 22.3.6 (LLVM 15.0.6), Vulkan".
+    pub fn describe(&self) -> String {
+        let info = &self.adapter_info;
+        let driver = if info.driver_info.is_empty() { &info.driver } else { &info.driver_info };
+        if driver.is_empty() { format!("{}, {:?}", info.name, info.backend) } else { format!("{}, driver {driver}, {:?}", info.name, info.backend) }
+    }
+
     /// True when timestamps can be written between dispatches of a compute pass.
     pub fn has_timestamps(&self) -> bool {
         self.device.features().contains(TIMESTAMPS)

@@ -451,7 +451,7 @@ impl<'a, S: Borrow<SceneData>> Renderer<'a, S> {
                     wavefront.enable_profiling(context, settings.max_depth)?;
                 }
                 let host_film = (tiles.len() > 1).then(whole_film);
-                (Backend::Gpu { context, wavefront: Box::new(wavefront), host_film }, format!("{} ({:?})", context.adapter_info.name, context.adapter_info.backend))
+                (Backend::Gpu { context, wavefront: Box::new(wavefront), host_film }, context.describe())
             }
             Device::Cpu => (Backend::Cpu { film: whole_film(), rays: RayCounts::default() }, format!("CPU reference, {} threads", rayon::current_num_threads())),
         };

@@ -9,6 +9,7 @@ use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
+use crate::backports;
 use crate::proc::{self, Failure};
 
 /// The Debian package with Mesa's Vulkan drivers, lavapipe among them.
@@ -410,6 +411,15 @@ pub fn ensure() -> Result<(), Failure> {
     match plan(&d, is_root(), has_apt, auto_install_allowed()) {
         Plan::Ready => {
             println!("xtask: driver check: {}", describe_found(&d));
+            if let Some(version) = backports::installed_mesa().filter(|v| backports::older_than_backport(v) && backports::on_bookworm()) {
+                println!(
+                    "xtask: note: lavapipe here is Mesa {version}; Debian 12's {} has Mesa {}, {}. To install it:\n      {}",
+                    backports::SUITE,
+                    backports::BACKPORT_MAJOR,
+                    backports::WHAT_IT_BUYS,
+                    backports::instructions()
+                );
+            }
             Ok(())
         }
         Plan::Instruct(cmd) => {
@@ -419,6 +429,8 @@ pub fn ensure() -> Result<(), Failure> {
             );
             if !has_apt {
                 msg.push_str("\n  (that is the Debian/Ubuntu command; apt-get is not on PATH here: use your distribution's Mesa Vulkan package)");
+            } else if backports::on_bookworm() {
+                msg.push_str(&format!("\n  or, on Debian 12, its newest lavapipe ({}):\n      {}", backports::WHAT_IT_BUYS, backports::instructions()));
             }
             Err(Failure::new(msg, 1))
         }
@@ -428,25 +440,12 @@ pub fn ensure() -> Result<(), Failure> {
                 "xtask: running as root with apt-get: installing {} (Mesa's Vulkan drivers, lavapipe among them)",
                 packages.join(" ")
             );
-            let update = proc::run_step(
-                "apt-get update",
-                proc::command("apt-get")
-                    .arg("update")
-                    .env("DEBIAN_FRONTEND", "noninteractive")
-                    .stdin(Stdio::null()),
-            );
-            if let Err(e) = update {
-                // A partial failure (one unreachable extra repository) still leaves Debian's lists usable.
-                eprintln!("xtask: warning: {}; trying the install anyway", e.message);
+            if backports::on_bookworm() {
+                println!("xtask: on Debian 12: from {}, the newest lavapipe it can install ({})", backports::SUITE, backports::WHAT_IT_BUYS);
+                backports::install(&packages)?;
+            } else {
+                apt_install(&packages, &[])?;
             }
-            proc::run_step(
-                &format!("apt-get install -y {}", packages.join(" ")),
-                proc::command("apt-get")
-                    .args(["install", "-y"])
-                    .args(&packages)
-                    .env("DEBIAN_FRONTEND", "noninteractive")
-                    .stdin(Stdio::null()),
-            )?;
             let again = discover_here();
             if again.ok() {
                 println!("xtask: driver check: installed; {}", describe_found(&again));
@@ -463,6 +462,39 @@ pub fn ensure() -> Result<(), Failure> {
             }
         }
     }
+}
+
+/// `apt-get update` (a partial failure, one unreachable extra repository, still leaves Debian's
+/// lists usable), then `apt-get install -y [options] packages`.
+pub fn apt_install(packages: &[&str], options: &[&str]) -> Result<(), Failure> {
+    let update = proc::run_step("apt-get update", proc::command("apt-get").arg("update").env("DEBIAN_FRONTEND", "noninteractive").stdin(Stdio::null()));
+    if let Err(e) = update {
+        eprintln!("xtask: warning: {}; trying the install anyway", e.message);
+    }
+    let words: Vec<&str> = ["install", "-y"].into_iter().chain(options.iter().copied()).chain(packages.iter().copied()).collect();
+    proc::run_step(&format!("apt-get {}", words.join(" ")), proc::command("apt-get").args(&words).env("DEBIAN_FRONTEND", "noninteractive").stdin(Stdio::null()))
+}
+
+/// `cargo xtask driver --backport`: the driver check, then on Debian 12 Mesa from
+/// bookworm-backports where an older one is installed (as root with apt-get, unless
+/// STRATA_NO_AUTO_INSTALL says to print the command instead).
+pub fn ensure_backport() -> Result<(), Failure> {
+    ensure()?;
+    if !backports::on_bookworm() {
+        println!("xtask: driver --backport: not Debian 12 (bookworm); nothing to add");
+        return Ok(());
+    }
+    let installed = backports::installed_mesa();
+    if installed.as_deref().is_some_and(|v| !backports::older_than_backport(v)) {
+        println!("xtask: driver --backport: Mesa {} is installed already", installed.unwrap_or_default());
+        return Ok(());
+    }
+    if !(is_root() && proc::on_path("apt-get").is_some() && auto_install_allowed()) {
+        return Err(Failure::new(format!("driver --backport: installing needs root and apt-get (and no {ENV_NO_AUTO_INSTALL}); run:\n      {}", backports::instructions()), 1));
+    }
+    backports::install(&[MESA_PACKAGE])?;
+    println!("xtask: driver --backport: Mesa {} installed", backports::installed_mesa().unwrap_or_else(|| "(unknown version)".into()));
+    Ok(())
 }
 
 #[cfg(test)]

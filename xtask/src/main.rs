@@ -3,6 +3,7 @@
 //! Every command that needs the GPU first runs the driver check (`driver`): with no Vulkan driver on a
 //! Debian machine it installs Mesa's (lavapipe, software Vulkan) when it may, or prints the command.
 
+mod backports;
 mod driver;
 mod fuzz;
 mod interop;
@@ -58,6 +59,9 @@ COMMANDS:
                          the settings file) for N seconds (default 60) from a corpus seeded with
                          scenes/ and ../shared/gltf-samples; prints the executions, and fails with
                          the input's path on a crash. Needs nightly and cargo-fuzz.
+    driver [--backport]  The driver check alone (below). With --backport, on Debian 12: Mesa from
+                         bookworm-backports (25.0.7; 1.5x Strata's speed on lavapipe) where an
+                         older one is installed, as root with apt-get. `.ci/run` does this.
     help                 This text.
 
 DRIVER CHECK:
@@ -65,8 +69,10 @@ DRIVER CHECK:
     /usr/local/share/vulkan/icd.d, $XDG_DATA_DIRS/vulkan/icd.d, $XDG_CONFIG_DIRS/vulkan/icd.d and
     $XDG_DATA_HOME/vulkan/icd.d, or named by VK_DRIVER_FILES / VK_ICD_FILENAMES / VK_ADD_DRIVER_FILES,
     whose library exists, and (on Linux) for the Vulkan loader libvulkan.so.1. If none is found: as root
-    with apt-get, runs `apt-get update` and `apt-get install -y mesa-vulkan-drivers`; otherwise prints
-    `sudo apt-get install -y mesa-vulkan-drivers` and exits non-zero.
+    with apt-get, runs `apt-get update` and `apt-get install -y mesa-vulkan-drivers` (on Debian 12 from
+    bookworm-backports, which it adds to apt's sources from the Debian archive already in use);
+    otherwise prints the command and exits non-zero. Where Debian 12's own Mesa 22 is installed, it
+    says what the backport buys and how to install it.
 
 ENVIRONMENT:
     STRATA_SKIP_EXR_CHECK=1    `test`: skip the EXR interoperability check (e.g. with no network to PyPI)
@@ -99,6 +105,11 @@ fn main() -> ExitCode {
         "bench" => bench(&ws, rest),
         "report" => report(&ws, rest),
         "validate-shaders" => validate_shaders(&ws, rest),
+        "driver" => match rest {
+            [] => driver::ensure(),
+            [flag] if flag == "--backport" => driver::ensure_backport(),
+            _ => Err(Failure::new(format!("driver takes only --backport, not {rest:?}"), 2)),
+        },
         "albedo-tables" => proc::run_step(
             "cargo run --release --example albedo_tables",
             ws.cargo().args(["run", "--release", "--example", "albedo_tables", "--"]).arg(ws.root.join("src/render")),
