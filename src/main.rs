@@ -821,7 +821,7 @@ fn bench_throughput(context: &GpuContext, name: &str, data: &SceneData, settings
 /// take turns, `PEER_ROUNDS` times, and each ratio is the median of the rounds' own.
 fn bench_peer(context: &GpuContext, scene: &scene::Scene, settings: &RenderSettings, python: &Path) -> Result<(), String> {
     const PEER_ROUNDS: usize = 3;
-    let request = strata::peer::PeerRender { width: settings.width, height: settings.height, max_depth: settings.max_depth, spp: vec![settings.spp], variants: vec!["llvm_ad_rgb".into(), "scalar_rgb".into()] };
+    let request = strata::peer::PeerRender { width: settings.width, height: settings.height, max_depth: settings.max_depth, spp: vec![settings.spp], variants: vec!["llvm_ad_rgb".into(), "scalar_rgb".into()], samplers: vec!["independent".into()] };
     let mut data = SceneData::new(scene, settings.width, settings.height);
     data.sampler = SamplerData::new(SamplerKind::Independent, settings.spp, 0).0;
     let pixels = (settings.width * settings.height) as f64;
@@ -917,7 +917,9 @@ fn bench_peer_error(context: &GpuContext, scene: &scene::Scene, settings: &Rende
     let base = RenderSettings { width: size, height: size, ..settings.clone() };
     // Mitsuba's ladder goes further: it reaches the smallest error target past Strata's last rung.
     let peer_ladder = ladder.iter().copied().chain([512, 1024]).collect();
-    let request = strata::peer::PeerRender { width: size, height: size, max_depth: settings.max_depth, spp: peer_ladder, variants: vec!["llvm_ad_rgb".into()] };
+    // Mitsuba's default sampler, and its stratified and low-discrepancy ones: best against best.
+    let samplers = ["independent", "stratified", "multijitter", "orthogonal", "ldsampler"].map(String::from).to_vec();
+    let request = strata::peer::PeerRender { width: size, height: size, max_depth: settings.max_depth, spp: peer_ladder, variants: vec!["llvm_ad_rgb".into()], samplers };
     let (peer, dir) = run_peer(scene, &request, python)?;
     // One scene, its sampler set for each render (SceneData's default: independent).
     let mut data = SceneData::new(scene, size, size);
@@ -934,7 +936,7 @@ fn bench_peer_error(context: &GpuContext, scene: &scene::Scene, settings: &Rende
             let film: Vec<strata::gpu::layouts::FilmPixel> = image.pixels.iter().map(|&mean| strata::gpu::layouts::FilmPixel { mean, ..Default::default() }).collect();
             points.push((run.seconds, errors(&film, &reference).relmse));
         }
-        curves.push((format!("Mitsuba {}", variant.name), points));
+        curves.push((format!("Mitsuba {}, {}", variant.name, variant.sampler), points));
     }
     std::fs::remove_dir_all(&dir).ok();
     let passes = |data: &SceneData, run: &RenderSettings| -> Result<(f64, f64), String> {
@@ -958,26 +960,27 @@ fn bench_peer_error(context: &GpuContext, scene: &scene::Scene, settings: &Rende
     curves.push(("Strata GPU, independent, rmse adaptive".into(), points));
     let targets = [1e-2, 3e-3, 1e-3];
     println!("equal error ({size}x{size}, depth {}; relMSE against {reference_spp} spp of Strata's CPU reference, its variance subtracted; warm times):", settings.max_depth);
-    println!("  | configuration | {} |", targets.iter().map(|t| format!("time to relMSE {t:.0e} | vs Mitsuba")).collect::<Vec<_>>().join(" | "));
-    println!("  |---|{}", "---:|---:|".repeat(targets.len()));
+    println!("  | configuration | {} |", targets.iter().map(|t| format!("time to relMSE {t:.0e} | vs Mitsuba | vs Mitsuba's best")).collect::<Vec<_>>().join(" | "));
+    println!("  |---|{}", "---:|---:|---:|".repeat(targets.len()));
     let time_to = |points: &[(f64, f64)], target: f64| interpolate(&points.iter().map(|&(s, e)| (e, s)).collect::<Vec<_>>(), target);
-    let mitsuba = curves.iter().find(|(name, _)| name.starts_with("Mitsuba")).map(|(_, p)| p.clone());
+    let mitsuba: Vec<&Vec<(f64, f64)>> = curves.iter().filter(|(name, _)| name.starts_with("Mitsuba")).map(|(_, p)| p).collect();
+    // Mitsuba's default (its first curve, independent samples) and its fastest sampler at each target.
+    let peer = |target: f64| mitsuba.first().and_then(|m| time_to(m, target));
+    let peer_best = |target: f64| mitsuba.iter().filter_map(|m| time_to(m, target)).min_by(f64::total_cmp);
     for (name, points) in &curves {
         let cells: Vec<String> = targets
             .iter()
             .map(|&t| {
-                let own = time_to(points, t);
-                let peer = mitsuba.as_deref().and_then(|m| time_to(m, t));
-                match (own, peer) {
-                    (Some(s), Some(m)) => format!("{s:.3} s | {:.2}x", m / s),
-                    (Some(s), None) => format!("{s:.3} s | -"),
-                    _ => "- | -".into(),
+                let ratio = |m: Option<f64>, s: f64| m.map_or("-".to_string(), |m| format!("{:.2}x", m / s));
+                match time_to(points, t) {
+                    Some(s) => format!("{s:.3} s | {} | {}", ratio(peer(t), s), ratio(peer_best(t), s)),
+                    None => "- | - | -".into(),
                 }
             })
             .collect();
         println!("  | {name} | {} |", cells.join(" | "));
     }
-    println!("  (vs Mitsuba: Mitsuba's time over this one's; \"-\": outside the ladder)");
+    println!("  (vs Mitsuba: Mitsuba's time (independent samples) over this one's; vs Mitsuba's best: its fastest sampler's at that error; \"-\": outside the ladder)");
     Ok(())
 }
 

@@ -2,13 +2,14 @@
 //! written for Mitsuba 3 (a PLY mesh per material and a Python script holding the scene dict),
 //! rendered by the script in a Python that has Mitsuba, which prints what it measured as JSON.
 //! Only what both render alike is exported: Lambertian materials, triangle area lights, a
-//! pinhole camera, the box filter, independent samples.
+//! pinhole camera, the box filter; Mitsuba's samplers by name (independent samples by default,
+//! its stratified and low-discrepancy ones to compare best with best).
 
 use crate::scene::Scene;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-/// What the script prints: a table per variant.
+/// What the script prints: a table per variant and sampler.
 #[derive(Debug, serde::Deserialize)]
 pub struct PeerResults {
     pub variant: Vec<PeerVariant>,
@@ -17,6 +18,9 @@ pub struct PeerResults {
 #[derive(Debug, serde::Deserialize)]
 pub struct PeerVariant {
     pub name: String,
+    /// The Mitsuba sampler it ran with.
+    #[serde(default)]
+    pub sampler: String,
     /// Why the variant could not run (no LLVM library, say).
     pub error: Option<String>,
     /// Seconds from the script's start (or the previous variant's end) to its first image.
@@ -53,6 +57,9 @@ pub struct PeerRender {
     pub spp: Vec<u32>,
     /// Mitsuba variants, e.g. llvm_ad_rgb, scalar_rgb.
     pub variants: Vec<String>,
+    /// Mitsuba samplers, each rendered with every variant: independent, stratified, multijitter,
+    /// orthogonal, ldsampler (which round the sample count up to what they can stratify).
+    pub samplers: Vec<String>,
 }
 
 /// Writes the scene and `render.py` under `dir`; returns the script. An error names what the
@@ -105,11 +112,14 @@ start = time.perf_counter()
 import drjit as dr
 import mitsuba as mi
 here = os.path.dirname(os.path.abspath(__file__))
-for variant in {variants:?}:
+for variant, sampler in [(v, s) for v in {variants:?} for s in {samplers:?}]:
     try:
         mi.set_variant(variant)
+        # Its warnings (a sample count rounded up to what a sampler stratifies) would go to
+        # stdout, among the tables.
+        mi.set_log_level(mi.LogLevel.Error)
     except Exception as e:
-        print(f"[[variant]]\nname = {{json.dumps(variant)}}\nerror = {{json.dumps(str(e))}}\n", flush=True)
+        print(f"[[variant]]\nname = {{json.dumps(variant)}}\nsampler = {{json.dumps(sampler)}}\nerror = {{json.dumps(str(e))}}\n", flush=True)
         continue
     scene = mi.load_dict({{
     'type': 'scene',
@@ -121,7 +131,7 @@ for variant in {variants:?}:
         'type': 'perspective', 'fov': {fov}, 'fov_axis': 'y',
         'to_world': mi.ScalarTransform4f().look_at(origin={origin}, target={target}, up={up}),
         'film': {{'type': 'hdrfilm', 'width': {width}, 'height': {height}, 'rfilter': {{'type': 'box'}}, 'pixel_format': 'rgb'}},
-        'sampler': {{'type': 'independent', 'sample_count': 1}},
+        'sampler': {{'type': sampler, 'sample_count': 1}},
     }},
 {shapes}    }})
     def timed(spp, seed):
@@ -137,10 +147,10 @@ for variant in {variants:?}:
         # Twice: the first may compile a kernel for this sample count.
         timed(spp, 100 + i)
         seconds, image = timed(spp, 1 + i)
-        path = os.path.join(here, f"{{variant}}-{{spp}}spp.exr")
+        path = os.path.join(here, f"{{variant}}-{{sampler}}-{{spp}}spp.exr")
         mi.util.write_bitmap(path, image)
         runs.append({{'spp': spp, 'seconds': seconds, 'image': path}})
-    print(f"[[variant]]\nname = {{json.dumps(variant)}}\ncold_start = {{cold}}\nthreads = {{dr.thread_count()}}", flush=True)
+    print(f"[[variant]]\nname = {{json.dumps(variant)}}\nsampler = {{json.dumps(sampler)}}\ncold_start = {{cold}}\nthreads = {{dr.thread_count()}}", flush=True)
     for run in runs:
         print(f"[[variant.runs]]\nspp = {{run['spp']}}\nseconds = {{run['seconds']}}\nimage = {{json.dumps(run['image'])}}", flush=True)
     print(flush=True)
@@ -148,6 +158,7 @@ for variant in {variants:?}:
 "#,
         name = scene.name,
         variants = request.variants,
+        samplers = request.samplers,
         depth = request.max_depth,
         mitsuba_depth = request.max_depth + 1,
         fov = c.yfov.to_degrees(),

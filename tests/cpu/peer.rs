@@ -8,7 +8,7 @@ use strata::peer::{PeerRender, export_mitsuba};
 fn the_cornell_box_exports_whole_and_other_materials_are_refused() {
     let scene = strata::scene::load_default(None).unwrap().scene;
     let dir = std::env::temp_dir().join(format!("strata-peer-test-{}", std::process::id()));
-    let request = PeerRender { width: 32, height: 32, max_depth: 8, spp: vec![4], variants: vec!["scalar_rgb".into()] };
+    let request = PeerRender { width: 32, height: 32, max_depth: 8, spp: vec![4], variants: vec!["scalar_rgb".into()], samplers: vec!["independent".into(), "ldsampler".into()] };
     let script = export_mitsuba(&scene, &request, &dir).unwrap();
     let mut faces = 0;
     for (index, _) in scene.materials.iter().enumerate() {
@@ -21,7 +21,7 @@ fn the_cornell_box_exports_whole_and_other_materials_are_refused() {
     }
     assert_eq!(faces, scene.triangles.len(), "every triangle exported once");
     let text = std::fs::read_to_string(&script).unwrap();
-    assert!(text.contains("'max_depth': 9") && text.contains("'emitter'"), "{text}");
+    assert!(text.contains("'max_depth': 9") && text.contains("'emitter'") && text.contains(r#"["independent", "ldsampler"]"#), "{text}");
     let parsed = std::process::Command::new("python3").args(["-c", "import ast, sys; ast.parse(open(sys.argv[1]).read())"]).arg(&script).status();
     if let Ok(status) = parsed {
         assert!(status.success(), "the script does not parse as Python");
