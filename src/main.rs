@@ -140,6 +140,10 @@ struct RenderArgs {
     /// renders it) [default: energy-preserving].
     #[arg(long, value_enum)]
     material_model: Option<MaterialModel>,
+    /// How the GPU traces paths: wavefront (a dispatch per stage over queues of rays) or
+    /// megakernel (one dispatch that follows each path to its end; the same estimator).
+    #[arg(long, value_enum, default_value = "wavefront")]
+    integrator: render::wavefront::Integrator,
     /// A latitude-longitude EXR map of the environment's radiance (+y up, the centre along -z),
     /// sampled as a light
     #[arg(long, value_name = "MAP.exr")]
@@ -437,6 +441,7 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
     if let Some(dir) = shaders {
         job.settings.shaders = ShaderFiles::Directory(dir);
     }
+    job.settings.integrator = args.integrator;
     job.settings.range = match &args.part {
         Some(part) => {
             let parsed = part.split_once('/').and_then(|(i, n)| Some((i.trim().parse::<u32>().ok()?, n.trim().parse::<u32>().ok()?)));
@@ -772,12 +777,28 @@ fn run_bench(args: BenchArgs) -> Result<(), String> {
     Ok(())
 }
 
-/// Samples and rays per second on both devices, and the cold start to a first image.
+/// Renders of each integrator in the throughput part's comparison of the two.
+const MEGAKERNEL_ROUNDS: usize = 5;
+
+/// Samples and rays per second on both devices and with both GPU integrators, and the cold start
+/// to a first image.
 fn bench_throughput(context: &GpuContext, name: &str, data: &SceneData, settings: &RenderSettings, cpu_spp: u32, setup: std::time::Duration) -> Result<(), String> {
     // Cold: device, pipelines and the first pass, as a user's first render sees them.
     let cold = render::render(data, &RenderSettings { spp: settings.samples_per_pass(), ..settings.clone() }, Device::Gpu, Some(context), |_| {})
         .map_err(|e| e.to_string())?;
     let gpu = render::render(data, settings, Device::Gpu, Some(context), |_| {}).map_err(|e| e.to_string())?;
+    // The megakernel against the wavefront, alternated (this host's speed drifts within a
+    // minute): the median of the rounds' ratios.
+    let megakernel_settings = RenderSettings { integrator: render::wavefront::Integrator::Megakernel, ..settings.clone() };
+    render::render(data, &RenderSettings { spp: settings.samples_per_pass(), ..megakernel_settings.clone() }, Device::Gpu, Some(context), |_| {}).map_err(|e| e.to_string())?;
+    let megakernel = render::render(data, &megakernel_settings, Device::Gpu, Some(context), |_| {}).map_err(|e| e.to_string())?;
+    let mut ratios = vec![gpu.elapsed.as_secs_f64() / megakernel.elapsed.as_secs_f64()];
+    for _ in 0..MEGAKERNEL_ROUNDS - 1 {
+        let wavefront = render::render(data, settings, Device::Gpu, Some(context), |_| {}).map_err(|e| e.to_string())?;
+        let megakernel = render::render(data, &megakernel_settings, Device::Gpu, Some(context), |_| {}).map_err(|e| e.to_string())?;
+        ratios.push(wavefront.elapsed.as_secs_f64() / megakernel.elapsed.as_secs_f64());
+    }
+    ratios.sort_by(f64::total_cmp);
     let cpu_settings = RenderSettings { spp: cpu_spp, ..settings.clone() };
     let cpu = render::render(data, &cpu_settings, Device::Cpu, None, |_| {}).map_err(|e| e.to_string())?;
     let report = |device: &str, r: &RenderOutput| {
@@ -800,8 +821,16 @@ fn bench_throughput(context: &GpuContext, name: &str, data: &SceneData, settings
     };
     println!("scene {name} at {}x{}, max depth {}", settings.width, settings.height, settings.max_depth);
     let (gpu_samples, gpu_rays) = report("gpu", &gpu);
+    let (megakernel_samples, _) = report("gpu megakernel", &megakernel);
     let (cpu_samples, cpu_rays) = report("cpu", &cpu);
     println!("gpu/cpu ratio: {:.2}x samples/s, {:.2}x rays/s", gpu_samples / cpu_samples, gpu_rays / cpu_rays);
+    println!(
+        "megakernel/wavefront: {:.2}x samples/s in the first round; over {MEGAKERNEL_ROUNDS} rounds, alternated, median {:.3}x ({:.3}x to {:.3}x)",
+        megakernel_samples / gpu_samples,
+        ratios[ratios.len() / 2],
+        ratios[0],
+        ratios[ratios.len() - 1]
+    );
     println!(
         "time to first finished pass: {:.3} s (device {:.3} s + pipelines and first pass {:.3} s)",
         (setup + cold.time_to_first_pass).as_secs_f64(),

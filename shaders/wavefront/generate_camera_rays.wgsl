@@ -11,6 +11,18 @@ fn generate_camera_rays(@builtin(global_invocation_id) id: vec3u, @builtin(num_w
     if path >= pass_params.path_count {
         return;
     }
+    let start = camera_path(path);
+    store_ray(path, start.ray);
+    store_path(path, start.path);
+}
+
+// A path's camera ray and its state before the first hit.
+struct CameraPath {
+    ray: RayWorkItem,
+    path: PathState,
+}
+
+fn camera_path(path: u32) -> CameraPath {
     let key = path_sample_key(path);
     let pixel = vec2u(key.pixel % pass_params.width, key.pixel / pass_params.width);
     let u_pixel = sample_2d(key, DIM_PIXEL);
@@ -36,6 +48,5 @@ fn generate_camera_rays(@builtin(global_invocation_id) id: vec3u, @builtin(num_w
         time = sample_1d(key, DIM_TIME);
     }
     let ray = generate_camera_ray(film_position, pass_params.width, pass_params.height, u_lens);
-    store_ray(path, RayWorkItem(ray.origin, path, ray.direction, 0.0));
-    store_path(path, PathState(vec3f(1.0), filter_weight, vec3f(0.0), time));
+    return CameraPath(RayWorkItem(ray.origin, path, ray.direction, 0.0), PathState(vec3f(1.0), filter_weight, vec3f(0.0), time));
 }

@@ -1,5 +1,6 @@
 // Stage 4: at each hit, add emission (MIS-weighted against light sampling), sample a light for
 // next-event estimation (a shadow ray), sample the BSDF for the continuation, play Russian roulette.
+// The megakernel (megakernel.wgsl) calls shade_path too.
 #import "wavefront/state.wgsl"
 #import "lib/surface.wgsl"
 #import "lib/light.wgsl"
@@ -18,6 +19,15 @@ struct ShadedRay {
     bsdf_pdf: f32,
 }
 
+// What shading a hit leaves: the path, and the shadow ray and the continuation where it made them.
+struct Shaded {
+    path: PathState,
+    has_shadow_ray: bool,
+    shadow_ray: ShadowRayWorkItem,
+    continues: bool,
+    continuation: RayWorkItem,
+}
+
 @compute @workgroup_size(WORKGROUP_SIZE)
 fn shade(@builtin(global_invocation_id) id: vec3u) {
     if id.x >= atomicLoad(&queues.hit_count) {
@@ -28,15 +38,22 @@ fn shade(@builtin(global_invocation_id) id: vec3u) {
     let slot = current_queue_offset() + ray_index;
     let direction_pdf = rays[slot].direction_pdf;
     let ray = ShadedRay(ray_path(slot), direction_pdf.xyz, direction_pdf.w);
+    let shaded = shade_path(ray, load_hit(ray_index), load_path(ray.path), queues.depth);
+    if shaded.has_shadow_ray {
+        store_shadow_ray(atomicAdd(&queues.shadow_count, 1u), shaded.shadow_ray);
+    }
+    if shaded.continues {
+        store_ray(next_queue_offset() + atomicAdd(&queues.ray_count[(queues.depth + 1u) & 1u], 1u), shaded.continuation);
+    }
     // One store of the path state, whichever way shading ends: lavapipe runs every store site
     // (masked, lane by lane), taken or not.
-    store_path(ray.path, shade_path(ray, load_hit(ray_index), load_path(ray.path)));
+    store_path(ray.path, shaded.path);
 }
 
-// The path after its hit: emission added, a shadow ray and the continuation queued where the
-// path goes on.
-fn shade_path(ray: ShadedRay, hit: Hit, path_before: PathState) -> PathState {
-    let depth = queues.depth;
+// The path after its hit at `depth`: emission added, and a shadow ray and the continuation where
+// the path goes on (the wavefront queues them, the megakernel traces them at once).
+fn shade_path(ray: ShadedRay, hit: Hit, path_before: PathState, depth: u32) -> Shaded {
+    var shaded = Shaded();
     var path = path_before;
     let s = surface_at(hit.triangle, hit.b1, hit.b2, ray.direction, path.time, pass_params.footprint_spread);
     // Leaving a solid: what it absorbed along the segment inside (Beer-Lambert).
@@ -54,7 +71,8 @@ fn shade_path(ray: ShadedRay, hit: Hit, path_before: PathState) -> PathState {
         path.radiance += path.throughput * s.emission * weight;
     }
     if depth >= pass_params.max_depth || !reflects(s.bsdf) {
-        return path;
+        shaded.path = path;
+        return shaded;
     }
     let key = path_sample_key(ray.path);
     let wo = -ray.direction;
@@ -80,8 +98,8 @@ fn shade_path(ray: ShadedRay, hit: Hit, path_before: PathState) -> PathState {
             if !ls.is_delta {
                 target_point = offset_ray_origin(ls.position, ls.position_error, ls.normal, -ls.wi);
             }
-            store_shadow_ray(atomicAdd(&queues.shadow_count, 1u),
-                             ShadowRayWorkItem(origin, ray.path, target_point - origin, SHADOW_RAY_END, contribution));
+            shaded.has_shadow_ray = true;
+            shaded.shadow_ray = ShadowRayWorkItem(origin, ray.path, target_point - origin, SHADOW_RAY_END, contribution);
         }
     }
 
@@ -94,7 +112,8 @@ fn shade_path(ray: ShadedRay, hit: Hit, path_before: PathState) -> PathState {
     let cos_shading = dot(wi, s.shading_normal);
     let cos_geometric = dot(wi, s.geometric_normal);
     if pdf == 0.0 || !((cos_shading > 0.0 && cos_geometric > 0.0) || (cos_shading < 0.0 && cos_geometric < 0.0)) {
-        return path;
+        shaded.path = path;
+        return shaded;
     }
     path.throughput *= bsdf_f(s.bsdf, s.shading_normal, wo, wi) * (abs(cos_shading) / pdf);
     // Russian roulette from the second bounce on (pbrt-v4's rule): survive with probability
@@ -104,12 +123,15 @@ fn shade_path(ray: ShadedRay, hit: Hit, path_before: PathState) -> PathState {
         if m < 1.0 {
             let q = max(0.0, 1.0 - m);
             if sample_1d(key, bounce_dimension(depth, BOUNCE_ROULETTE)) < q {
-                return path;
+                shaded.path = path;
+                return shaded;
             }
             path.throughput /= 1.0 - q;
         }
     }
     let origin = offset_ray_origin(s.position, s.position_error, s.geometric_normal, wi);
-    store_ray(next_queue_offset() + atomicAdd(&queues.ray_count[(depth + 1u) & 1u], 1u), RayWorkItem(origin, ray.path, wi, pdf));
-    return path;
+    shaded.continues = true;
+    shaded.continuation = RayWorkItem(origin, ray.path, wi, pdf);
+    shaded.path = path;
+    return shaded;
 }

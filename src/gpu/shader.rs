@@ -40,6 +40,7 @@ pub static EMBEDDED: &[(&str, &str)] = embed![
     "wavefront/generate_camera_rays.wgsl",
     "wavefront/handle_escaped_rays.wgsl",
     "wavefront/intersect_closest.wgsl",
+    "wavefront/megakernel.wgsl",
     "wavefront/prepare_shading.wgsl",
     "wavefront/prepare_tracing.wgsl",
     "wavefront/shade.wgsl",

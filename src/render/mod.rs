@@ -47,6 +47,8 @@ pub struct RenderSettings {
     pub paths_per_batch: u32,
     /// Time every GPU stage with timestamp queries (costs a readback per batch).
     pub profile_stages: bool,
+    /// How the GPU traces a batch: by stages over queues, or by one megakernel.
+    pub integrator: wavefront::Integrator,
     /// Which pixels get samples past the first ones; with a mode on, `spp` is the most a pixel
     /// takes.
     pub adaptive: AdaptiveSettings,
@@ -82,6 +84,7 @@ impl Default for RenderSettings {
             max_depth: 8,
             seed: 0,
             paths_per_batch: DEFAULT_PATHS_PER_BATCH,
+            integrator: wavefront::Integrator::Wavefront,
             profile_stages: false,
             adaptive: AdaptiveSettings::default(),
             shaders: ShaderFiles::Embedded,
@@ -449,6 +452,12 @@ impl<'a, S: Borrow<SceneData>> Renderer<'a, S> {
                 let mut wavefront = wavefront::Wavefront::new(context, data, &settings.shaders, film_pixels, capacity)?;
                 if settings.profile_stages {
                     wavefront.enable_profiling(context, settings.max_depth)?;
+                }
+                if settings.integrator == wavefront::Integrator::Megakernel {
+                    if settings.profile_stages {
+                        return Err(RenderError::Settings("per-stage GPU times are the wavefront's: the megakernel is one dispatch".into()));
+                    }
+                    wavefront.use_megakernel(context, &settings.shaders)?;
                 }
                 let host_film = (tiles.len() > 1).then(whole_film);
                 (Backend::Gpu { context, wavefront: Box::new(wavefront), host_film }, context.describe())

@@ -141,7 +141,25 @@ pub struct Wavefront {
     /// Stages a scene does not need are not dispatched.
     features: Features,
     profiler: Option<Profiler>,
+    /// The megakernel and its tally (`shaders/wavefront/megakernel.wgsl`), which replace every
+    /// stage but `accumulate` once `use_megakernel` made them.
+    megakernel: Option<[wgpu::ComputePipeline; 2]>,
 }
+
+/// How a batch's paths are traced on the GPU.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum Integrator {
+    /// One dispatch per stage over queues of rays (the default).
+    #[default]
+    Wavefront,
+    /// One dispatch that follows each path to its end, the same functions in registers.
+    Megakernel,
+}
+
+const MEGAKERNEL_FILE: &str = "wavefront/megakernel.wgsl";
+/// Threads of a megakernel dispatch (at most): enough workgroups to keep every core busy to the
+/// end of the pool of paths.
+const MEGAKERNEL_THREADS: u32 = 1 << 14;
 
 /// A storage buffer of `size` bytes, zeroed (by wgpu) before its first use.
 fn zeroed(device: &wgpu::Device, label: &str, size: u64, extra_usage: wgpu::BufferUsages) -> wgpu::Buffer {
@@ -286,7 +304,23 @@ impl Wavefront {
             pixel_count,
             features,
             profiler: None,
+            megakernel: None,
         })
+    }
+
+    /// From now on, trace batches with the megakernel (compiled here) instead of the stages.
+    pub fn use_megakernel(&mut self, context: &GpuContext, shaders: &ShaderFiles) -> Result<(), GpuError> {
+        self.megakernel = Some(self.create_megakernel(context, shaders)?);
+        Ok(())
+    }
+
+    fn create_megakernel(&self, context: &GpuContext, shaders: &ShaderFiles) -> Result<[wgpu::ComputePipeline; 2], GpuError> {
+        let create = |entry: &str| context.create_pipeline(shaders, MEGAKERNEL_FILE, entry, &self.layouts[0], &self.constants);
+        Ok([create("megakernel")?, create("megakernel_tally")?])
+    }
+
+    pub fn integrator(&self) -> Integrator {
+        if self.megakernel.is_some() { Integrator::Megakernel } else { Integrator::Wavefront }
     }
 
     /// Recreates the pipeline of every stage whose composed source includes one of `changed`
@@ -300,9 +334,16 @@ impl Wavefront {
                 replaced.push((stage as usize, create_stage_pipeline(context, shaders, stage, &self.layouts, &self.constants)?));
             }
         }
-        let count = replaced.len();
+        let megakernel = match self.megakernel {
+            Some(_) if crate::gpu::shader::compose(shaders, MEGAKERNEL_FILE)?.files.iter().any(|f| changed.contains(f)) => Some(self.create_megakernel(context, shaders)?),
+            _ => None,
+        };
+        let count = replaced.len() + megakernel.is_some() as usize;
         for (index, pipeline) in replaced {
             self.pipelines[index] = pipeline;
+        }
+        if megakernel.is_some() {
+            self.megakernel = megakernel;
         }
         Ok(count)
     }
@@ -428,20 +469,29 @@ impl Wavefront {
             }
         };
         use Dispatch::*;
-        run(&mut cp, Stage::GenerateCameraRays, Threads(pass.path_count));
-        for depth in 0..=pass.max_depth {
-            run(&mut cp, Stage::IntersectClosest, Indirect(DISPATCH_INTERSECT));
-            run(&mut cp, Stage::PrepareShading, Single);
-            if self.features.environment {
-                run(&mut cp, Stage::HandleEscapedRays, Indirect(DISPATCH_ESCAPED));
-            }
-            run(&mut cp, Stage::Shade, Indirect(DISPATCH_SHADE));
-            if depth == pass.max_depth {
-                break; // the last depth only adds emission
-            }
-            run(&mut cp, Stage::PrepareTracing, Single);
-            if self.features.light_sampling {
-                run(&mut cp, Stage::TraceShadowRays, Indirect(DISPATCH_SHADOW));
+        if let Some([kernel, tally]) = &self.megakernel {
+            // Fewer threads than paths: each takes paths from the pool until it is empty.
+            let (x, y) = workgroup_grid(pass.path_count.min(MEGAKERNEL_THREADS));
+            cp.set_pipeline(kernel);
+            cp.dispatch_workgroups(x, y, 1);
+            cp.set_pipeline(tally);
+            cp.dispatch_workgroups(1, 1, 1);
+        } else {
+            run(&mut cp, Stage::GenerateCameraRays, Threads(pass.path_count));
+            for depth in 0..=pass.max_depth {
+                run(&mut cp, Stage::IntersectClosest, Indirect(DISPATCH_INTERSECT));
+                run(&mut cp, Stage::PrepareShading, Single);
+                if self.features.environment {
+                    run(&mut cp, Stage::HandleEscapedRays, Indirect(DISPATCH_ESCAPED));
+                }
+                run(&mut cp, Stage::Shade, Indirect(DISPATCH_SHADE));
+                if depth == pass.max_depth {
+                    break; // the last depth only adds emission
+                }
+                run(&mut cp, Stage::PrepareTracing, Single);
+                if self.features.light_sampling {
+                    run(&mut cp, Stage::TraceShadowRays, Indirect(DISPATCH_SHADOW));
+                }
             }
         }
         if pass.listed_pixels != LIST_SAMPLES {

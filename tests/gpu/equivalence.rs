@@ -10,7 +10,7 @@ use strata::cpu::sampler::{SampleKey, sample_1d, sample_2d};
 use strata::render::sampler_data::{SamplerData, SamplerKind};
 use strata::gpu::harness::{KernelData, run_test_kernel};
 use strata::render::scene_data::SceneData;
-use strata::render::wavefront::Wavefront;
+use strata::render::wavefront::{Integrator, Wavefront};
 use strata::render::{Device, RenderSettings, render};
 
 #[test]
@@ -51,7 +51,16 @@ fn sample_streams_are_bit_identical_on_gpu_and_cpu() {
 
 /// Radiance of every path of one batch on the GPU, in path order.
 pub fn gpu_path_radiance(gpu: &strata::gpu::GpuContext, data: &SceneData, pass: &strata::gpu::layouts::PassParams) -> Vec<Vec3> {
-    let mut wavefront = Wavefront::new(gpu, data, &strata::gpu::shader::ShaderFiles::Embedded, pass.width * pass.height, pass.path_count).unwrap();
+    gpu_path_radiance_by(gpu, data, pass, Integrator::Wavefront)
+}
+
+/// The same, traced by `integrator`.
+pub fn gpu_path_radiance_by(gpu: &strata::gpu::GpuContext, data: &SceneData, pass: &strata::gpu::layouts::PassParams, integrator: Integrator) -> Vec<Vec3> {
+    let shaders = strata::gpu::shader::ShaderFiles::Embedded;
+    let mut wavefront = Wavefront::new(gpu, data, &shaders, pass.width * pass.height, pass.path_count).unwrap();
+    if integrator == Integrator::Megakernel {
+        wavefront.use_megakernel(gpu, &shaders).unwrap();
+    }
     wavefront.submit_batch(gpu, pass).unwrap();
     gpu.wait().unwrap();
     wavefront.read_paths(gpu, pass.path_count).unwrap().iter().map(|p| Vec3::from(p.radiance)).collect()
@@ -250,4 +259,59 @@ fn deep_traversal_stacks_match_the_cpu_reference() {
     assert!(cpu_paths.iter().all(|c| c.max_element() < 0.9), "the camera rays must hit the far wall");
     let divergent = count_divergent(&gpu_paths, &cpu_paths);
     assert_eq!(divergent, 0, "{divergent} of {} paths diverge", cpu_paths.len());
+}
+
+#[test]
+fn the_megakernel_traces_the_same_paths_as_the_wavefront_and_the_cpu() {
+    // The megakernel calls the stages' functions in the stages' order, so each path must come out
+    // as the wavefront computes it (fewer than one in a thousand may differ by more than 1e-3),
+    // and as close to the CPU reference as the wavefront's, over the effects that change a path:
+    // lights of every kind and emissive triangles, textures, thin and solid glass, an
+    // environment map, depth of field, motion blur, and two samplers; and a whole render must
+    // count the same rays.
+    use strata::render::job::{Job, Overrides};
+    let Some(gpu) = context() else { return };
+    let settings_file = |name: &str| Job::prepare(Some(&repo_path(&format!("scenes/{name}"))), &Overrides { width: Some(32), height: Some(32), ..Default::default() }).unwrap().data;
+    // Each scene at 32x32 and 4 spp; the Cornell box at 64x64 and 8 spp, 32768 paths, twice the
+    // megakernel's threads, so that they take paths from its pool.
+    let mut scenes: Vec<(String, SceneData, u32, u32)> = ["environment.toml", "cornell-dof.toml", "motion-blur.toml", "glass.toml", "punctual-lights.toml"]
+        .iter()
+        .map(|name| (name.to_string(), settings_file(name), 32, 4))
+        .collect();
+    let textured = strata::scene::load(&repo_path("tests/data/gltf-samples/BoxTextured/BoxTextured.gltf"), None, None).unwrap().scene;
+    scenes.push(("BoxTextured".into(), SceneData::new(&textured, 32, 32), 32, 4));
+    let cornell = strata::scene::load_default(None).unwrap().scene;
+    for kind in [SamplerKind::Independent, SamplerKind::Sobol] {
+        let mut data = SceneData::new(&cornell, 64, 64);
+        data.sampler = SamplerData::new(kind, 8, 2).0;
+        scenes.push((format!("the Cornell box, {kind:?} samples"), data, 64, 8));
+    }
+    for (name, data, size, spp) in &scenes {
+        let pass = PassParams { footprint_spread: data.footprint_spread(*size, *spp), ..whole_image_pass(*size, *size, *spp, 0, 6, 5) };
+        let megakernel = gpu_path_radiance_by(&gpu, data, &pass, Integrator::Megakernel);
+        let wavefront = gpu_path_radiance_by(&gpu, data, &pass, Integrator::Wavefront);
+        let cpu_paths = cpu_path_radiance(data, &pass);
+        let identical = megakernel.iter().zip(&wavefront).filter(|(m, w)| m == w).count();
+        let against_wavefront = count_divergent(&megakernel, &wavefront);
+        let (against_cpu, wavefront_against_cpu) = (count_divergent(&megakernel, &cpu_paths), count_divergent(&wavefront, &cpu_paths));
+        eprintln!(
+            "{name}: {identical} of {} paths bit for bit the wavefront's, {against_wavefront} diverge from them; {against_cpu} from the CPU's (the wavefront's: {wavefront_against_cpu})",
+            megakernel.len()
+        );
+        assert!(against_wavefront * 1000 < cpu_paths.len(), "{name}: {against_wavefront} of {} paths diverge from the wavefront's", cpu_paths.len());
+        assert!(against_cpu * 1000 <= wavefront_against_cpu * 1000 + cpu_paths.len(), "{name}: {against_cpu} of {} paths diverge from the CPU's, the wavefront's {wavefront_against_cpu}", cpu_paths.len());
+        let lit = cpu_paths.iter().filter(|c| c.max_element() > 0.0).count();
+        assert!(lit > cpu_paths.len() / 10, "{name}: only {lit} lit paths");
+    }
+    // Whole renders, uniform and adaptive (which feeds listed pixels), in film tiles: the same
+    // film, bit for bit, and the same rays counted.
+    use strata::render::adaptive::{AdaptiveMode, AdaptiveSettings};
+    let data = SceneData::new(&cornell, 32, 32);
+    let adaptive = AdaptiveSettings { mode: AdaptiveMode::Rmse, target_error: 0.1, ..AdaptiveSettings::default() };
+    for settings in [RenderSettings { width: 32, height: 32, spp: 8, tile_pixels: Some(256), ..Default::default() }, RenderSettings { width: 32, height: 32, spp: 64, adaptive, ..Default::default() }] {
+        let by = |integrator| render(&data, &RenderSettings { integrator, ..settings.clone() }, Device::Gpu, Some(&gpu), |_| {}).unwrap();
+        let (megakernel, wavefront) = (by(Integrator::Megakernel), by(Integrator::Wavefront));
+        assert!(bytemuck::cast_slice::<_, u8>(&megakernel.film) == bytemuck::cast_slice::<_, u8>(&wavefront.film), "{settings:?}: the films differ");
+        assert_eq!((megakernel.rays.extension, megakernel.rays.shadow), (wavefront.rays.extension, wavefront.rays.shadow), "{settings:?}: the rays counted");
+    }
 }
