@@ -934,7 +934,8 @@ fn run_peer(scene: &scene::Scene, request: &strata::peer::PeerRender, python: &P
 }
 
 /// Equal error: the time Strata (GPU; independent and Sobol' samples, rmse adaptive sampling)
-/// and Mitsuba's llvm variant (independent samples) take to each relMSE, interpolated log-log
+/// and Mitsuba's llvm variant (each of its samplers) take to each relMSE, and the samples per
+/// pixel (what a sample buys, apart from its cost), interpolated log-log
 /// along ladders of sample counts (Strata's adaptive mode: of targets) at 128x128, each image
 /// against one reference (Strata's CPU reference, independent samples, its variance
 /// subtracted). Times are warm: Strata's passes without its setup, Mitsuba's second render.
@@ -956,24 +957,25 @@ fn bench_peer_error(context: &GpuContext, scene: &scene::Scene, settings: &Rende
     let reference_run = RenderSettings { spp: reference_spp, seed: 77, ..base.clone() };
     let out = render::render(&data, &reference_run, Device::Cpu, None, |_| {}).map_err(|e| e.to_string())?;
     let reference = Reference::from_render(&out, String::new());
-    // (seconds, relMSE) of each render of a configuration.
-    let mut curves: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
+    // (seconds, relMSE, samples per pixel) of each render of a configuration.
+    let mut curves: Vec<(String, Vec<(f64, f64, f64)>)> = Vec::new();
     for variant in peer.variant.iter().filter(|v| v.error.is_none()) {
         let mut points = Vec::new();
         for run in &variant.runs {
             let image = strata::image::read_exr(&run.image).map_err(|e| e.to_string())?;
             let film: Vec<strata::gpu::layouts::FilmPixel> = image.pixels.iter().map(|&mean| strata::gpu::layouts::FilmPixel { mean, ..Default::default() }).collect();
-            points.push((run.seconds, errors(&film, &reference).relmse));
+            points.push((run.seconds, errors(&film, &reference).relmse, run.actual_spp.unwrap_or(run.spp) as f64));
         }
         curves.push((format!("Mitsuba {}, {}", variant.name, variant.sampler), points));
     }
     std::fs::remove_dir_all(&dir).ok();
-    let passes = |data: &SceneData, run: &RenderSettings| -> Result<(f64, f64), String> {
+    let passes = |data: &SceneData, run: &RenderSettings| -> Result<(f64, f64, f64), String> {
         let mut renderer = render::Renderer::new(data, run, Device::Gpu, Some(context)).map_err(|e| e.to_string())?;
         let start = Instant::now();
         while renderer.pass().map_err(|e| e.to_string())? {}
         let seconds = start.elapsed().as_secs_f64();
-        Ok((seconds, errors(&renderer.finish().map_err(|e| e.to_string())?.film, &reference).relmse))
+        let out = renderer.finish().map_err(|e| e.to_string())?;
+        Ok((seconds, errors(&out.film, &reference).relmse, out.rays.camera as f64 / out.film.len() as f64))
     };
     for kind in [SamplerKind::Independent, SamplerKind::Sobol] {
         let mut points = Vec::new();
@@ -991,8 +993,9 @@ fn bench_peer_error(context: &GpuContext, scene: &scene::Scene, settings: &Rende
     println!("equal error ({size}x{size}, depth {}; relMSE against {reference_spp} spp of Strata's CPU reference, its variance subtracted; warm times):", settings.max_depth);
     println!("  | configuration | {} |", targets.iter().map(|t| format!("time to relMSE {t:.0e} | vs Mitsuba | vs Mitsuba's best")).collect::<Vec<_>>().join(" | "));
     println!("  |---|{}", "---:|---:|---:|".repeat(targets.len()));
-    let time_to = |points: &[(f64, f64)], target: f64| interpolate(&points.iter().map(|&(s, e)| (e, s)).collect::<Vec<_>>(), target);
-    let mitsuba: Vec<&Vec<(f64, f64)>> = curves.iter().filter(|(name, _)| name.starts_with("Mitsuba")).map(|(_, p)| p).collect();
+    let time_to = |points: &[(f64, f64, f64)], target: f64| interpolate(&points.iter().map(|&(s, e, _)| (e, s)).collect::<Vec<_>>(), target);
+    let spp_to = |points: &[(f64, f64, f64)], target: f64| interpolate(&points.iter().map(|&(_, e, n)| (e, n)).collect::<Vec<_>>(), target);
+    let mitsuba: Vec<&Vec<(f64, f64, f64)>> = curves.iter().filter(|(name, _)| name.starts_with("Mitsuba")).map(|(_, p)| p).collect();
     // Mitsuba's default (its first curve, independent samples) and its fastest sampler at each target.
     let peer = |target: f64| mitsuba.first().and_then(|m| time_to(m, target));
     let peer_best = |target: f64| mitsuba.iter().filter_map(|m| time_to(m, target)).min_by(f64::total_cmp);
@@ -1010,6 +1013,15 @@ fn bench_peer_error(context: &GpuContext, scene: &scene::Scene, settings: &Rende
         println!("  | {name} | {} |", cells.join(" | "));
     }
     println!("  (vs Mitsuba: Mitsuba's time (independent samples) over this one's; vs Mitsuba's best: its fastest sampler's at that error; \"-\": outside the ladder)");
+    // What a sample buys, apart from what it costs: fewer samples to an error is a better
+    // sampler (or, for the adaptive mode, better placed samples).
+    println!("samples per pixel to each error (the same renders; Mitsuba's as its samplers rounded them):");
+    println!("  | configuration | {} |", targets.iter().map(|t| format!("spp to relMSE {t:.0e}")).collect::<Vec<_>>().join(" | "));
+    println!("  |---|{}", "---:|".repeat(targets.len()));
+    for (name, points) in &curves {
+        let cells: Vec<String> = targets.iter().map(|&t| spp_to(points, t).map_or("-".to_string(), |n| format!("{n:.0}"))).collect();
+        println!("  | {name} | {} |", cells.join(" | "));
+    }
     Ok(())
 }
 

@@ -32,10 +32,13 @@ pub struct PeerVariant {
     pub runs: Vec<PeerRun>,
 }
 
-/// One warm render: its sample count, its time, its image (EXR).
+/// One warm render: its sample count (asked for, and as the sampler rounded it), its time, its
+/// image (EXR).
 #[derive(Debug, serde::Deserialize)]
 pub struct PeerRun {
     pub spp: u32,
+    #[serde(default)]
+    pub actual_spp: Option<u32>,
     pub seconds: f64,
     pub image: PathBuf,
 }
@@ -149,10 +152,13 @@ for variant, sampler in [(v, s) for v in {variants:?} for s in {samplers:?}]:
         seconds, image = timed(spp, 1 + i)
         path = os.path.join(here, f"{{variant}}-{{sampler}}-{{spp}}spp.exr")
         mi.util.write_bitmap(path, image)
-        runs.append({{'spp': spp, 'seconds': seconds, 'image': path}})
+        # The count the sampler renders for this one asked for (a square, a prime's square, ...).
+        counter = scene.sensors()[0].sampler().fork()
+        counter.set_sample_count(spp)
+        runs.append({{'spp': spp, 'actual_spp': counter.sample_count(), 'seconds': seconds, 'image': path}})
     print(f"[[variant]]\nname = {{json.dumps(variant)}}\nsampler = {{json.dumps(sampler)}}\ncold_start = {{cold}}\nthreads = {{dr.thread_count()}}", flush=True)
     for run in runs:
-        print(f"[[variant.runs]]\nspp = {{run['spp']}}\nseconds = {{run['seconds']}}\nimage = {{json.dumps(run['image'])}}", flush=True)
+        print(f"[[variant.runs]]\nspp = {{run['spp']}}\nactual_spp = {{run['actual_spp']}}\nseconds = {{run['seconds']}}\nimage = {{json.dumps(run['image'])}}", flush=True)
     print(flush=True)
     start = time.perf_counter()
 "#,
