@@ -958,7 +958,8 @@ fn bench_peer_error(context: &GpuContext, scene: &scene::Scene, settings: &Rende
     let out = render::render(&data, &reference_run, Device::Cpu, None, |_| {}).map_err(|e| e.to_string())?;
     let reference = Reference::from_render(&out, String::new());
     // (seconds, relMSE, samples per pixel) of each render of a configuration.
-    let mut curves: Vec<(String, Vec<(f64, f64, f64)>)> = Vec::new();
+    type Curve = Vec<(f64, f64, f64)>;
+    let mut curves: Vec<(String, Curve)> = Vec::new();
     for variant in peer.variant.iter().filter(|v| v.error.is_none()) {
         let mut points = Vec::new();
         for run in &variant.runs {
@@ -995,7 +996,7 @@ fn bench_peer_error(context: &GpuContext, scene: &scene::Scene, settings: &Rende
     println!("  |---|{}", "---:|---:|---:|".repeat(targets.len()));
     let time_to = |points: &[(f64, f64, f64)], target: f64| interpolate(&points.iter().map(|&(s, e, _)| (e, s)).collect::<Vec<_>>(), target);
     let spp_to = |points: &[(f64, f64, f64)], target: f64| interpolate(&points.iter().map(|&(_, e, n)| (e, n)).collect::<Vec<_>>(), target);
-    let mitsuba: Vec<&Vec<(f64, f64, f64)>> = curves.iter().filter(|(name, _)| name.starts_with("Mitsuba")).map(|(_, p)| p).collect();
+    let mitsuba: Vec<&Curve> = curves.iter().filter(|(name, _)| name.starts_with("Mitsuba")).map(|(_, p)| p).collect();
     // Mitsuba's default (its first curve, independent samples) and its fastest sampler at each target.
     let peer = |target: f64| mitsuba.first().and_then(|m| time_to(m, target));
     let peer_best = |target: f64| mitsuba.iter().filter_map(|m| time_to(m, target)).min_by(f64::total_cmp);

@@ -1,10 +1,11 @@
 // The megakernel integrator (`--integrator megakernel`): a thread follows a path from its camera
-// ray to its end, bounce after bounce, its state in registers, then takes the next path, through the same functions
-// the wavefront's stages call (camera_path, trace_closest, escaped_radiance, shade_path,
-// trace_occluded), in the same order, so it computes the same radiance. It leaves the path's
-// state where the wavefront's stages leave it; `accumulate` then merges the batch into the film.
-// After Laine, Karras and Aila, "Megakernels Considered Harmful" (HPG 2013), for the trade-off:
-// no queues to write and read between stages, but lanes idle once their paths end.
+// ray to its end, bounce after bounce, its state in registers, then its next path, through the
+// same functions the wavefront's stages call (camera_path, trace_closest, escaped_radiance,
+// shade_path, trace_occluded), in the same order, so it computes the same radiance. It leaves
+// the path's state where the wavefront's stages leave it; `accumulate` then merges the batch
+// into the film. After Laine, Karras and Aila, "Megakernels Considered Harmful" (HPG 2013), for
+// the trade-off: no queues to write and read between stages, but one large kernel whose lanes
+// diverge.
 // Rust twin: cpu::wavefront::trace_path.
 #import "wavefront/generate_camera_rays.wgsl"
 #import "wavefront/handle_escaped_rays.wgsl"
@@ -13,12 +14,14 @@
 #import "lib/bvh.wgsl"
 
 @compute @workgroup_size(WORKGROUP_SIZE)
-fn megakernel(@builtin(local_invocation_index) lane: u32) {
-    // Paths are taken from a pool, so that a lane whose path ended starts the next one instead of
-    // idling while its neighbours go on (Aila and Laine, "Understanding the Efficiency of Ray
-    // Traversal on GPUs", 2009: persistent threads). The pool's counter is ray_count[1], which
-    // the wavefront's stages use for the next queue; a batch starts it at 0.
-    var index = atomicAdd(&queues.ray_count[1], 1u);
+fn megakernel(@builtin(global_invocation_id) id: vec3u, @builtin(num_workgroups) workgroups: vec3u, @builtin(local_invocation_index) lane: u32) {
+    // Each thread traces every stride-th path of the batch, one after another, so that a lane
+    // whose path ended starts its next one instead of idling while its neighbours go on (Aila
+    // and Laine, "Understanding the Efficiency of Ray Traversal on GPUs", 2009: persistent
+    // threads). The paths are dealt out by index, not from an atomic pool: lavapipe 22.3 lost
+    // paths taken from one inside this loop.
+    let stride = workgroups.x * workgroups.y * WORKGROUP_SIZE;
+    var index = thread_index(id, workgroups);
     if index >= pass_params.path_count {
         return;
     }
@@ -55,7 +58,7 @@ fn megakernel(@builtin(local_invocation_index) lane: u32) {
         }
         if ended {
             store_path(index, path);
-            index = atomicAdd(&queues.ray_count[1], 1u);
+            index += stride;
             if index >= pass_params.path_count {
                 break;
             }

@@ -470,7 +470,7 @@ impl Wavefront {
         };
         use Dispatch::*;
         if let Some([kernel, tally]) = &self.megakernel {
-            // Fewer threads than paths: each takes paths from the pool until it is empty.
+            // Fewer threads than paths: each traces every stride-th one.
             let (x, y) = workgroup_grid(pass.path_count.min(MEGAKERNEL_THREADS));
             cp.set_pipeline(kernel);
             cp.dispatch_workgroups(x, y, 1);
