@@ -6,6 +6,7 @@
 #import "lib/light.wgsl"
 #import "lib/bsdf.wgsl"
 #import "lib/intersect.wgsl"
+#import "wavefront/queue.wgsl"
 
 // A shadow ray stops this fraction short of its target, which lies offset off the light.
 const SHADOW_RAY_END: f32 = 0.9999;
@@ -29,7 +30,11 @@ struct Shaded {
 }
 
 @compute @workgroup_size(WORKGROUP_SIZE)
+#if SUBGROUPS
+fn shade(@builtin(global_invocation_id) id: vec3u, @builtin(subgroup_invocation_id) subgroup_lane: u32) {
+#else
 fn shade(@builtin(global_invocation_id) id: vec3u) {
+#endif
     if id.x >= atomicLoad(&queues.hit_count) {
         return;
     }
@@ -39,11 +44,35 @@ fn shade(@builtin(global_invocation_id) id: vec3u) {
     let direction_pdf = rays[slot].direction_pdf;
     let ray = ShadedRay(ray_path(slot), direction_pdf.xyz, direction_pdf.w);
     let shaded = shade_path(ray, load_hit(ray_index), load_path(ray.path), queues.depth);
+#if SUBGROUPS
+    // One atomic a subgroup for each queue (wavefront/queue.wgsl).
+    let shadows = subgroup_appenders(shaded.has_shadow_ray, subgroup_lane);
+    let continuations = subgroup_appenders(shaded.continues, subgroup_lane);
+    var shadow_base = 0u;
+    var ray_base = 0u;
+    if shadows.leader {
+        shadow_base = atomicAdd(&queues.shadow_count, countOneBits(shadows.ballot));
+    }
+    if continuations.leader {
+        ray_base = atomicAdd(&queues.ray_count[(queues.depth + 1u) & 1u], countOneBits(continuations.ballot));
+    }
+    let shadow_slot = subgroup_slot(shadows, shadow_base, subgroup_lane);
+    let ray_slot = subgroup_slot(continuations, ray_base, subgroup_lane);
+#else
+    var shadow_slot = 0u;
+    var ray_slot = 0u;
     if shaded.has_shadow_ray {
-        store_shadow_ray(atomicAdd(&queues.shadow_count, 1u), shaded.shadow_ray);
+        shadow_slot = atomicAdd(&queues.shadow_count, 1u);
     }
     if shaded.continues {
-        store_ray(next_queue_offset() + atomicAdd(&queues.ray_count[(queues.depth + 1u) & 1u], 1u), shaded.continuation);
+        ray_slot = atomicAdd(&queues.ray_count[(queues.depth + 1u) & 1u], 1u);
+    }
+#endif
+    if shaded.has_shadow_ray {
+        store_shadow_ray(shadow_slot, shaded.shadow_ray);
+    }
+    if shaded.continues {
+        store_ray(next_queue_offset() + ray_slot, shaded.continuation);
     }
     // One store of the path state, whichever way shading ends: lavapipe runs every store site
     // (masked, lane by lane), taken or not.

@@ -41,6 +41,15 @@ const TIMESTAMPS: wgpu::Features = wgpu::Features::TIMESTAMP_QUERY.union(wgpu::F
 /// offers them on Vulkan, Metal and DX12 under this native feature.
 const STORAGE_TEXTURE_READS: wgpu::Features = wgpu::Features::TEXTURE_ADAPTER_SPECIFIC_FORMAT_FEATURES;
 
+/// wgpu's SUBGROUP feature, unless the environment's STRATA_NO_SUBGROUPS is set to anything but
+/// "" or "0" (to test, or to work around a driver, the shaders without subgroup operations).
+fn subgroups_wanted() -> wgpu::Features {
+    match std::env::var("STRATA_NO_SUBGROUPS") {
+        Ok(v) if !v.is_empty() && v != "0" => wgpu::Features::empty(),
+        _ => wgpu::Features::SUBGROUP,
+    }
+}
+
 /// An open device and queue, with errors captured instead of wgpu's default panic.
 pub struct GpuContext {
     pub device: wgpu::Device,
@@ -75,7 +84,9 @@ impl GpuContext {
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("strata"),
             // Per-stage GPU timing where the adapter has it (lavapipe does).
-            required_features: STORAGE_TEXTURE_READS | (adapter.features() & TIMESTAMPS),
+            // Subgroup operations where the adapter has them (queue appends then take one atomic
+            // a subgroup, docs/perf.md) and STRATA_NO_SUBGROUPS does not turn them off.
+            required_features: STORAGE_TEXTURE_READS | (adapter.features() & (TIMESTAMPS | subgroups_wanted())),
             // The defaults are small (8 storage buffers per stage); every adapter Strata targets
             // offers more.
             required_limits: adapter.limits(),
@@ -104,6 +115,11 @@ impl GpuContext {
     /// True when timestamps can be written between dispatches of a compute pass.
     pub fn has_timestamps(&self) -> bool {
         self.device.features().contains(TIMESTAMPS)
+    }
+
+    /// Whether the shaders' `#if SUBGROUPS` code runs here (`gpu::shader`).
+    pub fn has_subgroups(&self) -> bool {
+        self.device.features().contains(wgpu::Features::SUBGROUP)
     }
 
     /// Errors the device reported since the last call, as one error: the device's loss first,
@@ -148,7 +164,7 @@ impl GpuContext {
         layout: &wgpu::PipelineLayout,
         constants: &[(&str, f64)],
     ) -> Result<wgpu::ComputePipeline, GpuError> {
-        let composed = shader::compose(files, entry_file)?;
+        let composed = shader::compose(files, entry_file)?.specialized(self.has_subgroups())?;
         let declared = composed.validate()?.overrides;
         let constants: Vec<(&str, f64)> = constants
             .iter()

@@ -1,7 +1,9 @@
 //! WGSL has no includes: this composer expands `#import "lib/x.wgsl"` lines (each file once per
 //! composition, imports first) and keeps a line map, so an error in the composed source is
 //! reported at `shaders/lib/x.wgsl:42`, not at line 1800 of a blob. Sources are embedded in
-//! the binary; `ShaderFiles::from_dir` reads them from disk instead.
+//! the binary; `ShaderFiles::from_dir` reads them from disk instead. Code that needs subgroup
+//! operations (wgpu's SUBGROUP feature) sits between `#if SUBGROUPS`, `#else` and `#endif` lines,
+//! the code for adapters without them after `#else`; `Composed::specialized` keeps one of the two.
 
 use std::borrow::Cow;
 use std::collections::HashSet;
@@ -43,6 +45,7 @@ pub static EMBEDDED: &[(&str, &str)] = embed![
     "wavefront/megakernel.wgsl",
     "wavefront/prepare_shading.wgsl",
     "wavefront/prepare_tracing.wgsl",
+    "wavefront/queue.wgsl",
     "wavefront/shade.wgsl",
     "wavefront/state.wgsl",
     "wavefront/trace_shadow_rays.wgsl",
@@ -152,8 +155,43 @@ impl Composed {
         }
     }
 
-    /// Parses and validates with naga on the host, so errors come with file and line.
+    /// The source for an adapter with subgroup operations or without: each `#if SUBGROUPS` block's
+    /// first part or its `#else` part, the marker lines dropped (blocks do not nest).
+    pub fn specialized(&self, subgroups: bool) -> Result<Composed, ShaderError> {
+        let mut out = Composed { source: String::new(), line_origins: Vec::new(), files: self.files.clone() };
+        // None outside a block; Some(keep) inside one.
+        let mut block: Option<bool> = None;
+        for (line, origin) in self.source.lines().zip(&self.line_origins) {
+            let marker_error = |message: &str| ShaderError { file: origin.0.clone(), line: origin.1, column: 1, message: message.into() };
+            match (line.trim(), block) {
+                ("#if SUBGROUPS", None) => block = Some(subgroups),
+                // A block's part after #else is kept where its first part is not (one #else).
+                ("#else", Some(keep)) if keep == subgroups => block = Some(!subgroups),
+                ("#endif", Some(_)) => block = None,
+                ("#if SUBGROUPS" | "#else" | "#endif", _) => return Err(marker_error("an #if SUBGROUPS / #else / #endif out of place (blocks do not nest)")),
+                (_, Some(false)) => {}
+                _ => {
+                    out.source.push_str(line);
+                    out.source.push('\n');
+                    out.line_origins.push(origin.clone());
+                }
+            }
+        }
+        if block.is_some() {
+            let last = self.line_origins.last().cloned().unwrap_or_default();
+            return Err(ShaderError { file: last.0, line: last.1, column: 1, message: "an #if SUBGROUPS block without its #endif".into() });
+        }
+        Ok(out)
+    }
+
+    /// Parses and validates with naga on the host, so errors come with file and line: both
+    /// specializations where the source has `#if SUBGROUPS` blocks (returning the module without
+    /// subgroup operations), else the source as it is.
     pub fn validate(&self) -> Result<naga::Module, ShaderError> {
+        if self.source.lines().any(|l| l.trim() == "#if SUBGROUPS") {
+            self.specialized(true)?.validate()?;
+            return self.specialized(false)?.validate();
+        }
         let module = naga::front::wgsl::parse_str(&self.source)
             .map_err(|e| self.locate(e.location(&self.source), e.message().to_string()))?;
         let mut validator =

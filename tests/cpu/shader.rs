@@ -86,3 +86,25 @@ fn embedded_sources_match_the_shader_folder() {
         }
     }
 }
+
+#[test]
+fn subgroup_blocks_keep_one_side_and_misplaced_markers_are_errors() {
+    let files = temp_shaders("subgroups", &[
+        ("lib/a.wgsl", "fn a() -> u32 {\n#if SUBGROUPS\n    return 1u;\n#else\n    return 2u;\n#endif\n}\n"),
+        ("main.wgsl", "#import \"lib/a.wgsl\"\n@compute @workgroup_size(1) fn main() { let x = a(); }\n"),
+        ("nested.wgsl", "#if SUBGROUPS\n#if SUBGROUPS\n#endif\n#endif\n"),
+        ("open.wgsl", "fn f() {}\n#if SUBGROUPS\nfn g() {}\n"),
+    ]);
+    let composed = compose(&files, "main.wgsl").unwrap();
+    composed.validate().unwrap();
+    let (with, without) = (composed.specialized(true).unwrap(), composed.specialized(false).unwrap());
+    assert!(with.source.contains("return 1u;") && !with.source.contains("return 2u;") && !with.source.contains('#'), "{}", with.source);
+    assert!(without.source.contains("return 2u;") && !without.source.contains("return 1u;") && !without.source.contains('#'), "{}", without.source);
+    // Lines still map to their files: `return 2u;` is line 5 of lib/a.wgsl.
+    let line = without.source.lines().position(|l| l.contains("return 2u;")).unwrap();
+    assert_eq!(without.line_origins[line], ("lib/a.wgsl".to_string(), 5));
+    let error = compose(&files, "nested.wgsl").unwrap().specialized(true).unwrap_err();
+    assert_eq!((error.file.as_str(), error.line), ("nested.wgsl", 2), "{error}");
+    let error = compose(&files, "open.wgsl").unwrap().specialized(false).unwrap_err();
+    assert!(error.message.contains("without its #endif"), "{error}");
+}
