@@ -141,9 +141,10 @@ struct RenderArgs {
     #[arg(long, value_enum)]
     material_model: Option<MaterialModel>,
     /// How the GPU traces paths: wavefront (a dispatch per stage over queues of rays) or
-    /// megakernel (one dispatch that follows each path to its end; the same estimator).
-    #[arg(long, value_enum, default_value = "wavefront")]
-    integrator: render::wavefront::Integrator,
+    /// megakernel (one dispatch that follows each path to its end; the same estimator)
+    /// [default: wavefront].
+    #[arg(long, value_enum)]
+    integrator: Option<render::wavefront::Integrator>,
     /// A latitude-longitude EXR map of the environment's radiance (+y up, the centre along -z),
     /// sampled as a light
     #[arg(long, value_name = "MAP.exr")]
@@ -404,6 +405,7 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
         focus_distance: args.focus_distance,
         light_selection: args.light_selection,
         material_model: args.material_model,
+        integrator: args.integrator,
         environment: args.environment.clone(),
         environment_scale: args.environment_scale,
         shutter_open: args.shutter_open,
@@ -441,7 +443,6 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
     if let Some(dir) = shaders {
         job.settings.shaders = ShaderFiles::Directory(dir);
     }
-    job.settings.integrator = args.integrator;
     job.settings.range = match &args.part {
         Some(part) => {
             let parsed = part.split_once('/').and_then(|(i, n)| Some((i.trim().parse::<u32>().ok()?, n.trim().parse::<u32>().ok()?)));

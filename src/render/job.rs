@@ -30,6 +30,7 @@ pub struct Overrides {
     pub focus_distance: Option<f32>,
     pub light_selection: Option<LightSelection>,
     pub material_model: Option<MaterialModel>,
+    pub integrator: Option<crate::render::wavefront::Integrator>,
     pub environment: Option<PathBuf>,
     pub environment_scale: Option<f32>,
     pub shutter_open: Option<f32>,
@@ -153,6 +154,7 @@ impl Job {
             max_depth: overrides.max_depth.or(settings.integrator.max_depth).unwrap_or(DEFAULT_MAX_DEPTH),
             seed: overrides.seed.or(film.seed).unwrap_or(0),
             tile_pixels: overrides.tile_pixels,
+            integrator: overrides.integrator.or(settings.integrator.gpu).unwrap_or_default(),
             ..Default::default()
         };
         render_settings.check().map_err(|e| SceneError::new(&error_path, e.to_string()))?;

@@ -146,8 +146,9 @@ pub struct Wavefront {
     megakernel: Option<[wgpu::ComputePipeline; 2]>,
 }
 
-/// How a batch's paths are traced on the GPU.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+/// How a batch's paths are traced on the GPU (`--integrator`, `integrator.gpu`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Integrator {
     /// One dispatch per stage over queues of rays (the default).
     #[default]

@@ -28,6 +28,7 @@
 //! max_depth = 8
 //! russian_roulette = true
 //! material_model = "energy-preserving"  # energy-preserving | gltf-spec
+//! gpu = "wavefront"            # wavefront | megakernel: how the GPU traces paths
 //! [lights]
 //! selection = "power"          # power | uniform
 //! [effects]
@@ -128,6 +129,7 @@ pub struct IntegratorSettings {
     pub max_depth: Option<u32>,
     pub russian_roulette: Option<bool>,
     pub material_model: Option<MaterialModel>,
+    pub gpu: Option<crate::render::wavefront::Integrator>,
 }
 
 /// How next-event estimation picks a light.

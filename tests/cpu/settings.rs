@@ -45,6 +45,7 @@ fn every_key_parses() {
         [integrator]
         max_depth = 5
         russian_roulette = false
+        gpu = "megakernel"
         [lights]
         selection = "uniform"
         environment = "sky.exr"
@@ -69,6 +70,7 @@ fn every_key_parses() {
     let a = &s.adaptive;
     assert_eq!((a.mode, a.confidence, a.target_error, a.error_floor, a.min_spp), (Some(AdaptiveMode::Confidence), Some(0.99), Some(0.01), Some(0.0), Some(32)));
     assert_eq!((s.integrator.max_depth, s.integrator.russian_roulette), (Some(5), Some(false)));
+    assert_eq!(s.integrator.gpu, Some(strata::render::wavefront::Integrator::Megakernel));
     assert_eq!(s.lights.selection, Some(LightSelection::Uniform));
     assert_eq!((s.lights.environment, s.lights.environment_scale), (Some(PathBuf::from("/some/dir/sky.exr")), Some(0.5)));
     assert_eq!((s.camera.f_number, s.camera.focus_distance), (Some(2.8), Some(3.0)));
@@ -84,6 +86,7 @@ fn unknown_keys_and_bad_values_are_errors_naming_the_key_and_the_file() {
         ("[flim]\nspp = 4\n", vec!["flim"]),
         ("spp = 4\n", vec!["spp"]),
         ("[film]\nsampler = \"halton\"\n", vec!["halton"]),
+        ("[integrator]\ngpu = \"mega\"\n", vec!["mega"]),
         ("[film]\nspp = \"many\"\n", vec!["spp"]),
         ("[camera]\naperture_radius = 0.1\nf_number = 2.0\n", vec!["aperture_radius", "f_number"]),
         ("[camera]\nfocus_distance = -1.0\n", vec!["focus_distance"]),
@@ -117,6 +120,11 @@ fn flags_override_the_file_which_overrides_the_defaults() {
     assert_eq!(job.data.sampler.kind, SamplerKind::Sobol);
     let job = Job::prepare(Some(&path), &Overrides { width: Some(20), height: Some(20), ..Default::default() }).unwrap();
     assert_eq!((job.settings.width, job.settings.height), (20, 20));
+    // The integrator from the file, and from the flag over it.
+    use strata::render::wavefront::Integrator;
+    let megakernel = temp_file("megakernel.toml", &format!("scene = \"{}\"\n[integrator]\ngpu = \"megakernel\"\n", scenes().join("cornell-box.gltf").display()));
+    assert_eq!(Job::prepare(Some(&megakernel), &Overrides::default()).unwrap().settings.integrator, Integrator::Megakernel);
+    assert_eq!(Job::prepare(Some(&megakernel), &Overrides { integrator: Some(Integrator::Wavefront), ..Default::default() }).unwrap().settings.integrator, Integrator::Wavefront);
     // A glTF file alone: the defaults.
     let job = Job::prepare(Some(&scenes().join("cornell-box.gltf")), &Overrides::default()).unwrap();
     assert_eq!((job.settings.width, job.settings.spp, job.settings.max_depth), (512, 64, 8));
