@@ -281,10 +281,7 @@ pub fn ggx_albedo(alpha: f64, mu: f64) -> [f64; 2] {
 /// KHR_materials_specular's s has the albedo s E + (1 - s) E_t. Total internal reflection
 /// reflects everything.
 pub fn glass_albedo(alpha: f64, mu: f64, eta: f64) -> [f64; 2] {
-    glass_albedo_with(GLASS_QUADRATURE, alpha, mu, eta)
-}
-pub fn glass_albedo_with(cells: usize, alpha: f64, mu: f64, eta: f64) -> [f64; 2] {
-    visible_normal_quadrature(alpha, mu, cells, |wo, h| {
+    visible_normal_quadrature(alpha, mu, GLASS_QUADRATURE, |wo, h| {
         let o_h = dot(wo, h);
         let reflected_z = 2.0 * o_h * h[2] - wo[2];
         let reflected = if reflected_z > 0.0 { smith_g1(alpha, reflected_z) } else { 0.0 };

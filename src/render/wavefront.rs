@@ -320,10 +320,6 @@ impl Wavefront {
         Ok([create("megakernel")?, create("megakernel_tally")?])
     }
 
-    pub fn integrator(&self) -> Integrator {
-        if self.megakernel.is_some() { Integrator::Megakernel } else { Integrator::Wavefront }
-    }
-
     /// Recreates the pipeline of every stage whose composed source includes one of `changed`
     /// (paths under the shader folder), each validated by naga and created inside error scopes;
     /// swaps them in only if all succeed. The number replaced.
