@@ -1050,7 +1050,7 @@ fn bench_scaling(context: &GpuContext, scene: &scene::Scene, settings: &RenderSe
         let start = Instant::now();
         let data = SceneData::new(&big, run.width, run.height);
         let build = start.elapsed().as_secs_f64();
-        let bytes = data.nodes.len() * size_of::<strata::gpu::layouts::WideBvhNode>()
+        let bytes = data.nodes.len() * size_of::<strata::bvh::wide::WideBvhNode>()
             + data.triangle_vertices.len() * 16
             + data.triangle_shading.len() * size_of::<strata::gpu::layouts::TriangleShading>()
             + data.corner_attributes.len() * 16;

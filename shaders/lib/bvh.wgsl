@@ -1,4 +1,4 @@
-// BVH traversal: closest hit for path rays, any hit for shadow rays, in the four-wide tree the host
+// BVH traversal: closest hit for path rays, any hit for shadow rays, in the eight-wide tree the host
 // builds (src/bvh/wide.rs).
 // Rust twin: src/cpu/bvh.rs.
 #import "lib/scene.wgsl"
@@ -71,7 +71,7 @@ fn order_pair(a: ptr<function, Candidate>, b: ptr<function, Candidate>) {
     *b = Candidate(select(y.t, x.t, swap), select(y.child, x.child, swap));
 }
 
-fn child_candidate(node: WideBvhNode, k: u32, origin: vec3f, inverse_direction: vec3f, t_max: f32) -> Candidate {
+fn child_candidate(node: ChildQuad, k: u32, origin: vec3f, inverse_direction: vec3f, t_max: f32) -> Candidate {
     let lo = vec3f(node.min_x[k], node.min_y[k], node.min_z[k]);
     let hi = vec3f(node.max_x[k], node.max_y[k], node.max_z[k]);
     let t = intersect_aabb(origin, inverse_direction, lo, hi, t_max);
@@ -97,26 +97,31 @@ fn traverse_tree(lane: u32, ray: WatertightRay, inverse_direction: vec3f, root: 
             if (current & LEAF) != 0u {
                 break;
             }
-            let node = load_wide_bvh_node(current);
-            var c0 = child_candidate(node, 0u, origin, inverse_direction, closest.t);
-            var c1 = child_candidate(node, 1u, origin, inverse_direction, closest.t);
-            var c2 = child_candidate(node, 2u, origin, inverse_direction, closest.t);
-            var c3 = child_candidate(node, 3u, origin, inverse_direction, closest.t);
-            order_pair(&c0, &c1);
-            order_pair(&c2, &c3);
-            order_pair(&c0, &c2);
-            order_pair(&c1, &c3);
-            order_pair(&c1, &c2);
+            let quad0 = load_child_quad(current, 0u);
+            let quad1 = load_child_quad(current, 1u);
+            var c0 = child_candidate(quad0, 0u, origin, inverse_direction, closest.t);
+            var c1 = child_candidate(quad0, 1u, origin, inverse_direction, closest.t);
+            var c2 = child_candidate(quad0, 2u, origin, inverse_direction, closest.t);
+            var c3 = child_candidate(quad0, 3u, origin, inverse_direction, closest.t);
+            var c4 = child_candidate(quad1, 0u, origin, inverse_direction, closest.t);
+            var c5 = child_candidate(quad1, 1u, origin, inverse_direction, closest.t);
+            var c6 = child_candidate(quad1, 2u, origin, inverse_direction, closest.t);
+            var c7 = child_candidate(quad1, 3u, origin, inverse_direction, closest.t);
+            // Knuth's 19-step network for eight (src/cpu/bvh.rs: SORTING_NETWORK).
+            order_pair(&c0, &c2); order_pair(&c1, &c3); order_pair(&c4, &c6); order_pair(&c5, &c7);
+            order_pair(&c0, &c4); order_pair(&c1, &c5); order_pair(&c2, &c6); order_pair(&c3, &c7);
+            order_pair(&c0, &c1); order_pair(&c2, &c3); order_pair(&c4, &c5); order_pair(&c6, &c7);
+            order_pair(&c2, &c4); order_pair(&c3, &c5);
+            order_pair(&c1, &c4); order_pair(&c3, &c6);
+            order_pair(&c1, &c2); order_pair(&c3, &c4); order_pair(&c5, &c6);
             // The hits are now first: the farther ones go on the stack, the nearest is next.
-            if c3.t != F32_MAX {
-                stack_push(&stack, lane, c3.child);
-            }
-            if c2.t != F32_MAX {
-                stack_push(&stack, lane, c2.child);
-            }
-            if c1.t != F32_MAX {
-                stack_push(&stack, lane, c1.child);
-            }
+            if c7.t != F32_MAX { stack_push(&stack, lane, c7.child); }
+            if c6.t != F32_MAX { stack_push(&stack, lane, c6.child); }
+            if c5.t != F32_MAX { stack_push(&stack, lane, c5.child); }
+            if c4.t != F32_MAX { stack_push(&stack, lane, c4.child); }
+            if c3.t != F32_MAX { stack_push(&stack, lane, c3.child); }
+            if c2.t != F32_MAX { stack_push(&stack, lane, c2.child); }
+            if c1.t != F32_MAX { stack_push(&stack, lane, c1.child); }
             if c0.t != F32_MAX {
                 current = c0.child;
                 continue;

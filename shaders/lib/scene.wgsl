@@ -32,9 +32,9 @@ struct SceneParams {
     pad2: u32,
 }
 
-// A node of the four-wide tree (lib/bvh.wgsl): its children's boxes, axis by axis, and what
-// each child is.
-struct WideBvhNode {
+// Four of a node's children in the eight-wide tree (lib/bvh.wgsl; a node is two quads): their
+// boxes, axis by axis, and what each child is.
+struct ChildQuad {
     min_x: vec4f,
     max_x: vec4f,
     min_y: vec4f,
@@ -121,7 +121,7 @@ const NO_NODE: u32 = 0xffffffffu;
 // 32-bit words: lavapipe loads a texel for eight lanes as one gather, where it loads storage
 // buffers word by word and lane by lane (docs/perf.md), and reads storage textures at their one
 // level, without the mip arithmetic of a sampled texture's textureLoad (lib/words.wgsl).
-// Seven texels per node, its members in order.
+// Fourteen texels per node: its two ChildQuads, their members in order.
 @group(0) @binding(1) var bvh_nodes: texture_storage_2d<rgba32uint, read>;
 // Three texels per triangle, one per vertex (xyz), in BVH order; then the keys of moving
 // triangles (lib/motion.wgsl).
@@ -148,9 +148,10 @@ fn load_texel(i: u32) -> vec4f {
     return bitcast<vec4f>(textureLoad(texels, texel_coordinate(i)));
 }
 
-fn load_wide_bvh_node(i: u32) -> WideBvhNode {
-    let base = 7u * i;
-    return WideBvhNode(
+// Quad `half` (0 or 1) of node `node`.
+fn load_child_quad(node: u32, half: u32) -> ChildQuad {
+    let base = 14u * node + 7u * half;
+    return ChildQuad(
         bitcast<vec4f>(textureLoad(bvh_nodes, texel_coordinate(base))),
         bitcast<vec4f>(textureLoad(bvh_nodes, texel_coordinate(base + 1u))),
         bitcast<vec4f>(textureLoad(bvh_nodes, texel_coordinate(base + 2u))),

@@ -1,7 +1,7 @@
 //! Bounding volume hierarchy, built on the host with binned SAH (Wald, "On fast Construction of
 //! SAH-based Bounding Volume Hierarchies", 2007), improved by reinsertion (`reinsert`) and
 //! flattened depth-first into binary nodes (`BvhNode`) with the triangles reordered to match,
-//! then collapsed into the four-wide tree (`wide`) that `shaders/lib/bvh.wgsl` and its twin
+//! then collapsed into the eight-wide tree (`wide`) that `shaders/lib/bvh.wgsl` and its twin
 //! `cpu::bvh` traverse.
 
 use bytemuck::{Pod, Zeroable};
@@ -47,8 +47,8 @@ pub struct SahParams {
 }
 
 impl SahParams {
-    /// A binary node costs about one triangle test: the four-wide traversal (`wide`) visits two
-    /// binary levels in one step of four box tests, while a leaf's triangles are tested one after
+    /// A binary node costs about one triangle test: the wide traversal (`wide`) visits two or
+    /// three binary levels in one step of four or eight box tests, while a leaf's triangles are tested one after
     /// another (docs/perf.md: against traversal cost 2, which suited binary traversal, the GPU
     /// path is 1.12x as fast on the Cornell box and 1.17x to 1.18x with a 100k-triangle sphere).
     /// One round of reinsertion takes most of what it can (the SAH cost of the box with a

@@ -1,14 +1,20 @@
-//! The four-wide tree that `shaders/lib/bvh.wgsl` and its twin `cpu::bvh` traverse (four-wide
-//! trees for SIMD traversal: Dammertz, Hanika and Keller, "Shallow Bounding Volume Hierarchies
-//! for Fast SIMD Ray Tracing of Incoherent Rays", 2008): the binary tree collapsed, each wide
-//! node opening its largest interior child until it has four. A ray takes about half as many
-//! steps, each testing four boxes fetched together; a node holds its children's boxes, so a step
-//! fetches no box it does not test.
+//! The eight-wide tree that `shaders/lib/bvh.wgsl` and its twin `cpu::bvh` traverse (wide trees
+//! for SIMD traversal: Dammertz, Hanika and Keller, "Shallow Bounding Volume Hierarchies for Fast
+//! SIMD Ray Tracing of Incoherent Rays", 2008): the binary tree collapsed, each wide node opening
+//! its largest interior child until it has eight. A ray takes about a third as many steps as in
+//! the binary tree, each testing eight boxes fetched together; a node holds its children's boxes,
+//! so a step fetches no box it does not test. Eight beat four on lavapipe (docs/perf.md), where a
+//! traversal step costs all eight lanes whatever they do, so fewer steps matter more than the
+//! empty slots' box tests.
+
+use bytemuck::{Pod, Zeroable};
 
 use super::{Aabb, BvhNode, MAX_DEPTH, MAX_LEAF_SIZE, NO_NODE};
-use crate::gpu::layouts::WideBvhNode;
+use crate::gpu::layouts::ChildQuad;
 
-pub const WIDTH: usize = 4;
+pub const WIDTH: usize = 8;
+/// A node's children come in quads of four (`ChildQuad`, seven texels each).
+pub const QUADS: usize = WIDTH / 4;
 /// A child reference with this bit set is a leaf (`leaf`); without it, a wide node's index.
 pub const LEAF: u32 = 1 << 31;
 /// A leaf reference holds its first triangle slot in these low bits and its count less one in
@@ -16,6 +22,45 @@ pub const LEAF: u32 = 1 << 31;
 pub const LEAF_FIRST_BITS: u32 = 27;
 /// An unused child slot; its box is never counted as hit.
 pub const EMPTY_CHILD: u32 = u32::MAX;
+
+/// A node of the wide tree, as the GPU reads it (14 texels: `load_child_quad` in
+/// `shaders/lib/scene.wgsl`). Its used children come first.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub struct WideBvhNode {
+    pub quads: [ChildQuad; QUADS],
+}
+
+impl Default for WideBvhNode {
+    fn default() -> Self {
+        WideBvhNode { quads: [ChildQuad { children: [EMPTY_CHILD; 4], ..Default::default() }; QUADS] }
+    }
+}
+
+impl WideBvhNode {
+    /// Child `k`'s reference (`EMPTY_CHILD` where unused).
+    pub fn child(&self, k: usize) -> u32 {
+        self.quads[k / 4].children[k % 4]
+    }
+
+    /// Child `k`'s box (min, max).
+    pub fn child_box(&self, k: usize) -> ([f32; 3], [f32; 3]) {
+        let (q, j) = (&self.quads[k / 4], k % 4);
+        ([q.min_x[j], q.min_y[j], q.min_z[j]], [q.max_x[j], q.max_y[j], q.max_z[j]])
+    }
+
+    /// The references of the used children.
+    pub fn used_children(&self) -> impl Iterator<Item = u32> + Clone + '_ {
+        (0..WIDTH).map(|k| self.child(k)).filter(|&c| c != EMPTY_CHILD)
+    }
+
+    fn set_child(&mut self, k: usize, bounds_min: [f32; 3], bounds_max: [f32; 3], child: u32) {
+        let (q, j) = (&mut self.quads[k / 4], k % 4);
+        [q.min_x[j], q.min_y[j], q.min_z[j]] = bounds_min;
+        [q.max_x[j], q.max_y[j], q.max_z[j]] = bounds_max;
+        q.children[j] = child;
+    }
+}
 
 /// The reference to a leaf of triangle slots `first .. first + count` (1 to `MAX_LEAF_SIZE`).
 pub fn leaf(first: u32, count: u32) -> u32 {
@@ -88,12 +133,11 @@ impl Collapser<'_> {
         }
         let index = self.nodes.len();
         self.nodes.push(WideBvhNode::default()); // filled in once its children are placed
-        let mut wide = WideBvhNode { children: [EMPTY_CHILD; WIDTH], ..Default::default() };
+        let mut wide = WideBvhNode::default();
         for (k, &c) in children.iter().enumerate() {
             let b = self.binary[c as usize];
-            [wide.min_x[k], wide.min_y[k], wide.min_z[k]] = b.bounds_min;
-            [wide.max_x[k], wide.max_y[k], wide.max_z[k]] = b.bounds_max;
-            wide.children[k] = if self.is_interior(c) { self.emit(c, pending + children.len() - 1) } else { leaf(b.left_first, b.count) };
+            let child = if self.is_interior(c) { self.emit(c, pending + children.len() - 1) } else { leaf(b.left_first, b.count) };
+            wide.set_child(k, b.bounds_min, b.bounds_max, child);
         }
         self.nodes[index] = wide;
         index as u32

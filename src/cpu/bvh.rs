@@ -1,11 +1,10 @@
-//! Twin of `shaders/lib/bvh.wgsl`: the same traversal order over the same four-wide nodes.
+//! Twin of `shaders/lib/bvh.wgsl`: the same traversal order over the same eight-wide nodes.
 
 use super::intersect::{NO_HIT, WatertightRay, intersect_aabb, intersect_triangle, prepare_watertight_ray, safe_inverse};
 use super::alpha::stops_at;
 use super::motion::{moving_positions, still_positions};
-use crate::bvh::wide::{EMPTY_CHILD, LEAF, WIDTH, leaf_range};
+use crate::bvh::wide::{EMPTY_CHILD, LEAF, WIDTH, WideBvhNode, leaf_range};
 use crate::bvh::{NO_NODE, TREE_ALPHA, TREE_MOVING};
-use crate::gpu::layouts::WideBvhNode;
 use crate::render::scene_data::SceneData;
 use glam::Vec3;
 
@@ -32,11 +31,17 @@ fn order_pair(c: &mut [Candidate; WIDTH], a: usize, b: usize) {
 }
 
 fn child_candidate(node: &WideBvhNode, k: usize, origin: Vec3, inverse_direction: Vec3, t_max: f32) -> Candidate {
-    let lo = Vec3::new(node.min_x[k], node.min_y[k], node.min_z[k]);
-    let hi = Vec3::new(node.max_x[k], node.max_y[k], node.max_z[k]);
-    let t = intersect_aabb(origin, inverse_direction, lo, hi, t_max);
-    Candidate { t: if node.children[k] == EMPTY_CHILD { f32::MAX } else { t }, child: node.children[k] }
+    let (lo, hi) = node.child_box(k);
+    let t = intersect_aabb(origin, inverse_direction, Vec3::from(lo), Vec3::from(hi), t_max);
+    Candidate { t: if node.child(k) == EMPTY_CHILD { f32::MAX } else { t }, child: node.child(k) }
 }
+
+/// Sorts eight candidates in 19 steps (Knuth, The Art of Computer Programming 3, 5.3.4: the
+/// fewest comparators for eight inputs).
+const SORTING_NETWORK: [(usize, usize); 19] = [
+    (0, 2), (1, 3), (4, 6), (5, 7), (0, 4), (1, 5), (2, 6), (3, 7), (0, 1), (2, 3), (4, 5), (6, 7),
+    (2, 4), (3, 5), (1, 4), (3, 6), (1, 2), (3, 4), (5, 6),
+];
 
 /// One tree from its root node `root`, from the closest hit `found` so far.
 #[allow(clippy::too_many_arguments)] // the WGSL twin's parameters
@@ -72,7 +77,7 @@ pub fn traverse_tree(
         } else {
             let node = &scene.nodes[current as usize];
             let mut c: [Candidate; WIDTH] = std::array::from_fn(|k| child_candidate(node, k, origin, inverse_direction, closest.t));
-            for (a, b) in [(0, 1), (2, 3), (0, 2), (1, 3), (1, 2)] {
+            for (a, b) in SORTING_NETWORK {
                 order_pair(&mut c, a, b);
             }
             // The hits are now first: the farther ones go on the stack, the nearest is next.

@@ -5,12 +5,12 @@
 
 use bytemuck::{Pod, Zeroable};
 
-/// `shaders/lib/scene.wgsl`: a node of the four-wide tree the GPU traverses (`bvh::wide`): its
-/// children's boxes, axis by axis (seven texels). `children[k]` is a child reference
-/// (`bvh::wide::leaf`: a node's index or a leaf's triangle range) or `bvh::wide::EMPTY_CHILD`.
+/// `shaders/lib/scene.wgsl`: four of a wide node's children (`bvh::wide::WideBvhNode`): their
+/// boxes, axis by axis (seven texels). `children[k]` is a child reference (`bvh::wide::leaf`: a
+/// node's index or a leaf's triangle range) or `bvh::wide::EMPTY_CHILD`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
-pub struct WideBvhNode {
+pub struct ChildQuad {
     pub min_x: [f32; 4],
     pub max_x: [f32; 4],
     pub min_y: [f32; 4],

@@ -7,7 +7,8 @@ use crate::render::distributions::{discrete_cdf_words, piecewise_constant_2d_wor
 use crate::render::filters::{FILTER_TABULATED, FilterKind, filter_table_words};
 use crate::scene::settings::{LightSelection, MaterialModel};
 use crate::render::sampler_data::SamplerData;
-use crate::gpu::layouts::{self, Light, SceneParams, TextureInfo, TriangleShading, WideBvhNode};
+use crate::gpu::layouts::{self, Light, SceneParams, TextureInfo, TriangleShading};
+use crate::bvh::wide::WideBvhNode;
 use crate::scene::environment::EnvironmentMap;
 use crate::scene::{AlphaMode, PunctualLightKind, Scene, Wrap};
 use glam::Vec3;
@@ -15,7 +16,7 @@ use std::f32::consts::PI;
 
 pub struct SceneData {
     pub params: SceneParams,
-    /// The four-wide tree (`bvh::wide`), every kind's (`params.tree_roots`).
+    /// The eight-wide tree (`bvh::wide`), every kind's (`params.tree_roots`).
     pub nodes: Vec<WideBvhNode>,
     /// Three vertices per triangle, in BVH order; then the keys of the moving ones
     /// (`shaders/lib/motion.wgsl` says how the w components point at them).

@@ -175,7 +175,7 @@ fn trees_that_sah_would_make_too_deep_end_in_small_leaves_within_the_depth_bound
 #[test]
 fn wide_trees_hold_every_triangle_once_inside_their_boxes_within_the_stack_bound() {
     // The collapse keeps each binary node's box for its child slot: children inside their
-    // parents, triangles inside their leaves, every slot once, and most nodes four wide.
+    // parents, triangles inside their leaves, every slot once, and few nodes narrow.
     let mut rng = Pcg32::seed_from_u64(7);
     for n in [1, 2, 3, 7, 100, 5000] {
         let triangles = random_triangles(&mut rng, n);
@@ -190,11 +190,11 @@ fn wide_trees_hold_every_triangle_once_inside_their_boxes_within_the_stack_bound
 }
 
 #[test]
-fn the_collapse_narrows_nodes_where_four_wide_ones_would_overflow_the_stack() {
+fn the_collapse_narrows_nodes_where_wide_ones_would_overflow_the_stack() {
     // A spine of 62 binary levels, each with a pair of single-triangle leaves beside the rest,
-    // larger than the rest of the spine (`common::bvh`): greedy four-wide nodes (a pair's two
-    // leaves, the next pair and the spine's remainder) would push three entries per two binary
-    // levels where the binary traversal pushes two, 66 in all on the way to the bottom. The
+    // larger than the rest of the spine (`common::bvh`): greedy wide nodes (pairs' leaves and the
+    // spine's remainder) would push more entries per binary level than the binary traversal's
+    // two (four-wide ones: three per two levels, 66 in all on the way to the bottom). The
     // collapse must keep within MAX_DEPTH entries, and the traversal find every hit.
     use crate::common::bvh::{deepest_stack, nested_pairs, spine_tree};
     use strata::bvh::wide;
@@ -203,6 +203,7 @@ fn the_collapse_narrows_nodes_where_four_wide_ones_would_overflow_the_stack() {
     let data = SceneData::with_bvh_builder(&scene_of(&triangles), 16, 16, &spine_tree);
     let widths = check_wide_structure(&data);
     assert_eq!(deepest_stack(&data), MAX_DEPTH, "the bound should be reached");
+    // At the root, four children leave the 61 levels below within the bound.
     assert!(widths.contains(&4), "the collapse should still take four children where it can: {widths:?}");
     assert!(widths.contains(&2), "and two where four would overflow: {widths:?}");
     assert_eq!(wide::leaf_range(wide::leaf(5, 16)), (5, 16));
@@ -214,7 +215,7 @@ fn the_collapse_narrows_nodes_where_four_wide_ones_would_overflow_the_stack() {
 /// leaf's box, every triangle slot in exactly one leaf, and the stack within MAX_DEPTH entries.
 /// Returns the number of children of every node.
 fn check_wide_structure(data: &SceneData) -> Vec<usize> {
-    use strata::bvh::wide::{EMPTY_CHILD, LEAF, leaf_range};
+    use strata::bvh::wide::{EMPTY_CHILD, LEAF, WIDTH, leaf_range};
     use strata::cpu::motion::is_moving;
     let deepest = crate::common::bvh::deepest_stack(data);
     assert!(deepest <= MAX_DEPTH, "{deepest} stack entries");
@@ -225,16 +226,16 @@ fn check_wide_structure(data: &SceneData) -> Vec<usize> {
         let mut stack = vec![(root, None::<(Vec3, Vec3)>)];
         while let Some((i, outer)) = stack.pop() {
             let node = data.nodes[i as usize];
-            let children: Vec<usize> = (0..4).filter(|&k| node.children[k] != EMPTY_CHILD).collect();
-            assert!(!children.is_empty() && children.iter().enumerate().all(|(a, &k)| a == k), "children first: {:?}", node.children);
+            let children: Vec<usize> = (0..WIDTH).filter(|&k| node.child(k) != EMPTY_CHILD).collect();
+            assert!(!children.is_empty() && children.iter().enumerate().all(|(a, &k)| a == k), "children first: {node:?}");
             widths.push(children.len());
             for k in children {
-                let lo = Vec3::new(node.min_x[k], node.min_y[k], node.min_z[k]);
-                let hi = Vec3::new(node.max_x[k], node.max_y[k], node.max_z[k]);
+                let (lo, hi) = node.child_box(k);
+                let (lo, hi) = (Vec3::from(lo), Vec3::from(hi));
                 if let Some((outer_lo, outer_hi)) = outer {
                     assert!(lo.cmpge(outer_lo).all() && hi.cmple(outer_hi).all(), "child outside its parent");
                 }
-                let child = node.children[k];
+                let child = node.child(k);
                 if child & LEAF != 0 {
                     let (first, count) = leaf_range(child);
                     for slot in first..first + count {
@@ -256,10 +257,10 @@ fn check_wide_structure(data: &SceneData) -> Vec<usize> {
 
 /// The triangle slots in the leaves of the wide tree from `root`.
 fn wide_tree_slots(data: &SceneData, root: u32) -> Vec<u32> {
-    use strata::bvh::wide::{EMPTY_CHILD, LEAF, leaf_range};
+    use strata::bvh::wide::{LEAF, leaf_range};
     let (mut stack, mut slots) = (vec![root], Vec::new());
     while let Some(i) = stack.pop() {
-        for &child in data.nodes[i as usize].children.iter().filter(|&&c| c != EMPTY_CHILD) {
+        for child in data.nodes[i as usize].used_children() {
             if child & LEAF != 0 {
                 let (first, count) = leaf_range(child);
                 slots.extend(first..first + count);

@@ -14,7 +14,7 @@ macro_rules! layout {
 /// Members named in Rust and WGSL alike; Rust-only pad fields are left out.
 fn rust_layouts() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> {
     vec![
-        layout!(WideBvhNode { min_x, max_x, min_y, max_y, min_z, max_z, children }),
+        layout!(ChildQuad { min_x, max_x, min_y, max_y, min_z, max_z, children }),
         layout!(TriangleShading { normal0, material, normal1, light, normal2, tangents, uv0, uv1, uv2, colors, second_uvs }),
         layout!(Material { base_color, base_color_texture, emission, double_sided, metallic, roughness, specular, metallic_roughness_texture, normal_texture, normal_scale, emissive_texture, alpha_mode, alpha, alpha_cutoff, f0, transmission, transmission_texture, volume_ior, absorption }),
         layout!(Light { position, kind, intensity, triangle, direction, cos_outer, cos_inner, two_sided, emissive_texture }),
