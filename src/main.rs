@@ -343,6 +343,9 @@ enum BenchPart {
     /// BVH builders (the SAH builder's knobs, and the `obvhs` crate's trees): tree cost and
     /// throughput.
     Bvh,
+    /// Rays per second beside Embree's `viewer` and `pathtracer` on their Cornell box (needs
+    /// Debian's embree-tools).
+    Embree,
 }
 
 fn main() -> ExitCode {
@@ -761,6 +764,9 @@ fn run_bench(args: BenchArgs) -> Result<(), String> {
     if part(BenchPart::Stages) {
         bench_stages(&context, &data, &settings, args.compare_shaders.as_deref(), args.rounds)?;
     }
+    if part(BenchPart::Embree) {
+        bench_embree(&context, &data, &settings)?;
+    }
     if part(BenchPart::Scaling) {
         bench_scaling(&context, &loaded.scene, &settings)?;
     }
@@ -924,6 +930,57 @@ fn bench_peer(context: &GpuContext, scene: &scene::Scene, settings: &RenderSetti
 }
 
 /// Renders `request` with the Mitsuba script; its results and the folder holding its images.
+/// Strata's rays per second (GPU, both integrators, and the CPU reference; every camera,
+/// extension and shadow ray over the render's time, shading included) beside Embree's tutorials
+/// on their own Cornell box, each measured in turn, three rounds. Traversal's anchor: Embree's
+/// SIMD kernels on the same cores lavapipe runs on.
+fn bench_embree(context: &GpuContext, data: &SceneData, settings: &RenderSettings) -> Result<(), String> {
+    const ROUNDS: usize = 3;
+    let tools = ["pathtracer", "viewer"];
+    let megakernel = RenderSettings { integrator: render::wavefront::Integrator::Megakernel, ..settings.clone() };
+    let cpu = RenderSettings { spp: settings.spp.div_ceil(8), ..settings.clone() };
+    let strata_runs = [("Strata GPU, wavefront", settings, Device::Gpu), ("Strata GPU, megakernel", &megakernel, Device::Gpu), ("Strata CPU reference", &cpu, Device::Cpu)];
+    let mut rows: Vec<(String, Vec<f64>)> = Vec::new();
+    let mut record = |name: String, rate: f64| match rows.iter_mut().find(|r| r.0 == name) {
+        Some(row) => row.1.push(rate),
+        None => rows.push((name, vec![rate])),
+    };
+    let (mut unavailable, mut gpu_name) = (None, String::new());
+    for _ in 0..ROUNDS {
+        for &(name, run, device) in &strata_runs {
+            let out = render::render(data, run, device, (device == Device::Gpu).then_some(context), |_| {}).map_err(|e| e.to_string())?;
+            let rays = (out.rays.camera + out.rays.extension + out.rays.shadow) as f64;
+            record(name.to_string(), rays / out.elapsed.as_secs_f64() / 1e6);
+            if device == Device::Gpu {
+                gpu_name = out.device_name;
+            }
+        }
+        for tool in tools {
+            match strata::peer::embree_mrays_per_second(tool, settings.width, settings.height) {
+                Ok(rate) => record(format!("Embree {tool} (its Cornell box)"), rate),
+                Err(e) => unavailable = Some(e),
+            }
+        }
+    }
+    println!("rays per second at {}x{}, max depth {} ({} spp; the CPU reference {}), beside Embree's tutorials; {ROUNDS} rounds, in turn; Strata's GPU: {gpu_name}:", settings.width, settings.height, settings.max_depth, settings.spp, cpu.spp);
+    println!("  | renderer | M rays/s (median, range) | relative to Strata's wavefront |");
+    println!("  |---|---:|---:|");
+    let median = |v: &[f64]| {
+        let mut v = v.to_vec();
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let reference = median(&rows[0].1);
+    for (name, rates) in &rows {
+        let (lo, hi) = rates.iter().fold((f64::MAX, f64::MIN), |(a, b), &r| (a.min(r), b.max(r)));
+        println!("  | {name} | {:.2} ({lo:.2} to {hi:.2}) | {:.2}x |", median(rates), median(rates) / reference);
+    }
+    if let Some(e) = unavailable {
+        println!("  (Embree unavailable: {e})");
+    }
+    Ok(())
+}
+
 fn run_peer(scene: &scene::Scene, request: &strata::peer::PeerRender, python: &Path) -> Result<(strata::peer::PeerResults, PathBuf), String> {
     let dir = std::env::temp_dir().join(format!("strata-peer-{}-{}", std::process::id(), request.width));
     let script = strata::peer::export_mitsuba(scene, request, &dir)?;

@@ -4,6 +4,9 @@
 //! Only what both render alike is exported: Lambertian materials, triangle area lights, a
 //! pinhole camera, the box filter; Mitsuba's samplers by name (independent samples by default,
 //! its stratified and low-discrepancy ones to compare best with best).
+//!
+//! And Embree's own tutorials (Debian's `embree-tools`), for traversal's anchor: its `viewer` and
+//! `pathtracer` on its own Cornell box, their rays per second as their benchmark mode counts them.
 
 use crate::scene::Scene;
 use std::fmt::Write as _;
@@ -178,4 +181,28 @@ for variant, sampler in [(v, s) for v in {variants:?} for s in {samplers:?}]:
     let path = dir.join("render.py");
     std::fs::write(&path, script).map_err(|e| format!("{}: {e}", path.display()))?;
     Ok(path)
+}
+
+/// Where Debian's `embree-tools` puts the Cornell box its tutorials render.
+pub const EMBREE_CORNELL_BOX: &str = "/usr/share/doc/embree3/models/cornell_box.ecs";
+
+/// Embree tutorial `tool` (`viewer`: primary rays, eye-light shading; `pathtracer`: one sample a
+/// pixel, paths of up to 8 segments with a shadow ray each) on its Cornell box at `width` x
+/// `height`, in its benchmark mode (4 frames skipped, 16 timed): the mean of the timed frames'
+/// million rays per second, every closest-hit and shadow ray counted.
+pub fn embree_mrays_per_second(tool: &str, width: u32, height: u32) -> Result<f64, String> {
+    if !Path::new(EMBREE_CORNELL_BOX).is_file() {
+        return Err(format!("{EMBREE_CORNELL_BOX} is missing (apt-get install embree-tools)"));
+    }
+    let (w, h) = (width.to_string(), height.to_string());
+    let output = std::process::Command::new(tool)
+        .args(["-c", EMBREE_CORNELL_BOX, "--size", &w, &h, "--benchmark", "4", "16"])
+        .output()
+        .map_err(|e| format!("{tool}: {e} (apt-get install embree-tools)"))?;
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    if !output.status.success() {
+        return Err(format!("{tool} exited with {}: {}", output.status, String::from_utf8_lossy(&output.stderr).trim()));
+    }
+    let line = stdout.lines().find_map(|l| l.strip_prefix("BENCHMARK_RENDER_MRAYPS_AVG "));
+    line.and_then(|v| v.trim().parse().ok()).ok_or_else(|| format!("{tool} printed no BENCHMARK_RENDER_MRAYPS_AVG line"))
 }
