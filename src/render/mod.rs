@@ -453,14 +453,15 @@ impl<'a, S: Borrow<SceneData>> Renderer<'a, S> {
                 if settings.profile_stages {
                     wavefront.enable_profiling(context, settings.max_depth)?;
                 }
-                if settings.integrator == wavefront::Integrator::Megakernel {
+                let integrator = settings.integrator.resolve(context.adapter_info.device_type);
+                if integrator == wavefront::Integrator::Megakernel {
                     if settings.profile_stages {
                         return Err(RenderError::Settings("per-stage GPU times are the wavefront's: the megakernel is one dispatch".into()));
                     }
                     wavefront.use_megakernel(context, &settings.shaders)?;
                 }
                 let host_film = (tiles.len() > 1).then(whole_film);
-                (Backend::Gpu { context, wavefront: Box::new(wavefront), host_film }, context.describe())
+                (Backend::Gpu { context, wavefront: Box::new(wavefront), host_film }, format!("{}; the {} integrator", context.describe(), integrator.name()))
             }
             Device::Cpu => (Backend::Cpu { film: whole_film(), rays: RayCounts::default() }, format!("CPU reference, {} threads", rayon::current_num_threads())),
         };

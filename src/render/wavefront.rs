@@ -150,11 +150,37 @@ pub struct Wavefront {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Integrator {
-    /// One dispatch per stage over queues of rays (the default).
+    /// The one measured faster on the adapter's kind (`Integrator::resolve`; the default).
     #[default]
+    Auto,
+    /// One dispatch per stage over queues of rays.
     Wavefront,
     /// One dispatch that follows each path to its end, the same functions in registers.
     Megakernel,
+}
+
+impl Integrator {
+    /// `Auto` made concrete for an adapter of `kind`, from `strata bench --only throughput`
+    /// (docs/perf.md, "A megakernel beside the wavefront"); the others as they are.
+    pub fn resolve(self, kind: wgpu::DeviceType) -> Integrator {
+        match (self, kind) {
+            // lavapipe, which wgpu reports as a CPU: the megakernel ran 0.81x to 0.97x of the
+            // wavefront on both Mesa 22.3.6 and 25.0.7.
+            (Integrator::Auto, wgpu::DeviceType::Cpu) => Integrator::Wavefront,
+            // Discrete GPUs keep the wavefront (Laine, Karras and Aila 2013); no other kind has
+            // been measured yet.
+            (Integrator::Auto, _) => Integrator::Wavefront,
+            (chosen, _) => chosen,
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Integrator::Auto => "auto",
+            Integrator::Wavefront => "wavefront",
+            Integrator::Megakernel => "megakernel",
+        }
+    }
 }
 
 const MEGAKERNEL_FILE: &str = "wavefront/megakernel.wgsl";
