@@ -309,6 +309,10 @@ struct ReportArgs {
     /// Devices, comma-separated.
     #[arg(long, value_enum, value_delimiter = ',', default_values_t = [Device::Gpu, Device::Cpu])]
     devices: Vec<Device>,
+    /// The GPU's integrators, comma-separated: the first takes every configuration, the others
+    /// the samplers' uniform ladders, their times side by side.
+    #[arg(long, value_enum, value_delimiter = ',', default_values_t = [render::wavefront::Integrator::Wavefront, render::wavefront::Integrator::Megakernel])]
+    integrators: Vec<render::wavefront::Integrator>,
     /// Samplers, comma-separated [default: all four].
     #[arg(long, value_enum, value_delimiter = ',')]
     samplers: Vec<SamplerKind>,
@@ -730,6 +734,7 @@ fn run_report(args: ReportArgs) -> Result<(), String> {
         max_spp: args.max_spp,
         budget: args.budget.map(std::time::Duration::from_secs_f64),
         devices: args.devices,
+        integrators: args.integrators,
         samplers,
         modes: args.modes.unwrap_or(vec![AdaptiveMode::Confidence, AdaptiveMode::Contrast, AdaptiveMode::Halves, AdaptiveMode::Rmse, AdaptiveMode::Whitted, AdaptiveMode::Kajiya]),
         reference_spp: args.reference_spp,
@@ -800,11 +805,15 @@ fn bench_throughput(context: &GpuContext, name: &str, data: &SceneData, settings
     let megakernel_settings = RenderSettings { integrator: render::wavefront::Integrator::Megakernel, ..settings.clone() };
     render::render(data, &RenderSettings { spp: settings.samples_per_pass(), ..megakernel_settings.clone() }, Device::Gpu, Some(context), |_| {}).map_err(|e| e.to_string())?;
     let megakernel = render::render(data, &megakernel_settings, Device::Gpu, Some(context), |_| {}).map_err(|e| e.to_string())?;
-    let mut ratios = vec![gpu.elapsed.as_secs_f64() / megakernel.elapsed.as_secs_f64()];
+    // The passes' time, without the setup (the megakernel compiles its own pipelines).
+    let passes = |r: &RenderOutput| (r.elapsed - r.setup).as_secs_f64();
+    let mut ratios = vec![passes(&gpu) / passes(&megakernel)];
+    let mut setups = vec![(gpu.setup.as_secs_f64(), megakernel.setup.as_secs_f64())];
     for _ in 0..MEGAKERNEL_ROUNDS - 1 {
         let wavefront = render::render(data, settings, Device::Gpu, Some(context), |_| {}).map_err(|e| e.to_string())?;
         let megakernel = render::render(data, &megakernel_settings, Device::Gpu, Some(context), |_| {}).map_err(|e| e.to_string())?;
-        ratios.push(wavefront.elapsed.as_secs_f64() / megakernel.elapsed.as_secs_f64());
+        ratios.push(passes(&wavefront) / passes(&megakernel));
+        setups.push((wavefront.setup.as_secs_f64(), megakernel.setup.as_secs_f64()));
     }
     ratios.sort_by(f64::total_cmp);
     let cpu_settings = RenderSettings { spp: cpu_spp, ..settings.clone() };
@@ -832,12 +841,19 @@ fn bench_throughput(context: &GpuContext, name: &str, data: &SceneData, settings
     let (megakernel_samples, _) = report("gpu megakernel", &megakernel);
     let (cpu_samples, cpu_rays) = report("cpu", &cpu);
     println!("gpu/cpu ratio: {:.2}x samples/s, {:.2}x rays/s", gpu_samples / cpu_samples, gpu_rays / cpu_rays);
+    let median_setup = |pick: fn(&(f64, f64)) -> f64| {
+        let mut v: Vec<f64> = setups.iter().map(pick).collect();
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
     println!(
-        "megakernel/wavefront: {:.2}x samples/s in the first round; over {MEGAKERNEL_ROUNDS} rounds, alternated, median {:.3}x ({:.3}x to {:.3}x)",
+        "megakernel/wavefront: {:.2}x samples/s in the first round, setup included; the passes alone over {MEGAKERNEL_ROUNDS} rounds, alternated, median {:.3}x ({:.3}x to {:.3}x); setup (device, pipelines) median {:.3} s against {:.3} s (the megakernel's renderer compiles the stages too)",
         megakernel_samples / gpu_samples,
         ratios[ratios.len() / 2],
         ratios[0],
-        ratios[ratios.len() - 1]
+        ratios[ratios.len() - 1],
+        median_setup(|s| s.1),
+        median_setup(|s| s.0),
     );
     println!(
         "time to first finished pass: {:.3} s (device {:.3} s + pipelines and first pass {:.3} s)",

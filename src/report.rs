@@ -15,6 +15,7 @@ use crate::image::{ImageError, RgbImage};
 use crate::render::adaptive::{AdaptiveMode, AdaptiveSettings};
 use crate::render::job::{Job, Overrides};
 use crate::render::sampler_data::{SamplerData, SamplerKind};
+use crate::render::wavefront::Integrator;
 use crate::render::{self, Device, RenderOutput, RenderSettings};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -38,6 +39,10 @@ pub struct ReportSettings {
     /// Wall time one configuration's ladder may take; the ladder stops at the first rung past it.
     pub budget: Option<Duration>,
     pub devices: Vec<Device>,
+    /// The GPU's integrators: the first takes every configuration, the others the samplers'
+    /// uniform ladders (an integrator changes what a sample costs, not what it is: the paths
+    /// are the same, bit for bit), so that their times stand side by side.
+    pub integrators: Vec<Integrator>,
     pub samplers: Vec<SamplerKind>,
     /// Adaptive modes besides uniform sampling, each with the independent sampler (whose
     /// samples their statistics assume) at a ladder of targets (contrast: of sample counts).
@@ -60,20 +65,31 @@ fn targets(mode: AdaptiveMode) -> &'static [f64] {
     }
 }
 
-/// How the renderer was asked to sample: a sampler, and an adaptive mode at a target (uniform
-/// sampling has none).
+/// How the renderer was asked to sample: a device (the GPU with an integrator), a sampler, and
+/// an adaptive mode at a target (uniform sampling has none).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Configuration {
     pub device: Device,
+    /// The GPU's integrator; `None` on the CPU.
+    pub integrator: Option<Integrator>,
     pub sampler: SamplerKind,
     pub mode: AdaptiveMode,
 }
 
 impl Configuration {
+    /// `device`'s configuration with the first of `settings`' integrators (on the GPU).
+    fn on(device: Device, settings: &ReportSettings, sampler: SamplerKind, mode: AdaptiveMode) -> Configuration {
+        let integrator = (device == Device::Gpu).then(|| settings.integrators.first().copied().unwrap_or_default());
+        Configuration { device, integrator, sampler, mode }
+    }
+
+    /// "gpu sobol", "gpu megakernel sobol", "cpu independent rmse": the wavefront, as the
+    /// default on every adapter measured, goes unnamed.
     pub fn label(&self) -> String {
-        let device = match self.device {
-            Device::Gpu => "gpu",
-            Device::Cpu => "cpu",
+        let device = match (self.device, self.integrator) {
+            (Device::Gpu, Some(Integrator::Megakernel)) => "gpu megakernel",
+            (Device::Gpu, _) => "gpu",
+            (Device::Cpu, _) => "cpu",
         };
         match self.mode {
             AdaptiveMode::Off => format!("{device} {}", self.sampler.name()),
@@ -267,6 +283,8 @@ pub struct Row {
     pub wall_seconds: f64,
     /// GPU time from timestamp queries, by stage (`render::wavefront::STAGES`), where there are any.
     pub stage_seconds: Option<[f64; 8]>,
+    /// GPU time from timestamp queries, with either integrator.
+    pub gpu_seconds: Option<f64>,
     /// Host time of the adaptive mode's decisions (`RenderOutput::adaptive_overhead`).
     pub adaptive_seconds: f64,
     pub errors: Errors,
@@ -276,7 +294,7 @@ impl Row {
     /// The time the figures are charged with: GPU time where measured, with the adaptive mode's
     /// decisions on the host (an adaptive render pays for them); wall time otherwise.
     pub fn seconds(&self) -> f64 {
-        self.stage_seconds.map_or(self.wall_seconds, |s| s.iter().sum::<f64>() + self.adaptive_seconds)
+        self.gpu_seconds.map_or(self.wall_seconds, |s| s + self.adaptive_seconds)
     }
 }
 
@@ -384,14 +402,17 @@ fn ladder(
     let mut spent = Duration::ZERO;
     let last = rungs.len() - 1;
     // Diagnostics on the first device, with the independent sampler.
-    let diagnose = configuration.sampler == SamplerKind::Independent && configuration.device == settings.devices[0];
+    let first = Configuration::on(settings.devices[0], settings, SamplerKind::Independent, configuration.mode);
+    let diagnose = configuration == first;
     let mut diagnosed: Option<(Vec<FilmPixel>, f64, Option<f64>)> = None;
     for (rung, (spp, target)) in rungs.into_iter().enumerate() {
         job.data.sampler = SamplerData::new(configuration.sampler, spp, job.settings.seed).0;
         let min_spp = if configuration.mode == AdaptiveMode::Whitted { spp } else { job.settings.adaptive.min_spp };
         let adaptive = AdaptiveSettings { mode: configuration.mode, target_error: target.unwrap_or(job.settings.adaptive.target_error), min_spp, ..job.settings.adaptive };
         let gpu = if configuration.device == Device::Gpu { context } else { None };
-        let run = RenderSettings { spp, adaptive, profile_stages: gpu.is_some_and(|c| c.has_timestamps()), ..job.settings.clone() };
+        let profile_stages = gpu.is_some_and(|c| c.has_timestamps());
+        let integrator = configuration.integrator.unwrap_or(job.settings.integrator);
+        let run = RenderSettings { spp, adaptive, profile_stages, integrator, ..job.settings.clone() };
         if gpu.is_some() {
             // One untimed sample first: lavapipe compiles a pipeline's machine code at its first
             // dispatch, inside the stages' timestamps, unless Mesa's shader cache already holds
@@ -412,6 +433,7 @@ fn ladder(
             spp: out.film.iter().map(|p| p.sample_count as f64).sum::<f64>() / out.film.len() as f64,
             wall_seconds: out.elapsed.as_secs_f64(),
             stage_seconds: out.stage_times.map(|t| t.map(|d| d.as_secs_f64())),
+            gpu_seconds: out.gpu_time.map(|d| d.as_secs_f64()),
             adaptive_seconds: out.adaptive_overhead.as_secs_f64(),
             errors: errors(&out.film, reference),
         };
@@ -565,7 +587,7 @@ pub fn run(settings: &ReportSettings, context: Option<&GpuContext>) -> Result<Ve
         let mut wanted: Vec<Thumbnail> = shown
             .iter()
             .flat_map(|&sampler| unique([1, middle_rung, LAST_RUNG].into_iter()).into_iter().map(move |spp| (sampler, spp)))
-            .map(|(sampler, spp)| Thumbnail { scene: name.clone(), configuration: Configuration { device: settings.devices[0], sampler, mode: AdaptiveMode::Off }, spp, file: None })
+            .map(|(sampler, spp)| Thumbnail { scene: name.clone(), configuration: Configuration::on(settings.devices[0], settings, sampler, AdaptiveMode::Off), spp, file: None })
             .collect();
         // The effect variants, built once for every device.
         let effect_variants = (settings.effect_spp > 0).then(|| crate::effects::effect_comparisons(&job.scene, settings.width, settings.height, job.settings.max_depth));
@@ -576,9 +598,11 @@ pub fn run(settings: &ReportSettings, context: Option<&GpuContext>) -> Result<Ve
             eprintln!("note: {name}: its {} filter is not the pixel's square that whitted and kajiya integrate; they are left out", job.data.filter.name());
         }
         for &device in &settings.devices {
-            let uniform = settings.samplers.iter().map(|&sampler| Configuration { device, sampler, mode: AdaptiveMode::Off });
-            let adaptive = settings.modes.iter().filter(|&&m| m != AdaptiveMode::Off && (box_filter || !m.refines())).map(|&mode| Configuration { device, sampler: SamplerKind::Independent, mode });
-            for configuration in uniform.chain(adaptive).collect::<Vec<_>>() {
+            let uniform = settings.samplers.iter().map(|&sampler| Configuration::on(device, settings, sampler, AdaptiveMode::Off));
+            let adaptive = settings.modes.iter().filter(|&&m| m != AdaptiveMode::Off && (box_filter || !m.refines())).map(|&mode| Configuration::on(device, settings, SamplerKind::Independent, mode));
+            let other_integrators = settings.integrators.iter().skip(1).filter(|_| device == Device::Gpu);
+            let uniform_by_others = other_integrators.flat_map(|&i| settings.samplers.iter().map(move |&sampler| Configuration { device, integrator: Some(i), sampler, mode: AdaptiveMode::Off }));
+            for configuration in uniform.chain(adaptive).chain(uniform_by_others).collect::<Vec<_>>() {
                 rows.extend(ladder(&mut job, &reference, configuration, settings, context, &name, &mut wanted, &mut diagnostics)?);
             }
             if let Some(variants) = &effect_variants {
@@ -636,7 +660,7 @@ fn relative_rmse_slope(series: &[&Row]) -> f64 {
 }
 
 pub const CSV_COLUMNS: &[&str] = &[
-    "scene", "device", "adapter", "sampler", "mode", "target", "spp", "wall_seconds", "gpu_seconds", "camera_seconds", "intersect_seconds",
+    "scene", "device", "integrator", "adapter", "sampler", "mode", "target", "spp", "wall_seconds", "gpu_seconds", "camera_seconds", "intersect_seconds",
     "shade_seconds", "shadow_seconds", "accumulate_seconds", "adaptive_seconds", "mse", "relmse", "trimmed_relmse", "relative_rmse_slope", "efficiency", "settings", "commit",
 ];
 
@@ -650,16 +674,17 @@ fn csv(rows: &[Row], commit: &Option<String>) -> String {
         let c = r.configuration;
         let _ = writeln!(
             s,
-            "{},{},\"{}\",{},{},{},{:.2},{:.6},{},{},{},{},{},{},{:.6},{:.6e},{:.6e},{:.6e},{:.4},{:.6e},\"{}\",{commit}",
+            "{},{},{},\"{}\",{},{},{},{:.2},{:.6},{},{},{},{},{},{},{:.6},{:.6e},{:.6e},{:.6e},{:.4},{:.6e},\"{}\",{commit}",
             r.scene,
             device_name(c.device),
+            c.integrator.map_or("", Integrator::name),
             r.adapter,
             c.sampler.name(),
             format!("{:?}", c.mode).to_lowercase(),
             r.target.map_or(String::new(), |t| t.to_string()),
             r.spp,
             r.wall_seconds,
-            r.stage_seconds.map_or(String::new(), |t| format!("{:.6}", t.iter().sum::<f64>())),
+            r.gpu_seconds.map_or(String::new(), |t| format!("{t:.6}")),
             stage(0),
             stage(1),
             stage(2),
@@ -704,7 +729,11 @@ fn readme(rows: &[Row], costs: &[EffectCost], notes: &[String], plots: &[String]
     for scene in unique(rows.iter().map(|r| r.scene.clone())) {
         let _ = writeln!(s, "\n## {scene}\n");
         let configurations = unique(rows.iter().filter(|r| r.scene == scene).map(|r| r.configuration));
-        let baseline = |device| Configuration { device, sampler: SamplerKind::Independent, mode: AdaptiveMode::Off };
+        // The device's first integrator: its rows come first.
+        let baseline = |device| {
+            let integrator = rows.iter().find(|r| r.scene == scene && r.configuration.device == device).and_then(|r| r.configuration.integrator);
+            Configuration { device, integrator, sampler: SamplerKind::Independent, mode: AdaptiveMode::Off }
+        };
         s += "| configuration | relative RMSE slope | relMSE in 1 s | relMSE in 10 s | time to relMSE 1e-2 | speedup | time to relMSE 1e-3 | speedup |\n|---|---:|---:|---:|---:|---:|---:|---:|\n";
         for c in &configurations {
             let rows_of = series(&all, &scene, *c);
@@ -720,7 +749,7 @@ fn readme(rows: &[Row], costs: &[EffectCost], notes: &[String], plots: &[String]
             let ((t2, s2), (t3, s3)) = (to(1e-2), to(1e-3));
             let _ = writeln!(s, "| {} | {:.3} | {} | {} | {t2} | {s2} | {t3} | {s3} |", c.label(), relative_rmse_slope(&rows_of), at(1.0), at(10.0));
         }
-        s += "\n(speedup: the independent sampler's time on the same device over this one's; \"-\": outside the ladder)\n\n";
+        s += "\n(speedup: the independent sampler's time on the same device, with the first integrator listed, over this one's; \"-\": outside the ladder)\n\n";
         for p in plots.iter().filter(|p| p.starts_with(&format!("{scene}-"))) {
             let _ = writeln!(s, "![]({p})");
         }

@@ -45,7 +45,8 @@ pub struct RenderSettings {
     pub seed: u32,
     /// Paths traced per GPU batch; a pass adds max(1, this / pixels) samples to every pixel.
     pub paths_per_batch: u32,
-    /// Time every GPU stage with timestamp queries (costs a readback per batch).
+    /// Time every GPU dispatch with timestamp queries (costs a readback per batch): per stage
+    /// for the wavefront, as a whole for the megakernel.
     pub profile_stages: bool,
     /// How the GPU traces a batch: by stages over queues, or by one megakernel.
     pub integrator: wavefront::Integrator,
@@ -142,8 +143,11 @@ pub struct RenderOutput {
     /// What the user must know about the image: a refining mode that stopped short of its
     /// settings (the host's memory could not hold its next round).
     pub warnings: Vec<String>,
-    /// GPU time per stage (in `wavefront::STAGES` order), where `profile_stages` asked for it.
+    /// GPU time per stage (in `wavefront::STAGES` order), where `profile_stages` asked for it
+    /// and the wavefront ran.
     pub stage_times: Option<[Duration; 8]>,
+    /// GPU time of every dispatch, where `profile_stages` asked for it (either integrator).
+    pub gpu_time: Option<Duration>,
     /// Host time of the adaptive modes' decisions, which no GPU timestamp sees: the film read
     /// back, the controller's decision and the pixel list, or the refining modes' planning of
     /// their sample lists and their absorbing of what was traced.
@@ -455,9 +459,6 @@ impl<'a, S: Borrow<SceneData>> Renderer<'a, S> {
                 }
                 let integrator = settings.integrator.resolve(context.adapter_info.device_type);
                 if integrator == wavefront::Integrator::Megakernel {
-                    if settings.profile_stages {
-                        return Err(RenderError::Settings("per-stage GPU times are the wavefront's: the megakernel is one dispatch".into()));
-                    }
                     wavefront.use_megakernel(context, &settings.shaders)?;
                 }
                 let host_film = (tiles.len() > 1).then(whole_film);
@@ -735,14 +736,14 @@ impl<'a, S: Borrow<SceneData>> Renderer<'a, S> {
 
     pub fn finish(self) -> Result<RenderOutput, RenderError> {
         let camera_rays = self.state.camera_rays;
-        let (rays, stage_times) = match &self.backend {
+        let (rays, stage_times, gpu_time) = match &self.backend {
             Backend::Gpu { context, wavefront, .. } => {
                 let counters = wavefront.read_counters(context)?;
                 let join = |v: [u32; 2]| v[0] as u64 | (v[1] as u64) << 32;
                 let rays = RayCounts { camera: camera_rays, extension: join(counters.extension_rays), shadow: join(counters.shadow_rays) };
-                (rays, wavefront.stage_times())
+                (rays, wavefront.stage_times(), wavefront.gpu_time())
             }
-            Backend::Cpu { rays, .. } => (*rays, None),
+            Backend::Cpu { rays, .. } => (*rays, None, None),
         };
         let warnings = self.refinement.as_ref().and_then(|r| r.stopped_short()).map(String::from).into_iter().collect();
         // The film moves out (no copy of an 8K film's 2.65 GiB).
@@ -767,6 +768,7 @@ impl<'a, S: Borrow<SceneData>> Renderer<'a, S> {
             tile_copies: self.state.tile_copies,
             warnings,
             stage_times,
+            gpu_time,
             adaptive_overhead: self.state.adaptive_overhead,
         })
     }

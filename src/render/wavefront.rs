@@ -230,9 +230,20 @@ struct Profiler {
     queries: wgpu::QuerySet,
     resolved: wgpu::Buffer,
     capacity: u32,
-    /// The stage of each dispatch recorded in the last batch.
-    dispatches: Vec<Stage>,
+    /// What each dispatch recorded in the last batch ran.
+    dispatches: Vec<Timed>,
+    /// Per stage, in `STAGES` order.
     nanoseconds: [f64; 8],
+    /// The megakernel's dispatches (it and its tally).
+    megakernel_nanoseconds: f64,
+}
+
+/// What a timed dispatch runs: a stage, or the megakernel or its tally.
+#[derive(Clone, Copy)]
+enum Timed {
+    Stage(Stage),
+    Megakernel,
+    Tally,
 }
 
 impl Wavefront {
@@ -461,6 +472,7 @@ impl Wavefront {
             capacity,
             dispatches: Default::default(),
             nanoseconds: Default::default(),
+            megakernel_nanoseconds: 0.0,
         });
         context.take_error()
     }
@@ -471,13 +483,19 @@ impl Wavefront {
         cp.set_bind_group(1, &self.state_group, &[]);
         cp.set_bind_group(2, &self.dispatch_group, &[]);
         let mut dispatches = Vec::new();
-        let mut run = |cp: &mut wgpu::ComputePass, stage: Stage, size: Dispatch| {
+        let mut run = |cp: &mut wgpu::ComputePass, timed: Timed, size: Dispatch| {
             let query = 2 * dispatches.len() as u32;
             let profiler = self.profiler.as_ref().filter(|p| query + 2 <= p.capacity);
             if let Some(p) = profiler {
                 cp.write_timestamp(&p.queries, query);
             }
-            cp.set_pipeline(&self.pipelines[stage as usize]);
+            let pipeline = match (timed, &self.megakernel) {
+                (Timed::Stage(stage), _) => &self.pipelines[stage as usize],
+                (Timed::Megakernel, Some([kernel, _])) => kernel,
+                (Timed::Tally, Some([_, tally])) => tally,
+                (_, None) => unreachable!("the megakernel is dispatched only once made"),
+            };
+            cp.set_pipeline(pipeline);
             match size {
                 Dispatch::Threads(n) => {
                     let (x, y) = workgroup_grid(n);
@@ -488,37 +506,35 @@ impl Wavefront {
             }
             if let Some(p) = profiler {
                 cp.write_timestamp(&p.queries, query + 1);
-                dispatches.push(stage);
+                dispatches.push(timed);
             }
         };
         use Dispatch::*;
-        if let Some([kernel, tally]) = &self.megakernel {
+        let stage = Timed::Stage;
+        if self.megakernel.is_some() {
             // Fewer threads than paths: each traces every stride-th one.
-            let (x, y) = workgroup_grid(pass.path_count.min(MEGAKERNEL_THREADS));
-            cp.set_pipeline(kernel);
-            cp.dispatch_workgroups(x, y, 1);
-            cp.set_pipeline(tally);
-            cp.dispatch_workgroups(1, 1, 1);
+            run(&mut cp, Timed::Megakernel, Threads(pass.path_count.min(MEGAKERNEL_THREADS)));
+            run(&mut cp, Timed::Tally, Single);
         } else {
-            run(&mut cp, Stage::GenerateCameraRays, Threads(pass.path_count));
+            run(&mut cp, stage(Stage::GenerateCameraRays), Threads(pass.path_count));
             for depth in 0..=pass.max_depth {
-                run(&mut cp, Stage::IntersectClosest, Indirect(DISPATCH_INTERSECT));
-                run(&mut cp, Stage::PrepareShading, Single);
+                run(&mut cp, stage(Stage::IntersectClosest), Indirect(DISPATCH_INTERSECT));
+                run(&mut cp, stage(Stage::PrepareShading), Single);
                 if self.features.environment {
-                    run(&mut cp, Stage::HandleEscapedRays, Indirect(DISPATCH_ESCAPED));
+                    run(&mut cp, stage(Stage::HandleEscapedRays), Indirect(DISPATCH_ESCAPED));
                 }
-                run(&mut cp, Stage::Shade, Indirect(DISPATCH_SHADE));
+                run(&mut cp, stage(Stage::Shade), Indirect(DISPATCH_SHADE));
                 if depth == pass.max_depth {
                     break; // the last depth only adds emission
                 }
-                run(&mut cp, Stage::PrepareTracing, Single);
+                run(&mut cp, stage(Stage::PrepareTracing), Single);
                 if self.features.light_sampling {
-                    run(&mut cp, Stage::TraceShadowRays, Indirect(DISPATCH_SHADOW));
+                    run(&mut cp, stage(Stage::TraceShadowRays), Indirect(DISPATCH_SHADOW));
                 }
             }
         }
         if pass.listed_pixels != LIST_SAMPLES {
-            run(&mut cp, Stage::Accumulate, Threads(pass.pixel_count));
+            run(&mut cp, stage(Stage::Accumulate), Threads(pass.pixel_count));
         }
         drop(cp);
         if let Some(p) = &mut self.profiler {
@@ -535,16 +551,27 @@ impl Wavefront {
         let Some(p) = &mut self.profiler else { return Ok(()) };
         let ticks: Vec<u64> = context.read_buffer(&p.resolved, 2 * p.dispatches.len())?;
         let period = context.queue.get_timestamp_period() as f64;
-        for (i, &stage) in p.dispatches.iter().enumerate() {
-            p.nanoseconds[stage as usize] += ticks[2 * i + 1].saturating_sub(ticks[2 * i]) as f64 * period;
+        for (i, &timed) in p.dispatches.iter().enumerate() {
+            let nanoseconds = ticks[2 * i + 1].saturating_sub(ticks[2 * i]) as f64 * period;
+            match timed {
+                Timed::Stage(stage) => p.nanoseconds[stage as usize] += nanoseconds,
+                Timed::Megakernel | Timed::Tally => p.megakernel_nanoseconds += nanoseconds,
+            }
         }
         Ok(())
     }
 
-    /// GPU time per stage (in `STAGES` order) since profiling was enabled.
+    /// GPU time per stage (in `STAGES` order) since profiling was enabled; the wavefront's only
+    /// (the megakernel runs every stage but `accumulate` in one dispatch).
     pub fn stage_times(&self) -> Option<[std::time::Duration; 8]> {
-        let p = self.profiler.as_ref()?;
+        let p = self.profiler.as_ref().filter(|_| self.megakernel.is_none())?;
         Some(p.nanoseconds.map(|ns| std::time::Duration::from_nanos(ns as u64)))
+    }
+
+    /// GPU time of every dispatch since profiling was enabled, with either integrator.
+    pub fn gpu_time(&self) -> Option<std::time::Duration> {
+        let p = self.profiler.as_ref()?;
+        Some(std::time::Duration::from_nanos((p.nanoseconds.iter().sum::<f64>() + p.megakernel_nanoseconds) as u64))
     }
 
     pub fn read_film(&self, context: &GpuContext) -> Result<Vec<FilmPixel>, GpuError> {
