@@ -1482,6 +1482,49 @@ fn bench_effects(context: &GpuContext, scene: &scene::Scene, settings: &RenderSe
         let plain = *plain_time.get_or_insert(per_sample);
         println!("  | {} | {:.0} | {:.2}x |", variant.name, per_sample * 1e9, per_sample / plain);
     }
+    bench_unused_effects(context, &SceneData::new(scene, width, height), &settings)
+}
+
+/// What the effects a scene does not use cost it: its batches on pipelines specialized for it
+/// against pipelines with every effect compiled in and every stage dispatched, alternated (the
+/// same paths, bit for bit: `plain_scenes_render_bit_identically_with_every_effect_compiled_in`).
+fn bench_unused_effects(context: &GpuContext, data: &SceneData, settings: &RenderSettings) -> Result<(), String> {
+    use render::features::Features;
+    use render::wavefront::Wavefront;
+    const ROUNDS: usize = 9;
+    let pixels = settings.width * settings.height;
+    let pass = strata::gpu::layouts::PassParams {
+        width: settings.width,
+        height: settings.height,
+        max_depth: settings.max_depth,
+        seed: 1,
+        samples_per_pixel: settings.spp,
+        pixel_count: pixels,
+        path_count: pixels * settings.spp,
+        ..Default::default()
+    };
+    let wavefront = |features| Wavefront::with_features(context, data, features, &ShaderFiles::Embedded, pixels, pass.path_count).map_err(|e| e.to_string());
+    let (mut specialized, mut everything) = (wavefront(Features::of(data))?, wavefront(Features::ALL)?);
+    let time = |w: &mut Wavefront| -> Result<f64, String> {
+        let start = Instant::now();
+        w.submit_batch(context, &pass).and_then(|()| context.wait()).map_err(|e| e.to_string())?;
+        Ok(start.elapsed().as_secs_f64())
+    };
+    // Each once untimed: lavapipe compiles a pipeline's code at its first dispatch.
+    time(&mut specialized)?;
+    time(&mut everything)?;
+    let mut ratios = Vec::new();
+    for _ in 0..ROUNDS {
+        ratios.push(time(&mut everything)? / time(&mut specialized)?);
+    }
+    ratios.sort_by(f64::total_cmp);
+    println!(
+        "the plain scene on pipelines with every effect compiled in and dispatched ({} paths a batch, {ROUNDS} rounds, alternated): {:.3}x the time of its specialized pipelines (median; {:.3}x to {:.3}x)",
+        pass.path_count,
+        ratios[ROUNDS / 2],
+        ratios[0],
+        ratios[ROUNDS - 1]
+    );
     Ok(())
 }
 
