@@ -23,8 +23,8 @@ pub struct Variant {
 /// after the first (whose one sample per pixel is left out).
 pub fn seconds_per_sample(out: &RenderOutput) -> f64 {
     let pixels = (out.width * out.height) as f64;
-    match out.stage_times {
-        Some(stages) => stages.iter().map(|d| d.as_secs_f64()).sum::<f64>() / (out.spp as f64 * pixels),
+    match out.gpu_time {
+        Some(gpu) => gpu.as_secs_f64() / (out.spp as f64 * pixels),
         None => (out.elapsed - out.time_to_first_pass).as_secs_f64() / ((out.spp.max(2) - 1) as f64 * pixels),
     }
 }

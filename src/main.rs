@@ -799,7 +799,8 @@ fn bench_throughput(context: &GpuContext, name: &str, data: &SceneData, settings
     // Cold: device, pipelines and the first pass, as a user's first render sees them.
     let cold = render::render(data, &RenderSettings { spp: settings.samples_per_pass(), ..settings.clone() }, Device::Gpu, Some(context), |_| {})
         .map_err(|e| e.to_string())?;
-    let gpu = render::render(data, settings, Device::Gpu, Some(context), |_| {}).map_err(|e| e.to_string())?;
+    let wavefront_settings = RenderSettings { integrator: render::wavefront::Integrator::Wavefront, ..settings.clone() };
+    let gpu = render::render(data, &wavefront_settings, Device::Gpu, Some(context), |_| {}).map_err(|e| e.to_string())?;
     // The megakernel against the wavefront, alternated (this host's speed drifts within a
     // minute): the median of the rounds' ratios.
     let megakernel_settings = RenderSettings { integrator: render::wavefront::Integrator::Megakernel, ..settings.clone() };
@@ -810,7 +811,7 @@ fn bench_throughput(context: &GpuContext, name: &str, data: &SceneData, settings
     let mut ratios = vec![passes(&gpu) / passes(&megakernel)];
     let mut setups = vec![(gpu.setup.as_secs_f64(), megakernel.setup.as_secs_f64())];
     for _ in 0..MEGAKERNEL_ROUNDS - 1 {
-        let wavefront = render::render(data, settings, Device::Gpu, Some(context), |_| {}).map_err(|e| e.to_string())?;
+        let wavefront = render::render(data, &wavefront_settings, Device::Gpu, Some(context), |_| {}).map_err(|e| e.to_string())?;
         let megakernel = render::render(data, &megakernel_settings, Device::Gpu, Some(context), |_| {}).map_err(|e| e.to_string())?;
         ratios.push(passes(&wavefront) / passes(&megakernel));
         setups.push((wavefront.setup.as_secs_f64(), megakernel.setup.as_secs_f64()));
@@ -837,17 +838,17 @@ fn bench_throughput(context: &GpuContext, name: &str, data: &SceneData, settings
         (samples / seconds, rays / seconds)
     };
     println!("scene {name} at {}x{}, max depth {}", settings.width, settings.height, settings.max_depth);
-    let (gpu_samples, gpu_rays) = report("gpu", &gpu);
+    let (gpu_samples, gpu_rays) = report("gpu wavefront", &gpu);
     let (megakernel_samples, _) = report("gpu megakernel", &megakernel);
     let (cpu_samples, cpu_rays) = report("cpu", &cpu);
-    println!("gpu/cpu ratio: {:.2}x samples/s, {:.2}x rays/s", gpu_samples / cpu_samples, gpu_rays / cpu_rays);
+    println!("gpu wavefront/cpu ratio: {:.2}x samples/s, {:.2}x rays/s", gpu_samples / cpu_samples, gpu_rays / cpu_rays);
     let median_setup = |pick: fn(&(f64, f64)) -> f64| {
         let mut v: Vec<f64> = setups.iter().map(pick).collect();
         v.sort_by(f64::total_cmp);
         v[v.len() / 2]
     };
     println!(
-        "megakernel/wavefront: {:.2}x samples/s in the first round, setup included; the passes alone over {MEGAKERNEL_ROUNDS} rounds, alternated, median {:.3}x ({:.3}x to {:.3}x); setup (device, pipelines) median {:.3} s against {:.3} s (the megakernel's renderer compiles the stages too)",
+        "megakernel/wavefront: {:.2}x samples/s in the first round, setup included; the passes alone over {MEGAKERNEL_ROUNDS} rounds, alternated, median {:.3}x ({:.3}x to {:.3}x); setup (device, pipelines) median {:.3} s against {:.3} s",
         megakernel_samples / gpu_samples,
         ratios[ratios.len() / 2],
         ratios[0],
@@ -948,7 +949,7 @@ fn bench_peer(context: &GpuContext, scene: &scene::Scene, settings: &RenderSetti
 
 /// Renders `request` with the Mitsuba script; its results and the folder holding its images.
 /// Strata's rays per second (GPU, both integrators, and the CPU reference; every camera,
-/// extension and shadow ray over the render's time, shading included) beside Embree's tutorials
+/// extension and shadow ray over the render's passes, shading included) beside Embree's tutorials
 /// on their own Cornell box, each measured in turn, three rounds. Traversal's anchor: Embree's
 /// SIMD kernels on the same cores lavapipe runs on.
 fn bench_embree(context: &GpuContext, data: &SceneData, settings: &RenderSettings) -> Result<(), String> {
@@ -956,7 +957,8 @@ fn bench_embree(context: &GpuContext, data: &SceneData, settings: &RenderSetting
     let tools = ["pathtracer", "viewer"];
     let megakernel = RenderSettings { integrator: render::wavefront::Integrator::Megakernel, ..settings.clone() };
     let cpu = RenderSettings { spp: settings.spp.div_ceil(8), ..settings.clone() };
-    let strata_runs = [("Strata GPU, wavefront", settings, Device::Gpu), ("Strata GPU, megakernel", &megakernel, Device::Gpu), ("Strata CPU reference", &cpu, Device::Cpu)];
+    let wavefront = RenderSettings { integrator: render::wavefront::Integrator::Wavefront, ..settings.clone() };
+    let strata_runs = [("Strata GPU, wavefront", &wavefront, Device::Gpu), ("Strata GPU, megakernel", &megakernel, Device::Gpu), ("Strata CPU reference", &cpu, Device::Cpu)];
     let mut rows: Vec<(String, Vec<f64>)> = Vec::new();
     let mut record = |name: String, rate: f64| match rows.iter_mut().find(|r| r.0 == name) {
         Some(row) => row.1.push(rate),
@@ -967,7 +969,8 @@ fn bench_embree(context: &GpuContext, data: &SceneData, settings: &RenderSetting
         for &(name, run, device) in &strata_runs {
             let out = render::render(data, run, device, (device == Device::Gpu).then_some(context), |_| {}).map_err(|e| e.to_string())?;
             let rays = (out.rays.camera + out.rays.extension + out.rays.shadow) as f64;
-            record(name.to_string(), rays / out.elapsed.as_secs_f64() / 1e6);
+            // Without the setup, as Embree's benchmark mode times frames after its setup.
+            record(name.to_string(), rays / (out.elapsed - out.setup).as_secs_f64() / 1e6);
             if device == Device::Gpu {
                 gpu_name = out.device_name;
             }
@@ -1330,6 +1333,8 @@ fn bench_stages(context: &GpuContext, data: &SceneData, settings: &RenderSetting
     if !context.has_timestamps() {
         return Ok(());
     }
+    // The stages are the wavefront's.
+    let settings = &RenderSettings { integrator: render::wavefront::Integrator::Wavefront, ..settings.clone() };
     let mut variants = vec![("built-in shaders".to_string(), ShaderFiles::Embedded)];
     if let Some(dir) = compare {
         if !dir.join("wavefront").is_dir() {
@@ -1503,7 +1508,7 @@ fn bench_unused_effects(context: &GpuContext, data: &SceneData, settings: &Rende
         path_count: pixels * settings.spp,
         ..Default::default()
     };
-    let wavefront = |features| Wavefront::with_features(context, data, features, &ShaderFiles::Embedded, pixels, pass.path_count).map_err(|e| e.to_string());
+    let wavefront = |features| Wavefront::with_features(context, data, features, &ShaderFiles::Embedded, pixels, pass.path_count, render::wavefront::Integrator::Wavefront).map_err(|e| e.to_string());
     let (mut specialized, mut everything) = (wavefront(Features::of(data))?, wavefront(Features::ALL)?);
     let time = |w: &mut Wavefront| -> Result<f64, String> {
         let start = Instant::now();

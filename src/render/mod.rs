@@ -453,13 +453,10 @@ impl<'a, S: Borrow<SceneData>> Renderer<'a, S> {
                 let context = gpu.ok_or(GpuError::NoAdapter)?;
                 let capacity = (batch_pixels * per_pass).max(1);
                 let film_pixels = if refines { 1 } else { tile_pixels };
-                let mut wavefront = wavefront::Wavefront::new(context, data, &settings.shaders, film_pixels, capacity)?;
+                let integrator = settings.integrator.resolve(context.adapter_info.device_type);
+                let mut wavefront = wavefront::Wavefront::new(context, data, &settings.shaders, film_pixels, capacity, integrator)?;
                 if settings.profile_stages {
                     wavefront.enable_profiling(context, settings.max_depth)?;
-                }
-                let integrator = settings.integrator.resolve(context.adapter_info.device_type);
-                if integrator == wavefront::Integrator::Megakernel {
-                    wavefront.use_megakernel(context, &settings.shaders)?;
                 }
                 let host_film = (tiles.len() > 1).then(whole_film);
                 (Backend::Gpu { context, wavefront: Box::new(wavefront), host_film }, format!("{}; the {} integrator", context.describe(), integrator.name()))

@@ -108,9 +108,15 @@ fn create_stage_pipeline(context: &GpuContext, shaders: &ShaderFiles, stage: Sta
     context.create_pipeline(shaders, &stage_file(stage), stage.name(), layout, constants)
 }
 
+/// The megakernel's `entry` (it or its tally), on the stages' layout.
+fn create_megakernel_pipeline(context: &GpuContext, shaders: &ShaderFiles, entry: &str, layouts: &[wgpu::PipelineLayout; 2], constants: &[(&str, f64)]) -> Result<wgpu::ComputePipeline, GpuError> {
+    context.create_pipeline(shaders, MEGAKERNEL_FILE, entry, &layouts[0], constants)
+}
+
 pub struct Wavefront {
-    /// One pipeline per stage, indexed by `Stage as usize`.
-    pipelines: Vec<wgpu::ComputePipeline>,
+    /// One pipeline per stage the integrator dispatches, indexed by `Stage as usize` (the
+    /// megakernel's batches dispatch only `accumulate` of them).
+    pipelines: Vec<Option<wgpu::ComputePipeline>>,
     /// Of the stages, and of those that write dispatch arguments; with the override constants,
     /// what a reload needs to recreate a stage's pipeline.
     layouts: [wgpu::PipelineLayout; 2],
@@ -142,7 +148,7 @@ pub struct Wavefront {
     features: Features,
     profiler: Option<Profiler>,
     /// The megakernel and its tally (`shaders/wavefront/megakernel.wgsl`), which replace every
-    /// stage but `accumulate` once `use_megakernel` made them.
+    /// stage but `accumulate` where the integrator is the megakernel.
     megakernel: Option<[wgpu::ComputePipeline; 2]>,
 }
 
@@ -164,9 +170,10 @@ impl Integrator {
     /// (docs/perf.md, "A megakernel beside the wavefront"); the others as they are.
     pub fn resolve(self, kind: wgpu::DeviceType) -> Integrator {
         match (self, kind) {
-            // lavapipe, which wgpu reports as a CPU: the megakernel ran 0.81x to 0.97x of the
-            // wavefront on both Mesa 22.3.6 and 25.0.7.
-            (Integrator::Auto, wgpu::DeviceType::Cpu) => Integrator::Wavefront,
+            // lavapipe, which wgpu reports as a CPU: the megakernel's passes ran 1.05x to 1.11x
+            // the wavefront's speed on Mesa 25.0.7 and 22.3.6 (its setup, one large pipeline,
+            // takes 0.13 s longer).
+            (Integrator::Auto, wgpu::DeviceType::Cpu) => Integrator::Megakernel,
             // Discrete GPUs keep the wavefront (Laine, Karras and Aila 2013); no other kind has
             // been measured yet.
             (Integrator::Auto, _) => Integrator::Wavefront,
@@ -249,8 +256,10 @@ enum Timed {
 impl Wavefront {
     /// A wavefront whose film holds `film_pixels` pixels: the whole image's, or one tile's
     /// (`render::tiles`, at most `most_film_pixels`).
-    pub fn new(context: &GpuContext, scene: &SceneData, shaders: &ShaderFiles, film_pixels: u32, queue_capacity: u32) -> Result<Wavefront, GpuError> {
-        Self::with_features(context, scene, Features::of(scene), shaders, film_pixels, queue_capacity)
+    /// `integrator` traces its batches (`Auto` resolved for the context's adapter); only its
+    /// pipelines are compiled.
+    pub fn new(context: &GpuContext, scene: &SceneData, shaders: &ShaderFiles, film_pixels: u32, queue_capacity: u32, integrator: Integrator) -> Result<Wavefront, GpuError> {
+        Self::with_features(context, scene, Features::of(scene), shaders, film_pixels, queue_capacity, integrator)
     }
 
     /// The most pixels a film tile may hold on this device: its film (and the adaptive pixel
@@ -270,6 +279,7 @@ impl Wavefront {
         shaders: &ShaderFiles,
         film_pixels: u32,
         queue_capacity: u32,
+        integrator: Integrator,
     ) -> Result<Wavefront, GpuError> {
         let features = features.union(Features::of(scene));
         let device = &context.device;
@@ -289,12 +299,21 @@ impl Wavefront {
         });
         let constants = scene_constants(scene, features);
         let layouts = [stage_layout, prepare_layout];
+        let megakernel = integrator.resolve(context.adapter_info.device_type) == Integrator::Megakernel;
+        let dispatched = |stage: Stage| !megakernel || stage == Stage::Accumulate;
         // Compiled on threads of their own: the driver's compiler (LLVM on lavapipe) is most of a
         // cold start, and error scopes are per thread.
-        let pipelines = std::thread::scope(|scope| {
+        let (pipelines, megakernel) = std::thread::scope(|scope| {
             let (layouts, constants) = (&layouts, &constants);
-            let compiling: Vec<_> = STAGES.iter().map(|&stage| scope.spawn(move || create_stage_pipeline(context, shaders, stage, layouts, constants))).collect();
-            compiling.into_iter().map(|c| c.join().expect("pipeline compilation panicked")).collect::<Result<Vec<_>, _>>()
+            let compiling: Vec<_> = STAGES.iter().map(|&stage| dispatched(stage).then(|| scope.spawn(move || create_stage_pipeline(context, shaders, stage, layouts, constants)))).collect();
+            let kernels = megakernel.then(|| ["megakernel", "megakernel_tally"].map(|entry| scope.spawn(move || create_megakernel_pipeline(context, shaders, entry, layouts, constants))));
+            let join = |c: std::thread::ScopedJoinHandle<'_, Result<wgpu::ComputePipeline, GpuError>>| c.join().expect("pipeline compilation panicked");
+            let pipelines = compiling.into_iter().map(|c| c.map(join).transpose()).collect::<Result<Vec<_>, _>>()?;
+            let megakernel = match kernels {
+                Some([kernel, tally]) => Some([join(kernel)?, join(tally)?]),
+                None => None,
+            };
+            Ok::<_, GpuError>((pipelines, megakernel))
         })?;
 
         let zeroed = |label: &str, size: u64, usage: wgpu::BufferUsages| zeroed(device, label, size, usage);
@@ -342,18 +361,13 @@ impl Wavefront {
             pixel_count,
             features,
             profiler: None,
-            megakernel: None,
+            megakernel,
         })
     }
 
     /// From now on, trace batches with the megakernel (compiled here) instead of the stages.
-    pub fn use_megakernel(&mut self, context: &GpuContext, shaders: &ShaderFiles) -> Result<(), GpuError> {
-        self.megakernel = Some(self.create_megakernel(context, shaders)?);
-        Ok(())
-    }
-
     fn create_megakernel(&self, context: &GpuContext, shaders: &ShaderFiles) -> Result<[wgpu::ComputePipeline; 2], GpuError> {
-        let create = |entry: &str| context.create_pipeline(shaders, MEGAKERNEL_FILE, entry, &self.layouts[0], &self.constants);
+        let create = |entry: &str| create_megakernel_pipeline(context, shaders, entry, &self.layouts, &self.constants);
         Ok([create("megakernel")?, create("megakernel_tally")?])
     }
 
@@ -362,7 +376,7 @@ impl Wavefront {
     /// swaps them in only if all succeed. The number replaced.
     pub fn reload(&mut self, context: &GpuContext, shaders: &ShaderFiles, changed: &[String]) -> Result<usize, GpuError> {
         let mut replaced = Vec::new();
-        for &stage in STAGES.iter() {
+        for &stage in STAGES.iter().filter(|&&stage| self.pipelines[stage as usize].is_some()) {
             let composed = crate::gpu::shader::compose(shaders, &stage_file(stage))?;
             if composed.files.iter().any(|f| changed.contains(f)) {
                 replaced.push((stage as usize, create_stage_pipeline(context, shaders, stage, &self.layouts, &self.constants)?));
@@ -374,7 +388,7 @@ impl Wavefront {
         };
         let count = replaced.len() + megakernel.is_some() as usize;
         for (index, pipeline) in replaced {
-            self.pipelines[index] = pipeline;
+            self.pipelines[index] = Some(pipeline);
         }
         if megakernel.is_some() {
             self.megakernel = megakernel;
@@ -490,7 +504,7 @@ impl Wavefront {
                 cp.write_timestamp(&p.queries, query);
             }
             let pipeline = match (timed, &self.megakernel) {
-                (Timed::Stage(stage), _) => &self.pipelines[stage as usize],
+                (Timed::Stage(stage), _) => self.pipelines[stage as usize].as_ref().expect("the integrator's stages are compiled"),
                 (Timed::Megakernel, Some([kernel, _])) => kernel,
                 (Timed::Tally, Some([_, tally])) => tally,
                 (_, None) => unreachable!("the megakernel is dispatched only once made"),

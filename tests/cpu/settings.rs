@@ -128,9 +128,9 @@ fn flags_override_the_file_which_overrides_the_defaults() {
     // Unset: auto, which a renderer resolves by the adapter's kind; a choice stays as it is.
     let auto = Job::prepare(Some(&scenes().join("cornell-box.gltf")), &Overrides::default()).unwrap().settings.integrator;
     assert_eq!(auto, Integrator::Auto);
-    assert_eq!(auto.resolve(wgpu::DeviceType::Cpu), Integrator::Wavefront, "lavapipe: the wavefront measured faster");
+    assert_eq!(auto.resolve(wgpu::DeviceType::Cpu), Integrator::Megakernel, "lavapipe: the megakernel measured faster");
     assert_eq!(auto.resolve(wgpu::DeviceType::DiscreteGpu), Integrator::Wavefront);
-    assert_eq!(Integrator::Megakernel.resolve(wgpu::DeviceType::Cpu), Integrator::Megakernel);
+    assert_eq!(Integrator::Wavefront.resolve(wgpu::DeviceType::Cpu), Integrator::Wavefront);
     // A glTF file alone: the defaults.
     let job = Job::prepare(Some(&scenes().join("cornell-box.gltf")), &Overrides::default()).unwrap();
     assert_eq!((job.settings.width, job.settings.spp, job.settings.max_depth), (512, 64, 8));

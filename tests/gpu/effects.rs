@@ -122,7 +122,7 @@ fn plain_scenes_render_bit_identically_with_every_effect_compiled_in() {
         assert_ne!(Features::of(&data), Features::ALL, "{}: the comparison needs effects the scene lacks", scene.name);
         let pass = whole_image_pass(width, height, spp, 0, 4, 21);
         let run = |features: Features| {
-            let mut wavefront = Wavefront::with_features(&gpu, &data, features, &strata::gpu::shader::ShaderFiles::Embedded, width * height, pass.path_count).unwrap();
+            let mut wavefront = Wavefront::with_features(&gpu, &data, features, &strata::gpu::shader::ShaderFiles::Embedded, width * height, pass.path_count, strata::render::wavefront::Integrator::Wavefront).unwrap();
             wavefront.submit_batch(&gpu, &pass).unwrap();
             gpu.wait().unwrap();
             let paths: Vec<[u32; 3]> = wavefront.read_paths(&gpu, pass.path_count).unwrap().iter().map(|p| p.radiance.map(f32::to_bits)).collect();

@@ -57,10 +57,7 @@ pub fn gpu_path_radiance(gpu: &strata::gpu::GpuContext, data: &SceneData, pass: 
 /// The same, traced by `integrator`.
 pub fn gpu_path_radiance_by(gpu: &strata::gpu::GpuContext, data: &SceneData, pass: &strata::gpu::layouts::PassParams, integrator: Integrator) -> Vec<Vec3> {
     let shaders = strata::gpu::shader::ShaderFiles::Embedded;
-    let mut wavefront = Wavefront::new(gpu, data, &shaders, pass.width * pass.height, pass.path_count).unwrap();
-    if integrator == Integrator::Megakernel {
-        wavefront.use_megakernel(gpu, &shaders).unwrap();
-    }
+    let mut wavefront = Wavefront::new(gpu, data, &shaders, pass.width * pass.height, pass.path_count, integrator).unwrap();
     wavefront.submit_batch(gpu, pass).unwrap();
     gpu.wait().unwrap();
     wavefront.read_paths(gpu, pass.path_count).unwrap().iter().map(|p| Vec3::from(p.radiance)).collect()

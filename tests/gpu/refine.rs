@@ -32,7 +32,7 @@ fn listed_samples_trace_the_paths_the_cpu_traces() {
         })
         .collect();
     let capacity = 2500;
-    let mut wavefront = Wavefront::new(&gpu, &data, &strata::gpu::shader::ShaderFiles::Embedded, width * height, capacity).unwrap();
+    let mut wavefront = Wavefront::new(&gpu, &data, &strata::gpu::shader::ShaderFiles::Embedded, width * height, capacity, strata::render::wavefront::Integrator::Wavefront).unwrap();
     let template = PassParams { width, height, max_depth: 6, seed: 4, samples_per_pixel: 1, listed_pixels: LIST_SAMPLES, ..Default::default() };
     let mut on_gpu = Vec::new();
     for chunk in samples.chunks(capacity as usize) {
