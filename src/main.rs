@@ -964,16 +964,13 @@ fn bench_embree(context: &GpuContext, data: &SceneData, settings: &RenderSetting
         Some(row) => row.1.push(rate),
         None => rows.push((name, vec![rate])),
     };
-    let (mut unavailable, mut gpu_name) = (None, String::new());
+    let mut unavailable = None;
     for _ in 0..ROUNDS {
         for &(name, run, device) in &strata_runs {
             let out = render::render(data, run, device, (device == Device::Gpu).then_some(context), |_| {}).map_err(|e| e.to_string())?;
             let rays = (out.rays.camera + out.rays.extension + out.rays.shadow) as f64;
             // Without the setup, as Embree's benchmark mode times frames after its setup.
             record(name.to_string(), rays / (out.elapsed - out.setup).as_secs_f64() / 1e6);
-            if device == Device::Gpu {
-                gpu_name = out.device_name;
-            }
         }
         for tool in tools {
             match strata::peer::embree_mrays_per_second(tool, settings.width, settings.height) {
@@ -982,7 +979,7 @@ fn bench_embree(context: &GpuContext, data: &SceneData, settings: &RenderSetting
             }
         }
     }
-    println!("rays per second at {}x{}, max depth {} ({} spp; the CPU reference {}), beside Embree's tutorials; {ROUNDS} rounds, in turn; Strata's GPU: {gpu_name}:", settings.width, settings.height, settings.max_depth, settings.spp, cpu.spp);
+    println!("rays per second at {}x{}, max depth {} ({} spp; the CPU reference {}), beside Embree's tutorials; {ROUNDS} rounds, in turn; Strata's GPU: {}:", settings.width, settings.height, settings.max_depth, settings.spp, cpu.spp, context.describe());
     println!("  | renderer | M rays/s (median, range) | relative to Strata's wavefront |");
     println!("  |---|---:|---:|");
     let median = |v: &[f64]| {

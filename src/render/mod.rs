@@ -85,7 +85,7 @@ impl Default for RenderSettings {
             max_depth: 8,
             seed: 0,
             paths_per_batch: DEFAULT_PATHS_PER_BATCH,
-            integrator: wavefront::Integrator::Wavefront,
+            integrator: wavefront::Integrator::Auto,
             profile_stages: false,
             adaptive: AdaptiveSettings::default(),
             shaders: ShaderFiles::Embedded,
