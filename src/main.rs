@@ -142,8 +142,8 @@ struct RenderArgs {
     material_model: Option<MaterialModel>,
     /// How the GPU traces paths: wavefront (a dispatch per stage over queues of rays),
     /// megakernel (one dispatch that follows each path to its end; the same estimator), or auto
-    /// (the one measured faster on the adapter's kind: the wavefront on every kind so far)
-    /// [default: auto].
+    /// (the one measured faster on the adapter's kind: the megakernel on lavapipe, the wavefront
+    /// elsewhere) [default: auto].
     #[arg(long, value_enum)]
     integrator: Option<render::wavefront::Integrator>,
     /// A latitude-longitude EXR map of the environment's radiance (+y up, the centre along -z),
