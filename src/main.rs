@@ -1484,25 +1484,28 @@ fn bench_effects(context: &GpuContext, scene: &scene::Scene, settings: &RenderSe
         let plain = *plain_time.get_or_insert(per_sample);
         println!("  | {} | {:.0} | {:.2}x |", variant.name, per_sample * 1e9, per_sample / plain);
     }
-    bench_unused_effects(context, &SceneData::new(scene, width, height), &settings)
+    bench_unused_effects(context, scene, settings.max_depth)
 }
 
 /// What the effects a scene does not use cost it: its batches on pipelines specialized for it
 /// against pipelines with every effect compiled in and every stage dispatched, alternated (the
 /// same paths, bit for bit: `plain_scenes_render_bit_identically_with_every_effect_compiled_in`).
-fn bench_unused_effects(context: &GpuContext, data: &SceneData, settings: &RenderSettings) -> Result<(), String> {
+/// At 256x256 and 16 spp, one batch of 2^20 paths, whatever the bench's image size.
+fn bench_unused_effects(context: &GpuContext, scene: &scene::Scene, max_depth: u32) -> Result<(), String> {
     use render::features::Features;
     use render::wavefront::Wavefront;
     const ROUNDS: usize = 9;
-    let pixels = settings.width * settings.height;
+    let (size, spp) = (256, 16);
+    let data = &SceneData::new(scene, size, size);
+    let pixels = size * size;
     let pass = strata::gpu::layouts::PassParams {
-        width: settings.width,
-        height: settings.height,
-        max_depth: settings.max_depth,
+        width: size,
+        height: size,
+        max_depth,
         seed: 1,
-        samples_per_pixel: settings.spp,
+        samples_per_pixel: spp,
         pixel_count: pixels,
-        path_count: pixels * settings.spp,
+        path_count: pixels * spp,
         ..Default::default()
     };
     let wavefront = |features| Wavefront::with_features(context, data, features, &ShaderFiles::Embedded, pixels, pass.path_count, render::wavefront::Integrator::Wavefront).map_err(|e| e.to_string());
@@ -1521,8 +1524,7 @@ fn bench_unused_effects(context: &GpuContext, data: &SceneData, settings: &Rende
     }
     ratios.sort_by(f64::total_cmp);
     println!(
-        "the plain scene on pipelines with every effect compiled in and dispatched ({} paths a batch, {ROUNDS} rounds, alternated): {:.3}x the time of its specialized pipelines (median; {:.3}x to {:.3}x)",
-        pass.path_count,
+        "the plain scene on pipelines with every effect compiled in and dispatched ({size}x{size}, {spp} spp, {ROUNDS} rounds, alternated): {:.3}x the time of its specialized pipelines (median; {:.3}x to {:.3}x)",
         ratios[ROUNDS / 2],
         ratios[0],
         ratios[ROUNDS - 1]

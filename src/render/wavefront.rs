@@ -167,7 +167,7 @@ pub enum Integrator {
 
 impl Integrator {
     /// `Auto` made concrete for an adapter of `kind`, from `strata bench --only throughput`
-    /// (docs/perf.md, "A megakernel beside the wavefront"); the others as they are.
+    /// (docs/perf.md, "The two integrators again, the setup apart"); the others as they are.
     pub fn resolve(self, kind: wgpu::DeviceType) -> Integrator {
         match (self, kind) {
             // lavapipe, which wgpu reports as a CPU: the megakernel's passes ran 1.05x to 1.11x
@@ -365,7 +365,7 @@ impl Wavefront {
         })
     }
 
-    /// From now on, trace batches with the megakernel (compiled here) instead of the stages.
+    /// The megakernel and its tally again, for a reload.
     fn create_megakernel(&self, context: &GpuContext, shaders: &ShaderFiles) -> Result<[wgpu::ComputePipeline; 2], GpuError> {
         let create = |entry: &str| create_megakernel_pipeline(context, shaders, entry, &self.layouts, &self.constants);
         Ok([create("megakernel")?, create("megakernel_tally")?])
