@@ -14,13 +14,11 @@
 //! | [`peer`] | the scene exported for Mitsuba 3, for the bench's side-by-side | |
 //! | [`effects`] | scene variants that switch one effect on, for the bench and the report | |
 //!
-//! Twins: `cpu::rng` ⇔ `lib/rng.wgsl`, `cpu::sampler` ⇔ `lib/sampler.wgsl`, `cpu::sampling` ⇔
-//! `lib/sampling.wgsl`, `cpu::distribution` ⇔ `lib/distribution.wgsl`, `cpu::environment` ⇔
-//! `lib/environment.wgsl`, `cpu::intersect` ⇔ `lib/intersect.wgsl`, `cpu::motion` ⇔
-//! `lib/motion.wgsl`, `cpu::bvh` ⇔ `lib/bvh.wgsl`, `cpu::texture` ⇔ `lib/texture.wgsl`,
-//! `cpu::surface` ⇔ `lib/surface.wgsl`, `cpu::bsdf` ⇔ `lib/bsdf.wgsl`, `cpu::light` ⇔
-//! `lib/light.wgsl`, `cpu::camera` ⇔ `lib/camera.wgsl`, `cpu::film` ⇔ `lib/film.wgsl`, and
-//! `cpu::wavefront::{generate_camera_rays, intersect_closest, handle_escaped_rays, shade,
+//! Twins: `cpu::X` ⇔ `shaders/lib/X.wgsl`, function for function (`tests/cpu/twins.rs` lists
+//! the storage accessors and host helpers on one side only), for every X: alpha, bsdf, bvh,
+//! camera, color, distribution, environment, film, filter, intersect, light, motion, rng,
+//! sampler, sampling, scene, surface and texture (`words.wgsl` and `workgroup.wgsl` have none);
+//! and `cpu::wavefront::{generate_camera_rays, intersect_closest, handle_escaped_rays, shade,
 //! trace_shadow_rays, accumulate}` ⇔ `shaders/wavefront/<name>.wgsl`. Host-side data for the
 //! samplers and distributions is built in `render::sampler_data` and `render::distributions`;
 //! [`pictures`] draws point sets, spectra and warps.

@@ -20,10 +20,6 @@ fn sample_lambert(normal: vec3f, u: vec2f) -> vec3f {
     return frame_to_world(frame_from_normal(normal), sample_cosine_hemisphere(u));
 }
 
-fn lambert_pdf(normal: vec3f, wi: vec3f) -> f32 {
-    return cosine_hemisphere_pdf(max(dot(normal, wi), 0.0));
-}
-
 const MATERIAL_ENERGY_PRESERVING: u32 = 0u;
 const MATERIAL_GLTF_SPEC: u32 = 1u;
 
@@ -412,7 +408,7 @@ fn bsdf_f(m: Bsdf, n: vec3f, wo: vec3f, wi: vec3f) -> vec3f {
         return through * ((1.0 - coat_fresnel(m, dot(wo, h))) * lobe + scattered);
     }
     if !GLOSSY {
-        return m.base_color * INV_PI;
+        return lambert_f(m.base_color);
     }
     let h = normalize(wo + wi);
     let v_h = dot(wo, h);
@@ -422,7 +418,7 @@ fn bsdf_f(m: Bsdf, n: vec3f, wo: vec3f, wi: vec3f) -> vec3f {
     let f_dielectric = coat_fresnel(m, v_h);
     var metal = (m.base_color + (vec3f(1.0) - m.base_color) * w) * specular;
     var dielectric = vec3f(f_dielectric * specular);
-    let diffuse = (1.0 - m.transmission) * m.base_color * INV_PI;
+    let diffuse = lambert_f((1.0 - m.transmission) * m.base_color);
     let t = energy_terms(m, n_o);
     if !t.enabled {
         // glTF's appendix B: the coat's Fresnel at the half vector mixes the base and the coat.

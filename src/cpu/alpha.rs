@@ -1,7 +1,7 @@
 //! Twin of `shaders/lib/alpha.wgsl`: glTF's alpha modes in the traversal.
 
 use super::rng::{pcg4d, u32_to_unit_float};
-use super::surface::{interpolate_corners, interpolate_uvs, texture_uvs};
+use super::scene::{interpolate_corners, interpolate_uvs, texture_uvs};
 use super::texture::sample_texture;
 use crate::gpu::layouts::{ALPHA_MASK, NO_TEXTURE};
 use crate::render::scene_data::SceneData;

@@ -19,10 +19,6 @@ pub fn sample_lambert(normal: Vec3, u: [f32; 2]) -> Vec3 {
     frame_to_world(&frame_from_normal(normal), sample_cosine_hemisphere(u))
 }
 
-pub fn lambert_pdf(normal: Vec3, wi: Vec3) -> f32 {
-    cosine_hemisphere_pdf(normal.dot(wi).max(0.0))
-}
-
 /// The material at a shading point (`Bsdf` in the WGSL).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Bsdf {
@@ -211,7 +207,7 @@ pub fn glass_average_albedo(scene: &SceneData, side: u32, ior: f32, roughness: f
     let k = (y as u32).min(rows - 1);
     let (i, r) = glass_ior_position(ior);
     let at = |i: u32| {
-        let texel = albedo_table_texel(scene, glass_averages_texel() + (side * GLASS_IOR_STEPS as u32 + i) * rows + k);
+        let texel = albedo_table_texel(scene, GLASS_AVERAGES_TEXEL + (side * GLASS_IOR_STEPS as u32 + i) * rows + k);
         Vec2::new(texel.x, texel.y).lerp(Vec2::new(texel.z, texel.w), y - k as f32)
     };
     at(i).lerp(at(i + 1), r)
@@ -220,13 +216,11 @@ pub fn glass_average_albedo(scene: &SceneData, side: u32, ior: f32, roughness: f
 /// The average Fresnel reflectance of a smooth interface of index `ior` seen from outside.
 pub fn glass_fresnel_average(scene: &SceneData, ior: f32) -> f32 {
     let (i, r) = glass_ior_position(ior);
-    let texel = albedo_table_texel(scene, glass_averages_texel() + 2 * GLASS_IOR_STEPS as u32 * (GLASS_ROUGHNESS_STEPS - 1) as u32 + i);
+    let texel = albedo_table_texel(scene, GLASS_AVERAGES_TEXEL + 2 * GLASS_IOR_STEPS as u32 * (GLASS_ROUGHNESS_STEPS - 1) as u32 + i);
     texel.x + (texel.y - texel.x) * r
 }
 
-fn glass_averages_texel() -> u32 {
-    (GLASS_TABLE / 4 + 2 * GLASS_IOR_STEPS * GLASS_ROUGHNESS_STEPS * (GLASS_COSINE_STEPS - 1)) as u32
-}
+const GLASS_AVERAGES_TEXEL: u32 = (GLASS_TABLE / 4 + 2 * GLASS_IOR_STEPS * GLASS_ROUGHNESS_STEPS * (GLASS_COSINE_STEPS - 1)) as u32;
 
 /// The glass table's index below `ior` and the fraction of the way to the next, in g = sqrt(f0)
 /// = (ior - 1) / (ior + 1), spaced 1 / 40 (past ior 3, the last index's entries).
@@ -390,7 +384,7 @@ pub fn bsdf_f(scene: &SceneData, m: &Bsdf, n: Vec3, wo: Vec3, wi: Vec3) -> Vec3 
     let f_dielectric = coat_fresnel(m, v_h);
     let mut metal = (m.base_color + (Vec3::ONE - m.base_color) * w) * specular;
     let mut dielectric = Vec3::splat(f_dielectric * specular);
-    let diffuse = (1.0 - m.transmission) * m.base_color * FRAC_1_PI;
+    let diffuse = lambert_f((1.0 - m.transmission) * m.base_color);
     match energy_terms(scene, m, n_o) {
         // glTF's appendix B: the coat's Fresnel at the half vector mixes the base and the coat.
         None => dielectric += (1.0 - f_dielectric) * diffuse,

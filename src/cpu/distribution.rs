@@ -3,7 +3,8 @@
 
 use super::rng::ONE_MINUS_EPSILON;
 
-fn word_f32(words: &[u32], i: u32) -> f32 {
+/// Word `i` of the distributions' words as an f32 (WGSL: the texture's word).
+pub fn distribution_f32(words: &[u32], i: u32) -> f32 {
     f32::from_bits(words[i as usize])
 }
 
@@ -11,7 +12,7 @@ pub fn search_cdf(words: &[u32], cdf: u32, n: u32, u: f32) -> u32 {
     let (mut lo, mut hi) = (0u32, n);
     while hi - lo > 1 {
         let mid = (lo + hi) / 2;
-        if word_f32(words, cdf + mid) <= u {
+        if distribution_f32(words, cdf + mid) <= u {
             lo = mid;
         } else {
             hi = mid;
@@ -33,7 +34,7 @@ pub fn sample_discrete(words: &[u32], table: u32, u: f32) -> DiscreteSample {
 }
 
 pub fn discrete_probability(words: &[u32], table: u32, i: u32) -> f32 {
-    word_f32(words, table + 2 + i) - word_f32(words, table + 1 + i)
+    distribution_f32(words, table + 2 + i) - distribution_f32(words, table + 1 + i)
 }
 
 pub fn sample_alias(words: &[u32], table: u32, u: [f32; 2]) -> DiscreteSample {
@@ -41,8 +42,8 @@ pub fn sample_alias(words: &[u32], table: u32, u: [f32; 2]) -> DiscreteSample {
     let i = ((u[0] * n as f32) as u32).min(n - 1);
     let entry = table + 1 + 3 * i;
     #[allow(clippy::neg_cmp_op_on_partial_ord)] // as in the shader: a NaN threshold takes the alias
-    let chosen = if !(u[1] < word_f32(words, entry)) { words[entry as usize + 1] } else { i };
-    DiscreteSample { index: chosen, probability: word_f32(words, table + 3 + 3 * chosen) }
+    let chosen = if !(u[1] < distribution_f32(words, entry)) { words[entry as usize + 1] } else { i };
+    DiscreteSample { index: chosen, probability: distribution_f32(words, table + 3 + 3 * chosen) }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -57,14 +58,14 @@ pub fn sample_piecewise_constant(words: &[u32], table: u32, u: f32) -> Piecewise
     let func = table + 2;
     let cdf = func + n;
     let i = search_cdf(words, cdf, n, u);
-    let lo = word_f32(words, cdf + i);
-    let width = word_f32(words, cdf + i + 1) - lo;
+    let lo = distribution_f32(words, cdf + i);
+    let width = distribution_f32(words, cdf + i + 1) - lo;
     let mut du = u - lo;
     if width > 0.0 {
         du /= width;
     }
-    let integral = word_f32(words, table + 1);
-    let pdf = if integral > 0.0 { word_f32(words, func + i) / integral } else { 1.0 };
+    let integral = distribution_f32(words, table + 1);
+    let pdf = if integral > 0.0 { distribution_f32(words, func + i) / integral } else { 1.0 };
     PiecewiseSample { x: ((i as f32 + du) / n as f32).min(ONE_MINUS_EPSILON), pdf, piece: i }
 }
 
@@ -73,17 +74,17 @@ pub fn piecewise_constant_pdf(words: &[u32], table: u32, x: f32) -> f32 {
     if !(0.0..1.0).contains(&x) {
         return 0.0;
     }
-    let integral = word_f32(words, table + 1);
+    let integral = distribution_f32(words, table + 1);
     let i = ((x * n as f32) as u32).min(n - 1);
-    if integral > 0.0 { word_f32(words, table + 2 + i) / integral } else { 1.0 }
+    if integral > 0.0 { distribution_f32(words, table + 2 + i) / integral } else { 1.0 }
 }
 
 pub fn invert_piecewise_constant(words: &[u32], table: u32, x: f32) -> f32 {
     let n = words[table as usize];
     let cdf = table + 2 + n;
     let i = ((x * n as f32) as u32).min(n - 1);
-    let lo = word_f32(words, cdf + i);
-    let width = word_f32(words, cdf + i + 1) - lo;
+    let lo = distribution_f32(words, cdf + i);
+    let width = distribution_f32(words, cdf + i + 1) - lo;
     lo + (x * n as f32 - i as f32) * width
 }
 

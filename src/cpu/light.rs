@@ -8,7 +8,7 @@ use super::environment::{environment_pdf, sample_environment};
 use crate::gpu::layouts::{LIGHT_DIRECTIONAL, LIGHT_ENVIRONMENT, LIGHT_SELECTION_UNIFORM, LIGHT_SPOT, LIGHT_TRIANGLE, Light};
 use crate::render::scene_data::SceneData;
 use super::texture::sample_texture;
-use super::surface::{interpolate_uvs, texture_uvs};
+use super::scene::{interpolate_uvs, texture_uvs};
 use crate::gpu::layouts::NO_TEXTURE;
 use glam::Vec3;
 

@@ -17,6 +17,7 @@ pub mod motion;
 pub mod rng;
 pub mod sampler;
 pub mod sampling;
+pub mod scene;
 pub mod surface;
 pub mod texture;
 pub mod wavefront;

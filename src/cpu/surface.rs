@@ -4,6 +4,7 @@ use super::bsdf::Bsdf;
 use super::motion::{triangle_normals, triangle_positions};
 use super::intersect::interpolation_error;
 use super::texture::{sample_texture, sample_texture_footprint};
+use super::scene::{interpolate_corners, interpolate_uvs, texture_uvs};
 use crate::gpu::layouts::{NO_TEXTURE, TriangleShading};
 use crate::render::scene_data::SceneData;
 use glam::{Vec2, Vec3, Vec4};
@@ -62,31 +63,6 @@ pub fn apply_normal_map_with_tangent(n: Vec3, tangent: glam::Vec4, local: Vec3) 
         return n;
     }
     mapped
-}
-
-/// A per-corner attribute (tangents, colours) starting at shading texel `first`, interpolated
-/// at barycentrics (b1, b2).
-pub fn interpolate_corners(scene: &SceneData, first: u32, b1: f32, b2: f32) -> Vec4 {
-    (1.0 - b1 - b2) * load_corner(scene, first) + b1 * load_corner(scene, first + 1) + b2 * load_corner(scene, first + 2)
-}
-
-fn load_corner(scene: &SceneData, texel: u32) -> Vec4 {
-    Vec4::from(scene.corner_attributes[texel as usize - 5 * scene.triangle_shading.len()])
-}
-
-/// A triangle's texture coordinates at its corners in the set `texture` reads.
-pub fn texture_uvs(scene: &SceneData, texture: u32, a: &TriangleShading) -> [Vec2; 3] {
-    if scene.textures[texture as usize].uv_set == 0 {
-        return [a.uv0, a.uv1, a.uv2].map(Vec2::from);
-    }
-    if a.second_uvs == 0 {
-        return [Vec2::ZERO; 3];
-    }
-    [0, 1, 2].map(|k| load_corner(scene, a.second_uvs + k).truncate().truncate())
-}
-
-pub fn interpolate_uvs(uvs: [Vec2; 3], b1: f32, b2: f32) -> Vec2 {
-    (1.0 - b1 - b2) * uvs[0] + b1 * uvs[1] + b2 * uvs[2]
 }
 
 pub fn footprint_width(scene: &SceneData, p: Vec3, n: Vec3, direction: Vec3, spread: f32) -> f32 {

@@ -107,7 +107,8 @@ fn poisoned_samples_never_reach_the_image() {
 fn no_bsdf_sample_returns_more_energy_than_it_received() {
     // The Lambertian weight f cos / pdf is the albedo (1 here) for every sample, and its
     // hemispherical reflectance is at most 1 for every normal.
-    use strata::cpu::bsdf::{lambert_f, lambert_pdf, sample_lambert};
+    use strata::cpu::bsdf::{lambert_f, sample_lambert};
+    use strata::cpu::sampling::cosine_hemisphere_pdf;
     for n in [Vec3::Z, Vec3::NEG_Z, Vec3::new(0.3, -0.5, 0.8).normalize(), Vec3::new(1e-6, 0.0, -1.0).normalize()] {
         let mut reflectance = 0.0f64;
         let count = 256;
@@ -115,7 +116,7 @@ fn no_bsdf_sample_returns_more_energy_than_it_received() {
             for j in 0..count {
                 let u = [(i as f32 + 0.5) / count as f32, (j as f32 + 0.5) / count as f32];
                 let wi = sample_lambert(n, u);
-                let pdf = lambert_pdf(n, wi);
+                let pdf = cosine_hemisphere_pdf(n.dot(wi).max(0.0));
                 if pdf == 0.0 {
                     continue;
                 }

@@ -25,4 +25,5 @@ mod sampler;
 mod settings;
 mod shader;
 mod tiles;
+mod twins;
 mod warps;
