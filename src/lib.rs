@@ -5,14 +5,13 @@
 //! | module | what | shader twin |
 //! |---|---|---|
 //! | [`scene`] | format-agnostic scene; glTF 2.0 import and animation | |
-//! | [`bvh`] | binned-SAH build, flat 32-byte nodes, still and moving trees | `shaders/lib/bvh.wgsl` (traversal) |
+//! | [`bvh`] | binned-SAH build, collapsed into eight-wide nodes; still and moving trees | `shaders/lib/bvh.wgsl` (traversal) |
 //! | [`gpu`] | device, `#import` composer with source map, struct layouts, test harness | |
 //! | [`render`] | progressive driver; `render::wavefront`, one fn per stage; scene arrays; film tiles and host memory | `shaders/wavefront/*.wgsl` |
 //! | [`cpu`] | reference kernel, one module per shader file | `shaders/lib/*.wgsl` |
 //! | [`image`] | EXR and PNG output, a small canvas for pictures | |
 //! | [`watch`] | `render --watch`: shader and scene hot reload, the image rewritten as it converges | |
-//! | [`peer`] | the scene exported for Mitsuba 3, for the bench's side-by-side | |
-//! | [`effects`] | scene variants that switch one effect on, for the bench and the report | |
+//! | [`lab`] | what measures Strata: the bench's parts, the convergence report, effect variants, the scene exported for Mitsuba 3, pictures of samplers and warps | |
 //!
 //! Twins: `cpu::X` ⇔ `shaders/lib/X.wgsl`, function for function (`tests/cpu/twins.rs` lists
 //! the storage accessors and host helpers on one side only), for every X: alpha, bsdf, bvh,
@@ -21,16 +20,13 @@
 //! and `cpu::wavefront::{generate_camera_rays, intersect_closest, handle_escaped_rays, shade,
 //! trace_shadow_rays, accumulate}` ⇔ `shaders/wavefront/<name>.wgsl`. Host-side data for the
 //! samplers and distributions is built in `render::sampler_data` and `render::distributions`;
-//! [`pictures`] draws point sets, spectra and warps.
+//! [`lab::pictures`] draws point sets, spectra and warps.
 
 pub mod bvh;
 pub mod cpu;
-pub mod effects;
 pub mod gpu;
 pub mod image;
-pub mod peer;
-pub mod pictures;
+pub mod lab;
 pub mod render;
-pub mod report;
 pub mod scene;
 pub mod watch;

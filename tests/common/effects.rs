@@ -300,7 +300,7 @@ pub fn check_glass_is_invisible_in_a_furnace(render: Renderer) {
     assert!(on_glass > film.len() / 3, "the cube must fill much of the view: {on_glass} pixels");
     // Beside the statistical bound, f32's rounding of the pixels' means (1e-5 of them).
     assert!((mean - 1.0).abs() < 5.0 * error + 1e-5 && error < 5e-3, "the glass furnace renders {mean} +- {error}, not 1");
-    let mut ball = strata::effects::uv_sphere(centre, 1.0, 20_000, 0);
+    let mut ball = strata::lab::effects::uv_sphere(centre, 1.0, 20_000, 0);
     for t in &mut ball {
         t.normals = [(t.positions[1] - t.positions[0]).cross(t.positions[2] - t.positions[0]).normalize(); 3];
     }
@@ -329,7 +329,7 @@ pub fn check_glass_is_invisible_in_a_furnace(render: Renderer) {
 /// metallic, roughness, mean).
 pub fn check_white_materials_vanish_in_a_furnace(render: Renderer) -> Vec<(MaterialModel, f32, f32, f64)> {
     let centre = Vec3::new(0.0, 0.0, 4.0);
-    let mut ball = strata::effects::uv_sphere(centre, 1.0, 20_000, 0);
+    let mut ball = strata::lab::effects::uv_sphere(centre, 1.0, 20_000, 0);
     for t in &mut ball {
         t.normals = [(t.positions[1] - t.positions[0]).cross(t.positions[2] - t.positions[0]).normalize(); 3];
     }

@@ -346,9 +346,9 @@ fn samples_and_gallery_pictures() {
     let (w, h) = png_size(&sheet);
     assert!(w > 5 * 64 && h > 5 * 64, "every tile is on the sheet: {w}x{h}");
     use clap::ValueEnum;
-    for warp in strata::pictures::WarpKind::value_variants() {
+    for warp in strata::lab::pictures::WarpKind::value_variants() {
         assert_eq!(
-            strata::pictures::GALLERY_WARPS.iter().filter(|(row, _)| row.contains(warp)).count(),
+            strata::lab::pictures::GALLERY_WARPS.iter().filter(|(row, _)| row.contains(warp)).count(),
             1,
             "{warp:?} is on the gallery sheet once"
         );

@@ -2,7 +2,7 @@
 //! script that Python parses, and what does not carry over refused by name.
 
 use std::path::Path;
-use strata::peer::{PeerRender, export_mitsuba};
+use strata::lab::peer::{PeerRender, export_mitsuba};
 
 #[test]
 fn the_cornell_box_exports_whole_and_other_materials_are_refused() {

@@ -7,7 +7,7 @@ use strata::render::adaptive::AdaptiveMode;
 use strata::render::sampler_data::SamplerKind;
 use strata::render::confidence::student_t_quantile;
 use strata::render::job::DEFAULT_MAX_DEPTH;
-use strata::report::{CSV_COLUMNS, EFFECT_CSV_COLUMNS, ReportSettings, commit, run};
+use strata::lab::report::{CSV_COLUMNS, EFFECT_CSV_COLUMNS, ReportSettings, commit, run};
 
 /// Splits a CSV line, keeping quoted fields (which hold commas) whole.
 fn fields(line: &str) -> Vec<String> {
@@ -146,7 +146,7 @@ fn a_tiny_report_measures_what_it_renders() {
 #[test]
 fn relative_variance_predicts_the_relmse_it_needs_no_reference_for() {
     use strata::render::{RenderSettings, render};
-    use strata::report::{Reference, errors, relative_variance, RELMSE_EPSILON};
+    use strata::lab::report::{Reference, errors, relative_variance, RELMSE_EPSILON};
     let job = strata::render::job::Job::prepare(None, &strata::render::job::Overrides { width: Some(32), height: Some(32), sampler: Some(SamplerKind::Independent), ..Default::default() }).unwrap();
     let render_at = |spp: u32, seed: u32| render(&job.data, &RenderSettings { spp, seed, ..job.settings.clone() }, Device::Cpu, None, |_| {}).unwrap();
     let reference = Reference::from_render(&render_at(2048, 7), String::new());

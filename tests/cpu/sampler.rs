@@ -216,7 +216,7 @@ fn structured_samplers_converge_faster_than_independent() {
 fn periodograms_show_white_and_blue_noise() {
     // For independent uniform points the expected periodogram at every non-zero integer
     // frequency is exactly 1; jittered and Poisson-disk sets remove power at low frequencies.
-    use strata::pictures::periodogram;
+    use strata::lab::pictures::periodogram;
     let half = 8i64;
     let side = (2 * half + 1) as usize;
     let ring_mean = |p: &[f64], lo: f64, hi: f64| {

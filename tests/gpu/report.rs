@@ -6,7 +6,7 @@ use crate::context;
 use strata::render::Device;
 use strata::render::sampler_data::SamplerKind;
 use strata::render::wavefront::Integrator;
-use strata::report::{CSV_COLUMNS, ReportSettings, run};
+use strata::lab::report::{CSV_COLUMNS, ReportSettings, run};
 
 #[test]
 fn the_report_times_the_gpu_by_stage_and_both_integrators() {

@@ -203,7 +203,7 @@ impl EffectCost {
 /// `relative_variance` assumes), a pinhole and the box filter unless the effect is the lens.
 fn effect_costs(
     job: &Job,
-    (variants, comparisons): &(Vec<crate::effects::Variant>, Vec<crate::effects::Comparison>),
+    (variants, comparisons): &(Vec<crate::lab::effects::Variant>, Vec<crate::lab::effects::Comparison>),
     scene: &str,
     device: Device,
     settings: &ReportSettings,
@@ -223,7 +223,7 @@ fn effect_costs(
         // else the machine does can stretch.
         let out = render::render(&variant.data, &run, device, gpu, |_| {}).map_err(|e| e.to_string())?;
         let again = render::render(&variant.data, &run, device, gpu, |_| {}).map_err(|e| e.to_string())?;
-        let seconds = crate::effects::seconds_per_sample(&out).min(crate::effects::seconds_per_sample(&again));
+        let seconds = crate::lab::effects::seconds_per_sample(&out).min(crate::lab::effects::seconds_per_sample(&again));
         measured.push((seconds, relative_variance(&out.film), out.device_name));
     }
     Ok(comparisons
@@ -590,7 +590,7 @@ pub fn run(settings: &ReportSettings, context: Option<&GpuContext>) -> Result<Ve
             .map(|(sampler, spp)| Thumbnail { scene: name.clone(), configuration: Configuration::on(settings.devices[0], settings, sampler, AdaptiveMode::Off), spp, file: None })
             .collect();
         // The effect variants, built once for every device.
-        let effect_variants = (settings.effect_spp > 0).then(|| crate::effects::effect_comparisons(&job.scene, settings.width, settings.height, job.settings.max_depth));
+        let effect_variants = (settings.effect_spp > 0).then(|| crate::lab::effects::effect_comparisons(&job.scene, settings.width, settings.height, job.settings.max_depth));
         // Whitted and Kajiya integrate the pixel's square: against another filter's reference
         // they would measure the filters' difference.
         let box_filter = job.data.filter == crate::render::filters::FilterKind::Box;

@@ -110,7 +110,7 @@ pub fn export_mitsuba(scene: &Scene, request: &PeerRender, dir: &Path) -> Result
     let c = &scene.camera;
     let target = c.position + c.forward;
     let script = format!(
-        r#"# Written by Strata (src/peer.rs): the scene {name:?} for Mitsuba 3, timed. Prints a TOML table
+        r#"# Written by Strata (src/lab/peer.rs): the scene {name:?} for Mitsuba 3, timed. Prints a TOML table
 # per variant: the time to the first image (imports, scene load, JIT compilation), and each
 # sample count's warm render time and image.
 import json, os, sys, time
