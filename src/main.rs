@@ -690,7 +690,7 @@ fn write_outputs(result: &RenderOutput, settings: &RenderSettings, layers: &[Sta
 
 /// Heat maps beside the image: samples per pixel on a log scale, and the estimated error from 0
 /// to twice the target; what each colour means, as notes.
-fn write_maps(result: &RenderOutput, settings: &RenderSettings, regions: Option<&[render::refine::Region]>, exr: &Path) -> Result<Vec<String>, String> {
+fn write_maps(result: &RenderOutput, settings: &RenderSettings, regions: Option<&[render::region::Region]>, exr: &Path) -> Result<Vec<String>, String> {
     use strata::image::plot::heat_map;
     let (w, h) = (result.width as usize, result.height as usize);
     let spp: Vec<f64> = result.film.iter().map(|p| p.sample_count as f64).collect();
@@ -705,7 +705,7 @@ fn write_maps(result: &RenderOutput, settings: &RenderSettings, regions: Option<
     let mut notes = Vec::new();
     if let Some(regions) = regions {
         let scale = (4096 / w.max(h) as u32).clamp(1, 16);
-        let bytes = render::refine::draw_regions(&result.film, result.width, result.height, regions, scale);
+        let bytes = render::region::draw_regions(&result.film, result.width, result.height, regions, scale);
         let split_path = exr.with_extension("split.png");
         strata::image::write_png_bytes(&split_path, result.width * scale, result.height * scale, &bytes).map_err(|e| e.to_string())?;
         let what = if settings.adaptive.mode == AdaptiveMode::Whitted { "squares" } else { "k-d tree leaves" };

@@ -27,7 +27,7 @@
 use super::adaptive::AdaptiveSettings;
 use super::confidence::{IntervalFactors, IntervalTable};
 use rayon::prelude::*;
-use super::refine::{Region, area, pixel_estimate_film};
+use super::region::{Region, area, pixel_estimate_film};
 use crate::cpu::color::luminance;
 use crate::cpu::film::is_accumulable;
 use crate::cpu::sampler::{DIM_PIXEL, SampleKey, sample_2d};

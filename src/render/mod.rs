@@ -12,6 +12,7 @@ pub mod job;
 pub mod kajiya;
 pub mod part;
 pub mod refine;
+pub mod region;
 pub mod sampler_data;
 pub mod scene_data;
 pub mod tiles;
@@ -649,7 +650,7 @@ impl<'a, S: Borrow<SceneData>> Renderer<'a, S> {
     }
 
     /// Whitted's squares or Kajiya's leaves, where the mode refines.
-    pub fn regions(&self) -> Option<Vec<refine::Region>> {
+    pub fn regions(&self) -> Option<Vec<region::Region>> {
         self.refinement.as_ref().map(|r| r.regions())
     }
 

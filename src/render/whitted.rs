@@ -11,7 +11,7 @@
 //! contrast (max - min) / (max + min) exceeds the threshold of any channel (Mitchell's measure, so
 //! the thresholds are the contrast mode's).
 
-use super::refine::{Region, pixel_estimate_film};
+use super::region::{Region, pixel_estimate_film};
 use crate::cpu::film::is_accumulable;
 use crate::gpu::layouts::{FilmPixel, ListedSample, REGION_UNITS};
 use glam::{DVec3, Vec3};

@@ -7,7 +7,7 @@ use strata::cpu::sampler::{DIM_PIXEL, SampleKey, sample_2d};
 use strata::gpu::layouts::{FilmPixel, ListedSample};
 use strata::render::adaptive::{AdaptiveMode, AdaptiveSettings, MITCHELL_CONTRAST};
 use strata::render::kajiya::Kajiya;
-use strata::render::refine::Region;
+use strata::render::region::Region;
 use strata::render::sampler_data::{SamplerData, SamplerKind};
 use strata::render::whitted::Whitted;
 use strata::render::RenderSettings;

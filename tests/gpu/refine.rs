@@ -8,7 +8,7 @@ use strata::gpu::layouts::{FilmPixel, LIST_SAMPLES, ListedSample, PassParams, RE
 use strata::render::adaptive::{AdaptiveMode, AdaptiveSettings};
 use strata::render::scene_data::SceneData;
 use strata::render::wavefront::Wavefront;
-use strata::render::refine::Region;
+use strata::render::region::Region;
 use strata::render::{Device, RenderSettings, Renderer, render};
 
 #[test]
