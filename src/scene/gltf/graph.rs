@@ -1,0 +1,269 @@
+//! The node hierarchy: transforms, instances, animations keyed through the shutter, and the
+//! triangle limit.
+
+use super::*;
+
+pub(super) fn mesh_label(index: usize, name: Option<&str>) -> String {
+    match name {
+        Some(name) => format!("mesh {index} {name:?}"),
+        None => format!("mesh {index}"),
+    }
+}
+
+pub(super) fn node_label(node: &gltf::Node) -> String {
+    match node.name() {
+        Some(name) => format!("node {} {name:?}", node.index()),
+        None => format!("node {}", node.index()),
+    }
+}
+
+/// The node's local transform. A matrix must be affine; a quaternion is normalized (glTF asks
+/// for unit quaternions, exporters round).
+pub(super) fn local_transform(node: &gltf::Node) -> Result<Affine3A> {
+    let matrix = match node.transform() {
+        gltf::scene::Transform::Matrix { matrix } => {
+            let m = Mat4::from_cols_array_2d(&matrix);
+            if !m.is_finite() {
+                return Err(format!("{} has a non-finite matrix", node_label(node)));
+            }
+            if (m.row(3) - glam::Vec4::W).abs().max_element() > 1e-5 {
+                return Err(format!("{} has a projective matrix (last row {})", node_label(node), m.row(3)));
+            }
+            m
+        }
+        gltf::scene::Transform::Decomposed { translation, rotation, scale } => {
+            let q = Quat::from_array(rotation);
+            let length = q.length();
+            if !(length.is_finite() && length > 1e-6) {
+                return Err(format!("{} has an invalid rotation quaternion {rotation:?}", node_label(node)));
+            }
+            let (t, s) = (Vec3::from(translation), Vec3::from(scale));
+            if !t.is_finite() || !s.is_finite() {
+                return Err(format!("{} has a non-finite translation or scale", node_label(node)));
+            }
+            Mat4::from_scale_rotation_translation(s, q / length, t)
+        }
+    };
+    Ok(Affine3A::from_mat4(matrix))
+}
+
+/// The node's local transform at each of `times` (its rest pose, once, where it has no
+/// animation or there are no times).
+pub(super) fn local_transforms(node: &gltf::Node, animation: Option<&NodeAnimation>, times: &[f32]) -> Result<Vec<Affine3A>> {
+    let Some(animation) = animation.filter(|_| !times.is_empty()) else {
+        return Ok(vec![local_transform(node)?]);
+    };
+    let gltf::scene::Transform::Decomposed { translation, rotation, scale } = node.transform() else {
+        return Err(format!("{} is animated but has a matrix: glTF animates translation, rotation and scale only", node_label(node)));
+    };
+    local_transform(node)?; // checks the rest pose
+    let rotation = Quat::from_array(rotation).normalize();
+    let transforms: Vec<Affine3A> =
+        times.iter().map(|&t| animation.transform_at(t, translation.into(), rotation, scale.into())).collect();
+    if !transforms.iter().all(|m| m.is_finite()) {
+        return Err(format!("{}: its animated transform is not finite", node_label(node)));
+    }
+    Ok(transforms)
+}
+
+/// The transforms of a child: the parent's at each key times the child's own (a single entry
+/// on either side holds at every key).
+pub(super) fn compose(parent: &[Affine3A], local: &[Affine3A]) -> Vec<Affine3A> {
+    let keys = parent.len().max(local.len());
+    let at = |m: &[Affine3A], k: usize| m[if m.len() == 1 { 0 } else { k }];
+    let world: Vec<Affine3A> = (0..keys).map(|k| at(parent, k) * at(local, k)).collect();
+    // A transform that does not change over the shutter is kept once: its instance stays put.
+    if world.iter().all(|m| *m == world[0]) { vec![world[0]] } else { world }
+}
+
+/// Walks the scene's node trees depth-first, accumulating world transforms (at each key time
+/// of the shutter, for what the animations move). The walk is iterative (a deep hierarchy
+/// cannot overflow the stack) and visits each node once: glTF requires the hierarchy to be
+/// disjoint trees, and a cycle would otherwise never end. Cameras and lights are posed at
+/// shutter open; their own motion is not simulated.
+pub(super) fn traverse(
+    scene: &gltf::Scene,
+    document: &gltf::Document,
+    animations: &HashMap<usize, NodeAnimation>,
+    times: &[f32],
+    warnings: &mut Vec<String>,
+) -> Result<SceneGraph> {
+    let mut graph = SceneGraph { instances: Vec::new(), cameras: Vec::new(), lights: Vec::new() };
+    let mut visited = vec![false; document.nodes().len()];
+    let mut stack: Vec<(gltf::Node, Vec<Affine3A>)> = scene.nodes().map(|n| (n, vec![Affine3A::IDENTITY])).collect();
+    stack.reverse();
+    while let Some((node, parent)) = stack.pop() {
+        if std::mem::replace(&mut visited[node.index()], true) {
+            return Err(format!(
+                "{} is reached twice in the node hierarchy (a cycle, or a node with two parents); \
+                 glTF requires disjoint trees",
+                node_label(&node)
+            ));
+        }
+        let world = compose(&parent, &local_transforms(&node, animations.get(&node.index()), times)?);
+        if let Some(mesh) = node.mesh() {
+            graph.instances.push(MeshInstance { mesh: mesh.index(), world: world.clone() });
+        }
+        let moving = world.len() > 1;
+        if let Some(camera) = node.camera() {
+            if moving {
+                warnings.push(format!("{} moves while the shutter is open: camera motion is not simulated (it stays where it is at shutter open)", node_label(&node)));
+            }
+            graph.cameras.push(CameraInstance { camera: camera.index(), node: node.index(), world: world[0] });
+        }
+        if let Some(light) = node.light() {
+            if moving {
+                warnings.push(format!("{} moves while the shutter is open: light motion is not simulated (it stays where it is at shutter open)", node_label(&node)));
+            }
+            graph.lights.push(convert_light(&light, &node, &world[0])?);
+        }
+        let first_child = stack.len();
+        stack.extend(node.children().map(|child| (child, world.clone())));
+        stack[first_child..].reverse();
+    }
+    Ok(graph)
+}
+
+/// The transforms a moving instance is keyed at: every key, or only the first and last where
+/// the transform moves linearly (then its vertices do too, and one segment is exact).
+pub(super) fn motion_keys(world: &[Affine3A]) -> Vec<Affine3A> {
+    let last = world.len() - 1;
+    if last == 0 {
+        return world.to_vec();
+    }
+    let (first, end) = (Mat4::from(world[0]), Mat4::from(world[last]));
+    let scale = first.abs().to_cols_array().into_iter().chain(end.abs().to_cols_array()).fold(1.0f32, f32::max);
+    let linear = world.iter().enumerate().all(|(k, m)| {
+        let s = k as f32 / last as f32;
+        let expected = first * (1.0 - s) + end * s;
+        (Mat4::from(*m) - expected).abs().to_cols_array().into_iter().all(|d| d <= 1e-6 * scale)
+    });
+    if linear { vec![world[0], world[last]] } else { world.to_vec() }
+}
+
+pub(super) const ANIMATION_INPUT: &[(DataType, Dimensions)] = &[(DataType::F32, Dimensions::Scalar)];
+pub(super) const ROTATION_TYPES: &[(DataType, Dimensions)] = &[
+    (DataType::F32, Dimensions::Vec4),
+    (DataType::I8, Dimensions::Vec4),
+    (DataType::U8, Dimensions::Vec4),
+    (DataType::I16, Dimensions::Vec4),
+    (DataType::U16, Dimensions::Vec4),
+];
+
+/// The file's node animations, all played together on one timeline (glTF viewers that play
+/// every animation at once show the same). Morph target weights are ignored.
+pub(super) fn read_animations(
+    document: &gltf::Document,
+    buffers: &[gltf::buffer::Data],
+    warnings: &mut Vec<String>,
+) -> Result<HashMap<usize, NodeAnimation>> {
+    let mut animations: HashMap<usize, NodeAnimation> = HashMap::new();
+    let mut morphs = 0;
+    for animation in document.animations() {
+        for channel in animation.channels() {
+            let label = format!("animation {} channel {}", animation.index(), channel.index());
+            // The gltf crate's validation passes unknown target paths and interpolations, and
+            // its accessors unwrap them: they are read from the JSON here.
+            let json = &document.as_json().animations[animation.index()];
+            let Checked::Valid(property) = json.channels[channel.index()].target.path else {
+                return Err(format!("{label}: the target path is not one glTF knows (translation, rotation, scale or weights)"));
+            };
+            if property == gltf::animation::Property::MorphTargetWeights {
+                morphs += 1;
+                continue;
+            }
+            let sampler = channel.sampler();
+            let (input, output) = (sampler.input(), sampler.output());
+            check_accessor(&input, buffers, &format!("{label} input"), ANIMATION_INPUT)?;
+            let output_types = if property == gltf::animation::Property::Rotation { ROTATION_TYPES } else { FLOAT_VEC3 };
+            check_accessor(&output, buffers, &format!("{label} output"), output_types)?;
+            if output.data_type() != DataType::F32 && !output.normalized() {
+                return Err(format!("{label} output: integer rotations must be normalized"));
+            }
+            let interpolation = match json.samplers.get(sampler.index()).map(|s| s.interpolation) {
+                Some(Checked::Valid(gltf::animation::Interpolation::Step)) => Interpolation::Step,
+                Some(Checked::Valid(gltf::animation::Interpolation::Linear)) => Interpolation::Linear,
+                Some(Checked::Valid(gltf::animation::Interpolation::CubicSpline)) => Interpolation::CubicSpline,
+                _ => return Err(format!("{label}: the sampler's interpolation is not one glTF knows (STEP, LINEAR or CUBICSPLINE)")),
+            };
+            let per_key = if interpolation == Interpolation::CubicSpline { 3 } else { 1 };
+            let reader = channel.reader(|buffer| buffers.get(buffer.index()).map(|data| data.0.as_slice()));
+            let times = collect_exact(reader.read_inputs(), input.count(), &format!("{label} input"), |t| t)?;
+            if !times.iter().all(|t| t.is_finite()) || !times.windows(2).all(|w| w[0] < w[1]) {
+                return Err(format!("{label}: key times must be finite and strictly increasing"));
+            }
+            if output.count() != per_key * times.len() {
+                return Err(format!(
+                    "{label}: {} output values for {} keys ({per_key} per key expected)",
+                    output.count(),
+                    times.len()
+                ));
+            }
+            let what = format!("{label} output");
+            let entry = animations.entry(channel.target().node().index()).or_default();
+            use gltf::animation::util::ReadOutputs;
+            let finite = |ok: bool| if ok { Ok(()) } else { Err(format!("{what}: values must be finite")) };
+            match reader.read_outputs() {
+                Some(ReadOutputs::Translations(values)) => {
+                    let values = collect_exact(Some(values), output.count(), &what, Vec3::from)?;
+                    finite(values.iter().all(|v| v.is_finite()))?;
+                    entry.translation = Some(Track { times, values, interpolation });
+                }
+                Some(ReadOutputs::Scales(values)) => {
+                    let values = collect_exact(Some(values), output.count(), &what, Vec3::from)?;
+                    finite(values.iter().all(|v| v.is_finite()))?;
+                    entry.scale = Some(Track { times, values, interpolation });
+                }
+                Some(ReadOutputs::Rotations(values)) => {
+                    let mut values = collect_exact(Some(values.into_f32()), output.count(), &what, Quat::from_array)?;
+                    finite(values.iter().all(|q| q.is_finite()))?;
+                    // Unit quaternions, as glTF asks (exporters round): slerp between
+                    // unnormalized keys turns at the wrong rate. Spline tangents stay as given.
+                    for (i, q) in values.iter_mut().enumerate() {
+                        if per_key == 1 || i % 3 == 1 {
+                            let v = glam::Vec4::from(*q).try_normalize();
+                            let v = v.ok_or_else(|| format!("{what}: rotation key {} is a zero quaternion", i / per_key))?;
+                            *q = Quat::from_vec4(v);
+                        }
+                    }
+                    entry.rotation = Some(Track { times, values, interpolation });
+                }
+                _ => return Err(format!("{what}: the accessor data cannot be read")),
+            }
+        }
+    }
+    if morphs > 0 {
+        warnings.push(format!("{morphs} animation channels of morph target weights are ignored"));
+    }
+    Ok(animations)
+}
+
+pub(super) fn triangle_count(mode: Mode, elements: usize) -> usize {
+    match mode {
+        Mode::Triangles => elements / 3,
+        Mode::TriangleStrip | Mode::TriangleFan => elements.saturating_sub(2),
+        Mode::Points | Mode::Lines | Mode::LineLoop | Mode::LineStrip => 0,
+    }
+}
+
+/// Counts the triangles the scene would produce before any of them is built, so that an
+/// instancing bomb fails at once instead of exhausting memory.
+pub(super) fn check_triangle_limit(graph: &SceneGraph, document: &gltf::Document) -> Result<()> {
+    let mut total: u64 = 0;
+    for instance in &graph.instances {
+        let Some(mesh) = document.meshes().nth(instance.mesh) else {
+            continue;
+        };
+        for primitive in mesh.primitives() {
+            let elements = match primitive.indices() {
+                Some(indices) => indices.count(),
+                None => primitive.get(&Semantic::Positions).map_or(0, |a| a.count()),
+            };
+            total = total.saturating_add(triangle_count(primitive.mode(), elements) as u64);
+        }
+    }
+    if total > MAX_TRIANGLES {
+        return Err(format!("the scene has {total} triangles, more than Strata's limit of {MAX_TRIANGLES}"));
+    }
+    Ok(())
+}

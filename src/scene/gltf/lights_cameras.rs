@@ -1,0 +1,161 @@
+//! KHR_lights_punctual lights and the cameras, and which camera renders.
+
+use super::*;
+
+pub(super) fn light_label(light: &gltf::khr_lights_punctual::Light) -> String {
+    match light.name() {
+        Some(name) => format!("light {} {name:?}", light.index()),
+        None => format!("light {}", light.index()),
+    }
+}
+
+/// KHR_lights_punctual: the light sits at the node's origin and points along its local -Z.
+///
+/// `range` is ignored: Strata's point and spot lights fall off with the physically based inverse
+/// square law, and the extension allows a renderer to ignore the range (it exists to let
+/// real-time engines cull lights, at the price of a non-physical cut-off).
+pub(super) fn convert_light(
+    light: &gltf::khr_lights_punctual::Light,
+    node: &gltf::Node,
+    world: &Affine3A,
+) -> Result<PunctualLight> {
+    let what = || format!("{} on {}", light_label(light), node_label(node));
+    let color = Vec3::from(light.color());
+    let intensity = light.intensity();
+    if !color.is_finite() || color.min_element() < 0.0 || !intensity.is_finite() || intensity < 0.0 {
+        return Err(format!("{}: colour and intensity must be finite and non-negative", what()));
+    }
+    let direction = Vec3::from(world.transform_vector3a(-Vec3A::Z))
+        .try_normalize()
+        .ok_or_else(|| format!("{}: the node's transform is degenerate (no direction)", what()))?;
+    let kind = match light.kind() {
+        gltf::khr_lights_punctual::Kind::Point => PunctualLightKind::Point,
+        gltf::khr_lights_punctual::Kind::Directional => PunctualLightKind::Directional,
+        gltf::khr_lights_punctual::Kind::Spot { inner_cone_angle, outer_cone_angle } => {
+            let valid = inner_cone_angle >= 0.0
+                && inner_cone_angle <= outer_cone_angle
+                && outer_cone_angle <= std::f32::consts::FRAC_PI_2;
+            if !valid {
+                return Err(format!(
+                    "{}: spot cone angles must satisfy 0 <= inner <= outer <= pi/2 (inner {inner_cone_angle}, \
+                     outer {outer_cone_angle})",
+                    what()
+                ));
+            }
+            PunctualLightKind::Spot { inner_cone_angle, outer_cone_angle }
+        }
+    };
+    Ok(PunctualLight {
+        name: light.name().map_or_else(|| format!("light {}", light.index()), str::to_owned),
+        kind,
+        position: Vec3::from(world.translation),
+        direction,
+        intensity: color * intensity,
+    })
+}
+
+/// Picks the camera: the one whose camera or node name is `name`, else the first perspective
+/// camera in traversal order. `None` means the caller should frame the scene.
+pub(super) fn select_camera(
+    document: &gltf::Document,
+    cameras: &[CameraInstance],
+    name: Option<&str>,
+    warnings: &mut Vec<String>,
+) -> Result<Option<Camera>> {
+    let json = document.as_json();
+    let camera_name = |c: &CameraInstance| json.cameras[c.camera].name.as_deref();
+    let node_name = |c: &CameraInstance| json.nodes[c.node].name.as_deref();
+    let is_perspective = |c: &CameraInstance| {
+        matches!(json.cameras[c.camera].type_, Checked::Valid(gltf::json::camera::Type::Perspective))
+    };
+
+    let chosen = match name {
+        Some(name) => {
+            let found = cameras.iter().find(|c| camera_name(c) == Some(name) || node_name(c) == Some(name));
+            match found {
+                Some(c) => c,
+                None => {
+                    let available: Vec<String> = cameras
+                        .iter()
+                        .map(|c| match (camera_name(c), node_name(c)) {
+                            (Some(cam), Some(node)) => format!("{cam:?} (node {node:?})"),
+                            (Some(cam), None) => format!("{cam:?}"),
+                            (None, Some(node)) => format!("{node:?} (node name)"),
+                            (None, None) => {
+                                format!("<unnamed camera {} on node {}>", c.camera, c.node)
+                            }
+                        })
+                        .collect();
+                    return Err(if available.is_empty() {
+                        format!("no camera named {name:?}: the scene has no cameras")
+                    } else {
+                        format!("no camera named {name:?}; available: {}", available.join(", "))
+                    });
+                }
+            }
+        }
+        None => match cameras.iter().find(|c| is_perspective(c)) {
+            Some(c) => c,
+            None => {
+                if !cameras.is_empty() {
+                    warnings.push(format!(
+                        "the scene has only orthographic cameras ({}), which Strata does not support; \
+                         using a camera that frames the scene",
+                        cameras.len()
+                    ));
+                }
+                return Ok(None);
+            }
+        },
+    };
+    if name.is_none() && cameras.iter().take_while(|c| !std::ptr::eq(*c, chosen)).any(|c| !is_perspective(c)) {
+        warnings.push("orthographic cameras are not supported and were skipped".into());
+    }
+    convert_camera(&json.cameras[chosen.camera], chosen).map(Some)
+}
+
+/// A perspective camera looking along the node's local -Z with +Y up; the node's scale (and any
+/// shear) is removed so the frame is orthonormal.
+pub(super) fn convert_camera(json: &gltf::json::Camera, instance: &CameraInstance) -> Result<Camera> {
+    let label = match &json.name {
+        Some(name) => format!("camera {} {name:?}", instance.camera),
+        None => format!("camera {}", instance.camera),
+    };
+    let perspective = match (&json.type_, &json.perspective) {
+        (Checked::Valid(gltf::json::camera::Type::Perspective), Some(p)) => p,
+        (Checked::Valid(gltf::json::camera::Type::Perspective), None) => {
+            return Err(format!("{label} is of type perspective but has no perspective parameters"));
+        }
+        _ => {
+            return Err(format!(
+                "{label} is orthographic, which Strata does not support (choose a perspective camera)"
+            ));
+        }
+    };
+    let yfov = perspective.yfov;
+    if !(yfov > 0.0 && yfov < std::f32::consts::PI) {
+        return Err(format!("{label}: yfov {yfov} must lie strictly between 0 and pi"));
+    }
+    let aspect_ratio = perspective.aspect_ratio;
+    if let Some(aspect) = aspect_ratio {
+        if !(aspect > 0.0 && aspect.is_finite()) {
+            return Err(format!("{label}: aspectRatio {aspect} must be positive"));
+        }
+    }
+    let m = &instance.world;
+    let forward = Vec3::from(m.transform_vector3a(-Vec3A::Z)).try_normalize();
+    let up = Vec3::from(m.transform_vector3a(Vec3A::Y));
+    let frame = forward.and_then(|f| Some((f, f.cross(up).try_normalize()?)));
+    let Some((forward, right)) = frame else {
+        return Err(format!("{label}: the transform of node {} is degenerate", instance.node));
+    };
+    Ok(Camera {
+        name: json.name.clone().unwrap_or_else(|| format!("camera {}", instance.camera)),
+        position: Vec3::from(m.translation),
+        forward,
+        up: right.cross(forward),
+        right,
+        yfov,
+        aspect_ratio,
+    })
+}
