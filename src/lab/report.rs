@@ -865,7 +865,10 @@ fn stage_bars(rows: &[&Row]) -> Option<Canvas> {
 /// Relative RMSE against time or spp, log-log, a line per configuration, with dashed guide
 /// slopes -0.5, -0.75 and -1 through the first point of the first series.
 fn plot(rows: &[&Row], axis: Axis) -> Canvas {
-    let (w, h, margin) = (640usize, 440usize, 60.0);
+    // The legend stands in a column of its own right of the axes: over the curves, a report's
+    // twenty-odd configurations hid them.
+    let legend_width = 220usize;
+    let (w, h, margin) = (640usize + legend_width, 440usize, 60.0);
     let mut c = Canvas::new(w, h, WHITE);
     let x_of = |r: &Row| match axis {
         Axis::Seconds => r.seconds(),
@@ -881,7 +884,7 @@ fn plot(rows: &[&Row], axis: Axis) -> Canvas {
     };
     let (x0, x1) = bounds(points.iter().map(|p| p.0).collect());
     let (y0, y1) = bounds(points.iter().map(|p| p.1).collect());
-    let (pw, ph) = (w as f64 - 1.5 * margin, h as f64 - 2.0 * margin);
+    let (pw, ph) = ((w - legend_width) as f64 - 1.5 * margin, h as f64 - 2.0 * margin);
     let to_screen = |x: f64, y: f64| (margin + (x.log10() - x0) / (x1 - x0) * pw, margin + (y1 - y.log10()) / (y1 - y0) * ph);
     c.rectangle((margin, margin), (margin + pw, margin + ph), GREY);
     for k in x0 as i64..=x1 as i64 {
@@ -925,7 +928,8 @@ fn plot(rows: &[&Row], axis: Axis) -> Canvas {
         for &(x, y) in &series {
             c.dot(x, y, 2.5, color);
         }
-        c.text(margin as i64 + 10, margin as i64 + 10 + 12 * k as i64, &configuration.label(), 1, color);
+        let legend_x = (w - legend_width) as i64 - margin as i64 / 2 + 16;
+        c.text(legend_x, margin as i64 + 12 * k as i64, &configuration.label(), 1, color);
     }
     let title = match axis {
         Axis::Seconds => "RELATIVE RMSE AGAINST SECONDS (LOG-LOG)",
