@@ -16,6 +16,20 @@ use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+/// A run's figures in order: the median (the upper of the middle two for an even count) and the
+/// range.
+struct Spread {
+    median: f64,
+    low: f64,
+    high: f64,
+}
+
+fn spread(values: &[f64]) -> Spread {
+    let mut v = values.to_vec();
+    v.sort_by(f64::total_cmp);
+    Spread { median: v[v.len() / 2], low: v[0], high: v[v.len() - 1] }
+}
+
 /// Renders of each integrator in the throughput part's comparison of the two.
 const MEGAKERNEL_ROUNDS: usize = 5;
 
@@ -42,7 +56,6 @@ pub fn throughput(context: &GpuContext, name: &str, data: &SceneData, settings: 
         ratios.push(passes(&wavefront) / passes(&megakernel));
         setups.push((wavefront.setup.as_secs_f64(), megakernel.setup.as_secs_f64()));
     }
-    ratios.sort_by(f64::total_cmp);
     let cpu_settings = RenderSettings { spp: cpu_spp, ..settings.clone() };
     let cpu = render::render(data, &cpu_settings, Device::Cpu, None, |_| {}).map_err(|e| e.to_string())?;
     let report = |device: &str, r: &RenderOutput| {
@@ -68,17 +81,14 @@ pub fn throughput(context: &GpuContext, name: &str, data: &SceneData, settings: 
     let (megakernel_samples, _) = report("gpu megakernel", &megakernel);
     let (cpu_samples, cpu_rays) = report("cpu", &cpu);
     println!("gpu wavefront/cpu ratio: {:.2}x samples/s, {:.2}x rays/s", gpu_samples / cpu_samples, gpu_rays / cpu_rays);
-    let median_setup = |pick: fn(&(f64, f64)) -> f64| {
-        let mut v: Vec<f64> = setups.iter().map(pick).collect();
-        v.sort_by(f64::total_cmp);
-        v[v.len() / 2]
-    };
+    let median_setup = |pick: fn(&(f64, f64)) -> f64| spread(&setups.iter().map(pick).collect::<Vec<_>>()).median;
+    let ratio = spread(&ratios);
     println!(
         "megakernel/wavefront: {:.2}x samples/s in the first round, setup included; the passes alone over {MEGAKERNEL_ROUNDS} rounds, alternated, median {:.3}x ({:.3}x to {:.3}x); setup (device, pipelines) median {:.3} s against {:.3} s",
         megakernel_samples / gpu_samples,
-        ratios[ratios.len() / 2],
-        ratios[0],
-        ratios[ratios.len() - 1],
+        ratio.median,
+        ratio.low,
+        ratio.high,
         median_setup(|s| s.1),
         median_setup(|s| s.0),
     );
@@ -150,18 +160,17 @@ pub fn peer(context: &GpuContext, scene: &scene::Scene, settings: &RenderSetting
     println!("{} at {}x{}, max depth {}, {} spp, independent samples, box filter (Mitsuba: path, max_depth {}); {PEER_ROUNDS} rounds, the renderers in turn:", scene.name, settings.width, settings.height, settings.max_depth, settings.spp, settings.max_depth + 1);
     println!("  | renderer | M samples/s (median, range) | relative to Strata on the GPU (median of the rounds', range) | time to first image | image mean (R, G, B) |");
     println!("  |---|---:|---:|---:|---:|");
-    let spread = |values: Vec<f64>, unit: &str| {
-        let mut v = values;
-        v.sort_by(f64::total_cmp);
-        format!("{:.3}{unit} ({:.3} to {:.3})", v[v.len() / 2], v[0], v[v.len() - 1])
+    let shown = |values: Vec<f64>, unit: &str| {
+        let s = spread(&values);
+        format!("{:.3}{unit} ({:.3} to {:.3})", s.median, s.low, s.high)
     };
     for row in &rows {
         let [r, g, b] = row.mean;
         println!(
             "  | {} | {} | {} | {} | {r:.4}, {g:.4}, {b:.4} |",
             row.name,
-            spread(row.rounds.iter().map(|r| r.0).collect(), ""),
-            spread(row.rounds.iter().map(|r| r.1).collect(), "x"),
+            shown(row.rounds.iter().map(|r| r.0).collect(), ""),
+            shown(row.rounds.iter().map(|r| r.1).collect(), "x"),
             row.first
         );
     }
@@ -206,15 +215,10 @@ pub fn embree(context: &GpuContext, data: &SceneData, settings: &RenderSettings)
     println!("rays per second at {}x{}, max depth {} ({} spp; the CPU reference {}), beside Embree's tutorials; {ROUNDS} rounds, in turn; Strata's GPU: {}:", settings.width, settings.height, settings.max_depth, settings.spp, cpu.spp, context.describe());
     println!("  | renderer | M rays/s (median, range) | relative to Strata's wavefront |");
     println!("  |---|---:|---:|");
-    let median = |v: &[f64]| {
-        let mut v = v.to_vec();
-        v.sort_by(f64::total_cmp);
-        v[v.len() / 2]
-    };
-    let reference = median(&rows[0].1);
+    let reference = spread(&rows[0].1).median;
     for (name, rates) in &rows {
-        let (lo, hi) = rates.iter().fold((f64::MAX, f64::MIN), |(a, b), &r| (a.min(r), b.max(r)));
-        println!("  | {name} | {:.2} ({lo:.2} to {hi:.2}) | {:.2}x |", median(rates), median(rates) / reference);
+        let s = spread(rates);
+        println!("  | {name} | {:.2} ({:.2} to {:.2}) | {:.2}x |", s.median, s.low, s.high, s.median / reference);
     }
     if let Some(e) = unavailable {
         println!("  (Embree unavailable: {e})");
@@ -393,8 +397,8 @@ pub fn scaling(context: &GpuContext, scene: &scene::Scene, settings: &RenderSett
         let one = timed(None)?;
         ratios.push(timed(Some(four))? / one);
     }
-    ratios.sort_by(f64::total_cmp);
-    println!("  {width}x{height} in four tiles against one, in batches of {four} paths (each tile's film uploaded and read back every pass): {:.3}x the samples per second (median of 3 pairs, {:.3}x to {:.3}x)", ratios[1], ratios[0], ratios[2]);
+    let ratio = spread(&ratios);
+    println!("  {width}x{height} in four tiles against one, in batches of {four} paths (each tile's film uploaded and read back every pass): {:.3}x the samples per second (median of 3 pairs, {:.3}x to {:.3}x)", ratio.median, ratio.low, ratio.high);
     Ok(())
 }
 
@@ -719,12 +723,12 @@ pub fn unused_effects(context: &GpuContext, scene: &scene::Scene, max_depth: u32
     for _ in 0..ROUNDS {
         ratios.push(time(&mut everything)? / time(&mut specialized)?);
     }
-    ratios.sort_by(f64::total_cmp);
+    let ratio = spread(&ratios);
     println!(
         "the plain scene on pipelines with every effect compiled in and dispatched ({size}x{size}, {spp} spp, {ROUNDS} rounds, alternated): {:.3}x the time of its specialized pipelines (median; {:.3}x to {:.3}x)",
-        ratios[ROUNDS / 2],
-        ratios[0],
-        ratios[ROUNDS - 1]
+        ratio.median,
+        ratio.low,
+        ratio.high
     );
     Ok(())
 }

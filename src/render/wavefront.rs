@@ -191,6 +191,8 @@ impl Integrator {
 }
 
 const MEGAKERNEL_FILE: &str = "wavefront/megakernel.wgsl";
+/// Its entry points: the kernel and its tally of the batch's rays.
+const MEGAKERNEL_ENTRIES: [&str; 2] = ["megakernel", "megakernel_tally"];
 /// Threads of a megakernel dispatch (at most): enough workgroups to keep every core busy to the
 /// end of the pool of paths.
 const MEGAKERNEL_THREADS: u32 = 1 << 14;
@@ -306,7 +308,7 @@ impl Wavefront {
         let (pipelines, megakernel) = std::thread::scope(|scope| {
             let (layouts, constants) = (&layouts, &constants);
             let compiling: Vec<_> = STAGES.iter().map(|&stage| dispatched(stage).then(|| scope.spawn(move || create_stage_pipeline(context, shaders, stage, layouts, constants)))).collect();
-            let kernels = megakernel.then(|| ["megakernel", "megakernel_tally"].map(|entry| scope.spawn(move || create_megakernel_pipeline(context, shaders, entry, layouts, constants))));
+            let kernels = megakernel.then(|| MEGAKERNEL_ENTRIES.map(|entry| scope.spawn(move || create_megakernel_pipeline(context, shaders, entry, layouts, constants))));
             let join = |c: std::thread::ScopedJoinHandle<'_, Result<wgpu::ComputePipeline, GpuError>>| c.join().expect("pipeline compilation panicked");
             let pipelines = compiling.into_iter().map(|c| c.map(join).transpose()).collect::<Result<Vec<_>, _>>()?;
             let megakernel = match kernels {
@@ -367,8 +369,8 @@ impl Wavefront {
 
     /// The megakernel and its tally again, for a reload.
     fn create_megakernel(&self, context: &GpuContext, shaders: &ShaderFiles) -> Result<[wgpu::ComputePipeline; 2], GpuError> {
-        let create = |entry: &str| create_megakernel_pipeline(context, shaders, entry, &self.layouts, &self.constants);
-        Ok([create("megakernel")?, create("megakernel_tally")?])
+        let [kernel, tally] = MEGAKERNEL_ENTRIES.map(|entry| create_megakernel_pipeline(context, shaders, entry, &self.layouts, &self.constants));
+        Ok([kernel?, tally?])
     }
 
     /// Recreates the pipeline of every stage whose composed source includes one of `changed`
