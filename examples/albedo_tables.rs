@@ -1,8 +1,8 @@
 //! Writes `albedo_tables.txt` and `glass_albedo_tables.txt` into `src/render` (or the directory
-//! given; `cargo xtask albedo-tables`): the tables of `strata::render::albedo_tables`, computed
+//! given; `cargo xtask albedo-tables`): the tables of `strata::device_data::albedo_tables`, computed
 //! afresh.
 
-use strata::render::albedo_tables::{albedo_table_text, compute_tables, glass_table_text};
+use strata::device_data::albedo_tables::{albedo_table_text, compute_tables, glass_table_text};
 
 fn main() {
     let directory = std::path::PathBuf::from(std::env::args().nth(1).unwrap_or_else(|| "src/render".into()));

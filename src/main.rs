@@ -9,15 +9,15 @@ use std::time::Instant;
 use strata::gpu::shader::ShaderFiles;
 use strata::lab::bench;
 use strata::gpu::GpuContext;
-use strata::image::{RgbImage, write_exr_layers, write_png};
+use strata::image::{write_exr_layers, write_png};
 use strata::lab::pictures::{self, WarpKind};
-use strata::render::sampler_data::SamplerKind;
-use strata::render::scene_data::SceneData;
-use strata::render::filters::FilterKind;
+use strata::device_data::sampler_data::SamplerKind;
+use strata::device_data::scene_data::SceneData;
+use strata::device_data::filters::FilterKind;
 use strata::render::job::{Job, Overrides};
 use strata::render::adaptive::{AdaptiveMode, StatisticsLayer};
 use strata::render::{self, Device, RenderOutput, RenderSettings};
-use strata::scene::settings::{LightSelection, MaterialModel};
+use strata::device_data::scene_data::{LightSelection, MaterialModel};
 use strata::scene::{self, LoadedScene};
 
 #[derive(Parser)]
@@ -472,9 +472,9 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
     for n in &job.notes {
         eprintln!("note: {n}");
     }
-    if job.settings.adaptive.mode.refines() && job.data.filter != render::filters::FilterKind::Box {
+    if job.settings.adaptive.mode.refines() && job.data.choices().filter != strata::device_data::filters::FilterKind::Box {
         let mode = format!("{:?}", job.settings.adaptive.mode).to_lowercase();
-        eprintln!("note: the {mode} mode integrates each pixel's square (a box); the {} filter does not apply", job.data.filter.name());
+        eprintln!("note: the {mode} mode integrates each pixel's square (a box); the {} filter does not apply", job.data.choices().filter.name());
     }
     let settings = &job.settings;
     let output = args.output.clone().unwrap_or_else(|| PathBuf::from("out").join(format!("{}.exr", scene_file_stem(args.scene.as_deref(), &job))));
@@ -533,7 +533,7 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
         // Whitted's corners are shared: paths over pixels, not the pixels' counts summed.
         _ => format!("{:.1} spp on average, at most {}", result.rays.camera as f64 / pixels, result.spp),
     };
-    let filter = if settings.adaptive.mode.refines() { "pixel-square box" } else { job.data.filter.name() };
+    let filter = if settings.adaptive.mode.refines() { "pixel-square box" } else { job.data.choices().filter.name() };
     if stop.load(Ordering::Relaxed) {
         eprintln!("interrupted: the image holds what was rendered");
     }
@@ -548,7 +548,7 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
         png_path.display(),
         result.width,
         result.height,
-        job.data.sampler.kind.name(),
+        job.data.choices().sampler.kind.name(),
         filter,
         result.passes,
         result.device_name,
@@ -655,8 +655,8 @@ fn run_merge(args: MergeArgs) -> Result<(), String> {
     let parts = args.parts.iter().map(|p| Part::read(p).map(|part| (p.clone(), part))).collect::<Result<Vec<_>, _>>().map_err(|e| e.to_string())?;
     let merged = merge(&parts).map_err(|e| e.to_string())?;
     let h = &merged.header;
-    let image = RgbImage::from_film(h.width, h.height, &merged.film);
-    let attributes = strata::image::film_attributes(&merged.film, Some([h.first_sample, h.end_sample]));
+    let image = strata::device_data::film::film_image(h.width, h.height, &merged.film);
+    let attributes = strata::device_data::film::film_attributes(&merged.film, Some([h.first_sample, h.end_sample]));
     write_exr_layers(&args.output, &image, &[], &attributes).map_err(|e| e.to_string())?;
     write_png(&args.output.with_extension("png"), &image).map_err(|e| e.to_string())?;
     let part_path = args.output.with_extension("strata");
@@ -681,10 +681,10 @@ fn scene_file_stem(argument: Option<&Path>, job: &Job) -> String {
 }
 
 fn write_outputs(result: &RenderOutput, settings: &RenderSettings, layers: &[StatisticsLayer], exr: &Path, png: &Path) -> Result<(), String> {
-    let image = RgbImage::from_film(result.width, result.height, &result.film);
+    let image = strata::device_data::film::film_image(result.width, result.height, &result.film);
     let extra = render::adaptive::statistics_layers(&result.film, settings.adaptive.confidence, layers);
     let samples = settings.range.map(|[first, _]| [first, first + result.spp]);
-    write_exr_layers(exr, &image, &extra, &strata::image::film_attributes(&result.film, samples)).map_err(|e| e.to_string())?;
+    write_exr_layers(exr, &image, &extra, &strata::device_data::film::film_attributes(&result.film, samples)).map_err(|e| e.to_string())?;
     write_png(png, &image).map_err(|e| e.to_string())
 }
 

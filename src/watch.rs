@@ -8,9 +8,9 @@
 
 use crate::gpu::GpuContext;
 use crate::gpu::shader::ShaderFiles;
-use crate::image::{RgbImage, write_exr_layers, write_png};
+use crate::image::{write_exr_layers, write_png};
 use crate::render::job::{Job, Overrides};
-use crate::render::scene_data::SceneData;
+use crate::device_data::scene_data::SceneData;
 use crate::render::{Device, Progress, RenderOutput, RenderSettings, Renderer};
 use notify::Watcher;
 use std::collections::{BTreeSet, HashMap};
@@ -252,8 +252,8 @@ fn watch_scene(watcher: &mut impl Watcher, watched: &mut Watched, scene_files: &
 
 fn write_image(renderer: &Renderer<SceneData>, settings: &WatchSettings) -> Result<(), String> {
     let film = renderer.film().map_err(|e| e.to_string())?;
-    let image = RgbImage::from_film(renderer.settings().width, renderer.settings().height, &film);
-    write_exr_layers(&settings.exr, &image, &[], &crate::image::film_attributes(&film, None)).map_err(|e| e.to_string())?;
+    let image = crate::device_data::film::film_image(renderer.settings().width, renderer.settings().height, &film);
+    write_exr_layers(&settings.exr, &image, &[], &crate::device_data::film::film_attributes(&film, None)).map_err(|e| e.to_string())?;
     write_png(&settings.png, &image).map_err(|e| e.to_string())
 }
 

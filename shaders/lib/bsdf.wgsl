@@ -1,6 +1,6 @@
 // The BSDFs, evaluated and sampled about the shading normal: the Lambertian one (test harnesses),
 // and the glTF material's, in either material model (scene.material_model), reading the GGX
-// albedo tables (src/render/albedo_tables.rs) from the distribution tables.
+// albedo tables (src/device_data/albedo_tables.rs) from the distribution tables.
 // Rust twin: src/cpu/bsdf.rs.
 #import "lib/sampling.wgsl"
 #import "lib/color.wgsl"
@@ -25,7 +25,7 @@ const MATERIAL_GLTF_SPEC: u32 = 1u;
 
 // The albedo table's rows (roughness) and columns (sqrt of the cosine), the glass table's indices
 // of refraction, rows and columns, and where they and the sampling density start
-// (src/render/albedo_tables.rs).
+// (src/device_data/albedo_tables.rs).
 const ALBEDO_ROUGHNESS_STEPS: u32 = 65u;
 const ALBEDO_COSINE_STEPS: u32 = 65u;
 const GLASS_IOR_STEPS: u32 = 21u;

@@ -1,5 +1,5 @@
 // Discrete and piecewise-constant distributions, read from tables of 32-bit words built on the
-// host in f64 (layouts in src/render/distributions.rs). Rust twin: src/cpu/distribution.rs.
+// host in f64 (layouts in src/device_data/distributions.rs). Rust twin: src/cpu/distribution.rs.
 #import "lib/rng.wgsl"
 #import "lib/words.wgsl"
 

@@ -1,7 +1,7 @@
 // The pixel filter by importance sampling (pbrt-v4's approach): an offset from the pixel centre
 // drawn in proportion to |f|, with weight sign(f) times the integral of |f| over that of f, so
 // the running mean of weighted samples is the filtered image. Table layout in
-// src/render/filters.rs. Rust twin: src/cpu/filter.rs.
+// src/device_data/filters.rs. Rust twin: src/cpu/filter.rs.
 #import "lib/scene.wgsl"
 #import "lib/distribution.wgsl"
 

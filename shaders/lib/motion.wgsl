@@ -1,6 +1,6 @@
 // Moving triangles: corners and normals keyed at evenly spaced instants of the shutter interval,
 // linear between keys. Rust twin: src/cpu/motion.rs; the keys are laid out by
-// src/render/scene_data.rs.
+// src/device_data/scene_data.rs.
 #import "lib/scene.wgsl"
 
 // Specialization: a scene where nothing moves compiles no motion code and reads no time.

@@ -1,6 +1,6 @@
 // The sample stream: a value is a pure function of (pixel, sample index, dimension, seed), so any
 // path can be replayed on the CPU and images do not depend on thread or queue order.
-// Rust twin: src/cpu/sampler.rs (host-side data: src/render/sampler_data.rs).
+// Rust twin: src/cpu/sampler.rs (host-side data: src/device_data/sampler_data.rs).
 #import "lib/rng.wgsl"
 
 // Dimensions in a fixed order, so switching an effect on does not reshuffle the others.
@@ -130,7 +130,7 @@ fn stratified_2d(key: SampleKey, dimension: u32) -> vec2f {
     return min((cell + jitter) / f32(n), vec2f(ONE_MINUS_EPSILON));
 }
 
-// Poisson disk: the host's tileable pattern (src/render/sampler_data.rs), its points in a
+// Poisson disk: the host's tileable pattern (src/device_data/sampler_data.rs), its points in a
 // per-pixel random order and shifted toroidally per pixel and dimension (a new order and shift
 // for every round through the pattern). 1D dimensions take the first coordinate.
 fn poisson_point(i: u32) -> vec2f {

@@ -1,5 +1,5 @@
 // The scene as the GPU sees it: bind group 0, read-only, built once on the host
-// (src/render/scene_data.rs; struct mirrors in src/gpu/layouts.rs). Rust twin of the functions
+// (src/device_data/scene_data.rs; struct mirrors in src/device_data/layouts.rs). Rust twin of the functions
 // that compute: src/cpu/scene.rs (the storage accessors have none: the CPU indexes the arrays).
 
 #import "lib/words.wgsl"

@@ -1,2 +1,2 @@
-// Threads per workgroup of every wavefront stage (src/gpu/layouts.rs: WORKGROUP_SIZE).
+// Threads per workgroup of every wavefront stage (src/device_data/layouts.rs: WORKGROUP_SIZE).
 const WORKGROUP_SIZE: u32 = 64u;

@@ -1,6 +1,6 @@
 // Indirect dispatch arguments for the queue-driven stages (bind group 2, bound only by the
 // prepare_* stages: a buffer cannot be read as dispatch arguments while bound for writing).
-// Byte offsets in src/gpu/layouts.rs (DISPATCH_*).
+// Byte offsets in src/device_data/layouts.rs (DISPATCH_*).
 #import "wavefront/state.wgsl"
 
 // Offsets in u32, three per stage (x, y, z).

@@ -1,5 +1,5 @@
 // The wavefront's state between stages: bind group 1, written by the stages themselves
-// (struct mirrors in src/gpu/layouts.rs; the stages are listed in src/render/wavefront.rs).
+// (struct mirrors in src/device_data/layouts.rs; the stages are listed in src/render/wavefront.rs).
 #import "lib/film.wgsl"
 #import "lib/sampler.wgsl"
 #import "lib/workgroup.wgsl"
@@ -180,7 +180,7 @@ fn batch_pixel(local: u32) -> vec2u {
 
 // A LIST_SAMPLES path: (pixel, sample index), then the corners of the region of the pixel's
 // square its position is uniform in, x | y << 16 in 1/REGION_UNITS of a pixel (ListedSample in
-// src/gpu/layouts.rs).
+// src/device_data/layouts.rs).
 fn listed_sample(path: u32) -> vec4u {
     let entry = 2u * (pass_params.first_pixel + path);
     return vec4u(pixel_list[entry], pixel_list[entry + 1u]);

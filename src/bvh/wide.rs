@@ -10,7 +10,21 @@
 use bytemuck::{Pod, Zeroable};
 
 use super::{Aabb, BvhNode, MAX_DEPTH, MAX_LEAF_SIZE, NO_NODE};
-use crate::gpu::layouts::ChildQuad;
+
+/// `shaders/lib/scene.wgsl`: four of a wide node's children (`WideBvhNode`): their
+/// boxes, axis by axis (seven texels). `children[k]` is a child reference (`leaf`: a
+/// node's index or a leaf's triangle range) or `EMPTY_CHILD`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct ChildQuad {
+    pub min_x: [f32; 4],
+    pub max_x: [f32; 4],
+    pub min_y: [f32; 4],
+    pub max_y: [f32; 4],
+    pub min_z: [f32; 4],
+    pub max_z: [f32; 4],
+    pub children: [u32; 4],
+}
 
 pub const WIDTH: usize = 8;
 /// A node's children come in quads of four (`ChildQuad`, seven texels each).

@@ -1,13 +1,13 @@
 //! Twin of `shaders/lib/bsdf.wgsl`: the Lambertian BSDF (test harnesses) and glTF's
 //! metallic-roughness BSDF, in either material model (`MATERIAL_*`), reading the GGX albedo
-//! tables (`render::albedo_tables`) from the scene's distribution words.
+//! tables (`device_data::albedo_tables`) from the scene's distribution words.
 
 use super::color::luminance;
 use super::sampling::{cosine_hemisphere_pdf, frame_from_normal, frame_to_world, sample_cosine_hemisphere};
-use crate::gpu::layouts::MATERIAL_GLTF_SPEC;
+use crate::device_data::layouts::MATERIAL_GLTF_SPEC;
 use super::distribution::{piecewise_2d_conditional, piecewise_constant_pdf, sample_piecewise_constant};
-use crate::render::albedo_tables::{COSINE_STEPS, GLASS_COSINE_STEPS, GLASS_IOR_STEPS, GLASS_ROUGHNESS_STEPS, GLASS_TABLE, MULTIPLE_SCATTERING_TABLE, ROUGHNESS_STEPS};
-use crate::render::scene_data::SceneData;
+use crate::device_data::albedo_tables::{MIN_ALPHA, COSINE_STEPS, GLASS_COSINE_STEPS, GLASS_IOR_STEPS, GLASS_ROUGHNESS_STEPS, GLASS_TABLE, MULTIPLE_SCATTERING_TABLE, ROUGHNESS_STEPS};
+use crate::device_data::scene_data::SceneData;
 use glam::{Vec2, Vec3, Vec4};
 use std::f32::consts::{FRAC_1_PI, PI};
 
@@ -39,12 +39,6 @@ pub struct Bsdf {
     pub eta: f32,
 }
 
-/// The reflectance at normal incidence of a dielectric of index `ior` in air.
-pub fn f0_of_ior(ior: f32) -> f32 {
-    ((ior - 1.0) / (ior + 1.0)).powi(2)
-}
-
-pub const MIN_ALPHA: f32 = 1e-3;
 
 pub fn ggx_alpha(roughness: f32) -> f32 {
     (roughness * roughness).max(MIN_ALPHA)

@@ -5,7 +5,7 @@ use super::alpha::stops_at;
 use super::motion::{moving_positions, still_positions};
 use crate::bvh::wide::{EMPTY_CHILD, LEAF, WIDTH, WideBvhNode, leaf_range};
 use crate::bvh::{NO_NODE, TREE_ALPHA, TREE_MOVING};
-use crate::render::scene_data::SceneData;
+use crate::device_data::scene_data::SceneData;
 use glam::Vec3;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -75,7 +75,7 @@ pub fn traverse_tree(
                 }
             }
         } else {
-            let node = &scene.nodes[current as usize];
+            let node = &scene.scene.nodes[current as usize];
             let mut c: [Candidate; WIDTH] = std::array::from_fn(|k| child_candidate(node, k, origin, inverse_direction, closest.t));
             for (a, b) in SORTING_NETWORK {
                 order_pair(&mut c, a, b);

@@ -1,7 +1,7 @@
 //! Twin of `shaders/lib/camera.wgsl`: the pinhole and thin-lens camera.
 
 use super::sampling::sample_concentric_disk;
-use crate::render::scene_data::SceneData;
+use crate::device_data::scene_data::SceneData;
 use glam::{Vec2, Vec3};
 
 pub struct CameraRay {
@@ -14,10 +14,17 @@ pub fn generate_camera_ray(scene: &SceneData, film_position: Vec2, width: u32, h
     let y = 1.0 - 2.0 * film_position.y / height as f32;
     let p = &scene.params;
     let d = Vec3::from(p.camera_forward) + x * Vec3::from(p.camera_horizontal) + y * Vec3::from(p.camera_vertical);
-    if scene.has_lens() {
+    if scene.choices().has_lens() {
         let lens = p.lens_radius * sample_concentric_disk(u_lens);
         let offset = lens.x * Vec3::from(p.camera_right) + lens.y * Vec3::from(p.camera_up);
         return CameraRay { origin: Vec3::from(p.camera_position) + offset, direction: (d - offset / p.focus_distance).normalize() };
     }
     CameraRay { origin: Vec3::from(p.camera_position), direction: d.normalize() }
+}
+
+/// Distance along the view axis to what the image centre's pinhole ray hits first.
+pub fn autofocus_distance(scene: &SceneData) -> Option<f32> {
+    let (origin, forward) = (Vec3::from(scene.params.camera_position), Vec3::from(scene.params.camera_forward));
+    let hit = super::bvh::trace_closest(scene, origin, forward, 0.0);
+    (hit.triangle != super::intersect::NO_HIT).then_some(hit.t)
 }

@@ -1,4 +1,4 @@
-//! Twin of `shaders/lib/distribution.wgsl`: sampling the tables of `render::distributions`, read
+//! Twin of `shaders/lib/distribution.wgsl`: sampling the tables of `device_data::distributions`, read
 //! from the same words.
 
 use super::rng::ONE_MINUS_EPSILON;

@@ -2,7 +2,7 @@
 
 use super::distribution::{piecewise_constant_2d_pdf, sample_piecewise_constant_2d};
 use super::rng::ONE_MINUS_EPSILON;
-use crate::render::scene_data::SceneData;
+use crate::device_data::scene_data::SceneData;
 use glam::{Vec2, Vec3};
 use std::f32::consts::{FRAC_1_PI, PI};
 
@@ -23,19 +23,19 @@ pub fn environment_uv(d: Vec3) -> Vec2 {
 }
 
 pub fn environment_texel(scene: &SceneData, texel: [u32; 2]) -> Vec3 {
-    let info = scene.textures[scene.params.environment_texture as usize];
+    let info = scene.scene.textures[scene.params.environment_texture as usize];
     let (x, y) = (texel[0].min(info.width - 1), texel[1].min(info.height - 1));
-    Vec3::from(scene.params.environment) * Vec3::from_slice(&scene.texels[(info.offset + y * info.width + x) as usize][..3])
+    Vec3::from(scene.params.environment) * Vec3::from_slice(&scene.scene.texels[(info.offset + y * info.width + x) as usize][..3])
 }
 
 pub fn environment_texel_at(scene: &SceneData, uv: Vec2) -> [u32; 2] {
-    let info = scene.textures[scene.params.environment_texture as usize];
+    let info = scene.scene.textures[scene.params.environment_texture as usize];
     [(uv.x * info.width as f32) as u32, (uv.y * info.height as f32) as u32]
 }
 
 /// Radiance arriving along -d, that is seen looking along d.
 pub fn environment_radiance(scene: &SceneData, d: Vec3) -> Vec3 {
-    if !scene.has_environment_map() {
+    if !scene.scene.has_environment_map() {
         return Vec3::from(scene.params.environment);
     }
     environment_texel(scene, environment_texel_at(scene, environment_uv(d)))

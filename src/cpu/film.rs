@@ -2,7 +2,7 @@
 //! merged one batch at a time.
 
 use super::color::luminance;
-use crate::gpu::layouts::FilmPixel;
+use crate::device_data::layouts::FilmPixel;
 use glam::Vec3;
 
 /// Running statistics of some samples (Welford one at a time, Chan to merge).

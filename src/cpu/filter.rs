@@ -1,8 +1,8 @@
 //! Twin of `shaders/lib/filter.wgsl`: pixel filter importance sampling.
 
 use super::distribution::{distribution_f32, sample_piecewise_constant};
-use crate::render::filters::{FILTER_TABULATED, FILTER_TENT};
-use crate::render::scene_data::SceneData;
+use crate::device_data::filters::{FILTER_TABULATED, FILTER_TENT};
+use crate::device_data::scene_data::SceneData;
 use glam::Vec2;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -27,7 +27,7 @@ pub fn sample_filter_table(scene: &SceneData, u: f32) -> Vec2 {
 
 pub fn sample_filter(scene: &SceneData, u: [f32; 2]) -> FilterSample {
     let radius = distribution_f32(&scene.distributions, scene.params.filter_table);
-    match scene.filter.code() {
+    match scene.choices().filter.code() {
         FILTER_TENT => FilterSample { offset: Vec2::new(sample_tent(u[0], radius), sample_tent(u[1], radius)), weight: 1.0 },
         FILTER_TABULATED => {
             let (x, y) = (sample_filter_table(scene, u[0]), sample_filter_table(scene, u[1]));

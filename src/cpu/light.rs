@@ -5,11 +5,11 @@ use super::intersect::interpolation_error;
 use super::distribution::{discrete_probability, sample_discrete};
 use super::sampling::{area_to_solid_angle_pdf, sample_uniform_triangle};
 use super::environment::{environment_pdf, sample_environment};
-use crate::gpu::layouts::{LIGHT_DIRECTIONAL, LIGHT_ENVIRONMENT, LIGHT_SELECTION_UNIFORM, LIGHT_SPOT, LIGHT_TRIANGLE, Light};
-use crate::render::scene_data::SceneData;
+use crate::device_data::layouts::{LIGHT_DIRECTIONAL, LIGHT_ENVIRONMENT, LIGHT_SELECTION_UNIFORM, LIGHT_SPOT, LIGHT_TRIANGLE, Light};
+use crate::device_data::scene_data::SceneData;
 use super::texture::sample_texture;
 use super::scene::{interpolate_uvs, texture_uvs};
-use crate::gpu::layouts::NO_TEXTURE;
+use crate::device_data::layouts::NO_TEXTURE;
 use glam::Vec3;
 
 /// `shaders/lib/light.wgsl`'s LIGHT_DISTRIBUTION: the light CDF is the first table.
@@ -54,7 +54,7 @@ pub fn sample_light(scene: &SceneData, p: Vec3, u_choice: f32, u_position: [f32;
         return s;
     }
     let index = select_light(scene, u_choice);
-    let light = &scene.lights[index as usize];
+    let light = &scene.scene.lights[index as usize];
     let p_select = light_selection_pdf(scene, index);
     if light.kind == LIGHT_TRIANGLE {
         let [p0, p1, p2] = triangle_positions(scene, light.triangle, time);
@@ -75,7 +75,7 @@ pub fn sample_light(scene: &SceneData, p: Vec3, u_choice: f32, u_position: [f32;
         }
         s.radiance = Vec3::from(light.intensity);
         if light.emissive_texture != NO_TEXTURE {
-            let uvs = texture_uvs(scene, light.emissive_texture, &scene.triangle_shading[light.triangle as usize]);
+            let uvs = texture_uvs(scene, light.emissive_texture, &scene.scene.triangle_shading[light.triangle as usize]);
             s.radiance *= sample_texture(scene, light.emissive_texture, interpolate_uvs(uvs, b.y, b.z)).truncate();
         }
         s.pdf = p_select * area_to_solid_angle_pdf(1.0 / area, distance_squared, cos_light);

@@ -22,8 +22,8 @@ pub mod surface;
 pub mod texture;
 pub mod wavefront;
 
-use crate::gpu::layouts::{FilmPixel, ListedSample, PassParams};
-use crate::render::scene_data::SceneData;
+use crate::device_data::layouts::{FilmPixel, ListedSample, PassParams};
+use crate::device_data::scene_data::SceneData;
 use glam::Vec3;
 use rayon::prelude::*;
 use wavefront::{RayCounts, accumulate, trace_path};

@@ -1,7 +1,7 @@
 //! Twin of `shaders/lib/motion.wgsl`: moving triangles, keyed at evenly spaced instants of the
 //! shutter interval and linear between keys.
 
-use crate::render::scene_data::SceneData;
+use crate::device_data::scene_data::SceneData;
 use glam::Vec3;
 
 /// Texels per key: three corners, three shading normals.
@@ -21,7 +21,7 @@ pub fn motion_key(first_key: u32, segments: u32, time: f32) -> MotionKey {
 }
 
 fn texel(scene: &SceneData, i: u32) -> [f32; 4] {
-    scene.triangle_vertices[i as usize]
+    scene.scene.triangle_vertices[i as usize]
 }
 
 fn keyed_vector(scene: &SceneData, key: MotionKey, i: u32) -> Vec3 {

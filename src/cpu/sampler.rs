@@ -2,7 +2,7 @@
 //! (pixel, sample index, dimension, seed), for every sampler, bit for bit.
 
 use super::rng::{ONE_MINUS_EPSILON, pcg4d, u32_to_unit_float};
-use crate::render::sampler_data::{SamplerData, SamplerKind};
+use crate::device_data::sampler_data::{SamplerData, SamplerKind};
 
 pub const DIM_PIXEL: u32 = 0;
 pub const DIM_TIME: u32 = 2;

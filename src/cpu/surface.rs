@@ -5,8 +5,8 @@ use super::motion::{triangle_normals, triangle_positions};
 use super::intersect::interpolation_error;
 use super::texture::{sample_texture, sample_texture_footprint};
 use super::scene::{interpolate_corners, interpolate_uvs, texture_uvs};
-use crate::gpu::layouts::{NO_TEXTURE, TriangleShading};
-use crate::render::scene_data::SceneData;
+use crate::device_data::layouts::{NO_TEXTURE, TriangleShading};
+use crate::device_data::scene_data::SceneData;
 use glam::{Vec2, Vec3, Vec4};
 
 #[derive(Clone, Copy, Debug)]
@@ -81,14 +81,14 @@ pub fn surface_texture(scene: &SceneData, texture: u32, a: &TriangleShading, b1:
 
 pub fn surface_at(scene: &SceneData, triangle: u32, b1: f32, b2: f32, direction: Vec3, time: f32, footprint_spread: f32) -> Surface {
     let [p0, p1, p2] = triangle_positions(scene, triangle, time);
-    let attributes = &scene.triangle_shading[triangle as usize];
+    let attributes = &scene.scene.triangle_shading[triangle as usize];
     let [n0, n1, n2] = triangle_normals(
         scene,
         triangle,
         time,
         [attributes.normal0, attributes.normal1, attributes.normal2].map(Vec3::from),
     );
-    let material = &scene.materials[attributes.material as usize];
+    let material = &scene.scene.materials[attributes.material as usize];
     let b0 = 1.0 - b1 - b2;
     let position = b0 * p0 + b1 * p1 + b2 * p2;
     let c = (p1 - p0).cross(p2 - p0);

@@ -1,7 +1,7 @@
 //! Twin of `shaders/lib/texture.wgsl`: bilinear and trilinear lookups with glTF's wrap modes.
 
-use crate::gpu::layouts::{TextureInfo, WRAP_CLAMP, WRAP_MIRROR};
-use crate::render::scene_data::SceneData;
+use crate::device_data::layouts::{TextureInfo, WRAP_CLAMP, WRAP_MIRROR};
+use crate::device_data::scene_data::SceneData;
 use glam::{Vec2, Vec3, Vec4};
 
 pub fn wrap_texel_index(i: i32, n: i32, mode: u32) -> i32 {
@@ -38,7 +38,7 @@ fn texture_level(info: &TextureInfo, level: u32) -> TextureInfo {
 fn texel_at(scene: &SceneData, info: &TextureInfo, x: i32, y: i32) -> Vec4 {
     let ix = wrap_texel_index(x, info.width as i32, info.wrap & 0xff);
     let iy = wrap_texel_index(y, info.height as i32, info.wrap >> 8);
-    Vec4::from(scene.texels[(info.offset + iy as u32 * info.width + ix as u32) as usize])
+    Vec4::from(scene.scene.texels[(info.offset + iy as u32 * info.width + ix as u32) as usize])
 }
 
 fn bilinear(scene: &SceneData, info: &TextureInfo, u: f32, v: f32) -> Vec4 {
@@ -57,7 +57,7 @@ pub fn sample_texture(scene: &SceneData, texture: u32, uv: Vec2) -> Vec4 {
 }
 
 pub fn sample_texture_footprint(scene: &SceneData, texture: u32, uv: Vec2, uv_footprint: f32) -> Vec4 {
-    let info = &scene.textures[texture as usize];
+    let info = &scene.scene.textures[texture as usize];
     let st = uv.extend(1.0);
     let u = reduce_texture_coordinate(Vec3::from(info.transform_u).dot(st), info.wrap & 0xff);
     let v = reduce_texture_coordinate(Vec3::from(info.transform_v).dot(st), info.wrap >> 8);

@@ -13,8 +13,8 @@ use super::light::{environment_light_pdf, sample_light, triangle_light_pdf};
 use super::sampler::*;
 use super::sampling::power_heuristic;
 use super::surface::surface_at;
-use crate::gpu::layouts::{FilmPixel, Hit, ListedSample, NO_LIGHT, PassParams, PathState, RayWorkItem, ShadowRayWorkItem};
-use crate::render::scene_data::SceneData;
+use crate::device_data::layouts::{FilmPixel, Hit, ListedSample, NO_LIGHT, PassParams, PathState, RayWorkItem, ShadowRayWorkItem};
+use crate::device_data::scene_data::SceneData;
 use glam::{Vec2, Vec3};
 
 /// `shaders/wavefront/shade.wgsl`'s SHADOW_RAY_END.
@@ -30,7 +30,7 @@ pub fn path_sample_key(pass: &PassParams, path: u32) -> SampleKey {
 pub fn generate_camera_rays(scene: &SceneData, pass: &PassParams, path: u32, listed: Option<&ListedSample>) -> (RayWorkItem, PathState) {
     let key = path_sample_key(pass, path);
     let pixel = Vec2::new((key.pixel % pass.width) as f32, (key.pixel / pass.width) as f32);
-    let u_pixel = sample_2d(&scene.sampler, key, DIM_PIXEL);
+    let u_pixel = sample_2d(&scene.choices().sampler, key, DIM_PIXEL);
     let (film_position, filter_weight) = match listed {
         Some(sample) => {
             let (lo, hi) = sample.region();
@@ -41,8 +41,8 @@ pub fn generate_camera_rays(scene: &SceneData, pass: &PassParams, path: u32, lis
             (pixel + Vec2::splat(0.5) + filter.offset, filter.weight)
         }
     };
-    let u_lens = if scene.has_lens() { sample_2d(&scene.sampler, key, DIM_LENS) } else { [0.5, 0.5] };
-    let time = if scene.has_motion() { sample_1d(&scene.sampler, key, DIM_TIME) } else { 0.0 };
+    let u_lens = if scene.choices().has_lens() { sample_2d(&scene.choices().sampler, key, DIM_LENS) } else { [0.5, 0.5] };
+    let time = if scene.scene.has_motion() { sample_1d(&scene.choices().sampler, key, DIM_TIME) } else { 0.0 };
     let ray = generate_camera_ray(scene, film_position, pass.width, pass.height, u_lens);
     (
         RayWorkItem { origin: ray.origin.to_array(), path, direction: ray.direction.to_array(), bsdf_pdf: 0.0 },
@@ -57,7 +57,7 @@ pub fn intersect_closest(scene: &SceneData, ray: &RayWorkItem, time: f32) -> Opt
 
 pub fn handle_escaped_rays(scene: &SceneData, ray: &RayWorkItem, path: &mut PathState) {
     let mut radiance = Vec3::from(scene.params.environment);
-    if scene.has_environment_map() {
+    if scene.scene.has_environment_map() {
         let direction = Vec3::from(ray.direction);
         radiance = environment_radiance(scene, direction);
         if ray.bsdf_pdf > 0.0 && scene.params.environment_light != NO_LIGHT {
@@ -104,8 +104,8 @@ pub fn shade(scene: &SceneData, pass: &PassParams, depth: u32, ray: &RayWorkItem
         let ls = sample_light(
             scene,
             s.position,
-            sample_1d(&scene.sampler, key, bounce_dimension(depth, BOUNCE_LIGHT_CHOICE)),
-            sample_2d(&scene.sampler, key, bounce_dimension(depth, BOUNCE_LIGHT_POSITION)),
+            sample_1d(&scene.choices().sampler, key, bounce_dimension(depth, BOUNCE_LIGHT_CHOICE)),
+            sample_2d(&scene.choices().sampler, key, bounce_dimension(depth, BOUNCE_LIGHT_POSITION)),
             path.time,
         );
         let cos_surface = ls.wi.dot(s.shading_normal);
@@ -133,8 +133,8 @@ pub fn shade(scene: &SceneData, pass: &PassParams, depth: u32, ray: &RayWorkItem
         &s.bsdf,
         s.shading_normal,
         wo,
-        sample_1d(&scene.sampler, key, bounce_dimension(depth, BOUNCE_LOBE)),
-        sample_2d(&scene.sampler, key, bounce_dimension(depth, BOUNCE_BSDF)),
+        sample_1d(&scene.choices().sampler, key, bounce_dimension(depth, BOUNCE_LOBE)),
+        sample_2d(&scene.choices().sampler, key, bounce_dimension(depth, BOUNCE_BSDF)),
     );
     let pdf = bsdf_pdf(scene, &s.bsdf, s.shading_normal, wo, wi);
     let (cos_shading, cos_geometric) = (wi.dot(s.shading_normal), wi.dot(s.geometric_normal));
@@ -142,11 +142,11 @@ pub fn shade(scene: &SceneData, pass: &PassParams, depth: u32, ray: &RayWorkItem
         return out;
     }
     throughput *= bsdf_f(scene, &s.bsdf, s.shading_normal, wo, wi) * (cos_shading.abs() / pdf);
-    if scene.russian_roulette && depth >= 1 {
+    if scene.choices().russian_roulette && depth >= 1 {
         let m = throughput.max_element();
         if m < 1.0 {
             let q = (1.0 - m).max(0.0);
-            if sample_1d(&scene.sampler, key, bounce_dimension(depth, BOUNCE_ROULETTE)) < q {
+            if sample_1d(&scene.choices().sampler, key, bounce_dimension(depth, BOUNCE_ROULETTE)) < q {
                 path.throughput = throughput.to_array();
                 return out;
             }

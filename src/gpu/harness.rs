@@ -9,13 +9,13 @@ use super::{
     BindingKind, DISTRIBUTIONS_BINDING, GpuContext, GpuError, SAMPLE_PATTERN_BINDING, bind_group_at, bind_group_layout_at, sampler_constants,
     storage_buffer, uniform_buffer,
 };
-use crate::render::sampler_data::SamplerData;
+use crate::device_data::sampler_data::SamplerData;
 
 /// What a test kernel reads besides its inputs.
 #[derive(Clone, Debug)]
 pub struct KernelData {
     pub sampler: SamplerData,
-    /// Distribution tables (`render::distributions`), at binding 6.
+    /// Distribution tables (`device_data::distributions`), at binding 6.
     pub distributions: Vec<u32>,
     /// Invocations to run (workgroups of 64, laid out in 2D past 65535 of them); one per input
     /// element when None.
@@ -137,7 +137,7 @@ pub fn time_test_kernel(
 /// `inputs` / `outputs` at @group(1) @binding(0) and @binding(1): for kernels that trace rays.
 pub fn run_scene_kernel<I: bytemuck::Pod, O: bytemuck::Pod>(
     context: &GpuContext,
-    scene: &crate::render::scene_data::SceneData,
+    scene: &crate::device_data::scene_data::SceneData,
     entry_file: &str,
     entry_point: &str,
     inputs: &[I],
@@ -145,7 +145,7 @@ pub fn run_scene_kernel<I: bytemuck::Pod, O: bytemuck::Pod>(
     sentinel: O,
 ) -> Result<Vec<O>, GpuError> {
     let device = &context.device;
-    let (scene_layout, scene_group) = crate::render::wavefront::scene_bind_group(context, scene)?;
+    let (scene_layout, scene_group) = super::scene_bind_group(context, scene)?;
     let io_layout = bind_group_layout_at(device, "test", &[(0, BindingKind::ReadOnly), (1, BindingKind::ReadWrite)]);
     let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
         label: Some("scene test"),
@@ -153,7 +153,7 @@ pub fn run_scene_kernel<I: bytemuck::Pod, O: bytemuck::Pod>(
         immediate_size: 0,
     });
     let pipeline =
-        context.create_pipeline(&ShaderFiles::Embedded, entry_file, entry_point, &pipeline_layout, &super::scene_constants(scene, crate::render::features::Features::of(scene)))?;
+        context.create_pipeline(&ShaderFiles::Embedded, entry_file, entry_point, &pipeline_layout, &super::scene_constants(scene, crate::device_data::features::Features::of(scene)))?;
     let input = storage_buffer(device, "test inputs", inputs, wgpu::BufferUsages::empty());
     let output = storage_buffer(device, "test outputs", &vec![sentinel; output_count], wgpu::BufferUsages::COPY_SRC);
     let io_group = bind_group_at(device, "test", &io_layout, &[(0, input.as_entire_binding()), (1, output.as_entire_binding())]);

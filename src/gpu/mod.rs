@@ -2,9 +2,9 @@
 //! struct mirrors (`layouts`) and a harness that runs single WGSL functions for tests (`harness`).
 
 pub mod harness;
-pub mod layouts;
 pub mod shader;
 
+use crate::device_data::scene_data::SceneData;
 use std::sync::{Arc, Mutex};
 
 #[derive(Debug, thiserror::Error)]
@@ -349,7 +349,7 @@ pub const SAMPLE_PATTERN_BINDING: u32 = 9;
 pub const DISTRIBUTIONS_BINDING: u32 = 6;
 
 /// The override constants that specialize every shader importing `lib/sampler.wgsl`.
-pub fn sampler_constants(sampler: &crate::render::sampler_data::SamplerData) -> [(&'static str, f64); 4] {
+pub fn sampler_constants(sampler: &crate::device_data::sampler_data::SamplerData) -> [(&'static str, f64); 4] {
     [
         ("SAMPLER", sampler.kind.code() as f64),
         ("STRATA", sampler.strata as f64),
@@ -360,10 +360,10 @@ pub fn sampler_constants(sampler: &crate::render::sampler_data::SamplerData) -> 
 
 /// Every override constant a scene's pipelines are specialized with (each shader takes those it
 /// declares): the sampler, the pixel filter, Russian roulette and the scene's features.
-pub fn scene_constants(scene: &crate::render::scene_data::SceneData, features: crate::render::features::Features) -> Vec<(&'static str, f64)> {
-    let mut constants = sampler_constants(&scene.sampler).to_vec();
-    constants.push(("FILTER", scene.filter.code() as f64));
-    constants.push(("ROULETTE", if scene.russian_roulette { 1.0 } else { 0.0 }));
+pub fn scene_constants(scene: &SceneData, features: crate::device_data::features::Features) -> Vec<(&'static str, f64)> {
+    let mut constants = sampler_constants(&scene.choices().sampler).to_vec();
+    constants.push(("FILTER", scene.choices().filter.code() as f64));
+    constants.push(("ROULETTE", if scene.choices().russian_roulette { 1.0 } else { 0.0 }));
     constants.extend(features.constants());
     constants
 }
@@ -433,6 +433,43 @@ pub fn word_texture(context: &GpuContext, label: &str, bytes: &[u8]) -> Result<w
 
 /// Workgroup counts for `threads` threads, in 2D when one dimension's 65535 limit is too few.
 pub fn workgroup_grid(threads: u32) -> (u32, u32) {
-    let groups = threads.div_ceil(layouts::WORKGROUP_SIZE).max(1);
+    let groups = threads.div_ceil(crate::device_data::layouts::WORKGROUP_SIZE).max(1);
     if groups <= 65535 { (groups, 1) } else { (65535, groups.div_ceil(65535)) }
+}
+
+/// Bind group 0 (`shaders/lib/scene.wgsl`, `lib/distribution.wgsl`, `lib/sampler.wgsl`): the scene
+/// and the sampler's pattern, read-only, uploaded once. Test kernels that trace rays bind it too.
+pub fn scene_bind_group(context: &GpuContext, scene: &SceneData) -> Result<(wgpu::BindGroupLayout, wgpu::BindGroup), GpuError> {
+    use BindingKind::*;
+    let device = &context.device;
+    let layout = bind_group_layout(
+        device,
+        "scene",
+        &[Uniform, WordTexture, WordTexture, WordTexture, WordTexture, WordTexture, WordTexture, WordTexture, WordTexture, Uniform],
+    );
+    // Refused before anything is made, with the sizes, where the adapter's textures are smaller.
+    let texture_advice = "use smaller textures (each texel takes 16 bytes, its mip levels a third more), or render on the CPU with --device cpu";
+    check_word_texture(context, "the scene's textures", size_of_val(scene.scene.texels.as_slice()) as u64, texture_advice)?;
+    let scene_params = uniform_buffer(device, "scene params", bytemuck::bytes_of(&scene.params));
+    let shading: Vec<u8> = [bytemuck::cast_slice(&scene.scene.triangle_shading), bytemuck::cast_slice(&scene.scene.corner_attributes)].concat();
+    // Bindings 1 to 8, in order (shaders/lib/scene.wgsl).
+    let word_textures = [
+        ("bvh nodes", bytemuck::cast_slice(&scene.scene.nodes)),
+        ("triangle vertices", bytemuck::cast_slice(&scene.scene.triangle_vertices)),
+        ("triangle shading", shading.as_slice()),
+        ("materials", bytemuck::cast_slice(&scene.scene.materials)),
+        ("lights", bytemuck::cast_slice(&scene.scene.lights)),
+        ("the light and environment distributions", bytemuck::cast_slice(&scene.distributions)),
+        ("texture descriptions", bytemuck::cast_slice(&scene.scene.textures)),
+        ("the scene's textures", bytemuck::cast_slice(&scene.scene.texels)),
+    ]
+    .iter()
+    .map(|(label, bytes)| word_texture(context, label, bytes).map(|t| t.create_view(&Default::default())))
+    .collect::<Result<Vec<_>, _>>()?;
+    let pattern = uniform_buffer(device, "sample pattern", bytemuck::cast_slice(&scene.choices().sampler.pattern_uniform()));
+    let mut resources = vec![scene_params.as_entire_binding()];
+    resources.extend(word_textures.iter().map(wgpu::BindingResource::TextureView));
+    resources.push(pattern.as_entire_binding());
+    let group = bind_group(device, "scene", &layout, &resources);
+    Ok((layout, group))
 }

@@ -3,7 +3,6 @@
 
 pub mod plot;
 
-use crate::gpu::layouts::FilmPixel;
 use std::path::{Path, PathBuf};
 
 #[derive(Debug, thiserror::Error)]
@@ -21,10 +20,6 @@ pub struct RgbImage {
 }
 
 impl RgbImage {
-    pub fn from_film(width: u32, height: u32, film: &[FilmPixel]) -> RgbImage {
-        RgbImage { width, height, pixels: film.iter().map(|p| p.mean).collect() }
-    }
-
     pub fn mean(&self) -> [f64; 3] {
         let mut sum = [0.0f64; 3];
         for p in &self.pixels {
@@ -58,18 +53,6 @@ pub fn write_atomically(path: &Path, write: impl FnOnce(&Path) -> Result<(), Str
 
 pub fn write_exr(path: &Path, image: &RgbImage) -> Result<(), ImageError> {
     write_exr_layers(path, image, &[], &[])
-}
-
-/// What a film's image holds, as EXR header attributes: the most samples a pixel took and the
-/// mean (`strata:spp`, `strata:mean_spp`; they differ under adaptive sampling), and the sample
-/// indices where the image is one range of a split render (`strata:samples`, "first..end").
-pub fn film_attributes(film: &[FilmPixel], samples: Option<[u32; 2]>) -> Vec<(&'static str, String)> {
-    let taken = film.iter().map(|p| (p.sample_count + p.dropped) as u64);
-    let most = taken.clone().max().unwrap_or(0);
-    let mean = taken.sum::<u64>() as f64 / film.len().max(1) as f64;
-    let mut attributes = vec![("strata:spp", most.to_string()), ("strata:mean_spp", format!("{mean:.3}"))];
-    attributes.extend(samples.map(|[first, end]| ("strata:samples", format!("{first}..{end}"))));
-    attributes
 }
 
 /// A channel beside R, G and B, one f32 per pixel; a name "layer.X" puts it in a layer, as

@@ -4,12 +4,11 @@
 
 use crate::gpu::GpuContext;
 use crate::gpu::shader::ShaderFiles;
-use crate::image::RgbImage;
 use crate::lab::effects;
 use crate::lab::peer::{PeerRender, PeerResults, embree_mrays_per_second, export_mitsuba};
 use crate::render::job::{Job, Overrides};
-use crate::render::sampler_data::{SamplerData, SamplerKind};
-use crate::render::scene_data::SceneData;
+use crate::device_data::sampler_data::{SamplerData, SamplerKind};
+use crate::device_data::scene_data::{DeviceScene, RenderChoices, SceneData};
 use crate::render::{self, Device, RenderOutput, RenderSettings};
 use crate::scene;
 use rayon::prelude::*;
@@ -111,7 +110,7 @@ pub fn peer(context: &GpuContext, scene: &scene::Scene, settings: &RenderSetting
     const PEER_ROUNDS: usize = 3;
     let request = PeerRender { width: settings.width, height: settings.height, max_depth: settings.max_depth, spp: vec![settings.spp], variants: vec!["llvm_ad_rgb".into(), "scalar_rgb".into()], samplers: vec!["independent".into()] };
     let mut data = SceneData::new(scene, settings.width, settings.height);
-    data.sampler = SamplerData::new(SamplerKind::Independent, settings.spp, 0).0;
+    data.choose(|c| c.sampler = SamplerData::new(SamplerKind::Independent, settings.spp, 0).0);
     let pixels = (settings.width * settings.height) as f64;
     // Each row: its name, (M samples/s, ratio to Strata's GPU path) per round, and the last
     // round's time to a first image and image mean.
@@ -140,7 +139,7 @@ pub fn peer(context: &GpuContext, scene: &scene::Scene, settings: &RenderSetting
             let reference = *gpu_rate.get_or_insert(rate);
             let first = out.time_to_first_pass.as_secs_f64() + (cold.elapsed() - out.elapsed).as_secs_f64();
             let name = format!("Strata {} ({})", if device == Device::Gpu { "GPU" } else { "CPU" }, out.device_name);
-            record(name, rate, reference, format!("{first:.3} s (in process)"), RgbImage::from_film(out.width, out.height, &out.film).mean());
+            record(name, rate, reference, format!("{first:.3} s (in process)"), crate::device_data::film::film_image(out.width, out.height, &out.film).mean());
         }
         let gpu_rate = gpu_rate.unwrap_or(1.0);
         for variant in &peer.variant {
@@ -269,7 +268,7 @@ pub fn peer_error(context: &GpuContext, scene: &scene::Scene, settings: &RenderS
         let mut points = Vec::new();
         for run in &variant.runs {
             let image = crate::image::read_exr(&run.image).map_err(|e| e.to_string())?;
-            let film: Vec<crate::gpu::layouts::FilmPixel> = image.pixels.iter().map(|&mean| crate::gpu::layouts::FilmPixel { mean, ..Default::default() }).collect();
+            let film: Vec<crate::device_data::layouts::FilmPixel> = image.pixels.iter().map(|&mean| crate::device_data::layouts::FilmPixel { mean, ..Default::default() }).collect();
             points.push((run.seconds, errors(&film, &reference).relmse, run.actual_spp.unwrap_or(run.spp) as f64));
         }
         curves.push((format!("Mitsuba {}, {}", variant.name, variant.sampler), points));
@@ -286,12 +285,12 @@ pub fn peer_error(context: &GpuContext, scene: &scene::Scene, settings: &RenderS
     for kind in [SamplerKind::Independent, SamplerKind::Sobol] {
         let mut points = Vec::new();
         for &spp in &ladder {
-            data.sampler = SamplerData::new(kind, spp, 0).0;
+            data.choose(|c| c.sampler = SamplerData::new(kind, spp, 0).0);
             points.push(passes(&data, &RenderSettings { spp, ..base.clone() })?);
         }
         curves.push((format!("Strata GPU, {}", kind.name()), points));
     }
-    data.sampler = SamplerData::new(SamplerKind::Independent, 1024, 0).0;
+    data.choose(|c| c.sampler = SamplerData::new(SamplerKind::Independent, 1024, 0).0);
     let adaptive = |target: f64| RenderSettings { spp: 1024, adaptive: AdaptiveSettings { mode: AdaptiveMode::Rmse, target_error: target, ..AdaptiveSettings::default() }, ..base.clone() };
     let points = [0.4, 0.2, 0.1, 0.05, 0.025].iter().map(|&t| passes(&data, &adaptive(t))).collect::<Result<Vec<_>, _>>()?;
     curves.push(("Strata GPU, independent, rmse adaptive".into(), points));
@@ -354,10 +353,10 @@ pub fn scaling(context: &GpuContext, scene: &scene::Scene, settings: &RenderSett
         let start = Instant::now();
         let data = SceneData::new(&big, run.width, run.height);
         let build = start.elapsed().as_secs_f64();
-        let bytes = data.nodes.len() * size_of::<crate::bvh::wide::WideBvhNode>()
-            + data.triangle_vertices.len() * 16
-            + data.triangle_shading.len() * size_of::<crate::gpu::layouts::TriangleShading>()
-            + data.corner_attributes.len() * 16;
+        let bytes = data.scene.nodes.len() * size_of::<crate::bvh::wide::WideBvhNode>()
+            + data.scene.triangle_vertices.len() * 16
+            + data.scene.triangle_shading.len() * size_of::<crate::device_data::layouts::TriangleShading>()
+            + data.scene.corner_attributes.len() * 16;
         let count = big.triangles.len();
         let r = rate(&data, &run)?;
         println!("  | {count} | {build:.2} s | {:.2} | {:.0} | {:.3} | {:.2}x |", count as f64 / build / 1e6, bytes as f64 / count as f64, r / 1e6, r / plain);
@@ -500,7 +499,7 @@ pub fn bvh(context: &GpuContext, scene: &scene::Scene, settings: &RenderSettings
             // The binary trees' SAH cost (every ray traverses each kind's tree), nodes, leaves.
             let shape = std::cell::Cell::new((0.0, 0, 0));
             let start = Instant::now();
-            let data = SceneData::with_bvh_builder(&scene, run.width, run.height, &|boxes| {
+            let device_scene = DeviceScene::with_bvh_builder(&scene, run.width, run.height, &|boxes| {
                 let tree = build(boxes).unwrap_or_else(|| {
                     failed.set(true);
                     Bvh::build_over_boxes(boxes)
@@ -510,6 +509,7 @@ pub fn bvh(context: &GpuContext, scene: &scene::Scene, settings: &RenderSettings
                 shape.set((sah + crate::bvh::sah_cost(&tree.nodes, 0, 2.0), nodes + tree.nodes.len(), leaves + leaf_count));
                 tree
             });
+            let data = SceneData::with_choices(device_scene, RenderChoices::default());
             let seconds = start.elapsed().as_secs_f64();
             if failed.get() {
                 println!(
@@ -543,9 +543,9 @@ pub fn bvh(context: &GpuContext, scene: &scene::Scene, settings: &RenderSettings
             };
             println!(
                 "  | {name} | {seconds:.2} s | {sah:.1} | {nodes} | {} | {:.2} | {} | {relative} |",
-                data.nodes.len(),
+                data.scene.nodes.len(),
                 scene.triangles.len() as f64 / *leaves as f64,
-                data.bvh_depth,
+                data.scene.bvh_depth,
             );
         }
         defaults.sort_by(f64::total_cmp);
@@ -693,13 +693,13 @@ pub fn effects(context: &GpuContext, scene: &scene::Scene, settings: &RenderSett
 /// same paths, bit for bit: `plain_scenes_render_bit_identically_with_every_effect_compiled_in`).
 /// At 256x256 and 16 spp, one batch of 2^20 paths, whatever the bench's image size.
 pub fn unused_effects(context: &GpuContext, scene: &scene::Scene, max_depth: u32) -> Result<(), String> {
-    use render::features::Features;
+    use crate::device_data::features::Features;
     use render::wavefront::Wavefront;
     const ROUNDS: usize = 9;
     let (size, spp) = (256, 16);
     let data = &SceneData::new(scene, size, size);
     let pixels = size * size;
-    let pass = crate::gpu::layouts::PassParams {
+    let pass = crate::device_data::layouts::PassParams {
         width: size,
         height: size,
         max_depth,
@@ -753,7 +753,7 @@ pub fn adaptive(context: &GpuContext, scene: &Path) -> Result<(), String> {
         height: Some(72),
         adaptive: Some(AdaptiveMode::Off),
         sampler: Some(SamplerKind::Independent),
-        filter: Some(render::filters::FilterKind::Box),
+        filter: Some(crate::device_data::filters::FilterKind::Box),
         ..Default::default()
     };
     let job = Job::prepare(Some(scene), &overrides).map_err(|e| e.to_string())?;
@@ -763,7 +763,7 @@ pub fn adaptive(context: &GpuContext, scene: &Path) -> Result<(), String> {
     let reference = run(&RenderSettings { spp: reference_spp, seed: 99, ..base.clone() })?;
     // RMSE, and the relative RMSE sqrt(mean(e^2 / (ref^2 + 0.01^2))) that weighs dark pixels as
     // the eye (and a relative target) does; each squared error less the reference's variance.
-    let errors = |film: &[crate::gpu::layouts::FilmPixel]| {
+    let errors = |film: &[crate::device_data::layouts::FilmPixel]| {
         let (mut sum, mut relative) = (0.0f64, 0.0f64);
         for (p, r) in film.iter().zip(&reference.film) {
             for c in 0..3 {

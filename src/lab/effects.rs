@@ -2,10 +2,10 @@
 //! the bench times them (`strata bench --only effects`), the report adds what they cost in error
 //! (`report::effect_costs`). Each variant is the scene as given with one change.
 
-use crate::render::filters::FilterKind;
-use crate::render::scene_data::SceneData;
+use crate::device_data::filters::FilterKind;
+use crate::device_data::scene_data::SceneData;
 use crate::render::RenderOutput;
-use crate::scene::settings::MaterialModel;
+use crate::device_data::scene_data::MaterialModel;
 use crate::scene::{AlphaMode, Material, PunctualLight, PunctualLightKind, Scene};
 use glam::{Vec2, Vec3};
 use std::rc::Rc;
@@ -37,8 +37,9 @@ fn plain(scene: &Scene, width: u32, height: u32) -> SceneData {
 /// A thin lens of 3% of the scene's radius, focused on what the image centre sees.
 pub fn with_lens(scene: &Scene, width: u32, height: u32) -> SceneData {
     let mut data = plain(scene, width, height);
-    let focus = data.autofocus_distance().unwrap_or(1.0);
-    data.set_lens(0.03 * data.params.scene_radius, focus);
+    let focus = crate::cpu::camera::autofocus_distance(&data).unwrap_or(1.0);
+    let radius = 0.03 * data.params.scene_radius;
+    data.choose(|c| (c.lens_radius, c.focus_distance) = (radius, focus));
     data
 }
 
@@ -189,12 +190,12 @@ pub fn bench_variants(scene: &Scene, width: u32, height: u32, depth: u32) -> Vec
     variants.push(variant("depth of field".into(), with_lens(scene, width, height), depth));
     for kind in [FilterKind::Tent, FilterKind::Gaussian, FilterKind::Mitchell, FilterKind::Lanczos] {
         let mut data = plain(scene, width, height);
-        data.set_filter(kind, kind.default_radius());
+        data.choose(|c| (c.filter, c.filter_radius) = (kind, kind.default_radius()));
         variants.push(variant(format!("{} filter", kind.name()), data, depth));
     }
-    let lights = plain_data.lights.len();
+    let lights = plain_data.scene.lights.len();
     let split = SceneData::new(&split_emitters(scene, 3), width, height);
-    variants.push(variant(format!("{} lights in place of {lights}", split.lights.len()), split, depth));
+    variants.push(variant(format!("{} lights in place of {lights}", split.scene.lights.len()), split, depth));
     let blocks = with_moving_contents(scene);
     let moving = blocks.triangles.iter().filter(|t| !t.motion.is_empty()).count();
     variants.push(variant(format!("motion blur ({moving} triangles slide)"), SceneData::new(&blocks, width, height), depth));
@@ -207,7 +208,7 @@ pub fn bench_variants(scene: &Scene, width: u32, height: u32, depth: u32) -> Vec
     }
     variants.push(variant("glossy: every surface a half-metal of roughness 0.3".into(), SceneData::new(&glossy, width, height), depth));
     let mut single_scattering = SceneData::new(&glossy, width, height);
-    single_scattering.set_material_model(MaterialModel::GltfSpec);
+    single_scattering.choose(|c| c.material_model = MaterialModel::GltfSpec);
     variants.push(variant("glossy, as glTF's appendix writes it (--material-model gltf-spec)".into(), single_scattering, depth));
     let mut masked = scene.clone();
     for m in masked.materials.iter_mut().filter(|m| m.emission == Vec3::ZERO) {
@@ -226,7 +227,7 @@ pub fn bench_variants(scene: &Scene, width: u32, height: u32, depth: u32) -> Vec
     let textured = with_checker_texture(scene, 512);
     variants.push(variant("textures: every surface a 512x512 checker, mipmaps".into(), SceneData::new(&textured, width, height), depth));
     let mut finest = SceneData::new(&textured, width, height);
-    finest.mipmaps = false;
+    finest.choose(|c| c.mipmaps = false);
     variants.push(variant("textures: the same at the finest level".into(), finest, depth));
     for k in 1..depth {
         variants.push(shared(format!("depth {k}"), k));

@@ -72,7 +72,7 @@ pub struct PeerRender {
 /// export cannot carry over (a material that is not Lambertian, a texture, a delta light).
 pub fn export_mitsuba(scene: &Scene, request: &PeerRender, dir: &Path) -> Result<PathBuf, String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    if !scene.lights.is_empty() || scene.environment != glam::Vec3::ZERO {
+    if !scene.lights.is_empty() || scene.environment != glam::Vec3::ZERO || scene.environment_map.is_some() {
         return Err(format!("{}: only area lights carry over to Mitsuba (the scene has punctual lights or an environment)", scene.name));
     }
     let vector = |v: glam::Vec3| format!("[{}, {}, {}]", v.x, v.y, v.z);

@@ -7,8 +7,8 @@ use crate::cpu::distribution::{sample_alias, sample_discrete, sample_piecewise_c
 use crate::cpu::sampler::{SampleKey, sample_2d};
 use crate::cpu::sampling::*;
 use crate::image::plot::{BLACK, Canvas, GREY, WHITE, hue};
-use crate::render::distributions::{alias_table_words, discrete_cdf_words, piecewise_constant_words};
-use crate::render::sampler_data::{SamplerData, SamplerKind};
+use crate::device_data::distributions::{alias_table_words, discrete_cdf_words, piecewise_constant_words};
+use crate::device_data::sampler_data::{SamplerData, SamplerKind};
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
 

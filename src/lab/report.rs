@@ -9,12 +9,12 @@
 //! RMSE is sqrt(relMSE), whose log-log slope against spp is -0.5 for independent samples.
 
 use crate::gpu::GpuContext;
-use crate::gpu::layouts::FilmPixel;
+use crate::device_data::layouts::FilmPixel;
 use crate::image::plot::{Canvas, GREY, WHITE, hue};
 use crate::image::{ImageError, RgbImage};
 use crate::render::adaptive::{AdaptiveMode, AdaptiveSettings};
 use crate::render::job::{Job, Overrides};
-use crate::render::sampler_data::{SamplerData, SamplerKind};
+use crate::device_data::sampler_data::{SamplerData, SamplerKind};
 use crate::render::wavefront::Integrator;
 use crate::render::{self, Device, RenderOutput, RenderSettings};
 use std::fmt::Write as _;
@@ -150,7 +150,7 @@ pub struct Reference {
 impl Reference {
     /// A render as a reference: its means, and the variance of each mean (`variance` layers).
     pub fn from_render(out: &RenderOutput, provenance: String) -> Reference {
-        let image = RgbImage::from_film(out.width, out.height, &out.film);
+        let image = crate::device_data::film::film_image(out.width, out.height, &out.film);
         let layers = render::adaptive::statistics_layers(&out.film, 0.95, &[render::adaptive::StatisticsLayer::Variance]);
         let [r, g, b]: [crate::image::Channel; 3] = layers.try_into().unwrap_or_else(|_| unreachable!("three variance channels"));
         Reference { image, variance: [r.values, g.values, b.values], provenance, cached: false }
@@ -326,7 +326,7 @@ fn reference(job: &mut Job, path: Option<&Path>, settings: &ReportSettings, cont
         settings.width,
         settings.height,
         job.settings.max_depth,
-        job.data.filter.name(),
+        job.data.choices().filter.name(),
         commit.as_deref().unwrap_or("unknown")
     );
     let image_path = cache.with_extension("exr");
@@ -341,7 +341,7 @@ fn reference(job: &mut Job, path: Option<&Path>, settings: &ReportSettings, cont
             }
         }
     }
-    job.data.sampler = SamplerData::new(SamplerKind::Sobol, spp, seed).0;
+    job.data.choose(|c| c.sampler = SamplerData::new(SamplerKind::Sobol, spp, seed).0);
     let run = RenderSettings { spp, seed, adaptive: AdaptiveSettings::default(), ..job.settings.clone() };
     let device = if context.is_some() { Device::Gpu } else { Device::Cpu };
     let out = render::render(&job.data, &run, device, context, |_| {}).map_err(|e| e.to_string())?;
@@ -355,8 +355,8 @@ fn reference(job: &mut Job, path: Option<&Path>, settings: &ReportSettings, cont
 
 /// The exact image of a scene the settings file says has one, from the scene itself; an error
 /// where the scene is not what the answer assumes.
-fn analytic_reference(job: &Job, analytic: crate::scene::settings::Analytic, settings: &ReportSettings) -> Result<Reference, String> {
-    use crate::scene::settings::Analytic;
+fn analytic_reference(job: &Job, analytic: crate::render::settings::Analytic, settings: &ReportSettings) -> Result<Reference, String> {
+    use crate::render::settings::Analytic;
     let radiance = match analytic {
         Analytic::Furnace => {
             let [m] = job.scene.materials.as_slice() else {
@@ -406,7 +406,7 @@ fn ladder(
     let diagnose = configuration == first;
     let mut diagnosed: Option<(Vec<FilmPixel>, f64, Option<f64>)> = None;
     for (rung, (spp, target)) in rungs.into_iter().enumerate() {
-        job.data.sampler = SamplerData::new(configuration.sampler, spp, job.settings.seed).0;
+        job.data.choose(|c| c.sampler = SamplerData::new(configuration.sampler, spp, job.settings.seed).0);
         let min_spp = if configuration.mode == AdaptiveMode::Whitted { spp } else { job.settings.adaptive.min_spp };
         let adaptive = AdaptiveSettings { mode: configuration.mode, target_error: target.unwrap_or(job.settings.adaptive.target_error), min_spp, ..job.settings.adaptive };
         let gpu = if configuration.device == Device::Gpu { context } else { None };
@@ -428,7 +428,7 @@ fn ladder(
             scene: scene.to_string(),
             configuration,
             adapter: out.device_name.clone(),
-            settings: format!("{}x{} max depth {} filter {} seed {}", run.width, run.height, run.max_depth, job.data.filter.name(), run.seed),
+            settings: format!("{}x{} max depth {} filter {} seed {}", run.width, run.height, run.max_depth, job.data.choices().filter.name(), run.seed),
             target,
             spp: out.film.iter().map(|p| p.sample_count as f64).sum::<f64>() / out.film.len() as f64,
             wall_seconds: out.elapsed.as_secs_f64(),
@@ -442,7 +442,7 @@ fn ladder(
         // The first that wants it: where the budget ends the ladder at the middle rung, that one.
         if let Some(thumbnail) = thumbnails.iter_mut().find(|t| t.wanted(&row, ends)) {
             let file = format!("{scene}-{}-{spp}spp.png", configuration.label().replace(' ', "-"));
-            crate::image::write_png(&settings.output.join(&file), &RgbImage::from_film(out.width, out.height, &out.film)).map_err(|e| e.to_string())?;
+            crate::image::write_png(&settings.output.join(&file), &crate::device_data::film::film_image(out.width, out.height, &out.film)).map_err(|e| e.to_string())?;
             thumbnail.spp = spp;
             thumbnail.file = Some((file, row.errors.relmse));
         }
@@ -593,9 +593,9 @@ pub fn run(settings: &ReportSettings, context: Option<&GpuContext>) -> Result<Ve
         let effect_variants = (settings.effect_spp > 0).then(|| crate::lab::effects::effect_comparisons(&job.scene, settings.width, settings.height, job.settings.max_depth));
         // Whitted and Kajiya integrate the pixel's square: against another filter's reference
         // they would measure the filters' difference.
-        let box_filter = job.data.filter == crate::render::filters::FilterKind::Box;
+        let box_filter = job.data.choices().filter == crate::device_data::filters::FilterKind::Box;
         if !box_filter && settings.modes.iter().any(|m| m.refines()) {
-            eprintln!("note: {name}: its {} filter is not the pixel's square that whitted and kajiya integrate; they are left out", job.data.filter.name());
+            eprintln!("note: {name}: its {} filter is not the pixel's square that whitted and kajiya integrate; they are left out", job.data.choices().filter.name());
         }
         for &device in &settings.devices {
             let uniform = settings.samplers.iter().map(|&sampler| Configuration::on(device, settings, sampler, AdaptiveMode::Off));

@@ -26,7 +26,7 @@
 
 use super::confidence::IntervalTable;
 use crate::cpu::color::luminance;
-use crate::gpu::layouts::FilmPixel;
+use crate::device_data::layouts::FilmPixel;
 use glam::Vec3;
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize, clap::ValueEnum)]

@@ -3,7 +3,7 @@
 
 use super::RenderSettings;
 use super::adaptive::AdaptiveMode;
-use crate::gpu::layouts::FilmPixel;
+use crate::device_data::layouts::FilmPixel;
 
 /// Host bytes a render takes for each pixel at most: the film twice (80 bytes each: the film
 /// and the image written from it, or an unbiased adaptive mode's judged copy of it) and the

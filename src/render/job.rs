@@ -2,15 +2,17 @@
 //! line's flags resolved into one job. Flags override the settings file, which overrides the
 //! defaults.
 
-use super::filters::FilterKind;
-use super::sampler_data::{SamplerData, SamplerKind};
-use super::scene_data::SceneData;
+use crate::device_data::filters::FilterKind;
+use crate::device_data::sampler_data::{SamplerData, SamplerKind};
+use crate::device_data::scene_data::{DeviceScene, RenderChoices, SceneData};
 use super::RenderSettings;
 use super::adaptive::{AdaptiveMode, AdaptiveSettings};
-use crate::scene::settings::{LightSelection, MaterialModel, Settings};
+use crate::device_data::scene_data::{LightSelection, MaterialModel};
+use crate::render::settings::Settings;
 use crate::scene::environment::EnvironmentMap;
 use crate::scene::{self, Scene, SceneError};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::time::Duration;
 
 /// Settings from the command line; None leaves the settings file's value (or the default).
@@ -61,7 +63,7 @@ pub struct Job {
     pub warnings: Vec<String>,
     pub notes: Vec<String>,
     /// The exact image, where the settings file says the scene has one.
-    pub analytic: Option<crate::scene::settings::Analytic>,
+    pub analytic: Option<crate::render::settings::Analytic>,
 }
 
 pub const DEFAULT_SPP: u32 = 64;
@@ -114,7 +116,7 @@ impl Job {
             Some(p) => scene::load(p, camera.as_deref(), shutter)?,
             None => scene::load_default(camera.as_deref())?,
         };
-        let scene = loaded.scene;
+        let mut scene = loaded.scene;
         let film = &settings.film;
         let width = overrides.width.or(film.width).unwrap_or(DEFAULT_WIDTH);
         let from_aspect = |aspect: Option<f32>| match aspect {
@@ -168,7 +170,22 @@ impl Job {
                 _ => format!("posed at {} s, without motion blur", s.open),
             });
         }
-        let mut data = SceneData::new(&scene, width, height);
+        let mut warnings = loaded.warnings;
+        let mut files: Vec<PathBuf> = settings_path.into_iter().chain(scene_path.as_deref()).map(Path::to_path_buf).collect();
+        files.extend(scene_path.as_deref().map(scene::gltf::external_files).unwrap_or_default());
+        let mut environment_note = None;
+        if let Some(path) = overrides.environment.as_ref().or(settings.lights.environment.as_ref()) {
+            files.push(path.clone());
+            let map = EnvironmentMap::load(path)?;
+            let scale = overrides.environment_scale.or(settings.lights.environment_scale).unwrap_or(1.0);
+            if !(scale.is_finite() && scale >= 0.0) {
+                return Err(SceneError::new(path, format!("the environment scale must be 0 or more, not {scale}")));
+            }
+            environment_note = Some(format!("environment: {} ({}x{}, scale {scale})", path.display(), map.width, map.height));
+            scene.set_environment_map(Arc::new(map), glam::Vec3::splat(scale));
+            // The map lights the scene: the importer's stand-in white environment is gone.
+            warnings.retain(|w| !w.contains("uniform white environment"));
+        }
         let kind = overrides.sampler.or(film.sampler);
         let (sampler, note) = match (render_settings.adaptive.mode, kind) {
             // Mitchell's first level is a sparse Poisson-disk pattern, his second fills it in.
@@ -184,28 +201,19 @@ impl Job {
             _ => SamplerData::new(kind.unwrap_or_default(), render_settings.spp, render_settings.seed),
         };
         notes.extend(note);
-        data.sampler = sampler;
+        notes.extend(environment_note);
         let filter = overrides.filter.or(film.filter).unwrap_or_default();
-        data.set_filter(filter, overrides.filter_radius.or(film.filter_radius).unwrap_or(filter.default_radius()));
-        data.set_light_selection(overrides.light_selection.or(settings.lights.selection).unwrap_or_default());
-        data.set_material_model(overrides.material_model.or(settings.integrator.material_model).unwrap_or_default());
-        data.russian_roulette = settings.integrator.russian_roulette.unwrap_or(true);
-        data.mipmaps = film.mipmaps.unwrap_or(true);
-        let mut warnings = loaded.warnings;
-        let mut files: Vec<PathBuf> = settings_path.into_iter().chain(scene_path.as_deref()).map(Path::to_path_buf).collect();
-        files.extend(scene_path.as_deref().map(scene::gltf::external_files).unwrap_or_default());
-        if let Some(path) = overrides.environment.as_ref().or(settings.lights.environment.as_ref()) {
-            files.push(path.clone());
-            let map = EnvironmentMap::load(path)?;
-            let scale = overrides.environment_scale.or(settings.lights.environment_scale).unwrap_or(1.0);
-            if !(scale.is_finite() && scale >= 0.0) {
-                return Err(SceneError::new(path, format!("the environment scale must be 0 or more, not {scale}")));
-            }
-            data.set_environment_map(&map, glam::Vec3::splat(scale));
-            // The map lights the scene: the importer's stand-in white environment is gone.
-            warnings.retain(|w| !w.contains("uniform white environment"));
-            notes.push(format!("environment: {} ({}x{}, scale {scale})", path.display(), map.width, map.height));
-        }
+        let choices = RenderChoices {
+            sampler,
+            filter,
+            filter_radius: overrides.filter_radius.or(film.filter_radius).unwrap_or(filter.default_radius()),
+            light_selection: overrides.light_selection.or(settings.lights.selection).unwrap_or_default(),
+            material_model: overrides.material_model.or(settings.integrator.material_model).unwrap_or_default(),
+            russian_roulette: settings.integrator.russian_roulette.unwrap_or(true),
+            mipmaps: film.mipmaps.unwrap_or(true),
+            ..Default::default()
+        };
+        let mut data = SceneData::with_choices(DeviceScene::new(&scene, width, height), choices);
 
         // The lens: a radius, or an f-number of the camera's focal length on a 35 mm frame.
         let focal_length = 0.5 * SENSOR_HEIGHT / (0.5 * scene.camera.yfov).tan();
@@ -214,14 +222,14 @@ impl Job {
             let focus = match overrides.focus_distance.or(settings.camera.focus_distance) {
                 Some(f) => f,
                 None => {
-                    let f = data.autofocus_distance().ok_or_else(|| {
+                    let f = crate::cpu::camera::autofocus_distance(&data).ok_or_else(|| {
                         SceneError::new(&error_path, "the image centre sees nothing to focus on: give camera.focus_distance")
                     })?;
                     notes.push(format!("depth of field: focused at {f:.4} (what the image centre sees)"));
                     f
                 }
             };
-            data.set_lens(aperture, focus);
+            data.choose(|c| (c.lens_radius, c.focus_distance) = (aperture, focus));
         }
         Ok(Job { scene_path, files, scene, settings: render_settings, data, warnings, notes, analytic: settings.reference.analytic })
     }

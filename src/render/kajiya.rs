@@ -31,8 +31,8 @@ use super::region::{Region, area, pixel_estimate_film};
 use crate::cpu::color::luminance;
 use crate::cpu::film::is_accumulable;
 use crate::cpu::sampler::{DIM_PIXEL, SampleKey, sample_2d};
-use crate::gpu::layouts::{FilmPixel, ListedSample, REGION_UNITS};
-use crate::render::sampler_data::SamplerData;
+use crate::device_data::layouts::{FilmPixel, ListedSample, REGION_UNITS};
+use crate::device_data::sampler_data::SamplerData;
 use glam::{DVec3, Vec2, Vec3};
 
 /// The weight of the pixel's variance in each leaf's (`Leaf::variance`), in samples.

@@ -1,11 +1,7 @@
 //! The progressive driver: passes of samples until the sample count or the time limit is reached,
 //! on the GPU wavefront (`wavefront`) or the CPU reference (`crate::cpu`), into the same film.
 
-pub mod albedo_tables;
-pub mod distributions;
-pub mod features;
 pub mod host_memory;
-pub mod filters;
 pub mod adaptive;
 pub mod confidence;
 pub mod job;
@@ -13,19 +9,18 @@ pub mod kajiya;
 pub mod part;
 pub mod refine;
 pub mod region;
-pub mod sampler_data;
-pub mod scene_data;
+pub mod settings;
 pub mod tiles;
 pub mod wavefront;
 pub mod whitted;
 
 use crate::cpu;
 use crate::cpu::wavefront::RayCounts;
-use crate::gpu::layouts::{FilmPixel, LIST_SAMPLES, ListedSample, PassParams};
+use crate::device_data::layouts::{FilmPixel, LIST_SAMPLES, ListedSample, PassParams};
 use crate::gpu::shader::ShaderFiles;
 use crate::gpu::{GpuContext, GpuError};
 use adaptive::{AdaptiveMode, AdaptiveSettings};
-use scene_data::SceneData;
+use crate::device_data::scene_data::SceneData;
 use std::borrow::{Borrow, Cow};
 use tiles::Tile;
 use std::time::{Duration, Instant};
@@ -619,7 +614,7 @@ impl<'a, S: Borrow<SceneData>> Renderer<'a, S> {
         let pass_start = Instant::now();
         let Some(refinement) = self.refinement.as_mut() else { return Ok(false) };
         let scene = self.scene.borrow();
-        let samples = refinement.next_samples(&scene.sampler, self.settings.seed);
+        let samples = refinement.next_samples(&scene.choices().sampler, self.settings.seed);
         self.state.adaptive_overhead += pass_start.elapsed();
         if samples.is_empty() {
             return Ok(false);

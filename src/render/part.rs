@@ -7,7 +7,7 @@
 //! Format: the line `STRATA-PART 1`, a TOML header of `header_bytes` bytes (the line after
 //! gives the count), then the film as raw little-endian `FilmPixel`s.
 
-use crate::gpu::layouts::FilmPixel;
+use crate::device_data::layouts::FilmPixel;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -44,14 +44,14 @@ pub fn provenance(job: &crate::render::job::Job, settings: &crate::render::Rende
     format!(
         "scene {:016x} constants {constants:016x} sampler {} {}x{} spp {} max depth {} seed {} roulette {} mipmaps {} device {device_name}",
         job.scene_hash(),
-        job.data.sampler.kind.name(),
+        job.data.choices().sampler.kind.name(),
         settings.width,
         settings.height,
         settings.spp,
         settings.max_depth,
         settings.seed,
-        job.data.russian_roulette,
-        job.data.mipmaps,
+        job.data.choices().russian_roulette,
+        job.data.choices().mipmaps,
     )
 }
 

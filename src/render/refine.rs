@@ -7,8 +7,8 @@
 use super::kajiya::Kajiya;
 use super::region::Region;
 use super::whitted::Whitted;
-use crate::gpu::layouts::{FilmPixel, ListedSample};
-use crate::render::sampler_data::SamplerData;
+use crate::device_data::layouts::{FilmPixel, ListedSample};
+use crate::device_data::sampler_data::SamplerData;
 use glam::Vec3;
 
 pub enum Refinement {

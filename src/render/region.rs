@@ -1,7 +1,7 @@
 //! What the refining schemes (`whitted`, `kajiya`) cut a pixel's square into, the film pixel an
 //! estimate over one becomes, and a picture of them.
 
-use crate::gpu::layouts::{FilmPixel, REGION_UNITS};
+use crate::device_data::layouts::{FilmPixel, REGION_UNITS};
 use glam::{DVec3, Vec3};
 
 /// A rectangle of a pixel's square, in 1/REGION_UNITS of a pixel from its lower corner.

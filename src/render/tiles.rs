@@ -40,5 +40,5 @@ pub fn film_tiles(pixel_count: u32, most_pixels: u32) -> Vec<Tile> {
 
 /// Bytes of the film of `pixel_count` pixels (on the host, where it is in several tiles).
 pub fn film_bytes(pixel_count: u64) -> u64 {
-    pixel_count * size_of::<crate::gpu::layouts::FilmPixel>() as u64
+    pixel_count * size_of::<crate::device_data::layouts::FilmPixel>() as u64
 }

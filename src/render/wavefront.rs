@@ -2,14 +2,14 @@
 //! Reading `record_batch` tells the whole story of a batch; each stage is the WGSL file of the
 //! same name in `shaders/wavefront/` and the function of the same name in `cpu::wavefront`.
 
-use crate::gpu::layouts::*;
+use crate::device_data::layouts::*;
 use crate::gpu::shader::ShaderFiles;
-use crate::render::features::Features;
+use crate::device_data::features::Features;
 use crate::gpu::{
-    BindingKind, GpuContext, GpuError, bind_group, bind_group_layout, scene_constants, uniform_buffer, word_texture,
+    BindingKind, GpuContext, GpuError, bind_group, bind_group_layout, scene_constants, uniform_buffer,
     workgroup_grid,
 };
-use crate::render::scene_data::SceneData;
+use crate::device_data::scene_data::SceneData;
 
 /// The stages, in dispatch order. Each is `shaders/wavefront/<name>.wgsl` with an entry point of
 /// that name, and `cpu::wavefront::<name>` on the CPU.
@@ -54,43 +54,6 @@ impl Stage {
     fn writes_dispatch_arguments(self) -> bool {
         matches!(self, Stage::PrepareShading | Stage::PrepareTracing)
     }
-}
-
-/// Bind group 0 (`shaders/lib/scene.wgsl`, `lib/distribution.wgsl`, `lib/sampler.wgsl`): the scene
-/// and the sampler's pattern, read-only, uploaded once. Test kernels that trace rays bind it too.
-pub fn scene_bind_group(context: &GpuContext, scene: &SceneData) -> Result<(wgpu::BindGroupLayout, wgpu::BindGroup), GpuError> {
-    use BindingKind::*;
-    let device = &context.device;
-    let layout = bind_group_layout(
-        device,
-        "scene",
-        &[Uniform, WordTexture, WordTexture, WordTexture, WordTexture, WordTexture, WordTexture, WordTexture, WordTexture, Uniform],
-    );
-    // Refused before anything is made, with the sizes, where the adapter's textures are smaller.
-    let texture_advice = "use smaller textures (each texel takes 16 bytes, its mip levels a third more), or render on the CPU with --device cpu";
-    crate::gpu::check_word_texture(context, "the scene's textures", size_of_val(scene.texels.as_slice()) as u64, texture_advice)?;
-    let scene_params = uniform_buffer(device, "scene params", bytemuck::bytes_of(&scene.params));
-    let shading: Vec<u8> = [bytemuck::cast_slice(&scene.triangle_shading), bytemuck::cast_slice(&scene.corner_attributes)].concat();
-    // Bindings 1 to 8, in order (shaders/lib/scene.wgsl).
-    let word_textures = [
-        ("bvh nodes", bytemuck::cast_slice(&scene.nodes)),
-        ("triangle vertices", bytemuck::cast_slice(&scene.triangle_vertices)),
-        ("triangle shading", shading.as_slice()),
-        ("materials", bytemuck::cast_slice(&scene.materials)),
-        ("lights", bytemuck::cast_slice(&scene.lights)),
-        ("the light and environment distributions", bytemuck::cast_slice(&scene.distributions)),
-        ("texture descriptions", bytemuck::cast_slice(&scene.textures)),
-        ("the scene's textures", bytemuck::cast_slice(&scene.texels)),
-    ]
-    .iter()
-    .map(|(label, bytes)| word_texture(context, label, bytes).map(|t| t.create_view(&Default::default())))
-    .collect::<Result<Vec<_>, _>>()?;
-    let pattern = uniform_buffer(device, "sample pattern", bytemuck::cast_slice(&scene.sampler.pattern_uniform()));
-    let mut resources = vec![scene_params.as_entire_binding()];
-    resources.extend(word_textures.iter().map(wgpu::BindingResource::TextureView));
-    resources.push(pattern.as_entire_binding());
-    let group = bind_group(device, "scene", &layout, &resources);
-    Ok((layout, group))
 }
 
 enum Dispatch {
@@ -286,7 +249,7 @@ impl Wavefront {
         let features = features.union(Features::of(scene));
         let device = &context.device;
         use BindingKind::*;
-        let (scene_layout, scene_group) = scene_bind_group(context, scene)?;
+        let (scene_layout, scene_group) = crate::gpu::scene_bind_group(context, scene)?;
         let state_layout = bind_group_layout(device, "wavefront state", &[Uniform, ReadWrite, ReadWrite, ReadWrite, ReadWrite, ReadWrite, ReadWrite, ReadWrite, ReadWrite, ReadOnly]);
         let dispatch_layout = bind_group_layout(device, "dispatch arguments", &[ReadWrite]);
         let stage_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {

@@ -13,7 +13,7 @@
 
 use super::region::{Region, pixel_estimate_film};
 use crate::cpu::film::is_accumulable;
-use crate::gpu::layouts::{FilmPixel, ListedSample, REGION_UNITS};
+use crate::device_data::layouts::{FilmPixel, ListedSample, REGION_UNITS};
 use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 use std::collections::HashMap;

@@ -6,7 +6,6 @@
 pub mod animation;
 pub mod environment;
 pub mod gltf;
-pub mod settings;
 
 use glam::{Vec2, Vec3, Vec4};
 use std::path::{Path, PathBuf};
@@ -267,11 +266,20 @@ pub struct Scene {
     pub textures: Vec<Texture>,
     pub lights: Vec<PunctualLight>,
     pub camera: Camera,
-    /// Radiance of a uniform environment seen by rays that leave the scene (black if none).
+    /// Radiance of a uniform environment seen by rays that leave the scene (black if none); with
+    /// a map, the factor its radiance is scaled by.
     pub environment: Vec3,
+    /// A latitude-longitude map of the radiance rays that leave the scene see, sampled as a light.
+    pub environment_map: Option<std::sync::Arc<environment::EnvironmentMap>>,
 }
 
 impl Scene {
+    /// Lights the scene with `map`, its radiance times `scale`, in place of the uniform
+    /// environment.
+    pub fn set_environment_map(&mut self, map: std::sync::Arc<environment::EnvironmentMap>, scale: Vec3) {
+        (self.environment, self.environment_map) = (scale, Some(map));
+    }
+
     pub fn bounds(&self) -> (Vec3, Vec3) {
         let mut lo = Vec3::splat(f32::INFINITY);
         let mut hi = Vec3::splat(f32::NEG_INFINITY);

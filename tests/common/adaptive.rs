@@ -4,11 +4,11 @@
 
 use super::effects::{Renderer, floor_under, quad, rectangle_irradiance};
 use glam::Vec3;
-use strata::gpu::layouts::FilmPixel;
+use strata::device_data::layouts::FilmPixel;
 use strata::render::RenderSettings;
 use strata::render::adaptive::{AdaptiveMode, AdaptiveSettings, pixel_estimate};
 use strata::render::confidence::IntervalTable;
-use strata::render::scene_data::SceneData;
+use strata::device_data::scene_data::SceneData;
 use strata::scene::Material;
 
 /// The floor under a rectangle light (direct light only, light sampling and BSDF sampling under

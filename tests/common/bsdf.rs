@@ -5,8 +5,8 @@ use super::chi2::{chi2_test, corrected_significance};
 use super::warps::{Binning, cell_probabilities};
 use glam::Vec3;
 use strata::cpu::bsdf::{Bsdf, bsdf_f, bsdf_pdf};
-use strata::render::scene_data::SceneData;
-use strata::scene::settings::MaterialModel;
+use strata::device_data::scene_data::SceneData;
+use strata::device_data::scene_data::MaterialModel;
 
 /// One BSDF sample per input (u_lobe, u0, u1) for the material `m` about the normal +z and the
 /// outgoing direction `wo`, in the material model and with the albedo table of `scene`: (wi,
@@ -22,7 +22,7 @@ pub fn bsdf_scene(model: MaterialModel) -> SceneData {
     let mut scene = strata::scene::load_default(None).unwrap().scene;
     scene.materials[0].metallic = 1.0;
     let mut data = SceneData::new(&scene, 4, 4);
-    data.set_material_model(model);
+    data.choose(|c| c.material_model = model);
     data
 }
 
@@ -132,7 +132,7 @@ fn check_sampling_in(scene: &SceneData, sample: BsdfSampler, cases: &[(String, B
 /// every direction where f > 0 can be sampled. Returns rows of (model, roughness, degrees, albedos
 /// of the metal, plastic and thin glass).
 pub fn check_white_furnace(sample: BsdfSampler) -> Vec<(MaterialModel, f32, f32, [f64; 3])> {
-    use strata::render::albedo_tables::ggx_albedo as quadrature;
+    use strata::device_data::albedo_tables::ggx_albedo as quadrature;
     let mut table = Vec::new();
     for model in MODELS {
         let scene = bsdf_scene(model);
@@ -169,7 +169,7 @@ pub fn check_white_furnace(sample: BsdfSampler) -> Vec<(MaterialModel, f32, f32,
                         let coat = ((1.0 - metallic) * (1.0 - transmission)) as f64;
                         Some(1.0 + coat * (0.04 * missed[0] + 0.96 * missed[1]) + (1.0 - coat) * missed[0])
                     } else {
-                        let exact = strata::render::albedo_tables::glass_albedo(alpha, wo.z as f64, eta as f64)[0].min(1.0);
+                        let exact = strata::device_data::albedo_tables::glass_albedo(alpha, wo.z as f64, eta as f64)[0].min(1.0);
                         let (side, ior) = if eta > 1.0 { (0, eta) } else { (1, 1.0 / eta) };
                         let tabulated = strata::cpu::bsdf::glass_albedo(&scene, side, ior, roughness, wo.z).x as f64;
                         assert!((exact - tabulated).abs() < 1e-2, "{name}: the glass table has {tabulated}, the quadrature {exact}");
@@ -225,7 +225,7 @@ pub fn check_white_furnace(sample: BsdfSampler) -> Vec<(MaterialModel, f32, f32,
 /// KHR_materials_ior: a smooth black dielectric seen head-on reflects its coat's F0 =
 /// ((ior - 1) / (ior + 1))^2 (water, glass, diamond).
 pub fn check_reflectance_follows_the_index_of_refraction(sample: BsdfSampler) {
-    use strata::cpu::bsdf::f0_of_ior;
+    use strata::device_data::scene_data::f0_of_ior;
     for ior in [1.33f32, 1.5, 2.42] {
         let f0 = f0_of_ior(ior);
         let m = Bsdf { base_color: Vec3::ZERO, metallic: 0.0, roughness: 0.0, specular: 1.0, f0, transmission: 0.0, eta: 0.0 };

@@ -3,7 +3,7 @@
 use glam::Vec3;
 use strata::bvh::wide::LEAF;
 use strata::bvh::{Bvh, BvhNode, NO_NODE};
-use strata::render::scene_data::SceneData;
+use strata::device_data::scene_data::SceneData;
 
 /// The camera of `nested_pairs`: inside every box; a ray from it along +(1, 1, 1) hits only the
 /// pair `hit`'s second triangle.
@@ -73,7 +73,7 @@ pub fn deepest_stack(data: &SceneData) -> usize {
     let mut deepest = 0;
     let mut stack: Vec<(u32, usize)> = data.params.tree_roots.iter().filter(|&&r| r != NO_NODE).map(|&r| (r, 0)).collect();
     while let Some((node, pending)) = stack.pop() {
-        let children = data.nodes[node as usize].used_children();
+        let children = data.scene.nodes[node as usize].used_children();
         let pushed = pending + children.clone().count() - 1;
         deepest = deepest.max(pushed);
         stack.extend(children.filter(|&c| c & LEAF == 0).map(|c| (c, pushed)));

@@ -3,11 +3,12 @@
 //! binary on the WGSL wavefront.
 
 use glam::Vec3;
-use strata::gpu::layouts::FilmPixel;
+use std::sync::Arc;
+use strata::device_data::layouts::FilmPixel;
 use strata::render::RenderSettings;
-use strata::render::scene_data::SceneData;
+use strata::device_data::scene_data::SceneData;
 use strata::scene::environment::EnvironmentMap;
-use strata::scene::settings::MaterialModel;
+use strata::device_data::scene_data::MaterialModel;
 use strata::scene::{Camera, Material, Scene, Triangle};
 
 /// Renders a scene's data with the given settings, returning the film.
@@ -24,6 +25,7 @@ pub fn quad(centre: Vec3, u: Vec3, v: Vec3, material: u32) -> [Triangle; 2] {
 /// distance `distance`, seen from the origin looking along +z with a vertical field of `yfov`.
 pub fn point_emitter(distance: f32, half: f32, yfov: f32) -> Scene {
     Scene {
+        environment_map: None,
         name: "point".into(),
         triangles: quad(Vec3::new(0.0, 0.0, distance), Vec3::X * half, Vec3::Y * half, 0).to_vec(),
         materials: vec![Material { base_color: Vec3::ZERO, emission: Vec3::ONE, double_sided: true, ..Default::default() }],
@@ -61,7 +63,7 @@ pub fn second_moment(film: &[FilmPixel], width: u32) -> (f64, f64) {
 /// all lens points through one point), whose image has E[r^2] = rho^2 / 2 plus the emitter's own
 /// s^2 / 6 (a square of side s pixels; variances of a convolution add).
 pub fn check_depth_of_field(render: Renderer) {
-    use strata::render::sampler_data::{SamplerData, SamplerKind};
+    use strata::device_data::sampler_data::{SamplerData, SamplerKind};
     let (size, yfov, lens, focus) = (129u32, 0.5f32, 1.2f32, 10.0f32);
     let spp = 256;
     let settings = RenderSettings { width: size, height: size, spp, max_depth: 0, ..Default::default() };
@@ -69,20 +71,20 @@ pub fn check_depth_of_field(render: Renderer) {
     let side = 4.0; // pixels: large enough for thousands of rays to find it through the lens
     let scene = |d: f32| {
         let mut data = SceneData::new(&point_emitter(d, (side / 2.0 / pixels_per_unit_at(d)) as f32, yfov), size, size);
-        data.sampler = SamplerData::new(SamplerKind::Sobol, spp, 0).0;
+        data.choose(|c| c.sampler = SamplerData::new(SamplerKind::Sobol, spp, 0).0);
         data
     };
     // In focus: the pinhole's image. Only samples within rounding of the square's edge may differ.
     let pinhole = render(&scene(focus), &settings);
     let mut in_focus = scene(focus);
-    in_focus.set_lens(lens, focus);
+    in_focus.choose(|c| (c.lens_radius, c.focus_distance) = (lens, focus));
     let lens_film = render(&in_focus, &settings);
     let total: f64 = pinhole.iter().map(|p| p.mean[0] as f64).sum();
     let difference: f64 = pinhole.iter().zip(&lens_film).map(|(a, b)| (a.mean[0] as f64 - b.mean[0] as f64).abs()).sum();
     assert!(difference < 1e-3 * total, "in focus, the lens image differs from the pinhole's by {:.4} of the light", difference / total);
     for distance in [5.0f32, 20.0] {
         let mut data = scene(distance);
-        data.set_lens(lens, focus);
+        data.choose(|c| (c.lens_radius, c.focus_distance) = (lens, focus));
         let (r2, error) = second_moment(&render(&data, &settings), size);
         let rho = lens as f64 * (focus - distance).abs() as f64 / distance as f64 * pixels_per_unit_at(focus);
         // Pixels place light at their centres: +-1/12 px^2 per axis at most, by how the disc's
@@ -102,8 +104,8 @@ pub fn check_depth_of_field(render: Renderer) {
 /// weighs +-s^2 (s the integral of |f| over that of f, per axis) where it lands inside, and
 /// lands by |f|, so E[X^2] = s^4 (|f| * coverage) / (integral of |f|)^2.
 pub fn check_filtered_edge(render: Renderer) {
-    use strata::render::filters::FilterKind;
-    use strata::render::sampler_data::{SamplerData, SamplerKind};
+    use strata::device_data::filters::FilterKind;
+    use strata::device_data::sampler_data::{SamplerData, SamplerKind};
     let (size, spp) = (24u32, 1024u32);
     let angle = 5f32.to_radians();
     let across = Vec3::new(angle.cos(), angle.sin(), 0.0); // the edge's normal
@@ -111,6 +113,7 @@ pub fn check_filtered_edge(render: Renderer) {
     let offset = 0.03; // of the edge from the view axis, in plane units (the film sees [-1, 1]^2)
     let (far, centre) = (100.0, Vec3::new(0.0, 0.0, 10.0));
     let scene = Scene {
+        environment_map: None,
         name: "slanted edge".into(),
         triangles: quad(centre + across * (offset + far / 2.0), along * far, across * (far / 2.0), 0).to_vec(),
         materials: vec![Material { base_color: Vec3::ZERO, emission: Vec3::ONE, double_sided: true, ..Default::default() }],
@@ -132,8 +135,8 @@ pub fn check_filtered_edge(render: Renderer) {
         let (signed, absolute) = (EdgeConvolution::new(&signed, r), EdgeConvolution::new(&absolute, r));
         let (integral, absolute_integral) = (kind.integral(r), kind.absolute_integral(r));
         let mut data = SceneData::new(&scene, size, size);
-        data.set_filter(kind, r as f32);
-        data.sampler = SamplerData::new(SamplerKind::Independent, spp, 0).0;
+        data.choose(|c| (c.filter, c.filter_radius) = (kind, r as f32));
+        data.choose(|c| c.sampler = SamplerData::new(SamplerKind::Independent, spp, 0).0);
         let film = render(&data, &RenderSettings { width: size, height: size, spp, max_depth: 0, seed: 11, ..Default::default() });
         let (mut chi2, mut dof) = (0.0, 0usize);
         for (i, p) in film.iter().enumerate() {
@@ -165,7 +168,7 @@ pub fn check_filtered_edge(render: Renderer) {
 /// box's share, noise raises the others'). Mitchell must alias less than half as much as the box
 /// (the prediction is a fifth).
 pub fn check_slanted_edge_aliasing(render: Renderer) {
-    use strata::render::filters::FilterKind;
+    use strata::device_data::filters::FilterKind;
     use strata::render::job::{Job, Overrides};
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/slanted-edge.toml");
     let mut report = Vec::new();
@@ -240,15 +243,15 @@ pub fn aliased_energy(values: &[f64], width: usize, height: usize) -> f64 {
 /// would change nearly every pixel's path. (Rounding may move a handful of hits: at most 1 in 1000
 /// pixels may differ, as for GPU against CPU.)
 pub fn check_dimensions_stay_fixed_under_depth_of_field(render: Renderer) {
-    use strata::render::sampler_data::{SamplerData, SamplerKind};
+    use strata::device_data::sampler_data::{SamplerData, SamplerKind};
     let size = 64;
     let scene = super::load_scene("scenes/cornell-box.gltf");
     for kind in [SamplerKind::Independent, SamplerKind::Sobol] {
         let mut data = SceneData::new(&scene, size, size);
-        data.sampler = SamplerData::new(kind, 1, 0).0;
+        data.choose(|c| c.sampler = SamplerData::new(kind, 1, 0).0);
         let settings = RenderSettings { width: size, height: size, spp: 1, seed: 3, ..Default::default() };
         let pinhole = render(&data, &settings);
-        data.set_lens(1e-7, 3.0);
+        data.choose(|c| (c.lens_radius, c.focus_distance) = (1e-7, 3.0));
         let lens = render(&data, &settings);
         let differing = pinhole.iter().zip(&lens).filter(|(a, b)| (0..3).any(|c| (a.mean[c] - b.mean[c]).abs() > 1e-4 * a.mean[c].abs().max(1.0))).count();
         eprintln!("{kind:?}: {differing} of {} pixels differ with the lens", pinhole.len());
@@ -283,6 +286,7 @@ pub fn check_glass_is_invisible_in_a_furnace(render: Renderer) {
         t.normals = t.normals.map(|n| turn * n);
     }
     let scene = Scene {
+        environment_map: None,
         name: "glass furnace".into(),
         triangles: cube,
         materials: vec![glass.clone()],
@@ -339,6 +343,7 @@ pub fn check_white_materials_vanish_in_a_furnace(render: Renderer) -> Vec<(Mater
             for roughness in [0.2f32, 0.5, 1.0] {
                 let white = Material { base_color: Vec3::ONE, metallic, roughness, specular: 1.0, ior: 1.5, ..Default::default() };
                 let scene = Scene {
+                    environment_map: None,
                     name: "white furnace".into(),
                     triangles: ball.clone(),
                     materials: vec![white],
@@ -350,7 +355,7 @@ pub fn check_white_materials_vanish_in_a_furnace(render: Renderer) -> Vec<(Mater
                 let size = 16;
                 let settings = RenderSettings { width: size, height: size, spp: 256, max_depth: 8, seed: 11, ..Default::default() };
                 let mut data = SceneData::new(&scene, size, size);
-                data.set_material_model(model);
+                data.choose(|c| c.material_model = model);
                 let film = render(&data, &settings);
                 let (mean, error) = film_mean_and_error(&film, 1);
                 eprintln!("{model:?}: white metallic {metallic}, roughness {roughness}: mean {mean:.5} +- {error:.5}");
@@ -393,6 +398,7 @@ pub fn check_absorption_follows_beer_lambert(render: Renderer) {
     };
     let (width, height, yfov) = (16u32, 12u32, 0.8f32);
     let scene = Scene {
+        environment_map: None,
         name: "absorbing slab".into(),
         // Wide enough that every camera ray leaves through the back face.
         triangles: cuboid(Vec3::new(0.0, 0.0, 2.0), Vec3::new(3.0, 3.0, 0.5 * thickness), 0),
@@ -501,6 +507,7 @@ pub fn floor_under(name: &str, light: impl IntoIterator<Item = Triangle>, emitte
     let mut triangles = quad(Vec3::ZERO, Vec3::X * 20.0, Vec3::Y * 20.0, 0).to_vec();
     triangles.extend(light);
     Scene {
+        environment_map: None,
         name: name.into(),
         triangles,
         materials: vec![Material { base_color: Vec3::splat(0.5), ..Default::default() }, emitter],
@@ -563,6 +570,7 @@ pub fn check_penumbra_width(render: Renderer) {
     let mut triangles = quad(Vec3::ZERO, Vec3::X * 20.0, Vec3::Y * 20.0, 0).to_vec();
     triangles.extend(quad(Vec3::new(0.0, 0.0, big_h), Vec3::Y * a, Vec3::X * a, 1)); // normal -z
     let open = Scene {
+        environment_map: None,
         name: "penumbra".into(),
         triangles,
         materials: vec![
@@ -646,6 +654,7 @@ fn floor_under_the_sky() -> Scene {
     let n = Vec3::Y;
     let t = |a: usize, b: usize, c: usize| Triangle { positions: [corners[a], corners[b], corners[c]], normals: [n; 3], uvs: Default::default(), material: 0, motion: Vec::new(), tangents: None, colors: None, second_uvs: None };
     Scene {
+        environment_map: None,
         name: "floor under the sky".into(),
         triangles: vec![t(0, 2, 1), t(0, 3, 2)],
         materials: vec![Material { base_color: Vec3::splat(0.5), ..Default::default() }],
@@ -670,8 +679,8 @@ pub fn check_environment_map_seen_directly(render: Renderer) {
         let mut scene = floor_under_the_sky();
         scene.triangles.clear();
         scene.camera = Camera::look_at("along d", Vec3::ZERO, d, up, 1e-5);
-        let mut data = SceneData::new(&scene, 2, 2);
-        data.set_environment_map(&map, Vec3::splat(scale));
+        scene.set_environment_map(Arc::new(map.clone()), Vec3::splat(scale));
+        let data = SceneData::new(&scene, 2, 2);
         let film = render(&data, &RenderSettings { width: 2, height: 2, spp: 4, max_depth: 2, ..Default::default() });
         let texel = map.texels[(y * 64 + x) as usize];
         for p in &film {
@@ -690,8 +699,9 @@ pub fn check_environment_map_seen_directly(render: Renderer) {
 pub fn check_environment_map_irradiance(render: Renderer) {
     let (w, h) = (64u32, 32u32);
     let map = sky_map(w, h);
-    let mut data = SceneData::new(&floor_under_the_sky(), 4, 4);
-    data.set_environment_map(&map, Vec3::ONE);
+    let mut scene = floor_under_the_sky();
+    scene.set_environment_map(Arc::new(map.clone()), Vec3::ONE);
+    let data = SceneData::new(&scene, 4, 4);
     let film = render(&data, &RenderSettings { width: 4, height: 4, spp: 1024, max_depth: 1, seed: 9, ..Default::default() });
     for c in 0..3 {
         let mut irradiance = 0.0f64;
@@ -719,11 +729,12 @@ pub fn film_mean_and_error(film: &[FilmPixel], channel: usize) -> (f64, f64) {
 /// Choosing lights uniformly or by power estimates the same image: two lights, one 20 times the
 /// other's power, seen on a floor; image means agree within the statistical bound.
 pub fn check_light_selection_is_unbiased(render: Renderer) {
-    use strata::scene::settings::LightSelection;
+    use strata::device_data::scene_data::LightSelection;
     let mut triangles = quad(Vec3::ZERO, Vec3::X * 3.0, Vec3::Y * 3.0, 0).to_vec();
     triangles.extend(quad(Vec3::new(-1.0, 0.0, 1.0), Vec3::Y * 0.3, Vec3::X * 0.3, 1));
     triangles.extend(quad(Vec3::new(1.5, 0.5, 1.5), Vec3::Y * 0.2, Vec3::X * 0.2, 2));
     let scene = Scene {
+        environment_map: None,
         name: "two lights".into(),
         triangles,
         materials: vec![
@@ -741,9 +752,9 @@ pub fn check_light_selection_is_unbiased(render: Renderer) {
     let mut means = Vec::new();
     for selection in [LightSelection::Power, LightSelection::Uniform] {
         let mut data = SceneData::new(&scene, size, size);
-        data.set_light_selection(selection);
+        data.choose(|c| c.light_selection = selection);
         let mut spread_data = SceneData::new(&scene, size, size);
-        spread_data.set_light_selection(selection);
+        spread_data.choose(|c| c.light_selection = selection);
         let spread = super::estimate(&super::cpu_path_radiance(&spread_data, &super::whole_image_pass(size, size, spp, 0, 3, 77)));
         means.push((super::film_mean(&render(&data, &settings))[0], spread.standard_error[0]));
     }
@@ -769,12 +780,13 @@ pub fn moving(t: Triangle, offset: impl Fn(Vec3) -> Vec3) -> Triangle {
 /// Bernoulli with p its trapezoid averaged over the pixel, variance p (1 - p) exactly:
 /// chi-squared over every pixel that can vary; the others must be exact.
 pub fn check_motion_blur_ramp(render: Renderer) {
-    use strata::render::sampler_data::{SamplerData, SamplerKind};
+    use strata::device_data::sampler_data::{SamplerData, SamplerKind};
     let (width, height, spp) = (64u32, 4u32, 1024u32);
     let (left, strip, travel) = (-0.6f64, 0.25f64, 1.0f64);
     let centre = Vec3::new((left + strip / 2.0) as f32, 0.0, 10.0);
     let square = quad(centre, Vec3::X * (strip / 2.0) as f32, Vec3::Y * 2.0, 0).map(|t| moving(t, |_| Vec3::X * travel as f32));
     let scene = Scene {
+        environment_map: None,
         name: "moving strip".into(),
         triangles: square.to_vec(),
         materials: vec![Material { base_color: Vec3::ZERO, emission: Vec3::ONE, double_sided: true, ..Default::default() }],
@@ -785,8 +797,8 @@ pub fn check_motion_blur_ramp(render: Renderer) {
         environment: Vec3::ZERO,
     };
     let mut data = SceneData::new(&scene, width, height);
-    assert!(data.has_motion());
-    data.sampler = SamplerData::new(SamplerKind::Independent, spp, 0).0;
+    assert!(data.scene.has_motion());
+    data.choose(|c| c.sampler = SamplerData::new(SamplerKind::Independent, spp, 0).0);
     let film = render(&data, &RenderSettings { width, height, spp, max_depth: 0, seed: 7, ..Default::default() });
     // The plane x of a film column, from the camera's own rays.
     let plane_x = |column: f64| {
@@ -892,6 +904,7 @@ pub fn check_normal_map(render: Renderer) {
             triangles.iter_mut().for_each(|t| t.tangents = Some([glam::Vec4::new(0.0, 1.0, 0.0, w); 3]));
         }
         let scene = Scene {
+            environment_map: None,
             name: "normal map".into(),
             triangles,
             materials: vec![Material { base_color: Vec3::splat(0.5), normal_texture: Some(0), normal_scale: scale, ..Default::default() }],
@@ -927,6 +940,7 @@ pub fn check_texture_footprint(render: Renderer) {
     use strata::scene::{PunctualLight, PunctualLightKind};
     let checker = (0..64 * 64).map(|i| if (i % 64 + i / 64) % 2 == 0 { [1.0; 4] } else { [0.0, 0.0, 0.0, 1.0] }).collect();
     let scene = Scene {
+        environment_map: None,
         name: "checker".into(),
         triangles: textured_quad(Vec3::new(0.0, 0.0, 10.0), 1.0, 0).to_vec(),
         materials: vec![Material { base_color_texture: Some(0), ..Default::default() }],
@@ -944,7 +958,7 @@ pub fn check_texture_footprint(render: Renderer) {
         }
     }
     let mut finest = SceneData::new(&scene, 4, 4);
-    finest.mipmaps = false;
+    finest.choose(|c| c.mipmaps = false);
     let film = render(&finest, &settings(1));
     let off = film.iter().filter(|p| (p.mean[0] - expected(0.5)).abs() > 0.1 * expected(0.5)).count();
     assert!(off >= 8, "without mipmaps only {off} of 16 pixels show texels rather than the mean");
@@ -1020,6 +1034,7 @@ pub fn check_texture_coordinate_sets(render: Renderer) {
     };
     // Emission seen directly: +x (u = 1 in set 1, the dark texel) on the image's left.
     let emitter = Scene {
+        environment_map: None,
         name: "emitter in set 1".into(),
         triangles: mirrored(textured_quad(Vec3::new(0.0, 0.0, 10.0), 1.0, 0)),
         materials: vec![Material { base_color: Vec3::ZERO, emission: Vec3::ONE, emissive_texture: Some(0), double_sided: true, ..Default::default() }],
@@ -1052,6 +1067,7 @@ pub fn check_texture_coordinate_sets(render: Renderer) {
     // set 1 and -x in set 0.
     let wi = Vec3::new(0.48, 0.36, 0.8);
     let bumped = Scene {
+        environment_map: None,
         name: "normal map in set 1".into(),
         triangles: mirrored(textured_quad(Vec3::ZERO, 10.0, 0)),
         materials: vec![Material { base_color: Vec3::splat(0.5), normal_texture: Some(0), ..Default::default() }],
@@ -1100,6 +1116,7 @@ pub fn check_alpha_modes(render: Renderer) {
     let mut triangles = textured_quad(Vec3::new(0.0, 0.0, 10.0), 1.0, 0).to_vec();
     triangles.extend(quad(Vec3::new(0.0, 0.0, 20.0), Vec3::X * 10.0, Vec3::Y * 10.0, 1));
     let seen = Scene {
+        environment_map: None,
         name: "masked plate".into(),
         triangles,
         materials: vec![
@@ -1156,6 +1173,7 @@ pub fn check_thin_transmission(render: Renderer) {
     triangles.extend(quad(Vec3::new(0.0, 0.0, 20.0), Vec3::Y * 30.0, Vec3::X * 30.0, 1)); // faces -z
     let pane = Material { base_color: Vec3::ONE, roughness: 0.0, specular: 1.0, transmission: 1.0, ..Default::default() };
     let scene = Scene {
+        environment_map: None,
         name: "thin pane".into(),
         triangles,
         materials: vec![pane, Material { base_color: Vec3::ZERO, emission: Vec3::ONE, ..Default::default() }],

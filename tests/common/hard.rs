@@ -7,7 +7,7 @@ use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg32;
 use strata::cpu::bvh::traverse_bvh;
 use strata::cpu::intersect::{NO_HIT, intersect_triangle, prepare_watertight_ray};
-use strata::render::scene_data::SceneData;
+use strata::device_data::scene_data::SceneData;
 use strata::scene::{Camera, Material, Scene, Triangle};
 
 /// `shaders/test/trace_test.wgsl`'s query: mode 0 closest hit, 1 any hit, 2 count every hit.
@@ -39,7 +39,7 @@ pub fn cpu_trace(data: &SceneData, queries: &[TraceQuery]) -> Vec<[f32; 4]> {
             let (o, d) = (Vec3::from(q.origin), Vec3::from(q.direction));
             if q.mode == COUNT {
                 let ray = prepare_watertight_ray(o, d);
-                let v = |t: u32, c: u32| Vec3::from_slice(&data.triangle_vertices[(3 * t + c) as usize][..3]);
+                let v = |t: u32, c: u32| Vec3::from_slice(&data.scene.triangle_vertices[(3 * t + c) as usize][..3]);
                 let count = (0..data.params.triangle_count).filter(|&t| intersect_triangle(&ray, v(t, 0), v(t, 1), v(t, 2), q.t_max).hit).count();
                 return [0.0, 0.0, 0.0, f32::from_bits(count as u32)];
             }
@@ -56,6 +56,7 @@ pub fn hit_triangle(result: &[f32; 4]) -> u32 {
 /// A scene of bare triangles (white, lit by the environment).
 pub fn triangle_scene(triangles: &[[Vec3; 3]]) -> Scene {
     Scene {
+        environment_map: None,
         name: "triangles".into(),
         triangles: triangles
             .iter()
@@ -385,7 +386,7 @@ pub fn cpu_spawn(data: &SceneData, queries: &[TraceQuery]) -> Vec<[f32; 4]> {
 /// unscaled one, on the same sample stream: no acne (dark speckles where rays re-hit their own
 /// surface), no light leaking into the contact shadows of the blocks. Images agree in mean within
 /// 3 standard errors, and pixel by pixel.
-pub fn check_scaled_scenes_render_alike(render: &dyn Fn(&SceneData, u32, u32, u32) -> Vec<strata::gpu::layouts::FilmPixel>) {
+pub fn check_scaled_scenes_render_alike(render: &dyn Fn(&SceneData, u32, u32, u32) -> Vec<strata::device_data::layouts::FilmPixel>) {
     use super::{cpu_path_radiance, estimate, film_mean, load_scene, whole_image_pass};
     let (width, height, spp) = (48, 48, 16);
     let reference_data = SceneData::new(&load_scene("scenes/cornell-box.gltf"), width, height);

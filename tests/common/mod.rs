@@ -15,8 +15,8 @@ pub mod warps;
 use glam::Vec3;
 use std::path::PathBuf;
 use strata::cpu::wavefront::trace_path;
-use strata::gpu::layouts::PassParams;
-use strata::render::scene_data::SceneData;
+use strata::device_data::layouts::PassParams;
+use strata::device_data::scene_data::SceneData;
 use strata::scene::Scene;
 
 pub fn repo_path(relative: &str) -> PathBuf {
@@ -83,7 +83,7 @@ pub fn estimate(samples: &[Vec3]) -> MeanEstimate {
 }
 
 /// Luminance-free channel mean of a film.
-pub fn film_mean(film: &[strata::gpu::layouts::FilmPixel]) -> [f64; 3] {
+pub fn film_mean(film: &[strata::device_data::layouts::FilmPixel]) -> [f64; 3] {
     let mut sum = [0.0f64; 3];
     for p in film {
         for c in 0..3 {
@@ -109,6 +109,7 @@ pub fn lit_plane(kind: strata::scene::PunctualLightKind, h: f32, intensity: f32)
         tangents: None, colors: None, second_uvs: None,
     };
     Scene {
+        environment_map: None,
         name: "lit plane".into(),
         triangles: vec![triangle(0, 1, 2), triangle(0, 2, 3)],
         materials: vec![Material { base_color: Vec3::splat(0.5), ..Default::default() }],

@@ -1,6 +1,6 @@
 //! Resuming from a checkpoint, on either device (tests/*/part.rs).
 
-use strata::gpu::layouts::FilmPixel;
+use strata::device_data::layouts::FilmPixel;
 use strata::render::job::Job;
 use strata::render::part::Part;
 use strata::render::{Device, Renderer};

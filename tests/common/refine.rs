@@ -1,11 +1,11 @@
 //! Whitted's recursion and Kajiya's split nodes through the renderer, for any device.
 
 use super::effects::Renderer;
-use strata::gpu::layouts::FilmPixel;
+use strata::device_data::layouts::FilmPixel;
 use strata::render::RenderSettings;
 use strata::render::adaptive::{AdaptiveMode, AdaptiveSettings};
-use strata::render::sampler_data::{SamplerData, SamplerKind};
-use strata::render::scene_data::SceneData;
+use strata::device_data::sampler_data::{SamplerData, SamplerKind};
+use strata::device_data::scene_data::SceneData;
 
 fn total(film: &[FilmPixel]) -> f64 {
     film.iter().map(|p| p.mean[0] as f64).sum()
@@ -22,7 +22,7 @@ fn total(film: &[FilmPixel]) -> f64 {
 pub fn check_whitted_misses_a_thin_bar_the_stochastic_schemes_see(render: Renderer) {
     let scene = super::load_scene("scenes/thin-light.gltf");
     let mut data = SceneData::new(&scene, 48, 48);
-    data.sampler = SamplerData::new(SamplerKind::Independent, 1024, 1).0;
+    data.choose(|c| c.sampler = SamplerData::new(SamplerKind::Independent, 1024, 1).0);
     let base = RenderSettings { width: 48, height: 48, max_depth: 0, ..Default::default() };
     let reference = total(&render(&data, &RenderSettings { spp: 1024, seed: 100, ..base.clone() }));
     let lit = |film: &[FilmPixel]| film.iter().filter(|p| p.mean[0] > 0.0).count();
@@ -60,7 +60,7 @@ pub fn check_kajiya_keeps_the_cornell_box_mean(render: Renderer) {
     let scene = super::load_scene("scenes/cornell-box.gltf");
     let (width, height) = (24, 24);
     let mut data = SceneData::new(&scene, width, height);
-    data.sampler = SamplerData::new(SamplerKind::Independent, 512, 1).0;
+    data.choose(|c| c.sampler = SamplerData::new(SamplerKind::Independent, 512, 1).0);
     let base = RenderSettings { width, height, max_depth: 4, ..Default::default() };
     let uniform = render(&data, &RenderSettings { spp: 512, seed: 40, ..base.clone() });
     let pixels = (width * height) as f64;

@@ -5,11 +5,11 @@
 //! uninterrupted image; and the command's files do not change with `--tile-pixels`.
 
 use strata::gpu::GpuContext;
-use strata::gpu::layouts::FilmPixel;
+use strata::device_data::layouts::FilmPixel;
 use strata::render::adaptive::AdaptiveMode;
-use strata::render::filters::FilterKind;
+use strata::device_data::filters::FilterKind;
 use strata::render::job::{Job, Overrides};
-use strata::render::sampler_data::SamplerKind;
+use strata::device_data::sampler_data::SamplerKind;
 use strata::render::{Device, RenderSettings, Renderer};
 
 /// Odd sizes, so that tiles of 40 pixels start mid-row and the last tile is shorter.

@@ -278,7 +278,7 @@ pub const TABLE_WEIGHTS: [f64; 12] = [1.0, 0.0, 3.0, 0.5, 0.0, 2.0, 7.0, 0.01, 1
 
 /// The table a warp reads (the first table in the distribution words).
 pub fn table_for(warp: Warp) -> Vec<u32> {
-    use strata::render::distributions::*;
+    use strata::device_data::distributions::*;
     match warp {
         Warp::Discrete => discrete_cdf_words(&TABLE_WEIGHTS).unwrap(),
         Warp::Alias => alias_table_words(&TABLE_WEIGHTS).unwrap(),

@@ -4,8 +4,8 @@
 use crate::common::bsdf::*;
 use glam::Vec3;
 use strata::cpu::bsdf::{Bsdf, bsdf_f, bsdf_pdf, sample_bsdf};
-use strata::render::scene_data::SceneData;
-use strata::scene::settings::MaterialModel;
+use strata::device_data::scene_data::SceneData;
+use strata::device_data::scene_data::MaterialModel;
 
 fn cpu(scene: &SceneData, m: &Bsdf, wo: Vec3, inputs: &[[f32; 3]]) -> Vec<[[f32; 4]; 2]> {
     inputs
@@ -89,15 +89,15 @@ fn the_coat_reflects_what_its_index_of_refraction_says() {
 fn the_checked_in_albedo_table_is_what_its_quadrature_computes() {
     // A diagonal of entries, grazing to normal and smooth to rough, recomputed in f64 and printed
     // as the file prints them; and the file parses to the words the scene carries.
-    use strata::render::albedo_tables::*;
-    let rows = parse_table(include_str!("../../src/render/albedo_tables.txt"), ROUGHNESS_STEPS, COSINE_STEPS).unwrap();
+    use strata::device_data::albedo_tables::*;
+    let rows = parse_table(include_str!("../../src/device_data/albedo_tables.txt"), ROUGHNESS_STEPS, COSINE_STEPS).unwrap();
     for (k, j) in [(0, 0), (0, 1), (3, 5), (8, 2), (16, 16), (24, 60), (64, 0), (64, 64)] {
         let fresh = table_entry(k, j).map(|e| format!("{e:.8}"));
         let stored = rows[k][j].map(|e| format!("{e:.8}"));
         assert_eq!(fresh, stored, "entry ({k}, {j}) at {:?}", table_point(k, j));
     }
     // The glass table's, from both sides, for glTF's default index 1.5 and others.
-    let glass = parse_table(include_str!("../../src/render/glass_albedo_tables.txt"), 2 * GLASS_IOR_STEPS * GLASS_ROUGHNESS_STEPS, GLASS_COSINE_STEPS).unwrap();
+    let glass = parse_table(include_str!("../../src/device_data/glass_albedo_tables.txt"), 2 * GLASS_IOR_STEPS * GLASS_ROUGHNESS_STEPS, GLASS_COSINE_STEPS).unwrap();
     for (side, i, k, j) in [(0, 8, 0, 0), (1, 8, 0, 16), (0, 8, 32, 32), (1, 8, 16, 3), (0, 0, 10, 10), (1, 20, 32, 1), (1, 4, 5, 32)] {
         let fresh = glass_table_entry(side, i, k, j).map(|e| format!("{e:.8}"));
         let stored = glass[glass_row(side, i, k)][j].map(|e| format!("{e:.8}"));
@@ -163,7 +163,7 @@ fn a_coloured_metal_and_a_coat_return_their_average_fresnel_series() {
         let n = 48;
         (0..n).fold([0.0f64; 2], |sum, i| {
             let x = (i as f64 + 0.5) / n as f64;
-            let e = strata::render::albedo_tables::ggx_albedo(alpha, x * x);
+            let e = strata::device_data::albedo_tables::ggx_albedo(alpha, x * x);
             [sum[0] + 4.0 * e[0] * x.powi(3) / n as f64, sum[1] + 4.0 * e[1] * x.powi(3) / n as f64]
         })
     };

@@ -7,7 +7,7 @@ use rand_pcg::Pcg32;
 use strata::bvh::{Bvh, MAX_DEPTH};
 use strata::cpu::bvh::{trace_closest, trace_occluded};
 use strata::cpu::intersect::{NO_HIT, intersect_triangle, prepare_watertight_ray};
-use strata::render::scene_data::SceneData;
+use strata::device_data::scene_data::{DeviceScene, RenderChoices, SceneData};
 use strata::scene::{Camera, Material, Scene, Triangle};
 
 fn random_triangles(rng: &mut Pcg32, n: usize) -> Vec<[Vec3; 3]> {
@@ -87,7 +87,7 @@ fn every_builder_setting_and_the_reference_builder_make_valid_trees() {
     }
     let triangles = random_triangles(&mut rng, 2000);
     let build = |boxes: &[(Vec3, Vec3)]| strata::bvh::obvhs::build(boxes, obvhs::BvhBuildParams::medium_build()).unwrap();
-    let data = SceneData::with_bvh_builder(&scene_of(&triangles), 16, 16, &build);
+    let data = SceneData::with_choices(DeviceScene::with_bvh_builder(&scene_of(&triangles), 16, 16, &build), RenderChoices::default());
     let hits = check_against_brute_force(&data, &mut rng, false);
     assert!(hits > 5000, "the test rays should hit often ({hits})");
 }
@@ -118,7 +118,7 @@ fn reinsertion_lowers_the_sah_cost_and_keeps_every_hit() {
         }
     }
     let triangles = random_triangles(&mut rng, 2000);
-    let data = SceneData::with_bvh_builder(&scene_of(&triangles), 16, 16, &|boxes| Bvh::build_with(boxes, optimized));
+    let data = SceneData::with_choices(DeviceScene::with_bvh_builder(&scene_of(&triangles), 16, 16, &|boxes| Bvh::build_with(boxes, optimized)), RenderChoices::default());
     let hits = check_against_brute_force(&data, &mut rng, false);
     assert!(hits > 5000, "the test rays should hit often ({hits})");
 }
@@ -200,7 +200,7 @@ fn the_collapse_narrows_nodes_where_wide_ones_would_overflow_the_stack() {
     use strata::bvh::wide;
     let mut rng = Pcg32::seed_from_u64(8);
     let triangles = nested_pairs(62, 0);
-    let data = SceneData::with_bvh_builder(&scene_of(&triangles), 16, 16, &spine_tree);
+    let data = SceneData::with_choices(DeviceScene::with_bvh_builder(&scene_of(&triangles), 16, 16, &spine_tree), RenderChoices::default());
     let widths = check_wide_structure(&data);
     assert_eq!(deepest_stack(&data), MAX_DEPTH, "the bound should be reached");
     // At the root, four children leave the 61 levels below within the bound.
@@ -225,7 +225,7 @@ fn check_wide_structure(data: &SceneData) -> Vec<usize> {
         // (node, its box from the parent's slot)
         let mut stack = vec![(root, None::<(Vec3, Vec3)>)];
         while let Some((i, outer)) = stack.pop() {
-            let node = data.nodes[i as usize];
+            let node = data.scene.nodes[i as usize];
             let children: Vec<usize> = (0..WIDTH).filter(|&k| node.child(k) != EMPTY_CHILD).collect();
             assert!(!children.is_empty() && children.iter().enumerate().all(|(a, &k)| a == k), "children first: {node:?}");
             widths.push(children.len());
@@ -241,7 +241,7 @@ fn check_wide_structure(data: &SceneData) -> Vec<usize> {
                     for slot in first..first + count {
                         covered[slot as usize] += 1;
                         if !is_moving(data, slot) {
-                            let corners = &data.triangle_vertices[3 * slot as usize..3 * slot as usize + 3];
+                            let corners = &data.scene.triangle_vertices[3 * slot as usize..3 * slot as usize + 3];
                             assert!(corners.iter().all(|p| Vec3::from_slice(&p[..3]).cmpge(lo).all() && Vec3::from_slice(&p[..3]).cmple(hi).all()), "triangle outside its leaf");
                         }
                     }
@@ -260,7 +260,7 @@ fn wide_tree_slots(data: &SceneData, root: u32) -> Vec<u32> {
     use strata::bvh::wide::{LEAF, leaf_range};
     let (mut stack, mut slots) = (vec![root], Vec::new());
     while let Some(i) = stack.pop() {
-        for child in data.nodes[i as usize].used_children() {
+        for child in data.scene.nodes[i as usize].used_children() {
             if child & LEAF != 0 {
                 let (first, count) = leaf_range(child);
                 slots.extend(first..first + count);
@@ -274,6 +274,7 @@ fn wide_tree_slots(data: &SceneData, root: u32) -> Vec<u32> {
 
 fn scene_of(triangles: &[[Vec3; 3]]) -> Scene {
     Scene {
+        environment_map: None,
         name: "random".into(),
         triangles: triangles
             .iter()
@@ -378,7 +379,7 @@ fn check_moving_traversal(stride: usize) {
     let [a, b, c] = [0.0, 0.25, 0.5].map(|t| triangle_positions(&data, moving, t));
     for corner in 0..3 {
         assert!((b[corner] - (a[corner] + c[corner]) / 2.0).length() < 1e-5);
-        assert_eq!(a[corner], Vec3::from_slice(&data.triangle_vertices[3 * moving as usize + corner][..3]));
+        assert_eq!(a[corner], Vec3::from_slice(&data.scene.triangle_vertices[3 * moving as usize + corner][..3]));
     }
 }
 

@@ -71,7 +71,7 @@ fn a_lone_firefly_keeps_its_converged_neighbours_sampling() {
     // pixel whose samples disagree (a firefly among them). The controller keeps that pixel and
     // its eight neighbours sampling, and only them: a stopped region cannot hide it. At the
     // corner, its three neighbours; a neighbour that took the most samples stays stopped.
-    use strata::gpu::layouts::FilmPixel;
+    use strata::device_data::layouts::FilmPixel;
     use strata::render::adaptive::{AdaptiveMode, AdaptiveSettings, Controller};
     let (width, height) = (8u32, 8u32);
     let settings = AdaptiveSettings { mode: AdaptiveMode::Confidence, target_error: 0.05, ..Default::default() };

@@ -2,9 +2,9 @@
 //! the same checks on the wavefront), and the filters' own properties.
 
 use crate::common::effects::*;
-use strata::gpu::layouts::FilmPixel;
-use strata::render::filters::FilterKind;
-use strata::render::scene_data::SceneData;
+use strata::device_data::layouts::FilmPixel;
+use strata::device_data::filters::FilterKind;
+use strata::device_data::scene_data::SceneData;
 use strata::render::{Device, RenderSettings, render};
 
 fn cpu(data: &SceneData, settings: &RenderSettings) -> Vec<FilmPixel> {
@@ -76,7 +76,7 @@ fn filter_importance_sampling_reproduces_each_filter() {
         let radius = kind.default_radius();
         let r = radius as f64;
         let mut data = SceneData::new(&crate::common::load_scene("scenes/cornell-box.gltf"), 4, 4);
-        data.set_filter(kind, radius);
+        data.choose(|c| (c.filter, c.filter_radius) = (kind, radius));
         let bins = 16usize;
         let mut weight_per_bin = vec![0.0f64; bins];
         let n = 1024usize;
@@ -204,8 +204,9 @@ fn environment_sampling_follows_its_density() {
     use strata::cpu::environment::{environment_pdf, environment_uv, sample_environment};
     let (w, h) = (32u32, 16u32);
     let map = sky_map(w, h);
-    let mut data = SceneData::new(&crate::common::furnace(), 4, 4);
-    data.set_environment_map(&map, glam::Vec3::ONE);
+    let mut scene = crate::common::furnace();
+    scene.set_environment_map(std::sync::Arc::new(map.clone()), glam::Vec3::ONE);
+    let data = SceneData::new(&scene, 4, 4);
     let weights: Vec<f64> = map
         .texels
         .iter()

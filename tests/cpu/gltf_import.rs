@@ -1428,7 +1428,7 @@ fn material_textures_are_decoded_as_colour_or_data_and_scale_the_factors() {
     // One PNG as every texture of a material: the base colour and emissive textures decode it
     // from sRGB, the metallic-roughness (metalness in B, roughness in G) and normal textures
     // read it linear; the shading point takes metallic = factor x B and roughness = factor x G.
-    use strata::render::scene_data::SceneData;
+    use strata::device_data::scene_data::SceneData;
     let document = material_document(&format!(r#""images":[{{"uri":"data:image/png;base64,{}"}}],"textures":[{{"source":0}}],
 "materials":[{{"pbrMetallicRoughness":{{"baseColorTexture":{{"index":0}},"metallicRoughnessTexture":{{"index":0}},"metallicFactor":0.5,"roughnessFactor":0.8}},
   "normalTexture":{{"index":0,"scale":0.5}},"emissiveTexture":{{"index":0}},"emissiveFactor":[1,1,1]}}]"#,
@@ -1444,7 +1444,7 @@ fn material_textures_are_decoded_as_colour_or_data_and_scale_the_factors() {
     let data = SceneData::new(&scene, 4, 4);
     let s = strata::cpu::surface::surface_at(&data, 0, 0.2, 0.2, -Vec3::Z, 0.0, 0.0);
     assert!((s.bsdf.metallic - 0.5 * 204.0 / 255.0).abs() < 1e-6 && (s.bsdf.roughness - 0.8 * 128.0 / 255.0).abs() < 1e-6, "{:?}", s.bsdf);
-    assert!(strata::render::features::Features::of(&data).textures && strata::render::features::Features::of(&data).glossy);
+    assert!(strata::device_data::features::Features::of(&data).textures && strata::device_data::features::Features::of(&data).glossy);
 }
 
 #[test]
@@ -1470,7 +1470,7 @@ fn a_texture_transform_moves_where_the_texture_is_read() {
     for t in &mut clamped.textures {
         (t.wrap_s, t.wrap_t) = (Wrap::ClampToEdge, Wrap::ClampToEdge);
     }
-    let data = strata::render::scene_data::SceneData::new(&clamped, 4, 4);
+    let data = strata::device_data::scene_data::SceneData::new(&clamped, 4, 4);
     let texel = strata::cpu::texture::sample_texture(&data, 0, Vec2::new(0.1, 0.5));
     assert!((texel.x - 0.7).abs() < 1e-6, "{texel}");
     // The normal texture's transform too (read from the JSON; the gltf crate has no accessor).
@@ -1519,10 +1519,10 @@ fn transmission_and_its_texture_are_imported_and_a_bad_texture_index_is_an_error
     assert_eq!(with(r#"{"transmissionFactor":0.7}"#).unwrap().scene.materials[0].transmission, 0.7);
     // The texture's R, linear, scales the factor at the shading point.
     let scene = with_image(r#"{"transmissionFactor":0.5,"transmissionTexture":{"index":0}}"#, &image).unwrap().scene;
-    let data = strata::render::scene_data::SceneData::new(&scene, 4, 4);
+    let data = strata::device_data::scene_data::SceneData::new(&scene, 4, 4);
     let s = strata::cpu::surface::surface_at(&data, 0, 0.2, 0.2, -Vec3::Z, 0.0, 0.0);
     assert!((s.bsdf.transmission - 0.5 * 128.0 / 255.0).abs() < 1e-6, "{:?}", s.bsdf);
-    assert!(strata::render::features::Features::of(&data).textures);
+    assert!(strata::device_data::features::Features::of(&data).textures);
     let message = with(r#"{"transmissionFactor":1.5}"#).unwrap_err().to_string();
     assert!(message.contains("glass.gltf") && message.contains("transmissionFactor"), "{message}");
     let message = with(r#"{"transmissionFactor":1,"transmissionTexture":{"index":9}}"#).unwrap_err().to_string();
@@ -1551,7 +1551,7 @@ fn tangents_are_read_from_the_file() {
 /// an image without NaN or infinity and without a sample left out.
 #[test]
 fn hostile_numbers_are_refused_or_render_finite_images() {
-    use strata::render::scene_data::SceneData;
+    use strata::device_data::scene_data::SceneData;
     use strata::render::{Device, RenderSettings, render};
     let big = 1e38f32;
     let tiny = 1e-40f32;
@@ -1627,7 +1627,7 @@ fn a_gltf_names_its_external_files() {
 #[test]
 fn vertex_colours_multiply_the_base_colour_and_its_alpha() {
     use strata::cpu::{alpha::stops_at, surface::surface_at};
-    use strata::render::scene_data::SceneData;
+    use strata::device_data::scene_data::SceneData;
     // VertexColorTest: its checks mesh carries COLOR_0 (float RGBA), its label mesh none.
     let path = sample("VertexColorTest/VertexColorTest.gltf");
     let scene = load_file(&path, None, None).unwrap().scene;

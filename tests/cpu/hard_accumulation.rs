@@ -5,8 +5,8 @@ use crate::common::*;
 use glam::Vec3;
 use strata::cpu::film::{SampleBatch, batch_add, film_merge, pixel_luminance_variance, pixel_variance};
 use strata::cpu::wavefront::accumulate;
-use strata::gpu::layouts::FilmPixel;
-use strata::render::scene_data::SceneData;
+use strata::device_data::layouts::FilmPixel;
+use strata::device_data::scene_data::SceneData;
 use strata::render::{Device, MAX_SAMPLES_PER_PASS, RenderSettings, render};
 
 /// Merges `count` copies of `values` (cycled) into a pixel, in passes of the renderer's size.

@@ -5,7 +5,7 @@
 fn discrete_sampling_never_returns_a_zero_weight_entry() {
     // Zero weights at both ends and inside; u from 0 to the largest float below 1.
     use strata::cpu::distribution::{sample_alias, sample_discrete};
-    use strata::render::distributions::{alias_table_words, discrete_cdf_words};
+    use strata::device_data::distributions::{alias_table_words, discrete_cdf_words};
     let weights = [0.0, 0.0, 1.0, 0.0, 2.0, 0.0, 3.0, 0.0, 0.0];
     let cdf = discrete_cdf_words(&weights).unwrap();
     let alias = alias_table_words(&weights).unwrap();
@@ -29,7 +29,7 @@ fn a_million_tiny_weights_keep_their_share() {
     // total stays at 1 and the tiny weights vanish; summed in f64 their share survives (stored in
     // f32, it lands on the pieces where the CDF steps by an ulp, but its total is kept).
     use strata::cpu::distribution::sample_piecewise_constant;
-    use strata::render::distributions::piecewise_constant_words;
+    use strata::device_data::distributions::piecewise_constant_words;
     let mut values = vec![1.0f64];
     values.extend(std::iter::repeat_n(1e-10, 1_000_000));
     let table = piecewise_constant_words(&values);
@@ -45,7 +45,7 @@ fn a_million_tiny_weights_keep_their_share() {
     assert!((tiny as f64 - 1e6 * expected).abs() <= 2.0, "{tiny} samples in the tiny part, expected {:.1}", 1e6 * expected);
     assert!((first_half as f64 - 0.5e6 * expected).abs() <= 3.0, "{first_half} samples in the first half of the tiny part, expected {:.1}", 0.5e6 * expected);
     // The discrete CDF (light selection) of the same weights chooses a tiny one at the same rate.
-    let cdf = strata::render::distributions::discrete_cdf_words(&values).unwrap();
+    let cdf = strata::device_data::distributions::discrete_cdf_words(&values).unwrap();
     let chosen = (0..1_000_000).filter(|&i| strata::cpu::distribution::sample_discrete(&cdf, 0, (i as f32 + 0.5) / 1e6).index > 0).count();
     assert!((chosen as f64 - 1e6 * expected).abs() <= 2.0, "{chosen} tiny entries chosen, expected {:.1}", 1e6 * expected);
 }
@@ -53,7 +53,7 @@ fn a_million_tiny_weights_keep_their_share() {
 #[test]
 fn one_entry_and_no_weight_at_all() {
     use strata::cpu::distribution::{sample_alias, sample_discrete};
-    use strata::render::distributions::{alias_table_words, discrete_cdf_words, piecewise_constant_words};
+    use strata::device_data::distributions::{alias_table_words, discrete_cdf_words, piecewise_constant_words};
     let (cdf, alias) = (discrete_cdf_words(&[3.0]).unwrap(), alias_table_words(&[3.0]).unwrap());
     for u in [0.0, 0.5, 1.0 - 2f32.powi(-24)] {
         assert_eq!(sample_discrete(&cdf, 0, u).index, 0);
@@ -81,7 +81,7 @@ fn an_alias_table_of_a_million_entries_keeps_its_probabilities() {
     let n = 1usize << 20;
     let mut rng = rand_pcg::Pcg32::seed_from_u64(21);
     let weights: Vec<f64> = (0..n).map(|_| 10f64.powf(rng.random::<f64>() * 6.0 - 3.0)).collect();
-    let words = strata::render::distributions::alias_table_words(&weights).unwrap();
+    let words = strata::device_data::distributions::alias_table_words(&weights).unwrap();
     let total: f64 = weights.iter().sum();
     let mut implied = vec![0.0f64; n];
     for i in 0..n {

@@ -23,7 +23,7 @@ fn a_fixed_epsilon_fails_where_the_scaled_offset_passes() {
     use strata::cpu::surface::surface_at;
     let size = 48;
     let self_hits = |scene: &str| {
-        let data = strata::render::scene_data::SceneData::new(&crate::common::load_scene(scene), size, size);
+        let data = strata::device_data::scene_data::SceneData::new(&crate::common::load_scene(scene), size, size);
         let (mut fixed, mut scaled, mut hits) = (0, 0, 0);
         for pixel in 0..size * size {
             let film = Vec2::new((pixel % size) as f32 + 0.5, (pixel / size) as f32 + 0.5);

@@ -95,7 +95,7 @@ fn triangle_light_sampling_for_tiny_and_huge_solid_angles() {
     // sampling, against Lambert's exact formula for a polygon: E = 1/2 sum_i theta_i (n . g_i), g_i
     // the unit normal of the plane through the origin and edge i, theta_i the edge's angle.
     use strata::cpu::light::sample_light;
-    use strata::render::scene_data::SceneData;
+    use strata::device_data::scene_data::SceneData;
     use strata::scene::{Camera, Material, Scene, Triangle};
     let cases = [
         ("tiny (1e-4 at distance 1)", [Vec3::new(0.0, 0.0, 1.0), Vec3::new(1e-4, 0.0, 1.0), Vec3::new(0.0, 1e-4, 1.0)]),
@@ -111,6 +111,7 @@ fn triangle_light_sampling_for_tiny_and_huge_solid_angles() {
             .sum::<f64>()
             .abs();
         let scene = Scene {
+            environment_map: None,
             name: name.into(),
             triangles: vec![Triangle { positions: vertices, normals: [Vec3::Z; 3], uvs: Default::default(), material: 0, motion: Vec::new(), tangents: None, colors: None, second_uvs: None }],
             materials: vec![Material { base_color: Vec3::ZERO, emission: Vec3::ONE, double_sided: true, ..Default::default() }],

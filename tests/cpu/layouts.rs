@@ -1,8 +1,9 @@
-//! Every `#[repr(C)]` mirror in `gpu::layouts` has the size and member offsets that naga's
-//! reflection gives for the WGSL struct of the same name.
+//! Every `#[repr(C)]` mirror in `device_data::layouts`, and `bvh::wide::ChildQuad`, has the size
+//! and member offsets that naga's reflection gives for the WGSL struct of the same name.
 
 use std::mem::{offset_of, size_of};
-use strata::gpu::layouts::*;
+use strata::bvh::wide::ChildQuad;
+use strata::device_data::layouts::*;
 use strata::gpu::shader::{ShaderFiles, compose};
 
 macro_rules! layout {
@@ -76,8 +77,8 @@ fn dispatch_offsets_match_the_wgsl_constants() {
 
 #[test]
 fn the_albedo_table_and_material_models_match_the_wgsl_constants() {
-    use strata::gpu::layouts::{MATERIAL_ENERGY_PRESERVING, MATERIAL_GLTF_SPEC};
-    use strata::render::albedo_tables::{COSINE_STEPS, GLASS_COSINE_STEPS, GLASS_IOR_STEPS, GLASS_ROUGHNESS_STEPS, ROUGHNESS_STEPS};
+    use strata::device_data::layouts::{MATERIAL_ENERGY_PRESERVING, MATERIAL_GLTF_SPEC};
+    use strata::device_data::albedo_tables::{COSINE_STEPS, GLASS_COSINE_STEPS, GLASS_IOR_STEPS, GLASS_ROUGHNESS_STEPS, ROUGHNESS_STEPS};
     let source = compose(&ShaderFiles::Embedded, "lib/bsdf.wgsl").unwrap().source;
     for declaration in [
         format!("const ALBEDO_ROUGHNESS_STEPS: u32 = {ROUGHNESS_STEPS}u;"),

@@ -14,6 +14,7 @@ mod hard_distributions;
 mod hard_self_intersection;
 mod hard_triangles;
 mod hard_warps;
+mod layers;
 mod layouts;
 mod part;
 mod peer;

@@ -3,13 +3,13 @@
 //! whole range within f32 rounding; parts that do not belong together are refused.
 
 use std::path::PathBuf;
-use strata::gpu::layouts::FilmPixel;
+use strata::device_data::layouts::FilmPixel;
 use strata::render::job::{Job, Overrides};
 use strata::render::part::{Part, merge};
 use strata::render::{Device, RenderSettings, Renderer};
 
 pub fn job() -> Job {
-    Job::prepare(None, &Overrides { width: Some(24), height: Some(16), spp: Some(24), sampler: Some(strata::render::sampler_data::SamplerKind::Stratified), ..Default::default() }).unwrap()
+    Job::prepare(None, &Overrides { width: Some(24), height: Some(16), spp: Some(24), sampler: Some(strata::device_data::sampler_data::SamplerKind::Stratified), ..Default::default() }).unwrap()
 }
 
 fn temp(name: &str) -> PathBuf {

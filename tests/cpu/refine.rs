@@ -4,11 +4,11 @@
 use glam::{Vec2, Vec3};
 use std::collections::HashSet;
 use strata::cpu::sampler::{DIM_PIXEL, SampleKey, sample_2d};
-use strata::gpu::layouts::{FilmPixel, ListedSample};
+use strata::device_data::layouts::{FilmPixel, ListedSample};
 use strata::render::adaptive::{AdaptiveMode, AdaptiveSettings, MITCHELL_CONTRAST};
 use strata::render::kajiya::Kajiya;
 use strata::render::region::Region;
-use strata::render::sampler_data::{SamplerData, SamplerKind};
+use strata::device_data::sampler_data::{SamplerData, SamplerKind};
 use strata::render::whitted::Whitted;
 use strata::render::RenderSettings;
 
@@ -82,7 +82,7 @@ fn whitted_splits_where_an_edge_crosses_a_pixel_and_nowhere_else() {
             continue;
         }
         assert!(squares.len() > 1, "pixel ({x}, {y}) is crossed by the edge but was not split");
-        let finest = strata::gpu::layouts::REGION_UNITS >> depth;
+        let finest = strata::device_data::layouts::REGION_UNITS >> depth;
         assert!(squares.iter().all(|r| r.hi[0] - r.lo[0] >= finest), "pixel ({x}, {y}): a square below the maximum depth");
         assert!(squares.iter().any(|r| r.hi[0] - r.lo[0] == finest), "pixel ({x}, {y}): the recursion did not reach its maximum depth");
         // The area-weighted corner means lie within a sub-square's area of the coverage.
@@ -211,12 +211,12 @@ fn the_refining_modes_refuse_what_does_not_apply() {
 
 #[test]
 fn whitted_misses_a_thin_bright_bar_that_the_stochastic_schemes_see() {
-    let cpu = |data: &strata::render::scene_data::SceneData, settings: &RenderSettings| strata::render::render(data, settings, strata::render::Device::Cpu, None, |_| {}).unwrap().film;
+    let cpu = |data: &strata::device_data::scene_data::SceneData, settings: &RenderSettings| strata::render::render(data, settings, strata::render::Device::Cpu, None, |_| {}).unwrap().film;
     crate::common::refine::check_whitted_misses_a_thin_bar_the_stochastic_schemes_see(&cpu);
 }
 
 #[test]
 fn kajiya_keeps_the_cornell_box_mean() {
-    let cpu = |data: &strata::render::scene_data::SceneData, settings: &RenderSettings| strata::render::render(data, settings, strata::render::Device::Cpu, None, |_| {}).unwrap().film;
+    let cpu = |data: &strata::device_data::scene_data::SceneData, settings: &RenderSettings| strata::render::render(data, settings, strata::render::Device::Cpu, None, |_| {}).unwrap().film;
     crate::common::refine::check_kajiya_keeps_the_cornell_box_mean(&cpu);
 }

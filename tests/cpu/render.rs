@@ -2,7 +2,7 @@
 
 use crate::common::*;
 use glam::Vec3;
-use strata::render::scene_data::SceneData;
+use strata::device_data::scene_data::SceneData;
 use strata::render::{Device, RenderSettings, render};
 
 #[test]
@@ -88,7 +88,7 @@ fn punctual_lights_give_the_analytic_radiance() {
 
 #[test]
 fn mip_levels_halve_the_size_and_keep_every_block_and_the_mean() {
-    use strata::render::scene_data::mip_chain;
+    use strata::device_data::scene_data::mip_chain;
     let value = |i: usize| [(i * 37 % 11) as f32 / 10.0, (i % 3) as f32, 1.0, 0.5];
     // Even sizes: each texel is its 2 x 2 block's mean.
     let even: Vec<[f32; 4]> = (0..16).map(value).collect();

@@ -4,7 +4,7 @@
 
 use strata::render::Device;
 use strata::render::adaptive::AdaptiveMode;
-use strata::render::sampler_data::SamplerKind;
+use strata::device_data::sampler_data::SamplerKind;
 use strata::render::confidence::student_t_quantile;
 use strata::render::job::DEFAULT_MAX_DEPTH;
 use strata::lab::report::{CSV_COLUMNS, EFFECT_CSV_COLUMNS, ReportSettings, commit, run};

@@ -4,7 +4,7 @@
 //! the structured ones converge faster than independent sampling.
 
 use strata::cpu::sampler::{SampleKey, permute_element, sample_1d, sample_2d};
-use strata::render::sampler_data::{SamplerData, SamplerKind, toroidal_distance};
+use strata::device_data::sampler_data::{SamplerData, SamplerKind, toroidal_distance};
 
 const ALL: [SamplerKind; 4] = [SamplerKind::Independent, SamplerKind::Stratified, SamplerKind::Poisson, SamplerKind::Sobol];
 
@@ -129,9 +129,9 @@ fn mitchells_two_levels_keep_a_sparse_poisson_set_first() {
         strata::render::job::Job::prepare(None, &overrides).unwrap()
     };
     let contrast = job(None);
-    assert_eq!((contrast.data.sampler.kind, contrast.data.sampler.first_level >= 16), (SamplerKind::Poisson, true), "the contrast mode's default");
+    assert_eq!((contrast.data.choices().sampler.kind, contrast.data.choices().sampler.first_level >= 16), (SamplerKind::Poisson, true), "the contrast mode's default");
     let chosen = job(Some(SamplerKind::Sobol));
-    assert_eq!(chosen.data.sampler.kind, SamplerKind::Sobol);
+    assert_eq!(chosen.data.choices().sampler.kind, SamplerKind::Sobol);
     assert!(chosen.notes.iter().any(|n| n.contains("Mitchell's first level is Poisson-disk")), "{:?}", chosen.notes);
 }
 

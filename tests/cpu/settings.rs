@@ -3,10 +3,11 @@
 
 use std::path::{Path, PathBuf};
 use strata::render::adaptive::AdaptiveMode;
-use strata::render::filters::FilterKind;
+use strata::device_data::filters::FilterKind;
 use strata::render::job::{Job, Overrides};
-use strata::render::sampler_data::SamplerKind;
-use strata::scene::settings::{LightSelection, Settings};
+use strata::device_data::sampler_data::SamplerKind;
+use strata::device_data::scene_data::LightSelection;
+use strata::render::settings::Settings;
 
 fn temp_file(name: &str, text: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("strata-settings-{}", std::process::id()));
@@ -74,7 +75,7 @@ fn every_key_parses() {
     assert_eq!(s.lights.selection, Some(LightSelection::Uniform));
     assert_eq!((s.lights.environment, s.lights.environment_scale), (Some(PathBuf::from("/some/dir/sky.exr")), Some(0.5)));
     assert_eq!((s.camera.f_number, s.camera.focus_distance), (Some(2.8), Some(3.0)));
-    assert_eq!(s.reference.analytic, Some(strata::scene::settings::Analytic::Furnace));
+    assert_eq!(s.reference.analytic, Some(strata::render::settings::Analytic::Furnace));
 }
 
 #[test]
@@ -113,11 +114,11 @@ fn flags_override_the_file_which_overrides_the_defaults() {
     ));
     let job = Job::prepare(Some(&path), &Overrides::default()).unwrap();
     assert_eq!((job.settings.width, job.settings.height, job.settings.spp, job.settings.max_depth), (40, 30, 8, 3));
-    assert_eq!((job.data.sampler.kind, job.data.filter), (SamplerKind::Stratified, FilterKind::Tent));
+    assert_eq!((job.data.choices().sampler.kind, job.data.choices().filter), (SamplerKind::Stratified, FilterKind::Tent));
     let job = Job::prepare(Some(&path), &Overrides { spp: Some(2), sampler: Some(SamplerKind::Sobol), width: Some(20), ..Default::default() }).unwrap();
     // A width alone keeps the file's 4:3 shape; both flags set both.
     assert_eq!((job.settings.width, job.settings.height, job.settings.spp), (20, 15, 2));
-    assert_eq!(job.data.sampler.kind, SamplerKind::Sobol);
+    assert_eq!(job.data.choices().sampler.kind, SamplerKind::Sobol);
     let job = Job::prepare(Some(&path), &Overrides { width: Some(20), height: Some(20), ..Default::default() }).unwrap();
     assert_eq!((job.settings.width, job.settings.height), (20, 20));
     // The integrator from the file, and from the flag over it.
@@ -134,7 +135,7 @@ fn flags_override_the_file_which_overrides_the_defaults() {
     // A glTF file alone: the defaults.
     let job = Job::prepare(Some(&scenes().join("cornell-box.gltf")), &Overrides::default()).unwrap();
     assert_eq!((job.settings.width, job.settings.spp, job.settings.max_depth), (512, 64, 8));
-    assert_eq!((job.data.sampler.kind, job.data.filter, job.data.has_lens()), (SamplerKind::Independent, FilterKind::Box, false));
+    assert_eq!((job.data.choices().sampler.kind, job.data.choices().filter, job.data.choices().has_lens()), (SamplerKind::Independent, FilterKind::Box, false));
 }
 
 #[test]
@@ -151,7 +152,7 @@ fn the_lens_comes_from_a_radius_or_an_f_number_and_focuses_by_itself() {
     assert!(job.notes.iter().any(|n| n.contains("focused")));
     // Switched off, the same aperture renders a pinhole image.
     let off = temp_file("off.toml", &format!("scene = \"{}\"\n[camera]\naperture_radius = 0.1\n[effects]\ndepth_of_field = false\n", cornell.display()));
-    assert!(!Job::prepare(Some(&off), &Overrides::default()).unwrap().data.has_lens());
+    assert!(!Job::prepare(Some(&off), &Overrides::default()).unwrap().data.choices().has_lens());
 }
 
 #[test]
@@ -165,7 +166,7 @@ fn motion_blur_needs_a_shutter_and_a_settings_file_needs_a_scene() {
     assert!(error.contains("cornell-box.gltf") && error.contains("shutter"), "{error}");
     // A shutter over a scene where nothing moves is no error, and says so.
     let still = Job::prepare(Some(&cornell), &Overrides { shutter_open: Some(0.0), shutter_close: Some(1.0), ..Default::default() }).unwrap();
-    assert!(still.notes.iter().any(|n| n.contains("nothing moves")) && !still.data.has_motion(), "{:?}", still.notes);
+    assert!(still.notes.iter().any(|n| n.contains("nothing moves")) && !still.data.scene.has_motion(), "{:?}", still.notes);
     let path = temp_file("noscene.toml", "[film]\nspp = 4\n");
     let error = Job::prepare(Some(&path), &Overrides::default()).err().unwrap().to_string();
     assert!(error.contains("noscene.toml") && error.contains("scene"), "{error}");
@@ -186,7 +187,7 @@ fn effects_switched_off_in_the_settings_take_the_fast_path() {
     // The feature set the pipelines are specialized on: the depth-of-field scene with its lens,
     // then with `depth_of_field = false` written in a copy of its settings, which must compile no
     // lens code; the plain Cornell box needs shadow rays and nothing else.
-    use strata::render::features::Features;
+    use strata::device_data::features::Features;
     let dof = Job::prepare(Some(&scenes().join("cornell-dof.toml")), &Overrides::default()).unwrap();
     let plain = Features { lens: false, textures: false, punctual_lights: false, light_sampling: true, environment: false, environment_map: false, glossy: false, alpha: false, motion: false };
     assert_eq!(Features::of(&dof.data), Features { lens: true, ..plain });
@@ -244,7 +245,7 @@ fn an_environment_map_lights_the_scene_in_place_of_the_white_stand_in() {
     // BoxTextured has no lights, so the importer lights it with a white environment and says so;
     // with a map that note goes, the map is a light, and the pipelines compile its code.
     use strata::image::{RgbImage, write_exr};
-    use strata::render::features::Features;
+    use strata::device_data::features::Features;
     let dir = temp_file("placeholder", "").parent().unwrap().to_path_buf();
     let map = dir.join("grey.exr");
     write_exr(&map, &RgbImage { width: 8, height: 4, pixels: vec![[0.5; 3]; 32] }).unwrap();

@@ -29,7 +29,7 @@ const WGSL_ONLY: &[(&str, &str, &str)] = &[
 ];
 
 const RUST_ONLY: &[(&str, &str, &str)] = &[
-    ("bsdf", "f0_of_ior", "the host converts materials with it"),
+    ("camera", "autofocus_distance", "the host focuses the lens before the render"),
     ("film", "pixel_batch", "the host merges films (render::part)"),
     ("film", "pixel_variance", "the host reads variances (adaptive sampling, the report)"),
     ("film", "pixel_luminance_variance", "the same"),

@@ -7,9 +7,9 @@ use crate::context;
 use glam::Vec3;
 use strata::cpu::bsdf::{Bsdf, bsdf_f, bsdf_pdf, sample_bsdf};
 use strata::gpu::GpuContext;
-use strata::gpu::layouts::PassParams;
+use strata::device_data::layouts::PassParams;
 use strata::gpu::harness::run_scene_kernel;
-use strata::render::scene_data::SceneData;
+use strata::device_data::scene_data::SceneData;
 
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
@@ -80,8 +80,8 @@ fn glossy_and_textured_scenes_match_the_cpu_reference_path_by_path() {
     // MIS between them, path by path against the CPU twin.
     use crate::common::whole_image_pass;
     use crate::equivalence::assert_paths_match_cpu;
-    use strata::render::features::Features;
-    use strata::render::scene_data::SceneData;
+    use strata::device_data::features::Features;
+    use strata::device_data::scene_data::SceneData;
     let Some(gpu) = context() else { return };
     let mut cornell = strata::scene::load_default(None).unwrap().scene;
     for m in &mut cornell.materials {
@@ -123,9 +123,9 @@ fn the_coat_reflects_what_its_index_of_refraction_says() {
 fn texel_indices_wrap_as_the_cpu_reference_wraps_them() {
     // Every wrap mode, for sizes from one texel to 4096 and indices around and far past the
     // edges, both signs: the GPU's division-free remainder against the CPU's integer one.
-    use strata::gpu::layouts::{WRAP_CLAMP, WRAP_MIRROR, WRAP_REPEAT};
+    use strata::device_data::layouts::{WRAP_CLAMP, WRAP_MIRROR, WRAP_REPEAT};
     let Some(gpu) = context() else { return };
-    let data = strata::render::scene_data::SceneData::new(&strata::scene::load_default(None).unwrap().scene, 4, 4);
+    let data = strata::device_data::scene_data::SceneData::new(&strata::scene::load_default(None).unwrap().scene, 4, 4);
     let mut queries = Vec::new();
     for mode in [WRAP_REPEAT, WRAP_CLAMP, WRAP_MIRROR] {
         for n in [1, 2, 3, 7, 512, 4095, 4096] {

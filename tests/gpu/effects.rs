@@ -6,12 +6,12 @@ use crate::common::whole_image_pass;
 use crate::context;
 use crate::equivalence::assert_paths_match_cpu;
 use strata::gpu::GpuContext;
-use strata::gpu::layouts::FilmPixel;
-use strata::render::filters::FilterKind;
-use strata::render::sampler_data::{SamplerData, SamplerKind};
-use strata::render::scene_data::SceneData;
+use strata::device_data::layouts::FilmPixel;
+use strata::device_data::filters::FilterKind;
+use strata::device_data::sampler_data::{SamplerData, SamplerKind};
+use strata::device_data::scene_data::SceneData;
 use strata::render::{Device, RenderSettings, render};
-use strata::scene::settings::LightSelection;
+use strata::device_data::scene_data::LightSelection;
 
 fn on(gpu: &GpuContext) -> impl Fn(&SceneData, &RenderSettings) -> Vec<FilmPixel> + '_ {
     move |data, settings| render(data, settings, Device::Gpu, Some(gpu), |_| {}).unwrap().film
@@ -62,11 +62,14 @@ fn every_effect_together_matches_the_cpu_reference_path_by_path() {
     let (width, height, spp) = (32, 32, 8);
     for (filter, roulette) in [(FilterKind::Mitchell, false), (FilterKind::Lanczos, true)] {
         let mut data = SceneData::new(&scene, width, height);
-        data.sampler = SamplerData::new(SamplerKind::Sobol, spp, 5).0;
-        data.set_filter(filter, filter.default_radius());
-        data.set_lens(0.2, data.autofocus_distance().unwrap());
-        data.set_light_selection(LightSelection::Uniform);
-        data.russian_roulette = roulette;
+        let focus = strata::cpu::camera::autofocus_distance(&data).unwrap();
+        data.choose(|c| {
+            c.sampler = SamplerData::new(SamplerKind::Sobol, spp, 5).0;
+            (c.filter, c.filter_radius) = (filter, filter.default_radius());
+            (c.lens_radius, c.focus_distance) = (0.2, focus);
+            c.light_selection = LightSelection::Uniform;
+            c.russian_roulette = roulette;
+        });
         let pass = whole_image_pass(width, height, spp, 0, 8, 5);
         assert_paths_match_cpu(&gpu, &data, &pass, &format!("{filter:?}"));
     }
@@ -80,9 +83,9 @@ fn an_environment_map_matches_the_cpu_reference_path_by_path() {
     let textured = strata::scene::load(&crate::common::repo_path("tests/data/gltf-samples/BoxTextured/BoxTextured.gltf"), None, None).unwrap().scene;
     let cornell = strata::scene::load_default(None).unwrap().scene;
     let (width, height, spp) = (32, 32, 8);
-    for scene in [cornell, textured] {
-        let mut data = SceneData::new(&scene, width, height);
-        data.set_environment_map(&sky_map(64, 32), glam::Vec3::splat(0.7));
+    for mut scene in [cornell, textured] {
+        scene.set_environment_map(std::sync::Arc::new(sky_map(64, 32)), glam::Vec3::splat(0.7));
+        let data = SceneData::new(&scene, width, height);
         let pass = whole_image_pass(width, height, spp, 0, 6, 13);
         assert_paths_match_cpu(&gpu, &data, &pass, &scene.name);
     }
@@ -98,11 +101,11 @@ fn motion_blur_matches_the_cpu_reference_path_by_path() {
     let Some(gpu) = context() else { return };
     let settings = crate::common::repo_path("scenes/motion-blur.toml");
     let job = Job::prepare(Some(&settings), &Overrides { width: Some(48), height: Some(36), ..Default::default() }).unwrap();
-    assert!(job.data.has_motion() && strata::render::features::Features::of(&job.data).motion);
+    assert!(job.data.scene.has_motion() && strata::device_data::features::Features::of(&job.data).motion);
     let pass = whole_image_pass(48, 36, 8, 0, 6, 29);
     assert_paths_match_cpu(&gpu, &job.data, &pass, "motion-blur.toml");
     let closed = Job::prepare(Some(&settings), &Overrides { shutter_close: Some(0.0), width: Some(48), ..Default::default() }).unwrap();
-    assert!(!closed.data.has_motion());
+    assert!(!closed.data.scene.has_motion());
 }
 
 #[test]
@@ -111,7 +114,7 @@ fn plain_scenes_render_bit_identically_with_every_effect_compiled_in() {
     // textures, punctual lights, motion, shadow and environment stages all compiled and dispatched: every
     // path's radiance, and the film, bit for bit. The Cornell box (emitting triangles, black
     // environment) and BoxTextured (a texture under the white environment, no lights).
-    use strata::render::features::Features;
+    use strata::device_data::features::Features;
     use strata::render::wavefront::Wavefront;
     let Some(gpu) = context() else { return };
     let textured = strata::scene::load(&crate::common::repo_path("tests/data/gltf-samples/BoxTextured/BoxTextured.gltf"), None, None).unwrap().scene;
@@ -235,7 +238,7 @@ fn adaptive_sampling_gives_each_pixel_the_samples_the_cpu_gives_it() {
     let on_gpu = render(&data, &settings, Device::Gpu, Some(&gpu), |_| {}).unwrap().film;
     let on_cpu = render(&data, &settings, Device::Cpu, None, |_| {}).unwrap().film;
     let same = on_gpu.iter().zip(&on_cpu).filter(|(g, c)| g.sample_count == c.sample_count).count();
-    let counts = |film: &[strata::gpu::layouts::FilmPixel]| film.iter().map(|p| p.sample_count as u64).sum::<u64>();
+    let counts = |film: &[strata::device_data::layouts::FilmPixel]| film.iter().map(|p| p.sample_count as u64).sum::<u64>();
     eprintln!("{same} of {} pixels took as many samples on both devices ({} and {} in all)", on_gpu.len(), counts(&on_gpu), counts(&on_cpu));
     assert!(same * 100 >= on_gpu.len() * 98, "only {same} of {} pixels took the same samples", on_gpu.len());
     assert!(counts(&on_gpu) < 512 * on_gpu.len() as u64 * 3 / 4, "adaptive sampling should stop many pixels early here");

@@ -5,11 +5,11 @@ use crate::common::*;
 use crate::context;
 use glam::Vec3;
 use strata::cpu::rng::pcg4d;
-use strata::gpu::layouts::PassParams;
+use strata::device_data::layouts::PassParams;
 use strata::cpu::sampler::{SampleKey, sample_1d, sample_2d};
-use strata::render::sampler_data::{SamplerData, SamplerKind};
+use strata::device_data::sampler_data::{SamplerData, SamplerKind};
 use strata::gpu::harness::{KernelData, run_test_kernel};
-use strata::render::scene_data::SceneData;
+use strata::device_data::scene_data::{DeviceScene, RenderChoices, SceneData};
 use strata::render::wavefront::{Integrator, Wavefront};
 use strata::render::{Device, RenderSettings, render};
 
@@ -50,12 +50,12 @@ fn sample_streams_are_bit_identical_on_gpu_and_cpu() {
 }
 
 /// Radiance of every path of one batch on the GPU, in path order.
-pub fn gpu_path_radiance(gpu: &strata::gpu::GpuContext, data: &SceneData, pass: &strata::gpu::layouts::PassParams) -> Vec<Vec3> {
+pub fn gpu_path_radiance(gpu: &strata::gpu::GpuContext, data: &SceneData, pass: &strata::device_data::layouts::PassParams) -> Vec<Vec3> {
     gpu_path_radiance_by(gpu, data, pass, Integrator::Wavefront)
 }
 
 /// The same, traced by `integrator`.
-pub fn gpu_path_radiance_by(gpu: &strata::gpu::GpuContext, data: &SceneData, pass: &strata::gpu::layouts::PassParams, integrator: Integrator) -> Vec<Vec3> {
+pub fn gpu_path_radiance_by(gpu: &strata::gpu::GpuContext, data: &SceneData, pass: &strata::device_data::layouts::PassParams, integrator: Integrator) -> Vec<Vec3> {
     let shaders = strata::gpu::shader::ShaderFiles::Embedded;
     let mut wavefront = Wavefront::new(gpu, data, &shaders, pass.width * pass.height, pass.path_count, integrator).unwrap();
     wavefront.submit_batch(gpu, pass).unwrap();
@@ -65,7 +65,7 @@ pub fn gpu_path_radiance_by(gpu: &strata::gpu::GpuContext, data: &SceneData, pas
 
 /// One batch's paths on both devices: fewer than one in a thousand may diverge, and more than
 /// half must carry light (so the comparison is not of black against black).
-pub fn assert_paths_match_cpu(gpu: &strata::gpu::GpuContext, data: &SceneData, pass: &strata::gpu::layouts::PassParams, what: &str) {
+pub fn assert_paths_match_cpu(gpu: &strata::gpu::GpuContext, data: &SceneData, pass: &strata::device_data::layouts::PassParams, what: &str) {
     let (gpu_paths, cpu_paths) = (gpu_path_radiance(gpu, data, pass), crate::common::cpu_path_radiance(data, pass));
     let divergent = count_divergent(&gpu_paths, &cpu_paths);
     assert!(divergent * 1000 < cpu_paths.len(), "{what}: {divergent} of {} paths diverge", cpu_paths.len());
@@ -108,7 +108,7 @@ fn every_sampler_drives_the_same_paths_on_gpu_and_cpu() {
     let (width, height, spp) = (32, 32, 8);
     for kind in [SamplerKind::Stratified, SamplerKind::Poisson, SamplerKind::Sobol] {
         let mut data = SceneData::new(&scene, width, height);
-        data.sampler = SamplerData::new(kind, spp, 2).0;
+        data.choose(|c| c.sampler = SamplerData::new(kind, spp, 2).0);
         let pass = whole_image_pass(width, height, spp, 0, 8, 2);
         let (gpu_paths, cpu_paths) = (gpu_path_radiance(&gpu, &data, &pass), cpu_path_radiance(&data, &pass));
         let divergent = count_divergent(&gpu_paths, &cpu_paths);
@@ -215,7 +215,7 @@ fn a_traversal_that_fills_the_whole_stack_matches_the_cpu_reference() {
     let mut scene = under_the_sky(nested_pairs(levels, hit));
     scene.camera = strata::scene::Camera::look_at("along the diagonal", NESTED_PAIRS_EYE, NESTED_PAIRS_EYE + Vec3::ONE, Vec3::Z, 1e-6);
     let (width, height, spp) = (8, 8, 4);
-    let data = SceneData::with_bvh_builder(&scene, width, height, &spine_tree);
+    let data = SceneData::with_choices(DeviceScene::with_bvh_builder(&scene, width, height, &spine_tree), RenderChoices::default());
     assert_eq!(deepest_stack(&data), strata::bvh::MAX_DEPTH);
     let closest = strata::cpu::bvh::trace_closest(&data, NESTED_PAIRS_EYE, Vec3::ONE.normalize(), 0.0);
     assert_eq!(closest.triangle as usize, 2 * hit + 1, "{closest:?}");
@@ -280,7 +280,7 @@ fn the_megakernel_traces_the_same_paths_as_the_wavefront_and_the_cpu() {
     let cornell = strata::scene::load_default(None).unwrap().scene;
     for kind in [SamplerKind::Independent, SamplerKind::Sobol] {
         let mut data = SceneData::new(&cornell, 64, 64);
-        data.sampler = SamplerData::new(kind, 8, 2).0;
+        data.choose(|c| c.sampler = SamplerData::new(kind, 8, 2).0);
         scenes.push((format!("the Cornell box, {kind:?} samples"), data, 64, 8));
     }
     for (name, data, size, spp) in &scenes {

@@ -3,7 +3,7 @@
 use crate::common::*;
 use crate::context;
 use glam::Vec3;
-use strata::render::scene_data::SceneData;
+use strata::device_data::scene_data::SceneData;
 use strata::render::{Device, RenderSettings, render};
 
 #[test]
@@ -37,7 +37,7 @@ fn nan_infinity_and_absurd_samples_are_handled_as_on_the_cpu() {
     // statistics of the rest equal to rounding.
     use strata::cpu::film::film_merge;
     use strata::gpu::harness::{KernelData, run_test_kernel};
-    use strata::gpu::layouts::FilmPixel;
+    use strata::device_data::layouts::FilmPixel;
     let Some(gpu) = context() else { return };
     let special = [f32::NAN, -f32::NAN, f32::INFINITY, f32::NEG_INFINITY, 1e30, -1e30, 4.6e18, 5e18, f32::from_bits(0x7fc0_1234)];
     let mut samples = Vec::new();

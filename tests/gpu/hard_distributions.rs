@@ -2,7 +2,7 @@
 
 use crate::context;
 use strata::gpu::harness::{KernelData, run_test_kernel};
-use strata::render::distributions::discrete_cdf_words;
+use strata::device_data::distributions::discrete_cdf_words;
 
 #[test]
 fn every_one_of_the_two_to_the_24_sample_values_selects_exactly_as_the_cdf_says() {

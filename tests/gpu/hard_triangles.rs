@@ -3,7 +3,7 @@
 use crate::common::hard::*;
 use crate::context;
 use strata::gpu::harness::run_scene_kernel;
-use strata::render::scene_data::SceneData;
+use strata::device_data::scene_data::SceneData;
 
 fn gpu_trace(gpu: &strata::gpu::GpuContext) -> impl Fn(&SceneData, &[TraceQuery]) -> Vec<[f32; 4]> + '_ {
     move |data, queries| run_scene_kernel(gpu, data, "test/trace_test.wgsl", "trace_test", queries, queries.len(), [f32::NAN; 4]).unwrap()

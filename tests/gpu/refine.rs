@@ -4,9 +4,9 @@
 use crate::context;
 use crate::equivalence::count_divergent;
 use glam::Vec3;
-use strata::gpu::layouts::{FilmPixel, LIST_SAMPLES, ListedSample, PassParams, REGION_UNITS};
+use strata::device_data::layouts::{FilmPixel, LIST_SAMPLES, ListedSample, PassParams, REGION_UNITS};
 use strata::render::adaptive::{AdaptiveMode, AdaptiveSettings};
-use strata::render::scene_data::SceneData;
+use strata::device_data::scene_data::SceneData;
 use strata::render::wavefront::Wavefront;
 use strata::render::region::Region;
 use strata::render::{Device, RenderSettings, Renderer, render};

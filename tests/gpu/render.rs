@@ -4,7 +4,7 @@
 use crate::common::*;
 use crate::context;
 use std::process::Command;
-use strata::render::scene_data::SceneData;
+use strata::device_data::scene_data::SceneData;
 use strata::render::{Device, RenderSettings, render};
 
 #[test]
@@ -96,12 +96,12 @@ fn a_resumed_gpu_render_is_the_uninterrupted_render_bit_for_bit() {
 #[test]
 fn textures_larger_than_a_texture_are_refused_with_their_sizes() {
     let Some(gpu) = crate::context() else { return };
-    let mut data = strata::render::scene_data::SceneData::new(&strata::scene::load_default(None).unwrap().scene, 16, 16);
+    let mut data = strata::device_data::scene_data::SceneData::new(&strata::scene::load_default(None).unwrap().scene, 16, 16);
     let rows = gpu.device.limits().max_texture_dimension_2d as usize + 1;
-    data.texels = vec![[0.0; 4]; strata::gpu::TEXELS_PER_ROW * rows];
+    data.scene.texels = vec![[0.0; 4]; strata::gpu::TEXELS_PER_ROW * rows];
     let settings = strata::render::RenderSettings { width: 16, height: 16, spp: 1, ..Default::default() };
     let message = strata::render::Renderer::new(&data, &settings, strata::render::Device::Gpu, Some(&gpu)).err().expect("refused").to_string();
-    let mib = format!("the scene's textures: {:.1} MiB", (data.texels.len() * 16) as f64 / (1 << 20) as f64);
+    let mib = format!("the scene's textures: {:.1} MiB", (data.scene.texels.len() * 16) as f64 / (1 << 20) as f64);
     assert!(message.contains(&mib) && message.contains("smaller textures"), "{message}");
 }
 

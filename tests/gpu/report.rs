@@ -4,7 +4,7 @@
 
 use crate::context;
 use strata::render::Device;
-use strata::render::sampler_data::SamplerKind;
+use strata::device_data::sampler_data::SamplerKind;
 use strata::render::wavefront::Integrator;
 use strata::lab::report::{CSV_COLUMNS, ReportSettings, run};
 

@@ -169,7 +169,7 @@ fn a_render_reads_its_shaders_from_the_folder_given() {
     let job = strata::render::job::Job::prepare(Some(&root.join("scenes/furnace.toml")), &Overrides { width: Some(16), height: Some(16), ..Default::default() }).unwrap();
     let mean = |shaders: ShaderFiles| {
         let out = render(&job.data, &RenderSettings { spp: 64, shaders, ..job.settings.clone() }, Device::Gpu, Some(&gpu), |_| {}).unwrap();
-        strata::image::RgbImage::from_film(out.width, out.height, &out.film).mean()[0]
+        strata::device_data::film::film_image(out.width, out.height, &out.film).mean()[0]
     };
     let (embedded, doubled) = (mean(ShaderFiles::Embedded), mean(ShaderFiles::Directory(shaders.clone())));
     assert!((embedded / FURNACE - 1.0).abs() < 0.05 && (doubled / (2.0 * FURNACE) - 1.0).abs() < 0.05, "embedded {embedded}, from the folder {doubled}");

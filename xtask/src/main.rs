@@ -48,7 +48,7 @@ COMMANDS:
                          benches Strata alone.
     report [ARGS...]     Driver check, release build, then `strata report -o report [ARGS...]`: the
                          convergence report (report/README.md, results.csv, plots).
-    albedo-tables        Recompute src/render/albedo_tables.txt and glass_albedo_tables.txt, the
+    albedo-tables        Recompute src/device_data/albedo_tables.txt and glass_albedo_tables.txt, the
                          GGX albedo tables the energy-preserving materials read (f64
                          quadrature, about five minutes on two cores)
     validate-shaders     Release build, then `strata validate-shaders` (naga validates every

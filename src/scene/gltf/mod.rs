@@ -171,6 +171,7 @@ fn import(bytes: &[u8], path: &Path, camera_name: Option<&str>, shutter: Option<
     }
 
     let mut scene = Scene {
+        environment_map: None,
         name: path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default(),
         triangles,
         materials,

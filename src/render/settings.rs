@@ -47,10 +47,11 @@
 //! analytic = "furnace"         # the report's reference is the exact answer, not a render
 //! ```
 
-use super::SceneError;
+use crate::device_data::scene_data::{LightSelection, MaterialModel};
+use crate::scene::SceneError;
 use crate::render::adaptive::AdaptiveMode;
-use crate::render::filters::FilterKind;
-use crate::render::sampler_data::SamplerKind;
+use crate::device_data::filters::FilterKind;
+use crate::device_data::sampler_data::SamplerKind;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -130,30 +131,6 @@ pub struct IntegratorSettings {
     pub russian_roulette: Option<bool>,
     pub material_model: Option<MaterialModel>,
     pub gpu: Option<crate::render::wavefront::Integrator>,
-}
-
-/// How next-event estimation picks a light.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, clap::ValueEnum)]
-#[serde(rename_all = "lowercase")]
-pub enum LightSelection {
-    /// In proportion to emitted power (a discrete CDF).
-    #[default]
-    Power,
-    /// Every light alike.
-    Uniform,
-}
-
-/// How the glTF materials scatter (`--material-model`, `integrator.material_model`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, clap::ValueEnum)]
-#[serde(rename_all = "kebab-case")]
-pub enum MaterialModel {
-    /// A white surface reflects everything it receives: the coat's albedo scales the base, and
-    /// GGX lobes scatter between their microfacets (Kulla and Conty 2017), as Cycles and OpenPBR do.
-    #[default]
-    EnergyPreserving,
-    /// glTF's appendix B as written, as the Khronos sample viewer renders it: loses light at
-    /// rough and grazing reflections (up to two thirds on a rough metal).
-    GltfSpec,
 }
 
 #[derive(Clone, Debug, Default, PartialEq, Deserialize)]

@@ -1,21 +1,25 @@
 //! The scene flattened into the arrays both renderers read: the GPU uploads them as bind group 0
-//! (`shaders/lib/scene.wgsl`), the CPU reference reads the very same arrays.
+//! (`shaders/lib/scene.wgsl`), the CPU reference reads the very same arrays. `DeviceScene` is the
+//! scene's part, built once (the BVH is most of its cost); `RenderChoices` is the render's
+//! (sampler, filter, lens, models); `SceneData` joins them into what the kernels read.
 
 use crate::bvh::{Bvh, NO_NODE, SplitBvh, TREE_ALPHA, TREE_MOVING, TreeBuilder};
-use crate::render::albedo_tables::albedo_table_words;
-use crate::render::distributions::{discrete_cdf_words, piecewise_constant_2d_words};
-use crate::render::filters::{FILTER_TABULATED, FilterKind, filter_table_words};
-use crate::scene::settings::{LightSelection, MaterialModel};
-use crate::render::sampler_data::SamplerData;
-use crate::gpu::layouts::{self, Light, SceneParams, TextureInfo, TriangleShading};
+use crate::device_data::albedo_tables::albedo_table_words;
+use crate::device_data::distributions::{discrete_cdf_words, piecewise_constant_2d_words};
+use crate::device_data::filters::{FILTER_TABULATED, FilterKind, filter_table_words};
+use crate::device_data::sampler_data::SamplerData;
+use crate::device_data::layouts::{self, Light, SceneParams, TextureInfo, TriangleShading};
 use crate::bvh::wide::WideBvhNode;
 use crate::scene::environment::EnvironmentMap;
 use crate::scene::{AlphaMode, PunctualLightKind, Scene, Wrap};
 use glam::Vec3;
 use std::f32::consts::PI;
 
-pub struct SceneData {
-    pub params: SceneParams,
+/// The scene as the devices read it: geometry, materials, lights, the BVH and the textures.
+pub struct DeviceScene {
+    /// The uniform's scene part: the camera, the scene's radius, the environment, the trees'
+    /// roots (`SceneData` adds the choices' part and the tables' offsets).
+    params: SceneParams,
     /// The eight-wide tree (`bvh::wide`), every kind's (`params.tree_roots`).
     pub nodes: Vec<WideBvhNode>,
     /// Three vertices per triangle, in BVH order; then the keys of the moving ones
@@ -27,26 +31,94 @@ pub struct SceneData {
     pub corner_attributes: Vec<[f32; 4]>,
     pub materials: Vec<layouts::Material>,
     pub lights: Vec<Light>,
-    /// Distribution tables (`render::distributions`), the light CDF by emitted power first.
-    pub distributions: Vec<u32>,
     pub textures: Vec<TextureInfo>,
     pub texels: Vec<[f32; 4]>,
     pub bvh_depth: usize,
-    /// The sampler the render draws its samples from (independent unless set).
-    pub sampler: SamplerData,
-    /// The pixel filter (its table follows the light tables in `distributions`).
-    pub filter: FilterKind,
-    /// Emitted power of each light, for the light CDF (the first table of `distributions`).
+    /// Emitted power of each light, for the light CDF (the first distribution table).
     light_powers: Vec<f64>,
     /// The environment map's sampling table (after the light CDF), empty without a map.
     environment_words: Vec<u32>,
-    /// The pixel filter's radius (its table comes last in `distributions`).
-    filter_radius: f32,
+}
+
+/// How next-event estimation picks a light.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum LightSelection {
+    /// In proportion to emitted power (a discrete CDF).
+    #[default]
+    Power,
+    /// Every light alike.
+    Uniform,
+}
+
+/// How the glTF materials scatter (`--material-model`, `integrator.material_model`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum MaterialModel {
+    /// A white surface reflects everything it receives: the coat's albedo scales the base, and
+    /// GGX lobes scatter between their microfacets (Kulla and Conty 2017), as Cycles and OpenPBR do.
+    #[default]
+    EnergyPreserving,
+    /// glTF's appendix B as written, as the Khronos sample viewer renders it: loses light at
+    /// rough and grazing reflections (up to two thirds on a rough metal).
+    GltfSpec,
+}
+
+/// What a render chooses besides the scene, as both devices read it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RenderChoices {
+    /// The sampler the render draws its samples from.
+    pub sampler: SamplerData,
+    /// The pixel filter (its table follows the light tables in the distributions) and its
+    /// radius in pixels.
+    pub filter: FilterKind,
+    pub filter_radius: f32,
+    /// A thin lens of this radius (0: a pinhole), focused at `focus_distance` along the view axis.
+    pub lens_radius: f32,
+    pub focus_distance: f32,
     /// Russian roulette ends paths of low throughput (`ROULETTE` in `shaders/wavefront/shade.wgsl`).
     pub russian_roulette: bool,
     /// Colour and factor textures read at the mip level of each sample's footprint; false: at
-    /// their finest level (`footprint_spread`).
+    /// their finest level (`SceneData::footprint_spread`).
     pub mipmaps: bool,
+    pub material_model: MaterialModel,
+    pub light_selection: LightSelection,
+}
+
+impl Default for RenderChoices {
+    /// The independent sampler, the box filter, a pinhole, roulette and mipmaps on.
+    fn default() -> RenderChoices {
+        RenderChoices {
+            sampler: SamplerData::default(),
+            filter: FilterKind::Box,
+            filter_radius: FilterKind::Box.default_radius(),
+            lens_radius: 0.0,
+            focus_distance: 1.0,
+            russian_roulette: true,
+            mipmaps: true,
+            material_model: MaterialModel::default(),
+            light_selection: LightSelection::default(),
+        }
+    }
+}
+
+impl RenderChoices {
+    /// Whether the camera samples a lens (`LENS` in `shaders/lib/camera.wgsl`).
+    pub fn has_lens(&self) -> bool {
+        self.lens_radius > 0.0
+    }
+}
+
+/// The scene and the render's choices, joined as the kernels read them.
+pub struct SceneData {
+    pub scene: DeviceScene,
+    /// Changed only through `choose`, which derives `params` and `distributions` again.
+    choices: RenderChoices,
+    /// The uniform both devices read (`SceneParams`): the scene's part and the choices'.
+    pub params: SceneParams,
+    /// Distribution tables (`device_data::distributions`), back to back: the light CDF by
+    /// emitted power, the environment map's table, the pixel filter's, the GGX albedo table.
+    pub distributions: Vec<u32>,
 }
 
 fn wrap_code(w: Wrap) -> u32 {
@@ -112,18 +184,23 @@ fn blend(parts: impl Iterator<Item = ([f32; 4], f64)>) -> [f32; 4] {
     sum.map(|s| s as f32)
 }
 
+/// The reflectance at normal incidence of a dielectric of index `ior` in air.
+pub fn f0_of_ior(ior: f32) -> f32 {
+    ((ior - 1.0) / (ior + 1.0)).powi(2)
+}
+
 fn average(v: Vec3) -> f32 {
     (v.x + v.y + v.z) / 3.0
 }
 
-impl SceneData {
+impl DeviceScene {
     /// Builds the BVH and the light list for rendering `scene` at width x height.
-    pub fn new(scene: &Scene, width: u32, height: u32) -> SceneData {
-        SceneData::with_bvh_builder(scene, width, height, &Bvh::build_over_boxes)
+    pub fn new(scene: &Scene, width: u32, height: u32) -> DeviceScene {
+        DeviceScene::with_bvh_builder(scene, width, height, &Bvh::build_over_boxes)
     }
 
     /// The same with each tree built by `build` (the bench compares builders).
-    pub fn with_bvh_builder(scene: &Scene, width: u32, height: u32, build: &TreeBuilder<'_>) -> SceneData {
+    pub fn with_bvh_builder(scene: &Scene, width: u32, height: u32, build: &TreeBuilder<'_>) -> DeviceScene {
         // A moving triangle's box holds it at every key, so it holds it at every instant between.
         let boxes: Vec<(Vec3, Vec3)> = scene
             .triangles
@@ -282,7 +359,7 @@ impl SceneData {
                 },
                 alpha: m.alpha,
                 alpha_cutoff: if let AlphaMode::Mask { cutoff } = m.alpha_mode { cutoff } else { 0.0 },
-                f0: crate::cpu::bsdf::f0_of_ior(m.ior),
+                f0: f0_of_ior(m.ior),
                 transmission: m.transmission,
                 transmission_texture: m.transmission_texture.unwrap_or(layouts::NO_TEXTURE),
                 volume_ior: if m.thin_walled { 0.0 } else { m.ior },
@@ -315,7 +392,7 @@ impl SceneData {
             tree_roots: roots,
             ..Default::default()
         };
-        let mut data = SceneData {
+        let mut device_scene = DeviceScene {
             params,
             nodes,
             triangle_vertices,
@@ -325,61 +402,20 @@ impl SceneData {
             lights,
             light_powers,
             environment_words: Vec::new(),
-            filter_radius: FilterKind::Box.default_radius(),
-            distributions: Vec::new(),
             textures,
             texels,
             bvh_depth: bvh.depth,
-            sampler: SamplerData::default(),
-            filter: FilterKind::Box,
-            russian_roulette: true,
-            mipmaps: true,
         };
-        data.build_distributions();
-        data
-    }
-
-    /// The distribution tables, back to back: the light CDF, the environment map's table, the
-    /// pixel filter's table, the GGX albedo table (from a texel's start: it is read a texel at a
-    /// time). Lights that cannot emit anything are not lights at all.
-    fn build_distributions(&mut self) {
-        let light_cdf = discrete_cdf_words(&self.light_powers).ok();
-        self.params.light_count = if light_cdf.is_some() { self.lights.len() as u32 } else { 0 };
-        self.distributions = light_cdf.unwrap_or_else(|| vec![0, 0]);
-        self.params.environment_table = self.distributions.len() as u32;
-        self.distributions.extend_from_slice(&self.environment_words);
-        self.params.filter_table = self.distributions.len() as u32;
-        if self.filter.code() == FILTER_TABULATED {
-            self.distributions.extend(filter_table_words(self.filter, self.filter_radius));
-        } else {
-            self.distributions.extend([self.filter_radius.to_bits(), 1f32.to_bits()]);
+        if let Some(map) = &scene.environment_map {
+            device_scene.add_environment_map(map, scene.environment);
         }
-        self.distributions.resize(self.distributions.len().next_multiple_of(4), 0);
-        self.params.albedo_table = self.distributions.len() as u32;
-        self.distributions.extend_from_slice(albedo_table_words());
-    }
-
-    /// The angle a sample's footprint subtends at the camera, which selects texture mip levels:
-    /// a pixel's, scaled by max(1/8, 1/sqrt(spp)) as pbrt-v4 scales its camera ray differentials
-    /// (the pixel filter integrates the rest of the pixel by sampling). 0 without mipmaps.
-    pub fn footprint_spread(&self, height: u32, spp: u32) -> f32 {
-        if !self.mipmaps {
-            return 0.0;
-        }
-        let pixel = 2.0 * Vec3::from(self.params.camera_vertical).length() / height as f32;
-        pixel * (1.0 / (spp as f32).sqrt()).max(0.125)
-    }
-
-    /// The pixel filter and its radius in pixels.
-    pub fn set_filter(&mut self, kind: FilterKind, radius: f32) {
-        (self.filter, self.filter_radius) = (kind, radius);
-        self.build_distributions();
+        device_scene
     }
 
     /// Lights the scene with an environment map, its radiance times `scale`, in place of the
     /// uniform environment; it joins the light list (sampled by luminance times sin(theta))
     /// unless it is black.
-    pub fn set_environment_map(&mut self, map: &EnvironmentMap, scale: Vec3) {
+    fn add_environment_map(&mut self, map: &EnvironmentMap, scale: Vec3) {
         self.params.environment_texture = self.textures.len() as u32;
         let [transform_u, transform_v] = crate::scene::IDENTITY_TRANSFORM;
         self.textures.push(TextureInfo { offset: self.texels.len() as u32, width: map.width, height: map.height, transform_u, levels: 1, transform_v, ..Default::default() });
@@ -411,7 +447,6 @@ impl SceneData {
             self.light_powers.push(PI as f64 * radius * radius * integral);
         }
         self.environment_words = piecewise_constant_2d_words(&weights, w, h);
-        self.build_distributions();
     }
 
     /// Whether rays that leave the scene look up a map (`ENVIRONMENT_MAP` in
@@ -420,43 +455,79 @@ impl SceneData {
         self.params.environment_texture != layouts::NO_TEXTURE
     }
 
-    /// A thin lens of `radius` focused at `focus_distance` along the view axis (radius 0: pinhole).
-    pub fn set_lens(&mut self, radius: f32, focus_distance: f32) {
-        self.params.lens_radius = radius;
-        self.params.focus_distance = focus_distance;
-    }
-
-    pub fn set_material_model(&mut self, model: MaterialModel) {
-        self.params.material_model = match model {
-            MaterialModel::EnergyPreserving => layouts::MATERIAL_ENERGY_PRESERVING,
-            MaterialModel::GltfSpec => layouts::MATERIAL_GLTF_SPEC,
-        };
-    }
-
-    pub fn set_light_selection(&mut self, selection: LightSelection) {
-        self.params.light_selection = match selection {
-            LightSelection::Power => layouts::LIGHT_SELECTION_POWER,
-            LightSelection::Uniform => layouts::LIGHT_SELECTION_UNIFORM,
-        };
-    }
-
     /// Whether some triangle moves while the shutter is open (`MOTION` in
     /// `shaders/lib/motion.wgsl`): they have trees of their own, their keys follow the
     /// triangles' vertices.
     pub fn has_motion(&self) -> bool {
         self.params.tree_roots[TREE_MOVING] != NO_NODE || self.params.tree_roots[TREE_MOVING | TREE_ALPHA] != NO_NODE
     }
+}
 
-    /// Whether the camera samples a lens (`LENS` in `shaders/lib/camera.wgsl`).
-    pub fn has_lens(&self) -> bool {
-        self.params.lens_radius > 0.0
+impl SceneData {
+    /// The scene built for rendering at width x height, with the default choices.
+    pub fn new(scene: &Scene, width: u32, height: u32) -> SceneData {
+        SceneData::with_choices(DeviceScene::new(scene, width, height), RenderChoices::default())
     }
 
-    /// Distance along the view axis to what the image centre's pinhole ray hits first.
-    pub fn autofocus_distance(&self) -> Option<f32> {
-        let origin = glam::Vec3::from(self.params.camera_position);
-        let forward = glam::Vec3::from(self.params.camera_forward);
-        let hit = crate::cpu::bvh::trace_closest(self, origin, forward, 0.0);
-        (hit.triangle != crate::cpu::intersect::NO_HIT).then_some(hit.t)
+    pub fn with_choices(scene: DeviceScene, choices: RenderChoices) -> SceneData {
+        let mut data = SceneData { params: scene.params, scene, choices, distributions: Vec::new() };
+        data.derive();
+        data
     }
+
+    pub fn choices(&self) -> &RenderChoices {
+        &self.choices
+    }
+
+    /// Changes some choices, and derives what the devices read from them again.
+    pub fn choose(&mut self, change: impl FnOnce(&mut RenderChoices)) {
+        change(&mut self.choices);
+        self.derive();
+    }
+
+    /// The uniform and the distribution tables, from the scene and the choices. The tables go
+    /// back to back: the light CDF, the environment map's table, the pixel filter's table, the
+    /// GGX albedo table (from a texel's start: it is read a texel at a time). Lights that
+    /// cannot emit anything are not lights at all.
+    fn derive(&mut self) {
+        let (scene, choices) = (&self.scene, &self.choices);
+        let mut params = scene.params;
+        params.lens_radius = choices.lens_radius;
+        params.focus_distance = choices.focus_distance;
+        params.material_model = match choices.material_model {
+            MaterialModel::EnergyPreserving => layouts::MATERIAL_ENERGY_PRESERVING,
+            MaterialModel::GltfSpec => layouts::MATERIAL_GLTF_SPEC,
+        };
+        params.light_selection = match choices.light_selection {
+            LightSelection::Power => layouts::LIGHT_SELECTION_POWER,
+            LightSelection::Uniform => layouts::LIGHT_SELECTION_UNIFORM,
+        };
+        let light_cdf = discrete_cdf_words(&scene.light_powers).ok();
+        params.light_count = if light_cdf.is_some() { scene.lights.len() as u32 } else { 0 };
+        let mut distributions = light_cdf.unwrap_or_else(|| vec![0, 0]);
+        params.environment_table = distributions.len() as u32;
+        distributions.extend_from_slice(&scene.environment_words);
+        params.filter_table = distributions.len() as u32;
+        if choices.filter.code() == FILTER_TABULATED {
+            distributions.extend(filter_table_words(choices.filter, choices.filter_radius));
+        } else {
+            distributions.extend([choices.filter_radius.to_bits(), 1f32.to_bits()]);
+        }
+        distributions.resize(distributions.len().next_multiple_of(4), 0);
+        params.albedo_table = distributions.len() as u32;
+        distributions.extend_from_slice(albedo_table_words());
+        (self.params, self.distributions) = (params, distributions);
+    }
+
+    /// The angle a sample's footprint subtends at the camera, which selects texture mip levels:
+    /// a pixel's, scaled by max(1/8, 1/sqrt(spp)) as pbrt-v4 scales its camera ray differentials
+    /// (the pixel filter integrates the rest of the pixel by sampling). 0 without mipmaps.
+    pub fn footprint_spread(&self, height: u32, spp: u32) -> f32 {
+        if !self.choices.mipmaps {
+            return 0.0;
+        }
+        let pixel = 2.0 * Vec3::from(self.params.camera_vertical).length() / height as f32;
+        pixel * (1.0 / (spp as f32).sqrt()).max(0.125)
+    }
+
 }

@@ -25,12 +25,15 @@
 //!   and k + 1; for each index but the last, one texel (F_avg at it, F_avg at the next, 0, 0),
 //!   the average Fresnel reflectance from outside;
 //! - then, at MULTIPLE_SCATTERING_TABLE, the density that samples the multiple-scattering lobe:
-//!   a piecewise-constant 2D table (`render::distributions`) whose row k, over x = sqrt(mu_i) in
+//!   a piecewise-constant 2D table (`device_data::distributions`) whose row k, over x = sqrt(mu_i) in
 //!   the columns' intervals, follows (1 - E(mu_i)) mu_i, the lobe's shape in wi times the cosine.
 
-use crate::cpu::bsdf::MIN_ALPHA;
-use crate::render::distributions::piecewise_constant_2d_words;
+use crate::device_data::distributions::piecewise_constant_2d_words;
 use std::sync::OnceLock;
+
+/// GGX's alpha = roughness^2 is kept at or above this (`shaders/lib/bsdf.wgsl`'s MIN_ALPHA; its
+/// twin `cpu::bsdf` reads this one): a perfect mirror's delta lobe fits no f32.
+pub const MIN_ALPHA: f32 = 1e-3;
 
 /// Rows: roughness k / (ROUGHNESS_STEPS - 1).
 pub const ROUGHNESS_STEPS: usize = 65;
@@ -70,8 +73,8 @@ const COSINE_SHARE: f64 = 1e-3;
 pub fn albedo_table_words() -> &'static [u32] {
     static WORDS: OnceLock<Vec<u32>> = OnceLock::new();
     WORDS.get_or_init(|| {
-        let reflection = parse_table(include_str!("albedo_tables.txt"), ROUGHNESS_STEPS, COSINE_STEPS).expect("src/render/albedo_tables.txt is well formed (tests/cpu/bsdf.rs)");
-        let glass = parse_table(include_str!("glass_albedo_tables.txt"), GLASS_ROWS, GLASS_COSINE_STEPS).expect("src/render/glass_albedo_tables.txt is well formed (tests/cpu/bsdf.rs)");
+        let reflection = parse_table(include_str!("albedo_tables.txt"), ROUGHNESS_STEPS, COSINE_STEPS).expect("src/device_data/albedo_tables.txt is well formed (tests/cpu/bsdf.rs)");
+        let glass = parse_table(include_str!("glass_albedo_tables.txt"), GLASS_ROWS, GLASS_COSINE_STEPS).expect("src/device_data/glass_albedo_tables.txt is well formed (tests/cpu/bsdf.rs)");
         table_words(&reflection, &glass)
     })
 }
@@ -134,7 +137,7 @@ pub fn compute_tables() -> (Table, Table) {
 /// The reflection table file's text: two comment lines, then one line per row of `E E_w` pairs.
 pub fn albedo_table_text(table: &[Vec<[f64; 2]>]) -> String {
     let header = format!(
-        "# GGX directional albedo (E, E_w) for src/render/albedo_tables.rs, written by `cargo xtask albedo-tables`.\n\
+        "# GGX directional albedo (E, E_w) for src/device_data/albedo_tables.rs, written by `cargo xtask albedo-tables`.\n\
          # {ROUGHNESS_STEPS} rows (roughness k / {}), {COSINE_STEPS} pairs each (mu = (j / {})^2), {QUADRATURE}^2 quadrature cells.\n",
         ROUGHNESS_STEPS - 1,
         COSINE_STEPS - 1
@@ -145,7 +148,7 @@ pub fn albedo_table_text(table: &[Vec<[f64; 2]>]) -> String {
 /// The glass table file's text: three comment lines, then one line per row of `E E_t` pairs.
 pub fn glass_table_text(table: &[Vec<[f64; 2]>]) -> String {
     let header = format!(
-        "# GGX dielectric interface albedo (E, E_t) for src/render/albedo_tables.rs, written by `cargo xtask albedo-tables`.\n\
+        "# GGX dielectric interface albedo (E, E_t) for src/device_data/albedo_tables.rs, written by `cargo xtask albedo-tables`.\n\
          # Rows: from outside (eta = ior), then from inside (1 / ior), for ior = (1 + g) / (1 - g), g = i * {GLASS_IOR_SPACING}, i < {GLASS_IOR_STEPS},\n\
          # each for roughness k / {}; {GLASS_COSINE_STEPS} pairs each (mu = (j / {})^2), {GLASS_QUADRATURE}^2 quadrature cells.\n",
         GLASS_ROUGHNESS_STEPS - 1,

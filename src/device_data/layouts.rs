@@ -5,21 +5,6 @@
 
 use bytemuck::{Pod, Zeroable};
 
-/// `shaders/lib/scene.wgsl`: four of a wide node's children (`bvh::wide::WideBvhNode`): their
-/// boxes, axis by axis (seven texels). `children[k]` is a child reference (`bvh::wide::leaf`: a
-/// node's index or a leaf's triangle range) or `bvh::wide::EMPTY_CHILD`.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
-pub struct ChildQuad {
-    pub min_x: [f32; 4],
-    pub max_x: [f32; 4],
-    pub min_y: [f32; 4],
-    pub max_y: [f32; 4],
-    pub min_z: [f32; 4],
-    pub max_z: [f32; 4],
-    pub children: [u32; 4],
-}
-
 /// `shaders/lib/scene.wgsl`: per-triangle shading attributes, in BVH order.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
@@ -115,7 +100,7 @@ pub struct TextureInfo {
     pub wrap: u32,
     /// The texture coordinates' transform (`scene::Texture::transform`), row by row.
     pub transform_u: [f32; 3],
-    /// Mip levels stored from `offset` on, level 0 first (`render::scene_data::mip_chain`).
+    /// Mip levels stored from `offset` on, level 0 first (`device_data::scene_data::mip_chain`).
     pub levels: u32,
     pub transform_v: [f32; 3],
     /// The triangle's coordinate set it reads (`scene::Texture::uv_set`).
@@ -165,7 +150,7 @@ pub struct SceneParams {
     pub material_model: u32,
     /// Each kind of triangle's tree (`bvh::SplitBvh`, by `TREE_*` bits), `NO_NODE` if none.
     pub tree_roots: [u32; 4],
-    /// Word offset of the GGX albedo table (`render::albedo_tables`) in the distribution tables.
+    /// Word offset of the GGX albedo table (`device_data::albedo_tables`) in the distribution tables.
     pub albedo_table: u32,
     pub pad0: u32,
     pub pad1: u32,

@@ -3,8 +3,8 @@
 //! not need are not dispatched, so a scene pays only for the effects it uses. Sample dimensions
 //! do not depend on it: each effect reads its own fixed dimensions (`shaders/lib/sampler.wgsl`).
 
-use crate::gpu::layouts::{ALPHA_OPAQUE, LIGHT_ENVIRONMENT, LIGHT_TRIANGLE, NO_TEXTURE};
-use crate::render::scene_data::SceneData;
+use crate::device_data::layouts::{ALPHA_OPAQUE, LIGHT_ENVIRONMENT, LIGHT_TRIANGLE, NO_TEXTURE};
+use crate::device_data::scene_data::SceneData;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Features {
@@ -46,17 +46,17 @@ impl Features {
 
     pub fn of(scene: &SceneData) -> Features {
         Features {
-            lens: scene.has_lens(),
-            textures: scene.materials.iter().any(|m| {
+            lens: scene.choices().has_lens(),
+            textures: scene.scene.materials.iter().any(|m| {
                 [m.base_color_texture, m.metallic_roughness_texture, m.normal_texture, m.emissive_texture, m.transmission_texture].iter().any(|&t| t != NO_TEXTURE)
             }),
-            punctual_lights: scene.lights.iter().any(|l| ![LIGHT_TRIANGLE, LIGHT_ENVIRONMENT].contains(&l.kind)),
+            punctual_lights: scene.scene.lights.iter().any(|l| ![LIGHT_TRIANGLE, LIGHT_ENVIRONMENT].contains(&l.kind)),
             light_sampling: scene.params.light_count > 0,
             environment: scene.params.environment != [0.0; 3],
-            environment_map: scene.has_environment_map(),
-            glossy: scene.materials.iter().any(|m| m.metallic > 0.0 || m.specular > 0.0 || m.transmission > 0.0),
-            alpha: scene.materials.iter().any(|m| m.alpha_mode != ALPHA_OPAQUE),
-            motion: scene.has_motion(),
+            environment_map: scene.scene.has_environment_map(),
+            glossy: scene.scene.materials.iter().any(|m| m.metallic > 0.0 || m.specular > 0.0 || m.transmission > 0.0),
+            alpha: scene.scene.materials.iter().any(|m| m.alpha_mode != ALPHA_OPAQUE),
+            motion: scene.scene.has_motion(),
         }
     }
 
