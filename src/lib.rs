@@ -26,10 +26,12 @@
 //! [`lab::pictures`] draws point sets, spectra and warps.
 
 pub mod bvh;
+pub mod choice;
 pub mod cpu;
 pub mod device_data;
 pub mod gpu;
 pub mod image;
+#[cfg(feature = "lab")]
 pub mod lab;
 pub mod render;
 pub mod scene;

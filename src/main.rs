@@ -10,6 +10,7 @@ use strata::gpu::shader::ShaderFiles;
 use strata::lab::bench;
 use strata::gpu::GpuContext;
 use strata::image::{write_exr_layers, write_png};
+use strata::choice::Choice;
 use strata::lab::pictures::{self, WarpKind};
 use strata::device_data::sampler_data::SamplerKind;
 use strata::device_data::scene_data::SceneData;
@@ -60,10 +61,10 @@ struct MergeArgs {
 #[derive(Args)]
 struct SamplesArgs {
     /// The sampler whose first COUNT 2D samples of one pixel are drawn.
-    #[arg(long, value_enum, conflicts_with = "warp")]
+    #[arg(long, value_parser = choice::<SamplerKind>(), conflicts_with = "warp")]
     sampler: Option<SamplerKind>,
     /// The warp to draw, applied to COUNT stratified samples coloured by stratum.
-    #[arg(long, value_enum)]
+    #[arg(long, value_parser = choice::<WarpKind>())]
     warp: Option<WarpKind>,
     #[arg(long, default_value_t = 256)]
     count: u32,
@@ -113,14 +114,14 @@ struct RenderArgs {
     #[arg(long)]
     seed: Option<u32>,
     /// gpu: the WGSL wavefront (any Vulkan GPU, or lavapipe); cpu: the Rust reference kernel.
-    #[arg(long, value_enum, default_value_t = Device::Gpu)]
+    #[arg(long, value_parser = choice::<Device>(), default_value_t = Device::Gpu)]
     device: Device,
     /// Where the sample values come from: every dimension of every path (pixel position, lens,
     /// light choice and position, BSDF direction, roulette) draws on it [default: independent].
-    #[arg(long, value_enum)]
+    #[arg(long, value_parser = choice::<SamplerKind>())]
     sampler: Option<SamplerKind>,
     /// The pixel reconstruction filter, sampled by importance [default: box].
-    #[arg(long, value_enum)]
+    #[arg(long, value_parser = choice::<FilterKind>())]
     filter: Option<FilterKind>,
     /// The filter's radius in pixels [default: box 0.5, tent 1, gaussian 1.5, mitchell 2, lanczos 3].
     #[arg(long)]
@@ -132,18 +133,18 @@ struct RenderArgs {
     #[arg(long)]
     focus_distance: Option<f32>,
     /// How next-event estimation picks a light [default: power].
-    #[arg(long, value_enum)]
+    #[arg(long, value_parser = choice::<LightSelection>())]
     light_selection: Option<LightSelection>,
     /// How the glTF materials scatter: energy-preserving (a white surface returns all it
     /// receives) or gltf-spec (the specification's appendix B, as the Khronos sample viewer
     /// renders it) [default: energy-preserving].
-    #[arg(long, value_enum)]
+    #[arg(long, value_parser = choice::<MaterialModel>())]
     material_model: Option<MaterialModel>,
     /// How the GPU traces paths: wavefront (a dispatch per stage over queues of rays),
     /// megakernel (one dispatch that follows each path to its end; the same estimator), or auto
     /// (the one measured faster on the adapter's kind: the megakernel on lavapipe, the wavefront
     /// elsewhere) [default: auto].
-    #[arg(long, value_enum)]
+    #[arg(long, value_parser = choice::<render::wavefront::Integrator>())]
     integrator: Option<render::wavefront::Integrator>,
     /// A latitude-longitude EXR map of the environment's radiance (+y up, the centre along -z),
     /// sampled as a light
@@ -168,7 +169,7 @@ struct RenderArgs {
     /// each pixel, --min-spp paths a corner, and splits squares whose corners differ by more
     /// than --contrast, --split-depth times at most; `kajiya` splits a k-d tree of strata per
     /// pixel where the variance is, until the interval is within --target-error [default: off].
-    #[arg(long, value_enum, value_name = "MODE")]
+    #[arg(long, value_parser = choice::<AdaptiveMode>(), value_name = "MODE")]
     adaptive: Option<AdaptiveMode>,
     /// Confidence level of the per-pixel intervals (and of the `error` layer) [default: 0.95].
     #[arg(long)]
@@ -200,7 +201,7 @@ struct RenderArgs {
     tile_pixels: Option<u32>,
     /// Per-pixel statistics to add to the EXR as layers: variance (of the mean, per channel),
     /// spp, error (the interval's half-width relative to the mean luminance), comma-separated.
-    #[arg(long, value_enum, value_delimiter = ',')]
+    #[arg(long, value_parser = choice::<StatisticsLayer>(), value_delimiter = ',')]
     layers: Vec<StatisticsLayer>,
     /// Write heat maps of samples per pixel (OUT.spp.png) and of the estimated error
     /// (OUT.error.png) beside the image, and under whitted or kajiya the squares or leaves each
@@ -306,19 +307,19 @@ struct ReportArgs {
     #[arg(long, value_name = "SECONDS")]
     budget: Option<f64>,
     /// Devices, comma-separated.
-    #[arg(long, value_enum, value_delimiter = ',', default_values_t = [Device::Gpu, Device::Cpu])]
+    #[arg(long, value_parser = choice::<Device>(), value_delimiter = ',', default_values_t = [Device::Gpu, Device::Cpu])]
     devices: Vec<Device>,
     /// The GPU's integrators, comma-separated: the first takes every configuration, the others
     /// the samplers' uniform ladders, their times side by side.
-    #[arg(long, value_enum, value_delimiter = ',', default_values_t = [render::wavefront::Integrator::Wavefront, render::wavefront::Integrator::Megakernel])]
+    #[arg(long, value_parser = choice::<render::wavefront::Integrator>(), value_delimiter = ',', default_values_t = [render::wavefront::Integrator::Wavefront, render::wavefront::Integrator::Megakernel])]
     integrators: Vec<render::wavefront::Integrator>,
     /// Samplers, comma-separated [default: all four].
-    #[arg(long, value_enum, value_delimiter = ',')]
+    #[arg(long, value_parser = choice::<SamplerKind>(), value_delimiter = ',')]
     samplers: Vec<SamplerKind>,
     /// Adaptive modes, comma-separated, each with the independent sampler at a ladder of targets
     /// (contrast: of sample counts; whitted: of paths per corner, up to max-spp / 8) [default:
     /// all six: confidence, contrast, halves, rmse, whitted, kajiya].
-    #[arg(long, value_enum, value_delimiter = ',')]
+    #[arg(long, value_parser = choice::<AdaptiveMode>(), value_delimiter = ',')]
     modes: Option<Vec<AdaptiveMode>>,
     /// Samples per pixel of the reference.
     #[arg(long, default_value_t = 4096)]
@@ -386,6 +387,20 @@ fn load_scene(path: Option<&Path>, camera: Option<&str>) -> Result<LoadedScene, 
         eprintln!("warning: {}: {w}", path.map_or("scenes/cornell-box.gltf".into(), |p| p.display().to_string()));
     }
     Ok(loaded)
+}
+
+/// clap's parser for an enum of the library a user names (`strata::choice::Choice`): its names,
+/// each with its help.
+fn choice<T: Choice>() -> impl clap::builder::TypedValueParser<Value = T> {
+    use clap::builder::TypedValueParser;
+    let values = T::ALL.iter().map(|c| {
+        let value = clap::builder::PossibleValue::new(c.name());
+        match c.help().strip_suffix('.').unwrap_or(c.help()) {
+            "" => value,
+            help => value.help(help),
+        }
+    });
+    clap::builder::PossibleValuesParser::new(values).map(|name| T::from_name(&name).expect("a name clap accepted"))
 }
 
 fn gpu_context(device: Device) -> Result<Option<GpuContext>, String> {

@@ -28,6 +28,7 @@ pub const MAX_LEAF_SIZE: usize = 16;
 /// The most centroid bins per axis a split is chosen among.
 pub const MAX_BINS: usize = 64;
 
+#[cfg(feature = "lab")]
 pub mod obvhs;
 mod reinsert;
 pub mod wide;

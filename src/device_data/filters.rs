@@ -5,22 +5,22 @@
 //! separable, f(x, y) = f(x) f(y). Box and tent are sampled exactly; the others from a
 //! piecewise-constant table of |f| (`shaders/lib/filter.wgsl`, twin `cpu::filter`).
 
-use serde::Deserialize;
 
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, clap::ValueEnum)]
-#[serde(rename_all = "lowercase")]
-pub enum FilterKind {
-    /// Constant over [-r, r] (default r = 0.5: the pixel itself).
-    #[default]
-    Box,
-    /// 1 - |x| / r (default r = 1).
-    Tent,
-    /// exp(-x^2 / (2 sigma^2)) minus its value at r, sigma = r / 3 (default r = 1.5).
-    Gaussian,
-    /// Mitchell and Netravali (1988) with B = C = 1/3, negative lobes included (default r = 2).
-    Mitchell,
-    /// sinc(x) sinc(x / r), Lanczos' windowed sinc (default r = 3).
-    Lanczos,
+crate::choices! {
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+    pub enum FilterKind {
+        /// Constant over [-r, r] (default r = 0.5: the pixel itself).
+        #[default]
+        Box = "box",
+        /// 1 - |x| / r (default r = 1).
+        Tent = "tent",
+        /// exp(-x^2 / (2 sigma^2)) minus its value at r, sigma = r / 3 (default r = 1.5).
+        Gaussian = "gaussian",
+        /// Mitchell and Netravali (1988) with B = C = 1/3, negative lobes included (default r = 2).
+        Mitchell = "mitchell",
+        /// sinc(x) sinc(x / r), Lanczos' windowed sinc (default r = 3).
+        Lanczos = "lanczos",
+    }
 }
 
 /// `FILTER` in `shaders/lib/filter.wgsl`.
@@ -32,16 +32,6 @@ pub const FILTER_TABULATED: u32 = 2;
 pub const FILTER_TABLE_PIECES: usize = 256;
 
 impl FilterKind {
-    pub fn name(self) -> &'static str {
-        match self {
-            FilterKind::Box => "box",
-            FilterKind::Tent => "tent",
-            FilterKind::Gaussian => "gaussian",
-            FilterKind::Mitchell => "mitchell",
-            FilterKind::Lanczos => "lanczos",
-        }
-    }
-
     pub fn default_radius(self) -> f32 {
         match self {
             FilterKind::Box => 0.5,

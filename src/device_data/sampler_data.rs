@@ -5,20 +5,21 @@
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg32;
 
-/// The sampler names on the command line, in the settings file, and in `SAMPLER`
-/// (`shaders/lib/sampler.wgsl`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum SamplerKind {
-    /// Uniform random numbers (the baseline).
-    #[default]
-    Independent,
-    /// Jittered: one sample per stratum, strata permuted independently per dimension.
-    Stratified,
-    /// Poisson-disk (blue noise) points from a tileable pattern, shifted per pixel.
-    Poisson,
-    /// Owen-scrambled Sobol' (Burley 2020), progressive.
-    Sobol,
+crate::choices! {
+    /// The sampler names on the command line, in the settings file, and in `SAMPLER`
+    /// (`shaders/lib/sampler.wgsl`).
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+    pub enum SamplerKind {
+        /// Uniform random numbers (the baseline).
+        #[default]
+        Independent = "independent",
+        /// Jittered: one sample per stratum, strata permuted independently per dimension.
+        Stratified = "stratified",
+        /// Poisson-disk (blue noise) points from a tileable pattern, shifted per pixel.
+        Poisson = "poisson",
+        /// Owen-scrambled Sobol' (Burley 2020), progressive.
+        Sobol = "sobol",
+    }
 }
 
 impl SamplerKind {
@@ -29,15 +30,6 @@ impl SamplerKind {
             SamplerKind::Stratified => 1,
             SamplerKind::Poisson => 2,
             SamplerKind::Sobol => 3,
-        }
-    }
-
-    pub fn name(self) -> &'static str {
-        match self {
-            SamplerKind::Independent => "independent",
-            SamplerKind::Stratified => "stratified",
-            SamplerKind::Poisson => "poisson",
-            SamplerKind::Sobol => "sobol",
         }
     }
 }

@@ -40,28 +40,30 @@ pub struct DeviceScene {
     environment_words: Vec<u32>,
 }
 
-/// How next-event estimation picks a light.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize, clap::ValueEnum)]
-#[serde(rename_all = "lowercase")]
-pub enum LightSelection {
-    /// In proportion to emitted power (a discrete CDF).
-    #[default]
-    Power,
-    /// Every light alike.
-    Uniform,
+crate::choices! {
+    /// How next-event estimation picks a light.
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+    pub enum LightSelection {
+        /// In proportion to emitted power (a discrete CDF).
+        #[default]
+        Power = "power",
+        /// Every light alike.
+        Uniform = "uniform",
+    }
 }
 
-/// How the glTF materials scatter (`--material-model`, `integrator.material_model`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize, clap::ValueEnum)]
-#[serde(rename_all = "kebab-case")]
-pub enum MaterialModel {
-    /// A white surface reflects everything it receives: the coat's albedo scales the base, and
-    /// GGX lobes scatter between their microfacets (Kulla and Conty 2017), as Cycles and OpenPBR do.
-    #[default]
-    EnergyPreserving,
-    /// glTF's appendix B as written, as the Khronos sample viewer renders it: loses light at
-    /// rough and grazing reflections (up to two thirds on a rough metal).
-    GltfSpec,
+crate::choices! {
+    /// How the glTF materials scatter (`--material-model`, `integrator.material_model`).
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+    pub enum MaterialModel {
+        /// A white surface reflects everything it receives: the coat's albedo scales the base, and
+        /// GGX lobes scatter between their microfacets (Kulla and Conty 2017), as Cycles and OpenPBR do.
+        #[default]
+        EnergyPreserving = "energy-preserving",
+        /// glTF's appendix B as written, as the Khronos sample viewer renders it: loses light at
+        /// rough and grazing reflections (up to two thirds on a rough metal).
+        GltfSpec = "gltf-spec",
+    }
 }
 
 /// What a render chooses besides the scene, as both devices read it.

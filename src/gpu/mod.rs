@@ -1,6 +1,7 @@
 //! The GPU side: adapter and device (`GpuContext`), the WGSL composer (`shader`), host/shader
 //! struct mirrors (`layouts`) and a harness that runs single WGSL functions for tests (`harness`).
 
+#[cfg(feature = "test-support")]
 pub mod harness;
 pub mod shader;
 

@@ -12,35 +12,37 @@ use crate::device_data::sampler_data::{SamplerData, SamplerKind};
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
 
-/// The warps `strata samples --warp` draws.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum WarpKind {
-    /// r = u: not equal-area (the counter-example).
-    PolarNaive,
-    /// r = sqrt(u).
-    Polar,
-    /// Shirley and Chiu's concentric map.
-    Concentric,
-    /// Candidates in the square, kept inside the disk.
-    Rejection,
-    /// Uniform barycentrics.
-    Triangle,
-    /// p(x) = 3.5 x^2.5 by inverse CDF.
-    Power,
-    /// A 12-piece piecewise-constant density by inverse CDF.
-    PiecewiseConstant,
-    /// 12 weights by binary search in the CDF.
-    Discrete,
-    /// The same 12 weights by Walker's alias method.
-    Alias,
-    /// Uniform directions on the sphere.
-    Sphere,
-    /// Uniform directions on the hemisphere.
-    Hemisphere,
-    /// Cosine-weighted directions (Malley's method).
-    CosineHemisphere,
-    /// Uniform directions in a cone of half-angle 30 degrees.
-    Cone,
+crate::choices! {
+    /// The warps `strata samples --warp` draws.
+    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+    pub enum WarpKind {
+        /// r = u: not equal-area (the counter-example).
+        PolarNaive = "polar-naive",
+        /// r = sqrt(u).
+        Polar = "polar",
+        /// Shirley and Chiu's concentric map.
+        Concentric = "concentric",
+        /// Candidates in the square, kept inside the disk.
+        Rejection = "rejection",
+        /// Uniform barycentrics.
+        Triangle = "triangle",
+        /// p(x) = 3.5 x^2.5 by inverse CDF.
+        Power = "power",
+        /// A 12-piece piecewise-constant density by inverse CDF.
+        PiecewiseConstant = "piecewise-constant",
+        /// 12 weights by binary search in the CDF.
+        Discrete = "discrete",
+        /// The same 12 weights by Walker's alias method.
+        Alias = "alias",
+        /// Uniform directions on the sphere.
+        Sphere = "sphere",
+        /// Uniform directions on the hemisphere.
+        Hemisphere = "hemisphere",
+        /// Cosine-weighted directions (Malley's method).
+        CosineHemisphere = "cosine-hemisphere",
+        /// Uniform directions in a cone of half-angle 30 degrees.
+        Cone = "cone",
+    }
 }
 
 /// Weights of the discrete and piecewise pictures (zeros never chosen).

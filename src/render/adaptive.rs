@@ -29,26 +29,27 @@ use crate::cpu::color::luminance;
 use crate::device_data::layouts::FilmPixel;
 use glam::Vec3;
 
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize, clap::ValueEnum)]
-#[serde(rename_all = "lowercase")]
-pub enum AdaptiveMode {
-    /// Every pixel gets the same number of samples (the baseline).
-    #[default]
-    Off,
-    /// Sequential: a pixel stops once its confidence interval is narrower than the target.
-    Confidence,
-    /// Mitchell's two levels: where the neighbourhood's contrast exceeds a threshold, sample on.
-    Contrast,
-    /// Blender Cycles' half-buffer error below the target.
-    Halves,
-    /// Neyman allocation: samples in proportion to each pixel's standard deviation, until the
-    /// image's RMSE is the target times its mean luminance.
-    Rmse,
-    /// Whitted's recursion: each pixel's corners, its square split in four where they differ
-    /// (deterministic in the pixel position, and biased).
-    Whitted,
-    /// Kajiya's split nodes: a k-d tree of strata per pixel, the leaf of largest variance split.
-    Kajiya,
+crate::choices! {
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+    pub enum AdaptiveMode {
+        /// Every pixel gets the same number of samples (the baseline).
+        #[default]
+        Off = "off",
+        /// Sequential: a pixel stops once its confidence interval is narrower than the target.
+        Confidence = "confidence",
+        /// Mitchell's two levels: where the neighbourhood's contrast exceeds a threshold, sample on.
+        Contrast = "contrast",
+        /// Blender Cycles' half-buffer error below the target.
+        Halves = "halves",
+        /// Neyman allocation: samples in proportion to each pixel's standard deviation, until the
+        /// image's RMSE is the target times its mean luminance.
+        Rmse = "rmse",
+        /// Whitted's recursion: each pixel's corners, its square split in four where they differ
+        /// (deterministic in the pixel position, and biased).
+        Whitted = "whitted",
+        /// Kajiya's split nodes: a k-d tree of strata per pixel, the leaf of largest variance split.
+        Kajiya = "kajiya",
+    }
 }
 
 impl AdaptiveMode {
@@ -314,15 +315,17 @@ fn contrast_ratios(film: &[FilmPixel], w: usize, h: usize, thresholds: [f64; 3])
     out
 }
 
-/// The optional EXR layers of per-pixel statistics.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum StatisticsLayer {
-    /// `variance.R`, `.G`, `.B`: the variance of the pixel's mean, s^2 / n, per channel.
-    Variance,
-    /// `spp`: the samples the pixel's mean holds.
-    Spp,
-    /// `error`: the confidence interval's half-width relative to the mean luminance.
-    Error,
+crate::choices! {
+    /// The optional EXR layers of per-pixel statistics.
+    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+    pub enum StatisticsLayer {
+        /// `variance.R`, `.G`, `.B`: the variance of the pixel's mean, s^2 / n, per channel.
+        Variance = "variance",
+        /// `spp`: the samples the pixel's mean holds.
+        Spp = "spp",
+        /// `error`: the confidence interval's half-width relative to the mean luminance.
+        Error = "error",
+    }
 }
 
 pub fn statistics_layers(film: &[FilmPixel], confidence: f64, layers: &[StatisticsLayer]) -> Vec<crate::image::Channel> {

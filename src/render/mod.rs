@@ -25,10 +25,12 @@ use std::borrow::{Borrow, Cow};
 use tiles::Tile;
 use std::time::{Duration, Instant};
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum Device {
-    Gpu,
-    Cpu,
+crate::choices! {
+    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+    pub enum Device {
+        Gpu = "gpu",
+        Cpu = "cpu",
+    }
 }
 
 #[derive(Clone, Debug)]

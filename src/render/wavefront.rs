@@ -115,17 +115,18 @@ pub struct Wavefront {
     megakernel: Option<[wgpu::ComputePipeline; 2]>,
 }
 
-/// How a batch's paths are traced on the GPU (`--integrator`, `integrator.gpu`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Integrator {
-    /// The one measured faster on the adapter's kind (`Integrator::resolve`; the default).
-    #[default]
-    Auto,
-    /// One dispatch per stage over queues of rays.
-    Wavefront,
-    /// One dispatch that follows each path to its end, the same functions in registers.
-    Megakernel,
+crate::choices! {
+    /// How a batch's paths are traced on the GPU (`--integrator`, `integrator.gpu`).
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+    pub enum Integrator {
+        /// The one measured faster on the adapter's kind (`Integrator::resolve`; the default).
+        #[default]
+        Auto = "auto",
+        /// One dispatch per stage over queues of rays.
+        Wavefront = "wavefront",
+        /// One dispatch that follows each path to its end, the same functions in registers.
+        Megakernel = "megakernel",
+    }
 }
 
 impl Integrator {
@@ -141,14 +142,6 @@ impl Integrator {
             // been measured yet.
             (Integrator::Auto, _) => Integrator::Wavefront,
             (chosen, _) => chosen,
-        }
-    }
-
-    pub fn name(self) -> &'static str {
-        match self {
-            Integrator::Auto => "auto",
-            Integrator::Wavefront => "wavefront",
-            Integrator::Megakernel => "megakernel",
         }
     }
 }

@@ -345,8 +345,8 @@ fn samples_and_gallery_pictures() {
     assert!(ok, "{stderr}");
     let (w, h) = png_size(&sheet);
     assert!(w > 5 * 64 && h > 5 * 64, "every tile is on the sheet: {w}x{h}");
-    use clap::ValueEnum;
-    for warp in strata::lab::pictures::WarpKind::value_variants() {
+    use strata::choice::Choice;
+    for warp in strata::lab::pictures::WarpKind::ALL {
         assert_eq!(
             strata::lab::pictures::GALLERY_WARPS.iter().filter(|(row, _)| row.contains(warp)).count(),
             1,

@@ -1,14 +1,15 @@
 //! The library's layers: a module may use the ones below its own, never one above or beside it.
 //! Each `src/<module>` is scanned for the `crate::` paths it names (in `use` lines, braces
-//! included, and inline); the binary (`src/main.rs`) sits on top and may use them all.
+//! included, and inline; an exported macro, `crate::name!`, belongs to the module defining it);
+//! the binary (`src/main.rs`) sits on top and may use them all.
 
 use crate::common::repo_path;
 use std::collections::BTreeSet;
 
 /// Bottom first; modules of one layer do not use each other.
 const LAYERS: &[&[&str]] = &[
-    // Files out and in: EXR, PNG, plots.
-    &["image"],
+    // Files out and in: EXR, PNG, plots; the enums a user picks by name.
+    &["image", "choice"],
     // The scene as its file describes it; the BVH built over boxes.
     &["scene", "bvh"],
     // What both devices read: the flat arrays, the tables, the WGSL structs' mirrors.
@@ -84,15 +85,30 @@ fn no_module_uses_a_layer_above_or_beside_its_own() {
     let src = repo_path("src");
     let mut files = Vec::new();
     rust_files(&src, &mut files);
+    let module_of = |file: &std::path::Path| -> String {
+        let relative = file.strip_prefix(&src).unwrap();
+        relative.components().next().unwrap().as_os_str().to_str().unwrap().trim_end_matches(".rs").to_string()
+    };
+    // `#[macro_export]` puts a macro at the crate's root: it belongs to the module defining it.
+    let mut macros = std::collections::BTreeMap::new();
+    for file in &files {
+        for line in std::fs::read_to_string(file).unwrap().lines() {
+            if let Some(name) = line.strip_prefix("macro_rules! ") {
+                macros.insert(name.trim_end_matches(" {").to_string(), module_of(file));
+            }
+        }
+    }
     let mut upward = Vec::new();
     for file in files {
         let relative = file.strip_prefix(&src).unwrap();
-        let module = relative.components().next().unwrap().as_os_str().to_str().unwrap().trim_end_matches(".rs");
+        let module = module_of(&file);
+        let module = module.as_str();
         if module == "main" || module == "lib" {
             continue;
         }
         let own = layer_of(module).unwrap_or_else(|| panic!("src/{}: module `{module}` is in no layer", relative.display()));
         for used in crate_modules(&std::fs::read_to_string(&file).unwrap()) {
+            let used = macros.get(&used).cloned().unwrap_or(used);
             let layer = layer_of(&used).unwrap_or_else(|| panic!("src/{}: `crate::{used}` is no module of a layer", relative.display()));
             if used != module && layer >= own {
                 upward.push(format!("src/{} uses crate::{used}", relative.display()));

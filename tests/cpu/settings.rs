@@ -302,3 +302,41 @@ fn hostile_numbers_in_the_settings_file_are_errors_naming_the_key() {
         }
     }
 }
+
+/// Each named choice reads back from its name, through `Choice` (the command line's parser)
+/// and serde (the settings file) alike, and refuses a name it does not have.
+fn check_choice<T: strata::choice::Choice + PartialEq + std::fmt::Debug + for<'de> serde::Deserialize<'de>>() {
+    #[derive(serde::Deserialize)]
+    struct Key<T> {
+        value: T,
+    }
+    let names: std::collections::BTreeSet<_> = T::NAMES.iter().collect();
+    assert_eq!(names.len(), T::ALL.len(), "{:?}: a name for each variant, none twice", T::NAMES);
+    for &choice in T::ALL {
+        assert_eq!(T::from_name(choice.name()), Some(choice));
+        let key: Key<T> = toml::from_str(&format!("value = \"{}\"", choice.name())).unwrap();
+        assert_eq!(key.value, choice);
+    }
+    assert_eq!(T::from_name("no-such-name"), None);
+    let error = toml::from_str::<Key<T>>("value = \"no-such-name\"").err().expect("refused").to_string();
+    assert!(T::NAMES.iter().all(|n| error.contains(n)), "{error}");
+}
+
+#[test]
+fn named_choices_read_the_same_names_from_flags_and_settings_files() {
+    use strata::device_data::filters::FilterKind;
+    use strata::device_data::sampler_data::SamplerKind;
+    use strata::device_data::scene_data::MaterialModel;
+    use strata::render::adaptive::{AdaptiveMode, StatisticsLayer};
+    check_choice::<SamplerKind>();
+    check_choice::<FilterKind>();
+    check_choice::<LightSelection>();
+    check_choice::<MaterialModel>();
+    check_choice::<AdaptiveMode>();
+    check_choice::<StatisticsLayer>();
+    check_choice::<strata::render::wavefront::Integrator>();
+    check_choice::<strata::render::Device>();
+    check_choice::<strata::lab::pictures::WarpKind>();
+    assert_eq!(MaterialModel::GltfSpec.name(), "gltf-spec");
+    assert_eq!(strata::choice::Choice::help(SamplerKind::Sobol), "Owen-scrambled Sobol' (Burley 2020), progressive.");
+}

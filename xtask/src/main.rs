@@ -191,6 +191,11 @@ fn test(ws: &Workspace, user: &[String]) -> Result<(), Failure> {
     };
     suite.args(user);
     proc::run_step(step, &mut suite)?;
+    // The library as another crate would take it: without the command, the lab and the test
+    // harness (and clap, which only the command uses).
+    let mut library = ws.cargo();
+    library.args(["check", "--release", "--lib", "--no-default-features"]);
+    proc::run_step("cargo check --release --lib --no-default-features", &mut library)?;
     ws.build_strata()?;
     interop::run(ws)?;
     let exr = if interop::skip_requested() {
