@@ -1,6 +1,6 @@
 //! The enums a user picks by name (a sampler, a filter, an integrator, ...): each variant's name
 //! and help are written once, in `choices!`, and read by the settings file (serde) and the
-//! command line (the binary builds clap's parsers from `Choice`), so both accept the same names.
+//! command line (`parser`, with the `cli` feature), so both accept the same names.
 
 pub trait Choice: Copy + Sized + Send + Sync + 'static {
     /// Every variant, in the order a help lists them.
@@ -20,9 +20,24 @@ pub trait Choice: Copy + Sized + Send + Sync + 'static {
     }
 }
 
+/// clap's parser for a `Choice`: its names, each with its help (its doc's last period left out,
+/// as clap's derive does).
+#[cfg(feature = "cli")]
+pub fn parser<T: Choice>() -> impl clap::builder::TypedValueParser<Value = T> {
+    use clap::builder::TypedValueParser;
+    let values = T::ALL.iter().map(|c| {
+        let value = clap::builder::PossibleValue::new(c.name());
+        match c.help().strip_suffix('.').unwrap_or(c.help()) {
+            "" => value,
+            help => value.help(help),
+        }
+    });
+    clap::builder::PossibleValuesParser::new(values).map(|name| T::from_name(&name).expect("a name clap accepted"))
+}
+
 /// An enum whose variants a user names: `Variant = "name"`, each with its doc comment (the help)
 /// and any other attribute (`#[default]`). It gets `name()`, `Choice`, `Display` (the name) and
-/// serde's `Deserialize` (by name, refusing others as serde does).
+/// serde's `Serialize` and `Deserialize` (by name, refusing others as serde does).
 #[macro_export]
 macro_rules! choices {
     (
@@ -63,6 +78,12 @@ macro_rules! choices {
         impl std::fmt::Display for $name {
             fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
                 f.write_str($crate::choice::Choice::name(*self))
+            }
+        }
+
+        impl serde::Serialize for $name {
+            fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+                serializer.serialize_str(self.name())
             }
         }
 

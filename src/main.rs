@@ -10,15 +10,13 @@ use strata::gpu::shader::ShaderFiles;
 use strata::lab::bench;
 use strata::gpu::GpuContext;
 use strata::image::{write_exr_layers, write_png};
-use strata::choice::Choice;
 use strata::lab::pictures::{self, WarpKind};
 use strata::device_data::sampler_data::SamplerKind;
 use strata::device_data::scene_data::SceneData;
-use strata::device_data::filters::FilterKind;
-use strata::render::job::{Job, Overrides};
+use strata::render::job::Job;
+use strata::render::settings::Settings;
 use strata::render::adaptive::{AdaptiveMode, StatisticsLayer};
 use strata::render::{self, Device, RenderOutput, RenderSettings};
-use strata::device_data::scene_data::{LightSelection, MaterialModel};
 use strata::scene::{self, LoadedScene};
 
 #[derive(Parser)]
@@ -61,10 +59,10 @@ struct MergeArgs {
 #[derive(Args)]
 struct SamplesArgs {
     /// The sampler whose first COUNT 2D samples of one pixel are drawn.
-    #[arg(long, value_parser = choice::<SamplerKind>(), conflicts_with = "warp")]
+    #[arg(long, value_parser = strata::choice::parser::<SamplerKind>(), conflicts_with = "warp")]
     sampler: Option<SamplerKind>,
     /// The warp to draw, applied to COUNT stratified samples coloured by stratum.
-    #[arg(long, value_parser = choice::<WarpKind>())]
+    #[arg(long, value_parser = strata::choice::parser::<WarpKind>())]
     warp: Option<WarpKind>,
     #[arg(long, default_value_t = 256)]
     count: u32,
@@ -95,122 +93,21 @@ struct RenderArgs {
     /// A .gltf or .glb scene, or a .toml settings file naming one (see scenes/*.toml); the
     /// built-in Cornell box when omitted. Flags override the settings file.
     scene: Option<PathBuf>,
-    /// Samples per pixel to reach [default: 64].
-    #[arg(long)]
-    spp: Option<u32>,
-    /// Stop after this many seconds, even before --spp is reached (the image so far is written).
-    #[arg(long, value_name = "SECONDS")]
-    time_limit: Option<f64>,
-    /// Image width in pixels [default: 512].
-    #[arg(long)]
-    width: Option<u32>,
-    /// Image height in pixels [default: the settings file's height, or with --width its shape; else from the camera's aspect ratio, else the width].
-    #[arg(long)]
-    height: Option<u32>,
-    /// Longest path, in bounces (0: emitters seen directly; 1: direct lighting) [default: 8].
-    #[arg(long)]
-    max_depth: Option<u32>,
-    /// Seed of the sample stream: the same seed gives the same image, bit for bit [default: 0].
-    #[arg(long)]
-    seed: Option<u32>,
+    /// What a settings file can say, flag for flag (`render::settings`).
+    #[command(flatten)]
+    settings: Settings,
     /// gpu: the WGSL wavefront (any Vulkan GPU, or lavapipe); cpu: the Rust reference kernel.
-    #[arg(long, value_parser = choice::<Device>(), default_value_t = Device::Gpu)]
+    #[arg(long, value_parser = strata::choice::parser::<Device>(), default_value_t = Device::Gpu)]
     device: Device,
-    /// Where the sample values come from: every dimension of every path (pixel position, lens,
-    /// light choice and position, BSDF direction, roulette) draws on it [default: independent].
-    #[arg(long, value_parser = choice::<SamplerKind>())]
-    sampler: Option<SamplerKind>,
-    /// The pixel reconstruction filter, sampled by importance [default: box].
-    #[arg(long, value_parser = choice::<FilterKind>())]
-    filter: Option<FilterKind>,
-    /// The filter's radius in pixels [default: box 0.5, tent 1, gaussian 1.5, mitchell 2, lanczos 3].
-    #[arg(long)]
-    filter_radius: Option<f32>,
-    /// Thin-lens radius in scene units (0: a pinhole) [default: 0].
-    #[arg(long)]
-    aperture: Option<f32>,
-    /// Distance along the view axis that is in focus [default: what the image centre sees].
-    #[arg(long)]
-    focus_distance: Option<f32>,
-    /// How next-event estimation picks a light [default: power].
-    #[arg(long, value_parser = choice::<LightSelection>())]
-    light_selection: Option<LightSelection>,
-    /// How the glTF materials scatter: energy-preserving (a white surface returns all it
-    /// receives) or gltf-spec (the specification's appendix B, as the Khronos sample viewer
-    /// renders it) [default: energy-preserving].
-    #[arg(long, value_parser = choice::<MaterialModel>())]
-    material_model: Option<MaterialModel>,
-    /// How the GPU traces paths: wavefront (a dispatch per stage over queues of rays),
-    /// megakernel (one dispatch that follows each path to its end; the same estimator), or auto
-    /// (the one measured faster on the adapter's kind: the megakernel on lavapipe, the wavefront
-    /// elsewhere) [default: auto].
-    #[arg(long, value_parser = choice::<render::wavefront::Integrator>())]
-    integrator: Option<render::wavefront::Integrator>,
-    /// A latitude-longitude EXR map of the environment's radiance (+y up, the centre along -z),
-    /// sampled as a light
-    #[arg(long, value_name = "MAP.exr")]
-    environment: Option<PathBuf>,
-    /// A factor on the environment map's radiance [default: 1]
-    #[arg(long)]
-    environment_scale: Option<f32>,
-    /// When the shutter opens, in seconds of the glTF animation timeline: the scene is posed at
-    /// this instant [default: the settings file's; without a shutter, the rest pose].
-    #[arg(long, value_name = "SECONDS")]
-    shutter_open: Option<f32>,
-    /// When the shutter closes: what the animations move in between is motion-blurred
-    /// [default: the settings file's, else the opening instant].
-    #[arg(long, value_name = "SECONDS")]
-    shutter_close: Option<f32>,
-    /// Adaptive sampling (then --spp is the most a pixel takes, default 4096): `confidence` stops
-    /// each pixel once its confidence interval is narrow enough; `contrast` samples on where the
-    /// neighbourhood's contrast exceeds --contrast (Mitchell's two levels); `halves` stops by
-    /// Blender Cycles' half-buffer error; `rmse` samples each pixel in proportion to its noise
-    /// until the image's RMSE is --target-error times its mean; `whitted` traces the corners of
-    /// each pixel, --min-spp paths a corner, and splits squares whose corners differ by more
-    /// than --contrast, --split-depth times at most; `kajiya` splits a k-d tree of strata per
-    /// pixel where the variance is, until the interval is within --target-error [default: off].
-    #[arg(long, value_parser = choice::<AdaptiveMode>(), value_name = "MODE")]
-    adaptive: Option<AdaptiveMode>,
-    /// Confidence level of the per-pixel intervals (and of the `error` layer) [default: 0.95].
-    #[arg(long)]
-    confidence: Option<f64>,
-    /// The interval half-width a pixel must reach, relative to its mean luminance [default: 0.02].
-    #[arg(long)]
-    target_error: Option<f64>,
-    /// An absolute half-width (luminance) that is enough for dark pixels [default: 0.001].
-    #[arg(long)]
-    error_floor: Option<f64>,
-    /// Samples every pixel takes before adaptive sampling may stop it [default: 16].
-    #[arg(long)]
-    min_spp: Option<u32>,
-    /// Decide on the samples of even index and output the others: the stopping rule then cannot
-    /// bias the image (it holds half the samples).
-    #[arg(long)]
-    unbiased: bool,
-    /// The contrast and whitted modes' thresholds for red, green and blue [default: 0.4,0.3,0.6
-    /// (Mitchell's)].
-    #[arg(long, value_delimiter = ',', value_name = "R,G,B")]
-    contrast: Option<Vec<f64>>,
-    /// The most times the whitted mode splits a pixel's square into four [default: 3].
-    #[arg(long, value_name = "D")]
-    split_depth: Option<u32>,
-    /// The most pixels the device holds of the film at a time: larger images render in tiles
-    /// (runs of consecutive pixels), each pass over all of them, to the same image [default: on the GPU, what
-    /// one storage binding holds (1.68 M pixels on lavapipe); on the CPU, the whole image].
-    #[arg(long, value_name = "PIXELS")]
-    tile_pixels: Option<u32>,
     /// Per-pixel statistics to add to the EXR as layers: variance (of the mean, per channel),
     /// spp, error (the interval's half-width relative to the mean luminance), comma-separated.
-    #[arg(long, value_parser = choice::<StatisticsLayer>(), value_delimiter = ',')]
+    #[arg(long, value_parser = strata::choice::parser::<StatisticsLayer>(), value_delimiter = ',')]
     layers: Vec<StatisticsLayer>,
     /// Write heat maps of samples per pixel (OUT.spp.png) and of the estimated error
     /// (OUT.error.png) beside the image, and under whitted or kajiya the squares or leaves each
     /// pixel was split into (OUT.split.png).
     #[arg(long)]
     maps: bool,
-    /// The glTF camera to render through, by camera or node name (default: the first).
-    #[arg(long)]
-    camera: Option<String>,
     /// Output EXR; the PNG preview goes beside it (default: out/<scene name>.exr).
     #[arg(short, long, value_name = "OUT.exr")]
     output: Option<PathBuf>,
@@ -307,19 +204,19 @@ struct ReportArgs {
     #[arg(long, value_name = "SECONDS")]
     budget: Option<f64>,
     /// Devices, comma-separated.
-    #[arg(long, value_parser = choice::<Device>(), value_delimiter = ',', default_values_t = [Device::Gpu, Device::Cpu])]
+    #[arg(long, value_parser = strata::choice::parser::<Device>(), value_delimiter = ',', default_values_t = [Device::Gpu, Device::Cpu])]
     devices: Vec<Device>,
     /// The GPU's integrators, comma-separated: the first takes every configuration, the others
     /// the samplers' uniform ladders, their times side by side.
-    #[arg(long, value_parser = choice::<render::wavefront::Integrator>(), value_delimiter = ',', default_values_t = [render::wavefront::Integrator::Wavefront, render::wavefront::Integrator::Megakernel])]
+    #[arg(long, value_parser = strata::choice::parser::<render::wavefront::Integrator>(), value_delimiter = ',', default_values_t = [render::wavefront::Integrator::Wavefront, render::wavefront::Integrator::Megakernel])]
     integrators: Vec<render::wavefront::Integrator>,
     /// Samplers, comma-separated [default: all four].
-    #[arg(long, value_parser = choice::<SamplerKind>(), value_delimiter = ',')]
+    #[arg(long, value_parser = strata::choice::parser::<SamplerKind>(), value_delimiter = ',')]
     samplers: Vec<SamplerKind>,
     /// Adaptive modes, comma-separated, each with the independent sampler at a ladder of targets
     /// (contrast: of sample counts; whitted: of paths per corner, up to max-spp / 8) [default:
     /// all six: confidence, contrast, halves, rmse, whitted, kajiya].
-    #[arg(long, value_parser = choice::<AdaptiveMode>(), value_delimiter = ',')]
+    #[arg(long, value_parser = strata::choice::parser::<AdaptiveMode>(), value_delimiter = ',')]
     modes: Option<Vec<AdaptiveMode>>,
     /// Samples per pixel of the reference.
     #[arg(long, default_value_t = 4096)]
@@ -389,20 +286,6 @@ fn load_scene(path: Option<&Path>, camera: Option<&str>) -> Result<LoadedScene, 
     Ok(loaded)
 }
 
-/// clap's parser for an enum of the library a user names (`strata::choice::Choice`): its names,
-/// each with its help.
-fn choice<T: Choice>() -> impl clap::builder::TypedValueParser<Value = T> {
-    use clap::builder::TypedValueParser;
-    let values = T::ALL.iter().map(|c| {
-        let value = clap::builder::PossibleValue::new(c.name());
-        match c.help().strip_suffix('.').unwrap_or(c.help()) {
-            "" => value,
-            help => value.help(help),
-        }
-    });
-    clap::builder::PossibleValuesParser::new(values).map(|name| T::from_name(&name).expect("a name clap accepted"))
-}
-
 fn gpu_context(device: Device) -> Result<Option<GpuContext>, String> {
     match device {
         Device::Gpu => GpuContext::new().map(Some).map_err(|e| e.to_string()),
@@ -412,40 +295,6 @@ fn gpu_context(device: Device) -> Result<Option<GpuContext>, String> {
 
 fn run_render(args: RenderArgs) -> Result<(), String> {
     let start = Instant::now();
-    let overrides = Overrides {
-        spp: args.spp,
-        time_limit: args.time_limit,
-        width: args.width,
-        height: args.height,
-        max_depth: args.max_depth,
-        seed: args.seed,
-        sampler: args.sampler,
-        filter: args.filter,
-        filter_radius: args.filter_radius,
-        camera: args.camera.clone(),
-        aperture_radius: args.aperture,
-        focus_distance: args.focus_distance,
-        light_selection: args.light_selection,
-        material_model: args.material_model,
-        integrator: args.integrator,
-        environment: args.environment.clone(),
-        environment_scale: args.environment_scale,
-        shutter_open: args.shutter_open,
-        shutter_close: args.shutter_close,
-        adaptive: args.adaptive,
-        confidence: args.confidence,
-        target_error: args.target_error,
-        error_floor: args.error_floor,
-        min_spp: args.min_spp,
-        unbiased: args.unbiased,
-        contrast: match args.contrast.as_deref() {
-            None => None,
-            Some(&[r, g, b]) => Some([r, g, b]),
-            Some(other) => return Err(format!("--contrast takes three thresholds, R,G,B, not {other:?}")),
-        },
-        split_depth: args.split_depth,
-        tile_pixels: args.tile_pixels,
-    };
     let stop = interruptible();
     let shaders = match (&args.shaders, args.watch) {
         (Some(dir), _) => Some(dir.clone()),
@@ -458,10 +307,11 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
         return Err(format!("{}: not a shader folder (it has no wavefront/ inside)", dir.display()));
     }
     if args.watch {
-        return run_watch(args, overrides, shaders.unwrap_or_default(), stop);
+        return run_watch(args, shaders.unwrap_or_default(), stop);
     }
-    let overrides = Overrides { spp: overrides.spp.or(args.samples_to), ..overrides };
-    let mut job = Job::prepare(args.scene.as_deref(), &overrides).map_err(|e| e.to_string())?;
+    let mut flags = args.settings.clone();
+    flags.film.spp = flags.film.spp.or(args.samples_to);
+    let mut job = Job::prepare(args.scene.as_deref(), &flags).map_err(|e| e.to_string())?;
     if let Some(dir) = shaders {
         job.settings.shaders = ShaderFiles::Directory(dir);
     }
@@ -622,7 +472,7 @@ fn say(bar: &ProgressBar, line: String) {
     if bar.is_hidden() { eprintln!("{line}") } else { bar.println(line) }
 }
 
-fn run_watch(args: RenderArgs, overrides: Overrides, shaders: PathBuf, stop: &AtomicBool) -> Result<(), String> {
+fn run_watch(args: RenderArgs, shaders: PathBuf, stop: &AtomicBool) -> Result<(), String> {
     use strata::watch::{WatchEvent, WatchSettings, run};
     let output = args.output.clone().unwrap_or_else(|| {
         let stem = args.scene.as_deref().and_then(|p| p.file_stem()).map_or("cornell-box".into(), |s| s.to_string_lossy().into_owned());
@@ -633,7 +483,7 @@ fn run_watch(args: RenderArgs, overrides: Overrides, shaders: PathBuf, stop: &At
     }
     let settings = WatchSettings {
         scene: args.scene.clone(),
-        overrides,
+        flags: args.settings.clone(),
         shaders: shaders.clone(),
         device: args.device,
         png: output.with_extension("png"),

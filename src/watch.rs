@@ -9,7 +9,8 @@
 use crate::gpu::GpuContext;
 use crate::gpu::shader::ShaderFiles;
 use crate::image::{write_exr_layers, write_png};
-use crate::render::job::{Job, Overrides};
+use crate::render::job::Job;
+use crate::render::settings::Settings;
 use crate::device_data::scene_data::SceneData;
 use crate::render::{Device, Progress, RenderOutput, RenderSettings, Renderer};
 use notify::Watcher;
@@ -30,7 +31,7 @@ pub const WATCH_PATHS_PER_BATCH: u32 = 1 << 18;
 pub struct WatchSettings {
     /// As given to `strata render`: a glTF or settings file; None for the built-in Cornell box.
     pub scene: Option<PathBuf>,
-    pub overrides: Overrides,
+    pub flags: Settings,
     /// The shader folder rendered from, and watched.
     pub shaders: PathBuf,
     pub device: Device,
@@ -232,7 +233,7 @@ pub fn run(settings: &WatchSettings, context: Option<&GpuContext>, stop: &Atomic
 }
 
 fn prepare(settings: &WatchSettings, report: &mut impl FnMut(WatchEvent)) -> Result<Job, String> {
-    let job = Job::prepare(settings.scene.as_deref(), &settings.overrides).map_err(|e| e.to_string())?;
+    let job = Job::prepare(settings.scene.as_deref(), &settings.flags).map_err(|e| e.to_string())?;
     for note in job.warnings.iter().chain(&job.notes) {
         report(WatchEvent::Note(note.clone()));
     }

@@ -6,7 +6,8 @@ use crate::gpu::GpuContext;
 use crate::gpu::shader::ShaderFiles;
 use crate::lab::effects;
 use crate::lab::peer::{PeerRender, PeerResults, embree_mrays_per_second, export_mitsuba};
-use crate::render::job::{Job, Overrides};
+use crate::render::job::Job;
+use crate::render::settings::{AdaptiveSettingsFile, FilmSettings, Settings};
 use crate::device_data::sampler_data::{SamplerData, SamplerKind};
 use crate::device_data::scene_data::{DeviceScene, RenderChoices, SceneData};
 use crate::render::{self, Device, RenderOutput, RenderSettings};
@@ -748,14 +749,7 @@ pub fn adaptive(context: &GpuContext, scene: &Path) -> Result<(), String> {
     }
     // The independent sampler: the reference's variance (subtracted from each error) and the
     // intervals adaptive sampling judges by both assume independent samples.
-    let overrides = Overrides {
-        width: Some(96),
-        height: Some(72),
-        adaptive: Some(AdaptiveMode::Off),
-        sampler: Some(SamplerKind::Independent),
-        filter: Some(crate::device_data::filters::FilterKind::Box),
-        ..Default::default()
-    };
+    let overrides = Settings { film: FilmSettings { width: Some(96), height: Some(72), sampler: Some(SamplerKind::Independent), filter: Some(crate::device_data::filters::FilterKind::Box), ..Default::default() }, adaptive: AdaptiveSettingsFile { mode: Some(AdaptiveMode::Off), ..Default::default() }, ..Default::default() };
     let job = Job::prepare(Some(scene), &overrides).map_err(|e| e.to_string())?;
     let base = job.settings.clone();
     let run = |settings: &RenderSettings| render::render(&job.data, settings, Device::Gpu, Some(context), |_| {}).map_err(|e| e.to_string());

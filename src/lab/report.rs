@@ -13,7 +13,8 @@ use crate::device_data::layouts::FilmPixel;
 use crate::image::plot::{Canvas, GREY, WHITE, hue};
 use crate::image::{ImageError, RgbImage};
 use crate::render::adaptive::{AdaptiveMode, AdaptiveSettings};
-use crate::render::job::{Job, Overrides};
+use crate::render::job::Job;
+use crate::render::settings::{FilmSettings, Settings};
 use crate::device_data::sampler_data::{SamplerData, SamplerKind};
 use crate::render::wavefront::Integrator;
 use crate::render::{self, Device, RenderOutput, RenderSettings};
@@ -563,7 +564,7 @@ pub fn run(settings: &ReportSettings, context: Option<&GpuContext>) -> Result<Ve
     let mut costs = Vec::new();
     let mut written = vec![out.join("results.csv"), out.join("README.md")];
     for path in scenes {
-        let overrides = Overrides { width: Some(settings.width), height: Some(settings.height), ..Default::default() };
+        let overrides = Settings { film: FilmSettings { width: Some(settings.width), height: Some(settings.height), ..Default::default() }, ..Default::default() };
         let mut job = Job::prepare(path, &overrides).map_err(|e| e.to_string())?;
         let name = path.and_then(|p| p.file_stem()).map_or(job.scene.name.clone(), |s| s.to_string_lossy().into_owned());
         let reference = reference(&mut job, path, settings, context, &out.join("references").join(&name), &commit)?;

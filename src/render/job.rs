@@ -2,52 +2,17 @@
 //! line's flags resolved into one job. Flags override the settings file, which overrides the
 //! defaults.
 
-use crate::device_data::filters::FilterKind;
+
 use crate::device_data::sampler_data::{SamplerData, SamplerKind};
 use crate::device_data::scene_data::{DeviceScene, RenderChoices, SceneData};
 use super::RenderSettings;
 use super::adaptive::{AdaptiveMode, AdaptiveSettings};
-use crate::device_data::scene_data::{LightSelection, MaterialModel};
 use crate::render::settings::Settings;
 use crate::scene::environment::EnvironmentMap;
 use crate::scene::{self, Scene, SceneError};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Duration;
-
-/// Settings from the command line; None leaves the settings file's value (or the default).
-#[derive(Clone, Debug, Default)]
-pub struct Overrides {
-    pub spp: Option<u32>,
-    pub time_limit: Option<f64>,
-    pub width: Option<u32>,
-    pub height: Option<u32>,
-    pub max_depth: Option<u32>,
-    pub seed: Option<u32>,
-    pub sampler: Option<SamplerKind>,
-    pub filter: Option<FilterKind>,
-    pub filter_radius: Option<f32>,
-    pub camera: Option<String>,
-    pub aperture_radius: Option<f32>,
-    pub focus_distance: Option<f32>,
-    pub light_selection: Option<LightSelection>,
-    pub material_model: Option<MaterialModel>,
-    pub integrator: Option<crate::render::wavefront::Integrator>,
-    pub environment: Option<PathBuf>,
-    pub environment_scale: Option<f32>,
-    pub shutter_open: Option<f32>,
-    pub shutter_close: Option<f32>,
-    pub adaptive: Option<AdaptiveMode>,
-    pub confidence: Option<f64>,
-    pub target_error: Option<f64>,
-    pub error_floor: Option<f64>,
-    pub min_spp: Option<u32>,
-    pub unbiased: bool,
-    pub contrast: Option<[f64; 3]>,
-    pub split_depth: Option<u32>,
-    /// The most pixels a film tile holds (`RenderSettings::tile_pixels`).
-    pub tile_pixels: Option<u32>,
-}
 
 pub struct Job {
     /// The scene file rendered (the glTF file, also when a settings file named it).
@@ -98,50 +63,54 @@ impl Job {
     }
 
     /// `path` is a .gltf/.glb scene, a .toml settings file, or None for the built-in Cornell box.
-    pub fn prepare(path: Option<&Path>, overrides: &Overrides) -> Result<Job, SceneError> {
+    /// `flags` are the command line's settings, over the settings file's.
+    pub fn prepare(path: Option<&Path>, flags: &Settings) -> Result<Job, SceneError> {
         let settings_path = path.filter(|p| p.extension().is_some_and(|e| e.eq_ignore_ascii_case("toml")));
-        let settings = match settings_path {
+        let file = match settings_path {
             Some(p) => Settings::load(p)?,
             None => Settings::default(),
         };
+        flags.check(Path::new("the command line"))?;
+        let settings = file.overlaid_with(flags);
         let scene_path = match settings_path {
             Some(p) => Some(settings.scene.clone().ok_or_else(|| SceneError::new(p, "the settings file names no scene (scene = \"file.gltf\")"))?),
             None => path.map(Path::to_path_buf),
         };
         let error_path = settings_path.map(Path::to_path_buf).or_else(|| scene_path.clone()).unwrap_or_else(|| PathBuf::from("scenes/cornell-box.gltf"));
-        let shutter = job_shutter(&settings, overrides).map_err(|e| SceneError::new(&error_path, e))?;
+        settings.check(&error_path)?;
+        let shutter = job_shutter(&settings).map_err(|e| SceneError::new(&error_path, e))?;
 
-        let camera = overrides.camera.clone().or(settings.camera.name.clone());
+        let camera = settings.camera.name.clone();
         let loaded = match &scene_path {
             Some(p) => scene::load(p, camera.as_deref(), shutter)?,
             None => scene::load_default(camera.as_deref())?,
         };
         let mut scene = loaded.scene;
         let film = &settings.film;
-        let width = overrides.width.or(film.width).unwrap_or(DEFAULT_WIDTH);
+        let width = film.width.unwrap_or(DEFAULT_WIDTH);
         let from_aspect = |aspect: Option<f32>| match aspect {
             Some(a) if a > 0.0 => ((width as f32 / a).round() as u32).max(1),
             _ => width,
         };
-        let height = match (overrides.height, overrides.width) {
+        let height = match (flags.film.height, flags.film.width) {
             (Some(height), _) => height,
             // A width given alone keeps the picture's shape: the file's, else the camera's.
-            (None, Some(_)) => from_aspect(film.width.zip(film.height).map(|(w, h)| w as f32 / h as f32).or(scene.camera.aspect_ratio)),
+            (None, Some(_)) => from_aspect(file.film.width.zip(file.film.height).map(|(w, h)| w as f32 / h as f32).or(scene.camera.aspect_ratio)),
             (None, None) => film.height.unwrap_or_else(|| from_aspect(scene.camera.aspect_ratio)),
         };
-        let file = &settings.adaptive;
+        let adaptive_file = &settings.adaptive;
         let defaults = AdaptiveSettings::default();
         let adaptive = AdaptiveSettings {
-            mode: overrides.adaptive.or(file.mode).unwrap_or_default(),
-            confidence: overrides.confidence.or(file.confidence).unwrap_or(defaults.confidence),
-            target_error: overrides.target_error.or(file.target_error).unwrap_or(defaults.target_error),
-            error_floor: overrides.error_floor.or(file.error_floor).unwrap_or(defaults.error_floor),
-            min_spp: overrides.min_spp.or(file.min_spp).unwrap_or(defaults.min_spp),
-            unbiased: overrides.unbiased || file.unbiased.unwrap_or(defaults.unbiased),
-            contrast: overrides.contrast.or(file.contrast).unwrap_or(defaults.contrast),
-            split_depth: overrides.split_depth.or(file.split_depth).unwrap_or(defaults.split_depth),
+            mode: adaptive_file.mode.unwrap_or_default(),
+            confidence: adaptive_file.confidence.unwrap_or(defaults.confidence),
+            target_error: adaptive_file.target_error.unwrap_or(defaults.target_error),
+            error_floor: adaptive_file.error_floor.unwrap_or(defaults.error_floor),
+            min_spp: adaptive_file.min_spp.unwrap_or(defaults.min_spp),
+            unbiased: adaptive_file.unbiased.unwrap_or(defaults.unbiased),
+            contrast: adaptive_file.contrast.unwrap_or(defaults.contrast),
+            split_depth: adaptive_file.split_depth.unwrap_or(defaults.split_depth),
         };
-        let time_limit = overrides.time_limit.or(film.time_limit).map(|seconds| match Duration::try_from_secs_f64(seconds) {
+        let time_limit = film.time_limit.map(|seconds| match Duration::try_from_secs_f64(seconds) {
             Ok(limit) if seconds > 0.0 => Ok(limit),
             _ => Err(SceneError::new(&error_path, format!("the time limit (--time-limit, film.time_limit) must be a positive number of seconds, not {seconds}"))),
         });
@@ -150,13 +119,13 @@ impl Job {
         let render_settings = RenderSettings {
             width,
             height,
-            spp: overrides.spp.or(film.spp).unwrap_or(default_spp),
+            spp: film.spp.unwrap_or(default_spp),
             adaptive,
             time_limit,
-            max_depth: overrides.max_depth.or(settings.integrator.max_depth).unwrap_or(DEFAULT_MAX_DEPTH),
-            seed: overrides.seed.or(film.seed).unwrap_or(0),
-            tile_pixels: overrides.tile_pixels,
-            integrator: overrides.integrator.or(settings.integrator.gpu).unwrap_or_default(),
+            max_depth: settings.integrator.max_depth.unwrap_or(DEFAULT_MAX_DEPTH),
+            seed: film.seed.unwrap_or(0),
+            tile_pixels: film.tile_pixels,
+            integrator: settings.integrator.gpu.unwrap_or_default(),
             ..Default::default()
         };
         render_settings.check().map_err(|e| SceneError::new(&error_path, e.to_string()))?;
@@ -174,10 +143,10 @@ impl Job {
         let mut files: Vec<PathBuf> = settings_path.into_iter().chain(scene_path.as_deref()).map(Path::to_path_buf).collect();
         files.extend(scene_path.as_deref().map(scene::gltf::external_files).unwrap_or_default());
         let mut environment_note = None;
-        if let Some(path) = overrides.environment.as_ref().or(settings.lights.environment.as_ref()) {
+        if let Some(path) = settings.lights.environment.as_ref() {
             files.push(path.clone());
             let map = EnvironmentMap::load(path)?;
-            let scale = overrides.environment_scale.or(settings.lights.environment_scale).unwrap_or(1.0);
+            let scale = settings.lights.environment_scale.unwrap_or(1.0);
             if !(scale.is_finite() && scale >= 0.0) {
                 return Err(SceneError::new(path, format!("the environment scale must be 0 or more, not {scale}")));
             }
@@ -186,7 +155,7 @@ impl Job {
             // The map lights the scene: the importer's stand-in white environment is gone.
             warnings.retain(|w| !w.contains("uniform white environment"));
         }
-        let kind = overrides.sampler.or(film.sampler);
+        let kind = film.sampler;
         let (sampler, note) = match (render_settings.adaptive.mode, kind) {
             // Mitchell's first level is a sparse Poisson-disk pattern, his second fills it in.
             (AdaptiveMode::Contrast, None | Some(SamplerKind::Poisson)) => {
@@ -202,13 +171,13 @@ impl Job {
         };
         notes.extend(note);
         notes.extend(environment_note);
-        let filter = overrides.filter.or(film.filter).unwrap_or_default();
+        let filter = film.filter.unwrap_or_default();
         let choices = RenderChoices {
             sampler,
             filter,
-            filter_radius: overrides.filter_radius.or(film.filter_radius).unwrap_or(filter.default_radius()),
-            light_selection: overrides.light_selection.or(settings.lights.selection).unwrap_or_default(),
-            material_model: overrides.material_model.or(settings.integrator.material_model).unwrap_or_default(),
+            filter_radius: film.filter_radius.unwrap_or(filter.default_radius()),
+            light_selection: settings.lights.selection.unwrap_or_default(),
+            material_model: settings.integrator.material_model.unwrap_or_default(),
             russian_roulette: settings.integrator.russian_roulette.unwrap_or(true),
             mipmaps: film.mipmaps.unwrap_or(true),
             ..Default::default()
@@ -217,9 +186,9 @@ impl Job {
 
         // The lens: a radius, or an f-number of the camera's focal length on a 35 mm frame.
         let focal_length = 0.5 * SENSOR_HEIGHT / (0.5 * scene.camera.yfov).tan();
-        let aperture = overrides.aperture_radius.or(settings.camera.aperture_radius).or(settings.camera.f_number.map(|n| focal_length / (2.0 * n))).unwrap_or(0.0);
+        let aperture = settings.camera.aperture_radius.or(settings.camera.f_number.map(|n| focal_length / (2.0 * n))).unwrap_or(0.0);
         if aperture > 0.0 && settings.effects.depth_of_field != Some(false) {
-            let focus = match overrides.focus_distance.or(settings.camera.focus_distance) {
+            let focus = match settings.camera.focus_distance {
                 Some(f) => f,
                 None => {
                     let f = crate::cpu::camera::autofocus_distance(&data).ok_or_else(|| {
@@ -237,9 +206,8 @@ impl Job {
 
 /// The shutter the scene is posed and blurred with: none (the rest pose) unless the settings or
 /// flags give one; closed at its opening instant where motion blur is switched off.
-fn job_shutter(settings: &Settings, overrides: &Overrides) -> Result<Option<scene::Shutter>, String> {
-    let open = overrides.shutter_open.or(settings.shutter.open);
-    let close = overrides.shutter_close.or(settings.shutter.close);
+fn job_shutter(settings: &Settings) -> Result<Option<scene::Shutter>, String> {
+    let (open, close) = (settings.shutter.open, settings.shutter.close);
     if open.is_none() && close.is_none() {
         if settings.effects.motion_blur == Some(true) {
             return Err("effects.motion_blur needs a shutter interval: give [shutter] open and close".into());

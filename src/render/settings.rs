@@ -1,14 +1,16 @@
 //! The render settings file: what glTF cannot say (aperture, shutter, filter, sampler,
 //! integrator, effect switches), in TOML beside the scene it names. `strata render dof.toml`
-//! renders the glTF file it names with these settings; flags on the command line override them.
-//! Every key is known: a misspelt one is an error naming it and the file, never a silently
-//! different image.
+//! renders the glTF file it names with these settings. Every key is also a flag of `strata
+//! render` (`flag_of` names it), which overrides the file's value; both are checked by the same
+//! rules (`Settings::check`). Every key is known: a misspelt one is an error naming it and the
+//! file, never a silently different image.
 //!
 //! ```toml
 //! scene = "cornell-box.gltf"   # relative to this file
 //! [camera]
 //! name = "main"                # the glTF camera (by camera or node name)
-//! aperture_radius = 0.05       # thin lens; or f_number = 2.8 (with the camera's focal length)
+//! aperture_radius = 0.05       # thin lens
+//! # f_number = 2.8             # in place of aperture_radius: of the camera's focal length
 //! focus_distance = 8.0
 //! [shutter]                    # seconds of the glTF animation timeline
 //! open = 0.0
@@ -24,6 +26,7 @@
 //! filter_radius = 2.0          # in pixels
 //! time_limit = 30.0            # seconds
 //! mipmaps = true               # false reads every texture at its finest level
+//! tile_pixels = 1000000        # the most pixels of the film the device holds at a time
 //! [integrator]
 //! max_depth = 8
 //! russian_roulette = true
@@ -31,6 +34,8 @@
 //! gpu = "wavefront"            # wavefront | megakernel: how the GPU traces paths
 //! [lights]
 //! selection = "power"          # power | uniform
+//! environment = "sky.exr"      # a latitude-longitude map, relative to this file
+//! environment_scale = 1.0
 //! [effects]
 //! depth_of_field = true        # false renders a pinhole image whatever the aperture
 //! motion_blur = true
@@ -52,40 +57,54 @@ use crate::scene::SceneError;
 use crate::render::adaptive::AdaptiveMode;
 use crate::device_data::filters::FilterKind;
 use crate::device_data::sampler_data::SamplerKind;
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
-#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
+// Every section is both a table of the settings file (serde) and a group of the command's flags
+// (clap, with the `cli` feature): one struct, one doc line per option, read by both. A flag is
+// named as its key unless its `long = ...` says otherwise.
+
+#[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
 #[serde(deny_unknown_fields)]
 pub struct Settings {
     /// The glTF file, relative to the settings file.
+    #[cfg_attr(feature = "cli", arg(skip))]
     pub scene: Option<PathBuf>,
     #[serde(default)]
-    pub camera: CameraSettings,
-    #[serde(default)]
-    pub shutter: ShutterSettings,
-    #[serde(default)]
+    #[cfg_attr(feature = "cli", command(flatten, next_help_heading = "Film"))]
     pub film: FilmSettings,
     #[serde(default)]
+    #[cfg_attr(feature = "cli", command(flatten, next_help_heading = "Camera"))]
+    pub camera: CameraSettings,
+    #[serde(default)]
+    #[cfg_attr(feature = "cli", command(flatten, next_help_heading = "Shutter"))]
+    pub shutter: ShutterSettings,
+    #[serde(default)]
+    #[cfg_attr(feature = "cli", command(flatten, next_help_heading = "Integrator"))]
     pub integrator: IntegratorSettings,
     #[serde(default)]
+    #[cfg_attr(feature = "cli", command(flatten, next_help_heading = "Lights"))]
     pub lights: LightSettings,
     #[serde(default)]
+    #[cfg_attr(feature = "cli", command(flatten, next_help_heading = "Effects"))]
     pub effects: EffectSettings,
     #[serde(default)]
+    #[cfg_attr(feature = "cli", command(flatten, next_help_heading = "Adaptive sampling"))]
     pub adaptive: AdaptiveSettingsFile,
     #[serde(default)]
+    #[cfg_attr(feature = "cli", arg(skip))]
     pub reference: ReferenceSettings,
 }
 
-#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct ReferenceSettings {
     pub analytic: Option<Analytic>,
 }
 
 /// A scene whose exact image is known, derived from the scene itself (`report::analytic_reference`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Analytic {
     /// Inside a closed, grey, Lambertian sphere of albedo a emitting e on both sides, every pixel
@@ -93,74 +112,175 @@ pub enum Analytic {
     Furnace,
 }
 
-#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
 #[serde(deny_unknown_fields)]
 pub struct CameraSettings {
+    /// The glTF camera to render through, by camera or node name [default: the first].
+    #[cfg_attr(feature = "cli", arg(long = "camera"))]
     pub name: Option<String>,
+    /// Thin-lens radius in scene units (0: a pinhole) [default: 0].
+    #[cfg_attr(feature = "cli", arg(long = "aperture", value_name = "RADIUS"))]
     pub aperture_radius: Option<f32>,
+    /// The lens's f-number, of the camera's focal length on a 35 mm frame (in place of --aperture).
+    #[cfg_attr(feature = "cli", arg(long, conflicts_with = "aperture_radius"))]
     pub f_number: Option<f32>,
+    /// Distance along the view axis that is in focus [default: what the image centre sees].
+    #[cfg_attr(feature = "cli", arg(long))]
     pub focus_distance: Option<f32>,
 }
-
-#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
 #[serde(deny_unknown_fields)]
 pub struct ShutterSettings {
+    /// When the shutter opens, in seconds of the glTF animation timeline: the scene is posed at
+    /// this instant [default: without a shutter, the rest pose].
+    #[cfg_attr(feature = "cli", arg(long = "shutter-open", value_name = "SECONDS"))]
     pub open: Option<f32>,
+    /// When the shutter closes: what the animations move in between is motion-blurred
+    /// [default: the opening instant].
+    #[cfg_attr(feature = "cli", arg(long = "shutter-close", value_name = "SECONDS"))]
     pub close: Option<f32>,
+    /// Keys of moving geometry over the shutter interval (linear motion needs one segment).
+    #[cfg_attr(feature = "cli", arg(long = "shutter-segments"))]
     pub segments: Option<u32>,
 }
 
-#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
 #[serde(deny_unknown_fields)]
 pub struct FilmSettings {
+    /// Image width in pixels [default: 512].
+    #[cfg_attr(feature = "cli", arg(long))]
     pub width: Option<u32>,
+    /// Image height in pixels [default: the settings file's height, or with --width its shape; else from the camera's aspect ratio, else the width].
+    #[cfg_attr(feature = "cli", arg(long))]
     pub height: Option<u32>,
+    /// Samples per pixel to reach [default: 64; under adaptive sampling the most a pixel takes, 4096].
+    #[cfg_attr(feature = "cli", arg(long))]
     pub spp: Option<u32>,
+    /// Seed of the sample stream: the same seed gives the same image, bit for bit [default: 0].
+    #[cfg_attr(feature = "cli", arg(long))]
     pub seed: Option<u32>,
+    /// Where the sample values come from: every dimension of every path (pixel position, lens,
+    /// light choice and position, BSDF direction, roulette) draws on it [default: independent].
+    #[cfg_attr(feature = "cli", arg(long, value_parser = crate::choice::parser::<SamplerKind>()))]
     pub sampler: Option<SamplerKind>,
+    /// The pixel reconstruction filter, sampled by importance [default: box].
+    #[cfg_attr(feature = "cli", arg(long, value_parser = crate::choice::parser::<FilterKind>()))]
     pub filter: Option<FilterKind>,
+    /// The filter's radius in pixels [default: box 0.5, tent 1, gaussian 1.5, mitchell 2, lanczos 3].
+    #[cfg_attr(feature = "cli", arg(long))]
     pub filter_radius: Option<f32>,
+    /// Stop after this many seconds, even before --spp is reached (the image so far is written).
+    #[cfg_attr(feature = "cli", arg(long, value_name = "SECONDS"))]
     pub time_limit: Option<f64>,
+    /// Read colour and factor textures at the mip level of each sample's footprint; false: at
+    /// their finest level [default: true].
+    #[cfg_attr(feature = "cli", arg(long, require_equals = true, num_args = 0..=1, default_missing_value = "true", value_name = "BOOL"))]
     pub mipmaps: Option<bool>,
+    /// The most pixels the device holds of the film at a time: larger images render in tiles
+    /// (runs of consecutive pixels), each pass over all of them, to the same image [default: on the GPU, what
+    /// one storage binding holds (1.68 M pixels on lavapipe); on the CPU, the whole image].
+    #[cfg_attr(feature = "cli", arg(long, value_name = "PIXELS"))]
+    pub tile_pixels: Option<u32>,
 }
 
-#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
 #[serde(deny_unknown_fields)]
 pub struct IntegratorSettings {
+    /// Longest path, in bounces (0: emitters seen directly; 1: direct lighting) [default: 8].
+    #[cfg_attr(feature = "cli", arg(long))]
     pub max_depth: Option<u32>,
+    /// End paths of low throughput by Russian roulette [default: true].
+    #[cfg_attr(feature = "cli", arg(long, require_equals = true, num_args = 0..=1, default_missing_value = "true", value_name = "BOOL"))]
     pub russian_roulette: Option<bool>,
+    /// How the glTF materials scatter: energy-preserving (a white surface returns all it
+    /// receives) or gltf-spec (the specification's appendix B, as the Khronos sample viewer
+    /// renders it) [default: energy-preserving].
+    #[cfg_attr(feature = "cli", arg(long, value_parser = crate::choice::parser::<MaterialModel>()))]
     pub material_model: Option<MaterialModel>,
+    /// How the GPU traces paths: wavefront (a dispatch per stage over queues of rays),
+    /// megakernel (one dispatch that follows each path to its end; the same estimator), or auto
+    /// (the one measured faster on the adapter's kind: the megakernel on lavapipe, the wavefront
+    /// elsewhere) [default: auto].
+    #[cfg_attr(feature = "cli", arg(long = "integrator", value_name = "INTEGRATOR", value_parser = crate::choice::parser::<crate::render::wavefront::Integrator>()))]
     pub gpu: Option<crate::render::wavefront::Integrator>,
 }
 
-#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
 #[serde(deny_unknown_fields)]
 pub struct LightSettings {
+    /// How next-event estimation picks a light [default: power].
+    #[cfg_attr(feature = "cli", arg(long = "light-selection", value_parser = crate::choice::parser::<LightSelection>()))]
     pub selection: Option<LightSelection>,
-    /// A latitude-longitude EXR environment map, relative to the settings file.
+    /// A latitude-longitude EXR map of the environment's radiance (+y up, the centre along -z),
+    /// sampled as a light; in a settings file, relative to it.
+    #[cfg_attr(feature = "cli", arg(long, value_name = "MAP.exr"))]
     pub environment: Option<PathBuf>,
-    /// A factor on the environment map's radiance.
+    /// A factor on the environment map's radiance [default: 1].
+    #[cfg_attr(feature = "cli", arg(long))]
     pub environment_scale: Option<f32>,
 }
 
-#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
 #[serde(deny_unknown_fields)]
 pub struct EffectSettings {
+    /// false renders a pinhole image whatever the aperture [default: true].
+    #[cfg_attr(feature = "cli", arg(long, require_equals = true, num_args = 0..=1, default_missing_value = "true", value_name = "BOOL"))]
     pub depth_of_field: Option<bool>,
+    /// false poses the scene at the shutter's opening instant [default: true].
+    #[cfg_attr(feature = "cli", arg(long, require_equals = true, num_args = 0..=1, default_missing_value = "true", value_name = "BOOL"))]
     pub motion_blur: Option<bool>,
 }
 
-#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
 #[serde(deny_unknown_fields)]
 pub struct AdaptiveSettingsFile {
+    /// Adaptive sampling (then --spp is the most a pixel takes, default 4096): `confidence` stops
+    /// each pixel once its confidence interval is narrow enough; `contrast` samples on where the
+    /// neighbourhood's contrast exceeds --contrast (Mitchell's two levels); `halves` stops by
+    /// Blender Cycles' half-buffer error; `rmse` samples each pixel in proportion to its noise
+    /// until the image's RMSE is --target-error times its mean; `whitted` traces the corners of
+    /// each pixel, --min-spp paths a corner, and splits squares whose corners differ by more
+    /// than --contrast, --split-depth times at most; `kajiya` splits a k-d tree of strata per
+    /// pixel where the variance is, until the interval is within --target-error [default: off].
+    #[cfg_attr(feature = "cli", arg(long = "adaptive", value_name = "MODE", value_parser = crate::choice::parser::<AdaptiveMode>()))]
     pub mode: Option<AdaptiveMode>,
+    /// Confidence level of the per-pixel intervals (and of the `error` layer) [default: 0.95].
+    #[cfg_attr(feature = "cli", arg(long))]
     pub confidence: Option<f64>,
+    /// The interval half-width a pixel must reach, relative to its mean luminance [default: 0.02].
+    #[cfg_attr(feature = "cli", arg(long))]
     pub target_error: Option<f64>,
+    /// An absolute half-width (luminance) that is enough for dark pixels [default: 0.001].
+    #[cfg_attr(feature = "cli", arg(long))]
     pub error_floor: Option<f64>,
+    /// Samples every pixel takes before adaptive sampling may stop it [default: 16].
+    #[cfg_attr(feature = "cli", arg(long))]
     pub min_spp: Option<u32>,
+    /// Decide on the samples of even index and output the others: the stopping rule then cannot
+    /// bias the image (it holds half the samples) [default: false].
+    #[cfg_attr(feature = "cli", arg(long, require_equals = true, num_args = 0..=1, default_missing_value = "true", value_name = "BOOL"))]
     pub unbiased: Option<bool>,
+    /// The contrast and whitted modes' thresholds for red, green and blue [default: 0.4,0.3,0.6
+    /// (Mitchell's)].
+    #[cfg_attr(feature = "cli", arg(long, value_name = "R,G,B", value_parser = parse_thresholds))]
     pub contrast: Option<[f64; 3]>,
+    /// The most times the whitted mode splits a pixel's square into four [default: 3].
+    #[cfg_attr(feature = "cli", arg(long, value_name = "D"))]
     pub split_depth: Option<u32>,
+}
+
+/// `--contrast R,G,B`.
+#[cfg(feature = "cli")]
+fn parse_thresholds(text: &str) -> Result<[f64; 3], String> {
+    let values: Vec<f64> = text.split(',').map(|v| v.trim().parse::<f64>().map_err(|e| format!("{v:?}: {e}"))).collect::<Result<_, _>>()?;
+    <[f64; 3]>::try_from(values).map_err(|v| format!("three thresholds, R,G,B, not {}", v.len()))
 }
 
 impl Settings {
@@ -179,10 +299,38 @@ impl Settings {
         Ok(settings)
     }
 
-    fn check(&self, path: &Path) -> Result<(), SceneError> {
+    /// These settings with `flags` (the command line's) over them: each key the flags give
+    /// replaces the file's; a lens the flags give one way (radius or f-number) replaces the
+    /// file's given the other.
+    pub fn overlaid_with(&self, flags: &Settings) -> Settings {
+        fn overlay(base: &mut toml::Table, over: toml::Table) {
+            for (key, value) in over {
+                match (base.get_mut(&key), value) {
+                    (Some(toml::Value::Table(base)), toml::Value::Table(over)) => overlay(base, over),
+                    (_, value) => {
+                        base.insert(key, value);
+                    }
+                }
+            }
+        }
+        let table = |settings: &Settings| match toml::Value::try_from(settings) {
+            Ok(toml::Value::Table(table)) => table,
+            other => unreachable!("settings are a table: {other:?}"),
+        };
+        let mut base = self.clone();
+        if flags.camera.aperture_radius.is_some() || flags.camera.f_number.is_some() {
+            (base.camera.aperture_radius, base.camera.f_number) = (None, None);
+        }
+        let mut merged = table(&base);
+        overlay(&mut merged, table(flags));
+        toml::Value::Table(merged).try_into().expect("what serialized deserializes")
+    }
+
+    /// The rules every value obeys, from the settings file or the flags; the error names the key.
+    pub fn check(&self, path: &Path) -> Result<(), SceneError> {
         let error = |m: String| Err(SceneError::new(path, m));
         let positive = |name: &str, v: Option<f32>| match v {
-            Some(x) if !(x.is_finite() && x > 0.0) => Err(SceneError::new(path, format!("{name} must be a positive number, not {x}"))),
+            Some(x) if !(x.is_finite() && x > 0.0) => Err(SceneError::new(path, format!("{} must be a positive number, not {x}", named(name)))),
             _ => Ok(()),
         };
         positive("camera.f_number", self.camera.f_number)?;
@@ -191,26 +339,47 @@ impl Settings {
         if let Some(x) = self.lights.environment_scale
             && !(x.is_finite() && x >= 0.0)
         {
-            return error(format!("lights.environment_scale must be 0 or more, not {x}"));
+            return error(format!("{} must be 0 or more, not {x}", named("lights.environment_scale")));
         }
         if let Some(r) = self.camera.aperture_radius
             && !(r.is_finite() && r >= 0.0)
         {
-            return error(format!("camera.aperture_radius must be 0 or more, not {r}"));
+            return error(format!("{} must be 0 or more, not {r}", named("camera.aperture_radius")));
         }
         if self.camera.aperture_radius.is_some() && self.camera.f_number.is_some() {
-            return error("give camera.aperture_radius or camera.f_number, not both".into());
+            return error(format!("give {} or {}, not both", named("camera.aperture_radius"), named("camera.f_number")));
         }
         if let (Some(open), Some(close)) = (self.shutter.open, self.shutter.close)
             && !(open.is_finite() && close.is_finite() && open <= close)
         {
-            return error(format!("shutter.open ({open}) must not be after shutter.close ({close})"));
+            return error(format!("{} must not be after {} (open {open}, close {close})", named("shutter.open"), named("shutter.close")));
         }
         if let Some(n) = self.shutter.segments
             && !(1..=crate::scene::Shutter::MAX_SEGMENTS).contains(&n)
         {
-            return error(format!("shutter.segments must lie in 1..={}, not {n}", crate::scene::Shutter::MAX_SEGMENTS));
+            return error(format!("{} must lie in 1..={}, not {n}", named("shutter.segments"), crate::scene::Shutter::MAX_SEGMENTS));
         }
         Ok(())
     }
+}
+
+/// The command-line flag that sets a settings file's key ("camera.aperture_radius": "--aperture").
+pub fn flag_of(key: &str) -> String {
+    let renamed = [
+        ("camera.name", "camera"),
+        ("camera.aperture_radius", "aperture"),
+        ("shutter.open", "shutter-open"),
+        ("shutter.close", "shutter-close"),
+        ("shutter.segments", "shutter-segments"),
+        ("integrator.gpu", "integrator"),
+        ("lights.selection", "light-selection"),
+        ("adaptive.mode", "adaptive"),
+    ];
+    let flag = renamed.iter().find(|(k, _)| *k == key).map_or_else(|| key.rsplit('.').next().unwrap_or(key).replace('_', "-"), |(_, f)| f.to_string());
+    format!("--{flag}")
+}
+
+/// A key as errors name it: the key and its flag, "camera.focus_distance (--focus-distance)".
+fn named(key: &str) -> String {
+    format!("{key} ({})", flag_of(key))
 }

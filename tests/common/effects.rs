@@ -2,6 +2,7 @@
 //! against a `Renderer` so both binaries run them: the cpu binary on the CPU reference, the gpu
 //! binary on the WGSL wavefront.
 
+use strata::render::settings::{FilmSettings, Settings};
 use glam::Vec3;
 use std::sync::Arc;
 use strata::device_data::layouts::FilmPixel;
@@ -169,11 +170,11 @@ pub fn check_filtered_edge(render: Renderer) {
 /// (the prediction is a fifth).
 pub fn check_slanted_edge_aliasing(render: Renderer) {
     use strata::device_data::filters::FilterKind;
-    use strata::render::job::{Job, Overrides};
+    use strata::render::job::Job;
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/slanted-edge.toml");
     let mut report = Vec::new();
     for kind in [FilterKind::Box, FilterKind::Tent, FilterKind::Gaussian, FilterKind::Mitchell, FilterKind::Lanczos] {
-        let job = Job::prepare(Some(&path), &Overrides { filter: Some(kind), ..Default::default() }).unwrap();
+        let job = Job::prepare(Some(&path), &Settings { film: FilmSettings { filter: Some(kind), ..Default::default() }, ..Default::default() }).unwrap();
         let film = render(&job.data, &job.settings);
         let (width, height) = (job.settings.width as usize, job.settings.height as usize);
         let values: Vec<f64> = film.iter().map(|p| p.mean[0] as f64).collect();

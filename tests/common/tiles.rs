@@ -4,11 +4,12 @@
 //! mode and a part of a sample range; a checkpoint of a tiled render resumes untiled to the
 //! uninterrupted image; and the command's files do not change with `--tile-pixels`.
 
+use strata::render::settings::{AdaptiveSettingsFile, FilmSettings, Settings};
 use strata::gpu::GpuContext;
 use strata::device_data::layouts::FilmPixel;
 use strata::render::adaptive::AdaptiveMode;
 use strata::device_data::filters::FilterKind;
-use strata::render::job::{Job, Overrides};
+use strata::render::job::Job;
 use strata::device_data::sampler_data::SamplerKind;
 use strata::render::{Device, RenderSettings, Renderer};
 
@@ -24,23 +25,23 @@ pub fn bits(film: &[FilmPixel]) -> &[u8] {
 /// What the tiles must not change: each sampler, two wide filters (negative lobes included), and
 /// each adaptive mode (the contrast mode's neighbourhoods and the dilation of every mode cross
 /// the tile edges), with few samples so the modes stop pixels at different counts.
-pub fn cases() -> Vec<(&'static str, Overrides)> {
-    let sampler = |kind| Overrides { sampler: Some(kind), spp: Some(6), ..Default::default() };
-    let adaptive = |mode| Overrides { adaptive: Some(mode), spp: Some(48), min_spp: Some(4), target_error: Some(0.2), ..Default::default() };
+pub fn cases() -> Vec<(&'static str, Settings)> {
+    let sampler = |kind| Settings { film: FilmSettings { sampler: Some(kind), spp: Some(6), ..Default::default() }, ..Default::default() };
+    let adaptive = |mode| Settings { adaptive: AdaptiveSettingsFile { mode: Some(mode), min_spp: Some(4), target_error: Some(0.2), ..Default::default() }, film: FilmSettings { spp: Some(48), ..Default::default() }, ..Default::default() };
     vec![
         ("independent", sampler(SamplerKind::Independent)),
         ("stratified", sampler(SamplerKind::Stratified)),
         ("poisson", sampler(SamplerKind::Poisson)),
         ("sobol", sampler(SamplerKind::Sobol)),
-        ("gaussian filter, radius 2", Overrides { filter: Some(FilterKind::Gaussian), filter_radius: Some(2.0), spp: Some(6), ..Default::default() }),
-        ("lanczos filter", Overrides { filter: Some(FilterKind::Lanczos), spp: Some(6), ..Default::default() }),
+        ("gaussian filter, radius 2", Settings { film: FilmSettings { filter: Some(FilterKind::Gaussian), filter_radius: Some(2.0), spp: Some(6), ..Default::default() }, ..Default::default() }),
+        ("lanczos filter", Settings { film: FilmSettings { filter: Some(FilterKind::Lanczos), spp: Some(6), ..Default::default() }, ..Default::default() }),
         ("confidence", adaptive(AdaptiveMode::Confidence)),
-        ("confidence, unbiased", Overrides { unbiased: true, ..adaptive(AdaptiveMode::Confidence) }),
+        ("confidence, unbiased", Settings { adaptive: AdaptiveSettingsFile { unbiased: Some(true), ..adaptive(AdaptiveMode::Confidence).adaptive.clone() }, ..adaptive(AdaptiveMode::Confidence).clone() }),
         ("contrast", adaptive(AdaptiveMode::Contrast)),
         ("halves", adaptive(AdaptiveMode::Halves)),
         ("rmse", adaptive(AdaptiveMode::Rmse)),
-        ("whitted", Overrides { split_depth: Some(2), ..adaptive(AdaptiveMode::Whitted) }),
-        ("kajiya", Overrides { spp: Some(16), ..adaptive(AdaptiveMode::Kajiya) }),
+        ("whitted", Settings { adaptive: AdaptiveSettingsFile { split_depth: Some(2), ..adaptive(AdaptiveMode::Whitted).adaptive.clone() }, ..adaptive(AdaptiveMode::Whitted).clone() }),
+        ("kajiya", Settings { film: FilmSettings { spp: Some(16), ..adaptive(AdaptiveMode::Kajiya).film.clone() }, ..adaptive(AdaptiveMode::Kajiya).clone() }),
     ]
 }
 
@@ -48,12 +49,12 @@ pub fn cases() -> Vec<(&'static str, Overrides)> {
 /// in one tile; and one part of a render (samples 2 to 5, as `--part` renders it).
 pub fn check_tiles_keep_the_image(device: Device, gpu: Option<&GpuContext>) {
     for (label, overrides) in cases() {
-        let job = Job::prepare(None, &Overrides { width: Some(WIDTH), height: Some(HEIGHT), ..overrides }).unwrap();
+        let job = Job::prepare(None, &Settings { film: FilmSettings { width: Some(WIDTH), height: Some(HEIGHT), ..overrides.film.clone() }, ..overrides.clone() }).unwrap();
         for tile_pixels in [40, 150] {
             check_tiled(&job, &job.settings, label, tile_pixels, device, gpu);
         }
     }
-    let job = Job::prepare(None, &Overrides { width: Some(WIDTH), height: Some(HEIGHT), spp: Some(12), ..Default::default() }).unwrap();
+    let job = Job::prepare(None, &Settings { film: FilmSettings { width: Some(WIDTH), height: Some(HEIGHT), spp: Some(12), ..Default::default() }, ..Default::default() }).unwrap();
     check_tiled(&job, &RenderSettings { range: Some([2, 9]), ..job.settings.clone() }, "samples 2 to 9", 40, device, gpu);
 }
 

@@ -82,7 +82,7 @@ fn bad_settings_are_errors() {
 #[test]
 fn shutter_flags_blur_an_animated_file() {
     // BoxAnimated's inner box turns and rises between 1 and 1.5 s: blurred, and said so; a shutter
-    // that closes before it opens is an error naming the file.
+    // that closes before it opens is an error naming the flags.
     let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/gltf-samples/BoxAnimated/BoxAnimated.gltf");
     let exr = temp_dir("shutter").join("box.exr");
     let (scene, out) = (scene.to_str().unwrap(), exr.to_str().unwrap());
@@ -91,7 +91,7 @@ fn shutter_flags_blur_an_animated_file() {
     assert!(ok && stderr.contains("motion blur: 62 of 254 triangles move"), "{stderr}");
     let (ok, stderr) = strata(&[&["render", scene], &common[..]].concat());
     assert!(ok && stderr.contains("animations are ignored"), "{stderr}");
-    expect_error(&[&["render", scene, "--shutter-open", "2", "--shutter-close", "1"], &common[..]].concat(), &["BoxAnimated.gltf", "shutter"]);
+    expect_error(&[&["render", scene, "--shutter-open", "2", "--shutter-close", "1"], &common[..]].concat(), &["the command line", "--shutter-open", "--shutter-close"]);
 }
 
 #[test]

@@ -2,14 +2,15 @@
 //! render bit for bit; parts over disjoint sample ranges merge into the single render of the
 //! whole range within f32 rounding; parts that do not belong together are refused.
 
+use strata::render::settings::{FilmSettings, Settings};
 use std::path::PathBuf;
 use strata::device_data::layouts::FilmPixel;
-use strata::render::job::{Job, Overrides};
+use strata::render::job::Job;
 use strata::render::part::{Part, merge};
 use strata::render::{Device, RenderSettings, Renderer};
 
 pub fn job() -> Job {
-    Job::prepare(None, &Overrides { width: Some(24), height: Some(16), spp: Some(24), sampler: Some(strata::device_data::sampler_data::SamplerKind::Stratified), ..Default::default() }).unwrap()
+    Job::prepare(None, &Settings { film: FilmSettings { width: Some(24), height: Some(16), spp: Some(24), sampler: Some(strata::device_data::sampler_data::SamplerKind::Stratified), ..Default::default() }, ..Default::default() }).unwrap()
 }
 
 fn temp(name: &str) -> PathBuf {
@@ -125,7 +126,7 @@ fn the_fingerprint_covers_the_files_a_gltf_names() {
         std::fs::copy(entry.path(), dir.join(entry.file_name())).unwrap();
     }
     let scene = dir.join("Cube.gltf");
-    let prepare = || Job::prepare(Some(&scene), &Overrides::default()).unwrap();
+    let prepare = || Job::prepare(Some(&scene), &Settings::default()).unwrap();
     let job = prepare();
     let names: Vec<String> = job.files.iter().map(|f| f.file_name().unwrap().to_string_lossy().into_owned()).collect();
     assert_eq!(names, ["Cube.gltf", "Cube.bin", "Cube_BaseColor.png", "Cube_MetallicRoughness.png"]);

@@ -2,6 +2,7 @@
 //! sample count, the independent sampler's slope near -0.5, and a reference reused only when its
 //! provenance matches.
 
+use strata::render::settings::{FilmSettings, Settings};
 use strata::render::Device;
 use strata::render::adaptive::AdaptiveMode;
 use strata::device_data::sampler_data::SamplerKind;
@@ -147,7 +148,7 @@ fn a_tiny_report_measures_what_it_renders() {
 fn relative_variance_predicts_the_relmse_it_needs_no_reference_for() {
     use strata::render::{RenderSettings, render};
     use strata::lab::report::{Reference, errors, relative_variance, RELMSE_EPSILON};
-    let job = strata::render::job::Job::prepare(None, &strata::render::job::Overrides { width: Some(32), height: Some(32), sampler: Some(SamplerKind::Independent), ..Default::default() }).unwrap();
+    let job = strata::render::job::Job::prepare(None, &Settings { film: FilmSettings { width: Some(32), height: Some(32), sampler: Some(SamplerKind::Independent), ..Default::default() }, ..Default::default() }).unwrap();
     let render_at = |spp: u32, seed: u32| render(&job.data, &RenderSettings { spp, seed, ..job.settings.clone() }, Device::Cpu, None, |_| {}).unwrap();
     let reference = Reference::from_render(&render_at(2048, 7), String::new());
     let spp = 256;

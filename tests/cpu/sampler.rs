@@ -3,6 +3,7 @@
 //! prefixes are (0,m,2)-nets, Poisson points keep their distance, every sampler is uniform, and
 //! the structured ones converge faster than independent sampling.
 
+use strata::render::settings::{AdaptiveSettingsFile, FilmSettings, Settings};
 use strata::cpu::sampler::{SampleKey, permute_element, sample_1d, sample_2d};
 use strata::device_data::sampler_data::{SamplerData, SamplerKind, toroidal_distance};
 
@@ -125,7 +126,7 @@ fn mitchells_two_levels_keep_a_sparse_poisson_set_first() {
         }
     }
     let job = |sampler: Option<SamplerKind>| {
-        let overrides = strata::render::job::Overrides { width: Some(16), height: Some(16), adaptive: Some(strata::render::adaptive::AdaptiveMode::Contrast), sampler, ..Default::default() };
+        let overrides = Settings { film: FilmSettings { width: Some(16), height: Some(16), sampler: sampler, ..Default::default() }, adaptive: AdaptiveSettingsFile { mode: Some(strata::render::adaptive::AdaptiveMode::Contrast), ..Default::default() }, ..Default::default() };
         strata::render::job::Job::prepare(None, &overrides).unwrap()
     };
     let contrast = job(None);

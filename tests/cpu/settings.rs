@@ -1,13 +1,13 @@
 //! The settings file and how a render job resolves it: known keys only (a typo is an error naming
 //! the key and the file), paths relative to the file, flags over the file over the defaults.
 
+use strata::render::settings::{AdaptiveSettingsFile, Analytic, FilmSettings, IntegratorSettings, LightSettings, Settings, ShutterSettings};
 use std::path::{Path, PathBuf};
 use strata::render::adaptive::AdaptiveMode;
 use strata::device_data::filters::FilterKind;
-use strata::render::job::{Job, Overrides};
+use strata::render::job::Job;
 use strata::device_data::sampler_data::SamplerKind;
 use strata::device_data::scene_data::LightSelection;
-use strata::render::settings::Settings;
 
 fn temp_file(name: &str, text: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("strata-settings-{}", std::process::id()));
@@ -75,7 +75,7 @@ fn every_key_parses() {
     assert_eq!(s.lights.selection, Some(LightSelection::Uniform));
     assert_eq!((s.lights.environment, s.lights.environment_scale), (Some(PathBuf::from("/some/dir/sky.exr")), Some(0.5)));
     assert_eq!((s.camera.f_number, s.camera.focus_distance), (Some(2.8), Some(3.0)));
-    assert_eq!(s.reference.analytic, Some(strata::render::settings::Analytic::Furnace));
+    assert_eq!(s.reference.analytic, Some(Analytic::Furnace));
 }
 
 #[test]
@@ -112,28 +112,28 @@ fn flags_override_the_file_which_overrides_the_defaults() {
         "scene = \"{}\"\n[film]\nwidth = 40\nheight = 30\nspp = 8\nsampler = \"stratified\"\nfilter = \"tent\"\n[integrator]\nmax_depth = 3\n",
         scenes().join("cornell-box.gltf").display()
     ));
-    let job = Job::prepare(Some(&path), &Overrides::default()).unwrap();
+    let job = Job::prepare(Some(&path), &Settings::default()).unwrap();
     assert_eq!((job.settings.width, job.settings.height, job.settings.spp, job.settings.max_depth), (40, 30, 8, 3));
     assert_eq!((job.data.choices().sampler.kind, job.data.choices().filter), (SamplerKind::Stratified, FilterKind::Tent));
-    let job = Job::prepare(Some(&path), &Overrides { spp: Some(2), sampler: Some(SamplerKind::Sobol), width: Some(20), ..Default::default() }).unwrap();
+    let job = Job::prepare(Some(&path), &Settings { film: FilmSettings { spp: Some(2), sampler: Some(SamplerKind::Sobol), width: Some(20), ..Default::default() }, ..Default::default() }).unwrap();
     // A width alone keeps the file's 4:3 shape; both flags set both.
     assert_eq!((job.settings.width, job.settings.height, job.settings.spp), (20, 15, 2));
     assert_eq!(job.data.choices().sampler.kind, SamplerKind::Sobol);
-    let job = Job::prepare(Some(&path), &Overrides { width: Some(20), height: Some(20), ..Default::default() }).unwrap();
+    let job = Job::prepare(Some(&path), &Settings { film: FilmSettings { width: Some(20), height: Some(20), ..Default::default() }, ..Default::default() }).unwrap();
     assert_eq!((job.settings.width, job.settings.height), (20, 20));
     // The integrator from the file, and from the flag over it.
     use strata::render::wavefront::Integrator;
     let megakernel = temp_file("megakernel.toml", &format!("scene = \"{}\"\n[integrator]\ngpu = \"megakernel\"\n", scenes().join("cornell-box.gltf").display()));
-    assert_eq!(Job::prepare(Some(&megakernel), &Overrides::default()).unwrap().settings.integrator, Integrator::Megakernel);
-    assert_eq!(Job::prepare(Some(&megakernel), &Overrides { integrator: Some(Integrator::Wavefront), ..Default::default() }).unwrap().settings.integrator, Integrator::Wavefront);
+    assert_eq!(Job::prepare(Some(&megakernel), &Settings::default()).unwrap().settings.integrator, Integrator::Megakernel);
+    assert_eq!(Job::prepare(Some(&megakernel), &Settings { integrator: IntegratorSettings { gpu: Some(Integrator::Wavefront), ..Default::default() }, ..Default::default() }).unwrap().settings.integrator, Integrator::Wavefront);
     // Unset: auto, which a renderer resolves by the adapter's kind; a choice stays as it is.
-    let auto = Job::prepare(Some(&scenes().join("cornell-box.gltf")), &Overrides::default()).unwrap().settings.integrator;
+    let auto = Job::prepare(Some(&scenes().join("cornell-box.gltf")), &Settings::default()).unwrap().settings.integrator;
     assert_eq!(auto, Integrator::Auto);
     assert_eq!(auto.resolve(wgpu::DeviceType::Cpu), Integrator::Megakernel, "lavapipe: the megakernel measured faster");
     assert_eq!(auto.resolve(wgpu::DeviceType::DiscreteGpu), Integrator::Wavefront);
     assert_eq!(Integrator::Wavefront.resolve(wgpu::DeviceType::Cpu), Integrator::Wavefront);
     // A glTF file alone: the defaults.
-    let job = Job::prepare(Some(&scenes().join("cornell-box.gltf")), &Overrides::default()).unwrap();
+    let job = Job::prepare(Some(&scenes().join("cornell-box.gltf")), &Settings::default()).unwrap();
     assert_eq!((job.settings.width, job.settings.spp, job.settings.max_depth), (512, 64, 8));
     assert_eq!((job.data.choices().sampler.kind, job.data.choices().filter, job.data.choices().has_lens()), (SamplerKind::Independent, FilterKind::Box, false));
 }
@@ -142,7 +142,7 @@ fn flags_override_the_file_which_overrides_the_defaults() {
 fn the_lens_comes_from_a_radius_or_an_f_number_and_focuses_by_itself() {
     let cornell = scenes().join("cornell-box.gltf");
     let path = temp_file("fnumber.toml", &format!("scene = \"{}\"\n[camera]\nf_number = 2.0\n", cornell.display()));
-    let job = Job::prepare(Some(&path), &Overrides::default()).unwrap();
+    let job = Job::prepare(Some(&path), &Settings::default()).unwrap();
     // The Cornell camera's 39.3 degree field on a 24 mm frame: f = 12 mm / tan(19.65 deg) = 33.6 mm.
     let focal = 0.012 / (39.3077f32.to_radians() / 2.0).tan();
     assert!((job.data.params.lens_radius - focal / 4.0).abs() < 1e-5, "radius {} for f/2", job.data.params.lens_radius);
@@ -152,23 +152,24 @@ fn the_lens_comes_from_a_radius_or_an_f_number_and_focuses_by_itself() {
     assert!(job.notes.iter().any(|n| n.contains("focused")));
     // Switched off, the same aperture renders a pinhole image.
     let off = temp_file("off.toml", &format!("scene = \"{}\"\n[camera]\naperture_radius = 0.1\n[effects]\ndepth_of_field = false\n", cornell.display()));
-    assert!(!Job::prepare(Some(&off), &Overrides::default()).unwrap().data.choices().has_lens());
+    assert!(!Job::prepare(Some(&off), &Settings::default()).unwrap().data.choices().has_lens());
 }
 
 #[test]
 fn motion_blur_needs_a_shutter_and_a_settings_file_needs_a_scene() {
     let cornell = scenes().join("cornell-box.gltf");
     let path = temp_file("motion.toml", &format!("scene = \"{}\"\n[effects]\nmotion_blur = true\n", cornell.display()));
-    let error = Job::prepare(Some(&path), &Overrides::default()).err().unwrap().to_string();
+    let error = Job::prepare(Some(&path), &Settings::default()).err().unwrap().to_string();
     assert!(error.contains("motion.toml") && error.contains("shutter"), "{error}");
-    let backwards = Overrides { shutter_open: Some(1.0), shutter_close: Some(0.5), ..Default::default() };
+    let backwards = Settings { shutter: ShutterSettings { open: Some(1.0), close: Some(0.5), ..Default::default() }, ..Default::default() };
+    // Flags are checked as flags: the error names them and where they came from.
     let error = Job::prepare(Some(&cornell), &backwards).err().unwrap().to_string();
-    assert!(error.contains("cornell-box.gltf") && error.contains("shutter"), "{error}");
+    assert!(error.contains("the command line") && error.contains("--shutter-open") && error.contains("--shutter-close"), "{error}");
     // A shutter over a scene where nothing moves is no error, and says so.
-    let still = Job::prepare(Some(&cornell), &Overrides { shutter_open: Some(0.0), shutter_close: Some(1.0), ..Default::default() }).unwrap();
+    let still = Job::prepare(Some(&cornell), &Settings { shutter: ShutterSettings { open: Some(0.0), close: Some(1.0), ..Default::default() }, ..Default::default() }).unwrap();
     assert!(still.notes.iter().any(|n| n.contains("nothing moves")) && !still.data.scene.has_motion(), "{:?}", still.notes);
     let path = temp_file("noscene.toml", "[film]\nspp = 4\n");
-    let error = Job::prepare(Some(&path), &Overrides::default()).err().unwrap().to_string();
+    let error = Job::prepare(Some(&path), &Settings::default()).err().unwrap().to_string();
     assert!(error.contains("noscene.toml") && error.contains("scene"), "{error}");
 }
 
@@ -177,7 +178,7 @@ fn every_shipped_settings_file_prepares() {
     for entry in std::fs::read_dir(scenes()).unwrap() {
         let path = entry.unwrap().path();
         if path.extension().is_some_and(|e| e == "toml") {
-            Job::prepare(Some(&path), &Overrides::default()).unwrap_or_else(|e| panic!("{e}"));
+            Job::prepare(Some(&path), &Settings::default()).unwrap_or_else(|e| panic!("{e}"));
         }
     }
 }
@@ -188,25 +189,25 @@ fn effects_switched_off_in_the_settings_take_the_fast_path() {
     // then with `depth_of_field = false` written in a copy of its settings, which must compile no
     // lens code; the plain Cornell box needs shadow rays and nothing else.
     use strata::device_data::features::Features;
-    let dof = Job::prepare(Some(&scenes().join("cornell-dof.toml")), &Overrides::default()).unwrap();
+    let dof = Job::prepare(Some(&scenes().join("cornell-dof.toml")), &Settings::default()).unwrap();
     let plain = Features { lens: false, textures: false, punctual_lights: false, light_sampling: true, environment: false, environment_map: false, glossy: false, alpha: false, motion: false };
     assert_eq!(Features::of(&dof.data), Features { lens: true, ..plain });
     let text = std::fs::read_to_string(scenes().join("cornell-dof.toml")).unwrap();
     let scene = scenes().join("cornell-box.gltf");
     let text = text.replace("scene = \"cornell-box.gltf\"", &format!("scene = {:?}", scene.to_str().unwrap()));
     let off = temp_file("dof-off.toml", &format!("{text}\n[effects]\ndepth_of_field = false\n"));
-    let job = Job::prepare(Some(&off), &Overrides::default()).unwrap();
+    let job = Job::prepare(Some(&off), &Settings::default()).unwrap();
     assert_eq!(Features::of(&job.data), plain);
-    let cornell = Job::prepare(Some(&scene), &Overrides::default()).unwrap();
+    let cornell = Job::prepare(Some(&scene), &Settings::default()).unwrap();
     assert_eq!(Features::of(&cornell.data), plain);
     // The motion-blur scene with `motion_blur = false`: posed at shutter open, nothing keyed.
-    let blurred = Job::prepare(Some(&scenes().join("motion-blur.toml")), &Overrides::default()).unwrap();
+    let blurred = Job::prepare(Some(&scenes().join("motion-blur.toml")), &Settings::default()).unwrap();
     assert_eq!(Features::of(&blurred.data), Features { motion: true, ..plain });
     let text = std::fs::read_to_string(scenes().join("motion-blur.toml")).unwrap();
     let scene = scenes().join("motion-blur.gltf");
     let text = text.replace("scene = \"motion-blur.gltf\"", &format!("scene = {:?}", scene.to_str().unwrap()));
     let off = temp_file("motion-off.toml", &format!("{text}\n[effects]\nmotion_blur = false\n"));
-    let job = Job::prepare(Some(&off), &Overrides::default()).unwrap();
+    let job = Job::prepare(Some(&off), &Settings::default()).unwrap();
     assert_eq!(Features::of(&job.data), plain);
     assert!(job.notes.iter().any(|n| n.contains("without motion blur")), "{:?}", job.notes);
     // Both posed where the animations have the scene at shutter open.
@@ -235,7 +236,7 @@ fn a_bad_environment_map_is_an_error_naming_it() {
         (negative_path, "texel (1, 1)"),
         (nan_path, "texel (1, 1)"),
     ] {
-        let error = Job::prepare(Some(&cornell), &Overrides { environment: Some(map.clone()), ..Default::default() }).err().unwrap().to_string();
+        let error = Job::prepare(Some(&cornell), &Settings { lights: LightSettings { environment: Some(map.clone()), ..Default::default() }, ..Default::default() }).err().unwrap().to_string();
         assert!(error.contains(map.file_name().unwrap().to_str().unwrap()) && error.contains(mentions), "{}: {error}", map.display());
     }
 }
@@ -250,9 +251,9 @@ fn an_environment_map_lights_the_scene_in_place_of_the_white_stand_in() {
     let map = dir.join("grey.exr");
     write_exr(&map, &RgbImage { width: 8, height: 4, pixels: vec![[0.5; 3]; 32] }).unwrap();
     let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/gltf-samples/BoxTextured/BoxTextured.gltf");
-    let plain = Job::prepare(Some(&scene), &Overrides::default()).unwrap();
+    let plain = Job::prepare(Some(&scene), &Settings::default()).unwrap();
     assert!(plain.warnings.iter().any(|w| w.contains("white environment")));
-    let lit = Job::prepare(Some(&scene), &Overrides { environment: Some(map), environment_scale: Some(2.0), ..Default::default() }).unwrap();
+    let lit = Job::prepare(Some(&scene), &Settings { lights: LightSettings { environment: Some(map), environment_scale: Some(2.0), ..Default::default() }, ..Default::default() }).unwrap();
     assert!(!lit.warnings.iter().any(|w| w.contains("white environment")), "{:?}", lit.warnings);
     assert_eq!((lit.data.params.light_count, lit.data.params.environment), (1, [2.0; 3]));
     let features = Features::of(&lit.data);
@@ -264,13 +265,13 @@ fn adaptive_settings_come_from_the_file_and_the_flags() {
     // Without --spp an adaptive render may take up to 4096 samples a pixel; a flag overrides the
     // file; a bad value in the file is an error naming the file.
     let path = temp_file("adaptive.toml", &format!("scene = \"{}\"\n[adaptive]\nmode = \"confidence\"\ntarget_error = 0.05\n", scenes().join("cornell-box.gltf").display()));
-    let job = Job::prepare(Some(&path), &Overrides::default()).unwrap();
+    let job = Job::prepare(Some(&path), &Settings::default()).unwrap();
     let a = job.settings.adaptive;
     assert_eq!((a.mode, a.target_error, a.confidence, a.min_spp, job.settings.spp), (AdaptiveMode::Confidence, 0.05, 0.95, 16, 4096));
-    let job = Job::prepare(Some(&path), &Overrides { target_error: Some(0.01), adaptive: Some(AdaptiveMode::Off), ..Default::default() }).unwrap();
+    let job = Job::prepare(Some(&path), &Settings { adaptive: AdaptiveSettingsFile { target_error: Some(0.01), mode: Some(AdaptiveMode::Off), ..Default::default() }, ..Default::default() }).unwrap();
     assert_eq!((job.settings.adaptive.mode, job.settings.adaptive.target_error, job.settings.spp), (AdaptiveMode::Off, 0.01, 64));
     let bad = temp_file("bad-adaptive.toml", &format!("scene = \"{}\"\n[adaptive]\nmode = \"confidence\"\nconfidence = 1.5\n", scenes().join("cornell-box.gltf").display()));
-    let error = Job::prepare(Some(&bad), &Overrides::default()).err().unwrap().to_string();
+    let error = Job::prepare(Some(&bad), &Settings::default()).err().unwrap().to_string();
     assert!(error.contains("bad-adaptive.toml") && error.contains("confidence"), "{error}");
 }
 
@@ -294,7 +295,7 @@ fn hostile_numbers_in_the_settings_file_are_errors_naming_the_key() {
         for value in ["nan", "inf", "-inf"] {
             let text = format!("scene = \"{}\"\n[{section}]\n{key} = {value}\n", scene.display());
             let path = temp_file("hostile.toml", &text);
-            let error = match Job::prepare(Some(&path), &Overrides::default()) {
+            let error = match Job::prepare(Some(&path), &Settings::default()) {
                 Ok(_) => panic!("{section}.{key} = {value} was accepted"),
                 Err(e) => e.to_string(),
             };
@@ -339,4 +340,74 @@ fn named_choices_read_the_same_names_from_flags_and_settings_files() {
     check_choice::<strata::lab::pictures::WarpKind>();
     assert_eq!(MaterialModel::GltfSpec.name(), "gltf-spec");
     assert_eq!(strata::choice::Choice::help(SamplerKind::Sobol), "Owen-scrambled Sobol' (Burley 2020), progressive.");
+}
+
+/// The keys of the settings file's example in `src/render/settings.rs`'s docs, "section.key"
+/// (commented-out keys too).
+fn documented_keys() -> (String, Vec<String>) {
+    let source = std::fs::read_to_string(crate::common::repo_path("src/render/settings.rs")).unwrap();
+    let block: Vec<&str> = source.lines().filter_map(|l| l.strip_prefix("//! ").or(l.strip_prefix("//!"))).skip_while(|l| *l != "```toml").skip(1).take_while(|l| *l != "```").collect();
+    let (mut section, mut keys) = (String::new(), Vec::new());
+    for line in &block {
+        if let Some(name) = line.strip_prefix('[') {
+            section = name.split(']').next().unwrap().to_string();
+        } else if let Some((key, _)) = line.trim_start_matches("# ").split_once(" = ") {
+            keys.push(if section.is_empty() { key.trim().to_string() } else { format!("{section}.{}", key.trim()) });
+        }
+    }
+    (block.join("\n"), keys)
+}
+
+#[test]
+fn every_settings_key_is_a_flag_and_the_documented_example_is_valid() {
+    use clap::Args;
+    let (example, keys) = documented_keys();
+    let folder = tempfile_dir("example");
+    std::fs::write(folder.join("sky.exr"), []).unwrap();
+    Settings::parse(&example, &folder.join("example.toml")).unwrap();
+    let command = Settings::augment_args(clap::Command::new("render"));
+    let flags: std::collections::BTreeSet<String> = command.get_arguments().filter_map(|a| a.get_long()).map(|l| format!("--{l}")).collect();
+    // Every key but the scene and the report's reference is a flag, and every flag a key.
+    let flagged: std::collections::BTreeSet<String> = keys.iter().filter(|k| *k != "scene" && !k.starts_with("reference.")).map(|k| strata::render::settings::flag_of(k)).collect();
+    assert_eq!(flagged, flags, "keys documented (as flags) against the command's flags");
+}
+
+fn tempfile_dir(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("strata-settings-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+#[test]
+fn a_flag_is_refused_by_its_keys_rule_and_overrides_the_file() {
+    let dir = tempfile_dir("flags");
+    std::fs::copy(crate::common::repo_path("scenes/cornell-box.gltf"), dir.join("cornell-box.gltf")).unwrap();
+    let bad: [(&str, &str, fn(&mut Settings)); 6] = [
+        ("camera.focus_distance", "[camera]\nfocus_distance = -5.0", |s| s.camera.focus_distance = Some(-5.0)),
+        ("camera.aperture_radius", "[camera]\naperture_radius = inf", |s| s.camera.aperture_radius = Some(f32::INFINITY)),
+        ("camera.f_number", "[camera]\nf_number = 0.0", |s| s.camera.f_number = Some(0.0)),
+        ("film.filter_radius", "[film]\nfilter_radius = nan", |s| s.film.filter_radius = Some(f32::NAN)),
+        ("lights.environment_scale", "[lights]\nenvironment_scale = -1.0", |s| s.lights.environment_scale = Some(-1.0)),
+        ("shutter.segments", "[shutter]\nsegments = 0", |s| s.shutter.segments = Some(0)),
+    ];
+    for (key, text, set) in bad {
+        let file = dir.join("bad.toml");
+        std::fs::write(&file, format!("scene = \"cornell-box.gltf\"\n{text}\n")).unwrap();
+        let from_file = Job::prepare(Some(&file), &Settings::default()).err().expect("refused").to_string();
+        let mut flags = Settings::default();
+        set(&mut flags);
+        let from_flag = Job::prepare(None, &flags).err().expect("refused").to_string();
+        let flag = strata::render::settings::flag_of(key);
+        for error in [&from_file, &from_flag] {
+            assert!(error.contains(key) && error.contains(&flag), "{key}: {error}");
+        }
+        assert!(from_file.contains("bad.toml") && from_flag.contains("the command line"), "{from_file} / {from_flag}");
+    }
+    // The flags win key by key; a lens given by radius replaces the file's f-number.
+    let file = dir.join("good.toml");
+    std::fs::write(&file, "scene = \"cornell-box.gltf\"\n[film]\nwidth = 20\nheight = 10\nspp = 3\n[camera]\nf_number = 2.0\n").unwrap();
+    let flags = Settings { film: FilmSettings { spp: Some(5), ..Default::default() }, camera: strata::render::settings::CameraSettings { aperture_radius: Some(0.01), ..Default::default() }, ..Default::default() };
+    let job = Job::prepare(Some(&file), &flags).unwrap();
+    assert_eq!((job.settings.width, job.settings.height, job.settings.spp), (20, 10, 5));
+    assert_eq!(job.data.choices().lens_radius, 0.01);
 }

@@ -1,6 +1,7 @@
 //! Cameras, lights and effects against their answers on the WGSL wavefront (the cpu binary runs
 //! the same checks on the reference), and every effect together, path by path, against the CPU.
 
+use strata::render::settings::{FilmSettings, Settings, ShutterSettings};
 use crate::common::effects::*;
 use crate::common::whole_image_pass;
 use crate::context;
@@ -97,14 +98,14 @@ fn motion_blur_matches_the_cpu_reference_path_by_path() {
     // rotation in eight segments), moving shadows and moving geometry seen by bounce rays, every
     // path against the CPU twin at its own instant; and the same scene with the shutter closed
     // at its opening instant, which must take the static fast path.
-    use strata::render::job::{Job, Overrides};
+    use strata::render::job::Job;
     let Some(gpu) = context() else { return };
     let settings = crate::common::repo_path("scenes/motion-blur.toml");
-    let job = Job::prepare(Some(&settings), &Overrides { width: Some(48), height: Some(36), ..Default::default() }).unwrap();
+    let job = Job::prepare(Some(&settings), &Settings { film: FilmSettings { width: Some(48), height: Some(36), ..Default::default() }, ..Default::default() }).unwrap();
     assert!(job.data.scene.has_motion() && strata::device_data::features::Features::of(&job.data).motion);
     let pass = whole_image_pass(48, 36, 8, 0, 6, 29);
     assert_paths_match_cpu(&gpu, &job.data, &pass, "motion-blur.toml");
-    let closed = Job::prepare(Some(&settings), &Overrides { shutter_close: Some(0.0), width: Some(48), ..Default::default() }).unwrap();
+    let closed = Job::prepare(Some(&settings), &Settings { shutter: ShutterSettings { close: Some(0.0), ..Default::default() }, film: FilmSettings { width: Some(48), ..Default::default() }, ..Default::default() }).unwrap();
     assert!(!closed.data.scene.has_motion());
 }
 

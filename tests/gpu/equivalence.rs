@@ -1,6 +1,7 @@
 //! GPU and CPU compute the same thing: bit-identical sample streams, per-path radiance within a
 //! relative tolerance, images equal in mean within a statistical bound.
 
+use strata::render::settings::{FilmSettings, Settings};
 use crate::common::*;
 use crate::context;
 use glam::Vec3;
@@ -266,9 +267,9 @@ fn the_megakernel_traces_the_same_paths_as_the_wavefront_and_the_cpu() {
     // lights of every kind and emissive triangles, textures, thin and solid glass, an
     // environment map, depth of field, motion blur, and two samplers; and a whole render must
     // count the same rays.
-    use strata::render::job::{Job, Overrides};
+    use strata::render::job::Job;
     let Some(gpu) = context() else { return };
-    let settings_file = |name: &str| Job::prepare(Some(&repo_path(&format!("scenes/{name}"))), &Overrides { width: Some(32), height: Some(32), ..Default::default() }).unwrap().data;
+    let settings_file = |name: &str| Job::prepare(Some(&repo_path(&format!("scenes/{name}"))), &Settings { film: FilmSettings { width: Some(32), height: Some(32), ..Default::default() }, ..Default::default() }).unwrap().data;
     // Each scene at 32x32 and 4 spp; the Cornell box at 64x64 and 8 spp, 32768 paths, twice the
     // megakernel's threads, so that they take paths from its pool.
     let mut scenes: Vec<(String, SceneData, u32, u32)> = ["environment.toml", "cornell-dof.toml", "motion-blur.toml", "glass.toml", "punctual-lights.toml"]

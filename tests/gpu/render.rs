@@ -1,6 +1,7 @@
 //! Whole renders on the GPU: analytic answers, a film that does not drift, determinism, and the
 //! command line end to end.
 
+use strata::render::settings::{FilmSettings, Settings};
 use crate::common::*;
 use crate::context;
 use std::process::Command;
@@ -86,7 +87,7 @@ fn render_command_writes_the_default_scene() {
 #[test]
 fn a_resumed_gpu_render_is_the_uninterrupted_render_bit_for_bit() {
     let Some(gpu) = crate::context() else { return };
-    let job = strata::render::job::Job::prepare(None, &strata::render::job::Overrides { width: Some(24), height: Some(16), spp: Some(24), ..Default::default() }).unwrap();
+    let job = strata::render::job::Job::prepare(None, &Settings { film: FilmSettings { width: Some(24), height: Some(16), spp: Some(24), ..Default::default() }, ..Default::default() }).unwrap();
     crate::common::part::check_resume(&job, strata::render::Device::Gpu, Some(&gpu));
 }
 
@@ -113,7 +114,7 @@ fn a_lost_device_is_reported_and_its_last_checkpoint_resumes() {
     use strata::render::part::Part;
     use strata::render::{Device, RenderError, Renderer};
     let Some(gpu) = crate::context() else { return };
-    let job = strata::render::job::Job::prepare(None, &strata::render::job::Overrides { width: Some(24), height: Some(16), spp: Some(24), ..Default::default() }).unwrap();
+    let job = strata::render::job::Job::prepare(None, &Settings { film: FilmSettings { width: Some(24), height: Some(16), spp: Some(24), ..Default::default() }, ..Default::default() }).unwrap();
     let mut renderer = Renderer::new(&job.data, &job.settings, Device::Gpu, Some(&gpu)).unwrap();
     for _ in 0..3 {
         assert!(renderer.pass().unwrap());

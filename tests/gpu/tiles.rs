@@ -1,6 +1,7 @@
 //! The film in tiles on the GPU (tests/common/tiles.rs), and an image larger than one storage
 //! binding of lavapipe's (128 MiB, 1.68 M pixels) rendered whole.
 
+use strata::render::settings::{FilmSettings, Settings};
 use crate::common::tiles::*;
 use crate::context;
 use strata::render::wavefront::Wavefront;
@@ -25,7 +26,7 @@ fn tiles_keep_the_command_lines_files_on_the_gpu() {
 #[test]
 fn a_frame_past_the_binding_limit_renders_whole_and_independent_of_its_tiles() {
     let Some(gpu) = context() else { return };
-    let job = strata::render::job::Job::prepare(None, &strata::render::job::Overrides { width: Some(1920), height: Some(1080), spp: Some(1), ..Default::default() }).unwrap();
+    let job = strata::render::job::Job::prepare(None, &Settings { film: FilmSettings { width: Some(1920), height: Some(1080), spp: Some(1), ..Default::default() }, ..Default::default() }).unwrap();
     let render = |settings: &RenderSettings| {
         let mut renderer = Renderer::new(&job.data, settings, Device::Gpu, Some(&gpu)).unwrap();
         while renderer.pass().unwrap() {}

@@ -4,13 +4,13 @@
 //! is in use within a bounded time and doubles the image; an editor's burst of writes reloads
 //! once; a broken settings file leaves the old scene rendering, and its fix reloads the scene.
 
+use strata::render::settings::{FilmSettings, Settings};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{Receiver, RecvTimeoutError, channel};
 use std::time::{Duration, Instant};
 use strata::render::Device;
-use strata::render::job::Overrides;
 use strata::watch::{WatchEvent, WatchSettings, run};
 
 const FURNACE: f64 = 0.9375;
@@ -81,7 +81,7 @@ fn a_watch_session_reloads_what_changed_and_keeps_rendering_through_errors() {
     let settings_file = dir.join("scene/furnace.toml");
     let settings = WatchSettings {
         scene: Some(settings_file.clone()),
-        overrides: Overrides { width: Some(16), height: Some(16), spp: Some(1 << 24), ..Default::default() },
+        flags: Settings { film: FilmSettings { width: Some(16), height: Some(16), spp: Some(1 << 24), ..Default::default() }, ..Default::default() },
         shaders: shaders.clone(),
         device: Device::Gpu,
         exr: dir.join("out.exr"),
@@ -166,7 +166,7 @@ fn a_render_reads_its_shaders_from_the_folder_given() {
     let weight = "paths[path].throughput_filter.w;";
     assert!(text.contains(weight), "accumulate.wgsl weighs each sample by {weight}");
     std::fs::write(&accumulate, text.replace(weight, "paths[path].throughput_filter.w * 2.0;")).unwrap();
-    let job = strata::render::job::Job::prepare(Some(&root.join("scenes/furnace.toml")), &Overrides { width: Some(16), height: Some(16), ..Default::default() }).unwrap();
+    let job = strata::render::job::Job::prepare(Some(&root.join("scenes/furnace.toml")), &Settings { film: FilmSettings { width: Some(16), height: Some(16), ..Default::default() }, ..Default::default() }).unwrap();
     let mean = |shaders: ShaderFiles| {
         let out = render(&job.data, &RenderSettings { spp: 64, shaders, ..job.settings.clone() }, Device::Gpu, Some(&gpu), |_| {}).unwrap();
         strata::device_data::film::film_image(out.width, out.height, &out.film).mean()[0]
