@@ -1,7 +1,7 @@
 // Test harness: every warp of lib/sampling.wgsl and lib/distribution.wgsl on given inputs. Input
 // (warp, u.x, u.y, parameter) as bits; output two vec4f per input: (point or direction, pdf) and
 // (the inverse's u, an extra value, 0). Warp numbers as in tests/common/warps.rs; beside them the
-// helpers tested at their singular points (tests/gpu/hard_warps.rs): 100 the power heuristic of
+// helpers tested at their singular points (tests/common/warps.rs): 100 the power heuristic of
 // (u.x, u.y), 101 the area-to-solid-angle density of (pdf u.x, distance squared u.y, cosine
 // parameter), 102 the frame of the normal in the input's last three words (tangent, bitangent).
 #import "lib/sampling.wgsl"

@@ -390,3 +390,261 @@ pub const EXTREME_PDF_PAIRS: [(f32, f32); 10] =
     [(1e20, 1.0), (1.0, 1e20), (1e20, 1e20), (f32::MAX, f32::MAX), (f32::INFINITY, 1.0), (0.0, 0.0), (0.0, 1.0), (1.0, 0.0), (f32::NAN, 1.0), (1.0, f32::NAN)];
 pub const SINGULAR_AREA_CONVERSIONS: [(f32, f32, f32); 8] =
     [(2.0, 9.0, 0.5), (2.0, 9.0, -0.5), (1.0, 1.0, 0.0), (1.0, 1.0, 1e-9), (1.0, 0.0, 1.0), (1.0, -1.0, 1.0), (1e30, 1e30, 1e-6), (1.0, f32::INFINITY, 0.5)];
+
+impl Warp {
+    /// The warp a harness input names (its parameter from the input's last word).
+    pub fn of_input(input: [u32; 4]) -> Warp {
+        let p = f32::from_bits(input[3]);
+        match input[0] {
+            0 => Warp::DiskPolarNaive,
+            1 => Warp::DiskPolar,
+            2 => Warp::DiskConcentric,
+            3 => Warp::DiskRejection,
+            4 => Warp::Triangle,
+            5 => Warp::Power(p),
+            6 => Warp::PiecewiseConstant,
+            7 => Warp::Discrete,
+            8 => Warp::Alias,
+            9 => Warp::Sphere,
+            10 => Warp::Hemisphere,
+            11 => Warp::CosineHemisphere,
+            12 => Warp::Cone(p),
+            other => panic!("no warp {other}"),
+        }
+    }
+}
+
+/// A device that runs the sampling harness (`shaders/test/sampling_test.wgsl`, or its CPU twin
+/// `cpu_sampling`): the two texels of every input, with `table` as the distribution tables.
+pub type Sampling<'a> = &'a dyn Fn(&[[u32; 4]], &[u32]) -> Vec<[[f32; 4]; 2]>;
+
+/// The sampling harness on the CPU: the warps, and the helpers 100 to 102 as the WGSL numbers them.
+pub fn cpu_sampling(inputs: &[[u32; 4]], table: &[u32]) -> Vec<[[f32; 4]; 2]> {
+    let f = |w: u32| f32::from_bits(w);
+    inputs
+        .iter()
+        .map(|&input| match input[0] {
+            100 => [[power_heuristic(f(input[1]), f(input[2])), 0.0, 0.0, 0.0], [0.0; 4]],
+            101 => [[area_to_solid_angle_pdf(f(input[1]), f(input[2]), f(input[3])), 0.0, 0.0, 0.0], [0.0; 4]],
+            102 => {
+                let frame = frame_from_normal(Vec3::new(f(input[1]), f(input[2]), f(input[3])));
+                [frame.tangent.extend(0.0).to_array(), frame.bitangent.extend(0.0).to_array()]
+            }
+            _ => cpu_warp(Warp::of_input(input), input, table),
+        })
+        .collect()
+}
+
+/// Warps whose results come from comparisons, table lookups and single operations on exact
+/// values, so no compiler freedom changes a bit (measured bit-identical on lavapipe). The
+/// triangle warp is not among them: lavapipe rewrites 1 - b0 - b1 with b0 = 1 - s as s - b1.
+fn exact(warp: Warp) -> bool {
+    matches!(warp, Warp::DiskRejection | Warp::PiecewiseConstant | Warp::Discrete | Warp::Alias)
+}
+
+fn has_inverse(warp: Warp) -> bool {
+    !matches!(warp, Warp::DiskRejection | Warp::Discrete | Warp::Alias)
+}
+
+/// Dimensions a warp's inverse recovers.
+fn inverse_dimensions(warp: Warp) -> usize {
+    if matches!(warp, Warp::Power(_) | Warp::PiecewiseConstant) { 1 } else { 2 }
+}
+
+/// Every warp tested, on a million of the device's samples (`seed` picks the input stream):
+/// chi-squared against its own pdf (the naive polar map also against the uniform disk, which it
+/// must fail), its inverse taking the device's own sample back to u, and, where `twin`, the
+/// same samples as the CPU twin (bit for bit where `exact`; within 16 ulps where the shader
+/// compiler may reassociate arithmetic or cos, sin, atan2 and pow round differently).
+pub fn check_every_warp(sampling: Sampling, twin: bool, seed: u64) {
+    let significance = super::chi2::corrected_significance(TESTED.len() as u32);
+    let mut report = String::new();
+    for warp in TESTED {
+        let table = table_for(warp);
+        let inputs = uniform_inputs(warp, 1_000_000, input_seed(warp) + seed);
+        let outputs = sampling(&inputs, &table);
+        let (mut worst, mut worst_round_trip) = (0.0f32, 0.0f32);
+        for (input, [sample, inverse]) in inputs.iter().zip(&outputs) {
+            if twin {
+                let cpu = cpu_warp(warp, *input, &table)[0];
+                if exact(warp) {
+                    assert_eq!(sample.map(f32::to_bits), cpu.map(f32::to_bits), "{warp:?} input {input:x?}: device {sample:?} cpu {cpu:?}");
+                }
+                // Relative to the value's magnitude (at least 1): outputs are O(1), pdfs may be
+                // large. The cosine hemisphere's z = sqrt(1 - r^2) (and its pdf z / pi) is
+                // ill-conditioned at the rim: an ulp of r^2 moves z by ulp / (2 z), which the
+                // comparison allows.
+                for k in 0..4 {
+                    let conditioning = if warp == Warp::CosineHemisphere && k >= 2 { 1.0f32.max(0.5 / cpu[2].max(1e-12)) } else { 1.0 };
+                    worst = worst.max((sample[k] - cpu[k]).abs() / cpu[k].abs().max(1.0) / conditioning);
+                }
+            }
+            // Away from the seams and the singular points where inverses are ill-conditioned.
+            let u = [f32::from_bits(input[1]), f32::from_bits(input[2])];
+            if has_inverse(warp) && u.iter().all(|x| (0.001..0.999).contains(x)) {
+                for d in 0..inverse_dimensions(warp) {
+                    worst_round_trip = worst_round_trip.max((inverse[d] - u[d]).abs());
+                }
+            }
+        }
+        // The WGSL compiler may reassociate and contract (lavapipe does) and transcendentals
+        // round differently: 16 ulps of 1 bound what that does to a warp's output.
+        assert!(worst <= 16.0 * f32::EPSILON, "{warp:?}: device and CPU samples differ by {worst:e}");
+        assert!(worst_round_trip < 2e-5, "{warp:?}: the round trip is off by {worst_round_trip:e}");
+        let samples: Vec<[f32; 4]> = outputs.iter().map(|o| o[0]).collect();
+        if warp == Warp::DiskPolarNaive {
+            assert!(chi2_of(warp, &samples, 1e-9, true).is_err(), "the naive polar map passed as uniform");
+        }
+        match chi2_of(warp, &samples, significance, false) {
+            Ok(line) => report.push_str(&format!("{line}; difference from the CPU {worst:e}, round trip {worst_round_trip:e}\n")),
+            Err(e) => panic!("{e}"),
+        }
+    }
+    eprint!("{report}");
+}
+
+/// The counter-example: r = u crowds the centre. Against the uniform disk it must be rejected,
+/// and decisively (p far below any level), while it passes against its own density.
+pub fn check_naive_polar_map_is_not_uniform(sampling: Sampling) {
+    let inputs = uniform_inputs(Warp::DiskPolarNaive, 100_000, input_seed(Warp::DiskPolarNaive));
+    let outputs: Vec<[f32; 4]> = sampling(&inputs, &[0, 0]).iter().map(|o| o[0]).collect();
+    let result = chi2_of(Warp::DiskPolarNaive, &outputs, 1e-9, true);
+    assert!(result.is_err(), "the naive polar map passed as uniform: {result:?}");
+}
+
+/// sample -> invert returns u, away from the seams where the inverse is ambiguous (phi = 0, the
+/// centre of a disk), for every warp with an inverse and a cone of 1 - cos = 1e-3.
+pub fn check_inverses_undo_their_warps(sampling: Sampling) {
+    for warp in [Warp::DiskPolarNaive, Warp::DiskPolar, Warp::DiskConcentric, Warp::Triangle, Warp::Power(2.5), Warp::PiecewiseConstant, Warp::Sphere, Warp::Hemisphere, Warp::CosineHemisphere, Warp::Cone(0.3), Warp::Cone(1e-3)] {
+        let inputs = uniform_inputs(warp, 20_000, 2);
+        let mut worst = 0.0f32;
+        for (input, [_, inverse]) in inputs.iter().zip(sampling(&inputs, &table_for(warp))) {
+            let u = [f32::from_bits(input[1]), f32::from_bits(input[2])];
+            if u.iter().all(|x| (0.001..0.999).contains(x)) {
+                for d in 0..inverse_dimensions(warp) {
+                    worst = worst.max((inverse[d] - u[d]).abs());
+                }
+            }
+        }
+        // Transcendental round trips (atan2 after cos and sin, pow after pow) lose a few ulps of
+        // the angle; 2e-5 of the unit square is well below any stratum.
+        assert!(worst < 2e-5, "{warp:?}: round trip off by {worst}");
+    }
+}
+
+/// 0, 1/2 and 1 - 2^-24 in each dimension: finite, a positive pdf, in the domain.
+pub fn check_exact_edge_inputs(sampling: Sampling) {
+    for warp in TESTED {
+        let inputs = edge_inputs(warp);
+        for (input, output) in inputs.iter().zip(sampling(&inputs, &table_for(warp))) {
+            check_edge_result(warp, *input, output);
+        }
+    }
+}
+
+/// Candidates per accepted point are geometric with p = pi/4: mean 4/pi, variance (1-p)/p^2.
+pub fn check_rejection_accepts_pi_over_four(sampling: Sampling) {
+    let n = 1_000_000;
+    let inputs = uniform_inputs(Warp::DiskRejection, n, input_seed(Warp::DiskRejection));
+    let mean = sampling(&inputs, &[0, 0]).iter().map(|o| o[1][2] as f64).sum::<f64>() / n as f64;
+    let p = std::f64::consts::FRAC_PI_4;
+    let sigma = ((1.0 - p) / (p * p) / n as f64).sqrt();
+    eprintln!("rejection: {mean:.4} candidates per point, acceptance rate {:.4} (pi/4 = {p:.4})", 1.0 / mean);
+    assert!((mean - 1.0 / p).abs() < 5.0 * sigma, "mean candidates {mean}, expected {} +- {sigma}", 1.0 / p);
+}
+
+const LAST: f32 = 1.0 - 1.0 / 16_777_216.0; // 1 - 2^-24, the largest sample value
+
+/// Hard cases (docs/hard-cases.md): the warps at their singular points and the helpers at
+/// extreme inputs, with the answers exact where they can be; where `twin`, the helpers give the
+/// CPU twin's answers too (bit for bit for 0, 1/2 and 1, within 2 ulps elsewhere).
+pub fn check_singular_points(sampling: Sampling, twin: bool) {
+    let run = |warp: Warp, us: &[[f32; 2]]| -> Vec<[[f32; 4]; 2]> { sampling(&us.iter().map(|&u| warp.input(u, 0)).collect::<Vec<_>>(), &[0, 0]) };
+    // The concentric disk's centre maps to the centre, without 0/0; its corners stay on the disk.
+    let centre = run(Warp::DiskConcentric, &[[0.5, 0.5]])[0];
+    assert_eq!((centre[0][0], centre[0][1]), (0.0, 0.0));
+    assert_eq!((centre[1][0], centre[1][1]), (0.5, 0.5), "the centre inverts to the centre");
+    let corners = [[0.0, 0.0], [LAST, 0.0], [0.0, LAST], [LAST, LAST], [0.5, 0.0], [0.0, 0.5], [0.5, LAST]];
+    for (u, [p, back]) in corners.iter().zip(run(Warp::DiskConcentric, &corners)) {
+        assert!(p[..2].iter().all(|x| x.is_finite()) && p[0].hypot(p[1]) <= 1.0 + 1e-6, "u {u:?} -> {p:?}");
+        assert!(back[..2].iter().all(|x| x.is_finite() && (0.0..1.0).contains(x)), "u {u:?} -> {p:?} -> {back:?}");
+    }
+    // u on the square's boundary maps to the cosine hemisphere's rim: z = 0, a direction in the
+    // surface, of density 0 (shading ends a path on a BSDF sample of pdf 0 rather than divide).
+    let rim = [[0.0, 0.3], [0.0, 0.0], [0.5, 0.0], [0.7, 0.0]];
+    for (u, [w, _]) in rim.iter().zip(run(Warp::CosineHemisphere, &rim)) {
+        let w = Vec3::from_slice(&w[..3]);
+        assert!(w.is_finite() && (w.length() - 1.0).abs() < 1e-6, "u {u:?} -> {w}");
+        assert!(w.z.abs() < 1e-3, "u {u:?} lands on the rim: {w}");
+    }
+    for (u, [w, _]) in rim.iter().zip(run(Warp::CosineHemisphere, &rim)) {
+        if w[2] == 0.0 {
+            assert_eq!(w[3], 0.0, "u {u:?}: a rim direction has density 0");
+        }
+    }
+    // Cones of sin^2(theta_max) = 1e-8 and 1e-14: 1 - cos(theta_max) from sin^2 / (1 + cos),
+    // without cancellation; and 1 - cos = 1e-12 given directly (the naive 1 - cos rounds to 0).
+    for sin2 in [1e-8f32, 1e-14] {
+        let cos_max = (1.0 - sin2).sqrt();
+        let one_minus_cos_max = sin2 / (1.0 + cos_max);
+        assert!(one_minus_cos_max > 0.0, "the naive 1 - cos would round to {}", 1.0 - cos_max);
+        let us = [[0.0, 0.0], [0.5, 0.5], [LAST, LAST], [0.25, 0.75]];
+        for (u, [w, back]) in us.iter().zip(run(Warp::Cone(one_minus_cos_max), &us)) {
+            assert!(w[3].is_finite() && w[3] > 0.0, "sin^2 {sin2}: pdf {}", w[3]);
+            let sin_theta = w[0].hypot(w[1]);
+            assert!(w.iter().all(|x| x.is_finite()) && sin_theta * sin_theta <= sin2 * 1.0001, "sin^2 {sin2}: u {u:?} -> {w:?}");
+            assert!((back[0] - u[0]).abs() < 1e-3, "sin^2 {sin2}: u {u:?} inverts to {back:?}");
+        }
+    }
+    let one_minus_cos_max = 1e-12f32;
+    let sin_max = (one_minus_cos_max * (2.0 - one_minus_cos_max)).sqrt();
+    let inputs = uniform_inputs(Warp::Cone(one_minus_cos_max), 10_000, 3);
+    for (input, [w, inverse]) in inputs.iter().zip(sampling(&inputs, &[0, 0])) {
+        let sin_theta = w[0].hypot(w[1]);
+        assert!(sin_theta <= sin_max * (1.0 + 1e-5), "outside the cone: sin theta {sin_theta} > {sin_max}");
+        assert!(w[3].is_finite() && w[3] > 0.0);
+        let u0 = f32::from_bits(input[1]);
+        assert!((inverse[0] - u0).abs() < 1e-3, "the inverse recovers u0 ({} vs {u0})", inverse[0]);
+    }
+
+    // Equal, or both NaN, or within 2 ulps where the shader compiler may contract (never for
+    // the exact answers 0, 0.5 and 1, which must match bit for bit).
+    let agrees = |device: f32, cpu: f32| device.to_bits() == cpu.to_bits() || (device.is_nan() && cpu.is_nan()) || (![0.0, 0.5, 1.0].contains(&cpu) && (device - cpu).abs() <= 2.0 * f32::EPSILON * cpu.abs());
+    // The power heuristic: a^2 would overflow f32 at 1e20; the ratio form does not.
+    let pairs: Vec<[u32; 4]> = EXTREME_PDF_PAIRS.iter().map(|&(a, b)| [100, a.to_bits(), b.to_bits(), 0]).collect();
+    let heuristic: Vec<f32> = sampling(&pairs, &[0, 0]).iter().map(|o| o[0][0]).collect();
+    let expected = [Some(1.0), None, Some(0.5), Some(0.5), Some(1.0), Some(0.0), Some(0.0), Some(1.0), Some(0.0), Some(1.0)];
+    for ((&(a, b), &w), expected) in EXTREME_PDF_PAIRS.iter().zip(&heuristic).zip(expected) {
+        match expected {
+            Some(1.0) if a == 1e20 => assert!((w - 1.0).abs() < 1e-6, "power heuristic of ({a}, {b}): {w}"),
+            Some(e) => assert_eq!(w, e, "power heuristic of ({a}, {b})"),
+            None => assert!(w < 1e-30, "power heuristic of ({a}, {b}): {w}"),
+        }
+        if twin {
+            let cpu = power_heuristic(a, b);
+            assert!(agrees(w, cpu), "power heuristic of ({a}, {b}): device {w}, CPU {cpu}");
+        }
+    }
+    // The two weights of one pair sum to 1.
+    let sums: Vec<[u32; 4]> = [(1.0f32, 2.0f32), (1e-30, 1e-29), (3e10, 7e9)].iter().flat_map(|&(a, b)| [[100, a.to_bits(), b.to_bits(), 0], [100, b.to_bits(), a.to_bits(), 0]]).collect();
+    for pair in sampling(&sums, &[0, 0]).chunks(2) {
+        assert!((pair[0][0][0] + pair[1][0][0] - 1.0).abs() < 1e-6, "the weights of one pair sum to 1: {pair:?}");
+    }
+    // Area to solid angle: either side of the surface; singular or overflowing densities are
+    // rejected (0), never infinite.
+    let conversions: Vec<[u32; 4]> = SINGULAR_AREA_CONVERSIONS.iter().map(|&(p, d2, c)| [101, p.to_bits(), d2.to_bits(), c.to_bits()]).collect();
+    for (k, (&(p, d2, c), out)) in SINGULAR_AREA_CONVERSIONS.iter().zip(sampling(&conversions, &[0, 0])).enumerate() {
+        let expected = if k < 2 { 36.0 } else { 0.0 };
+        assert_eq!(out[0][0], expected, "area to solid angle of ({p}, {d2}, {c})");
+        if twin {
+            let cpu = area_to_solid_angle_pdf(p, d2, c);
+            assert!(agrees(out[0][0], cpu), "area to solid angle of ({p}, {d2}, {c}): device {}, CPU {cpu}", out[0][0]);
+        }
+    }
+    // Orthonormal frames near the negative pole.
+    let normals = hard_normals();
+    let frames: Vec<[u32; 4]> = normals.iter().map(|n| [102, n.x.to_bits(), n.y.to_bits(), n.z.to_bits()]).collect();
+    for (n, [tangent, bitangent]) in normals.iter().zip(sampling(&frames, &[0, 0])) {
+        check_frame(*n, Vec3::from_slice(&tangent[..3]), Vec3::from_slice(&bitangent[..3]));
+    }
+}

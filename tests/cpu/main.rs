@@ -13,7 +13,6 @@ mod hard_accumulation;
 mod hard_distributions;
 mod hard_self_intersection;
 mod hard_triangles;
-mod hard_warps;
 mod layers;
 mod layouts;
 mod part;

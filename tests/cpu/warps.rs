@@ -1,14 +1,9 @@
-//! Every warp on the CPU twin: chi-squared against its own pdf (the naive polar map also against
-//! the uniform disk, which it must fail), round trips through its inverse, exact edge inputs,
-//! and the numbers the course quotes (rejection's acceptance rate, tiny cones).
+//! The warps on the CPU twin: every check of `tests/common/warps.rs` (the GPU binary runs them
+//! on the WGSL), and the tests of the CPU's own helpers.
 
-use crate::common::chi2::{chi2_survival, corrected_significance};
+use crate::common::chi2::chi2_survival;
 use crate::common::warps::*;
-
-fn cpu_outputs(warp: Warp, count: usize) -> Vec<[[f32; 4]; 2]> {
-    let table = table_for(warp);
-    uniform_inputs(warp, count, input_seed(warp)).into_iter().map(|input| cpu_warp(warp, input, &table)).collect()
-}
+use glam::Vec3;
 
 #[test]
 fn chi2_survival_matches_tabulated_quantiles() {
@@ -20,87 +15,82 @@ fn chi2_survival_matches_tabulated_quantiles() {
 }
 
 #[test]
-fn every_warp_passes_chi_squared_on_the_cpu() {
-    let significance = corrected_significance(TESTED.len() as u32 + 1);
-    let mut report = String::new();
-    for warp in TESTED {
-        let outputs: Vec<[f32; 4]> = cpu_outputs(warp, 1_000_000).iter().map(|o| o[0]).collect();
-        match chi2_of(warp, &outputs, significance, false) {
-            Ok(line) => report.push_str(&format!("{line}\n")),
-            Err(e) => panic!("{e}"),
-        }
-    }
-    eprint!("{report}");
+fn every_warp_passes_chi_squared_and_undoes_itself_on_the_cpu() {
+    check_every_warp(&cpu_sampling, false, 0);
 }
 
 #[test]
 fn naive_polar_map_is_not_uniform_on_the_disk() {
-    // The counter-example: r = u crowds the centre. Against the uniform disk it must be rejected,
-    // and decisively (p far below any level), while it passes against its own density above.
-    let outputs: Vec<[f32; 4]> = cpu_outputs(Warp::DiskPolarNaive, 100_000).iter().map(|o| o[0]).collect();
-    let result = chi2_of(Warp::DiskPolarNaive, &outputs, 1e-9, true);
-    assert!(result.is_err(), "the naive polar map passed as uniform: {result:?}");
+    check_naive_polar_map_is_not_uniform(&cpu_sampling);
 }
 
 #[test]
 fn inverses_undo_their_warps() {
-    // sample -> invert returns u, away from the seams where the inverse is ambiguous (phi = 0,
-    // the centre of a disk).
-    for warp in [Warp::DiskPolarNaive, Warp::DiskPolar, Warp::DiskConcentric, Warp::Triangle, Warp::Power(2.5), Warp::PiecewiseConstant, Warp::Sphere, Warp::Hemisphere, Warp::CosineHemisphere, Warp::Cone(0.3), Warp::Cone(1e-3)] {
-        let table = table_for(warp);
-        let inputs = uniform_inputs(warp, 20_000, 2);
-        let mut worst = 0.0f32;
-        for input in inputs {
-            let u = [f32::from_bits(input[1]), f32::from_bits(input[2])];
-            if u.iter().any(|&x| !(0.001..0.999).contains(&x)) {
-                continue;
-            }
-            let [_, inverse] = cpu_warp(warp, input, &table);
-            let dims = if matches!(warp, Warp::Power(_) | Warp::PiecewiseConstant) { 1 } else { 2 };
-            for d in 0..dims {
-                worst = worst.max((inverse[d] - u[d]).abs());
-            }
-        }
-        // Transcendental round trips (atan2 after cos and sin, pow after pow) lose a few ulps of
-        // the angle; 2e-5 of the unit square is well below any stratum.
-        assert!(worst < 2e-5, "{warp:?}: round trip off by {worst}");
-    }
+    check_inverses_undo_their_warps(&cpu_sampling);
 }
 
 #[test]
 fn exact_edge_inputs_give_finite_in_domain_results() {
-    for warp in TESTED {
-        let table = table_for(warp);
-        for input in edge_inputs(warp) {
-            check_edge_result(warp, input, cpu_warp(warp, input, &table));
-        }
-    }
+    check_exact_edge_inputs(&cpu_sampling);
 }
 
 #[test]
 fn rejection_accepts_pi_over_four_of_its_candidates() {
-    // Candidates per accepted point are geometric with p = pi/4: mean 4/pi, variance (1-p)/p^2.
-    let n = 1_000_000;
-    let outputs = cpu_outputs(Warp::DiskRejection, n);
-    let mean = outputs.iter().map(|o| o[1][2] as f64).sum::<f64>() / n as f64;
-    let p = std::f64::consts::FRAC_PI_4;
-    let sigma = ((1.0 - p) / (p * p) / n as f64).sqrt();
-    eprintln!("rejection: {mean:.4} candidates per point, acceptance rate {:.4} (pi/4 = {p:.4})", 1.0 / mean);
-    assert!((mean - 1.0 / p).abs() < 5.0 * sigma, "mean candidates {mean}, expected {} +- {sigma}", 1.0 / p);
+    check_rejection_accepts_pi_over_four(&cpu_sampling);
 }
 
 #[test]
-fn tiny_cones_keep_their_precision() {
-    // 1 - cos(theta_max) = 1e-12 (theta_max ~ 1.4e-6 rad): the naive form 1 - cos with cos close
-    // to 1 would round to 0 in f32. Directions stay inside the cone and unit length.
-    let one_minus_cos_max = 1e-12f32;
-    let sin_max = (one_minus_cos_max * (2.0 - one_minus_cos_max)).sqrt();
-    for input in uniform_inputs(Warp::Cone(one_minus_cos_max), 10_000, 3) {
-        let [out, inverse] = cpu_warp(Warp::Cone(one_minus_cos_max), input, &[0, 0]);
-        let sin_theta = out[0].hypot(out[1]);
-        assert!(sin_theta <= sin_max * (1.0 + 1e-5), "outside the cone: sin theta {sin_theta} > {sin_max}");
-        assert!(out[3].is_finite() && out[3] > 0.0);
-        let u0 = f32::from_bits(input[1]);
-        assert!((inverse[0] - u0).abs() < 1e-3, "the inverse recovers u0 ({} vs {u0})", inverse[0]);
+fn warps_and_helpers_at_their_singular_points() {
+    check_singular_points(&cpu_sampling, false);
+}
+
+#[test]
+fn triangle_light_sampling_for_tiny_and_huge_solid_angles() {
+    // Irradiance at the origin (normal +z) from a triangle of unit radiance, estimated by light
+    // sampling, against Lambert's exact formula for a polygon: E = 1/2 sum_i theta_i (n . g_i), g_i
+    // the unit normal of the plane through the origin and edge i, theta_i the edge's angle.
+    use strata::cpu::light::sample_light;
+    use strata::device_data::scene_data::SceneData;
+    use strata::scene::{Camera, Material, Scene, Triangle};
+    let cases = [
+        ("tiny (1e-4 at distance 1)", [Vec3::new(0.0, 0.0, 1.0), Vec3::new(1e-4, 0.0, 1.0), Vec3::new(0.0, 1e-4, 1.0)]),
+        ("huge (100 across at height 0.01)", [Vec3::new(-50.0, -50.0, 0.01), Vec3::new(50.0, -50.0, 0.01), Vec3::new(0.0, 80.0, 0.01)]),
+    ];
+    for (name, vertices) in cases {
+        let exact: f64 = (0..3)
+            .map(|i| {
+                let (a, b) = (vertices[i].as_dvec3().normalize(), vertices[(i + 1) % 3].as_dvec3().normalize());
+                let theta = a.dot(b).clamp(-1.0, 1.0).acos();
+                0.5 * theta * a.cross(b).normalize().z
+            })
+            .sum::<f64>()
+            .abs();
+        let scene = Scene {
+            environment_map: None,
+            name: name.into(),
+            triangles: vec![Triangle { positions: vertices, normals: [Vec3::Z; 3], uvs: Default::default(), material: 0, motion: Vec::new(), tangents: None, colors: None, second_uvs: None }],
+            materials: vec![Material { base_color: Vec3::ZERO, emission: Vec3::ONE, double_sided: true, ..Default::default() }],
+            textures: vec![],
+            lights: vec![],
+            camera: Camera::look_at("c", Vec3::ZERO, Vec3::Z, Vec3::Y, 1.0),
+            environment: Vec3::ZERO,
+        };
+        let data = SceneData::new(&scene, 4, 4);
+        let n = 1_000usize;
+        let (mut sum, mut sum2) = (0.0f64, 0.0f64);
+        for i in 0..n {
+            for j in 0..n {
+                let u = [(i as f32 + 0.5) / n as f32, (j as f32 + 0.5) / n as f32];
+                let s = sample_light(&data, Vec3::ZERO, 0.5, u, 0.0);
+                let value = if s.pdf > 0.0 { (s.radiance.x * s.wi.z.max(0.0) / s.pdf) as f64 } else { 0.0 };
+                assert!(value.is_finite(), "{name}: a non-finite estimate at u {u:?}: {s:?}");
+                sum += value;
+                sum2 += value * value;
+            }
+        }
+        let count = (n * n) as f64;
+        let mean = sum / count;
+        let standard_error = ((sum2 / count - mean * mean).max(0.0) / count).sqrt();
+        assert!((mean - exact).abs() < 5.0 * standard_error + 1e-4 * exact, "{name}: light sampling gives {mean} +- {standard_error}, Lambert's formula {exact}");
     }
 }

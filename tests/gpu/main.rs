@@ -13,7 +13,6 @@ mod hard_distributions;
 mod hard_platform;
 mod hard_self_intersection;
 mod hard_triangles;
-mod hard_warps;
 mod refine;
 mod render;
 mod report;
