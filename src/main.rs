@@ -19,6 +19,9 @@ use strata::render::adaptive::{AdaptiveMode, StatisticsLayer};
 use strata::render::{self, Device, RenderOutput, RenderSettings};
 use strata::scene::{self, LoadedScene};
 
+
+/// What ends a command: any of the library's errors, or the command's own message.
+type Failure = Box<dyn std::error::Error>;
 #[derive(Parser)]
 #[command(name = "strata", version, about = "A progressive Monte Carlo path tracer: WGSL on wgpu, with a CPU reference twin")]
 struct Cli {
@@ -261,7 +264,7 @@ fn main() -> ExitCode {
         Command::Samples(args) => run_samples(args),
         Command::Gallery(args) => {
             let sheet = pictures::gallery(args.tile);
-            sheet.write_png(&args.output).map_err(|e| e.to_string()).map(|()| eprintln!("wrote {}", args.output.display()))
+            sheet.write_png(&args.output).map_err(Failure::from).map(|()| eprintln!("wrote {}", args.output.display()))
         }
     };
     match result {
@@ -274,26 +277,26 @@ fn main() -> ExitCode {
     }
 }
 
-fn load_scene(path: Option<&Path>, camera: Option<&str>) -> Result<LoadedScene, String> {
+fn load_scene(path: Option<&Path>, camera: Option<&str>) -> Result<LoadedScene, Failure> {
     let loaded = match path {
         Some(p) => scene::load(p, camera, None),
         None => scene::load_default(camera),
     }
-    .map_err(|e| e.to_string())?;
+    ?;
     for w in &loaded.warnings {
         eprintln!("warning: {}: {w}", path.map_or("scenes/cornell-box.gltf".into(), |p| p.display().to_string()));
     }
     Ok(loaded)
 }
 
-fn gpu_context(device: Device) -> Result<Option<GpuContext>, String> {
+fn gpu_context(device: Device) -> Result<Option<GpuContext>, Failure> {
     match device {
-        Device::Gpu => GpuContext::new().map(Some).map_err(|e| e.to_string()),
+        Device::Gpu => Ok(Some(GpuContext::new()?)),
         Device::Cpu => Ok(None),
     }
 }
 
-fn run_render(args: RenderArgs) -> Result<(), String> {
+fn run_render(args: RenderArgs) -> Result<(), Failure> {
     let start = Instant::now();
     let stop = interruptible();
     let shaders = match (&args.shaders, args.watch) {
@@ -304,14 +307,14 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
     if let Some(dir) = &shaders
         && !dir.join("wavefront").is_dir()
     {
-        return Err(format!("{}: not a shader folder (it has no wavefront/ inside)", dir.display()));
+        return Err(format!("{}: not a shader folder (it has no wavefront/ inside)", dir.display()).into());
     }
     if args.watch {
         return run_watch(args, shaders.unwrap_or_default(), stop);
     }
     let mut flags = args.settings.clone();
     flags.film.spp = flags.film.spp.or(args.samples_to);
-    let mut job = Job::prepare(args.scene.as_deref(), &flags).map_err(|e| e.to_string())?;
+    let mut job = Job::prepare(args.scene.as_deref(), &flags)?;
     if let Some(dir) = shaders {
         job.settings.shaders = ShaderFiles::Directory(dir);
     }
@@ -320,7 +323,7 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
             let parsed = part.split_once('/').and_then(|(i, n)| Some((i.trim().parse::<u32>().ok()?, n.trim().parse::<u32>().ok()?)));
             match parsed {
                 Some((index, count)) if index < count && count <= job.settings.spp => Some(render::part::share(index, count, job.settings.spp)),
-                _ => return Err(format!("--part takes I/N with 0 <= I < N <= spp ({}), not {part:?}", job.settings.spp)),
+                _ => return Err(format!("--part takes I/N with 0 <= I < N <= spp ({}), not {part:?}", job.settings.spp).into()),
             }
         }
         None => args.samples_from.zip(args.samples_to).map(|(a, b)| [a, b]),
@@ -328,7 +331,7 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
     if let Some(every) = args.checkpoint_every
         && !(every.is_finite() && every > 0.0)
     {
-        return Err(format!("--checkpoint-every must be a positive number of seconds, not {every}"));
+        return Err(format!("--checkpoint-every must be a positive number of seconds, not {every}").into());
     }
     let source = job.scene_path.as_ref().map_or("scenes/cornell-box.gltf".into(), |p| p.display().to_string());
     for w in &job.warnings {
@@ -352,20 +355,20 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
     );
     let pixels = (settings.width * settings.height) as f64;
     // Pass by pass, so Ctrl-C stops between passes with the image kept.
-    let mut renderer = render::Renderer::new(&job.data, settings, args.device, context.as_ref()).map_err(|e| e.to_string())?;
+    let mut renderer = render::Renderer::new(&job.data, settings, args.device, context.as_ref())?;
     let device_name = context.as_ref().map_or("cpu".to_string(), |c| format!("gpu {}", c.adapter_info.name));
     let provenance = render::part::provenance(&job, settings, &device_name);
     let part_path = output.with_extension("strata");
     if let Some(path) = &args.resume {
-        let checkpoint = render::part::Part::read(path).map_err(|e| e.to_string())?;
+        let checkpoint = render::part::Part::read(path)?;
         if checkpoint.header.provenance != provenance {
-            return Err(format!("{}: a checkpoint of another scene or other settings:\n  {}\nagainst this render's\n  {provenance}", path.display(), checkpoint.header.provenance));
+            return Err(format!("{}: a checkpoint of another scene or other settings:\n  {}\nagainst this render's\n  {provenance}", path.display(), checkpoint.header.provenance).into());
         }
         renderer.resume(&checkpoint).map_err(|e| format!("{}: {e}", path.display()))?;
         eprintln!("resuming {} at {} samples per pixel", path.display(), checkpoint.header.end_sample - checkpoint.header.first_sample);
     }
     let keeps_parts = args.checkpoint_every.is_some() || settings.range.is_some();
-    let write_part = |renderer: &render::Renderer<&SceneData>| renderer.part(&provenance).map_err(|e| e.to_string())?.write(&part_path).map_err(|e| e.to_string());
+    let write_part = |renderer: &render::Renderer<&SceneData>| -> Result<(), Failure> { Ok(renderer.part(&provenance)?.write(&part_path)?) };
     let mut last_checkpoint = Instant::now();
     // Where the device fails (lost, out of memory), the checkpoint last written is what is left.
     let mut checkpointed: Option<u32> = None;
@@ -385,7 +388,7 @@ fn run_render(args: RenderArgs) -> Result<(), String> {
         write_part(&renderer)?;
     }
     let regions = renderer.regions();
-    let result = renderer.finish().map_err(|e| e.to_string())?;
+    let result = renderer.finish()?;
     bar.finish_and_clear();
     write_outputs(&result, settings, &args.layers, &output, &png_path)?;
     if args.maps {
@@ -472,14 +475,14 @@ fn say(bar: &ProgressBar, line: String) {
     if bar.is_hidden() { eprintln!("{line}") } else { bar.println(line) }
 }
 
-fn run_watch(args: RenderArgs, shaders: PathBuf, stop: &AtomicBool) -> Result<(), String> {
+fn run_watch(args: RenderArgs, shaders: PathBuf, stop: &AtomicBool) -> Result<(), Failure> {
     use strata::watch::{WatchEvent, WatchSettings, run};
     let output = args.output.clone().unwrap_or_else(|| {
         let stem = args.scene.as_deref().and_then(|p| p.file_stem()).map_or("cornell-box".into(), |s| s.to_string_lossy().into_owned());
         PathBuf::from("out").join(format!("{stem}.exr"))
     });
     if !(args.write_every.is_finite() && args.write_every > 0.0) {
-        return Err(format!("--write-every must be a positive number of seconds, not {}", args.write_every));
+        return Err(format!("--write-every must be a positive number of seconds, not {}", args.write_every).into());
     }
     let settings = WatchSettings {
         scene: args.scene.clone(),
@@ -509,23 +512,24 @@ fn run_watch(args: RenderArgs, shaders: PathBuf, stop: &AtomicBool) -> Result<()
         WatchEvent::ReloadFailed(e) => say(&bar, format!("error: {e}\n  (the previous version keeps rendering; fix the file to go on)")),
         WatchEvent::Note(n) => say(&bar, format!("note: {n}")),
         WatchEvent::Wrote { .. } => {}
-    })?;
+    })
+    ?;
     bar.finish_and_clear();
     eprintln!("wrote {} and {} ({} spp)", settings.exr.display(), settings.png.display(), result.spp);
     Ok(())
 }
 
-fn run_merge(args: MergeArgs) -> Result<(), String> {
+fn run_merge(args: MergeArgs) -> Result<(), Failure> {
     use strata::render::part::{Part, merge};
-    let parts = args.parts.iter().map(|p| Part::read(p).map(|part| (p.clone(), part))).collect::<Result<Vec<_>, _>>().map_err(|e| e.to_string())?;
-    let merged = merge(&parts).map_err(|e| e.to_string())?;
+    let parts = args.parts.iter().map(|p| Part::read(p).map(|part| (p.clone(), part))).collect::<Result<Vec<_>, _>>()?;
+    let merged = merge(&parts)?;
     let h = &merged.header;
     let image = strata::device_data::film::film_image(h.width, h.height, &merged.film);
     let attributes = strata::device_data::film::film_attributes(&merged.film, Some([h.first_sample, h.end_sample]));
-    write_exr_layers(&args.output, &image, &[], &attributes).map_err(|e| e.to_string())?;
-    write_png(&args.output.with_extension("png"), &image).map_err(|e| e.to_string())?;
+    write_exr_layers(&args.output, &image, &[], &attributes)?;
+    write_png(&args.output.with_extension("png"), &image)?;
     let part_path = args.output.with_extension("strata");
-    merged.write(&part_path).map_err(|e| e.to_string())?;
+    merged.write(&part_path)?;
     let taken: u64 = merged.film.iter().map(|p| p.sample_count as u64).sum();
     eprintln!(
         "merged {} parts (samples {}..{}, {:.1} spp) into {}, {} and {}",
@@ -545,34 +549,34 @@ fn scene_file_stem(argument: Option<&Path>, job: &Job) -> String {
     argument.and_then(|p| p.file_stem()).map_or(job.scene.name.clone(), |s| s.to_string_lossy().into_owned())
 }
 
-fn write_outputs(result: &RenderOutput, settings: &RenderSettings, layers: &[StatisticsLayer], exr: &Path, png: &Path) -> Result<(), String> {
+fn write_outputs(result: &RenderOutput, settings: &RenderSettings, layers: &[StatisticsLayer], exr: &Path, png: &Path) -> Result<(), Failure> {
     let image = strata::device_data::film::film_image(result.width, result.height, &result.film);
     let extra = render::adaptive::statistics_layers(&result.film, settings.adaptive.confidence, layers);
     let samples = settings.range.map(|[first, _]| [first, first + result.spp]);
-    write_exr_layers(exr, &image, &extra, &strata::device_data::film::film_attributes(&result.film, samples)).map_err(|e| e.to_string())?;
-    write_png(png, &image).map_err(|e| e.to_string())
+    write_exr_layers(exr, &image, &extra, &strata::device_data::film::film_attributes(&result.film, samples))?;
+    Ok(write_png(png, &image)?)
 }
 
 /// Heat maps beside the image: samples per pixel on a log scale, and the estimated error from 0
 /// to twice the target; what each colour means, as notes.
-fn write_maps(result: &RenderOutput, settings: &RenderSettings, regions: Option<&[render::region::Region]>, exr: &Path) -> Result<Vec<String>, String> {
+fn write_maps(result: &RenderOutput, settings: &RenderSettings, regions: Option<&[render::region::Region]>, exr: &Path) -> Result<Vec<String>, Failure> {
     use strata::image::plot::heat_map;
     let (w, h) = (result.width as usize, result.height as usize);
     let spp: Vec<f64> = result.film.iter().map(|p| p.sample_count as f64).collect();
     let (lo, hi) = spp.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &s| (lo.min(s), hi.max(s)));
     let spp_path = exr.with_extension("spp.png");
-    heat_map(&spp, w, h, lo.max(1.0), hi.max(1.0), true).write_png(&spp_path).map_err(|e| e.to_string())?;
+    heat_map(&spp, w, h, lo.max(1.0), hi.max(1.0), true).write_png(&spp_path)?;
     let mut table = render::confidence::IntervalTable::new(settings.adaptive.confidence);
     let target = settings.adaptive.target_error;
     let error: Vec<f64> = result.film.iter().map(|p| render::adaptive::relative_error(p, &mut table)).collect();
     let error_path = exr.with_extension("error.png");
-    heat_map(&error, w, h, 0.0, 2.0 * target, false).write_png(&error_path).map_err(|e| e.to_string())?;
+    heat_map(&error, w, h, 0.0, 2.0 * target, false).write_png(&error_path)?;
     let mut notes = Vec::new();
     if let Some(regions) = regions {
         let scale = (4096 / w.max(h) as u32).clamp(1, 16);
         let bytes = render::region::draw_regions(&result.film, result.width, result.height, regions, scale);
         let split_path = exr.with_extension("split.png");
-        strata::image::write_png_bytes(&split_path, result.width * scale, result.height * scale, &bytes).map_err(|e| e.to_string())?;
+        strata::image::write_png_bytes(&split_path, result.width * scale, result.height * scale, &bytes)?;
         let what = if settings.adaptive.mode == AdaptiveMode::Whitted { "squares" } else { "k-d tree leaves" };
         notes.push(format!("wrote {}: the image {scale} times larger, with the {what} of every pixel outlined ({} in all)", split_path.display(), regions.len()));
     }
@@ -587,7 +591,7 @@ fn write_maps(result: &RenderOutput, settings: &RenderSettings, regions: Option<
     ]).collect())
 }
 
-fn run_report(args: ReportArgs) -> Result<(), String> {
+fn run_report(args: ReportArgs) -> Result<(), Failure> {
     use strata::lab::report::ReportSettings;
     let samplers = if args.samplers.is_empty() { vec![SamplerKind::Independent, SamplerKind::Stratified, SamplerKind::Poisson, SamplerKind::Sobol] } else { args.samplers };
     let settings = ReportSettings {
@@ -604,19 +608,19 @@ fn run_report(args: ReportArgs) -> Result<(), String> {
         reference_spp: args.reference_spp,
         effect_spp: args.effect_spp,
     };
-    let context = if settings.devices.contains(&Device::Gpu) { Some(GpuContext::new().map_err(|e| e.to_string())?) } else { None };
+    let context = if settings.devices.contains(&Device::Gpu) { Some(GpuContext::new()?) } else { None };
     for path in strata::lab::report::run(&settings, context.as_ref())? {
         eprintln!("wrote {}", path.display());
     }
     Ok(())
 }
 
-fn run_bench(args: BenchArgs) -> Result<(), String> {
+fn run_bench(args: BenchArgs) -> Result<(), Failure> {
     let start = Instant::now();
     let loaded = load_scene(args.scene.as_deref(), None)?;
     let settings = RenderSettings { width: args.width, height: args.height, max_depth: args.max_depth, spp: args.spp, ..Default::default() };
     let data = SceneData::new(&loaded.scene, settings.width, settings.height);
-    let context = GpuContext::new().map_err(|e| e.to_string())?;
+    let context = GpuContext::new()?;
     let setup = start.elapsed();
     let part = |p: BenchPart| args.only.is_none_or(|only| only == p);
     if part(BenchPart::Throughput) {
@@ -654,7 +658,7 @@ fn run_bench(args: BenchArgs) -> Result<(), String> {
     Ok(())
 }
 
-fn run_samples(args: SamplesArgs) -> Result<(), String> {
+fn run_samples(args: SamplesArgs) -> Result<(), Failure> {
     if args.count == 0 || args.size < 16 {
         return Err("--count must be at least 1 and --size at least 16".into());
     }
@@ -681,12 +685,12 @@ fn run_samples(args: SamplesArgs) -> Result<(), String> {
         }
         (None, None) => return Err("give --sampler NAME or --warp NAME".into()),
     };
-    canvas.write_png(&args.output).map_err(|e| e.to_string())?;
+    canvas.write_png(&args.output)?;
     eprintln!("wrote {}", args.output.display());
     Ok(())
 }
 
-fn validate_shaders() -> Result<(), String> {
+fn validate_shaders() -> Result<(), Failure> {
     use strata::gpu::shader::{ShaderFiles, compose, entry_files};
     let files = ShaderFiles::Embedded;
     let mut failures = 0;
@@ -699,5 +703,5 @@ fn validate_shaders() -> Result<(), String> {
             }
         }
     }
-    if failures > 0 { Err(format!("{failures} shader(s) failed to validate")) } else { Ok(()) }
+    if failures > 0 { Err(format!("{failures} shader(s) failed to validate").into()) } else { Ok(()) }
 }

@@ -138,14 +138,32 @@ fn absolute(path: &Path) -> PathBuf {
 /// Runs a watch session until `stop` is set; writes the image a last time and returns it.
 /// Errors only where the session cannot start (a scene or shader that fails at the outset, a
 /// folder that cannot be watched) or the device fails while rendering.
-pub fn run(settings: &WatchSettings, context: Option<&GpuContext>, stop: &AtomicBool, mut report: impl FnMut(WatchEvent)) -> Result<RenderOutput, String> {
-    let shaders = settings.shaders.canonicalize().map_err(|e| format!("{}: cannot read the shader folder: {e}", settings.shaders.display()))?;
+/// Why watching stopped: a file that cannot be watched or read, or a render or image that failed
+/// (a reload's errors are reported, `WatchEvent::ReloadFailed`, and the render goes on).
+#[derive(Debug, thiserror::Error)]
+pub enum WatchError {
+    #[error("{}: cannot watch: {source}", path.display())]
+    Watch { path: PathBuf, source: notify::Error },
+    #[error("{}: cannot read the shader folder: {source}", path.display())]
+    Shaders { path: PathBuf, source: std::io::Error },
+    #[error(transparent)]
+    Scene(#[from] crate::scene::SceneError),
+    #[error(transparent)]
+    Render(#[from] crate::render::RenderError),
+    #[error(transparent)]
+    Gpu(#[from] crate::gpu::GpuError),
+    #[error(transparent)]
+    Image(#[from] crate::image::ImageError),
+}
+
+pub fn run(settings: &WatchSettings, context: Option<&GpuContext>, stop: &AtomicBool, mut report: impl FnMut(WatchEvent)) -> Result<RenderOutput, WatchError> {
+    let shaders = settings.shaders.canonicalize().map_err(|source| WatchError::Shaders { path: settings.shaders.clone(), source })?;
     let (sender, events) = mpsc::channel();
     let mut watcher = notify::recommended_watcher(move |event| {
         let _ = sender.send(event);
     })
-    .map_err(|e| format!("cannot watch files: {e}"))?;
-    watcher.watch(&shaders, notify::RecursiveMode::Recursive).map_err(|e| format!("{}: cannot watch: {e}", shaders.display()))?;
+    .map_err(|source| WatchError::Watch { path: shaders.clone(), source })?;
+    watcher.watch(&shaders, notify::RecursiveMode::Recursive).map_err(|source| WatchError::Watch { path: shaders.clone(), source })?;
     let job = prepare(settings, &mut report)?;
     let files = ShaderFiles::Directory(shaders.clone());
     let mut watched = Watched { shaders, scene_files: Vec::new(), loaded: HashMap::new() };
@@ -153,7 +171,7 @@ pub fn run(settings: &WatchSettings, context: Option<&GpuContext>, stop: &Atomic
     watched.record_loaded();
     let start = |job: Job| {
         let render_settings = RenderSettings { paths_per_batch: job.settings.paths_per_batch.min(WATCH_PATHS_PER_BATCH), shaders: files.clone(), ..job.settings };
-        Renderer::new(job.data, &render_settings, settings.device, context).map_err(|e| e.to_string())
+        Renderer::new(job.data, &render_settings, settings.device, context)
     };
     let mut renderer: Renderer<SceneData> = start(job)?;
     let mut pending = Pending::default();
@@ -193,7 +211,7 @@ pub fn run(settings: &WatchSettings, context: Option<&GpuContext>, stop: &Atomic
                         watched.record_loaded();
                         report(WatchEvent::SceneReloaded { took: reload_start.elapsed() });
                     }
-                    Err(e) => report(WatchEvent::ReloadFailed(e)),
+                    Err(e) => report(WatchEvent::ReloadFailed(e.to_string())),
                 }
             } else {
                 let dirty = watched.dirty(changed);
@@ -209,7 +227,7 @@ pub fn run(settings: &WatchSettings, context: Option<&GpuContext>, stop: &Atomic
                 }
             }
         }
-        let rendered = renderer.pass().map_err(|e| e.to_string())?;
+        let rendered = renderer.pass()?;
         if rendered {
             report(WatchEvent::Pass(renderer.progress()));
         }
@@ -229,11 +247,11 @@ pub fn run(settings: &WatchSettings, context: Option<&GpuContext>, stop: &Atomic
     }
     write_image(&renderer, settings)?;
     report(WatchEvent::Wrote { spp: renderer.progress().spp });
-    renderer.finish().map_err(|e| e.to_string())
+    Ok(renderer.finish()?)
 }
 
-fn prepare(settings: &WatchSettings, report: &mut impl FnMut(WatchEvent)) -> Result<Job, String> {
-    let job = Job::prepare(settings.scene.as_deref(), &settings.flags).map_err(|e| e.to_string())?;
+fn prepare(settings: &WatchSettings, report: &mut impl FnMut(WatchEvent)) -> Result<Job, WatchError> {
+    let job = Job::prepare(settings.scene.as_deref(), &settings.flags)?;
     for note in job.warnings.iter().chain(&job.notes) {
         report(WatchEvent::Note(note.clone()));
     }
@@ -242,20 +260,20 @@ fn prepare(settings: &WatchSettings, report: &mut impl FnMut(WatchEvent)) -> Res
 
 /// Watches the folders of the scene's files (`Job::files`; editors replace a file by renaming
 /// another over it, which a watch on the file itself would lose).
-fn watch_scene(watcher: &mut impl Watcher, watched: &mut Watched, scene_files: &[PathBuf]) -> Result<(), String> {
+fn watch_scene(watcher: &mut impl Watcher, watched: &mut Watched, scene_files: &[PathBuf]) -> Result<(), WatchError> {
     let files: BTreeSet<PathBuf> = scene_files.iter().map(|f| absolute(f)).collect();
     for folder in files.iter().filter_map(|f| f.parent()).collect::<BTreeSet<_>>() {
-        watcher.watch(folder, notify::RecursiveMode::NonRecursive).map_err(|e| format!("{}: cannot watch: {e}", folder.display()))?;
+        watcher.watch(folder, notify::RecursiveMode::NonRecursive).map_err(|source| WatchError::Watch { path: folder.to_path_buf(), source })?;
     }
     watched.scene_files = files.into_iter().collect();
     Ok(())
 }
 
-fn write_image(renderer: &Renderer<SceneData>, settings: &WatchSettings) -> Result<(), String> {
-    let film = renderer.film().map_err(|e| e.to_string())?;
+fn write_image(renderer: &Renderer<SceneData>, settings: &WatchSettings) -> Result<(), WatchError> {
+    let film = renderer.film()?;
     let image = crate::device_data::film::film_image(renderer.settings().width, renderer.settings().height, &film);
-    write_exr_layers(&settings.exr, &image, &[], &crate::device_data::film::film_attributes(&film, None)).map_err(|e| e.to_string())?;
-    write_png(&settings.png, &image).map_err(|e| e.to_string())
+    write_exr_layers(&settings.exr, &image, &[], &crate::device_data::film::film_attributes(&film, None))?;
+    Ok(write_png(&settings.png, &image)?)
 }
 
 #[cfg(test)]

@@ -166,22 +166,27 @@ fn table_text(mut text: String, table: &[Vec<[f64; 2]>]) -> String {
     text
 }
 
+/// What is wrong with a table file.
+#[derive(Debug, thiserror::Error)]
+#[error("albedo table: {0}")]
+pub struct TableError(String);
+
 /// The `rows` rows of `columns` pairs of a table file, or what is wrong with it.
-pub fn parse_table(text: &str, row_count: usize, columns: usize) -> Result<Table, String> {
+pub fn parse_table(text: &str, row_count: usize, columns: usize) -> Result<Table, TableError> {
     let rows: Table = text
         .lines()
         .filter(|l| !l.starts_with('#'))
         .enumerate()
         .map(|(k, line)| {
-            let values: Vec<f64> = line.split_whitespace().map(|v| v.parse::<f64>().map_err(|e| format!("row {k}: {v:?}: {e}"))).collect::<Result<_, _>>()?;
+            let values: Vec<f64> = line.split_whitespace().map(|v| v.parse::<f64>().map_err(|e| TableError(format!("row {k}: {v:?}: {e}")))).collect::<Result<_, _>>()?;
             if values.len() != 2 * columns || values.iter().any(|v| !(0.0..=1.0).contains(v)) {
-                return Err(format!("row {k}: {} values, not {} in [0, 1]", values.len(), 2 * columns));
+                return Err(TableError(format!("row {k}: {} values, not {} in [0, 1]", values.len(), 2 * columns)));
             }
             Ok(values.chunks(2).map(|p| [p[0], p[1]]).collect())
         })
         .collect::<Result<_, _>>()?;
     if rows.len() != row_count {
-        return Err(format!("{} rows, not {row_count}", rows.len()));
+        return Err(TableError(format!("{} rows, not {row_count}", rows.len())));
     }
     Ok(rows)
 }

@@ -39,13 +39,13 @@ fn temporary_path(path: &Path) -> PathBuf {
 
 /// Writes through `write` to a temporary name beside `path` (its folder made if need be), then
 /// renames it over `path`: readers never see half a file, and a crash keeps the previous one.
-pub fn write_atomically(path: &Path, write: impl FnOnce(&Path) -> Result<(), String>) -> Result<(), ImageError> {
+pub fn write_atomically(path: &Path, write: impl FnOnce(&Path) -> std::io::Result<()>) -> Result<(), ImageError> {
     let error = |message: String| ImageError { path: path.to_path_buf(), message };
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|e| error(format!("cannot create the folder: {e}")))?;
     }
     let temporary = temporary_path(path);
-    write(&temporary).map_err(error)?;
+    write(&temporary).map_err(|e| error(e.to_string()))?;
     // On disk before the rename, so a power cut cannot leave the new name on an empty file.
     std::fs::File::open(&temporary).and_then(|f| f.sync_all()).map_err(|e| error(format!("cannot flush the file to disk: {e}")))?;
     std::fs::rename(&temporary, path).map_err(|e| error(format!("cannot move the finished file into place: {e}")))
@@ -74,7 +74,7 @@ pub fn write_exr_layers(path: &Path, image: &RgbImage, extra: &[Channel], attrib
         for (name, value) in attributes {
             exr.layer_data.attributes.other.insert(Text::from(*name), AttributeValue::Text(Text::from(value.as_str())));
         }
-        exr.write().to_file(temporary).map_err(|e| e.to_string())
+        exr.write().to_file(temporary).map_err(std::io::Error::other)
     })
 }
 
@@ -131,13 +131,13 @@ pub fn write_png(path: &Path, image: &RgbImage) -> Result<(), ImageError> {
 /// An 8-bit sRGB RGB PNG from its bytes, row-major from the top-left.
 pub fn write_png_bytes(path: &Path, width: u32, height: u32, bytes: &[u8]) -> Result<(), ImageError> {
     write_atomically(path, |temporary| {
-        let file = std::fs::File::create(temporary).map_err(|e| e.to_string())?;
+        let file = std::fs::File::create(temporary)?;
         let mut encoder = png::Encoder::new(std::io::BufWriter::new(file), width, height);
         encoder.set_color(png::ColorType::Rgb);
         encoder.set_depth(png::BitDepth::Eight);
         encoder.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
-        let mut writer = encoder.write_header().map_err(|e| e.to_string())?;
-        writer.write_image_data(bytes).map_err(|e| e.to_string())?;
-        writer.finish().map_err(|e| e.to_string())
+        let mut writer = encoder.write_header().map_err(std::io::Error::other)?;
+        writer.write_image_data(bytes).map_err(std::io::Error::other)?;
+        writer.finish().map_err(std::io::Error::other)
     })
 }

@@ -2,6 +2,7 @@
 //! ratio measured in the same run, against the CPU reference, the other integrator, a previous
 //! shader folder or a peer renderer, since this kind of host drifts within minutes.
 
+use super::LabError;
 use crate::gpu::GpuContext;
 use crate::gpu::shader::ShaderFiles;
 use crate::lab::effects;
@@ -35,29 +36,29 @@ const MEGAKERNEL_ROUNDS: usize = 5;
 
 /// Samples and rays per second on both devices and with both GPU integrators, and the cold start
 /// to a first image.
-pub fn throughput(context: &GpuContext, name: &str, data: &SceneData, settings: &RenderSettings, cpu_spp: u32, setup: std::time::Duration) -> Result<(), String> {
+pub fn throughput(context: &GpuContext, name: &str, data: &SceneData, settings: &RenderSettings, cpu_spp: u32, setup: std::time::Duration) -> Result<(), LabError> {
     // Cold: device, pipelines and the first pass, as a user's first render sees them.
     let cold = render::render(data, &RenderSettings { spp: settings.samples_per_pass(), ..settings.clone() }, Device::Gpu, Some(context), |_| {})
-        .map_err(|e| e.to_string())?;
+        ?;
     let wavefront_settings = RenderSettings { integrator: render::wavefront::Integrator::Wavefront, ..settings.clone() };
-    let gpu = render::render(data, &wavefront_settings, Device::Gpu, Some(context), |_| {}).map_err(|e| e.to_string())?;
+    let gpu = render::render(data, &wavefront_settings, Device::Gpu, Some(context), |_| {})?;
     // The megakernel against the wavefront, alternated (this host's speed drifts within a
     // minute): the median of the rounds' ratios.
     let megakernel_settings = RenderSettings { integrator: render::wavefront::Integrator::Megakernel, ..settings.clone() };
-    render::render(data, &RenderSettings { spp: settings.samples_per_pass(), ..megakernel_settings.clone() }, Device::Gpu, Some(context), |_| {}).map_err(|e| e.to_string())?;
-    let megakernel = render::render(data, &megakernel_settings, Device::Gpu, Some(context), |_| {}).map_err(|e| e.to_string())?;
+    render::render(data, &RenderSettings { spp: settings.samples_per_pass(), ..megakernel_settings.clone() }, Device::Gpu, Some(context), |_| {})?;
+    let megakernel = render::render(data, &megakernel_settings, Device::Gpu, Some(context), |_| {})?;
     // The passes' time, without the setup (the megakernel compiles its own pipelines).
     let passes = |r: &RenderOutput| (r.elapsed - r.setup).as_secs_f64();
     let mut ratios = vec![passes(&gpu) / passes(&megakernel)];
     let mut setups = vec![(gpu.setup.as_secs_f64(), megakernel.setup.as_secs_f64())];
     for _ in 0..MEGAKERNEL_ROUNDS - 1 {
-        let wavefront = render::render(data, &wavefront_settings, Device::Gpu, Some(context), |_| {}).map_err(|e| e.to_string())?;
-        let megakernel = render::render(data, &megakernel_settings, Device::Gpu, Some(context), |_| {}).map_err(|e| e.to_string())?;
+        let wavefront = render::render(data, &wavefront_settings, Device::Gpu, Some(context), |_| {})?;
+        let megakernel = render::render(data, &megakernel_settings, Device::Gpu, Some(context), |_| {})?;
         ratios.push(passes(&wavefront) / passes(&megakernel));
         setups.push((wavefront.setup.as_secs_f64(), megakernel.setup.as_secs_f64()));
     }
     let cpu_settings = RenderSettings { spp: cpu_spp, ..settings.clone() };
-    let cpu = render::render(data, &cpu_settings, Device::Cpu, None, |_| {}).map_err(|e| e.to_string())?;
+    let cpu = render::render(data, &cpu_settings, Device::Cpu, None, |_| {})?;
     let report = |device: &str, r: &RenderOutput| {
         let seconds = r.elapsed.as_secs_f64();
         let samples = r.spp as f64 * (r.width * r.height) as f64;
@@ -107,7 +108,7 @@ pub fn throughput(context: &GpuContext, name: &str, data: &SceneData, settings: 
 /// same estimator of the same scene: they agree within noise); then the time each takes to an
 /// image error. This machine's speed drifts by tens of percent within a minute, so the renderers
 /// take turns, `PEER_ROUNDS` times, and each ratio is the median of the rounds' own.
-pub fn peer(context: &GpuContext, scene: &scene::Scene, settings: &RenderSettings, python: &Path) -> Result<(), String> {
+pub fn peer(context: &GpuContext, scene: &scene::Scene, settings: &RenderSettings, python: &Path) -> Result<(), LabError> {
     const PEER_ROUNDS: usize = 3;
     let request = PeerRender { width: settings.width, height: settings.height, max_depth: settings.max_depth, spp: vec![settings.spp], variants: vec!["llvm_ad_rgb".into(), "scalar_rgb".into()], samplers: vec!["independent".into()] };
     let mut data = SceneData::new(scene, settings.width, settings.height);
@@ -135,7 +136,7 @@ pub fn peer(context: &GpuContext, scene: &scene::Scene, settings: &RenderSetting
         let mut gpu_rate = None;
         for device in [Device::Gpu, Device::Cpu] {
             let cold = Instant::now();
-            let out = render::render(&data, settings, device, (device == Device::Gpu).then_some(context), |_| {}).map_err(|e| e.to_string())?;
+            let out = render::render(&data, settings, device, (device == Device::Gpu).then_some(context), |_| {})?;
             let rate = 1.0 / effects::seconds_per_sample(&out);
             let reference = *gpu_rate.get_or_insert(rate);
             let first = out.time_to_first_pass.as_secs_f64() + (cold.elapsed() - out.elapsed).as_secs_f64();
@@ -185,7 +186,7 @@ pub fn peer(context: &GpuContext, scene: &scene::Scene, settings: &RenderSetting
 /// extension and shadow ray over the render's passes, shading included) beside Embree's tutorials
 /// on their own Cornell box, each measured in turn, three rounds. Traversal's anchor: Embree's
 /// SIMD kernels on the same cores lavapipe runs on.
-pub fn embree(context: &GpuContext, data: &SceneData, settings: &RenderSettings) -> Result<(), String> {
+pub fn embree(context: &GpuContext, data: &SceneData, settings: &RenderSettings) -> Result<(), LabError> {
     const ROUNDS: usize = 3;
     let tools = ["pathtracer", "viewer"];
     let megakernel = RenderSettings { integrator: render::wavefront::Integrator::Megakernel, ..settings.clone() };
@@ -200,7 +201,7 @@ pub fn embree(context: &GpuContext, data: &SceneData, settings: &RenderSettings)
     let mut unavailable = None;
     for _ in 0..ROUNDS {
         for &(name, run, device) in &strata_runs {
-            let out = render::render(data, run, device, (device == Device::Gpu).then_some(context), |_| {}).map_err(|e| e.to_string())?;
+            let out = render::render(data, run, device, (device == Device::Gpu).then_some(context), |_| {})?;
             let rays = (out.rays.camera + out.rays.extension + out.rays.shadow) as f64;
             // Without the setup, as Embree's benchmark mode times frames after its setup.
             record(name.to_string(), rays / (out.elapsed - out.setup).as_secs_f64() / 1e6);
@@ -228,12 +229,12 @@ pub fn embree(context: &GpuContext, data: &SceneData, settings: &RenderSettings)
 
 /// Mitsuba's renders of `request`, by the script `peer::export_mitsuba` writes, run in `python`;
 /// and the folder holding its files, for the caller to remove.
-fn run_peer(scene: &scene::Scene, request: &PeerRender, python: &Path) -> Result<(PeerResults, PathBuf), String> {
+fn run_peer(scene: &scene::Scene, request: &PeerRender, python: &Path) -> Result<(PeerResults, PathBuf), LabError> {
     let dir = std::env::temp_dir().join(format!("strata-peer-{}-{}", std::process::id(), request.width));
     let script = export_mitsuba(scene, request, &dir)?;
-    let output = std::process::Command::new(python).arg(&script).output().map_err(|e| format!("{}: {e}", python.display()))?;
+    let output = std::process::Command::new(python).arg(&script).output().map_err(super::file_error(&python))?;
     if !output.status.success() {
-        return Err(format!("{} {}: {}", python.display(), script.display(), String::from_utf8_lossy(&output.stderr).trim()));
+        return Err(super::program_error(format!("{} {}", python.display(), script.display()), String::from_utf8_lossy(&output.stderr).trim()));
     }
     Ok((PeerResults::parse(&String::from_utf8_lossy(&output.stdout))?, dir))
 }
@@ -244,7 +245,7 @@ fn run_peer(scene: &scene::Scene, request: &PeerRender, python: &Path) -> Result
 /// along ladders of sample counts (Strata's adaptive mode: of targets) at 128x128, each image
 /// against one reference (Strata's CPU reference, independent samples, its variance
 /// subtracted). Times are warm: Strata's passes without its setup, Mitsuba's second render.
-pub fn peer_error(context: &GpuContext, scene: &scene::Scene, settings: &RenderSettings, python: &Path) -> Result<(), String> {
+pub fn peer_error(context: &GpuContext, scene: &scene::Scene, settings: &RenderSettings, python: &Path) -> Result<(), LabError> {
     use render::adaptive::{AdaptiveMode, AdaptiveSettings};
     use crate::lab::report::{Reference, errors, interpolate};
     let size = 128;
@@ -260,7 +261,7 @@ pub fn peer_error(context: &GpuContext, scene: &scene::Scene, settings: &RenderS
     let mut data = SceneData::new(scene, size, size);
     let reference_spp = 2048;
     let reference_run = RenderSettings { spp: reference_spp, seed: 77, ..base.clone() };
-    let out = render::render(&data, &reference_run, Device::Cpu, None, |_| {}).map_err(|e| e.to_string())?;
+    let out = render::render(&data, &reference_run, Device::Cpu, None, |_| {})?;
     let reference = Reference::from_render(&out, String::new());
     // (seconds, relMSE, samples per pixel) of each render of a configuration.
     type Curve = Vec<(f64, f64, f64)>;
@@ -268,19 +269,19 @@ pub fn peer_error(context: &GpuContext, scene: &scene::Scene, settings: &RenderS
     for variant in peer.variant.iter().filter(|v| v.error.is_none()) {
         let mut points = Vec::new();
         for run in &variant.runs {
-            let image = crate::image::read_exr(&run.image).map_err(|e| e.to_string())?;
+            let image = crate::image::read_exr(&run.image)?;
             let film: Vec<crate::device_data::layouts::FilmPixel> = image.pixels.iter().map(|&mean| crate::device_data::layouts::FilmPixel { mean, ..Default::default() }).collect();
             points.push((run.seconds, errors(&film, &reference).relmse, run.actual_spp.unwrap_or(run.spp) as f64));
         }
         curves.push((format!("Mitsuba {}, {}", variant.name, variant.sampler), points));
     }
     std::fs::remove_dir_all(&dir).ok();
-    let passes = |data: &SceneData, run: &RenderSettings| -> Result<(f64, f64, f64), String> {
-        let mut renderer = render::Renderer::new(data, run, Device::Gpu, Some(context)).map_err(|e| e.to_string())?;
+    let passes = |data: &SceneData, run: &RenderSettings| -> Result<(f64, f64, f64), LabError> {
+        let mut renderer = render::Renderer::new(data, run, Device::Gpu, Some(context))?;
         let start = Instant::now();
-        while renderer.pass().map_err(|e| e.to_string())? {}
+        while renderer.pass()? {}
         let seconds = start.elapsed().as_secs_f64();
-        let out = renderer.finish().map_err(|e| e.to_string())?;
+        let out = renderer.finish()?;
         Ok((seconds, errors(&out.film, &reference).relmse, out.rays.camera as f64 / out.film.len() as f64))
     };
     for kind in [SamplerKind::Independent, SamplerKind::Sobol] {
@@ -334,14 +335,14 @@ pub fn peer_error(context: &GpuContext, scene: &scene::Scene, settings: &RenderS
 /// How throughput holds up as the scene and the image grow: the scene with a sphere of 10k, 100k
 /// and 1M triangles (BVH build rate, GPU memory per triangle, samples per second against the
 /// scene alone), and the scene at 128^2 to 1024^2 (about two million samples each).
-pub fn scaling(context: &GpuContext, scene: &scene::Scene, settings: &RenderSettings) -> Result<(), String> {
+pub fn scaling(context: &GpuContext, scene: &scene::Scene, settings: &RenderSettings) -> Result<(), LabError> {
     // Samples per second after the first pass, the tiles, and the share of the render's time
     // their copies took.
-    let measure = |data: &SceneData, run: &RenderSettings| -> Result<(f64, u32, f64), String> {
-        let out = render::render(data, run, Device::Gpu, Some(context), |_| {}).map_err(|e| e.to_string())?;
+    let measure = |data: &SceneData, run: &RenderSettings| -> Result<(f64, u32, f64), LabError> {
+        let out = render::render(data, run, Device::Gpu, Some(context), |_| {})?;
         Ok((1.0 / effects::seconds_per_sample(&out), out.tiles, out.tile_copies.as_secs_f64() / out.elapsed.as_secs_f64()))
     };
-    let rate = |data: &SceneData, run: &RenderSettings| Ok::<_, String>(measure(data, run)?.0);
+    let rate = |data: &SceneData, run: &RenderSettings| Ok::<_, LabError>(measure(data, run)?.0);
     let rendered = |run: RenderSettings| measure(&SceneData::new(scene, run.width, run.height), &run);
     let run = RenderSettings { spp: 8, ..settings.clone() };
     let plain = rate(&SceneData::new(scene, settings.width, settings.height), &run)?;
@@ -365,7 +366,7 @@ pub fn scaling(context: &GpuContext, scene: &scene::Scene, settings: &RenderSett
     println!("resolution scaling ({}, depth {}, about 2M samples each; time after the first pass):", scene.name, settings.max_depth);
     println!("  | image | spp | M samples/s | relative to 256x256 |");
     println!("  |---|---:|---:|---:|");
-    let at = |size: u32| -> Result<f64, String> {
+    let at = |size: u32| -> Result<f64, LabError> {
         let spp = ((1u32 << 21) / (size * size)).max(2);
         Ok(rendered(RenderSettings { width: size, height: size, spp, ..settings.clone() })?.0)
     };
@@ -391,7 +392,7 @@ pub fn scaling(context: &GpuContext, scene: &scene::Scene, settings: &RenderSett
     // both, so that only the tiles differ.
     let (width, height) = (1600u32, 900u32);
     let four = (width * height).div_ceil(4);
-    let timed = |tile_pixels: Option<u32>| Ok::<_, String>(rendered(RenderSettings { width, height, spp: 3, tile_pixels, paths_per_batch: four, ..settings.clone() })?.0);
+    let timed = |tile_pixels: Option<u32>| Ok::<_, LabError>(rendered(RenderSettings { width, height, spp: 3, tile_pixels, paths_per_batch: four, ..settings.clone() })?.0);
     let mut ratios = Vec::new();
     for _ in 0..3 {
         let one = timed(None)?;
@@ -407,18 +408,18 @@ pub fn scaling(context: &GpuContext, scene: &scene::Scene, settings: &RenderSett
 /// then the refining modes' structures at 960x540 on the CPU, above a uniform render's, beside
 /// the estimate their rounds are checked by. Each render is a process of its own (`strata
 /// render`, which reports its peak resident memory), so no other part's memory counts.
-pub fn memory(context: &GpuContext, settings: &RenderSettings) -> Result<(), String> {
+pub fn memory(context: &GpuContext, settings: &RenderSettings) -> Result<(), LabError> {
     use render::host_memory::*;
-    let exe = std::env::current_exe().map_err(|e| e.to_string())?;
+    let exe = std::env::current_exe().map_err(super::file_error(Path::new("the strata executable")))?;
     let dir = std::env::temp_dir().join(format!("strata-bench-memory-{}", std::process::id()));
     let gib = |bytes: f64| bytes / (1u64 << 30) as f64;
     // The peak in bytes, the mean samples a pixel, and the seconds, of `strata render ARGS`.
-    let render = |args: &[String]| -> Result<(f64, f64, String), String> {
-        let run = std::process::Command::new(&exe).arg("render").args(args).args(["--quiet", "-o"]).arg(dir.join("memory.exr")).output().map_err(|e| e.to_string())?;
+    let render = |args: &[String]| -> Result<(f64, f64, String), LabError> {
+        let run = std::process::Command::new(&exe).arg("render").args(args).args(["--quiet", "-o"]).arg(dir.join("memory.exr")).output().map_err(super::file_error(&exe))?;
         let stderr = String::from_utf8_lossy(&run.stderr);
         let last = stderr.lines().last().unwrap_or_default();
         let peak = last.split(", peak memory ").nth(1).and_then(|p| p.strip_suffix(" GiB")).and_then(|p| p.parse::<f64>().ok());
-        let (Some(peak), true) = (peak, run.status.success()) else { return Err(format!("strata render {}: {stderr}", args.join(" "))) };
+        let (Some(peak), true) = (peak, run.status.success()) else { return Err(super::program_error(format!("strata render {}", args.join(" ")), stderr)) };
         let spp = last.split(" spp on average").next().and_then(|r| r.rsplit(' ').next()).and_then(|n| n.parse::<f64>().ok()).unwrap_or(1.0);
         let seconds = last.split(") in ").nth(1).and_then(|r| r.split(" s").next()).unwrap_or("?").to_string();
         Ok((peak * (1u64 << 30) as f64, spp, seconds))
@@ -463,7 +464,7 @@ pub fn memory(context: &GpuContext, settings: &RenderSettings) -> Result<(), Str
 /// samples per second relative to the default tree's, each render paired with one of the default
 /// just before it (this machine's speed drifts over tens of seconds), three pairs, the median
 /// and the range.
-pub fn bvh(context: &GpuContext, scene: &scene::Scene, settings: &RenderSettings) -> Result<(), String> {
+pub fn bvh(context: &GpuContext, scene: &scene::Scene, settings: &RenderSettings) -> Result<(), LabError> {
     use crate::bvh::{Bvh, SahParams};
     type Builder = Box<dyn Fn(&[(glam::Vec3, glam::Vec3)]) -> Option<Bvh>>;
     let sah = |params: SahParams| -> Builder { Box::new(move |boxes| Some(Bvh::build_with(boxes, params))) };
@@ -522,8 +523,8 @@ pub fn bvh(context: &GpuContext, scene: &scene::Scene, settings: &RenderSettings
             }
             built.push((name, data, seconds, shape.get()));
         }
-        let rate = |data: &SceneData| -> Result<f64, String> {
-            let out = render::render(data, &run, Device::Gpu, Some(context), |_| {}).map_err(|e| e.to_string())?;
+        let rate = |data: &SceneData| -> Result<f64, LabError> {
+            let out = render::render(data, &run, Device::Gpu, Some(context), |_| {})?;
             Ok(1.0 / effects::seconds_per_sample(&out))
         };
         let mut defaults = Vec::new();
@@ -560,7 +561,7 @@ pub fn bvh(context: &GpuContext, scene: &scene::Scene, settings: &RenderSettings
 /// Where the GPU time goes, from timestamp queries around every dispatch (a render of its own:
 /// the readback after every batch would slow a timed one), the wavefront's stages; with
 /// `compare`, a shader folder's against the built-in shaders, alternated `rounds` times.
-pub fn stages(context: &GpuContext, data: &SceneData, settings: &RenderSettings, compare: Option<&Path>, rounds: u32) -> Result<(), String> {
+pub fn stages(context: &GpuContext, data: &SceneData, settings: &RenderSettings, compare: Option<&Path>, rounds: u32) -> Result<(), LabError> {
     if !context.has_timestamps() {
         return Ok(());
     }
@@ -569,7 +570,7 @@ pub fn stages(context: &GpuContext, data: &SceneData, settings: &RenderSettings,
     let mut variants = vec![("built-in shaders".to_string(), ShaderFiles::Embedded)];
     if let Some(dir) = compare {
         if !dir.join("wavefront").is_dir() {
-            return Err(format!("--compare-shaders {}: not a shader folder (no wavefront/ in it; copy shaders/ and edit the copy)", dir.display()));
+            return Err(LabError::Unsuitable(format!("--compare-shaders {}: not a shader folder (no wavefront/ in it; copy shaders/ and edit the copy)", dir.display())));
         }
         variants.push((format!("shaders from {}", dir.display()), ShaderFiles::from_dir(dir)));
     }
@@ -578,7 +579,7 @@ pub fn stages(context: &GpuContext, data: &SceneData, settings: &RenderSettings,
     let mut rays = vec![None; variants.len()];
     if compare.is_some() {
         // Untimed, so that neither variant's first round pays for the process's first render.
-        render::render(data, &RenderSettings { spp: settings.samples_per_pass(), ..settings.clone() }, Device::Gpu, Some(context), |_| {}).map_err(|e| e.to_string())?;
+        render::render(data, &RenderSettings { spp: settings.samples_per_pass(), ..settings.clone() }, Device::Gpu, Some(context), |_| {})?;
     }
     for round in 0..rounds.max(1) {
         // Alternate the order (AB, BA, ...) so that a steady drift favours neither.
@@ -586,7 +587,7 @@ pub fn stages(context: &GpuContext, data: &SceneData, settings: &RenderSettings,
         for v in order {
             let (name, shaders) = &variants[v];
             let run = RenderSettings { profile_stages: true, shaders: shaders.clone(), ..settings.clone() };
-            let profiled = render::render(data, &run, Device::Gpu, Some(context), |_| {}).map_err(|e| format!("{name}: {e}"))?;
+            let profiled = render::render(data, &run, Device::Gpu, Some(context), |_| {}).map_err(|e| super::program_error(name, e.to_string()))?;
             let stage_times: Vec<f64> = profiled.stage_times.expect("profiling was enabled").iter().map(|t| t.as_secs_f64()).collect();
             if rounds > 1 || compare.is_some() {
                 println!("round {} ({name}): {:.3} s of GPU time", round + 1, stage_times.iter().sum::<f64>());
@@ -639,7 +640,7 @@ pub fn stages(context: &GpuContext, data: &SceneData, settings: &RenderSettings,
 /// What each sampler costs per 2D sample, on the GPU (`shaders/test/sampler_bench.wgsl`) and on
 /// the CPU twin, for the render's sample count (stratified strata and the Poisson pattern depend
 /// on it).
-pub fn samplers(context: &GpuContext, settings: &RenderSettings) -> Result<(), String> {
+pub fn samplers(context: &GpuContext, settings: &RenderSettings) -> Result<(), LabError> {
     use crate::cpu::sampler::{SampleKey, sample_2d};
     use crate::gpu::harness::{KernelData, time_test_kernel};
     let threads = 1u32 << 20;
@@ -650,7 +651,7 @@ pub fn samplers(context: &GpuContext, settings: &RenderSettings) -> Result<(), S
         let data = KernelData { sampler: sampler.clone(), ..Default::default() };
         let repeats = 4;
         let gpu = time_test_kernel(context, "test/sampler_bench.wgsl", "sampler_bench", &[0], threads, repeats, &data)
-            .map_err(|e| e.to_string())?;
+            ?;
         let gpu_rate = (threads as u64 * per_thread * repeats as u64) as f64 / gpu.as_secs_f64();
         let start = Instant::now();
         let checksum: u32 = (0..threads)
@@ -672,7 +673,7 @@ pub fn samplers(context: &GpuContext, settings: &RenderSettings) -> Result<(), S
 /// What each effect costs: GPU time per sample relative to the plain scene (pinhole, box
 /// filter, the scene's lights, the bench's depth), each a render of its own in this run. The
 /// plain scene is timed first and last, so the table shows the run-to-run spread too.
-pub fn effects(context: &GpuContext, scene: &scene::Scene, settings: &RenderSettings) -> Result<(), String> {
+pub fn effects(context: &GpuContext, scene: &scene::Scene, settings: &RenderSettings) -> Result<(), LabError> {
     let settings = RenderSettings { spp: 16, ..settings.clone() };
     let (width, height) = (settings.width, settings.height);
     println!("effect cost ({width}x{height}, {} spp each, time after the first pass):", settings.spp);
@@ -681,7 +682,7 @@ pub fn effects(context: &GpuContext, scene: &scene::Scene, settings: &RenderSett
     let mut plain_time = None;
     for variant in effects::bench_variants(scene, width, height, settings.max_depth) {
         let run = RenderSettings { max_depth: variant.max_depth, ..settings.clone() };
-        let out = render::render(&variant.data, &run, Device::Gpu, Some(context), |_| {}).map_err(|e| e.to_string())?;
+        let out = render::render(&variant.data, &run, Device::Gpu, Some(context), |_| {})?;
         let per_sample = effects::seconds_per_sample(&out);
         let plain = *plain_time.get_or_insert(per_sample);
         println!("  | {} | {:.0} | {:.2}x |", variant.name, per_sample * 1e9, per_sample / plain);
@@ -693,7 +694,7 @@ pub fn effects(context: &GpuContext, scene: &scene::Scene, settings: &RenderSett
 /// against pipelines with every effect compiled in and every stage dispatched, alternated (the
 /// same paths, bit for bit: `plain_scenes_render_bit_identically_with_every_effect_compiled_in`).
 /// At 256x256 and 16 spp, one batch of 2^20 paths, whatever the bench's image size.
-pub fn unused_effects(context: &GpuContext, scene: &scene::Scene, max_depth: u32) -> Result<(), String> {
+pub fn unused_effects(context: &GpuContext, scene: &scene::Scene, max_depth: u32) -> Result<(), LabError> {
     use crate::device_data::features::Features;
     use render::wavefront::Wavefront;
     const ROUNDS: usize = 9;
@@ -710,11 +711,11 @@ pub fn unused_effects(context: &GpuContext, scene: &scene::Scene, max_depth: u32
         path_count: pixels * spp,
         ..Default::default()
     };
-    let wavefront = |features| Wavefront::with_features(context, data, features, &ShaderFiles::Embedded, pixels, pass.path_count, render::wavefront::Integrator::Wavefront).map_err(|e| e.to_string());
+    let wavefront = |features| Wavefront::with_features(context, data, features, &ShaderFiles::Embedded, pixels, pass.path_count, render::wavefront::Integrator::Wavefront);
     let (mut specialized, mut everything) = (wavefront(Features::of(data))?, wavefront(Features::ALL)?);
-    let time = |w: &mut Wavefront| -> Result<f64, String> {
+    let time = |w: &mut Wavefront| -> Result<f64, LabError> {
         let start = Instant::now();
-        w.submit_batch(context, &pass).and_then(|()| context.wait()).map_err(|e| e.to_string())?;
+        w.submit_batch(context, &pass).and_then(|()| context.wait())?;
         Ok(start.elapsed().as_secs_f64())
     };
     // Each once untimed: lavapipe compiles a pipeline's code at its first dispatch.
@@ -741,7 +742,7 @@ pub fn unused_effects(context: &GpuContext, scene: &scene::Scene, max_depth: u32
 /// adaptive render's time and the uniform time at its RMSE. Times exclude the device setup
 /// (pipelines). Every render integrates the pixel's square (a box filter), as whitted and kajiya
 /// do.
-pub fn adaptive(context: &GpuContext, scene: &Path) -> Result<(), String> {
+pub fn adaptive(context: &GpuContext, scene: &Path) -> Result<(), LabError> {
     use render::adaptive::{AdaptiveMode, AdaptiveSettings};
     if !scene.exists() {
         println!("adaptive sampling: {} not found (run the bench from the repository), skipped", scene.display());
@@ -750,9 +751,9 @@ pub fn adaptive(context: &GpuContext, scene: &Path) -> Result<(), String> {
     // The independent sampler: the reference's variance (subtracted from each error) and the
     // intervals adaptive sampling judges by both assume independent samples.
     let overrides = Settings { film: FilmSettings { width: Some(96), height: Some(72), sampler: Some(SamplerKind::Independent), filter: Some(crate::device_data::filters::FilterKind::Box), ..Default::default() }, adaptive: AdaptiveSettingsFile { mode: Some(AdaptiveMode::Off), ..Default::default() }, ..Default::default() };
-    let job = Job::prepare(Some(scene), &overrides).map_err(|e| e.to_string())?;
+    let job = Job::prepare(Some(scene), &overrides)?;
     let base = job.settings.clone();
-    let run = |settings: &RenderSettings| render::render(&job.data, settings, Device::Gpu, Some(context), |_| {}).map_err(|e| e.to_string());
+    let run = |settings: &RenderSettings| render::render(&job.data, settings, Device::Gpu, Some(context), |_| {});
     let reference_spp = 2048;
     let reference = run(&RenderSettings { spp: reference_spp, seed: 99, ..base.clone() })?;
     // RMSE, and the relative RMSE sqrt(mean(e^2 / (ref^2 + 0.01^2))) that weighs dark pixels as

@@ -8,6 +8,7 @@
 //! And Embree's own tutorials (Debian's `embree-tools`), for traversal's anchor: its `viewer` and
 //! `pathtracer` on its own Cornell box, their rays per second as their benchmark mode counts them.
 
+use super::LabError;
 use crate::scene::Scene;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -47,8 +48,8 @@ pub struct PeerRun {
 }
 
 impl PeerResults {
-    pub fn parse(text: &str) -> Result<PeerResults, String> {
-        toml::from_str(text).map_err(|e| format!("the Mitsuba script's output: {e}"))
+    pub fn parse(text: &str) -> Result<PeerResults, LabError> {
+        toml::from_str(text).map_err(|e| super::program_error("the Mitsuba script", format!("its output: {e}")))
     }
 }
 
@@ -70,10 +71,10 @@ pub struct PeerRender {
 
 /// Writes the scene and `render.py` under `dir`; returns the script. An error names what the
 /// export cannot carry over (a material that is not Lambertian, a texture, a delta light).
-pub fn export_mitsuba(scene: &Scene, request: &PeerRender, dir: &Path) -> Result<PathBuf, String> {
-    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+pub fn export_mitsuba(scene: &Scene, request: &PeerRender, dir: &Path) -> Result<PathBuf, LabError> {
+    std::fs::create_dir_all(dir).map_err(super::file_error(&dir))?;
     if !scene.lights.is_empty() || scene.environment != glam::Vec3::ZERO || scene.environment_map.is_some() {
-        return Err(format!("{}: only area lights carry over to Mitsuba (the scene has punctual lights or an environment)", scene.name));
+        return Err(LabError::Unsuitable(format!("{}: only area lights carry over to Mitsuba (the scene has punctual lights or an environment)", scene.name)));
     }
     let vector = |v: glam::Vec3| format!("[{}, {}, {}]", v.x, v.y, v.z);
     let mut shapes = String::new();
@@ -84,7 +85,7 @@ pub fn export_mitsuba(scene: &Scene, request: &PeerRender, dir: &Path) -> Result
         }
         let textured = material.base_color_texture.is_some() || material.emissive_texture.is_some();
         if material.metallic != 0.0 || material.specular != 0.0 || material.transmission != 0.0 || textured {
-            return Err(format!("{}: material {:?} is not Lambertian and untextured, which the Mitsuba export needs", scene.name, material.name));
+            return Err(LabError::Unsuitable(format!("{}: material {:?} is not Lambertian and untextured, which the Mitsuba export needs", scene.name, material.name)));
         }
         let file = format!("material{index}.ply");
         let mut ply = format!("ply\nformat ascii 1.0\nelement vertex {}\nproperty float x\nproperty float y\nproperty float z\n", 3 * triangles.len());
@@ -95,7 +96,7 @@ pub fn export_mitsuba(scene: &Scene, request: &PeerRender, dir: &Path) -> Result
         for i in 0..triangles.len() {
             let _ = writeln!(ply, "3 {} {} {}", 3 * i, 3 * i + 1, 3 * i + 2);
         }
-        std::fs::write(dir.join(&file), ply).map_err(|e| format!("{}: {e}", dir.join(&file).display()))?;
+        std::fs::write(dir.join(&file), ply).map_err(super::file_error(&dir.join(&file)))?;
         let emitter = if material.emission != glam::Vec3::ZERO {
             format!(", 'emitter': {{'type': 'area', 'radiance': {{'type': 'rgb', 'value': {}}}}}", vector(material.emission))
         } else {
@@ -179,7 +180,7 @@ for variant, sampler in [(v, s) for v in {variants:?} for s in {samplers:?}]:
         spps = request.spp,
     );
     let path = dir.join("render.py");
-    std::fs::write(&path, script).map_err(|e| format!("{}: {e}", path.display()))?;
+    std::fs::write(&path, script).map_err(super::file_error(&path))?;
     Ok(path)
 }
 
@@ -190,19 +191,19 @@ pub const EMBREE_CORNELL_BOX: &str = "/usr/share/doc/embree3/models/cornell_box.
 /// pixel, paths of up to 8 segments with a shadow ray each) on its Cornell box at `width` x
 /// `height`, in its benchmark mode (4 frames skipped, 16 timed): the mean of the timed frames'
 /// million rays per second, every closest-hit and shadow ray counted.
-pub fn embree_mrays_per_second(tool: &str, width: u32, height: u32) -> Result<f64, String> {
+pub fn embree_mrays_per_second(tool: &str, width: u32, height: u32) -> Result<f64, LabError> {
     if !Path::new(EMBREE_CORNELL_BOX).is_file() {
-        return Err(format!("{EMBREE_CORNELL_BOX} is missing (apt-get install embree-tools)"));
+        return Err(LabError::Unsuitable(format!("{EMBREE_CORNELL_BOX} is missing (apt-get install embree-tools)")));
     }
     let (w, h) = (width.to_string(), height.to_string());
     let output = std::process::Command::new(tool)
         .args(["-c", EMBREE_CORNELL_BOX, "--size", &w, &h, "--benchmark", "4", "16"])
         .output()
-        .map_err(|e| format!("{tool}: {e} (apt-get install embree-tools)"))?;
+        .map_err(|e| super::program_error(tool, format!("{e} (apt-get install embree-tools)")))?;
     let stdout = String::from_utf8_lossy(&output.stdout);
     if !output.status.success() {
-        return Err(format!("{tool} exited with {}: {}", output.status, String::from_utf8_lossy(&output.stderr).trim()));
+        return Err(super::program_error(tool, format!("exited with {}: {}", output.status, String::from_utf8_lossy(&output.stderr).trim())));
     }
     let line = stdout.lines().find_map(|l| l.strip_prefix("BENCHMARK_RENDER_MRAYPS_AVG "));
-    line.and_then(|v| v.trim().parse().ok()).ok_or_else(|| format!("{tool} printed no BENCHMARK_RENDER_MRAYPS_AVG line"))
+    line.and_then(|v| v.trim().parse().ok()).ok_or_else(|| super::program_error(tool, "printed no BENCHMARK_RENDER_MRAYPS_AVG line"))
 }

@@ -8,10 +8,11 @@
 //! its mean (so a reference of finite samples does not put a floor under the curve); relative
 //! RMSE is sqrt(relMSE), whose log-log slope against spp is -0.5 for independent samples.
 
+use super::LabError;
 use crate::gpu::GpuContext;
 use crate::device_data::layouts::FilmPixel;
 use crate::image::plot::{Canvas, GREY, WHITE, hue};
-use crate::image::{ImageError, RgbImage};
+use crate::image::RgbImage;
 use crate::render::adaptive::{AdaptiveMode, AdaptiveSettings};
 use crate::render::job::Job;
 use crate::render::settings::{FilmSettings, Settings};
@@ -209,7 +210,7 @@ fn effect_costs(
     device: Device,
     settings: &ReportSettings,
     context: Option<&GpuContext>,
-) -> Result<Vec<EffectCost>, String> {
+) -> Result<Vec<EffectCost>, LabError> {
     let gpu = if device == Device::Gpu { context } else { None };
     let mut measured = Vec::new();
     for variant in variants {
@@ -222,8 +223,8 @@ fn effect_costs(
         };
         // Timed twice, the faster kept: one render is a few hundred milliseconds, which anything
         // else the machine does can stretch.
-        let out = render::render(&variant.data, &run, device, gpu, |_| {}).map_err(|e| e.to_string())?;
-        let again = render::render(&variant.data, &run, device, gpu, |_| {}).map_err(|e| e.to_string())?;
+        let out = render::render(&variant.data, &run, device, gpu, |_| {})?;
+        let again = render::render(&variant.data, &run, device, gpu, |_| {})?;
         let seconds = crate::lab::effects::seconds_per_sample(&out).min(crate::lab::effects::seconds_per_sample(&again));
         measured.push((seconds, relative_variance(&out.film), out.device_name));
     }
@@ -315,9 +316,9 @@ pub fn commit(output: &Path) -> Option<String> {
     Some(if dirty { format!("{head}-dirty") } else { head })
 }
 
-fn reference(job: &mut Job, path: Option<&Path>, settings: &ReportSettings, context: Option<&GpuContext>, cache: &Path, commit: &Option<String>) -> Result<Reference, String> {
+fn reference(job: &mut Job, path: Option<&Path>, settings: &ReportSettings, context: Option<&GpuContext>, cache: &Path, commit: &Option<String>) -> Result<Reference, LabError> {
     if let Some(analytic) = job.analytic {
-        return analytic_reference(job, analytic, settings).map_err(|e| format!("{}: {e}", path.map_or("the scene".into(), |p| p.display().to_string())));
+        return analytic_reference(job, analytic, settings).map_err(|e| LabError::Unsuitable(format!("{}: {e}", path.map_or("the scene".into(), |p| p.display().to_string()))));
     }
     let spp = settings.reference_spp;
     let seed = 0x5eed;
@@ -345,29 +346,29 @@ fn reference(job: &mut Job, path: Option<&Path>, settings: &ReportSettings, cont
     job.data.choose(|c| c.sampler = SamplerData::new(SamplerKind::Sobol, spp, seed).0);
     let run = RenderSettings { spp, seed, adaptive: AdaptiveSettings::default(), ..job.settings.clone() };
     let device = if context.is_some() { Device::Gpu } else { Device::Cpu };
-    let out = render::render(&job.data, &run, device, context, |_| {}).map_err(|e| e.to_string())?;
+    let out = render::render(&job.data, &run, device, context, |_| {})?;
     let reference = Reference::from_render(&out, provenance);
     let layers: Vec<crate::image::Channel> = ["R", "G", "B"].iter().zip(&reference.variance).map(|(c, v)| crate::image::Channel { name: format!("variance.{c}"), values: v.clone() }).collect();
-    std::fs::create_dir_all(cache.parent().unwrap_or(Path::new("."))).map_err(|e| format!("{}: {e}", cache.display()))?;
-    crate::image::write_exr_layers(&image_path, &reference.image, &layers, &[]).map_err(|e| e.to_string())?;
-    std::fs::write(&provenance_path, &reference.provenance).map_err(|e| format!("{}: {e}", provenance_path.display()))?;
+    std::fs::create_dir_all(cache.parent().unwrap_or(Path::new("."))).map_err(super::file_error(&cache))?;
+    crate::image::write_exr_layers(&image_path, &reference.image, &layers, &[])?;
+    std::fs::write(&provenance_path, &reference.provenance).map_err(super::file_error(&provenance_path))?;
     Ok(reference)
 }
 
 /// The exact image of a scene the settings file says has one, from the scene itself; an error
 /// where the scene is not what the answer assumes.
-fn analytic_reference(job: &Job, analytic: crate::render::settings::Analytic, settings: &ReportSettings) -> Result<Reference, String> {
+fn analytic_reference(job: &Job, analytic: crate::render::settings::Analytic, settings: &ReportSettings) -> Result<Reference, LabError> {
     use crate::render::settings::Analytic;
     let radiance = match analytic {
         Analytic::Furnace => {
             let [m] = job.scene.materials.as_slice() else {
-                return Err(format!("the furnace's answer needs one material, not {}", job.scene.materials.len()));
+                return Err(LabError::Unsuitable(format!("the furnace's answer needs one material, not {}", job.scene.materials.len())));
             };
             let grey = |v: glam::Vec3| v.x == v.y && v.y == v.z;
             let textured = [m.base_color_texture, m.metallic_roughness_texture, m.transmission_texture, m.emissive_texture, m.normal_texture].iter().any(Option::is_some);
             let lambertian = m.metallic == 0.0 && m.specular == 0.0 && m.transmission == 0.0 && m.double_sided && !textured;
             if !(lambertian && grey(m.base_color) && grey(m.emission) && job.scene.lights.is_empty()) {
-                return Err(format!("the furnace's answer needs a grey, untextured, double-sided Lambertian emitter and no other lights; material {:?} is not", m.name));
+                return Err(LabError::Unsuitable(format!("the furnace's answer needs a grey, untextured, double-sided Lambertian emitter and no other lights; material {:?} is not", m.name)));
             }
             let (a, e) = (m.base_color.x as f64, m.emission.x as f64);
             e * (0..=job.settings.max_depth).map(|j| a.powi(j as i32)).sum::<f64>()
@@ -392,7 +393,7 @@ fn ladder(
     scene: &str,
     thumbnails: &mut [Thumbnail],
     diagnostics: &mut Vec<Diagnostic>,
-) -> Result<Vec<Row>, String> {
+) -> Result<Vec<Row>, LabError> {
     // Whitted's rungs are paths per corner, and a split pixel has up to 81 corners (depth 3).
     let most = if configuration.mode == AdaptiveMode::Whitted { (settings.max_spp / 8).max(1) } else { settings.max_spp };
     let rungs: Vec<(u32, Option<f64>)> = match targets(configuration.mode) {
@@ -421,9 +422,9 @@ fn ladder(
             // cold cache would charge them a compilation per rung (measured: 0.6 s of 0.65 at 1
             // spp, 64x64).
             let warm_up = RenderSettings { spp: 1, adaptive: AdaptiveSettings::default(), ..run.clone() };
-            render::render(&job.data, &warm_up, configuration.device, gpu, |_| {}).map_err(|e| e.to_string())?;
+            render::render(&job.data, &warm_up, configuration.device, gpu, |_| {})?;
         }
-        let out: RenderOutput = render::render(&job.data, &run, configuration.device, gpu, |_| {}).map_err(|e| e.to_string())?;
+        let out: RenderOutput = render::render(&job.data, &run, configuration.device, gpu, |_| {})?;
         spent += out.elapsed;
         let row = Row {
             scene: scene.to_string(),
@@ -443,7 +444,7 @@ fn ladder(
         // The first that wants it: where the budget ends the ladder at the middle rung, that one.
         if let Some(thumbnail) = thumbnails.iter_mut().find(|t| t.wanted(&row, ends)) {
             let file = format!("{scene}-{}-{spp}spp.png", configuration.label().replace(' ', "-"));
-            crate::image::write_png(&settings.output.join(&file), &crate::device_data::film::film_image(out.width, out.height, &out.film)).map_err(|e| e.to_string())?;
+            crate::image::write_png(&settings.output.join(&file), &crate::device_data::film::film_image(out.width, out.height, &out.film))?;
             thumbnail.spp = spp;
             thumbnail.file = Some((file, row.errors.relmse));
         }
@@ -464,14 +465,14 @@ fn ladder(
         let stem = format!("{scene}-{}", configuration.label().replace(' ', "-"));
         let (canvas, coverage) = calibration_plot(&film, reference, job.settings.adaptive.confidence);
         let calibration = format!("{stem}-calibration.png");
-        canvas.write_png(&settings.output.join(&calibration)).map_err(|e| e.to_string())?;
+        canvas.write_png(&settings.output.join(&calibration))?;
         let spp_map = (configuration.mode != AdaptiveMode::Off).then(|| format!("{stem}-spp.png"));
         if let Some(file) = &spp_map {
             let counts: Vec<f64> = film.iter().map(|p| p.sample_count as f64).collect();
             let (lo, hi) = counts.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &n| (lo.min(n), hi.max(n)));
             crate::image::plot::heat_map(&counts, settings.width as usize, settings.height as usize, lo.max(1.0), hi.max(1.0), true)
                 .write_png(&settings.output.join(file))
-                .map_err(|e| e.to_string())?;
+                ?;
         }
         diagnostics.push(Diagnostic { scene: scene.into(), configuration, spp, target, calibration, coverage, spp_map });
     }
@@ -552,9 +553,9 @@ impl Thumbnail {
 }
 
 /// Renders the report and writes it under `settings.output`; returns what it wrote.
-pub fn run(settings: &ReportSettings, context: Option<&GpuContext>) -> Result<Vec<PathBuf>, String> {
+pub fn run(settings: &ReportSettings, context: Option<&GpuContext>) -> Result<Vec<PathBuf>, LabError> {
     let out = &settings.output;
-    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    std::fs::create_dir_all(out).map_err(super::file_error(&out))?;
     let commit = commit(out);
     let scenes: Vec<Option<&Path>> = if settings.scenes.is_empty() { vec![None] } else { settings.scenes.iter().map(|p| Some(p.as_path())).collect() };
     let mut rows = Vec::new();
@@ -565,7 +566,7 @@ pub fn run(settings: &ReportSettings, context: Option<&GpuContext>) -> Result<Ve
     let mut written = vec![out.join("results.csv"), out.join("README.md")];
     for path in scenes {
         let overrides = Settings { film: FilmSettings { width: Some(settings.width), height: Some(settings.height), ..Default::default() }, ..Default::default() };
-        let mut job = Job::prepare(path, &overrides).map_err(|e| e.to_string())?;
+        let mut job = Job::prepare(path, &overrides)?;
         let name = path.and_then(|p| p.file_stem()).map_or(job.scene.name.clone(), |s| s.to_string_lossy().into_owned());
         let reference = reference(&mut job, path, settings, context, &out.join("references").join(&name), &commit)?;
         notes.push(format!(
@@ -580,7 +581,7 @@ pub fn run(settings: &ReportSettings, context: Option<&GpuContext>) -> Result<Ve
             reference.provenance.trim().replace('\n', "; ")
         ));
         let reference_file = format!("{name}-reference.png");
-        crate::image::write_png(&out.join(&reference_file), &reference.image).map_err(|e| e.to_string())?;
+        crate::image::write_png(&out.join(&reference_file), &reference.image)?;
         // Thumbnails on the first device: the independent sampler and the last one listed, at
         // 1 spp, at the middle rung and at the last.
         let middle_rung = 1 << (settings.max_spp.max(1).ilog2() / 2);
@@ -614,10 +615,10 @@ pub fn run(settings: &ReportSettings, context: Option<&GpuContext>) -> Result<Ve
         written.extend(shown.iter().map(|(_, _, (file, _))| out.join(file)).chain([out.join(&reference_file)]));
         thumbnails.push((name.clone(), reference_file, shown));
     }
-    std::fs::write(&written[0], csv(&rows, &commit)).map_err(|e| format!("{}: {e}", written[0].display()))?;
+    std::fs::write(&written[0], csv(&rows, &commit)).map_err(super::file_error(&written[0]))?;
     if !costs.is_empty() {
         let path = out.join("effects.csv");
-        std::fs::write(&path, effects_csv(&costs, &commit)).map_err(|e| format!("{}: {e}", path.display()))?;
+        std::fs::write(&path, effects_csv(&costs, &commit)).map_err(super::file_error(&path))?;
         written.push(path);
     }
     let mut plots = Vec::new();
@@ -625,19 +626,19 @@ pub fn run(settings: &ReportSettings, context: Option<&GpuContext>) -> Result<Ve
         let of_scene: Vec<&Row> = rows.iter().filter(|r| r.scene == scene).collect();
         for (axis, file) in [(Axis::Seconds, format!("{scene}-error-vs-time.png")), (Axis::Spp, format!("{scene}-error-vs-spp.png"))] {
             let path = out.join(&file);
-            plot(&of_scene, axis).write_png(&path).map_err(|e: ImageError| e.to_string())?;
+            plot(&of_scene, axis).write_png(&path)?;
             plots.push(file);
             written.push(path);
         }
         if let Some(bars) = stage_bars(&of_scene) {
             let file = format!("{scene}-stages.png");
-            bars.write_png(&out.join(&file)).map_err(|e| e.to_string())?;
+            bars.write_png(&out.join(&file))?;
             written.push(out.join(&file));
             plots.push(file);
         }
     }
     written.extend(diagnostics.iter().flat_map(|d| [Some(&d.calibration), d.spp_map.as_ref()]).flatten().map(|f| out.join(f)));
-    std::fs::write(&written[1], readme(&rows, &costs, &notes, &plots, &thumbnails, &diagnostics, &commit)).map_err(|e| format!("{}: {e}", written[1].display()))?;
+    std::fs::write(&written[1], readme(&rows, &costs, &notes, &plots, &thumbnails, &diagnostics, &commit)).map_err(super::file_error(&written[1]))?;
     Ok(written)
 }
 

@@ -91,33 +91,34 @@ impl Default for AdaptiveSettings {
 }
 
 impl AdaptiveSettings {
-    pub fn check(&self) -> Result<(), String> {
+    pub fn check(&self) -> Result<(), super::RenderError> {
+        let invalid = |message: String| Err(super::RenderError::Settings(message));
         if !(self.confidence > 0.0 && self.confidence < 1.0) {
-            return Err(format!("--confidence (adaptive.confidence) must be between 0 and 1 (exclusive), not {}", self.confidence));
+            return invalid(format!("--confidence (adaptive.confidence) must be between 0 and 1 (exclusive), not {}", self.confidence));
         }
         if !(self.target_error > 0.0 && self.target_error.is_finite()) {
-            return Err(format!("--target-error (adaptive.target_error) must be above 0, not {}", self.target_error));
+            return invalid(format!("--target-error (adaptive.target_error) must be above 0, not {}", self.target_error));
         }
         if !(self.error_floor >= 0.0 && self.error_floor.is_finite()) {
-            return Err(format!("--error-floor (adaptive.error_floor) must be 0 or more, not {}", self.error_floor));
+            return invalid(format!("--error-floor (adaptive.error_floor) must be 0 or more, not {}", self.error_floor));
         }
         if self.min_spp < 2 && !(self.mode == AdaptiveMode::Whitted && self.min_spp == 1) {
-            return Err(format!("--min-spp must be at least 2 (a variance needs two samples; whitted's corners: 1), not {}", self.min_spp));
+            return invalid(format!("--min-spp must be at least 2 (a variance needs two samples; whitted's corners: 1), not {}", self.min_spp));
         }
         if self.unbiased && self.min_spp < 4 {
-            return Err(format!("--unbiased decides on half the samples: --min-spp must be at least 4, not {}", self.min_spp));
+            return invalid(format!("--unbiased decides on half the samples: --min-spp must be at least 4, not {}", self.min_spp));
         }
         if self.unbiased && self.mode == AdaptiveMode::Halves {
-            return Err("the halves mode judges each pixel by both halves of its samples: --unbiased does not apply".into());
+            return invalid("the halves mode judges each pixel by both halves of its samples: --unbiased does not apply".into());
         }
         if self.unbiased && self.mode == AdaptiveMode::Whitted {
-            return Err("--unbiased does not apply to the whitted mode, whose samples are fixed points".into());
+            return invalid("--unbiased does not apply to the whitted mode, whose samples are fixed points".into());
         }
         if self.split_depth > super::whitted::MAX_SPLIT_DEPTH {
-            return Err(format!("--split-depth must be at most {}, not {}", super::whitted::MAX_SPLIT_DEPTH, self.split_depth));
+            return invalid(format!("--split-depth must be at most {}, not {}", super::whitted::MAX_SPLIT_DEPTH, self.split_depth));
         }
         if !self.contrast.iter().all(|&c| c > 0.0 && c < 1.0) {
-            return Err(format!("--contrast thresholds must be between 0 and 1 (exclusive), not {:?}", self.contrast));
+            return invalid(format!("--contrast thresholds must be between 0 and 1 (exclusive), not {:?}", self.contrast));
         }
         Ok(())
     }

@@ -358,7 +358,7 @@ impl RenderSettings {
             ));
         }
         // Also when sampling is uniform: a bad value in the file is an error, not a value ignored.
-        self.adaptive.check().map_err(RenderError::Settings)?;
+        self.adaptive.check()?;
         if let Some([first, end]) = self.range {
             if !(first < end && end <= self.spp) {
                 return err(format!("the sample range {first}..{end} must be non-empty and within the render's {} samples per pixel", self.spp));

@@ -75,7 +75,7 @@ impl Part {
         let header = toml::to_string(&self.header).map_err(|e| PartError { path: path.to_path_buf(), message: e.to_string() })?;
         let mut bytes = format!("{MAGIC}{}\n{header}", header.len()).into_bytes();
         bytes.extend_from_slice(bytemuck::cast_slice(&self.film));
-        crate::image::write_atomically(path, |temporary| std::fs::write(temporary, &bytes).map_err(|e| e.to_string())).map_err(|e| PartError { path: e.path, message: e.message })
+        crate::image::write_atomically(path, |temporary| std::fs::write(temporary, &bytes)).map_err(|e| PartError { path: e.path, message: e.message })
     }
 
     pub fn read(path: &Path) -> Result<Part, PartError> {

@@ -278,9 +278,9 @@ pub struct AdaptiveSettingsFile {
 
 /// `--contrast R,G,B`.
 #[cfg(feature = "cli")]
-fn parse_thresholds(text: &str) -> Result<[f64; 3], String> {
-    let values: Vec<f64> = text.split(',').map(|v| v.trim().parse::<f64>().map_err(|e| format!("{v:?}: {e}"))).collect::<Result<_, _>>()?;
-    <[f64; 3]>::try_from(values).map_err(|v| format!("three thresholds, R,G,B, not {}", v.len()))
+fn parse_thresholds(text: &str) -> Result<[f64; 3], Box<dyn std::error::Error + Send + Sync>> {
+    let values: Vec<f64> = text.split(',').map(|v| v.trim().parse::<f64>()).collect::<Result<_, _>>()?;
+    Ok(<[f64; 3]>::try_from(values).map_err(|v| format!("three thresholds, R,G,B, not {}", v.len()))?)
 }
 
 impl Settings {

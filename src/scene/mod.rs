@@ -311,17 +311,31 @@ pub struct LoadedScene {
     pub warnings: Vec<String>,
 }
 
-/// Why a scene could not be loaded; always names the file.
+/// Why a scene could not be loaded, or its settings not used; always names the file.
 #[derive(Debug, thiserror::Error)]
-#[error("{}: {message}", path.display())]
-pub struct SceneError {
-    pub path: PathBuf,
-    pub message: String,
+pub enum SceneError {
+    /// The glTF importer's error, with the JSON pointer of the element it failed at.
+    #[error("{}: {source}", path.display())]
+    Gltf { path: PathBuf, source: gltf::GltfError },
+    /// A settings file, an environment map or a value out of range.
+    #[error("{}: {message}", path.display())]
+    Invalid { path: PathBuf, message: String },
 }
 
 impl SceneError {
     pub fn new(path: &Path, message: impl Into<String>) -> Self {
-        SceneError { path: path.to_path_buf(), message: message.into() }
+        SceneError::Invalid { path: path.to_path_buf(), message: message.into() }
+    }
+
+    pub fn gltf(path: &Path, source: gltf::GltfError) -> Self {
+        SceneError::Gltf { path: path.to_path_buf(), source }
+    }
+
+    /// The file the error is about.
+    pub fn path(&self) -> &Path {
+        match self {
+            SceneError::Gltf { path, .. } | SceneError::Invalid { path, .. } => path,
+        }
     }
 }
 

@@ -1693,3 +1693,35 @@ fn a_volume_makes_a_solid_that_absorbs_by_its_attenuation() {
         assert!(message.contains("solid.gltf") && message.contains(what), "{bad}: {message}");
     }
 }
+
+#[test]
+fn errors_are_typed_and_point_into_the_json() {
+    use strata::scene::SceneError;
+    use strata::scene::gltf::GltfError;
+    // (file, its document, the JSON pointer of the element at fault; None where the file as a
+    // whole is at fault).
+    let document = triangle_document(&TRIANGLE, &[0, 1, 2]);
+    let projective = r#""nodes":[{"mesh":0,"matrix":[1,0,0,0,0,1,0,0,0,0,1,1,0,0,0,1]}]"#;
+    let cases: Vec<(&str, Vec<u8>, Option<&str>)> = vec![
+        ("nan.gltf", triangle_document(&[[0.0, 0.0, 0.0], [1.0, f32::NAN, 0.0], [0.0, 1.0, 0.0]], &[0, 1, 2]).into(), Some("/meshes/0/primitives/0/attributes/POSITION")),
+        ("bad-index.gltf", triangle_document(&TRIANGLE, &[0, 1, 7]).into(), Some("/meshes/0/primitives/0/indices")),
+        ("long-accessor.gltf", replace_once(&document, r#""count":3,"type":"VEC3""#, r#""count":4,"type":"VEC3""#).into(), Some("/bufferViews/1")),
+        ("empty-accessor.gltf", replace_once(&document, r#""count":3,"type":"VEC3""#, r#""count":0,"type":"VEC3""#).into(), Some("/accessors/1")),
+        ("projective.gltf", replace_once(&document, r#""nodes":[{"mesh":0}]"#, projective).into(), Some("/nodes/0")),
+        ("broken.gltf", b"{ \"asset\": ".to_vec(), None),
+    ];
+    let dir = TempDir::new("typed");
+    for (name, bytes, pointer) in cases {
+        let path = dir.write(name, &bytes);
+        let error = load_file(&path, None, None).err().unwrap_or_else(|| panic!("{name} loads"));
+        let message = error.to_string();
+        let SceneError::Gltf { path: at, source } = &error else { panic!("{name}: not a glTF error: {error:?}") };
+        assert_eq!(at, &path, "{name}");
+        assert_eq!(source.pointer(), pointer, "{name}: {message}");
+        if let Some(pointer) = pointer {
+            assert!(message.ends_with(&format!("(at {pointer})")), "{name}: the message ends with the pointer: {message}");
+        } else {
+            assert!(matches!(source, GltfError::File(_)), "{name}: {source:?}");
+        }
+    }
+}

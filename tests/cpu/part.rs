@@ -101,7 +101,7 @@ fn a_write_that_fails_halfway_leaves_the_previous_checkpoint_intact() {
     renderer.pass().unwrap();
     let error = strata::image::write_atomically(&path, |temporary| {
         std::fs::write(temporary, &before[..before.len() / 2]).unwrap();
-        Err("the process died".to_string())
+        Err(std::io::Error::other("the process died"))
     })
     .unwrap_err();
     assert!(error.to_string().contains(path.to_str().unwrap()), "{error}");

@@ -29,6 +29,8 @@ fn the_cornell_box_exports_whole_and_other_materials_are_refused() {
     let mut glossy = scene.clone();
     glossy.materials[0].metallic = 1.0;
     let error = export_mitsuba(&glossy, &request, Path::new(&dir)).unwrap_err();
+    assert!(matches!(error, strata::lab::LabError::Unsuitable(_)), "{error:?}");
+    let error = error.to_string();
     assert!(error.contains("white") && error.contains("not Lambertian"), "{error}");
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -3,18 +3,25 @@
 
 use super::*;
 
-pub(super) fn mesh_label(index: usize, name: Option<&str>) -> String {
+/// "kind index \"name\"" (the name where the file gives one), at "/kinds/index".
+pub(super) fn indexed_element(kind: &str, array: &str, index: usize, name: Option<&str>) -> Element {
+    let pointer = format!("/{array}/{index}");
     match name {
-        Some(name) => format!("mesh {index} {name:?}"),
-        None => format!("mesh {index}"),
+        Some(name) => Element::new(format!("{kind} {index} {name:?}"), pointer),
+        None => Element::new(format!("{kind} {index}"), pointer),
     }
 }
 
-pub(super) fn node_label(node: &gltf::Node) -> String {
-    match node.name() {
-        Some(name) => format!("node {} {name:?}", node.index()),
-        None => format!("node {}", node.index()),
-    }
+pub(super) fn mesh_label(index: usize, name: Option<&str>) -> Element {
+    indexed_element("mesh", "meshes", index, name)
+}
+
+pub(super) fn primitive_element(mesh: usize, name: Option<&str>, primitive: usize) -> Element {
+    mesh_label(mesh, name).child(&format!("primitive {primitive}"), &format!("primitives/{primitive}"))
+}
+
+pub(super) fn node_label(node: &gltf::Node) -> Element {
+    indexed_element("node", "nodes", node.index(), node.name())
 }
 
 /// The node's local transform. A matrix must be affine; a quaternion is normalized (glTF asks
@@ -24,10 +31,10 @@ pub(super) fn local_transform(node: &gltf::Node) -> Result<Affine3A> {
         gltf::scene::Transform::Matrix { matrix } => {
             let m = Mat4::from_cols_array_2d(&matrix);
             if !m.is_finite() {
-                return Err(format!("{} has a non-finite matrix", node_label(node)));
+                return Err(node_label(node).error(format!("{} has a non-finite matrix", node_label(node))));
             }
             if (m.row(3) - glam::Vec4::W).abs().max_element() > 1e-5 {
-                return Err(format!("{} has a projective matrix (last row {})", node_label(node), m.row(3)));
+                return Err(node_label(node).error(format!("{} has a projective matrix (last row {})", node_label(node), m.row(3))));
             }
             m
         }
@@ -35,11 +42,11 @@ pub(super) fn local_transform(node: &gltf::Node) -> Result<Affine3A> {
             let q = Quat::from_array(rotation);
             let length = q.length();
             if !(length.is_finite() && length > 1e-6) {
-                return Err(format!("{} has an invalid rotation quaternion {rotation:?}", node_label(node)));
+                return Err(node_label(node).error(format!("{} has an invalid rotation quaternion {rotation:?}", node_label(node))));
             }
             let (t, s) = (Vec3::from(translation), Vec3::from(scale));
             if !t.is_finite() || !s.is_finite() {
-                return Err(format!("{} has a non-finite translation or scale", node_label(node)));
+                return Err(node_label(node).error(format!("{} has a non-finite translation or scale", node_label(node))));
             }
             Mat4::from_scale_rotation_translation(s, q / length, t)
         }
@@ -54,14 +61,14 @@ pub(super) fn local_transforms(node: &gltf::Node, animation: Option<&NodeAnimati
         return Ok(vec![local_transform(node)?]);
     };
     let gltf::scene::Transform::Decomposed { translation, rotation, scale } = node.transform() else {
-        return Err(format!("{} is animated but has a matrix: glTF animates translation, rotation and scale only", node_label(node)));
+        return Err(node_label(node).error(format!("{} is animated but has a matrix: glTF animates translation, rotation and scale only", node_label(node))));
     };
     local_transform(node)?; // checks the rest pose
     let rotation = Quat::from_array(rotation).normalize();
     let transforms: Vec<Affine3A> =
         times.iter().map(|&t| animation.transform_at(t, translation.into(), rotation, scale.into())).collect();
     if !transforms.iter().all(|m| m.is_finite()) {
-        return Err(format!("{}: its animated transform is not finite", node_label(node)));
+        return Err(node_label(node).error(format!("{}: its animated transform is not finite", node_label(node))));
     }
     Ok(transforms)
 }
@@ -94,11 +101,11 @@ pub(super) fn traverse(
     stack.reverse();
     while let Some((node, parent)) = stack.pop() {
         if std::mem::replace(&mut visited[node.index()], true) {
-            return Err(format!(
+            return Err(node_label(&node).error(format!(
                 "{} is reached twice in the node hierarchy (a cycle, or a node with two parents); \
                  glTF requires disjoint trees",
                 node_label(&node)
-            ));
+            )));
         }
         let world = compose(&parent, &local_transforms(&node, animations.get(&node.index()), times)?);
         if let Some(mesh) = node.mesh() {
@@ -161,12 +168,12 @@ pub(super) fn read_animations(
     let mut morphs = 0;
     for animation in document.animations() {
         for channel in animation.channels() {
-            let label = format!("animation {} channel {}", animation.index(), channel.index());
+            let label = Element::new(format!("animation {} channel {}", animation.index(), channel.index()), format!("/animations/{}/channels/{}", animation.index(), channel.index()));
             // The gltf crate's validation passes unknown target paths and interpolations, and
             // its accessors unwrap them: they are read from the JSON here.
             let json = &document.as_json().animations[animation.index()];
             let Checked::Valid(property) = json.channels[channel.index()].target.path else {
-                return Err(format!("{label}: the target path is not one glTF knows (translation, rotation, scale or weights)"));
+                return Err(label.error(format!("{label}: the target path is not one glTF knows (translation, rotation, scale or weights)")));
             };
             if property == gltf::animation::Property::MorphTargetWeights {
                 morphs += 1;
@@ -174,35 +181,35 @@ pub(super) fn read_animations(
             }
             let sampler = channel.sampler();
             let (input, output) = (sampler.input(), sampler.output());
-            check_accessor(&input, buffers, &format!("{label} input"), ANIMATION_INPUT)?;
+            check_accessor(&input, buffers, &label.child("input", "sampler"), ANIMATION_INPUT)?;
             let output_types = if property == gltf::animation::Property::Rotation { ROTATION_TYPES } else { FLOAT_VEC3 };
-            check_accessor(&output, buffers, &format!("{label} output"), output_types)?;
+            check_accessor(&output, buffers, &label.child("output", "sampler"), output_types)?;
             if output.data_type() != DataType::F32 && !output.normalized() {
-                return Err(format!("{label} output: integer rotations must be normalized"));
+                return Err(label.error(format!("{label} output: integer rotations must be normalized")));
             }
             let interpolation = match json.samplers.get(sampler.index()).map(|s| s.interpolation) {
                 Some(Checked::Valid(gltf::animation::Interpolation::Step)) => Interpolation::Step,
                 Some(Checked::Valid(gltf::animation::Interpolation::Linear)) => Interpolation::Linear,
                 Some(Checked::Valid(gltf::animation::Interpolation::CubicSpline)) => Interpolation::CubicSpline,
-                _ => return Err(format!("{label}: the sampler's interpolation is not one glTF knows (STEP, LINEAR or CUBICSPLINE)")),
+                _ => return Err(label.error(format!("{label}: the sampler's interpolation is not one glTF knows (STEP, LINEAR or CUBICSPLINE)"))),
             };
             let per_key = if interpolation == Interpolation::CubicSpline { 3 } else { 1 };
             let reader = channel.reader(|buffer| buffers.get(buffer.index()).map(|data| data.0.as_slice()));
-            let times = collect_exact(reader.read_inputs(), input.count(), &format!("{label} input"), |t| t)?;
+            let times = collect_exact(reader.read_inputs(), input.count(), &label.child("input", "sampler"), |t| t)?;
             if !times.iter().all(|t| t.is_finite()) || !times.windows(2).all(|w| w[0] < w[1]) {
-                return Err(format!("{label}: key times must be finite and strictly increasing"));
+                return Err(label.error(format!("{label}: key times must be finite and strictly increasing")));
             }
             if output.count() != per_key * times.len() {
-                return Err(format!(
+                return Err(label.error(format!(
                     "{label}: {} output values for {} keys ({per_key} per key expected)",
                     output.count(),
                     times.len()
-                ));
+                )));
             }
-            let what = format!("{label} output");
+            let what = label.child("output", "sampler");
             let entry = animations.entry(channel.target().node().index()).or_default();
             use gltf::animation::util::ReadOutputs;
-            let finite = |ok: bool| if ok { Ok(()) } else { Err(format!("{what}: values must be finite")) };
+            let finite = |ok: bool| if ok { Ok(()) } else { Err(what.error(format!("{what}: values must be finite"))) };
             match reader.read_outputs() {
                 Some(ReadOutputs::Translations(values)) => {
                     let values = collect_exact(Some(values), output.count(), &what, Vec3::from)?;
@@ -222,13 +229,13 @@ pub(super) fn read_animations(
                     for (i, q) in values.iter_mut().enumerate() {
                         if per_key == 1 || i % 3 == 1 {
                             let v = glam::Vec4::from(*q).try_normalize();
-                            let v = v.ok_or_else(|| format!("{what}: rotation key {} is a zero quaternion", i / per_key))?;
+                            let v = v.ok_or_else(|| what.error(format!("{what}: rotation key {} is a zero quaternion", i / per_key)))?;
                             *q = Quat::from_vec4(v);
                         }
                     }
                     entry.rotation = Some(Track { times, values, interpolation });
                 }
-                _ => return Err(format!("{what}: the accessor data cannot be read")),
+                _ => return Err(what.error(format!("{what}: the accessor data cannot be read"))),
             }
         }
     }
@@ -263,7 +270,7 @@ pub(super) fn check_triangle_limit(graph: &SceneGraph, document: &gltf::Document
         }
     }
     if total > MAX_TRIANGLES {
-        return Err(format!("the scene has {total} triangles, more than Strata's limit of {MAX_TRIANGLES}"));
+        return Err(file_error(format!("the scene has {total} triangles, more than Strata's limit of {MAX_TRIANGLES}")));
     }
     Ok(())
 }

@@ -2,11 +2,8 @@
 
 use super::*;
 
-pub(super) fn light_label(light: &gltf::khr_lights_punctual::Light) -> String {
-    match light.name() {
-        Some(name) => format!("light {} {name:?}", light.index()),
-        None => format!("light {}", light.index()),
-    }
+pub(super) fn light_label(light: &gltf::khr_lights_punctual::Light) -> Element {
+    indexed_element("light", "extensions/KHR_lights_punctual/lights", light.index(), light.name())
 }
 
 /// KHR_lights_punctual: the light sits at the node's origin and points along its local -Z.
@@ -19,15 +16,16 @@ pub(super) fn convert_light(
     node: &gltf::Node,
     world: &Affine3A,
 ) -> Result<PunctualLight> {
-    let what = || format!("{} on {}", light_label(light), node_label(node));
+    let light_element = light_label(light);
+    let what = || format!("{light_element} on {}", node_label(node));
     let color = Vec3::from(light.color());
     let intensity = light.intensity();
     if !color.is_finite() || color.min_element() < 0.0 || !intensity.is_finite() || intensity < 0.0 {
-        return Err(format!("{}: colour and intensity must be finite and non-negative", what()));
+        return Err(light_element.error(format!("{}: colour and intensity must be finite and non-negative", what())));
     }
     let direction = Vec3::from(world.transform_vector3a(-Vec3A::Z))
         .try_normalize()
-        .ok_or_else(|| format!("{}: the node's transform is degenerate (no direction)", what()))?;
+        .ok_or_else(|| node_label(node).error(format!("{}: the node's transform is degenerate (no direction)", what())))?;
     let kind = match light.kind() {
         gltf::khr_lights_punctual::Kind::Point => PunctualLightKind::Point,
         gltf::khr_lights_punctual::Kind::Directional => PunctualLightKind::Directional,
@@ -36,11 +34,11 @@ pub(super) fn convert_light(
                 && inner_cone_angle <= outer_cone_angle
                 && outer_cone_angle <= std::f32::consts::FRAC_PI_2;
             if !valid {
-                return Err(format!(
+                return Err(light_element.error(format!(
                     "{}: spot cone angles must satisfy 0 <= inner <= outer <= pi/2 (inner {inner_cone_angle}, \
                      outer {outer_cone_angle})",
                     what()
-                ));
+                )));
             }
             PunctualLightKind::Spot { inner_cone_angle, outer_cone_angle }
         }
@@ -86,11 +84,11 @@ pub(super) fn select_camera(
                             }
                         })
                         .collect();
-                    return Err(if available.is_empty() {
+                    return Err(file_error(if available.is_empty() {
                         format!("no camera named {name:?}: the scene has no cameras")
                     } else {
                         format!("no camera named {name:?}; available: {}", available.join(", "))
-                    });
+                    }));
                 }
             }
         }
@@ -117,29 +115,24 @@ pub(super) fn select_camera(
 /// A perspective camera looking along the node's local -Z with +Y up; the node's scale (and any
 /// shear) is removed so the frame is orthonormal.
 pub(super) fn convert_camera(json: &gltf::json::Camera, instance: &CameraInstance) -> Result<Camera> {
-    let label = match &json.name {
-        Some(name) => format!("camera {} {name:?}", instance.camera),
-        None => format!("camera {}", instance.camera),
-    };
+    let label = indexed_element("camera", "cameras", instance.camera, json.name.as_deref());
     let perspective = match (&json.type_, &json.perspective) {
         (Checked::Valid(gltf::json::camera::Type::Perspective), Some(p)) => p,
         (Checked::Valid(gltf::json::camera::Type::Perspective), None) => {
-            return Err(format!("{label} is of type perspective but has no perspective parameters"));
+            return Err(label.error(format!("{label} is of type perspective but has no perspective parameters")));
         }
         _ => {
-            return Err(format!(
-                "{label} is orthographic, which Strata does not support (choose a perspective camera)"
-            ));
+            return Err(label.error(format!("{label} is orthographic, which Strata does not support (choose a perspective camera)")));
         }
     };
     let yfov = perspective.yfov;
     if !(yfov > 0.0 && yfov < std::f32::consts::PI) {
-        return Err(format!("{label}: yfov {yfov} must lie strictly between 0 and pi"));
+        return Err(label.error(format!("{label}: yfov {yfov} must lie strictly between 0 and pi")));
     }
     let aspect_ratio = perspective.aspect_ratio;
     if let Some(aspect) = aspect_ratio {
         if !(aspect > 0.0 && aspect.is_finite()) {
-            return Err(format!("{label}: aspectRatio {aspect} must be positive"));
+            return Err(label.error(format!("{label}: aspectRatio {aspect} must be positive")));
         }
     }
     let m = &instance.world;
@@ -147,7 +140,7 @@ pub(super) fn convert_camera(json: &gltf::json::Camera, instance: &CameraInstanc
     let up = Vec3::from(m.transform_vector3a(Vec3A::Y));
     let frame = forward.and_then(|f| Some((f, f.cross(up).try_normalize()?)));
     let Some((forward, right)) = frame else {
-        return Err(format!("{label}: the transform of node {} is degenerate", instance.node));
+        return Err(label.error(format!("{label}: the transform of node {} is degenerate", instance.node)));
     };
     Ok(Camera {
         name: json.name.clone().unwrap_or_else(|| format!("camera {}", instance.camera)),

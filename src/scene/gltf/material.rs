@@ -27,15 +27,12 @@ impl Builder<'_> {
     }
 
     pub(super) fn convert_material(&mut self, material: &gltf::Material, index: usize) -> Result<Material> {
-        let label = match material.name() {
-            Some(name) => format!("material {index} {name:?}"),
-            None => format!("material {index}"),
-        };
+        let label = indexed_element("material", "materials", index, material.name());
         let pbr = material.pbr_metallic_roughness();
         let [r, g, b, alpha] = pbr.base_color_factor();
         let base_color = Vec3::new(r, g, b);
         if !base_color.is_finite() {
-            return Err(format!("{label}: baseColorFactor is not finite"));
+            return Err(label.error(format!("{label}: baseColorFactor is not finite")));
         }
         let clamped = base_color.clamp(Vec3::ZERO, Vec3::ONE);
         if clamped != base_color {
@@ -45,10 +42,10 @@ impl Builder<'_> {
         let strength = material.emissive_strength().unwrap_or(1.0);
         let emission = Vec3::from(material.emissive_factor()) * strength;
         if !emission.is_finite() || emission.min_element() < 0.0 {
-            return Err(format!("{label}: emissiveFactor times emissiveStrength must be finite and non-negative"));
+            return Err(label.error(format!("{label}: emissiveFactor times emissiveStrength must be finite and non-negative")));
         }
         let unit = |name: &str, x: f32| {
-            if x.is_finite() && (0.0..=1.0).contains(&x) { Ok(x) } else { Err(format!("{label}: {name} {x} must lie in [0, 1]")) }
+            if x.is_finite() && (0.0..=1.0).contains(&x) { Ok(x) } else { Err(label.error(format!("{label}: {name} {x} must lie in [0, 1]"))) }
         };
         let metallic = unit("metallicFactor", pbr.metallic_factor())?;
         let alpha = unit("baseColorFactor alpha", alpha)?;
@@ -57,7 +54,7 @@ impl Builder<'_> {
             gltf::material::AlphaMode::Mask => {
                 let cutoff = material.alpha_cutoff().unwrap_or(0.5);
                 if !(cutoff.is_finite() && cutoff >= 0.0) {
-                    return Err(format!("{label}: alphaCutoff {cutoff} must be 0 or more"));
+                    return Err(label.error(format!("{label}: alphaCutoff {cutoff} must be 0 or more")));
                 }
                 AlphaMode::Mask { cutoff }
             }
@@ -68,7 +65,7 @@ impl Builder<'_> {
         // KHR_materials_ior: 1 (no coat reflection) or more; glTF's default is 1.5.
         let ior = material.ior().unwrap_or(1.5);
         if !(ior.is_finite() && ior >= 1.0) {
-            return Err(format!("{label}: KHR_materials_ior ior {ior} must be 1 or more"));
+            return Err(label.error(format!("{label}: KHR_materials_ior ior {ior} must be 1 or more")));
         }
         let (transmission, transmission_texture) = match material.transmission() {
             Some(t) => (
@@ -88,7 +85,7 @@ impl Builder<'_> {
             Some(v) if v.thickness_factor() > 0.0 => {
                 let distance = v.attenuation_distance();
                 if distance.is_nan() || distance <= 0.0 {
-                    return Err(format!("{label}: KHR_materials_volume attenuationDistance is {distance}, not positive"));
+                    return Err(label.error(format!("{label}: KHR_materials_volume attenuationDistance is {distance}, not positive")));
                 }
                 let colour = v.attenuation_color();
                 let mut absorption = [0.0f32; 3];
@@ -127,13 +124,13 @@ impl Builder<'_> {
                     None => (IDENTITY_TRANSFORM, info.tex_coord()),
                     Some(value) => {
                         let t: gltf::json::extensions::texture::TextureTransform = gltf::json::deserialize::from_value(value.clone())
-                            .map_err(|e| format!("{label}: normalTexture's KHR_texture_transform: {e}"))?;
+                            .map_err(|e| label.error(format!("{label}: normalTexture's KHR_texture_transform: {e}")))?;
                         (uv_transform(t.offset.0, t.rotation.0, t.scale.0, &label)?, t.tex_coord.unwrap_or(info.tex_coord()))
                     }
                 };
                 (Some(self.texture(&info.texture(), false, transform, tex_coord, &label)?), info.scale())
             }
-            Some(info) => return Err(format!("{label}: normalTexture scale {} is not finite", info.scale())),
+            Some(info) => return Err(label.error(format!("{label}: normalTexture scale {} is not finite", info.scale()))),
             None => (None, 1.0),
         };
         // An emissive texture matters only where the factor is not black.
@@ -166,7 +163,7 @@ impl Builder<'_> {
 
     /// A material's texture, with its KHR_texture_transform (offset, rotation and scale as the
     /// extension composes them: scale, then rotate, then offset) and the coordinate set it reads.
-    pub(super) fn texture_reference(&mut self, info: &gltf::texture::Info, srgb: bool, label: &str) -> Result<u32> {
+    pub(super) fn texture_reference(&mut self, info: &gltf::texture::Info, srgb: bool, label: &Element) -> Result<u32> {
         let (transform, tex_coord) = match info.texture_transform() {
             None => (IDENTITY_TRANSFORM, info.tex_coord()),
             Some(t) => (uv_transform(t.offset(), t.rotation(), t.scale(), label)?, t.tex_coord().unwrap_or(info.tex_coord())),
@@ -176,7 +173,7 @@ impl Builder<'_> {
 
     /// A texture decoded to linear values: from sRGB where it holds colour (base colour), as
     /// stored where it holds data (metallic and roughness).
-    pub(super) fn texture(&mut self, texture: &gltf::Texture, srgb: bool, transform: [[f32; 3]; 2], tex_coord: u32, label: &str) -> Result<u32> {
+    pub(super) fn texture(&mut self, texture: &gltf::Texture, srgb: bool, transform: [[f32; 3]; 2], tex_coord: u32, label: &Element) -> Result<u32> {
         // Triangles carry two coordinate sets, TEXCOORD_0 and TEXCOORD_1.
         let uv_set = if tex_coord > 1 {
             self.warnings.push(format!(
@@ -193,7 +190,7 @@ impl Builder<'_> {
         }
         let image = texture.source();
         let data = load_image(&image, self.document, self.base, self.buffers)?;
-        let texels = decode_texels(&data, srgb).map_err(|e| format!("image {}: {e}", image.index()))?;
+        let texels = decode_texels(&data, srgb).map_err(|e| e.within(&image_element(&image)))?;
         let sampler = texture.sampler();
         let uri = match image.source() {
             gltf::image::Source::Uri { uri, .. } if !uri.starts_with("data:") => Some(uri),
@@ -222,9 +219,9 @@ impl Builder<'_> {
 
 /// KHR_texture_transform's matrix: scale, then rotate, then offset, as the extension composes
 /// them (its rotation matrix has columns (cos, sin) and (-sin, cos)).
-fn uv_transform([ox, oy]: [f32; 2], rotation: f32, [sx, sy]: [f32; 2], label: &str) -> Result<[[f32; 3]; 2]> {
+fn uv_transform([ox, oy]: [f32; 2], rotation: f32, [sx, sy]: [f32; 2], label: &Element) -> Result<[[f32; 3]; 2]> {
     if ![ox, oy, rotation, sx, sy].iter().all(|x| x.is_finite()) {
-        return Err(format!("{label}: KHR_texture_transform values must be finite"));
+        return Err(label.error(format!("{label}: KHR_texture_transform values must be finite")));
     }
     let (sin, cos) = rotation.sin_cos();
     Ok([[cos * sx, -sin * sy, ox], [sin * sx, cos * sy, oy]])

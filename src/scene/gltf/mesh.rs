@@ -34,7 +34,7 @@ impl Builder<'_> {
     /// through the shutter interval where the instance moves.
     pub(super) fn instantiate(&mut self, instance: &MeshInstance) -> Result<()> {
         if !self.meshes.contains_key(&instance.mesh) {
-            let mesh = self.document.meshes().nth(instance.mesh).ok_or("a node refers to a missing mesh")?;
+            let mesh = self.document.meshes().nth(instance.mesh).ok_or_else(|| file_error("a node refers to a missing mesh"))?;
             let prepared = self.prepare_mesh(&mesh)?;
             self.meshes.insert(instance.mesh, prepared);
         }
@@ -57,7 +57,7 @@ impl Builder<'_> {
                     let positions =
                         corners.map(|i| Vec3::from(world.transform_point3a(primitive.positions[i as usize].into())));
                     if !positions.iter().all(|p| p.is_finite()) {
-                        return Err(format!("{}: a transformed position is not finite (overflow)", primitive.label));
+                        return Err(primitive.label.error(format!("{}: a transformed position is not finite (overflow)", primitive.label)));
                     }
                     // A key where the triangle has no area (scaled to nothing) keeps a unit
                     // normal; the triangle is skipped only if it never has an area.
@@ -111,7 +111,7 @@ impl Builder<'_> {
         let mesh_name = mesh_label(mesh.index(), mesh.name());
         let mut prepared = Vec::new();
         for primitive in mesh.primitives() {
-            let label = format!("{mesh_name} primitive {}", primitive.index());
+            let label = mesh_name.child(&format!("primitive {}", primitive.index()), &format!("primitives/{}", primitive.index()));
             let mode = primitive.mode();
             if triangle_count(mode, 3) == 0 {
                 self.warnings.push(format!("{label}: mode {} is not a surface; skipped", mode_name(mode)));
@@ -130,22 +130,22 @@ impl Builder<'_> {
     pub(super) fn prepare_primitive(
         &mut self,
         primitive: &gltf::Primitive,
-        label: String,
+        label: Element,
         mode: Mode,
         material: u32,
         uv_sets: u32,
     ) -> Result<PreparedPrimitive> {
         let buffers = self.buffers;
         let reader = primitive.reader(|buffer| buffers.get(buffer.index()).map(|data| data.0.as_slice()));
-        let what = |attribute: &str| format!("{label} {attribute}");
+        let what = |attribute: &str| label.child(attribute, &if attribute == "indices" { attribute.to_string() } else { format!("attributes/{attribute}") });
 
         let position_accessor =
-            primitive.get(&Semantic::Positions).ok_or_else(|| format!("{label} has no POSITION"))?;
+            primitive.get(&Semantic::Positions).ok_or_else(|| label.error(format!("{label} has no POSITION")))?;
         check_accessor(&position_accessor, buffers, &what("POSITION"), FLOAT_VEC3)?;
         let vertex_count = position_accessor.count();
         let positions = collect_exact(reader.read_positions(), vertex_count, &what("POSITION"), Vec3::from)?;
         if let Some((i, p)) = positions.iter().enumerate().find(|(_, p)| !p.is_finite()) {
-            return Err(format!("{label}: vertex {i} has a non-finite position {p}"));
+            return Err(what("POSITION").error(format!("{label}: vertex {i} has a non-finite position {p}")));
         }
 
         let normals = match primitive.get(&Semantic::Normals) {
@@ -180,12 +180,12 @@ impl Builder<'_> {
                 check_accessor(&accessor, buffers, &name, COLOR_TYPES)?;
                 check_same_count(&accessor, vertex_count, &name)?;
                 if accessor.data_type() != DataType::F32 && !accessor.normalized() {
-                    return Err(format!("{name}: integer colours must be normalized"));
+                    return Err(name.error(format!("{name}: integer colours must be normalized")));
                 }
                 let colors =
                     collect_exact(reader.read_colors(0).map(|c| c.into_rgba_f32()), vertex_count, &name, glam::Vec4::from)?;
                 if let Some((i, c)) = colors.iter().enumerate().find(|(_, c)| !(c.is_finite() && c.min_element() >= 0.0)) {
-                    return Err(format!("{name}: vertex {i} has the colour {c}, not finite and non-negative"));
+                    return Err(name.error(format!("{name}: vertex {i} has the colour {c}, not finite and non-negative")));
                 }
                 Some(colors)
             }
@@ -206,11 +206,11 @@ impl Builder<'_> {
             check_accessor(&accessor, buffers, &name, TEXCOORD_TYPES)?;
             check_same_count(&accessor, vertex_count, &name)?;
             if accessor.data_type() != DataType::F32 && !accessor.normalized() {
-                return Err(format!("{name}: integer texture coordinates must be normalized"));
+                return Err(name.error(format!("{name}: integer texture coordinates must be normalized")));
             }
             let uvs = collect_exact(reader.read_tex_coords(set).map(|t| t.into_f32()), vertex_count, &name, Vec2::from)?;
             if uvs.iter().any(|uv| !uv.is_finite()) {
-                return Err(format!("{name}: texture coordinates are not finite"));
+                return Err(name.error(format!("{name}: texture coordinates are not finite")));
             }
             Ok(Some(uvs))
         };
@@ -226,9 +226,9 @@ impl Builder<'_> {
                     |i| i,
                 )?;
                 if let Some((k, i)) = indices.iter().enumerate().find(|(_, i)| **i as usize >= vertex_count) {
-                    return Err(format!(
+                    return Err(what("indices").error(format!(
                         "{label}: index {i} (entry {k}) is out of range: the primitive has {vertex_count} vertices"
-                    ));
+                    )));
                 }
                 indices
             }
@@ -267,9 +267,9 @@ impl Builder<'_> {
 }
 
 /// glTF requires every attribute of a primitive to have the same count.
-pub(super) fn check_same_count(accessor: &gltf::Accessor, vertex_count: usize, what: &str) -> Result<()> {
+pub(super) fn check_same_count(accessor: &gltf::Accessor, vertex_count: usize, what: &Element) -> Result<()> {
     if accessor.count() != vertex_count {
-        return Err(format!("{what}: {} elements, but POSITION has {vertex_count}", accessor.count()));
+        return Err(what.error(format!("{what}: {} elements, but POSITION has {vertex_count}", accessor.count())));
     }
     Ok(())
 }

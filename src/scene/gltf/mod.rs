@@ -72,7 +72,72 @@ const MAX_ZERO_FILLED_ELEMENTS: usize = 1 << 26;
 /// How many validation errors of the `gltf` crate a message lists before it says "and N more".
 const MAX_LISTED_ERRORS: usize = 8;
 
-type Result<T> = std::result::Result<T, String>;
+type Result<T> = std::result::Result<T, GltfError>;
+
+/// An element of a glTF file: what a reader calls it ("mesh 0 \"Cube\" primitive 1") and its
+/// JSON pointer (RFC 6901: "/meshes/0/primitives/1").
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Element {
+    pub name: String,
+    pub pointer: String,
+}
+
+impl Element {
+    pub fn new(name: impl Into<String>, pointer: impl Into<String>) -> Element {
+        Element { name: name.into(), pointer: pointer.into() }
+    }
+
+    /// A part of this element: "POSITION" of a primitive, at ".../attributes/POSITION".
+    pub fn child(&self, name: &str, pointer: &str) -> Element {
+        Element { name: format!("{} {name}", self.name), pointer: format!("{}/{pointer}", self.pointer) }
+    }
+
+    /// The import fails here; `message` says why (naming the element as the reader knows it).
+    pub fn error(&self, message: impl Into<String>) -> GltfError {
+        GltfError::Element { element: self.clone(), message: message.into() }
+    }
+}
+
+impl std::fmt::Display for Element {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.name)
+    }
+}
+
+/// Why a glTF file cannot be imported. `SceneError` adds the file's path.
+#[derive(Debug, thiserror::Error)]
+pub enum GltfError {
+    /// An element is invalid, or asks for what Strata does not do; the message ends with where
+    /// it is in the file's JSON.
+    #[error("{message} (at {})", element.pointer)]
+    Element { element: Element, message: String },
+    /// The file as a whole: its bytes, its JSON, its scene.
+    #[error("{0}")]
+    File(String),
+}
+
+impl GltfError {
+    /// The same failure seen from `outer`, which holds what failed: its name leads the message;
+    /// the innermost element that failed keeps its place.
+    pub fn within(self, outer: &Element) -> GltfError {
+        match self {
+            GltfError::File(message) => outer.error(format!("{outer}: {message}")),
+            GltfError::Element { element, message } => GltfError::Element { element, message: format!("{outer}: {message}") },
+        }
+    }
+
+    /// The JSON pointer of the element the import failed at, where it failed at one.
+    pub fn pointer(&self) -> Option<&str> {
+        match self {
+            GltfError::Element { element, .. } => Some(&element.pointer),
+            GltfError::File(_) => None,
+        }
+    }
+}
+
+fn file_error(message: impl Into<String>) -> GltfError {
+    GltfError::File(message.into())
+}
 
 /// Loads a .gltf or .glb file; external buffers and images are read relative to its folder.
 pub fn load_file(
@@ -106,7 +171,7 @@ pub fn load_slice(
     camera: Option<&str>,
     shutter: Option<Shutter>,
 ) -> std::result::Result<LoadedScene, SceneError> {
-    import(bytes, path, camera, shutter).map_err(|message| SceneError::new(path, message))
+    import(bytes, path, camera, shutter).map_err(|source| SceneError::gltf(path, source))
 }
 
 fn import(bytes: &[u8], path: &Path, camera_name: Option<&str>, shutter: Option<Shutter>) -> Result<LoadedScene> {
@@ -123,7 +188,7 @@ fn import(bytes: &[u8], path: &Path, camera_name: Option<&str>, shutter: Option<
     let gltf_scene = document
         .default_scene()
         .or_else(|| document.scenes().next())
-        .ok_or("the file defines no scene: nothing to render")?;
+        .ok_or_else(|| file_error("the file defines no scene: nothing to render"))?;
     let animation_count = document.animations().len();
     let (animations, times) = match shutter {
         Some(shutter) if animation_count > 0 => {
@@ -167,7 +232,7 @@ fn import(bytes: &[u8], path: &Path, camera_name: Option<&str>, shutter: Option<
         if !graph.lights.is_empty() {
             let _ = write!(message, " (it holds {} punctual lights but no surfaces)", graph.lights.len());
         }
-        return Err(message);
+        return Err(file_error(message));
     }
 
     let mut scene = Scene {
@@ -228,7 +293,7 @@ struct SceneGraph {
 
 /// A primitive read once, in its mesh's local space, and instanced by every node that uses it.
 struct PreparedPrimitive {
-    label: String,
+    label: Element,
     positions: Vec<Vec3>,
     /// The file's normals; entries may be degenerate (zero, NaN), replaced per triangle.
     normals: Option<Vec<Vec3>>,

@@ -10,12 +10,12 @@ pub(super) fn parse_document(bytes: &[u8], path: &Path) -> Result<(gltf::Documen
     if is_glb {
         check_glb_header(bytes)?;
     } else if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("glb")) {
-        return Err("not a binary glTF file: it does not start with the 'glTF' magic".into());
+        return Err(file_error("not a binary glTF file: it does not start with the 'glTF' magic"));
     }
     let gltf::Gltf { document, blob } = gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| match e {
-        gltf::Error::Deserialize(e) => format!("invalid glTF JSON: {e}"),
-        gltf::Error::Binary(e) => format!("invalid GLB container: {e}"),
-        e => format!("cannot parse the file: {e}"),
+        gltf::Error::Deserialize(e) => file_error(format!("invalid glTF JSON: {e}")),
+        gltf::Error::Binary(e) => file_error(format!("invalid GLB container: {e}")),
+        e => file_error(format!("cannot parse the file: {e}")),
     })?;
     let json = document.into_json();
     check_required_extensions(&json)?;
@@ -29,9 +29,9 @@ pub(super) fn parse_document(bytes: &[u8], path: &Path) -> Result<(gltf::Documen
             if errors.len() > MAX_LISTED_ERRORS {
                 let _ = write!(message, " and {} more", errors.len() - MAX_LISTED_ERRORS);
             }
-            message
+            file_error(message)
         }
-        e => format!("invalid glTF: {e}"),
+        e => file_error(format!("invalid glTF: {e}")),
     })?;
     Ok((document, blob))
 }
@@ -39,14 +39,14 @@ pub(super) fn parse_document(bytes: &[u8], path: &Path) -> Result<(gltf::Documen
 /// `Glb::from_slice` computes `header.length - 12` unchecked (a panic in debug builds).
 pub(super) fn check_glb_header(bytes: &[u8]) -> Result<()> {
     let Some(length) = bytes.get(8..12) else {
-        return Err("truncated GLB header (shorter than 12 bytes)".into());
+        return Err(file_error("truncated GLB header (shorter than 12 bytes)"));
     };
     let length = u32::from_le_bytes([length[0], length[1], length[2], length[3]]) as usize;
     if length < 12 {
-        return Err(format!("invalid GLB header: total length {length} is smaller than the header itself"));
+        return Err(file_error(format!("invalid GLB header: total length {length} is smaller than the header itself")));
     }
     if length > bytes.len() {
-        return Err(format!("truncated GLB file: the header says {length} bytes, the file has {}", bytes.len()));
+        return Err(file_error(format!("truncated GLB file: the header says {length} bytes, the file has {}", bytes.len())));
     }
     Ok(())
 }
@@ -57,12 +57,12 @@ pub(super) fn check_required_extensions(json: &gltf::json::Root) -> Result<()> {
     if unsupported.is_empty() {
         return Ok(());
     }
-    Err(format!(
+    Err(file_error(format!(
         "the file requires the glTF extension{} {}, which Strata does not support (supported: {})",
         if unsupported.len() > 1 { "s" } else { "" },
         unsupported.join(", "),
         SUPPORTED_EXTENSIONS.join(", ")
-    ))
+    )))
 }
 
 /// Checks what the `gltf` crate's own validation would index without checking: its primitive
@@ -70,16 +70,15 @@ pub(super) fn check_required_extensions(json: &gltf::json::Root) -> Result<()> {
 pub(super) fn check_before_validation(json: &gltf::json::Root) -> Result<()> {
     for (m, mesh) in json.meshes.iter().enumerate() {
         for (p, primitive) in mesh.primitives.iter().enumerate() {
-            let what = || format!("{} primitive {p}", mesh_label(m, mesh.name.as_deref()));
+            let what = primitive_element(m, mesh.name.as_deref(), p);
             match primitive.attributes.get(&Checked::Valid(Semantic::Positions)) {
-                None => return Err(format!("{} has no POSITION attribute", what())),
+                None => return Err(what.error(format!("{what} has no POSITION attribute"))),
                 Some(index) if index.value() >= json.accessors.len() => {
-                    return Err(format!(
-                        "{}: POSITION refers to accessor {}, but the file has {} accessors",
-                        what(),
+                    return Err(what.error(format!(
+                        "{what}: POSITION refers to accessor {}, but the file has {} accessors",
                         index.value(),
                         json.accessors.len()
-                    ));
+                    )));
                 }
                 Some(_) => {}
             }

@@ -14,17 +14,17 @@ pub(super) enum UriSource {
 /// `base` with `%`-escapes decoded. Other schemes (http, ...) are refused.
 pub(super) fn resolve_uri(uri: &str, base: &Path) -> Result<UriSource> {
     if let Some(rest) = uri.strip_prefix("data:") {
-        let (_, data) = rest.split_once(";base64,").ok_or("only base64 data URIs are supported")?;
+        let (_, data) = rest.split_once(";base64,").ok_or_else(|| file_error("only base64 data URIs are supported"))?;
         return decode_base64(data).map(UriSource::Data);
     }
     if uri.contains(':') {
         if let Some(file) = uri.strip_prefix("file://").or_else(|| uri.strip_prefix("file:")) {
             return Ok(UriSource::File(PathBuf::from(file)));
         }
-        return Err(format!("unsupported URI scheme in {uri:?} (Strata reads data: URIs and local files)"));
+        return Err(file_error(format!("unsupported URI scheme in {uri:?} (Strata reads data: URIs and local files)")));
     }
     let decoded =
-        String::from_utf8(percent_decode(uri)).map_err(|_| format!("URI {uri:?} does not decode to UTF-8 text"))?;
+        String::from_utf8(percent_decode(uri)).map_err(|_| file_error(format!("URI {uri:?} does not decode to UTF-8 text")))?;
     Ok(UriSource::File(base.join(decoded)))
 }
 
@@ -53,7 +53,7 @@ pub(super) fn percent_decode(text: &str) -> Vec<u8> {
 pub(super) fn decode_base64(text: &str) -> Result<Vec<u8>> {
     let digits = text.trim_end_matches('=').as_bytes();
     if text.len() - digits.len() > 2 || digits.len() % 4 == 1 {
-        return Err("malformed base64 data (its length is impossible)".into());
+        return Err(file_error("malformed base64 data (its length is impossible)"));
     }
     let mut out = Vec::with_capacity(digits.len() / 4 * 3 + 2);
     let (mut acc, mut bits) = (0u32, 0u32);
@@ -65,7 +65,7 @@ pub(super) fn decode_base64(text: &str) -> Result<Vec<u8>> {
             b'+' => 62,
             b'/' => 63,
             _ => {
-                return Err(format!("malformed base64 data: byte {c:#04x} at offset {i}"));
+                return Err(file_error(format!("malformed base64 data: byte {c:#04x} at offset {i}")));
             }
         };
         acc = (acc << 6) | value as u32;
@@ -89,31 +89,32 @@ pub(super) fn uri_label(uri: &str) -> String {
 pub(super) fn load_buffers(document: &gltf::Document, base: &Path, mut blob: Option<Vec<u8>>) -> Result<Vec<gltf::buffer::Data>> {
     let mut buffers = Vec::with_capacity(document.buffers().len());
     for buffer in document.buffers() {
+        let pointer = format!("/buffers/{}", buffer.index());
         let (label, mut data) = match buffer.source() {
             gltf::buffer::Source::Bin => {
-                let label = format!("buffer {} (the GLB binary chunk)", buffer.index());
+                let label = Element::new(format!("buffer {} (the GLB binary chunk)", buffer.index()), pointer);
                 let data = blob.take().ok_or_else(|| {
-                    format!("buffer {} has no uri and the file has no GLB binary chunk", buffer.index())
+                    label.error(format!("buffer {} has no uri and the file has no GLB binary chunk", buffer.index()))
                 })?;
                 (label, data)
             }
             gltf::buffer::Source::Uri(uri) => {
-                let label = format!("buffer {} ({})", buffer.index(), uri_label(uri));
-                let data = match resolve_uri(uri, base).map_err(|e| format!("{label}: {e}"))? {
+                let label = Element::new(format!("buffer {} ({})", buffer.index(), uri_label(uri)), pointer);
+                let data = match resolve_uri(uri, base).map_err(|e| e.within(&label))? {
                     UriSource::Data(data) => data,
                     UriSource::File(file) => {
-                        std::fs::read(&file).map_err(|e| format!("{label}: cannot read {}: {e}", file.display()))?
+                        std::fs::read(&file).map_err(|e| label.error(format!("{label}: cannot read {}: {e}", file.display())))?
                     }
                 };
                 (label, data)
             }
         };
         if data.len() < buffer.length() {
-            return Err(format!(
+            return Err(label.error(format!(
                 "{label} is truncated: it holds {} bytes but its byteLength is {}",
                 data.len(),
                 buffer.length()
-            ));
+            )));
         }
         data.truncate(buffer.length());
         buffers.push(gltf::buffer::Data(data));
@@ -123,20 +124,25 @@ pub(super) fn load_buffers(document: &gltf::Document, base: &Path, mut blob: Opt
 
 /// The byte range of a buffer view, checked against its buffer.
 pub(super) fn view_range(view: &gltf::buffer::View, buffers: &[gltf::buffer::Data]) -> Result<std::ops::Range<usize>> {
+    let element = view_element(view);
     let buffer =
-        buffers.get(view.buffer().index()).ok_or_else(|| format!("bufferView {} has no buffer", view.index()))?;
+        buffers.get(view.buffer().index()).ok_or_else(|| element.error(format!("bufferView {} has no buffer", view.index())))?;
     let end = view.offset().checked_add(view.length());
     match end {
         Some(end) if end <= buffer.len() => Ok(view.offset()..end),
-        _ => Err(format!(
+        _ => Err(element.error(format!(
             "bufferView {} (bytes {} to {}) reaches past the end of buffer {} ({} bytes)",
             view.index(),
             view.offset(),
             view.offset() as u128 + view.length() as u128,
             view.buffer().index(),
             buffer.len()
-        )),
+        ))),
     }
+}
+
+fn view_element(view: &gltf::buffer::View) -> Element {
+    Element::new(format!("bufferView {}", view.index()), format!("/bufferViews/{}", view.index()))
 }
 
 /// Checks that `count` elements of `size` bytes, `stride` apart from `offset`, lie inside `view`.
@@ -149,20 +155,20 @@ pub(super) fn check_elements_in_view(
 ) -> Result<()> {
     let range = view_range(view, buffers)?;
     if count == 0 {
-        return Err("count is zero".into());
+        return Err(file_error("count is zero"));
     }
     let stride = view.stride().unwrap_or(size);
     if stride < size {
-        return Err(format!("bufferView {} has byteStride {stride}, less than its {size}-byte elements", view.index()));
+        return Err(view_element(view).error(format!("bufferView {} has byteStride {stride}, less than its {size}-byte elements", view.index())));
     }
     let end = (count as u128 - 1) * stride as u128 + size as u128 + offset as u128;
     if end > range.len() as u128 {
-        return Err(format!(
+        return Err(view_element(view).error(format!(
             "{count} elements of {size} bytes (stride {stride}, offset {offset}) need {end} bytes, \
              but bufferView {} holds {}",
             view.index(),
             range.len()
-        ));
+        )));
     }
     Ok(())
 }
@@ -172,51 +178,42 @@ pub(super) fn check_elements_in_view(
 pub(super) fn check_accessor(
     accessor: &gltf::Accessor,
     buffers: &[gltf::buffer::Data],
-    role: &str,
+    role: &Element,
     allowed: &[(DataType, Dimensions)],
 ) -> Result<()> {
-    let what = || format!("{role} (accessor {})", accessor.index());
+    let what = Element::new(format!("{role} (accessor {})", accessor.index()), format!("/accessors/{}", accessor.index()));
     let ty = (accessor.data_type(), accessor.dimensions());
     if !allowed.contains(&ty) {
         let names: Vec<String> = allowed.iter().map(|(d, n)| format!("{n:?} of {d:?}")).collect();
-        return Err(format!(
-            "{}: {:?} of {:?} is not allowed here (expected {})",
-            what(),
-            ty.1,
-            ty.0,
-            names.join(" or ")
-        ));
+        return Err(what.error(format!("{what}: {:?} of {:?} is not allowed here (expected {})", ty.1, ty.0, names.join(" or "))));
     }
     let count = accessor.count();
     if count == 0 {
-        return Err(format!("{}: count is zero", what()));
+        return Err(what.error(format!("{what}: count is zero")));
     }
     if count > u32::MAX as usize {
-        return Err(format!("{}: {count} elements, more than Strata's limit of {}", what(), u32::MAX));
+        return Err(what.error(format!("{what}: {count} elements, more than Strata's limit of {}", u32::MAX)));
     }
     let size = accessor.size();
     match accessor.view() {
         Some(view) => check_elements_in_view(&view, buffers, accessor.offset(), count, size)
-            .map_err(|e| format!("{}: {e}", what()))?,
+            .map_err(|e| e.within(&what))?,
         None if count > MAX_ZERO_FILLED_ELEMENTS => {
-            return Err(format!(
-                "{}: {count} elements without a bufferView (at most {MAX_ZERO_FILLED_ELEMENTS})",
-                what()
-            ));
+            return Err(what.error(format!("{what}: {count} elements without a bufferView (at most {MAX_ZERO_FILLED_ELEMENTS})")));
         }
         None => {}
     }
     if let Some(sparse) = accessor.sparse() {
         let sparse_count = sparse.count();
         if sparse_count == 0 || sparse_count > count {
-            return Err(format!("{}: sparse count {sparse_count} must lie in 1..={count}", what()));
+            return Err(what.error(format!("{what}: sparse count {sparse_count} must lie in 1..={count}")));
         }
         let indices = sparse.indices();
         check_elements_in_view(&indices.view(), buffers, indices.offset(), sparse_count, indices.index_type().size())
-            .map_err(|e| format!("{} sparse indices: {e}", what()))?;
+            .map_err(|e| e.within(&what.child("sparse indices", "sparse/indices")))?;
         let values = sparse.values();
         check_elements_in_view(&values.view(), buffers, values.offset(), sparse_count, size)
-            .map_err(|e| format!("{} sparse values: {e}", what()))?;
+            .map_err(|e| e.within(&what.child("sparse values", "sparse/values")))?;
     }
     Ok(())
 }
@@ -225,13 +222,13 @@ pub(super) fn check_accessor(
 pub(super) fn collect_exact<T, U>(
     iter: Option<impl Iterator<Item = T>>,
     count: usize,
-    what: &str,
+    what: &Element,
     f: impl Fn(T) -> U,
 ) -> Result<Vec<U>> {
-    let iter = iter.ok_or_else(|| format!("{what}: the accessor data cannot be read"))?;
+    let iter = iter.ok_or_else(|| what.error(format!("{what}: the accessor data cannot be read")))?;
     let values: Vec<U> = iter.map(f).collect();
     if values.len() != count {
-        return Err(format!("{what}: read {} elements, expected {count}", values.len()));
+        return Err(what.error(format!("{what}: read {} elements, expected {count}", values.len())));
     }
     Ok(values)
 }

@@ -12,14 +12,14 @@ pub(super) fn load_image(
 ) -> Result<gltf::image::Data> {
     check_image(image, document, base, buffers)?;
     let label = match document.as_json().images[image.index()].uri.as_deref() {
-        Some(uri) => format!("image {} ({})", image.index(), uri_label(uri)),
-        None => format!("image {}", image.index()),
+        Some(uri) => Element::new(format!("image {} ({})", image.index(), uri_label(uri)), format!("/images/{}", image.index())),
+        None => image_element(image),
     };
     gltf::image::Data::from_source(image.source(), Some(base), buffers).map_err(|e| match e {
         gltf::Error::UnsupportedImageEncoding => {
-            format!("{label}: unsupported image encoding (Strata reads PNG and JPEG, named by mimeType or extension)")
+            label.error(format!("{label}: unsupported image encoding (Strata reads PNG and JPEG, named by mimeType or extension)"))
         }
-        e => format!("{label}: cannot decode: {e}"),
+        e => label.error(format!("{label}: cannot decode: {e}")),
     })
 }
 
@@ -33,25 +33,29 @@ pub(super) fn check_image(
     buffers: &[gltf::buffer::Data],
 ) -> Result<()> {
     let json = &document.as_json().images[image.index()];
-    let label = format!("image {}", image.index());
+    let label = image_element(image);
     match (&json.buffer_view, &json.uri) {
         (Some(view), _) => {
             if json.mime_type.is_none() {
-                return Err(format!("{label} is stored in bufferView {} but has no mimeType", view.value()));
+                return Err(label.error(format!("{label} is stored in bufferView {} but has no mimeType", view.value())));
             }
-            let view = document.views().nth(view.value()).ok_or_else(|| format!("{label}: no such bufferView"))?;
-            view_range(&view, buffers).map_err(|e| format!("{label}: {e}"))?;
+            let view = document.views().nth(view.value()).ok_or_else(|| label.error(format!("{label}: no such bufferView")))?;
+            view_range(&view, buffers).map_err(|e| e.within(&label))?;
         }
         (None, Some(uri)) if !uri.starts_with("data:") => {
-            let label = format!("{label} ({})", uri_label(uri));
-            if let UriSource::File(file) = resolve_uri(uri, base).map_err(|e| format!("{label}: {e}"))? {
-                std::fs::metadata(&file).map_err(|e| format!("{label}: cannot read {}: {e}", file.display()))?;
+            let label = Element::new(format!("{label} ({})", uri_label(uri)), label.pointer.clone());
+            if let UriSource::File(file) = resolve_uri(uri, base).map_err(|e| e.within(&label))? {
+                std::fs::metadata(&file).map_err(|e| label.error(format!("{label}: cannot read {}: {e}", file.display())))?;
             }
         }
         (None, Some(_)) => {}
-        (None, None) => return Err(format!("{label} has neither a uri nor a bufferView")),
+        (None, None) => return Err(label.error(format!("{label} has neither a uri nor a bufferView"))),
     }
     Ok(())
+}
+
+pub(super) fn image_element(image: &gltf::Image) -> Element {
+    Element::new(format!("image {}", image.index()), format!("/images/{}", image.index()))
 }
 
 /// The sRGB electro-optical transfer function (IEC 61966-2-1), exact piecewise form.
@@ -79,13 +83,13 @@ pub(super) fn decode_texels(image: &gltf::image::Data, srgb: bool) -> Result<Vec
     let texel_count = (image.width as usize).checked_mul(image.height as usize);
     let expected = texel_count.and_then(|n| n.checked_mul(channels * bytes_per_channel));
     let Some(texel_count) = texel_count.filter(|&n| n > 0 && expected == Some(image.pixels.len())) else {
-        return Err(format!(
+        return Err(file_error(format!(
             "decoded {}x{} {:?} image holds {} bytes, which does not match its size",
             image.width,
             image.height,
             image.format,
             image.pixels.len()
-        ));
+        )));
     };
     let lut: Vec<f32> = (0..256).map(|v| srgb_to_linear(v as f64 / 255.0)).collect();
     let is_float = bytes_per_channel == 4;
