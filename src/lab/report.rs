@@ -16,7 +16,7 @@ use crate::image::RgbImage;
 use crate::render::adaptive::{AdaptiveMode, AdaptiveSettings};
 use crate::render::job::Job;
 use crate::render::settings::{FilmSettings, Settings};
-use crate::device_data::sampler_data::{SamplerData, SamplerKind};
+use crate::device_data::sampler_data::SamplerKind;
 use crate::render::wavefront::Integrator;
 use crate::render::{self, Device, RenderOutput, RenderSettings};
 use std::fmt::Write as _;
@@ -343,8 +343,7 @@ fn reference(job: &mut Job, path: Option<&Path>, settings: &ReportSettings, cont
             }
         }
     }
-    job.data.choose(|c| c.sampler = SamplerData::new(SamplerKind::Sobol, spp, seed).0);
-    let run = RenderSettings { spp, seed, adaptive: AdaptiveSettings::default(), ..job.settings.clone() };
+    let run = RenderSettings { adaptive: AdaptiveSettings::default(), ..job.sample_with(SamplerKind::Sobol, spp, seed) };
     let device = if context.is_some() { Device::Gpu } else { Device::Cpu };
     let out = render::render(&job.data, &run, device, context, |_| {})?;
     let reference = Reference::from_render(&out, provenance);
@@ -408,13 +407,13 @@ fn ladder(
     let diagnose = configuration == first;
     let mut diagnosed: Option<(Vec<FilmPixel>, f64, Option<f64>)> = None;
     for (rung, (spp, target)) in rungs.into_iter().enumerate() {
-        job.data.choose(|c| c.sampler = SamplerData::new(configuration.sampler, spp, job.settings.seed).0);
+        let sampled = job.sample_with(configuration.sampler, spp, job.settings.seed);
         let min_spp = if configuration.mode == AdaptiveMode::Whitted { spp } else { job.settings.adaptive.min_spp };
         let adaptive = AdaptiveSettings { mode: configuration.mode, target_error: target.unwrap_or(job.settings.adaptive.target_error), min_spp, ..job.settings.adaptive };
         let gpu = if configuration.device == Device::Gpu { context } else { None };
         let profile_stages = gpu.is_some_and(|c| c.has_timestamps());
         let integrator = configuration.integrator.unwrap_or(job.settings.integrator);
-        let run = RenderSettings { spp, adaptive, profile_stages, integrator, ..job.settings.clone() };
+        let run = RenderSettings { adaptive, profile_stages, integrator, ..sampled };
         if gpu.is_some() {
             // One untimed sample first: lavapipe compiles a pipeline's machine code at its first
             // dispatch, inside the stages' timestamps, unless Mesa's shader cache already holds

@@ -50,6 +50,13 @@ pub fn content_hash(bytes: &[u8], hash: u64) -> u64 {
 pub const HASH_START: u64 = 0xcbf2_9ce4_8422_2325;
 
 impl Job {
+    /// The settings of a render that draws `kind`'s samples, `spp` a pixel from `seed`, and the
+    /// job's data made to hold that sampler: the sampler's seed and the render's are one.
+    pub fn sample_with(&mut self, kind: SamplerKind, spp: u32, seed: u32) -> RenderSettings {
+        self.data.choose(|c| c.sampler = SamplerData::new(kind, spp, seed).0);
+        RenderSettings { spp, seed, ..self.settings.clone() }
+    }
+
     /// A fingerprint of the files the render reads (`files`), or of the built-in Cornell box.
     pub fn scene_hash(&self) -> u64 {
         let mut hash = HASH_START;
