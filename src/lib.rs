@@ -12,7 +12,7 @@
 //! | 2 | [`device_data`] | what both devices read: the scene's arrays and the render's choices (`SceneData`), the tables, the WGSL structs' mirrors | `shaders/lib/scene.wgsl` (bindings) |
 //! | 3 | [`cpu`] | reference kernel, one module per shader file | `shaders/lib/*.wgsl` |
 //! | 3 | [`gpu`] | device, `#import` composer with source map, bind groups, test harness | |
-//! | 4 | [`render`] | progressive driver; `render::wavefront`, one fn per stage; jobs and settings files; film tiles and host memory | `shaders/wavefront/*.wgsl` |
+//! | 4 | [`render`] | progressive driver; `render::wavefront`, one fn per stage; jobs and settings files; checkpoints and parts; film tiles and host memory | `shaders/wavefront/*.wgsl` |
 //! | 5 | [`watch`] | `render --watch`: shader and scene hot reload, the image rewritten as it converges | |
 //! | 5 | [`lab`] | what measures Strata: the bench's parts, the convergence report, effect variants, the scene exported for Mitsuba 3, pictures of samplers and warps | |
 //!

@@ -328,11 +328,11 @@ fn run_render(args: RenderArgs) -> Result<(), Failure> {
         }
         None => args.samples_from.zip(args.samples_to).map(|(a, b)| [a, b]),
     };
-    if let Some(every) = args.checkpoint_every
-        && !(every.is_finite() && every > 0.0)
-    {
-        return Err(format!("--checkpoint-every must be a positive number of seconds, not {every}").into());
-    }
+    let checkpoint_every = match args.checkpoint_every.map(|every| (every, std::time::Duration::try_from_secs_f64(every))) {
+        Some((every, Ok(interval))) if every > 0.0 => Some(interval),
+        Some((every, _)) => return Err(format!("--checkpoint-every must be a positive number of seconds, not {every}").into()),
+        None => None,
+    };
     let source = job.scene_path.as_ref().map_or("scenes/cornell-box.gltf".into(), |p| p.display().to_string());
     for w in &job.warnings {
         eprintln!("warning: {source}: {w}");
@@ -358,37 +358,17 @@ fn run_render(args: RenderArgs) -> Result<(), Failure> {
     let mut renderer = render::Renderer::new(&job.data, settings, args.device, context.as_ref())?;
     let device_name = context.as_ref().map_or("cpu".to_string(), |c| format!("gpu {}", c.adapter_info.name));
     let provenance = render::part::provenance(&job, settings, &device_name);
-    let part_path = output.with_extension("strata");
     if let Some(path) = &args.resume {
-        let checkpoint = render::part::Part::read(path)?;
-        if checkpoint.header.provenance != provenance {
-            return Err(format!("{}: a checkpoint of another scene or other settings:\n  {}\nagainst this render's\n  {provenance}", path.display(), checkpoint.header.provenance).into());
-        }
-        renderer.resume(&checkpoint).map_err(|e| format!("{}: {e}", path.display()))?;
-        eprintln!("resuming {} at {} samples per pixel", path.display(), checkpoint.header.end_sample - checkpoint.header.first_sample);
+        let spp = render::checkpoint::resume(&mut renderer, &provenance, path)?;
+        eprintln!("resuming {} at {spp} samples per pixel", path.display());
     }
     let keeps_parts = args.checkpoint_every.is_some() || settings.range.is_some();
-    let write_part = |renderer: &render::Renderer<&SceneData>| -> Result<(), Failure> { Ok(renderer.part(&provenance)?.write(&part_path)?) };
-    let mut last_checkpoint = Instant::now();
-    // Where the device fails (lost, out of memory), the checkpoint last written is what is left.
-    let mut checkpointed: Option<u32> = None;
-    let failed = |e: render::RenderError, checkpointed: Option<u32>| match checkpointed {
-        Some(spp) => format!("{e}\nthe last checkpoint, {} ({spp} spp), is whole: continue with the same command and --resume {}", part_path.display(), part_path.display()),
-        None => e.to_string(),
+    let checkpoints = render::checkpoint::Checkpoints {
+        path: output.with_extension("strata"),
+        every: checkpoint_every,
+        at_end: keeps_parts,
     };
-    while !stop.load(Ordering::Relaxed) && renderer.pass().map_err(|e| failed(e, checkpointed))? {
-        show_progress(&bar, &renderer.progress());
-        if args.checkpoint_every.is_some_and(|every| last_checkpoint.elapsed().as_secs_f64() >= every) {
-            write_part(&renderer)?;
-            checkpointed = Some(renderer.progress().spp);
-            last_checkpoint = Instant::now();
-        }
-    }
-    if keeps_parts {
-        write_part(&renderer)?;
-    }
-    let regions = renderer.regions();
-    let result = renderer.finish()?;
+    let (result, regions) = render::checkpoint::run(renderer, &provenance, Some(&checkpoints), stop, |p| show_progress(&bar, p))?;
     bar.finish_and_clear();
     write_outputs(&result, settings, &args.layers, &output, &png_path)?;
     if args.maps {
@@ -406,7 +386,7 @@ fn run_render(args: RenderArgs) -> Result<(), Failure> {
         eprintln!("interrupted: the image holds what was rendered");
     }
     if keeps_parts {
-        eprintln!("wrote {} (the film with its statistics: for --resume and strata merge)", part_path.display());
+        eprintln!("wrote {} (the film with its statistics: for --resume and strata merge)", checkpoints.path.display());
     }
     let tiles = if result.tiles > 1 { format!(" over {} film tiles", result.tiles) } else { String::new() };
     let peak = render::host_memory::peak().map_or(String::new(), |bytes| format!(", peak memory {:.2} GiB", bytes as f64 / (1u64 << 30) as f64));

@@ -232,7 +232,7 @@ pub fn embree(context: &GpuContext, data: &SceneData, settings: &RenderSettings)
 fn run_peer(scene: &scene::Scene, request: &PeerRender, python: &Path) -> Result<(PeerResults, PathBuf), LabError> {
     let dir = std::env::temp_dir().join(format!("strata-peer-{}-{}", std::process::id(), request.width));
     let script = export_mitsuba(scene, request, &dir)?;
-    let output = std::process::Command::new(python).arg(&script).output().map_err(super::file_error(&python))?;
+    let output = std::process::Command::new(python).arg(&script).output().map_err(super::file_error(python))?;
     if !output.status.success() {
         return Err(super::program_error(format!("{} {}", python.display(), script.display()), String::from_utf8_lossy(&output.stderr).trim()));
     }

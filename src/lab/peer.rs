@@ -72,7 +72,7 @@ pub struct PeerRender {
 /// Writes the scene and `render.py` under `dir`; returns the script. An error names what the
 /// export cannot carry over (a material that is not Lambertian, a texture, a delta light).
 pub fn export_mitsuba(scene: &Scene, request: &PeerRender, dir: &Path) -> Result<PathBuf, LabError> {
-    std::fs::create_dir_all(dir).map_err(super::file_error(&dir))?;
+    std::fs::create_dir_all(dir).map_err(super::file_error(dir))?;
     if !scene.lights.is_empty() || scene.environment != glam::Vec3::ZERO || scene.environment_map.is_some() {
         return Err(LabError::Unsuitable(format!("{}: only area lights carry over to Mitsuba (the scene has punctual lights or an environment)", scene.name)));
     }

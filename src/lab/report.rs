@@ -348,7 +348,7 @@ fn reference(job: &mut Job, path: Option<&Path>, settings: &ReportSettings, cont
     let out = render::render(&job.data, &run, device, context, |_| {})?;
     let reference = Reference::from_render(&out, provenance);
     let layers: Vec<crate::image::Channel> = ["R", "G", "B"].iter().zip(&reference.variance).map(|(c, v)| crate::image::Channel { name: format!("variance.{c}"), values: v.clone() }).collect();
-    std::fs::create_dir_all(cache.parent().unwrap_or(Path::new("."))).map_err(super::file_error(&cache))?;
+    std::fs::create_dir_all(cache.parent().unwrap_or(Path::new("."))).map_err(super::file_error(cache))?;
     crate::image::write_exr_layers(&image_path, &reference.image, &layers, &[])?;
     std::fs::write(&provenance_path, &reference.provenance).map_err(super::file_error(&provenance_path))?;
     Ok(reference)
@@ -554,7 +554,7 @@ impl Thumbnail {
 /// Renders the report and writes it under `settings.output`; returns what it wrote.
 pub fn run(settings: &ReportSettings, context: Option<&GpuContext>) -> Result<Vec<PathBuf>, LabError> {
     let out = &settings.output;
-    std::fs::create_dir_all(out).map_err(super::file_error(&out))?;
+    std::fs::create_dir_all(out).map_err(super::file_error(out))?;
     let commit = commit(out);
     let scenes: Vec<Option<&Path>> = if settings.scenes.is_empty() { vec![None] } else { settings.scenes.iter().map(|p| Some(p.as_path())).collect() };
     let mut rows = Vec::new();

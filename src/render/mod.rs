@@ -3,6 +3,7 @@
 
 pub mod host_memory;
 pub mod adaptive;
+pub mod checkpoint;
 pub mod confidence;
 pub mod job;
 pub mod kajiya;

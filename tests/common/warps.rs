@@ -416,10 +416,13 @@ impl Warp {
 
 /// A device that runs the sampling harness (`shaders/test/sampling_test.wgsl`, or its CPU twin
 /// `cpu_sampling`): the two texels of every input, with `table` as the distribution tables.
-pub type Sampling<'a> = &'a dyn Fn(&[[u32; 4]], &[u32]) -> Vec<[[f32; 4]; 2]>;
+pub type Sampling<'a> = &'a dyn Fn(&[[u32; 4]], &[u32]) -> Outputs;
+
+/// The harness's two texels of each input: (point or direction, pdf) and (inverse u, extra, 0).
+pub type Outputs = Vec<[[f32; 4]; 2]>;
 
 /// The sampling harness on the CPU: the warps, and the helpers 100 to 102 as the WGSL numbers them.
-pub fn cpu_sampling(inputs: &[[u32; 4]], table: &[u32]) -> Vec<[[f32; 4]; 2]> {
+pub fn cpu_sampling(inputs: &[[u32; 4]], table: &[u32]) -> Outputs {
     let f = |w: u32| f32::from_bits(w);
     inputs
         .iter()

@@ -126,7 +126,7 @@ fn mitchells_two_levels_keep_a_sparse_poisson_set_first() {
         }
     }
     let job = |sampler: Option<SamplerKind>| {
-        let overrides = Settings { film: FilmSettings { width: Some(16), height: Some(16), sampler: sampler, ..Default::default() }, adaptive: AdaptiveSettingsFile { mode: Some(strata::render::adaptive::AdaptiveMode::Contrast), ..Default::default() }, ..Default::default() };
+        let overrides = Settings { film: FilmSettings { width: Some(16), height: Some(16), sampler, ..Default::default() }, adaptive: AdaptiveSettingsFile { mode: Some(strata::render::adaptive::AdaptiveMode::Contrast), ..Default::default() }, ..Default::default() };
         strata::render::job::Job::prepare(None, &overrides).unwrap()
     };
     let contrast = job(None);

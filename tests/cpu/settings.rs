@@ -382,7 +382,9 @@ fn tempfile_dir(name: &str) -> std::path::PathBuf {
 fn a_flag_is_refused_by_its_keys_rule_and_overrides_the_file() {
     let dir = tempfile_dir("flags");
     std::fs::copy(crate::common::repo_path("scenes/cornell-box.gltf"), dir.join("cornell-box.gltf")).unwrap();
-    let bad: [(&str, &str, fn(&mut Settings)); 6] = [
+    // (key, the file's line, the flag's value).
+    type Case = (&'static str, &'static str, fn(&mut Settings));
+    let bad: [Case; 6] = [
         ("camera.focus_distance", "[camera]\nfocus_distance = -5.0", |s| s.camera.focus_distance = Some(-5.0)),
         ("camera.aperture_radius", "[camera]\naperture_radius = inf", |s| s.camera.aperture_radius = Some(f32::INFINITY)),
         ("camera.f_number", "[camera]\nf_number = 0.0", |s| s.camera.f_number = Some(0.0)),
