@@ -6,7 +6,7 @@ pub mod adaptive;
 pub mod bvh;
 pub mod chi2;
 pub mod effects;
-pub mod hard;
+pub mod intersect;
 pub mod part;
 pub mod refine;
 pub mod tiles;

@@ -6,13 +6,12 @@
 mod common;
 
 mod bsdf;
+mod distribution;
 mod effects;
 mod equivalence;
-mod hard_accumulation;
-mod hard_distributions;
+mod film;
 mod hard_platform;
-mod hard_self_intersection;
-mod hard_triangles;
+mod intersect;
 mod refine;
 mod render;
 mod report;

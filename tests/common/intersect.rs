@@ -1,4 +1,4 @@
-//! The hard cases of the triangle, traversal and self-intersection catalogue
+//! Intersection: triangles, boxes, traversal and self-intersection, with their hard cases
 //! (docs/hard-cases.md), written once against a `Tracer` so the cpu binary runs them on the CPU
 //! reference and the gpu binary on the WGSL (`shaders/test/trace_test.wgsl`).
 

@@ -1,5 +1,5 @@
-//! Hard cases, accumulation (docs/hard-cases.md), on the CPU reference; the GPU's film is held to
-//! the same in the gpu binary.
+//! The film and its hard cases, accumulation (docs/hard-cases.md), on the CPU reference; the
+//! gpu binary holds the GPU's film to the same.
 
 use crate::common::*;
 use glam::Vec3;

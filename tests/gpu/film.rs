@@ -1,4 +1,5 @@
-//! Hard cases, accumulation (docs/hard-cases.md), on the GPU, held against the CPU reference.
+//! The film and its hard cases, accumulation (docs/hard-cases.md), on the GPU, held against the
+//! CPU reference.
 
 use crate::common::*;
 use crate::context;

@@ -1,4 +1,4 @@
-//! Hard cases, distributions (docs/hard-cases.md), on the GPU.
+//! Distributions and their hard cases (docs/hard-cases.md), on the GPU.
 
 use crate::context;
 use strata::gpu::harness::{KernelData, run_test_kernel};

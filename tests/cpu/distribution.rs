@@ -1,4 +1,4 @@
-//! Hard cases, distributions (docs/hard-cases.md), on the CPU twin; the GPU counts every one
+//! Distributions and their hard cases (docs/hard-cases.md), on the CPU twin; the GPU counts every one
 //! of the 2^24 sample values in the gpu binary.
 
 #[test]
