@@ -5,6 +5,7 @@ pub mod bsdf;
 pub mod adaptive;
 pub mod bvh;
 pub mod chi2;
+pub mod distribution;
 pub mod effects;
 pub mod intersect;
 pub mod part;

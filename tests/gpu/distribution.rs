@@ -1,28 +1,34 @@
-//! Distributions and their hard cases (docs/hard-cases.md), on the GPU.
+//! Distributions and their hard cases (docs/hard-cases.md) on the GPU: every check of
+//! `tests/common/distribution.rs`, through the WGSL sampling harness.
 
+use crate::common::distribution::*;
 use crate::context;
+use crate::warps::gpu_sampling;
 use strata::gpu::harness::{KernelData, run_test_kernel};
-use strata::device_data::distributions::discrete_cdf_words;
+
+#[test]
+fn discrete_sampling_never_returns_a_zero_weight_entry_on_the_gpu() {
+    let Some(gpu) = context() else { return };
+    check_zero_weights_are_never_chosen(&gpu_sampling(&gpu));
+}
+
+#[test]
+fn a_million_tiny_weights_keep_their_share_on_the_gpu() {
+    let Some(gpu) = context() else { return };
+    check_a_million_tiny_weights_keep_their_share(&gpu_sampling(&gpu));
+}
+
+#[test]
+fn one_entry_and_a_density_of_zeros_on_the_gpu() {
+    let Some(gpu) = context() else { return };
+    check_one_entry_and_a_density_of_zeros(&gpu_sampling(&gpu));
+}
 
 #[test]
 fn every_one_of_the_two_to_the_24_sample_values_selects_exactly_as_the_cdf_says() {
-    // All representable u = k 2^-24 through the WGSL CDF search: entry i must be chosen exactly
-    // #{k : cdf[i] <= k 2^-24 < cdf[i+1]} times, which is ceil(2^24 cdf[i+1]) - ceil(2^24 cdf[i])
-    // (exact in f64: the CDF values are f32). Zero weights at the start, in runs, at the end.
     let Some(gpu) = context() else { return };
-    let weights = [0.0, 0.0, 1.0, 3.0, 0.0, 0.0, 0.0, 1e-6, 2.5, 0.0, 7.0, 1e-3, 0.0, 0.3, 0.0, 0.0];
-    let table = discrete_cdf_words(&weights).unwrap();
-    let data = KernelData { distributions: table.clone(), threads: Some(1 << 24), ..Default::default() };
-    let counts: Vec<u32> =
-        run_test_kernel(&gpu, "test/distribution_test.wgsl", "count_discrete_selections", &[0u32], weights.len(), 0u32, &data).unwrap();
-    let scale = (1u64 << 24) as f64;
-    for i in 0..weights.len() {
-        let (lo, hi) = (f32::from_bits(table[1 + i]) as f64, f32::from_bits(table[2 + i]) as f64);
-        let expected = (hi * scale).ceil() as u64 - (lo * scale).ceil() as u64;
-        assert_eq!(counts[i] as u64, expected, "entry {i} (weight {})", weights[i]);
-        if weights[i] == 0.0 {
-            assert_eq!(counts[i], 0, "a zero weight was chosen");
-        }
-    }
-    assert_eq!(counts.iter().map(|&c| c as u64).sum::<u64>(), 1 << 24);
+    check_every_sample_value_selects_as_the_cdf_says(&|table, n| {
+        let data = KernelData { distributions: table.to_vec(), threads: Some(1 << 24), ..Default::default() };
+        run_test_kernel(&gpu, "test/distribution_test.wgsl", "count_discrete_selections", &[0u32], n, 0u32, &data).unwrap()
+    });
 }

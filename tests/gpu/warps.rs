@@ -6,7 +6,8 @@ use crate::context;
 use strata::gpu::GpuContext;
 use strata::gpu::harness::{KernelData, run_test_kernel};
 
-fn gpu_sampling(gpu: &GpuContext) -> impl Fn(&[[u32; 4]], &[u32]) -> Outputs + '_ {
+/// The sampling harness on the GPU.
+pub fn gpu_sampling(gpu: &GpuContext) -> impl Fn(&[[u32; 4]], &[u32]) -> Outputs + '_ {
     move |inputs, table| {
         let data = KernelData { distributions: table.to_vec(), ..Default::default() };
         let outputs: Vec<[f32; 4]> = run_test_kernel(gpu, "test/sampling_test.wgsl", "sampling_test", inputs, 2 * inputs.len(), [f32::NAN; 4], &data).unwrap();
