@@ -359,7 +359,10 @@ fn run_render(args: RenderArgs) -> Result<(), Failure> {
     let device_name = context.as_ref().map_or("cpu".to_string(), |c| format!("gpu {}", c.adapter_info.name));
     let provenance = render::part::provenance(&job, settings, &device_name);
     if let Some(path) = &args.resume {
-        let spp = render::checkpoint::resume(&mut renderer, &provenance, path)?;
+        let (spp, note) = render::checkpoint::resume(&mut renderer, &provenance, path)?;
+        if let Some(note) = note {
+            eprintln!("note: {note}");
+        }
         eprintln!("resuming {} at {spp} samples per pixel", path.display());
     }
     let keeps_parts = args.checkpoint_every.is_some() || settings.range.is_some();
@@ -501,7 +504,14 @@ fn run_watch(args: RenderArgs, shaders: PathBuf, stop: &AtomicBool) -> Result<()
 
 fn run_merge(args: MergeArgs) -> Result<(), Failure> {
     use strata::render::part::{Part, merge};
-    let parts = args.parts.iter().map(|p| Part::read(p).map(|part| (p.clone(), part))).collect::<Result<Vec<_>, _>>()?;
+    let mut parts = Vec::new();
+    for path in &args.parts {
+        let (part, note) = Part::read_noting(path)?;
+        if let Some(note) = note {
+            eprintln!("note: {note}");
+        }
+        parts.push((path.clone(), part));
+    }
     let merged = merge(&parts)?;
     let h = &merged.header;
     let image = strata::device_data::film::film_image(h.width, h.height, &merged.film);

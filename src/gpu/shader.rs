@@ -72,6 +72,15 @@ impl ShaderFiles {
         ShaderFiles::Directory(dir.into())
     }
 
+    /// The folder the files are named from in messages: the given one, or `shaders` for the
+    /// copies of the source tree's built into the binary.
+    pub fn folder(&self) -> PathBuf {
+        match self {
+            ShaderFiles::Embedded => PathBuf::from("shaders"),
+            ShaderFiles::Directory(dir) => dir.clone(),
+        }
+    }
+
     pub fn read(&self, path: &str) -> Option<Cow<'static, str>> {
         match self {
             ShaderFiles::Embedded => EMBEDDED.iter().find(|(p, _)| *p == path).map(|(_, s)| Cow::Borrowed(*s)),
@@ -87,12 +96,16 @@ pub struct Composed {
     pub line_origins: Vec<(String, u32)>,
     /// Every file that went into it (for hot reload: which pipelines a file change touches).
     pub files: Vec<String>,
+    /// Where they were read (`ShaderFiles::folder`).
+    pub folder: PathBuf,
 }
 
-/// A shader that could not be composed or does not validate, located in its own file.
+/// A shader that could not be composed or does not validate, located in its own file (`file`,
+/// relative to `folder`, the folder it was read from).
 #[derive(Debug, thiserror::Error)]
-#[error("shaders/{file}:{line}:{column}: {message}")]
+#[error("{}:{line}:{column}: {message}", folder.join(file).display())]
 pub struct ShaderError {
+    pub folder: PathBuf,
     pub file: String,
     pub line: u32,
     pub column: u32,
@@ -102,7 +115,7 @@ pub struct ShaderError {
 /// Expands `entry`'s imports, each file once (the first import places it); an import of a file
 /// that is still being expanded (a cycle) is an error at that import.
 pub fn compose(files: &ShaderFiles, entry: &str) -> Result<Composed, ShaderError> {
-    let mut composed = Composed { source: String::new(), line_origins: Vec::new(), files: Vec::new() };
+    let mut composed = Composed { source: String::new(), line_origins: Vec::new(), files: Vec::new(), folder: files.folder() };
     let mut seen = HashSet::new();
     append(files, entry, None, &mut seen, &mut Vec::new(), &mut composed)?;
     Ok(composed)
@@ -119,13 +132,13 @@ fn append(
     let (at_file, at_line) = imported_at.unwrap_or((path, 0));
     if let Some(first) = open.iter().position(|p| p == path) {
         let cycle = open[first..].iter().chain([&path.to_string()]).map(String::as_str).collect::<Vec<_>>().join(" -> ");
-        return Err(ShaderError { file: at_file.into(), line: at_line, column: 1, message: format!("import cycle: {cycle}") });
+        return Err(ShaderError { folder: files.folder(), file: at_file.into(), line: at_line, column: 1, message: format!("import cycle: {cycle}") });
     }
     if !seen.insert(path.to_string()) {
         return Ok(());
     }
     let Some(text) = files.read(path) else {
-        return Err(ShaderError { file: at_file.into(), line: at_line, column: 1, message: format!("cannot read shaders/{path}") });
+        return Err(ShaderError { folder: files.folder(), file: at_file.into(), line: at_line, column: 1, message: format!("cannot read {}", files.folder().join(path).display()) });
     };
     out.files.push(path.to_string());
     open.push(path.to_string());
@@ -150,19 +163,19 @@ impl Composed {
     fn locate(&self, location: Option<naga::SourceLocation>, message: String) -> ShaderError {
         let (line, column) = location.map_or((0, 0), |l| (l.line_number, l.line_position));
         match self.line_origins.get(line.wrapping_sub(1) as usize) {
-            Some((file, original)) => ShaderError { file: file.clone(), line: *original, column, message },
-            None => ShaderError { file: "<composed>".into(), line, column, message },
+            Some((file, original)) => ShaderError { folder: self.folder.clone(), file: file.clone(), line: *original, column, message },
+            None => ShaderError { folder: self.folder.clone(), file: "<composed>".into(), line, column, message },
         }
     }
 
     /// The source for an adapter with subgroup operations or without: each `#if SUBGROUPS` block's
     /// first part or its `#else` part, the marker lines dropped (blocks do not nest).
     pub fn specialized(&self, subgroups: bool) -> Result<Composed, ShaderError> {
-        let mut out = Composed { source: String::new(), line_origins: Vec::new(), files: self.files.clone() };
+        let mut out = Composed { source: String::new(), line_origins: Vec::new(), files: self.files.clone(), folder: self.folder.clone() };
         // None outside a block; Some(keep) inside one.
         let mut block: Option<bool> = None;
         for (line, origin) in self.source.lines().zip(&self.line_origins) {
-            let marker_error = |message: &str| ShaderError { file: origin.0.clone(), line: origin.1, column: 1, message: message.into() };
+            let marker_error = |message: &str| ShaderError { folder: self.folder.clone(), file: origin.0.clone(), line: origin.1, column: 1, message: message.into() };
             match (line.trim(), block) {
                 ("#if SUBGROUPS", None) => block = Some(subgroups),
                 // A block's part after #else is kept where its first part is not (one #else).
@@ -179,7 +192,7 @@ impl Composed {
         }
         if block.is_some() {
             let last = self.line_origins.last().cloned().unwrap_or_default();
-            return Err(ShaderError { file: last.0, line: last.1, column: 1, message: "an #if SUBGROUPS block without its #endif".into() });
+            return Err(ShaderError { folder: self.folder.clone(), file: last.0, line: last.1, column: 1, message: "an #if SUBGROUPS block without its #endif".into() });
         }
         Ok(out)
     }

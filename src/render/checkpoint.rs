@@ -37,14 +37,15 @@ pub enum CheckpointError {
 }
 
 /// Goes on from the checkpoint at `path`, which must be of this render: `provenance` identifies
-/// it (`part::provenance`). The samples per pixel the checkpoint held.
-pub fn resume(renderer: &mut Renderer<&SceneData>, provenance: &str, path: &Path) -> Result<u32, CheckpointError> {
-    let checkpoint = Part::read(path)?;
+/// it (`part::provenance`). The samples per pixel the checkpoint held, and a note where its
+/// file has no checksum.
+pub fn resume(renderer: &mut Renderer<&SceneData>, provenance: &str, path: &Path) -> Result<(u32, Option<String>), CheckpointError> {
+    let (checkpoint, note) = Part::read_noting(path)?;
     if checkpoint.header.provenance != provenance {
         return Err(CheckpointError::OtherRender { path: path.to_path_buf(), theirs: checkpoint.header.provenance, ours: provenance.to_string() });
     }
     renderer.resume(&checkpoint).map_err(|source| CheckpointError::Resume { path: path.to_path_buf(), source })?;
-    Ok(checkpoint.header.end_sample - checkpoint.header.first_sample)
+    Ok((checkpoint.header.end_sample - checkpoint.header.first_sample, note))
 }
 
 /// Runs `renderer` to its end, or until `stop` is set (between passes), calling `progress`

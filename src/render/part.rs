@@ -4,14 +4,18 @@
 //! statistics are kept (means, variances, counts, both halves), so a resumed render goes on
 //! exactly where it stopped and merged parts hold what one render of their samples would.
 //!
-//! Format: the line `STRATA-PART 1`, a TOML header of `header_bytes` bytes (the line after
-//! gives the count), then the film as raw little-endian `FilmPixel`s.
+//! Format 2: the line `STRATA-PART 2`, a line of the TOML header's length in bytes and the
+//! CRC-32 (IEEE) of the header and the film together, in hex, the header, then the film as raw
+//! little-endian `FilmPixel`s. Format 1, written before 2026-12-24, had no checksum: it is still
+//! read, with a note saying so.
 
 use crate::device_data::layouts::FilmPixel;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
-const MAGIC: &str = "STRATA-PART 1\n";
+const MAGIC: &str = "STRATA-PART ";
+/// The format written; formats 1 (no checksum) and 2 are read.
+const FORMAT: u32 = 2;
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PartHeader {
@@ -73,18 +77,42 @@ impl Part {
     /// file whole.
     pub fn write(&self, path: &Path) -> Result<(), PartError> {
         let header = toml::to_string(&self.header).map_err(|e| PartError { path: path.to_path_buf(), message: e.to_string() })?;
-        let mut bytes = format!("{MAGIC}{}\n{header}", header.len()).into_bytes();
-        bytes.extend_from_slice(bytemuck::cast_slice(&self.film));
+        let film: &[u8] = bytemuck::cast_slice(&self.film);
+        let mut crc = crc32fast::Hasher::new();
+        crc.update(header.as_bytes());
+        crc.update(film);
+        let mut bytes = format!("{MAGIC}{FORMAT}\n{} {:08x}\n{header}", header.len(), crc.finalize()).into_bytes();
+        bytes.extend_from_slice(film);
         crate::image::write_atomically(path, |temporary| std::fs::write(temporary, &bytes)).map_err(|e| PartError { path: e.path, message: e.message })
     }
 
     pub fn read(path: &Path) -> Result<Part, PartError> {
+        Part::read_noting(path).map(|(part, _)| part)
+    }
+
+    /// The part, and a note where its file has no checksum (format 1).
+    pub fn read_noting(path: &Path) -> Result<(Part, Option<String>), PartError> {
         let fail = |message: String| PartError { path: path.to_path_buf(), message };
         let bytes = std::fs::read(path).map_err(|e| fail(format!("cannot read: {e}")))?;
-        let rest = bytes.strip_prefix(MAGIC.as_bytes()).ok_or_else(|| fail("not a Strata part or checkpoint file (no STRATA-PART 1 line)".into()))?;
-        let newline = rest.iter().position(|&b| b == b'\n').ok_or_else(|| fail("truncated header".into()))?;
-        let length: usize = std::str::from_utf8(&rest[..newline]).ok().and_then(|s| s.parse().ok()).ok_or_else(|| fail("bad header length".into()))?;
-        let body = &rest[newline + 1..];
+        let rest = bytes.strip_prefix(MAGIC.as_bytes()).ok_or_else(|| fail("not a Strata part or checkpoint file (no STRATA-PART line)".into()))?;
+        let line = |rest: &[u8]| -> Option<(String, usize)> {
+            let newline = rest.iter().position(|&b| b == b'\n')?;
+            Some((String::from_utf8(rest[..newline].to_vec()).ok()?, newline + 1))
+        };
+        let (format, skip) = line(rest).ok_or_else(|| fail("truncated header".into()))?;
+        let rest = &rest[skip..];
+        let format: u32 = format.parse().map_err(|_| fail(format!("bad format number {format:?}")))?;
+        if !(1..=FORMAT).contains(&format) {
+            return Err(fail(format!("format {format}, written by a newer Strata: this one reads formats 1 to {FORMAT}")));
+        }
+        let (sizes, skip) = line(rest).ok_or_else(|| fail("truncated header".into()))?;
+        let body = &rest[skip..];
+        let (length, crc) = match (format, sizes.split_once(' ')) {
+            (1, _) => (sizes.parse::<usize>().ok(), None),
+            (_, Some((length, crc))) => (length.parse().ok(), Some(u32::from_str_radix(crc, 16).map_err(|_| fail(format!("bad checksum {crc:?}")))?)),
+            (_, None) => (None, None),
+        };
+        let length = length.ok_or_else(|| fail("bad header length".into()))?;
         if body.len() < length {
             return Err(fail("truncated header".into()));
         }
@@ -95,11 +123,21 @@ impl Part {
         if film_bytes.len() != pixels * size_of::<FilmPixel>() {
             return Err(fail(format!("{} bytes of film for {}x{} pixels of {} bytes: truncated or corrupt", film_bytes.len(), header.width, header.height, size_of::<FilmPixel>())));
         }
+        let note = match crc {
+            Some(expected) => {
+                let found = crc32fast::hash(body);
+                if found != expected {
+                    return Err(fail(format!("damaged: its checksum is {found:08x}, not the {expected:08x} it was written with (a disk or copy error); render this part again")));
+                }
+                None
+            }
+            None => Some(format!("{}: written in format 1, which has no checksum: damage to it cannot be detected", path.display())),
+        };
         if header.end_sample < header.first_sample {
             return Err(fail(format!("sample range {}..{} is backwards", header.first_sample, header.end_sample)));
         }
         let film = bytemuck::pod_collect_to_vec(film_bytes);
-        Ok(Part { header, film })
+        Ok((Part { header, film }, note))
     }
 }
 

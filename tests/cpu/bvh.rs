@@ -406,3 +406,8 @@ fn traversal_of_every_kind_of_triangle_matches_brute_force() {
     // Fewer than among opaque triangles: half of these let half of their hits through.
     assert!(hits > 3000, "the test rays should hit often ({hits})");
 }
+
+#[test]
+fn the_importer_refuses_the_triangles_the_bvh_cannot_address() {
+    assert_eq!(strata::scene::gltf::MAX_TRIANGLES, 1 << strata::bvh::wide::LEAF_FIRST_BITS);
+}

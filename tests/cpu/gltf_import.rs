@@ -1725,3 +1725,22 @@ fn errors_are_typed_and_point_into_the_json() {
         }
     }
 }
+
+#[test]
+fn a_buffer_or_image_that_is_no_regular_file_is_refused_by_name() {
+    // /dev/zero never ends: read, it would take all memory. A buffer is read up to its byteLength
+    // and only from a regular file; an image only from a regular file.
+    if !Path::new("/dev/zero").exists() {
+        return;
+    }
+    let document = format!(
+        r#"{{"asset":{{"version":"2.0"}},"scene":0,"scenes":[{{"nodes":[0]}}],"nodes":[{{"mesh":0}}],
+{}}}"#,
+        mesh_members(&TRIANGLE, &[0, 1, 2], Some("/dev/zero"))
+    );
+    let message = expect_error("zero-buffer.gltf", document, "/dev/zero");
+    assert!(message.contains("not a regular file") && message.contains("(at /buffers/0)"), "{message}");
+    let image = material_document(r#""images":[{"uri":"/dev/zero"}],"textures":[{"source":0}],"materials":[{"pbrMetallicRoughness":{"baseColorTexture":{"index":0}}}]"#);
+    let message = expect_error("zero-image.gltf", image, "/dev/zero");
+    assert!(message.contains("not a regular file") && message.contains("(at /images/0)"), "{message}");
+}

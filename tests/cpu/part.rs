@@ -87,6 +87,62 @@ fn a_damaged_part_file_is_an_error_naming_it() {
 }
 
 #[test]
+fn a_part_with_flipped_bytes_is_refused_by_its_checksum() {
+    // 50 bytes of the film flipped (a bad disk, a bad copy): the sizes are right, so only the
+    // checksum can tell. One flipped byte of the header too.
+    let job = job();
+    let mut renderer = Renderer::new(&job.data, &job.settings, Device::Cpu, None).unwrap();
+    renderer.pass().unwrap();
+    let path = temp("flipped");
+    renderer.part("p").unwrap().write(&path).unwrap();
+    let good = std::fs::read(&path).unwrap();
+    assert!(good.starts_with(b"STRATA-PART 2\n"));
+    let mut film_flipped = good.clone();
+    let n = film_flipped.len();
+    for b in &mut film_flipped[n - 200..n - 150] {
+        *b ^= 0x5a;
+    }
+    let header_start = good.iter().enumerate().filter(|(_, b)| **b == b'\n').nth(1).unwrap().0 + 1;
+    let mut header_flipped = good.clone();
+    header_flipped[header_start + 3] ^= 0x01;
+    for bad in [film_flipped, header_flipped] {
+        std::fs::write(&path, &bad).unwrap();
+        let error = Part::read(&path).unwrap_err().to_string();
+        assert!(error.contains(path.to_str().unwrap()) && (error.contains("damaged") || error.contains("bad header")), "{error}");
+    }
+    // A format this Strata does not know is refused by its number.
+    let mut newer = good.clone();
+    newer[12] = b'3';
+    std::fs::write(&path, &newer).unwrap();
+    let error = Part::read(&path).unwrap_err().to_string();
+    assert!(error.contains("format 3") && error.contains("newer"), "{error}");
+    std::fs::remove_file(&path).ok();
+}
+
+#[test]
+fn a_part_of_format_one_is_read_with_a_note_that_it_has_no_checksum() {
+    // Format 1 (before 2026-12-24): the magic line, the header's length, the header, the film.
+    let job = job();
+    let mut renderer = Renderer::new(&job.data, &job.settings, Device::Cpu, None).unwrap();
+    renderer.pass().unwrap();
+    let part = renderer.part("p").unwrap();
+    let header = toml::to_string(&part.header).unwrap();
+    let mut bytes = format!("STRATA-PART 1\n{}\n{header}", header.len()).into_bytes();
+    bytes.extend_from_slice(bytemuck::cast_slice(&part.film));
+    let path = temp("format-one");
+    std::fs::write(&path, &bytes).unwrap();
+    let (read, note) = Part::read_noting(&path).unwrap();
+    assert_eq!(read.header, part.header);
+    assert_eq!(bytemuck::cast_slice::<_, u8>(&read.film), bytemuck::cast_slice::<_, u8>(&part.film));
+    let note = note.expect("a note that it has no checksum");
+    assert!(note.contains("format 1") && note.contains("no checksum") && note.contains(path.to_str().unwrap()), "{note}");
+    // Written again, it carries a checksum and reads without a note.
+    read.write(&path).unwrap();
+    assert!(Part::read_noting(&path).unwrap().1.is_none());
+    std::fs::remove_file(&path).ok();
+}
+
+#[test]
 fn a_write_that_fails_halfway_leaves_the_previous_checkpoint_intact() {
     // A checkpoint on disk, then a second write that dies after half its bytes (as a crash, a full
     // disk or a kill would leave it): the error names the file, and the previous checkpoint still

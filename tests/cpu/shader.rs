@@ -48,7 +48,10 @@ fn an_error_in_an_imported_file_names_that_file_and_line() {
     ]);
     let error = compose(&files, "main.wgsl").unwrap().validate().unwrap_err();
     assert_eq!((error.file.as_str(), error.line), ("lib/bad.wgsl", 4), "{error}");
-    assert!(error.to_string().starts_with("shaders/lib/bad.wgsl:4:"), "{error}");
+    // Named by the path it was read from (the folder given, not the source tree's shaders/).
+    let read = files.folder().join("lib/bad.wgsl");
+    assert!(error.to_string().starts_with(&format!("{}:4:", read.display())), "{error}");
+    assert_eq!(ShaderFiles::Embedded.folder(), std::path::Path::new("shaders"), "the built-in copies are named as the source tree's");
 }
 
 #[test]

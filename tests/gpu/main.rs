@@ -1,6 +1,6 @@
 //! GPU tests: the WGSL wavefront on whatever adapter is found (lavapipe in CI), held against the
-//! CPU reference. With no adapter they are skipped, except where CI=true or STRATA_REQUIRE_GPU=1,
-//! where they fail.
+//! CPU reference. With no adapter they are skipped, except where CI or STRATA_REQUIRE_GPU is set
+//! (to anything but nothing, 0 or false, as CI systems set CI), where they fail.
 
 #[path = "../common/mod.rs"]
 mod common;
@@ -26,12 +26,28 @@ pub fn context() -> Option<GpuContext> {
     match GpuContext::new() {
         Ok(c) => Some(c),
         Err(e) => {
-            let required = ["CI", "STRATA_REQUIRE_GPU"].iter().any(|v| std::env::var(v).is_ok_and(|x| x == "true" || x == "1"));
+            let required = ["CI", "STRATA_REQUIRE_GPU"].iter().any(|v| std::env::var(v).is_ok_and(|x| is_set(&x)));
             if required {
-                panic!("a GPU adapter is required here (CI=true or STRATA_REQUIRE_GPU=1): {e}");
+                panic!("a GPU adapter is required here (CI or STRATA_REQUIRE_GPU is set): {e}");
             }
             eprintln!("skipped: {e}");
             None
         }
+    }
+}
+
+/// Whether an environment variable like CI says yes: any value but nothing, 0 or false (in any
+/// case), as CI systems set it (true, TRUE, yes, 1, a build number).
+fn is_set(value: &str) -> bool {
+    !matches!(value.trim().to_ascii_lowercase().as_str(), "" | "0" | "false")
+}
+
+#[test]
+fn the_ci_variable_is_read_as_ci_systems_set_it() {
+    for yes in ["true", "TRUE", "True", "yes", "1", "on", "12345"] {
+        assert!(is_set(yes), "{yes:?}");
+    }
+    for no in ["", " ", "0", "false", "FALSE", "False"] {
+        assert!(!is_set(no), "{no:?}");
     }
 }

@@ -105,7 +105,9 @@ fn a_watch_session_reloads_what_changed_and_keeps_rendering_through_errors() {
     save(&accumulate, &original.replace(weight_line, "let x = paths[path].radiance_time.xyz * paths[path].throughput_filter.w * oops;"));
     let seen = wait_for(&events, "reload error", |e| matches!(e, WatchEvent::ReloadFailed(_)));
     let Some(WatchEvent::ReloadFailed(message)) = seen.last() else { unreachable!() };
-    assert!(message.contains(&format!("shaders/wavefront/accumulate.wgsl:{line}:")) && message.contains("oops"), "{message}");
+    // Named by the file that was read (the temporary copy), at its line.
+    let read = shaders.canonicalize().unwrap().join("wavefront/accumulate.wgsl");
+    assert!(message.contains(&format!("{}:{line}:", read.display())) && message.contains("oops"), "{message}");
     wait_for(&events, "a pass after the error", |e| matches!(e, WatchEvent::Pass(_)));
     let mean = next_image_mean(&events, &settings.exr);
     assert!((mean / FURNACE - 1.0).abs() < 0.05, "after the error the old pipelines render {mean}, not {FURNACE}");

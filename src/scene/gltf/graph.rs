@@ -270,7 +270,7 @@ pub(super) fn check_triangle_limit(graph: &SceneGraph, document: &gltf::Document
         }
     }
     if total > MAX_TRIANGLES {
-        return Err(file_error(format!("the scene has {total} triangles, more than Strata's limit of {MAX_TRIANGLES}")));
+        return Err(file_error(format!("the scene has {total} triangles, more than Strata's limit of {MAX_TRIANGLES} (2^27, what the BVH's leaves can address)")));
     }
     Ok(())
 }

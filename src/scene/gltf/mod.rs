@@ -61,8 +61,9 @@ use texture::*;
 const SUPPORTED_EXTENSIONS: &[&str] =
     &["KHR_lights_punctual", "KHR_materials_emissive_strength", "KHR_materials_ior", "KHR_materials_specular", "KHR_materials_transmission", "KHR_materials_volume", "KHR_texture_transform"];
 
-/// Triangles are addressed by u32 on the GPU.
-const MAX_TRIANGLES: u64 = u32::MAX as u64;
+/// The most triangles a scene may hold: the BVH's leaves address their first triangle in 27 bits
+/// (`bvh::wide::LEAF_FIRST_BITS`; tests/cpu/bvh.rs holds the two equal).
+pub const MAX_TRIANGLES: u64 = 1 << 27;
 
 /// A sparse accessor without a bufferView is zeros plus its sparse values: its `count` is not
 /// backed by any data, so a hostile file could ask for any amount of memory. Real files never

@@ -79,6 +79,19 @@ pub(super) fn decode_base64(text: &str) -> Result<Vec<u8>> {
     Ok(out)
 }
 
+/// At most `limit` bytes of `file`, which must be a regular file: a device, a pipe or a folder
+/// is refused (/dev/zero would be read until memory runs out).
+pub(super) fn read_regular_file(file: &Path, limit: u64) -> std::io::Result<Vec<u8>> {
+    use std::io::Read;
+    let metadata = std::fs::metadata(file)?;
+    if !metadata.is_file() {
+        return Err(std::io::Error::other("not a regular file (a device, a pipe or a folder)"));
+    }
+    let mut data = Vec::with_capacity(limit.min(metadata.len()) as usize);
+    std::fs::File::open(file)?.take(limit).read_to_end(&mut data)?;
+    Ok(data)
+}
+
 /// A short description of a URI for messages (data URIs can be megabytes long).
 pub(super) fn uri_label(uri: &str) -> String {
     if uri.starts_with("data:") { "embedded data URI".into() } else { format!("{uri:?}") }
@@ -103,7 +116,7 @@ pub(super) fn load_buffers(document: &gltf::Document, base: &Path, mut blob: Opt
                 let data = match resolve_uri(uri, base).map_err(|e| e.within(&label))? {
                     UriSource::Data(data) => data,
                     UriSource::File(file) => {
-                        std::fs::read(&file).map_err(|e| label.error(format!("{label}: cannot read {}: {e}", file.display())))?
+                        read_regular_file(&file, buffer.length() as u64).map_err(|e| label.error(format!("{label}: cannot read {}: {e}", file.display())))?
                     }
                 };
                 (label, data)

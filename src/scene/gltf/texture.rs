@@ -45,7 +45,13 @@ pub(super) fn check_image(
         (None, Some(uri)) if !uri.starts_with("data:") => {
             let label = Element::new(format!("{label} ({})", uri_label(uri)), label.pointer.clone());
             if let UriSource::File(file) = resolve_uri(uri, base).map_err(|e| e.within(&label))? {
-                std::fs::metadata(&file).map_err(|e| label.error(format!("{label}: cannot read {}: {e}", file.display())))?;
+                let metadata = std::fs::metadata(&file).map_err(|e| label.error(format!("{label}: cannot read {}: {e}", file.display())))?;
+                if !metadata.is_file() {
+                    return Err(label.error(format!("{label}: {} is not a regular file (a device, a pipe or a folder)", file.display())));
+                }
+                if metadata.len() > MAX_IMAGE_FILE_BYTES {
+                    return Err(label.error(format!("{label}: {} holds {} bytes, more than an image file may ({MAX_IMAGE_FILE_BYTES})", file.display(), metadata.len())));
+                }
             }
         }
         (None, Some(_)) => {}
@@ -53,6 +59,10 @@ pub(super) fn check_image(
     }
     Ok(())
 }
+
+/// The largest image file read (512 MiB): far above any texture a renderer needs, well below what
+/// would exhaust memory once decoded.
+const MAX_IMAGE_FILE_BYTES: u64 = 512 << 20;
 
 pub(super) fn image_element(image: &gltf::Image) -> Element {
     Element::new(format!("image {}", image.index()), format!("/images/{}", image.index()))
