@@ -15,6 +15,7 @@
 //! | 4 | [`render`] | progressive driver; `render::wavefront`, one fn per stage; jobs and settings files; checkpoints and parts; film tiles and host memory | `shaders/wavefront/*.wgsl` |
 //! | 5 | [`watch`] | `render --watch`: shader and scene hot reload, the image rewritten as it converges | |
 //! | 5 | [`lab`] | what measures Strata: the bench's parts, the convergence report, effect variants, the scene exported for Mitsuba 3, pictures of samplers and warps | |
+//! | 6 | [`cli`] | the command's arguments: each subcommand's flags (the render's are the settings file's keys) | |
 //!
 //! Twins: `cpu::X` ⇔ `shaders/lib/X.wgsl`, function for function (`tests/cpu/twins.rs` lists
 //! the storage accessors and host helpers on one side only), for every X: alpha, bsdf, bvh,
@@ -27,6 +28,8 @@
 
 pub mod bvh;
 pub mod choice;
+#[cfg(feature = "cli")]
+pub mod cli;
 pub mod cpu;
 pub mod device_data;
 pub mod gpu;

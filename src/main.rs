@@ -1,6 +1,8 @@
-//! The `strata` command line: render, bench, validate-shaders.
+//! The `strata` command: parses its arguments (`strata::cli`) and runs the subcommand, with
+//! progress bars and messages on stderr.
 
-use clap::{Args, Parser, Subcommand};
+use clap::Parser;
+use strata::cli::*;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -10,11 +12,10 @@ use strata::gpu::shader::ShaderFiles;
 use strata::lab::bench;
 use strata::gpu::GpuContext;
 use strata::image::{write_exr_layers, write_png};
-use strata::lab::pictures::{self, WarpKind};
+use strata::lab::pictures;
 use strata::device_data::sampler_data::SamplerKind;
 use strata::device_data::scene_data::SceneData;
 use strata::render::job::Job;
-use strata::render::settings::Settings;
 use strata::render::adaptive::{AdaptiveMode, StatisticsLayer};
 use strata::render::{self, Device, RenderOutput, RenderSettings};
 use strata::scene::{self, LoadedScene};
@@ -22,236 +23,6 @@ use strata::scene::{self, LoadedScene};
 
 /// What ends a command: any of the library's errors, or the command's own message.
 type Failure = Box<dyn std::error::Error>;
-#[derive(Parser)]
-#[command(name = "strata", version, about = "A progressive Monte Carlo path tracer: WGSL on wgpu, with a CPU reference twin")]
-struct Cli {
-    #[command(subcommand)]
-    command: Command,
-}
-
-#[derive(Subcommand)]
-enum Command {
-    /// Render a scene progressively to EXR (linear f32 RGB) and a PNG preview beside it.
-    Render(Box<RenderArgs>),
-    /// Measure samples and rays per second on the GPU path and the CPU reference.
-    Bench(BenchArgs),
-    /// What accuracy costs in time: each scene with each sampler at a ladder of sample counts,
-    /// against a cached high-sample reference; a CSV, a README of tables and log-log plots.
-    Report(ReportArgs),
-    /// Compose and validate every WGSL entry point with naga (errors point into shaders/).
-    ValidateShaders,
-    /// Draw a sampler's point set (or its periodogram), or a warp applied to a stratified grid.
-    Samples(SamplesArgs),
-    /// One sheet with every sampler (points and spectrum) and every warp side by side.
-    Gallery(GalleryArgs),
-    /// Join the parts of a render split by sample ranges (the OUT.strata files of `render
-    /// --samples-from A --samples-to B`) into one image, as one render of their samples.
-    Merge(MergeArgs),
-}
-
-#[derive(Args)]
-struct MergeArgs {
-    /// Part files (.strata) of the same scene and settings, over disjoint sample ranges.
-    #[arg(required = true)]
-    parts: Vec<PathBuf>,
-    /// The merged image; the merged part (OUT.strata) goes beside it, so merges can be merged.
-    #[arg(short, long, value_name = "OUT.exr")]
-    output: PathBuf,
-}
-
-#[derive(Args)]
-struct SamplesArgs {
-    /// The sampler whose first COUNT 2D samples of one pixel are drawn.
-    #[arg(long, value_parser = strata::choice::parser::<SamplerKind>(), conflicts_with = "warp")]
-    sampler: Option<SamplerKind>,
-    /// The warp to draw, applied to COUNT stratified samples coloured by stratum.
-    #[arg(long, value_parser = strata::choice::parser::<WarpKind>())]
-    warp: Option<WarpKind>,
-    #[arg(long, default_value_t = 256)]
-    count: u32,
-    /// With --sampler: the periodogram (Fourier power spectrum) averaged over 64 pixels instead.
-    #[arg(long, requires = "sampler")]
-    spectrum: bool,
-    /// The pixel whose samples are drawn.
-    #[arg(long, default_value_t = 0)]
-    pixel: u32,
-    /// Picture size in pixels.
-    #[arg(long, default_value_t = 512)]
-    size: usize,
-    #[arg(short, long, value_name = "OUT.png")]
-    output: PathBuf,
-}
-
-#[derive(Args)]
-struct GalleryArgs {
-    /// Tile size in pixels.
-    #[arg(long, default_value_t = 256)]
-    tile: usize,
-    #[arg(short, long, value_name = "OUT.png", default_value = "out/gallery.png")]
-    output: PathBuf,
-}
-
-#[derive(Args)]
-struct RenderArgs {
-    /// A .gltf or .glb scene, or a .toml settings file naming one (see scenes/*.toml); the
-    /// built-in Cornell box when omitted. Flags override the settings file.
-    scene: Option<PathBuf>,
-    /// What a settings file can say, flag for flag (`render::settings`).
-    #[command(flatten)]
-    settings: Settings,
-    /// gpu: the WGSL wavefront (any Vulkan GPU, or lavapipe); cpu: the Rust reference kernel.
-    #[arg(long, value_parser = strata::choice::parser::<Device>(), default_value_t = Device::Gpu)]
-    device: Device,
-    /// Per-pixel statistics to add to the EXR as layers: variance (of the mean, per channel),
-    /// spp, error (the interval's half-width relative to the mean luminance), comma-separated.
-    #[arg(long, value_parser = strata::choice::parser::<StatisticsLayer>(), value_delimiter = ',')]
-    layers: Vec<StatisticsLayer>,
-    /// Write heat maps of samples per pixel (OUT.spp.png) and of the estimated error
-    /// (OUT.error.png) beside the image, and under whitted or kajiya the squares or leaves each
-    /// pixel was split into (OUT.split.png).
-    #[arg(long)]
-    maps: bool,
-    /// Output EXR; the PNG preview goes beside it (default: out/<scene name>.exr).
-    #[arg(short, long, value_name = "OUT.exr")]
-    output: Option<PathBuf>,
-    /// No progress bar.
-    #[arg(long)]
-    quiet: bool,
-    /// Keep rendering while the shaders (and the scene and settings files) change: each change
-    /// reloads what it touches and starts the image again; an error leaves the previous version
-    /// rendering. Ctrl-C writes the image and stops. Reads the shaders from --shaders.
-    #[arg(long)]
-    watch: bool,
-    /// Read the shaders from this folder instead of the copies built into the binary [default
-    /// with --watch: ./shaders, else the source tree's].
-    #[arg(long, value_name = "DIR")]
-    shaders: Option<PathBuf>,
-    /// With --watch, rewrite the image this often while it converges, so an image viewer that
-    /// reloads its files shows the progress.
-    #[arg(long, value_name = "SECONDS", default_value_t = 2.0)]
-    write_every: f64,
-    /// Render only the sample indices from A (with --samples-to B) of the render's --spp (default
-    /// B): one machine's share of a render split across machines. Writes OUT.strata beside the
-    /// image for `strata merge`.
-    #[arg(long, value_name = "A", requires = "samples_to")]
-    samples_from: Option<u32>,
-    /// The end (exclusive) of the sample range of --samples-from.
-    #[arg(long, value_name = "B", requires = "samples_from")]
-    samples_to: Option<u32>,
-    /// Render part I of N of the --spp samples (0 <= I < N; each a range of about spp/N samples,
-    /// together all of them): a batch system's task index in, OUT.strata out.
-    #[arg(long, value_name = "I/N", conflicts_with_all = ["samples_from", "samples_to"])]
-    part: Option<String>,
-    /// Write a checkpoint (OUT.strata, atomically: a crash while writing keeps the last one) this
-    /// often, and when the render ends or is interrupted.
-    #[arg(long, value_name = "SECONDS")]
-    checkpoint_every: Option<f64>,
-    /// Go on from a checkpoint of the same scene and settings: the finished image is the one an
-    /// uninterrupted render makes, bit for bit.
-    #[arg(long, value_name = "CHECKPOINT.strata")]
-    resume: Option<PathBuf>,
-}
-
-#[derive(Args)]
-struct BenchArgs {
-    /// Scene (default: the built-in Cornell box).
-    scene: Option<PathBuf>,
-    #[arg(long, default_value_t = 256)]
-    width: u32,
-    #[arg(long, default_value_t = 256)]
-    height: u32,
-    #[arg(long, default_value_t = 8)]
-    max_depth: u32,
-    /// Samples per pixel of each timed GPU render.
-    #[arg(long, default_value_t = 64)]
-    spp: u32,
-    /// Samples per pixel of the CPU reference render.
-    #[arg(long, default_value_t = 8)]
-    cpu_spp: u32,
-    /// The scene adaptive sampling is measured on (uniform against adaptive, equal time and
-    /// equal error).
-    #[arg(long, default_value = "scenes/mixed-difficulty.toml")]
-    adaptive_scene: PathBuf,
-    /// Run only this part of the bench [default: all of them].
-    #[arg(long, value_enum)]
-    only: Option<BenchPart>,
-    /// A Python with Mitsuba 3 installed: the peer part renders the scene with it too (`cargo
-    /// xtask bench --peer mitsuba` sets one up).
-    #[arg(long, value_name = "PYTHON")]
-    peer_python: Option<PathBuf>,
-    /// The stages part alternates the built-in shaders with this folder's (a shader change
-    /// measured without a rebuild, in the same minutes: this host's speed drifts) and prints
-    /// each stage's median time with both and their ratio.
-    #[arg(long, value_name = "DIR")]
-    compare_shaders: Option<PathBuf>,
-    /// Rounds of the stages part (each round renders once with each set of shaders).
-    #[arg(long, default_value_t = 1)]
-    rounds: u32,
-}
-
-#[derive(Args)]
-struct ReportArgs {
-    /// Scenes or settings files [default: the built-in Cornell box].
-    scenes: Vec<PathBuf>,
-    /// Where the report goes.
-    #[arg(short, long, default_value = "report")]
-    output: PathBuf,
-    #[arg(long, default_value_t = 128)]
-    width: u32,
-    #[arg(long, default_value_t = 128)]
-    height: u32,
-    /// The ladder's last rung (1, 2, 4, ... spp).
-    #[arg(long, default_value_t = 256)]
-    max_spp: u32,
-    /// Seconds one configuration's ladder may take; it stops at the first rung past them.
-    #[arg(long, value_name = "SECONDS")]
-    budget: Option<f64>,
-    /// Devices, comma-separated.
-    #[arg(long, value_parser = strata::choice::parser::<Device>(), value_delimiter = ',', default_values_t = [Device::Gpu, Device::Cpu])]
-    devices: Vec<Device>,
-    /// The GPU's integrators, comma-separated: the first takes every configuration, the others
-    /// the samplers' uniform ladders, their times side by side.
-    #[arg(long, value_parser = strata::choice::parser::<render::wavefront::Integrator>(), value_delimiter = ',', default_values_t = [render::wavefront::Integrator::Wavefront, render::wavefront::Integrator::Megakernel])]
-    integrators: Vec<render::wavefront::Integrator>,
-    /// Samplers, comma-separated [default: all four].
-    #[arg(long, value_parser = strata::choice::parser::<SamplerKind>(), value_delimiter = ',')]
-    samplers: Vec<SamplerKind>,
-    /// Adaptive modes, comma-separated, each with the independent sampler at a ladder of targets
-    /// (contrast: of sample counts; whitted: of paths per corner, up to max-spp / 8) [default:
-    /// all six: confidence, contrast, halves, rmse, whitted, kajiya].
-    #[arg(long, value_parser = strata::choice::parser::<AdaptiveMode>(), value_delimiter = ',')]
-    modes: Option<Vec<AdaptiveMode>>,
-    /// Samples per pixel of the reference.
-    #[arg(long, default_value_t = 4096)]
-    reference_spp: u32,
-    /// Samples per pixel of each render of the effect-cost table (0: no table).
-    #[arg(long, default_value_t = 64)]
-    effect_spp: u32,
-}
-
-#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-enum BenchPart {
-    /// Samples and rays per second, GPU and CPU, and the time to a first image.
-    Throughput,
-    Samplers,
-    Effects,
-    Adaptive,
-    /// GPU time by wavefront stage.
-    Stages,
-    /// Strata beside Mitsuba 3 on the same scene (needs --peer-python).
-    Peer,
-    /// Throughput as the geometry (10k to 1M triangles) and the image (128^2 to 3840x2160, in
-    /// film tiles past the device's binding) grow, and what tiles cost.
-    Scaling,
-    /// Peak host memory of 4K and 8K renders on both devices (each its own process).
-    Memory,
-    /// BVH builders (the SAH builder's knobs, and the `obvhs` crate's trees): tree cost and
-    /// throughput.
-    Bvh,
-    /// Rays per second beside Embree's `viewer` and `pathtracer` on their Cornell box (needs
-    /// Debian's embree-tools).
-    Embree,
-}
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
@@ -263,7 +34,7 @@ fn main() -> ExitCode {
         Command::Merge(args) => run_merge(args),
         Command::Samples(args) => run_samples(args),
         Command::Gallery(args) => {
-            let sheet = pictures::gallery(args.tile);
+            let sheet = pictures::gallery(args.tile as usize);
             sheet.write_png(&args.output).map_err(Failure::from).map(|()| eprintln!("wrote {}", args.output.display()))
         }
     };
@@ -328,11 +99,7 @@ fn run_render(args: RenderArgs) -> Result<(), Failure> {
         }
         None => args.samples_from.zip(args.samples_to).map(|(a, b)| [a, b]),
     };
-    let checkpoint_every = match args.checkpoint_every.map(|every| (every, std::time::Duration::try_from_secs_f64(every))) {
-        Some((every, Ok(interval))) if every > 0.0 => Some(interval),
-        Some((every, _)) => return Err(format!("--checkpoint-every must be a positive number of seconds, not {every}").into()),
-        None => None,
-    };
+    let checkpoint_every = args.checkpoint_every.map(std::time::Duration::from_secs_f64);
     let source = job.scene_path.as_ref().map_or("scenes/cornell-box.gltf".into(), |p| p.display().to_string());
     for w in &job.warnings {
         eprintln!("warning: {source}: {w}");
@@ -464,9 +231,7 @@ fn run_watch(args: RenderArgs, shaders: PathBuf, stop: &AtomicBool) -> Result<()
         let stem = args.scene.as_deref().and_then(|p| p.file_stem()).map_or("cornell-box".into(), |s| s.to_string_lossy().into_owned());
         PathBuf::from("out").join(format!("{stem}.exr"))
     });
-    if !(args.write_every.is_finite() && args.write_every > 0.0) {
-        return Err(format!("--write-every must be a positive number of seconds, not {}", args.write_every).into());
-    }
+    let write_every = std::time::Duration::from_secs_f64(args.write_every); // Rule::Seconds holds it
     let settings = WatchSettings {
         scene: args.scene.clone(),
         flags: args.settings.clone(),
@@ -474,7 +239,7 @@ fn run_watch(args: RenderArgs, shaders: PathBuf, stop: &AtomicBool) -> Result<()
         device: args.device,
         png: output.with_extension("png"),
         exr: output,
-        write_every: std::time::Duration::from_secs_f64(args.write_every),
+        write_every,
     };
     if let Some(folder) = settings.exr.parent().filter(|f| !f.as_os_str().is_empty()) {
         std::fs::create_dir_all(folder).map_err(|e| format!("{}: {e}", folder.display()))?;
@@ -655,7 +420,7 @@ fn run_samples(args: SamplesArgs) -> Result<(), Failure> {
     let canvas = match (args.sampler, args.warp) {
         (Some(kind), _) if args.spectrum => {
             println!("{}: periodogram of {} points, averaged over 64 pixels", kind.name(), args.count);
-            pictures::draw_spectrum(&pictures::periodogram(kind, args.count, 64, 1, 32), args.size)
+            pictures::draw_spectrum(&pictures::periodogram(kind, args.count, 64, 1, 32), args.size as usize)
         }
         (Some(kind), _) => {
             let (points, sampler, note) = pictures::sampler_points(kind, args.count, args.pixel, 1);
@@ -666,10 +431,10 @@ fn run_samples(args: SamplesArgs) -> Result<(), Failure> {
             if kind == SamplerKind::Poisson {
                 println!("minimum toroidal distance {:.4}", sampler.min_distance);
             }
-            pictures::draw_points(&points, args.size)
+            pictures::draw_points(&points, args.size as usize)
         }
         (None, Some(warp)) => {
-            let (canvas, summary) = pictures::draw_warp(warp, args.count, args.size);
+            let (canvas, summary) = pictures::draw_warp(warp, args.count, args.size as usize);
             println!("{}: {} stratified inputs{}{}", warp.label(), args.count, if summary.is_empty() { "" } else { "; " }, summary);
             canvas
         }

@@ -34,6 +34,9 @@ crate::choices! {
     }
 }
 
+/// The longest path a render may ask for, in bounces.
+pub const MAX_DEPTH: u32 = 1000;
+
 #[derive(Clone, Debug)]
 pub struct RenderSettings {
     pub width: u32,
@@ -336,8 +339,8 @@ impl RenderSettings {
         if self.tile_pixels == Some(0) {
             return err("--tile-pixels must be at least 1".into());
         }
-        if self.max_depth > 1000 {
-            return err("--max-depth above 1000 is not useful".into());
+        if self.max_depth > MAX_DEPTH {
+            return err(format!("--max-depth above {MAX_DEPTH} is not useful"));
         }
         // Refused before anything is allocated, where the system says how much memory is left.
         let (host_bytes, what) = host_memory::render_bytes(self);

@@ -120,13 +120,13 @@ pub struct CameraSettings {
     #[cfg_attr(feature = "cli", arg(long = "camera"))]
     pub name: Option<String>,
     /// Thin-lens radius in scene units (0: a pinhole) [default: 0].
-    #[cfg_attr(feature = "cli", arg(long = "aperture", value_name = "RADIUS"))]
+    #[cfg_attr(feature = "cli", arg(long = "aperture", value_name = "RADIUS", allow_negative_numbers = true, value_parser = key_parser::<f32>("camera.aperture_radius")))]
     pub aperture_radius: Option<f32>,
     /// The lens's f-number, of the camera's focal length on a 35 mm frame (in place of --aperture).
-    #[cfg_attr(feature = "cli", arg(long, conflicts_with = "aperture_radius"))]
+    #[cfg_attr(feature = "cli", arg(long, conflicts_with = "aperture_radius", allow_negative_numbers = true, value_parser = key_parser::<f32>("camera.f_number")))]
     pub f_number: Option<f32>,
     /// Distance along the view axis that is in focus [default: what the image centre sees].
-    #[cfg_attr(feature = "cli", arg(long))]
+    #[cfg_attr(feature = "cli", arg(long, allow_negative_numbers = true, value_parser = key_parser::<f32>("camera.focus_distance")))]
     pub focus_distance: Option<f32>,
 }
 #[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize)]
@@ -135,14 +135,14 @@ pub struct CameraSettings {
 pub struct ShutterSettings {
     /// When the shutter opens, in seconds of the glTF animation timeline: the scene is posed at
     /// this instant [default: without a shutter, the rest pose].
-    #[cfg_attr(feature = "cli", arg(long = "shutter-open", value_name = "SECONDS"))]
+    #[cfg_attr(feature = "cli", arg(long = "shutter-open", value_name = "SECONDS", allow_negative_numbers = true, value_parser = key_parser::<f32>("shutter.open")))]
     pub open: Option<f32>,
     /// When the shutter closes: what the animations move in between is motion-blurred
     /// [default: the opening instant].
-    #[cfg_attr(feature = "cli", arg(long = "shutter-close", value_name = "SECONDS"))]
+    #[cfg_attr(feature = "cli", arg(long = "shutter-close", value_name = "SECONDS", allow_negative_numbers = true, value_parser = key_parser::<f32>("shutter.close")))]
     pub close: Option<f32>,
     /// Keys of moving geometry over the shutter interval (linear motion needs one segment).
-    #[cfg_attr(feature = "cli", arg(long = "shutter-segments"))]
+    #[cfg_attr(feature = "cli", arg(long = "shutter-segments", allow_negative_numbers = true, value_parser = key_parser::<u32>("shutter.segments")))]
     pub segments: Option<u32>,
 }
 
@@ -151,16 +151,16 @@ pub struct ShutterSettings {
 #[serde(deny_unknown_fields)]
 pub struct FilmSettings {
     /// Image width in pixels [default: 512].
-    #[cfg_attr(feature = "cli", arg(long))]
+    #[cfg_attr(feature = "cli", arg(long, allow_negative_numbers = true, value_parser = key_parser::<u32>("film.width")))]
     pub width: Option<u32>,
     /// Image height in pixels [default: the settings file's height, or with --width its shape; else from the camera's aspect ratio, else the width].
-    #[cfg_attr(feature = "cli", arg(long))]
+    #[cfg_attr(feature = "cli", arg(long, allow_negative_numbers = true, value_parser = key_parser::<u32>("film.height")))]
     pub height: Option<u32>,
     /// Samples per pixel to reach [default: 64; under adaptive sampling the most a pixel takes, 4096].
-    #[cfg_attr(feature = "cli", arg(long))]
+    #[cfg_attr(feature = "cli", arg(long, allow_negative_numbers = true, value_parser = key_parser::<u32>("film.spp")))]
     pub spp: Option<u32>,
     /// Seed of the sample stream: the same seed gives the same image, bit for bit [default: 0].
-    #[cfg_attr(feature = "cli", arg(long))]
+    #[cfg_attr(feature = "cli", arg(long, allow_negative_numbers = true, value_parser = key_parser::<u32>("film.seed")))]
     pub seed: Option<u32>,
     /// Where the sample values come from: every dimension of every path (pixel position, lens,
     /// light choice and position, BSDF direction, roulette) draws on it [default: independent].
@@ -170,10 +170,10 @@ pub struct FilmSettings {
     #[cfg_attr(feature = "cli", arg(long, value_parser = crate::choice::parser::<FilterKind>()))]
     pub filter: Option<FilterKind>,
     /// The filter's radius in pixels [default: box 0.5, tent 1, gaussian 1.5, mitchell 2, lanczos 3].
-    #[cfg_attr(feature = "cli", arg(long))]
+    #[cfg_attr(feature = "cli", arg(long, allow_negative_numbers = true, value_parser = key_parser::<f32>("film.filter_radius")))]
     pub filter_radius: Option<f32>,
     /// Stop after this many seconds, even before --spp is reached (the image so far is written).
-    #[cfg_attr(feature = "cli", arg(long, value_name = "SECONDS"))]
+    #[cfg_attr(feature = "cli", arg(long, value_name = "SECONDS", allow_negative_numbers = true, value_parser = key_parser::<f64>("film.time_limit")))]
     pub time_limit: Option<f64>,
     /// Read colour and factor textures at the mip level of each sample's footprint; false: at
     /// their finest level [default: true].
@@ -182,7 +182,7 @@ pub struct FilmSettings {
     /// The most pixels the device holds of the film at a time: larger images render in tiles
     /// (runs of consecutive pixels), each pass over all of them, to the same image [default: on the GPU, what
     /// one storage binding holds (1.68 M pixels on lavapipe); on the CPU, the whole image].
-    #[cfg_attr(feature = "cli", arg(long, value_name = "PIXELS"))]
+    #[cfg_attr(feature = "cli", arg(long, value_name = "PIXELS", allow_negative_numbers = true, value_parser = key_parser::<u32>("film.tile_pixels")))]
     pub tile_pixels: Option<u32>,
 }
 
@@ -191,7 +191,7 @@ pub struct FilmSettings {
 #[serde(deny_unknown_fields)]
 pub struct IntegratorSettings {
     /// Longest path, in bounces (0: emitters seen directly; 1: direct lighting) [default: 8].
-    #[cfg_attr(feature = "cli", arg(long))]
+    #[cfg_attr(feature = "cli", arg(long, allow_negative_numbers = true, value_parser = key_parser::<u32>("integrator.max_depth")))]
     pub max_depth: Option<u32>,
     /// End paths of low throughput by Russian roulette [default: true].
     #[cfg_attr(feature = "cli", arg(long, require_equals = true, num_args = 0..=1, default_missing_value = "true", value_name = "BOOL"))]
@@ -221,7 +221,7 @@ pub struct LightSettings {
     #[cfg_attr(feature = "cli", arg(long, value_name = "MAP.exr"))]
     pub environment: Option<PathBuf>,
     /// A factor on the environment map's radiance [default: 1].
-    #[cfg_attr(feature = "cli", arg(long))]
+    #[cfg_attr(feature = "cli", arg(long, allow_negative_numbers = true, value_parser = key_parser::<f32>("lights.environment_scale")))]
     pub environment_scale: Option<f32>,
 }
 
@@ -252,16 +252,16 @@ pub struct AdaptiveSettingsFile {
     #[cfg_attr(feature = "cli", arg(long = "adaptive", value_name = "MODE", value_parser = crate::choice::parser::<AdaptiveMode>()))]
     pub mode: Option<AdaptiveMode>,
     /// Confidence level of the per-pixel intervals (and of the `error` layer) [default: 0.95].
-    #[cfg_attr(feature = "cli", arg(long))]
+    #[cfg_attr(feature = "cli", arg(long, allow_negative_numbers = true, value_parser = key_parser::<f64>("adaptive.confidence")))]
     pub confidence: Option<f64>,
     /// The interval half-width a pixel must reach, relative to its mean luminance [default: 0.02].
-    #[cfg_attr(feature = "cli", arg(long))]
+    #[cfg_attr(feature = "cli", arg(long, allow_negative_numbers = true, value_parser = key_parser::<f64>("adaptive.target_error")))]
     pub target_error: Option<f64>,
     /// An absolute half-width (luminance) that is enough for dark pixels [default: 0.001].
-    #[cfg_attr(feature = "cli", arg(long))]
+    #[cfg_attr(feature = "cli", arg(long, allow_negative_numbers = true, value_parser = key_parser::<f64>("adaptive.error_floor")))]
     pub error_floor: Option<f64>,
     /// Samples every pixel takes before adaptive sampling may stop it [default: 16].
-    #[cfg_attr(feature = "cli", arg(long))]
+    #[cfg_attr(feature = "cli", arg(long, allow_negative_numbers = true, value_parser = key_parser::<u32>("adaptive.min_spp")))]
     pub min_spp: Option<u32>,
     /// Decide on the samples of even index and output the others: the stopping rule then cannot
     /// bias the image (it holds half the samples) [default: false].
@@ -272,7 +272,7 @@ pub struct AdaptiveSettingsFile {
     #[cfg_attr(feature = "cli", arg(long, value_name = "R,G,B", value_parser = parse_thresholds))]
     pub contrast: Option<[f64; 3]>,
     /// The most times the whitted mode splits a pixel's square into four [default: 3].
-    #[cfg_attr(feature = "cli", arg(long, value_name = "D"))]
+    #[cfg_attr(feature = "cli", arg(long, value_name = "D", allow_negative_numbers = true, value_parser = key_parser::<u32>("adaptive.split_depth")))]
     pub split_depth: Option<u32>,
 }
 
@@ -329,38 +329,112 @@ impl Settings {
     /// The rules every value obeys, from the settings file or the flags; the error names the key.
     pub fn check(&self, path: &Path) -> Result<(), SceneError> {
         let error = |m: String| Err(SceneError::new(path, m));
-        let positive = |name: &str, v: Option<f32>| match v {
-            Some(x) if !(x.is_finite() && x > 0.0) => Err(SceneError::new(path, format!("{} must be a positive number, not {x}", named(name)))),
-            _ => Ok(()),
-        };
-        positive("camera.f_number", self.camera.f_number)?;
-        positive("camera.focus_distance", self.camera.focus_distance)?;
-        positive("film.filter_radius", self.film.filter_radius)?;
-        if let Some(x) = self.lights.environment_scale
-            && !(x.is_finite() && x >= 0.0)
-        {
-            return error(format!("{} must be 0 or more, not {x}", named("lights.environment_scale")));
-        }
-        if let Some(r) = self.camera.aperture_radius
-            && !(r.is_finite() && r >= 0.0)
-        {
-            return error(format!("{} must be 0 or more, not {r}", named("camera.aperture_radius")));
+        // Each numeric key by its rule (`RULES`), read from the settings as the file spells them.
+        let table = toml::Value::try_from(self).expect("settings serialize");
+        for &(key, rule) in RULES {
+            let value = key.split('.').try_fold(&table, |t, part| t.get(part));
+            if let Some(x) = value.and_then(|v| v.as_float().or(v.as_integer().map(|i| i as f64))) {
+                rule.check(x).or_else(|e| error(format!("{} {e}", named(key))))?;
+            }
         }
         if self.camera.aperture_radius.is_some() && self.camera.f_number.is_some() {
             return error(format!("give {} or {}, not both", named("camera.aperture_radius"), named("camera.f_number")));
         }
         if let (Some(open), Some(close)) = (self.shutter.open, self.shutter.close)
-            && !(open.is_finite() && close.is_finite() && open <= close)
+            && open > close
         {
             return error(format!("{} must not be after {} (open {open}, close {close})", named("shutter.open"), named("shutter.close")));
         }
-        if let Some(n) = self.shutter.segments
-            && !(1..=crate::scene::Shutter::MAX_SEGMENTS).contains(&n)
-        {
-            return error(format!("{} must lie in 1..={}, not {n}", named("shutter.segments"), crate::scene::Shutter::MAX_SEGMENTS));
-        }
         Ok(())
     }
+}
+
+/// A rule a number obeys wherever it comes from: a settings file's key (`Settings::check`) or a
+/// flag (`rule_parser`, which clap runs; its error names the flag and exits with status 2).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Rule {
+    Finite,
+    /// Above 0, finite.
+    Positive,
+    /// 0 or more, finite.
+    NonNegative,
+    /// Strictly between 0 and 1.
+    Fraction,
+    /// A positive number of seconds a `Duration` holds (up to 1.8e19).
+    Seconds,
+    /// In lo..=hi.
+    Within(u64, u64),
+}
+
+impl Rule {
+    pub fn check(self, x: f64) -> Result<(), String> {
+        let (ok, what) = match self {
+            Rule::Finite => (x.is_finite(), "a finite number".to_string()),
+            Rule::Positive => (x.is_finite() && x > 0.0, "a positive number".to_string()),
+            Rule::NonNegative => (x.is_finite() && x >= 0.0, "0 or more".to_string()),
+            Rule::Fraction => (x > 0.0 && x < 1.0, "between 0 and 1 (exclusive)".to_string()),
+            Rule::Seconds => (x > 0.0 && std::time::Duration::try_from_secs_f64(x).is_ok(), "a positive number of seconds, at most 1.8e19".to_string()),
+            Rule::Within(lo, hi) => (x >= lo as f64 && x <= hi as f64, format!("in {lo}..={hi}")),
+        };
+        // 1e40 as 1e40, not its forty digits.
+        let shown = if x.is_finite() && x.abs() >= 1e9 { format!("{x:e}") } else { format!("{x}") };
+        if ok { Ok(()) } else { Err(format!("must be {what}, not {shown}")) }
+    }
+}
+
+const ANY_U32: u64 = u32::MAX as u64;
+
+/// Every numeric key's rule, for the settings file and the flags alike (`key_parser`).
+pub const RULES: &[(&str, Rule)] = &[
+    ("camera.aperture_radius", Rule::NonNegative),
+    ("camera.f_number", Rule::Positive),
+    ("camera.focus_distance", Rule::Positive),
+    ("shutter.open", Rule::Finite),
+    ("shutter.close", Rule::Finite),
+    ("shutter.segments", Rule::Within(1, crate::scene::Shutter::MAX_SEGMENTS as u64)),
+    ("film.width", Rule::Within(1, ANY_U32)),
+    ("film.height", Rule::Within(1, ANY_U32)),
+    ("film.spp", Rule::Within(1, ANY_U32)),
+    ("film.seed", Rule::Within(0, ANY_U32)),
+    ("film.filter_radius", Rule::Positive),
+    ("film.time_limit", Rule::Seconds),
+    ("film.tile_pixels", Rule::Within(1, ANY_U32)),
+    ("integrator.max_depth", Rule::Within(0, super::MAX_DEPTH as u64)),
+    ("lights.environment_scale", Rule::NonNegative),
+    ("adaptive.confidence", Rule::Fraction),
+    ("adaptive.target_error", Rule::Positive),
+    ("adaptive.error_floor", Rule::NonNegative),
+    ("adaptive.min_spp", Rule::Within(1, ANY_U32)),
+    ("adaptive.split_depth", Rule::Within(0, super::whitted::MAX_SPLIT_DEPTH as u64)),
+];
+
+/// The rule of a key of `RULES`.
+pub fn rule_of(key: &str) -> Rule {
+    RULES.iter().find(|(k, _)| *k == key).map(|&(_, rule)| rule).unwrap_or_else(|| panic!("{key} has no rule"))
+}
+
+/// clap's parser of a number obeying `rule`.
+#[cfg(feature = "cli")]
+pub fn rule_parser<T>(rule: Rule) -> impl Fn(&str) -> Result<T, String> + Clone + Send + Sync + 'static
+where
+    T: std::str::FromStr + Copy + Into<f64> + Send + Sync + 'static,
+    T::Err: std::fmt::Display,
+{
+    move |text: &str| {
+        let value: T = text.trim().parse().map_err(|e| format!("{e}"))?;
+        rule.check(value.into())?;
+        Ok(value)
+    }
+}
+
+/// clap's parser of the flag that sets `key`, by the key's rule.
+#[cfg(feature = "cli")]
+fn key_parser<T>(key: &str) -> impl Fn(&str) -> Result<T, String> + Clone + Send + Sync + 'static
+where
+    T: std::str::FromStr + Copy + Into<f64> + Send + Sync + 'static,
+    T::Err: std::fmt::Display,
+{
+    rule_parser(rule_of(key))
 }
 
 /// The command-line flag that sets a settings file's key ("camera.aperture_radius": "--aperture").

@@ -75,7 +75,8 @@ fn unknown_scene_format() {
 #[test]
 fn bad_settings_are_errors() {
     expect_error(&["render", "--spp", "0", "--device", "cpu"], &["--spp"]);
-    expect_error(&["render", "--width", "0", "--device", "cpu"], &["0x"]);
+    // Refused by the flag's rule (clap, status 2), the range named.
+    expect_error(&["render", "--width", "0", "--device", "cpu"], &["--width", "1..="]);
     expect_error(&["render", "--device", "tpu"], &["tpu"]);
 }
 
@@ -402,4 +403,78 @@ fn the_refining_modes_render_from_the_command_line_with_their_maps() {
     }
     expect_error(&["render", &scene, "--device", "cpu", "--adaptive", "whitted", "--split-depth", "9"], &["--split-depth"]);
     expect_error(&["render", &scene, "--device", "cpu", "--adaptive", "whitted", "--unbiased"], &["--unbiased", "whitted"]);
+}
+
+#[test]
+fn every_numeric_flag_refuses_hostile_numbers_by_name_or_renders_a_finite_image() {
+    // Walks the command's definition, so no numeric flag can be added unchecked: each takes -1,
+    // 0, NaN, inf, 1e40 and the largest integer. Refused, the error names the flag and clap's
+    // status is 2; accepted, a render's values give a finite image or a clear error (never a
+    // panic: `strata` asserts that). The other subcommands' accepted values are only parsed.
+    use clap::{CommandFactory, Parser};
+    use std::any::TypeId;
+    use strata::cli::Cli;
+    let dir = temp_dir("hostile-flags");
+    let out = dir.join("out.exr");
+    let out = out.to_str().unwrap();
+    let hostile = ["-1", "0", "nan", "inf", "1e40", "18446744073709551615"];
+    let numeric = [TypeId::of::<u32>(), TypeId::of::<f32>(), TypeId::of::<f64>(), TypeId::of::<u64>(), TypeId::of::<usize>()];
+    let (mut refused, mut rendered, mut parsed) = (0, 0, 0);
+    let command = Cli::command();
+    for sub in command.get_subcommands() {
+        let name = sub.get_name();
+        // What the subcommand needs besides the flag under test.
+        let needs: Vec<&str> = match name {
+            "samples" => vec!["--sampler", "sobol", "-o", out],
+            "merge" => vec!["-o", out, "part.strata"],
+            "render" => vec!["--device", "cpu", "--width", "8", "--height", "8", "--spp", "1", "--quiet", "-o", out],
+            _ => vec![],
+        };
+        for arg in sub.get_arguments().filter(|a| numeric.iter().any(|t| a.get_value_parser().type_id() == *t)) {
+            let long = arg.get_long().expect("numeric flags are long");
+            let flag = format!("--{long}");
+            // The flags it needs, less the one under test; the one each of a pair requires.
+            let mut base: Vec<String> = Vec::new();
+            let mut i = 0;
+            while i < needs.len() {
+                if needs[i] == flag && i + 1 < needs.len() {
+                    i += 2;
+                    continue;
+                }
+                base.push(needs[i].to_string());
+                i += 1;
+            }
+            match long {
+                "samples-from" => base.push("--samples-to=1".into()),
+                "samples-to" => base.push("--samples-from=0".into()),
+                _ => {}
+            }
+            for value in hostile {
+                let mut argv = vec!["strata".to_string(), name.to_string()];
+                argv.extend(base.iter().cloned());
+                argv.push(format!("{flag}={value}"));
+                match Cli::try_parse_from(&argv) {
+                    Err(e) => {
+                        let message = e.to_string();
+                        assert!(message.contains(&flag) && e.exit_code() == 2, "{argv:?}: {message}");
+                        refused += 1;
+                    }
+                    Ok(_) if name == "render" => {
+                        let args: Vec<&str> = argv[1..].iter().map(String::as_str).collect();
+                        let (ok, stderr) = strata(&args);
+                        if ok {
+                            let image = strata::image::read_exr(Path::new(out)).unwrap();
+                            assert!(image.pixels.iter().flatten().all(|c| c.is_finite()), "{argv:?}: a non-finite image");
+                        } else {
+                            assert!(stderr.starts_with("error: ") && stderr.contains(long.split('-').next().unwrap()), "{argv:?}: {stderr}");
+                        }
+                        rendered += 1;
+                    }
+                    Ok(_) => parsed += 1,
+                }
+            }
+        }
+    }
+    eprintln!("hostile numbers: {refused} refused by name, {rendered} rendered or refused after parsing, {parsed} parsed");
+    assert!(refused > 100 && rendered > 0, "the walk reached the flags: {refused} refused, {rendered} rendered");
 }

@@ -20,6 +20,8 @@ const LAYERS: &[&[&str]] = &[
     &["render"],
     // Hot reload; what measures Strata.
     &["watch", "lab"],
+    // The command's arguments.
+    &["cli"],
 ];
 
 fn layer_of(module: &str) -> Option<usize> {
