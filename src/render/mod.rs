@@ -328,7 +328,9 @@ impl RenderSettings {
             return err(format!("image size {}x{} is empty", self.width, self.height));
         }
         if self.width as u64 * self.height as u64 > 1 << 28 {
-            return err(format!("image size {}x{} is larger than 2^28 pixels", self.width, self.height));
+            let pixels = self.width as u64 * self.height as u64;
+            let film = pixels as f64 * size_of::<FilmPixel>() as f64 / (1u64 << 30) as f64;
+            return err(format!("image size {}x{} is {pixels} pixels, more than 2^28: its film alone would need {film:.0} GiB", self.width, self.height));
         }
         if self.spp == 0 {
             return err("--spp must be at least 1".into());

@@ -78,6 +78,8 @@ fn bad_settings_are_errors() {
     // Refused by the flag's rule (clap, status 2), the range named.
     expect_error(&["render", "--width", "0", "--device", "cpu"], &["--width", "1..="]);
     expect_error(&["render", "--device", "tpu"], &["tpu"]);
+    // Too large to hold: refused before anything is allocated, with the memory it would need.
+    expect_error(&["render", "--width", "100000", "--height", "100000", "--device", "cpu"], &["100000x100000", "745 GiB"]);
 }
 
 #[test]
