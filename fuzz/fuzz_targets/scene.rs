@@ -5,7 +5,7 @@
 
 use libfuzzer_sys::fuzz_target;
 use std::path::Path;
-use strata::render::scene_data::SceneData;
+use strata::device_data::scene_data::SceneData;
 use strata::scene::Shutter;
 
 fuzz_target!(|data: &[u8]| {
@@ -13,7 +13,7 @@ fuzz_target!(|data: &[u8]| {
     for pose in [None, Some(shutter)] {
         if let Ok(loaded) = strata::scene::gltf::load_slice(data, Path::new("fuzz/input.gltf"), None, pose) {
             let data = SceneData::new(&loaded.scene, 8, 8);
-            let _ = data.autofocus_distance();
+            let _ = strata::cpu::camera::autofocus_distance(&data);
         }
     }
 });

@@ -6,6 +6,6 @@ use std::path::Path;
 
 fuzz_target!(|data: &[u8]| {
     if let Ok(text) = std::str::from_utf8(data) {
-        let _ = strata::scene::settings::Settings::parse(text, Path::new("fuzz/input.toml"));
+        let _ = strata::render::settings::Settings::parse(text, Path::new("fuzz/input.toml"));
     }
 });

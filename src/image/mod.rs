@@ -78,8 +78,26 @@ pub fn write_exr_layers(path: &Path, image: &RgbImage, extra: &[Channel], attrib
     })
 }
 
+/// The most pixels an EXR that is read may hold (2^28, the largest film): a header whose data
+/// window is larger (a damaged or hostile file) is refused before anything is allocated.
+pub const MAX_EXR_PIXELS: usize = 1 << 28;
+
+/// Reads the headers alone, and refuses a part larger than `MAX_EXR_PIXELS`.
+fn check_exr_size(path: &Path) -> Result<(), ImageError> {
+    let error = |message: String| ImageError { path: path.to_path_buf(), message };
+    let meta = exr::meta::MetaData::read_from_file(path, false).map_err(|e| error(e.to_string()))?;
+    for header in &meta.headers {
+        let (width, height) = (header.layer_size.width(), header.layer_size.height());
+        if width.checked_mul(height).is_none_or(|n| n > MAX_EXR_PIXELS) {
+            return Err(error(format!("its data window is {width}x{height} pixels, more than an image Strata reads may hold (2^28)")));
+        }
+    }
+    Ok(())
+}
+
 pub fn read_exr(path: &Path) -> Result<RgbImage, ImageError> {
     use exr::prelude::*;
+    check_exr_size(path)?;
     let image = read_first_rgba_layer_from_file(
         path,
         |resolution, _| (resolution.width(), vec![[0.0f32; 3]; resolution.width() * resolution.height()]),
@@ -97,6 +115,7 @@ pub fn read_exr(path: &Path) -> Result<RgbImage, ImageError> {
 pub fn read_exr_layers(path: &Path) -> Result<(RgbImage, Vec<Channel>), ImageError> {
     use exr::prelude::*;
     let error = |message: String| ImageError { path: path.to_path_buf(), message };
+    check_exr_size(path)?;
     let image = read_all_flat_layers_from_file(path).map_err(|e| error(e.to_string()))?;
     let layer = image.layer_data.first().ok_or_else(|| error("no image in the file".into()))?;
     let (width, height) = (layer.size.width(), layer.size.height());

@@ -1594,7 +1594,8 @@ fn inputs_the_fuzzer_found_are_errors_not_panics() {
     let mut seen = 0;
     for entry in std::fs::read_dir(&dir).unwrap().flatten() {
         let path = entry.path();
-        if path.extension().is_none_or(|e| e == "md") {
+        // The glTF and GLB ones (the EXR is an environment map's: tests/cpu/settings.rs).
+        if !path.extension().is_some_and(|e| e == "gltf" || e == "glb") {
             continue;
         }
         seen += 1;

@@ -413,3 +413,12 @@ fn a_flag_is_refused_by_its_keys_rule_and_overrides_the_file() {
     assert_eq!((job.settings.width, job.settings.height, job.settings.spp), (20, 10, 5));
     assert_eq!(job.data.choices().lens_radius, 0.01);
 }
+
+#[test]
+fn an_exr_whose_data_window_cannot_be_held_is_refused_before_it_is_read() {
+    // Found by the fuzzer (tests/fuzz-found): a 64 x 16744705 data window, allocated in full
+    // before, until memory ran out.
+    let path = crate::common::repo_path("tests/fuzz-found/environment-data-window.exr");
+    let error = strata::scene::environment::EnvironmentMap::load(&path).err().expect("refused").to_string();
+    assert!(error.contains("environment-data-window.exr") && error.contains("64x16744705") && error.contains("2^28"), "{error}");
+}

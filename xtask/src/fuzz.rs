@@ -1,6 +1,7 @@
 //! `cargo xtask fuzz [--seconds N]`: each cargo-fuzz target of fuzz/ (the glTF/GLB import with
-//! the BVH build, and the settings file) for N seconds (default 60), from a seed corpus of the
-//! repository's scenes and settings and the shared glTF samples. Prints each target's executions;
+//! the BVH build, the settings file, EXR environment maps, `.strata` parts and checkpoints) for
+//! N seconds (default 60), from a seed corpus of the repository's scenes, settings and sky map,
+//! the shared glTF samples, and a part rendered for the purpose. Prints each target's executions;
 //! a crash stops it with the input's path (make it a regression test in tests/cpu/fuzz_found.rs).
 
 use std::path::{Path, PathBuf};
@@ -8,7 +9,7 @@ use std::process::Stdio;
 
 use crate::proc::{self, Failure, Workspace};
 
-const TARGETS: [(&str, &[&str]); 2] = [("scene", &["gltf", "glb"]), ("settings", &["toml"])];
+const TARGETS: [(&str, &[&str]); 4] = [("scene", &["gltf", "glb"]), ("settings", &["toml"]), ("environment", &["exr"]), ("part", &["strata"])];
 
 pub fn run(ws: &Workspace, user: &[String]) -> Result<(), Failure> {
     let seconds = match user {
@@ -24,6 +25,9 @@ pub fn run(ws: &Workspace, user: &[String]) -> Result<(), Failure> {
     for (target, extensions) in TARGETS {
         let corpus = fuzz.join("corpus").join(target);
         seed(&corpus, &[ws.root.join("scenes"), ws.root.join("../shared/gltf-samples")], extensions)?;
+        if target == "part" {
+            seed_part(ws, &corpus)?;
+        }
         let output = proc::command("cargo")
             .args(["+nightly", "fuzz", "run", target])
             .arg(&corpus)
@@ -44,6 +48,17 @@ pub fn run(ws: &Workspace, user: &[String]) -> Result<(), Failure> {
         }
         println!("xtask: fuzz target {target}: {runs} executions in {seconds} s, no crash (corpus {})", corpus.display());
     }
+    Ok(())
+}
+
+/// A small part (4x4, samples 0..2) rendered into the part target's corpus.
+fn seed_part(ws: &Workspace, corpus: &Path) -> Result<(), Failure> {
+    ws.build_strata()?;
+    let image = corpus.join("seed-part.exr");
+    let mut render = ws.strata();
+    render.args(["render", "--device", "cpu", "--width", "4", "--height", "4", "--spp", "2", "--samples-from", "0", "--samples-to", "2", "--quiet", "-o"]).arg(&image);
+    proc::run_step("a part for the corpus", &mut render)?;
+    let _ = (std::fs::remove_file(&image), std::fs::remove_file(image.with_extension("png")));
     Ok(())
 }
 
