@@ -1745,3 +1745,14 @@ fn a_buffer_or_image_that_is_no_regular_file_is_refused_by_name() {
     let message = expect_error("zero-image.gltf", image, "/dev/zero");
     assert!(message.contains("not a regular file") && message.contains("(at /images/0)"), "{message}");
 }
+
+#[test]
+fn an_image_of_absurd_dimensions_is_refused_before_it_is_decoded() {
+    // A PNG whose header claims 100000 x 100000 pixels (40 GB decoded) over a few bytes of data:
+    // the decoder's memory limit refuses it at the header, and the error names the image.
+    let huge = png(100_000, 100_000, 8, 2, &[vec![0; 3]]);
+    let document = material_document(&format!(r#""images":[{{"uri":"data:image/png;base64,{}"}}],"textures":[{{"source":0}}],
+"materials":[{{"pbrMetallicRoughness":{{"baseColorTexture":{{"index":0}}}}}}]"#, base64(&huge)));
+    let message = expect_error("huge-image.gltf", document, "image 0");
+    assert!(message.contains("Memory limit") && message.contains("(at /images/0)"), "{message}");
+}
