@@ -245,6 +245,18 @@ fn parts_rendered_apart_merge_and_a_checkpoint_resumes_only_its_own_render() {
     expect_error(&["merge", &out("a.strata"), &out("c.strata"), "-o", &out("mixed.exr")], &["c.strata", "another scene or other settings", "seed 5"]);
     expect_error(&[&common[..], &["--seed", "5", "--resume", &out("a.strata"), "-o", &out("other.exr")]].concat(), &["a.strata", "another scene or other settings"]);
     expect_error(&["merge", &out("whole.exr"), "-o", &out("bad.exr")], &["whole.exr", "not a Strata part"]);
+    // A part damaged on disk (50 bytes of its film flipped, its size intact) is refused by name
+    // on merge and --resume, and left as it was: the render it refused wrote nothing over it.
+    let mut damaged = std::fs::read(dir.join("a.strata")).unwrap();
+    let n = damaged.len();
+    for b in &mut damaged[n - 60..n - 10] {
+        *b ^= 0xa5;
+    }
+    std::fs::write(dir.join("damaged.strata"), &damaged).unwrap();
+    expect_error(&["merge", &out("damaged.strata"), &out("b.strata"), "-o", &out("from-damaged.exr")], &["damaged.strata", "damaged", "checksum"]);
+    expect_error(&[&common[..], &["--samples-from", "0", "--samples-to", "10", "--resume", &out("damaged.strata"), "-o", &out("damaged.exr")]].concat(), &["damaged.strata", "checksum"]);
+    assert_eq!(std::fs::read(dir.join("damaged.strata")).unwrap(), damaged, "the refused checkpoint is untouched");
+    assert!(!dir.join("from-damaged.exr").exists(), "no image from a damaged part");
 }
 
 /// Interrupted with a checkpoint, then resumed from it: the image of an uninterrupted render,
