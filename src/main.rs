@@ -20,7 +20,6 @@ use strata::render::adaptive::{AdaptiveMode, StatisticsLayer};
 use strata::render::{self, Device, RenderOutput, RenderSettings};
 use strata::scene::{self, LoadedScene};
 
-
 /// What ends a command: any of the library's errors, or the command's own message.
 type Failure = Box<dyn std::error::Error>;
 

@@ -2,7 +2,6 @@
 //! line's flags resolved into one job. Flags override the settings file, which overrides the
 //! defaults.
 
-
 use crate::device_data::sampler_data::{SamplerData, SamplerKind};
 use crate::device_data::scene_data::{DeviceScene, RenderChoices, SceneData};
 use super::RenderSettings;

@@ -173,7 +173,7 @@ pub(super) fn read_animations(
             // its accessors unwrap them: they are read from the JSON here.
             let json = &document.as_json().animations[animation.index()];
             let Checked::Valid(property) = json.channels[channel.index()].target.path else {
-                return Err(label.error(format!("{label}: the target path is not one glTF knows (translation, rotation, scale or weights)")));
+                return Err(label.problem("the target path is not one glTF knows (translation, rotation, scale or weights)"));
             };
             if property == gltf::animation::Property::MorphTargetWeights {
                 morphs += 1;
@@ -191,17 +191,17 @@ pub(super) fn read_animations(
                 Some(Checked::Valid(gltf::animation::Interpolation::Step)) => Interpolation::Step,
                 Some(Checked::Valid(gltf::animation::Interpolation::Linear)) => Interpolation::Linear,
                 Some(Checked::Valid(gltf::animation::Interpolation::CubicSpline)) => Interpolation::CubicSpline,
-                _ => return Err(label.error(format!("{label}: the sampler's interpolation is not one glTF knows (STEP, LINEAR or CUBICSPLINE)"))),
+                _ => return Err(label.problem("the sampler's interpolation is not one glTF knows (STEP, LINEAR or CUBICSPLINE)")),
             };
             let per_key = if interpolation == Interpolation::CubicSpline { 3 } else { 1 };
             let reader = channel.reader(|buffer| buffers.get(buffer.index()).map(|data| data.0.as_slice()));
             let times = collect_exact(reader.read_inputs(), input.count(), &label.child("input", "sampler"), |t| t)?;
             if !times.iter().all(|t| t.is_finite()) || !times.windows(2).all(|w| w[0] < w[1]) {
-                return Err(label.error(format!("{label}: key times must be finite and strictly increasing")));
+                return Err(label.problem("key times must be finite and strictly increasing"));
             }
             if output.count() != per_key * times.len() {
-                return Err(label.error(format!(
-                    "{label}: {} output values for {} keys ({per_key} per key expected)",
+                return Err(label.problem(format!(
+                    "{} output values for {} keys ({per_key} per key expected)",
                     output.count(),
                     times.len()
                 )));
@@ -209,7 +209,7 @@ pub(super) fn read_animations(
             let what = label.child("output", "sampler");
             let entry = animations.entry(channel.target().node().index()).or_default();
             use gltf::animation::util::ReadOutputs;
-            let finite = |ok: bool| if ok { Ok(()) } else { Err(what.error(format!("{what}: values must be finite"))) };
+            let finite = |ok: bool| if ok { Ok(()) } else { Err(what.problem("values must be finite")) };
             match reader.read_outputs() {
                 Some(ReadOutputs::Translations(values)) => {
                     let values = collect_exact(Some(values), output.count(), &what, Vec3::from)?;
@@ -229,13 +229,13 @@ pub(super) fn read_animations(
                     for (i, q) in values.iter_mut().enumerate() {
                         if per_key == 1 || i % 3 == 1 {
                             let v = glam::Vec4::from(*q).try_normalize();
-                            let v = v.ok_or_else(|| what.error(format!("{what}: rotation key {} is a zero quaternion", i / per_key)))?;
+                            let v = v.ok_or_else(|| what.problem(format!("rotation key {} is a zero quaternion", i / per_key)))?;
                             *q = Quat::from_vec4(v);
                         }
                     }
                     entry.rotation = Some(Track { times, values, interpolation });
                 }
-                _ => return Err(what.error(format!("{what}: the accessor data cannot be read"))),
+                _ => return Err(what.problem("the accessor data cannot be read")),
             }
         }
     }

@@ -127,12 +127,12 @@ pub(super) fn convert_camera(json: &gltf::json::Camera, instance: &CameraInstanc
     };
     let yfov = perspective.yfov;
     if !(yfov > 0.0 && yfov < std::f32::consts::PI) {
-        return Err(label.error(format!("{label}: yfov {yfov} must lie strictly between 0 and pi")));
+        return Err(label.problem(format!("yfov {yfov} must lie strictly between 0 and pi")));
     }
     let aspect_ratio = perspective.aspect_ratio;
     if let Some(aspect) = aspect_ratio {
         if !(aspect > 0.0 && aspect.is_finite()) {
-            return Err(label.error(format!("{label}: aspectRatio {aspect} must be positive")));
+            return Err(label.problem(format!("aspectRatio {aspect} must be positive")));
         }
     }
     let m = &instance.world;
@@ -140,7 +140,7 @@ pub(super) fn convert_camera(json: &gltf::json::Camera, instance: &CameraInstanc
     let up = Vec3::from(m.transform_vector3a(Vec3A::Y));
     let frame = forward.and_then(|f| Some((f, f.cross(up).try_normalize()?)));
     let Some((forward, right)) = frame else {
-        return Err(label.error(format!("{label}: the transform of node {} is degenerate", instance.node)));
+        return Err(label.problem(format!("the transform of node {} is degenerate", instance.node)));
     };
     Ok(Camera {
         name: json.name.clone().unwrap_or_else(|| format!("camera {}", instance.camera)),

@@ -32,7 +32,7 @@ impl Builder<'_> {
         let [r, g, b, alpha] = pbr.base_color_factor();
         let base_color = Vec3::new(r, g, b);
         if !base_color.is_finite() {
-            return Err(label.error(format!("{label}: baseColorFactor is not finite")));
+            return Err(label.problem("baseColorFactor is not finite"));
         }
         let clamped = base_color.clamp(Vec3::ZERO, Vec3::ONE);
         if clamped != base_color {
@@ -42,10 +42,10 @@ impl Builder<'_> {
         let strength = material.emissive_strength().unwrap_or(1.0);
         let emission = Vec3::from(material.emissive_factor()) * strength;
         if !emission.is_finite() || emission.min_element() < 0.0 {
-            return Err(label.error(format!("{label}: emissiveFactor times emissiveStrength must be finite and non-negative")));
+            return Err(label.problem("emissiveFactor times emissiveStrength must be finite and non-negative"));
         }
         let unit = |name: &str, x: f32| {
-            if x.is_finite() && (0.0..=1.0).contains(&x) { Ok(x) } else { Err(label.error(format!("{label}: {name} {x} must lie in [0, 1]"))) }
+            if x.is_finite() && (0.0..=1.0).contains(&x) { Ok(x) } else { Err(label.problem(format!("{name} {x} must lie in [0, 1]"))) }
         };
         let metallic = unit("metallicFactor", pbr.metallic_factor())?;
         let alpha = unit("baseColorFactor alpha", alpha)?;
@@ -54,7 +54,7 @@ impl Builder<'_> {
             gltf::material::AlphaMode::Mask => {
                 let cutoff = material.alpha_cutoff().unwrap_or(0.5);
                 if !(cutoff.is_finite() && cutoff >= 0.0) {
-                    return Err(label.error(format!("{label}: alphaCutoff {cutoff} must be 0 or more")));
+                    return Err(label.problem(format!("alphaCutoff {cutoff} must be 0 or more")));
                 }
                 AlphaMode::Mask { cutoff }
             }
@@ -65,7 +65,7 @@ impl Builder<'_> {
         // KHR_materials_ior: 1 (no coat reflection) or more; glTF's default is 1.5.
         let ior = material.ior().unwrap_or(1.5);
         if !(ior.is_finite() && ior >= 1.0) {
-            return Err(label.error(format!("{label}: KHR_materials_ior ior {ior} must be 1 or more")));
+            return Err(label.problem(format!("KHR_materials_ior ior {ior} must be 1 or more")));
         }
         let (transmission, transmission_texture) = match material.transmission() {
             Some(t) => (
@@ -85,7 +85,7 @@ impl Builder<'_> {
             Some(v) if v.thickness_factor() > 0.0 => {
                 let distance = v.attenuation_distance();
                 if distance.is_nan() || distance <= 0.0 {
-                    return Err(label.error(format!("{label}: KHR_materials_volume attenuationDistance is {distance}, not positive")));
+                    return Err(label.problem(format!("KHR_materials_volume attenuationDistance is {distance}, not positive")));
                 }
                 let colour = v.attenuation_color();
                 let mut absorption = [0.0f32; 3];
@@ -124,13 +124,13 @@ impl Builder<'_> {
                     None => (IDENTITY_TRANSFORM, info.tex_coord()),
                     Some(value) => {
                         let t: gltf::json::extensions::texture::TextureTransform = gltf::json::deserialize::from_value(value.clone())
-                            .map_err(|e| label.error(format!("{label}: normalTexture's KHR_texture_transform: {e}")))?;
+                            .map_err(|e| label.problem(format!("normalTexture's KHR_texture_transform: {e}")))?;
                         (uv_transform(t.offset.0, t.rotation.0, t.scale.0, &label)?, t.tex_coord.unwrap_or(info.tex_coord()))
                     }
                 };
                 (Some(self.texture(&info.texture(), false, transform, tex_coord, &label)?), info.scale())
             }
-            Some(info) => return Err(label.error(format!("{label}: normalTexture scale {} is not finite", info.scale()))),
+            Some(info) => return Err(label.problem(format!("normalTexture scale {} is not finite", info.scale()))),
             None => (None, 1.0),
         };
         // An emissive texture matters only where the factor is not black.
@@ -221,7 +221,7 @@ impl Builder<'_> {
 /// them (its rotation matrix has columns (cos, sin) and (-sin, cos)).
 fn uv_transform([ox, oy]: [f32; 2], rotation: f32, [sx, sy]: [f32; 2], label: &Element) -> Result<[[f32; 3]; 2]> {
     if ![ox, oy, rotation, sx, sy].iter().all(|x| x.is_finite()) {
-        return Err(label.error(format!("{label}: KHR_texture_transform values must be finite")));
+        return Err(label.problem("KHR_texture_transform values must be finite"));
     }
     let (sin, cos) = rotation.sin_cos();
     Ok([[cos * sx, -sin * sy, ox], [sin * sx, cos * sy, oy]])

@@ -57,7 +57,7 @@ impl Builder<'_> {
                     let positions =
                         corners.map(|i| Vec3::from(world.transform_point3a(primitive.positions[i as usize].into())));
                     if !positions.iter().all(|p| p.is_finite()) {
-                        return Err(primitive.label.error(format!("{}: a transformed position is not finite (overflow)", primitive.label)));
+                        return Err(primitive.label.problem("a transformed position is not finite (overflow)"));
                     }
                     // A key where the triangle has no area (scaled to nothing) keeps a unit
                     // normal; the triangle is skipped only if it never has an area.
@@ -180,12 +180,12 @@ impl Builder<'_> {
                 check_accessor(&accessor, buffers, &name, COLOR_TYPES)?;
                 check_same_count(&accessor, vertex_count, &name)?;
                 if accessor.data_type() != DataType::F32 && !accessor.normalized() {
-                    return Err(name.error(format!("{name}: integer colours must be normalized")));
+                    return Err(name.problem("integer colours must be normalized"));
                 }
                 let colors =
                     collect_exact(reader.read_colors(0).map(|c| c.into_rgba_f32()), vertex_count, &name, glam::Vec4::from)?;
                 if let Some((i, c)) = colors.iter().enumerate().find(|(_, c)| !(c.is_finite() && c.min_element() >= 0.0)) {
-                    return Err(name.error(format!("{name}: vertex {i} has the colour {c}, not finite and non-negative")));
+                    return Err(name.problem(format!("vertex {i} has the colour {c}, not finite and non-negative")));
                 }
                 Some(colors)
             }
@@ -206,11 +206,11 @@ impl Builder<'_> {
             check_accessor(&accessor, buffers, &name, TEXCOORD_TYPES)?;
             check_same_count(&accessor, vertex_count, &name)?;
             if accessor.data_type() != DataType::F32 && !accessor.normalized() {
-                return Err(name.error(format!("{name}: integer texture coordinates must be normalized")));
+                return Err(name.problem("integer texture coordinates must be normalized"));
             }
             let uvs = collect_exact(reader.read_tex_coords(set).map(|t| t.into_f32()), vertex_count, &name, Vec2::from)?;
             if uvs.iter().any(|uv| !uv.is_finite()) {
-                return Err(name.error(format!("{name}: texture coordinates are not finite")));
+                return Err(name.problem("texture coordinates are not finite"));
             }
             Ok(Some(uvs))
         };
@@ -269,7 +269,7 @@ impl Builder<'_> {
 /// glTF requires every attribute of a primitive to have the same count.
 pub(super) fn check_same_count(accessor: &gltf::Accessor, vertex_count: usize, what: &Element) -> Result<()> {
     if accessor.count() != vertex_count {
-        return Err(what.error(format!("{what}: {} elements, but POSITION has {vertex_count}", accessor.count())));
+        return Err(what.problem(format!("{} elements, but POSITION has {vertex_count}", accessor.count())));
     }
     Ok(())
 }

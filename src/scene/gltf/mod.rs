@@ -97,6 +97,11 @@ impl Element {
     pub fn error(&self, message: impl Into<String>) -> GltfError {
         GltfError::Element { element: self.clone(), message: message.into() }
     }
+
+    /// The import fails here for `problem`, said after the element's name: "mesh 0: ...".
+    pub fn problem(&self, problem: impl std::fmt::Display) -> GltfError {
+        self.error(format!("{self}: {problem}"))
+    }
 }
 
 impl std::fmt::Display for Element {
@@ -122,7 +127,7 @@ impl GltfError {
     /// the innermost element that failed keeps its place.
     pub fn within(self, outer: &Element) -> GltfError {
         match self {
-            GltfError::File(message) => outer.error(format!("{outer}: {message}")),
+            GltfError::File(message) => outer.problem(message),
             GltfError::Element { element, message } => GltfError::Element { element, message: format!("{outer}: {message}") },
         }
     }

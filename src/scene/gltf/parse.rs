@@ -74,8 +74,8 @@ pub(super) fn check_before_validation(json: &gltf::json::Root) -> Result<()> {
             match primitive.attributes.get(&Checked::Valid(Semantic::Positions)) {
                 None => return Err(what.error(format!("{what} has no POSITION attribute"))),
                 Some(index) if index.value() >= json.accessors.len() => {
-                    return Err(what.error(format!(
-                        "{what}: POSITION refers to accessor {}, but the file has {} accessors",
+                    return Err(what.problem(format!(
+                        "POSITION refers to accessor {}, but the file has {} accessors",
                         index.value(),
                         json.accessors.len()
                     )));

@@ -116,7 +116,7 @@ pub(super) fn load_buffers(document: &gltf::Document, base: &Path, mut blob: Opt
                 let data = match resolve_uri(uri, base).map_err(|e| e.within(&label))? {
                     UriSource::Data(data) => data,
                     UriSource::File(file) => {
-                        read_regular_file(&file, buffer.length() as u64).map_err(|e| label.error(format!("{label}: cannot read {}: {e}", file.display())))?
+                        read_regular_file(&file, buffer.length() as u64).map_err(|e| label.problem(format!("cannot read {}: {e}", file.display())))?
                     }
                 };
                 (label, data)
@@ -198,28 +198,28 @@ pub(super) fn check_accessor(
     let ty = (accessor.data_type(), accessor.dimensions());
     if !allowed.contains(&ty) {
         let names: Vec<String> = allowed.iter().map(|(d, n)| format!("{n:?} of {d:?}")).collect();
-        return Err(what.error(format!("{what}: {:?} of {:?} is not allowed here (expected {})", ty.1, ty.0, names.join(" or "))));
+        return Err(what.problem(format!("{:?} of {:?} is not allowed here (expected {})", ty.1, ty.0, names.join(" or "))));
     }
     let count = accessor.count();
     if count == 0 {
-        return Err(what.error(format!("{what}: count is zero")));
+        return Err(what.problem("count is zero"));
     }
     if count > u32::MAX as usize {
-        return Err(what.error(format!("{what}: {count} elements, more than Strata's limit of {}", u32::MAX)));
+        return Err(what.problem(format!("{count} elements, more than Strata's limit of {}", u32::MAX)));
     }
     let size = accessor.size();
     match accessor.view() {
         Some(view) => check_elements_in_view(&view, buffers, accessor.offset(), count, size)
             .map_err(|e| e.within(&what))?,
         None if count > MAX_ZERO_FILLED_ELEMENTS => {
-            return Err(what.error(format!("{what}: {count} elements without a bufferView (at most {MAX_ZERO_FILLED_ELEMENTS})")));
+            return Err(what.problem(format!("{count} elements without a bufferView (at most {MAX_ZERO_FILLED_ELEMENTS})")));
         }
         None => {}
     }
     if let Some(sparse) = accessor.sparse() {
         let sparse_count = sparse.count();
         if sparse_count == 0 || sparse_count > count {
-            return Err(what.error(format!("{what}: sparse count {sparse_count} must lie in 1..={count}")));
+            return Err(what.problem(format!("sparse count {sparse_count} must lie in 1..={count}")));
         }
         let indices = sparse.indices();
         check_elements_in_view(&indices.view(), buffers, indices.offset(), sparse_count, indices.index_type().size())
@@ -238,10 +238,10 @@ pub(super) fn collect_exact<T, U>(
     what: &Element,
     f: impl Fn(T) -> U,
 ) -> Result<Vec<U>> {
-    let iter = iter.ok_or_else(|| what.error(format!("{what}: the accessor data cannot be read")))?;
+    let iter = iter.ok_or_else(|| what.problem("the accessor data cannot be read"))?;
     let values: Vec<U> = iter.map(f).collect();
     if values.len() != count {
-        return Err(what.error(format!("{what}: read {} elements, expected {count}", values.len())));
+        return Err(what.problem(format!("read {} elements, expected {count}", values.len())));
     }
     Ok(values)
 }

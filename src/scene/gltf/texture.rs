@@ -17,9 +17,9 @@ pub(super) fn load_image(
     };
     gltf::image::Data::from_source(image.source(), Some(base), buffers).map_err(|e| match e {
         gltf::Error::UnsupportedImageEncoding => {
-            label.error(format!("{label}: unsupported image encoding (Strata reads PNG and JPEG, named by mimeType or extension)"))
+            label.problem("unsupported image encoding (Strata reads PNG and JPEG, named by mimeType or extension)")
         }
-        e => label.error(format!("{label}: cannot decode: {e}")),
+        e => label.problem(format!("cannot decode: {e}")),
     })
 }
 
@@ -39,18 +39,18 @@ pub(super) fn check_image(
             if json.mime_type.is_none() {
                 return Err(label.error(format!("{label} is stored in bufferView {} but has no mimeType", view.value())));
             }
-            let view = document.views().nth(view.value()).ok_or_else(|| label.error(format!("{label}: no such bufferView")))?;
+            let view = document.views().nth(view.value()).ok_or_else(|| label.problem("no such bufferView"))?;
             view_range(&view, buffers).map_err(|e| e.within(&label))?;
         }
         (None, Some(uri)) if !uri.starts_with("data:") => {
             let label = Element::new(format!("{label} ({})", uri_label(uri)), label.pointer.clone());
             if let UriSource::File(file) = resolve_uri(uri, base).map_err(|e| e.within(&label))? {
-                let metadata = std::fs::metadata(&file).map_err(|e| label.error(format!("{label}: cannot read {}: {e}", file.display())))?;
+                let metadata = std::fs::metadata(&file).map_err(|e| label.problem(format!("cannot read {}: {e}", file.display())))?;
                 if !metadata.is_file() {
-                    return Err(label.error(format!("{label}: {} is not a regular file (a device, a pipe or a folder)", file.display())));
+                    return Err(label.problem(format!("{} is not a regular file (a device, a pipe or a folder)", file.display())));
                 }
                 if metadata.len() > MAX_IMAGE_FILE_BYTES {
-                    return Err(label.error(format!("{label}: {} holds {} bytes, more than an image file may ({MAX_IMAGE_FILE_BYTES})", file.display(), metadata.len())));
+                    return Err(label.problem(format!("{} holds {} bytes, more than an image file may ({MAX_IMAGE_FILE_BYTES})", file.display(), metadata.len())));
                 }
             }
         }
