@@ -78,17 +78,18 @@ pub fn write_exr_layers(path: &Path, image: &RgbImage, extra: &[Channel], attrib
     })
 }
 
-/// The most pixels an EXR that is read may hold (2^28, the largest film): a header whose data
-/// window is larger (a damaged or hostile file) is refused before anything is allocated.
-pub const MAX_EXR_PIXELS: usize = 1 << 28;
+/// The most pixels an image that is read (an EXR, a glTF texture) may hold (2^28, the largest
+/// film): a header that claims more (a damaged or hostile file) is refused before anything is
+/// allocated.
+pub const MAX_IMAGE_PIXELS: usize = 1 << 28;
 
-/// Reads the headers alone, and refuses a part larger than `MAX_EXR_PIXELS`.
+/// Reads the headers alone, and refuses a part larger than `MAX_IMAGE_PIXELS`.
 fn check_exr_size(path: &Path) -> Result<(), ImageError> {
     let error = |message: String| ImageError { path: path.to_path_buf(), message };
     let meta = exr::meta::MetaData::read_from_file(path, false).map_err(|e| error(e.to_string()))?;
     for header in &meta.headers {
         let (width, height) = (header.layer_size.width(), header.layer_size.height());
-        if width.checked_mul(height).is_none_or(|n| n > MAX_EXR_PIXELS) {
+        if width.checked_mul(height).is_none_or(|n| n > MAX_IMAGE_PIXELS) {
             return Err(error(format!("its data window is {width}x{height} pixels, more than an image Strata reads may hold (2^28)")));
         }
     }

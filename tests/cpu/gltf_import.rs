@@ -1139,6 +1139,23 @@ fn more_triangles_than_u32_can_address_is_an_error() {
     expect_error("bomb.gltf", document, "more than Strata's limit");
 }
 
+#[test]
+fn a_zero_filled_accessor_larger_than_memory_is_refused_with_the_memory_it_would_need() {
+    // A sparse accessor over zeros claims 3e8 vertices (1e8 triangles, fewer than the limit) in a file of a few hundred bytes.
+    let blob: Vec<u8> = [0u8; 4].into_iter().chain([1.0f32, 0.0, 0.0].iter().flat_map(|c| c.to_le_bytes())).collect();
+    let document = format!(
+        r#"{{"asset":{{"version":"2.0"}},"scenes":[{{"nodes":[0]}}],"nodes":[{{"mesh":0}}],
+"buffers":[{{"byteLength":16,"uri":"data:application/octet-stream;base64,{}"}}],
+"bufferViews":[{{"buffer":0,"byteLength":2}},{{"buffer":0,"byteOffset":4,"byteLength":12}}],
+"accessors":[{{"componentType":5126,"count":300000000,"type":"VEC3","min":[0,0,0],"max":[1,0,0],
+  "sparse":{{"count":1,"indices":{{"bufferView":0,"componentType":5123}},"values":{{"bufferView":1}}}}}}],
+"meshes":[{{"primitives":[{{"attributes":{{"POSITION":0}}}}]}}]}}"#,
+        base64(&blob)
+    );
+    let message = expect_error("zeros.gltf", document, "300000000 elements without a bufferView would need 4.5 GiB");
+    assert!(message.contains("(at /accessors/0)"), "{message}");
+}
+
 // ---------------------------------------------------------------------------------------------
 // Robustness: systematic corruption must give Ok or Err, never a panic
 // ---------------------------------------------------------------------------------------------
@@ -1747,12 +1764,20 @@ fn a_buffer_or_image_that_is_no_regular_file_is_refused_by_name() {
 }
 
 #[test]
-fn an_image_of_absurd_dimensions_is_refused_before_it_is_decoded() {
-    // A PNG whose header claims 100000 x 100000 pixels (40 GB decoded) over a few bytes of data:
-    // the decoder's memory limit refuses it at the header, and the error names the image.
-    let huge = png(100_000, 100_000, 8, 2, &[vec![0; 3]]);
-    let document = material_document(&format!(r#""images":[{{"uri":"data:image/png;base64,{}"}}],"textures":[{{"source":0}}],
-"materials":[{{"pbrMetallicRoughness":{{"baseColorTexture":{{"index":0}}}}}}]"#, base64(&huge)));
-    let message = expect_error("huge-image.gltf", document, "image 0");
-    assert!(message.contains("Memory limit") && message.contains("(at /images/0)"), "{message}");
+fn an_image_of_absurd_dimensions_is_refused_at_its_header_with_the_memory_it_would_need() {
+    // A PNG whose header claims 100000 x 100000 pixels over a few bytes of data, and a JPEG
+    // whose frame header claims 60000 x 60000: both refused before decoding, by name.
+    let huge_png = png(100_000, 100_000, 8, 2, &[vec![0; 3]]);
+    let mut huge_jpeg = vec![0xFF, 0xD8, 0xFF, 0xC0, 0x00, 0x11, 8, 0xEA, 0x60, 0xEA, 0x60, 3];
+    for component in 1..=3u8 {
+        huge_jpeg.extend([component, 0x11, 0]);
+    }
+    // The decoder reads headers up to the start of scan.
+    huge_jpeg.extend([0xFF, 0xDA, 0x00, 0x0C, 3, 1, 0, 2, 0x11, 3, 0x11, 0, 63, 0, 0xFF, 0xD9]);
+    for (name, bytes, mime, size, gib) in [("png", huge_png, "image/png", "100000x100000", "270 GiB"), ("jpeg", huge_jpeg, "image/jpeg", "60000x60000", "97 GiB")] {
+        let document = material_document(&format!(r#""images":[{{"uri":"data:{mime};base64,{}"}}],"textures":[{{"source":0}}],
+"materials":[{{"pbrMetallicRoughness":{{"baseColorTexture":{{"index":0}}}}}}]"#, base64(&bytes)));
+        let message = expect_error(&format!("huge-{name}.gltf"), document, "image 0");
+        assert!(message.contains(size) && message.contains(gib) && message.contains("(at /images/0)"), "{message}");
+    }
 }

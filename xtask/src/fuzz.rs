@@ -1,7 +1,8 @@
 //! `cargo xtask fuzz [--seconds N]`: each cargo-fuzz target of fuzz/ (the glTF/GLB import with
-//! the BVH build, the settings file, EXR environment maps, `.strata` parts and checkpoints) for
-//! N seconds (default 60), from a seed corpus of the repository's scenes, settings and sky map,
-//! the shared glTF samples, and a part rendered for the purpose. Prints each target's executions;
+//! the BVH build, the settings file, EXR environment maps, `.strata` parts and checkpoints, glTF
+//! textures) for N seconds (default 60), from a seed corpus of the repository's scenes, settings
+//! and sky map, the shared glTF samples and their images, small JPEGs in fuzz/seeds/, and a part
+//! rendered for the purpose. Prints each target's executions;
 //! a crash stops it with the input's path (make it a regression test in tests/cpu/fuzz_found.rs).
 
 use std::path::{Path, PathBuf};
@@ -9,7 +10,8 @@ use std::process::Stdio;
 
 use crate::proc::{self, Failure, Workspace};
 
-const TARGETS: [(&str, &[&str]); 4] = [("scene", &["gltf", "glb"]), ("settings", &["toml"]), ("environment", &["exr"]), ("part", &["strata"])];
+const TARGETS: [(&str, &[&str]); 5] =
+    [("scene", &["gltf", "glb"]), ("settings", &["toml"]), ("environment", &["exr"]), ("part", &["strata"]), ("texture", &["png", "jpg", "jpeg"])];
 
 pub fn run(ws: &Workspace, user: &[String]) -> Result<(), Failure> {
     let seconds = match user {
@@ -24,7 +26,7 @@ pub fn run(ws: &Workspace, user: &[String]) -> Result<(), Failure> {
     let fuzz = ws.root.join("fuzz");
     for (target, extensions) in TARGETS {
         let corpus = fuzz.join("corpus").join(target);
-        seed(&corpus, &[ws.root.join("scenes"), ws.root.join("../shared/gltf-samples")], extensions)?;
+        seed(&corpus, &[ws.root.join("scenes"), ws.root.join("fuzz/seeds"), ws.root.join("../shared/gltf-samples")], extensions)?;
         if target == "part" {
             seed_part(ws, &corpus)?;
         }

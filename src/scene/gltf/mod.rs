@@ -14,15 +14,16 @@
 //!   reads, `debug_assert`s the component type and hits `unreachable!` on index or texture
 //!   coordinate accessors of the wrong type (`check_accessor` runs first, for every accessor
 //!   this module reads);
-//! - its image loader slices a buffer view without a range check and unwraps a missing
-//!   `mimeType`, and its URI parser unwraps the UTF-8 decoding of `%`-escapes (`check_image`);
+//! - its image loader slices a buffer view without a range check, unwraps a missing `mimeType`
+//!   and the UTF-8 decoding of `%`-escapes, and decodes before it looks at the size (images are
+//!   read and decoded here, `load_image`);
 //! - `Camera::projection` unwraps the object its `type` names (cameras are read from the JSON).
 //!
 //! Materials and textures are converted when a triangle first uses them: `Scene::materials` holds
 //! the glTF materials in order of first use (plus one default material where a primitive has
 //! none), and an unused material's broken texture does not stop the import.
 //!
-//! Buffers are read here rather than by `gltf::import`, so that an error names the file that is
+//! Buffers and images are read here rather than by `gltf::import`, so that an error names the file that is
 //! missing, and a buffer a few bytes short of its `byteLength` is caught (the crate pads every
 //! buffer to a multiple of four bytes before it compares the lengths).
 //!

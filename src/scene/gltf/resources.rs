@@ -212,7 +212,11 @@ pub(super) fn check_accessor(
         Some(view) => check_elements_in_view(&view, buffers, accessor.offset(), count, size)
             .map_err(|e| e.within(&what))?,
         None if count > MAX_ZERO_FILLED_ELEMENTS => {
-            return Err(what.problem(format!("{count} elements without a bufferView (at most {MAX_ZERO_FILLED_ELEMENTS})")));
+            // Read as f32 vectors of up to four: 16 bytes an element.
+            let gib = count as f64 * 16.0 / (1u64 << 30) as f64;
+            return Err(what.problem(format!(
+                "{count} elements without a bufferView would need {gib:.1} GiB of memory (at most {MAX_ZERO_FILLED_ELEMENTS} elements)"
+            )));
         }
         None => {}
     }

@@ -1,63 +1,91 @@
-//! Images: decoded (PNG, JPEG) after the checks the `gltf` crate's loader skips, to linear texels.
+//! Images: read (PNG, JPEG) after the checks the `gltf` crate's loader skips, their size checked
+//! at the header, decoded to linear texels.
 
 use super::*;
 
-/// Decodes an image with the `gltf` crate (PNG or JPEG), after checking what its loader would
-/// otherwise unwrap or slice unchecked.
-pub(super) fn load_image(
-    image: &gltf::Image,
-    document: &gltf::Document,
-    base: &Path,
-    buffers: &[gltf::buffer::Data],
-) -> Result<gltf::image::Data> {
-    check_image(image, document, base, buffers)?;
-    let label = match document.as_json().images[image.index()].uri.as_deref() {
-        Some(uri) => Element::new(format!("image {} ({})", image.index(), uri_label(uri)), format!("/images/{}", image.index())),
-        None => image_element(image),
-    };
-    gltf::image::Data::from_source(image.source(), Some(base), buffers).map_err(|e| match e {
-        gltf::Error::UnsupportedImageEncoding => {
-            label.problem("unsupported image encoding (Strata reads PNG and JPEG, named by mimeType or extension)")
-        }
-        e => label.problem(format!("cannot decode: {e}")),
-    })
+/// A decoded image: its size and its pixels as the decoder gave them.
+pub(super) struct DecodedImage {
+    pub width: u32,
+    pub height: u32,
+    pub pixels: image::DynamicImage,
 }
 
-/// `Image::source` unwraps `mimeType` when the image lives in a buffer view and `uri` otherwise;
-/// the loader slices the view without a range check and unwraps the UTF-8 decoding of a relative
-/// URI. Checking a file's presence here also gives a message that names it.
-pub(super) fn check_image(
-    image: &gltf::Image,
-    document: &gltf::Document,
-    base: &Path,
-    buffers: &[gltf::buffer::Data],
-) -> Result<()> {
+/// Reads an image's encoded bytes (from its bufferView, its data URI or its file, each checked
+/// first), reads its size from the header, and decodes it only if its texels fit
+/// (`MAX_IMAGE_PIXELS`); the refusal names the memory they would need.
+pub(super) fn load_image(image: &gltf::Image, document: &gltf::Document, base: &Path, buffers: &[gltf::buffer::Data]) -> Result<DecodedImage> {
     let json = &document.as_json().images[image.index()];
-    let label = image_element(image);
-    match (&json.buffer_view, &json.uri) {
+    let mut label = image_element(image);
+    let mime_type = json.mime_type.as_ref().map(|m| m.0.as_str());
+    let owned;
+    let (bytes, named): (&[u8], Option<&str>) = match (&json.buffer_view, &json.uri) {
         (Some(view), _) => {
-            if json.mime_type.is_none() {
+            if mime_type.is_none() {
                 return Err(label.error(format!("{label} is stored in bufferView {} but has no mimeType", view.value())));
             }
             let view = document.views().nth(view.value()).ok_or_else(|| label.problem("no such bufferView"))?;
-            view_range(&view, buffers).map_err(|e| e.within(&label))?;
+            let range = view_range(&view, buffers).map_err(|e| e.within(&label))?;
+            (&buffers[view.buffer().index()][range], None)
         }
-        (None, Some(uri)) if !uri.starts_with("data:") => {
-            let label = Element::new(format!("{label} ({})", uri_label(uri)), label.pointer.clone());
-            if let UriSource::File(file) = resolve_uri(uri, base).map_err(|e| e.within(&label))? {
-                let metadata = std::fs::metadata(&file).map_err(|e| label.problem(format!("cannot read {}: {e}", file.display())))?;
-                if !metadata.is_file() {
-                    return Err(label.problem(format!("{} is not a regular file (a device, a pipe or a folder)", file.display())));
-                }
-                if metadata.len() > MAX_IMAGE_FILE_BYTES {
-                    return Err(label.problem(format!("{} holds {} bytes, more than an image file may ({MAX_IMAGE_FILE_BYTES})", file.display(), metadata.len())));
-                }
+        (None, Some(uri)) => {
+            if !uri.starts_with("data:") {
+                label = Element::new(format!("{label} ({})", uri_label(uri)), label.pointer.clone());
             }
+            owned = match resolve_uri(uri, base).map_err(|e| e.within(&label))? {
+                UriSource::Data(data) => data,
+                UriSource::File(file) => read_image_file(&file, &label)?,
+            };
+            let data_type = uri.strip_prefix("data:").and_then(|rest| rest.split_once(';')).map(|(mime, _)| mime);
+            (&owned, data_type.or(Some(uri.rsplit('.').next().unwrap_or_default())))
         }
-        (None, Some(_)) => {}
         (None, None) => return Err(label.error(format!("{label} has neither a uri nor a bufferView"))),
+    };
+    let format = match mime_type.or(named) {
+        Some("image/png" | "png") => image::ImageFormat::Png,
+        Some("image/jpeg" | "jpg" | "jpeg") => image::ImageFormat::Jpeg,
+        _ => match image::guess_format(bytes) {
+            Ok(format @ (image::ImageFormat::Png | image::ImageFormat::Jpeg)) => format,
+            _ => return Err(label.problem("unsupported image encoding (Strata reads PNG and JPEG, named by mimeType or extension)")),
+        },
+    };
+    decode_image(bytes, format).map_err(|e| e.within(&label))
+}
+
+/// Bytes a texel takes on the host: its linear RGBA (16), a third more for its mipmaps, and the
+/// decoder's copy (at most 8).
+const HOST_BYTES_PER_TEXEL: u64 = 16 + 16 / 3 + 8;
+
+/// Decodes PNG or JPEG bytes after reading the size their header claims.
+pub(super) fn decode_image(bytes: &[u8], format: image::ImageFormat) -> Result<DecodedImage> {
+    let reader = || image::ImageReader::with_format(std::io::Cursor::new(bytes), format);
+    let cannot = |e: image::ImageError| file_error(format!("cannot decode: {e}"));
+    let (width, height) = reader().into_dimensions().map_err(cannot)?;
+    let texels = width as u64 * height as u64;
+    if texels > crate::image::MAX_IMAGE_PIXELS as u64 {
+        let gib = (texels * HOST_BYTES_PER_TEXEL) as f64 / (1u64 << 30) as f64;
+        return Err(file_error(format!(
+            "its header claims {width}x{height} pixels, whose texels would need {gib:.0} GiB of memory \
+             ({HOST_BYTES_PER_TEXEL} bytes a texel); Strata reads images of up to 2^28 pixels"
+        )));
     }
-    Ok(())
+    let mut reader = reader();
+    let mut limits = image::Limits::default();
+    limits.max_alloc = Some(crate::image::MAX_IMAGE_PIXELS as u64 * 8 + (64 << 20));
+    reader.limits(limits);
+    let pixels = reader.decode().map_err(cannot)?;
+    Ok(DecodedImage { width, height, pixels })
+}
+
+/// An image file's bytes: from a regular file only, and at most `MAX_IMAGE_FILE_BYTES`.
+fn read_image_file(file: &Path, label: &Element) -> Result<Vec<u8>> {
+    let metadata = std::fs::metadata(file).map_err(|e| label.problem(format!("cannot read {}: {e}", file.display())))?;
+    if !metadata.is_file() {
+        return Err(label.problem(format!("{} is not a regular file (a device, a pipe or a folder)", file.display())));
+    }
+    if metadata.len() > MAX_IMAGE_FILE_BYTES {
+        return Err(label.problem(format!("{} holds {} bytes, more than an image file may ({MAX_IMAGE_FILE_BYTES})", file.display(), metadata.len())));
+    }
+    std::fs::read(file).map_err(|e| label.problem(format!("cannot read {}: {e}", file.display())))
 }
 
 /// The largest image file read (512 MiB): far above any texture a renderer needs, well below what
@@ -76,29 +104,30 @@ pub(super) fn srgb_to_linear(c: f64) -> f32 {
 /// Converts decoded pixels to linear RGBA: colour channels through the sRGB EOTF (glTF base
 /// colour textures are sRGB), alpha unchanged. One channel is luminance, two are luminance and
 /// alpha (what the image decoder produces for grey PNGs). Float images are taken as linear.
-pub(super) fn decode_texels(image: &gltf::image::Data, srgb: bool) -> Result<Vec<[f32; 4]>> {
-    use gltf::image::Format;
-    let (channels, bytes_per_channel) = match image.format {
-        Format::R8 => (1, 1),
-        Format::R8G8 => (2, 1),
-        Format::R8G8B8 => (3, 1),
-        Format::R8G8B8A8 => (4, 1),
-        Format::R16 => (1, 2),
-        Format::R16G16 => (2, 2),
-        Format::R16G16B16 => (3, 2),
-        Format::R16G16B16A16 => (4, 2),
-        Format::R32G32B32FLOAT => (3, 4),
-        Format::R32G32B32A32FLOAT => (4, 4),
+pub(super) fn decode_texels(image: &DecodedImage, srgb: bool) -> Result<Vec<[f32; 4]>> {
+    use image::DynamicImage as D;
+    let (channels, bytes_per_channel, pixels): (usize, usize, &[u8]) = match &image.pixels {
+        D::ImageLuma8(p) => (1, 1, p.as_raw()),
+        D::ImageLumaA8(p) => (2, 1, p.as_raw()),
+        D::ImageRgb8(p) => (3, 1, p.as_raw()),
+        D::ImageRgba8(p) => (4, 1, p.as_raw()),
+        D::ImageLuma16(p) => (1, 2, bytemuck::cast_slice(p.as_raw())),
+        D::ImageLumaA16(p) => (2, 2, bytemuck::cast_slice(p.as_raw())),
+        D::ImageRgb16(p) => (3, 2, bytemuck::cast_slice(p.as_raw())),
+        D::ImageRgba16(p) => (4, 2, bytemuck::cast_slice(p.as_raw())),
+        D::ImageRgb32F(p) => (3, 4, bytemuck::cast_slice(p.as_raw())),
+        D::ImageRgba32F(p) => (4, 4, bytemuck::cast_slice(p.as_raw())),
+        other => return Err(file_error(format!("decoded to {:?}, a pixel layout Strata does not read", other.color()))),
     };
     let texel_count = (image.width as usize).checked_mul(image.height as usize);
     let expected = texel_count.and_then(|n| n.checked_mul(channels * bytes_per_channel));
-    let Some(texel_count) = texel_count.filter(|&n| n > 0 && expected == Some(image.pixels.len())) else {
+    let Some(texel_count) = texel_count.filter(|&n| n > 0 && expected == Some(pixels.len())) else {
         return Err(file_error(format!(
             "decoded {}x{} {:?} image holds {} bytes, which does not match its size",
             image.width,
             image.height,
-            image.format,
-            image.pixels.len()
+            image.pixels.color(),
+            pixels.len()
         )));
     };
     let lut: Vec<f32> = (0..256).map(|v| srgb_to_linear(v as f64 / 255.0)).collect();
@@ -123,7 +152,7 @@ pub(super) fn decode_texels(image: &gltf::image::Data, srgb: bool) -> Result<Vec
     let alpha = |bytes: &[u8]| read(bytes).0 as f32;
     let texel_bytes = channels * bytes_per_channel;
     let mut texels = Vec::with_capacity(texel_count);
-    for texel in image.pixels.chunks_exact(texel_bytes) {
+    for texel in pixels.chunks_exact(texel_bytes) {
         let ch = |k: usize| &texel[k * bytes_per_channel..(k + 1) * bytes_per_channel];
         texels.push(match channels {
             1 => {
