@@ -2,6 +2,42 @@
 //! (any Vulkan, Metal or DX12 GPU, or Mesa's lavapipe without one); a CPU reference kernel in Rust
 //! computes the same estimator on the same sample stream, and the tests hold the two together.
 //!
+//! # Rendering from another crate
+//!
+//! A [`render::job::Job`] loads a scene (.gltf, .glb, or a .toml settings file) and checks the
+//! settings against it; a [`render::Renderer`] renders it progressively, a pass at a time:
+//!
+//! ```no_run
+//! use strata::render::{Device, Renderer, job::Job, settings::Settings};
+//!
+//! # fn main() -> Result<(), Box<dyn std::error::Error>> {
+//! let mut flags = Settings::default(); // every settings-file key, as a field
+//! flags.film.width = Some(256);
+//! flags.film.spp = Some(64);
+//! let job = Job::prepare(Some("scenes/cornell-box.gltf".as_ref()), &flags)?;
+//! let gpu = strata::gpu::GpuContext::new().ok(); // any wgpu adapter, lavapipe included
+//! let device = if gpu.is_some() { Device::Gpu } else { Device::Cpu };
+//! let mut renderer = Renderer::new(&job.data, &job.settings, device, gpu.as_ref())?;
+//! while renderer.pass()? {
+//!     println!("{} samples per pixel", renderer.progress().spp);
+//! }
+//! let out = renderer.finish()?;
+//! let image = strata::device_data::film::film_image(out.width, out.height, &out.film);
+//! strata::image::write_exr("cornell.exr".as_ref(), &image)?;
+//! # Ok(())
+//! # }
+//! ```
+//!
+//! Two examples in `examples/` do this in full, and the tests run both on each device:
+//! - `render_gltf.rs` (`cargo run --release --example render_gltf -- SCENE OUT.exr [WIDTH [SPP
+//!   [gpu|cpu]]]`): a line per pass, then the EXR and a PNG, the image `strata render` writes.
+//! - `compare_samplers.rs` (`cargo run --release --example compare_samplers -- [SCENE ...]`): a
+//!   reference at 64 times the samples, then each sampler's MSE and relative MSE against it
+//!   ([`lab::report::errors`], as `strata report` computes them).
+//!
+//! `strata = { default-features = false }` is the library without the command, the lab and the
+//! test harness (`compare_samplers` needs `lab`).
+//!
 //! The modules, bottom layer first; each uses only the layers below it (`tests/cpu/layers.rs`):
 //!
 //! | layer | module | what | shader twin |

@@ -7,6 +7,7 @@ pub mod bvh;
 pub mod chi2;
 pub mod distribution;
 pub mod effects;
+pub mod examples;
 pub mod intersect;
 pub mod part;
 pub mod refine;

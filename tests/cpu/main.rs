@@ -9,6 +9,7 @@ mod cli;
 mod confidence;
 mod distribution;
 mod effects;
+mod examples;
 mod film;
 mod gltf_import;
 mod intersect;

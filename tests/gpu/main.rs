@@ -8,6 +8,7 @@ mod common;
 mod bsdf;
 mod distribution;
 mod effects;
+mod examples;
 mod equivalence;
 mod film;
 mod hard_platform;
