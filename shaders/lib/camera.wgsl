@@ -1,5 +1,5 @@
 // The camera: image-plane position in pixels (and a lens sample) to a world-space ray, through a
-// pinhole or a thin lens. Rust twin: src/cpu/camera.rs.
+// pinhole or a thin lens, or orthographic. Rust twin: src/cpu/camera.rs.
 #import "lib/scene.wgsl"
 #import "lib/sampling.wgsl"
 
@@ -17,9 +17,15 @@ struct CameraRay {
 // so points at distance F stay sharp and others blur into discs. From lens offset o that point,
 // camera_position + F d, lies along F d - o, that is along d - o / F: a lens of radius 0 gives
 // the pinhole's ray bit for bit.
+// An orthographic camera's rays are parallel to the view axis, from the film's point on the
+// plane through camera_position (camera_horizontal and camera_vertical are in world units); it
+// has no lens (Job::prepare refuses one).
 fn generate_camera_ray(film_position: vec2f, width: u32, height: u32, u_lens: vec2f) -> CameraRay {
     let x = 2.0 * film_position.x / f32(width) - 1.0;
     let y = 1.0 - 2.0 * film_position.y / f32(height);
+    if scene.projection == PROJECTION_ORTHOGRAPHIC {
+        return CameraRay(scene.camera_position + x * scene.camera_horizontal + y * scene.camera_vertical, scene.camera_forward);
+    }
     let d = scene.camera_forward + x * scene.camera_horizontal + y * scene.camera_vertical;
     if LENS {
         let lens = scene.lens_radius * sample_concentric_disk(u_lens);

@@ -4,6 +4,11 @@
 
 #import "lib/words.wgsl"
 
+// scene.projection (device_data::layouts): rays from camera_position (lib/camera.wgsl), or
+// parallel ones from the plane through it.
+const PROJECTION_PERSPECTIVE: u32 = 0u;
+const PROJECTION_ORTHOGRAPHIC: u32 = 1u;
+
 struct SceneParams {
     camera_position: vec3f,
     light_count: u32,
@@ -28,7 +33,8 @@ struct SceneParams {
     tree_roots: vec4u,
     // Where the GGX albedo table starts in the distribution tables (lib/bsdf.wgsl).
     albedo_table: u32,
-    pad0: u32,
+    // PROJECTION_PERSPECTIVE or PROJECTION_ORTHOGRAPHIC (lib/camera.wgsl).
+    projection: u32,
     pad1: u32,
     pad2: u32,
 }

@@ -72,9 +72,14 @@ fn apply_normal_map_with_tangent(n: vec3f, tangent: vec4f, local: vec3f) -> vec3
 
 // How wide the footprint of a sample is at p on a triangle of normal n: a cone of `spread` from
 // the camera, as pbrt-v4 approximates the footprint of every ray by the camera's
-// (Camera::Approximate_dp_dxy), stretched by the incidence.
+// (Camera::Approximate_dp_dxy), stretched by the incidence. An orthographic camera's footprint
+// is `spread` wide at any distance (world units: its rays are parallel).
 fn footprint_width(p: vec3f, n: vec3f, direction: vec3f, spread: f32) -> f32 {
-    return spread * length(p - scene.camera_position) / max(abs(dot(n, direction)), 1e-6);
+    var distance = length(p - scene.camera_position);
+    if scene.projection == PROJECTION_ORTHOGRAPHIC {
+        distance = 1.0;
+    }
+    return spread * distance / max(abs(dot(n, direction)), 1e-6);
 }
 
 // A texture's value at barycentrics (b1, b2) of a triangle of twice the area `double_area`, in the

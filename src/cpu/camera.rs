@@ -1,6 +1,7 @@
-//! Twin of `shaders/lib/camera.wgsl`: the pinhole and thin-lens camera.
+//! Twin of `shaders/lib/camera.wgsl`: the pinhole, thin-lens and orthographic camera.
 
 use super::sampling::sample_concentric_disk;
+use crate::device_data::layouts::PROJECTION_ORTHOGRAPHIC;
 use crate::device_data::scene_data::SceneData;
 use glam::{Vec2, Vec3};
 
@@ -13,6 +14,10 @@ pub fn generate_camera_ray(scene: &SceneData, film_position: Vec2, width: u32, h
     let x = 2.0 * film_position.x / width as f32 - 1.0;
     let y = 1.0 - 2.0 * film_position.y / height as f32;
     let p = &scene.params;
+    if p.projection == PROJECTION_ORTHOGRAPHIC {
+        let origin = Vec3::from(p.camera_position) + x * Vec3::from(p.camera_horizontal) + y * Vec3::from(p.camera_vertical);
+        return CameraRay { origin, direction: Vec3::from(p.camera_forward) };
+    }
     let d = Vec3::from(p.camera_forward) + x * Vec3::from(p.camera_horizontal) + y * Vec3::from(p.camera_vertical);
     if scene.choices().has_lens() {
         let lens = p.lens_radius * sample_concentric_disk(u_lens);

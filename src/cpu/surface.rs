@@ -5,7 +5,7 @@ use super::motion::{triangle_normals, triangle_positions};
 use super::intersect::interpolation_error;
 use super::texture::{sample_texture, sample_texture_footprint};
 use super::scene::{interpolate_corners, interpolate_uvs, texture_uvs};
-use crate::device_data::layouts::{NO_TEXTURE, TriangleShading};
+use crate::device_data::layouts::{NO_TEXTURE, PROJECTION_ORTHOGRAPHIC, TriangleShading};
 use crate::device_data::scene_data::SceneData;
 use glam::{Vec2, Vec3, Vec4};
 
@@ -66,7 +66,8 @@ pub fn apply_normal_map_with_tangent(n: Vec3, tangent: glam::Vec4, local: Vec3) 
 }
 
 pub fn footprint_width(scene: &SceneData, p: Vec3, n: Vec3, direction: Vec3, spread: f32) -> f32 {
-    spread * (p - Vec3::from(scene.params.camera_position)).length() / n.dot(direction).abs().max(1e-6)
+    let distance = if scene.params.projection == PROJECTION_ORTHOGRAPHIC { 1.0 } else { (p - Vec3::from(scene.params.camera_position)).length() };
+    spread * distance / n.dot(direction).abs().max(1e-6)
 }
 
 pub fn surface_texture(scene: &SceneData, texture: u32, a: &TriangleShading, b1: f32, b2: f32, width: f32, double_area: f32) -> Vec4 {

@@ -120,11 +120,12 @@ pub struct SceneParams {
     /// Unit vector along the view axis.
     pub camera_forward: [f32; 3],
     pub triangle_count: u32,
-    /// Camera right vector scaled by tan(yfov / 2) * aspect: x in [-1, 1] maps across the image.
+    /// Camera right vector scaled by `Projection::half_height` * aspect: x in [-1, 1] maps across
+    /// the image (directions at distance 1, or an orthographic camera's world units).
     pub camera_horizontal: [f32; 3],
     /// Thin lens radius (0: a pinhole).
     pub lens_radius: f32,
-    /// Camera up vector scaled by tan(yfov / 2).
+    /// Camera up vector scaled by `Projection::half_height`.
     pub camera_vertical: [f32; 3],
     /// Distance along the view axis of the plane in focus.
     pub focus_distance: f32,
@@ -152,10 +153,16 @@ pub struct SceneParams {
     pub tree_roots: [u32; 4],
     /// Word offset of the GGX albedo table (`device_data::albedo_tables`) in the distribution tables.
     pub albedo_table: u32,
-    pub pad0: u32,
+    /// PROJECTION_PERSPECTIVE or PROJECTION_ORTHOGRAPHIC.
+    pub projection: u32,
     pub pad1: u32,
     pub pad2: u32,
 }
+
+/// Rays from the camera's position (`shaders/lib/camera.wgsl`).
+pub const PROJECTION_PERSPECTIVE: u32 = 0;
+/// Parallel rays along the view axis from the plane through the camera's position.
+pub const PROJECTION_ORTHOGRAPHIC: u32 = 1;
 
 /// The materials keep their energy: albedo scaling under the coat and multiple scattering for
 /// the GGX lobes (Kulla and Conty 2017; `cpu::bsdf`).

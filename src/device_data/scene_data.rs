@@ -371,16 +371,16 @@ impl DeviceScene {
             .collect();
 
         let camera = &scene.camera;
-        let tan_half = (camera.yfov * 0.5).tan();
+        let half_height = camera.projection.half_height();
         let aspect = width as f32 / height as f32;
         let params = SceneParams {
             camera_position: camera.position.to_array(),
             light_count: 0,
             camera_forward: camera.forward.to_array(),
             triangle_count: scene.triangles.len() as u32,
-            camera_horizontal: (camera.right * tan_half * aspect).to_array(),
+            camera_horizontal: (camera.right * half_height * aspect).to_array(),
             lens_radius: 0.0,
-            camera_vertical: (camera.up * tan_half).to_array(),
+            camera_vertical: (camera.up * half_height).to_array(),
             focus_distance: 1.0,
             environment: scene.environment.to_array(),
             scene_radius,
@@ -392,6 +392,10 @@ impl DeviceScene {
             environment_light: layouts::NO_LIGHT,
             environment_table: 0,
             tree_roots: roots,
+            projection: match camera.projection {
+                crate::scene::Projection::Perspective { .. } => layouts::PROJECTION_PERSPECTIVE,
+                crate::scene::Projection::Orthographic { .. } => layouts::PROJECTION_ORTHOGRAPHIC,
+            },
             ..Default::default()
         };
         let mut device_scene = DeviceScene {

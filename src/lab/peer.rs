@@ -109,6 +109,9 @@ pub fn export_mitsuba(scene: &Scene, request: &PeerRender, dir: &Path) -> Result
         );
     }
     let c = &scene.camera;
+    let crate::scene::Projection::Perspective { yfov } = c.projection else {
+        return Err(LabError::Unsuitable(format!("{}: the Mitsuba export writes perspective cameras only (this one is orthographic)", scene.name)));
+    };
     let target = c.position + c.forward;
     let script = format!(
         r#"# Written by Strata (src/lab/peer.rs): the scene {name:?} for Mitsuba 3, timed. Prints a TOML table
@@ -171,7 +174,7 @@ for variant, sampler in [(v, s) for v in {variants:?} for s in {samplers:?}]:
         samplers = request.samplers,
         depth = request.max_depth,
         mitsuba_depth = request.max_depth + 1,
-        fov = c.yfov.to_degrees(),
+        fov = yfov.to_degrees(),
         origin = vector(c.position),
         target = vector(target),
         up = vector(c.up),

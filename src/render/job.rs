@@ -191,9 +191,19 @@ impl Job {
         let mut data = SceneData::with_choices(DeviceScene::new(&scene, width, height), choices);
 
         // The lens: a radius, or an f-number of the camera's focal length on a 35 mm frame.
-        let focal_length = 0.5 * SENSOR_HEIGHT / (0.5 * scene.camera.yfov).tan();
+        let focal_length = 0.5 * SENSOR_HEIGHT / scene.camera.projection.half_height();
         let aperture = settings.camera.aperture_radius.or(settings.camera.f_number.map(|n| focal_length / (2.0 * n))).unwrap_or(0.0);
         if aperture > 0.0 && settings.effects.depth_of_field != Some(false) {
+            if let scene::Projection::Orthographic { .. } = scene.camera.projection {
+                return Err(SceneError::new(
+                    &error_path,
+                    format!(
+                        "depth of field (camera.aperture_radius or camera.f_number, --aperture or --f-number) needs a perspective camera: \
+                         {:?} is orthographic, whose parallel rays have no lens to focus",
+                        scene.camera.name
+                    ),
+                ));
+            }
             let focus = match settings.camera.focus_distance {
                 Some(f) => f,
                 None => {

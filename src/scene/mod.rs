@@ -222,7 +222,7 @@ pub struct PunctualLight {
     pub intensity: Vec3,
 }
 
-/// A pinhole perspective camera. Looks along `forward`; `up` and `right` complete the frame.
+/// A camera: looks along `forward`; `up` and `right` complete the frame.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Camera {
     pub name: String,
@@ -230,10 +230,31 @@ pub struct Camera {
     pub forward: Vec3,
     pub up: Vec3,
     pub right: Vec3,
-    /// Vertical field of view in radians.
-    pub yfov: f32,
-    /// Width over height, where the file gives one.
+    pub projection: Projection,
+    /// Width over height, where the file gives one (an orthographic camera's xmag over ymag).
     pub aspect_ratio: Option<f32>,
+}
+
+/// How a camera maps the film to rays.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Projection {
+    /// Rays leave the camera's position (a pinhole, or a thin lens about it), the film spanning
+    /// `yfov` radians vertically.
+    Perspective { yfov: f32 },
+    /// Parallel rays along `forward`, leaving the plane through the position: the film spans
+    /// 2 `ymag` world units vertically (glTF's half height; the width follows the film's shape).
+    Orthographic { ymag: f32 },
+}
+
+impl Projection {
+    /// Half the film's height where it meets the view axis at distance 1: tan(yfov / 2) for a
+    /// perspective camera, ymag (world units, at any distance) for an orthographic one.
+    pub fn half_height(self) -> f32 {
+        match self {
+            Projection::Perspective { yfov } => (yfov * 0.5).tan(),
+            Projection::Orthographic { ymag } => ymag,
+        }
+    }
 }
 
 impl Camera {
@@ -253,7 +274,7 @@ impl Camera {
         let forward = (target - eye).normalize();
         let right = forward.cross(up).normalize();
         let up = right.cross(forward);
-        Camera { name: name.into(), position: eye, forward, up, right, yfov, aspect_ratio: None }
+        Camera { name: name.into(), position: eye, forward, up, right, projection: Projection::Perspective { yfov }, aspect_ratio: None }
     }
 }
 

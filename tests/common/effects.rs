@@ -1195,3 +1195,43 @@ pub fn check_thin_transmission(render: Renderer) {
         assert!(z.abs() < 5.0, "through the pane, transmission {share}: {mean} +- {error}, expected {expected} (z = {z:.2})");
     }
 }
+
+/// An orthographic camera (ymag 1, looking along +z from the origin): parallel rays, so two
+/// emitting squares of side 0.5, one at distance 5 and one at 50, cover 16 x 16 pixels each of
+/// a 64 x 64 image, exactly where their world x and y put them (x in [-0.75, -0.25) maps to
+/// pixels 8..24), radiance 1 inside and 0 outside. Its sample footprint is a pixel wide at any
+/// distance: a 2 x 1 texture magnified to two pixels a texel at distance 100 keeps its finest
+/// level (a footprint growing with distance would read the coarsest, their mean).
+pub fn check_orthographic_camera(render: Renderer) {
+    use strata::scene::{Projection, PunctualLight, PunctualLightKind};
+    let mut camera = Camera::look_at("orthographic", Vec3::ZERO, Vec3::Z, Vec3::Y, 1.0);
+    camera.projection = Projection::Orthographic { ymag: 1.0 };
+    let emitter = Material { base_color: Vec3::ZERO, emission: Vec3::ONE, double_sided: true, ..Default::default() };
+    let mut triangles = quad(Vec3::new(-0.5, 0.0, 5.0), Vec3::X * 0.25, Vec3::Y * 0.25, 0).to_vec();
+    triangles.extend(quad(Vec3::new(0.5, 0.0, 50.0), Vec3::X * 0.25, Vec3::Y * 0.25, 0));
+    let scene = Scene { environment_map: None, name: "two squares".into(), triangles, materials: vec![emitter], textures: vec![], lights: vec![], camera: camera.clone(), environment: Vec3::ZERO };
+    let size = 64u32;
+    let film = render(&SceneData::new(&scene, size, size), &RenderSettings { width: size, height: size, spp: 16, max_depth: 0, ..Default::default() });
+    for (i, pixel) in film.iter().enumerate() {
+        let (x, y) = (i as u32 % size, i as u32 / size);
+        let inside = (24..40).contains(&y) && ((8..24).contains(&x) || (40..56).contains(&x));
+        let expected = if inside { 1.0 } else { 0.0 };
+        assert!((pixel.mean[0] - expected).abs() < 1e-6, "pixel ({x}, {y}): {}, expected {expected}", pixel.mean[0]);
+    }
+    let magnified = Scene {
+        environment_map: None,
+        name: "magnified".into(),
+        triangles: textured_quad(Vec3::new(0.0, 0.0, 100.0), 1.0, 0).to_vec(),
+        materials: vec![Material { base_color_texture: Some(0), ..Default::default() }],
+        textures: vec![texture(2, 1, vec![[1.0; 4], [0.2, 0.2, 0.2, 1.0]])],
+        lights: vec![PunctualLight { name: "sun".into(), kind: PunctualLightKind::Directional, position: Vec3::ZERO, direction: Vec3::Z, intensity: Vec3::ONE }],
+        camera,
+        environment: Vec3::ZERO,
+    };
+    let film = render(&SceneData::new(&magnified, 4, 4), &RenderSettings { width: 4, height: 4, spp: 1, max_depth: 1, ..Default::default() });
+    let expected = |albedo: f32| albedo / std::f32::consts::PI;
+    for row in 0..4usize {
+        let (left, right) = (film[row * 4].mean[0], film[row * 4 + 3].mean[0]);
+        assert!((left - expected(0.2)).abs() < 1e-6 && (right - expected(1.0)).abs() < 1e-6, "row {row}: {left} and {right}");
+    }
+}

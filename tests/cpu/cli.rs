@@ -492,3 +492,22 @@ fn every_numeric_flag_refuses_hostile_numbers_by_name_or_renders_a_finite_image(
     eprintln!("hostile numbers: {refused} refused by name, {rendered} rendered or refused after parsing, {parsed} parsed");
     assert!(refused > 100 && rendered > 0, "the walk reached the flags: {refused} refused, {rendered} rendered");
 }
+
+#[test]
+fn an_orthographic_camera_renders_and_refuses_depth_of_field() {
+    let json = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/cornell-box.gltf")).unwrap();
+    let at = json.find("\"type\": \"perspective\"").expect("the Cornell box's camera");
+    let end = at + json[at..].find('}').unwrap() + 1;
+    let ortho = format!("{}\"type\": \"orthographic\", \"orthographic\": {{\"xmag\": 0.6, \"ymag\": 0.3, \"znear\": 0.01, \"zfar\": 100}}{}", &json[..at], &json[end..]);
+    let dir = temp_dir("orthographic");
+    let path = dir.join("ortho-box.gltf");
+    std::fs::write(&path, ortho).unwrap();
+    let exr = dir.join("ortho.exr");
+    let (ok, stderr) = strata(&["render", path.to_str().unwrap(), "--device", "cpu", "--width", "32", "--spp", "2", "--quiet", "-o", exr.to_str().unwrap()]);
+    assert!(ok, "{stderr}");
+    // xmag over ymag is the camera's shape: 32 x 16.
+    let image = strata::image::read_exr(&exr).unwrap();
+    assert_eq!((image.width, image.height), (32, 16));
+    expect_error(&["render", path.to_str().unwrap(), "--device", "cpu", "--aperture", "0.1"], &["ortho-box.gltf", "depth of field", "perspective camera", "\"cornell camera\" is orthographic"]);
+    expect_error(&["render", path.to_str().unwrap(), "--device", "cpu", "--f-number", "2.8"], &["ortho-box.gltf", "depth of field"]);
+}

@@ -121,6 +121,11 @@ fn depth_of_field_keeps_focus_and_blurs_as_predicted() {
 }
 
 #[test]
+fn an_orthographic_camera_sees_parallel_rays_and_a_footprint_of_one_pixel() {
+    check_orthographic_camera(&cpu);
+}
+
+#[test]
 fn each_bounce_adds_its_term_of_the_furnace_series() {
     check_transport_series(&cpu);
 }

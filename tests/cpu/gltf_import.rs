@@ -5,7 +5,7 @@ use glam::{Quat, Vec2, Vec3};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use strata::scene::gltf::{load_file, load_slice};
-use strata::scene::{LoadedScene, PunctualLightKind, Scene, Wrap};
+use strata::scene::{LoadedScene, Projection, PunctualLightKind, Scene, Wrap};
 
 // ---------------------------------------------------------------------------------------------
 // Helpers
@@ -183,7 +183,10 @@ fn check_scene_invariants(scene: &Scene, what: &str) {
         assert!((v.length() - 1.0).abs() < 1e-4, "{what}: camera {name} is not unit length: {v}");
     }
     assert!(c.forward.dot(c.up).abs() < 1e-4 && c.forward.dot(c.right).abs() < 1e-4 && c.up.dot(c.right).abs() < 1e-4);
-    assert!(c.yfov > 0.0 && c.yfov < std::f32::consts::PI, "{what}: yfov {}", c.yfov);
+    match c.projection {
+        Projection::Perspective { yfov } => assert!(yfov > 0.0 && yfov < std::f32::consts::PI, "{what}: yfov {yfov}"),
+        Projection::Orthographic { ymag } => assert!(ymag > 0.0 && ymag.is_finite(), "{what}: ymag {ymag}"),
+    }
     assert!(scene.environment == Vec3::ZERO || scene.environment == Vec3::ONE);
 }
 
@@ -539,7 +542,7 @@ fn the_default_cornell_box_has_its_camera_and_light() {
     assert_close(light.emission, Vec3::new(17.0, 12.0, 4.0), 1e-4, "light emission");
     assert!(scene.triangles.iter().any(|t| scene.materials[t.material as usize].name == "light"));
     assert_eq!(scene.environment, Vec3::ZERO);
-    assert!(loaded.warnings.is_empty(), "{:?}", loaded.warnings);
+    assert!(!loaded.warnings.iter().any(|w| w.contains("camera")), "{:?}", loaded.warnings);
     check_scene_invariants(scene, "cornell-box");
 }
 
@@ -640,10 +643,10 @@ fn the_cameras_sample_gives_its_perspective_camera() {
     assert_close(camera.forward, -Vec3::Z, 1e-6, "camera forward");
     assert_close(camera.up, Vec3::Y, 1e-6, "camera up");
     assert_close(camera.right, Vec3::X, 1e-6, "camera right");
-    assert_eq!(camera.yfov, 0.7);
+    assert_eq!(camera.projection, Projection::Perspective { yfov: 0.7 });
     assert_eq!(camera.aspect_ratio, Some(1.0));
     // The orthographic camera comes after it and is simply not chosen.
-    assert!(!loaded.warnings.iter().any(|w| w.contains("orthographic")), "{:?}", loaded.warnings);
+    assert!(!loaded.warnings.iter().any(|w| w.contains("camera")), "{:?}", loaded.warnings);
     // A scene without cameras is framed from +z.
     let framed = load_sample("Box/Box.gltf").scene.camera;
     assert_eq!(framed.name, "framing");
@@ -674,30 +677,33 @@ fn cameras_are_selected_by_camera_or_node_name() {
     let document = cameras_document();
     let load = |name: Option<&str>| load_slice(document.as_bytes(), Path::new("cameras.gltf"), name, None);
 
-    // Default: the first perspective camera in traversal order; the orthographic one is skipped.
+    // Default: the first camera in traversal order, the orthographic one (xmag over ymag is its
+    // aspect ratio).
     let loaded = load(None).unwrap();
     let camera = &loaded.scene.camera;
-    assert_eq!(camera.name, "Wide");
-    assert_eq!(camera.yfov, 1.0);
-    assert_eq!(camera.aspect_ratio, None);
-    assert_close(camera.position, Vec3::new(0.0, 0.0, 5.0), 0.0, "Wide position");
-    assert_close(camera.forward, -Vec3::Z, 1e-6, "the node's scale is removed from the frame");
-    assert!(loaded.warnings.iter().any(|w| w.contains("orthographic")), "{:?}", loaded.warnings);
+    assert_eq!((camera.name.as_str(), camera.projection, camera.aspect_ratio), ("Ortho", Projection::Orthographic { ymag: 1.0 }, Some(1.0)));
+    assert_close(camera.position, Vec3::new(5.0, 0.0, 0.0), 0.0, "Ortho position");
+    assert!(!loaded.warnings.iter().any(|w| w.contains("camera")), "{:?}", loaded.warnings);
 
     // By camera name and by node name.
-    assert_eq!(load(Some("Wide")).unwrap().scene.camera.position, Vec3::new(0.0, 0.0, 5.0));
+    let wide = load(Some("Wide")).unwrap().scene.camera;
+    assert_eq!((wide.projection, wide.aspect_ratio), (Projection::Perspective { yfov: 1.0 }, None));
+    assert_close(wide.position, Vec3::new(0.0, 0.0, 5.0), 0.0, "Wide position");
+    assert_close(wide.forward, -Vec3::Z, 1e-6, "the node's scale is removed from the frame");
+    assert_eq!(load(Some("side")).unwrap().scene.camera.name, "Ortho");
     let top = load(Some("top")).unwrap().scene.camera;
-    assert_eq!((top.yfov, top.aspect_ratio), (0.5, Some(2.0)));
+    assert_eq!((top.projection, top.aspect_ratio), (Projection::Perspective { yfov: 0.5 }, Some(2.0)));
     assert_close(top.position, Vec3::new(0.0, 5.0, 0.0), 1e-6, "top position");
     assert_close(top.forward, -Vec3::Y, 1e-6, "top looks down");
     assert_close(top.up, -Vec3::Z, 1e-6, "top up");
     assert_close(top.right, Vec3::X, 1e-6, "top right");
 
-    // The orthographic camera is an error only when chosen.
-    let message = load(Some("Ortho")).unwrap_err().to_string();
-    assert!(message.contains("cameras.gltf") && message.contains("orthographic"), "{message}");
-    let message = load(Some("side")).unwrap_err().to_string();
-    assert!(message.contains("orthographic"), "{message}");
+    // An orthographic camera's size must be positive.
+    for (xmag, ymag, what) in [("0", "1", "xmag 0"), ("1", "-2", "ymag -2")] {
+        let broken = document.replace(r#""xmag":1,"ymag":1"#, &format!(r#""xmag":{xmag},"ymag":{ymag}"#));
+        let message = load_slice(broken.as_bytes(), Path::new("cameras.gltf"), None, None).unwrap_err().to_string();
+        assert!(message.contains(what) && message.contains("must be positive") && message.contains("(at /cameras/1)"), "{message}");
+    }
 
     // An unknown name lists what there is.
     let message = load(Some("nope")).unwrap_err().to_string();

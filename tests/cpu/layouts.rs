@@ -20,7 +20,7 @@ fn rust_layouts() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> {
         layout!(Material { base_color, base_color_texture, emission, double_sided, metallic, roughness, specular, metallic_roughness_texture, normal_texture, normal_scale, emissive_texture, alpha_mode, alpha, alpha_cutoff, f0, transmission, transmission_texture, volume_ior, absorption }),
         layout!(Light { position, kind, intensity, triangle, direction, cos_outer, cos_inner, two_sided, emissive_texture }),
         layout!(TextureInfo { offset, width, height, wrap, transform_u, levels, transform_v, uv_set }),
-        layout!(SceneParams { camera_position, light_count, camera_forward, triangle_count, camera_horizontal, lens_radius, camera_vertical, focus_distance, environment, scene_radius, camera_right, filter_table, camera_up, light_selection, environment_texture, environment_light, environment_table, material_model, tree_roots, albedo_table, pad0, pad1, pad2 }),
+        layout!(SceneParams { camera_position, light_count, camera_forward, triangle_count, camera_horizontal, lens_radius, camera_vertical, focus_distance, environment, scene_radius, camera_right, filter_table, camera_up, light_selection, environment_texture, environment_light, environment_table, material_model, tree_roots, albedo_table, projection, pad1, pad2 }),
         layout!(PassParams { width, height, max_depth, seed, first_sample, samples_per_pixel, first_pixel, pixel_count, path_count, queue_capacity, footprint_spread, listed_pixels, tile_first_pixel }),
         layout!(RayWorkItem { origin, path, direction, bsdf_pdf }),
         layout!(Hit { t, b1, b2, triangle }),
@@ -73,6 +73,15 @@ fn dispatch_offsets_match_the_wgsl_constants() {
     }
     let workgroup = format!("const WORKGROUP_SIZE: u32 = {WORKGROUP_SIZE}u;");
     assert!(source.contains(&workgroup), "expected `{workgroup}` in shaders/lib/workgroup.wgsl");
+}
+
+#[test]
+fn the_projections_match_the_wgsl_constants() {
+    use strata::device_data::layouts::{PROJECTION_ORTHOGRAPHIC, PROJECTION_PERSPECTIVE};
+    let source = compose(&ShaderFiles::Embedded, "lib/scene.wgsl").unwrap().source;
+    for declaration in [format!("const PROJECTION_PERSPECTIVE: u32 = {PROJECTION_PERSPECTIVE}u;"), format!("const PROJECTION_ORTHOGRAPHIC: u32 = {PROJECTION_ORTHOGRAPHIC}u;")] {
+        assert!(source.contains(&declaration), "expected `{declaration}` in shaders/lib/scene.wgsl");
+    }
 }
 
 #[test]

@@ -37,6 +37,12 @@ fn depth_of_field_keeps_focus_and_blurs_as_predicted() {
 }
 
 #[test]
+fn an_orthographic_camera_sees_parallel_rays_and_a_footprint_of_one_pixel() {
+    let Some(gpu) = context() else { return };
+    check_orthographic_camera(&on(&gpu));
+}
+
+#[test]
 fn each_bounce_adds_its_term_of_the_furnace_series() {
     let Some(gpu) = context() else { return };
     check_transport_series(&on(&gpu));

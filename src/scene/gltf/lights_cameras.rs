@@ -52,20 +52,12 @@ pub(super) fn convert_light(
     })
 }
 
-/// Picks the camera: the one whose camera or node name is `name`, else the first perspective
-/// camera in traversal order. `None` means the caller should frame the scene.
-pub(super) fn select_camera(
-    document: &gltf::Document,
-    cameras: &[CameraInstance],
-    name: Option<&str>,
-    warnings: &mut Vec<String>,
-) -> Result<Option<Camera>> {
+/// Picks the camera: the one whose camera or node name is `name`, else the first camera in
+/// traversal order. `None` means the caller should frame the scene.
+pub(super) fn select_camera(document: &gltf::Document, cameras: &[CameraInstance], name: Option<&str>) -> Result<Option<Camera>> {
     let json = document.as_json();
     let camera_name = |c: &CameraInstance| json.cameras[c.camera].name.as_deref();
     let node_name = |c: &CameraInstance| json.nodes[c.node].name.as_deref();
-    let is_perspective = |c: &CameraInstance| {
-        matches!(json.cameras[c.camera].type_, Checked::Valid(gltf::json::camera::Type::Perspective))
-    };
 
     let chosen = match name {
         Some(name) => {
@@ -92,49 +84,41 @@ pub(super) fn select_camera(
                 }
             }
         }
-        None => match cameras.iter().find(|c| is_perspective(c)) {
+        None => match cameras.first() {
             Some(c) => c,
-            None => {
-                if !cameras.is_empty() {
-                    warnings.push(format!(
-                        "the scene has only orthographic cameras ({}), which Strata does not support; \
-                         using a camera that frames the scene",
-                        cameras.len()
-                    ));
-                }
-                return Ok(None);
-            }
+            None => return Ok(None),
         },
     };
-    if name.is_none() && cameras.iter().take_while(|c| !std::ptr::eq(*c, chosen)).any(|c| !is_perspective(c)) {
-        warnings.push("orthographic cameras are not supported and were skipped".into());
-    }
     convert_camera(&json.cameras[chosen.camera], chosen).map(Some)
 }
 
-/// A perspective camera looking along the node's local -Z with +Y up; the node's scale (and any
-/// shear) is removed so the frame is orthonormal.
+/// A camera looking along the node's local -Z with +Y up; the node's scale (and any shear) is
+/// removed so the frame is orthonormal (an orthographic camera's size is its xmag and ymag).
 pub(super) fn convert_camera(json: &gltf::json::Camera, instance: &CameraInstance) -> Result<Camera> {
+    use gltf::json::camera::Type;
     let label = indexed_element("camera", "cameras", instance.camera, json.name.as_deref());
-    let perspective = match (&json.type_, &json.perspective) {
-        (Checked::Valid(gltf::json::camera::Type::Perspective), Some(p)) => p,
-        (Checked::Valid(gltf::json::camera::Type::Perspective), None) => {
+    let positive = |value: f32, what: &str| {
+        if value > 0.0 && value.is_finite() { Ok(value) } else { Err(label.problem(format!("{what} {value} must be positive"))) }
+    };
+    let (projection, aspect_ratio) = match (&json.type_, &json.perspective, &json.orthographic) {
+        (Checked::Valid(Type::Perspective), Some(p), _) => {
+            if !(p.yfov > 0.0 && p.yfov < std::f32::consts::PI) {
+                return Err(label.problem(format!("yfov {} must lie strictly between 0 and pi", p.yfov)));
+            }
+            (Projection::Perspective { yfov: p.yfov }, p.aspect_ratio.map(|a| positive(a, "aspectRatio")).transpose()?)
+        }
+        (Checked::Valid(Type::Orthographic), _, Some(o)) => {
+            let (xmag, ymag) = (positive(o.xmag, "xmag")?, positive(o.ymag, "ymag")?);
+            (Projection::Orthographic { ymag }, Some(xmag / ymag))
+        }
+        (Checked::Valid(Type::Perspective), None, _) => {
             return Err(label.error(format!("{label} is of type perspective but has no perspective parameters")));
         }
-        _ => {
-            return Err(label.error(format!("{label} is orthographic, which Strata does not support (choose a perspective camera)")));
+        (Checked::Valid(Type::Orthographic), _, None) => {
+            return Err(label.error(format!("{label} is of type orthographic but has no orthographic parameters")));
         }
+        (Checked::Invalid, _, _) => return Err(label.error(format!("{label} has an unknown type"))),
     };
-    let yfov = perspective.yfov;
-    if !(yfov > 0.0 && yfov < std::f32::consts::PI) {
-        return Err(label.problem(format!("yfov {yfov} must lie strictly between 0 and pi")));
-    }
-    let aspect_ratio = perspective.aspect_ratio;
-    if let Some(aspect) = aspect_ratio {
-        if !(aspect > 0.0 && aspect.is_finite()) {
-            return Err(label.problem(format!("aspectRatio {aspect} must be positive")));
-        }
-    }
     let m = &instance.world;
     let forward = Vec3::from(m.transform_vector3a(-Vec3A::Z)).try_normalize();
     let up = Vec3::from(m.transform_vector3a(Vec3A::Y));
@@ -148,7 +132,7 @@ pub(super) fn convert_camera(json: &gltf::json::Camera, instance: &CameraInstanc
         forward,
         up: right.cross(forward),
         right,
-        yfov,
+        projection,
         aspect_ratio,
     })
 }

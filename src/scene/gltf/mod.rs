@@ -33,7 +33,7 @@
 
 use super::animation::{Interpolation, NodeAnimation, Track};
 use super::{
-    AlphaMode, Camera, IDENTITY_TRANSFORM, LoadedScene, Material, PunctualLight, PunctualLightKind, Scene, SceneError, Shutter,
+    AlphaMode, Camera, IDENTITY_TRANSFORM, LoadedScene, Material, Projection, PunctualLight, PunctualLightKind, Scene, SceneError, Shutter,
     Texture, Triangle, TriangleKey, Wrap,
 };
 use glam::{Affine3A, Mat3A, Mat4, Quat, Vec2, Vec3, Vec3A};
@@ -252,7 +252,7 @@ fn import(bytes: &[u8], path: &Path, camera_name: Option<&str>, shutter: Option<
         camera: Camera::framing(Vec3::ZERO, Vec3::ZERO),
         environment: Vec3::ZERO,
     };
-    scene.camera = match select_camera(&document, &graph.cameras, camera_name, &mut warnings)? {
+    scene.camera = match select_camera(&document, &graph.cameras, camera_name)? {
         Some(camera) => camera,
         None => {
             let (lo, hi) = scene.bounds();
