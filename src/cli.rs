@@ -171,7 +171,8 @@ pub struct BenchArgs {
     /// each stage's median time with both and their ratio.
     #[arg(long, value_name = "DIR")]
     pub compare_shaders: Option<PathBuf>,
-    /// Rounds of the stages part (each round renders once with each set of shaders).
+    /// Rounds of the stages and lights parts (each round renders once with each set of shaders,
+    /// or each light selection).
     #[arg(long, default_value_t = 1, allow_negative_numbers = true, value_parser = rule_parser::<u32>(Rule::Within(1, 1000)))]
     pub rounds: u32,
 }
@@ -238,4 +239,6 @@ pub enum BenchPart {
     /// Rays per second beside Embree's `viewer` and `pathtracer` on their Cornell box (needs
     /// Debian's embree-tools).
     Embree,
+    /// Light selection by the CDF against the alias table, at 16 to 65536 lights.
+    Lights,
 }

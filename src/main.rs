@@ -404,6 +404,9 @@ fn run_bench(args: BenchArgs) -> Result<(), Failure> {
     if part(BenchPart::Bvh) {
         bench::bvh(&context, &loaded.scene, &settings)?;
     }
+    if part(BenchPart::Lights) {
+        bench::lights(&context, args.rounds)?;
+    }
     match (&args.peer_python, args.only) {
         (Some(python), _) if part(BenchPart::Peer) => bench::peer(&context, &loaded.scene, &settings, python)?,
         (None, Some(BenchPart::Peer)) => return Err("the peer part needs --peer-python PYTHON (`cargo xtask bench --peer mitsuba` sets one up)".into()),

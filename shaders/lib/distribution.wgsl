@@ -58,7 +58,11 @@ fn sample_alias(table: u32, u: vec2f) -> DiscreteSample {
     if !(u.y < distribution_f32(entry)) {
         chosen = distribution_word(entry + 1u);
     }
-    return DiscreteSample(chosen, distribution_f32(table + 3u + 3u * chosen));
+    return DiscreteSample(chosen, alias_probability(table, chosen));
+}
+
+fn alias_probability(table: u32, i: u32) -> f32 {
+    return distribution_f32(table + 3u + 3u * i);
 }
 
 // Piecewise-constant density on [0, 1) at `table`: n, integral, func[n], cdf[n + 1].

@@ -1,4 +1,5 @@
-// Light selection by a discrete CDF over emitted power, and sampling of the chosen light.
+// Light selection by emitted power (a discrete CDF or an alias table) or uniformly, and sampling
+// of the chosen light.
 // Rust twin: src/cpu/light.rs.
 #import "lib/scene.wgsl"
 #import "lib/sampling.wgsl"
@@ -17,24 +18,34 @@ const LIGHT_ENVIRONMENT: u32 = 4u;
 // Specialization: a scene whose lights are all emitting triangles compiles no punctual lights.
 override PUNCTUAL_LIGHTS: bool = true;
 
-// The light CDF (by emitted power) is the first table in `distributions`.
+// The lights' distribution by emitted power (an alias table, or with LIGHT_SELECTION_POWER_CDF
+// a CDF) is the first table in `distributions`.
 const LIGHT_DISTRIBUTION: u32 = 0u;
 
 const LIGHT_SELECTION_UNIFORM: u32 = 1u;
+const LIGHT_SELECTION_POWER_CDF: u32 = 2u;
 
-// By emitted power (the discrete CDF) or, where the scene settings ask, uniformly.
+// By emitted power or, where the scene settings ask, uniformly. The alias table's two uniforms
+// come from one: u * n picks the entry and its fraction (exact in f32: x - floor(x) rounds
+// nothing) decides between the entry and its alias.
 fn select_light(u: f32) -> u32 {
     if scene.light_selection == LIGHT_SELECTION_UNIFORM {
         return min(u32(u * f32(scene.light_count)), scene.light_count - 1u);
     }
-    return sample_discrete(LIGHT_DISTRIBUTION, u).index;
+    if scene.light_selection == LIGHT_SELECTION_POWER_CDF {
+        return sample_discrete(LIGHT_DISTRIBUTION, u).index;
+    }
+    return sample_alias(LIGHT_DISTRIBUTION, vec2f(u, fract(u * f32(scene.light_count)))).index;
 }
 
 fn light_selection_pdf(light: u32) -> f32 {
     if scene.light_selection == LIGHT_SELECTION_UNIFORM {
         return 1.0 / f32(scene.light_count);
     }
-    return discrete_probability(LIGHT_DISTRIBUTION, light);
+    if scene.light_selection == LIGHT_SELECTION_POWER_CDF {
+        return discrete_probability(LIGHT_DISTRIBUTION, light);
+    }
+    return alias_probability(LIGHT_DISTRIBUTION, light);
 }
 
 struct LightSample {

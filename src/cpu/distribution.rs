@@ -43,7 +43,11 @@ pub fn sample_alias(words: &[u32], table: u32, u: [f32; 2]) -> DiscreteSample {
     let entry = table + 1 + 3 * i;
     #[allow(clippy::neg_cmp_op_on_partial_ord)] // as in the shader: a NaN threshold takes the alias
     let chosen = if !(u[1] < distribution_f32(words, entry)) { words[entry as usize + 1] } else { i };
-    DiscreteSample { index: chosen, probability: distribution_f32(words, table + 3 + 3 * chosen) }
+    DiscreteSample { index: chosen, probability: alias_probability(words, table, chosen) }
+}
+
+pub fn alias_probability(words: &[u32], table: u32, i: u32) -> f32 {
+    distribution_f32(words, table + 3 + 3 * i)
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -1,32 +1,42 @@
-//! Twin of `shaders/lib/light.wgsl`: light selection by a discrete CDF and light sampling.
+//! Twin of `shaders/lib/light.wgsl`: light selection (by power, through a CDF or an alias table,
+//! or uniform) and light sampling.
 
 use super::motion::triangle_positions;
 use super::intersect::interpolation_error;
-use super::distribution::{discrete_probability, sample_discrete};
+use super::distribution::{alias_probability, discrete_probability, sample_alias, sample_discrete};
 use super::sampling::{area_to_solid_angle_pdf, sample_uniform_triangle};
 use super::environment::{environment_pdf, sample_environment};
-use crate::device_data::layouts::{LIGHT_DIRECTIONAL, LIGHT_ENVIRONMENT, LIGHT_SELECTION_UNIFORM, LIGHT_SPOT, LIGHT_TRIANGLE, Light};
+use crate::device_data::layouts::{LIGHT_DIRECTIONAL, LIGHT_ENVIRONMENT, LIGHT_SELECTION_POWER_CDF, LIGHT_SELECTION_UNIFORM, LIGHT_SPOT, LIGHT_TRIANGLE, Light};
 use crate::device_data::scene_data::SceneData;
 use super::texture::sample_texture;
 use super::scene::{interpolate_uvs, texture_uvs};
 use crate::device_data::layouts::NO_TEXTURE;
 use glam::Vec3;
 
-/// `shaders/lib/light.wgsl`'s LIGHT_DISTRIBUTION: the light CDF is the first table.
+/// `shaders/lib/light.wgsl`'s LIGHT_DISTRIBUTION: the lights' CDF or alias table is the first
+/// table.
 pub const LIGHT_DISTRIBUTION: u32 = 0;
 
 pub fn select_light(scene: &SceneData, u: f32) -> u32 {
+    let n = scene.params.light_count;
     if scene.params.light_selection == LIGHT_SELECTION_UNIFORM {
-        return ((u * scene.params.light_count as f32) as u32).min(scene.params.light_count - 1);
+        return ((u * n as f32) as u32).min(n - 1);
     }
-    sample_discrete(&scene.distributions, LIGHT_DISTRIBUTION, u).index
+    if scene.params.light_selection == LIGHT_SELECTION_POWER_CDF {
+        return sample_discrete(&scene.distributions, LIGHT_DISTRIBUTION, u).index;
+    }
+    let scaled = u * n as f32;
+    sample_alias(&scene.distributions, LIGHT_DISTRIBUTION, [u, scaled - scaled.floor()]).index
 }
 
 pub fn light_selection_pdf(scene: &SceneData, light: u32) -> f32 {
     if scene.params.light_selection == LIGHT_SELECTION_UNIFORM {
         return 1.0 / scene.params.light_count as f32;
     }
-    discrete_probability(&scene.distributions, LIGHT_DISTRIBUTION, light)
+    if scene.params.light_selection == LIGHT_SELECTION_POWER_CDF {
+        return discrete_probability(&scene.distributions, LIGHT_DISTRIBUTION, light);
+    }
+    alias_probability(&scene.distributions, LIGHT_DISTRIBUTION, light)
 }
 
 #[derive(Clone, Copy, Debug, Default)]

@@ -138,7 +138,7 @@ pub struct SceneParams {
     /// Word offset of the pixel filter's table in the distribution tables.
     pub filter_table: u32,
     pub camera_up: [f32; 3],
-    /// LIGHT_SELECTION_POWER or LIGHT_SELECTION_UNIFORM.
+    /// LIGHT_SELECTION_POWER, LIGHT_SELECTION_UNIFORM or LIGHT_SELECTION_POWER_CDF.
     pub light_selection: u32,
     /// The environment map's texture (NO_TEXTURE: the environment is uniform); its radiance is
     /// scaled by `environment`.
@@ -171,8 +171,11 @@ pub const MATERIAL_ENERGY_PRESERVING: u32 = 0;
 /// vector mixes it with the base, and GGX scatters once.
 pub const MATERIAL_GLTF_SPEC: u32 = 1;
 
+/// By power through an alias table (`device_data::distributions::alias_table_words`).
 pub const LIGHT_SELECTION_POWER: u32 = 0;
 pub const LIGHT_SELECTION_UNIFORM: u32 = 1;
+/// By power through a discrete CDF (`device_data::distributions::discrete_cdf_words`).
+pub const LIGHT_SELECTION_POWER_CDF: u32 = 2;
 
 /// `shaders/wavefront/state.wgsl`: what one batch of paths does (uniform). A progressive pass adds
 /// `samples_per_pixel` samples to every pixel, in one batch or, for large images, in several

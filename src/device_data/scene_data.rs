@@ -5,7 +5,7 @@
 
 use crate::bvh::{Bvh, NO_NODE, SplitBvh, TREE_ALPHA, TREE_MOVING, TreeBuilder};
 use crate::device_data::albedo_tables::albedo_table_words;
-use crate::device_data::distributions::{discrete_cdf_words, piecewise_constant_2d_words};
+use crate::device_data::distributions::{alias_table_words, discrete_cdf_words, piecewise_constant_2d_words};
 use crate::device_data::filters::{FILTER_TABULATED, FilterKind, filter_table_words};
 use crate::device_data::sampler_data::SamplerData;
 use crate::device_data::layouts::{self, Light, SceneParams, TextureInfo, TriangleShading};
@@ -44,9 +44,12 @@ crate::choices! {
     /// How next-event estimation picks a light.
     #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
     pub enum LightSelection {
-        /// In proportion to emitted power (a discrete CDF).
+        /// In proportion to emitted power, by Walker's alias table (O(1): one entry, one compare;
+        /// `strata bench --only lights` measures it at least as fast as the CDF).
         #[default]
         Power = "power",
+        /// In proportion to emitted power, by binary search in a discrete CDF (O(log n)).
+        PowerCdf = "power-cdf",
         /// Every light alike.
         Uniform = "uniform",
     }
@@ -506,9 +509,14 @@ impl SceneData {
         };
         params.light_selection = match choices.light_selection {
             LightSelection::Power => layouts::LIGHT_SELECTION_POWER,
+            LightSelection::PowerCdf => layouts::LIGHT_SELECTION_POWER_CDF,
             LightSelection::Uniform => layouts::LIGHT_SELECTION_UNIFORM,
         };
-        let light_cdf = discrete_cdf_words(&scene.light_powers).ok();
+        let light_cdf = match choices.light_selection {
+            LightSelection::PowerCdf => discrete_cdf_words(&scene.light_powers),
+            _ => alias_table_words(&scene.light_powers),
+        }
+        .ok();
         params.light_count = if light_cdf.is_some() { scene.lights.len() as u32 } else { 0 };
         let mut distributions = light_cdf.unwrap_or_else(|| vec![0, 0]);
         params.environment_table = distributions.len() as u32;

@@ -52,6 +52,7 @@ pub static EMBEDDED: &[(&str, &str)] = embed![
     "test/bsdf_test.wgsl",
     "test/distribution_test.wgsl",
     "test/film_test.wgsl",
+    "test/light_test.wgsl",
     "test/platform_probe.wgsl",
     "test/sampler_bench.wgsl",
     "test/sampler_test.wgsl",

@@ -826,3 +826,81 @@ pub fn adaptive(context: &GpuContext, scene: &Path) -> Result<(), LabError> {
     }
     Ok(())
 }
+
+/// A floor lit by `quads` small emitting squares (two triangle lights each) in a grid above it,
+/// of powers from 1 to 1000 (a fixed spread), seen from above: where light selection matters.
+pub fn many_lights_scene(quads: u32) -> scene::Scene {
+    use glam::Vec3;
+    let side = (quads as f32).sqrt().ceil() as u32;
+    let square = |centre: Vec3, half: f32, material: u32, down: bool| {
+        let (u, v) = if down { (Vec3::Y * half, Vec3::X * half) } else { (Vec3::X * half, Vec3::Y * half) };
+        let corners = [centre - u - v, centre + u - v, centre + u + v, centre - u + v];
+        let n = u.cross(v).normalize();
+        let triangle = |a: usize, b: usize, c: usize| scene::Triangle { positions: [corners[a], corners[b], corners[c]], normals: [n; 3], uvs: Default::default(), material, motion: Vec::new(), tangents: None, colors: None, second_uvs: None };
+        [triangle(0, 1, 2), triangle(0, 2, 3)]
+    };
+    let mut triangles = square(Vec3::ZERO, 1.0, 0, false).to_vec();
+    let mut materials = vec![scene::Material { base_color: Vec3::splat(0.7), ..Default::default() }];
+    for i in 0..quads {
+        let (x, y) = ((i % side) as f32 + 0.5, (i / side) as f32 + 0.5);
+        let centre = Vec3::new(2.0 * x / side as f32 - 1.0, 2.0 * y / side as f32 - 1.0, 0.5);
+        // Powers spread over three decades, in a scrambled order (a golden-ratio sequence).
+        let power = 1000f32.powf((i as f32 * 0.618_034).fract());
+        materials.push(scene::Material { base_color: Vec3::ZERO, emission: Vec3::splat(power / quads as f32), ..Default::default() });
+        triangles.extend(square(centre, 0.3 / side as f32, i + 1, true));
+    }
+    scene::Scene {
+        name: format!("{} lights", 2 * quads),
+        triangles,
+        materials,
+        textures: vec![],
+        lights: vec![],
+        camera: scene::Camera::look_at("above", Vec3::new(0.0, 0.0, 2.5), Vec3::ZERO, Vec3::Y, 0.9),
+        environment: Vec3::ZERO,
+        environment_map: None,
+    }
+}
+
+/// Light selection by power through the CDF (a binary search, O(log n)) against the alias table
+/// (O(1)): GPU time per sample of `many_lights_scene` at three light counts, the two alternated
+/// over `rounds` renders each, and the CPU reference's once each.
+pub fn lights(context: &GpuContext, rounds: u32) -> Result<(), LabError> {
+    use crate::device_data::scene_data::LightSelection;
+    let run = RenderSettings { width: 128, height: 128, spp: 16, max_depth: 3, profile_stages: true, ..Default::default() };
+    println!("light selection ({}x{}, {} spp, depth {}; GPU time per sample, {rounds} rounds alternated; the bench's --width and --spp do not apply):", run.width, run.height, run.spp, run.max_depth);
+    for quads in [8u32, 512, 32768] {
+        let scene = many_lights_scene(quads);
+        let data = |selection| {
+            let mut data = SceneData::new(&scene, run.width, run.height);
+            data.choose(|c| c.light_selection = selection);
+            data
+        };
+        let (cdf, alias) = (data(LightSelection::PowerCdf), data(LightSelection::Power));
+        let time = |data: &SceneData, device| -> Result<f64, LabError> {
+            let gpu = (device == Device::Gpu).then_some(context);
+            Ok(effects::seconds_per_sample(&render::render(data, &run, device, gpu, |_| {})?))
+        };
+        time(&cdf, Device::Gpu)?;
+        time(&alias, Device::Gpu)?;
+        let (mut ratios, mut cdf_times, mut alias_times) = (Vec::new(), Vec::new(), Vec::new());
+        for _ in 0..rounds.max(1) {
+            let (c, a) = (time(&cdf, Device::Gpu)?, time(&alias, Device::Gpu)?);
+            (cdf_times.push(c), alias_times.push(a), ratios.push(a / c));
+        }
+        let (c, a, r) = (spread(&cdf_times), spread(&alias_times), spread(&ratios));
+        let (cpu_cdf, cpu_alias) = (time(&cdf, Device::Cpu)?, time(&alias, Device::Cpu)?);
+        println!(
+            "  {:6} lights: gpu cdf {:.0} ns, alias {:.0} ns per sample (medians): alias/cdf {:.3}x ({:.3}x to {:.3}x); cpu cdf {:.0} ns, alias {:.0} ns ({:.3}x)",
+            2 * quads,
+            c.median * 1e9,
+            a.median * 1e9,
+            r.median,
+            r.low,
+            r.high,
+            cpu_cdf * 1e9,
+            cpu_alias * 1e9,
+            cpu_alias / cpu_cdf
+        );
+    }
+    Ok(())
+}

@@ -33,7 +33,7 @@
 //! material_model = "energy-preserving"  # energy-preserving | gltf-spec
 //! gpu = "wavefront"            # wavefront | megakernel: how the GPU traces paths
 //! [lights]
-//! selection = "power"          # power | uniform
+//! selection = "power"          # power (alias table) | power-cdf | uniform
 //! environment = "sky.exr"      # a latitude-longitude map, relative to this file
 //! environment_scale = 1.0
 //! [effects]

@@ -89,3 +89,60 @@ pub fn check_every_sample_value_selects_as_the_cdf_says(count: SelectionCounter)
     }
     assert_eq!(counts.iter().map(|&c| c as u64).sum::<u64>(), 1 << 24);
 }
+
+/// Chooses a light for each uniform as next-event estimation does: (light, its probability bits).
+pub type LightChooser<'a> = &'a dyn Fn(&strata::device_data::scene_data::SceneData, &[f32]) -> Vec<[u32; 2]>;
+
+/// Seven emitting squares of one size (two triangles each, so fourteen lights), of radiance 0.5
+/// to 16: selection by power chooses each light in proportion to its radiance, through the CDF
+/// and through the alias table alike, and uniform selection each alike; chi-squared over 2^16
+/// uniforms from a fixed seed, and every probability returned is the closed form's (to f32).
+pub fn check_light_selection_follows_the_powers(choose: LightChooser) {
+    use super::chi2::{chi2_test, corrected_significance};
+    use glam::Vec3;
+    use strata::device_data::scene_data::{LightSelection, SceneData};
+    use strata::scene::{Camera, Material, Scene};
+    let radiances = [1.0f32, 2.0, 4.0, 8.0, 0.5, 16.0, 3.0];
+    let triangles = (0..radiances.len()).flat_map(|i| super::effects::quad(Vec3::new(i as f32, 0.0, 0.0), Vec3::X * 0.4, Vec3::Y * 0.4, i as u32)).collect();
+    let materials = radiances.iter().map(|&r| Material { base_color: Vec3::ZERO, emission: Vec3::splat(r), ..Default::default() }).collect();
+    let scene = Scene {
+        environment_map: None,
+        name: "seven lights".into(),
+        triangles,
+        materials,
+        textures: vec![],
+        lights: vec![],
+        camera: Camera::look_at("above", Vec3::new(3.0, 0.0, 5.0), Vec3::new(3.0, 0.0, 0.0), Vec3::Y, 1.0),
+        environment: Vec3::ZERO,
+    };
+    let mut state = 0x2545_f491_4f6c_dd1du64;
+    let us: Vec<f32> = (0..1 << 16)
+        .map(|_| {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 40) as f32 / 16_777_216.0
+        })
+        .collect();
+    let selections = [LightSelection::Power, LightSelection::PowerCdf, LightSelection::Uniform];
+    for selection in selections {
+        let mut data = SceneData::new(&scene, 4, 4);
+        data.choose(|c| c.light_selection = selection);
+        let lights = &data.scene.lights;
+        assert_eq!(lights.len(), 2 * radiances.len());
+        let total: f64 = lights.iter().map(|l| l.intensity[0] as f64).sum();
+        let expected: Vec<f64> = match selection {
+            LightSelection::Uniform => vec![1.0 / lights.len() as f64; lights.len()],
+            _ => lights.iter().map(|l| l.intensity[0] as f64 / total).collect(),
+        };
+        let mut counts = vec![0.0; lights.len()];
+        for ([light, bits], u) in choose(&data, &us).into_iter().zip(&us) {
+            let (light, probability) = (light as usize, f32::from_bits(bits) as f64);
+            assert!(light < lights.len(), "{selection:?}: u {u} chose light {light} of {}", lights.len());
+            assert!((probability - expected[light]).abs() < 1e-6 * expected[light], "{selection:?}: light {light} has probability {probability}, expected {}", expected[light]);
+            counts[light] += 1.0;
+        }
+        let report = chi2_test(&format!("{selection:?} light selection"), &counts, &expected, corrected_significance(selections.len() as u32));
+        assert!(report.is_ok(), "{}", report.unwrap_err());
+    }
+}

@@ -727,8 +727,9 @@ pub fn film_mean_and_error(film: &[FilmPixel], channel: usize) -> (f64, f64) {
     (mean, variance.sqrt())
 }
 
-/// Choosing lights uniformly or by power estimates the same image: two lights, one 20 times the
-/// other's power, seen on a floor; image means agree within the statistical bound.
+/// Choosing lights by power (the alias table or the CDF) or uniformly estimates the same image:
+/// two lights, one 20 times the other's power, seen on a floor; image means agree within the
+/// statistical bound.
 pub fn check_light_selection_is_unbiased(render: Renderer) {
     use strata::device_data::scene_data::LightSelection;
     let mut triangles = quad(Vec3::ZERO, Vec3::X * 3.0, Vec3::Y * 3.0, 0).to_vec();
@@ -751,7 +752,7 @@ pub fn check_light_selection_is_unbiased(render: Renderer) {
     let (size, spp) = (24u32, 64u32);
     let settings = RenderSettings { width: size, height: size, spp, max_depth: 3, ..Default::default() };
     let mut means = Vec::new();
-    for selection in [LightSelection::Power, LightSelection::Uniform] {
+    for selection in [LightSelection::Power, LightSelection::PowerCdf, LightSelection::Uniform] {
         let mut data = SceneData::new(&scene, size, size);
         data.choose(|c| c.light_selection = selection);
         let mut spread_data = SceneData::new(&scene, size, size);
@@ -759,9 +760,11 @@ pub fn check_light_selection_is_unbiased(render: Renderer) {
         let spread = super::estimate(&super::cpu_path_radiance(&spread_data, &super::whole_image_pass(size, size, spp, 0, 3, 77)));
         means.push((super::film_mean(&render(&data, &settings))[0], spread.standard_error[0]));
     }
-    let ((a, sa), (b, sb)) = (means[0], means[1]);
-    let z = (a - b) / (sa * sa + sb * sb).sqrt();
-    assert!(z.abs() < 5.0, "power selection {a}, uniform {b} (z = {z:.2})");
+    let (a, sa) = means[0];
+    for ((b, sb), other) in means[1..].iter().zip(["by the power CDF", "uniform"]) {
+        let z = (a - b) / (sa * sa + sb * sb).sqrt();
+        assert!(z.abs() < 5.0, "selection by the power alias table {a}, {other} {b} (z = {z:.2})");
+    }
 }
 
 /// `t` with its corners moved by `offset(corner position)` at shutter close: keyed linearly from

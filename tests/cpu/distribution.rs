@@ -60,3 +60,15 @@ fn an_alias_table_of_a_million_entries_keeps_its_probabilities() {
     // most a few of those, relative to 1/n.
     assert!(worst < 1e-4, "worst relative error of an implied probability: {worst:e}");
 }
+
+#[test]
+fn light_selection_by_cdf_alias_table_and_uniformly_follows_the_closed_form() {
+    check_light_selection_follows_the_powers(&|data, us| {
+        us.iter()
+            .map(|&u| {
+                let light = strata::cpu::light::select_light(data, u);
+                [light, strata::cpu::light::light_selection_pdf(data, light).to_bits()]
+            })
+            .collect()
+    });
+}

@@ -136,7 +136,7 @@ fn a_rectangle_light_gives_its_closed_form_irradiance() {
 }
 
 #[test]
-fn uniform_and_power_light_selection_agree() {
+fn uniform_and_power_light_selections_agree() {
     check_light_selection_is_unbiased(&cpu);
 }
 

@@ -76,11 +76,16 @@ fn dispatch_offsets_match_the_wgsl_constants() {
 }
 
 #[test]
-fn the_projections_match_the_wgsl_constants() {
-    use strata::device_data::layouts::{PROJECTION_ORTHOGRAPHIC, PROJECTION_PERSPECTIVE};
-    let source = compose(&ShaderFiles::Embedded, "lib/scene.wgsl").unwrap().source;
-    for declaration in [format!("const PROJECTION_PERSPECTIVE: u32 = {PROJECTION_PERSPECTIVE}u;"), format!("const PROJECTION_ORTHOGRAPHIC: u32 = {PROJECTION_ORTHOGRAPHIC}u;")] {
-        assert!(source.contains(&declaration), "expected `{declaration}` in shaders/lib/scene.wgsl");
+fn the_projections_and_light_selections_match_the_wgsl_constants() {
+    use strata::device_data::layouts::{LIGHT_SELECTION_POWER_CDF, LIGHT_SELECTION_UNIFORM, PROJECTION_ORTHOGRAPHIC, PROJECTION_PERSPECTIVE};
+    for (file, declarations) in [
+        ("lib/scene.wgsl", [format!("const PROJECTION_PERSPECTIVE: u32 = {PROJECTION_PERSPECTIVE}u;"), format!("const PROJECTION_ORTHOGRAPHIC: u32 = {PROJECTION_ORTHOGRAPHIC}u;")]),
+        ("lib/light.wgsl", [format!("const LIGHT_SELECTION_UNIFORM: u32 = {LIGHT_SELECTION_UNIFORM}u;"), format!("const LIGHT_SELECTION_POWER_CDF: u32 = {LIGHT_SELECTION_POWER_CDF}u;")]),
+    ] {
+        let source = compose(&ShaderFiles::Embedded, file).unwrap().source;
+        for declaration in declarations {
+            assert!(source.contains(&declaration), "expected `{declaration}` in shaders/{file}");
+        }
     }
 }
 

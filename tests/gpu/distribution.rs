@@ -32,3 +32,17 @@ fn every_one_of_the_two_to_the_24_sample_values_selects_exactly_as_the_cdf_says(
         run_test_kernel(&gpu, "test/distribution_test.wgsl", "count_discrete_selections", &[0u32], n, 0u32, &data).unwrap()
     });
 }
+
+#[test]
+fn light_selection_by_cdf_alias_table_and_uniformly_follows_the_closed_form_on_the_gpu() {
+    let Some(gpu) = context() else { return };
+    check_light_selection_follows_the_powers(&|data, us| {
+        let chosen: Vec<[u32; 2]> = strata::gpu::harness::run_scene_kernel(&gpu, data, "test/light_test.wgsl", "select_light_test", us, us.len(), [u32::MAX; 2]).unwrap();
+        // The CPU twin chooses the same light with the same probability, bit for bit.
+        for (&u, &[light, bits]) in us.iter().zip(&chosen) {
+            let cpu = strata::cpu::light::select_light(data, u);
+            assert_eq!([light, bits], [cpu, strata::cpu::light::light_selection_pdf(data, cpu).to_bits()], "u {u}");
+        }
+        chosen
+    });
+}
