@@ -1,4 +1,5 @@
-//! Keyframe animation of a node's translation, rotation and scale, evaluated at any instant as
+//! Keyframe animation of a node's translation, rotation, scale and morph target weights,
+//! evaluated at any instant as
 //! glTF 2.0 defines it (section 3.11 and its appendix C): step, linear (spherical linear for
 //! rotations) and cubic Hermite spline interpolation, the first and last keys held outside the
 //! keyed interval.
@@ -29,6 +30,19 @@ impl Keyframe for Vec3 {
     }
     fn from_vec4(v: Vec4) -> Self {
         v.truncate()
+    }
+}
+
+/// A morph target's weight.
+impl Keyframe for f32 {
+    fn linear(a: Self, b: Self, s: f32) -> Self {
+        a + (b - a) * s
+    }
+    fn to_vec4(self) -> Vec4 {
+        Vec4::new(self, 0.0, 0.0, 0.0)
+    }
+    fn from_vec4(v: Vec4) -> Self {
+        v.x
     }
 }
 
@@ -100,6 +114,8 @@ pub struct NodeAnimation {
     pub translation: Option<Track<Vec3>>,
     pub rotation: Option<Track<Quat>>,
     pub scale: Option<Track<Vec3>>,
+    /// One track per morph target of the node's mesh, on one timeline.
+    pub weights: Option<Vec<Track<f32>>>,
 }
 
 impl NodeAnimation {
@@ -109,5 +125,10 @@ impl NodeAnimation {
         let r = self.rotation.as_ref().map_or(rotation, |k| k.sample(time).normalize());
         let s = self.scale.as_ref().map_or(scale, |k| k.sample(time));
         Affine3A::from_scale_rotation_translation(s, r, t)
+    }
+
+    /// The morph target weights at `time`, where they are animated.
+    pub fn weights_at(&self, time: f32) -> Option<Vec<f32>> {
+        Some(self.weights.as_ref()?.iter().map(|track| track.sample(time)).collect())
     }
 }

@@ -10,6 +10,8 @@ pub mod effects;
 pub mod examples;
 pub mod intersect;
 pub mod part;
+pub mod pose;
+pub mod quantization;
 pub mod refine;
 pub mod tiles;
 pub mod warps;
@@ -153,4 +155,22 @@ pub fn poisoned_furnace() -> Scene {
         scene.triangles[t].material = 1;
     }
     scene
+}
+
+/// Standard base64 with padding, for data URIs in the glTF files tests build.
+pub fn base64(bytes: &[u8]) -> String {
+    const ALPHABET: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut out = String::new();
+    for chunk in bytes.chunks(3) {
+        let b = [chunk[0], *chunk.get(1).unwrap_or(&0), *chunk.get(2).unwrap_or(&0)];
+        let n = (b[0] as u32) << 16 | (b[1] as u32) << 8 | b[2] as u32;
+        for k in 0..4 {
+            if k <= chunk.len() {
+                out.push(ALPHABET[(n >> (18 - 6 * k) & 63) as usize] as char);
+            } else {
+                out.push('=');
+            }
+        }
+    }
+    out
 }

@@ -313,3 +313,8 @@ fn a_solid_absorbs_as_beer_lambert_says() {
 fn white_core_gltf_materials_vanish_in_a_white_furnace() {
     check_white_materials_vanish_in_a_furnace(&cpu);
 }
+
+#[test]
+fn a_quantized_copy_of_the_duck_renders_as_the_original() {
+    crate::common::quantization::check_quantized_duck_renders_as_the_original(&cpu);
+}

@@ -4,6 +4,7 @@
 use glam::{Quat, Vec2, Vec3};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
+use crate::common::base64;
 use strata::scene::gltf::{load_file, load_slice};
 use strata::scene::{LoadedScene, Projection, PunctualLightKind, Scene, Wrap};
 
@@ -63,23 +64,6 @@ impl Drop for TempDir {
     fn drop(&mut self) {
         let _ = std::fs::remove_dir_all(&self.0);
     }
-}
-
-fn base64(bytes: &[u8]) -> String {
-    const ALPHABET: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    let mut out = String::new();
-    for chunk in bytes.chunks(3) {
-        let b = [chunk[0], *chunk.get(1).unwrap_or(&0), *chunk.get(2).unwrap_or(&0)];
-        let n = (b[0] as u32) << 16 | (b[1] as u32) << 8 | b[2] as u32;
-        for k in 0..4 {
-            if k <= chunk.len() {
-                out.push(ALPHABET[(n >> (18 - 6 * k) & 63) as usize] as char);
-            } else {
-                out.push('=');
-            }
-        }
-    }
-    out
 }
 
 /// The binary buffer of one indexed mesh: u16 indices padded to 4 bytes, then f32 positions.
@@ -982,6 +966,9 @@ fn an_unsupported_required_extension_is_an_error() {
     );
     let message = expect_error("draco.gltf", required, "KHR_draco_mesh_compression");
     assert!(message.contains("does not support"), "{message}");
+    // meshoptimizer's compression names the gltfpack command that writes the file without it.
+    let meshopt = replace_once(&document, r#""scene":0"#, r#""extensionsUsed":["EXT_meshopt_compression"],"extensionsRequired":["EXT_meshopt_compression"],"scene":0"#);
+    expect_error("meshopt.gltf", meshopt, "`gltfpack -i FILE -o COPY.glb`");
     // Merely used, it is a warning.
     let used = replace_once(&document, r#""scene":0"#, r#""extensionsUsed":["KHR_materials_clearcoat"],"scene":0"#);
     let loaded = load_slice(used.as_bytes(), Path::new("used.gltf"), None, None).unwrap();
@@ -1785,5 +1772,68 @@ fn an_image_of_absurd_dimensions_is_refused_at_its_header_with_the_memory_it_wou
 "materials":[{{"pbrMetallicRoughness":{{"baseColorTexture":{{"index":0}}}}}}]"#, base64(&bytes)));
         let message = expect_error(&format!("huge-{name}.gltf"), document, "image 0");
         assert!(message.contains(size) && message.contains(gib) && message.contains("(at /images/0)"), "{message}");
+    }
+}
+
+#[test]
+fn a_quantized_copy_of_the_duck_decodes_within_half_a_step_of_the_original() {
+    use crate::common::quantization::*;
+    let (float, quantized, quanta) = load_both();
+    check_quantized_vertices_lie_within_half_a_step(&float, &quantized, &quanta);
+    // Without the extension declared, its types are refused by name.
+    let (undeclared, _) = quantized_duck(false);
+    let message = expect_error("undeclared.gltf", undeclared, "needs KHR_mesh_quantization");
+    assert!(message.contains("POSITION") && message.contains("(at /meshes/0/primitives/0/attributes/POSITION)"), "{message}");
+}
+
+#[test]
+fn every_quantized_component_type_decodes_by_the_specs_formula() {
+    // One triangle per type: its POSITION components are three raw values, each vertex one of
+    // them on x (y and z make the triangle: (v, 0, 0), (v, 1, 0), (v, 0, 1) in raw units), and
+    // the decoded x must be the closed form exactly: c / 127 etc. clamped at -1 (normalized),
+    // the value itself (not).
+    type Case = (u32, bool, [i32; 3], [f32; 3]);
+    let cases: [Case; 8] = [
+        (5120, true, [-128, -127, 127], [-1.0, -1.0, 1.0]),
+        (5121, true, [0, 51, 255], [0.0, 0.2, 1.0]),
+        (5122, true, [-32768, 16384, 32767], [-1.0, 16384.0 / 32767.0, 1.0]),
+        (5123, true, [0, 13107, 65535], [0.0, 0.2, 1.0]),
+        (5120, false, [-128, -3, 127], [-128.0, -3.0, 127.0]),
+        (5121, false, [0, 3, 255], [0.0, 3.0, 255.0]),
+        (5122, false, [-32768, 300, 32767], [-32768.0, 300.0, 32767.0]),
+        (5123, false, [0, 300, 65535], [0.0, 300.0, 65535.0]),
+    ];
+    for (component_type, normalized, raw, expected) in cases {
+        let size = match component_type { 5120 | 5121 => 1, _ => 2 };
+        let one = match (component_type, normalized) {
+            (_, false) => 1,
+            (5120, true) => 127,
+            (5121, true) => 255,
+            (5122, true) => 32767,
+            _ => 65535,
+        };
+        let mut blob = Vec::new();
+        for (k, &v) in raw.iter().enumerate() {
+            let vertex = [v, if k == 1 { one } else { 0 }, if k == 2 { one } else { 0 }];
+            for c in vertex {
+                blob.extend(&c.to_le_bytes()[..size]);
+            }
+            blob.resize(blob.len().next_multiple_of(4), 0); // elements 4-byte aligned
+        }
+        let stride = blob.len() / 3;
+        let document = format!(
+            r#"{{"asset":{{"version":"2.0"}},"extensionsUsed":["KHR_mesh_quantization"],"extensionsRequired":["KHR_mesh_quantization"],
+"scene":0,"scenes":[{{"nodes":[0]}}],"nodes":[{{"mesh":0}}],
+"buffers":[{{"byteLength":{},"uri":"data:application/octet-stream;base64,{}"}}],
+"bufferViews":[{{"buffer":0,"byteLength":{},"byteStride":{stride}}}],
+"accessors":[{{"bufferView":0,"componentType":{component_type},"normalized":{normalized},"count":3,"type":"VEC3","min":[-40000,0,0],"max":[70000,70000,70000]}}],
+"meshes":[{{"primitives":[{{"attributes":{{"POSITION":0}}}}]}}]}}"#,
+            blob.len(),
+            base64(&blob),
+            blob.len()
+        );
+        let scene = load_slice(document.as_bytes(), Path::new("quantized.gltf"), None, None).unwrap_or_else(|e| panic!("type {component_type} normalized {normalized}: {e}")).scene;
+        let xs = scene.triangles[0].positions.map(|p| p.x);
+        assert_eq!(xs, expected, "type {component_type} normalized {normalized}: raw {raw:?}");
     }
 }

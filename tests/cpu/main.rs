@@ -17,6 +17,7 @@ mod layers;
 mod layouts;
 mod part;
 mod peer;
+mod pose;
 mod refine;
 mod render;
 mod report;

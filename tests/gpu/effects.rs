@@ -291,3 +291,9 @@ fn white_core_gltf_materials_vanish_in_a_white_furnace() {
     let Some(gpu) = context() else { return };
     check_white_materials_vanish_in_a_furnace(&on(&gpu));
 }
+
+#[test]
+fn a_quantized_copy_of_the_duck_renders_as_the_original() {
+    let Some(gpu) = context() else { return };
+    crate::common::quantization::check_quantized_duck_renders_as_the_original(&on(&gpu));
+}

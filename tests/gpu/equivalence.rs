@@ -185,6 +185,29 @@ fn lights_textures_and_glass_match_the_cpu_reference_path_by_path() {
     }
 }
 
+#[test]
+fn skinned_and_morphing_meshes_in_motion_match_the_cpu_reference_path_by_path() {
+    // The strip's tip joint turning through the shutter, and the quad's weights keyed LINEAR:
+    // keyed triangles posed on the host, traced by both devices with the motion-blur path.
+    use crate::common::pose::{morphing_quad, skinned_strip};
+    let Some(gpu) = context() else { return };
+    let shutter = strata::scene::Shutter { open: 0.0, close: 1.0, segments: 4 };
+    let load = |document: String| strata::scene::gltf::load_slice(document.as_bytes(), std::path::Path::new("posed.gltf"), None, Some(shutter)).unwrap().scene;
+    let skinned = load(skinned_strip(0.0, true));
+    let morphing = load(morphing_quad("", Some(("LINEAR", &[0.0, 1.0], &[0.0, 0.0, 1.0, 0.0]))));
+    for scene in [skinned, morphing] {
+        assert!(scene.triangles.iter().all(|t| t.motion.len() == 5), "the posed triangles are keyed");
+        let (width, height, spp) = (32, 32, 4);
+        let data = SceneData::new(&scene, width, height);
+        let pass = whole_image_pass(width, height, spp, 0, 3, 5);
+        let (gpu_paths, cpu_paths) = (gpu_path_radiance(&gpu, &data, &pass), cpu_path_radiance(&data, &pass));
+        let divergent = count_divergent(&gpu_paths, &cpu_paths);
+        assert!(divergent * 1000 < cpu_paths.len(), "{}: {divergent} of {} paths diverge", scene.name, cpu_paths.len());
+        let seen = cpu_paths.iter().filter(|c| c.max_element() > 0.0).count();
+        assert!(seen > cpu_paths.len() / 10, "{}: only {seen} paths carry light", scene.name);
+    }
+}
+
 /// Grey Lambertian triangles with their face normals under a white sky, no lights.
 fn under_the_sky(triangles: Vec<[Vec3; 3]>) -> strata::scene::Scene {
     let mut scene = lit_plane(strata::scene::PunctualLightKind::Point, 1.0, 1.0);

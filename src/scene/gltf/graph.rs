@@ -57,7 +57,8 @@ pub(super) fn local_transform(node: &gltf::Node) -> Result<Affine3A> {
 /// The node's local transform at each of `times` (its rest pose, once, where it has no
 /// animation or there are no times).
 pub(super) fn local_transforms(node: &gltf::Node, animation: Option<&NodeAnimation>, times: &[f32]) -> Result<Vec<Affine3A>> {
-    let Some(animation) = animation.filter(|_| !times.is_empty()) else {
+    let moves = |a: &&NodeAnimation| a.translation.is_some() || a.rotation.is_some() || a.scale.is_some();
+    let Some(animation) = animation.filter(|a| !times.is_empty() && moves(a)) else {
         return Ok(vec![local_transform(node)?]);
     };
     let gltf::scene::Transform::Decomposed { translation, rotation, scale } = node.transform() else {
@@ -95,7 +96,7 @@ pub(super) fn traverse(
     times: &[f32],
     warnings: &mut Vec<String>,
 ) -> Result<SceneGraph> {
-    let mut graph = SceneGraph { instances: Vec::new(), cameras: Vec::new(), lights: Vec::new() };
+    let mut graph = SceneGraph { instances: Vec::new(), cameras: Vec::new(), lights: Vec::new(), node_worlds: vec![Vec::new(); document.nodes().len()] };
     let mut visited = vec![false; document.nodes().len()];
     let mut stack: Vec<(gltf::Node, Vec<Affine3A>)> = scene.nodes().map(|n| (n, vec![Affine3A::IDENTITY])).collect();
     stack.reverse();
@@ -109,8 +110,9 @@ pub(super) fn traverse(
         }
         let world = compose(&parent, &local_transforms(&node, animations.get(&node.index()), times)?);
         if let Some(mesh) = node.mesh() {
-            graph.instances.push(MeshInstance { mesh: mesh.index(), world: world.clone() });
+            graph.instances.push(MeshInstance { mesh: mesh.index(), node: node.index(), world: world.clone() });
         }
+        graph.node_worlds[node.index()] = world.clone();
         let moving = world.len() > 1;
         if let Some(camera) = node.camera() {
             if moving {
@@ -157,15 +159,18 @@ pub(super) const ROTATION_TYPES: &[(DataType, Dimensions)] = &[
     (DataType::U16, Dimensions::Vec4),
 ];
 
-/// The file's node animations, all played together on one timeline (glTF viewers that play
-/// every animation at once show the same). Morph target weights are ignored.
-pub(super) fn read_animations(
-    document: &gltf::Document,
-    buffers: &[gltf::buffer::Data],
-    warnings: &mut Vec<String>,
-) -> Result<HashMap<usize, NodeAnimation>> {
+pub(super) const WEIGHT_TYPES: &[(DataType, Dimensions)] = &[
+    (DataType::F32, Dimensions::Scalar),
+    (DataType::I8, Dimensions::Scalar),
+    (DataType::U8, Dimensions::Scalar),
+    (DataType::I16, Dimensions::Scalar),
+    (DataType::U16, Dimensions::Scalar),
+];
+
+/// The file's node animations (transforms and morph target weights), all played together on
+/// one timeline (glTF viewers that play every animation at once show the same).
+pub(super) fn read_animations(document: &gltf::Document, buffers: &[gltf::buffer::Data]) -> Result<HashMap<usize, NodeAnimation>> {
     let mut animations: HashMap<usize, NodeAnimation> = HashMap::new();
-    let mut morphs = 0;
     for animation in document.animations() {
         for channel in animation.channels() {
             let label = Element::new(format!("animation {} channel {}", animation.index(), channel.index()), format!("/animations/{}/channels/{}", animation.index(), channel.index()));
@@ -175,17 +180,17 @@ pub(super) fn read_animations(
             let Checked::Valid(property) = json.channels[channel.index()].target.path else {
                 return Err(label.problem("the target path is not one glTF knows (translation, rotation, scale or weights)"));
             };
-            if property == gltf::animation::Property::MorphTargetWeights {
-                morphs += 1;
-                continue;
-            }
             let sampler = channel.sampler();
             let (input, output) = (sampler.input(), sampler.output());
             check_accessor(&input, buffers, &label.child("input", "sampler"), ANIMATION_INPUT)?;
-            let output_types = if property == gltf::animation::Property::Rotation { ROTATION_TYPES } else { FLOAT_VEC3 };
+            let output_types = match property {
+                gltf::animation::Property::Rotation => ROTATION_TYPES,
+                gltf::animation::Property::MorphTargetWeights => WEIGHT_TYPES,
+                _ => FLOAT_VEC3,
+            };
             check_accessor(&output, buffers, &label.child("output", "sampler"), output_types)?;
             if output.data_type() != DataType::F32 && !output.normalized() {
-                return Err(label.error(format!("{label} output: integer rotations must be normalized")));
+                return Err(label.error(format!("{label} output: integer rotations and weights must be normalized")));
             }
             let interpolation = match json.samplers.get(sampler.index()).map(|s| s.interpolation) {
                 Some(Checked::Valid(gltf::animation::Interpolation::Step)) => Interpolation::Step,
@@ -199,11 +204,14 @@ pub(super) fn read_animations(
             if !times.iter().all(|t| t.is_finite()) || !times.windows(2).all(|w| w[0] < w[1]) {
                 return Err(label.problem("key times must be finite and strictly increasing"));
             }
-            if output.count() != per_key * times.len() {
+            // Weights: one value per morph target at each key (three with the spline's tangents).
+            let per_value = if property == gltf::animation::Property::MorphTargetWeights { output.count() / (per_key * times.len()).max(1) } else { 1 };
+            if per_value == 0 || output.count() != per_value * per_key * times.len() {
                 return Err(label.problem(format!(
-                    "{} output values for {} keys ({per_key} per key expected)",
+                    "{} output values for {} keys ({per_key} per key expected{})",
                     output.count(),
-                    times.len()
+                    times.len(),
+                    if per_value == 1 { "" } else { ", for each morph target" }
                 )));
             }
             let what = label.child("output", "sampler");
@@ -235,12 +243,17 @@ pub(super) fn read_animations(
                     }
                     entry.rotation = Some(Track { times, values, interpolation });
                 }
+                Some(ReadOutputs::MorphTargetWeights(values)) => {
+                    let values = collect_exact(Some(values.into_f32()), output.count(), &what, |w| w)?;
+                    finite(values.iter().all(|w| w.is_finite()))?;
+                    // Key-major in the file (every target's value at a key, in turn); a track
+                    // per target here.
+                    let track = |target: usize| Track { times: times.clone(), values: values.iter().skip(target).step_by(per_value).copied().collect(), interpolation };
+                    entry.weights = Some((0..per_value).map(track).collect());
+                }
                 _ => return Err(what.problem("the accessor data cannot be read")),
             }
         }
-    }
-    if morphs > 0 {
-        warnings.push(format!("{morphs} animation channels of morph target weights are ignored"));
     }
     Ok(animations)
 }

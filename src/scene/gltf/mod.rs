@@ -49,18 +49,20 @@ mod lights_cameras;
 mod material;
 mod mesh;
 mod parse;
+mod pose;
 mod resources;
 mod texture;
 use graph::*;
 use lights_cameras::*;
 use mesh::*;
 use parse::*;
+use pose::*;
 use resources::*;
 use texture::*;
 
 /// Extensions Strata implements; a file that requires any other one is refused.
 const SUPPORTED_EXTENSIONS: &[&str] =
-    &["KHR_lights_punctual", "KHR_materials_emissive_strength", "KHR_materials_ior", "KHR_materials_specular", "KHR_materials_transmission", "KHR_materials_volume", "KHR_texture_transform"];
+    &["KHR_lights_punctual", "KHR_materials_emissive_strength", "KHR_materials_ior", "KHR_materials_specular", "KHR_materials_transmission", "KHR_materials_volume", "KHR_mesh_quantization", "KHR_texture_transform"];
 
 /// The most triangles a scene may hold: the BVH's leaves address their first triangle in 27 bits
 /// (`bvh::wide::LEAF_FIRST_BITS`; tests/cpu/bvh.rs holds the two equal).
@@ -199,7 +201,7 @@ fn import(bytes: &[u8], path: &Path, camera_name: Option<&str>, shutter: Option<
     let animation_count = document.animations().len();
     let (animations, times) = match shutter {
         Some(shutter) if animation_count > 0 => {
-            (read_animations(&document, &buffers, &mut warnings)?, (0..=shutter.segments).map(|k| shutter.key_time(k)).collect())
+            (read_animations(&document, &buffers)?, (0..=shutter.segments).map(|k| shutter.key_time(k)).collect())
         }
         _ => (HashMap::new(), vec![]),
     };
@@ -215,13 +217,15 @@ fn import(bytes: &[u8], path: &Path, camera_name: Option<&str>, shutter: Option<
         textures: Vec::new(),
         texture_ids: HashMap::new(),
         meshes: HashMap::new(),
+        animations: &animations,
+        times: &times,
         triangles: Vec::new(),
         degenerate_triangles: 0,
         skipped_primitives: 0,
         warnings: &mut warnings,
     };
     for instance in &graph.instances {
-        builder.instantiate(instance)?;
+        builder.instantiate(instance, &graph.node_worlds)?;
     }
     let Builder { materials, textures, triangles, degenerate_triangles, skipped_primitives, .. } = builder;
 
@@ -280,6 +284,7 @@ fn import(bytes: &[u8], path: &Path, camera_name: Option<&str>, shutter: Option<
 
 struct MeshInstance {
     mesh: usize,
+    node: usize,
     /// The world transform at shutter open, then at each later key while it moves (one entry
     /// for an instance that stays put).
     world: Vec<Affine3A>,
@@ -296,6 +301,9 @@ struct SceneGraph {
     instances: Vec<MeshInstance>,
     cameras: Vec<CameraInstance>,
     lights: Vec<PunctualLight>,
+    /// Every visited node's world transform, as `MeshInstance::world` (empty for nodes outside
+    /// the scene): where a skin's joints are.
+    node_worlds: Vec<Vec<Affine3A>>,
 }
 
 /// A primitive read once, in its mesh's local space, and instanced by every node that uses it.
@@ -312,6 +320,9 @@ struct PreparedPrimitive {
     colors: Option<Vec<glam::Vec4>>,
     triangles: Vec<[u32; 3]>,
     material: u32,
+    targets: Vec<MorphTarget>,
+    /// Each vertex's joints and weights, where the primitive has JOINTS_0 and WEIGHTS_0.
+    influences: Option<Influences>,
 }
 
 /// Builds the scene's triangles, converting materials, textures and meshes the first time a
@@ -329,6 +340,9 @@ struct Builder<'a> {
     /// set) -> Scene texture.
     texture_ids: HashMap<(usize, bool, [u32; 6], u32), u32>,
     meshes: HashMap<usize, Vec<PreparedPrimitive>>,
+    /// The node animations and the shutter's key times (none without a shutter).
+    animations: &'a HashMap<usize, NodeAnimation>,
+    times: &'a [f32],
     triangles: Vec<Triangle>,
     degenerate_triangles: usize,
     skipped_primitives: usize,

@@ -17,8 +17,11 @@ pub(super) fn parse_document(bytes: &[u8], path: &Path) -> Result<(gltf::Documen
         gltf::Error::Binary(e) => file_error(format!("invalid GLB container: {e}")),
         e => file_error(format!("cannot parse the file: {e}")),
     })?;
-    let json = document.into_json();
+    let mut json = document.into_json();
     check_required_extensions(&json)?;
+    // The crate's validation refuses required extensions it does not know, though Strata reads
+    // them itself (KHR_mesh_quantization); they stay listed in extensionsUsed.
+    json.extensions_required.retain(|e| gltf::json::extensions::ENABLED_EXTENSIONS.contains(&e.as_str()));
     check_before_validation(&json)?;
     let document = gltf::Document::from_json(json).map_err(|e| match e {
         gltf::Error::Validation(errors) => {
@@ -56,6 +59,15 @@ pub(super) fn check_required_extensions(json: &gltf::json::Root) -> Result<()> {
         json.extensions_required.iter().map(String::as_str).filter(|e| !SUPPORTED_EXTENSIONS.contains(e)).collect();
     if unsupported.is_empty() {
         return Ok(());
+    }
+    // No maintained pure-Rust decoder of meshoptimizer's codec exists; gltfpack writes the same
+    // file uncompressed (it compresses only when asked to with -c or -cc).
+    if unsupported.contains(&"EXT_meshopt_compression") {
+        return Err(file_error(
+            "the file is compressed with EXT_meshopt_compression, which Strata does not decode; \
+             write an uncompressed copy with `gltfpack -i FILE -o COPY.glb` (without -c or -cc: its \
+             quantization, KHR_mesh_quantization, Strata reads)",
+        ));
     }
     Err(file_error(format!(
         "the file requires the glTF extension{} {}, which Strata does not support (supported: {})",

@@ -235,6 +235,41 @@ pub(super) fn check_accessor(
     Ok(())
 }
 
+/// An accessor's elements as f32 vectors, each component decoded as glTF defines its type (the
+/// core's and KHR_mesh_quantization's): floats as they are; normalized integers by the spec's
+/// formulas, c / (2^b - 1) unsigned and max(c / (2^(b-1) - 1), -1) signed (correctly rounded
+/// in f32); other integers as their values. Sparse accessors are read with their substitutions.
+pub(super) fn read_vectors<const N: usize>(accessor: &gltf::Accessor, buffers: &[gltf::buffer::Data], what: &Element) -> Result<Vec<[f32; N]>>
+where
+    [f32; N]: gltf::accessor::Item,
+    [i8; N]: gltf::accessor::Item,
+    [u8; N]: gltf::accessor::Item,
+    [i16; N]: gltf::accessor::Item,
+    [u16; N]: gltf::accessor::Item,
+{
+    fn decode<'s, T, const N: usize>(accessor: &gltf::Accessor, buffers: &'s [gltf::buffer::Data], to_f32: fn(T) -> f32) -> Option<Vec<[f32; N]>>
+    where
+        [T; N]: gltf::accessor::Item,
+        T: Copy,
+    {
+        let data = |buffer: gltf::Buffer| buffers.get(buffer.index()).map(|d| d.0.as_slice());
+        Some(gltf::accessor::Iter::<[T; N]>::new(accessor.clone(), data)?.map(|v| v.map(to_f32)).collect())
+    }
+    let values = match (accessor.data_type(), accessor.normalized()) {
+        (DataType::F32, _) => decode::<f32, N>(accessor, buffers, |c| c),
+        (DataType::I8, true) => decode::<i8, N>(accessor, buffers, |c| (c as f32 / 127.0).max(-1.0)),
+        (DataType::U8, true) => decode::<u8, N>(accessor, buffers, |c| c as f32 / 255.0),
+        (DataType::I16, true) => decode::<i16, N>(accessor, buffers, |c| (c as f32 / 32767.0).max(-1.0)),
+        (DataType::U16, true) => decode::<u16, N>(accessor, buffers, |c| c as f32 / 65535.0),
+        (DataType::I8, false) => decode::<i8, N>(accessor, buffers, |c| c as f32),
+        (DataType::U8, false) => decode::<u8, N>(accessor, buffers, |c| c as f32),
+        (DataType::I16, false) => decode::<i16, N>(accessor, buffers, |c| c as f32),
+        (DataType::U16, false) => decode::<u16, N>(accessor, buffers, |c| c as f32),
+        (DataType::U32, _) => return Err(what.problem("32-bit integers are not an attribute type")),
+    };
+    collect_exact(values.map(Vec::into_iter), accessor.count(), what, |v| v)
+}
+
 /// Collects what an accessor reader yields, insisting on exactly `count` elements.
 pub(super) fn collect_exact<T, U>(
     iter: Option<impl Iterator<Item = T>>,
