@@ -511,3 +511,66 @@ fn an_orthographic_camera_renders_and_refuses_depth_of_field() {
     expect_error(&["render", path.to_str().unwrap(), "--device", "cpu", "--aperture", "0.1"], &["ortho-box.gltf", "depth of field", "perspective camera", "\"cornell camera\" is orthographic"]);
     expect_error(&["render", path.to_str().unwrap(), "--device", "cpu", "--f-number", "2.8"], &["ortho-box.gltf", "depth of field"]);
 }
+
+#[test]
+fn the_kubernetes_jobs_render_parts_that_merge_into_the_whole() {
+    use yaml_rust2::{Yaml, YamlLoader};
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let load = |name: &str| YamlLoader::load_from_str(&std::fs::read_to_string(root.join("docs/batch").join(name)).unwrap()).unwrap().remove(0);
+    let (render, merge) = (load("k8s-render-job.yaml"), load("k8s-merge-job.yaml"));
+    // The image the manifests name: strata on PATH, the scenes where the render Job reads them.
+    let dockerfile = std::fs::read_to_string(root.join("Dockerfile")).unwrap();
+    assert!(dockerfile.contains("COPY --from=build /src/target/release/strata /usr/local/bin/strata"), "the image puts strata on PATH");
+    let scenes_in_image = dockerfile.lines().find_map(|l| l.strip_prefix("COPY scenes ")).expect("the image holds the scenes").trim();
+    let container = |job: &Yaml| job["spec"]["template"]["spec"]["containers"][0].clone();
+    for job in [&render, &merge] {
+        assert_eq!((job["apiVersion"].as_str(), job["kind"].as_str()), (Some("batch/v1"), Some("Job")));
+        assert_eq!(container(job)["image"].as_str(), Some("strata:latest"));
+        assert_eq!(job["spec"]["template"]["spec"]["restartPolicy"].as_str(), Some("Never"));
+    }
+    let mount = |job: &Yaml| container(job)["volumeMounts"][0]["mountPath"].as_str().unwrap().to_string();
+    let claim = |job: &Yaml| job["spec"]["template"]["spec"]["volumes"][0]["persistentVolumeClaim"]["claimName"].as_str().unwrap().to_string();
+    assert_eq!((mount(&render), claim(&render)), (mount(&merge), claim(&merge)), "both Jobs share one volume");
+    let env = |job: &Yaml| -> Vec<(String, String)> {
+        container(job)["env"].as_vec().unwrap().iter().map(|e| (e["name"].as_str().unwrap().to_string(), e["value"].as_str().unwrap().to_string())).collect()
+    };
+    let completions = render["spec"]["completions"].as_i64().unwrap();
+    assert_eq!(render["spec"]["completionMode"].as_str(), Some("Indexed"));
+    assert!(env(&render).contains(&("PART_COUNT".into(), completions.to_string())), "PART_COUNT equals completions");
+
+    // Locally: the shared volume is a temp dir, the image's scene folder the repository's, and
+    // strata the one built here; the samples and the image are made small (the manifest asks
+    // for 4096 samples of 512 x 512 pixels per scene).
+    let dir = temp_dir("kubernetes");
+    let strata_dir = Path::new(env!("CARGO_BIN_EXE_strata")).parent().unwrap();
+    let path = format!("{}:{}", strata_dir.display(), std::env::var("PATH").unwrap_or_default());
+    let local = |value: &str| value.replace(&mount(&render), dir.to_str().unwrap()).replace(scenes_in_image, root.join("scenes").to_str().unwrap());
+    let run = |job: &Yaml, index: Option<i64>| {
+        let command: Vec<String> = container(job)["command"].as_vec().unwrap().iter().map(|a| a.as_str().unwrap().to_string()).collect();
+        let mut process = Command::new(&command[0]);
+        process.args(&command[1..]).env("PATH", &path);
+        for (name, value) in env(job) {
+            process.env(name, local(&value));
+        }
+        process.env("SPP", "32").env("STRATA_FLAGS", "--device cpu --width 24 --height 16");
+        if let Some(i) = index {
+            process.env("JOB_COMPLETION_INDEX", i.to_string());
+        }
+        let out = process.output().unwrap();
+        assert!(out.status.success(), "{command:?} (index {index:?}): {}", String::from_utf8_lossy(&out.stderr));
+    };
+    for i in 0..completions {
+        run(&render, Some(i));
+    }
+    run(&merge, None);
+    let merged_path = env(&merge).into_iter().find(|(n, _)| n == "OUT").map(|(_, v)| local(&v)).unwrap();
+    let (ok, stderr) = strata(&["render", "scenes/cornell-box.gltf", "--spp", "32", "--device", "cpu", "--width", "24", "--height", "16", "--quiet", "-o", dir.join("whole.exr").to_str().unwrap()]);
+    assert!(ok, "{stderr}");
+    let (merged, whole) = (strata::image::read_exr(Path::new(&merged_path)).unwrap(), strata::image::read_exr(&dir.join("whole.exr")).unwrap());
+    assert_eq!((merged.width, merged.height), (24, 16));
+    for (m, w) in merged.pixels.iter().zip(&whole.pixels) {
+        for c in 0..3 {
+            assert!((m[c] - w[c]).abs() <= 16.0 * f32::EPSILON * w[c].abs().max(1.0), "merged {m:?} against one render {w:?}");
+        }
+    }
+}

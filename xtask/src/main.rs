@@ -56,9 +56,13 @@ COMMANDS:
     gallery [ARGS...]    Release build, then `strata gallery -o out/gallery.png`: one sheet with
                          every sampler (points and periodogram) and every warp side by side.
     fuzz [--seconds N]   Each cargo-fuzz target of fuzz/ (glTF and GLB import with the BVH build;
-                         the settings file) for N seconds (default 60) from a corpus seeded with
-                         scenes/ and ../shared/gltf-samples; prints the executions, and fails with
-                         the input's path on a crash. Needs nightly and cargo-fuzz.
+                         the settings file; EXR maps; .strata parts; glTF textures) for N seconds
+                         (default 60) from a corpus seeded with scenes/, fuzz/seeds/ and
+                         ../shared/gltf-samples; prints the executions, and fails with the input's
+                         path on a crash. Needs nightly and cargo-fuzz.
+    docker [ARGS...]     `docker build -t strata:latest [ARGS...] .` (the Dockerfile: strata with
+                         lavapipe, for docs/batch/k8s-*.yaml). Where Docker is not installed, or
+                         its daemon does not answer, it says so and builds nothing.
     driver [--backport]  The driver check alone (below). With --backport, on Debian 12: Mesa from
                          bookworm-backports (25.0.7; 1.5x Strata's speed on lavapipe) where an
                          older one is installed, as root with apt-get. `.ci/run` does this.
@@ -116,6 +120,7 @@ fn main() -> ExitCode {
         ),
         "gallery" => gallery(&ws, rest),
         "fuzz" => fuzz::run(&ws, rest),
+        "docker" => docker(&ws, rest),
         other => Err(Failure::new(
             format!("unknown command `{other}` (see `cargo xtask help`)"),
             2,
@@ -208,6 +213,28 @@ fn test(ws: &Workspace, user: &[String]) -> Result<(), Failure> {
         start.elapsed().as_secs_f64()
     );
     Ok(())
+}
+
+/// The image docs/batch/k8s-*.yaml run: `docker build` where Docker is installed.
+fn docker(ws: &Workspace, user: &[String]) -> Result<(), Failure> {
+    if proc::on_path("docker").is_none() {
+        return Err(Failure::new(
+            "docker is not installed on this machine (no `docker` on PATH), so no image was built; \
+             on one with Docker, `cargo xtask docker` runs `docker build -t strata:latest .`",
+            1,
+        ));
+    }
+    // The client alone cannot build: it needs a daemon to talk to.
+    let daemon = proc::command("docker").args(["info", "--format", "{{.ServerVersion}}"]).stdout(Stdio::null()).stderr(Stdio::null()).status();
+    if !daemon.is_ok_and(|s| s.success()) {
+        return Err(Failure::new(
+            "docker is installed but its daemon does not answer (`docker info` fails: start dockerd, or check DOCKER_HOST), so no image was built",
+            1,
+        ));
+    }
+    let mut build = proc::command("docker");
+    build.args(["build", "-t", "strata:latest"]).args(user).arg(".").current_dir(&ws.root);
+    proc::run_step("docker build -t strata:latest .", &mut build)
 }
 
 fn bench(ws: &Workspace, user: &[String]) -> Result<(), Failure> {
