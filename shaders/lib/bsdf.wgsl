@@ -56,6 +56,10 @@ struct Bsdf {
     // over the one on wo's side (the material's ior where the path enters it, 1/ior where it
     // leaves); 0 for a thin wall, which transmits without bending.
     eta: f32,
+    // KHR_materials_clearcoat: a second dielectric GGX lobe over all of the above, its strength
+    // and its perceptual roughness.
+    clearcoat: f32,
+    clearcoat_roughness: f32,
 }
 
 // GGX's alpha = roughness^2, kept off 0: the lobe of a perfect mirror is a delta that neither
@@ -361,7 +365,7 @@ fn thin_wall(m: Bsdf) -> bool {
     return m.eta == 0.0 && m.transmission > 0.0;
 }
 
-fn bsdf_f(m: Bsdf, n: vec3f, wo: vec3f, wi: vec3f) -> vec3f {
+fn base_bsdf_f(m: Bsdf, n: vec3f, wo: vec3f, wi: vec3f) -> vec3f {
     let n_o = dot(n, wo);
     let n_i = dot(n, wi);
     if n_o <= 0.0 || n_i == 0.0 {
@@ -451,7 +455,7 @@ fn diffuse_weight(t: EnergyTerms, coat_i: f32) -> f32 {
 
 // Whether the surface reflects or transmits anything at all.
 fn reflects(m: Bsdf) -> bool {
-    return any(m.base_color != vec3f(0.0)) || m.metallic > 0.0 || m.specular > 0.0;
+    return any(m.base_color != vec3f(0.0)) || m.metallic > 0.0 || m.specular > 0.0 || m.clearcoat > 0.0;
 }
 
 struct LobeProbabilities {
@@ -555,7 +559,7 @@ fn sample_ggx_visible_normal(alpha: f32, wo: vec3f, u: vec2f) -> vec3f {
 // D_wo(h) / (4 wo.h) = G1(wo) D(h) / (4 n.wo), the transmitted one the same at wi's mirror image
 // through a thin wall, and into a solid D_wo(h) times the refraction's Jacobian
 // |wi.h| / (wi.h + wo.h / eta)^2.
-fn bsdf_pdf(m: Bsdf, n: vec3f, wo: vec3f, wi: vec3f) -> f32 {
+fn base_bsdf_pdf(m: Bsdf, n: vec3f, wo: vec3f, wi: vec3f) -> f32 {
     let n_o = dot(n, wo);
     let n_i = dot(n, wi);
     if n_o <= 0.0 || n_i == 0.0 {
@@ -593,7 +597,7 @@ fn bsdf_pdf(m: Bsdf, n: vec3f, wo: vec3f, wi: vec3f) -> f32 {
 
 // A direction by the lobes' mixture: `u_lobe` picks the lobe, `u` places the direction in it.
 // Zero where the specular reflection of a grazing wo would go below the surface.
-fn sample_bsdf(m: Bsdf, n: vec3f, wo: vec3f, u_lobe: f32, u: vec2f) -> vec3f {
+fn sample_base_bsdf(m: Bsdf, n: vec3f, wo: vec3f, u_lobe: f32, u: vec2f) -> vec3f {
     let frame = frame_from_normal(n);
     let n_o = dot(n, wo);
     if n_o <= 0.0 {
@@ -624,4 +628,102 @@ fn sample_bsdf(m: Bsdf, n: vec3f, wo: vec3f, u_lobe: f32, u: vec2f) -> vec3f {
         }
     }
     return frame_to_world(frame, sample_cosine_hemisphere(u));
+}
+
+// KHR_materials_clearcoat: a dielectric of index 1.5 (F0 0.04, Schlick's Fresnel) with its own
+// GGX roughness, over the base material (base_bsdf_f). Without a clearcoat the BSDF is the
+// base's, bit for bit.
+const CLEARCOAT_F0: f32 = 0.04;
+
+fn clearcoat_fresnel(cos: f32) -> f32 {
+    return CLEARCOAT_F0 + (1.0 - CLEARCOAT_F0) * schlick_weight(cos);
+}
+
+// The clearcoat's single-scattering albedo at mu (from the table's (E, E_w), exact for Schlick's
+// Fresnel), and its average over the hemisphere.
+fn clearcoat_albedo(m: Bsdf, mu: f32) -> f32 {
+    let e = ggx_albedo(m.clearcoat_roughness, mu);
+    return m.clearcoat * (CLEARCOAT_F0 * e.x + (1.0 - CLEARCOAT_F0) * e.y);
+}
+
+fn clearcoat_average_albedo(m: Bsdf) -> f32 {
+    let e = ggx_average_albedo(m.clearcoat_roughness);
+    return m.clearcoat * (CLEARCOAT_F0 * e.x + (1.0 - CLEARCOAT_F0) * e.y);
+}
+
+// What the clearcoat passes to the base and back out, reciprocal in wo and wi. In the
+// energy-preserving model by albedo scaling, as the specular coat over the diffuse base:
+// (1 - A(mu_o)) (1 - A(mu_i)) / (1 - A_avg), so a white Lambertian base under it returns exactly
+// the 1 - A(mu_o) its lobe does not reflect; as glTF writes it, 1 - clearcoat F(v.h).
+fn under_clearcoat(m: Bsdf, n_o: f32, n_i: f32, v_h: f32) -> f32 {
+    if scene.material_model == MATERIAL_GLTF_SPEC {
+        return 1.0 - m.clearcoat * clearcoat_fresnel(v_h);
+    }
+    return (1.0 - clearcoat_albedo(m, n_o)) * (1.0 - clearcoat_albedo(m, n_i)) / max(1.0 - clearcoat_average_albedo(m), 1e-6);
+}
+
+// What passes through the clearcoat both ways into what the base transmits (|n.wi| for n_i):
+// the same albedo scaling in the energy-preserving model; as glTF would, its Fresnel at each.
+fn through_clearcoat(m: Bsdf, n_o: f32, n_i: f32) -> f32 {
+    if scene.material_model == MATERIAL_GLTF_SPEC {
+        return (1.0 - m.clearcoat * clearcoat_fresnel(n_o)) * (1.0 - m.clearcoat * clearcoat_fresnel(n_i));
+    }
+    return under_clearcoat(m, n_o, n_i, 0.0);
+}
+
+// How often the clearcoat lobe is sampled: its Fresnel weight at n.wo; the base takes the rest.
+fn clearcoat_probability(m: Bsdf, n_o: f32) -> f32 {
+    return m.clearcoat * clearcoat_fresnel(n_o);
+}
+
+fn bsdf_f(m: Bsdf, n: vec3f, wo: vec3f, wi: vec3f) -> vec3f {
+    let base = base_bsdf_f(m, n, wo, wi);
+    let n_o = dot(n, wo);
+    let n_i = dot(n, wi);
+    if !GLOSSY || m.clearcoat == 0.0 || n_o <= 0.0 || n_i == 0.0 {
+        return base;
+    }
+    if n_i < 0.0 {
+        return through_clearcoat(m, n_o, -n_i) * base;
+    }
+    let h = normalize(wo + wi);
+    let v_h = dot(wo, h);
+    let alpha = ggx_alpha(m.clearcoat_roughness);
+    let coat = m.clearcoat * clearcoat_fresnel(v_h) * ggx_d(alpha, dot(n, h)) * ggx_visibility_factor(alpha, n_i) * ggx_visibility_factor(alpha, n_o);
+    return vec3f(coat) + under_clearcoat(m, n_o, n_i, v_h) * base;
+}
+
+// The clearcoat's lobe by its visible normals, mixed with the base's density.
+fn bsdf_pdf(m: Bsdf, n: vec3f, wo: vec3f, wi: vec3f) -> f32 {
+    let base = base_bsdf_pdf(m, n, wo, wi);
+    let n_o = dot(n, wo);
+    let n_i = dot(n, wi);
+    if !GLOSSY || m.clearcoat == 0.0 || n_o <= 0.0 || n_i == 0.0 {
+        return base;
+    }
+    let c = clearcoat_probability(m, n_o);
+    var coat = 0.0;
+    if n_i > 0.0 {
+        let alpha = ggx_alpha(m.clearcoat_roughness);
+        coat = ggx_g1(alpha, n_o) * ggx_d(alpha, dot(n, normalize(wo + wi))) / (4.0 * n_o);
+    }
+    return c * coat + (1.0 - c) * base;
+}
+
+// `u_lobe` below the clearcoat's probability samples its lobe; the rest, rescaled to [0, 1),
+// the base's lobes.
+fn sample_bsdf(m: Bsdf, n: vec3f, wo: vec3f, u_lobe: f32, u: vec2f) -> vec3f {
+    let n_o = dot(n, wo);
+    if !GLOSSY || m.clearcoat == 0.0 || n_o <= 0.0 {
+        return sample_base_bsdf(m, n, wo, u_lobe, u);
+    }
+    let c = clearcoat_probability(m, n_o);
+    if u_lobe >= c {
+        return sample_base_bsdf(m, n, wo, (u_lobe - c) / (1.0 - c), u);
+    }
+    let frame = frame_from_normal(n);
+    let local_wo = vec3f(dot(frame.tangent, wo), dot(frame.bitangent, wo), n_o);
+    let h = frame_to_world(frame, sample_ggx_visible_normal(ggx_alpha(m.clearcoat_roughness), local_wo, u));
+    let wi = 2.0 * dot(wo, h) * h - wo;
+    return select(vec3f(0.0), wi, dot(n, wi) > 0.0);
 }

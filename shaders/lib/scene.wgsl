@@ -88,8 +88,13 @@ struct Material {
     transmission_texture: u32,
     // KHR_materials_volume: a solid dielectric's index of refraction; 0 for a thin wall.
     volume_ior: f32,
+    // KHR_materials_specular's specularTexture: its alpha scales `specular`.
+    specular_texture: u32,
+    // KHR_materials_clearcoat's factor (0: none).
+    clearcoat: f32,
     // The solid's absorption coefficient per unit length (zero: clear, or a thin wall).
     absorption: vec3f,
+    clearcoat_roughness: f32,
 }
 
 struct Light {
@@ -228,7 +233,7 @@ fn load_material(material: u32) -> Material {
     let factors = bitcast<vec3f>(c.xyz);
     return Material(bitcast<vec3f>(a.xyz), a.w, bitcast<vec3f>(b.xyz), b.w, factors.x, factors.y, factors.z, c.w,
                     d.x, bitcast<f32>(d.y), d.z, d.w, bitcast<f32>(e.x), bitcast<f32>(e.y), bitcast<f32>(e.z),
-                    bitcast<f32>(e.w), f.x, bitcast<f32>(f.y), bitcast<vec3f>(g.xyz));
+                    bitcast<f32>(e.w), f.x, bitcast<f32>(f.y), f.z, bitcast<f32>(f.w), bitcast<vec3f>(g.xyz), bitcast<f32>(g.w));
 }
 
 fn load_light(light: u32) -> Light {

@@ -124,7 +124,7 @@ fn surface_at(triangle: u32, b1: f32, b2: f32, direction: vec3f, time: f32, foot
     // through its back faces.
     let eta = select(1.0 / material.volume_ior, material.volume_ior, s.front_face);
     s.bsdf = Bsdf(material.base_color, material.metallic, material.roughness, material.specular, material.f0,
-                  material.transmission, select(0.0, eta, material.volume_ior > 0.0));
+                  material.transmission, select(0.0, eta, material.volume_ior > 0.0), material.clearcoat, material.clearcoat_roughness);
     if attributes.colors != 0u {
         s.bsdf.base_color *= interpolate_corners(attributes.colors, b1, b2).xyz;
     }
@@ -158,6 +158,9 @@ fn surface_at(triangle: u32, b1: f32, b2: f32, direction: vec3f, time: f32, foot
         }
         if material.transmission_texture != NO_TEXTURE {
             s.bsdf.transmission *= surface_texture(material.transmission_texture, attributes, b1, b2, width, double_area).x;
+        }
+        if material.specular_texture != NO_TEXTURE {
+            s.bsdf.specular *= surface_texture(material.specular_texture, attributes, b1, b2, width, double_area).w;
         }
     }
     var ns = side * interpolated;

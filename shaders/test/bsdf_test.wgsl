@@ -13,6 +13,8 @@ struct BsdfQuery {
     f0: f32,
     transmission: f32,
     eta: f32,
+    clearcoat: f32,
+    clearcoat_roughness: f32,
 }
 
 // Bind group 0 is the scene's (the albedo table and the material model); 1 the queries.
@@ -25,7 +27,7 @@ fn bsdf_test(@builtin(global_invocation_id) id: vec3u) {
         return;
     }
     let q = queries[id.x];
-    let m = Bsdf(q.base_color, q.metallic, q.roughness, q.specular, q.f0, q.transmission, q.eta);
+    let m = Bsdf(q.base_color, q.metallic, q.roughness, q.specular, q.f0, q.transmission, q.eta, q.clearcoat, q.clearcoat_roughness);
     let n = vec3f(0.0, 0.0, 1.0);
     let wi = sample_bsdf(m, n, q.wo, q.u.x, q.u.yz);
     outputs[2u * id.x] = vec4f(wi, bsdf_pdf(m, n, q.wo, wi));

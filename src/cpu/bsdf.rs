@@ -37,6 +37,10 @@ pub struct Bsdf {
     /// over the one on wo's side (the material's ior where the path enters it, 1/ior where it
     /// leaves); 0 for a thin wall, which transmits without bending.
     pub eta: f32,
+    /// KHR_materials_clearcoat: a second dielectric GGX lobe over all of the above, its strength
+    /// (0: none) and its perceptual roughness.
+    pub clearcoat: f32,
+    pub clearcoat_roughness: f32,
 }
 
 
@@ -337,7 +341,7 @@ fn thin_wall(m: &Bsdf) -> bool {
     m.eta == 0.0 && m.transmission > 0.0
 }
 
-pub fn bsdf_f(scene: &SceneData, m: &Bsdf, n: Vec3, wo: Vec3, wi: Vec3) -> Vec3 {
+pub fn base_bsdf_f(scene: &SceneData, m: &Bsdf, n: Vec3, wo: Vec3, wi: Vec3) -> Vec3 {
     let (n_o, n_i) = (n.dot(wo), n.dot(wi));
     if n_o <= 0.0 || n_i == 0.0 {
         return Vec3::ZERO;
@@ -410,7 +414,7 @@ pub fn diffuse_weight(t: &EnergyTerms, coat_i: f32) -> f32 {
 }
 
 pub fn reflects(m: &Bsdf) -> bool {
-    m.base_color != Vec3::ZERO || m.metallic > 0.0 || m.specular > 0.0
+    m.base_color != Vec3::ZERO || m.metallic > 0.0 || m.specular > 0.0 || m.clearcoat > 0.0
 }
 
 /// How often each lobe is sampled: the specular reflection, the transmission through the
@@ -494,7 +498,7 @@ pub fn sample_ggx_visible_normal(alpha: f32, wo: Vec3, u: [f32; 2]) -> Vec3 {
     Vec3::new(alpha * nh.x, alpha * nh.y, nh.z.max(0.0)).normalize()
 }
 
-pub fn bsdf_pdf(scene: &SceneData, m: &Bsdf, n: Vec3, wo: Vec3, wi: Vec3) -> f32 {
+pub fn base_bsdf_pdf(scene: &SceneData, m: &Bsdf, n: Vec3, wo: Vec3, wi: Vec3) -> f32 {
     let (n_o, n_i) = (n.dot(wo), n.dot(wi));
     if n_o <= 0.0 || n_i == 0.0 {
         return 0.0;
@@ -519,7 +523,7 @@ pub fn bsdf_pdf(scene: &SceneData, m: &Bsdf, n: Vec3, wo: Vec3, wi: Vec3) -> f32
 
 /// A direction by the lobes' mixture: `u_lobe` picks the lobe, `u` places the direction in it.
 /// Zero where the specular reflection of a grazing wo would go below the surface.
-pub fn sample_bsdf(scene: &SceneData, m: &Bsdf, n: Vec3, wo: Vec3, u_lobe: f32, u: [f32; 2]) -> Vec3 {
+pub fn sample_base_bsdf(scene: &SceneData, m: &Bsdf, n: Vec3, wo: Vec3, u_lobe: f32, u: [f32; 2]) -> Vec3 {
     let frame = frame_from_normal(n);
     let n_o = n.dot(wo);
     if n_o <= 0.0 {
@@ -547,4 +551,101 @@ pub fn sample_bsdf(scene: &SceneData, m: &Bsdf, n: Vec3, wo: Vec3, u_lobe: f32, 
         return if u_lobe >= reflected { mirror(n, wi) } else { wi };
     }
     frame_to_world(&frame, sample_cosine_hemisphere(u))
+}
+
+/// KHR_materials_clearcoat: a dielectric of index 1.5 (F0 0.04, Schlick's Fresnel) with its own
+/// GGX roughness, over the base material (`base_bsdf_f`). Without a clearcoat the BSDF is the
+/// base's, bit for bit.
+pub const CLEARCOAT_F0: f32 = 0.04;
+
+pub fn clearcoat_fresnel(cos: f32) -> f32 {
+    CLEARCOAT_F0 + (1.0 - CLEARCOAT_F0) * schlick_weight(cos)
+}
+
+/// The clearcoat's single-scattering albedo at mu (from the table's (E, E_w), exact for
+/// Schlick's Fresnel), and its average over the hemisphere.
+pub fn clearcoat_albedo(scene: &SceneData, m: &Bsdf, mu: f32) -> f32 {
+    let e = ggx_albedo(scene, m.clearcoat_roughness, mu);
+    m.clearcoat * (CLEARCOAT_F0 * e.x + (1.0 - CLEARCOAT_F0) * e.y)
+}
+
+pub fn clearcoat_average_albedo(scene: &SceneData, m: &Bsdf) -> f32 {
+    let e = ggx_average_albedo(scene, m.clearcoat_roughness);
+    m.clearcoat * (CLEARCOAT_F0 * e.x + (1.0 - CLEARCOAT_F0) * e.y)
+}
+
+/// What the clearcoat passes to the base and back out, reciprocal in wo and wi: by albedo
+/// scaling in the energy-preserving model, (1 - A(mu_o)) (1 - A(mu_i)) / (1 - A_avg), so a white
+/// Lambertian base under it returns exactly the 1 - A(mu_o) its lobe does not reflect; as glTF
+/// writes it, 1 - clearcoat F(v.h).
+pub fn under_clearcoat(scene: &SceneData, m: &Bsdf, n_o: f32, n_i: f32, v_h: f32) -> f32 {
+    if scene.params.material_model == MATERIAL_GLTF_SPEC {
+        return 1.0 - m.clearcoat * clearcoat_fresnel(v_h);
+    }
+    (1.0 - clearcoat_albedo(scene, m, n_o)) * (1.0 - clearcoat_albedo(scene, m, n_i)) / (1.0 - clearcoat_average_albedo(scene, m)).max(1e-6)
+}
+
+/// What passes through the clearcoat both ways into what the base transmits (|n.wi| for n_i):
+/// the same albedo scaling in the energy-preserving model; as glTF would, its Fresnel at each.
+pub fn through_clearcoat(scene: &SceneData, m: &Bsdf, n_o: f32, n_i: f32) -> f32 {
+    if scene.params.material_model == MATERIAL_GLTF_SPEC {
+        return (1.0 - m.clearcoat * clearcoat_fresnel(n_o)) * (1.0 - m.clearcoat * clearcoat_fresnel(n_i));
+    }
+    under_clearcoat(scene, m, n_o, n_i, 0.0)
+}
+
+/// How often the clearcoat lobe is sampled: its Fresnel weight at n.wo; the base takes the rest.
+pub fn clearcoat_probability(m: &Bsdf, n_o: f32) -> f32 {
+    m.clearcoat * clearcoat_fresnel(n_o)
+}
+
+pub fn bsdf_f(scene: &SceneData, m: &Bsdf, n: Vec3, wo: Vec3, wi: Vec3) -> Vec3 {
+    let base = base_bsdf_f(scene, m, n, wo, wi);
+    let (n_o, n_i) = (n.dot(wo), n.dot(wi));
+    if m.clearcoat == 0.0 || n_o <= 0.0 || n_i == 0.0 {
+        return base;
+    }
+    if n_i < 0.0 {
+        return through_clearcoat(scene, m, n_o, -n_i) * base;
+    }
+    let h = (wo + wi).normalize();
+    let v_h = wo.dot(h);
+    let alpha = ggx_alpha(m.clearcoat_roughness);
+    let coat = m.clearcoat * clearcoat_fresnel(v_h) * ggx_d(alpha, n.dot(h)) * ggx_visibility_factor(alpha, n_i) * ggx_visibility_factor(alpha, n_o);
+    Vec3::splat(coat) + under_clearcoat(scene, m, n_o, n_i, v_h) * base
+}
+
+/// The clearcoat's lobe by its visible normals, mixed with the base's density.
+pub fn bsdf_pdf(scene: &SceneData, m: &Bsdf, n: Vec3, wo: Vec3, wi: Vec3) -> f32 {
+    let base = base_bsdf_pdf(scene, m, n, wo, wi);
+    let (n_o, n_i) = (n.dot(wo), n.dot(wi));
+    if m.clearcoat == 0.0 || n_o <= 0.0 || n_i == 0.0 {
+        return base;
+    }
+    let c = clearcoat_probability(m, n_o);
+    let coat = if n_i > 0.0 {
+        let alpha = ggx_alpha(m.clearcoat_roughness);
+        ggx_g1(alpha, n_o) * ggx_d(alpha, n.dot((wo + wi).normalize())) / (4.0 * n_o)
+    } else {
+        0.0
+    };
+    c * coat + (1.0 - c) * base
+}
+
+/// `u_lobe` below the clearcoat's probability samples its lobe; the rest, rescaled to [0, 1),
+/// the base's lobes.
+pub fn sample_bsdf(scene: &SceneData, m: &Bsdf, n: Vec3, wo: Vec3, u_lobe: f32, u: [f32; 2]) -> Vec3 {
+    let n_o = n.dot(wo);
+    if m.clearcoat == 0.0 || n_o <= 0.0 {
+        return sample_base_bsdf(scene, m, n, wo, u_lobe, u);
+    }
+    let c = clearcoat_probability(m, n_o);
+    if u_lobe >= c {
+        return sample_base_bsdf(scene, m, n, wo, (u_lobe - c) / (1.0 - c), u);
+    }
+    let frame = frame_from_normal(n);
+    let local_wo = Vec3::new(frame.tangent.dot(wo), frame.bitangent.dot(wo), n_o);
+    let h = frame_to_world(&frame, sample_ggx_visible_normal(ggx_alpha(m.clearcoat_roughness), local_wo, u));
+    let wi = 2.0 * wo.dot(h) * h - wo;
+    if n.dot(wi) > 0.0 { wi } else { Vec3::ZERO }
 }

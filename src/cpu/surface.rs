@@ -115,6 +115,8 @@ pub fn surface_at(scene: &SceneData, triangle: u32, b1: f32, b2: f32, direction:
         } else {
             1.0 / material.volume_ior
         },
+        clearcoat: material.clearcoat,
+        clearcoat_roughness: material.clearcoat_roughness,
     };
     if attributes.colors != 0 {
         bsdf.base_color *= interpolate_corners(scene, attributes.colors, b1, b2).truncate();
@@ -146,6 +148,9 @@ pub fn surface_at(scene: &SceneData, triangle: u32, b1: f32, b2: f32, direction:
     }
     if material.transmission_texture != NO_TEXTURE {
         bsdf.transmission *= texture(material.transmission_texture, width).x;
+    }
+    if material.specular_texture != NO_TEXTURE {
+        bsdf.specular *= texture(material.specular_texture, width).w;
     }
     let mut shading_normal = side * interpolated;
     #[allow(clippy::neg_cmp_op_on_partial_ord)] // a NaN normal must take this branch too

@@ -48,13 +48,13 @@ impl Features {
         Features {
             lens: scene.choices().has_lens(),
             textures: scene.scene.materials.iter().any(|m| {
-                [m.base_color_texture, m.metallic_roughness_texture, m.normal_texture, m.emissive_texture, m.transmission_texture].iter().any(|&t| t != NO_TEXTURE)
+                [m.base_color_texture, m.metallic_roughness_texture, m.normal_texture, m.emissive_texture, m.transmission_texture, m.specular_texture].iter().any(|&t| t != NO_TEXTURE)
             }),
             punctual_lights: scene.scene.lights.iter().any(|l| ![LIGHT_TRIANGLE, LIGHT_ENVIRONMENT].contains(&l.kind)),
             light_sampling: scene.params.light_count > 0,
             environment: scene.params.environment != [0.0; 3],
             environment_map: scene.scene.has_environment_map(),
-            glossy: scene.scene.materials.iter().any(|m| m.metallic > 0.0 || m.specular > 0.0 || m.transmission > 0.0),
+            glossy: scene.scene.materials.iter().any(|m| m.metallic > 0.0 || m.specular > 0.0 || m.transmission > 0.0 || m.clearcoat > 0.0),
             alpha: scene.scene.materials.iter().any(|m| m.alpha_mode != ALPHA_OPAQUE),
             motion: scene.scene.has_motion(),
         }

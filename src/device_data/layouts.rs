@@ -55,10 +55,13 @@ pub struct Material {
     pub transmission_texture: u32,
     /// KHR_materials_volume: a solid dielectric's index of refraction; 0 for a thin wall.
     pub volume_ior: f32,
-    pub _padding: [u32; 2],
+    /// KHR_materials_specular's specularTexture (its alpha scales `specular`), or `NO_TEXTURE`.
+    pub specular_texture: u32,
+    /// KHR_materials_clearcoat's factor (0: none) and roughness.
+    pub clearcoat: f32,
     /// The solid's absorption coefficient per unit length (zero: clear, or a thin wall).
     pub absorption: [f32; 3],
-    pub _padding2: u32,
+    pub clearcoat_roughness: f32,
 }
 
 pub const ALPHA_OPAQUE: u32 = 0;

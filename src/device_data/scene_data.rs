@@ -367,6 +367,9 @@ impl DeviceScene {
                 f0: f0_of_ior(m.ior),
                 transmission: m.transmission,
                 transmission_texture: m.transmission_texture.unwrap_or(layouts::NO_TEXTURE),
+                specular_texture: m.specular_texture.unwrap_or(layouts::NO_TEXTURE),
+                clearcoat: m.clearcoat,
+                clearcoat_roughness: m.clearcoat_roughness,
                 volume_ior: if m.thin_walled { 0.0 } else { m.ior },
                 absorption: if m.thin_walled { [0.0; 3] } else { m.absorption.to_array() },
                 ..Default::default()

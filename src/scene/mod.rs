@@ -138,6 +138,12 @@ pub struct Material {
     /// The dielectric coat's strength (KHR_materials_specular; 1 in core glTF, 0: the diffuse
     /// base alone, a Lambertian surface).
     pub specular: f32,
+    /// KHR_materials_specular's specularTexture: its alpha scales `specular`.
+    pub specular_texture: Option<u32>,
+    /// KHR_materials_clearcoat: a second GGX lobe over the material, its strength (0: none) and
+    /// perceptual roughness.
+    pub clearcoat: f32,
+    pub clearcoat_roughness: f32,
     /// The dielectric's index of refraction (KHR_materials_ior), which sets the coat's
     /// reflectance at normal incidence.
     pub ior: f32,
@@ -178,6 +184,9 @@ impl Default for Material {
             metallic_roughness_texture: None,
             roughness: 1.0,
             specular: 0.0,
+            specular_texture: None,
+            clearcoat: 0.0,
+            clearcoat_roughness: 0.0,
             ior: 1.5,
             transmission: 0.0,
             transmission_texture: None,

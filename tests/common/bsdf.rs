@@ -28,16 +28,21 @@ pub fn bsdf_scene(model: MaterialModel) -> SceneData {
 
 /// The materials and directions tested: a diffuse-heavy plastic, half-metal, full metal, a
 /// plastic that transmits half and all of its base through a thin wall, and solid glass entered
-/// (eta 1.5) and left (1 / 1.5, with total internal reflection past 42 degrees), at three
-/// roughnesses and three angles of incidence (normal, 45 degrees, grazing at 80 degrees).
+/// (eta 1.5) and left (1 / 1.5, with total internal reflection past 42 degrees); then a plastic,
+/// a metal and a thin wall under a clearcoat (KHR_materials_clearcoat, its roughness 0.3 and
+/// 0.5, as sharp as the binning resolves); at three roughnesses and three angles of incidence
+/// (normal, 45 degrees, grazing at 80).
 pub fn cases() -> Vec<(String, Bsdf, Vec3)> {
     let mut out = Vec::new();
-    for (metallic, transmission, eta) in [(0.0, 0.0, 0.0), (0.5, 0.0, 0.0), (1.0, 0.0, 0.0), (0.0, 0.5, 0.0), (0.0, 1.0, 0.0), (0.0, 1.0, 1.5), (0.0, 1.0, 1.0 / 1.5)] {
+    let plain = [(0.0, 0.0, 0.0), (0.5, 0.0, 0.0), (1.0, 0.0, 0.0), (0.0, 0.5, 0.0), (0.0, 1.0, 0.0), (0.0, 1.0, 1.5), (0.0, 1.0, 1.0 / 1.5)].map(|(m, t, e)| (m, t, e, 0.0, 0.0));
+    let coated = [(0.0, 0.0, 0.0, 1.0, 0.3), (1.0, 0.0, 0.0, 0.5, 0.5), (0.0, 1.0, 0.0, 1.0, 0.3)];
+    for (metallic, transmission, eta, clearcoat, clearcoat_roughness) in plain.into_iter().chain(coated) {
         for roughness in [0.3, 0.6, 1.0] {
             for degrees in [0.0f32, 45.0, 80.0] {
                 let t = degrees.to_radians();
-                let bsdf = Bsdf { base_color: Vec3::new(0.8, 0.5, 0.2), metallic, roughness, specular: 1.0, f0: 0.04, transmission, eta };
-                let name = format!("metallic {metallic}, transmission {transmission}, eta {eta}, roughness {roughness}, wo at {degrees} degrees");
+                let bsdf = Bsdf { base_color: Vec3::new(0.8, 0.5, 0.2), metallic, roughness, specular: 1.0, f0: 0.04, transmission, eta, clearcoat, clearcoat_roughness };
+                let coat = if clearcoat > 0.0 { format!(", clearcoat {clearcoat} of roughness {clearcoat_roughness}") } else { String::new() };
+                let name = format!("metallic {metallic}, transmission {transmission}, eta {eta}{coat}, roughness {roughness}, wo at {degrees} degrees");
                 out.push((name, bsdf, Vec3::new(t.sin(), 0.0, t.cos())));
             }
         }
@@ -148,7 +153,7 @@ pub fn check_white_furnace(sample: BsdfSampler) -> Vec<(MaterialModel, f32, f32,
                 let missed = [exact[0] - tabulated.x as f64, exact[1] - tabulated.y as f64];
                 assert!(missed[0].abs() < 3e-3 && missed[1].abs() < 3e-3, "roughness {roughness}, {degrees} degrees: the albedo table has {tabulated}, the quadrature {exact:?}");
                 let albedo_of = |metallic: f32, transmission: f32, eta: f32| {
-                    let m = Bsdf { base_color: Vec3::ONE, metallic, roughness, specular: 1.0, f0: 0.04, transmission, eta };
+                    let m = Bsdf { base_color: Vec3::ONE, metallic, roughness, specular: 1.0, f0: 0.04, transmission, eta, clearcoat: 0.0, clearcoat_roughness: 0.0 };
                     let name = format!("{model:?}: metallic {metallic}, transmission {transmission}, eta {eta}, roughness {roughness}, {degrees} degrees");
                     let outputs = sample(&scene, &m, wo, &uniform_inputs(100_000, 9000 + (roughness * 8.0) as u64 + degrees as u64));
                     let energy = |below: bool| if below && eta > 0.0 { (eta * eta) as f64 } else { 1.0 };
@@ -228,9 +233,62 @@ pub fn check_reflectance_follows_the_index_of_refraction(sample: BsdfSampler) {
     use strata::device_data::scene_data::f0_of_ior;
     for ior in [1.33f32, 1.5, 2.42] {
         let f0 = f0_of_ior(ior);
-        let m = Bsdf { base_color: Vec3::ZERO, metallic: 0.0, roughness: 0.0, specular: 1.0, f0, transmission: 0.0, eta: 0.0 };
+        let m = Bsdf { base_color: Vec3::ZERO, metallic: 0.0, roughness: 0.0, specular: 1.0, f0, transmission: 0.0, eta: 0.0, clearcoat: 0.0, clearcoat_roughness: 0.0 };
         let outputs = sample(&bsdf_scene(MaterialModel::EnergyPreserving), &m, Vec3::Z, &uniform_inputs(20_000, 31));
         let albedo = outputs.iter().map(|[s, f]| if s[3] > 0.0 { f[0] as f64 * s[2] as f64 / s[3] as f64 } else { 0.0 }).sum::<f64>() / outputs.len() as f64;
         assert!((albedo - f0 as f64).abs() < 1e-3 * f0 as f64, "ior {ior}: reflects {albedo}, F0 is {f0}");
+    }
+}
+
+/// A white furnace for KHR_materials_clearcoat in the energy-preserving model: over a white
+/// Lambertian base, the clearcoat's lobe reflects its single-scattering albedo A(mu_o) and the
+/// base returns what it lets through, 1 - A(mu_o), so the whole returns 1 plus what the albedo
+/// table misses of A (against the quadrature afresh), at clearcoat strengths 0.5 and 1, four
+/// roughnesses and three angles; under glTF's own layering, 1 - clearcoat F(v.h) over the base,
+/// the samples estimate the integral of f cos. The estimate is f cos / pdf over 100000 samples,
+/// within 5 standard errors.
+pub fn check_clearcoat_furnace(sample: BsdfSampler) {
+    use strata::device_data::albedo_tables::ggx_albedo as quadrature;
+    for model in MODELS {
+        let scene = bsdf_scene(model);
+        for clearcoat in [0.5f32, 1.0] {
+            for clearcoat_roughness in [0.1f32, 0.3, 0.6, 1.0] {
+                for degrees in [0.0f32, 45.0, 80.0] {
+                    let t = degrees.to_radians();
+                    let wo = Vec3::new(t.sin(), 0.0, t.cos());
+                    let m = Bsdf { base_color: Vec3::ONE, metallic: 0.0, roughness: 0.5, specular: 0.0, f0: 0.04, transmission: 0.0, eta: 0.0, clearcoat, clearcoat_roughness };
+                    let outputs = sample(&scene, &m, wo, &uniform_inputs(100_000, 7000 + (clearcoat_roughness * 10.0) as u64 + degrees as u64));
+                    let weights: Vec<f64> = outputs.iter().map(|[s, f]| if s[3] > 0.0 { f[1] as f64 * s[2].abs() as f64 / s[3] as f64 } else { 0.0 }).collect();
+                    let n = weights.len() as f64;
+                    let mean = weights.iter().sum::<f64>() / n;
+                    let error = (weights.iter().map(|w| (w - mean).powi(2)).sum::<f64>() / (n - 1.0) / n).sqrt();
+                    let name = format!("{model:?}: clearcoat {clearcoat} of roughness {clearcoat_roughness} over white, {degrees} degrees");
+                    if model == MaterialModel::EnergyPreserving {
+                        let exact = quadrature(strata::cpu::bsdf::ggx_alpha(clearcoat_roughness) as f64, wo.z as f64);
+                        let tabulated = strata::cpu::bsdf::ggx_albedo(&scene, clearcoat_roughness, wo.z);
+                        let missed = 0.04 * (exact[0] - tabulated.x as f64) + 0.96 * (exact[1] - tabulated.y as f64);
+                        let expected = 1.0 + clearcoat as f64 * missed;
+                        assert!((mean - expected).abs() < 5.0 * error + 1e-3, "{name}: albedo {mean} +- {error}, not {expected}");
+                    } else if clearcoat_roughness >= 0.3 {
+                        // glTF's layering may return a little more than 1 (where the coat's
+                        // Fresnel is high its lobe outweighs the base it removes): the samples
+                        // must estimate the integral of f cos, on a midpoint grid broad lobes
+                        // are resolved by.
+                        let (nt, np) = (1000, 200);
+                        let mut integral = 0.0;
+                        for i in 0..nt {
+                            let theta = std::f64::consts::FRAC_PI_2 * (i as f64 + 0.5) / nt as f64;
+                            for j in 0..np {
+                                let phi = std::f64::consts::TAU * (j as f64 + 0.5) / np as f64;
+                                let wi = Vec3::new((theta.sin() * phi.cos()) as f32, (theta.sin() * phi.sin()) as f32, theta.cos() as f32);
+                                integral += bsdf_f(&scene, &m, Vec3::Z, wo, wi).y as f64 * theta.cos() * theta.sin();
+                            }
+                        }
+                        integral *= std::f64::consts::FRAC_PI_2 / nt as f64 * std::f64::consts::TAU / np as f64;
+                        assert!((mean - integral).abs() < 5.0 * error + 2e-3, "{name}: the samples estimate {mean} +- {error}, the integral of f cos is {integral}");
+                    }
+                }
+            }
+        }
     }
 }

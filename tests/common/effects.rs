@@ -1238,3 +1238,36 @@ pub fn check_orthographic_camera(render: Renderer) {
         assert!((left - expected(0.2)).abs() < 1e-6 && (right - expected(1.0)).abs() < 1e-6, "row {row}: {left} and {right}");
     }
 }
+
+/// KHR_materials_specular's texture: its alpha scales the coat as the factor does. A grey quad
+/// with a rough coat, lit head-on by a sun: a uniform texture of alpha 0.5 (its colour ignored)
+/// renders as specularFactor 0.5, alpha 0 as no coat at all (a Lambertian surface), pixel for
+/// pixel on the same sample stream; the full coat differs from the half one (the test sees it).
+pub fn check_specular_texture(render: Renderer) {
+    use strata::scene::{PunctualLight, PunctualLightKind};
+    let scene = |specular: f32, alpha: Option<f32>| Scene {
+        environment_map: None,
+        name: "coated quad".into(),
+        triangles: textured_quad(Vec3::new(0.0, 0.0, 10.0), 1.0, 0).to_vec(),
+        materials: vec![Material { base_color: Vec3::splat(0.5), roughness: 0.4, specular, specular_texture: alpha.map(|_| 0), ..Default::default() }],
+        textures: alpha.map(|a| vec![texture(2, 2, vec![[0.3, 0.7, 0.9, a]; 4])]).unwrap_or_default(),
+        lights: vec![PunctualLight { name: "sun".into(), kind: PunctualLightKind::Directional, position: Vec3::ZERO, direction: Vec3::Z, intensity: Vec3::ONE }],
+        camera: Camera::look_at("head-on", Vec3::ZERO, Vec3::Z, Vec3::Y, 2.0 * 0.1f32.atan()),
+        environment: Vec3::ZERO,
+    };
+    let settings = RenderSettings { width: 8, height: 8, spp: 64, max_depth: 1, seed: 5, ..Default::default() };
+    let film = |s: Scene| render(&SceneData::new(&s, 8, 8), &settings);
+    let agree = |a: &[FilmPixel], b: &[FilmPixel], what: &str| {
+        for (i, (x, y)) in a.iter().zip(b).enumerate() {
+            for c in 0..3 {
+                assert!((x.mean[c] - y.mean[c]).abs() <= 1e-5 * x.mean[c].abs().max(1e-3), "{what}, pixel {i}: {} against {}", x.mean[c], y.mean[c]);
+            }
+        }
+    };
+    let half = film(scene(0.5, None));
+    agree(&half, &film(scene(1.0, Some(0.5))), "alpha 0.5 against specularFactor 0.5");
+    agree(&film(scene(0.0, None)), &film(scene(1.0, Some(0.0))), "alpha 0 against no coat");
+    let full = film(scene(1.0, None));
+    let seen = full.iter().zip(&half).filter(|(f, h)| (f.mean[0] - h.mean[0]).abs() > 0.01 * h.mean[0]).count();
+    assert!(seen > 32, "the coat changes only {seen} of 64 pixels: the test would not see the texture");
+}

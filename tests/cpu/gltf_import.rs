@@ -970,9 +970,9 @@ fn an_unsupported_required_extension_is_an_error() {
     let meshopt = replace_once(&document, r#""scene":0"#, r#""extensionsUsed":["EXT_meshopt_compression"],"extensionsRequired":["EXT_meshopt_compression"],"scene":0"#);
     expect_error("meshopt.gltf", meshopt, "`gltfpack -i FILE -o COPY.glb`");
     // Merely used, it is a warning.
-    let used = replace_once(&document, r#""scene":0"#, r#""extensionsUsed":["KHR_materials_clearcoat"],"scene":0"#);
+    let used = replace_once(&document, r#""scene":0"#, r#""extensionsUsed":["KHR_materials_sheen"],"scene":0"#);
     let loaded = load_slice(used.as_bytes(), Path::new("used.gltf"), None, None).unwrap();
-    assert!(loaded.warnings.iter().any(|w| w.contains("KHR_materials_clearcoat")), "{:?}", loaded.warnings);
+    assert!(loaded.warnings.iter().any(|w| w.contains("KHR_materials_sheen")), "{:?}", loaded.warnings);
     // Required supported extensions are fine.
     let supported = replace_once(
         &document,
@@ -1836,4 +1836,41 @@ fn every_quantized_component_type_decodes_by_the_specs_formula() {
         let xs = scene.triangles[0].positions.map(|p| p.x);
         assert_eq!(xs, expected, "type {component_type} normalized {normalized}: raw {raw:?}");
     }
+}
+
+#[test]
+fn khr_materials_specular_reads_its_factor_and_its_texture() {
+    // Its strength is the factor times the texture's alpha (linear; the colour channels are the
+    // colour texture's business, not this one's).
+    let image = png(1, 1, 8, 6, &[vec![30, 60, 90, 51]]);
+    let document = material_document(&format!(
+        r#""extensionsUsed":["KHR_materials_specular"],"images":[{{"uri":"data:image/png;base64,{}"}}],"textures":[{{"source":0}}],
+"materials":[{{"extensions":{{"KHR_materials_specular":{{"specularFactor":0.5,"specularTexture":{{"index":0}}}}}}}}]"#,
+        base64(&image)
+    ));
+    let scene = load_slice(document.as_bytes(), Path::new("specular.gltf"), None, None).unwrap().scene;
+    let material = &scene.materials[scene.triangles[0].material as usize];
+    assert_eq!(material.specular, 0.5);
+    let texture = &scene.textures[material.specular_texture.expect("the specular texture is read") as usize];
+    assert_eq!(texture.texels[0][3], 51.0 / 255.0);
+    // Its colour is not read yet, and says so.
+    let coloured = document.replace(r#""specularFactor":0.5"#, r#""specularFactor":0.5,"specularColorFactor":[1,0.5,0.5]"#);
+    let loaded = load_slice(coloured.as_bytes(), Path::new("specular.gltf"), None, None).unwrap();
+    assert!(loaded.warnings.iter().any(|w| w.contains("specularColorFactor [1.0, 0.5, 0.5]") && w.contains("not read")), "{:?}", loaded.warnings);
+}
+
+#[test]
+fn khr_materials_clearcoat_reads_its_factors() {
+    let document = material_document(r#""extensionsUsed":["KHR_materials_clearcoat"],
+"materials":[{"extensions":{"KHR_materials_clearcoat":{"clearcoatFactor":0.75,"clearcoatRoughnessFactor":0.25}}}]"#);
+    let loaded = load_slice(document.as_bytes(), Path::new("clearcoat.gltf"), None, None).unwrap();
+    let material = &loaded.scene.materials[loaded.scene.triangles[0].material as usize];
+    assert_eq!((material.clearcoat, material.clearcoat_roughness), (0.75, 0.25));
+    assert!(!loaded.warnings.iter().any(|w| w.contains("clearcoat")), "{:?}", loaded.warnings);
+    // Its textures are not read yet, and say so; a factor outside [0, 1] is an error.
+    let textured = document.replace(r#""clearcoatRoughnessFactor":0.25"#, r#""clearcoatRoughnessFactor":0.25,"clearcoatNormalTexture":{"index":0}"#);
+    let loaded = load_slice(textured.as_bytes(), Path::new("clearcoat.gltf"), None, None).unwrap();
+    assert!(loaded.warnings.iter().any(|w| w.contains("clearcoatNormalTexture") && w.contains("not read")), "{:?}", loaded.warnings);
+    let message = expect_error("clearcoat.gltf", document.replace("0.75", "1.5"), "clearcoatFactor 1.5 must be a number from 0 to 1");
+    assert!(message.contains("(at /materials/0)"), "{message}");
 }

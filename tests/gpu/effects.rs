@@ -43,6 +43,12 @@ fn an_orthographic_camera_sees_parallel_rays_and_a_footprint_of_one_pixel() {
 }
 
 #[test]
+fn the_specular_texture_scales_the_coat_as_its_factor_does() {
+    let Some(gpu) = context() else { return };
+    check_specular_texture(&on(&gpu));
+}
+
+#[test]
 fn each_bounce_adds_its_term_of_the_furnace_series() {
     let Some(gpu) = context() else { return };
     check_transport_series(&on(&gpu));

@@ -158,8 +158,14 @@ fn lights_textures_and_glass_match_the_cpu_reference_path_by_path() {
     // Thin and solid glass, rough and smooth, one absorbing.
     let glass = strata::scene::load(&repo_path("scenes/glass.gltf"), None, None).unwrap().scene;
     assert!(glass.materials.iter().any(|m| !m.thin_walled && m.absorption != Vec3::ZERO));
+    // A clearcoat (KHR_materials_clearcoat) over the plane's plastic.
+    let mut coated = lit_plane(Point, 2.0, 8.0);
+    for m in &mut coated.materials {
+        (m.clearcoat, m.clearcoat_roughness) = (1.0, 0.3);
+    }
     let scenes = [
         lit_plane(Point, 2.0, 8.0),
+        coated,
         lit_plane(Spot { inner_cone_angle: 0.3, outer_cone_angle: 1.1 }, 3.0, 9.0),
         lit_plane(Directional, 1.0, 2.0),
         textured,

@@ -61,7 +61,6 @@ impl Builder<'_> {
             gltf::material::AlphaMode::Blend => AlphaMode::Blend,
         };
         let roughness = unit("roughnessFactor", pbr.roughness_factor())?;
-        // KHR_materials_specular's strength only (its colour and textures are not read).
         // KHR_materials_ior: 1 (no coat reflection) or more; glTF's default is 1.5.
         let ior = material.ior().unwrap_or(1.5);
         if !(ior.is_finite() && ior >= 1.0) {
@@ -101,10 +100,25 @@ impl Builder<'_> {
             }
             _ => (true, Vec3::ZERO),
         };
-        let specular = match material.specular() {
-            Some(s) => unit("KHR_materials_specular specularFactor", s.specular_factor())?,
-            None => 1.0,
+        // KHR_materials_specular's strength: its factor, and its texture's alpha (linear).
+        if let Some(s) = material.specular().filter(|s| s.specular_color_factor() != [1.0; 3] || s.specular_color_texture().is_some()) {
+            self.warnings.push(format!(
+                "{label}: KHR_materials_specular's colour (specularColorFactor {:?}{}) is not read yet: its coat reflects untinted",
+                s.specular_color_factor(),
+                if s.specular_color_texture().is_some() { ", specularColorTexture" } else { "" }
+            ));
+        }
+        let (specular, specular_texture) = match material.specular() {
+            Some(s) => (
+                unit("KHR_materials_specular specularFactor", s.specular_factor())?,
+                match s.specular_texture() {
+                    Some(info) => Some(self.texture_reference(&info, false, &label)?),
+                    None => None,
+                },
+            ),
+            None => (1.0, None),
         };
+        let (clearcoat, clearcoat_roughness) = self.clearcoat(material, &label)?;
         let base_color_texture = match pbr.base_color_texture() {
             Some(info) => Some(self.texture_reference(&info, true, &label)?),
             None => None,
@@ -146,6 +160,9 @@ impl Builder<'_> {
             metallic_roughness_texture,
             roughness,
             specular,
+            specular_texture,
+            clearcoat,
+            clearcoat_roughness,
             ior,
             transmission,
             transmission_texture,
@@ -169,6 +186,27 @@ impl Builder<'_> {
             Some(t) => (uv_transform(t.offset(), t.rotation(), t.scale(), label)?, t.tex_coord().unwrap_or(info.tex_coord())),
         };
         self.texture(&info.texture(), srgb, transform, tex_coord, label)
+    }
+
+    /// KHR_materials_clearcoat's factor and roughness (the gltf crate reads neither: from the
+    /// JSON). Its textures are not read yet, which a warning says.
+    fn clearcoat(&mut self, material: &gltf::Material, label: &Element) -> Result<(f32, f32)> {
+        let Some(json) = material.extensions().and_then(|e| e.get("KHR_materials_clearcoat")) else { return Ok((0.0, 0.0)) };
+        let factor = |name: &str| -> Result<f32> {
+            match json.get(name) {
+                None => Ok(0.0),
+                Some(value) => match value.as_f64() {
+                    Some(x) if (0.0..=1.0).contains(&x) => Ok(x as f32),
+                    _ => Err(label.problem(format!("KHR_materials_clearcoat {name} {value} must be a number from 0 to 1"))),
+                },
+            }
+        };
+        let (clearcoat, roughness) = (factor("clearcoatFactor")?, factor("clearcoatRoughnessFactor")?);
+        let textures: Vec<&str> = ["clearcoatTexture", "clearcoatRoughnessTexture", "clearcoatNormalTexture"].into_iter().filter(|t| json.get(*t).is_some()).collect();
+        if clearcoat > 0.0 && !textures.is_empty() {
+            self.warnings.push(format!("{label}: KHR_materials_clearcoat's {} not read yet: its factors hold everywhere", textures.join(", ")));
+        }
+        Ok((clearcoat, roughness))
     }
 
     /// A texture decoded to linear values: from sRGB where it holds colour (base colour), as

@@ -62,7 +62,7 @@ use texture::*;
 
 /// Extensions Strata implements; a file that requires any other one is refused.
 const SUPPORTED_EXTENSIONS: &[&str] =
-    &["KHR_lights_punctual", "KHR_materials_emissive_strength", "KHR_materials_ior", "KHR_materials_specular", "KHR_materials_transmission", "KHR_materials_volume", "KHR_mesh_quantization", "KHR_texture_transform"];
+    &["KHR_lights_punctual", "KHR_materials_clearcoat", "KHR_materials_emissive_strength", "KHR_materials_ior", "KHR_materials_specular", "KHR_materials_transmission", "KHR_materials_volume", "KHR_mesh_quantization", "KHR_texture_transform"];
 
 /// The most triangles a scene may hold: the BVH's leaves address their first triangle in 27 bits
 /// (`bvh::wide::LEAF_FIRST_BITS`; tests/cpu/bvh.rs holds the two equal).
