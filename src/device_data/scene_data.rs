@@ -372,7 +372,6 @@ impl DeviceScene {
                 clearcoat_roughness: m.clearcoat_roughness,
                 volume_ior: if m.thin_walled { 0.0 } else { m.ior },
                 absorption: if m.thin_walled { [0.0; 3] } else { m.absorption.to_array() },
-                ..Default::default()
             })
             .collect();
 

@@ -885,7 +885,9 @@ pub fn lights(context: &GpuContext, rounds: u32) -> Result<(), LabError> {
         let (mut ratios, mut cdf_times, mut alias_times) = (Vec::new(), Vec::new(), Vec::new());
         for _ in 0..rounds.max(1) {
             let (c, a) = (time(&cdf, Device::Gpu)?, time(&alias, Device::Gpu)?);
-            (cdf_times.push(c), alias_times.push(a), ratios.push(a / c));
+            cdf_times.push(c);
+            alias_times.push(a);
+            ratios.push(a / c);
         }
         let (c, a, r) = (spread(&cdf_times), spread(&alias_times), spread(&ratios));
         let (cpu_cdf, cpu_alias) = (time(&cdf, Device::Cpu)?, time(&alias, Device::Cpu)?);

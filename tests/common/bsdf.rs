@@ -188,21 +188,8 @@ pub fn check_white_furnace(sample: BsdfSampler) -> Vec<(MaterialModel, f32, f32,
                         assert!((mean - expected).abs() < 5.0 * error + 1e-5, "{name}: albedo {mean} +- {error}, not {expected}");
                     }
                     if roughness >= 0.5 && model == MaterialModel::EnergyPreserving {
-                        // Midpoints, 2000 in theta by 200 in phi: the lobes from roughness 0.5 up
-                        // are broad enough for them, even at grazing incidence, where 48 in phi
-                        // were 2% short.
-                        let (nt, np) = (2000, 200);
-                        let mut integral = 0.0;
-                        for i in 0..nt {
-                            let theta = std::f64::consts::PI * (i as f64 + 0.5) / nt as f64;
-                            for j in 0..np {
-                                let phi = std::f64::consts::TAU * (j as f64 + 0.5) / np as f64;
-                                let wi = Vec3::new((theta.sin() * phi.cos()) as f32, (theta.sin() * phi.sin()) as f32, theta.cos() as f32);
-                                let f = bsdf_f(&scene, &m, Vec3::Z, wo, wi).y as f64;
-                                integral += f * theta.cos().abs() * energy(wi.z < 0.0) * theta.sin();
-                            }
-                        }
-                        integral *= std::f64::consts::PI / nt as f64 * std::f64::consts::TAU / np as f64;
+                        // The lobes from roughness 0.5 up are broad enough for the grid.
+                        let integral = integral_of_f_cos(&scene, &m, wo, &energy);
                         assert!((mean - integral).abs() < 5.0 * error + 2e-3, "{name}: the samples estimate {mean} +- {error}, the integral of f cos is {integral}");
                     }
                     mean
@@ -225,6 +212,23 @@ pub fn check_white_furnace(sample: BsdfSampler) -> Vec<(MaterialModel, f32, f32,
         }
     }
     table
+}
+
+/// The integral of f |cos| (green) over the sphere, each direction below the surface weighed by
+/// `below(true)`: midpoints, 2000 in theta by 200 in phi, which lobes from roughness 0.3 up are
+/// broad enough for, even at grazing incidence (where 48 in phi were 2% short).
+fn integral_of_f_cos(scene: &SceneData, m: &Bsdf, wo: Vec3, below: &dyn Fn(bool) -> f64) -> f64 {
+    let (nt, np) = (2000, 200);
+    let mut integral = 0.0;
+    for i in 0..nt {
+        let theta = std::f64::consts::PI * (i as f64 + 0.5) / nt as f64;
+        for j in 0..np {
+            let phi = std::f64::consts::TAU * (j as f64 + 0.5) / np as f64;
+            let wi = Vec3::new((theta.sin() * phi.cos()) as f32, (theta.sin() * phi.sin()) as f32, theta.cos() as f32);
+            integral += bsdf_f(scene, m, Vec3::Z, wo, wi).y as f64 * theta.cos().abs() * below(wi.z < 0.0) * theta.sin();
+        }
+    }
+    integral * std::f64::consts::PI / nt as f64 * std::f64::consts::TAU / np as f64
 }
 
 /// KHR_materials_ior: a smooth black dielectric seen head-on reflects its coat's F0 =
@@ -272,19 +276,8 @@ pub fn check_clearcoat_furnace(sample: BsdfSampler) {
                     } else if clearcoat_roughness >= 0.3 {
                         // glTF's layering may return a little more than 1 (where the coat's
                         // Fresnel is high its lobe outweighs the base it removes): the samples
-                        // must estimate the integral of f cos, on a midpoint grid broad lobes
-                        // are resolved by.
-                        let (nt, np) = (1000, 200);
-                        let mut integral = 0.0;
-                        for i in 0..nt {
-                            let theta = std::f64::consts::FRAC_PI_2 * (i as f64 + 0.5) / nt as f64;
-                            for j in 0..np {
-                                let phi = std::f64::consts::TAU * (j as f64 + 0.5) / np as f64;
-                                let wi = Vec3::new((theta.sin() * phi.cos()) as f32, (theta.sin() * phi.sin()) as f32, theta.cos() as f32);
-                                integral += bsdf_f(&scene, &m, Vec3::Z, wo, wi).y as f64 * theta.cos() * theta.sin();
-                            }
-                        }
-                        integral *= std::f64::consts::FRAC_PI_2 / nt as f64 * std::f64::consts::TAU / np as f64;
+                        // must estimate the integral of f cos.
+                        let integral = integral_of_f_cos(&scene, &m, wo, &|_| 1.0);
                         assert!((mean - integral).abs() < 5.0 * error + 2e-3, "{name}: the samples estimate {mean} +- {error}, the integral of f cos is {integral}");
                     }
                 }

@@ -35,7 +35,7 @@ pub fn quantized_duck(declared: bool) -> (String, Quanta) {
     let hi = positions.iter().fold(Vec3::splat(f32::NEG_INFINITY), |m, p| m.max(Vec3::from(*p)));
     let scale = (hi - lo).max_element();
     let mut blob: Vec<u8> = indices.iter().flat_map(|&i| (i as u16).to_le_bytes()).collect();
-    while blob.len() % 4 != 0 {
+    while !blob.len().is_multiple_of(4) {
         blob.push(0);
     }
     let position_offset = blob.len();

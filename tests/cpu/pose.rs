@@ -99,7 +99,8 @@ fn morph_targets_displace_positions_and_normals_by_their_weights() {
 fn animated_weights_are_keyed_step_linear_and_cubic_spline() {
     let shutter = Shutter { open: 0.0, close: 1.0, segments: 4 };
     // Lift keyed 0 at t = 0 to 1 at t = 1, slide held at 0: vertex 0 at (0, 0, w(t)).
-    let cases: [(&str, &[f32], fn(f32) -> f32); 3] = [
+    type Weight = fn(f32) -> f32;
+    let cases: [(&str, &[f32], Weight); 3] = [
         ("LINEAR", &[0.0, 0.0, 1.0, 0.0], |t| t),
         ("STEP", &[0.0, 0.0, 1.0, 0.0], |t| if t < 1.0 { 0.0 } else { 1.0 }),
         // In-tangent, value, out-tangent per key and target, all tangents zero: the Hermite

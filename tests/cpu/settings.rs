@@ -419,6 +419,6 @@ fn an_exr_whose_data_window_cannot_be_held_is_refused_before_it_is_read() {
     // Found by the fuzzer (tests/fuzz-found): a 64 x 16744705 data window, allocated in full
     // before, until memory ran out.
     let path = crate::common::repo_path("tests/fuzz-found/environment-data-window.exr");
-    let error = strata::scene::environment::EnvironmentMap::load(&path).err().expect("refused").to_string();
+    let error = strata::scene::environment::EnvironmentMap::load(&path).expect_err("refused").to_string();
     assert!(error.contains("environment-data-window.exr") && error.contains("64x16744705") && error.contains("2^28"), "{error}");
 }

@@ -247,7 +247,7 @@ where
     [i16; N]: gltf::accessor::Item,
     [u16; N]: gltf::accessor::Item,
 {
-    fn decode<'s, T, const N: usize>(accessor: &gltf::Accessor, buffers: &'s [gltf::buffer::Data], to_f32: fn(T) -> f32) -> Option<Vec<[f32; N]>>
+    fn decode<T, const N: usize>(accessor: &gltf::Accessor, buffers: &[gltf::buffer::Data], to_f32: fn(T) -> f32) -> Option<Vec<[f32; N]>>
     where
         [T; N]: gltf::accessor::Item,
         T: Copy,
