@@ -48,8 +48,9 @@ struct Bsdf {
     metallic: f32,
     roughness: f32,
     specular: f32,
-    // The coat's reflectance at normal incidence, ((ior - 1) / (ior + 1))^2.
-    f0: f32,
+    // The coat's reflectance at normal incidence, per channel: ((ior - 1) / (ior + 1))^2 times
+    // KHR_materials_specular's colour, at most 1.
+    f0: vec3f,
     // KHR_materials_transmission: the share of the diffuse base that passes through instead.
     transmission: f32,
     // For a solid dielectric (KHR_materials_volume), the index of refraction beyond the surface
@@ -121,17 +122,24 @@ fn fresnel_dielectric(cos_i_in: f32, eta: f32) -> f32 {
 // The dielectric coat's reflectance at cos to the microfacet (or surface) normal, times
 // KHR_materials_specular's factor: Schlick's approximation from f0, as glTF writes it, or for a
 // solid dielectric the exact Fresnel of its interface, which reflects everything past the
-// critical angle inside it (Schlick's, symmetric in the two sides, cannot).
-fn coat_fresnel(m: Bsdf, cos: f32) -> f32 {
+// critical angle inside it (Schlick's, symmetric in the two sides, cannot), untinted: a solid's
+// interface is its index of refraction.
+fn coat_fresnel(m: Bsdf, cos: f32) -> vec3f {
     if m.eta > 0.0 {
-        return m.specular * fresnel_dielectric(cos, m.eta);
+        return vec3f(m.specular * fresnel_dielectric(cos, m.eta));
     }
     return schlick_fresnel(m, cos);
 }
 
 // Schlick's approximation of the coat's reflectance from f0, times KHR_materials_specular's factor.
-fn schlick_fresnel(m: Bsdf, cos: f32) -> f32 {
-    return m.specular * (m.f0 + (1.0 - m.f0) * schlick_weight(cos));
+fn schlick_fresnel(m: Bsdf, cos: f32) -> vec3f {
+    return m.specular * (m.f0 + (vec3f(1.0) - m.f0) * schlick_weight(cos));
+}
+
+// The strongest channel: what the lobe choice weighs a coloured coat by (never starving it of
+// samples), and exactly the value of an uncoloured one.
+fn max_channel(c: vec3f) -> f32 {
+    return max(c.x, max(c.y, c.z));
 }
 
 // The coat's reflectance at n.wo as the lobe choice estimates it: Schlick's, which stays below 1,
@@ -139,10 +147,10 @@ fn schlick_fresnel(m: Bsdf, cos: f32) -> f32 {
 // the surface gets smooth (by alpha): a smooth solid does reflect everything past the critical
 // angle, while a rough one's microfacets still transmit there.
 fn lobe_fresnel(m: Bsdf, n_o: f32) -> f32 {
-    let schlick = schlick_fresnel(m, n_o);
+    let schlick = max_channel(schlick_fresnel(m, n_o));
     if m.eta > 0.0 {
         let alpha = ggx_alpha(m.roughness);
-        return (1.0 - alpha) * min(coat_fresnel(m, n_o), 1.0 - 1e-3) + alpha * schlick;
+        return (1.0 - alpha) * min(coat_fresnel(m, n_o).x, 1.0 - 1e-3) + alpha * schlick;
     }
     return schlick;
 }
@@ -289,9 +297,9 @@ struct EnergyTerms {
     enabled: bool,
     albedo_o: f32,
     average: f32,
-    coat_scattering: f32,
-    coat_o: f32,
-    coat_average: f32,
+    coat_scattering: vec3f,
+    coat_o: vec3f,
+    coat_average: vec3f,
     glass_o: f32,
     glass_average: f32,
     glass_far_average: f32,
@@ -300,11 +308,11 @@ struct EnergyTerms {
 
 fn energy_terms(m: Bsdf, n_o: f32) -> EnergyTerms {
     if scene.material_model == MATERIAL_GLTF_SPEC {
-        return EnergyTerms(false, 1.0, 1.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 0.0);
+        return EnergyTerms(false, 1.0, 1.0, vec3f(0.0), vec3f(0.0), vec3f(0.0), 1.0, 1.0, 1.0, 0.0);
     }
     let o = ggx_albedo(m.roughness, n_o);
     let average = ggx_average_albedo(m.roughness);
-    let coat_scattering = multiple_scattering_colour(vec3f(coat_fresnel_average(m)), average.x).x;
+    let coat_scattering = multiple_scattering_colour(coat_fresnel_average(m), average.x);
     var terms = EnergyTerms(true, o.x, average.x, coat_scattering, coat_albedo(m, o, coat_scattering), coat_albedo(m, average, coat_scattering), 1.0, 1.0, 1.0, 0.0);
     if refracts(m) {
         let g = glass_side(m);
@@ -331,8 +339,8 @@ fn interface_albedo(m: Bsdf, e: vec2f) -> f32 {
 
 // A Schlick coat's albedo from the table's (E, E_w), exact for any f0, plus what its
 // multiple-scattering lobe of colour `scattering` returns of the 1 - E lost.
-fn coat_albedo(m: Bsdf, e: vec2f, scattering: f32) -> f32 {
-    return m.specular * (m.f0 * e.x + (1.0 - m.f0) * e.y) + scattering * (1.0 - e.x);
+fn coat_albedo(m: Bsdf, e: vec2f, scattering: vec3f) -> vec3f {
+    return m.specular * (m.f0 * e.x + (vec3f(1.0) - m.f0) * e.y) + scattering * (1.0 - e.x);
 }
 
 // Kulla and Conty's multiple-scattering lobe without its colour, (1 - E(mu_o)) (1 - E(mu_i)) /
@@ -357,8 +365,8 @@ fn schlick_fresnel_average(f0: vec3f) -> vec3f {
 // The coat's average Fresnel (Schlick's, times KHR_materials_specular's factor): the colour of
 // its own multiple scattering, and the share of a thin wall's that stays on wo's side (the rest
 // passes through, tinted).
-fn coat_fresnel_average(m: Bsdf) -> f32 {
-    return m.specular * schlick_fresnel_average(vec3f(m.f0)).x;
+fn coat_fresnel_average(m: Bsdf) -> vec3f {
+    return m.specular * schlick_fresnel_average(m.f0);
 }
 
 fn thin_wall(m: Bsdf) -> bool {
@@ -387,7 +395,7 @@ fn base_bsdf_f(m: Bsdf, n: vec3f, wo: vec3f, wi: vec3f) -> vec3f {
             var single = 0.0;
             if refraction.w != 0.0 {
                 let h = refraction.xyz;
-                single = (1.0 - coat_fresnel(m, dot(wo, h))) * ggx_d(alpha, dot(n, h)) * 4.0 * visibility * abs(dot(wi, h) * dot(wo, h)) / refraction.w;
+                single = (1.0 - coat_fresnel(m, dot(wo, h)).x) * ggx_d(alpha, dot(n, h)) * 4.0 * visibility * abs(dot(wi, h) * dot(wo, h)) / refraction.w;
             }
             // Kulla and Conty's lobe, the share of it that passes through.
             var scattered = 0.0;
@@ -402,7 +410,7 @@ fn base_bsdf_f(m: Bsdf, n: vec3f, wo: vec3f, wi: vec3f) -> vec3f {
         let h = normalize(wo + mirror(n, wi));
         let lobe = ggx_d(alpha, dot(n, h)) * visibility;
         // Kulla and Conty's lobe, the share of it that passes through.
-        var scattered = 0.0;
+        var scattered = vec3f(0.0);
         if thin_wall(m) {
             let t = energy_terms(m, n_o);
             if t.enabled {
@@ -421,12 +429,12 @@ fn base_bsdf_f(m: Bsdf, n: vec3f, wo: vec3f, wi: vec3f) -> vec3f {
     let w = schlick_weight(v_h);
     let f_dielectric = coat_fresnel(m, v_h);
     var metal = (m.base_color + (vec3f(1.0) - m.base_color) * w) * specular;
-    var dielectric = vec3f(f_dielectric * specular);
+    var dielectric = f_dielectric * specular;
     let diffuse = lambert_f((1.0 - m.transmission) * m.base_color);
     let t = energy_terms(m, n_o);
     if !t.enabled {
         // glTF's appendix B: the coat's Fresnel at the half vector mixes the base and the coat.
-        dielectric += (1.0 - f_dielectric) * diffuse;
+        dielectric += (vec3f(1.0) - f_dielectric) * diffuse;
     } else {
         let albedo_i = ggx_albedo(m.roughness, n_i);
         dielectric += diffuse_weight(t, coat_albedo(m, albedo_i, t.coat_scattering)) * diffuse;
@@ -449,8 +457,8 @@ fn base_bsdf_f(m: Bsdf, n: vec3f, wo: vec3f, wi: vec3f) -> vec3f {
 // What the coat lets through to the diffuse base and back out, by albedo scaling (Kulla and Conty
 // 2017): (1 - E_coat(mu_o)) (1 - E_coat(mu_i)) / (1 - E_coat_avg), reciprocal, and returning to a
 // white base exactly the 1 - E_coat(mu_o) that the coat does not reflect.
-fn diffuse_weight(t: EnergyTerms, coat_i: f32) -> f32 {
-    return (1.0 - t.coat_o) * (1.0 - coat_i) / max(1.0 - t.coat_average, 1e-6);
+fn diffuse_weight(t: EnergyTerms, coat_i: vec3f) -> vec3f {
+    return (vec3f(1.0) - t.coat_o) * (vec3f(1.0) - coat_i) / max(vec3f(1.0) - t.coat_average, vec3f(1e-6));
 }
 
 // Whether the surface reflects or transmits anything at all.
@@ -488,12 +496,12 @@ fn lobe_probabilities(m: Bsdf, n_o: f32, t: EnergyTerms) -> LobeProbabilities {
     if t.enabled {
         let lost = 1.0 - t.albedo_o;
         scattered = m.metallic * luminance(multiple_scattering_colour(schlick_fresnel_average(m.base_color), t.average)) * lost;
-        scattered += (1.0 - m.metallic) * (1.0 - m.transmission) * t.coat_scattering * lost;
+        scattered += (1.0 - m.metallic) * (1.0 - m.transmission) * max_channel(t.coat_scattering) * lost;
         // What a thin wall or a solid's interface loses, split between its two sides.
         var share = 0.0;
         var wall = 0.0;
         if thin_wall(m) {
-            share = coat_fresnel_average(m);
+            share = max_channel(coat_fresnel_average(m));
             wall = lost;
         } else if refracts(m) {
             share = t.glass_reflected_share;

@@ -123,7 +123,8 @@ fn surface_at(triangle: u32, b1: f32, b2: f32, direction: vec3f, time: f32, foot
     // A solid's index ratio: into it through its front faces (glTF's outward normals), out of it
     // through its back faces.
     let eta = select(1.0 / material.volume_ior, material.volume_ior, s.front_face);
-    s.bsdf = Bsdf(material.base_color, material.metallic, material.roughness, material.specular, material.f0,
+    // KHR_materials_specular's colour tints f0 (clamped at 1 once its texture is read too).
+    s.bsdf = Bsdf(material.base_color, material.metallic, material.roughness, material.specular, material.f0 * material.specular_color,
                   material.transmission, select(0.0, eta, material.volume_ior > 0.0), material.clearcoat, material.clearcoat_roughness);
     if attributes.colors != 0u {
         s.bsdf.base_color *= interpolate_corners(attributes.colors, b1, b2).xyz;
@@ -162,7 +163,11 @@ fn surface_at(triangle: u32, b1: f32, b2: f32, direction: vec3f, time: f32, foot
         if material.specular_texture != NO_TEXTURE {
             s.bsdf.specular *= surface_texture(material.specular_texture, attributes, b1, b2, width, double_area).w;
         }
+        if material.specular_color_texture != NO_TEXTURE {
+            s.bsdf.f0 *= surface_texture(material.specular_color_texture, attributes, b1, b2, width, double_area).xyz;
+        }
     }
+    s.bsdf.f0 = min(s.bsdf.f0, vec3f(1.0));
     var ns = side * interpolated;
     // A shading normal that faces away from the viewer (or is not finite) would let light through:
     // fall back to the geometric normal.

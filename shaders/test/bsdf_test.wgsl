@@ -10,7 +10,7 @@ struct BsdfQuery {
     roughness: f32,
     u: vec3f, // lobe choice, then the 2D sample
     specular: f32,
-    f0: f32,
+    f0: vec3f,
     transmission: f32,
     eta: f32,
     clearcoat: f32,

@@ -28,9 +28,9 @@ pub struct Bsdf {
     /// KHR_materials_specular's factor on the dielectric coat (1 in core glTF, 0 for a pure
     /// Lambertian base).
     pub specular: f32,
-    /// The coat's reflectance at normal incidence, ((ior - 1) / (ior + 1))^2 (0.04 at glTF's
-    /// default ior of 1.5).
-    pub f0: f32,
+    /// The coat's reflectance at normal incidence per channel, ((ior - 1) / (ior + 1))^2 (0.04 at
+    /// glTF's default ior of 1.5) times KHR_materials_specular's colour, at most 1.
+    pub f0: Vec3,
     /// KHR_materials_transmission: the share of the diffuse base that passes through instead.
     pub transmission: f32,
     /// For a solid dielectric (KHR_materials_volume), the index of refraction beyond the surface
@@ -95,14 +95,21 @@ pub fn fresnel_dielectric(cos_i: f32, eta: f32) -> f32 {
 /// The dielectric coat's reflectance at `cos` to the microfacet (or surface) normal, times
 /// KHR_materials_specular's factor: Schlick's approximation from f0, as glTF writes it, or for a
 /// solid dielectric the exact Fresnel of its interface, which reflects everything past the
-/// critical angle inside it (Schlick's, symmetric in the two sides, cannot).
-pub fn coat_fresnel(m: &Bsdf, cos: f32) -> f32 {
-    if m.eta > 0.0 { m.specular * fresnel_dielectric(cos, m.eta) } else { schlick_fresnel(m, cos) }
+/// critical angle inside it (Schlick's, symmetric in the two sides, cannot), untinted: a solid's
+/// interface is its index of refraction.
+pub fn coat_fresnel(m: &Bsdf, cos: f32) -> Vec3 {
+    if m.eta > 0.0 { Vec3::splat(m.specular * fresnel_dielectric(cos, m.eta)) } else { schlick_fresnel(m, cos) }
 }
 
 /// Schlick's approximation of the coat's reflectance from f0, times KHR_materials_specular's factor.
-pub fn schlick_fresnel(m: &Bsdf, cos: f32) -> f32 {
-    m.specular * (m.f0 + (1.0 - m.f0) * schlick_weight(cos))
+pub fn schlick_fresnel(m: &Bsdf, cos: f32) -> Vec3 {
+    m.specular * (m.f0 + (Vec3::ONE - m.f0) * schlick_weight(cos))
+}
+
+/// The strongest channel: what the lobe choice weighs a coloured coat by (never starving it of
+/// samples), and exactly the value of an uncoloured one.
+pub fn max_channel(c: Vec3) -> f32 {
+    c.x.max(c.y.max(c.z))
 }
 
 /// The coat's reflectance at n.wo as the lobe choice estimates it: Schlick's, which stays below 1,
@@ -110,10 +117,10 @@ pub fn schlick_fresnel(m: &Bsdf, cos: f32) -> f32 {
 /// the surface gets smooth (by alpha): a smooth solid does reflect everything past the critical
 /// angle, while a rough one's microfacets still transmit there.
 pub fn lobe_fresnel(m: &Bsdf, n_o: f32) -> f32 {
-    let schlick = schlick_fresnel(m, n_o);
+    let schlick = max_channel(schlick_fresnel(m, n_o));
     if m.eta > 0.0 {
         let alpha = ggx_alpha(m.roughness);
-        return (1.0 - alpha) * coat_fresnel(m, n_o).min(1.0 - 1e-3) + alpha * schlick;
+        return (1.0 - alpha) * coat_fresnel(m, n_o).x.min(1.0 - 1e-3) + alpha * schlick;
     }
     schlick
 }
@@ -248,9 +255,9 @@ pub struct EnergyTerms {
     pub average: f32,
     /// The colour of the dielectric coat's multiple scattering (white), and the coat's albedo at
     /// n.wo and its average, single and multiple scattering: s (f0 E + (1 - f0) E_w) + F_ms (1 - E).
-    pub coat_scattering: f32,
-    pub coat_o: f32,
-    pub coat_average: f32,
+    pub coat_scattering: Vec3,
+    pub coat_o: Vec3,
+    pub coat_average: Vec3,
     /// For a solid's interface (1, 1, 1 and 0 for other surfaces): its albedo at n.wo,
     /// reflection and refraction together, s E + (1 - s) E_t; the averages of that albedo on
     /// wo's side and on the far side; and the share of what it loses that its
@@ -267,7 +274,7 @@ pub fn energy_terms(scene: &SceneData, m: &Bsdf, n_o: f32) -> Option<EnergyTerms
         return None;
     }
     let (o, average) = (ggx_albedo(scene, m.roughness, n_o), ggx_average_albedo(scene, m.roughness));
-    let coat_scattering = multiple_scattering_colour(Vec3::splat(coat_fresnel_average(m)), average.x).x;
+    let coat_scattering = multiple_scattering_colour(coat_fresnel_average(m), average.x);
     let mut terms = EnergyTerms {
         albedo_o: o.x,
         average: average.x,
@@ -305,8 +312,8 @@ fn interface_albedo(m: &Bsdf, e: Vec2) -> f32 {
 
 /// A Schlick coat's albedo from the table's (E, E_w): s (f0 E + (1 - f0) E_w), exact for any f0,
 /// plus what its multiple-scattering lobe of colour `scattering` returns of the 1 - E lost.
-fn coat_albedo(m: &Bsdf, e: Vec2, scattering: f32) -> f32 {
-    m.specular * (m.f0 * e.x + (1.0 - m.f0) * e.y) + scattering * (1.0 - e.x)
+fn coat_albedo(m: &Bsdf, e: Vec2, scattering: Vec3) -> Vec3 {
+    m.specular * (m.f0 * e.x + (Vec3::ONE - m.f0) * e.y) + scattering * (1.0 - e.x)
 }
 
 /// Kulla and Conty's multiple-scattering lobe without its colour, (1 - E(mu_o)) (1 - E(mu_i)) /
@@ -331,8 +338,8 @@ pub fn schlick_fresnel_average(f0: Vec3) -> Vec3 {
 /// The coat's average Fresnel (Schlick's, times KHR_materials_specular's factor): the colour of
 /// its own multiple scattering, and the share of a thin wall's that stays on wo's side (the
 /// rest passes through, tinted).
-fn coat_fresnel_average(m: &Bsdf) -> f32 {
-    m.specular * schlick_fresnel_average(Vec3::splat(m.f0)).x
+fn coat_fresnel_average(m: &Bsdf) -> Vec3 {
+    m.specular * schlick_fresnel_average(m.f0)
 }
 
 /// Whether the surface scatters light through itself without bending it: a thin wall that
@@ -357,7 +364,7 @@ pub fn base_bsdf_f(scene: &SceneData, m: &Bsdf, n: Vec3, wo: Vec3, wi: Vec3) -> 
             // Walter et al.'s BTDF with the separable Smith term (D G1 G1 = 4 D V V n.wo |n.wi|),
             // divided by eta^2: radiance is compressed into the denser side (Veach 1997, 5.2).
             let single = refraction_half_vector(n, wo, wi, m.eta).map_or(0.0, |(h, denominator)| {
-                (1.0 - coat_fresnel(m, wo.dot(h))) * ggx_d(alpha, n.dot(h)) * 4.0 * visibility * (wi.dot(h) * wo.dot(h)).abs() / denominator
+                (1.0 - coat_fresnel(m, wo.dot(h)).x) * ggx_d(alpha, n.dot(h)) * 4.0 * visibility * (wi.dot(h) * wo.dot(h)).abs() / denominator
             });
             // Kulla and Conty's lobe, the share of it that passes through.
             let scattered = energy_terms(scene, m, n_o).map_or(0.0, |t| {
@@ -371,8 +378,8 @@ pub fn base_bsdf_f(scene: &SceneData, m: &Bsdf, n: Vec3, wo: Vec3, wi: Vec3) -> 
         let lobe = ggx_d(alpha, n.dot(h)) * visibility;
         // Kulla and Conty's lobe, the share of it that passes through.
         let energy = if thin_wall(m) { energy_terms(scene, m, n_o) } else { None };
-        let scattered = energy.map_or(0.0, |t| (1.0 - coat_fresnel_average(m)) * multiple_scattering(t.albedo_o, ggx_albedo(scene, m.roughness, -n_i).x, t.average));
-        return through * ((1.0 - coat_fresnel(m, wo.dot(h))) * lobe + scattered);
+        let scattered = energy.map_or(Vec3::ZERO, |t| (Vec3::ONE - coat_fresnel_average(m)) * multiple_scattering(t.albedo_o, ggx_albedo(scene, m.roughness, -n_i).x, t.average));
+        return through * ((Vec3::ONE - coat_fresnel(m, wo.dot(h))) * lobe + scattered);
     }
     let h = (wo + wi).normalize();
     let v_h = wo.dot(h);
@@ -381,11 +388,11 @@ pub fn base_bsdf_f(scene: &SceneData, m: &Bsdf, n: Vec3, wo: Vec3, wi: Vec3) -> 
     let w = schlick_weight(v_h);
     let f_dielectric = coat_fresnel(m, v_h);
     let mut metal = (m.base_color + (Vec3::ONE - m.base_color) * w) * specular;
-    let mut dielectric = Vec3::splat(f_dielectric * specular);
+    let mut dielectric = f_dielectric * specular;
     let diffuse = lambert_f((1.0 - m.transmission) * m.base_color);
     match energy_terms(scene, m, n_o) {
         // glTF's appendix B: the coat's Fresnel at the half vector mixes the base and the coat.
-        None => dielectric += (1.0 - f_dielectric) * diffuse,
+        None => dielectric += (Vec3::ONE - f_dielectric) * diffuse,
         Some(t) => {
             let albedo_i = ggx_albedo(scene, m.roughness, n_i);
             dielectric += diffuse_weight(&t, coat_albedo(m, albedo_i, t.coat_scattering)) * diffuse;
@@ -409,8 +416,8 @@ pub fn base_bsdf_f(scene: &SceneData, m: &Bsdf, n: Vec3, wo: Vec3, wi: Vec3) -> 
 /// What the coat lets through to the diffuse base and back out, by albedo scaling (Kulla and
 /// Conty 2017): (1 - E_coat(mu_o)) (1 - E_coat(mu_i)) / (1 - E_coat_avg), which is reciprocal
 /// and returns to a white base exactly the 1 - E_coat(mu_o) that the coat does not reflect.
-pub fn diffuse_weight(t: &EnergyTerms, coat_i: f32) -> f32 {
-    (1.0 - t.coat_o) * (1.0 - coat_i) / (1.0 - t.coat_average).max(1e-6)
+pub fn diffuse_weight(t: &EnergyTerms, coat_i: Vec3) -> Vec3 {
+    (Vec3::ONE - t.coat_o) * (Vec3::ONE - coat_i) / (Vec3::ONE - t.coat_average).max(Vec3::splat(1e-6))
 }
 
 pub fn reflects(m: &Bsdf) -> bool {
@@ -443,9 +450,9 @@ pub fn lobe_probabilities(m: &Bsdf, n_o: f32, energy: Option<EnergyTerms>) -> Lo
     if let Some(t) = energy {
         let lost = 1.0 - t.albedo_o;
         scattered = m.metallic * luminance(multiple_scattering_colour(schlick_fresnel_average(m.base_color), t.average)) * lost;
-        scattered += (1.0 - m.metallic) * (1.0 - m.transmission) * t.coat_scattering * lost;
+        scattered += (1.0 - m.metallic) * (1.0 - m.transmission) * max_channel(t.coat_scattering) * lost;
         // What a thin wall or a solid's interface loses, split between its two sides.
-        let (share, wall) = if thin_wall(m) { (coat_fresnel_average(m), lost) } else if refracts(m) { (t.glass_reflected_share, 1.0 - t.glass_o) } else { (0.0, 0.0) };
+        let (share, wall) = if thin_wall(m) { (max_channel(coat_fresnel_average(m)), lost) } else if refracts(m) { (t.glass_reflected_share, 1.0 - t.glass_o) } else { (0.0, 0.0) };
         let wall = (1.0 - m.metallic) * m.transmission * wall;
         scattered += wall * share;
         scattered_through = wall * (1.0 - share) * luminance(m.base_color);

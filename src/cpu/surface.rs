@@ -104,7 +104,8 @@ pub fn surface_at(scene: &SceneData, triangle: u32, b1: f32, b2: f32, direction:
         metallic: material.metallic,
         roughness: material.roughness,
         specular: material.specular,
-        f0: material.f0,
+        // KHR_materials_specular's colour tints f0 (clamped at 1 once its texture is read too).
+        f0: material.f0 * Vec3::from(material.specular_color),
         transmission: material.transmission,
         // A solid's index ratio: into it through its front faces (glTF's outward normals), out
         // of it through its back faces.
@@ -152,6 +153,10 @@ pub fn surface_at(scene: &SceneData, triangle: u32, b1: f32, b2: f32, direction:
     if material.specular_texture != NO_TEXTURE {
         bsdf.specular *= texture(material.specular_texture, width).w;
     }
+    if material.specular_color_texture != NO_TEXTURE {
+        bsdf.f0 *= texture(material.specular_color_texture, width).truncate();
+    }
+    bsdf.f0 = bsdf.f0.min(Vec3::ONE);
     let mut shading_normal = side * interpolated;
     #[allow(clippy::neg_cmp_op_on_partial_ord)] // a NaN normal must take this branch too
     if !(shading_normal.dot(-direction) > 0.0) {

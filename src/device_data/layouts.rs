@@ -62,6 +62,9 @@ pub struct Material {
     /// The solid's absorption coefficient per unit length (zero: clear, or a thin wall).
     pub absorption: [f32; 3],
     pub clearcoat_roughness: f32,
+    /// KHR_materials_specular's colour on `f0`, and its texture (sRGB-decoded) or `NO_TEXTURE`.
+    pub specular_color: [f32; 3],
+    pub specular_color_texture: u32,
 }
 
 pub const ALPHA_OPAQUE: u32 = 0;

@@ -368,6 +368,8 @@ impl DeviceScene {
                 transmission: m.transmission,
                 transmission_texture: m.transmission_texture.unwrap_or(layouts::NO_TEXTURE),
                 specular_texture: m.specular_texture.unwrap_or(layouts::NO_TEXTURE),
+                specular_color: m.specular_color.to_array(),
+                specular_color_texture: m.specular_color_texture.unwrap_or(layouts::NO_TEXTURE),
                 clearcoat: m.clearcoat,
                 clearcoat_roughness: m.clearcoat_roughness,
                 volume_ior: if m.thin_walled { 0.0 } else { m.ior },

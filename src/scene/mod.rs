@@ -140,6 +140,9 @@ pub struct Material {
     pub specular: f32,
     /// KHR_materials_specular's specularTexture: its alpha scales `specular`.
     pub specular_texture: Option<u32>,
+    /// KHR_materials_specular's colour on the coat's F0 (white: none), and its texture.
+    pub specular_color: Vec3,
+    pub specular_color_texture: Option<u32>,
     /// KHR_materials_clearcoat: a second GGX lobe over the material, its strength (0: none) and
     /// perceptual roughness.
     pub clearcoat: f32,
@@ -185,6 +188,8 @@ impl Default for Material {
             roughness: 1.0,
             specular: 0.0,
             specular_texture: None,
+            specular_color: Vec3::ONE,
+            specular_color_texture: None,
             clearcoat: 0.0,
             clearcoat_roughness: 0.0,
             ior: 1.5,

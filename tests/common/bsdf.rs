@@ -30,19 +30,26 @@ pub fn bsdf_scene(model: MaterialModel) -> SceneData {
 /// plastic that transmits half and all of its base through a thin wall, and solid glass entered
 /// (eta 1.5) and left (1 / 1.5, with total internal reflection past 42 degrees); then a plastic,
 /// a metal and a thin wall under a clearcoat (KHR_materials_clearcoat, its roughness 0.3 and
-/// 0.5, as sharp as the binning resolves); at three roughnesses and three angles of incidence
-/// (normal, 45 degrees, grazing at 80).
+/// 0.5, as sharp as the binning resolves), and a plastic and a thin wall whose coat is tinted
+/// (KHR_materials_specular's colour, F0 per channel); at three roughnesses and three angles of
+/// incidence (normal, 45 degrees, grazing at 80).
 pub fn cases() -> Vec<(String, Bsdf, Vec3)> {
     let mut out = Vec::new();
     let plain = [(0.0, 0.0, 0.0), (0.5, 0.0, 0.0), (1.0, 0.0, 0.0), (0.0, 0.5, 0.0), (0.0, 1.0, 0.0), (0.0, 1.0, 1.5), (0.0, 1.0, 1.0 / 1.5)].map(|(m, t, e)| (m, t, e, 0.0, 0.0));
     let coated = [(0.0, 0.0, 0.0, 1.0, 0.3), (1.0, 0.0, 0.0, 0.5, 0.5), (0.0, 1.0, 0.0, 1.0, 0.3)];
-    for (metallic, transmission, eta, clearcoat, clearcoat_roughness) in plain.into_iter().chain(coated) {
+    let grey = Vec3::splat(0.04);
+    let mut materials: Vec<_> = plain.into_iter().chain(coated).map(|(m, t, e, c, r)| (m, t, e, c, r, grey)).collect();
+    // KHR_materials_specular's colour on a plastic and on a thin wall: F0 per channel.
+    let tinted = Vec3::new(0.04, 0.02, 0.01);
+    materials.extend([(0.0, 0.0, 0.0, 0.0, 0.0, tinted), (0.0, 1.0, 0.0, 0.0, 0.0, tinted)]);
+    for (metallic, transmission, eta, clearcoat, clearcoat_roughness, f0) in materials {
         for roughness in [0.3, 0.6, 1.0] {
             for degrees in [0.0f32, 45.0, 80.0] {
                 let t = degrees.to_radians();
-                let bsdf = Bsdf { base_color: Vec3::new(0.8, 0.5, 0.2), metallic, roughness, specular: 1.0, f0: 0.04, transmission, eta, clearcoat, clearcoat_roughness };
+                let bsdf = Bsdf { base_color: Vec3::new(0.8, 0.5, 0.2), metallic, roughness, specular: 1.0, f0, transmission, eta, clearcoat, clearcoat_roughness };
                 let coat = if clearcoat > 0.0 { format!(", clearcoat {clearcoat} of roughness {clearcoat_roughness}") } else { String::new() };
-                let name = format!("metallic {metallic}, transmission {transmission}, eta {eta}{coat}, roughness {roughness}, wo at {degrees} degrees");
+                let tint = if f0 != grey { format!(", F0 {f0}") } else { String::new() };
+                let name = format!("metallic {metallic}, transmission {transmission}, eta {eta}{coat}{tint}, roughness {roughness}, wo at {degrees} degrees");
                 out.push((name, bsdf, Vec3::new(t.sin(), 0.0, t.cos())));
             }
         }
@@ -153,7 +160,7 @@ pub fn check_white_furnace(sample: BsdfSampler) -> Vec<(MaterialModel, f32, f32,
                 let missed = [exact[0] - tabulated.x as f64, exact[1] - tabulated.y as f64];
                 assert!(missed[0].abs() < 3e-3 && missed[1].abs() < 3e-3, "roughness {roughness}, {degrees} degrees: the albedo table has {tabulated}, the quadrature {exact:?}");
                 let albedo_of = |metallic: f32, transmission: f32, eta: f32| {
-                    let m = Bsdf { base_color: Vec3::ONE, metallic, roughness, specular: 1.0, f0: 0.04, transmission, eta, clearcoat: 0.0, clearcoat_roughness: 0.0 };
+                    let m = Bsdf { base_color: Vec3::ONE, metallic, roughness, specular: 1.0, f0: Vec3::splat(0.04), transmission, eta, clearcoat: 0.0, clearcoat_roughness: 0.0 };
                     let name = format!("{model:?}: metallic {metallic}, transmission {transmission}, eta {eta}, roughness {roughness}, {degrees} degrees");
                     let outputs = sample(&scene, &m, wo, &uniform_inputs(100_000, 9000 + (roughness * 8.0) as u64 + degrees as u64));
                     let energy = |below: bool| if below && eta > 0.0 { (eta * eta) as f64 } else { 1.0 };
@@ -237,7 +244,7 @@ pub fn check_reflectance_follows_the_index_of_refraction(sample: BsdfSampler) {
     use strata::device_data::scene_data::f0_of_ior;
     for ior in [1.33f32, 1.5, 2.42] {
         let f0 = f0_of_ior(ior);
-        let m = Bsdf { base_color: Vec3::ZERO, metallic: 0.0, roughness: 0.0, specular: 1.0, f0, transmission: 0.0, eta: 0.0, clearcoat: 0.0, clearcoat_roughness: 0.0 };
+        let m = Bsdf { base_color: Vec3::ZERO, metallic: 0.0, roughness: 0.0, specular: 1.0, f0: Vec3::splat(f0), transmission: 0.0, eta: 0.0, clearcoat: 0.0, clearcoat_roughness: 0.0 };
         let outputs = sample(&bsdf_scene(MaterialModel::EnergyPreserving), &m, Vec3::Z, &uniform_inputs(20_000, 31));
         let albedo = outputs.iter().map(|[s, f]| if s[3] > 0.0 { f[0] as f64 * s[2] as f64 / s[3] as f64 } else { 0.0 }).sum::<f64>() / outputs.len() as f64;
         assert!((albedo - f0 as f64).abs() < 1e-3 * f0 as f64, "ior {ior}: reflects {albedo}, F0 is {f0}");
@@ -260,7 +267,7 @@ pub fn check_clearcoat_furnace(sample: BsdfSampler) {
                 for degrees in [0.0f32, 45.0, 80.0] {
                     let t = degrees.to_radians();
                     let wo = Vec3::new(t.sin(), 0.0, t.cos());
-                    let m = Bsdf { base_color: Vec3::ONE, metallic: 0.0, roughness: 0.5, specular: 0.0, f0: 0.04, transmission: 0.0, eta: 0.0, clearcoat, clearcoat_roughness };
+                    let m = Bsdf { base_color: Vec3::ONE, metallic: 0.0, roughness: 0.5, specular: 0.0, f0: Vec3::splat(0.04), transmission: 0.0, eta: 0.0, clearcoat, clearcoat_roughness };
                     let outputs = sample(&scene, &m, wo, &uniform_inputs(100_000, 7000 + (clearcoat_roughness * 10.0) as u64 + degrees as u64));
                     let weights: Vec<f64> = outputs.iter().map(|[s, f]| if s[3] > 0.0 { f[1] as f64 * s[2].abs() as f64 / s[3] as f64 } else { 0.0 }).collect();
                     let n = weights.len() as f64;
@@ -281,6 +288,35 @@ pub fn check_clearcoat_furnace(sample: BsdfSampler) {
                         assert!((mean - integral).abs() < 5.0 * error + 2e-3, "{name}: the samples estimate {mean} +- {error}, the integral of f cos is {integral}");
                     }
                 }
+            }
+        }
+    }
+}
+
+/// KHR_materials_specular's colour in a white furnace: a white Lambertian base under a coat whose
+/// F0 differs per channel (0.04, 0.02 and 0.01) returns, in each channel, 1 plus what the albedo
+/// table misses of that channel's coat, s (f0 E + (1 - f0) E_w), in the energy-preserving model
+/// (the coat's albedo scales the base channel by channel); at three roughnesses and three angles.
+pub fn check_tinted_coat_furnace(sample: BsdfSampler) {
+    use strata::device_data::albedo_tables::ggx_albedo as quadrature;
+    let scene = bsdf_scene(MaterialModel::EnergyPreserving);
+    let f0 = Vec3::new(0.04, 0.02, 0.01);
+    for roughness in [0.25f32, 0.5, 1.0] {
+        for degrees in [0.0f32, 45.0, 80.0] {
+            let t = degrees.to_radians();
+            let wo = Vec3::new(t.sin(), 0.0, t.cos());
+            let m = Bsdf { base_color: Vec3::ONE, metallic: 0.0, roughness, specular: 1.0, f0, transmission: 0.0, eta: 0.0, clearcoat: 0.0, clearcoat_roughness: 0.0 };
+            let outputs = sample(&scene, &m, wo, &uniform_inputs(100_000, 5000 + (roughness * 8.0) as u64 + degrees as u64));
+            let exact = quadrature(strata::cpu::bsdf::ggx_alpha(roughness) as f64, wo.z as f64);
+            let tabulated = strata::cpu::bsdf::ggx_albedo(&scene, roughness, wo.z);
+            let missed = [exact[0] - tabulated.x as f64, exact[1] - tabulated.y as f64];
+            for c in 0..3 {
+                let weights: Vec<f64> = outputs.iter().map(|[s, f]| if s[3] > 0.0 { f[c] as f64 * s[2].abs() as f64 / s[3] as f64 } else { 0.0 }).collect();
+                let n = weights.len() as f64;
+                let mean = weights.iter().sum::<f64>() / n;
+                let error = (weights.iter().map(|w| (w - mean).powi(2)).sum::<f64>() / (n - 1.0) / n).sqrt();
+                let expected = 1.0 + f0[c] as f64 * missed[0] + (1.0 - f0[c] as f64) * missed[1];
+                assert!((mean - expected).abs() < 5.0 * error + 1e-5, "F0 {f0}, roughness {roughness}, {degrees} degrees, channel {c}: albedo {mean} +- {error}, not {expected}");
             }
         }
     }

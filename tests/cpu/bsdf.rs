@@ -29,6 +29,11 @@ fn a_white_material_returns_what_it_receives() {
 }
 
 #[test]
+fn a_tinted_coat_over_white_returns_everything_in_each_channel() {
+    check_tinted_coat_furnace(&cpu);
+}
+
+#[test]
 fn a_clearcoat_over_white_returns_everything_in_a_furnace() {
     check_clearcoat_furnace(&cpu);
 }
@@ -56,7 +61,7 @@ fn the_bsdf_is_reciprocal() {
         let eta = [0.0, 0.0, 1.5, 1.0 / 1.5][i % 4];
         // A clearcoat on two materials in three, of roughness 0.05 to 0.8.
         let (clearcoat, clearcoat_roughness) = ((i % 3) as f32 / 2.0, 0.05 + (i % 4) as f32 / 4.0);
-        let m = Bsdf { base_color: Vec3::new(0.9, 0.4, 0.1), metallic: (i % 5) as f32 / 4.0, roughness: 0.1 + (i % 7) as f32 / 7.0, specular: 1.0, f0: 0.04, transmission, eta, clearcoat, clearcoat_roughness };
+        let m = Bsdf { base_color: Vec3::new(0.9, 0.4, 0.1), metallic: (i % 5) as f32 / 4.0, roughness: 0.1 + (i % 7) as f32 / 7.0, specular: 1.0, f0: Vec3::splat(0.04), transmission, eta, clearcoat, clearcoat_roughness };
         let (a, b) = (direction(), direction());
         let (ab, ba) = (bsdf_f(scene, &m, Vec3::Z, a, b), bsdf_f(scene, &m, Vec3::Z, b, a));
         assert!((ab - ba).abs().max_element() <= 1e-5 * ab.max_element().max(1.0), "{m:?}: f({a}, {b}) = {ab}, f({b}, {a}) = {ba}");
@@ -79,7 +84,7 @@ fn the_bsdf_is_reciprocal() {
 fn without_a_specular_coat_it_is_lambertian() {
     // KHR_materials_specular's factor 0 on a dielectric: the base alone, f = albedo / pi,
     // sampled by the cosine.
-    let m = Bsdf { base_color: Vec3::new(0.5, 0.25, 0.75), metallic: 0.0, roughness: 0.4, specular: 0.0, f0: 0.04, transmission: 0.0, eta: 0.0, clearcoat: 0.0, clearcoat_roughness: 0.0 };
+    let m = Bsdf { base_color: Vec3::new(0.5, 0.25, 0.75), metallic: 0.0, roughness: 0.4, specular: 0.0, f0: Vec3::splat(0.04), transmission: 0.0, eta: 0.0, clearcoat: 0.0, clearcoat_roughness: 0.0 };
     let (wo, wi) = (Vec3::new(0.6, 0.0, 0.8), Vec3::new(-0.28, 0.96, 0.0).lerp(Vec3::Z, 0.5).normalize());
     for scene in MODELS.map(bsdf_scene) {
         assert!((bsdf_f(&scene, &m, Vec3::Z, wo, wi) - m.base_color / std::f32::consts::PI).abs().max_element() < 1e-7);
@@ -128,7 +133,7 @@ fn the_gltf_model_is_the_specifications_appendix() {
     let scene = bsdf_scene(MaterialModel::GltfSpec);
     let mut direction = directions_above(9);
     for i in 0..2000 {
-        let m = Bsdf { base_color: Vec3::new(0.9, 0.4, 0.1), metallic: (i % 5) as f32 / 4.0, roughness: 0.1 + (i % 7) as f32 / 7.0, specular: 1.0, f0: 0.04, transmission: (i % 3) as f32 / 2.0, eta: 0.0, clearcoat: 0.0, clearcoat_roughness: 0.0 };
+        let m = Bsdf { base_color: Vec3::new(0.9, 0.4, 0.1), metallic: (i % 5) as f32 / 4.0, roughness: 0.1 + (i % 7) as f32 / 7.0, specular: 1.0, f0: Vec3::splat(0.04), transmission: (i % 3) as f32 / 2.0, eta: 0.0, clearcoat: 0.0, clearcoat_roughness: 0.0 };
         let (wo, wi) = (direction(), direction());
         let h = (wo + wi).normalize();
         let alpha = ggx_alpha(m.roughness);
@@ -174,9 +179,9 @@ fn a_coloured_metal_and_a_coat_return_their_average_fresnel_series() {
             [sum[0] + 4.0 * e[0] * x.powi(3) / n as f64, sum[1] + 4.0 * e[1] * x.powi(3) / n as f64]
         })
     };
-    let coloured = Bsdf { base_color: Vec3::new(0.95, 0.64, 0.54), metallic: 1.0, roughness: 0.0, specular: 1.0, f0: 0.04, transmission: 0.0, eta: 0.0, clearcoat: 0.0, clearcoat_roughness: 0.0 };
+    let coloured = Bsdf { base_color: Vec3::new(0.95, 0.64, 0.54), metallic: 1.0, roughness: 0.0, specular: 1.0, f0: Vec3::splat(0.04), transmission: 0.0, eta: 0.0, clearcoat: 0.0, clearcoat_roughness: 0.0 };
     let coat = Bsdf { base_color: Vec3::ZERO, metallic: 0.0, ..coloured };
-    for (material, f0) in [(coloured, coloured.base_color), (coat, Vec3::splat(coat.f0))] {
+    for (material, f0) in [(coloured, coloured.base_color), (coat, coat.f0)] {
         for roughness in [0.25f32, 0.5, 1.0] {
             let m = Bsdf { roughness, ..material };
             let (inputs, directions) = (uniform_inputs(400_000, 77), uniform_inputs(400_000, 78));

@@ -1853,10 +1853,15 @@ fn khr_materials_specular_reads_its_factor_and_its_texture() {
     assert_eq!(material.specular, 0.5);
     let texture = &scene.textures[material.specular_texture.expect("the specular texture is read") as usize];
     assert_eq!(texture.texels[0][3], 51.0 / 255.0);
-    // Its colour is not read yet, and says so.
-    let coloured = document.replace(r#""specularFactor":0.5"#, r#""specularFactor":0.5,"specularColorFactor":[1,0.5,0.5]"#);
-    let loaded = load_slice(coloured.as_bytes(), Path::new("specular.gltf"), None, None).unwrap();
-    assert!(loaded.warnings.iter().any(|w| w.contains("specularColorFactor [1.0, 0.5, 0.5]") && w.contains("not read")), "{:?}", loaded.warnings);
+    // Its colour factor (above 1 allowed: glTF clamps F0) and its colour texture, sRGB.
+    let coloured = document.replace(r#""specularFactor":0.5"#, r#""specularFactor":0.5,"specularColorFactor":[2,0.5,0.5],"specularColorTexture":{"index":0}"#);
+    let scene = load_slice(coloured.as_bytes(), Path::new("specular.gltf"), None, None).unwrap().scene;
+    let material = &scene.materials[scene.triangles[0].material as usize];
+    assert_eq!(material.specular_color, Vec3::new(2.0, 0.5, 0.5));
+    let texture = &scene.textures[material.specular_color_texture.expect("the colour texture is read") as usize];
+    assert!((texture.texels[0][0] - 0.012_983).abs() < 1e-5, "sRGB 30 decodes to 0.012983, not {}", texture.texels[0][0]);
+    let negative = document.replace(r#""specularFactor":0.5"#, r#""specularFactor":0.5,"specularColorFactor":[1,-0.5,0.5]"#);
+    expect_error("specular.gltf", negative, "specularColorFactor [1.0, -0.5, 0.5] must be finite and not negative");
 }
 
 #[test]

@@ -20,12 +20,12 @@ struct BsdfQuery {
     roughness: f32,
     u: [f32; 3],
     specular: f32,
-    f0: f32,
+    f0: [f32; 3],
     transmission: f32,
     eta: f32,
     clearcoat: f32,
     clearcoat_roughness: f32,
-    pad: [f32; 3],
+    pad: f32,
 }
 
 #[allow(clippy::type_complexity)]
@@ -33,7 +33,7 @@ fn on(gpu: &GpuContext) -> impl Fn(&SceneData, &Bsdf, Vec3, &[[f32; 3]]) -> Vec<
     move |scene, m, wo, inputs| {
         let queries: Vec<BsdfQuery> = inputs
             .iter()
-            .map(|&u| BsdfQuery { base_color: m.base_color.to_array(), metallic: m.metallic, wo: wo.to_array(), roughness: m.roughness, u, specular: m.specular, f0: m.f0, transmission: m.transmission, eta: m.eta, clearcoat: m.clearcoat, clearcoat_roughness: m.clearcoat_roughness, pad: [0.0; 3] })
+            .map(|&u| BsdfQuery { base_color: m.base_color.to_array(), metallic: m.metallic, wo: wo.to_array(), roughness: m.roughness, u, specular: m.specular, f0: m.f0.to_array(), transmission: m.transmission, eta: m.eta, clearcoat: m.clearcoat, clearcoat_roughness: m.clearcoat_roughness, pad: 0.0 })
             .collect();
         let out: Vec<[f32; 4]> = run_scene_kernel(gpu, scene, "test/bsdf_test.wgsl", "bsdf_test", &queries, 2 * queries.len(), [f32::NAN; 4]).unwrap();
         out.chunks(2).map(|c| [c[0], c[1]]).collect()
@@ -50,6 +50,12 @@ fn sampling_follows_the_pdf_for_every_lobe_mix() {
 fn a_white_material_returns_what_it_receives() {
     let Some(gpu) = context() else { return };
     check_white_furnace(&on(&gpu));
+}
+
+#[test]
+fn a_tinted_coat_over_white_returns_everything_in_each_channel_on_the_gpu() {
+    let Some(gpu) = context() else { return };
+    check_tinted_coat_furnace(&on(&gpu));
 }
 
 #[test]

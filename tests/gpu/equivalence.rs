@@ -163,9 +163,20 @@ fn lights_textures_and_glass_match_the_cpu_reference_path_by_path() {
     for m in &mut coated.materials {
         (m.clearcoat, m.clearcoat_roughness) = (1.0, 0.3);
     }
+    // KHR_materials_specular's colour on a plastic, and on the textured box by its own texture.
+    let mut tinted = lit_plane(Point, 2.0, 8.0);
+    for m in &mut tinted.materials {
+        m.specular_color = Vec3::new(3.0, 1.0, 0.2);
+    }
+    let mut tinted_by_texture = sample("BoxTextured");
+    for m in &mut tinted_by_texture.materials {
+        (m.specular_color, m.specular_color_texture) = (Vec3::splat(5.0), Some(0));
+    }
     let scenes = [
         lit_plane(Point, 2.0, 8.0),
         coated,
+        tinted,
+        tinted_by_texture,
         lit_plane(Spot { inner_cone_angle: 0.3, outer_cone_angle: 1.1 }, 3.0, 9.0),
         lit_plane(Directional, 1.0, 2.0),
         textured,

@@ -101,22 +101,22 @@ impl Builder<'_> {
             _ => (true, Vec3::ZERO),
         };
         // KHR_materials_specular's strength: its factor, and its texture's alpha (linear).
-        if let Some(s) = material.specular().filter(|s| s.specular_color_factor() != [1.0; 3] || s.specular_color_texture().is_some()) {
-            self.warnings.push(format!(
-                "{label}: KHR_materials_specular's colour (specularColorFactor {:?}{}) is not read yet: its coat reflects untinted",
-                s.specular_color_factor(),
-                if s.specular_color_texture().is_some() { ", specularColorTexture" } else { "" }
-            ));
-        }
-        let (specular, specular_texture) = match material.specular() {
-            Some(s) => (
-                unit("KHR_materials_specular specularFactor", s.specular_factor())?,
-                match s.specular_texture() {
-                    Some(info) => Some(self.texture_reference(&info, false, &label)?),
-                    None => None,
-                },
-            ),
-            None => (1.0, None),
+        // Its colour on F0 (any non-negative factor; glTF clamps F0 at 1) and its texture (sRGB).
+        let (specular, specular_texture, specular_color, specular_color_texture) = match material.specular() {
+            Some(s) => {
+                let colour = s.specular_color_factor();
+                if !colour.iter().all(|c| c.is_finite() && *c >= 0.0) {
+                    return Err(label.problem(format!("KHR_materials_specular specularColorFactor {colour:?} must be finite and not negative")));
+                }
+                let texture = |info: Option<gltf::texture::Info>, srgb: bool, this: &mut Self| match info {
+                    Some(info) => this.texture_reference(&info, srgb, &label).map(Some),
+                    None => Ok(None),
+                };
+                let strength = texture(s.specular_texture(), false, self)?;
+                let colour_texture = texture(s.specular_color_texture(), true, self)?;
+                (unit("KHR_materials_specular specularFactor", s.specular_factor())?, strength, Vec3::from(colour), colour_texture)
+            }
+            None => (1.0, None, Vec3::ONE, None),
         };
         let (clearcoat, clearcoat_roughness) = self.clearcoat(material, &label)?;
         let base_color_texture = match pbr.base_color_texture() {
@@ -161,6 +161,8 @@ impl Builder<'_> {
             roughness,
             specular,
             specular_texture,
+            specular_color,
+            specular_color_texture,
             clearcoat,
             clearcoat_roughness,
             ior,
