@@ -116,7 +116,8 @@ pub enum Analytic {
 #[cfg_attr(feature = "cli", derive(clap::Args))]
 #[serde(deny_unknown_fields)]
 pub struct CameraSettings {
-    /// The glTF camera to render through, by camera or node name [default: the first].
+    /// The glTF camera to render through, by camera or node name, or "camera N" for the camera of
+    /// index N [default: the first].
     #[cfg_attr(feature = "cli", arg(long = "camera"))]
     pub name: Option<String>,
     /// Thin-lens radius in scene units (0: a pinhole) [default: 0].

@@ -629,8 +629,13 @@ fn the_cameras_sample_gives_its_perspective_camera() {
     assert_close(camera.right, Vec3::X, 1e-6, "camera right");
     assert_eq!(camera.projection, Projection::Perspective { yfov: 0.7 });
     assert_eq!(camera.aspect_ratio, Some(1.0));
-    // The orthographic camera comes after it and is simply not chosen.
+    // The orthographic camera comes after it and is simply not chosen; unnamed, it is chosen as
+    // "camera 1", its index.
     assert!(!loaded.warnings.iter().any(|w| w.contains("camera")), "{:?}", loaded.warnings);
+    let ortho = load_file(&sample("Cameras/Cameras.gltf"), Some("camera 1"), None).unwrap().scene.camera;
+    assert_eq!((ortho.projection, ortho.aspect_ratio), (Projection::Orthographic { ymag: 1.0 }, Some(1.0)));
+    let message = load_file(&sample("Cameras/Cameras.gltf"), Some("camera 7"), None).unwrap_err().to_string();
+    assert!(message.contains("\"camera 0\" (unnamed, on node 1)") && message.contains("\"camera 1\""), "{message}");
     // A scene without cameras is framed from +z.
     let framed = load_sample("Box/Box.gltf").scene.camera;
     assert_eq!(framed.name, "framing");

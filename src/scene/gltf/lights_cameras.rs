@@ -52,8 +52,9 @@ pub(super) fn convert_light(
     })
 }
 
-/// Picks the camera: the one whose camera or node name is `name`, else the first camera in
-/// traversal order. `None` means the caller should frame the scene.
+/// Picks the camera: the one whose camera or node name is `name`, or `camera N` for the glTF
+/// camera of index N (how an unnamed one is chosen), else the first camera in traversal order.
+/// `None` means the caller should frame the scene.
 pub(super) fn select_camera(document: &gltf::Document, cameras: &[CameraInstance], name: Option<&str>) -> Result<Option<Camera>> {
     let json = document.as_json();
     let camera_name = |c: &CameraInstance| json.cameras[c.camera].name.as_deref();
@@ -61,7 +62,8 @@ pub(super) fn select_camera(document: &gltf::Document, cameras: &[CameraInstance
 
     let chosen = match name {
         Some(name) => {
-            let found = cameras.iter().find(|c| camera_name(c) == Some(name) || node_name(c) == Some(name));
+            let by_index = |c: &CameraInstance| name.strip_prefix("camera ").and_then(|n| n.parse::<usize>().ok()) == Some(c.camera);
+            let found = cameras.iter().find(|c| camera_name(c) == Some(name) || node_name(c) == Some(name)).or_else(|| cameras.iter().find(|c| by_index(c)));
             match found {
                 Some(c) => c,
                 None => {
@@ -72,7 +74,7 @@ pub(super) fn select_camera(document: &gltf::Document, cameras: &[CameraInstance
                             (Some(cam), None) => format!("{cam:?}"),
                             (None, Some(node)) => format!("{node:?} (node name)"),
                             (None, None) => {
-                                format!("<unnamed camera {} on node {}>", c.camera, c.node)
+                                format!("\"camera {}\" (unnamed, on node {})", c.camera, c.node)
                             }
                         })
                         .collect();
