@@ -43,6 +43,7 @@
 //! | layer | module | what | shader twin |
 //! |---|---|---|---|
 //! | 0 | [`image`] | EXR and PNG output, a small canvas for pictures | |
+//! | 0 | [`host`] | the memory this process may still take, and what it took | |
 //! | 1 | [`scene`] | format-agnostic scene; glTF 2.0 import and animation | |
 //! | 1 | [`bvh`] | binned-SAH build, collapsed into eight-wide nodes; still and moving trees | `shaders/lib/bvh.wgsl` (traversal) |
 //! | 2 | [`device_data`] | what both devices read: the scene's arrays and the render's choices (`SceneData`), the tables, the WGSL structs' mirrors | `shaders/lib/scene.wgsl` (bindings) |
@@ -69,6 +70,7 @@ pub mod cli;
 pub mod cpu;
 pub mod device_data;
 pub mod gpu;
+pub mod host;
 pub mod image;
 #[cfg(feature = "lab")]
 pub mod lab;

@@ -98,6 +98,9 @@ struct Material {
     // KHR_materials_specular's colour on f0, and its texture.
     specular_color: vec3f,
     specular_color_texture: u32,
+    // KHR_materials_clearcoat's textures: the factor in R, the roughness in G.
+    clearcoat_texture: u32,
+    clearcoat_roughness_texture: u32,
 }
 
 struct Light {
@@ -226,19 +229,20 @@ fn interpolate_uvs(uvs: TriangleUvs, b1: f32, b2: f32) -> vec2f {
 }
 
 fn load_material(material: u32) -> Material {
-    let a = textureLoad(materials, texel_coordinate(8u * material));
-    let b = textureLoad(materials, texel_coordinate(8u * material + 1u));
-    let c = textureLoad(materials, texel_coordinate(8u * material + 2u));
-    let d = textureLoad(materials, texel_coordinate(8u * material + 3u));
-    let e = textureLoad(materials, texel_coordinate(8u * material + 4u));
-    let f = textureLoad(materials, texel_coordinate(8u * material + 5u));
-    let g = textureLoad(materials, texel_coordinate(8u * material + 6u));
-    let h = textureLoad(materials, texel_coordinate(8u * material + 7u));
+    let a = textureLoad(materials, texel_coordinate(9u * material));
+    let b = textureLoad(materials, texel_coordinate(9u * material + 1u));
+    let c = textureLoad(materials, texel_coordinate(9u * material + 2u));
+    let d = textureLoad(materials, texel_coordinate(9u * material + 3u));
+    let e = textureLoad(materials, texel_coordinate(9u * material + 4u));
+    let f = textureLoad(materials, texel_coordinate(9u * material + 5u));
+    let g = textureLoad(materials, texel_coordinate(9u * material + 6u));
+    let h = textureLoad(materials, texel_coordinate(9u * material + 7u));
+    let i = textureLoad(materials, texel_coordinate(9u * material + 8u));
     let factors = bitcast<vec3f>(c.xyz);
     return Material(bitcast<vec3f>(a.xyz), a.w, bitcast<vec3f>(b.xyz), b.w, factors.x, factors.y, factors.z, c.w,
                     d.x, bitcast<f32>(d.y), d.z, d.w, bitcast<f32>(e.x), bitcast<f32>(e.y), bitcast<f32>(e.z),
                     bitcast<f32>(e.w), f.x, bitcast<f32>(f.y), f.z, bitcast<f32>(f.w), bitcast<vec3f>(g.xyz), bitcast<f32>(g.w),
-                    bitcast<vec3f>(h.xyz), h.w);
+                    bitcast<vec3f>(h.xyz), h.w, i.x, i.y);
 }
 
 fn load_light(light: u32) -> Light {

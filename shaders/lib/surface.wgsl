@@ -163,6 +163,12 @@ fn surface_at(triangle: u32, b1: f32, b2: f32, direction: vec3f, time: f32, foot
         if material.specular_texture != NO_TEXTURE {
             s.bsdf.specular *= surface_texture(material.specular_texture, attributes, b1, b2, width, double_area).w;
         }
+        if material.clearcoat_texture != NO_TEXTURE {
+            s.bsdf.clearcoat *= surface_texture(material.clearcoat_texture, attributes, b1, b2, width, double_area).x;
+        }
+        if material.clearcoat_roughness_texture != NO_TEXTURE {
+            s.bsdf.clearcoat_roughness *= surface_texture(material.clearcoat_roughness_texture, attributes, b1, b2, width, double_area).y;
+        }
         if material.specular_color_texture != NO_TEXTURE {
             s.bsdf.f0 *= surface_texture(material.specular_color_texture, attributes, b1, b2, width, double_area).xyz;
         }

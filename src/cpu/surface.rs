@@ -153,6 +153,12 @@ pub fn surface_at(scene: &SceneData, triangle: u32, b1: f32, b2: f32, direction:
     if material.specular_texture != NO_TEXTURE {
         bsdf.specular *= texture(material.specular_texture, width).w;
     }
+    if material.clearcoat_texture != NO_TEXTURE {
+        bsdf.clearcoat *= texture(material.clearcoat_texture, width).x;
+    }
+    if material.clearcoat_roughness_texture != NO_TEXTURE {
+        bsdf.clearcoat_roughness *= texture(material.clearcoat_roughness_texture, width).y;
+    }
     if material.specular_color_texture != NO_TEXTURE {
         bsdf.f0 *= texture(material.specular_color_texture, width).truncate();
     }

@@ -48,7 +48,7 @@ impl Features {
         Features {
             lens: scene.choices().has_lens(),
             textures: scene.scene.materials.iter().any(|m| {
-                [m.base_color_texture, m.metallic_roughness_texture, m.normal_texture, m.emissive_texture, m.transmission_texture, m.specular_texture, m.specular_color_texture].iter().any(|&t| t != NO_TEXTURE)
+                [m.base_color_texture, m.metallic_roughness_texture, m.normal_texture, m.emissive_texture, m.transmission_texture, m.specular_texture, m.specular_color_texture, m.clearcoat_texture, m.clearcoat_roughness_texture].iter().any(|&t| t != NO_TEXTURE)
             }),
             punctual_lights: scene.scene.lights.iter().any(|l| ![LIGHT_TRIANGLE, LIGHT_ENVIRONMENT].contains(&l.kind)),
             light_sampling: scene.params.light_count > 0,

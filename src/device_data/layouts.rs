@@ -65,6 +65,10 @@ pub struct Material {
     /// KHR_materials_specular's colour on `f0`, and its texture (sRGB-decoded) or `NO_TEXTURE`.
     pub specular_color: [f32; 3],
     pub specular_color_texture: u32,
+    /// KHR_materials_clearcoat's textures: the factor in R, the roughness in G (`NO_TEXTURE`: none).
+    pub clearcoat_texture: u32,
+    pub clearcoat_roughness_texture: u32,
+    pub _padding: [u32; 2],
 }
 
 pub const ALPHA_OPAQUE: u32 = 0;

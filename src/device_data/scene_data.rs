@@ -372,8 +372,11 @@ impl DeviceScene {
                 specular_color_texture: m.specular_color_texture.unwrap_or(layouts::NO_TEXTURE),
                 clearcoat: m.clearcoat,
                 clearcoat_roughness: m.clearcoat_roughness,
+                clearcoat_texture: m.clearcoat_texture.unwrap_or(layouts::NO_TEXTURE),
+                clearcoat_roughness_texture: m.clearcoat_roughness_texture.unwrap_or(layouts::NO_TEXTURE),
                 volume_ior: if m.thin_walled { 0.0 } else { m.ior },
                 absorption: if m.thin_walled { [0.0; 3] } else { m.absorption.to_array() },
+                ..Default::default()
             })
             .collect();
 

@@ -364,7 +364,7 @@ fn analytic_reference(job: &Job, analytic: crate::render::settings::Analytic, se
                 return Err(LabError::Unsuitable(format!("the furnace's answer needs one material, not {}", job.scene.materials.len())));
             };
             let grey = |v: glam::Vec3| v.x == v.y && v.y == v.z;
-            let textured = [m.base_color_texture, m.metallic_roughness_texture, m.transmission_texture, m.emissive_texture, m.normal_texture, m.specular_texture, m.specular_color_texture].iter().any(Option::is_some);
+            let textured = [m.base_color_texture, m.metallic_roughness_texture, m.transmission_texture, m.emissive_texture, m.normal_texture, m.specular_texture, m.specular_color_texture, m.clearcoat_texture, m.clearcoat_roughness_texture].iter().any(Option::is_some);
             let lambertian = m.metallic == 0.0 && m.specular == 0.0 && m.transmission == 0.0 && m.double_sided && !textured;
             if !(lambertian && grey(m.base_color) && grey(m.emission) && job.scene.lights.is_empty()) {
                 return Err(LabError::Unsuitable(format!("the furnace's answer needs a grey, untextured, double-sided Lambertian emitter and no other lights; material {:?} is not", m.name)));

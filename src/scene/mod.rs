@@ -147,6 +147,9 @@ pub struct Material {
     /// perceptual roughness.
     pub clearcoat: f32,
     pub clearcoat_roughness: f32,
+    /// Its textures: the factor in R, the roughness in G (linear).
+    pub clearcoat_texture: Option<u32>,
+    pub clearcoat_roughness_texture: Option<u32>,
     /// The dielectric's index of refraction (KHR_materials_ior), which sets the coat's
     /// reflectance at normal incidence.
     pub ior: f32,
@@ -192,6 +195,8 @@ impl Default for Material {
             specular_color_texture: None,
             clearcoat: 0.0,
             clearcoat_roughness: 0.0,
+            clearcoat_texture: None,
+            clearcoat_roughness_texture: None,
             ior: 1.5,
             transmission: 0.0,
             transmission_texture: None,

@@ -1239,21 +1239,37 @@ pub fn check_orthographic_camera(render: Renderer) {
     }
 }
 
-/// KHR_materials_specular's texture: its alpha scales the coat as the factor does. A grey quad
-/// with a rough coat, lit head-on by a sun: a uniform texture of alpha 0.5 (its colour ignored)
-/// renders as specularFactor 0.5, alpha 0 as no coat at all (a Lambertian surface), pixel for
+/// Textures that scale a factor do so as the factor itself would: KHR_materials_specular's
+/// texture (its alpha) on the coat, KHR_materials_clearcoat's (its red) on the clearcoat and (its
+/// green) on the clearcoat's roughness. A grey quad with a rough coat, lit head-on by a sun: a
+/// uniform texture of 0.5 renders as the factor 0.5, a texture of 0 as no coat at all, pixel for
 /// pixel on the same sample stream; the full coat differs from the half one (the test sees it).
 pub fn check_specular_texture(render: Renderer) {
     use strata::scene::{PunctualLight, PunctualLightKind};
-    let scene = |specular: f32, alpha: Option<f32>| Scene {
-        environment_map: None,
-        name: "coated quad".into(),
-        triangles: textured_quad(Vec3::new(0.0, 0.0, 10.0), 1.0, 0).to_vec(),
-        materials: vec![Material { base_color: Vec3::splat(0.5), roughness: 0.4, specular, specular_texture: alpha.map(|_| 0), ..Default::default() }],
-        textures: alpha.map(|a| vec![texture(2, 2, vec![[0.3, 0.7, 0.9, a]; 4])]).unwrap_or_default(),
-        lights: vec![PunctualLight { name: "sun".into(), kind: PunctualLightKind::Directional, position: Vec3::ZERO, direction: Vec3::Z, intensity: Vec3::ONE }],
-        camera: Camera::look_at("head-on", Vec3::ZERO, Vec3::Z, Vec3::Y, 2.0 * 0.1f32.atan()),
-        environment: Vec3::ZERO,
+    // `texel` is the texture's value where one is given; `coat` picks which factor it scales.
+    #[derive(Clone, Copy, PartialEq)]
+    enum Coat {
+        Specular,
+        Clearcoat,
+        ClearcoatRoughness,
+    }
+    let scene = |coat: Coat, factor: f32, texel: Option<f32>| {
+        let mut material = Material { base_color: Vec3::splat(0.5), roughness: 0.4, specular: 1.0, ..Default::default() };
+        match coat {
+            Coat::Specular => (material.specular, material.specular_texture) = (factor, texel.map(|_| 0)),
+            Coat::Clearcoat => (material.clearcoat, material.clearcoat_roughness, material.clearcoat_texture) = (factor, 0.3, texel.map(|_| 0)),
+            Coat::ClearcoatRoughness => (material.clearcoat, material.clearcoat_roughness, material.clearcoat_roughness_texture) = (1.0, factor, texel.map(|_| 0)),
+        }
+        Scene {
+            environment_map: None,
+            name: "coated quad".into(),
+            triangles: textured_quad(Vec3::new(0.0, 0.0, 10.0), 1.0, 0).to_vec(),
+            materials: vec![material],
+            textures: texel.map(|t| vec![texture(2, 2, vec![[t, t, 0.9, t]; 4])]).unwrap_or_default(),
+            lights: vec![PunctualLight { name: "sun".into(), kind: PunctualLightKind::Directional, position: Vec3::ZERO, direction: Vec3::Z, intensity: Vec3::ONE }],
+            camera: Camera::look_at("head-on", Vec3::ZERO, Vec3::Z, Vec3::Y, 2.0 * 0.1f32.atan()),
+            environment: Vec3::ZERO,
+        }
     };
     let settings = RenderSettings { width: 8, height: 8, spp: 64, max_depth: 1, seed: 5, ..Default::default() };
     let film = |s: Scene| render(&SceneData::new(&s, 8, 8), &settings);
@@ -1264,10 +1280,14 @@ pub fn check_specular_texture(render: Renderer) {
             }
         }
     };
-    let half = film(scene(0.5, None));
-    agree(&half, &film(scene(1.0, Some(0.5))), "alpha 0.5 against specularFactor 0.5");
-    agree(&film(scene(0.0, None)), &film(scene(1.0, Some(0.0))), "alpha 0 against no coat");
-    let full = film(scene(1.0, None));
-    let seen = full.iter().zip(&half).filter(|(f, h)| (f.mean[0] - h.mean[0]).abs() > 0.01 * h.mean[0]).count();
-    assert!(seen > 32, "the coat changes only {seen} of 64 pixels: the test would not see the texture");
+    for (coat, name) in [(Coat::Specular, "specular"), (Coat::Clearcoat, "clearcoat"), (Coat::ClearcoatRoughness, "clearcoat roughness")] {
+        let half = film(scene(coat, 0.5, None));
+        agree(&half, &film(scene(coat, 1.0, Some(0.5))), &format!("{name}: a texture of 0.5 against the factor 0.5"));
+        if coat != Coat::ClearcoatRoughness {
+            agree(&film(scene(coat, 0.0, None)), &film(scene(coat, 1.0, Some(0.0))), &format!("{name}: a texture of 0 against no coat"));
+        }
+        let full = film(scene(coat, 1.0, None));
+        let seen = full.iter().zip(&half).filter(|(f, h)| (f.mean[0] - h.mean[0]).abs() > 0.01 * h.mean[0]).count();
+        assert!(seen > 32, "{name}: the factor changes only {seen} of 64 pixels: the test would not see the texture");
+    }
 }

@@ -1881,6 +1881,37 @@ fn khr_materials_clearcoat_reads_its_factors() {
     let textured = document.replace(r#""clearcoatRoughnessFactor":0.25"#, r#""clearcoatRoughnessFactor":0.25,"clearcoatNormalTexture":{"index":0}"#);
     let loaded = load_slice(textured.as_bytes(), Path::new("clearcoat.gltf"), None, None).unwrap();
     assert!(loaded.warnings.iter().any(|w| w.contains("clearcoatNormalTexture") && w.contains("not read")), "{:?}", loaded.warnings);
+    // Its factor and roughness textures (R and G, linear).
+    let image = png(1, 1, 8, 2, &[vec![51, 102, 0]]);
+    let with_textures = document.replace(r#""clearcoatRoughnessFactor":0.25"#, r#""clearcoatRoughnessFactor":0.25,"clearcoatTexture":{"index":0},"clearcoatRoughnessTexture":{"index":0}"#).replacen(
+        r#""materials":"#,
+        &format!(r#""images":[{{"uri":"data:image/png;base64,{}"}}],"textures":[{{"source":0}}],"materials":"#, base64(&image)),
+        1,
+    );
+    let scene = load_slice(with_textures.as_bytes(), Path::new("clearcoat.gltf"), None, None).unwrap().scene;
+    let material = &scene.materials[scene.triangles[0].material as usize];
+    let (factor, roughness) = (material.clearcoat_texture.expect("the clearcoat texture"), material.clearcoat_roughness_texture.expect("its roughness texture"));
+    assert_eq!((scene.textures[factor as usize].texels[0][0], scene.textures[roughness as usize].texels[0][1]), (0.2, 0.4));
     let message = expect_error("clearcoat.gltf", document.replace("0.75", "1.5"), "clearcoatFactor 1.5 must be a number from 0 to 1");
     assert!(message.contains("(at /materials/0)"), "{message}");
+}
+
+#[test]
+fn an_image_larger_than_the_memory_left_is_refused_at_its_header() {
+    // 16384 x 16384 pixels (2^28, the most an image may have) would need 7.25 GiB of texels;
+    // under an address-space limit of 4 GB (`ulimit -v`) the import refuses it by name before
+    // decoding, with what it needs and what is left.
+    let huge = png(16384, 16384, 8, 2, &[vec![0; 3]]);
+    let document = material_document(&format!(r#""images":[{{"uri":"data:image/png;base64,{}"}}],"textures":[{{"source":0}}],
+"materials":[{{"pbrMetallicRoughness":{{"baseColorTexture":{{"index":0}}}}}}]"#, base64(&huge)));
+    let dir = TempDir::new("memory");
+    let path = dir.write("big-texture.gltf", document);
+    let script = format!("ulimit -v 4000000 && exec \"$0\" render \"$1\" --device cpu --width 8 --quiet -o \"$2\"");
+    let out = std::process::Command::new("sh")
+        .args(["-c", &script, env!("CARGO_BIN_EXE_strata"), path.to_str().unwrap(), dir.0.join("out.exr").to_str().unwrap()])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && !stderr.contains("panicked"), "{stderr}");
+    assert!(stderr.contains("big-texture.gltf") && stderr.contains("16384x16384 pixels would need 7.2 GiB") && stderr.contains("this process may still take") && stderr.contains("(at /images/0)"), "{stderr}");
 }

@@ -8,8 +8,8 @@ use std::collections::BTreeSet;
 
 /// Bottom first; modules of one layer do not use each other.
 const LAYERS: &[&[&str]] = &[
-    // Files out and in: EXR, PNG, plots; the enums a user picks by name.
-    &["image", "choice"],
+    // Files out and in: EXR, PNG, plots; the enums a user picks by name; the host's memory.
+    &["image", "choice", "host"],
     // The scene as its file describes it; the BVH built over boxes.
     &["scene", "bvh"],
     // What both devices read: the flat arrays, the tables, the WGSL structs' mirrors.

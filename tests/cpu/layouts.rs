@@ -17,7 +17,7 @@ fn rust_layouts() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> {
     vec![
         layout!(ChildQuad { min_x, max_x, min_y, max_y, min_z, max_z, children }),
         layout!(TriangleShading { normal0, material, normal1, light, normal2, tangents, uv0, uv1, uv2, colors, second_uvs }),
-        layout!(Material { base_color, base_color_texture, emission, double_sided, metallic, roughness, specular, metallic_roughness_texture, normal_texture, normal_scale, emissive_texture, alpha_mode, alpha, alpha_cutoff, f0, transmission, transmission_texture, volume_ior, specular_texture, clearcoat, absorption, clearcoat_roughness, specular_color, specular_color_texture }),
+        layout!(Material { base_color, base_color_texture, emission, double_sided, metallic, roughness, specular, metallic_roughness_texture, normal_texture, normal_scale, emissive_texture, alpha_mode, alpha, alpha_cutoff, f0, transmission, transmission_texture, volume_ior, specular_texture, clearcoat, absorption, clearcoat_roughness, specular_color, specular_color_texture, clearcoat_texture, clearcoat_roughness_texture }),
         layout!(Light { position, kind, intensity, triangle, direction, cos_outer, cos_inner, two_sided, emissive_texture }),
         layout!(TextureInfo { offset, width, height, wrap, transform_u, levels, transform_v, uv_set }),
         layout!(SceneParams { camera_position, light_count, camera_forward, triangle_count, camera_horizontal, lens_radius, camera_vertical, focus_distance, environment, scene_radius, camera_right, filter_table, camera_up, light_selection, environment_texture, environment_light, environment_table, material_model, tree_roots, albedo_table, projection, pad1, pad2 }),

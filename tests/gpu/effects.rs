@@ -43,7 +43,7 @@ fn an_orthographic_camera_sees_parallel_rays_and_a_footprint_of_one_pixel() {
 }
 
 #[test]
-fn the_specular_texture_scales_the_coat_as_its_factor_does() {
+fn the_specular_and_clearcoat_textures_scale_as_their_factors_do() {
     let Some(gpu) = context() else { return };
     check_specular_texture(&on(&gpu));
 }

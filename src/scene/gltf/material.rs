@@ -118,7 +118,7 @@ impl Builder<'_> {
             }
             None => (1.0, None, Vec3::ONE, None),
         };
-        let (clearcoat, clearcoat_roughness) = self.clearcoat(material, &label)?;
+        let coat = self.clearcoat(material, &label)?;
         let base_color_texture = match pbr.base_color_texture() {
             Some(info) => Some(self.texture_reference(&info, true, &label)?),
             None => None,
@@ -163,8 +163,10 @@ impl Builder<'_> {
             specular_texture,
             specular_color,
             specular_color_texture,
-            clearcoat,
-            clearcoat_roughness,
+            clearcoat: coat.clearcoat,
+            clearcoat_roughness: coat.roughness,
+            clearcoat_texture: coat.texture,
+            clearcoat_roughness_texture: coat.roughness_texture,
             ior,
             transmission,
             transmission_texture,
@@ -190,10 +192,10 @@ impl Builder<'_> {
         self.texture(&info.texture(), srgb, transform, tex_coord, label)
     }
 
-    /// KHR_materials_clearcoat's factor and roughness (the gltf crate reads neither: from the
-    /// JSON). Its textures are not read yet, which a warning says.
-    fn clearcoat(&mut self, material: &gltf::Material, label: &Element) -> Result<(f32, f32)> {
-        let Some(json) = material.extensions().and_then(|e| e.get("KHR_materials_clearcoat")) else { return Ok((0.0, 0.0)) };
+    /// KHR_materials_clearcoat's factor and roughness and their textures (the gltf crate reads
+    /// none of them: from the JSON). Its normal texture is not read yet, which a warning says.
+    fn clearcoat(&mut self, material: &gltf::Material, label: &Element) -> Result<ClearcoatFactors> {
+        let Some(json) = material.extensions().and_then(|e| e.get("KHR_materials_clearcoat")) else { return Ok(ClearcoatFactors::default()) };
         let factor = |name: &str| -> Result<f32> {
             match json.get(name) {
                 None => Ok(0.0),
@@ -204,11 +206,21 @@ impl Builder<'_> {
             }
         };
         let (clearcoat, roughness) = (factor("clearcoatFactor")?, factor("clearcoatRoughnessFactor")?);
-        let textures: Vec<&str> = ["clearcoatTexture", "clearcoatRoughnessTexture", "clearcoatNormalTexture"].into_iter().filter(|t| json.get(*t).is_some()).collect();
-        if clearcoat > 0.0 && !textures.is_empty() {
-            self.warnings.push(format!("{label}: KHR_materials_clearcoat's {} not read yet: its factors hold everywhere", textures.join(", ")));
+        if clearcoat > 0.0 && json.get("clearcoatNormalTexture").is_some() {
+            self.warnings.push(format!("{label}: KHR_materials_clearcoat's clearcoatNormalTexture is not read yet: the coat follows the material's normal"));
         }
-        Ok((clearcoat, roughness))
+        let mut texture = |name: &str| -> Result<Option<u32>> {
+            let Some(value) = json.get(name).filter(|_| clearcoat > 0.0) else { return Ok(None) };
+            let info: gltf::json::texture::Info = gltf::json::deserialize::from_value(value.clone())
+                .map_err(|e| label.problem(format!("KHR_materials_clearcoat {name}: {e}")))?;
+            let texture = self.document.textures().nth(info.index.value()).ok_or_else(|| label.problem(format!("KHR_materials_clearcoat {name} names texture {}, which does not exist", info.index.value())))?;
+            let (transform, tex_coord) = match info.extensions.as_ref().and_then(|e| e.texture_transform.as_ref()) {
+                None => (IDENTITY_TRANSFORM, info.tex_coord),
+                Some(t) => (uv_transform(t.offset.0, t.rotation.0, t.scale.0, label)?, t.tex_coord.unwrap_or(info.tex_coord)),
+            };
+            Ok(Some(self.texture(&texture, false, transform, tex_coord, label)?))
+        };
+        Ok(ClearcoatFactors { clearcoat, roughness, texture: texture("clearcoatTexture")?, roughness_texture: texture("clearcoatRoughnessTexture")? })
     }
 
     /// A texture decoded to linear values: from sRGB where it holds colour (base colour), as
@@ -273,4 +285,13 @@ fn convert_wrap(mode: gltf::texture::WrappingMode) -> Wrap {
         gltf::texture::WrappingMode::ClampToEdge => Wrap::ClampToEdge,
         gltf::texture::WrappingMode::MirroredRepeat => Wrap::MirroredRepeat,
     }
+}
+
+/// KHR_materials_clearcoat as read: its factors, and its factor (R) and roughness (G) textures.
+#[derive(Default)]
+struct ClearcoatFactors {
+    clearcoat: f32,
+    roughness: f32,
+    texture: Option<u32>,
+    roughness_texture: Option<u32>,
 }

@@ -12,7 +12,8 @@ pub(super) struct DecodedImage {
 
 /// Reads an image's encoded bytes (from its bufferView, its data URI or its file, each checked
 /// first), reads its size from the header, and decodes it only if its texels fit
-/// (`MAX_IMAGE_PIXELS`); the refusal names the memory they would need.
+/// (`MAX_IMAGE_PIXELS`, and the memory the host has left); the refusal names the memory they
+/// would need.
 pub(super) fn load_image(image: &gltf::Image, document: &gltf::Document, base: &Path, buffers: &[gltf::buffer::Data]) -> Result<DecodedImage> {
     let json = &document.as_json().images[image.index()];
     let mut label = image_element(image);
@@ -61,11 +62,21 @@ pub(super) fn decode_image(bytes: &[u8], format: image::ImageFormat) -> Result<D
     let cannot = |e: image::ImageError| file_error(format!("cannot decode: {e}"));
     let (width, height) = reader().into_dimensions().map_err(cannot)?;
     let texels = width as u64 * height as u64;
+    let needed = texels * HOST_BYTES_PER_TEXEL;
+    let gib = |bytes: u64| bytes as f64 / (1u64 << 30) as f64;
     if texels > crate::image::MAX_IMAGE_PIXELS as u64 {
-        let gib = (texels * HOST_BYTES_PER_TEXEL) as f64 / (1u64 << 30) as f64;
         return Err(file_error(format!(
-            "its header claims {width}x{height} pixels, whose texels would need {gib:.0} GiB of memory \
-             ({HOST_BYTES_PER_TEXEL} bytes a texel); Strata reads images of up to 2^28 pixels"
+            "its header claims {width}x{height} pixels, whose texels would need {:.0} GiB of memory \
+             ({HOST_BYTES_PER_TEXEL} bytes a texel); Strata reads images of up to 2^28 pixels",
+            gib(needed)
+        )));
+    }
+    if let Some(available) = crate::host::available().filter(|&a| needed > a) {
+        return Err(file_error(format!(
+            "its {width}x{height} pixels would need {:.1} GiB of memory ({HOST_BYTES_PER_TEXEL} bytes a texel), \
+             more than the {:.1} GiB this process may still take",
+            gib(needed),
+            gib(available)
         )));
     }
     let mut reader = reader();
