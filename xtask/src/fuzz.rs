@@ -1,7 +1,8 @@
 //! `cargo xtask fuzz [--seconds N]`: each cargo-fuzz target of fuzz/ (the glTF/GLB import with
 //! the BVH build, the settings file, EXR environment maps, `.strata` parts and checkpoints, glTF
 //! textures) for N seconds (default 60), from a seed corpus of the repository's scenes, settings
-//! and sky map, the shared glTF samples and their images, small JPEGs in fuzz/seeds/, and a part
+//! and sky map, the shared glTF samples and their images, the seeds in fuzz/seeds/ (JPEGs, a
+//! skinned, a morphing and a quantized glTF; its README credits them), and a part
 //! rendered for the purpose. Prints each target's executions;
 //! a crash stops it with the input's path (make it a regression test in tests/cpu/fuzz_found.rs).
 
