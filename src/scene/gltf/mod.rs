@@ -1,8 +1,9 @@
 //! glTF 2.0 import (.gltf with embedded or external resources, and .glb).
 //!
 //! The `gltf` crate parses and validates the JSON; this module turns the default scene into a
-//! [`Scene`]: world-space triangles, Lambertian materials, decoded base colour textures, punctual
-//! lights and the camera.
+//! [`Scene`]: world-space triangles (posed rigidly, by morph targets or by skins, and keyed
+//! through a shutter), the glTF materials and their decoded textures, punctual lights and the
+//! camera.
 //!
 //! Malformed files must give a [`SceneError`], never a panic, and the `gltf` crate does not
 //! guarantee that on its own. Where it would panic, this module checks first:
@@ -28,8 +29,9 @@
 //! buffer to a multiple of four bytes before it compares the lengths).
 //!
 //! One file per concept: `parse` (the document and its validation), `resources` (buffers, URIs,
-//! accessor checks), `graph` (nodes, animation), `lights_cameras`, `material`, `texture` (image
-//! decoding) and `mesh` (primitives and their instances).
+//! accessor checks, the attribute decoder), `graph` (nodes, animation), `lights_cameras`,
+//! `material`, `texture` (image reading and decoding), `mesh` (primitives and their instances) and
+//! `pose` (morph targets and skins at each time key).
 
 use super::animation::{Interpolation, NodeAnimation, Track};
 use super::{
