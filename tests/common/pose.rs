@@ -91,16 +91,19 @@ pub fn about_tip(p: Vec3, angle: f32) -> Vec3 {
     Vec3::X + Quat::from_rotation_z(angle) * (p - Vec3::X)
 }
 
-/// A unit quad facing +z with two morph targets: target 0 lifts every vertex by (0, 0, 1) and
-/// tilts its normal by (1, 0, 0); target 1 moves vertex 0 by (1, 0, 0). `weights` is the JSON
+/// A unit quad facing +z, its tangents +x, with two morph targets: target 0 lifts every vertex by
+/// (0, 0, 1), tilts its normal by (1, 0, 0) and turns its tangent by (0, 1, 0); target 1 moves
+/// vertex 0 by (1, 0, 0). `weights` is the JSON
 /// of the mesh's and node's weights; `animation`, where given, keys the node's weights (the
 /// interpolation, its key times and its output values).
 pub fn morphing_quad(members: &str, animation: Option<(&str, &[f32], &[f32])>) -> String {
     let mut buffer = Buffer::default();
     let position = buffer.positions(&[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]]);
     let normal = buffer.floats(&[0.0, 0.0, 1.0].repeat(4), 3, "VEC3");
+    let tangent = buffer.floats(&[1.0, 0.0, 0.0, 1.0].repeat(4), 4, "VEC4");
     let lift = buffer.positions(&[[0.0, 0.0, 1.0]; 4]);
     let tilt = buffer.floats(&[1.0, 0.0, 0.0].repeat(4), 3, "VEC3");
+    let turn = buffer.floats(&[0.0, 1.0, 0.0].repeat(4), 3, "VEC3");
     let slide = buffer.positions(&[[1.0, 0.0, 0.0], [0.0; 3], [0.0; 3], [0.0; 3]]);
     let indices = buffer.add([0u16, 1, 2, 0, 2, 3].iter().flat_map(|i| i.to_le_bytes()).collect(), 5123, false, 6, "SCALAR", "");
     let animations = match animation {
@@ -113,8 +116,8 @@ pub fn morphing_quad(members: &str, animation: Option<(&str, &[f32], &[f32])>) -
     format!(
         r#"{{"asset":{{"version":"2.0"}},"scene":0,"scenes":[{{"nodes":[0]}}],
 "nodes":[{{"mesh":0{members}}}],
-"meshes":[{{"primitives":[{{"attributes":{{"POSITION":{position},"NORMAL":{normal}}},"indices":{indices},
-  "targets":[{{"POSITION":{lift},"NORMAL":{tilt}}},{{"POSITION":{slide}}}]}}]{mesh_weights}}}],
+"meshes":[{{"primitives":[{{"attributes":{{"POSITION":{position},"NORMAL":{normal},"TANGENT":{tangent}}},"indices":{indices},
+  "targets":[{{"POSITION":{lift},"NORMAL":{tilt},"TANGENT":{turn}}},{{"POSITION":{slide}}}]}}]{mesh_weights}}}],
 {}{animations}}}"#,
         buffer.members(),
         mesh_weights = r#","weights":[0.5,0.25]"#,

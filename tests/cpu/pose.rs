@@ -87,6 +87,9 @@ fn morph_targets_displace_positions_and_normals_by_their_weights() {
     }
     let normal = Vec3::new(0.5, 0.0, 1.0).normalize();
     assert!(scene.triangles.iter().all(|t| t.normals.iter().all(|n| (*n - normal).length() < 1e-6)), "{:?}", scene.triangles[0].normals);
+    // The tangent (1, 0, 0) + 0.5 (0, 1, 0), normalized, its bitangent sign kept.
+    let tangent = Vec3::new(1.0, 0.5, 0.0).normalize().extend(1.0);
+    assert!(scene.triangles.iter().all(|t| t.tangents.is_some_and(|ts| ts.iter().all(|x| (*x - tangent).length() < 1e-6))), "{:?}", scene.triangles[0].tangents);
     // The node's weights override the mesh's.
     let scene = load(&morphing_quad(r#","weights":[0.0,1.0]"#, None), None);
     assert!(has_corner(&scene, None, Vec3::new(1.0, 0.0, 0.0)) && has_corner(&scene, None, Vec3::new(0.0, 1.0, 0.0)));

@@ -131,6 +131,9 @@ pub(super) fn key_poses<'a>(primitive: &'a PreparedPrimitive, pose: &InstancePos
             let normals = primitive.normals.as_deref().map(|n| morphed(n, targets, &weights, |t| t.normals.as_ref()));
             // Tangent targets displace xyz; w (the bitangent's sign) stays.
             let tangents = primitive.tangents.as_deref().map(|t| {
+                if !targets.iter().zip(&weights).any(|(target, &w)| w != 0.0 && target.tangents.is_some()) {
+                    return Cow::Borrowed(t);
+                }
                 let xyz: Vec<Vec3> = t.iter().map(|t| t.truncate()).collect();
                 match morphed(&xyz, targets, &weights, |t| t.tangents.as_ref()) {
                     Cow::Borrowed(_) => Cow::Borrowed(t),
