@@ -210,6 +210,16 @@ pub fn bench_variants(scene: &Scene, width: u32, height: u32, depth: u32) -> Vec
     let mut single_scattering = SceneData::new(&glossy, width, height);
     single_scattering.choose(|c| c.material_model = MaterialModel::GltfSpec);
     variants.push(variant("glossy, as glTF's appendix writes it (--material-model gltf-spec)".into(), single_scattering, depth));
+    let mut coated = glossy.clone();
+    for m in coated.materials.iter_mut().filter(|m| m.emission == Vec3::ZERO) {
+        (m.clearcoat, m.clearcoat_roughness) = (1.0, 0.1);
+    }
+    variants.push(variant("glossy under a clearcoat of roughness 0.1".into(), SceneData::new(&coated, width, height), depth));
+    let mut tinted = glossy.clone();
+    for m in tinted.materials.iter_mut().filter(|m| m.emission == Vec3::ZERO) {
+        m.specular_color = Vec3::new(1.0, 0.5, 0.25);
+    }
+    variants.push(variant("glossy with a tinted coat (KHR_materials_specular's colour)".into(), SceneData::new(&tinted, width, height), depth));
     let mut masked = scene.clone();
     for m in masked.materials.iter_mut().filter(|m| m.emission == Vec3::ZERO) {
         m.alpha_mode = AlphaMode::Mask { cutoff: 0.5 };
