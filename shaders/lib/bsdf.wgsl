@@ -659,24 +659,30 @@ fn clearcoat_average_albedo(m: Bsdf) -> f32 {
     return m.clearcoat * (CLEARCOAT_F0 * e.x + (1.0 - CLEARCOAT_F0) * e.y);
 }
 
-// What the clearcoat passes to the base and back out, reciprocal in wo and wi. In the
-// energy-preserving model by albedo scaling, as the specular coat over the diffuse base:
-// (1 - A(mu_o)) (1 - A(mu_i)) / (1 - A_avg), so a white Lambertian base under it returns exactly
-// the 1 - A(mu_o) its lobe does not reflect; as glTF writes it, 1 - clearcoat F(v.h).
+// The energy-preserving model's share of light the clearcoat passes to the base and back out,
+// by albedo scaling as the specular coat over the diffuse base: (1 - A(mu_o)) (1 - A(mu_i)) /
+// (1 - A_avg), reciprocal, so a white Lambertian base under it returns exactly the 1 - A(mu_o)
+// its lobe does not reflect.
+fn clearcoat_albedo_scaling(m: Bsdf, n_o: f32, n_i: f32) -> f32 {
+    return (1.0 - clearcoat_albedo(m, n_o)) * (1.0 - clearcoat_albedo(m, n_i)) / max(1.0 - clearcoat_average_albedo(m), 1e-6);
+}
+
+// What the clearcoat passes to the base's reflection: its albedo scaling, or as glTF writes it,
+// 1 - clearcoat F(v.h).
 fn under_clearcoat(m: Bsdf, n_o: f32, n_i: f32, v_h: f32) -> f32 {
     if scene.material_model == MATERIAL_GLTF_SPEC {
         return 1.0 - m.clearcoat * clearcoat_fresnel(v_h);
     }
-    return (1.0 - clearcoat_albedo(m, n_o)) * (1.0 - clearcoat_albedo(m, n_i)) / max(1.0 - clearcoat_average_albedo(m), 1e-6);
+    return clearcoat_albedo_scaling(m, n_o, n_i);
 }
 
 // What passes through the clearcoat both ways into what the base transmits (|n.wi| for n_i):
-// the same albedo scaling in the energy-preserving model; as glTF would, its Fresnel at each.
+// its albedo scaling, or as glTF would, its Fresnel at each.
 fn through_clearcoat(m: Bsdf, n_o: f32, n_i: f32) -> f32 {
     if scene.material_model == MATERIAL_GLTF_SPEC {
         return (1.0 - m.clearcoat * clearcoat_fresnel(n_o)) * (1.0 - m.clearcoat * clearcoat_fresnel(n_i));
     }
-    return under_clearcoat(m, n_o, n_i, 0.0);
+    return clearcoat_albedo_scaling(m, n_o, n_i);
 }
 
 // How often the clearcoat lobe is sampled: its Fresnel weight at n.wo; the base takes the rest.

@@ -581,24 +581,30 @@ pub fn clearcoat_average_albedo(scene: &SceneData, m: &Bsdf) -> f32 {
     m.clearcoat * (CLEARCOAT_F0 * e.x + (1.0 - CLEARCOAT_F0) * e.y)
 }
 
-/// What the clearcoat passes to the base and back out, reciprocal in wo and wi: by albedo
-/// scaling in the energy-preserving model, (1 - A(mu_o)) (1 - A(mu_i)) / (1 - A_avg), so a white
-/// Lambertian base under it returns exactly the 1 - A(mu_o) its lobe does not reflect; as glTF
-/// writes it, 1 - clearcoat F(v.h).
+/// The energy-preserving model's share of light the clearcoat passes to the base and back out,
+/// by albedo scaling as the specular coat over the diffuse base: (1 - A(mu_o)) (1 - A(mu_i)) /
+/// (1 - A_avg), reciprocal, so a white Lambertian base under it returns exactly the 1 - A(mu_o)
+/// its lobe does not reflect.
+pub fn clearcoat_albedo_scaling(scene: &SceneData, m: &Bsdf, n_o: f32, n_i: f32) -> f32 {
+    (1.0 - clearcoat_albedo(scene, m, n_o)) * (1.0 - clearcoat_albedo(scene, m, n_i)) / (1.0 - clearcoat_average_albedo(scene, m)).max(1e-6)
+}
+
+/// What the clearcoat passes to the base's reflection: its albedo scaling, or as glTF writes
+/// it, 1 - clearcoat F(v.h).
 pub fn under_clearcoat(scene: &SceneData, m: &Bsdf, n_o: f32, n_i: f32, v_h: f32) -> f32 {
     if scene.params.material_model == MATERIAL_GLTF_SPEC {
         return 1.0 - m.clearcoat * clearcoat_fresnel(v_h);
     }
-    (1.0 - clearcoat_albedo(scene, m, n_o)) * (1.0 - clearcoat_albedo(scene, m, n_i)) / (1.0 - clearcoat_average_albedo(scene, m)).max(1e-6)
+    clearcoat_albedo_scaling(scene, m, n_o, n_i)
 }
 
 /// What passes through the clearcoat both ways into what the base transmits (|n.wi| for n_i):
-/// the same albedo scaling in the energy-preserving model; as glTF would, its Fresnel at each.
+/// its albedo scaling, or as glTF would, its Fresnel at each.
 pub fn through_clearcoat(scene: &SceneData, m: &Bsdf, n_o: f32, n_i: f32) -> f32 {
     if scene.params.material_model == MATERIAL_GLTF_SPEC {
         return (1.0 - m.clearcoat * clearcoat_fresnel(n_o)) * (1.0 - m.clearcoat * clearcoat_fresnel(n_i));
     }
-    under_clearcoat(scene, m, n_o, n_i, 0.0)
+    clearcoat_albedo_scaling(scene, m, n_o, n_i)
 }
 
 /// How often the clearcoat lobe is sampled: its Fresnel weight at n.wo; the base takes the rest.

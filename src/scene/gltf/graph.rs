@@ -74,12 +74,16 @@ pub(super) fn local_transforms(node: &gltf::Node, animation: Option<&NodeAnimati
     Ok(transforms)
 }
 
+/// Entry `k` of a list kept per time key, where a single entry holds at every key.
+pub(super) fn at_key<T>(list: &[T], k: usize) -> &T {
+    &list[k.min(list.len() - 1)]
+}
+
 /// The transforms of a child: the parent's at each key times the child's own (a single entry
 /// on either side holds at every key).
 pub(super) fn compose(parent: &[Affine3A], local: &[Affine3A]) -> Vec<Affine3A> {
     let keys = parent.len().max(local.len());
-    let at = |m: &[Affine3A], k: usize| m[if m.len() == 1 { 0 } else { k }];
-    let world: Vec<Affine3A> = (0..keys).map(|k| at(parent, k) * at(local, k)).collect();
+    let world: Vec<Affine3A> = (0..keys).map(|k| *at_key(parent, k) * *at_key(local, k)).collect();
     // A transform that does not change over the shutter is kept once: its instance stays put.
     if world.iter().all(|m| *m == world[0]) { vec![world[0]] } else { world }
 }

@@ -122,31 +122,30 @@ fn morphed<'a, T: Copy + std::ops::Add<Output = T> + std::ops::Mul<f32, Output =
 
 /// The primitive's vertices at every key of the instance.
 pub(super) fn key_poses<'a>(primitive: &'a PreparedPrimitive, pose: &InstancePose) -> Vec<KeyPose<'a>> {
-    let at = |list: &[Vec<f32>], k: usize| if list.is_empty() { Vec::new() } else { list[k.min(list.len() - 1)].clone() };
     (0..pose.keys())
         .map(|k| {
-            let weights = at(&pose.weights, k);
+            let weights: &[f32] = if pose.weights.is_empty() { &[] } else { at_key(&pose.weights, k).as_slice() };
             let targets = &primitive.targets;
-            let positions = morphed(&primitive.positions, targets, &weights, |t| t.positions.as_ref());
-            let normals = primitive.normals.as_deref().map(|n| morphed(n, targets, &weights, |t| t.normals.as_ref()));
+            let positions = morphed(&primitive.positions, targets, weights, |t| t.positions.as_ref());
+            let normals = primitive.normals.as_deref().map(|n| morphed(n, targets, weights, |t| t.normals.as_ref()));
             // Tangent targets displace xyz; w (the bitangent's sign) stays.
             let tangents = primitive.tangents.as_deref().map(|t| {
-                if !targets.iter().zip(&weights).any(|(target, &w)| w != 0.0 && target.tangents.is_some()) {
+                if !targets.iter().zip(weights).any(|(target, &w)| w != 0.0 && target.tangents.is_some()) {
                     return Cow::Borrowed(t);
                 }
                 let xyz: Vec<Vec3> = t.iter().map(|t| t.truncate()).collect();
-                match morphed(&xyz, targets, &weights, |t| t.tangents.as_ref()) {
+                match morphed(&xyz, targets, weights, |t| t.tangents.as_ref()) {
                     Cow::Borrowed(_) => Cow::Borrowed(t),
                     Cow::Owned(moved) => Cow::Owned(moved.iter().zip(t).map(|(m, t)| m.extend(t.w)).collect()),
                 }
             });
             let matrices = match &pose.placement {
                 Placement::Rigid(world) => {
-                    let matrix = world[k.min(world.len() - 1)];
+                    let matrix = *at_key(world, k);
                     Matrices::One { matrix, normal: normal_matrix(&matrix) }
                 }
                 Placement::Skinned(joints) => {
-                    let joints = &joints[k.min(joints.len() - 1)];
+                    let joints = at_key(joints, k);
                     let influences = primitive.influences.as_ref().expect("a skinned instance's primitives carry joints (checked)");
                     let blend = |list: &Vec<(u32, f32)>| {
                         if list.is_empty() {
@@ -245,6 +244,6 @@ impl Builder<'_> {
             })
             .collect::<Result<_>>()?;
         let keys = worlds.iter().map(|w| w.len()).max().unwrap_or(1);
-        Ok((0..keys).map(|k| worlds.iter().zip(&inverse_binds).map(|(w, ibm)| w[k.min(w.len() - 1)] * *ibm).collect()).collect())
+        Ok((0..keys).map(|k| worlds.iter().zip(&inverse_binds).map(|(w, ibm)| *at_key(w, k) * *ibm).collect()).collect())
     }
 }
